@@ -1,0 +1,111 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: study case (data/cases/<case>.yaml)
+description: >-
+  One study case: overrides of the published parameters, the values chosen for the parameters the
+  paper leaves unstated (each with its reason), the System B backlash polynomial, and the search
+  space used to recover the set-up of the published polynomial fit.
+type: object
+additionalProperties: false
+required: [description, unstated]
+$defs:
+  reasoned_number:
+    type: object
+    additionalProperties: false
+    required: [value, reason]
+    properties:
+      value: {type: number}
+      reason: {type: string, minLength: 10}
+properties:
+  description: {type: string, minLength: 1}
+  published_overrides:
+    description: Replace published parameters (data/published/parameters.yaml) for a variant case.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      k33: {type: number, exclusiveMinimum: 0}
+      k: {type: number, minimum: 0, exclusiveMaximum: 1}
+      f_m: {type: number}
+      xi11: {type: number, minimum: 0}
+      xi22: {type: number, minimum: 0}
+      xi33: {type: number, minimum: 0}
+      k11: {type: number, exclusiveMinimum: 0}
+      k22: {type: number, exclusiveMinimum: 0}
+      b: {type: number, exclusiveMinimum: 0}
+  unstated:
+    type: object
+    additionalProperties: false
+    required: [beta_deg, mu_p, mu_g, e_0, e_a, f_a, omega_a_ratio, phi, f_z]
+    properties:
+      beta_deg:
+        allOf:
+          - $ref: "#/$defs/reasoned_number"
+          - properties: {value: {exclusiveMinimum: 0, exclusiveMaximum: 90}}
+      mu_p:
+        allOf:
+          - $ref: "#/$defs/reasoned_number"
+          - properties: {value: {exclusiveMinimum: 0}}
+      mu_g:
+        allOf:
+          - $ref: "#/$defs/reasoned_number"
+          - properties: {value: {exclusiveMinimum: 0}}
+      e_0: {$ref: "#/$defs/reasoned_number"}
+      e_a:
+        allOf:
+          - $ref: "#/$defs/reasoned_number"
+          - properties: {value: {minimum: 0}}
+      f_a:
+        allOf:
+          - $ref: "#/$defs/reasoned_number"
+          - properties: {value: {minimum: 0}}
+      omega_a_ratio:
+        allOf:
+          - $ref: "#/$defs/reasoned_number"
+          - properties: {value: {exclusiveMinimum: 0}}
+      phi: {$ref: "#/$defs/reasoned_number"}
+      f_z: {$ref: "#/$defs/reasoned_number"}
+  backlash:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      system_b:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          coefficients:
+            description: "`published`: the paper's four-decimal 7th-order function; `fitted`: this workflow's fit of `order`"
+            enum: [published, fitted]
+            default: published
+          order:
+            description: odd polynomial order, used when coefficients is `fitted`
+            enum: [3, 5, 7, 9]
+            default: 7
+  fit:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      half_widths:
+        description: candidate fit half-widths B (> b) as an arithmetic range
+        type: object
+        additionalProperties: false
+        required: [start, stop, step]
+        properties:
+          start: {type: number, exclusiveMinimum: 1}
+          stop: {type: number, exclusiveMinimum: 1}
+          step: {type: number, exclusiveMinimum: 0}
+        default: {start: 1.5, stop: 4.0, step: 0.05}
+      spacings:
+        description: candidate uniform sample spacings for discrete least squares
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, maximum: 1}
+        default: [0.001, 0.002, 0.005, 0.01, 0.02, 0.025, 0.05, 0.1, 0.2, 0.25, 0.5]
+      methods:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [discrete, continuous]}
+        default: [discrete, continuous]
