@@ -109,3 +109,37 @@ properties:
         uniqueItems: true
         items: {enum: [discrete, continuous]}
         default: [discrete, continuous]
+  sweep:
+    description: >-
+      Frequency sweeps of Systems A and B (docs/sweep_schema.md). The number of points and the
+      transient/record lengths are resolution settings of the workflow profile, not of the case.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      omega:
+        description: range of the excitation frequency Omega = omega_m / omega_n swept
+        type: object
+        additionalProperties: false
+        required: [start, stop]
+        properties:
+          start: {type: number, exclusiveMinimum: 0}
+          stop: {type: number, exclusiveMinimum: 0}
+        default: {start: 0.1, stop: 3.0}
+      initial_state:
+        description: state (X1..X6) every independent point and the first continuation point start from
+        type: array
+        minItems: 6
+        maxItems: 6
+        items: {type: number}
+        default: [0.0, 0.0, 0.0, 0.0, 1.1, 0.0]
+      classification:
+        description: thresholds of the motion classifier (src/replicate/classify.py)
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          max_period: {type: integer, minimum: 1, maximum: 256, default: 64}
+          period_rtol: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.001}
+          zero_band: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.005}
+          sigma_factor: {type: number, exclusiveMinimum: 0, default: 2.0}

@@ -27,3 +27,76 @@ $defs:
     required: [description]
     properties:
       description: {type: string}
+      sweep: {$ref: "#/$defs/sweep_resolution"}
+  sweep_resolution:
+    description: >-
+      Resolution of the frequency sweeps (docs/sweep_schema.md, docs/calibration.md). Lengths are
+      in mesh periods T = 2 pi / Omega unless named *_time (non-dimensional time tau).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      points:
+        description: Omega grid points per system (and per continuation direction)
+        type: integer
+        minimum: 2
+        default: 2000
+      chunks:
+        description: Snakemake jobs the independent sweep of one system is split into
+        type: integer
+        minimum: 1
+        default: 8
+      modes:
+        description: initial-condition modes to run
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [independent, continuation]}
+        default: [independent, continuation]
+      transient_periods:
+        description: mesh periods discarded before recording (independent mode)
+        type: integer
+        minimum: 0
+        default: 300
+      transient_min_time:
+        description: minimum discarded time tau, so the axial modes (decay rate xi11) settle at high Omega
+        type: number
+        minimum: 0
+        default: 300.0
+      continuation_transient_periods:
+        description: mesh periods discarded at each continuation step (it starts on the previous attractor)
+        type: integer
+        minimum: 0
+        default: 100
+      record_periods:
+        description: mesh periods recorded (Poincare samples, maxima); >= 2 * max_period to detect max_period
+        type: integer
+        minimum: 2
+        default: 128
+      lyapunov_periods:
+        description: mesh periods over which the Lyapunov spectrum is averaged (after the transient)
+        type: integer
+        minimum: 1
+        default: 200
+      lyapunov_min_time:
+        description: minimum averaging time tau for the Lyapunov spectrum
+        type: number
+        minimum: 0
+        default: 600.0
+      lyapunov_blocks:
+        description: blocks for the standard error of the largest exponent
+        type: integer
+        minimum: 2
+        default: 10
+      rtol:
+        description: relative tolerance of the adaptive integrator
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.001
+        default: 1.0e-9
+      atol:
+        description: absolute tolerance of the adaptive integrator
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.001
+        default: 1.0e-11
