@@ -1,6 +1,13 @@
+from pathlib import Path
+
 from snakemake.utils import min_version
 
+from replicate.config import load_yaml
+
 min_version("9.0")
+
+# Snakemake's own message for a broken config file names neither the file nor the line.
+load_yaml(Path(workflow.basedir) / "workflow" / "config.yaml")
 
 
 configfile: "workflow/config.yaml"

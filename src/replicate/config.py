@@ -13,6 +13,7 @@ unstated ones the case chose), and the case's backlash and fit settings.
 from __future__ import annotations
 
 import copy
+import difflib
 import json
 import math
 from dataclasses import dataclass, field
@@ -37,6 +38,28 @@ class ConfigError(ValueError):
     """An invalid case or workflow-settings file; the message says where and why."""
 
 
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last silently)."""
+
+
+def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False):
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None,
+                None,
+                f"key {key!r} is given twice (first on line {seen[key] + 1}); give each key once",
+                key_node.start_mark,
+            )
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
 def load_yaml(path: str | Path) -> Any:
     """Read a YAML file, turning syntax errors into a :class:`ConfigError` naming the file."""
     path = Path(path)
@@ -44,12 +67,20 @@ def load_yaml(path: str | Path) -> Any:
         raise ConfigError(f"{path}: file not found")
     try:
         with path.open() as handle:
-            data = yaml.safe_load(handle)
+            data = yaml.load(handle, Loader=_StrictLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(f"{path}: YAML syntax error{where}: {problem}") from None
+        snippet = ""
+        if mark is not None:
+            lines = path.read_text().splitlines()
+            if mark.line < len(lines):
+                snippet = f"\n    {lines[mark.line]}\n    {' ' * mark.column}^"
+        kind = "YAML error" if isinstance(exc, yaml.constructor.ConstructorError) else "YAML syntax error"
+        raise ConfigError(
+            f"{path}: {kind}{where}: {problem}; the file must be valid YAML{snippet}"
+        ) from None
     return {} if data is None else data
 
 
@@ -58,52 +89,102 @@ def load_schema(name: str, root: str | Path | None = None) -> dict:
     return load_yaml(workflow_root(root) / "workflow" / "schemas" / f"{name}.schema.yaml")
 
 
-def _key_path(error: jsonschema.ValidationError) -> str:
-    parts = [str(p) for p in error.absolute_path]
+def _key_path(parts) -> str:
+    parts = [str(p) for p in parts]
     return ".".join(parts) if parts else "<top level>"
+
+
+_TYPE_WORDS = {
+    "number": "a number",
+    "integer": "an integer",
+    "string": "text",
+    "object": "a mapping of keys to values",
+    "array": "a list",
+    "boolean": "true or false",
+    "null": "empty",
+}
+
+
+def _short_repr(value: Any, limit: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 
 def _allowed(error: jsonschema.ValidationError) -> str:
     """What the failing schema keyword allows, in words."""
     v, kw = error.validator_value, error.validator
+    if kw == "type":
+        types = [v] if isinstance(v, str) else list(v)
+        text = "must be " + " or ".join(_TYPE_WORDS.get(t, t) for t in types)
+        if isinstance(error.instance, str) and {"number", "integer"} & set(types):
+            try:
+                float(error.instance)
+            except ValueError:
+                pass
+            else:  # YAML 1.1 reads 1e-3 (no dot) or a quoted number as text
+                text += (
+                    " (it was read as text; write it unquoted with a decimal point,"
+                    f" e.g. {float(error.instance)!r})"
+                )
+        if "array" in types and isinstance(error.instance, (str, int, float)):
+            text += f" (for a single item write [{error.instance}])"
+        return text
     words = {
-        "type": lambda: f"must be of type {v if isinstance(v, str) else ' or '.join(v)}",
         "enum": lambda: "must be one of " + ", ".join(repr(x) for x in v),
+        "const": lambda: f"must be {v!r}",
         "minimum": lambda: f"must be >= {v}",
         "maximum": lambda: f"must be <= {v}",
         "exclusiveMinimum": lambda: f"must be > {v}",
         "exclusiveMaximum": lambda: f"must be < {v}",
-        "minLength": lambda: f"must have at least {v} characters",
-        "minItems": lambda: f"must have at least {v} items",
+        "minLength": lambda: f"must have at least {v} character{'s' if v != 1 else ''}",
+        "maxLength": lambda: f"must have at most {v} character{'s' if v != 1 else ''}",
+        "minItems": lambda: f"must have at least {v} item{'s' if v != 1 else ''}",
+        "maxItems": lambda: f"must have at most {v} item{'s' if v != 1 else ''}",
         "uniqueItems": lambda: "must not repeat items",
         "pattern": lambda: f"must match the pattern {v}",
     }
     return words[kw]() if kw in words else error.message
 
 
-def _describe(error: jsonschema.ValidationError, path: Path) -> str:
-    key = _key_path(error)
+def _describe(error: jsonschema.ValidationError, label: str) -> str:
+    parts = list(error.absolute_path)
+    key = _key_path(parts)
+    where = "at the top level" if not parts else f"under `{key}`"
+    prefix = f"{key}." if parts else ""
     if error.validator == "required":
         missing = [k for k in error.validator_value if k not in (error.instance or {})]
-        where = "at the top level" if key == "<top level>" else f"under `{key}`"
-        return f"{path}: missing required key(s) {', '.join(map(repr, missing))} {where}"
+        return (
+            f"{label}: missing required key(s) {', '.join(f'`{prefix}{k}`' for k in missing)}; "
+            f"the keys required {where} are {', '.join(error.validator_value)}"
+        )
     if error.validator == "additionalProperties":
         allowed = sorted(error.schema.get("properties", {}))
-        extra = sorted(set(error.instance) - set(allowed))
-        where = "at the top level" if key == "<top level>" else f"under `{key}`"
+        extra = sorted(set(error.instance) - set(allowed), key=str)
+        hints = []
+        for k in extra:
+            close = difflib.get_close_matches(str(k), allowed, n=1)
+            hints.append(f"`{prefix}{k}`" + (f" (did you mean `{close[0]}`?)" if close else ""))
         return (
-            f"{path}: unknown key(s) {', '.join(map(repr, extra))} {where}; "
-            f"allowed keys are {', '.join(allowed)}"
+            f"{label}: unknown key(s) {', '.join(hints)}; "
+            f"the keys allowed {where} are {', '.join(allowed) or '(none)'}"
         )
-    return f"{path}: key `{key}` has bad value {error.instance!r}: {_allowed(error)}"
+    return f"{label}: key `{key}` has bad value {_short_repr(error.instance)}: {_allowed(error)}"
 
 
-def validate(data: Any, schema: Mapping, path: str | Path) -> None:
-    """Validate ``data`` against ``schema``; raise :class:`ConfigError` listing every problem.
+def problems(
+    data: Any, schema: Mapping, path: str | Path, sources: Mapping[str, str] | None = None
+) -> list[str]:
+    """Every way ``data`` breaks ``schema``, one line each: file, key, bad value, what is allowed.
 
-    Each line names the file, the key, the bad value and what is allowed.
+    ``sources`` maps a top-level key to the place its value came from when that is not ``path``
+    (e.g. ``--config`` on the command line), so that the message points at what to fix.
     """
-    path = Path(path)
+    path, sources = Path(path), sources or {}
+
+    def label(parts) -> str:
+        top = str(parts[0]) if parts else None
+        return sources.get(top, str(path)) if top is not None else str(path)
+
     validator_cls = jsonschema.validators.validator_for(schema)
     validator = validator_cls(schema)
     errors = sorted(validator.iter_errors(data), key=lambda e: list(map(str, e.absolute_path)))
@@ -112,21 +193,43 @@ def validate(data: Any, schema: Mapping, path: str | Path) -> None:
         # allOf/$ref wrappers report their innermost failure, which names the real keyword
         while error.context:
             error = min(error.context, key=lambda e: len(list(e.absolute_path)))
-        leaves.append(_describe(error, path))
-    for key, value in _walk(data):
+        leaves.append(_describe(error, label(list(error.absolute_path))))
+    for parts, value in _walk(data):
         if isinstance(value, float) and not math.isfinite(value):
-            leaves.append(f"{path}: key `{key}` has bad value {value!r}: must be a finite number")
+            leaves.append(
+                f"{label(parts)}: key `{_key_path(parts)}` has bad value {value!r}: "
+                "must be a finite number"
+            )
+    return list(dict.fromkeys(leaves))
+
+
+def _raise(what: str, leaves: list[str]) -> None:
     if leaves:
-        raise ConfigError("invalid settings:\n  " + "\n  ".join(dict.fromkeys(leaves)))
+        count = f"{len(leaves)} problem{'s' if len(leaves) != 1 else ''}"
+        raise ConfigError(f"invalid {what} ({count}):\n  " + "\n  ".join(leaves))
 
 
-def _walk(data: Any, prefix: str = ""):
+def validate(
+    data: Any,
+    schema: Mapping,
+    path: str | Path,
+    sources: Mapping[str, str] | None = None,
+    what: str = "settings",
+) -> None:
+    """Validate ``data`` against ``schema``; raise :class:`ConfigError` listing every problem.
+
+    Each line names the file, the key, the bad value and what is allowed.
+    """
+    _raise(what, problems(data, schema, path, sources))
+
+
+def _walk(data: Any, prefix: tuple = ()):
     if isinstance(data, Mapping):
         for k, v in data.items():
-            yield from _walk(v, f"{prefix}.{k}" if prefix else str(k))
+            yield from _walk(v, prefix + (k,))
     elif isinstance(data, list):
         for i, v in enumerate(data):
-            yield from _walk(v, f"{prefix}.{i}")
+            yield from _walk(v, prefix + (i,))
     else:
         yield prefix, data
 
@@ -216,27 +319,34 @@ class Case:
         return json.dumps(self.as_dict(), sort_keys=True)
 
 
+def _case_cross_checks(data: Mapping, path: Path) -> list[str]:
+    """Rules between keys that a JSON Schema cannot state (run on a schema-valid case)."""
+    leaves = []
+    widths = data["fit"]["half_widths"]
+    if widths["stop"] < widths["start"]:
+        leaves.append(
+            f"{path}: key `fit.half_widths.stop` has bad value {widths['stop']!r}: "
+            f"must be >= fit.half_widths.start ({widths['start']!r})"
+        )
+    return leaves
+
+
 def load_case(path: str | Path, root: str | Path | None = None) -> Case:
     """Load, validate and freeze the case file at ``path``.
 
     ``root`` is the workflow directory whose schemas and published data apply (default: this
-    checkout).
+    checkout). Raises :class:`ConfigError` listing every problem of the file.
     """
     path = Path(path)
     data = load_yaml(path)
     schema = load_schema("case", root)
-    validate(data, schema, path)
+    validate(data, schema, path, what="study case")
     data = fill_defaults(data, schema)
+    _raise("study case", _case_cross_checks(data, path))
     published = load_published_parameters(root)
     parameters = {name: p.value for name, p in published.items()}
     parameters.update({k: float(v) for k, v in data["published_overrides"].items()})
     parameters.update({k: float(v["value"]) for k, v in data["unstated"].items()})
-    fit = data["fit"]
-    if fit["half_widths"]["stop"] < fit["half_widths"]["start"]:
-        raise ConfigError(
-            f"{path}: key `fit.half_widths.stop` has bad value {fit['half_widths']['stop']!r}: "
-            f"must be >= fit.half_widths.start ({fit['half_widths']['start']!r})"
-        )
     return Case(
         name=path.stem,
         path=path,
@@ -247,26 +357,37 @@ def load_case(path: str | Path, root: str | Path | None = None) -> Case:
 
 
 def load_workflow_config(
-    data: Mapping | None = None, path: str | Path | None = None, root: str | Path | None = None
+    data: Mapping | None = None,
+    path: str | Path | None = None,
+    root: str | Path | None = None,
+    sources: Mapping[str, str] | None = None,
 ) -> dict:
     """Validate the workflow settings (already loaded as ``data``, or read from ``path``).
 
-    Also checks that every listed case has a file in ``data/cases/``.
+    Also checks that every listed case has a file in ``data/cases/``. ``sources`` maps top-level
+    keys set elsewhere than ``path`` (``--config``, ``--configfile``) to that place, for the
+    messages.
     """
     root = workflow_root(root)
     path = Path(path) if path else root / "workflow" / "config.yaml"
+    sources = dict(sources or {})
     if data is None:
         data = load_yaml(path)
     data = _thaw(data)
     schema = load_schema("config", root)
-    validate(data, schema, path)
+    validate(data, schema, path, sources, what="workflow settings")
     data = fill_defaults(data, schema)
     cases_dir = root / "data" / "cases"
     missing = [c for c in data["cases"] if not (cases_dir / f"{c}.yaml").is_file()]
     if missing:
-        raise ConfigError(
-            f"{path}: key `cases` has bad value {missing!r}: each case must be a file "
-            f"data/cases/<name>.yaml; available cases are "
-            + ", ".join(sorted(p.stem for p in cases_dir.glob("*.yaml")))
+        available = ", ".join(sorted(p.stem for p in cases_dir.glob("*.yaml"))) or "(none)"
+        _raise(
+            "workflow settings",
+            [
+                f"{sources.get('cases', path)}: key `cases` has bad value {c!r}: "
+                f"no case file {cases_dir / (c + '.yaml')}; each case must be a file "
+                f"data/cases/<name>.yaml, and the available cases are {available}"
+                for c in missing
+            ],
         )
     return data

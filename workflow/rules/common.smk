@@ -2,20 +2,55 @@
 # functions `get_*` shared by the rule files.
 from pathlib import Path
 
+from snakemake.common.configfile import load_configfile
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-from replicate.config import load_case, load_workflow_config
+from replicate.config import ConfigError, load_case, load_workflow_config
 
 WORKFLOW_ROOT = Path(workflow.basedir)
 
-# Our validator first: its messages name the file, key, bad value and what is allowed.
-config.update(load_workflow_config(config, root=WORKFLOW_ROOT))
-validate(config, "../schemas/config.schema.yaml")
 
-CASES = {
-    name: load_case(WORKFLOW_ROOT / "data" / "cases" / f"{name}.yaml", root=WORKFLOW_ROOT)
-    for name in config["cases"]
-}
+def _command_line_sources():
+    """Top-level settings given on the command line, mapped to where they came from."""
+    settings = workflow.config_settings
+    sources = {}
+    for path in settings.configfiles:
+        for key in load_configfile(path) or {}:
+            sources[str(key)] = f"--configfile {path}"
+    for key, value in settings.config.items():
+        sources[str(key)] = f"--config {key}={value}"
+    return sources
+
+
+def _load_settings_and_cases():
+    """Validate everything a run reads; stop with one readable message listing every problem."""
+    try:
+        settings = load_workflow_config(
+            config, root=WORKFLOW_ROOT, sources=_command_line_sources()
+        )
+    except ConfigError as exc:
+        raise WorkflowError(f"{exc}\nNothing was run.") from None
+    cases, problems = {}, []
+    for name in settings["cases"]:
+        try:
+            cases[name] = load_case(
+                WORKFLOW_ROOT / "data" / "cases" / f"{name}.yaml", root=WORKFLOW_ROOT
+            )
+        except ConfigError as exc:
+            problems.append(str(exc))
+    if problems:
+        raise WorkflowError("\n".join(problems) + "\nNothing was run.")
+    return settings, cases
+
+
+# Our validator first: its messages name the file, key, bad value and what is allowed; then
+# Snakemake's own schema validation of the same settings (a second, independent reading).
+_settings, CASES = _load_settings_and_cases()
+config.update(_settings)
+validate(config, "../schemas/config.schema.yaml")
+for _case in CASES.values():
+    validate(_case.as_dict(), "../schemas/case.schema.yaml")
 PROFILE = config["profile"]
 
 
@@ -38,6 +73,8 @@ def get_case_targets(case):
         f"results/{case}/fit/fit_setup.json",
         f"results/{case}/tables/table1_fit_coefficients.csv",
         f"results/{case}/tables/table1_fit_coefficients.md",
+        f"results/{case}/tables/table1_fit_quality.csv",
+        f"results/{case}/tables/table1_fit_quality.md",
         f"results/{case}/tables/table1_check.ok",
         f"results/{case}/tables/table2_parameters.csv",
         f"results/{case}/tables/table2_parameters.md",

@@ -1,0 +1,106 @@
+"""Shared fixtures: the repository's files, case data to mutate, and a temporary copy of the
+workflow in which tests may run ``snakemake`` without touching the checkout."""
+
+from __future__ import annotations
+
+import copy
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+
+#: What a copy of the workflow needs: the thin Snakefile, the rules/schemas/scripts/captions and
+#: the inputs. Not results/, logs/ or .snakemake/, so every copy starts from nothing.
+WORKFLOW_PARTS = ("Snakefile", "workflow", "data")
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    return REPO
+
+
+@pytest.fixture
+def paper_case_data() -> dict:
+    """A fresh, mutable copy of the paper's case file ``data/cases/paper.yaml``."""
+    with (REPO / "data" / "cases" / "paper.yaml").open() as handle:
+        return copy.deepcopy(yaml.safe_load(handle))
+
+
+@pytest.fixture
+def workflow_config_data() -> dict:
+    """A fresh, mutable copy of the workflow settings ``workflow/config.yaml``."""
+    with (REPO / "workflow" / "config.yaml").open() as handle:
+        return copy.deepcopy(yaml.safe_load(handle))
+
+
+@pytest.fixture
+def workflow_copy(tmp_path: Path) -> Path:
+    """A copy of the workflow (Snakefile, workflow/, data/) in a temporary directory."""
+    dest = tmp_path / "wf"
+    dest.mkdir()
+    ignore = shutil.ignore_patterns("__pycache__", ".snakemake", "*.pyc")
+    for part in WORKFLOW_PARTS:
+        src = REPO / part
+        if src.is_dir():
+            shutil.copytree(src, dest / part, ignore=ignore)
+        else:
+            shutil.copy2(src, dest / part)
+    return dest
+
+
+def run_snakemake(
+    workdir: Path,
+    *targets: str,
+    config: dict | None = None,
+    dry_run: bool = False,
+    extra: tuple[str, ...] = (),
+    timeout: float = 1800,
+) -> subprocess.CompletedProcess:
+    """Run ``snakemake <targets> --cores 1 --quiet progress rules`` in ``workdir``.
+
+    Targets come first on purpose: ``-q`` and ``--config`` take any number of values, so
+    ``snakemake -q all`` would read ``all`` as a quietness level, not as the target, and then
+    print nothing at all (not even errors). ``config`` becomes ``--config key=value ...``, last.
+    stdout and stderr are merged into ``.stdout`` for the test's assertions.
+    """
+    cmd = [sys.executable, "-m", "snakemake", *targets, "--cores", "1"]
+    cmd += ["--quiet", "progress", "rules", *extra]
+    if dry_run:
+        cmd.append("--dry-run")
+    if config:
+        cmd += ["--config", *(f"{k}={v}" for k, v in config.items())]
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run(
+        cmd,
+        cwd=workdir,
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        timeout=timeout,
+    )
+
+
+@pytest.fixture
+def snakemake():
+    """The :func:`run_snakemake` helper, as a fixture."""
+    return run_snakemake
+
+
+def _write_yaml(path: Path, data) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.fixture
+def write_yaml():
+    """``write_yaml(path, data) -> path``: dump ``data`` as YAML (parents created)."""
+    return _write_yaml

@@ -1,0 +1,476 @@
+"""Bad input is rejected before anything runs, with a message a user can act on.
+
+Every malformed case file or workflow setting must raise :class:`replicate.config.ConfigError`
+(a ``ValueError``) whose message names the FILE, the KEY, the BAD VALUE and WHAT IS ALLOWED. Most
+cases go straight through ``load_case`` / ``load_workflow_config`` (fast); the ``workflow`` ones
+drive ``snakemake`` in a temporary copy of the workflow and check that it stops before any job.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from replicate.config import ConfigError, load_case, load_workflow_config
+
+
+def set_key(data: dict, dotted: str, value) -> None:
+    *parents, last = dotted.split(".")
+    for part in parents:
+        data = data.setdefault(part, {})
+    data[last] = value
+
+
+def drop_key(data: dict, dotted: str) -> None:
+    *parents, last = dotted.split(".")
+    for part in parents:
+        data = data[part]
+    del data[last]
+
+
+def assert_names_everything(message: str, *parts: str) -> None:
+    for part in parts:
+        assert part in message, f"{part!r} missing from the message:\n{message}"
+
+
+# ---------------------------------------------------------------------------------------------
+# Control: the shipped files are valid (otherwise every rejection below would prove nothing).
+
+
+def test_paper_case_is_valid(repo_root):
+    case = load_case(repo_root / "data" / "cases" / "paper.yaml")
+    assert case.name == "paper"
+    assert all(math.isfinite(v) for v in case.parameters.values())
+
+
+def test_shipped_workflow_config_is_valid(repo_root):
+    settings = load_workflow_config(path=repo_root / "workflow" / "config.yaml")
+    assert settings["profile"] in {"paper", "ci"}
+    assert "paper" in settings["cases"]
+
+
+# ---------------------------------------------------------------------------------------------
+# Case files: one mutation of data/cases/paper.yaml each -> (key, bad value, what is allowed).
+
+BAD_CASES = [
+    pytest.param(
+        lambda d: set_key(d, "unstated.beta_deg.value", 95),
+        "unstated.beta_deg.value", "95", "must be < 90",
+        id="helix-angle-95-deg",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "unstated.beta_deg.value", 0.0),
+        "unstated.beta_deg.value", "0.0", "must be > 0",
+        id="helix-angle-zero",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "published_overrides.xi33", -0.05),
+        "published_overrides.xi33", "-0.05", "must be >= 0",
+        id="negative-mesh-damping",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "published_overrides.xi11", -0.02),
+        "published_overrides.xi11", "-0.02", "must be >= 0",
+        id="negative-axial-damping",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "published_overrides.k", 1.0),
+        "published_overrides.k", "1.0", "must be < 1",
+        id="stiffness-fluctuation-1",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "published_overrides.k33", 0),
+        "published_overrides.k33", "0", "must be > 0",
+        id="zero-mesh-stiffness",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "unstated.mu_p.value", 0),
+        "unstated.mu_p.value", "0", "must be > 0",
+        id="mass-ratio-zero",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "unstated.e_a.value", -0.1),
+        "unstated.e_a.value", "-0.1", "must be >= 0",
+        id="negative-error-amplitude",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "unstated.mu_g.reason", "guess"),
+        "unstated.mu_g.reason", "'guess'", "must have at least 10 characters",
+        id="reason-too-short",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "unstated.e_a.value", "large"),
+        "unstated.e_a.value", "'large'", "must be a number",
+        id="non-numeric-value",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "fit.half_widths.step", "1e-2"),
+        "fit.half_widths.step", "'1e-2'", "write it unquoted with a decimal point, e.g. 0.01",
+        id="number-read-as-text",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "unstated.phi.value", True),
+        "unstated.phi.value", "True", "must be a number",
+        id="boolean-for-number",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "unstated.f_z", 0.0),
+        "unstated.f_z", "0.0", "must be a mapping",
+        id="unstated-without-reason-mapping",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "backlash.system_b.coefficients", "measured"),
+        "backlash.system_b.coefficients", "'measured'", "must be one of 'published', 'fitted'",
+        id="unknown-coefficient-source",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "backlash.system_b.order", 4),
+        "backlash.system_b.order", "4", "must be one of 3, 5, 7, 9",
+        id="unknown-order-4",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "backlash.system_b.order", "7"),
+        "backlash.system_b.order", "'7'", "must be one of 3, 5, 7, 9",
+        id="order-as-text",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "unstated.mu_p.value", float("nan")),
+        "unstated.mu_p.value", "nan", "must be a finite number",
+        id="nan-value",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "published_overrides.f_m", float("inf")),
+        "published_overrides.f_m", "inf", "must be a finite number",
+        id="inf-value",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "fit.half_widths", {"start": 3.0, "stop": 2.0, "step": 0.05}),
+        "fit.half_widths.stop", "2.0", "must be >= fit.half_widths.start (3.0)",
+        id="half-widths-stop-below-start",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "fit.half_widths", {"start": 0.5, "stop": 2.0, "step": 0.05}),
+        "fit.half_widths.start", "0.5", "must be > 1",
+        id="half-width-inside-backlash",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "fit.half_widths", {"start": 1.5, "stop": 2.0, "step": 0}),
+        "fit.half_widths.step", "0", "must be > 0",
+        id="zero-half-width-step",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "fit.spacings", []),
+        "fit.spacings", "[]", "must have at least 1 item",
+        id="no-sample-spacings",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "fit.methods", ["discrete", "galerkin"]),
+        "fit.methods.1", "'galerkin'", "must be one of 'discrete', 'continuous'",
+        id="unknown-fit-method",
+    ),
+]
+
+
+@pytest.mark.parametrize(("mutate", "key", "bad_value", "allowed"), BAD_CASES)
+def test_bad_case_value_is_rejected(
+    tmp_path, paper_case_data, write_yaml, mutate, key, bad_value, allowed
+):
+    mutate(paper_case_data)
+    path = write_yaml(tmp_path / "bad_case.yaml", paper_case_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert isinstance(excinfo.value, ValueError)
+    assert_names_everything(
+        str(excinfo.value), str(path), f"key `{key}`", f"bad value {bad_value}", allowed
+    )
+
+
+def test_unknown_top_level_key(tmp_path, paper_case_data, write_yaml):
+    paper_case_data["sweeps"] = {"omega": [0.1, 3.0]}
+    path = write_yaml(tmp_path / "typo.yaml", paper_case_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(
+        str(excinfo.value),
+        str(path),
+        "unknown key(s) `sweeps`",
+        "at the top level",
+        "allowed at the top level are",
+        "backlash, description, fit",
+    )
+
+
+def test_unknown_nested_key_suggests_the_right_one(tmp_path, paper_case_data, write_yaml):
+    paper_case_data["backlash"]["system_b"]["ordr"] = 9
+    path = write_yaml(tmp_path / "typo.yaml", paper_case_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(
+        str(excinfo.value),
+        str(path),
+        "`backlash.system_b.ordr`",
+        "did you mean `order`?",
+        "allowed under `backlash.system_b` are coefficients, order",
+    )
+
+
+def test_unknown_published_parameter_override(tmp_path, paper_case_data, write_yaml):
+    paper_case_data["published_overrides"] = {"xi44": 0.1}
+    path = write_yaml(tmp_path / "typo.yaml", paper_case_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(
+        str(excinfo.value), str(path), "`published_overrides.xi44`", "xi11, xi22, xi33"
+    )
+
+
+@pytest.mark.parametrize(
+    ("dotted", "required_where"),
+    [
+        ("unstated.e_a", "required under `unstated` are beta_deg, mu_p"),
+        ("unstated.mu_p.reason", "required under `unstated.mu_p` are value, reason"),
+        ("description", "required at the top level are description, unstated"),
+    ],
+)
+def test_missing_required_key(tmp_path, paper_case_data, write_yaml, dotted, required_where):
+    drop_key(paper_case_data, dotted)
+    path = write_yaml(tmp_path / "incomplete.yaml", paper_case_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(
+        str(excinfo.value), str(path), f"missing required key(s) `{dotted}`", required_where
+    )
+
+
+def test_every_problem_is_listed_at_once(tmp_path, paper_case_data, write_yaml):
+    set_key(paper_case_data, "unstated.beta_deg.value", 95)
+    set_key(paper_case_data, "published_overrides.xi33", -1)
+    set_key(paper_case_data, "backlash.system_b.order", 4)
+    path = write_yaml(tmp_path / "many.yaml", paper_case_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    message = str(excinfo.value)
+    assert "(3 problems)" in message
+    assert_names_everything(
+        message, "unstated.beta_deg.value", "published_overrides.xi33", "backlash.system_b.order"
+    )
+
+
+def test_yaml_syntax_error_names_file_line_and_problem(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text(
+        'description: "broken"\n'
+        "unstated:\n"
+        "  beta_deg: {value: 15.0, reason: \"a reason that is long enough\"\n"
+        "  mu_p: {value: 0.25}\n"
+    )
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(
+        str(excinfo.value), str(path), "YAML syntax error", "line 4", "must be valid YAML", "mu_p"
+    )
+
+
+def test_key_given_twice_is_rejected(tmp_path, repo_root):
+    text = (repo_root / "data" / "cases" / "paper.yaml").read_text()
+    path = tmp_path / "twice.yaml"
+    path.write_text(text + "description: \"a second description\"\n")
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(
+        str(excinfo.value), str(path), "key 'description' is given twice", "give each key once"
+    )
+
+
+def test_case_file_that_is_not_a_mapping(tmp_path):
+    path = tmp_path / "list.yaml"
+    path.write_text("- beta_deg\n- 15\n")
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(
+        str(excinfo.value), str(path), "key `<top level>`", "['beta_deg', 15]", "must be a mapping"
+    )
+
+
+def test_missing_case_file(tmp_path):
+    path = tmp_path / "absent.yaml"
+    with pytest.raises(ConfigError, match="file not found") as excinfo:
+        load_case(path)
+    assert str(path) in str(excinfo.value)
+
+
+# ---------------------------------------------------------------------------------------------
+# Workflow settings (workflow/config.yaml).
+
+BAD_CONFIGS = [
+    pytest.param(
+        lambda d: set_key(d, "profile", "fast"),
+        "profile", "'fast'", "must be one of 'paper', 'ci'",
+        id="unknown-profile",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "cases", ["paper", "ghost"]),
+        "cases", "'ghost'", "each case must be a file data/cases/<name>.yaml",
+        id="case-without-file",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "cases", []),
+        "cases", "[]", "must have at least 1 item",
+        id="no-cases",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "cases", "paper"),
+        "cases", "'paper'", "must be a list (for a single item write [paper])",
+        id="cases-not-a-list",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "cases", ["paper", "paper"]),
+        "cases", "['paper', 'paper']", "must not repeat items",
+        id="case-listed-twice",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "cases", ["../paper"]),
+        "cases.0", "'../paper'", "must match the pattern",
+        id="case-name-with-path",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "profiles.ci.description", 3),
+        "profiles.ci.description", "3", "must be text",
+        id="profile-description-not-text",
+    ),
+]
+
+
+@pytest.mark.parametrize(("mutate", "key", "bad_value", "allowed"), BAD_CONFIGS)
+def test_bad_workflow_setting_is_rejected(
+    tmp_path, workflow_config_data, write_yaml, mutate, key, bad_value, allowed
+):
+    mutate(workflow_config_data)
+    path = write_yaml(tmp_path / "config.yaml", workflow_config_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_workflow_config(path=path)
+    assert isinstance(excinfo.value, ValueError)
+    assert_names_everything(
+        str(excinfo.value), str(path), f"key `{key}`", f"bad value {bad_value}", allowed
+    )
+
+
+def test_unknown_workflow_setting_suggests_the_right_one(tmp_path, workflow_config_data, write_yaml):
+    workflow_config_data["profil"] = "ci"
+    path = write_yaml(tmp_path / "config.yaml", workflow_config_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_workflow_config(path=path)
+    assert_names_everything(
+        str(excinfo.value), str(path), "`profil`", "did you mean `profile`?", "cases, profile"
+    )
+
+
+def test_missing_workflow_setting(tmp_path, workflow_config_data, write_yaml):
+    del workflow_config_data["profile"]
+    path = write_yaml(tmp_path / "config.yaml", workflow_config_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_workflow_config(path=path)
+    assert_names_everything(
+        str(excinfo.value), str(path), "missing required key(s) `profile`", "cases, profile"
+    )
+
+
+def test_command_line_value_is_blamed_on_the_command_line(workflow_config_data):
+    workflow_config_data["profile"] = "draft"
+    with pytest.raises(ConfigError) as excinfo:
+        load_workflow_config(
+            data=workflow_config_data, sources={"profile": "--config profile=draft"}
+        )
+    message = str(excinfo.value)
+    assert_names_everything(
+        message, "--config profile=draft: key `profile`", "'draft'", "'paper', 'ci'"
+    )
+    assert "config.yaml" not in message
+
+
+# ---------------------------------------------------------------------------------------------
+# Through Snakemake: the workflow stops at parse time, before any job, with the same message.
+
+
+def assert_stopped_before_any_job(result, workflow_dir, *parts: str) -> None:
+    output = result.stdout
+    assert result.returncode != 0, output
+    assert_names_everything(output, *parts)
+    assert "Nothing was run" in output or "YAML syntax error" in output, output
+    produced = [p for p in (workflow_dir / "results").rglob("*") if p.is_file()]
+    assert produced == [], produced
+    assert not (workflow_dir / "logs").exists()
+    assert "Traceback (most recent call last)" not in output, output
+
+
+@pytest.mark.workflow
+def test_snakemake_rejects_bad_case_file(workflow_copy, paper_case_data, write_yaml, snakemake):
+    set_key(paper_case_data, "unstated.beta_deg.value", 95)
+    set_key(paper_case_data, "published_overrides.xi33", -0.05)
+    case_file = write_yaml(workflow_copy / "data" / "cases" / "paper.yaml", paper_case_data)
+    # A real run, not a dry run: nothing may be built.
+    result = snakemake(workflow_copy, "all")
+    assert_stopped_before_any_job(
+        result,
+        workflow_copy,
+        str(case_file),
+        "key `unstated.beta_deg.value` has bad value 95: must be < 90",
+        "key `published_overrides.xi33` has bad value -0.05: must be >= 0",
+    )
+
+
+@pytest.mark.workflow
+def test_snakemake_rejects_bad_profile_on_command_line(workflow_copy, snakemake):
+    result = snakemake(workflow_copy, "all", config={"profile": "fast"})
+    assert_stopped_before_any_job(
+        result,
+        workflow_copy,
+        "--config profile=fast",
+        "key `profile` has bad value 'fast': must be one of 'paper', 'ci'",
+    )
+
+
+@pytest.mark.workflow
+def test_snakemake_rejects_case_without_file(workflow_copy, snakemake):
+    result = snakemake(workflow_copy, dry_run=True, config={"cases": "[paper,ghost]"})
+    assert_stopped_before_any_job(
+        result,
+        workflow_copy,
+        "--config cases=",
+        "key `cases` has bad value 'ghost'",
+        str(workflow_copy / "data" / "cases" / "ghost.yaml"),
+        "available cases are paper",
+    )
+
+
+@pytest.mark.workflow
+def test_snakemake_rejects_bad_case_among_good_ones(workflow_copy, paper_case_data, write_yaml,
+                                                    snakemake):
+    set_key(paper_case_data, "backlash.system_b.coefficients", "measured")
+    bad = write_yaml(workflow_copy / "data" / "cases" / "variant.yaml", paper_case_data)
+    result = snakemake(workflow_copy, "all", config={"cases": "[paper,variant]"})
+    assert_stopped_before_any_job(
+        result,
+        workflow_copy,
+        str(bad),
+        "key `backlash.system_b.coefficients` has bad value 'measured'",
+        "must be one of 'published', 'fitted'",
+    )
+
+
+@pytest.mark.workflow
+def test_snakemake_rejects_broken_workflow_config(workflow_copy, snakemake):
+    config_file = workflow_copy / "workflow" / "config.yaml"
+    config_file.write_text("cases: [paper\nprofile: ci\n")
+    result = snakemake(workflow_copy, dry_run=True)
+    assert_stopped_before_any_job(
+        result, workflow_copy, str(config_file), "YAML syntax error", "line 2", "valid YAML"
+    )
+
+
+@pytest.mark.workflow
+def test_snakemake_accepts_the_unmodified_copy(workflow_copy, snakemake):
+    """Control for the rejections above: the same copy, unmodified, plans its jobs."""
+    result = snakemake(workflow_copy, dry_run=True, config={"profile": "ci"})
+    assert result.returncode == 0, result.stdout
