@@ -1,0 +1,80 @@
+"""A new study case is only a new file: no rule is edited.
+
+In a temporary copy of the workflow, a case file with a different helix angle, transmission-error
+amplitude and mesh damping is added to ``data/cases/``, selected with ``--config cases=[...]``,
+and its Table 2 and backlash figure are built. Table 2 must carry the new values; the published
+values it lists are compared with ``data/published/parameters.yaml``, read here.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+
+import pandas as pd
+import pytest
+import yaml
+
+NEW_CASE = "steep_helix"
+NEW_VALUES = {
+    "beta_deg": (25.0, "Steeper helix than the paper's case, to show a case is only a file"),
+    "e_a": (0.05, "Half the paper-case transmission-error amplitude, for the same reason"),
+}
+NEW_OVERRIDE = ("xi33", 0.08)
+
+
+def tree_digest(root) -> dict[str, str]:
+    return {
+        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file() and "__pycache__" not in p.parts
+    }
+
+
+@pytest.mark.workflow
+def test_new_case_is_only_a_file(workflow_copy, repo_root, paper_case_data, write_yaml, snakemake):
+    rules_before = tree_digest(workflow_copy / "workflow")
+    snakefile_before = (workflow_copy / "Snakefile").read_bytes()
+
+    case = copy.deepcopy(paper_case_data)
+    case["description"] = "Variant of the paper's case: steeper helix, smaller error amplitude"
+    for name, (value, reason) in NEW_VALUES.items():
+        case["unstated"][name] = {"value": value, "reason": reason}
+    case["published_overrides"] = {NEW_OVERRIDE[0]: NEW_OVERRIDE[1]}
+    write_yaml(workflow_copy / "data" / "cases" / f"{NEW_CASE}.yaml", case)
+
+    table2 = f"results/{NEW_CASE}/tables/table2_parameters.csv"
+    figure = f"results/{NEW_CASE}/figures/backlash_functions.png"
+    result = snakemake(
+        workflow_copy, table2, figure, config={"cases": f"[{NEW_CASE}]", "profile": "ci"}
+    )
+    assert result.returncode == 0, result.stdout
+
+    # No rule, script, schema or Snakefile was touched to get there.
+    assert tree_digest(workflow_copy / "workflow") == rules_before
+    assert (workflow_copy / "Snakefile").read_bytes() == snakefile_before
+    # Only the new case was built.
+    assert not (workflow_copy / "results" / "paper").exists()
+
+    png = (workflow_copy / figure).read_bytes()
+    assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 10_000
+
+    table = pd.read_csv(workflow_copy / table2).set_index("name")
+    for name, (value, reason) in NEW_VALUES.items():
+        assert table.loc[name, "group"] == "unstated"
+        assert table.loc[name, "value_used"] == value
+        assert table.loc[name, "reason"] == reason
+
+    with (repo_root / "data" / "published" / "parameters.yaml").open() as handle:
+        published = yaml.safe_load(handle)["parameters"]
+    for name, entry in published.items():
+        row = table.loc[name]
+        assert row["group"] == "published"
+        assert row["paper_value"] == entry["value"]
+        expected = NEW_OVERRIDE[1] if name == NEW_OVERRIDE[0] else entry["value"]
+        assert row["value_used"] == expected, name
+        assert bool(row["overridden"]) == (name == NEW_OVERRIDE[0]), name
+    # The unchanged unstated parameters keep the paper case's values.
+    for name, entry in paper_case_data["unstated"].items():
+        if name not in NEW_VALUES:
+            assert table.loc[name, "value_used"] == entry["value"], name
