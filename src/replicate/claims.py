@@ -1,0 +1,289 @@
+"""The paper's claims as executable predicates over the comparative summary table.
+
+``data/published/claims.yaml`` lists each claim (restated in our words, with its section) and a
+predicate: comparisons ``left op factor * right + offset`` of summary metrics
+(:mod:`replicate.summary`) combined with ``all``/``any``, evaluated on one or more sweeps
+(*branches*) with the quantifier ``any`` or ``all``. The verdict is
+
+* ``HOLDS`` -- the predicate is true (on some/every branch, as the quantifier says);
+* ``DOES NOT HOLD`` -- it is false on every evaluable branch (``any``) or on some branch (``all``);
+* ``NOT EVALUABLE`` -- a number it needs is missing, more than ``max_unclassified_fraction`` of a
+  sweep it reads is unresolved or failed, or the claim has no predicate (``not_evaluable`` says
+  why).
+
+A claim that does not hold is a scientific result, not a failure: nothing here raises for it.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import operator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import pandas as pd
+
+from replicate import io
+from replicate.config import load_schema, load_yaml, validate, workflow_root
+from replicate.summary import CONTINUATION, CROSS, METRICS, lookup, read_summary
+
+log = logging.getLogger("replicate")
+
+HOLDS, FAILS, NOT_EVALUABLE = "HOLDS", "DOES NOT HOLD", "NOT EVALUABLE"
+VERDICTS = (HOLDS, FAILS, NOT_EVALUABLE)
+_OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge}
+
+
+@dataclass(frozen=True)
+class Claim:
+    id: str
+    section: str
+    claim: str
+    predicate: Mapping[str, Any] | None
+    branches: tuple[str, ...] = ()
+    quantifier: str = "all"
+    tolerance: str = ""
+    not_evaluable: str = ""
+
+
+@dataclass(frozen=True)
+class ClaimSet:
+    claims: tuple[Claim, ...]
+    max_unclassified_fraction: float
+    source: str
+
+
+def load_claims(path: str | Path | None = None, root: str | Path | None = None) -> ClaimSet:
+    """Read and validate ``data/published/claims.yaml`` (default path under ``root``).
+
+    Besides the schema, every metric a predicate names must be a summary metric, and ids unique.
+    """
+    path = Path(path) if path else workflow_root(root) / "data" / "published" / "claims.yaml"
+    data = load_yaml(path)
+    validate(data, load_schema("claims", root), path)
+    claims, seen = [], set()
+    for raw in data["claims"]:
+        if raw["id"] in seen:
+            raise ValueError(f"{path}: claim id `{raw['id']}` is repeated; ids must be unique")
+        seen.add(raw["id"])
+        for term in _terms(raw.get("predicate")):
+            if "metric" in term and term["metric"] not in METRICS:
+                raise ValueError(
+                    f"{path}: claim `{raw['id']}` names metric {term['metric']!r}, which the summary "
+                    f"does not report; known metrics are {', '.join(METRICS)}"
+                )
+        claims.append(
+            Claim(
+                id=raw["id"],
+                section=raw["section"],
+                claim=" ".join(raw["claim"].split()),
+                predicate=raw.get("predicate"),
+                branches=tuple(raw.get("branches", ())),
+                quantifier=raw.get("quantifier", "all"),
+                tolerance=" ".join(raw.get("tolerance", "").split()),
+                not_evaluable=" ".join(raw.get("not_evaluable", "").split()),
+            )
+        )
+    settings = data["settings"]
+    return ClaimSet(tuple(claims), float(settings["max_unclassified_fraction"]), data["source"])
+
+
+def _terms(predicate):
+    if predicate is None:
+        return
+    if "all" in predicate or "any" in predicate:
+        for p in predicate.get("all", predicate.get("any", [])):
+            yield from _terms(p)
+    else:
+        yield predicate["left"]
+        yield predicate["right"]
+
+
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class BranchResult:
+    branch: str
+    verdict: str
+    checks: list[str] = field(default_factory=list)
+    numbers: dict[str, float] = field(default_factory=dict)
+    reason: str = ""
+
+
+@dataclass
+class ClaimResult:
+    claim: Claim
+    verdict: str
+    branches: list[BranchResult]
+    reason: str = ""
+
+    def as_dict(self) -> dict:
+        return {
+            "id": self.claim.id,
+            "section": self.claim.section,
+            "claim": self.claim.claim,
+            "tolerance": self.claim.tolerance,
+            "quantifier": self.claim.quantifier,
+            "verdict": self.verdict,
+            "reason": self.reason,
+            "branches": [
+                {
+                    "branch": b.branch,
+                    "verdict": b.verdict,
+                    "checks": b.checks,
+                    "numbers": {k: (v if math.isfinite(v) else None) for k, v in b.numbers.items()},
+                    "reason": b.reason,
+                }
+                for b in self.branches
+            ],
+        }
+
+
+def _term_value(term, branch, table, numbers) -> tuple[float, str]:
+    if "value" in term:
+        return float(term["value"]), f"{term['value']:g}"
+    br = term.get("branch", branch)
+    value = lookup(table, term["system"], br, term["metric"])
+    name = f"{term['system']}.{term['metric']}[{br}]"
+    numbers[name] = value
+    return value, f"{name} = {_num(value)}"
+
+
+def _num(value: float) -> str:
+    return "missing" if not math.isfinite(value) else f"{value:.4g}"
+
+
+def _evaluate(predicate, branch, table, checks, numbers) -> bool | None:
+    """True/False, or None when a number is missing."""
+    if "all" in predicate or "any" in predicate:
+        parts = [_evaluate(p, branch, table, checks, numbers) for p in predicate.get("all", predicate.get("any", []))]
+        if "all" in predicate:
+            if any(p is False for p in parts):
+                return False
+            return None if any(p is None for p in parts) else True
+        if any(p is True for p in parts):
+            return True
+        return None if any(p is None for p in parts) else False
+    left, ltext = _term_value(predicate["left"], branch, table, numbers)
+    right, rtext = _term_value(predicate["right"], branch, table, numbers)
+    factor, offset = float(predicate.get("factor", 1.0)), float(predicate.get("offset", 0.0))
+    bound = factor * right + offset
+    rhs = rtext
+    if factor != 1.0:
+        rhs = f"{factor:g} * ({rhs})"
+    if offset != 0.0:
+        rhs = f"{rhs} + {offset:g}"
+    if factor != 1.0 or offset != 0.0:
+        rhs = f"{rhs} = {_num(bound)}"
+    if not (math.isfinite(left) and math.isfinite(bound)):
+        checks.append(f"{ltext} {predicate['op']} {rhs}: not evaluable (missing number)")
+        return None
+    ok = bool(_OPS[predicate["op"]](left, bound))
+    checks.append(f"{ltext} {predicate['op']} {rhs}: {'true' if ok else 'false'}")
+    return ok
+
+
+def _systems(predicate) -> set[str]:
+    out = set()
+    for term in _terms(predicate):
+        if "system" in term:
+            out |= {"A", "B"} if term["system"] == CROSS else {term["system"]}
+    return out
+
+
+def _unclassified(table, systems, branch, limit) -> str:
+    """Reason the branch is too poorly classified to judge, or ''."""
+    sweeps = ("up", "down") if branch == CONTINUATION else (branch,)
+    for system in sorted(systems):
+        for sweep in sweeps:
+            value = lookup(table, system, sweep, "fraction_unclassified")
+            if math.isfinite(value) and value > limit:
+                return (
+                    f"System {system}, {sweep} sweep: {value:.3g} of the range is unresolved or failed "
+                    f"(more than {limit:g})"
+                )
+    return ""
+
+
+def evaluate_claim(claim: Claim, table: pd.DataFrame, max_unclassified_fraction: float) -> ClaimResult:
+    """Verdict of one claim on a summary long table (:func:`replicate.summary.read_summary`)."""
+    if claim.predicate is None:
+        return ClaimResult(claim, NOT_EVALUABLE, [], reason=claim.not_evaluable)
+    results = []
+    systems = _systems(claim.predicate)
+    for branch in claim.branches:
+        res = BranchResult(branch, NOT_EVALUABLE)
+        value = _evaluate(claim.predicate, branch, table, res.checks, res.numbers)
+        poor = _unclassified(table, systems, branch, max_unclassified_fraction)
+        if poor:
+            res.reason = poor
+        elif value is None:
+            res.reason = "a number the predicate needs is missing for this sweep"
+        else:
+            res.verdict = HOLDS if value else FAILS
+        results.append(res)
+    verdicts = [r.verdict for r in results]
+    if claim.quantifier == "any":
+        verdict = HOLDS if HOLDS in verdicts else FAILS if FAILS in verdicts else NOT_EVALUABLE
+    else:
+        verdict = FAILS if FAILS in verdicts else HOLDS if verdicts and all(v == HOLDS for v in verdicts) else NOT_EVALUABLE
+    reason = "; ".join(r.reason for r in results if r.reason) if verdict == NOT_EVALUABLE else ""
+    return ClaimResult(claim, verdict, results, reason)
+
+
+def evaluate(claims: ClaimSet, table: pd.DataFrame) -> list[ClaimResult]:
+    """Verdicts of every claim."""
+    return [evaluate_claim(c, table, claims.max_unclassified_fraction) for c in claims.claims]
+
+
+def verdict_table(results: Sequence[ClaimResult]) -> pd.DataFrame:
+    return pd.DataFrame(
+        [(r.claim.id, r.claim.section, r.verdict) for r in results], columns=["claim", "section", "verdict"]
+    )
+
+
+def markdown(results: Sequence[ClaimResult], title: str) -> str:
+    counts = {v: sum(r.verdict == v for r in results) for v in VERDICTS}
+    lines = [
+        f"# {title}",
+        "",
+        ", ".join(f"{v}: {n}" for v, n in counts.items()),
+        "",
+        "Each claim is restated in our words; its predicate and tolerance are ours "
+        "(`data/published/claims.yaml`), the numbers come from `tables/comparison_summary.csv`.",
+        "",
+        "| claim | section | verdict |",
+        "|---|---|---|",
+    ]
+    lines += [f"| `{r.claim.id}` | {r.claim.section} | **{r.verdict}** |" for r in results]
+    for r in results:
+        lines += ["", f"## `{r.claim.id}`: {r.verdict}", "", f"*{r.claim.section}* -- {r.claim.claim}", ""]
+        if r.claim.tolerance:
+            lines.append(f"Tolerance: {r.claim.tolerance} (quantifier over sweeps: {r.claim.quantifier}).")
+        if r.reason:
+            lines.append(f"Not evaluable: {r.reason}.")
+        for b in r.branches:
+            lines.append(f"- {b.branch} sweep: **{b.verdict}**" + (f" ({b.reason})" if b.reason else ""))
+            lines += [f"  - {c}" for c in b.checks]
+    return "\n".join(lines) + "\n"
+
+
+def write_report(summary_csv, md_path, json_path, title: str, claims_path=None, root=None) -> list[ClaimResult]:
+    """Evaluate the claims on a summary CSV and write the Markdown and JSON claims report."""
+    claims = load_claims(claims_path, root)
+    results = evaluate(claims, read_summary(summary_csv))
+    for r in results:
+        log.info("%s: %s", r.claim.id, r.verdict)
+    io.write_text(md_path, markdown(results, title))
+    io.write_json(
+        json_path,
+        {
+            "source": claims.source,
+            "max_unclassified_fraction": claims.max_unclassified_fraction,
+            "claims": [r.as_dict() for r in results],
+        },
+    )
+    return results
