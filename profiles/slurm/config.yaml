@@ -1,0 +1,28 @@
+# Snakemake (>= 9) profile for running this workflow on a SLURM cluster with
+# snakemake-executor-plugin-slurm (pinned in requirements.txt). Use from the repository root:
+#   snakemake --profile profiles/slurm --config profile=paper
+# Site-specific settings go on the command line (or in a copy of this file), e.g.
+#   --default-resources slurm_account=<account> slurm_partition=<partition>
+# and, on clusters without an accounting database (sacct unusable), --slurm-status-command squeue
+# (needs MinJobAge well above 120 s in slurm.conf).
+executor: slurm
+# At most this many SLURM jobs queued or running at once.
+jobs: 50
+# Outputs written on a compute node can take a while to appear on the submit host's shared
+# file system; only a missing file makes Snakemake wait, so this costs nothing when all is well.
+latency-wait: 60
+# An interrupted run leaves incomplete outputs; rebuild them instead of stopping.
+rerun-incomplete: true
+# Resubmit a failed job once (e.g. a node lost mid-job); a real error fails twice and stops.
+retries: 1
+printshellcmds: true
+# Every rule gets these unless it asks for more in its `resources:`/`threads:` or below.
+# cpus_per_task defaults to the rule's threads. runtime is in minutes.
+default-resources:
+  runtime: 15
+  mem_mb: 1000
+# Heavier rules: the parameter-sweep chunks run numba kernels over many trajectories.
+set-resources:
+  sweep_chunk:
+    runtime: 60
+    mem_mb: 2000
