@@ -1,0 +1,43 @@
+# Table 1 (fit coefficients against the printed digits, fit quality) and Table 2 (parameters).
+
+
+rule table1:
+    input:
+        case=get_case_file,
+        parameters="data/published/parameters.yaml",
+        table1="data/published/table1_coefficients.csv",
+        adopted="data/published/adopted_polynomial.csv",
+        setup="results/{case}/fit/fit_setup.json",
+    output:
+        csv="results/{case}/tables/table1_fit_coefficients.csv",
+        md="results/{case}/tables/table1_fit_coefficients.md",
+        quality_csv="results/{case}/tables/table1_fit_quality.csv",
+        quality_md="results/{case}/tables/table1_fit_quality.md",
+    log:
+        "logs/{case}/table1.log",
+    script:
+        "../scripts/table1.py"
+
+
+rule table1_check:
+    input:
+        table="results/{case}/tables/table1_fit_coefficients.csv",
+    output:
+        ok="results/{case}/tables/table1_check.ok",
+    log:
+        "logs/{case}/table1_check.log",
+    script:
+        "../scripts/table1_check.py"
+
+
+rule table2:
+    input:
+        case=get_case_file,
+        parameters="data/published/parameters.yaml",
+    output:
+        csv="results/{case}/tables/table2_parameters.csv",
+        md="results/{case}/tables/table2_parameters.md",
+    log:
+        "logs/{case}/table2.log",
+    script:
+        "../scripts/table2.py"
