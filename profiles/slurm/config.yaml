@@ -16,13 +16,14 @@ rerun-incomplete: true
 # Resubmit a failed job once (e.g. a node lost mid-job); a real error fails twice and stops.
 retries: 1
 printshellcmds: true
-# Every rule gets these unless it asks for more in its `resources:`/`threads:` or below.
-# cpus_per_task defaults to the rule's threads. runtime is in minutes.
+# Every rule gets these unless it declares its own `resources:` (the sweep rules do: runtime,
+# mem_mb) or is overridden below. cpus_per_task defaults to the rule's `threads`; runtime is in
+# minutes, mem_mb in MB.
 default-resources:
   runtime: 15
   mem_mb: 1000
-# Heavier rules: the parameter-sweep chunks run numba kernels over many trajectories.
-set-resources:
-  sweep_chunk:
-    runtime: 60
-    mem_mb: 2000
+# Per-rule overrides for a site or a finer resolution, e.g.
+# set-resources:
+#   sweep_independent_chunk:
+#     runtime: 240
+#     mem_mb: 2000

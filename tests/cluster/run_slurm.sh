@@ -17,7 +17,8 @@ set -euo pipefail
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 REPO=${REPO:-$(cd "$HERE/../.." && pwd)}
 SNAKEMAKE=${SNAKEMAKE:-$(command -v snakemake || echo /work/venv/bin/snakemake)}
-# The rule whose jobs are the parameter-sweep chunks; they must all be SLURM jobs.
+# The rule(s) (space-separated) whose jobs are the parameter-sweep chunks: each must have at
+# least one job in the run, and all of them must be SLURM jobs.
 CHUNK_RULE=${CHUNK_RULE:-}
 TARGETS=${TARGETS:-all}
 WORKFLOW_PROFILE=${WORKFLOW_PROFILE:-ci}
@@ -28,6 +29,7 @@ STATUS_INIT_SECONDS=${STATUS_INIT_SECONDS:-5}
 SLURMCTLD_PORT=${SLURMCTLD_PORT:-6817}
 SLURMD_PORT=${SLURMD_PORT:-6818}
 KEEP_WORKDIR=${KEEP_WORKDIR:-0}
+read -r -a TARGET_LIST <<<"$TARGETS"
 
 T0=$SECONDS
 phase() { printf '[run_slurm %4ds] %s\n' "$((SECONDS - T0))" "$*"; }
@@ -210,7 +212,7 @@ set +e
 (
     cd "$WORK/slurm"
     # Each copy imports its own package source (and keeps its own numba cache).
-    PYTHONPATH=$WORK/slurm/src${PYTHONPATH:+:$PYTHONPATH} "$SNAKEMAKE" $TARGETS \
+    PYTHONPATH=$WORK/slurm/src${PYTHONPATH:+:$PYTHONPATH} "$SNAKEMAKE" "${TARGET_LIST[@]}" \
         --profile profiles/slurm --config profile="$WORKFLOW_PROFILE" \
         --slurm-status-command squeue --slurm-no-account \
         --slurm-init-seconds-before-status-checks "$STATUS_INIT_SECONDS" \
@@ -282,10 +284,9 @@ for job, rule in sorted(rule_of.items(), key=lambda kv: int(kv[0])):
         problems.append(f"no SLURM log file for job {slurm_id} (rule {rule})")
     per_rule_slurm[rule] += 1
 
-chunk = os.environ.get("CHUNK_RULE", "")
-if chunk:
+for chunk in os.environ.get("CHUNK_RULE", "").split():
     if per_rule[chunk] == 0:
-        problems.append(f"CHUNK_RULE={chunk} had no jobs in this run")
+        problems.append(f"CHUNK_RULE {chunk} had no jobs in this run")
     elif per_rule_slurm[chunk] != per_rule[chunk]:
         problems.append(f"only {per_rule_slurm[chunk]} of {per_rule[chunk]} {chunk} jobs ran on SLURM")
 
@@ -306,7 +307,7 @@ set +e
 (
     cd "$WORK/local"
     PYTHONPATH=$WORK/local/src${PYTHONPATH:+:$PYTHONPATH} "$SNAKEMAKE" \
-        $TARGETS -c"$LOCAL_CORES" --config profile="$WORKFLOW_PROFILE"
+        "${TARGET_LIST[@]}" -c"$LOCAL_CORES" --config profile="$WORKFLOW_PROFILE"
 ) >"$WORK/local_run.log" 2>&1
 rc=$?
 set -e
