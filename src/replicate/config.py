@@ -331,14 +331,22 @@ def _case_cross_checks(data: Mapping, path: Path) -> list[str]:
     return leaves
 
 
-def load_case(path: str | Path, root: str | Path | None = None) -> Case:
+def load_case(
+    path: str | Path,
+    root: str | Path | None = None,
+    *,
+    data: Mapping | None = None,
+    name: str | None = None,
+) -> Case:
     """Load, validate and freeze the case file at ``path``.
 
     ``root`` is the workflow directory whose schemas and published data apply (default: this
-    checkout). Raises :class:`ConfigError` listing every problem of the file.
+    checkout). Raises :class:`ConfigError` listing every problem of the file. ``data`` (the
+    file's content, already read) and ``name`` (default: the file stem) serve derived cases such
+    as the robustness variants, whose file is written by a rule from the same data.
     """
     path = Path(path)
-    data = load_yaml(path)
+    data = load_yaml(path) if data is None else _thaw(data)
     schema = load_schema("case", root)
     validate(data, schema, path, what="study case")
     data = fill_defaults(data, schema)
@@ -348,7 +356,7 @@ def load_case(path: str | Path, root: str | Path | None = None) -> Case:
     parameters.update({k: float(v) for k, v in data["published_overrides"].items()})
     parameters.update({k: float(v["value"]) for k, v in data["unstated"].items()})
     return Case(
-        name=path.stem,
+        name=path.stem if name is None else name,
         path=path,
         parameters=MappingProxyType(parameters),
         settings=_freeze(data),

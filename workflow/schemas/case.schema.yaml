@@ -143,3 +143,74 @@ properties:
           period_rtol: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.001}
           zero_band: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.005}
           sigma_factor: {type: number, exclusiveMinimum: 0, default: 2.0}
+  summary:
+    description: >-
+      Thresholds of the comparative summary's definitions (src/replicate/summary.py: jumps,
+      runs, contact loss, grazing); all ours, the paper defines none.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      jump_threshold:
+        description: a jump is an envelope change (largest local maximum of X5) beyond this many b
+        type: number
+        exclusiveMinimum: 0
+        default: 0.2
+      min_run_points:
+        description: consecutive points a regime must last to count in onsets and routes
+        type: integer
+        minimum: 1
+        default: 2
+      contact_loss_threshold:
+        description: an attractor loses contact if its contact_loss_fraction exceeds this
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        default: 0.001
+      grazing_window:
+        description: a jump within this many points of a contact-loss onset is grazing-related
+        type: integer
+        minimum: 0
+        default: 2
+  diagnostics:
+    description: >-
+      Extra frequencies (besides the points picked automatically, one per motion class) at which
+      the diagnostics figures (time history, phase portrait, Poincare section, spectrum) are drawn
+      for both systems.
+    type: array
+    uniqueItems: true
+    items: {type: number, exclusiveMinimum: 0}
+    default: []
+  robustness:
+    description: >-
+      Sensitivity of the claim verdicts to what the paper leaves unstated: each listed value
+      becomes a variant case (the case with that one value changed, or, for `orders`, System B
+      with this workflow's fitted polynomial of that order) swept through the same rules at the
+      profile's reduced robustness resolution.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      design:
+        description: "`one_at_a_time`: change one setting per variant; `full`: every combination"
+        enum: [one_at_a_time, full]
+        default: one_at_a_time
+      parameters:
+        description: values of unstated parameters to try (the case's own value is the reference)
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          e_a: {type: array, uniqueItems: true, items: {type: number, minimum: 0}}
+          f_a: {type: array, uniqueItems: true, items: {type: number, minimum: 0}}
+          phi: {type: array, uniqueItems: true, items: {type: number}}
+          beta_deg:
+            type: array
+            uniqueItems: true
+            items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
+      orders:
+        description: System B variants with the fitted odd polynomial of these orders
+        type: array
+        uniqueItems: true
+        items: {enum: [3, 5, 7, 9]}
+        default: []
