@@ -188,3 +188,85 @@ def test_report_files(tmp_path):
     assert verdicts["B_physically_consistent"] == C.NOT_EVALUABLE
     text = (tmp_path / "r.md").read_text()
     assert "## `B_larger_period1`: HOLDS" in text
+
+
+# ------------------------------------------------------------------ robustness variants and table
+
+
+def _case_with_robustness(tmp_path, robustness):
+    from replicate.config import load_case
+
+    data = yaml.safe_load((REPO_ROOT / "data" / "cases" / "paper.yaml").read_text())
+    data["robustness"] = robustness
+    path = tmp_path / "data" / "cases" / "paper.yaml"
+    path.parent.mkdir(parents=True)
+    path.write_text(yaml.safe_dump(data))
+    return load_case(path, root=REPO_ROOT)
+
+
+def test_variants_one_at_a_time_and_full(tmp_path):
+    from replicate import robustness as R
+
+    case = _case_with_robustness(
+        tmp_path, {"parameters": {"e_a": [0.05, 0.1, 0.2], "phi": [1.0]}, "orders": [5, 7]}
+    )
+    assert case.parameters["e_a"] == 0.1  # the case's own value is the reference, not a variant
+    names = [v.name for v in R.variants(case)]
+    assert names == ["reference", "e_a=0.05", "e_a=0.2", "phi=1", "order=5", "order=7"]
+    assert [v.name for v in R.variants(case, "first")] == ["reference", "e_a=0.05", "phi=1", "order=5"]
+    full = _case_with_robustness(tmp_path / "f", {"design": "full", "parameters": {"e_a": [0.05, 0.1], "phi": [0.0, 1.0]}})
+    # e_a in {0.05, 0.1} x phi in {0, 1}, minus the all-reference combination (0.1, 0)
+    assert [v.name for v in R.variants(full)] == ["reference", "e_a=0.05", "e_a=0.05,phi=1", "phi=1"]
+    with pytest.raises(ValueError, match="`subset` must be 'all' or 'first', got 'some'"):
+        R.variants(case, "some")
+
+
+def test_variant_case_is_a_valid_case_with_one_change(tmp_path):
+    from replicate import robustness as R
+
+    case = _case_with_robustness(tmp_path, {"parameters": {"e_a": [0.3]}, "orders": [3]})
+    path = tmp_path / "results" / "paper" / "robustness" / "variants" / "e_a=0.3.yaml"
+    R.write_variant_case(case, "e_a=0.3", path)
+    from replicate.config import load_case
+
+    derived = load_case(path, root=REPO_ROOT)
+    changed = {k for k in case.parameters if case.parameters[k] != derived.parameters[k]}
+    assert changed == {"e_a"} and derived.parameters["e_a"] == 0.3
+    assert "robustness variant" in derived.reason("e_a")
+    assert derived.settings["robustness"]["parameters"] == {}
+    in_memory = R.variant_case(case, R.find_variant(case, "e_a=0.3"), path, root=REPO_ROOT)
+    assert in_memory.name == "paper/robustness/e_a=0.3"
+    assert dict(in_memory.parameters) == dict(derived.parameters)
+    order = R.variant_case(case, R.find_variant(case, "order=3"), path, root=REPO_ROOT)
+    assert dict(order.settings["backlash"]["system_b"]) == {"coefficients": "fitted", "order": 3}
+    assert dict(order.parameters) == dict(case.parameters)
+    assert R.split_case_name("paper/robustness/order=3") == ("paper", "order=3")
+    assert R.split_case_name("paper") == ("paper", None)
+    with pytest.raises(ValueError, match="`variant` must be one of reference, e_a=0.3, order=3, got 'x'"):
+        R.find_variant(case, "x")
+
+
+def test_robustness_classes():
+    from replicate import robustness as R
+
+    def report(verdicts):
+        return {"claims": [{"id": k, "verdict": v, "branches": [], "reason": ""} for k, v in verdicts.items()]}
+
+    reports = {
+        "reference": report({"a": C.HOLDS, "b": C.HOLDS, "c": C.NOT_EVALUABLE}),
+        "e_a=0.2": report({"a": C.HOLDS, "b": C.FAILS, "c": C.NOT_EVALUABLE}),
+        "order=3": report({"a": C.NOT_EVALUABLE, "b": C.HOLDS, "c": C.NOT_EVALUABLE}),
+    }
+    table = R.verdict_table(reports)
+    classes = R.robustness_classes(table).set_index("claim")
+    assert classes.loc["a", "status"] == "robust (HOLDS)"
+    assert classes.loc["b", "status"] == "fragile"
+    assert classes.loc["c", "status"] == "not evaluable"
+    assert classes.loc["b", C.FAILS] == 1 and classes.loc["b", C.HOLDS] == 2
+    from replicate.figures.claims_robustness import plot_claims_robustness
+
+    fig = plot_claims_robustness(table, "t")
+    image = fig.axes[0].images[0].get_array()
+    assert image.shape == (3, 3)
+    # row b, column e_a=0.2 is DOES NOT HOLD: index 1 of (HOLDS, DOES NOT HOLD, NOT EVALUABLE)
+    assert image[1, 1] == 1 and image[0, 0] == 0 and image[2, 2] == 2

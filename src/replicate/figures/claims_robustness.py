@@ -1,0 +1,63 @@
+"""Figure: the paper's claims against the parameter sets of the robustness study, coloured by
+verdict.
+
+One row per claim (``data/published/claims.yaml`` order), one column per variant (the reference
+first: the case's own values at the robustness resolution, then one changed unstated parameter or
+System B polynomial order per column). Green: HOLDS, red: DOES NOT HOLD, grey: NOT EVALUABLE. A
+row of one colour is a verdict that does not depend on what the paper left unstated; a row of
+both green and red is a verdict that does.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE  # noqa: E402
+from replicate.figures._sweep_style import STYLE  # noqa: E402
+from replicate.robustness import robustness_classes  # noqa: E402
+
+VERDICT_COLOURS = {HOLDS: "#41ab5d", FAILS: "#e31a1c", NOT_EVALUABLE: "#bdbdbd"}
+_ORDER = (HOLDS, FAILS, NOT_EVALUABLE)
+
+
+def plot_claims_robustness(table: pd.DataFrame, title: str = ""):
+    """The figure for the robustness table (columns variant, claim, verdict)."""
+    claims = list(dict.fromkeys(table["claim"]))
+    variants = list(dict.fromkeys(table["variant"]))
+    index = {v: i for i, v in enumerate(_ORDER)}
+    grid = np.full((len(claims), len(variants)), index[NOT_EVALUABLE])
+    for r in table.itertuples(index=False):
+        grid[claims.index(r.claim), variants.index(r.variant)] = index[r.verdict]
+    status = robustness_classes(table).set_index("claim")["status"]
+    with plt.rc_context(STYLE):
+        width = 2.6 + 0.42 * len(variants)
+        height = 0.9 + 0.19 * len(claims)
+        fig, ax = plt.subplots(figsize=(width, height))
+        ax.imshow(grid, cmap=ListedColormap([VERDICT_COLOURS[v] for v in _ORDER]), vmin=-0.5,
+                  vmax=len(_ORDER) - 0.5, aspect="auto", interpolation="nearest")
+        ax.set_xticks(range(len(variants)), variants, rotation=60, ha="right")
+        ax.set_yticks(range(len(claims)), claims)
+        ax.set_xticks(np.arange(-0.5, len(variants)), minor=True)
+        ax.set_yticks(np.arange(-0.5, len(claims)), minor=True)
+        ax.grid(which="minor", color="white", lw=1.0)
+        ax.tick_params(which="minor", length=0)
+        ax.tick_params(axis="both", which="major", length=0)
+        for i, claim in enumerate(claims):
+            ax.text(len(variants) - 0.35, i, status.get(claim, ""), va="center", ha="left", fontsize=6,
+                    clip_on=False)
+        ax.legend(
+            handles=[Patch(color=VERDICT_COLOURS[v], label=v) for v in _ORDER],
+            loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, borderaxespad=0.3,
+        )
+        if title:
+            fig.suptitle(title, x=0.02, ha="left")
+        fig.tight_layout()
+    return fig
