@@ -6,12 +6,14 @@
 # runs the `ci` resolution profile of the workflow through snakemake-executor-plugin-slurm with
 # profiles/slurm in one copy of the repository, checks that every job of a non-local rule (and
 # at least one job of $CHUNK_RULE, if set) ran as a SLURM job that completed, runs the same
-# targets locally with -c2 in a second copy, and compares every output under results/ byte for
-# byte. The cluster is shut down on exit, whatever happened.
+# targets locally with -c2 in a second copy (or takes a finished local run, $REFERENCE), and
+# compares every output under results/ byte for byte. The cluster is shut down on exit,
+# whatever happened.
 #
 # Needs root (apt-get, daemons). Usage: bash tests/cluster/run_slurm.sh
-# Settings (environment): SNAKEMAKE, CHUNK_RULE, TARGETS, WORKFLOW_PROFILE, LOCAL_CORES,
-#   STATUS_INIT_SECONDS, SLURMCTLD_PORT, SLURMD_PORT, KEEP_WORKDIR=1 (keep the copies and logs).
+# Settings (environment, documented below): SNAKEMAKE, CHUNK_RULE, TARGETS, WORKFLOW_PROFILE,
+#   LOCAL_CORES, STATUS_INIT_SECONDS, SLURMCTLD_PORT, SLURMD_PORT, REFERENCE, KEEP_WORKDIR=1 (keep
+#   the work directory with both copies, logs and the cluster's logs).
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -29,6 +31,10 @@ STATUS_INIT_SECONDS=${STATUS_INIT_SECONDS:-5}
 SLURMCTLD_PORT=${SLURMCTLD_PORT:-6817}
 SLURMD_PORT=${SLURMD_PORT:-6818}
 KEEP_WORKDIR=${KEEP_WORKDIR:-0}
+# A directory (a clone of this repository) whose results/ already holds a finished local run of
+# the same targets and profile, e.g. CI's clone after its workflow stage. Empty: this script
+# makes its own local run with -c$LOCAL_CORES in a second copy.
+REFERENCE=${REFERENCE:-}
 read -r -a TARGET_LIST <<<"$TARGETS"
 
 T0=$SECONDS
@@ -204,7 +210,7 @@ copy_repo() {
         tar --null -T - -cf -) | tar -xf - -C "$1"
 }
 copy_repo "$WORK/slurm"
-copy_repo "$WORK/local"
+[[ -n $REFERENCE ]] || copy_repo "$WORK/local"
 
 # --- 4. the workflow through SLURM --------------------------------------------------------------
 phase "running '$TARGETS' (profile=$WORKFLOW_PROFILE) through SLURM"
@@ -302,27 +308,43 @@ PY
 phase "SLURM job check passed"
 
 # --- 6. the same targets locally, then byte-for-byte comparison ---------------------------------
-phase "running '$TARGETS' locally with -c$LOCAL_CORES"
-set +e
-(
-    cd "$WORK/local"
-    PYTHONPATH=$WORK/local/src${PYTHONPATH:+:$PYTHONPATH} "$SNAKEMAKE" \
-        "${TARGET_LIST[@]}" -c"$LOCAL_CORES" --config profile="$WORKFLOW_PROFILE"
-) >"$WORK/local_run.log" 2>&1
-rc=$?
-set -e
-if [[ $rc -ne 0 ]]; then
-    tail -n 60 "$WORK/local_run.log" >&2
-    die "local snakemake exited $rc (log $WORK/local_run.log)"
+if [[ -n $REFERENCE ]]; then
+    REF_DIR=$REFERENCE
+    phase "comparing results/ with the finished local run in $REF_DIR"
+else
+    REF_DIR=$WORK/local
+    phase "running '$TARGETS' locally with -c$LOCAL_CORES"
+    set +e
+    (
+        cd "$REF_DIR"
+        PYTHONPATH=$REF_DIR/src${PYTHONPATH:+:$PYTHONPATH} "$SNAKEMAKE" \
+            "${TARGET_LIST[@]}" -c"$LOCAL_CORES" --config profile="$WORKFLOW_PROFILE"
+    ) >"$WORK/local_run.log" 2>&1
+    rc=$?
+    set -e
+    if [[ $rc -ne 0 ]]; then
+        tail -n 60 "$WORK/local_run.log" >&2
+        die "local snakemake exited $rc (log $WORK/local_run.log)"
+    fi
+    phase "local run finished; comparing results/"
 fi
-phase "local run finished; comparing results/"
 
-(cd "$WORK/slurm" && find results -type f -print0 | sort -z | xargs -0 sha256sum) >"$WORK/slurm.sha256"
-(cd "$WORK/local" && find results -type f -print0 | sort -z | xargs -0 sha256sum) >"$WORK/local.sha256"
-n_files=$(wc -l <"$WORK/local.sha256")
-[[ $n_files -gt 0 ]] || die "the local run wrote no files under results/"
+checksums() { (cd "$1" && find results -type f -print0 | sort -z | xargs -0 -r sha256sum); }
+checksums "$WORK/slurm" >"$WORK/slurm.sha256"
+checksums "$REF_DIR" >"$WORK/local.sha256"
+n_files=$(wc -l <"$WORK/slurm.sha256")
+[[ $n_files -gt 0 ]] || die "the SLURM run wrote no files under results/"
+if [[ -n $REFERENCE ]]; then
+    # The reference may hold more than these targets (e.g. CI's report.html): name those files,
+    # then compare every file the SLURM run wrote.
+    ref_only=$(join -v2 -1 2 -2 2 <(sort -k2 "$WORK/slurm.sha256") <(sort -k2 "$WORK/local.sha256") | cut -d' ' -f1)
+    [[ -z $ref_only ]] || echo "[run_slurm] only in the reference (not compared): ${ref_only//$'\n'/ }"
+    join -1 2 -2 2 <(sort -k2 "$WORK/slurm.sha256") <(sort -k2 "$WORK/local.sha256") |
+        awk '{print $3 "  " $1}' | sort -k2 >"$WORK/local.sha256.common"
+    mv "$WORK/local.sha256.common" "$WORK/local.sha256"
+fi
 if ! diff -u "$WORK/local.sha256" "$WORK/slurm.sha256" >"$WORK/results.diff"; then
     cat "$WORK/results.diff" >&2
-    die "outputs differ between the local -c$LOCAL_CORES run and the SLURM run (sha256 above)"
+    die "outputs differ between the local run ($REF_DIR) and the SLURM run (sha256 above; - local, + SLURM)"
 fi
-phase "all $n_files output files under results/ are bitwise identical (SLURM vs local -c$LOCAL_CORES)"
+phase "all $n_files output files under results/ are bitwise identical (SLURM vs local run)"
