@@ -16,6 +16,8 @@ configfile: "workflow/config.yaml"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/tables.smk"
+include: "workflow/rules/sweep.smk"
+include: "workflow/rules/figures_sweep.smk"
 
 
 rule all:

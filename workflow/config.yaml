@@ -5,5 +5,36 @@ profile: paper
 profiles:
   paper:
     description: "Resolution used for the published figures"
+    # sweep lengths: see docs/calibration.md (convergence check) and docs/sweep_schema.md
+    sweep:
+      points: 2000
+      chunks: 8
+      modes: [independent, continuation]
+      transient_periods: 20
+      transient_min_time: 1000.0
+      continuation_transient_periods: 20
+      record_periods: 128
+      record_min_periods: 32
+      record_time: 1000.0
+      lyapunov_periods: 20
+      lyapunov_min_time: 600.0
+      lyapunov_blocks: 10
+      rtol: 1.0e-8
+      atol: 1.0e-10
   ci:
     description: "Reduced resolution for continuous integration"
+    sweep:
+      points: 200
+      chunks: 4
+      modes: [independent, continuation]
+      transient_periods: 20
+      transient_min_time: 1000.0
+      continuation_transient_periods: 20
+      record_periods: 128
+      record_min_periods: 32
+      record_time: 1000.0
+      lyapunov_periods: 20
+      lyapunov_min_time: 600.0
+      lyapunov_blocks: 10
+      rtol: 1.0e-8
+      atol: 1.0e-10

@@ -25,13 +25,37 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
+from replicate._numba import jit
 from replicate.classify import ClassificationThresholds, classify_motion
+from replicate.config import load_case
+from replicate.integrate import (
+    STATUS_NONFINITE,
+    IntegratorOptions,
+    VectorField,
+    integrate_periods,
+)
+from replicate.io import write_parquet
+from replicate.lyapunov import lyapunov_spectrum
+from replicate.model import (
+    I_OMEGA,
+    axial_exponents,
+    pack_parameters,
+    N_EVENTS_A,
+    events_a,
+    gear_model,
+    mesh_period,
+    relative_displacement,
+    relative_displacement_kernel,
+    rest_state,
+    with_omega,
+)
+from replicate.tables import recovered_setup
 
 log = logging.getLogger("replicate")
 
@@ -83,6 +107,8 @@ class SweepResolution:
     transient_min_time: float = 300.0
     continuation_transient_periods: int = 100
     record_periods: int = 128
+    record_min_periods: int = 32
+    record_time: float = 1000.0
     lyapunov_periods: int = 200
     lyapunov_min_time: float = 600.0
     lyapunov_blocks: int = 10
@@ -90,7 +116,8 @@ class SweepResolution:
     atol: float = 1e-11
 
     def __post_init__(self):
-        for name in ("points", "chunks", "record_periods", "lyapunov_periods", "lyapunov_blocks"):
+        for name in ("points", "chunks", "record_periods", "record_min_periods", "lyapunov_periods",
+                     "lyapunov_blocks"):
             _check_int(name, getattr(self, name), 1)
         _check_int("transient_periods", self.transient_periods, 0)
         _check_int("continuation_transient_periods", self.continuation_transient_periods, 0)
@@ -98,7 +125,12 @@ class SweepResolution:
             raise ValueError(f"`points` must be >= 2, got {self.points!r}")
         if self.record_periods < 2:
             raise ValueError(f"`record_periods` must be >= 2, got {self.record_periods!r}")
-        for name in ("transient_min_time", "lyapunov_min_time"):
+        if self.record_min_periods > self.record_periods:
+            raise ValueError(
+                f"`record_min_periods` must be <= record_periods ({self.record_periods}), "
+                f"got {self.record_min_periods!r}"
+            )
+        for name in ("transient_min_time", "record_time", "lyapunov_min_time"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"`{name}` must be a finite number >= 0, got {value!r}")
@@ -257,6 +289,352 @@ def check_complete(frame: pd.DataFrame, points: int, modes: Sequence[str]) -> No
 
 
 # --------------------------------------------------------------------------------------------
+# one point
+
+
+@jit
+def _relative_displacement_observable(t, y, p, out):
+    """Observable for the integrator: the relative mesh displacement D (its max and min)."""
+    out[0] = relative_displacement_kernel(t, y, p)
+
+
+#: Contact loss ``|D| < b`` in terms of the kink events ``g = (D - b, D + b)``: g0 < 0 and g1 > 0.
+_INSIDE_SIGNS = (-1.0, 1.0)
+
+
+def sweep_field(case, system: str, omega: float, fit_results=None) -> VectorField:
+    """The gear model of ``system`` at ``omega``, instrumented for the sweep.
+
+    Both systems get the kink surfaces ``D = -/+ b`` as event functions (``model.events_a``) and
+    ``D`` as an observable: for System A the events are the kinks the integrator must not step
+    across; for System B (smooth) they only make the time inside the backlash exact.
+    """
+    base = gear_model(case, system, omega, fit_results=fit_results)
+    return replace(
+        base,
+        events=events_a,
+        n_events=N_EVENTS_A,
+        observables=_relative_displacement_observable,
+        n_observables=1,
+        period=mesh_period(omega),
+    )
+
+
+def _at_omega(field: VectorField, omega: float) -> VectorField:
+    return replace(field, params=with_omega(field.params, omega), period=mesh_period(omega))
+
+
+def transient_periods(omega: float, periods: int, min_time: float) -> int:
+    """``max(periods, ceil(min_time / T))`` mesh periods, ``T = 2 pi / Omega``."""
+    return max(int(periods), int(math.ceil(min_time / mesh_period(omega) - 1e-9)))
+
+
+def record_periods(omega: float, resolution: "SweepResolution") -> int:
+    """Recorded periods: ``ceil(record_time / T)`` clipped to [record_min_periods, record_periods].
+
+    At high Omega the record is ``record_periods`` (128: periods up to 64 detectable); at low
+    Omega, where a mesh period is long and the response is period-1, it is capped by time, so a
+    point at Omega = 0.1 does not cost ten times one at Omega = 1. The largest detectable period is
+    half the recorded periods.
+    """
+    wanted = transient_periods(omega, 0, resolution.record_time)
+    return max(resolution.record_min_periods, min(resolution.record_periods, wanted))
+
+
+def simulate_point(
+    field: VectorField,
+    initial_state,
+    n_transient: int,
+    resolution: SweepResolution,
+    thresholds: ClassificationThresholds,
+) -> dict:
+    """Transient, record and Lyapunov phases of one point; the per-point fields of its row.
+
+    Returns every column of the schema except the identifying ones (case, system, mode,
+    direction, point_index, omega); ``left_fit_domain`` is filled at gather time from
+    ``max_abs_d`` and the fit half-width. Never raises on numerical failure: a failed phase
+    gives :func:`failed_record`.
+    """
+    y0 = np.asarray(initial_state, dtype=np.float64)
+    omega = float(field.params[I_OMEGA])
+    period = field.period
+    options = IntegratorOptions(rtol=resolution.rtol, atol=resolution.atol)
+    n_record = record_periods(omega, resolution)
+    traj = integrate_periods(
+        field,
+        y0,
+        n_transient=n_transient,
+        n_record=n_record,
+        period=period,
+        extremum_component=4,
+        max_extrema=MAX_MAXIMA_PER_PERIOD * n_record,
+        inside_signs=_INSIDE_SIGNS,
+        options=options,
+    )
+    if not traj.ok:
+        return failed_record(traj.status, f"transient/record: {traj.message}", y0)
+    poincare = traj.poincare
+    d_samples = relative_displacement(traj.sample_times, poincare, field.params)
+    max_abs_d = float(
+        max(np.max(np.abs(d_samples)), abs(traj.observable_max[0]), abs(traj.observable_min[0]))
+    )
+    n_lyap = transient_periods(omega, resolution.lyapunov_periods, resolution.lyapunov_min_time)
+    lyap = _lyapunov(field, traj.final_state, traj.t_final, n_lyap, resolution, options)
+    if lyap["status"] != 0:
+        return failed_record(lyap["status"], f"lyapunov: {lyap['message']}", y0)
+    x5 = poincare[:, 4]
+    amplitude = max(max_abs_d, traj.component_max - traj.component_min)
+    motion_class, period_n = classify_motion(
+        np.column_stack([x5, d_samples]),
+        amplitude,
+        lyap["largest"],
+        lyap["largest_err"],
+        thresholds,
+    )
+    return {
+        "status": 0,
+        "status_message": "",
+        "poincare_x5": x5.tolist(),
+        "poincare_d": d_samples.tolist(),
+        "maxima_x5": traj.maxima_values.tolist(),
+        "final_state": traj.final_state.tolist(),
+        "lyapunov_spectrum": list(lyap["spectrum"]),
+        "largest_lyapunov": float(lyap["largest"]),
+        "largest_lyapunov_err": float(lyap["largest_err"]),
+        "max_abs_d": max_abs_d,
+        "contact_loss_fraction": float(traj.inside_fraction),
+        "left_fit_domain": False,
+        "motion_class": motion_class,
+        "period": int(period_n),
+    }
+
+
+#: Cap on stored local maxima of X5 per recorded period (a low-Omega response rings at the
+#: natural frequency, several maxima per mesh period; 16 leaves room for Omega >= 0.1).
+MAX_MAXIMA_PER_PERIOD = 16
+
+
+def _lyapunov(field, y, t0, n_periods, resolution, options) -> dict:
+    """Lyapunov spectrum over ``n_periods`` mesh periods from ``(t0, y)``, renormalised once per
+    mesh period (stroboscopic QR), standard error from ``lyapunov_blocks`` blocks."""
+    result = lyapunov_spectrum(
+        field,
+        y,
+        n_intervals=n_periods,
+        interval=field.period,
+        n_blocks=min(resolution.lyapunov_blocks, n_periods),
+        t0=t0,
+        options=options,
+    )
+    if not result.ok:
+        return {"status": result.status, "message": result.message}
+    values = [result.largest, result.largest_stderr, *result.exponents]
+    if not np.all(np.isfinite(values)):
+        return {"status": STATUS_NONFINITE, "message": "non-finite Lyapunov exponent"}
+    return {
+        "status": 0,
+        "message": "",
+        "spectrum": [float(v) for v in result.exponents],
+        "largest": result.largest,
+        "largest_err": result.largest_stderr,
+        "final_state": result.final_state,
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# sweeps
+
+
+def load_sweep_case(case_file, case_name: str | None = None, root=None):
+    """The validated case (``case_name`` overrides the file stem, e.g. for derived cases)."""
+    return load_case(case_file, root=root, name=case_name)
+
+
+def _point_record(case, system, mode, direction, index, omega, fields_) -> dict:
+    return {
+        "case": case.name,
+        "system": system,
+        "mode": mode,
+        "direction": direction,
+        "point_index": int(index),
+        "omega": float(omega),
+        **fields_,
+    }
+
+
+def case_grid(case, resolution: SweepResolution) -> np.ndarray:
+    omega = case.settings["sweep"]["omega"]
+    return omega_grid(omega["start"], omega["stop"], resolution.points)
+
+
+def initial_state(case, field: VectorField, system: str) -> np.ndarray:
+    """The case's ``sweep.initial_state``: ``rest`` (the loaded static equilibrium) or 6 numbers."""
+    setting = case.settings["sweep"]["initial_state"]
+    if isinstance(setting, str):
+        return rest_state(field.params, system)
+    return np.asarray(setting, dtype=np.float64)
+
+
+def run_points(
+    case,
+    system: str,
+    indices: Sequence[int],
+    resolution: SweepResolution,
+    *,
+    mode: str = "independent",
+    direction: str = "none",
+    fit_results=None,
+    label: str = "",
+) -> pd.DataFrame:
+    """Simulate the grid points ``indices`` (in that order) and return their rows.
+
+    ``independent``: each point from the case's initial state with the full transient.
+    ``continuation``: each point from the previous point's final state (the first from the
+    initial state with the full transient), with ``continuation_transient_periods``; after a
+    failed point the next starts from the last successful final state.
+    """
+    if system not in SYSTEMS:
+        raise ValueError(f"`system` must be one of {SYSTEMS}, got {system!r}")
+    if mode not in MODES:
+        raise ValueError(f"`mode` must be one of {MODES}, got {mode!r}")
+    expected = ("none",) if mode == "independent" else ("up", "down")
+    if direction not in expected:
+        raise ValueError(f"`direction` must be one of {expected} for mode {mode!r}, got {direction!r}")
+    grid = case_grid(case, resolution)
+    thresholds = ClassificationThresholds.from_mapping(case.settings["sweep"]["classification"])
+    template = sweep_field(case, system, grid[0], fit_results=fit_results)
+    start = initial_state(case, template, system)
+    state = start
+    records = []
+    progress = Progress(len(indices), label or f"{case.name} {system} {mode}/{direction}")
+    for k, index in enumerate(indices):
+        omega = grid[index]
+        field = _at_omega(template, omega)
+        if mode == "continuation" and k > 0:
+            n_tr = resolution.continuation_transient_periods
+            y0 = state
+        else:
+            n_tr = transient_periods(omega, resolution.transient_periods, resolution.transient_min_time)
+            y0 = start
+        fields_ = simulate_point(field, y0, n_tr, resolution, thresholds)
+        if fields_["status"] == 0:
+            state = np.asarray(fields_["final_state"])
+        record = _point_record(case, system, mode, direction, index, omega, fields_)
+        records.append(record)
+        progress.update(record)
+    return records_frame(records)
+
+
+def run_independent_chunk(
+    case_file, system, chunk, resolution, output, *, fit_results=None, case_name=None, root=None
+) -> pd.DataFrame:
+    """Independent-mode rows of chunk ``chunk`` (of ``resolution.chunks``), written to ``output``."""
+    case = load_sweep_case(case_file, case_name, root)
+    resolution = _resolution(resolution)
+    lo, hi = chunk_bounds(resolution.points, resolution.chunks, int(chunk))
+    log.info("%s %s independent: chunk %d of %d, points [%d, %d)", case.name, system, chunk,
+             resolution.chunks, lo, hi)
+    frame = run_points(case, system, range(lo, hi), resolution, fit_results=fit_results,
+                       label=f"{case.name} {system} independent chunk {chunk}")
+    write_parquet(output, frame)
+    return frame
+
+
+def run_continuation(
+    case_file, system, direction, resolution, output, *, fit_results=None, case_name=None, root=None
+) -> pd.DataFrame:
+    """One continuation sweep (``up``: increasing Omega, ``down``), written to ``output``."""
+    case = load_sweep_case(case_file, case_name, root)
+    resolution = _resolution(resolution)
+    indices = range(resolution.points)
+    if direction == "down":
+        indices = indices[::-1]
+    frame = run_points(case, system, list(indices), resolution, mode="continuation",
+                       direction=direction, fit_results=fit_results)
+    frame = sort_frame(frame)
+    write_parquet(output, frame)
+    return frame
+
+
+def fit_half_width(case, fit_setup) -> float:
+    """System B's fit half-width B in the case's units (``fit_setup.json`` is for b = 1)."""
+    return float(recovered_setup(fit_setup).half_width) * float(case.parameters["b"])
+
+
+def gather_sweep(
+    case_file, system, parts, resolution, output, *, fit_setup=None, case_name=None, root=None
+) -> pd.DataFrame:
+    """Gather chunk and continuation tables of one system, fill ``left_fit_domain``, write."""
+    case = load_sweep_case(case_file, case_name, root)
+    resolution = _resolution(resolution)
+    frame = gather(read_sweep(path) for path in parts)
+    check_complete(frame, resolution.points, resolution.modes)
+    if system == "B":
+        if fit_setup is None:
+            raise ValueError("`fit_setup` is required for System B (the fit half-width B)")
+        half_width = fit_half_width(case, fit_setup)
+        frame["left_fit_domain"] = (frame["status"] == 0) & (frame["max_abs_d"] > half_width)
+        log.info("System B fit half-width B = %g; %d of %d points leave it", half_width,
+                 int(frame["left_fit_domain"].sum()), len(frame))
+    failed = int((frame["status"] != 0).sum())
+    log.info("%s %s: %d rows, %d failed; classes %s", case.name, system, len(frame), failed,
+             frame["motion_class"].value_counts().to_dict())
+    write_parquet(output, frame)
+    return frame
+
+
+def _resolution(resolution) -> SweepResolution:
+    if isinstance(resolution, SweepResolution):
+        return resolution
+    return SweepResolution.from_mapping(resolution)
+
+
+def job_settings(case, system: str, resolution) -> dict:
+    """Everything a sweep job of ``(case, system)`` depends on (Snakemake ``params``).
+
+    Snakemake reruns a job when its params change; listing exactly these (and not the case file
+    as an input) means that editing e.g. the fit search space reruns no sweep, while changing a
+    model parameter, the polynomial or the resolution reruns the sweeps it affects.
+    """
+    resolution = _resolution(resolution)
+    settings = case.as_dict()
+    out = {
+        "system": system,
+        "parameters": {k: float(case.parameters[k]) for k in sorted(case.parameters)},
+        "sweep": settings["sweep"],
+        "resolution": resolution.as_dict(),
+    }
+    if system == "B":
+        out["backlash"] = settings["backlash"]["system_b"]
+    return out
+
+
+def part_paths(case_name: str, system: str, resolution) -> list[str]:
+    """The files ``sweep_gather`` reads for one system (chunks, then continuation up, down)."""
+    resolution = _resolution(resolution)
+    base = f"results/{case_name}/sweep/{system}"
+    paths = []
+    if "independent" in resolution.modes:
+        paths += [f"{base}/independent/chunk_{k}.parquet" for k in range(resolution.chunks)]
+    if "continuation" in resolution.modes:
+        paths += [f"{base}/continuation_{d}.parquet" for d in ("up", "down")]
+    return paths
+
+
+def resolution_text(profile: str, resolution) -> str:
+    """One line for captions: profile, points, transient/record/Lyapunov lengths, tolerances."""
+    r = _resolution(resolution)
+    return (
+        f"profile '{profile}': {r.points} Omega points per sweep; independent transient "
+        f"max({r.transient_periods} T, {r.transient_min_time:g}), continuation transient "
+        f"{r.continuation_transient_periods} T; record min({r.record_periods} T, "
+        f"max({r.record_min_periods} T, {r.record_time:g})); Lyapunov over "
+        f"max({r.lyapunov_periods} T, {r.lyapunov_min_time:g}) in {r.lyapunov_blocks} blocks; "
+        f"DOPRI5 rtol {r.rtol:g}, atol {r.atol:g}"
+    )
+
+
+# --------------------------------------------------------------------------------------------
 # progress
 
 
@@ -284,3 +662,9 @@ class Progress:
                 "%s: %d/%d points, %.2f points/s, %d failed, %.0f s elapsed",
                 self.label, self.done, self.total, self.done / elapsed, self.failed, elapsed,
             )
+
+
+def axial_level(case) -> float:
+    """The largest axial Lyapunov exponent (-xi for under-damped axial modes): a periodic motion's
+    largest exponent sits here (``model.axial_exponents``); shown as a line in the LLE figures."""
+    return float(axial_exponents(pack_parameters(case, 1.0))[0])

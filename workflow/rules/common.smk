@@ -7,6 +7,11 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from replicate.config import ConfigError, load_case, load_workflow_config
+from replicate.sweep import SweepResolution
+from replicate.sweep import axial_level as sweep_axial_level
+from replicate.sweep import job_settings as sweep_job_settings
+from replicate.sweep import part_paths as sweep_part_paths
+from replicate.sweep import resolution_text as sweep_resolution_text
 
 WORKFLOW_ROOT = Path(workflow.basedir)
 
@@ -65,6 +70,51 @@ def get_case_file(wildcards):
 
 def get_case(wildcards):
     return CASES[wildcards.case]
+
+
+def get_sweep_resolution():
+    """The sweep resolution of the selected profile (``profiles.<profile>.sweep``)."""
+    return SweepResolution.from_mapping(config["profiles"][PROFILE].get("sweep"))
+
+
+def get_sweep_settings(wildcards):
+    return sweep_job_settings(CASES[wildcards.case], wildcards.system, get_sweep_resolution())
+
+
+def get_sweep_inputs(wildcards):
+    """System B with fitted coefficients needs this workflow's fit table; nothing else does."""
+    system_b = CASES[wildcards.case].settings["backlash"]["system_b"]
+    if wildcards.system == "B" and system_b["coefficients"] == "fitted":
+        return {
+            "fit_results": f"results/{wildcards.case}/tables/table1_fit_coefficients.csv"
+        }
+    return {}
+
+
+def get_sweep_gather_inputs(wildcards):
+    inputs = {
+        "parts": sweep_part_paths(
+            wildcards.case, wildcards.system, get_sweep_resolution()
+        )
+    }
+    if wildcards.system == "B":
+        inputs["setup"] = f"results/{wildcards.case}/fit/fit_setup.json"
+    return inputs
+
+
+def get_sweep_resolution_text(wildcards):
+    return sweep_resolution_text(PROFILE, get_sweep_resolution())
+
+
+def get_axial_level(wildcards):
+    return sweep_axial_level(CASES[wildcards.case])
+
+
+def get_sweep_targets(case):
+    figures = ["bifurcation_A", "bifurcation_B", "lle_A", "lle_B", "comparison_AB"]
+    return [f"results/{case}/sweep/sweep_{s}.parquet" for s in ("A", "B")] + [
+        f"results/{case}/figures/{name}.{ext}" for name in figures for ext in ("png", "pdf")
+    ]
 
 
 def get_case_targets(case):

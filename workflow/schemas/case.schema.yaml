@@ -127,12 +127,13 @@ properties:
           stop: {type: number, exclusiveMinimum: 0}
         default: {start: 0.1, stop: 3.0}
       initial_state:
-        description: state (X1..X6) every independent point and the first continuation point start from
-        type: array
-        minItems: 6
-        maxItems: 6
-        items: {type: number}
-        default: [0.0, 0.0, 0.0, 0.0, 1.1, 0.0]
+        description: >-
+          state every independent point and the first continuation point start from: `rest` (the
+          loaded static equilibrium of the system, replicate.model.rest_state) or X1..X6
+        oneOf:
+          - {const: rest}
+          - {type: array, minItems: 6, maxItems: 6, items: {type: number}}
+        default: rest
       classification:
         description: thresholds of the motion classifier (src/replicate/classify.py)
         type: object

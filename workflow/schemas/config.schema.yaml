@@ -69,10 +69,20 @@ $defs:
         minimum: 0
         default: 100
       record_periods:
-        description: mesh periods recorded (Poincare samples, maxima); >= 2 * max_period to detect max_period
+        description: most mesh periods recorded (Poincare samples, maxima); >= 2 * max_period to detect max_period
         type: integer
         minimum: 2
         default: 128
+      record_min_periods:
+        description: fewest mesh periods recorded (at low Omega, where record_time is fewer periods)
+        type: integer
+        minimum: 2
+        default: 32
+      record_time:
+        description: recorded time tau wanted; the record is ceil(record_time / T) periods clipped to [record_min_periods, record_periods]
+        type: number
+        exclusiveMinimum: 0
+        default: 1000.0
       lyapunov_periods:
         description: mesh periods over which the Lyapunov spectrum is averaged (after the transient)
         type: integer

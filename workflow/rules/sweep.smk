@@ -1,0 +1,61 @@
+# Frequency sweeps of Systems A and B (docs/sweep_schema.md). The independent sweep of each system
+# is scattered into `chunks` jobs and gathered; each continuation sweep (up, down) is one
+# sequential job. The jobs depend on the case only through `params.settings` (the model
+# parameters, System B's coefficients, the sweep settings and the resolution), so editing an
+# unrelated key of the case file reruns no sweep.
+
+
+rule sweep_independent_chunk:
+    input:
+        unpack(get_sweep_inputs),
+    output:
+        "results/{case}/sweep/{system}/independent/chunk_{chunk}.parquet",
+    log:
+        "logs/{case}/sweep/{system}/independent/chunk_{chunk}.log",
+    params:
+        case_file=get_case_file,
+        settings=get_sweep_settings,
+    wildcard_constraints:
+        system="A|B",
+        chunk=r"\d+",
+    resources:
+        runtime=60,
+        mem_mb=1000,
+    script:
+        "../scripts/sweep_independent_chunk.py"
+
+
+rule sweep_continuation:
+    input:
+        unpack(get_sweep_inputs),
+    output:
+        "results/{case}/sweep/{system}/continuation_{direction}.parquet",
+    log:
+        "logs/{case}/sweep/{system}/continuation_{direction}.log",
+    params:
+        case_file=get_case_file,
+        settings=get_sweep_settings,
+    wildcard_constraints:
+        system="A|B",
+        direction="up|down",
+    resources:
+        runtime=120,
+        mem_mb=1000,
+    script:
+        "../scripts/sweep_continuation.py"
+
+
+rule sweep_gather:
+    input:
+        unpack(get_sweep_gather_inputs),
+    output:
+        "results/{case}/sweep/sweep_{system}.parquet",
+    log:
+        "logs/{case}/sweep/sweep_{system}.log",
+    params:
+        case_file=get_case_file,
+        settings=get_sweep_settings,
+    wildcard_constraints:
+        system="A|B",
+    script:
+        "../scripts/sweep_gather.py"

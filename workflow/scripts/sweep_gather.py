@@ -1,0 +1,15 @@
+"""Gather the chunks and continuation sweeps of one system into its sweep table."""
+
+from replicate.io import setup_logging
+from replicate.sweep import gather_sweep
+
+setup_logging(snakemake.log[0])
+gather_sweep(
+    snakemake.params.case_file,
+    snakemake.wildcards.system,
+    list(snakemake.input.parts),
+    snakemake.params.settings["resolution"],
+    snakemake.output[0],
+    root=".",
+    fit_setup=snakemake.input.get("setup"),
+)
