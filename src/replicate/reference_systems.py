@@ -1,0 +1,245 @@
+"""Reference vector fields with published or closed-form behaviour, for validating the engine.
+
+Each factory returns a :class:`~replicate.integrate.VectorField` built on the same contract as the
+gear model, so the tests and benchmarks exercise the very code paths the sweeps use.
+
+* :func:`lorenz`: ``x' = sigma (y - x)``, ``y' = x (rho - z) - y``, ``z' = x y - beta z``
+  (Lorenz 1963). Divergence ``-(sigma + 1 + beta)``, constant.
+* :func:`rossler`: ``x' = -y - z``, ``y' = x + a y``, ``z' = b + z (x - c)`` (Rossler 1976).
+  Divergence ``a + x - c``, varies along the orbit.
+* :func:`ueda`: ``x'' + k x' + x^3 = B cos t`` (Ueda's oscillator, the chaotic "Japanese
+  attractor" at ``k = 0.05``, ``B = 7.5``). Period ``2 pi``, divergence ``-k``.
+* :func:`forced_linear_oscillator`: ``x'' + 2 zeta x' + x = F cos(Omega t)``. Both Lyapunov
+  exponents equal ``-zeta`` (underdamped), and the periodic response is known in closed form.
+* :func:`gear_oscillator`: the single-degree-of-freedom gear-pair oscillator with a dead-zone
+  (piecewise-linear, continuous) backlash force, ``x'' + 2 zeta x' + f_PL(x) = f_m +
+  f_a cos(Omega t)``, ``f_PL(x) = x - b`` (x > b), ``0`` (|x| <= b), ``x + b`` (x < -b), with
+  events ``x - b`` and ``x + b``. Undamped and unforced, its motion alternates free flight
+  through the gap and half periods ``pi`` in contact, so crossing times, maxima and the time
+  spent inside the gap are known in closed form; damped and forced, it is chaotic in places
+  (Kahraman & Singh, J. Sound Vib. 142, 49-75, 1990).
+
+Parameter vectors are laid out by the ``*_PARAMETERS`` tuples. The published parameters and
+largest exponents of Lorenz, Rossler and Ueda live in
+``data/published/reference_lyapunov_exponents.yaml``; :func:`published_reference` reads them and
+:func:`reference_system` builds the field with them.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from replicate._numba import jit
+from replicate.config import workflow_root
+from replicate.integrate import VectorField
+
+LORENZ_PARAMETERS = ("sigma", "rho", "beta")
+ROSSLER_PARAMETERS = ("a", "b", "c")
+UEDA_PARAMETERS = ("damping", "forcing")
+LINEAR_OSCILLATOR_PARAMETERS = ("zeta", "forcing", "omega")
+GEAR_OSCILLATOR_PARAMETERS = ("zeta", "f_m", "f_a", "omega", "b")
+
+
+# --------------------------------------------------------------------------------------------
+# Lorenz
+
+
+@jit
+def lorenz_rhs(t, y, p, dydt):
+    dydt[0] = p[0] * (y[1] - y[0])
+    dydt[1] = y[0] * (p[1] - y[2]) - y[1]
+    dydt[2] = y[0] * y[1] - p[2] * y[2]
+
+
+@jit
+def lorenz_jac(t, y, p, jac):
+    jac[0, 0] = -p[0]
+    jac[0, 1] = p[0]
+    jac[0, 2] = 0.0
+    jac[1, 0] = p[1] - y[2]
+    jac[1, 1] = -1.0
+    jac[1, 2] = -y[0]
+    jac[2, 0] = y[1]
+    jac[2, 1] = y[0]
+    jac[2, 2] = -p[2]
+
+
+def lorenz(sigma: float, rho: float, beta: float) -> VectorField:
+    """The Lorenz system."""
+    return VectorField(rhs=lorenz_rhs, jac=lorenz_jac, n_state=3,
+                       params=np.array([sigma, rho, beta]), name="lorenz",
+                       state_names=("x", "y", "z"))
+
+
+# --------------------------------------------------------------------------------------------
+# Rossler
+
+
+@jit
+def rossler_rhs(t, y, p, dydt):
+    dydt[0] = -y[1] - y[2]
+    dydt[1] = y[0] + p[0] * y[1]
+    dydt[2] = p[1] + y[2] * (y[0] - p[2])
+
+
+@jit
+def rossler_jac(t, y, p, jac):
+    jac[0, 0] = 0.0
+    jac[0, 1] = -1.0
+    jac[0, 2] = -1.0
+    jac[1, 0] = 1.0
+    jac[1, 1] = p[0]
+    jac[1, 2] = 0.0
+    jac[2, 0] = y[2]
+    jac[2, 1] = 0.0
+    jac[2, 2] = y[0] - p[2]
+
+
+def rossler(a: float, b: float, c: float) -> VectorField:
+    """The Rossler system."""
+    return VectorField(rhs=rossler_rhs, jac=rossler_jac, n_state=3, params=np.array([a, b, c]),
+                       name="rossler", state_names=("x", "y", "z"))
+
+
+# --------------------------------------------------------------------------------------------
+# Ueda (Duffing without linear stiffness)
+
+
+@jit
+def ueda_rhs(t, y, p, dydt):
+    dydt[0] = y[1]
+    dydt[1] = -p[0] * y[1] - y[0] * y[0] * y[0] + p[1] * math.cos(t)
+
+
+@jit
+def ueda_jac(t, y, p, jac):
+    jac[0, 0] = 0.0
+    jac[0, 1] = 1.0
+    jac[1, 0] = -3.0 * y[0] * y[0]
+    jac[1, 1] = -p[0]
+
+
+def ueda(damping: float, forcing: float) -> VectorField:
+    """Ueda's oscillator ``x'' + k x' + x^3 = B cos t`` (period ``2 pi``)."""
+    return VectorField(rhs=ueda_rhs, jac=ueda_jac, n_state=2,
+                       params=np.array([damping, forcing]), period=2.0 * math.pi, name="ueda",
+                       state_names=("x", "v"))
+
+
+# --------------------------------------------------------------------------------------------
+# forced linear oscillator
+
+
+@jit
+def linear_oscillator_rhs(t, y, p, dydt):
+    dydt[0] = y[1]
+    dydt[1] = -2.0 * p[0] * y[1] - y[0] + p[1] * math.cos(p[2] * t)
+
+
+@jit
+def linear_oscillator_jac(t, y, p, jac):
+    jac[0, 0] = 0.0
+    jac[0, 1] = 1.0
+    jac[1, 0] = -1.0
+    jac[1, 1] = -2.0 * p[0]
+
+
+def forced_linear_oscillator(zeta: float, forcing: float, omega: float) -> VectorField:
+    """``x'' + 2 zeta x' + x = F cos(Omega t)`` (period ``2 pi / Omega``)."""
+    return VectorField(rhs=linear_oscillator_rhs, jac=linear_oscillator_jac, n_state=2,
+                       params=np.array([zeta, forcing, omega]), period=2.0 * math.pi / omega,
+                       name="forced_linear_oscillator", state_names=("x", "v"))
+
+
+def linear_oscillator_response(zeta: float, forcing: float, omega: float, t) -> np.ndarray:
+    """Closed-form steady state ``(x, v)`` of :func:`forced_linear_oscillator` at times ``t``."""
+    t = np.asarray(t, dtype=np.float64)
+    denom = (1.0 - omega**2) ** 2 + (2.0 * zeta * omega) ** 2
+    a = forcing * (1.0 - omega**2) / denom  # cos coefficient
+    b = forcing * 2.0 * zeta * omega / denom  # sin coefficient
+    x = a * np.cos(omega * t) + b * np.sin(omega * t)
+    v = omega * (-a * np.sin(omega * t) + b * np.cos(omega * t))
+    return np.stack([x, v], axis=-1)
+
+
+# --------------------------------------------------------------------------------------------
+# single-DOF gear oscillator with dead-zone backlash (kinked, continuous force)
+
+
+@jit
+def _dead_zone(x, b):
+    if x > b:
+        return x - b
+    if x < -b:
+        return x + b
+    return 0.0
+
+
+@jit
+def _dead_zone_slope(x, b):
+    return 1.0 if (x > b or x < -b) else 0.0
+
+
+@jit
+def gear_oscillator_rhs(t, y, p, dydt):
+    dydt[0] = y[1]
+    dydt[1] = -2.0 * p[0] * y[1] - _dead_zone(y[0], p[4]) + p[1] + p[2] * math.cos(p[3] * t)
+
+
+@jit
+def gear_oscillator_jac(t, y, p, jac):
+    jac[0, 0] = 0.0
+    jac[0, 1] = 1.0
+    jac[1, 0] = -_dead_zone_slope(y[0], p[4])
+    jac[1, 1] = -2.0 * p[0]
+
+
+@jit
+def gear_oscillator_events(t, y, p, g):
+    g[0] = y[0] - p[4]
+    g[1] = y[0] + p[4]
+
+
+@jit
+def gear_oscillator_observables(t, y, p, out):
+    out[0] = _dead_zone(y[0], p[4])
+
+
+def gear_oscillator(zeta: float, f_m: float, f_a: float, omega: float, b: float) -> VectorField:
+    """``x'' + 2 zeta x' + f_PL(x) = f_m + f_a cos(Omega t)``; events ``x - b``, ``x + b``;
+    observable: the contact force ``f_PL(x)``. ``omega = 0`` gives an unforced field (no period)."""
+    period = 2.0 * math.pi / omega if omega > 0 else None
+    return VectorField(rhs=gear_oscillator_rhs, jac=gear_oscillator_jac,
+                       events=gear_oscillator_events, n_events=2,
+                       observables=gear_oscillator_observables, n_observables=1, n_state=2,
+                       params=np.array([zeta, f_m, f_a, omega, b]), period=period,
+                       name="gear_oscillator", state_names=("x", "v"))
+
+
+# --------------------------------------------------------------------------------------------
+# published references
+
+REFERENCE_FILE = Path("data") / "published" / "reference_lyapunov_exponents.yaml"
+_FACTORIES = {"lorenz": lorenz, "rossler": rossler, "ueda": ueda}
+
+
+def published_reference(name: str, root: str | Path | None = None) -> dict:
+    """The entry of ``name`` ('lorenz', 'rossler', 'ueda') in the published reference file, with
+    its ``parameters`` converted from exact fractions to floats."""
+    if name not in _FACTORIES:
+        raise ValueError(f"`name` must be one of {sorted(_FACTORIES)}, got {name!r}")
+    path = workflow_root(root) / REFERENCE_FILE
+    with open(path) as fh:
+        entry = dict(yaml.safe_load(fh)["systems"][name])
+    entry["parameters"] = {k: float(Fraction(str(v))) for k, v in entry["parameters"].items()}
+    return entry
+
+
+def reference_system(name: str, root: str | Path | None = None) -> VectorField:
+    """The reference field ``name`` with its published parameters."""
+    return _FACTORIES[name](**published_reference(name, root)["parameters"])
