@@ -1,0 +1,480 @@
+"""The non-dimensional 3-DOF helical-gear model: parameter vector, vector field, Jacobian, events.
+
+States ``y = (X1, X2, X3, X4, X5, X6)`` = axial pinion displacement and velocity, axial gear
+displacement and velocity, relative torsional displacement and velocity, all over the half
+backlash ``b_c``; time ``tau = omega_n t``. With ``c = 1/tan(beta)``,
+
+    E  = e_0 + e_a cos(Omega tau),          E' = -e_a Omega sin(Omega tau)
+    D  = X5 - c X1 + c X3 - E,              D' = X6 - c X2 + c X4 - E'
+    P  = 2 xi33 D' + k33 (1 + k cos(Omega tau + phi)) f(D)
+    F  = f_m + f_a cos(omega_a_ratio Omega tau)
+    X2' = -2 xi11 X2 - k11 X1 - mu_p (P + f_z)
+    X4' = -2 xi22 X4 - k22 X3 + mu_g (P + f_z)
+    X6' = c X2' - c X4' + F - P
+
+with ``f = f_PL`` (System A) or an odd polynomial (System B). The derivation from the paper's
+three equations of motion, and the structural properties (the closed 1-DOF equation for ``D``,
+the four axial Lyapunov exponents, the constant divergence), are in ``docs/model.md``.
+
+All compiled kernels take the flat float64 parameter vector ``p`` laid out by the ``I_*``
+constants below (the one source of truth for the layout); ``pack_parameters`` builds it from a
+validated :class:`~replicate.config.Case`. System B's odd-polynomial coefficients
+``alpha_1, alpha_3, ...`` sit at the end of ``p``, from ``I_POLY`` on, and their number at
+``I_N_POLY``, so one vector carries everything a kernel needs and any polynomial order works.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from replicate._numba import jit
+from replicate.backlash import (
+    odd_polynomial,
+    odd_polynomial_derivative,
+    piecewise_linear,
+    piecewise_linear_derivative,
+    system_b_coefficients,
+)
+from replicate.integrate import VectorField
+
+#: Names of the scalar entries of the parameter vector, in order. Case-file names where they
+#: exist; ``omega`` is the excitation frequency Omega, ``cot_beta`` = 1/tan(beta) (what enters
+#: the equations), ``n_poly`` the number of odd-polynomial coefficients that follow.
+PARAMETER_NAMES = (
+    "omega",
+    "xi11",
+    "xi22",
+    "xi33",
+    "k11",
+    "k22",
+    "k33",
+    "k",
+    "mu_p",
+    "mu_g",
+    "cot_beta",
+    "b",
+    "e_0",
+    "e_a",
+    "f_m",
+    "f_a",
+    "omega_a_ratio",
+    "phi",
+    "f_z",
+    "n_poly",
+)
+I_OMEGA = 0
+I_XI11 = 1
+I_XI22 = 2
+I_XI33 = 3
+I_K11 = 4
+I_K22 = 5
+I_K33 = 6
+I_K = 7
+I_MU_P = 8
+I_MU_G = 9
+I_COT_BETA = 10
+I_B = 11
+I_E0 = 12
+I_EA = 13
+I_FM = 14
+I_FA = 15
+I_OMEGA_A_RATIO = 16
+I_PHI = 17
+I_FZ = 18
+I_N_POLY = 19
+#: Index of alpha_1; alpha_(2j+1) is at ``I_POLY + j``.
+I_POLY = 20
+
+N_STATE = 6
+STATE_NAMES = ("X1", "X2", "X3", "X4", "X5", "X6")
+#: Observables reported by the integrator (running max/min over the recorded window):
+#: ``OBS_D`` = the relative mesh displacement D.
+OBS_D = 0
+N_OBSERVABLES = 1
+#: System A's kink surfaces D = b and D = -b.
+N_EVENTS_A = 2
+SYSTEMS = ("A", "B")
+#: ``inside_signs`` for ``integrate_periods``: inside the backlash when D - b < 0 and D + b > 0.
+CONTACT_LOSS_SIGNS = (-1.0, 1.0)
+
+#: Name -> index in the parameter vector.
+PARAMETER_INDEX = {name: i for i, name in enumerate(PARAMETER_NAMES)}
+# The indices are literal module constants because numba freezes globals at compile time; this
+# ties them to the names at import.
+assert [I_OMEGA, I_XI11, I_XI22, I_XI33, I_K11, I_K22, I_K33, I_K, I_MU_P, I_MU_G, I_COT_BETA,
+        I_B, I_E0, I_EA, I_FM, I_FA, I_OMEGA_A_RATIO, I_PHI, I_FZ, I_N_POLY] == list(range(20))
+assert I_POLY == len(PARAMETER_NAMES)
+
+
+# --------------------------------------------------------------------------------------------
+# compiled kernels
+
+
+@jit
+def relative_displacement_kernel(t, y, p):
+    """Relative mesh displacement ``D = X5 - X1/tan(beta) + X3/tan(beta) - E(t)``."""
+    cot = p[I_COT_BETA]
+    e = p[I_E0] + p[I_EA] * math.cos(p[I_OMEGA] * t)
+    return y[4] - cot * y[0] + cot * y[2] - e
+
+
+@jit
+def _field(t, y, p, f, dydt):
+    """Fill ``dydt`` given the backlash force ``f = f(D)`` already evaluated at this state."""
+    omega = p[I_OMEGA]
+    cot = p[I_COT_BETA]
+    e_rate = -p[I_EA] * omega * math.sin(omega * t)
+    d_rate = y[5] - cot * y[1] + cot * y[3] - e_rate
+    stiffness = p[I_K33] * (1.0 + p[I_K] * math.cos(omega * t + p[I_PHI]))
+    mesh = 2.0 * p[I_XI33] * d_rate + stiffness * f
+    force = p[I_FM] + p[I_FA] * math.cos(p[I_OMEGA_A_RATIO] * omega * t)
+    a_pinion = -2.0 * p[I_XI11] * y[1] - p[I_K11] * y[0] - p[I_MU_P] * (mesh + p[I_FZ])
+    a_gear = -2.0 * p[I_XI22] * y[3] - p[I_K22] * y[2] + p[I_MU_G] * (mesh + p[I_FZ])
+    dydt[0] = y[1]
+    dydt[1] = a_pinion
+    dydt[2] = y[3]
+    dydt[3] = a_gear
+    dydt[4] = y[5]
+    dydt[5] = cot * a_pinion - cot * a_gear + force - mesh
+
+
+@jit
+def _jacobian(t, y, p, slope, jac):
+    """Fill the 6x6 ``jac`` given the backlash slope ``f'(D)`` at this state."""
+    cot = p[I_COT_BETA]
+    xi33 = p[I_XI33]
+    stiffness = p[I_K33] * (1.0 + p[I_K] * math.cos(p[I_OMEGA] * t + p[I_PHI]))
+    ks = stiffness * slope
+    # gradient of the mesh force P with respect to (X1, ..., X6)
+    g0 = -cot * ks
+    g1 = -2.0 * xi33 * cot
+    g2 = cot * ks
+    g3 = 2.0 * xi33 * cot
+    g4 = ks
+    g5 = 2.0 * xi33
+    mu_p = p[I_MU_P]
+    mu_g = p[I_MU_G]
+    for i in range(6):
+        for j in range(6):
+            jac[i, j] = 0.0
+    jac[0, 1] = 1.0
+    jac[2, 3] = 1.0
+    jac[4, 5] = 1.0
+    jac[1, 0] = -p[I_K11] - mu_p * g0
+    jac[1, 1] = -2.0 * p[I_XI11] - mu_p * g1
+    jac[1, 2] = -mu_p * g2
+    jac[1, 3] = -mu_p * g3
+    jac[1, 4] = -mu_p * g4
+    jac[1, 5] = -mu_p * g5
+    jac[3, 0] = mu_g * g0
+    jac[3, 1] = mu_g * g1
+    jac[3, 2] = -p[I_K22] + mu_g * g2
+    jac[3, 3] = -2.0 * p[I_XI22] + mu_g * g3
+    jac[3, 4] = mu_g * g4
+    jac[3, 5] = mu_g * g5
+    jac[5, 0] = cot * jac[1, 0] - cot * jac[3, 0] - g0
+    jac[5, 1] = cot * jac[1, 1] - cot * jac[3, 1] - g1
+    jac[5, 2] = cot * jac[1, 2] - cot * jac[3, 2] - g2
+    jac[5, 3] = cot * jac[1, 3] - cot * jac[3, 3] - g3
+    jac[5, 4] = cot * jac[1, 4] - cot * jac[3, 4] - g4
+    jac[5, 5] = cot * jac[1, 5] - cot * jac[3, 5] - g5
+
+
+@jit
+def _polynomial_force(d, p):
+    n = int(p[I_N_POLY])
+    return odd_polynomial(d, p[I_POLY : I_POLY + n])
+
+
+@jit
+def _polynomial_slope(d, p):
+    n = int(p[I_N_POLY])
+    return odd_polynomial_derivative(d, p[I_POLY : I_POLY + n])
+
+
+@jit
+def rhs_a(t, y, p, dydt):
+    """Vector field of System A (piecewise-linear backlash ``f_PL`` with half backlash ``b``)."""
+    d = relative_displacement_kernel(t, y, p)
+    _field(t, y, p, piecewise_linear(d, p[I_B]), dydt)
+
+
+@jit
+def jac_a(t, y, p, jac):
+    """Jacobian of System A; on a kink ``|D| = b`` it takes the slope ``f_PL`` gives there."""
+    d = relative_displacement_kernel(t, y, p)
+    _jacobian(t, y, p, piecewise_linear_derivative(d, p[I_B]), jac)
+
+
+@jit
+def events_a(t, y, p, g):
+    """System A's kink surfaces: ``g[0] = D - b``, ``g[1] = D + b`` change sign on a crossing."""
+    d = relative_displacement_kernel(t, y, p)
+    g[0] = d - p[I_B]
+    g[1] = d + p[I_B]
+
+
+@jit
+def rhs_b(t, y, p, dydt):
+    """Vector field of System B (odd polynomial, coefficients from ``p[I_POLY:]``)."""
+    d = relative_displacement_kernel(t, y, p)
+    _field(t, y, p, _polynomial_force(d, p), dydt)
+
+
+@jit
+def jac_b(t, y, p, jac):
+    """Jacobian of System B."""
+    d = relative_displacement_kernel(t, y, p)
+    _jacobian(t, y, p, _polynomial_slope(d, p), jac)
+
+
+@jit
+def events_b(t, y, p, g):
+    """System B's field is smooth: no event functions (``n_events = 0``)."""
+    return
+
+
+@jit
+def observables(t, y, p, out):
+    """Observables for the integrator's recorder: ``out[OBS_D] = D`` (contact loss when
+    ``|D| < b``; System B outside its fit domain when ``|D| > B``)."""
+    out[OBS_D] = relative_displacement_kernel(t, y, p)
+
+
+@jit
+def _relative_displacement_series(t, y, p, out):
+    for i in range(t.shape[0]):
+        out[i] = relative_displacement_kernel(t[i], y[i], p)
+
+
+# --------------------------------------------------------------------------------------------
+# parameter vector
+
+
+def pack_parameters(
+    case, omega: float, coefficients: np.ndarray | None = None
+) -> np.ndarray:
+    """The flat float64 parameter vector of ``case`` at excitation frequency ``omega``.
+
+    ``coefficients`` are odd-polynomial coefficients ``alpha_1, alpha_3, ...`` (System B) or
+    ``None`` (System A: ``n_poly = 0``). Layout: ``PARAMETER_NAMES``, then the coefficients.
+    """
+    omega = _check_omega(omega)
+    params = case.parameters
+    values = dict(params)
+    values["omega"] = omega
+    values["cot_beta"] = 1.0 / math.tan(math.radians(params["beta_deg"]))
+    coefficients = (
+        np.zeros(0) if coefficients is None else np.asarray(coefficients, dtype=np.float64)
+    )
+    if coefficients.ndim != 1 or not np.all(np.isfinite(coefficients)):
+        raise ValueError(
+            f"`coefficients` must be a 1-D array of finite numbers, got {coefficients!r}"
+        )
+    values["n_poly"] = float(coefficients.size)
+    missing = [name for name in PARAMETER_NAMES if name not in values]
+    if missing:
+        raise ValueError(f"`case` lacks model parameter(s) {missing}; allowed case: {case!r}")
+    p = np.empty(I_POLY + coefficients.size, dtype=np.float64)
+    for i, name in enumerate(PARAMETER_NAMES):
+        p[i] = float(values[name])
+    p[I_POLY:] = coefficients
+    return p
+
+
+def with_omega(p: np.ndarray, omega: float) -> np.ndarray:
+    """A copy of the parameter vector ``p`` at another excitation frequency."""
+    q = np.array(p, dtype=np.float64, copy=True)
+    q[I_OMEGA] = _check_omega(omega)
+    return q
+
+
+def unpack_parameters(p: np.ndarray) -> dict[str, float]:
+    """The named scalar entries of ``p`` (plus ``coefficients``), for records and messages."""
+    out = {name: float(p[i]) for i, name in enumerate(PARAMETER_NAMES)}
+    out["coefficients"] = [float(c) for c in p[I_POLY : I_POLY + int(p[I_N_POLY])]]
+    return out
+
+
+def _check_omega(omega) -> float:
+    try:
+        value = float(omega)
+    except (TypeError, ValueError):
+        raise ValueError(f"`omega` must be a number > 0, got {omega!r}") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"`omega` must be a finite number > 0, got {omega!r}")
+    return value
+
+
+def _check_system(system) -> str:
+    if system not in SYSTEMS:
+        raise ValueError(f"`system` must be one of 'A', 'B', got {system!r}")
+    return system
+
+
+# --------------------------------------------------------------------------------------------
+# the model object
+
+
+def gear_model(
+    case,
+    system: str,
+    omega: float,
+    *,
+    coefficients: np.ndarray | None = None,
+    fit_results=None,
+    root: str | Path | None = None,
+) -> VectorField:
+    """The helical-gear vector field of ``case`` for ``system`` 'A' or 'B' at ``omega``.
+
+    Returns a :class:`~replicate.integrate.VectorField` with ``period = 2 pi / omega``, one
+    observable (``D``, index ``OBS_D``) and the parameter vector ``params`` (layout ``I_*``).
+    System A uses the piecewise-linear backlash ``f_PL`` and two event functions (``D -/+ b``;
+    for the contact-loss fraction pass ``inside_signs=CONTACT_LOSS_SIGNS`` to the integrator).
+    System B uses the odd polynomial of the case (``backlash.system_b_coefficients``:
+    published or fitted, as the case file selects), unless ``coefficients`` are given.
+    ``fit_results`` (path of ``table1_fit_coefficients.csv`` or {order: coefficients}) is
+    required when the case selects fitted coefficients; ``root`` is the workflow directory
+    holding ``data/published``.
+    """
+    system = _check_system(system)
+    omega = _check_omega(omega)
+    if system == "A":
+        if coefficients is not None:
+            raise ValueError(
+                f"`coefficients` must be None for system 'A' (piecewise-linear), "
+                f"got {coefficients!r}"
+            )
+        p = pack_parameters(case, omega)
+        rhs, jac, events, n_events = rhs_a, jac_a, events_a, N_EVENTS_A
+    else:
+        if coefficients is None:
+            coefficients = system_b_coefficients(case, fit_results=fit_results, root=root)
+        p = pack_parameters(case, omega, coefficients)
+        rhs, jac, events, n_events = rhs_b, jac_b, events_b, 0
+    return VectorField(
+        rhs=rhs,
+        jac=jac,
+        events=events,
+        n_events=n_events,
+        observables=observables,
+        n_observables=N_OBSERVABLES,
+        n_state=N_STATE,
+        params=p,
+        period=mesh_period(omega),
+        name=f"{case.name}:{system}",
+        state_names=STATE_NAMES,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# derived quantities the sweeps need
+
+
+def relative_displacement(t, y, p: np.ndarray) -> np.ndarray | float:
+    """``D`` at time(s) ``t`` and state(s) ``y`` (shape (6,) or (n, 6))."""
+    y = np.asarray(y, dtype=np.float64)
+    if y.ndim == 1:
+        return float(relative_displacement_kernel(float(t), y, p))
+    t = np.broadcast_to(np.asarray(t, dtype=np.float64), (y.shape[0],)).copy()
+    out = np.empty(y.shape[0])
+    _relative_displacement_series(t, np.ascontiguousarray(y), p, out)
+    return out
+
+
+def contact_loss(t, y, p: np.ndarray):
+    """Whether the teeth are separated, ``|D| < b`` (inside the backlash), at ``(t, y)``."""
+    return np.abs(relative_displacement(t, y, p)) < p[I_B]
+
+
+def outside_fit_domain(t, y, p: np.ndarray, half_width: float):
+    """Whether ``|D| > B``: System B's polynomial is evaluated outside its fit domain."""
+    if not half_width > 0:
+        raise ValueError(f"`half_width` must be > 0, got {half_width!r}")
+    return np.abs(relative_displacement(t, y, p)) > half_width
+
+
+def fit_half_width(fit_setup, b: float = 1.0) -> float:
+    """Half-width ``B`` of System B's fit domain ``[-B, B]``, in units of the state.
+
+    ``fit_setup``: the fit set-up result (path of ``results/<case>/fit/fit_setup.json`` or its
+    loaded mapping; its ``best.half_width`` is B in units of the half backlash) or a number
+    (already B in units of b). ``b``: the case's half backlash.
+    """
+    if isinstance(fit_setup, (int, float)) and not isinstance(fit_setup, bool):
+        value = float(fit_setup)
+    else:
+        data = fit_setup
+        if isinstance(fit_setup, (str, Path)):
+            path = Path(fit_setup)
+            if not path.is_file():
+                raise ValueError(f"`fit_setup` must be an existing fit_setup.json, got {path}")
+            data = json.loads(path.read_text())
+        if not isinstance(data, Mapping) or "half_width" not in data.get("best", {}):
+            raise ValueError(
+                "`fit_setup` must be a number, a fit_setup.json path or its mapping with "
+                f"best.half_width, got {fit_setup!r}"
+            )
+        value = float(data["best"]["half_width"])
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"`fit_setup` half-width must be a finite number > 0, got {value!r}")
+    return value * float(b)
+
+
+def divergence(p: np.ndarray) -> float:
+    """Divergence of the vector field, constant: ``-2 (xi11 + xi22 + xi33)`` (docs/model.md)."""
+    return -2.0 * (float(p[I_XI11]) + float(p[I_XI22]) + float(p[I_XI33]))
+
+
+def axial_exponents(p: np.ndarray) -> np.ndarray:
+    """The four Lyapunov exponents of the linear axial block (real parts of its eigenvalues).
+
+    ``-xi, -xi`` per axial mode when underdamped (``k_ii > xi_ii**2``), otherwise
+    ``-xi +/- sqrt(xi**2 - k_ii)``. Sorted in descending order.
+    """
+    out = []
+    for xi, stiff in ((p[I_XI11], p[I_K11]), (p[I_XI22], p[I_K22])):
+        disc = xi * xi - stiff
+        root = math.sqrt(disc) if disc > 0 else 0.0
+        out += [-xi + root, -xi - root]
+    return np.sort(np.array(out, dtype=np.float64))[::-1]
+
+
+def mesh_period(omega: float) -> float:
+    """Period ``2 pi / Omega`` of the mesh excitation (non-dimensional time)."""
+    return 2.0 * math.pi / _check_omega(omega)
+
+
+def rest_state(p: np.ndarray, system: str) -> np.ndarray:
+    """The loaded static equilibrium without excitation (``E = e_0``, ``k = 0``, ``f_a = 0``).
+
+    Statics: ``k33 f(D*) = f_m``, ``k11 X1 = -mu_p (f_m + f_z)``, ``k22 X3 = mu_g (f_m + f_z)``,
+    ``X5 = D* + e_0 + c X1 - c X3``. System A: ``D* = b + f_m/k33`` (``-b + ...`` if
+    ``f_m < 0``, ``0`` if ``f_m = 0``). System B: the root of ``f_h(D) = f_m/k33`` on the
+    branch of positive slope nearest System A's ``D*``. A convenient initial condition in
+    contact.
+    """
+    system = _check_system(system)
+    load = p[I_FM] / p[I_K33]
+    d_a = p[I_B] * np.sign(load) + load
+    if system == "A":
+        d_star = d_a
+    else:
+        coefficients = p[I_POLY : I_POLY + int(p[I_N_POLY])]
+        poly = np.zeros(2 * coefficients.size + 1)
+        poly[1::2] = coefficients
+        roots = np.polynomial.Polynomial(poly - np.eye(1, poly.size)[0] * load).roots()
+        slope = np.polynomial.Polynomial(poly).deriv()
+        real = [r.real for r in roots if abs(r.imag) < 1e-9 and slope(r.real) > 0]
+        if not real:
+            raise ValueError(f"`p` has no stable static equilibrium for f_m = {p[I_FM]!r}")
+        d_star = min(real, key=lambda r: abs(r - d_a))
+    cot = p[I_COT_BETA]
+    x1 = -p[I_MU_P] * (p[I_FM] + p[I_FZ]) / p[I_K11]
+    x3 = p[I_MU_G] * (p[I_FM] + p[I_FZ]) / p[I_K22]
+    return np.array([x1, 0.0, x3, 0.0, d_star + p[I_E0] + cot * x1 - cot * x3, 0.0])
