@@ -250,7 +250,7 @@ rule_of, local = {}, set()
 header = None
 submitted = {}
 for line in log:
-    m = re.match(r"^(local)?rule (\S+):$", line.strip())
+    m = re.match(r"^(local)?(?:rule|checkpoint) (\S+):$", line.strip())
     if m:
         header = (m.group(2), bool(m.group(1)))
         continue
@@ -264,6 +264,15 @@ for line in log:
     m = re.search(r"Job (\d+) has been submitted with SLURM jobid (\d+)", line)
     if m:
         submitted[m.group(1)] = m.group(2)
+
+# The jobs Snakemake planned ("Job stats" table at the start): every one must show up above.
+planned = Counter()
+if "Job stats:" in log:
+    for line in log[log.index("Job stats:") + 3:]:
+        fields = line.split()
+        if len(fields) != 2 or fields[0] == "total":
+            break
+        planned[fields[0]] = int(fields[1])
 
 problems = []
 if not rule_of:
@@ -290,6 +299,8 @@ for job, rule in sorted(rule_of.items(), key=lambda kv: int(kv[0])):
         problems.append(f"no SLURM log file for job {slurm_id} (rule {rule})")
     per_rule_slurm[rule] += 1
 
+if planned != per_rule:
+    problems.append(f"jobs planned {dict(planned)} differ from jobs run {dict(per_rule)}")
 for chunk in os.environ.get("CHUNK_RULE", "").split():
     if per_rule[chunk] == 0:
         problems.append(f"CHUNK_RULE {chunk} had no jobs in this run")
