@@ -44,7 +44,8 @@ from replicate.integrate import VectorField
 
 #: Names of the scalar entries of the parameter vector, in order. Case-file names where they
 #: exist; ``omega`` is the excitation frequency Omega, ``cot_beta`` = 1/tan(beta) (what enters
-#: the equations), ``n_poly`` the number of odd-polynomial coefficients that follow.
+#: the equations), ``cos_phi``/``sin_phi`` derived from ``phi``, ``n_poly`` the number of
+#: odd-polynomial coefficients that follow. Build it with ``pack_parameters`` only.
 PARAMETER_NAMES = (
     "omega",
     "xi11",
@@ -65,6 +66,8 @@ PARAMETER_NAMES = (
     "omega_a_ratio",
     "phi",
     "f_z",
+    "cos_phi",
+    "sin_phi",
     "n_poly",
 )
 I_OMEGA = 0
@@ -86,9 +89,13 @@ I_FA = 15
 I_OMEGA_A_RATIO = 16
 I_PHI = 17
 I_FZ = 18
-I_N_POLY = 19
+#: cos(phi) and sin(phi), derived from ``phi`` by ``pack_parameters``: the kernels expand
+#: cos(Omega t + phi) so that one cos/sin pair of Omega t serves every term of the field.
+I_COS_PHI = 19
+I_SIN_PHI = 20
+I_N_POLY = 21
 #: Index of alpha_1; alpha_(2j+1) is at ``I_POLY + j``.
-I_POLY = 20
+I_POLY = 22
 
 N_STATE = 6
 STATE_NAMES = ("X1", "X2", "X3", "X4", "X5", "X6")
@@ -107,7 +114,8 @@ PARAMETER_INDEX = {name: i for i, name in enumerate(PARAMETER_NAMES)}
 # The indices are literal module constants because numba freezes globals at compile time; this
 # ties them to the names at import.
 assert [I_OMEGA, I_XI11, I_XI22, I_XI33, I_K11, I_K22, I_K33, I_K, I_MU_P, I_MU_G, I_COT_BETA,
-        I_B, I_E0, I_EA, I_FM, I_FA, I_OMEGA_A_RATIO, I_PHI, I_FZ, I_N_POLY] == list(range(20))
+        I_B, I_E0, I_EA, I_FM, I_FA, I_OMEGA_A_RATIO, I_PHI, I_FZ, I_COS_PHI, I_SIN_PHI,
+        I_N_POLY] == list(range(22))
 assert I_POLY == len(PARAMETER_NAMES)
 
 
@@ -118,21 +126,32 @@ assert I_POLY == len(PARAMETER_NAMES)
 @jit
 def relative_displacement_kernel(t, y, p):
     """Relative mesh displacement ``D = X5 - X1/tan(beta) + X3/tan(beta) - E(t)``."""
-    cot = p[I_COT_BETA]
-    e = p[I_E0] + p[I_EA] * math.cos(p[I_OMEGA] * t)
-    return y[4] - cot * y[0] + cot * y[2] - e
+    return _displacement(y, p, math.cos(p[I_OMEGA] * t))
 
 
 @jit
-def _field(t, y, p, f, dydt):
-    """Fill ``dydt`` given the backlash force ``f = f(D)`` already evaluated at this state."""
+def _displacement(y, p, cos_wt):
+    cot = p[I_COT_BETA]
+    return y[4] - cot * y[0] + cot * y[2] - (p[I_E0] + p[I_EA] * cos_wt)
+
+
+@jit
+def _stiffness(p, cos_wt, sin_wt):
+    """k33 (1 + k cos(Omega t + phi)), expanded with the stored cos(phi), sin(phi)."""
+    return p[I_K33] * (1.0 + p[I_K] * (cos_wt * p[I_COS_PHI] - sin_wt * p[I_SIN_PHI]))
+
+
+@jit
+def _field(t, y, p, cos_wt, sin_wt, f, dydt):
+    """Fill ``dydt`` given cos/sin of Omega t and the backlash force ``f = f(D)``."""
     omega = p[I_OMEGA]
     cot = p[I_COT_BETA]
-    e_rate = -p[I_EA] * omega * math.sin(omega * t)
+    e_rate = -p[I_EA] * omega * sin_wt
     d_rate = y[5] - cot * y[1] + cot * y[3] - e_rate
-    stiffness = p[I_K33] * (1.0 + p[I_K] * math.cos(omega * t + p[I_PHI]))
-    mesh = 2.0 * p[I_XI33] * d_rate + stiffness * f
-    force = p[I_FM] + p[I_FA] * math.cos(p[I_OMEGA_A_RATIO] * omega * t)
+    mesh = 2.0 * p[I_XI33] * d_rate + _stiffness(p, cos_wt, sin_wt) * f
+    force = p[I_FM]
+    if p[I_FA] != 0.0:  # skip a cos when the force fluctuation is off (the paper case)
+        force += p[I_FA] * math.cos(p[I_OMEGA_A_RATIO] * omega * t)
     a_pinion = -2.0 * p[I_XI11] * y[1] - p[I_K11] * y[0] - p[I_MU_P] * (mesh + p[I_FZ])
     a_gear = -2.0 * p[I_XI22] * y[3] - p[I_K22] * y[2] + p[I_MU_G] * (mesh + p[I_FZ])
     dydt[0] = y[1]
@@ -144,12 +163,11 @@ def _field(t, y, p, f, dydt):
 
 
 @jit
-def _jacobian(t, y, p, slope, jac):
-    """Fill the 6x6 ``jac`` given the backlash slope ``f'(D)`` at this state."""
+def _jacobian(p, cos_wt, sin_wt, slope, jac):
+    """Fill the 6x6 ``jac`` given cos/sin of Omega t and the backlash slope ``f'(D)``."""
     cot = p[I_COT_BETA]
     xi33 = p[I_XI33]
-    stiffness = p[I_K33] * (1.0 + p[I_K] * math.cos(p[I_OMEGA] * t + p[I_PHI]))
-    ks = stiffness * slope
+    ks = _stiffness(p, cos_wt, sin_wt) * slope
     # gradient of the mesh force P with respect to (X1, ..., X6)
     g0 = -cot * ks
     g1 = -2.0 * xi33 * cot
@@ -200,15 +218,20 @@ def _polynomial_slope(d, p):
 @jit
 def rhs_a(t, y, p, dydt):
     """Vector field of System A (piecewise-linear backlash ``f_PL`` with half backlash ``b``)."""
-    d = relative_displacement_kernel(t, y, p)
-    _field(t, y, p, piecewise_linear(d, p[I_B]), dydt)
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d = _displacement(y, p, cos_wt)
+    _field(t, y, p, cos_wt, sin_wt, piecewise_linear(d, p[I_B]), dydt)
 
 
 @jit
 def jac_a(t, y, p, jac):
     """Jacobian of System A; on a kink ``|D| = b`` it takes the slope ``f_PL`` gives there."""
-    d = relative_displacement_kernel(t, y, p)
-    _jacobian(t, y, p, piecewise_linear_derivative(d, p[I_B]), jac)
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    d = _displacement(y, p, cos_wt)
+    _jacobian(p, cos_wt, math.sin(wt), piecewise_linear_derivative(d, p[I_B]), jac)
 
 
 @jit
@@ -222,15 +245,20 @@ def events_a(t, y, p, g):
 @jit
 def rhs_b(t, y, p, dydt):
     """Vector field of System B (odd polynomial, coefficients from ``p[I_POLY:]``)."""
-    d = relative_displacement_kernel(t, y, p)
-    _field(t, y, p, _polynomial_force(d, p), dydt)
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d = _displacement(y, p, cos_wt)
+    _field(t, y, p, cos_wt, sin_wt, _polynomial_force(d, p), dydt)
 
 
 @jit
 def jac_b(t, y, p, jac):
     """Jacobian of System B."""
-    d = relative_displacement_kernel(t, y, p)
-    _jacobian(t, y, p, _polynomial_slope(d, p), jac)
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    d = _displacement(y, p, cos_wt)
+    _jacobian(p, cos_wt, math.sin(wt), _polynomial_slope(d, p), jac)
 
 
 @jit
@@ -269,6 +297,8 @@ def pack_parameters(
     values = dict(params)
     values["omega"] = omega
     values["cot_beta"] = 1.0 / math.tan(math.radians(params["beta_deg"]))
+    values["cos_phi"] = math.cos(params["phi"])
+    values["sin_phi"] = math.sin(params["phi"])
     coefficients = (
         np.zeros(0) if coefficients is None else np.asarray(coefficients, dtype=np.float64)
     )
