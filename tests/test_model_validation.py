@@ -12,7 +12,9 @@ References, none of them built from ``replicate.model``'s kernels:
 * the single-degree-of-freedom mesh oscillator ``D'' + 2 xi33 D' + k33 (1 + k cos) f(D) =
   F + e_a Omega^2 cos`` written on its own (docs/model.md section 5);
 * Liouville's formula (sum of exponents = time-averaged divergence = -2 (xi11 + xi22 + xi33));
-* the two-trajectory estimate of the largest exponent against the variational one.
+* the two-trajectory estimate of the largest exponent against the variational one;
+* Floquet multipliers of the 1-DOF period map (central differences of the reference runs)
+  against the variational exponents of a period-1 orbit of System A that crosses its kinks.
 
 Frequencies. The paper case (e_a = 0.1) is periodic almost everywhere; with e_a = 0.6 (case
 ``VALIDATION``) both systems are chaotic at Omega = 1.1 (largest exponent about 0.12 for A and
@@ -417,3 +419,55 @@ def test_rk4_order(validation_case, system, low, high):
     order = -np.polyfit(np.log(steps), np.log(errors), 1)[0]
     print(f"System {system}: RK4 observed order {order:.2f}")
     assert low < order < high, order
+
+
+# --------------------------------------------------------------------------------------------
+# the variational equations through the kinks: exponents from Floquet multipliers
+
+#: The paper case itself (e_a = 0.1) at Omega = 1.85: a period-1 orbit of System A that loses
+#: contact every period, near a period doubling, so its Floquet multipliers are real (about
+#: -0.96 and -0.74) and its exponents depend on the Jacobian on both sides of the kinks.
+OMEGA_REAL_MULTIPLIERS = 1.85
+
+
+def test_variational_exponents_match_floquet_multipliers(case):
+    """Mesh-oscillator exponents from the variational spectrum (through ~2 kink crossings per
+    period, no saltation correction) against log|mu| / T of the multipliers of the period map
+    of the 1-DOF equation, obtained by central differences of branch-by-branch DOP853 runs."""
+    field = model.gear_model(case, "A", OMEGA_REAL_MULTIPLIERS)
+    y0 = on_attractor(field, "A", n_periods=600)
+    tr = integrate.integrate_periods(field, y0, n_record=2, inside_signs=model.CONTACT_LOSS_SIGNS,
+                                     options=integrate.IntegratorOptions(rtol=1e-12, atol=1e-12))
+    assert np.abs(tr.poincare[1] - tr.poincare[0]).max() < 1e-8  # period-1
+    assert 0.05 < tr.inside_fraction < 0.5  # it does lose contact
+    p = field.params
+    T = field.period
+    z0 = np.array([model.relative_displacement(0.0, y0, p),
+                   y0[5] - p[model.I_COT_BETA] * (y0[1] - y0[3])])
+
+    def period_map(z):
+        out, _ = mesh_oscillator_trajectory(case.parameters, OMEGA_REAL_MULTIPLIERS, "A", z,
+                                            np.array([T]))
+        return out[-1]
+
+    assert np.abs(period_map(z0) - z0).max() < 1e-9  # z0 is the fixed point
+    eps = 1e-6
+    monodromy = np.column_stack([(period_map(z0 + e) - period_map(z0 - e)) / (2 * eps)
+                                 for e in np.eye(2) * eps])
+    multipliers = np.linalg.eigvals(monodromy)
+    assert np.all(np.isreal(multipliers))
+    floquet = np.sort(np.log(np.abs(multipliers.real)) / T)[::-1]
+    assert floquet.sum() == pytest.approx(-2 * case.parameters["xi33"], abs=1e-6)
+    spectrum = lyapunov.lyapunov_spectrum(field, y0, n_intervals=1500, n_blocks=10,
+                                          options=LYAPUNOV_OPTIONS)
+    assert spectrum.ok, spectrum.message
+    order = np.argsort(spectrum.exponents)[::-1]
+    values, stderr = spectrum.exponents[order], spectrum.stderr[order]
+    print(f"Floquet {floquet}, variational {values[[0, 5]]} +/- {stderr[[0, 5]]}")
+    # largest: the mesh exponent (~ -0.011, above the axial -0.02); smallest: its partner.
+    # Tolerance: 3 block standard errors plus 1e-3 for the O(1/t) finite-time bias.
+    for i, expected in ((0, floquet[0]), (5, floquet[1])):
+        assert abs(values[i] - expected) < 3 * stderr[i] + 1e-3, (values, stderr, floquet)
+    pair = lyapunov.largest_lyapunov_two_trajectory(field, y0, n_intervals=600, n_blocks=10,
+                                                    options=LYAPUNOV_OPTIONS)
+    assert pair.value == pytest.approx(floquet[0], abs=3 * pair.stderr + 1e-3)
