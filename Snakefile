@@ -18,6 +18,9 @@ include: "workflow/rules/fit.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/sweep.smk"
 include: "workflow/rules/figures_sweep.smk"
+include: "workflow/rules/claims.smk"
+include: "workflow/rules/diagnostics.smk"
+include: "workflow/rules/robustness.smk"
 
 
 rule all:

@@ -21,6 +21,11 @@ profiles:
       lyapunov_blocks: 10
       rtol: 1.0e-8
       atol: 1.0e-10
+    # robustness study of the claims (case key `robustness:`): its variants at a reduced resolution;
+    # a coarse grid needs a longer continuation transient (neighbouring attractors lie further apart)
+    robustness:
+      subset: all
+      sweep: {points: 100, chunks: 2, continuation_transient_periods: 200}
   ci:
     description: "Reduced resolution for continuous integration"
     sweep:
@@ -38,3 +43,6 @@ profiles:
       lyapunov_blocks: 10
       rtol: 1.0e-8
       atol: 1.0e-10
+    robustness:
+      subset: first
+      sweep: {points: 40, chunks: 1, continuation_transient_periods: 200}

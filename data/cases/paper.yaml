@@ -39,3 +39,16 @@ fit:
   half_widths: {start: 1.5, stop: 4.0, step: 0.05}
   spacings: [0.001, 0.002, 0.005, 0.01, 0.02, 0.025, 0.05, 0.1, 0.2, 0.25, 0.5]
   methods: [discrete, continuous]
+# Extra frequencies for the diagnostics figures (besides one point per motion class, picked from
+# the sweep automatically).
+diagnostics: []
+# Robustness of the claim verdicts to what the paper leaves unstated: each value is one variant
+# (one setting changed, the rest as above), swept at the profile's robustness resolution.
+robustness:
+  design: one_at_a_time
+  parameters:
+    e_a: [0.05, 0.2]      # transmission-error amplitude: half and twice the case's value
+    f_a: [0.05]           # a torque fluctuation of half the mean force
+    phi: [1.5708]         # stiffness phase pi/2 instead of 0
+    beta_deg: [25.0]      # a larger helix angle (stronger axial coupling)
+  orders: [3, 5, 7, 9]    # System B with this workflow's fitted polynomial (the case uses the printed 7th-order one)

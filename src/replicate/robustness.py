@@ -34,6 +34,8 @@ from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, VERDICTS
 #: case-name infix of derived robustness cases
 SEPARATOR = "/robustness/"
 REFERENCE = "reference"
+#: label of the case itself (its own claims report, at the profile's full sweep resolution)
+CASE_RUN = "case"
 PARAMETERS = ("e_a", "f_a", "phi", "beta_deg")
 
 
@@ -217,23 +219,35 @@ def markdown(table: pd.DataFrame, descriptions: Mapping[str, str], title: str) -
 
 def write_robustness_table(
     report_paths: Sequence[str | Path],
-    variant_names: Sequence[str],
+    labels: Sequence[str],
     case,
     csv_path,
     md_path,
     subset: str = "all",
+    profile: str = "",
 ) -> pd.DataFrame:
-    """Gather the variants' claims reports into the robustness table (CSV and Markdown)."""
+    """Gather claims reports into the robustness table (CSV and Markdown).
+
+    ``labels[i]`` names ``report_paths[i]``: :data:`CASE_RUN` for the case's own report, else a
+    variant name.
+    """
     import json
 
-    if len(report_paths) != len(variant_names):
+    if len(report_paths) != len(labels):
         raise ValueError(
-            f"`report_paths` and `variant_names` must have equal lengths, got {len(report_paths)} "
-            f"and {len(variant_names)}"
+            f"`report_paths` and `labels` must have equal lengths, got {len(report_paths)} "
+            f"and {len(labels)}"
         )
     by_name = {v.name: v for v in variants(case, subset)}
-    reports = {name: json.loads(Path(p).read_text()) for name, p in zip(variant_names, report_paths)}
-    descriptions = {name: by_name[name].describe(case) for name in variant_names}
+    unknown = [n for n in labels if n != CASE_RUN and n not in by_name]
+    if unknown:
+        raise ValueError(f"`labels` must be '{CASE_RUN}' or variants of case {case.name!r}, got {unknown}")
+    reports = {name: json.loads(Path(p).read_text()) for name, p in zip(labels, report_paths)}
+    run = f"the case as run (profile '{profile}' sweep resolution)" if profile else "the case as run"
+    descriptions = {
+        name: run if name == CASE_RUN else f"{by_name[name].describe(case)}, at the robustness resolution"
+        for name in labels
+    }
     table = verdict_table(reports, descriptions)
     io.write_csv(csv_path, table)
     io.write_text(md_path, markdown(table, descriptions, f"Robustness of the claims, case `{case.name}`"))

@@ -1,5 +1,7 @@
 # Validation of the workflow settings and the study cases (before any job runs), and the input
 # functions `get_*` shared by the rule files.
+import re
+from dataclasses import asdict
 from pathlib import Path
 
 from snakemake.common.configfile import load_configfile
@@ -12,6 +14,9 @@ from replicate.sweep import axial_level as sweep_axial_level
 from replicate.sweep import job_settings as sweep_job_settings
 from replicate.sweep import part_paths as sweep_part_paths
 from replicate.sweep import resolution_text as sweep_resolution_text
+from replicate import robustness as robustness_design
+from replicate.figures.diagnostics import figure_keys as diagnostics_figure_keys
+from replicate.summary import SummarySettings
 
 WORKFLOW_ROOT = Path(workflow.basedir)
 
@@ -59,61 +64,230 @@ for _case in CASES.values():
 PROFILE = config["profile"]
 
 
+# Robustness variants (replicate.robustness): derived cases named `<case>/robustness/<variant>`,
+# swept and judged by the ordinary rules at the profile's robustness resolution. Their case files
+# are written by rule robustness_variant_case; the Case objects are built here from the same data.
+ROBUSTNESS = dict(config["profiles"][PROFILE].get("robustness", {}))
+ROBUSTNESS_SUBSET = ROBUSTNESS.get("subset", "all")
+try:
+    SweepResolution.from_mapping(
+        {**config["profiles"][PROFILE].get("sweep", {}), **ROBUSTNESS.get("sweep", {})}
+    )
+except ValueError as exc:
+    raise WorkflowError(
+        f"workflow/config.yaml: key `profiles.{PROFILE}.robustness.sweep` is invalid: {exc}\n"
+        "Nothing was run."
+    ) from None
+
+
+def variant_case_file(name):
+    base, variant = robustness_design.split_case_name(name)
+    return f"results/{base}/robustness/variants/{variant}.yaml"
+
+
+VARIANTS = {}
+for _base, _case in CASES.items():
+    _variants = robustness_design.variants(_case, ROBUSTNESS_SUBSET)
+    if ROBUSTNESS.get("enabled", True) and len(_variants) > 1:
+        for _variant in _variants:
+            _name = robustness_design.variant_case_name(_base, _variant.name)
+            VARIANTS[_name] = (_base, _variant)
+VARIANT_CASES = {
+    _name: robustness_design.variant_case(
+        CASES[_base],
+        _variant,
+        WORKFLOW_ROOT / variant_case_file(_name),
+        root=WORKFLOW_ROOT,
+    )
+    for _name, (_base, _variant) in VARIANTS.items()
+}
+BASE_CASE_PATTERN = "|".join(re.escape(name) for name in CASES)
+
+
 wildcard_constraints:
-    case="|".join(CASES),
+    case="|".join(re.escape(name) for name in [*CASES, *VARIANT_CASES]),
     order="3|5|7|9",
 
 
 def get_case_file(wildcards):
+    if wildcards.case in VARIANT_CASES:
+        return variant_case_file(wildcards.case)
     return f"data/cases/{wildcards.case}.yaml"
 
 
 def get_case(wildcards):
+    if wildcards.case in VARIANT_CASES:
+        return VARIANT_CASES[wildcards.case]
     return CASES[wildcards.case]
 
 
-def get_sweep_resolution():
-    """The sweep resolution of the selected profile (``profiles.<profile>.sweep``)."""
-    return SweepResolution.from_mapping(config["profiles"][PROFILE].get("sweep"))
+def _fit_case(case):
+    """Whose fit results a case uses: a robustness variant shares its base case's fit (the
+    variant changes no fit setting)."""
+    return robustness_design.split_case_name(case)[0]
+
+
+def _variant_file_input(wildcards):
+    """A variant's generated case file, as an input so that it exists before the job; ancient:
+    the job's params carry what it depends on, so rewriting the file reruns nothing."""
+    if wildcards.case in VARIANT_CASES:
+        return {"variant_case": ancient(variant_case_file(wildcards.case))}
+    return {}
+
+
+def get_sweep_resolution(case=None):
+    """The sweep resolution of the selected profile (``profiles.<profile>.sweep``); for a
+    robustness variant with the profile's ``robustness.sweep`` overrides."""
+    settings = dict(config["profiles"][PROFILE].get("sweep", {}))
+    if case in VARIANT_CASES:
+        settings.update(ROBUSTNESS.get("sweep", {}))
+    return SweepResolution.from_mapping(settings)
 
 
 def get_sweep_settings(wildcards):
-    return sweep_job_settings(CASES[wildcards.case], wildcards.system, get_sweep_resolution())
+    return sweep_job_settings(
+        get_case(wildcards), wildcards.system, get_sweep_resolution(wildcards.case)
+    )
 
 
 def get_sweep_inputs(wildcards):
     """System B with fitted coefficients needs this workflow's fit table; nothing else does."""
-    system_b = CASES[wildcards.case].settings["backlash"]["system_b"]
+    inputs = _variant_file_input(wildcards)
+    system_b = get_case(wildcards).settings["backlash"]["system_b"]
     if wildcards.system == "B" and system_b["coefficients"] == "fitted":
-        return {
-            "fit_results": f"results/{wildcards.case}/tables/table1_fit_coefficients.csv"
-        }
-    return {}
+        fit = _fit_case(wildcards.case)
+        inputs["fit_results"] = f"results/{fit}/tables/table1_fit_coefficients.csv"
+    return inputs
 
 
 def get_sweep_gather_inputs(wildcards):
     inputs = {
         "parts": sweep_part_paths(
-            wildcards.case, wildcards.system, get_sweep_resolution()
-        )
+            wildcards.case, wildcards.system, get_sweep_resolution(wildcards.case)
+        ),
+        **_variant_file_input(wildcards),
     }
     if wildcards.system == "B":
-        inputs["setup"] = f"results/{wildcards.case}/fit/fit_setup.json"
+        inputs["setup"] = f"results/{_fit_case(wildcards.case)}/fit/fit_setup.json"
     return inputs
 
 
 def get_sweep_resolution_text(wildcards):
-    return sweep_resolution_text(PROFILE, get_sweep_resolution())
+    return sweep_resolution_text(PROFILE, get_sweep_resolution(wildcards.case))
 
 
 def get_axial_level(wildcards):
-    return sweep_axial_level(CASES[wildcards.case])
+    return sweep_axial_level(get_case(wildcards))
+
+
+def get_summary_inputs(wildcards):
+    """The two sweep tables; an `order=n` variant (System B only) reuses its reference's A."""
+    sweep_a = f"results/{wildcards.case}/sweep/sweep_A.parquet"
+    if wildcards.case in VARIANTS and not VARIANTS[wildcards.case][1].changes_system_a:
+        base = VARIANTS[wildcards.case][0]
+        reference = robustness_design.variant_case_name(
+            base, robustness_design.REFERENCE
+        )
+        sweep_a = f"results/{reference}/sweep/sweep_A.parquet"
+    return {"a": sweep_a, "b": f"results/{wildcards.case}/sweep/sweep_B.parquet"}
+
+
+def get_summary_settings(wildcards):
+    return asdict(SummarySettings.from_case(get_case(wildcards)))
+
+
+def get_diagnostics_inputs(wildcards):
+    inputs = {
+        "sweep": f"results/{wildcards.case}/sweep/sweep_{wildcards.system}.parquet"
+    }
+    inputs.update(get_sweep_inputs(wildcards))
+    return inputs
+
+
+def get_diagnostics_settings(wildcards):
+    case = get_case(wildcards)
+    return {
+        "case_file": get_case_file(wildcards),
+        "resolution": get_sweep_resolution(wildcards.case).as_dict(),
+        "sweep": sweep_job_settings(
+            case, wildcards.system, get_sweep_resolution(wildcards.case)
+        ),
+        "listed": list(case.settings["diagnostics"]),
+    }
+
+
+def get_variant_settings(wildcards):
+    name = robustness_design.variant_case_name(wildcards.case, wildcards.variant)
+    if name not in VARIANTS:
+        raise WorkflowError(
+            f"case {wildcards.case!r} has no robustness variant {wildcards.variant!r}"
+        )
+    base, variant = VARIANTS[name]
+    return {
+        "subset": ROBUSTNESS_SUBSET,
+        "data": robustness_design.variant_case_data(CASES[base], variant),
+    }
+
+
+def _variant_names(case):
+    return [name for name, (base, _) in VARIANTS.items() if base == case]
+
+
+def get_robustness_reports(wildcards):
+    return {
+        "case": f"data/cases/{wildcards.case}.yaml",
+        "reports": [f"results/{wildcards.case}/claims_report.json"]
+        + [
+            f"results/{name}/claims_report.json"
+            for name in _variant_names(wildcards.case)
+        ],
+    }
+
+
+def get_robustness_settings(wildcards):
+    labels = [robustness_design.CASE_RUN] + [
+        VARIANTS[name][1].name for name in _variant_names(wildcards.case)
+    ]
+    return {"labels": labels, "subset": ROBUSTNESS_SUBSET, "profile": PROFILE}
+
+
+def get_claims_targets(case):
+    return [
+        f"results/{case}/tables/comparison_summary.csv",
+        f"results/{case}/tables/comparison_summary.md",
+        f"results/{case}/tables/comparison_summary.json",
+        f"results/{case}/claims_report.md",
+        f"results/{case}/claims_report.json",
+    ]
+
+
+def get_diagnostics_targets(case):
+    keys = diagnostics_figure_keys(CASES[case].settings["diagnostics"])
+    return [
+        f"results/{case}/figures/diagnostics_{system}_{key}.{ext}"
+        for system in ("A", "B")
+        for key in keys
+        for ext in ("png", "pdf")
+    ]
+
+
+def get_robustness_targets(case):
+    if not _variant_names(case):
+        return []
+    return [
+        f"results/{case}/tables/claims_robustness.csv",
+        f"results/{case}/tables/claims_robustness.md",
+        f"results/{case}/figures/claims_robustness.png",
+        f"results/{case}/figures/claims_robustness.pdf",
+    ]
 
 
 def get_sweep_targets(case):
     figures = ["bifurcation_A", "bifurcation_B", "lle_A", "lle_B", "comparison_AB"]
     return [f"results/{case}/sweep/sweep_{s}.parquet" for s in ("A", "B")] + [
-        f"results/{case}/figures/{name}.{ext}" for name in figures for ext in ("png", "pdf")
+        f"results/{case}/figures/{name}.{ext}"
+        for name in figures
+        for ext in ("png", "pdf")
     ]
 
 
@@ -130,6 +304,9 @@ def get_case_targets(case):
         f"results/{case}/tables/table2_parameters.md",
         f"results/{case}/figures/backlash_functions.png",
         f"results/{case}/figures/backlash_functions.pdf",
+        *get_claims_targets(case),
+        *get_diagnostics_targets(case),
+        *get_robustness_targets(case),
     ]
 
 

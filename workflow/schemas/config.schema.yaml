@@ -28,6 +28,30 @@ $defs:
     properties:
       description: {type: string}
       sweep: {$ref: "#/$defs/sweep_resolution"}
+      robustness: {$ref: "#/$defs/robustness"}
+  robustness:
+    description: >-
+      How the robustness study of the claims (case key `robustness:`) runs in this profile. Its
+      variants are swept through the same rules as the case, at the profile's sweep resolution
+      with these overrides.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled:
+        description: build the robustness study (a case without variants builds none anyway)
+        type: boolean
+        default: true
+      subset:
+        description: "`all` listed values, or only the `first` value of each parameter and the first order"
+        enum: [all, first]
+        default: all
+      sweep:
+        description: >-
+          overrides of the profile's sweep resolution for the variants (a reduced resolution); any
+          key of `sweep` (checked against it when the workflow starts)
+        type: object
+        default: {}
   sweep_resolution:
     description: >-
       Resolution of the frequency sweeps (docs/sweep_schema.md, docs/calibration.md). Lengths are

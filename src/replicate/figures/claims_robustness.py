@@ -61,3 +61,13 @@ def plot_claims_robustness(table: pd.DataFrame, title: str = ""):
             fig.suptitle(title, x=0.02, ha="left")
         fig.tight_layout()
     return fig
+
+
+def make(table_csv, png, pdf, case_name: str = "") -> None:
+    """Read the robustness table, draw, save."""
+    from replicate.io import save_figure
+
+    table = pd.read_csv(table_csv)
+    fig = plot_claims_robustness(table, f"Claims vs parameter sets, case {case_name}" if case_name else "")
+    save_figure(fig, png, pdf)
+    plt.close(fig)

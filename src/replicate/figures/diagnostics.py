@@ -219,8 +219,8 @@ def plot_diagnostics(
         if math.isfinite(largest_lyapunov_err) and lle:
             lle += f" $\\pm$ {largest_lyapunov_err:.1g}"
         what = KIND_TITLES.get(point.key, "listed frequency")
-        fig.suptitle(f"{name}, {what}: $\\Omega$ = {point.omega:.5g}, {label} (period {period}){lle}")
-        fig.tight_layout(rect=(0, 0, 1, 0.95))
+        fig.suptitle(f"{name}, {what}\n$\\Omega$ = {point.omega:.5g}: {label} (period {period}){lle}")
+        fig.tight_layout(rect=(0, 0, 1, 0.93))
     return fig
 
 
@@ -273,3 +273,68 @@ def simulate_window(
         ),
         "",
     )
+
+
+# --------------------------------------------------------------------------------------------
+# the workflow step
+
+#: Poincare samples (mesh periods) per figure: a closed curve or a cloud needs hundreds of points
+SECTION_PERIODS = 1000
+#: samples per mesh period of the time history and the spectrum (Nyquist frequency 32 Omega)
+SAMPLES_PER_PERIOD = 64
+
+
+def _listed_point(case, system, point, resolution, fit_results):
+    """Run the sweep's own point simulation at a listed Omega (independent-mode start)."""
+    from replicate.classify import ClassificationThresholds
+    from replicate import sweep
+
+    field_ = sweep.sweep_field(case, system, point.omega, fit_results=fit_results)
+    y0 = sweep.initial_state(case, field_, system)
+    n_tr = sweep.transient_periods(point.omega, resolution.transient_periods, resolution.transient_min_time)
+    thresholds = ClassificationThresholds.from_mapping(case.settings["sweep"]["classification"])
+    return sweep.simulate_point(field_, y0, n_tr, resolution, thresholds)
+
+
+def make(case_file, sweep_table, system, key, resolution, png, pdf, *, fit_results=None, case_name=None):
+    """Pick the point ``key`` of ``system`` from its sweep table, record it, draw, save."""
+    import logging
+
+    from replicate import sweep
+    from replicate.config import load_case
+    from replicate.io import save_figure
+
+    log = logging.getLogger("replicate")
+    case = load_case(case_file, name=case_name)
+    resolution = sweep.SweepResolution.from_mapping(resolution)
+    listed = list(case.settings["diagnostics"])
+    picks = {p.key: p for p in pick_points(sweep.read_sweep(sweep_table), system, listed)}
+    if key not in picks:
+        raise ValueError(f"`key` must be one of {', '.join(picks)}, got {key!r}")
+    point = picks[key]
+    trajectory, info = None, {}
+    if point.row is not None:
+        if key in AUTO_KINDS:
+            fields_ = point.row.to_dict()
+        else:
+            fields_ = _listed_point(case, system, point, resolution, fit_results)
+        if fields_["status"] != 0:
+            point = DiagnosticPoint(key, system, point.omega, None, f"integration failed: {fields_['status_message']}")
+        else:
+            trajectory, message = simulate_window(
+                case, system, point.omega, fields_["final_state"], section_periods=SECTION_PERIODS,
+                samples_per_period=SAMPLES_PER_PERIOD, rtol=resolution.rtol, atol=resolution.atol,
+                fit_results=fit_results,
+            )
+            if trajectory is None:
+                point = DiagnosticPoint(key, system, point.omega, None, f"recording failed: {message}")
+            info = dict(
+                motion_class=fields_["motion_class"], period=int(fields_["period"]),
+                largest_lyapunov=float(fields_["largest_lyapunov"]),
+                largest_lyapunov_err=float(fields_["largest_lyapunov_err"]),
+            )
+    log.info("diagnostics %s %s: Omega=%s %s", system, key, point.omega, info or point.reason)
+    fig = plot_diagnostics(trajectory, point, **info) if trajectory is not None else plot_diagnostics(None, point)
+    save_figure(fig, png, pdf)
+    plt.close(fig)
+    return point, info

@@ -1,0 +1,40 @@
+# The comparative summary of the sweeps of Systems A and B, and the paper's claims judged on it.
+
+
+rule comparison_summary:
+    input:
+        unpack(get_summary_inputs),
+    output:
+        csv=report(
+            "results/{case}/tables/comparison_summary.csv",
+            caption="../report/comparison_summary.rst",
+            category="Claims",
+            subcategory="Comparative summary",
+        ),
+        md="results/{case}/tables/comparison_summary.md",
+        json="results/{case}/tables/comparison_summary.json",
+    log:
+        "logs/{case}/tables/comparison_summary.log",
+    params:
+        settings=get_summary_settings,
+    script:
+        "../scripts/comparison_summary.py"
+
+
+rule claims_report:
+    input:
+        summary="results/{case}/tables/comparison_summary.csv",
+        claims="data/published/claims.yaml",
+        schema="workflow/schemas/claims.schema.yaml",
+    output:
+        md=report(
+            "results/{case}/claims_report.md",
+            caption="../report/claims_report.rst",
+            category="Claims",
+            subcategory="Verdicts",
+        ),
+        json="results/{case}/claims_report.json",
+    log:
+        "logs/{case}/claims_report.log",
+    script:
+        "../scripts/claims_report.py"

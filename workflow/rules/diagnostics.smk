@@ -1,0 +1,23 @@
+# Diagnostics at chosen frequencies: time history, phase portrait, Poincare section, spectrum.
+
+
+rule diagnostics_figure:
+    input:
+        unpack(get_diagnostics_inputs),
+    output:
+        png=report(
+            "results/{case}/figures/diagnostics_{system}_{key}.png",
+            caption="../report/diagnostics.rst",
+            category="Diagnostics",
+            subcategory="System {system}",
+        ),
+        pdf="results/{case}/figures/diagnostics_{system}_{key}.pdf",
+    log:
+        "logs/{case}/figures/diagnostics_{system}_{key}.log",
+    wildcard_constraints:
+        system="A|B",
+        key=r"period1|period_n|quasi_periodic|chaotic|omega[0-9.e+-]+",
+    params:
+        settings=get_diagnostics_settings,
+    script:
+        "../scripts/diagnostics_figure.py"
