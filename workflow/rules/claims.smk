@@ -9,7 +9,7 @@ rule comparison_summary:
             "results/{case}/tables/comparison_summary.csv",
             caption="../report/comparison_summary.rst",
             category="Claims",
-            subcategory="Comparative summary",
+            subcategory="Comparative summary: {case}",
         ),
         md="results/{case}/tables/comparison_summary.md",
         json="results/{case}/tables/comparison_summary.json",
@@ -31,7 +31,7 @@ rule claims_report:
             "results/{case}/claims_report.md",
             caption="../report/claims_report.rst",
             category="Claims",
-            subcategory="Verdicts",
+            subcategory="Verdicts: {case}",
         ),
         json="results/{case}/claims_report.json",
     log:

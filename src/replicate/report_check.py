@@ -1,0 +1,99 @@
+"""Check that a Snakemake report contains every target of the workflow's ``all`` rule.
+
+    python -m replicate.report_check results/report.html [--config profile=ci ...]
+
+The targets are read from the workflow itself (the inputs of rule ``all``, through Snakemake's
+API, so the list cannot drift from ``get_all_targets``). The report (``snakemake --report``, a
+self-contained HTML file) embeds each result under its path; a target counts as present if the
+report holds it or its *twin*, the same path with another suffix of the same kind (a figure's
+``.pdf`` next to its ``.png``; a table's ``.md``/``.json`` next to its ``.csv``/``.md``), since
+rules put one format of each figure and table into the report. Exit status 1 and a list of what is
+missing otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+from typing import Iterable, Sequence
+
+#: suffixes that are the same item in another format
+TWINS = (frozenset({".png", ".pdf", ".svg"}), frozenset({".csv", ".md", ".json", ".tsv"}))
+
+_ENTRY = re.compile(r'"((?:[^"\\]|\\.)+)": \{"name": ')
+
+
+def report_entries(html: str) -> set[str]:
+    """Paths of the results embedded in a Snakemake HTML report."""
+    return {json.loads(f'"{m}"') for m in _ENTRY.findall(html)}
+
+
+def missing_targets(targets: Iterable[str], entries: set[str]) -> list[str]:
+    """Targets neither in the report nor represented by a twin in it."""
+    present = set(entries)
+    out = []
+    for target in targets:
+        path = Path(target)
+        if target in present:
+            continue
+        group = next((g for g in TWINS if path.suffix in g), frozenset())
+        if any(str(path.with_suffix(s)) in present for s in group):
+            continue
+        out.append(target)
+    return out
+
+
+def all_targets(snakefile: str | Path = "Snakefile", config: dict | None = None) -> list[str]:
+    """The inputs of rule ``all``, from the workflow parsed by Snakemake."""
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import ConfigSettings, OutputSettings, ResourceSettings
+
+    snakefile = Path(snakefile).resolve()
+    with SnakemakeApi(OutputSettings()) as api:
+        workflow_api = api.workflow(
+            resource_settings=ResourceSettings(),
+            config_settings=ConfigSettings(config=config or {}),
+            snakefile=snakefile,
+            workdir=snakefile.parent,
+        )
+        workflow = workflow_api._workflow  # parsed on creation in the pinned snakemake
+        return [str(t) for t in workflow.get_rule("all").input]
+
+
+def _parse_config(items: Sequence[str]) -> dict:
+    import yaml
+
+    out = {}
+    for item in items:
+        if "=" not in item:
+            raise ValueError(f"`--config` must be KEY=VALUE, got {item!r}")
+        key, value = item.split("=", 1)
+        out[key] = yaml.safe_load(value)
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("report", help="the HTML report (snakemake --report)")
+    parser.add_argument("--snakefile", default="Snakefile")
+    parser.add_argument("--config", nargs="*", default=[], help="KEY=VALUE, as for snakemake")
+    args = parser.parse_args(argv)
+    html = Path(args.report).read_text(errors="replace")
+    entries = report_entries(html)
+    targets = all_targets(args.snakefile, _parse_config(args.config))
+    missing = missing_targets(targets, entries)
+    print(f"{args.report}: {len(entries)} results embedded; rule all has {len(targets)} targets")
+    if missing:
+        print(f"{len(missing)} target(s) of `all` missing from the report (neither the file nor a twin):")
+        for target in missing:
+            print(f"  {target}")
+        return 1
+    print("every target of `all` is in the report")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
