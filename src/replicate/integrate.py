@@ -343,11 +343,11 @@ def _check_count(value, name, low):
 _Workspace = namedtuple(
     "_Workspace",
     ["y", "y_new", "y_err", "y_stage", "k", "dense", "g_old", "g_new", "g_probe", "side",
-     "jac_matrix", "scalars", "counters"],
+     "jac_matrix", "scalars", "counters", "info"],
 )
 _Recorder = namedtuple(
     "_Recorder",
-    ["component", "inside_signs", "maxima_times", "maxima_values", "observable_max",
+    ["settings", "inside_signs", "maxima_times", "maxima_values", "observable_max",
      "observable_min", "observable_buffer", "totals", "event_times", "event_codes"],
 )
 
@@ -373,16 +373,31 @@ def _core_size(mode, n):
     return 2 * n if mode == MODE_PAIR else n
 
 
+# ``info`` of a workspace, ``settings`` of a recorder. The mode and sizes live in arrays, not
+# in arguments, so that every caller reaches the same compiled specialisation of ``advance``
+# (numba specialises on literal constant arguments, and each specialisation of the stepping core
+# costs seconds of compilation).
+_INFO_MODE = 0
+_INFO_N = 1
+_INFO_N_EVENTS = 2
+_SET_COMPONENT = 0
+_SET_RECORDING = 1
+
+
 @jit
 def new_workspace(mode, n, n_events):
     """Buffers of one integration in ``mode`` (allocated once, reused by every step)."""
     size = state_size(mode, n)
     n_ev = _event_count(mode, n_events)
+    info = np.zeros(3, dtype=np.int64)
+    info[_INFO_MODE] = mode
+    info[_INFO_N] = n
+    info[_INFO_N_EVENTS] = n_events
     return _Workspace(
         np.zeros(size), np.zeros(size), np.zeros(size), np.zeros(size),
         np.zeros((7, size)), np.zeros((5, size)),
         np.zeros(n_ev), np.zeros(n_ev), np.zeros(n_ev), np.ones(n_ev),
-        np.zeros((n, n)), np.zeros(N_SCALARS), np.zeros(N_COUNTERS, dtype=np.int64),
+        np.zeros((n, n)), np.zeros(N_SCALARS), np.zeros(N_COUNTERS, dtype=np.int64), info,
     )
 
 
@@ -391,8 +406,10 @@ def new_recorder(component, n_observables, max_extrema, inside_signs, max_events
     """Buffers of what is recorded inside a window (extrema, observables, time inside, event
     log: crossing times and codes ``+(k + 1)`` for event ``k`` crossed upwards, ``-(k + 1)``
     downwards)."""
+    settings = np.zeros(2, dtype=np.int64)
+    settings[_SET_COMPONENT] = component
     rec = _Recorder(
-        component, inside_signs, np.full(max_extrema, np.nan), np.full(max_extrema, np.nan),
+        settings, inside_signs, np.full(max_extrema, np.nan), np.full(max_extrema, np.nan),
         np.full(n_observables, -np.inf), np.full(n_observables, np.inf), np.zeros(n_observables),
         np.zeros(N_TOTALS), np.full(max_events, np.nan), np.zeros(max_events, dtype=np.int64),
     )
@@ -660,9 +677,12 @@ def _initial_step(rhs, jac, mode, n, t, p, options, ws, t_span):
 
 
 @jit
-def start(rhs, jac, events, mode, n, n_events, t, p, options, ws, t_span):
+def start(rhs, jac, events, p, options, ws, t, t_span):
     """Initialise ``ws`` at time ``t`` from the vector already in ``ws.y``: first stage, event
-    sides, first step (``options[OPT_FIRST_STEP]`` or Hairer's estimate)."""
+    sides, first step (``options[OPT_FIRST_STEP]`` or Hairer's estimate, at most ``t_span``)."""
+    mode = ws.info[_INFO_MODE]
+    n = ws.info[_INFO_N]
+    n_events = ws.info[_INFO_N_EVENTS]
     ws.scalars[_S_T] = t
     eval_rhs(rhs, jac, mode, n, t, ws.y, p, ws.k[0], ws.jac_matrix)
     ws.counters[CNT_RHS] += 1
@@ -681,9 +701,12 @@ def start(rhs, jac, events, mode, n, n_events, t, p, options, ws, t_span):
 
 
 @jit
-def refresh(rhs, jac, events, mode, n, n_events, p, ws, reset_sides_from):
+def refresh(rhs, jac, events, p, ws, reset_sides_from):
     """After the caller changed ``ws.y`` in place (renormalisation): recompute the first stage and
     the event values; event sides from index ``reset_sides_from`` on are reset from the signs."""
+    mode = ws.info[_INFO_MODE]
+    n = ws.info[_INFO_N]
+    n_events = ws.info[_INFO_N_EVENTS]
     t = ws.scalars[_S_T]
     eval_rhs(rhs, jac, mode, n, t, ws.y, p, ws.k[0], ws.jac_matrix)
     ws.counters[CNT_RHS] += 1
@@ -696,9 +719,11 @@ def refresh(rhs, jac, events, mode, n, n_events, p, ws, reset_sides_from):
 
 
 @jit
-def _record_step(observables, n, n_observables, t, h, p, ws, rec):
+def _record_step(observables, t, h, p, ws, rec):
     """Extremum search, observables and time inside for the accepted step ``[t, t + h]``."""
-    c = rec.component
+    n = ws.info[_INFO_N]
+    n_observables = rec.observable_max.shape[0]
+    c = rec.settings[_SET_COMPONENT]
     if c >= 0:
         slope0 = ws.k[0, c]
         slope1 = ws.k[6, c]
@@ -740,9 +765,11 @@ def _record_step(observables, n, n_observables, t, h, p, ws, rec):
 
 
 @jit
-def open_window(observables, n_observables, p, ws, rec):
-    """Start a recording window at the current point (its value counts for max/min)."""
-    c = rec.component
+def open_window(observables, p, ws, rec):
+    """Start recording into ``rec`` from the current point (its value counts for max/min)."""
+    rec.settings[_SET_RECORDING] = 1
+    n_observables = rec.observable_max.shape[0]
+    c = rec.settings[_SET_COMPONENT]
     if c >= 0:
         v = ws.y[c]
         rec.totals[_R_COMPONENT_MAX] = max(rec.totals[_R_COMPONENT_MAX], v)
@@ -756,13 +783,16 @@ def open_window(observables, n_observables, p, ws, rec):
 
 
 @jit
-def advance(rhs, jac, events, observables, mode, n, n_events, n_observables, p, options,
-            t_target, ws, rec, record):
+def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     """Integrate the workspace from its time to exactly ``t_target``; returns a status.
 
-    With ``record`` (state mode only), each accepted step feeds ``rec``. On failure the workspace
-    keeps the last good point.
+    Once :func:`open_window` has been called on ``rec`` (state mode only), each accepted step
+    feeds it. On failure the workspace keeps the last good point.
     """
+    mode = ws.info[_INFO_MODE]
+    n = ws.info[_INFO_N]
+    n_events = ws.info[_INFO_N_EVENTS]
+    record = rec.settings[_SET_RECORDING] != 0
     rtol = options[OPT_RTOL]
     atol = options[OPT_ATOL]
     max_step = options[OPT_MAX_STEP]
@@ -894,7 +924,7 @@ def advance(rhs, jac, events, observables, mode, n, n_events, n_observables, p, 
             _save(ws, t, h, err_old, rejected_last)
             return STATUS_STATE_BOUND
         if record:
-            _record_step(observables, n, n_observables, t, h_step, p, ws, rec)
+            _record_step(observables, t, h_step, p, ws, rec)
         if n_ev > 0:
             for i in range(n_ev):
                 gi = ws.g_new[i]
@@ -967,27 +997,24 @@ def _integrate_kernel(rhs, jac, events, observables, n_events, n_observables, p,
                        out_event_times.shape[0])
     for i in range(n):
         ws.y[i] = y0[i]
-    start(rhs, jac, events, MODE_STATE, n, n_events, t0, p, options, ws,
-          period / samples_per_period)
+    start(rhs, jac, events, p, options, ws, t0, period / samples_per_period)
     status = STATUS_SUCCESS
     n_total = (n_transient + n_record) * samples_per_period
     n_skip = n_transient * samples_per_period
     written = 0
     if n_record > 0 and n_skip == 0:
-        open_window(observables, n_observables, p, ws, rec)
+        open_window(observables, p, ws, rec)
     for j in range(1, n_total + 1):
         t_target = t0 + (j * period) / samples_per_period
-        recording = j > n_skip
-        status = advance(rhs, jac, events, observables, MODE_STATE, n, n_events, n_observables, p,
-                         options, t_target, ws, rec, recording)
+        status = advance(rhs, jac, events, observables, p, options, t_target, ws, rec)
         if status != STATUS_SUCCESS:
             break
-        if recording:
+        if j > n_skip:
             for i in range(n):
                 out_samples[written, i] = ws.y[i]
             written += 1
         elif j == n_skip and n_record > 0:
-            open_window(observables, n_observables, p, ws, rec)
+            open_window(observables, p, ws, rec)
     for i in range(n):
         out_state[i] = ws.y[i]
     n_max = min(ws.counters[CNT_MAXIMA], out_maxima_times.shape[0])
@@ -1142,14 +1169,14 @@ def _options(options) -> IntegratorOptions:
     return options
 
 
-def _period(field_: VectorField, period) -> float:
+def _period(field_: VectorField, period, name: str = "period") -> float:
     if period is None:
         period = field_.period
     if period is None:
         raise ValueError(
-            f"`period` must be given for the autonomous field {field_.name!r} (it has no period)"
+            f"`{name}` must be given for the autonomous field {field_.name!r} (it has no period)"
         )
-    _require(period, "period", lambda v: 0.0 < v < math.inf, "> 0 and finite")
+    _require(period, name, lambda v: 0.0 < v < math.inf, "> 0 and finite")
     return float(period)
 
 

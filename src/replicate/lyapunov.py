@@ -111,15 +111,19 @@ _N_FLT = 3
 
 
 @jit
-def orthonormalise(phi, n, log_r):
+def orthonormalise(phi, n, log_r, r):
     """``Phi = Q R`` in place (``Phi`` = rows ``n x n`` stored flat, columns = vectors): modified
-    Gram-Schmidt applied twice; ``log_r[i] = log R_ii``. Returns False if a column vanished."""
+    Gram-Schmidt applied twice; writes ``R`` into ``r`` and ``log_r[i] = log R_ii``. Returns False
+    if a column vanished."""
     for j in range(n):
+        for q in range(n):
+            r[q, j] = 0.0
         for _ in range(2):
             for q in range(j):
                 dot = 0.0
                 for i in range(n):
                     dot += phi[i * n + q] * phi[i * n + j]
+                r[q, j] += dot
                 for i in range(n):
                     phi[i * n + j] -= dot * phi[i * n + q]
         norm = 0.0
@@ -128,6 +132,7 @@ def orthonormalise(phi, n, log_r):
         norm = math.sqrt(norm)
         if not (norm > 0.0 and math.isfinite(norm)):
             return False
+        r[j, j] = norm
         log_r[j] = math.log(norm)
         for i in range(n):
             phi[i * n + j] /= norm
@@ -140,10 +145,9 @@ def _transient(rhs, jac, events, observables, n_events, p, y0, t0, interval, n_t
     n = y0.shape[0]
     for i in range(n):
         ws.y[i] = y0[i]
-    start(rhs, jac, events, MODE_STATE, n, n_events, t0, p, options, ws, interval)
+    start(rhs, jac, events, p, options, ws, t0, interval)
     for j in range(1, n_transient + 1):
-        status = advance(rhs, jac, events, observables, MODE_STATE, n, n_events, 0, p, options,
-                         t0 + j * interval, ws, rec, False)
+        status = advance(rhs, jac, events, observables, p, options, t0 + j * interval, ws, rec)
         if status != STATUS_SUCCESS:
             return status
     return STATUS_SUCCESS
@@ -159,7 +163,7 @@ def _add_counters(out_int, ws):
 
 def _spectrum_kernel(rhs, jac, events, observables, n_events, p, y0, t0, interval, n_transient,
                      n_intervals, n_blocks, options, out_sums, out_block_sums, out_block_time,
-                     out_state, out_int, out_float):
+                     out_q, out_r, out_state, out_int, out_float):
     n = y0.shape[0]
     ws = new_workspace(MODE_STATE, n, n_events)
     rec = new_recorder(-1, 0, 0, np.zeros(0), 0)
@@ -173,18 +177,17 @@ def _spectrum_kernel(rhs, jac, events, observables, n_events, p, y0, t0, interva
     log_r = np.zeros(n)
     done = 0
     if status == STATUS_SUCCESS:
-        start(rhs, jac, events, MODE_VARIATIONAL, n, n_events, t_start, p, options, wv,
-              interval)
+        start(rhs, jac, events, p, options, wv, t_start, interval)
         for i in range(n_events):
             wv.side[i] = ws.side[i]  # keep the sides of crossings located in the transient
         wv.scalars[1] = ws.scalars[1]
         block_length = n_intervals // n_blocks
         for j in range(1, n_intervals + 1):
-            status = advance(rhs, jac, events, observables, MODE_VARIATIONAL, n, n_events, 0, p,
-                             options, t_start + j * interval, wv, rec, False)
+            status = advance(rhs, jac, events, observables, p, options, t_start + j * interval,
+                             wv, rec)
             if status != STATUS_SUCCESS:
                 break
-            if not orthonormalise(wv.y[n : n + n * n], n, log_r):
+            if not orthonormalise(wv.y[n : n + n * n], n, log_r, out_r):
                 status = STATUS_NONFINITE
                 break
             block = min((j - 1) // block_length, n_blocks - 1)
@@ -193,10 +196,12 @@ def _spectrum_kernel(rhs, jac, events, observables, n_events, p, y0, t0, interva
                 out_block_sums[block, i] += log_r[i]
             out_block_time[block] += interval
             done = j
-            refresh(rhs, jac, events, MODE_VARIATIONAL, n, n_events, p, wv, n_events)
+            refresh(rhs, jac, events, p, wv, n_events)
     final = wv if done > 0 else ws
     for i in range(n):
         out_state[i] = final.y[i]
+        for j in range(n):
+            out_q[i, j] = wv.y[n + i * n + j]
     _add_counters(out_int, ws)
     _add_counters(out_int, wv)
     out_int[_INT_STATUS] = status
@@ -209,7 +214,7 @@ def _spectrum_kernel(rhs, jac, events, observables, n_events, p, y0, t0, interva
 
 _SPECTRUM_SIGNATURE = _I8(
     RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, _I8, VECTOR, VECTOR, _F8, _F8, _I8, _I8,
-    _I8, VECTOR, VECTOR, MATRIX, VECTOR, VECTOR, INDEX_VECTOR, VECTOR,
+    _I8, VECTOR, VECTOR, MATRIX, VECTOR, MATRIX, MATRIX, VECTOR, INDEX_VECTOR, VECTOR,
 )
 spectrum_kernel = compiled(_spectrum_kernel, _SPECTRUM_SIGNATURE, (__file__, *_CORE_FILES))
 
@@ -234,14 +239,14 @@ def _pair_kernel(rhs, jac, events, observables, n_events, p, y0, direction, sepa
     done = 0
     total = 0.0
     if status == STATUS_SUCCESS:
-        start(rhs, jac, events, MODE_PAIR, n, n_events, t_start, p, options, wp, interval)
+        start(rhs, jac, events, p, options, wp, t_start, interval)
         for i in range(n_events):
             wp.side[i] = ws.side[i]
         wp.scalars[1] = ws.scalars[1]
         block_length = n_intervals // n_blocks
         for j in range(1, n_align + n_intervals + 1):
-            status = advance(rhs, jac, events, observables, MODE_PAIR, n, n_events, 0, p,
-                             options, t_start + j * interval, wp, rec, False)
+            status = advance(rhs, jac, events, observables, p, options, t_start + j * interval,
+                             wp, rec)
             if status != STATUS_SUCCESS:
                 break
             d = 0.0
@@ -262,7 +267,7 @@ def _pair_kernel(rhs, jac, events, observables, n_events, p, y0, direction, sepa
             scale = separation / d
             for i in range(n):
                 wp.y[n + i] = wp.y[i] + scale * (wp.y[n + i] - wp.y[i])
-            refresh(rhs, jac, events, MODE_PAIR, n, n_events, p, wp, n_events)
+            refresh(rhs, jac, events, p, wp, n_events)
     final = wp if wp.scalars[0] > t_start else ws
     for i in range(n):
         out_state[i] = final.y[i]
@@ -292,7 +297,9 @@ class LyapunovSpectrum:
 
     ``exponents`` in QR column order (descending in the long-time limit); ``stderr`` per exponent
     from ``n_blocks`` block averages (``block_exponents``, shape ``(n_blocks, n)``);
-    ``largest = exponents[0]``. ``mean_divergence``: time average of ``trace J`` over the same
+    ``largest = exponents[0]``. ``last_tangent``: the tangent matrix at the end of the last
+    interval before its renormalisation, ``Q R`` (from ``Phi = I`` when ``n_intervals = 1``: the
+    derivative of the flow map over the interval, see :func:`tangent_map`). ``mean_divergence``: time average of ``trace J`` over the same
     window (Liouville: equals ``exponents.sum()``). ``time``: averaging time. On failure
     (``status != 0``) the values cover the intervals completed before it (NaN if none).
     """
@@ -300,6 +307,7 @@ class LyapunovSpectrum:
     exponents: np.ndarray
     stderr: np.ndarray
     block_exponents: np.ndarray
+    last_tangent: np.ndarray
     mean_divergence: float
     time: float
     interval: float
@@ -366,7 +374,7 @@ def _block_statistics(block_sums, block_time):
 
 def _common_arguments(field_, y0, interval, n_transient, n_intervals, n_blocks, t0, options):
     opts = _options(options)
-    interval = _period(field_, interval)
+    interval = _period(field_, interval, "interval")
     n_transient = _check_count(n_transient, "n_transient", 0)
     n_intervals = _check_count(n_intervals, "n_intervals", 1)
     n_blocks = _check_count(n_blocks, "n_blocks", 1)
@@ -402,13 +410,15 @@ def lyapunov_spectrum(
     sums = np.zeros(n)
     block_sums = np.zeros((n_blocks, n))
     block_time = np.zeros(n_blocks)
+    q = np.zeros((n, n))
+    r = np.zeros((n, n))
     state = np.empty(n)
     out_int = np.zeros(_N_INT, dtype=np.int64)
     out_float = np.zeros(_N_FLT)
     status = spectrum_kernel()(
         field_.rhs, field_.jac, field_.events, field_.observables, field_.n_events,
         field_.params, y, t0, interval, n_transient, n_intervals, n_blocks, opts.as_array(),
-        sums, block_sums, block_time, state, out_int, out_float,
+        sums, block_sums, block_time, q, r, state, out_int, out_float,
     )
     time = float(out_float[_FLT_TIME])
     exponents = sums / time if time > 0 else np.full(n, np.nan)
@@ -417,6 +427,7 @@ def lyapunov_spectrum(
         exponents=exponents,
         stderr=np.asarray(stderr, dtype=np.float64),
         block_exponents=block_values,
+        last_tangent=q @ r if out_int[_INT_INTERVALS] > 0 else np.full((n, n), np.nan),
         mean_divergence=float(out_float[_FLT_TRACE_INTEGRAL] / time) if time > 0 else math.nan,
         time=time,
         interval=interval,
@@ -495,3 +506,35 @@ def largest_lyapunov_two_trajectory(
         n_rhs=int(out_int[_INT_RHS]),
         n_events=int(out_int[_INT_EVENTS]),
     )
+
+
+@dataclass(frozen=True)
+class TangentMap:
+    """Result of :func:`tangent_map`: ``matrix`` (NaN when ``status != 0``), the end state."""
+
+    matrix: np.ndarray
+    final_state: np.ndarray
+    t_final: float
+    status: int
+    message: str
+
+    @property
+    def ok(self) -> bool:
+        return self.status == STATUS_SUCCESS
+
+
+def tangent_map(
+    field_: VectorField,
+    y0,
+    *,
+    duration: float,
+    t0: float = 0.0,
+    options: IntegratorOptions | None = None,
+) -> TangentMap:
+    """Derivative ``dx(t0 + duration) / dx(t0)`` of the flow map: the tangent matrix ``Phi``
+    integrated from ``Phi = I`` (over one forcing period of a periodic orbit, its monodromy
+    matrix). Numerical failure: see ``status``/``message``."""
+    result = lyapunov_spectrum(field_, y0, n_intervals=1, interval=duration, n_blocks=1, t0=t0,
+                               options=options)
+    return TangentMap(matrix=result.last_tangent, final_state=result.final_state,
+                      t_final=result.t_final, status=result.status, message=result.message)
