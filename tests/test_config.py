@@ -169,6 +169,41 @@ BAD_CASES = [
         "fit.methods.1", "'galerkin'", "must be one of 'discrete', 'continuous'",
         id="unknown-fit-method",
     ),
+    pytest.param(
+        lambda d: set_key(d, "sweep.omega", {"start": 2.0, "stop": 2.0}),
+        "sweep.omega.stop", "2.0", "must be > sweep.omega.start (2.0)",
+        id="empty-frequency-range",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "sweep.omega", {"start": 0.0, "stop": 3.0}),
+        "sweep.omega.start", "0.0", "must be > 0",
+        id="non-positive-frequency",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "sweep.initial_state", "origin"),
+        "sweep.initial_state", "'origin'", "must be 'rest' or must be a list",
+        id="initial-state-neither-rest-nor-list",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "sweep.initial_state", [0.0, 0.0, 0.0]),
+        "sweep.initial_state", "[0.0, 0.0, 0.0]", "must be 'rest' or must have at least 6 items",
+        id="initial-state-too-short",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "sweep.classification.max_period", 2.5),
+        "sweep.classification.max_period", "2.5", "must be an integer",
+        id="fractional-max-period",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "diagnostics", [1.2, -0.5]),
+        "diagnostics.1", "-0.5", "must be > 0",
+        id="negative-diagnostics-frequency",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "robustness.orders", [7, 4]),
+        "robustness.orders.1", "4", "must be one of 3, 5, 7, 9",
+        id="robustness-order-4",
+    ),
 ]
 
 
@@ -338,6 +373,11 @@ BAD_CONFIGS = [
         lambda d: set_key(d, "profiles.ci.description", 3),
         "profiles.ci.description", "3", "must be text",
         id="profile-description-not-text",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "profiles.ci.sweep.points", 1),
+        "profiles.ci.sweep.points", "1", "must be >= 2",
+        id="sweep-with-one-point",
     ),
 ]
 

@@ -110,13 +110,13 @@ def _short_repr(value: Any, limit: int = 80) -> str:
     return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 
-def _allowed(error: jsonschema.ValidationError) -> str:
-    """What the failing schema keyword allows, in words."""
+def _allowed(error: jsonschema.ValidationError, hints: bool = True) -> str:
+    """What the failing schema keyword allows, in words (``hints``: how to write it instead)."""
     v, kw = error.validator_value, error.validator
     if kw == "type":
         types = [v] if isinstance(v, str) else list(v)
         text = "must be " + " or ".join(_TYPE_WORDS.get(t, t) for t in types)
-        if isinstance(error.instance, str) and {"number", "integer"} & set(types):
+        if hints and isinstance(error.instance, str) and {"number", "integer"} & set(types):
             try:
                 float(error.instance)
             except ValueError:
@@ -126,7 +126,7 @@ def _allowed(error: jsonschema.ValidationError) -> str:
                     " (it was read as text; write it unquoted with a decimal point,"
                     f" e.g. {float(error.instance)!r})"
                 )
-        if "array" in types and isinstance(error.instance, (str, int, float)):
+        if hints and "array" in types and isinstance(error.instance, (str, int, float)):
             text += f" (for a single item write [{error.instance}])"
         return text
     words = {
@@ -146,7 +146,34 @@ def _allowed(error: jsonschema.ValidationError) -> str:
     return words[kw]() if kw in words else error.message
 
 
-def _describe(error: jsonschema.ValidationError, label: str) -> str:
+def _innermost(error: jsonschema.ValidationError) -> tuple[jsonschema.ValidationError, str | None]:
+    """The failure that names the real problem, and (for alternatives) what each would allow.
+
+    ``allOf``/``$ref`` wrappers report their innermost failure. For ``oneOf``/``anyOf``: if one
+    alternative got further into the value (its failure lies deeper), that one is meant; else
+    the value fits none of them and every alternative is listed ("must be 'rest' or a list").
+    """
+    if not error.context:
+        return error, None
+    if error.validator in ("oneOf", "anyOf"):
+        branches: dict[Any, list] = {}
+        for sub in error.context:
+            branches.setdefault(sub.relative_schema_path[0], []).append(sub)
+        depth = len(list(error.absolute_path))
+        deepest = max(error.context, key=lambda e: len(list(e.absolute_path)))
+        if len(list(deepest.absolute_path)) > depth:
+            return _innermost(deepest)
+        words = []
+        for subs in branches.values():
+            texts = [_allowed(_innermost(e)[0], hints=False) for e in subs]
+            words.append(" and ".join(dict.fromkeys(texts)))
+        return error, " or ".join(dict.fromkeys(words))
+    return _innermost(min(error.context, key=lambda e: len(list(e.absolute_path))))
+
+
+def _describe(
+    error: jsonschema.ValidationError, label: str, allowed: str | None = None
+) -> str:
     parts = list(error.absolute_path)
     key = _key_path(parts)
     where = "at the top level" if not parts else f"under `{key}`"
@@ -168,7 +195,8 @@ def _describe(error: jsonschema.ValidationError, label: str) -> str:
             f"{label}: unknown key(s) {', '.join(hints)}; "
             f"the keys allowed {where} are {', '.join(allowed) or '(none)'}"
         )
-    return f"{label}: key `{key}` has bad value {_short_repr(error.instance)}: {_allowed(error)}"
+    allowed = allowed or _allowed(error)
+    return f"{label}: key `{key}` has bad value {_short_repr(error.instance)}: {allowed}"
 
 
 def problems(
@@ -191,9 +219,8 @@ def problems(
     leaves = []
     for error in errors:
         # allOf/$ref wrappers report their innermost failure, which names the real keyword
-        while error.context:
-            error = min(error.context, key=lambda e: len(list(e.absolute_path)))
-        leaves.append(_describe(error, label(list(error.absolute_path))))
+        error, allowed = _innermost(error)
+        leaves.append(_describe(error, label(list(error.absolute_path)), allowed))
     for parts, value in _walk(data):
         if isinstance(value, float) and not math.isfinite(value):
             leaves.append(
@@ -327,6 +354,12 @@ def _case_cross_checks(data: Mapping, path: Path) -> list[str]:
         leaves.append(
             f"{path}: key `fit.half_widths.stop` has bad value {widths['stop']!r}: "
             f"must be >= fit.half_widths.start ({widths['start']!r})"
+        )
+    omega = data.get("sweep", {}).get("omega")
+    if omega and omega["stop"] <= omega["start"]:
+        leaves.append(
+            f"{path}: key `sweep.omega.stop` has bad value {omega['stop']!r}: "
+            f"must be > sweep.omega.start ({omega['start']!r})"
         )
     return leaves
 
