@@ -1,0 +1,69 @@
+"""The robustness study runs its variants through the ordinary sweep rules (dry runs of a copy of
+the workflow): one derived case per variant under results/<case>/robustness/<variant>/, at the
+robustness resolution, System A shared by the polynomial-order variants, and bad settings
+rejected before anything runs."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+
+import pytest
+
+
+def dry_run(workdir, *targets, config=()):
+    cmd = [sys.executable, "-m", "snakemake", *targets, "--cores", "1", "--dry-run"]
+    if config:
+        cmd += ["--config", *config]
+    return subprocess.run(
+        cmd, cwd=workdir, env=dict(os.environ, MPLBACKEND="Agg"), stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=600,
+    )
+
+
+def planned_outputs(stdout: str) -> set[str]:
+    return {p.strip() for line in re.findall(r"^\s*output: (.*)$", stdout, re.M) for p in line.split(",")}
+
+
+@pytest.mark.workflow
+def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
+    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    assert result.returncode == 0, result.stdout
+    out = planned_outputs(result.stdout)
+    # ci profile: the first value of each parameter and the first order (case file `robustness:`)
+    variants = ["reference", "e_a=0.05", "f_a=0.05", "phi=1.5708", "beta_deg=25", "order=3"]
+    for v in variants:
+        base = f"results/paper/robustness/{v}"
+        assert f"results/paper/robustness/variants/{v}.yaml" in out
+        assert f"{base}/sweep/sweep_B.parquet" in out
+        assert f"{base}/claims_report.json" in out
+        # the variant's continuation sweeps come from the same rule as the case's
+        assert f"{base}/sweep/B/continuation_up.parquet" in out
+        # robustness resolution of the ci profile: one chunk
+        assert f"{base}/sweep/B/independent/chunk_0.parquet" in out
+        assert f"{base}/sweep/B/independent/chunk_1.parquet" not in out
+    # System A does not depend on System B's polynomial: the order variant reuses the reference's
+    assert "results/paper/robustness/order=3/sweep/sweep_A.parquet" not in out
+    assert "results/paper/robustness/e_a=0.05/sweep/sweep_A.parquet" in out
+    # the variants share the case's fit: no fit job for a variant
+    assert not any(re.match(r"results/paper/robustness/.*/fit/", p) for p in out)
+    for target in ("tables/claims_robustness.csv", "figures/claims_robustness.png"):
+        assert f"results/paper/{target}" in out
+
+
+@pytest.mark.workflow
+def test_robustness_can_be_switched_off_and_bad_overrides_are_rejected(workflow_copy, workflow_config_data, write_yaml):
+    config = workflow_config_data
+    config["profiles"]["ci"]["robustness"]["enabled"] = False
+    write_yaml(workflow_copy / "workflow" / "config.yaml", config)
+    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    assert result.returncode == 0, result.stdout
+    assert not any("robustness" in p for p in planned_outputs(result.stdout))
+
+    config["profiles"]["ci"]["robustness"] = {"sweep": {"pointz": 10}}
+    write_yaml(workflow_copy / "workflow" / "config.yaml", config)
+    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    assert result.returncode != 0
+    assert "profiles.ci.robustness.sweep" in result.stdout and "pointz" in result.stdout
