@@ -236,3 +236,16 @@ def test_bad_tables():
         S.summarize(frame.assign(motion_class="weird"))
     with pytest.raises(ValueError, match="`omega` must be strictly increasing"):
         S.summarize(pd.concat([frame, frame]))
+
+
+def test_slim_points_keep_the_summary():
+    cls = ["p1"] * 3 + ["ch"] * 4 + ["p2"] * 2 + ["qp"] * 2
+    env = np.linspace(2, 3, 11)
+    full = pd.concat(
+        [points(GRID, cls, envelope=env), points(GRID, cls[::-1], system="B", left_fit_domain=[True] * 11)]
+    )
+    slim = S.slim_points(full)
+    assert list(slim.columns) == list(S.REQUIRED_COLUMNS)
+    assert all(len(m) == 1 for m in slim["maxima_x5"])
+    a, b = S.summarize(full).table, S.summarize(slim).table
+    pd.testing.assert_frame_equal(a, b)

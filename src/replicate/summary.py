@@ -682,6 +682,18 @@ def markdown(summary: Summary, title: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def slim_points(points: pd.DataFrame) -> pd.DataFrame:
+    """Only what the summary reads, with ``maxima_x5`` cut to its envelope (a one-item list).
+
+    ``summarize(slim_points(p))`` equals ``summarize(p)``; a slim table of a full sweep is small
+    enough to keep as a test fixture.
+    """
+    check_points(points)
+    out = points[list(REQUIRED_COLUMNS)].copy()
+    out["maxima_x5"] = [[e] if math.isfinite(e) else [] for e in map(envelope, out["maxima_x5"])]
+    return out.reset_index(drop=True)
+
+
 def read_points(paths: Iterable[str | Path]) -> pd.DataFrame:
     """Concatenate per-point sweep tables (parquet)."""
     frames = [pd.read_parquet(p) for p in paths]
