@@ -5,22 +5,26 @@ profile: paper
 profiles:
   paper:
     description: "Resolution used for the published figures"
-    # sweep lengths: see docs/calibration.md (convergence check) and docs/sweep_schema.md
+    # sweep lengths were chosen by a convergence check: docs/calibration.md, section 3
     sweep:
       points: 2000
       chunks: 8
       modes: [independent, continuation]
       transient_periods: 20
-      transient_min_time: 1000.0
+      transient_min_time: 2000.0
       continuation_transient_periods: 20
+      continuation_transient_min_time: 300.0
       record_periods: 128
       record_min_periods: 32
       record_time: 1000.0
       lyapunov_periods: 20
-      lyapunov_min_time: 600.0
+      lyapunov_min_time: 1200.0
+      lyapunov_periodic_time: 600.0
+      lyapunov_periodic_blocks: 4
       lyapunov_blocks: 10
-      rtol: 1.0e-8
-      atol: 1.0e-10
+      rtol: 1.0e-7
+      atol: 1.0e-9
+      state_bound: 1.0e+6
     # robustness study of the claims (case key `robustness:`): its variants at a reduced resolution;
     # a coarse grid needs a longer continuation transient (neighbouring attractors lie further apart)
     robustness:
@@ -33,16 +37,20 @@ profiles:
       chunks: 4
       modes: [independent, continuation]
       transient_periods: 20
-      transient_min_time: 1000.0
+      transient_min_time: 2000.0
       continuation_transient_periods: 20
+      continuation_transient_min_time: 300.0
       record_periods: 128
       record_min_periods: 32
       record_time: 1000.0
       lyapunov_periods: 20
-      lyapunov_min_time: 600.0
+      lyapunov_min_time: 1200.0
+      lyapunov_periodic_time: 600.0
+      lyapunov_periodic_blocks: 4
       lyapunov_blocks: 10
-      rtol: 1.0e-8
-      atol: 1.0e-10
+      rtol: 1.0e-7
+      atol: 1.0e-9
+      state_bound: 1.0e+6
     robustness:
       subset: first
-      sweep: {points: 40, chunks: 1, continuation_transient_periods: 200}
+      sweep: {points: 30, chunks: 1, continuation_transient_periods: 200}

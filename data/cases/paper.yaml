@@ -17,8 +17,8 @@ unstated:
     value: 0.0
     reason: "Mean transmission error not given; it only shifts the mean of the torsional coordinate"
   e_a:
-    value: 0.1
-    reason: "Transmission-error amplitude not given; provisional value, calibrated in the sweep study"
+    value: 0.28
+    reason: "Transmission-error amplitude not given; calibrated, see docs/calibration.md (System A then shows the period-5 window)"
   f_a:
     value: 0.0
     reason: "Torque fluctuation F_a not given; the paper excites through stiffness and transmission error"

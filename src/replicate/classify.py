@@ -10,6 +10,10 @@ Two independent pieces of evidence are combined, in this order:
 
    where ``amplitude`` is the size of the motion (the sweep passes the largest |relative mesh
    displacement| or the peak-to-peak of X5, whichever is larger; never smaller than ``tiny``).
+   The sweep passes the samples of the relative mesh displacement D only: D obeys a closed
+   one-degree-of-freedom equation, and the axial coordinates that X5 also contains are slaved to
+   it through a linear damped subsystem, so D is period-n exactly when the attractor is, without
+   waiting for the slow axial decay exp(-xi11 tau) to die out of X5.
    Requiring N >= 2n means every claimed period has been seen to repeat at least once on every
    sample. A tolerance relative to the amplitude makes the test independent of the scale of the
    response; 1e-3 sits far above the integrator's error (rtol 1e-9) and far below the spread of a

@@ -1,23 +1,38 @@
 """Frequency sweeps of Systems A and B: one record per (system, Omega, initial state).
 
 For each Omega of the grid ``numpy.linspace(start, stop, points)`` a point is simulated in three
-phases, all with the engine of :mod:`replicate.integrate` / :mod:`replicate.lyapunov`:
+phases with the engine (:func:`replicate.integrate.integrate_periods`,
+:func:`replicate.lyapunov.lyapunov_spectrum`, the model of :func:`replicate.model.gear_model`);
+``T = 2 pi / Omega`` is the mesh period and every length is a whole number of periods, so all
+phases start and end on the stroboscopic section:
 
-1. **transient** of ``max(transient_periods, ceil(transient_min_time / T))`` mesh periods
-   ``T = 2 pi / Omega`` (the minimum time lets the axial modes, decaying like exp(-xi11 tau),
-   settle at high Omega where a period is short), discarded;
-2. **record** of ``record_periods`` periods: stroboscopic samples of X5 and D at the period
-   multiples, local maxima of X5 (dense output), max |D|, the fraction of time with |D| < b;
-3. **Lyapunov** spectrum over ``max(lyapunov_periods, ceil(lyapunov_min_time / T))`` periods
-   from the end of the record (variational equations with QR re-orthonormalisation), the largest
-   exponent's standard error from ``lyapunov_blocks`` block averages.
+1. **transient**, discarded: ``max(transient_periods, ceil(transient_min_time / T))`` periods
+   (independent mode, and the first point of a continuation sweep), or
+   ``max(continuation_transient_periods, ceil(continuation_transient_min_time / T))`` (the other
+   continuation points, which start on the neighbouring attractor). A minimum *time* rather than
+   a number of periods, because the slowest decay of the model is the axial one, exp(-xi11 tau),
+   whatever Omega is;
+2. **record**: ``ceil(record_time / T)`` periods clipped to [record_min_periods, record_periods]
+   (see :func:`record_periods`): the stroboscopic samples of X5 and of the relative mesh
+   displacement D, the local maxima of X5 (dense output), max |D| (samples and step ends) and the
+   exact fraction of time with |D| < b (the integrator lands on the crossings of D = -/+ b, which
+   are System A's kinks and are added to System B as pure measurement events);
+3. **Lyapunov** spectrum from the end of the record, renormalised once per period, averaged over
+   ``max(lyapunov_periods, ceil(lyapunov_min_time / T))`` periods, or only
+   ``max(lyapunov_periodic_blocks, ceil(lyapunov_periodic_time / T))`` when the record is
+   already periodic (the class of such a point does not depend on its exponent, which only needs
+   to show the axial level); the largest exponent's standard error from ``lyapunov_blocks``
+   (periodic: ``lyapunov_periodic_blocks``) block averages. Fewer, longer blocks for periodic
+   points because their block-to-block spread is the deterministic O(1/block length) wobble of
+   the QR estimate of a complex (rotating) axial pair, not noise: it shrinks with block length.
 
-The motion is then classified by :func:`replicate.classify.classify_motion`.
+The motion is classified by :func:`replicate.classify.classify_motion`. The lengths of the
+``paper`` and ``ci`` profiles come from a convergence check recorded in ``docs/calibration.md``.
 
 Two initial-condition modes: ``independent`` (every point from the case's ``initial_state``;
-embarrassingly parallel, run in chunks) and ``continuation`` (``up`` or ``down``: each point from
-the previous point's final state, with a shorter transient). The table schema is in
-``docs/sweep_schema.md``.
+embarrassingly parallel, run in chunks whose union does not depend on the chunk count) and
+``continuation`` (``up`` or ``down``: each point from the previous point's final state, one
+sequential job per direction). The table schema is in ``docs/sweep_schema.md``.
 """
 
 from __future__ import annotations
@@ -32,7 +47,7 @@ import numpy as np
 import pandas as pd
 
 from replicate._numba import jit
-from replicate.classify import ClassificationThresholds, classify_motion
+from replicate.classify import ClassificationThresholds, classify_motion, detect_period
 from replicate.config import load_case
 from replicate.integrate import (
     STATUS_NONFINITE,
@@ -106,18 +121,22 @@ class SweepResolution:
     transient_periods: int = 300
     transient_min_time: float = 300.0
     continuation_transient_periods: int = 100
+    continuation_transient_min_time: float = 300.0
     record_periods: int = 128
     record_min_periods: int = 32
     record_time: float = 1000.0
     lyapunov_periods: int = 200
     lyapunov_min_time: float = 600.0
+    lyapunov_periodic_time: float = 300.0
+    lyapunov_periodic_blocks: int = 4
     lyapunov_blocks: int = 10
     rtol: float = 1e-9
     atol: float = 1e-11
+    state_bound: float = 1e6
 
     def __post_init__(self):
         for name in ("points", "chunks", "record_periods", "record_min_periods", "lyapunov_periods",
-                     "lyapunov_blocks"):
+                     "lyapunov_blocks", "lyapunov_periodic_blocks"):
             _check_int(name, getattr(self, name), 1)
         _check_int("transient_periods", self.transient_periods, 0)
         _check_int("continuation_transient_periods", self.continuation_transient_periods, 0)
@@ -130,7 +149,9 @@ class SweepResolution:
                 f"`record_min_periods` must be <= record_periods ({self.record_periods}), "
                 f"got {self.record_min_periods!r}"
             )
-        for name in ("transient_min_time", "record_time", "lyapunov_min_time"):
+        for name in ("transient_min_time", "continuation_transient_min_time", "record_time",
+                     "lyapunov_min_time",
+                     "lyapunov_periodic_time"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"`{name}` must be a finite number >= 0, got {value!r}")
@@ -138,6 +159,8 @@ class SweepResolution:
             value = getattr(self, name)
             if not (math.isfinite(value) and 0 < value <= 1e-3):
                 raise ValueError(f"`{name}` must be in (0, 1e-3], got {value!r}")
+        if not (math.isfinite(self.state_bound) and self.state_bound > 0):
+            raise ValueError(f"`state_bound` must be a finite number > 0, got {self.state_bound!r}")
         bad = [m for m in self.modes if m not in MODES]
         if bad or not self.modes:
             raise ValueError(f"`modes` must be a non-empty subset of {MODES}, got {self.modes!r}")
@@ -358,7 +381,9 @@ def simulate_point(
     y0 = np.asarray(initial_state, dtype=np.float64)
     omega = float(field.params[I_OMEGA])
     period = field.period
-    options = IntegratorOptions(rtol=resolution.rtol, atol=resolution.atol)
+    options = IntegratorOptions(
+        rtol=resolution.rtol, atol=resolution.atol, state_bound=resolution.state_bound
+    )
     n_record = record_periods(omega, resolution)
     traj = integrate_periods(
         field,
@@ -378,18 +403,28 @@ def simulate_point(
     max_abs_d = float(
         max(np.max(np.abs(d_samples)), abs(traj.observable_max[0]), abs(traj.observable_min[0]))
     )
-    n_lyap = transient_periods(omega, resolution.lyapunov_periods, resolution.lyapunov_min_time)
-    lyap = _lyapunov(field, traj.final_state, traj.t_final, n_lyap, resolution, options)
+    x5 = poincare[:, 4]
+    # The period is read from D alone: D obeys a closed 1-DOF equation (docs/model.md), and the
+    # axial coordinates, which X5 contains, are slaved to it by a linear, damped subsystem whose
+    # homogeneous part decays only like exp(-xi11 tau); D is period-n iff the attractor is.
+    samples = d_samples
+    amplitude = max(max_abs_d, traj.component_max - traj.component_min)
+    # A periodic point's class is settled by its samples; its exponent only needs to show the
+    # axial level, so it gets the shorter averaging time (most points are periodic).
+    periodic = detect_period(
+        samples, amplitude, thresholds.max_period, thresholds.period_rtol, thresholds.tiny
+    ) > 0
+    if periodic:
+        blocks = resolution.lyapunov_periodic_blocks
+        n_lyap = transient_periods(omega, blocks, resolution.lyapunov_periodic_time)
+    else:
+        blocks = resolution.lyapunov_blocks
+        n_lyap = transient_periods(omega, resolution.lyapunov_periods, resolution.lyapunov_min_time)
+    lyap = _lyapunov(field, traj.final_state, traj.t_final, n_lyap, blocks, options)
     if lyap["status"] != 0:
         return failed_record(lyap["status"], f"lyapunov: {lyap['message']}", y0)
-    x5 = poincare[:, 4]
-    amplitude = max(max_abs_d, traj.component_max - traj.component_min)
     motion_class, period_n = classify_motion(
-        np.column_stack([x5, d_samples]),
-        amplitude,
-        lyap["largest"],
-        lyap["largest_err"],
-        thresholds,
+        samples, amplitude, lyap["largest"], lyap["largest_err"], thresholds
     )
     return {
         "status": 0,
@@ -414,15 +449,15 @@ def simulate_point(
 MAX_MAXIMA_PER_PERIOD = 16
 
 
-def _lyapunov(field, y, t0, n_periods, resolution, options) -> dict:
+def _lyapunov(field, y, t0, n_periods, blocks, options) -> dict:
     """Lyapunov spectrum over ``n_periods`` mesh periods from ``(t0, y)``, renormalised once per
-    mesh period (stroboscopic QR), standard error from ``lyapunov_blocks`` blocks."""
+    mesh period (stroboscopic QR), standard error from ``blocks`` block averages."""
     result = lyapunov_spectrum(
         field,
         y,
         n_intervals=n_periods,
         interval=field.period,
-        n_blocks=min(resolution.lyapunov_blocks, n_periods),
+        n_blocks=min(blocks, n_periods),
         t0=t0,
         options=options,
     )
@@ -511,7 +546,8 @@ def run_points(
         omega = grid[index]
         field = _at_omega(template, omega)
         if mode == "continuation" and k > 0:
-            n_tr = resolution.continuation_transient_periods
+            n_tr = transient_periods(omega, resolution.continuation_transient_periods,
+                                     resolution.continuation_transient_min_time)
             y0 = state
         else:
             n_tr = transient_periods(omega, resolution.transient_periods, resolution.transient_min_time)
@@ -627,9 +663,10 @@ def resolution_text(profile: str, resolution) -> str:
     return (
         f"profile '{profile}': {r.points} Omega points per sweep; independent transient "
         f"max({r.transient_periods} T, {r.transient_min_time:g}), continuation transient "
-        f"{r.continuation_transient_periods} T; record min({r.record_periods} T, "
+        f"max({r.continuation_transient_periods} T, {r.continuation_transient_min_time:g}); record min({r.record_periods} T, "
         f"max({r.record_min_periods} T, {r.record_time:g})); Lyapunov over "
-        f"max({r.lyapunov_periods} T, {r.lyapunov_min_time:g}) in {r.lyapunov_blocks} blocks; "
+        f"max({r.lyapunov_periods} T, {r.lyapunov_min_time:g}) in {r.lyapunov_blocks} blocks "
+        f"(periodic points: {r.lyapunov_periodic_time:g} in {r.lyapunov_periodic_blocks}); "
         f"DOPRI5 rtol {r.rtol:g}, atol {r.atol:g}"
     )
 

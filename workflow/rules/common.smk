@@ -304,6 +304,7 @@ def get_case_targets(case):
         f"results/{case}/tables/table2_parameters.md",
         f"results/{case}/figures/backlash_functions.png",
         f"results/{case}/figures/backlash_functions.pdf",
+        *get_sweep_targets(case),
         *get_claims_targets(case),
         *get_diagnostics_targets(case),
         *get_robustness_targets(case),

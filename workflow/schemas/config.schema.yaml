@@ -92,6 +92,11 @@ $defs:
         type: integer
         minimum: 0
         default: 100
+      continuation_transient_min_time:
+        description: minimum discarded time tau at each continuation step
+        type: number
+        minimum: 0
+        default: 300.0
       record_periods:
         description: most mesh periods recorded (Poincare samples, maxima); >= 2 * max_period to detect max_period
         type: integer
@@ -117,6 +122,16 @@ $defs:
         type: number
         minimum: 0
         default: 600.0
+      lyapunov_periodic_time:
+        description: averaging time tau for points whose samples are already periodic (their class does not depend on it)
+        type: number
+        minimum: 0
+        default: 300.0
+      lyapunov_periodic_blocks:
+        description: blocks for the standard error of a periodic point's largest exponent
+        type: integer
+        minimum: 2
+        default: 4
       lyapunov_blocks:
         description: blocks for the standard error of the largest exponent
         type: integer
@@ -134,3 +149,8 @@ $defs:
         exclusiveMinimum: 0
         maximum: 0.001
         default: 1.0e-11
+      state_bound:
+        description: a state component beyond this ends the point as failed (divergence guard)
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e+6

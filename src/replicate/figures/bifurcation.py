@@ -75,7 +75,7 @@ def plot_bifurcation(frame: pd.DataFrame, system: str, note: str = ""):
         axes[-1].set_xlim(omega.min(), omega.max())
         fig.suptitle(f"{SYSTEM_NAMES[system]}{note}", y=0.995)
         class_legend(fig, present_categories(frame))
-        fig.subplots_adjust(left=0.17, right=0.98, top=0.955, bottom=0.16)
+        fig.subplots_adjust(left=0.17, right=0.98, top=0.93, bottom=0.16)
     return fig
 
 

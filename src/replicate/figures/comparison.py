@@ -63,14 +63,14 @@ def plot_comparison(
         reference_lines(ax_lle, axial_level)
         panel_label(ax_lle, "(c) largest Lyapunov exponent")
         ax_lle.set_ylabel(r"$\lambda_1$")
-        unique_legend(ax_lle, loc="upper left", bbox_to_anchor=(0.0, -0.32), ncol=3,
+        unique_legend(ax_lle, loc="upper left", bbox_to_anchor=(0.0, -0.32), ncol=2,
                       handlelength=1.2, columnspacing=0.8)
         ax_lle.set_xlabel(r"excitation frequency $\Omega$")
         omega = pd.concat([frames["A"]["omega"], frames["B"]["omega"]])
         ax_lle.set_xlim(omega.min(), omega.max())
         fig.suptitle(f"Systems A and B, {mode} sweep{note}", y=0.995)
         class_legend(fig, present)
-        fig.subplots_adjust(left=0.17, right=0.98, top=0.95, bottom=0.17)
+        fig.subplots_adjust(left=0.17, right=0.98, top=0.94, bottom=0.19)
     return fig
 
 

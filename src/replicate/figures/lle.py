@@ -59,7 +59,7 @@ def reference_lines(ax, axial_level: float | None):
 
 def plot_lle(frame: pd.DataFrame, system: str, axial_level: float | None = None, note: str = ""):
     with plt.rc_context(STYLE):
-        fig, (ax, strip) = new_figure(3.1, [3.0, 0.22])
+        fig, (ax, strip) = new_figure(3.3, [3.0, 0.22])
         indep = select(frame, "independent", "none")
         for direction in ("up", "down"):
             rows = select(frame, "continuation", direction)
@@ -74,14 +74,14 @@ def plot_lle(frame: pd.DataFrame, system: str, axial_level: float | None = None,
         else:
             strip.set_visible(False)
         reference_lines(ax, axial_level)
-        ax.set_ylabel(r"largest Lyapunov exponent $\lambda_1$")
-        unique_legend(ax, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, handlelength=1.2,
+        ax.set_ylabel(r"largest exponent $\lambda_1$")
+        unique_legend(ax, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, handlelength=1.2,
                       columnspacing=0.8, borderaxespad=0.2)
         strip.set_xlabel(r"excitation frequency $\Omega$")
         strip.set_xlim(frame["omega"].min(), frame["omega"].max())
         fig.suptitle(f"{SYSTEM_NAMES[system]}{note}", y=0.995)
         class_legend(fig, present_categories(indep) if len(indep) else set())
-        fig.subplots_adjust(left=0.18, right=0.98, top=0.80, bottom=0.25)
+        fig.subplots_adjust(left=0.18, right=0.98, top=0.76, bottom=0.25)
     return fig
 
 

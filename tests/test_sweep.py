@@ -1,0 +1,163 @@
+"""Sweep bookkeeping (grid, chunks, tables, settings) and single points against a scipy reference."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.integrate import solve_ivp
+
+from replicate import sweep
+from replicate.config import load_case
+from replicate.model import relative_displacement
+
+CASE_FILE = "data/cases/paper.yaml"
+
+
+@pytest.fixture(scope="module")
+def case(repo_root):
+    return load_case(repo_root / CASE_FILE)
+
+
+# --- grid and chunks -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("points, chunks", [(10, 1), (10, 3), (7, 7), (200, 8), (5, 8)])
+def test_chunks_tile_the_grid_in_order(points, chunks):
+    bounds = [sweep.chunk_bounds(points, chunks, k) for k in range(chunks)]
+    flat = [i for lo, hi in bounds for i in range(lo, hi)]
+    assert flat == list(range(points))
+    sizes = [hi - lo for lo, hi in bounds]
+    assert max(sizes) - min(sizes) <= 1
+
+
+def test_chunk_and_grid_bad_input():
+    with pytest.raises(ValueError, match=r"`chunk` must be an integer in \[0, 3\), got 3"):
+        sweep.chunk_bounds(10, 3, 3)
+    with pytest.raises(ValueError, match="`omega.stop` must be a finite number > omega.start"):
+        sweep.omega_grid(2.0, 1.0, 10)
+    with pytest.raises(ValueError, match="`omega.start` must be a finite number > 0, got -1"):
+        sweep.omega_grid(-1, 1.0, 10)
+
+
+def test_grid_is_linspace_of_the_case_range(case):
+    res = sweep.SweepResolution(points=11)
+    grid = sweep.case_grid(case, res)
+    omega = case.settings["sweep"]["omega"]
+    assert grid[0] == omega["start"] and grid[-1] == omega["stop"] and grid.size == 11
+
+
+def test_resolution_validation_names_the_key():
+    with pytest.raises(ValueError, match="unknown key"):
+        sweep.SweepResolution.from_mapping({"pionts": 10})
+    with pytest.raises(ValueError, match="`points` must be"):
+        sweep.SweepResolution(points=1)
+    with pytest.raises(ValueError, match="`record_min_periods` must be <= record_periods"):
+        sweep.SweepResolution(record_periods=16, record_min_periods=32)
+    with pytest.raises(ValueError, match="`modes` must be a non-empty subset"):
+        sweep.SweepResolution(modes=("sideways",))
+
+
+def test_record_length_is_clipped_by_time():
+    res = sweep.SweepResolution(record_periods=128, record_min_periods=32, record_time=1000.0)
+    assert sweep.record_periods(3.0, res) == 128  # 1000 / T = 478 periods > 128
+    assert sweep.record_periods(0.1, res) == 32  # 1000 / T = 16 periods < 32
+    assert sweep.record_periods(0.5, res) == math.ceil(1000 / (2 * math.pi / 0.5))
+
+
+# --- tables ----------------------------------------------------------------------------------
+
+
+def _record(index, mode="independent", direction="none", status=0):
+    base = {"case": "c", "system": "A", "mode": mode, "direction": direction,
+            "point_index": index, "omega": 0.1 * (index + 1)}
+    if status:
+        return {**base, **sweep.failed_record(status, "boom", [0, 0, 0, 0, 1.1, 0])}
+    return {
+        **base, "status": 0, "status_message": "", "poincare_x5": [1.0, 1.0],
+        "poincare_d": [0.5, 0.5], "maxima_x5": [2.0], "final_state": [0.0] * 6,
+        "lyapunov_spectrum": [-0.02] * 6, "largest_lyapunov": -0.02, "largest_lyapunov_err": 1e-3,
+        "max_abs_d": 1.2, "contact_loss_fraction": 0.0, "left_fit_domain": False,
+        "motion_class": "periodic", "period": 1,
+    }
+
+
+def test_failed_record_has_no_nan_and_schema_dtypes(tmp_path):
+    frame = sweep.records_frame([_record(0), _record(1, status=3)])
+    assert list(frame.columns) == list(sweep.COLUMNS)
+    failed = frame.iloc[1]
+    assert failed["motion_class"] == "failed" and failed["period"] == 0
+    assert failed["final_state"] == [0, 0, 0, 0, 1.1, 0]
+    numeric = frame.select_dtypes("number")
+    assert not numeric.isna().any().any()
+    path = tmp_path / "t.parquet"
+    frame.to_parquet(path)
+    back = sweep.read_sweep(path)
+    pd.testing.assert_frame_equal(back, frame)
+
+
+def test_gather_sorts_and_rejects_repeats():
+    up = sweep.records_frame([_record(1, "continuation", "up"), _record(0, "continuation", "up")])
+    ind = sweep.records_frame([_record(1), _record(0)])
+    frame = sweep.gather([up, ind])
+    assert list(zip(frame["mode"], frame["point_index"])) == [
+        ("independent", 0), ("independent", 1), ("continuation", 0), ("continuation", 1)]
+    sweep.check_complete(frame, 2, ["independent"])
+    with pytest.raises(ValueError, match="incomplete"):
+        sweep.check_complete(frame, 3, ["independent"])
+    with pytest.raises(ValueError, match="repeat point"):
+        sweep.gather([ind, ind])
+
+
+def test_read_sweep_rejects_a_foreign_table(tmp_path):
+    path = tmp_path / "x.parquet"
+    pd.DataFrame({"omega": [1.0]}).to_parquet(path)
+    with pytest.raises(ValueError, match="not a sweep table"):
+        sweep.read_sweep(path)
+
+
+def test_job_settings_follow_only_what_the_sweep_depends_on(case):
+    res = sweep.SweepResolution(points=10)
+    a = sweep.job_settings(case, "A", res)
+    b = sweep.job_settings(case, "B", res)
+    assert "backlash" not in a and b["backlash"]["coefficients"] == "published"
+    assert a["parameters"]["e_a"] == case.parameters["e_a"]
+    assert "fit" not in a and "fit" not in b  # the fit search space does not change a sweep
+
+
+# --- single points against an independent reference ------------------------------------------
+
+
+def _scipy_poincare(field, y0, n_periods):
+    """Stroboscopic samples by scipy's DOP853 (rtol 1e-12) on the same compiled vector field."""
+    p = field.params
+    dydt = np.empty(6)
+
+    def f(t, y):
+        field.rhs(t, np.ascontiguousarray(y), p, dydt)
+        return dydt.copy()
+
+    period = field.period
+    times = period * np.arange(1, n_periods + 1)
+    sol = solve_ivp(f, (0.0, times[-1]), y0, method="DOP853", rtol=1e-12, atol=1e-12,
+                    t_eval=times)
+    assert sol.success
+    return sol.y.T
+
+
+@pytest.mark.parametrize("system, omega", [("A", 0.6), ("A", 2.0), ("B", 0.9)])
+def test_poincare_samples_match_scipy_dop853(case, system, omega):
+    """The sweep's stroboscopic samples of X5 and D equal a DOP853 rtol 1e-12 solution."""
+    res = sweep.SweepResolution(points=2, record_periods=8, record_min_periods=8,
+                                record_time=1.0, lyapunov_periods=4, lyapunov_min_time=0.0,
+                                lyapunov_blocks=2, rtol=1e-10, atol=1e-12)
+    field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
+    y0 = sweep.initial_state(case, field, system)
+    n_tr = 40
+    rec = sweep.simulate_point(field, y0, n_tr, res, sweep.ClassificationThresholds())
+    assert rec["status"] == 0
+    ref = _scipy_poincare(field, y0, n_tr + 8)[n_tr:]
+    times = field.period * np.arange(n_tr + 1, n_tr + 9)
+    np.testing.assert_allclose(rec["poincare_x5"], ref[:, 4], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(rec["poincare_d"], relative_displacement(times, ref, field.params),
+                               rtol=0, atol=1e-6)

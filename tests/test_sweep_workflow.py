@@ -1,0 +1,124 @@
+"""The sweep rules in a temporary copy of the workflow, at a tiny resolution.
+
+* the gathered table does not depend on the chunk count, nor on ``-c1`` vs ``-c2`` (bitwise): a
+  run with 2 chunks on 1 core and a run with 3 chunks on 2 cores write identical files (two runs,
+  not four, to keep the test short; an effect of either setting would have to be cancelled
+  exactly by the other to go unseen);
+* a point whose integration fails (state beyond a bound) is a row with its status, and the sweep
+  and its figures still complete.
+"""
+
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import run_snakemake
+from replicate.integrate import STATUS_STATE_BOUND
+from replicate.sweep import read_sweep
+
+pytestmark = pytest.mark.workflow
+
+TINY = {
+    "points": 6,
+    "chunks": 2,
+    "modes": ["independent", "continuation"],
+    "transient_periods": 5,
+    "transient_min_time": 60.0,
+    "continuation_transient_periods": 5,
+    "record_periods": 16,
+    "record_min_periods": 16,
+    "record_time": 1.0,
+    "lyapunov_periods": 4,
+    "lyapunov_min_time": 40.0,
+    "lyapunov_periodic_time": 20.0,
+    "lyapunov_blocks": 2,
+    "lyapunov_periodic_blocks": 2,
+    "rtol": 1e-7,
+    "atol": 1e-9,
+}
+OUTPUTS = [
+    "results/paper/sweep/sweep_A.parquet",
+    "results/paper/sweep/A/continuation_up.parquet",
+    "results/paper/sweep/A/continuation_down.parquet",
+]
+
+
+def configure(workdir, **overrides):
+    path = workdir / "workflow" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    config["profile"] = "ci"
+    config["profiles"]["ci"]["sweep"] = {**TINY, **overrides}
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+
+
+def build(workdir, cores, *targets):
+    result = run_snakemake(workdir, *targets, extra=("--cores", str(cores)))
+    assert result.returncode == 0, result.stdout
+    return result
+
+
+@pytest.fixture(scope="module")
+def three_runs(tmp_path_factory, repo_root):
+    """(chunks 2, -c1) and (chunks 3, -c2), each from an empty results/."""
+    runs = {}
+    for label, chunks, cores in (("2/c1", 2, 1), ("3/c2", 3, 2)):
+        dest = tmp_path_factory.mktemp("wf") / "wf"
+        dest.mkdir()
+        for part in ("Snakefile", "workflow", "data"):
+            src = repo_root / part
+            if src.is_dir():
+                shutil.copytree(src, dest / part, ignore=shutil.ignore_patterns("__pycache__"))
+            else:
+                shutil.copy2(src, dest / part)
+        configure(dest, chunks=chunks)
+        build(dest, cores, *OUTPUTS)
+        runs[label] = dest
+    return runs
+
+
+def test_chunks_and_cores_do_not_change_any_byte(three_runs):
+    reference = three_runs["2/c1"]
+    for label, workdir in three_runs.items():
+        for name in OUTPUTS:
+            assert (workdir / name).read_bytes() == (reference / name).read_bytes(), (label, name)
+    chunks = sorted((three_runs["3/c2"] / "results/paper/sweep/A/independent").glob("chunk_*"))
+    assert [p.name for p in chunks] == [f"chunk_{k}.parquet" for k in range(3)]
+
+
+def test_sweep_table_is_complete_and_logged(three_runs):
+    workdir = three_runs["3/c2"]
+    frame = read_sweep(workdir / OUTPUTS[0])
+    assert len(frame) == 3 * TINY["points"]
+    assert set(frame["direction"]) == {"none", "up", "down"}
+    assert (frame["status"] == 0).all()
+    log = (workdir / "logs/paper/sweep/A/independent/chunk_0.log").read_text()
+    assert "points/s" in log and "0 failed" in log
+
+
+def test_failed_points_are_recorded_and_figures_complete(workflow_copy):
+    # |X5| reaches about 3 near the primary resonance (Omega ~ 1) but stays near 1.1 at
+    # Omega = 0.1: a bound of 2 fails the resonant points only.
+    configure(workflow_copy, state_bound=2.0, modes=["independent"], chunks=1)
+    case_path = workflow_copy / "data" / "cases" / "paper.yaml"
+    case = yaml.safe_load(case_path.read_text())
+    case["sweep"] = {"omega": {"start": 0.1, "stop": 1.1}}
+    case_path.write_text(yaml.safe_dump(case, sort_keys=False))
+    targets = [
+        "results/paper/sweep/sweep_A.parquet",
+        "results/paper/figures/bifurcation_A.png",
+        "results/paper/figures/lle_A.png",
+    ]
+    build(workflow_copy, 2, *targets)
+    frame = read_sweep(workflow_copy / targets[0])
+    failed = frame[frame["status"] != 0]
+    assert len(failed) >= 1 and (frame["status"] == 0).sum() >= 1
+    assert (failed["status"] == STATUS_STATE_BOUND).all()
+    assert failed["status_message"].str.contains("bound").all()
+    assert (failed["motion_class"] == "failed").all()
+    assert not np.isnan(frame["largest_lyapunov"]).any()
+    for target in targets[1:]:
+        assert (workflow_copy / target).stat().st_size > 10_000
+    log = (workflow_copy / "logs/paper/sweep/A/independent/chunk_0.log").read_text()
+    assert "failed" in log
