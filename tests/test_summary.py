@@ -72,15 +72,30 @@ def test_period1_never_lost_is_censored_at_the_top():
 
 def test_jumps_need_a_periodic_point_and_a_large_envelope_change():
     cls = ["p1", "p1", "p1", "p1", "ch", "ch", "ch", "p1", "p1", "p1", "p1"]
-    env = [2.0, 2.1, 2.2, 3.0, 3.5, 2.5, 3.4, 3.3, 3.35, 2.0, 2.05]
-    # pairs: 2.2->3.0 (p-p, 0.8) jump; 3.0->3.5 (p-ch, 0.5) jump; ch-ch 1.0 and 0.9 not counted;
-    # 3.4->3.3 (ch-p, 0.1) no; 3.35->2.0 (1.35) jump
+    env = [2.0, 2.1, 2.1, 3.0, 3.1, 2.5, 3.4, 3.3, 3.35, 2.0, 2.05]
+    # steps: 0.1, 0, 0.9 (p-p) jump; 0.1 (p-ch); ch-ch 0.6 and 0.9 never compared; -0.1 (ch-p);
+    # 0.05; -1.35 (p-p) jump; 0.05
     m, det = metrics(points(GRID, cls, envelope=env))
-    assert m["jumps"] == 3
-    assert det["jumps_at_omega"] == [0.2, 0.3, 0.8]
-    # threshold in units of b: with b = 4 the limit is 0.8, so only 1.35 exceeds it
-    m, _ = metrics(points(GRID, cls, envelope=env), b=4.0)
+    assert m["jumps"] == 2
+    assert det["jumps_at_omega"] == [0.2, 0.8]
+    # threshold in units of b: with b = 5 the limit is 1.0, so only 1.35 exceeds it
+    m, _ = metrics(points(GRID, cls, envelope=env), b=5.0)
     assert m["jumps"] == 1
+
+
+def test_a_steep_flank_is_not_a_row_of_jumps_but_an_excursion_is_two():
+    cls = ["p1"] * 11
+    flank = [2.0, 2.0, 2.0, 2.3, 2.65, 3.0, 3.3, 3.3, 3.3, 3.3, 3.3]  # steps 0.3-0.35, all alike
+    assert metrics(points(GRID, cls, envelope=flank))[0]["jumps"] == 0
+    # isolation factor 1: a step counts if no same-sign neighbour is larger; here the two middle
+    # steps of 0.5 beat their neighbours of 0.25 (and tie with each other)
+    flank = [2.0, 2.0, 2.0, 2.25, 2.75, 3.25, 3.5, 3.5, 3.5, 3.5, 3.5]  # steps 0.25, 0.5, 0.5, 0.25
+    assert metrics(points(GRID, cls, envelope=flank), jump_isolation=1.0)[0]["jumps"] == 2
+    excursion = [2.0] * 5 + [3.0] + [2.0] * 5  # one point on another attractor: out and back
+    m, det = metrics(points(GRID, cls, envelope=excursion))
+    assert m["jumps"] == 2 and det["jumps_at_omega"] == [0.4, 0.5]
+    step = [2.0, 2.05, 2.1, 2.15, 2.2, 3.2, 3.25, 3.3, 3.35, 3.4, 3.45]  # 1.0 among steps of 0.05
+    assert metrics(points(GRID, cls, envelope=step))[0]["jumps"] == 1
 
 
 def test_failed_points_are_skipped_between_neighbours():
@@ -212,6 +227,7 @@ def test_write_summary_files(tmp_path):
     "kwargs, message",
     [
         ({"jump_threshold": 0.0}, "`jump_threshold` must be > 0, got 0.0"),
+        ({"jump_isolation": 0.5}, "`jump_isolation` must be >= 1, got 0.5"),
         ({"min_run_points": 0}, "`min_run_points` must be >= 1, got 0"),
         ({"contact_loss_threshold": 1.5}, "`contact_loss_threshold` must be in [0, 1), got 1.5"),
         ({"grazing_window": -1}, "`grazing_window` must be >= 0, got -1"),

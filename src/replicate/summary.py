@@ -19,15 +19,19 @@ Definitions (every threshold is ours, set in the case file's ``summary:`` key):
   ``min_run_points`` consecutive non-period-1 points starts (failed points are skipped, so one
   isolated point cannot set it); censored at ``Omega_max`` when period-1 is never lost (flag
   ``period1_never_lost``).
-* **Jump**: between neighbouring points of one sweep (failed points skipped), the envelope of the
-  bifurcation diagram -- the largest local maximum of X5 -- changes by more than
-  ``jump_threshold * b``, and at least one of the two attractors is periodic. A continuous
-  bifurcation (period doubling, Neimark-Sacker onset) keeps the envelope continuous and is not a
-  jump; two chaotic or quasi-periodic points are not compared, because the largest maximum of a
-  finite record of a non-periodic attractor fluctuates from point to point. The threshold is in
-  units of the half backlash b, the length scale of the non-dimensional model; the count depends
-  on the grid spacing (a steep but continuous flank can exceed it on a coarse grid), so A and B
-  are compared at equal resolution.
+* **Jump**: a discontinuity of the attractor between neighbouring points of one sweep (failed
+  points skipped). The envelope of the bifurcation diagram -- the largest local maximum of X5 --
+  changes by ``delta`` with ``|delta| > jump_threshold * b``, at least one of the two attractors
+  is periodic, and the change is *isolated*: ``|delta| >= jump_isolation * |delta'|`` for each
+  neighbouring step ``delta'`` of the same sign (the steps just before and after, where both of
+  their points are periodic). A continuous bifurcation (period doubling, Neimark-Sacker onset) keeps the envelope
+  continuous; two chaotic or quasi-periodic points are not compared, because the largest maximum
+  of a finite record of a non-periodic attractor fluctuates from point to point; the isolation
+  test keeps the steep but continuous flank of a resonance, sampled on a coarse grid, from
+  counting as a row of jumps (its steps are all alike), while a one-point excursion to another
+  attractor still counts twice (out and back: steps of opposite sign). The threshold is in units
+  of the half backlash b, the length scale of the non-dimensional model. Counts still depend on
+  the grid, so A and B are compared at equal resolution.
 * **Grazing-related jump**: a jump within ``grazing_window`` points of a *contact-loss onset*,
   i.e. of neighbouring points of which one never leaves contact (``contact_loss_fraction <=
   contact_loss_threshold``) and the other does -- the attractor has just touched the backlash
@@ -169,6 +173,7 @@ class SummarySettings:
     """Thresholds of the summary definitions (module docstring); defaults in the case schema."""
 
     jump_threshold: float = 0.2
+    jump_isolation: float = 3.0
     min_run_points: int = 2
     contact_loss_threshold: float = 1e-3
     grazing_window: int = 2
@@ -177,6 +182,7 @@ class SummarySettings:
     def __post_init__(self):
         checks = [
             ("jump_threshold", self.jump_threshold > 0, "> 0"),
+            ("jump_isolation", self.jump_isolation >= 1, ">= 1"),
             ("min_run_points", self.min_run_points >= 1, ">= 1"),
             ("contact_loss_threshold", 0 <= self.contact_loss_threshold < 1, "in [0, 1)"),
             ("grazing_window", self.grazing_window >= 0, ">= 0"),
@@ -193,6 +199,7 @@ class SummarySettings:
         raw = dict(case.settings.get("summary", {}))
         return cls(
             jump_threshold=float(raw.get("jump_threshold", cls.jump_threshold)),
+            jump_isolation=float(raw.get("jump_isolation", cls.jump_isolation)),
             min_run_points=int(raw.get("min_run_points", cls.min_run_points)),
             contact_loss_threshold=float(raw.get("contact_loss_threshold", cls.contact_loss_threshold)),
             grazing_window=int(raw.get("grazing_window", cls.grazing_window)),
@@ -304,10 +311,24 @@ def _jumps(frame: pd.DataFrame, settings: SummarySettings) -> tuple[list[int], l
     periodic = frame["motion_class"].to_numpy() == "periodic"
     env = frame["envelope"].to_numpy()
     loss = frame["contact_loss_fraction"].to_numpy(dtype=float) > settings.contact_loss_threshold
+    pairs = list(zip(ok[:-1], ok[1:]))
+    # envelope step of each neighbouring pair; NaN where the pair is not comparable
+    steps = np.array(
+        [
+            env[j] - env[i]
+            if (periodic[i] or periodic[j]) and np.isfinite(env[i]) and np.isfinite(env[j])
+            else np.nan
+            for i, j in pairs
+        ]
+    )
+    # only a step between two periodic points measures the envelope's slope well enough to veto
+    clean = [bool(periodic[i] and periodic[j] and np.isfinite(steps[k])) for k, (i, j) in enumerate(pairs)]
     jumps, onsets = [], []
-    for i, j in zip(ok[:-1], ok[1:]):
-        if (periodic[i] or periodic[j]) and np.isfinite(env[i]) and np.isfinite(env[j]):
-            if abs(env[j] - env[i]) > settings.jump_threshold * settings.b:
+    for k, (i, j) in enumerate(pairs):
+        step = steps[k]
+        if np.isfinite(step) and abs(step) > settings.jump_threshold * settings.b:
+            near = [steps[m] for m in (k - 1, k + 1) if 0 <= m < len(steps) and clean[m]]
+            if all(abs(step) >= settings.jump_isolation * abs(d) for d in near if d * step > 0):
                 jumps.append(int(i))
         if loss[i] != loss[j]:
             onsets.append(int(i))
@@ -622,6 +643,8 @@ def wide_table(table: pd.DataFrame) -> pd.DataFrame:
     """One row per (metric, branch), columns A, B and A_vs_B, plus unit and description."""
     wide = table.pivot_table(index=["metric", "branch"], columns="system", values="value", aggfunc="first", dropna=False)
     wide = wide.reindex(columns=[*SYSTEMS, CROSS]).rename(columns={CROSS: "A_vs_B"}).reset_index()
+    # a metric that does not apply to a branch (e.g. coexistence of the independent sweep) has no row
+    wide = wide[wide[["A", "B", "A_vs_B"]].notna().any(axis=1)]
     order = {name: i for i, name in enumerate(METRICS)}
     border = {name: i for i, name in enumerate(BRANCH_ORDER)}
     wide["_o"] = [(border[b], order.get(m, len(order))) for m, b in zip(wide["metric"], wide["branch"])]

@@ -157,6 +157,11 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.2
+      jump_isolation:
+        description: a jump must be this many times any neighbouring step of the same sign (not a steep flank)
+        type: number
+        minimum: 1
+        default: 3.0
       min_run_points:
         description: consecutive points a regime must last to count in onsets and routes
         type: integer
