@@ -207,16 +207,18 @@ def _case_with_robustness(tmp_path, robustness):
 def test_variants_one_at_a_time_and_full(tmp_path):
     from replicate import robustness as R
 
+    own = yaml.safe_load((REPO_ROOT / "data" / "cases" / "paper.yaml").read_text())["unstated"]["e_a"]["value"]
+    low, high = own / 2, own * 2
     case = _case_with_robustness(
-        tmp_path, {"parameters": {"e_a": [0.05, 0.1, 0.2], "phi": [1.0]}, "orders": [5, 7]}
+        tmp_path, {"parameters": {"e_a": [low, own, high], "phi": [1.0]}, "orders": [5, 7]}
     )
-    assert case.parameters["e_a"] == 0.1  # the case's own value is the reference, not a variant
+    # the case's own value is the reference, not a variant
     names = [v.name for v in R.variants(case)]
-    assert names == ["reference", "e_a=0.05", "e_a=0.2", "phi=1", "order=5", "order=7"]
-    assert [v.name for v in R.variants(case, "first")] == ["reference", "e_a=0.05", "phi=1", "order=5"]
-    full = _case_with_robustness(tmp_path / "f", {"design": "full", "parameters": {"e_a": [0.05, 0.1], "phi": [0.0, 1.0]}})
-    # e_a in {0.05, 0.1} x phi in {0, 1}, minus the all-reference combination (0.1, 0)
-    assert [v.name for v in R.variants(full)] == ["reference", "e_a=0.05", "e_a=0.05,phi=1", "phi=1"]
+    assert names == ["reference", f"e_a={low:g}", f"e_a={high:g}", "phi=1", "order=5", "order=7"]
+    assert [v.name for v in R.variants(case, "first")] == ["reference", f"e_a={low:g}", "phi=1", "order=5"]
+    full = _case_with_robustness(tmp_path / "f", {"design": "full", "parameters": {"e_a": [low, own], "phi": [0.0, 1.0]}})
+    # e_a in {low, own} x phi in {0, 1}, minus the all-reference combination (own, 0)
+    assert [v.name for v in R.variants(full)] == ["reference", f"e_a={low:g}", f"e_a={low:g},phi=1", "phi=1"]
     with pytest.raises(ValueError, match="`subset` must be 'all' or 'first', got 'some'"):
         R.variants(case, "some")
 

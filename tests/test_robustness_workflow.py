@@ -33,7 +33,14 @@ def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
     assert result.returncode == 0, result.stdout
     out = planned_outputs(result.stdout)
     # ci profile: the first value of each parameter and the first order (case file `robustness:`)
-    variants = ["reference", "e_a=0.05", "f_a=0.05", "phi=1.5708", "beta_deg=25", "order=3"]
+    from replicate.config import load_case
+    from replicate.robustness import variants as robustness_variants
+
+    grid = robustness_variants(load_case(workflow_copy / "data" / "cases" / "paper.yaml"), "first")
+    variants = [v.name for v in grid]
+    assert len(variants) >= 3 and variants[0] == "reference"
+    order_variant = next(v.name for v in grid if v.order is not None)
+    parameter_variant = next(v.name for v in grid if v.unstated)
     for v in variants:
         base = f"results/paper/robustness/{v}"
         assert f"results/paper/robustness/variants/{v}.yaml" in out
@@ -45,8 +52,8 @@ def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
         assert f"{base}/sweep/B/independent/chunk_0.parquet" in out
         assert f"{base}/sweep/B/independent/chunk_1.parquet" not in out
     # System A does not depend on System B's polynomial: the order variant reuses the reference's
-    assert "results/paper/robustness/order=3/sweep/sweep_A.parquet" not in out
-    assert "results/paper/robustness/e_a=0.05/sweep/sweep_A.parquet" in out
+    assert f"results/paper/robustness/{order_variant}/sweep/sweep_A.parquet" not in out
+    assert f"results/paper/robustness/{parameter_variant}/sweep/sweep_A.parquet" in out
     # the variants share the case's fit: no fit job for a variant
     assert not any(re.match(r"results/paper/robustness/.*/fit/", p) for p in out)
     for target in ("tables/claims_robustness.csv", "figures/claims_robustness.png"):

@@ -47,7 +47,7 @@ diagnostics: []
 robustness:
   design: one_at_a_time
   parameters:
-    e_a: [0.05, 0.2]      # transmission-error amplitude: half and twice the case's value
+    e_a: [0.14, 0.56]     # transmission-error amplitude: half and twice the case's value
     f_a: [0.05]           # a torque fluctuation of half the mean force
     phi: [1.5708]         # stiffness phase pi/2 instead of 0
     beta_deg: [25.0]      # a larger helix angle (stronger axial coupling)
