@@ -104,7 +104,7 @@ def test_figure_has_four_panels_and_a_complete_title():
     fig = D.plot_diagnostics(traj, point, "quasi-periodic", 0, 0.0004, 0.0002)
     assert len(fig.axes) == 4
     title = fig._suptitle.get_text()
-    for part in ("System B", "1.5", "quasi-periodic", "period 0", "0.0004"):
+    for part in ("System B", "1.5", "quasi-periodic", "no period", "0.0004"):
         assert part in title
     labels = [t.get_text() for t in fig.axes[3].get_legend().get_texts()]
     assert any("Omega/n" in s for s in labels) and any("k\\Omega" in s for s in labels)

@@ -219,7 +219,9 @@ def plot_diagnostics(
         if math.isfinite(largest_lyapunov_err) and lle:
             lle += f" $\\pm$ {largest_lyapunov_err:.1g}"
         what = KIND_TITLES.get(point.key, "listed frequency")
-        fig.suptitle(f"{name}, {what}\n$\\Omega$ = {point.omega:.5g}: {label} (period {period}){lle}")
+        periodic = motion_class == "periodic"
+        period_text = f"period {period}" if periodic else "no period"
+        fig.suptitle(f"{name}, {what}\n$\\Omega$ = {point.omega:.5g}: {label} ({period_text}){lle}")
         fig.tight_layout(rect=(0, 0, 1, 0.93))
     return fig
 
