@@ -29,7 +29,7 @@ profiles:
     # a coarse grid needs a longer continuation transient (neighbouring attractors lie further apart)
     robustness:
       subset: all
-      sweep: {points: 100, chunks: 2, continuation_transient_periods: 200}
+      sweep: {points: 150, chunks: 2, continuation_transient_periods: 200}
   ci:
     description: "Reduced resolution for continuous integration"
     sweep:
@@ -53,4 +53,4 @@ profiles:
       state_bound: 1.0e+6
     robustness:
       subset: first
-      sweep: {points: 30, chunks: 1, continuation_transient_periods: 200}
+      sweep: {points: 50, chunks: 1, continuation_transient_periods: 200}
