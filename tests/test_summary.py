@@ -114,7 +114,7 @@ def test_grazing_jumps():
     loss = [0, 0, 0, 0, 0.2, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3]
     # jumps after points 0.4 and 0.9; contact-loss onset between 0.3 and 0.4
     m, det = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=2)
-    assert m["jumps"] == 2 and m["contact_loss_onsets"] == 1
+    assert m["jumps"] == 2 and m["boundary_onsets"] == 1
     assert m["grazing_jumps"] == 1 and det["grazing_jumps_at_omega"] == [0.4]
     m, _ = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=10)
     assert m["grazing_jumps"] == 2
@@ -265,3 +265,17 @@ def test_slim_points_keep_the_summary():
     assert all(len(m) == 1 for m in slim["maxima_x5"])
     a, b = S.summarize(full).table, S.summarize(slim).table
     pd.testing.assert_frame_equal(a, b)
+
+
+def test_grazing_of_the_back_flank_needs_min_d():
+    cls = ["p1"] * 11
+    env = [2, 2, 2, 2, 2, 2, 3, 3, 3, 3, 3.0]
+    loss = [0.3] * 11  # always leaves contact: no onset at D = b
+    frame = points(GRID, cls, envelope=env, contact_loss=loss)
+    m, _ = metrics(frame)
+    assert m["jumps"] == 1 and m["boundary_onsets"] == 0 and m["grazing_jumps"] == 0
+    # the attractor reaches D < -b from Omega = 0.6 on: the jump at 0.5 -> 0.6 is grazing-related
+    frame["min_d"] = [0.5] * 6 + [-1.2] * 5
+    m, det = metrics(frame)
+    assert m["boundary_onsets"] == 1 and m["grazing_jumps"] == 1 and det["grazing_jumps_at_omega"] == [0.5]
+    assert "min_d" in S.slim_points(frame).columns

@@ -32,11 +32,12 @@ Definitions (every threshold is ours, set in the case file's ``summary:`` key):
   attractor still counts twice (out and back: steps of opposite sign). The threshold is in units
   of the half backlash b, the length scale of the non-dimensional model. Counts still depend on
   the grid, so A and B are compared at equal resolution.
-* **Grazing-related jump**: a jump within ``grazing_window`` points of a *contact-loss onset*,
-  i.e. of neighbouring points of which one never leaves contact (``contact_loss_fraction <=
-  contact_loss_threshold``) and the other does -- the attractor has just touched the backlash
-  boundary D = b. (Touching the back flank D = -b is not detected: the sweep table stores
-  ``max_abs_d`` and stroboscopic samples of D, not its minimum.)
+* **Grazing-related jump**: a jump within ``grazing_window`` points of a *boundary onset*: of
+  neighbouring points, one attractor reaches a backlash boundary and the other does not -- it has
+  just touched (grazed) that boundary. Boundary D = b: one never leaves contact
+  (``contact_loss_fraction <= contact_loss_threshold``) and the other does. Boundary D = -b (the
+  back flank): one has ``min_d < -b`` and the other not -- evaluated only if the sweep table has
+  a ``min_d`` column (the minimum of D over the record); without it, only D = b is seen.
 * **Coexisting attractors** (continuation only): at an Omega present in both the ``up`` and
   ``down`` sweeps, the two attractors disagree if their classes differ, or both are periodic with
   different periods, or at least one is periodic and their envelopes differ by more than
@@ -91,6 +92,9 @@ REQUIRED_COLUMNS = (
     "left_fit_domain",
 )
 
+#: read when present: ``min_d`` (minimum of D over the record) lets grazing of the back flank show
+OPTIONAL_COLUMNS = ("min_d",)
+
 #: metric name -> (description, unit); the one list of what the summary reports
 METRICS: dict[str, tuple[str, str]] = {
     "n_points": ("points in the sweep", "count"),
@@ -142,7 +146,10 @@ METRICS: dict[str, tuple[str, str]] = {
     "class_changes": ("changes of motion class (period-n counted by n) between neighbours", "count"),
     "jumps": ("jumps of the bifurcation-diagram envelope between neighbouring points", "count"),
     "grazing_jumps": ("jumps within grazing_window points of a contact-loss onset", "count"),
-    "contact_loss_onsets": ("neighbouring pairs where contact loss starts or stops", "count"),
+    "boundary_onsets": (
+        "neighbouring pairs where the attractor starts or stops reaching a backlash boundary",
+        "count",
+    ),
     "fraction_contact_loss": (
         "fraction of the Omega range whose attractor leaves contact (contact_loss_fraction > "
         "threshold)",
@@ -311,6 +318,10 @@ def _jumps(frame: pd.DataFrame, settings: SummarySettings) -> tuple[list[int], l
     periodic = frame["motion_class"].to_numpy() == "periodic"
     env = frame["envelope"].to_numpy()
     loss = frame["contact_loss_fraction"].to_numpy(dtype=float) > settings.contact_loss_threshold
+    if "min_d" in frame.columns:
+        back = frame["min_d"].to_numpy(dtype=float) < -settings.b
+    else:
+        back = np.zeros(len(frame), dtype=bool)
     pairs = list(zip(ok[:-1], ok[1:]))
     # envelope step of each neighbouring pair; NaN where the pair is not comparable
     steps = np.array(
@@ -330,7 +341,7 @@ def _jumps(frame: pd.DataFrame, settings: SummarySettings) -> tuple[list[int], l
             near = [steps[m] for m in (k - 1, k + 1) if 0 <= m < len(steps) and clean[m]]
             if all(abs(step) >= settings.jump_isolation * abs(d) for d in near if d * step > 0):
                 jumps.append(int(i))
-        if loss[i] != loss[j]:
+        if loss[i] != loss[j] or back[i] != back[j]:
             onsets.append(int(i))
     return jumps, onsets
 
@@ -500,7 +511,7 @@ def sweep_metrics(frame: pd.DataFrame, settings: SummarySettings, system: str) -
     m["class_changes"] = int(np.sum(lab_ok[1:] != lab_ok[:-1]))
     jumps, onsets = _jumps(f, settings)
     grazing = _grazing_jumps(f, jumps, onsets, settings.grazing_window)
-    m["jumps"], m["grazing_jumps"], m["contact_loss_onsets"] = len(jumps), len(grazing), len(onsets)
+    m["jumps"], m["grazing_jumps"], m["boundary_onsets"] = len(jumps), len(grazing), len(onsets)
     details["jumps_at_omega"] = [float(omega[i]) for i in jumps]
     details["grazing_jumps_at_omega"] = [float(omega[i]) for i in grazing]
 
@@ -712,7 +723,7 @@ def slim_points(points: pd.DataFrame) -> pd.DataFrame:
     enough to keep as a test fixture.
     """
     check_points(points)
-    out = points[list(REQUIRED_COLUMNS)].copy()
+    out = points[[*REQUIRED_COLUMNS, *(c for c in OPTIONAL_COLUMNS if c in points.columns)]].copy()
     out["maxima_x5"] = [[e] if math.isfinite(e) else [] for e in map(envelope, out["maxima_x5"])]
     return out.reset_index(drop=True)
 
