@@ -114,10 +114,11 @@ def test_grazing_jumps():
     loss = [0, 0, 0, 0, 0.2, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3]
     # jumps after points 0.4 and 0.9; contact-loss onset between 0.3 and 0.4
     m, det = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=2)
-    assert m["jumps"] == 2 and m["boundary_onsets"] == 1
-    assert m["grazing_jumps"] == 1 and det["grazing_jumps_at_omega"] == [0.4]
+    assert m["jumps"] == 2 and m["onsets_front"] == 1
+    assert m["grazing_jumps_front"] == 1 and det["grazing_jumps_at_omega"] == [0.4]
+    assert math.isnan(m["grazing_jumps"]) and math.isnan(m["onsets_back"])  # no min_d column
     m, _ = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=10)
-    assert m["grazing_jumps"] == 2
+    assert m["grazing_jumps_front"] == 2
     # points 0.4 .. 1.0 lose contact: cells 0.1 x 6 + 0.05
     assert m["fraction_contact_loss"] == pytest.approx(0.65)
 
@@ -273,9 +274,11 @@ def test_grazing_of_the_back_flank_needs_min_d():
     loss = [0.3] * 11  # always leaves contact: no onset at D = b
     frame = points(GRID, cls, envelope=env, contact_loss=loss)
     m, _ = metrics(frame)
-    assert m["jumps"] == 1 and m["boundary_onsets"] == 0 and m["grazing_jumps"] == 0
+    assert m["jumps"] == 1 and m["onsets_front"] == 0 and m["grazing_jumps_front"] == 0
+    assert math.isnan(m["grazing_jumps"])  # unknown: the back flank is not observed
     # the attractor reaches D < -b from Omega = 0.6 on: the jump at 0.5 -> 0.6 is grazing-related
     frame["min_d"] = [0.5] * 6 + [-1.2] * 5
     m, det = metrics(frame)
-    assert m["boundary_onsets"] == 1 and m["grazing_jumps"] == 1 and det["grazing_jumps_at_omega"] == [0.5]
+    assert m["onsets_back"] == 1 and m["grazing_jumps"] == 1 and det["grazing_jumps_at_omega"] == [0.5]
+    assert m["grazing_jumps_front"] == 0
     assert "min_d" in S.slim_points(frame).columns

@@ -66,11 +66,13 @@ claims:
     branches: [up, down, independent]
     quantifier: any
     predicate:
-      left: {system: A, metric: grazing_jumps}
-      op: ">="
-      right: {value: 1}
+      any:
+        - {left: {system: A, metric: grazing_jumps_front}, op: ">=", right: {value: 1}}
+        - {left: {system: A, metric: grazing_jumps}, op: ">=", right: {value: 1}}
     tolerance: >-
-      at least one jump within `grazing_window` points of a contact-loss onset in some sweep
+      at least one jump within `grazing_window` points of an onset of contact with a backlash
+      boundary in some sweep; the back flank D = -b counts only if the sweep table records the
+      minimum of D (`min_d`), so without it a claim not seen at D = b is not evaluable
 
   - id: A_period5_window
     section: "Dynamics of System A (Piecewise-Linear Backlash)"
@@ -227,7 +229,9 @@ claims:
       all:
         - {left: {system: A, metric: grazing_jumps}, op: ">=", right: {value: 1}}
         - {left: {system: B, metric: grazing_jumps}, op: "<=", right: {system: A, metric: grazing_jumps}, factor: 0.5}
-    tolerance: "at most half as many grazing-related jumps as A (and A must have some)"
+    tolerance: >-
+      at most half as many grazing-related jumps (at either boundary) as A, and A must have some;
+      not evaluable unless the sweep table records the minimum of D (`min_d`)
 
   - id: B_fewer_coexisting_attractors
     section: "Dynamics of System B (7th-Order Polynomial Backlash)"

@@ -145,9 +145,14 @@ METRICS: dict[str, tuple[str, str]] = {
     ),
     "class_changes": ("changes of motion class (period-n counted by n) between neighbours", "count"),
     "jumps": ("jumps of the bifurcation-diagram envelope between neighbouring points", "count"),
-    "grazing_jumps": ("jumps within grazing_window points of a contact-loss onset", "count"),
-    "boundary_onsets": (
-        "neighbouring pairs where the attractor starts or stops reaching a backlash boundary",
+    "grazing_jumps_front": ("jumps within grazing_window points of an onset at D = b", "count"),
+    "grazing_jumps": (
+        "jumps within grazing_window points of an onset at D = b or D = -b (NaN without min_d)",
+        "count",
+    ),
+    "onsets_front": ("neighbouring pairs where contact loss (reaching D = b) starts or stops", "count"),
+    "onsets_back": (
+        "neighbouring pairs where reaching the back flank D = -b starts or stops (NaN without min_d)",
         "count",
     ),
     "fraction_contact_loss": (
@@ -312,8 +317,9 @@ def _prepare(frame: pd.DataFrame) -> pd.DataFrame:
     return frame
 
 
-def _jumps(frame: pd.DataFrame, settings: SummarySettings) -> tuple[list[int], list[int]]:
-    """Indices (into ``frame``) of the left point of every jump and of every contact-loss onset."""
+def _jumps(frame: pd.DataFrame, settings: SummarySettings) -> tuple[list[int], list[int], list[int]]:
+    """Indices (into ``frame``) of the left point of every jump, of every onset at D = b and of
+    every onset at D = -b (none without a ``min_d`` column)."""
     ok = frame.index[frame["cls"] != "failed"].to_numpy()
     periodic = frame["motion_class"].to_numpy() == "periodic"
     env = frame["envelope"].to_numpy()
@@ -334,16 +340,18 @@ def _jumps(frame: pd.DataFrame, settings: SummarySettings) -> tuple[list[int], l
     )
     # only a step between two periodic points measures the envelope's slope well enough to veto
     clean = [bool(periodic[i] and periodic[j] and np.isfinite(steps[k])) for k, (i, j) in enumerate(pairs)]
-    jumps, onsets = [], []
+    jumps, front, back_onsets = [], [], []
     for k, (i, j) in enumerate(pairs):
         step = steps[k]
         if np.isfinite(step) and abs(step) > settings.jump_threshold * settings.b:
             near = [steps[m] for m in (k - 1, k + 1) if 0 <= m < len(steps) and clean[m]]
             if all(abs(step) >= settings.jump_isolation * abs(d) for d in near if d * step > 0):
                 jumps.append(int(i))
-        if loss[i] != loss[j] or back[i] != back[j]:
-            onsets.append(int(i))
-    return jumps, onsets
+        if loss[i] != loss[j]:
+            front.append(int(i))
+        if back[i] != back[j]:
+            back_onsets.append(int(i))
+    return jumps, front, back_onsets
 
 
 def _grazing_jumps(frame, jumps, onsets, window) -> list[int]:
@@ -509,9 +517,18 @@ def sweep_metrics(frame: pd.DataFrame, settings: SummarySettings, system: str) -
 
     lab_ok = labels[ok]
     m["class_changes"] = int(np.sum(lab_ok[1:] != lab_ok[:-1]))
-    jumps, onsets = _jumps(f, settings)
-    grazing = _grazing_jumps(f, jumps, onsets, settings.grazing_window)
-    m["jumps"], m["grazing_jumps"], m["boundary_onsets"] = len(jumps), len(grazing), len(onsets)
+    jumps, front, back = _jumps(f, settings)
+    has_back = "min_d" in f.columns
+    grazing_front = _grazing_jumps(f, jumps, front, settings.grazing_window)
+    grazing = _grazing_jumps(f, jumps, sorted(front + back), settings.grazing_window)
+    m["jumps"] = len(jumps)
+    m["onsets_front"] = len(front)
+    m["onsets_back"] = len(back) if has_back else math.nan
+    m["grazing_jumps_front"] = len(grazing_front)
+    # without min_d a grazing of the back flank cannot be seen: the count over both is unknown
+    m["grazing_jumps"] = len(grazing) if has_back else math.nan
+    if not has_back:
+        grazing = grazing_front
     details["jumps_at_omega"] = [float(omega[i]) for i in jumps]
     details["grazing_jumps_at_omega"] = [float(omega[i]) for i in grazing]
 
@@ -629,7 +646,7 @@ def summarize(points: pd.DataFrame, settings: SummarySettings | None = None) -> 
         if up is None or down is None:
             continue
         metrics, det = continuation_metrics(up, down, settings)
-        for name in ("jumps", "grazing_jumps"):
+        for name in ("jumps", "grazing_jumps", "grazing_jumps_front"):
             metrics[name] = lookup(_rows(rows), system, "up", name) + lookup(_rows(rows), system, "down", name)
         rows += [(system, CONTINUATION, k, v) for k, v in metrics.items()]
         details[system][CONTINUATION] = det
