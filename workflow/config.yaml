@@ -22,8 +22,8 @@ profiles:
       lyapunov_periodic_time: 600.0
       lyapunov_periodic_blocks: 4
       lyapunov_blocks: 10
-      rtol: 1.0e-7
-      atol: 1.0e-9
+      rtol: 1.0e-6
+      atol: 1.0e-8
       state_bound: 1.0e+6
     # robustness study of the claims (case key `robustness:`): its variants at a reduced resolution;
     # a coarse grid needs a longer continuation transient (neighbouring attractors lie further apart)
@@ -48,8 +48,8 @@ profiles:
       lyapunov_periodic_time: 600.0
       lyapunov_periodic_blocks: 4
       lyapunov_blocks: 10
-      rtol: 1.0e-7
-      atol: 1.0e-9
+      rtol: 1.0e-6
+      atol: 1.0e-8
       state_bound: 1.0e+6
     robustness:
       subset: first

@@ -1,0 +1,139 @@
+"""Benchmark: wall time of ``snakemake -c2 all`` from an empty ``results/``, and where it goes.
+
+    python benchmarks/bench_workflow.py --profile paper      # target: < 10 min on 2 cores
+    python benchmarks/bench_workflow.py --profile ci         # target: well under 5 min
+
+The workflow (Snakefile, workflow/, data/) is copied to a temporary directory, so the checkout's
+results are untouched and every job runs. The numba cache is the machine's (compiled kernels are
+loaded, not rebuilt: that is what a user's second run sees; pass ``--cold-cache`` to point numba at
+an empty cache directory instead). Per job, the time between the first and the last line of its
+log file is attributed to its rule; the sweep jobs' logs also give points per second. Results go
+to ``benchmarks/results/workflow_<profile>.json`` and are printed.
+
+Wall times depend on whatever else runs on the machine: the script records the load average at
+start and end next to the times, so a slow run on a busy machine is recognisable as such.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+STAMP = re.compile(r"^(\d{4}-\d\d-\d\d \d\d:\d\d:\d\d,\d{3}) ")
+RATE = re.compile(r"(\d+)/(\d+) points, ([\d.]+) points/s, (\d+) failed")
+
+
+def copy_workflow(dest: Path) -> None:
+    ignore = shutil.ignore_patterns("__pycache__", ".snakemake")
+    for part in ("Snakefile", "workflow", "data"):
+        src = REPO / part
+        if src.is_dir():
+            shutil.copytree(src, dest / part, ignore=ignore)
+        else:
+            shutil.copy2(src, dest / part)
+
+
+def log_span(path: Path) -> float | None:
+    stamps = []
+    for line in path.read_text(errors="replace").splitlines():
+        match = STAMP.match(line)
+        if match:
+            stamps.append(dt.datetime.strptime(match.group(1), "%Y-%m-%d %H:%M:%S,%f"))
+    if len(stamps) < 2:
+        return None
+    return (stamps[-1] - stamps[0]).total_seconds()
+
+
+def rule_of(log: Path, logs: Path) -> str:
+    """Group logs by their path below logs/<case>/ with numbers and the case stripped."""
+    rel = log.relative_to(logs).with_suffix("")
+    parts = list(rel.parts[1:]) or list(rel.parts)
+    return re.sub(r"\d+", "N", "/".join(parts))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--profile", default="paper", choices=["paper", "ci"])
+    parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--target", nargs="+", default=["all"], help="snakemake targets")
+    parser.add_argument("--cold-cache", action="store_true")
+    parser.add_argument("--keep", action="store_true", help="keep the temporary workflow copy")
+    args = parser.parse_args(argv)
+
+    work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
+    copy_workflow(work)
+    env = dict(os.environ, MPLBACKEND="Agg")
+    if args.cold_cache:
+        env["NUMBA_CACHE_DIR"] = str(work / ".numba-cache")
+    cmd = [sys.executable, "-m", "snakemake", *args.target, "--cores", str(args.cores),
+           "--config", f"profile={args.profile}", "--quiet", "rules"]
+    load_start = os.getloadavg()
+    start = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - start
+    load_end = os.getloadavg()
+    if proc.returncode != 0:
+        print(proc.stdout[-5000:], proc.stderr[-5000:], sep="\n")
+        print(f"snakemake failed (exit {proc.returncode}); workflow copy kept in {work}")
+        return proc.returncode
+
+    logs = work / "logs"
+    per_rule = defaultdict(lambda: {"jobs": 0, "seconds": 0.0})
+    points = defaultdict(lambda: {"points": 0, "seconds": 0.0, "failed": 0})
+    for log in sorted(logs.rglob("*.log")):
+        span = log_span(log)
+        key = rule_of(log, logs)
+        per_rule[key]["jobs"] += 1
+        per_rule[key]["seconds"] += span or 0.0
+        rates = RATE.findall(log.read_text(errors="replace"))
+        if rates:
+            done, total, _, failed = rates[-1]
+            points[key]["points"] += int(done)
+            points[key]["failed"] += int(failed)
+            points[key]["seconds"] += span or 0.0
+    job_seconds = sum(v["seconds"] for v in per_rule.values())
+    record = {
+        "profile": args.profile,
+        "cores": args.cores,
+        "target": args.target,
+        "cold_cache": args.cold_cache,
+        "wall_seconds": round(wall, 1),
+        "job_seconds_sum": round(job_seconds, 1),
+        "load_average_start": [round(x, 2) for x in load_start],
+        "load_average_end": [round(x, 2) for x in load_end],
+        "cpu_count": os.cpu_count(),
+        "per_rule": {k: {"jobs": v["jobs"], "seconds": round(v["seconds"], 1)}
+                     for k, v in sorted(per_rule.items(), key=lambda kv: -kv[1]["seconds"])},
+        "sweep_points": {
+            k: {**v, "seconds": round(v["seconds"], 1),
+                "seconds_per_point": round(v["seconds"] / v["points"], 4) if v["points"] else None}
+            for k, v in sorted(points.items())
+        },
+        "date": dt.datetime.now().isoformat(timespec="seconds"),
+    }
+    suffix = "" if args.target == ["all"] else "_partial"
+    out = REPO / "benchmarks" / "results" / f"workflow_{args.profile}{suffix}.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(record, indent=2) + "\n")
+    print(json.dumps(record, indent=2))
+    print(f"wall time {wall / 60:.1f} min ({args.profile}, -c{args.cores}); written {out}")
+    if not args.keep:
+        shutil.rmtree(work, ignore_errors=True)
+    else:
+        print(f"workflow copy kept in {work}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
