@@ -14,10 +14,10 @@ rule figure_bifurcation:
         pdf="results/{case}/figures/bifurcation_{system}.pdf",
     log:
         "logs/{case}/figures/bifurcation_{system}.log",
-    params:
-        resolution=get_sweep_resolution_text,
     wildcard_constraints:
         system="A|B",
+    params:
+        resolution=get_sweep_resolution_text,
     script:
         "../scripts/figure_bifurcation.py"
 
@@ -35,11 +35,11 @@ rule figure_lle:
         pdf="results/{case}/figures/lle_{system}.pdf",
     log:
         "logs/{case}/figures/lle_{system}.log",
+    wildcard_constraints:
+        system="A|B",
     params:
         resolution=get_sweep_resolution_text,
         axial_level=get_axial_level,
-    wildcard_constraints:
-        system="A|B",
     script:
         "../scripts/figure_lle.py"
 

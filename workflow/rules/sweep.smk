@@ -12,15 +12,15 @@ rule sweep_independent_chunk:
         "results/{case}/sweep/{system}/independent/chunk_{chunk}.parquet",
     log:
         "logs/{case}/sweep/{system}/independent/chunk_{chunk}.log",
-    params:
-        case_file=get_case_file,
-        settings=get_sweep_settings,
     wildcard_constraints:
         system="A|B",
         chunk=r"\d+",
     resources:
         runtime=60,
         mem_mb=1000,
+    params:
+        case_file=get_case_file,
+        settings=get_sweep_settings,
     script:
         "../scripts/sweep_independent_chunk.py"
 
@@ -32,15 +32,15 @@ rule sweep_continuation:
         "results/{case}/sweep/{system}/continuation_{direction}.parquet",
     log:
         "logs/{case}/sweep/{system}/continuation_{direction}.log",
-    params:
-        case_file=get_case_file,
-        settings=get_sweep_settings,
     wildcard_constraints:
         system="A|B",
         direction="up|down",
     resources:
         runtime=120,
         mem_mb=1000,
+    params:
+        case_file=get_case_file,
+        settings=get_sweep_settings,
     script:
         "../scripts/sweep_continuation.py"
 
@@ -52,10 +52,10 @@ rule sweep_gather:
         "results/{case}/sweep/sweep_{system}.parquet",
     log:
         "logs/{case}/sweep/sweep_{system}.log",
+    wildcard_constraints:
+        system="A|B",
     params:
         case_file=get_case_file,
         settings=get_sweep_settings,
-    wildcard_constraints:
-        system="A|B",
     script:
         "../scripts/sweep_gather.py"
