@@ -120,3 +120,64 @@ def test_thresholds_validate_and_load_from_mapping():
         ClassificationThresholds.from_mapping({"maxperiod": 3})
     with pytest.raises(ValueError, match="`period_rtol` must be a finite number > 0, got -1"):
         ClassificationThresholds(period_rtol=-1)
+
+
+# --- reference cases of the engine: the class is known independently of the classifier ------
+
+
+def _engine_point(repo_root, system, omega, e_a):
+    from replicate import sweep
+    from replicate.config import load_case
+
+    data = load_case(repo_root / "data/cases/paper.yaml").as_dict()
+    data["unstated"]["e_a"]["value"] = e_a
+    case = load_case(repo_root / "data/cases/paper.yaml", data=data, name="reference")
+    res = sweep.SweepResolution(points=2, record_periods=64, record_min_periods=64,
+                                record_time=1.0, lyapunov_periods=20, lyapunov_min_time=1200.0,
+                                lyapunov_periodic_time=300.0, rtol=1e-8, atol=1e-10)
+    field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
+    y0 = sweep.initial_state(case, field, system)
+    n_tr = sweep.transient_periods(omega, 20, 2000.0)
+    return field, y0, n_tr, sweep.simulate_point(field, y0, n_tr, res, ClassificationThresholds())
+
+
+def test_engine_linear_regime_is_period_one(repo_root):
+    """Small excitation, teeth never separate: the model is linear and its steady state is the
+    harmonic response, period 1 by linear theory; the exponent is the axial level -xi."""
+    _, _, _, rec = _engine_point(repo_root, "A", 0.3, e_a=0.05)
+    assert rec["contact_loss_fraction"] == 0.0
+    assert (rec["motion_class"], rec["period"]) == ("periodic", 1)
+    assert rec["largest_lyapunov"] == pytest.approx(-0.02, abs=0.002)
+
+
+def test_engine_period_two_agrees_with_scipy(repo_root):
+    """System B at Omega = 1.4 (inside its period-2 band): an independent DOP853 solution
+    (rtol 1e-12) shows D repeating after 2 periods and not after 1; the classifier says period 2."""
+    from scipy.integrate import solve_ivp
+
+    from replicate.model import relative_displacement
+
+    field, y0, n_tr, rec = _engine_point(repo_root, "B", 1.4, e_a=0.28)
+    p, dydt = field.params, np.empty(6)
+
+    def f(t, y):
+        field.rhs(t, np.ascontiguousarray(y), p, dydt)
+        return dydt.copy()
+
+    times = field.period * np.arange(n_tr + 1, n_tr + 9)
+    sol = solve_ivp(f, (0, times[-1]), y0, method="DOP853", rtol=1e-12, atol=1e-12, t_eval=times)
+    d = relative_displacement(times, sol.y.T, p)
+    assert np.max(np.abs(d[2:] - d[:-2])) < 1e-4 < np.max(np.abs(d[1:] - d[:-1]))
+    assert (rec["motion_class"], rec["period"]) == ("periodic", 2)
+
+
+def test_engine_chaotic_point_agrees_with_two_trajectory_estimate(repo_root):
+    """System A at Omega = 1.4 (its chaotic band): the two-trajectory estimate of the largest
+    exponent, which uses no Jacobian, is clearly positive; the classifier says chaotic."""
+    from replicate.lyapunov import largest_lyapunov_two_trajectory
+
+    field, _, _, rec = _engine_point(repo_root, "A", 1.4, e_a=0.28)
+    two = largest_lyapunov_two_trajectory(field, rec["final_state"], n_intervals=300, n_blocks=5)
+    assert two.ok and two.value > 0.03
+    assert rec["motion_class"] == "chaotic" and rec["period"] == 0
+    assert rec["largest_lyapunov"] == pytest.approx(two.value, abs=4 * (two.stderr + rec["largest_lyapunov_err"]))

@@ -150,7 +150,7 @@ def test_poincare_samples_match_scipy_dop853(case, system, omega):
     """The sweep's stroboscopic samples of X5 and D equal a DOP853 rtol 1e-12 solution."""
     res = sweep.SweepResolution(points=2, record_periods=8, record_min_periods=8,
                                 record_time=1.0, lyapunov_periods=4, lyapunov_min_time=0.0,
-                                lyapunov_blocks=2, rtol=1e-10, atol=1e-12)
+                                lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-10, atol=1e-12)
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
     y0 = sweep.initial_state(case, field, system)
     n_tr = 40

@@ -33,8 +33,8 @@ TINY = {
     "lyapunov_periods": 4,
     "lyapunov_min_time": 40.0,
     "lyapunov_periodic_time": 20.0,
-    "lyapunov_blocks": 2,
-    "lyapunov_periodic_blocks": 2,
+    "lyapunov_blocks": 3,
+    "lyapunov_periodic_blocks": 3,
     "rtol": 1e-7,
     "atol": 1e-9,
 }

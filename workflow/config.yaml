@@ -19,7 +19,7 @@ profiles:
       record_time: 1000.0
       lyapunov_periods: 20
       lyapunov_min_time: 1200.0
-      lyapunov_periodic_time: 600.0
+      lyapunov_periodic_time: 300.0
       lyapunov_periodic_blocks: 4
       lyapunov_blocks: 10
       rtol: 1.0e-6
@@ -45,7 +45,7 @@ profiles:
       record_time: 1000.0
       lyapunov_periods: 20
       lyapunov_min_time: 1200.0
-      lyapunov_periodic_time: 600.0
+      lyapunov_periodic_time: 300.0
       lyapunov_periodic_blocks: 4
       lyapunov_blocks: 10
       rtol: 1.0e-6

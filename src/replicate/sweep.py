@@ -21,10 +21,10 @@ phases start and end on the stroboscopic section:
    ``max(lyapunov_periods, ceil(lyapunov_min_time / T))`` periods, or only
    ``max(lyapunov_periodic_blocks, ceil(lyapunov_periodic_time / T))`` when the record is
    already periodic (the class of such a point does not depend on its exponent, which only needs
-   to show the axial level); the largest exponent's standard error from ``lyapunov_blocks``
-   (periodic: ``lyapunov_periodic_blocks``) block averages. Fewer, longer blocks for periodic
-   points because their block-to-block spread is the deterministic O(1/block length) wobble of
-   the QR estimate of a complex (rotating) axial pair, not noise: it shrinks with block length.
+   to show the axial level). The window is cut into ``lyapunov_blocks`` (periodic:
+   ``lyapunov_periodic_blocks``) equal blocks; the first is discarded as the alignment of the
+   tangent frame (see :func:`_lyapunov`), the exponents are the mean of the others and the
+   largest one's standard error their spread over sqrt(blocks - 1).
 
 The motion is classified by :func:`replicate.classify.classify_motion`. The lengths of the
 ``paper`` and ``ci`` profiles come from a convergence check recorded in ``docs/calibration.md``.
@@ -135,9 +135,10 @@ class SweepResolution:
     state_bound: float = 1e6
 
     def __post_init__(self):
-        for name in ("points", "chunks", "record_periods", "record_min_periods", "lyapunov_periods",
-                     "lyapunov_blocks", "lyapunov_periodic_blocks"):
+        for name in ("points", "chunks", "record_periods", "record_min_periods", "lyapunov_periods"):
             _check_int(name, getattr(self, name), 1)
+        for name in ("lyapunov_blocks", "lyapunov_periodic_blocks"):
+            _check_int(name, getattr(self, name), 3)
         _check_int("transient_periods", self.transient_periods, 0)
         _check_int("continuation_transient_periods", self.continuation_transient_periods, 0)
         if self.points < 2:
@@ -450,28 +451,41 @@ MAX_MAXIMA_PER_PERIOD = 16
 
 
 def _lyapunov(field, y, t0, n_periods, blocks, options) -> dict:
-    """Lyapunov spectrum over ``n_periods`` mesh periods from ``(t0, y)``, renormalised once per
-    mesh period (stroboscopic QR), standard error from ``blocks`` block averages."""
+    """Lyapunov spectrum from ``(t0, y)``, renormalised once per mesh period (stroboscopic QR).
+
+    The averaging window (``n_periods``, rounded up to a multiple of ``blocks``) is cut into
+    ``blocks`` equal blocks; the **first block is discarded** as the alignment of the tangent
+    frame, which starts as the identity: the Jacobian of this model is strongly non-normal
+    (axial and torsional coordinates coupled through 1/tan(beta) = 3.7), so an arbitrary initial
+    frame first grows transiently, which biases a short average upwards (a periodic point at the
+    axial level -0.02 reads -0.007 over 300 time units with the first block kept, -0.0208 +/-
+    0.0009 without it). The exponents are the mean of the remaining blocks, the standard error is
+    their standard deviation over sqrt(blocks - 1).
+    """
+    blocks = max(3, int(blocks))
+    n_periods = blocks * int(math.ceil(max(n_periods, blocks) / blocks))
     result = lyapunov_spectrum(
         field,
         y,
         n_intervals=n_periods,
         interval=field.period,
-        n_blocks=min(blocks, n_periods),
+        n_blocks=blocks,
         t0=t0,
         options=options,
     )
     if not result.ok:
         return {"status": result.status, "message": result.message}
-    values = [result.largest, result.largest_stderr, *result.exponents]
-    if not np.all(np.isfinite(values)):
-        return {"status": STATUS_NONFINITE, "message": "non-finite Lyapunov exponent"}
+    kept = np.asarray(result.block_exponents, dtype=np.float64)[1:]
+    if kept.shape[0] != blocks - 1 or not np.all(np.isfinite(kept)):
+        return {"status": STATUS_NONFINITE, "message": "non-finite Lyapunov block exponents"}
+    exponents = kept.mean(axis=0)
+    stderr = kept.std(axis=0, ddof=1) / math.sqrt(kept.shape[0])
     return {
         "status": 0,
         "message": "",
-        "spectrum": [float(v) for v in result.exponents],
-        "largest": result.largest,
-        "largest_err": result.largest_stderr,
+        "spectrum": [float(v) for v in exponents],
+        "largest": float(exponents[0]),
+        "largest_err": float(stderr[0]),
         "final_state": result.final_state,
     }
 

@@ -128,14 +128,14 @@ $defs:
         minimum: 0
         default: 300.0
       lyapunov_periodic_blocks:
-        description: blocks for the standard error of a periodic point's largest exponent
+        description: blocks of a periodic point's Lyapunov window (the first is discarded as tangent-frame alignment)
         type: integer
-        minimum: 2
+        minimum: 3
         default: 4
       lyapunov_blocks:
-        description: blocks for the standard error of the largest exponent
+        description: blocks of the Lyapunov window (the first is discarded as tangent-frame alignment; the rest give the standard error)
         type: integer
-        minimum: 2
+        minimum: 3
         default: 10
       rtol:
         description: relative tolerance of the adaptive integrator
