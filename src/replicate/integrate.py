@@ -339,11 +339,15 @@ def _check_count(value, name, low):
 
 # ---------------------------------------------------------------------------------------------
 # kernels: evaluation of the (augmented) vector field and the event functions
+#
+# Helpers that receive the model functions are inlined into their callers (numba IR inlining):
+# handing a first-class function value across a compiled call boundary costs ~50 ns each time
+# (measured), which in the step loop would be most of the cost of a step.
 
 _Workspace = namedtuple(
     "_Workspace",
-    ["y", "y_new", "y_err", "y_stage", "k", "dense", "g_old", "g_new", "g_probe", "side",
-     "jac_matrix", "scalars", "counters", "info"],
+    ["y", "y_new", "y_err", "y_stage", "f_out", "k", "dense", "g_old", "g_new", "g_probe", "side",
+     "jac_matrix", "x_buf", "f_buf", "g_buf", "scalars", "counters", "info"],
 )
 _Recorder = namedtuple(
     "_Recorder",
@@ -394,10 +398,11 @@ def new_workspace(mode, n, n_events):
     info[_INFO_N] = n
     info[_INFO_N_EVENTS] = n_events
     return _Workspace(
-        np.zeros(size), np.zeros(size), np.zeros(size), np.zeros(size),
+        np.zeros(size), np.zeros(size), np.zeros(size), np.zeros(size), np.zeros(size),
         np.zeros((7, size)), np.zeros((5, size)),
         np.zeros(n_ev), np.zeros(n_ev), np.zeros(n_ev), np.ones(n_ev),
-        np.zeros((n, n)), np.zeros(N_SCALARS), np.zeros(N_COUNTERS, dtype=np.int64), info,
+        np.zeros((n, n)), np.zeros(n), np.zeros(n), np.zeros(n_events), np.zeros(N_SCALARS),
+        np.zeros(N_COUNTERS, dtype=np.int64), info,
     )
 
 
@@ -418,23 +423,27 @@ def new_recorder(component, n_observables, max_extrema, inside_signs, max_events
     return rec
 
 
-@jit
-def eval_rhs(rhs, jac, mode, n, t, y, p, dydt, jac_matrix):
+@jit(inline="always")
+def eval_rhs(rhs, jac, mode, n, t, y, p, dydt, jac_matrix, x_buf, f_buf):
     """``dydt`` of the integrated vector: the field, or field + variational part, or a pair.
 
     Variational mode: ``dPhi/dt = J(t, x) Phi`` with ``Phi`` stored row-major after ``x``
     (columns of ``Phi`` are the tangent vectors), and the last entry integrates ``trace J``
     (its time average is the divergence that Liouville's formula compares with the spectrum sum).
+    The model sees whole buffers ``x_buf``/``f_buf``, not slices: a slice is a view whose
+    reference counting costs more than copying ``n`` numbers.
     """
     if mode == MODE_STATE:
         rhs(t, y, p, dydt)
     elif mode == MODE_VARIATIONAL:
-        x = y[:n]
-        rhs(t, x, p, dydt[:n])
         for i in range(n):
+            x_buf[i] = y[i]
+        rhs(t, x_buf, p, f_buf)
+        for i in range(n):
+            dydt[i] = f_buf[i]
             for j in range(n):
                 jac_matrix[i, j] = 0.0
-        jac(t, x, p, jac_matrix)
+        jac(t, x_buf, p, jac_matrix)
         trace = 0.0
         for i in range(n):
             trace += jac_matrix[i, i]
@@ -445,20 +454,32 @@ def eval_rhs(rhs, jac, mode, n, t, y, p, dydt, jac_matrix):
                 dydt[n + i * n + j] = acc
         dydt[n + n * n] = trace
     else:
-        rhs(t, y[:n], p, dydt[:n])
-        rhs(t, y[n : 2 * n], p, dydt[n : 2 * n])
+        for half in range(2):
+            for i in range(n):
+                x_buf[i] = y[half * n + i]
+            rhs(t, x_buf, p, f_buf)
+            for i in range(n):
+                dydt[half * n + i] = f_buf[i]
 
 
-@jit
-def eval_events(events, mode, n, n_events, t, y, p, g):
+@jit(inline="always")
+def eval_events(events, mode, n, n_events, t, y, p, g, x_buf, g_buf):
     """Event functions of the integrated vector (a pair has two sets, one per trajectory)."""
     if n_events == 0:
         return
-    if mode == MODE_PAIR:
-        events(t, y[:n], p, g[:n_events])
-        events(t, y[n : 2 * n], p, g[n_events : 2 * n_events])
+    if mode == MODE_STATE:
+        events(t, y, p, g)
+    elif mode == MODE_VARIATIONAL:
+        for i in range(n):
+            x_buf[i] = y[i]
+        events(t, x_buf, p, g)
     else:
-        events(t, y[:n], p, g)
+        for half in range(2):
+            for i in range(n):
+                x_buf[i] = y[half * n + i]
+            events(t, x_buf, p, g_buf)
+            for i in range(n_events):
+                g[half * n_events + i] = g_buf[i]
 
 
 @jit
@@ -474,56 +495,96 @@ def _sign(x):
 # kernels: one Dormand-Prince step, error norm, dense output
 
 
-@jit
-def _stages(rhs, jac, mode, n, t, h, p, ws):
-    """Stages 2..7 from ``ws.k[0] = f(t, y)``; writes ``y_new`` (5th order) and ``y_err``."""
-    y = ws.y
-    k = ws.k
+# The tableau's non-zero entries as scalar constants, read from the arrays above: the stage loop
+# is written out stage by stage (as in Hairer's DOPRI5), which lets the compiler keep the
+# coefficients in registers; a generic loop over the tableau costs about twice as much per step.
+_C2, _C3, _C4, _C5 = (float(DOPRI_C[i]) for i in range(1, 5))
+_A21 = float(DOPRI_A[1, 0])
+_A31, _A32 = (float(x) for x in DOPRI_A[2, :2])
+_A41, _A42, _A43 = (float(x) for x in DOPRI_A[3, :3])
+_A51, _A52, _A53, _A54 = (float(x) for x in DOPRI_A[4, :4])
+_A61, _A62, _A63, _A64, _A65 = (float(x) for x in DOPRI_A[5, :5])
+_A71, _A72, _A73, _A74, _A75, _A76 = (float(x) for x in DOPRI_A[6, :6])
+_E1, _E2, _E3, _E4, _E5, _E6, _E7 = (float(x) for x in DOPRI_E)
+assert _A72 == 0.0 and _E2 == 0.0 and DOPRI_C[5] == DOPRI_C[6] == 1.0
+
+
+@jit(inline="always")
+def _stage_point(stage, h, y, k, out):
+    """Argument of stage ``stage`` (1..6; 6 = the 7th stage, i.e. the 5th-order solution)."""
     size = y.shape[0]
-    for s in range(1, 7):
+    if stage == 1:
         for i in range(size):
-            acc = 0.0
-            for j in range(s):
-                acc += DOPRI_A[s, j] * k[j, i]
-            ws.y_stage[i] = y[i] + h * acc
-        eval_rhs(rhs, jac, mode, n, t + DOPRI_C[s] * h, ws.y_stage, p, k[s], ws.jac_matrix)
-    for i in range(size):
-        ws.y_new[i] = ws.y_stage[i]  # the 7th stage point is y_new (FSAL)
-        acc = 0.0
-        for j in range(7):
-            acc += DOPRI_E[j] * k[j, i]
-        ws.y_err[i] = h * acc
-    ws.counters[CNT_RHS] += 6
+            out[i] = y[i] + h * (_A21 * k[0, i])
+    elif stage == 2:
+        for i in range(size):
+            out[i] = y[i] + h * (_A31 * k[0, i] + _A32 * k[1, i])
+    elif stage == 3:
+        for i in range(size):
+            out[i] = y[i] + h * (_A41 * k[0, i] + _A42 * k[1, i] + _A43 * k[2, i])
+    elif stage == 4:
+        for i in range(size):
+            out[i] = y[i] + h * (_A51 * k[0, i] + _A52 * k[1, i] + _A53 * k[2, i]
+                                 + _A54 * k[3, i])
+    elif stage == 5:
+        for i in range(size):
+            out[i] = y[i] + h * (_A61 * k[0, i] + _A62 * k[1, i] + _A63 * k[2, i]
+                                 + _A64 * k[3, i] + _A65 * k[4, i])
+    else:
+        for i in range(size):
+            out[i] = y[i] + h * (_A71 * k[0, i] + _A73 * k[2, i] + _A74 * k[3, i]
+                                 + _A75 * k[4, i] + _A76 * k[5, i])
+
+
+@jit(inline="always")
+def _next_step(h, err, err_old, h_planned, rejected_last):
+    """Hairer's PI step-size controller after an accepted step of size ``h`` with error ``err``
+    (``h_planned``: the size before clipping to a sample time, which the clipping says nothing
+    against)."""
+    # err^0.17 / err_old^0.04 through one log and one exp (two pow calls cost ~2x more);
+    # err = 0 gives fac = 0, clipped below
+    fac = math.exp(_EXPO * math.log(err) - _BETA * math.log(err_old)) / _SAFETY
+    fac = max(1.0 / _FAC_MAX, min(1.0 / _FAC_MIN, fac))
+    h_next = h / fac
+    if rejected_last:
+        return min(h_next, h)
+    if h < h_planned:
+        return max(h_next, h_planned)
+    return h_next
+
+
+@jit(inline="always")
+def _error_estimate(h, k, y_err):
+    for i in range(y_err.shape[0]):
+        y_err[i] = h * (_E1 * k[0, i] + _E3 * k[2, i] + _E4 * k[3, i] + _E5 * k[4, i]
+                        + _E6 * k[5, i] + _E7 * k[6, i])
 
 
 @jit
-def _error_norm(ws, rtol, atol):
-    size = ws.y.shape[0]
+def _error_norm(y, y_new, y_err, rtol, atol):
+    size = y.shape[0]
     total = 0.0
     for i in range(size):
-        scale = atol + rtol * max(abs(ws.y[i]), abs(ws.y_new[i]))
-        r = ws.y_err[i] / scale
+        scale = atol + rtol * max(abs(y[i]), abs(y_new[i]))
+        r = y_err[i] / scale
         total += r * r
     return math.sqrt(total / size)
 
 
 @jit
-def _dense_coefficients(ws, h, size):
+def _dense_coefficients(y, y_new, k, dense, h, size):
     """Hairer's ``rcont`` for the first ``size`` components of the step just computed."""
-    y = ws.y
-    k = ws.k
-    d = ws.dense
     for i in range(size):
-        diff = ws.y_new[i] - y[i]
+        diff = y_new[i] - y[i]
         bspl = h * k[0, i] - diff
-        d[0, i] = y[i]
-        d[1, i] = diff
-        d[2, i] = bspl
-        d[3, i] = diff - h * k[6, i] - bspl
+        dense[0, i] = y[i]
+        dense[1, i] = diff
+        dense[2, i] = bspl
+        dense[3, i] = diff - h * k[6, i] - bspl
         acc = 0.0
         for j in range(7):
             acc += DOPRI_DENSE[j] * k[j, i]
-        d[4, i] = h * acc
+        dense[4, i] = h * acc
 
 
 @jit
@@ -544,18 +605,19 @@ def dense_slope(dense, theta, i):
     return dense[1, i] + (th1 - theta) * inner + theta * th1 * inner_slope
 
 
-@jit
-def _probe_event(events, mode, n, n_events, t, h, theta, p, ws, index):
+@jit(inline="always")
+def _probe_event(events, mode, n, n_events, t, h, theta, p, dense, y_probe, g_probe, index, x_buf,
+                 g_buf):
     """Event function ``index`` on the dense output at ``t + theta h``."""
-    core = _core_size(mode, n)
-    for i in range(core):
-        ws.y_stage[i] = dense_value(ws.dense, theta, i)
-    eval_events(events, mode, n, n_events, t + theta * h, ws.y_stage, p, ws.g_probe)
-    return ws.g_probe[index]
+    for i in range(_core_size(mode, n)):
+        y_probe[i] = dense_value(dense, theta, i)
+    eval_events(events, mode, n, n_events, t + theta * h, y_probe, p, g_probe, x_buf, g_buf)
+    return g_probe[index]
 
 
 @jit
-def _event_root(events, mode, n, n_events, t, h, p, ws, index, fa, fb, tol_theta):
+def _event_root(events, mode, n, n_events, t, h, p, dense, y_probe, g_probe, index, fa, fb,
+                tol_theta, x_buf, g_buf):
     """Crossing of event ``index`` in ``(0, 1]`` given ``g(0) = fa``, ``g(1) = fb`` of opposite
     signs; Illinois regula falsi, returns the end of the final bracket on the crossed side."""
     a = 0.0
@@ -567,7 +629,8 @@ def _event_root(events, mode, n, n_events, t, h, p, ws, index, fa, fb, tol_theta
         c = (a * fb - b * fa) / (fb - fa)
         if not (a < c < b):
             c = 0.5 * (a + b)
-        fc = _probe_event(events, mode, n, n_events, t, h, c, p, ws, index)
+        fc = _probe_event(events, mode, n, n_events, t, h, c, p, dense, y_probe, g_probe, index,
+                          x_buf, g_buf)
         if fc == 0.0:
             return c
         if (fc > 0.0) == (fb > 0.0):
@@ -586,13 +649,15 @@ def _event_root(events, mode, n, n_events, t, h, p, ws, index, fa, fb, tol_theta
 
 
 @jit
-def _event_root_beyond(events, mode, n, n_events, t, h, p, ws, index, f1, tol_theta):
+def _event_root_beyond(events, mode, n, n_events, t, h, p, dense, y_probe, g_probe, index, f1,
+                       tol_theta, x_buf, g_buf):
     """Crossing of event ``index`` just after the end of the step (``g(1) = f1`` not crossed
     yet): secant iterations on the dense output, extrapolated slightly past ``theta = 1``."""
     x0 = 1.0
     f0 = f1
     x1 = 1.0 - 1e-3
-    fx1 = _probe_event(events, mode, n, n_events, t, h, x1, p, ws, index)
+    fx1 = _probe_event(events, mode, n, n_events, t, h, x1, p, dense, y_probe, g_probe, index,
+                       x_buf, g_buf)
     for _ in range(30):
         if fx1 == f0:
             break
@@ -601,7 +666,8 @@ def _event_root_beyond(events, mode, n, n_events, t, h, p, ws, index, f1, tol_th
         x0 = x1
         f0 = fx1
         x1 = x2
-        fx1 = _probe_event(events, mode, n, n_events, t, h, x1, p, ws, index)
+        fx1 = _probe_event(events, mode, n, n_events, t, h, x1, p, dense, y_probe, g_probe,
+                           index, x_buf, g_buf)
         if abs(x1 - x0) <= tol_theta or fx1 == 0.0:
             break
     return x1
@@ -651,21 +717,25 @@ def _initial_step(rhs, jac, mode, n, t, p, options, ws, t_span):
     """Hairer's starting step (Hairer et al. 1993, II.4), from ``ws.k[0] = f(t, y)``."""
     rtol = options[OPT_RTOL]
     atol = options[OPT_ATOL]
-    size = ws.y.shape[0]
-    d0 = _rms(ws.y, ws.y, rtol, atol, size)
-    d1 = _rms(ws.k[0], ws.y, rtol, atol, size)
+    y = ws.y
+    k = ws.k
+    f_out = ws.f_out
+    y_stage = ws.y_stage
+    size = y.shape[0]
+    d0 = _rms(y, y, rtol, atol, size)
+    d1 = _rms(k[0], y, rtol, atol, size)
     if d0 < 1e-5 or d1 < 1e-5:
         h0 = 1e-6
     else:
         h0 = 0.01 * d0 / d1
     h0 = min(h0, t_span)
     for i in range(size):
-        ws.y_stage[i] = ws.y[i] + h0 * ws.k[0, i]
-    eval_rhs(rhs, jac, mode, n, t + h0, ws.y_stage, p, ws.k[1], ws.jac_matrix)
+        y_stage[i] = y[i] + h0 * k[0, i]
+    eval_rhs(rhs, jac, mode, n, t + h0, y_stage, p, f_out, ws.jac_matrix, ws.x_buf, ws.f_buf)
     ws.counters[CNT_RHS] += 1
     for i in range(size):
-        ws.y_err[i] = (ws.k[1, i] - ws.k[0, i]) / h0
-    d2 = _rms(ws.y_err, ws.y, rtol, atol, size)
+        f_out[i] = (f_out[i] - k[0, i]) / h0
+    d2 = _rms(f_out, y, rtol, atol, size)
     if max(d1, d2) <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
@@ -677,6 +747,17 @@ def _initial_step(rhs, jac, mode, n, t, p, options, ws, t_span):
 
 
 @jit
+def _first_stage(rhs, jac, mode, n, t, p, ws):
+    """``ws.k[0] = f(t, ws.y)``."""
+    eval_rhs(rhs, jac, mode, n, t, ws.y, p, ws.f_out, ws.jac_matrix, ws.x_buf, ws.f_buf)
+    k = ws.k
+    f_out = ws.f_out
+    for i in range(f_out.shape[0]):
+        k[0, i] = f_out[i]
+    ws.counters[CNT_RHS] += 1
+
+
+@jit
 def start(rhs, jac, events, p, options, ws, t, t_span):
     """Initialise ``ws`` at time ``t`` from the vector already in ``ws.y``: first stage, event
     sides, first step (``options[OPT_FIRST_STEP]`` or Hairer's estimate, at most ``t_span``)."""
@@ -684,11 +765,10 @@ def start(rhs, jac, events, p, options, ws, t, t_span):
     n = ws.info[_INFO_N]
     n_events = ws.info[_INFO_N_EVENTS]
     ws.scalars[_S_T] = t
-    eval_rhs(rhs, jac, mode, n, t, ws.y, p, ws.k[0], ws.jac_matrix)
-    ws.counters[CNT_RHS] += 1
+    _first_stage(rhs, jac, mode, n, t, p, ws)
     n_ev = _event_count(mode, n_events)
     if n_ev > 0:
-        eval_events(events, mode, n, n_events, t, ws.y, p, ws.g_old)
+        eval_events(events, mode, n, n_events, t, ws.y, p, ws.g_old, ws.x_buf, ws.g_buf)
         for i in range(n_ev):
             ws.side[i] = -1.0 if ws.g_old[i] < 0.0 else 1.0
     if options[OPT_FIRST_STEP] > 0.0:
@@ -708,60 +788,13 @@ def refresh(rhs, jac, events, p, ws, reset_sides_from):
     n = ws.info[_INFO_N]
     n_events = ws.info[_INFO_N_EVENTS]
     t = ws.scalars[_S_T]
-    eval_rhs(rhs, jac, mode, n, t, ws.y, p, ws.k[0], ws.jac_matrix)
-    ws.counters[CNT_RHS] += 1
+    _first_stage(rhs, jac, mode, n, t, p, ws)
     n_ev = _event_count(mode, n_events)
     if n_ev > 0:
-        eval_events(events, mode, n, n_events, t, ws.y, p, ws.g_old)
+        eval_events(events, mode, n, n_events, t, ws.y, p, ws.g_old, ws.x_buf, ws.g_buf)
         for i in range(reset_sides_from, n_ev):
             if ws.g_old[i] != 0.0:
                 ws.side[i] = _sign(ws.g_old[i])
-
-
-@jit
-def _record_step(observables, t, h, p, ws, rec):
-    """Extremum search, observables and time inside for the accepted step ``[t, t + h]``."""
-    n = ws.info[_INFO_N]
-    n_observables = rec.observable_max.shape[0]
-    c = rec.settings[_SET_COMPONENT]
-    if c >= 0:
-        slope0 = ws.k[0, c]
-        slope1 = ws.k[6, c]
-        if (slope0 > 0.0 and slope1 <= 0.0) or (slope0 < 0.0 and slope1 >= 0.0):
-            _dense_coefficients(ws, h, n)
-            theta = _extremum_root(ws.dense, c, h * slope0, h * slope1, 1e-15)
-            value = dense_value(ws.dense, theta, c)
-            if slope0 > 0.0:
-                count = ws.counters[CNT_MAXIMA]
-                if count < rec.maxima_times.shape[0]:
-                    rec.maxima_times[count] = t + theta * h
-                    rec.maxima_values[count] = value
-                ws.counters[CNT_MAXIMA] = count + 1
-                if value > rec.totals[_R_COMPONENT_MAX]:
-                    rec.totals[_R_COMPONENT_MAX] = value
-            elif value < rec.totals[_R_COMPONENT_MIN]:
-                rec.totals[_R_COMPONENT_MIN] = value
-        end = ws.y_new[c]
-        if end > rec.totals[_R_COMPONENT_MAX]:
-            rec.totals[_R_COMPONENT_MAX] = end
-        if end < rec.totals[_R_COMPONENT_MIN]:
-            rec.totals[_R_COMPONENT_MIN] = end
-    if n_observables > 0:
-        observables(t + h, ws.y_new, p, rec.observable_buffer)
-        for i in range(n_observables):
-            v = rec.observable_buffer[i]
-            if v > rec.observable_max[i]:
-                rec.observable_max[i] = v
-            if v < rec.observable_min[i]:
-                rec.observable_min[i] = v
-    inside = True
-    for i in range(rec.inside_signs.shape[0]):
-        want = rec.inside_signs[i]
-        if want != 0.0 and ws.side[i] != want:
-            inside = False
-    if rec.inside_signs.shape[0] > 0 and inside:
-        rec.totals[_R_TIME_INSIDE] += h
-    rec.totals[_R_TIME_RECORDED] += h
 
 
 @jit
@@ -783,16 +816,66 @@ def open_window(observables, p, ws, rec):
 
 
 @jit
+def _log_event(event_times, event_codes, counters, side, t, index):
+    """Log a crossing of event ``index`` at ``t`` (after its side has been switched)."""
+    count = counters[CNT_LOGGED_EVENTS]
+    if count < event_times.shape[0]:
+        event_times[count] = t
+        event_codes[count] = (index + 1) if side[index] > 0.0 else -(index + 1)
+    counters[CNT_LOGGED_EVENTS] = count + 1
+
+
+@jit
 def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     """Integrate the workspace from its time to exactly ``t_target``; returns a status.
 
     Once :func:`open_window` has been called on ``rec`` (state mode only), each accepted step
     feeds it. On failure the workspace keeps the last good point.
+
+    The model functions are called in this body, not through helpers: handing a first-class
+    function value to another compiled function, even one inlined at the IR level, costs
+    ~30-40 ns per hand-over (measured), more than a whole evaluation of the gear model. The same
+    stage loop therefore serves the trial step and the re-taken steps of an event landing.
     """
-    mode = ws.info[_INFO_MODE]
-    n = ws.info[_INFO_N]
-    n_events = ws.info[_INFO_N_EVENTS]
-    record = rec.settings[_SET_RECORDING] != 0
+    # Every array is taken out of the workspace tuples once, here: each extraction is an atomic
+    # reference-count pair, which inside the step loop would cost more than the arithmetic.
+    y = ws.y
+    y_new = ws.y_new
+    y_err = ws.y_err
+    y_stage = ws.y_stage
+    f_out = ws.f_out
+    k = ws.k
+    dense = ws.dense
+    g_old = ws.g_old
+    g_new = ws.g_new
+    g_probe = ws.g_probe
+    side = ws.side
+    jac_matrix = ws.jac_matrix
+    x_buf = ws.x_buf
+    f_buf = ws.f_buf
+    g_buf = ws.g_buf
+    scalars = ws.scalars
+    counters = ws.counters
+    info = ws.info
+    settings = rec.settings
+    inside_signs = rec.inside_signs
+    maxima_times = rec.maxima_times
+    maxima_values = rec.maxima_values
+    observable_max = rec.observable_max
+    observable_min = rec.observable_min
+    observable_buffer = rec.observable_buffer
+    totals = rec.totals
+    event_times = rec.event_times
+    event_codes = rec.event_codes
+
+    mode = info[_INFO_MODE]
+    n = info[_INFO_N]
+    n_events = info[_INFO_N_EVENTS]
+    record = settings[_SET_RECORDING] != 0
+    component = settings[_SET_COMPONENT]
+    n_observables = observable_max.shape[0]
+    n_inside = inside_signs.shape[0]
+    max_maxima = maxima_times.shape[0]
     rtol = options[OPT_RTOL]
     atol = options[OPT_ATOL]
     max_step = options[OPT_MAX_STEP]
@@ -800,18 +883,18 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     bound = options[OPT_STATE_BOUND]
     max_steps = options[OPT_MAX_STEPS]
     event_tol = options[OPT_EVENT_TOL]
-    size = ws.y.shape[0]
+    size = y.shape[0]
     core = _core_size(mode, n)
     n_ev = _event_count(mode, n_events)
-    t = ws.scalars[_S_T]
-    h = ws.scalars[_S_H]
-    err_old = ws.scalars[_S_ERR_OLD]
-    rejected_last = ws.scalars[_S_REJECTED] > 0.0
-    nonfinite_trial = False
+    t = scalars[_S_T]
+    h = scalars[_S_H]
+    err_old = scalars[_S_ERR_OLD]
+    rejected_last = scalars[_S_REJECTED] > 0.0
+    status = STATUS_SUCCESS
     while t < t_target:
-        if ws.counters[CNT_STEPS] >= max_steps:
-            _save(ws, t, h, err_old, rejected_last)
-            return STATUS_MAX_STEPS
+        if counters[CNT_STEPS] >= max_steps:
+            status = STATUS_MAX_STEPS
+            break
         h_planned = min(h, max_step)
         remaining = t_target - t
         lands = False
@@ -822,146 +905,250 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
             h_try = 0.5 * remaining
         else:
             h_try = h_planned
-        _stages(rhs, jac, mode, n, t, h_try, p, ws)
-        err = _error_norm(ws, rtol, atol)
-        if not (err <= 1.0):
-            ws.counters[CNT_REJECTED] += 1
-            if math.isfinite(err):
-                nonfinite_trial = False
-                h = h_try / min(1.0 / _FAC_MIN, err**0.2 / _SAFETY)
-            else:
-                nonfinite_trial = True
-                h = 0.1 * h_try
-            rejected_last = True
-            if h < max(min_step, 10.0 * _EPS * abs(t)):
-                _save(ws, t, h, err_old, rejected_last)
-                return STATUS_NONFINITE if nonfinite_trial else STATUS_STEP_UNDERFLOW
-            continue
-        nonfinite_trial = False
-        # PI controller (Hairer's DOPRI5): next step from this error and the previous one.
-        fac = err**_EXPO / err_old**_BETA / _SAFETY
-        fac = max(1.0 / _FAC_MAX, min(1.0 / _FAC_MIN, fac))
-        h_next = h_try / fac
-        if rejected_last:
-            h_next = min(h_next, h_try)
-        if h_try < h_planned:
-            # a step clipped to a sample time says nothing against the planned size
-            h_next = max(h_next, h_planned) if not rejected_last else h_next
-        h_step = h_try
-        if n_ev > 0:
-            eval_events(events, mode, n, n_events, t + h_try, ws.y_new, p, ws.g_new)
-            first = -1
-            theta_first = 2.0
-            tol_theta = max(event_tol, 4.0 * _EPS * abs(t + h_try)) / h_try
-            computed_dense = False
-            for i in range(n_ev):
-                gi = ws.g_new[i]
-                if gi != 0.0 and _sign(gi) != ws.side[i]:
-                    if not computed_dense:
-                        _dense_coefficients(ws, h_try, core)
-                        computed_dense = True
-                    fa = ws.g_old[i]
-                    if fa * ws.side[i] <= 0.0:
-                        theta = 0.0  # already on the surface at the start of the step
-                    else:
-                        theta = _event_root(events, mode, n, n_events, t, h_try, p, ws, i, fa,
-                                            gi, tol_theta)
-                    if theta < theta_first:
-                        theta_first = theta
-                        first = i
-            if first >= 0:
-                time_tol = max(event_tol, 4.0 * _EPS * abs(t))
-                if theta_first * h_try <= time_tol:
-                    # the crossing is at the start point: switch side, re-try the same step
-                    ws.side[first] = -ws.side[first]
-                    ws.counters[CNT_EVENTS] += 1
-                    if record:
-                        _log_event(rec, ws, t, first)
-                    h = h_planned
+        # One pass per set of stages: the trial step, then (after a located crossing) the
+        # re-taken steps that end on it.
+        landing = False
+        h_cur = h_try
+        first = -1
+        time_tol = max(event_tol, 4.0 * _EPS * abs(t))
+        landing_iterations = 0
+        accepted = False
+        retry = False
+        err = 0.0
+        h_next = h_try
+        while True:
+            for stage in range(1, 7):
+                # (one buffer for every stage: binding an array to a new name per stage would
+                # cost a reference-count pair each time)
+                _stage_point(stage, h_cur, y, k, y_stage)
+                ts = t + DOPRI_C[stage] * h_cur
+                if mode == MODE_STATE:
+                    rhs(ts, y_stage, p, f_out)
+                elif mode == MODE_VARIATIONAL:
+                    for i in range(n):
+                        x_buf[i] = y_stage[i]
+                    rhs(ts, x_buf, p, f_buf)
+                    for i in range(n):
+                        f_out[i] = f_buf[i]
+                        for j in range(n):
+                            jac_matrix[i, j] = 0.0
+                    jac(ts, x_buf, p, jac_matrix)
+                    trace = 0.0
+                    for i in range(n):
+                        trace += jac_matrix[i, i]
+                        for j in range(n):
+                            acc = 0.0
+                            for m in range(n):
+                                acc += jac_matrix[i, m] * y_stage[n + m * n + j]
+                            f_out[n + i * n + j] = acc
+                    f_out[n + n * n] = trace
+                else:
+                    for half in range(2):
+                        for i in range(n):
+                            x_buf[i] = y_stage[half * n + i]
+                        rhs(ts, x_buf, p, f_buf)
+                        for i in range(n):
+                            f_out[half * n + i] = f_buf[i]
+                for i in range(size):
+                    k[stage, i] = f_out[i]
+            for i in range(size):
+                y_new[i] = y_stage[i]  # the 7th stage point is the 5th-order solution (FSAL)
+            counters[CNT_RHS] += 6
+            if n_ev > 0:
+                t_end = t + h_cur
+                if mode == MODE_STATE:
+                    events(t_end, y_new, p, g_new)
+                elif mode == MODE_VARIATIONAL:
+                    for i in range(n):
+                        x_buf[i] = y_new[i]
+                    events(t_end, x_buf, p, g_new)
+                else:
+                    for half in range(2):
+                        for i in range(n):
+                            x_buf[i] = y_new[half * n + i]
+                        events(t_end, x_buf, p, g_buf)
+                        for i in range(n_events):
+                            g_new[half * n_events + i] = g_buf[i]
+            _error_estimate(h_cur, k, y_err)
+            err_cur = _error_norm(y, y_new, y_err, rtol, atol)
+            if not landing:
+                err = err_cur
+                # Crossings first: a kink inside the step inflates its error estimate, and
+                # rejecting such a step would only shrink it until the kink is resolved by brute
+                # force. A straddling step is instead re-taken to end on the crossing.
+                theta_first = 2.0
+                if n_ev > 0 and math.isfinite(err):
+                    tol_theta = max(event_tol, 4.0 * _EPS * abs(t + h_try)) / h_try
+                    computed_dense = False
+                    for i in range(n_ev):
+                        gi = g_new[i]
+                        if gi != 0.0 and _sign(gi) != side[i]:
+                            if not computed_dense:
+                                _dense_coefficients(y, y_new, k, dense, h_try, core)
+                                computed_dense = True
+                            fa = g_old[i]
+                            if fa * side[i] <= 0.0:
+                                theta = 0.0  # already on the surface at the start of the step
+                            else:
+                                theta = _event_root(events, mode, n, n_events, t, h_try, p,
+                                                    dense, y_stage, g_probe, i, fa, gi,
+                                                    tol_theta, x_buf, g_buf)
+                            if theta < theta_first:
+                                theta_first = theta
+                                first = i
+                if first >= 0:
+                    if theta_first * h_try <= time_tol:
+                        # the crossing is at the start point: switch side, re-try the step
+                        side[first] = -side[first]
+                        counters[CNT_EVENTS] += 1
+                        if record:
+                            _log_event(event_times, event_codes, counters, side, t, first)
+                        h = h_planned
+                        retry = True
+                        break
+                    lands = False
+                    landing = True
+                    h_cur = theta_first * h_try
                     continue
-                lands = False
-                h_land = theta_first * h_try
-                converged = False
-                for _ in range(_MAX_LANDING_ITERATIONS):
-                    _stages(rhs, jac, mode, n, t, h_land, p, ws)
-                    eval_events(events, mode, n, n_events, t + h_land, ws.y_new, p, ws.g_new)
-                    gk = ws.g_new[first]
-                    if gk == 0.0:
-                        converged = True
-                        break
-                    _dense_coefficients(ws, h_land, core)
-                    tol_land = time_tol / h_land
-                    if _sign(gk) != ws.side[first]:
-                        theta = _event_root(events, mode, n, n_events, t, h_land, p, ws, first,
-                                            ws.g_old[first], gk, tol_land)
+                if not (err <= 1.0):
+                    counters[CNT_REJECTED] += 1
+                    if math.isfinite(err):
+                        nonfinite_trial = False
+                        h = h_try / min(1.0 / _FAC_MIN, err**0.2 / _SAFETY)
                     else:
-                        theta = _event_root_beyond(events, mode, n, n_events, t, h_land, p, ws,
-                                                   first, gk, tol_land)
-                    if abs(theta - 1.0) * h_land <= time_tol:
-                        converged = True
-                        break
-                    h_new_land = theta * h_land
-                    if not (time_tol < h_new_land <= 1.5 * h_try):
-                        break
-                    h_land = h_new_land
-                if not converged:
-                    ws.counters[CNT_EVENTS_UNCONVERGED] += 1
-                h_step = h_land
-                h_next = max(h_next, h_try) if not rejected_last else h_try
+                        nonfinite_trial = True
+                        h = 0.1 * h_try
+                    rejected_last = True
+                    if h < max(min_step, 10.0 * _EPS * abs(t)):
+                        status = STATUS_NONFINITE if nonfinite_trial else STATUS_STEP_UNDERFLOW
+                    retry = True
+                    break
+                h_next = _next_step(h_try, err, err_old, h_planned, rejected_last)
+                accepted = True
+                break
+            # a re-taken step ending (nearly) on the crossing of event ``first``
+            if not (err_cur <= 1.0):
+                # the smooth part alone is too long for the tolerance: an ordinary rejection
+                counters[CNT_REJECTED] += 1
+                if math.isfinite(err_cur):
+                    h = h_cur / min(1.0 / _FAC_MIN, err_cur**0.2 / _SAFETY)
+                else:
+                    h = 0.1 * h_cur
+                rejected_last = True
+                if h < max(min_step, 10.0 * _EPS * abs(t)):
+                    status = STATUS_STEP_UNDERFLOW
+                retry = True
+                break
+            err = err_cur
+            # the step size that was fine but for the kink is a good next size
+            h_next = _next_step(h_cur, err, err_old, h_cur, rejected_last)
+            h_next = h_next if rejected_last else max(h_next, h_try)
+            landing_iterations += 1
+            gk = g_new[first]
+            if gk == 0.0:
+                accepted = True
+                break
+            _dense_coefficients(y, y_new, k, dense, h_cur, core)
+            tol_land = time_tol / h_cur
+            if _sign(gk) != side[first]:
+                theta = _event_root(events, mode, n, n_events, t, h_cur, p, dense, y_stage,
+                                    g_probe, first, g_old[first], gk, tol_land, x_buf, g_buf)
+            else:
+                theta = _event_root_beyond(events, mode, n, n_events, t, h_cur, p, dense,
+                                           y_stage, g_probe, first, gk, tol_land, x_buf, g_buf)
+            h_new_land = theta * h_cur
+            if abs(theta - 1.0) * h_cur <= time_tol:
+                accepted = True
+                break
+            if landing_iterations >= _MAX_LANDING_ITERATIONS or not (
+                time_tol < h_new_land <= 1.5 * h_try
+            ):
+                counters[CNT_EVENTS_UNCONVERGED] += 1
+                accepted = True
+                break
+            h_cur = h_new_land
+        if retry:
+            if status != STATUS_SUCCESS:
+                break
+            continue
+        if not accepted:
+            continue
+        h_step = h_cur
         # accept the step [t, t + h_step]
         big = 0.0
         finite = True
         for i in range(size):
-            v = ws.y_new[i]
+            v = y_new[i]
             if not math.isfinite(v):
                 finite = False
             elif i < core and abs(v) > big:
                 big = abs(v)
         if not finite:
-            _save(ws, t, h, err_old, rejected_last)
-            return STATUS_NONFINITE
+            status = STATUS_NONFINITE
+            break
         if big > bound:
-            _save(ws, t, h, err_old, rejected_last)
-            return STATUS_STATE_BOUND
+            status = STATUS_STATE_BOUND
+            break
         if record:
-            _record_step(observables, t, h_step, p, ws, rec)
+            # extremum of the chosen component: the end slopes are exact, so a sign change
+            # between them brackets a root of the dense output's derivative
+            if component >= 0:
+                slope0 = k[0, component]
+                slope1 = k[6, component]
+                if (slope0 > 0.0 and slope1 <= 0.0) or (slope0 < 0.0 and slope1 >= 0.0):
+                    _dense_coefficients(y, y_new, k, dense, h_step, n)
+                    theta = _extremum_root(dense, component, h_step * slope0, h_step * slope1,
+                                           1e-15)
+                    value = dense_value(dense, theta, component)
+                    if slope0 > 0.0:
+                        count = counters[CNT_MAXIMA]
+                        if count < max_maxima:
+                            maxima_times[count] = t + theta * h_step
+                            maxima_values[count] = value
+                        counters[CNT_MAXIMA] = count + 1
+                        totals[_R_COMPONENT_MAX] = max(totals[_R_COMPONENT_MAX], value)
+                    else:
+                        totals[_R_COMPONENT_MIN] = min(totals[_R_COMPONENT_MIN], value)
+                end = y_new[component]
+                totals[_R_COMPONENT_MAX] = max(totals[_R_COMPONENT_MAX], end)
+                totals[_R_COMPONENT_MIN] = min(totals[_R_COMPONENT_MIN], end)
+            if n_observables > 0:
+                observables(t + h_step, y_new, p, observable_buffer)
+                for i in range(n_observables):
+                    v = observable_buffer[i]
+                    observable_max[i] = max(observable_max[i], v)
+                    observable_min[i] = min(observable_min[i], v)
+            if n_inside > 0:
+                inside = True
+                for i in range(n_inside):
+                    want = inside_signs[i]
+                    if want != 0.0 and side[i] != want:
+                        inside = False
+                if inside:
+                    totals[_R_TIME_INSIDE] += h_step
+            totals[_R_TIME_RECORDED] += h_step
         if n_ev > 0:
             for i in range(n_ev):
-                gi = ws.g_new[i]
-                if gi != 0.0 and _sign(gi) != ws.side[i]:
-                    ws.side[i] = -ws.side[i]
-                    ws.counters[CNT_EVENTS] += 1
+                gi = g_new[i]
+                if gi != 0.0 and _sign(gi) != side[i]:
+                    side[i] = -side[i]
+                    counters[CNT_EVENTS] += 1
                     if record:
-                        _log_event(rec, ws, t + h_step, i)
-                ws.g_old[i] = gi
+                        _log_event(event_times, event_codes, counters, side, t + h_step, i)
+                g_old[i] = gi
         for i in range(size):
-            ws.y[i] = ws.y_new[i]
-            ws.k[0, i] = ws.k[6, i]
-        ws.counters[CNT_STEPS] += 1
+            y[i] = y_new[i]
+            k[0, i] = k[6, i]
+        counters[CNT_STEPS] += 1
         t = t_target if lands else t + h_step
         err_old = max(err, 1e-4)
         rejected_last = False
         h = h_next
-    _save(ws, t, h, err_old, rejected_last)
-    return STATUS_SUCCESS
-
-
-@jit
-def _log_event(rec, ws, t, index):
-    """Log a crossing of event ``index`` at ``t`` (after its side has been switched)."""
-    count = ws.counters[CNT_LOGGED_EVENTS]
-    if count < rec.event_times.shape[0]:
-        rec.event_times[count] = t
-        rec.event_codes[count] = (index + 1) if ws.side[index] > 0.0 else -(index + 1)
-    ws.counters[CNT_LOGGED_EVENTS] = count + 1
-
-
-@jit
-def _save(ws, t, h, err_old, rejected_last):
-    ws.scalars[_S_T] = t
-    ws.scalars[_S_H] = h
-    ws.scalars[_S_ERR_OLD] = err_old
-    ws.scalars[_S_REJECTED] = 1.0 if rejected_last else 0.0
+    scalars[_S_T] = t
+    scalars[_S_H] = h
+    scalars[_S_ERR_OLD] = err_old
+    scalars[_S_REJECTED] = 1.0 if rejected_last else 0.0
+    return status
 
 
 # ---------------------------------------------------------------------------------------------
