@@ -4,9 +4,9 @@ The baseline was recorded only after the same test had checked the sweep against
 solver: at the periodic end points of the range, the recorded stroboscopic samples of D equal those
 of scipy's DOP853 at rtol 1e-12 on the same vector field (to 1e-6). The check runs every time,
 before the comparison with the stored baseline, so a baseline can never be regenerated from a
-sweep that disagrees with the reference. Chaotic points are pinned too (classes exactly, numbers
-to a tolerance); they are deterministic on a given build, though not comparable to another solver
-beyond the predictability horizon.
+sweep that disagrees with the reference. Classes and periods are pinned for every point; numbers
+for the periodic points only (a chaotic trajectory is not reproducible across integrator changes
+beyond its predictability horizon; its points must stay chaotic with a positive exponent).
 """
 
 import numpy as np
@@ -67,12 +67,20 @@ def test_small_sweep_baseline(small_case, system, num_regression, data_regressio
         "motion_class": frame["motion_class"].tolist(),
         "period": [int(p) for p in frame["period"]],
     })
+    # Numbers are pinned for the periodic points only: an attractor's values do not depend on the
+    # integration path (to the tolerance), whereas a chaotic trajectory, and a finite-time
+    # exponent along it, changes with any change of the integrator's steps.
+    periodic = frame[frame["motion_class"] == "periodic"]
     num_regression.check(
         {
-            "largest_lyapunov": frame["largest_lyapunov"].to_numpy(),
-            "max_abs_d": frame["max_abs_d"].to_numpy(),
-            "contact_loss_fraction": frame["contact_loss_fraction"].to_numpy(),
-            "last_poincare_d": np.array([s[-1] for s in frame["poincare_d"]]),
+            "omega": periodic["omega"].to_numpy(),
+            "largest_lyapunov": periodic["largest_lyapunov"].to_numpy(),
+            "max_abs_d": periodic["max_abs_d"].to_numpy(),
+            "contact_loss_fraction": periodic["contact_loss_fraction"].to_numpy(),
+            "last_poincare_d": np.array([s[-1] for s in periodic["poincare_d"]]),
         },
-        default_tolerance={"atol": 1e-6, "rtol": 1e-6},
+        default_tolerance={"atol": 1e-5, "rtol": 0},
+        tolerances={"largest_lyapunov": {"atol": 1e-3}},
     )
+    chaotic = frame[frame["motion_class"] == "chaotic"]
+    assert (chaotic["largest_lyapunov"] > 0.01).all()

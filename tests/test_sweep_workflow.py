@@ -98,9 +98,9 @@ def test_sweep_table_is_complete_and_logged(three_runs):
 
 
 def test_failed_points_are_recorded_and_figures_complete(workflow_copy):
-    # |X5| reaches about 3 near the primary resonance (Omega ~ 1) but stays near 1.1 at
-    # Omega = 0.1: a bound of 2 fails the resonant points only.
-    configure(workflow_copy, state_bound=2.0, modes=["independent"], chunks=1)
+    # Near the primary resonance (Omega ~ 1.1) the state (X5 up to ~7, its velocity) exceeds 4;
+    # at lower Omega it stays well below: a bound of 4 fails the resonant point(s) only.
+    configure(workflow_copy, state_bound=4.0, modes=["independent"], chunks=1)
     case_path = workflow_copy / "data" / "cases" / "paper.yaml"
     case = yaml.safe_load(case_path.read_text())
     case["sweep"] = {"omega": {"start": 0.1, "stop": 1.1}}
