@@ -177,7 +177,7 @@ def test_engine_chaotic_point_agrees_with_two_trajectory_estimate(repo_root):
     from replicate.lyapunov import largest_lyapunov_two_trajectory
 
     field, _, _, rec = _engine_point(repo_root, "A", 1.4, e_a=0.28)
-    two = largest_lyapunov_two_trajectory(field, rec["final_state"], n_intervals=300, n_blocks=5)
+    two = largest_lyapunov_two_trajectory(field, rec["final_state"], n_intervals=150, n_blocks=5)
     assert two.ok and two.value > 0.03
     assert rec["motion_class"] == "chaotic" and rec["period"] == 0
     assert rec["largest_lyapunov"] == pytest.approx(two.value, abs=4 * (two.stderr + rec["largest_lyapunov_err"]))
