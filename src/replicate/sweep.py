@@ -719,3 +719,18 @@ def axial_level(case) -> float:
     """The largest axial Lyapunov exponent (-xi for under-damped axial modes): a periodic motion's
     largest exponent sits here (``model.axial_exponents``); shown as a line in the LLE figures."""
     return float(axial_exponents(pack_parameters(case, 1.0))[0])
+
+
+def check_sweep_settings(case, resolution) -> None:
+    """Raise ``ValueError`` (naming the key) if the case's ``sweep:`` settings or the resolution
+    cannot be run; the workflow calls it before any job starts. The schema checks types and
+    ranges; this checks what it cannot: ``omega.stop > omega.start``, the thresholds, the
+    resolution's internal consistency."""
+    resolution = _resolution(resolution)
+    settings = case.settings["sweep"]
+    omega = settings["omega"]
+    try:
+        omega_grid(omega["start"], omega["stop"], resolution.points)
+    except ValueError as exc:
+        raise ValueError(f"key `sweep.{str(exc).strip('`').split('`')[0]}`: {exc}") from None
+    ClassificationThresholds.from_mapping(settings["classification"])

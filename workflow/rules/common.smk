@@ -11,6 +11,7 @@ from snakemake.utils import validate
 from replicate.config import ConfigError, load_case, load_workflow_config
 from replicate.sweep import SweepResolution
 from replicate.sweep import axial_level as sweep_axial_level
+from replicate.sweep import check_sweep_settings
 from replicate.sweep import job_settings as sweep_job_settings
 from replicate.sweep import part_paths as sweep_part_paths
 from replicate.sweep import resolution_text as sweep_resolution_text
@@ -313,3 +314,24 @@ def get_case_targets(case):
 
 def get_all_targets():
     return [t for case in CASES for t in get_case_targets(case)]
+
+
+def _check_sweeps():
+    """Sweep settings the schemas cannot check (e.g. omega.stop > omega.start), before any job."""
+    problems = []
+    try:
+        resolution = get_sweep_resolution()
+    except ValueError as exc:
+        raise WorkflowError(
+            f"workflow/config.yaml: profiles.{PROFILE}.sweep: {exc}\nNothing was run."
+        ) from None
+    for name, case in CASES.items():
+        try:
+            check_sweep_settings(case, resolution)
+        except ValueError as exc:
+            problems.append(f"{case.path}: {exc}")
+    if problems:
+        raise WorkflowError("\n".join(problems) + "\nNothing was run.")
+
+
+_check_sweeps()
