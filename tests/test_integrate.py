@@ -92,6 +92,43 @@ def test_kernels_load_from_cache_in_a_new_process():
     assert runs[1] == {"ok": True, "hits": 1, "misses": 0}, runs
 
 
+_ALLOCATION_PROBE = textwrap.dedent(
+    """
+    import json
+    from numba.core.runtime import rtsys
+    from replicate.integrate import integrate_periods, integrate_rk4
+    from replicate.reference_systems import reference_system
+    field = reference_system("ueda")
+
+    def allocations(run):
+        run()
+        before = rtsys.get_allocation_stats().alloc
+        run()
+        return rtsys.get_allocation_stats().alloc - before
+
+    print(json.dumps([
+        allocations(lambda: integrate_rk4(field, [2.5, 0.0], step=0.01, n_steps=n,
+                                          steps_per_sample=n))
+        for n in (10, 100_000)
+    ] + [
+        allocations(lambda: integrate_periods(field, [2.5, 0.0], n_record=1, period=period))
+        for period in (0.1, 1000.0)
+    ]))
+    """
+)
+
+
+def test_step_loops_do_not_allocate():
+    # numba's allocation counter (enabled by NUMBA_NRT_STATS at start-up): the number of
+    # allocations of a call must not grow with the number of steps it takes
+    env = dict(os.environ, NUMBA_NRT_STATS="1")
+    out = subprocess.run([sys.executable, "-c", _ALLOCATION_PROBE], capture_output=True,
+                         text=True, check=True, env=env)
+    rk4_short, rk4_long, dopri_short, dopri_long = json.loads(out.stdout.strip().splitlines()[-1])
+    assert rk4_short == rk4_long > 0
+    assert dopri_short == dopri_long > 0
+
+
 # ---------------------------------------------------------------------------------------------
 # trajectories against DOP853
 

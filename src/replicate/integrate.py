@@ -28,9 +28,25 @@ every run and a new cache entry is written each time. The kernels here are there
 with an explicit signature whose function arguments have the *type* ``numba.types.FunctionType``
 of the contract signature (:data:`RHS_TYPE`, ...). Any conforming model function converts to that
 type at call time; the kernel is compiled **once for all models**, cached on disk, and a new
-process loads it (measured: first call about 1 ms instead of seconds of compilation; see
-``tests/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``). The indirect call
-costs nothing measurable next to the arithmetic of a 6-state field (``benchmarks/``).
+process loads it (measured: first call about 1 ms instead of 10-30 s of compilation; see
+``tests/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``). A call through the
+function pointer costs ~2 ns more than an inlined call (RK4 step of the gear model: 133 ns vs
+122 ns, ``benchmarks/``), but *handing* a function value to another compiled function costs
+~30-40 ns each time (even to one inlined at the IR level), so the stepping loop
+(:func:`advance`) calls the model functions in its own body and helpers on the hot path take
+only arrays. The on-disk cache is also keyed on the contents of ``_numba.py`` and of this file
+(for the Lyapunov kernels, which call this module's stepping core), since numba itself only
+checks the file that defines a kernel.
+
+API
+---
+* :func:`integrate_periods` -- transient then recorded window, stroboscopic samples, extrema,
+  observables, time inside an event-defined region, event log: a :class:`Trajectory`.
+* :func:`integrate_rk4` -- fixed-step RK4: a :class:`FixedStepTrajectory`.
+* Low level, for other kernels (:mod:`replicate.lyapunov`): :func:`new_workspace`,
+  :func:`new_recorder`, :func:`start`, :func:`advance` (to an exact time), :func:`refresh` (after
+  changing the state in place), :func:`open_window`; modes ``MODE_STATE``,
+  ``MODE_VARIATIONAL`` (state + tangent matrix + integral of ``trace J``), ``MODE_PAIR``.
 
 Method (Hairer, Norsett & Wanner, *Solving Ordinary Differential Equations I*, 2nd ed. 1993,
 section II.5 and the code DOPRI5; Dormand & Prince, J. Comput. Appl. Math. 6, 19-26, 1980)
@@ -49,12 +65,14 @@ section II.5 and the code DOPRI5; Dormand & Prince, J. Comput. Appl. Math. 6, 19
 * Steps land exactly on the sample times ``t0 + j T / s`` (stroboscopic Poincare samples every
   ``s`` samples): the step is clipped to the sample time, and halved when one more full step would
   leave a sliver.
-* Events: after every accepted step the event functions are evaluated at the new point. If any
-  ``g_k`` has changed sign relative to the side the trajectory is on, the earliest crossing is
-  found on the dense output (Illinois regula falsi), the step is **re-taken** with the shortened
-  size so that it ends on the crossing, and the landing is refined with the dense output of the
-  re-taken step (which is on the smooth side of the kink) until the crossing time is known to
-  ``max(event_tol, 4 eps |t|)``. No step therefore straddles a kink by more than that, and the
+* Events: after every trial step the event functions are evaluated at the new point, *before*
+  the error test (a kink inside a step inflates its error estimate; rejecting it would only shrink
+  the step until the kink is resolved by brute force: measured 7.8 rejections per crossing
+  instead of 0.1). If any ``g_k`` has changed sign relative to the side the trajectory is on, the
+  earliest crossing is found on the dense output (Illinois regula falsi), the step is
+  **re-taken** with the shortened size so that it ends on the crossing (with its own error test),
+  and the landing is refined with the dense output of the re-taken step (which is on the smooth
+  side of the kink) until the crossing time is known to ``max(event_tol, 4 eps |t|)``. No step therefore straddles a kink by more than that, and the
   order of the method is kept for fields that are only piecewise smooth. The side of each event is
   tracked explicitly (it flips at a located crossing), so a landing a rounding error short of the
   surface is not found again. Limitation: a surface crossed twice inside one step (a graze shorter
@@ -170,6 +188,7 @@ _BETA = 0.04
 _EXPO = 0.2 - 0.75 * _BETA
 
 _EPS = 2.220446049250313e-16
+_LOG_ERR_FLOOR = math.log(1e-4)  # Hairer's floor on the previous error in the PI controller
 _MAX_LANDING_ITERATIONS = 8
 _MAX_ROOT_ITERATIONS = 200
 
@@ -537,13 +556,13 @@ def _stage_point(stage, h, y, k, out):
 
 
 @jit(inline="always")
-def _next_step(h, err, err_old, h_planned, rejected_last):
+def _next_step(h, log_err, log_err_old, h_planned, rejected_last):
     """Hairer's PI step-size controller after an accepted step of size ``h`` with error ``err``
     (``h_planned``: the size before clipping to a sample time, which the clipping says nothing
-    against)."""
-    # err^0.17 / err_old^0.04 through one log and one exp (two pow calls cost ~2x more);
-    # err = 0 gives fac = 0, clipped below
-    fac = math.exp(_EXPO * math.log(err) - _BETA * math.log(err_old)) / _SAFETY
+    against). Errors enter as logarithms (the previous one is kept from the last step)."""
+    # err^0.17 / err_old^0.04 as one exp (two pow calls cost ~3x more); err = 0 gives
+    # log_err = -inf and fac = 0, clipped below
+    fac = math.exp(_EXPO * log_err - _BETA * log_err_old) / _SAFETY
     fac = max(1.0 / _FAC_MAX, min(1.0 / _FAC_MIN, fac))
     h_next = h / fac
     if rejected_last:
@@ -888,7 +907,7 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     n_ev = _event_count(mode, n_events)
     t = scalars[_S_T]
     h = scalars[_S_H]
-    err_old = scalars[_S_ERR_OLD]
+    log_err_old = math.log(scalars[_S_ERR_OLD])
     rejected_last = scalars[_S_REJECTED] > 0.0
     status = STATUS_SUCCESS
     while t < t_target:
@@ -1023,7 +1042,8 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                         status = STATUS_NONFINITE if nonfinite_trial else STATUS_STEP_UNDERFLOW
                     retry = True
                     break
-                h_next = _next_step(h_try, err, err_old, h_planned, rejected_last)
+                log_err = math.log(err)
+                h_next = _next_step(h_try, log_err, log_err_old, h_planned, rejected_last)
                 accepted = True
                 break
             # a re-taken step ending (nearly) on the crossing of event ``first``
@@ -1041,7 +1061,8 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                 break
             err = err_cur
             # the step size that was fine but for the kink is a good next size
-            h_next = _next_step(h_cur, err, err_old, h_cur, rejected_last)
+            log_err = math.log(err)
+            h_next = _next_step(h_cur, log_err, log_err_old, h_cur, rejected_last)
             h_next = h_next if rejected_last else max(h_next, h_try)
             landing_iterations += 1
             gk = g_new[first]
@@ -1141,12 +1162,12 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
             k[0, i] = k[6, i]
         counters[CNT_STEPS] += 1
         t = t_target if lands else t + h_step
-        err_old = max(err, 1e-4)
+        log_err_old = max(log_err, _LOG_ERR_FLOOR)
         rejected_last = False
         h = h_next
     scalars[_S_T] = t
     scalars[_S_H] = h
-    scalars[_S_ERR_OLD] = err_old
+    scalars[_S_ERR_OLD] = math.exp(log_err_old)
     scalars[_S_REJECTED] = 1.0 if rejected_last else 0.0
     return status
 

@@ -1,0 +1,460 @@
+"""Integrator benchmark: the same gear-model trajectory, the same accuracy, several integrators.
+
+Problem: the 6-state helical-gear model of the paper case (``data/cases/paper.yaml``), System B
+(smooth polynomial backlash) and System A (piecewise-linear, kinked), at a periodic excitation
+frequency, from the loaded rest state, over ``N_PERIODS`` mesh periods. Accuracy of a run = the
+largest absolute deviation of the stroboscopic samples (all six states at each period multiple)
+from a reference computed by ``scipy.integrate.solve_ivp`` DOP853 at rtol = atol = 1e-12 with a
+pure-Python right-hand side (an independent transcription of the equations in
+``docs/model.md``, checked here against the compiled field).
+
+Methods, each scanned over its accuracy setting:
+* ``dopri5``: :func:`replicate.integrate.integrate_periods` (compiled DOPRI5(4), event location
+  on System A);
+* ``rk4``: :func:`replicate.integrate.integrate_rk4` (fixed step, no events);
+* ``scipy_rk45`` / ``scipy_dop853``: ``solve_ivp`` with the pure-Python right-hand side;
+* ``numbalsoda_dop853``: numbalsoda's DOP853 (C++), right-hand side = the project's compiled
+  ``rhs`` wrapped in a numba ``cfunc`` (if numbalsoda is installed).
+
+For each method the Pareto front (CPU time vs error) of its scan is interpolated log-log at
+target errors; the ratios of those times at equal accuracy are reported (``<method>/dopri5``:
+how many times longer than the project's integrator). Separately: nanoseconds per
+fixed RK4 step of the 6-state model (the kernel, an RK4 loop with the field inlined, and the same
+loop in C compiled by gcc -O2, all in this process), and per DOPRI5 step.
+
+Writes ``benchmarks/results/bench_integrators.json`` and prints a summary.
+    /work/venv/bin/python benchmarks/bench_integrators.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+import scipy
+from scipy.integrate import solve_ivp
+
+from replicate._numba import jit
+from replicate.config import load_case
+from replicate.integrate import IntegratorOptions, integrate_periods, integrate_rk4
+from replicate.io import write_json
+from replicate.model import PARAMETER_INDEX, gear_model, rest_state, rhs_b
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent
+RESULTS = HERE / "results" / "bench_integrators.json"
+
+OMEGA = 2.0  # periodic for both systems (largest exponent ~ -0.012 and -0.015)
+N_PERIODS = 50
+TARGETS = (1e-5, 1e-7, 1e-9)
+
+
+# ---------------------------------------------------------------------------------------------
+# the pure-Python right-hand side (independent transcription of docs/model.md)
+
+
+def python_rhs(system: str, p: np.ndarray):
+    """``f(t, y)`` in plain Python floats for solve_ivp."""
+    q = {name: float(p[i]) for name, i in PARAMETER_INDEX.items()}
+    coeffs = [float(c) for c in p[len(PARAMETER_INDEX) : len(PARAMETER_INDEX) + int(q["n_poly"])]]
+    omega, cot, b, phi = q["omega"], q["cot_beta"], q["b"], q["phi"]
+
+    def backlash(d):
+        if system == "A":
+            return d - b if d > b else (d + b if d < -b else 0.0)
+        return sum(c * d ** (2 * i + 1) for i, c in enumerate(coeffs))
+
+    def fun(t, y):
+        e = q["e_0"] + q["e_a"] * math.cos(omega * t)
+        e_rate = -q["e_a"] * omega * math.sin(omega * t)
+        d = y[4] - cot * y[0] + cot * y[2] - e
+        d_rate = y[5] - cot * y[1] + cot * y[3] - e_rate
+        mesh = 2 * q["xi33"] * d_rate + q["k33"] * (1 + q["k"] * math.cos(omega * t + phi)) * \
+            backlash(d)
+        force = q["f_m"] + q["f_a"] * math.cos(q["omega_a_ratio"] * omega * t)
+        a1 = -2 * q["xi11"] * y[1] - q["k11"] * y[0] - q["mu_p"] * (mesh + q["f_z"])
+        a3 = -2 * q["xi22"] * y[3] - q["k22"] * y[2] + q["mu_g"] * (mesh + q["f_z"])
+        return [y[1], a1, y[3], a3, y[5], cot * a1 - cot * a3 + force - mesh]
+
+    return fun
+
+
+# ---------------------------------------------------------------------------------------------
+# timing helpers
+
+
+def best_time(run, repeats):
+    """Smallest CPU time of this process over ``repeats`` runs (the machine is shared: CPU time
+    is less disturbed by other jobs than wall time; every method is timed the same way)."""
+    best = math.inf
+    out = None
+    for _ in range(repeats):
+        t0 = time.process_time()
+        out = run()
+        best = min(best, time.process_time() - t0)
+    return best, out
+
+
+def pareto(points):
+    """Points (error, seconds) on the lower-left front, sorted by decreasing error."""
+    pts = sorted((e, s) for e, s in points if e > 0 and math.isfinite(e))
+    front = []
+    for e, s in pts:
+        if not front or s < front[-1][1]:
+            front.append((e, s))
+    return front[::-1]
+
+
+def time_at_error(points, target):
+    """Log-log interpolated time to reach ``target`` on the Pareto front; None if out of range."""
+    front = pareto(points)
+    if not front or target < front[-1][0] or target > front[0][0]:
+        return None
+    for (e0, s0), (e1, s1) in zip(front, front[1:]):
+        if e1 <= target <= e0:
+            w = (math.log(target) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            return math.exp(math.log(s0) + w * (math.log(s1) - math.log(s0)))
+    return front[0][1] if front[0][0] == target else None
+
+
+# ---------------------------------------------------------------------------------------------
+# the methods
+
+
+def scan_dopri5(field, y0, period, ref, quick):
+    rows = []
+    for rtol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
+        opts = IntegratorOptions(rtol=rtol, atol=rtol * 1e-3)
+        run = lambda: integrate_periods(field, y0, n_record=N_PERIODS, period=period,  # noqa
+                                        options=opts)
+        seconds, tr = best_time(run, 3 if quick else 7)
+        assert tr.ok, tr.message
+        rows.append(dict(setting={"rtol": rtol}, error=float(np.abs(tr.samples - ref).max()),
+                         seconds=seconds, n_steps=tr.n_steps, n_rhs=tr.n_rhs,
+                         n_events=tr.n_events))
+    return rows
+
+
+def scan_rk4(field, y0, period, ref, quick):
+    rows = []
+    for m in (25, 50, 100, 200, 400, 800, 1600, 3200):
+        run = lambda: integrate_rk4(field, y0, step=period / m, n_steps=N_PERIODS * m,  # noqa
+                                    steps_per_sample=m)
+        seconds, tr = best_time(run, 3 if quick else 7)
+        err = float(np.abs(tr.samples - ref).max()) if tr.ok else math.inf
+        rows.append(dict(setting={"steps_per_period": m}, error=err, seconds=seconds,
+                         n_steps=tr.n_steps, n_rhs=4 * tr.n_steps))
+    return rows
+
+
+def scan_scipy(method, fun, y0, t_eval, ref, quick):
+    rows = []
+    tols = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10) + (() if method == "RK45" else (1e-11,))
+    for rtol in tols:
+        run = lambda: solve_ivp(fun, (0.0, t_eval[-1]), y0, method=method, rtol=rtol,  # noqa
+                                atol=rtol * 1e-3, t_eval=t_eval)
+        seconds, sol = best_time(run, 1 if quick else 2)
+        assert sol.success, sol.message
+        rows.append(dict(setting={"rtol": rtol}, error=float(np.abs(sol.y.T[1:] - ref).max()),
+                         seconds=seconds, n_rhs=int(sol.nfev)))
+    return rows
+
+
+def numbalsoda_status():
+    try:
+        import numbalsoda  # noqa: F401
+        from importlib.metadata import version
+
+        return True, f"numbalsoda {version('numbalsoda')}"
+    except Exception as exc:  # pragma: no cover - depends on the machine
+        return False, f"not installed ({type(exc).__name__}: {exc})"
+
+
+def scan_numbalsoda(field, y0, t_eval, ref, quick):
+    from numba import carray, cfunc
+    from numbalsoda import dop853, lsoda_sig
+
+    n_params = field.params.size
+    rhs = field.rhs
+
+    # numbalsoda calls a C function pointer; the cfunc wraps the project's own compiled rhs
+    @cfunc(lsoda_sig)
+    def rhs_c(t, u, du, p):
+        rhs(t, carray(u, (6,)), carray(p, (n_params,)), carray(du, (6,)))
+
+    address = rhs_c.address
+    params = field.params.copy()
+    u0 = np.ascontiguousarray(y0, dtype=np.float64)
+    rows = []
+    for rtol in (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
+        run = lambda: dop853(address, u0, t_eval, data=params, rtol=rtol,  # noqa
+                             atol=rtol * 1e-3, mxstep=10_000_000)
+        seconds, (usol, ok) = best_time(run, 3 if quick else 7)
+        assert ok
+        rows.append(dict(setting={"rtol": rtol}, error=float(np.abs(usol[1:] - ref).max()),
+                         seconds=seconds))
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# nanoseconds per RK4 step: kernel, inlined numba loop, C
+
+
+@jit
+def _rk4_inlined(p, y, t0, h, n, k1, k2, k3, k4, tmp):
+    for i in range(n):
+        t = t0 + i * h
+        rhs_b(t, y, p, k1)
+        for j in range(6):
+            tmp[j] = y[j] + 0.5 * h * k1[j]
+        rhs_b(t + 0.5 * h, tmp, p, k2)
+        for j in range(6):
+            tmp[j] = y[j] + 0.5 * h * k2[j]
+        rhs_b(t + 0.5 * h, tmp, p, k3)
+        for j in range(6):
+            tmp[j] = y[j] + h * k3[j]
+        rhs_b(t + h, tmp, p, k4)
+        for j in range(6):
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+C_SOURCE = r"""
+#include <math.h>
+/* System B right-hand side, transcribed from docs/model.md; parameter indices from the model. */
+static void rhs(double t, const double *y, const double *p, double *dy) {
+    double wt = p[I_OMEGA] * t, c = cos(wt), s = sin(wt), cot = p[I_COT_BETA];
+    double d = y[4] - cot * y[0] + cot * y[2] - (p[I_E0] + p[I_EA] * c);
+    double dr = y[5] - cot * y[1] + cot * y[3] + p[I_EA] * p[I_OMEGA] * s;
+    double x2 = d * d, acc = 0.0;
+    int n = (int)p[I_N_POLY];
+    for (int i = n - 1; i >= 0; --i) acc = acc * x2 + p[I_POLY + i];
+    double stiff = p[I_K33] * (1.0 + p[I_K] * (c * p[I_COS_PHI] - s * p[I_SIN_PHI]));
+    double mesh = 2.0 * p[I_XI33] * dr + stiff * d * acc;
+    double force = p[I_FM];
+    if (p[I_FA] != 0.0) force += p[I_FA] * cos(p[I_OMEGA_A_RATIO] * p[I_OMEGA] * t);
+    double a1 = -2.0 * p[I_XI11] * y[1] - p[I_K11] * y[0] - p[I_MU_P] * (mesh + p[I_FZ]);
+    double a3 = -2.0 * p[I_XI22] * y[3] - p[I_K22] * y[2] + p[I_MU_G] * (mesh + p[I_FZ]);
+    dy[0] = y[1]; dy[1] = a1; dy[2] = y[3]; dy[3] = a3; dy[4] = y[5];
+    dy[5] = cot * a1 - cot * a3 + force - mesh;
+}
+void rk4(const double *p, double *y, double t0, double h, long n) {
+    double k1[6], k2[6], k3[6], k4[6], tmp[6];
+    for (long i = 0; i < n; ++i) {
+        double t = t0 + i * h;
+        rhs(t, y, p, k1);
+        for (int j = 0; j < 6; ++j) tmp[j] = y[j] + 0.5 * h * k1[j];
+        rhs(t + 0.5 * h, tmp, p, k2);
+        for (int j = 0; j < 6; ++j) tmp[j] = y[j] + 0.5 * h * k2[j];
+        rhs(t + 0.5 * h, tmp, p, k3);
+        for (int j = 0; j < 6; ++j) tmp[j] = y[j] + h * k3[j];
+        rhs(t + h, tmp, p, k4);
+        for (int j = 0; j < 6; ++j) y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    }
+}
+"""
+
+
+def build_c_rk4():
+    """Compile the C RK4 loop with gcc -O2 (no fast-math); None if no compiler."""
+    import replicate.model as model
+
+    defines = [f"-D{name}={getattr(model, name)}" for name in dir(model)
+               if name.startswith("I_") and isinstance(getattr(model, name), int)]
+    tmp = Path(tempfile.mkdtemp(prefix="bench_c_"))
+    (tmp / "rk4.c").write_text(C_SOURCE)
+    try:
+        subprocess.run(["gcc", "-O2", "-shared", "-fPIC", *defines, "-o", str(tmp / "rk4.so"),
+                        str(tmp / "rk4.c"), "-lm"], check=True, capture_output=True)
+    except (OSError, subprocess.CalledProcessError) as exc:
+        return None, f"gcc failed: {exc}"
+    lib = ctypes.CDLL(str(tmp / "rk4.so"))
+    lib.rk4.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                        ctypes.c_long]
+    return lib, "gcc " + subprocess.run(["gcc", "-dumpfullversion"], capture_output=True,
+                                        text=True).stdout.strip() + " -O2"
+
+
+def step_costs(field_b, y0, period, quick):
+    n = 400_000 if quick else 2_000_000
+    h = period / 400
+    out = {"n_steps": n, "step": h}
+    reps = 3 if quick else 7
+    seconds, tr = best_time(lambda: integrate_rk4(field_b, y0, step=h, n_steps=n,
+                                                  steps_per_sample=n), reps)
+    out["rk4_kernel_ns"] = seconds / n * 1e9
+    final_kernel = tr.final_state
+    bufs = [np.zeros(6) for _ in range(5)]
+    p = field_b.params
+    _rk4_inlined(p, np.array(y0), 0.0, h, 10, *bufs)
+
+    def inlined():
+        y = np.array(y0, dtype=np.float64)
+        _rk4_inlined(p, y, 0.0, h, n, *bufs)
+        return y
+
+    seconds, y_inl = best_time(inlined, reps)
+    out["rk4_numba_inlined_ns"] = seconds / n * 1e9
+    out["rk4_kernel_vs_inlined_max_diff"] = float(np.abs(y_inl - final_kernel).max())
+    lib, compiler = build_c_rk4()
+    out["c_compiler"] = compiler
+    if lib is not None:
+        def c_run():
+            y = np.array(y0, dtype=np.float64)
+            lib.rk4(p.ctypes.data, y.ctypes.data, 0.0, h, n)
+            return y
+
+        seconds, y_c = best_time(c_run, reps)
+        out["rk4_c_ns"] = seconds / n * 1e9
+        out["rk4_kernel_vs_c_max_diff"] = float(np.abs(y_c - final_kernel).max())
+    # DOPRI5: per accepted step and per right-hand-side evaluation
+    opts = IntegratorOptions(rtol=1e-9, atol=1e-12)
+    periods = 400 if quick else 2000
+    seconds, tr = best_time(lambda: integrate_periods(field_b, y0, n_record=periods,
+                                                      options=opts), reps)
+    out["dopri5_rtol"] = 1e-9
+    out["dopri5_ns_per_step"] = seconds / tr.n_steps * 1e9
+    out["dopri5_ns_per_rhs"] = seconds / tr.n_rhs * 1e9
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def machine_info():
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "load_average_at_start": list(os.getloadavg()),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+    }
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repetitions (smoke run)")
+    parser.add_argument("--output", default=str(RESULTS))
+    args = parser.parse_args(argv)
+    case = load_case(REPO / "data" / "cases" / "paper.yaml")
+    info = machine_info()
+    has_nbl, nbl_status = numbalsoda_status()
+    result = {"machine": info, "numbalsoda": nbl_status,
+              "problem": {"case": "paper", "omega": OMEGA, "n_periods": N_PERIODS,
+                          "initial_state": "replicate.model.rest_state",
+                          "error": "max |sample - reference| over the 6 states at the period "
+                                   "multiples", "targets": list(TARGETS)},
+              "systems": {}}
+    for system in ("B", "A"):
+        field = gear_model(case, system, OMEGA)
+        period = field.period
+        y0 = rest_state(field.params, system)
+        t_eval = period * np.arange(0, N_PERIODS + 1)
+        fun = python_rhs(system, field.params)
+        # the transcription must agree with the compiled field
+        dydt = np.zeros(6)
+        for t, y in ((0.3, y0 + 0.1), (1.7, y0 - 0.2)):
+            field.rhs(t, np.ascontiguousarray(y), field.params, dydt)
+            assert np.allclose(fun(t, y), dydt, rtol=1e-13, atol=1e-14), system
+        t0 = time.perf_counter()
+        ref_sol = solve_ivp(fun, (0.0, t_eval[-1]), y0, method="DOP853", rtol=1e-12, atol=1e-12,
+                            t_eval=t_eval)
+        ref_seconds = time.perf_counter() - t0
+        ref = ref_sol.y.T[1:]
+        floor = integrate_periods(field, y0, n_record=N_PERIODS,
+                                  options=IntegratorOptions(rtol=1e-13, atol=1e-15))
+        scans = {
+            "dopri5": scan_dopri5(field, y0, period, ref, args.quick),
+            "rk4": scan_rk4(field, y0, period, ref, args.quick),
+            "scipy_rk45": scan_scipy("RK45", fun, y0, t_eval, ref, args.quick),
+            "scipy_dop853": scan_scipy("DOP853", fun, y0, t_eval, ref, args.quick),
+        }
+        if has_nbl:
+            scans["numbalsoda_dop853"] = scan_numbalsoda(field, y0, t_eval, ref, args.quick)
+        floor_error = float(np.abs(floor.samples - ref).max())
+        equal = {}
+        for target in TARGETS:
+            if target < 10 * floor_error:
+                # the reference itself is not that accurate here (System A: solve_ivp steps
+                # across the kinks)
+                equal[f"{target:.0e}"] = {"skipped": f"below 10 x the reference's own error "
+                                                     f"({floor_error:.1e})"}
+                continue
+            times = {name: time_at_error([(r["error"], r["seconds"]) for r in rows], target)
+                     for name, rows in scans.items()}
+            ratios = {}
+            if times["dopri5"]:
+                ratios = {f"{name}/dopri5": (t / times["dopri5"] if t else None)
+                          for name, t in times.items() if name != "dopri5"}
+            equal[f"{target:.0e}"] = {"seconds": times, "ratios": ratios}
+        result["systems"][system] = {
+            "reference": {"method": "solve_ivp DOP853 rtol=atol=1e-12, pure-Python rhs",
+                          "seconds": ref_seconds, "n_rhs": int(ref_sol.nfev),
+                          "deviation_from_dopri5_rtol1e-13": floor_error,
+                          "dopri5_rtol1e-13_events": floor.n_events},
+            "scans": scans,
+            "equal_accuracy": equal,
+        }
+    field_b = gear_model(case, "B", OMEGA)
+    result["step_costs_system_b"] = step_costs(field_b, rest_state(field_b.params, "B"),
+                                               field_b.period, args.quick)
+    result["machine"]["load_average_at_end"] = list(os.getloadavg())
+    write_json(args.output, _finite(result))
+    print_summary(result)
+
+
+def _finite(obj):
+    """JSON has no inf/nan: replace them by None."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def print_summary(result):
+    print(f"machine: {result['machine']['cpu']}, load {result['machine']['load_average_at_start']}")
+    print(f"numbalsoda: {result['numbalsoda']}")
+    for system, data in result["systems"].items():
+        print(f"\nSystem {system} (Omega = {OMEGA}, {N_PERIODS} periods); reference vs dopri5 at "
+              f"rtol 1e-13: {data['reference']['deviation_from_dopri5_rtol1e-13']:.1e}")
+        for target, entry in data["equal_accuracy"].items():
+            if "skipped" in entry:
+                print(f"  error {target}: skipped, {entry['skipped']}")
+                continue
+            secs = ", ".join(f"{k} {v * 1e3:.2f} ms" if v else f"{k} n/a"
+                             for k, v in entry["seconds"].items())
+            rats = ", ".join(f"{k} {v:.3g}x" if v else f"{k} n/a"
+                             for k, v in entry["ratios"].items())
+            print(f"  error {target}: {secs}\n      ratios: {rats}")
+    sc = result["step_costs_system_b"]
+    c = f"{sc['rk4_c_ns']:.0f} ns (C, {sc['c_compiler']})" if "rk4_c_ns" in sc else "C n/a"
+    print(f"\nRK4 step, 6-state System B: kernel {sc['rk4_kernel_ns']:.0f} ns, numba inlined "
+          f"{sc['rk4_numba_inlined_ns']:.0f} ns, {c}")
+    print(f"DOPRI5 (rtol 1e-9): {sc['dopri5_ns_per_step']:.0f} ns per step, "
+          f"{sc['dopri5_ns_per_rhs']:.0f} ns per rhs evaluation")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
