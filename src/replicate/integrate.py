@@ -101,6 +101,8 @@ from typing import Any
 import numpy as np
 from numba import types
 from numba.core.caching import FunctionCache
+from numba.core.types.function_type import WrapperAddressProtocol
+from numba.experimental.function_type import _get_wrapper_address
 
 from replicate import _numba as _numba_module
 from replicate._numba import jit
@@ -336,6 +338,46 @@ class VectorField:
             raise ValueError(
                 f"`state_names` must have n_state = {self.n_state} entries, got {self.state_names!r}"
             )
+
+
+class CompiledFunction(WrapperAddressProtocol):
+    """A model function as a first-class function value with its address looked up once.
+
+    numba converts a jitted function passed where a ``FunctionType`` is expected on every call,
+    through its compile-result lookup: ~0.2 ms per function per call (measured), 1 ms for the
+    four functions of a model. An object implementing numba's wrapper-address protocol is
+    converted by reading the cached address.
+    """
+
+    def __init__(self, dispatcher, signature):
+        self.dispatcher = dispatcher  # keeps the compiled code alive
+        self._signature = signature
+        self._address = _get_wrapper_address(dispatcher, signature)
+
+    def __wrapper_address__(self):
+        return self._address
+
+    def signature(self):
+        return self._signature
+
+
+_HANDLES: dict = {}
+
+
+def function_handle(dispatcher, signature) -> CompiledFunction:
+    """The cached :class:`CompiledFunction` of ``dispatcher`` for ``signature``."""
+    key = (id(dispatcher), str(signature))
+    handle = _HANDLES.get(key)
+    if handle is None or handle.dispatcher is not dispatcher:
+        handle = _HANDLES[key] = CompiledFunction(dispatcher, signature)
+    return handle
+
+
+def field_functions(field_: VectorField) -> tuple:
+    """``(rhs, jac, events, observables)`` of ``field_`` as arguments for the kernels."""
+    return (function_handle(field_.rhs, RHS_SIGNATURE), function_handle(field_.jac, JAC_SIGNATURE),
+            function_handle(field_.events, RHS_SIGNATURE),
+            function_handle(field_.observables, RHS_SIGNATURE))
 
 
 def check_state(field_: VectorField, y0, name: str = "y0") -> np.ndarray:
@@ -1398,7 +1440,7 @@ def integrate_periods(
     period: float | None = None,
     t0: float = 0.0,
     extremum_component: int | None = None,
-    max_extrema: int = 100_000,
+    max_extrema: int | None = None,
     inside_signs=None,
     max_events: int = 0,
     options: IntegratorOptions | None = None,
@@ -1409,7 +1451,9 @@ def integrate_periods(
     samples_per_period`` exactly, for the recorded periods; every ``samples_per_period``-th one
     is a stroboscopic (Poincare) sample. ``period`` defaults to the field's period (required for
     an autonomous field: it is then just the sampling interval times ``samples_per_period``).
-    ``extremum_component``: the state index whose local maxima are located (dense output).
+    ``extremum_component``: the state index whose local maxima are located (dense output);
+    ``max_extrema`` of them are kept (default ``64 (n_record + 1)``, at most 100000; more found
+    are counted in ``n_maxima``).
     ``inside_signs``: one entry per event function, +1/-1 = "inside" requires that sign, 0 =
     ignored (System A, contact loss ``|D| < b``: ``(-1, +1)`` for ``g = (D - b, D + b)``).
     ``max_events``: how many located crossings of the window to log (times and codes).
@@ -1420,6 +1464,8 @@ def integrate_periods(
     n_transient = _check_count(n_transient, "n_transient", 0)
     n_record = _check_count(n_record, "n_record", 0)
     spp = _check_count(samples_per_period, "samples_per_period", 1)
+    if max_extrema is None:
+        max_extrema = min(100_000, 64 * (n_record + 1))
     max_extrema = _check_count(max_extrema, "max_extrema", 0)
     max_events = _check_count(max_events, "max_events", 0)
     _require(t0, "t0", math.isfinite, "finite")
@@ -1454,7 +1500,7 @@ def integrate_periods(
     out_int = np.zeros(N_INT_STATS, dtype=np.int64)
     out_float = np.zeros(N_FLT_STATS)
     status = integrate_kernel()(
-        field_.rhs, field_.jac, field_.events, field_.observables, field_.n_events,
+        *field_functions(field_), field_.n_events,
         field_.n_observables, field_.params, y, float(t0), period, spp, n_transient, n_record,
         opts.as_array(), component, signs, samples, maxima_times, maxima_values, obs_max,
         obs_min, event_times, event_codes, state, out_int, out_float,
@@ -1607,7 +1653,8 @@ def integrate_rk4(
     samples = np.full((n_samples, field_.n_state), np.nan)
     state = np.empty(field_.n_state)
     out_int = np.zeros(3, dtype=np.int64)
-    status = rk4_kernel()(field_.rhs, field_.params, y, float(t0), float(step), n_steps, every,
+    status = rk4_kernel()(field_functions(field_)[0], field_.params, y, float(t0), float(step),
+                          n_steps, every,
                           float(state_bound), samples, state, out_int)
     done = int(out_int[1])
     t_final = float(t0) + done * float(step)

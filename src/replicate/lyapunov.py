@@ -89,6 +89,7 @@ from replicate.integrate import (
     advance,
     check_state,
     compiled,
+    field_functions,
     new_recorder,
     new_workspace,
     refresh,
@@ -416,7 +417,7 @@ def lyapunov_spectrum(
     out_int = np.zeros(_N_INT, dtype=np.int64)
     out_float = np.zeros(_N_FLT)
     status = spectrum_kernel()(
-        field_.rhs, field_.jac, field_.events, field_.observables, field_.n_events,
+        *field_functions(field_), field_.n_events,
         field_.params, y, t0, interval, n_transient, n_intervals, n_blocks, opts.as_array(),
         sums, block_sums, block_time, q, r, state, out_int, out_float,
     )
@@ -482,7 +483,7 @@ def largest_lyapunov_two_trajectory(
     out_int = np.zeros(_N_INT, dtype=np.int64)
     out_float = np.zeros(_N_FLT)
     status = pair_kernel()(
-        field_.rhs, field_.jac, field_.events, field_.observables, field_.n_events,
+        *field_functions(field_), field_.n_events,
         field_.params, y, direction, float(separation), t0, interval, n_transient, n_align,
         n_intervals, n_blocks, opts.as_array(), block_sums, block_time, state, out_int,
         out_float,
