@@ -113,12 +113,16 @@ def test_grazing_jumps():
     env = [2, 2, 2, 2, 2, 3, 3, 3, 3, 3, 4.0]
     loss = [0, 0, 0, 0, 0.2, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3]
     # jumps after points 0.4 and 0.9; contact-loss onset between 0.3 and 0.4
-    m, det = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=2)
+    # onset between 0.3 and 0.4, jumps at 0.4 and 0.9; a window of 0.1 in Omega reaches 0.4 only
+    m, det = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=0.1)
     assert m["jumps"] == 2 and m["onsets_front"] == 1
     assert m["grazing_jumps_front"] == 1 and det["grazing_jumps_at_omega"] == [0.4]
     assert math.isnan(m["grazing_jumps"]) and math.isnan(m["onsets_back"])  # no min_d column
-    m, _ = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=10)
+    m, _ = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=0.6)
     assert m["grazing_jumps_front"] == 2
+    # a window below the grid step still reaches the neighbouring pair (0.3 -> 0.4 vs 0.4 -> 0.5)
+    m, _ = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=0.0)
+    assert m["grazing_jumps_front"] == 1
     # points 0.4 .. 1.0 lose contact: cells 0.1 x 6 + 0.05
     assert m["fraction_contact_loss"] == pytest.approx(0.65)
 
@@ -231,7 +235,7 @@ def test_write_summary_files(tmp_path):
         ({"jump_isolation": 0.5}, "`jump_isolation` must be >= 1, got 0.5"),
         ({"min_run_points": 0}, "`min_run_points` must be >= 1, got 0"),
         ({"contact_loss_threshold": 1.5}, "`contact_loss_threshold` must be in [0, 1), got 1.5"),
-        ({"grazing_window": -1}, "`grazing_window` must be >= 0, got -1"),
+        ({"grazing_window": -1.0}, "`grazing_window` must be >= 0, got -1.0"),
         ({"b": -1.0}, "`b` must be > 0, got -1.0"),
     ],
 )

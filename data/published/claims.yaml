@@ -70,7 +70,7 @@ claims:
         - {left: {system: A, metric: grazing_jumps_front}, op: ">=", right: {value: 1}}
         - {left: {system: A, metric: grazing_jumps}, op: ">=", right: {value: 1}}
     tolerance: >-
-      at least one jump within `grazing_window` points of an onset of contact with a backlash
+      at least one jump within `grazing_window` (in Omega) of an onset of contact with a backlash
       boundary in some sweep; the back flank D = -b counts only if the sweep table records the
       minimum of D (`min_d`), so without it a claim not seen at D = b is not evaluable
 

@@ -32,7 +32,9 @@ Definitions (every threshold is ours, set in the case file's ``summary:`` key):
   attractor still counts twice (out and back: steps of opposite sign). The threshold is in units
   of the half backlash b, the length scale of the non-dimensional model. Counts still depend on
   the grid, so A and B are compared at equal resolution.
-* **Grazing-related jump**: a jump within ``grazing_window`` points of a *boundary onset*: of
+* **Grazing-related jump**: a jump within ``grazing_window`` in Omega (at least the grid step, so
+  a coarse grid still pairs a jump with an onset at the same step; in Omega, not in points, so
+  the test means the same at every resolution) of a *boundary onset*: of
   neighbouring points, one attractor reaches a backlash boundary and the other does not -- it has
   just touched (grazed) that boundary. Boundary D = b: one never leaves contact
   (``contact_loss_fraction <= contact_loss_threshold``) and the other does. Boundary D = -b (the
@@ -145,9 +147,9 @@ METRICS: dict[str, tuple[str, str]] = {
     ),
     "class_changes": ("changes of motion class (period-n counted by n) between neighbours", "count"),
     "jumps": ("jumps of the bifurcation-diagram envelope between neighbouring points", "count"),
-    "grazing_jumps_front": ("jumps within grazing_window points of an onset at D = b", "count"),
+    "grazing_jumps_front": ("jumps within grazing_window (Omega) of an onset at D = b", "count"),
     "grazing_jumps": (
-        "jumps within grazing_window points of an onset at D = b or D = -b (NaN without min_d)",
+        "jumps within grazing_window (Omega) of an onset at D = b or D = -b (NaN without min_d)",
         "count",
     ),
     "onsets_front": ("neighbouring pairs where contact loss (reaching D = b) starts or stops", "count"),
@@ -188,7 +190,7 @@ class SummarySettings:
     jump_isolation: float = 3.0
     min_run_points: int = 2
     contact_loss_threshold: float = 1e-3
-    grazing_window: int = 2
+    grazing_window: float = 0.02
     b: float = 1.0
 
     def __post_init__(self):
@@ -214,7 +216,7 @@ class SummarySettings:
             jump_isolation=float(raw.get("jump_isolation", cls.jump_isolation)),
             min_run_points=int(raw.get("min_run_points", cls.min_run_points)),
             contact_loss_threshold=float(raw.get("contact_loss_threshold", cls.contact_loss_threshold)),
-            grazing_window=int(raw.get("grazing_window", cls.grazing_window)),
+            grazing_window=float(raw.get("grazing_window", cls.grazing_window)),
             b=float(case.parameters["b"]),
         )
 
@@ -355,15 +357,14 @@ def _jumps(frame: pd.DataFrame, settings: SummarySettings) -> tuple[list[int], l
 
 
 def _grazing_jumps(frame, jumps, onsets, window) -> list[int]:
-    """Jumps within ``window`` non-failed points of a contact-loss onset."""
-    ok = list(frame.index[frame["cls"] != "failed"])
-    pos = {idx: k for k, idx in enumerate(ok)}
-    onset_pos = np.array([pos[o] for o in onsets], dtype=int)
-    out = []
-    for jmp in jumps:
-        if onset_pos.size and np.min(np.abs(onset_pos - pos[jmp])) <= window:
-            out.append(jmp)
-    return out
+    """Jumps within ``window`` in Omega (at least one grid step) of an onset.
+
+    Jumps and onsets are indexed by the left point of their neighbouring pair."""
+    omega = frame["omega"].to_numpy()
+    step = float(np.max(np.diff(omega))) if omega.size > 1 else 0.0
+    reach = max(window, step) * (1 + 1e-9)
+    onset_omega = omega[np.asarray(onsets, dtype=int)]
+    return [j for j in jumps if onset_omega.size and np.min(np.abs(onset_omega - omega[j])) <= reach]
 
 
 def _period5_windows(frame: pd.DataFrame) -> tuple[list, list]:
