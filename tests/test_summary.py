@@ -120,9 +120,9 @@ def test_grazing_jumps():
     assert math.isnan(m["grazing_jumps"]) and math.isnan(m["onsets_back"])  # no min_d column
     m, _ = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=0.6)
     assert m["grazing_jumps_front"] == 2
-    # a window below the grid step still reaches the neighbouring pair (0.3 -> 0.4 vs 0.4 -> 0.5)
-    m, _ = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=0.0)
-    assert m["grazing_jumps_front"] == 1
+    # a window below the grid step reaches only a jump in the onset's own step: none here
+    m, _ = metrics(points(GRID, cls, envelope=env, contact_loss=loss), grazing_window=0.05)
+    assert m["grazing_jumps_front"] == 0
     # points 0.4 .. 1.0 lose contact: cells 0.1 x 6 + 0.05
     assert m["fraction_contact_loss"] == pytest.approx(0.65)
 

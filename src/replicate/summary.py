@@ -32,9 +32,9 @@ Definitions (every threshold is ours, set in the case file's ``summary:`` key):
   attractor still counts twice (out and back: steps of opposite sign). The threshold is in units
   of the half backlash b, the length scale of the non-dimensional model. Counts still depend on
   the grid, so A and B are compared at equal resolution.
-* **Grazing-related jump**: a jump within ``grazing_window`` in Omega (at least the grid step, so
-  a coarse grid still pairs a jump with an onset at the same step; in Omega, not in points, so
-  the test means the same at every resolution) of a *boundary onset*: of
+* **Grazing-related jump**: a jump within ``grazing_window`` in Omega (in Omega, not in points,
+  so that the test means the same at every resolution; on a grid coarser than the window only a
+  jump in the same step as the onset counts) of a *boundary onset*: of
   neighbouring points, one attractor reaches a backlash boundary and the other does not -- it has
   just touched (grazed) that boundary. Boundary D = b: one never leaves contact
   (``contact_loss_fraction <= contact_loss_threshold``) and the other does. Boundary D = -b (the
@@ -190,7 +190,7 @@ class SummarySettings:
     jump_isolation: float = 3.0
     min_run_points: int = 2
     contact_loss_threshold: float = 1e-3
-    grazing_window: float = 0.02
+    grazing_window: float = 0.01
     b: float = 1.0
 
     def __post_init__(self):
@@ -357,12 +357,10 @@ def _jumps(frame: pd.DataFrame, settings: SummarySettings) -> tuple[list[int], l
 
 
 def _grazing_jumps(frame, jumps, onsets, window) -> list[int]:
-    """Jumps within ``window`` in Omega (at least one grid step) of an onset.
-
-    Jumps and onsets are indexed by the left point of their neighbouring pair."""
+    """Jumps within ``window`` in Omega of an onset (both indexed by the left point of their
+    neighbouring pair)."""
     omega = frame["omega"].to_numpy()
-    step = float(np.max(np.diff(omega))) if omega.size > 1 else 0.0
-    reach = max(window, step) * (1 + 1e-9)
+    reach = window * (1 + 1e-9)
     onset_omega = omega[np.asarray(onsets, dtype=int)]
     return [j for j in jumps if onset_omega.size and np.min(np.abs(onset_omega - omega[j])) <= reach]
 

@@ -174,10 +174,10 @@ properties:
         exclusiveMaximum: 1
         default: 0.001
       grazing_window:
-        description: a jump within this distance in Omega (at least one grid step) of a boundary onset is grazing-related
+        description: a jump within this distance in Omega of a boundary onset is grazing-related
         type: number
         minimum: 0
-        default: 0.02
+        default: 0.01
   diagnostics:
     description: >-
       Extra frequencies (besides the points picked automatically, one per motion class) at which
