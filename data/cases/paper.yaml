@@ -39,9 +39,9 @@ fit:
   half_widths: {start: 1.5, stop: 4.0, step: 0.05}
   spacings: [0.001, 0.002, 0.005, 0.01, 0.02, 0.025, 0.05, 0.1, 0.2, 0.25, 0.5]
   methods: [discrete, continuous]
-# Extra frequencies for the diagnostics figures (besides one point per motion class, picked from
-# the sweep automatically).
-diagnostics: []
+# Extra frequencies for the diagnostics figures of both systems (besides one point per motion
+# class, picked from the sweep automatically).
+diagnostics: [1.11]     # inside System A's period-5 window (docs/calibration.md)
 # Robustness of the claim verdicts to what the paper leaves unstated: each value is one variant
 # (one setting changed, the rest as above), swept at the profile's robustness resolution.
 robustness:
