@@ -285,45 +285,57 @@ def build_c_rk4():
 
 
 def step_costs(field_b, y0, period, quick):
+    """ns per step; the variants are timed in turn within each repetition (interleaved), so that
+    a burst of load from other jobs on the shared machine hits them alike; minimum over
+    repetitions."""
     n = 400_000 if quick else 2_000_000
     h = period / 400
     out = {"n_steps": n, "step": h}
-    reps = 3 if quick else 7
-    seconds, tr = best_time(lambda: integrate_rk4(field_b, y0, step=h, n_steps=n,
-                                                  steps_per_sample=n), reps)
-    out["rk4_kernel_ns"] = seconds / n * 1e9
-    final_kernel = tr.final_state
-    bufs = [np.zeros(6) for _ in range(5)]
+    reps = 3 if quick else 9
     p = field_b.params
+    bufs = [np.zeros(6) for _ in range(5)]
     _rk4_inlined(p, np.array(y0), 0.0, h, 10, *bufs)
+    lib, compiler = build_c_rk4()
+    out["c_compiler"] = compiler
+    opts = IntegratorOptions(rtol=1e-9, atol=1e-12)
+    periods = 400 if quick else 2000
+
+    def kernel():
+        return integrate_rk4(field_b, y0, step=h, n_steps=n, steps_per_sample=n).final_state
 
     def inlined():
         y = np.array(y0, dtype=np.float64)
         _rk4_inlined(p, y, 0.0, h, n, *bufs)
         return y
 
-    seconds, y_inl = best_time(inlined, reps)
-    out["rk4_numba_inlined_ns"] = seconds / n * 1e9
-    out["rk4_kernel_vs_inlined_max_diff"] = float(np.abs(y_inl - final_kernel).max())
-    lib, compiler = build_c_rk4()
-    out["c_compiler"] = compiler
-    if lib is not None:
-        def c_run():
-            y = np.array(y0, dtype=np.float64)
-            lib.rk4(p.ctypes.data, y.ctypes.data, 0.0, h, n)
-            return y
+    def c_run():
+        y = np.array(y0, dtype=np.float64)
+        lib.rk4(p.ctypes.data, y.ctypes.data, 0.0, h, n)
+        return y
 
-        seconds, y_c = best_time(c_run, reps)
-        out["rk4_c_ns"] = seconds / n * 1e9
-        out["rk4_kernel_vs_c_max_diff"] = float(np.abs(y_c - final_kernel).max())
-    # DOPRI5: per accepted step and per right-hand-side evaluation
-    opts = IntegratorOptions(rtol=1e-9, atol=1e-12)
-    periods = 400 if quick else 2000
-    seconds, tr = best_time(lambda: integrate_periods(field_b, y0, n_record=periods,
-                                                      options=opts), reps)
+    def dopri():
+        return integrate_periods(field_b, y0, n_record=periods, options=opts)
+
+    variants = {"rk4_kernel": kernel, "rk4_numba_inlined": inlined, "dopri5": dopri}
+    if lib is not None:
+        variants["rk4_c"] = c_run
+    best = {name: math.inf for name in variants}
+    results = {}
+    for _ in range(reps):
+        for name, run in variants.items():
+            seconds, results[name] = best_time(run, 1)
+            best[name] = min(best[name], seconds)
+    for name in ("rk4_kernel", "rk4_numba_inlined", "rk4_c"):
+        if name in best:
+            out[f"{name}_ns"] = best[name] / n * 1e9
+    out["rk4_kernel_vs_inlined_max_diff"] = float(
+        np.abs(results["rk4_numba_inlined"] - results["rk4_kernel"]).max())
+    if "rk4_c" in results:
+        out["rk4_kernel_vs_c_max_diff"] = float(np.abs(results["rk4_c"] - results["rk4_kernel"]).max())
+    tr = results["dopri5"]
     out["dopri5_rtol"] = 1e-9
-    out["dopri5_ns_per_step"] = seconds / tr.n_steps * 1e9
-    out["dopri5_ns_per_rhs"] = seconds / tr.n_rhs * 1e9
+    out["dopri5_ns_per_step"] = best["dopri5"] / tr.n_steps * 1e9
+    out["dopri5_ns_per_rhs"] = best["dopri5"] / tr.n_rhs * 1e9
     return out
 
 

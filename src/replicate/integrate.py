@@ -101,8 +101,6 @@ from typing import Any
 import numpy as np
 from numba import types
 from numba.core.caching import FunctionCache
-from numba.core.types.function_type import WrapperAddressProtocol
-from numba.experimental.function_type import _get_wrapper_address
 
 from replicate import _numba as _numba_module
 from replicate._numba import jit
@@ -340,44 +338,16 @@ class VectorField:
             )
 
 
-class CompiledFunction(WrapperAddressProtocol):
-    """A model function as a first-class function value with its address looked up once.
-
-    numba converts a jitted function passed where a ``FunctionType`` is expected on every call,
-    through its compile-result lookup: ~0.2 ms per function per call (measured), 1 ms for the
-    four functions of a model. An object implementing numba's wrapper-address protocol is
-    converted by reading the cached address.
-    """
-
-    def __init__(self, dispatcher, signature):
-        self.dispatcher = dispatcher  # keeps the compiled code alive
-        self._signature = signature
-        self._address = _get_wrapper_address(dispatcher, signature)
-
-    def __wrapper_address__(self):
-        return self._address
-
-    def signature(self):
-        return self._signature
-
-
-_HANDLES: dict = {}
-
-
-def function_handle(dispatcher, signature) -> CompiledFunction:
-    """The cached :class:`CompiledFunction` of ``dispatcher`` for ``signature``."""
-    key = (id(dispatcher), str(signature))
-    handle = _HANDLES.get(key)
-    if handle is None or handle.dispatcher is not dispatcher:
-        handle = _HANDLES[key] = CompiledFunction(dispatcher, signature)
-    return handle
-
-
 def field_functions(field_: VectorField) -> tuple:
-    """``(rhs, jac, events, observables)`` of ``field_`` as arguments for the kernels."""
-    return (function_handle(field_.rhs, RHS_SIGNATURE), function_handle(field_.jac, JAC_SIGNATURE),
-            function_handle(field_.events, RHS_SIGNATURE),
-            function_handle(field_.observables, RHS_SIGNATURE))
+    """``(rhs, jac, events, observables)`` of ``field_`` as arguments for the kernels.
+
+    They are passed as numba dispatchers: numba converts each to the contract's function type
+    on every kernel call (a fixed cost: a whole ``integrate_periods`` call with no step costs
+    ~0.15 ms, measured), and the converted value calls the compiled function directly. An
+    object implementing numba's wrapper-address protocol converts faster but is then called
+    through its C wrapper, which made a RK4 step of the gear model ~2x slower (measured).
+    """
+    return field_.rhs, field_.jac, field_.events, field_.observables
 
 
 def check_state(field_: VectorField, y0, name: str = "y0") -> np.ndarray:
