@@ -1,0 +1,54 @@
+"""The paper case's claim verdicts, pinned.
+
+``tests/data/claims/paper_sweep_slim.parquet`` is a slim copy (``replicate.summary.slim_points``:
+the columns the summary reads, the maxima cut to their envelope) of the paper case's
+``paper``-profile sweep tables; ``paper_verdicts.yaml`` holds the verdicts, recorded after the
+numbers and figures behind each were read and checked by hand (see its ``checked`` notes), with
+the provenance of the run. A change to the summary, the predicates or ``claims.yaml`` that flips
+a verdict fails the first test; a new ``paper``-profile run in ``results/`` whose verdicts differ
+(a change of the dynamics, the sweep settings or the case) fails the second. To re-pin after an
+intended change: rebuild the fixture from the new sweep tables, read the new numbers and figures,
+and edit the YAML by hand.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from replicate.claims import evaluate, load_claims
+from replicate.summary import SummarySettings, lookup, read_summary, summarize
+
+DATA = Path(__file__).parent / "data" / "claims"
+REPO = Path(__file__).resolve().parents[1]
+
+
+def pinned():
+    return yaml.safe_load((DATA / "paper_verdicts.yaml").read_text())
+
+
+def test_pinned_verdicts_of_the_paper_case():
+    pin = pinned()
+    points = pd.read_parquet(DATA / "paper_sweep_slim.parquet")
+    summary = summarize(points, SummarySettings(**pin["summary_settings"]))
+    verdicts = {r.claim.id: r.verdict for r in evaluate(load_claims(), summary.table)}
+    assert verdicts == pin["verdicts"]
+    # the fixture is the run the pin describes
+    assert lookup(summary.table, "A", "independent", "n_points") == pin["provenance"]["points"]
+
+
+def test_current_paper_run_reproduces_the_pinned_verdicts():
+    pin = pinned()
+    summary_csv = REPO / "results" / "paper" / "tables" / "comparison_summary.csv"
+    report = REPO / "results" / "paper" / "claims_report.json"
+    if not (summary_csv.is_file() and report.is_file()):
+        pytest.skip("no results/paper run in this checkout")
+    points = lookup(read_summary(summary_csv), "A", "independent", "n_points")
+    if points != pin["provenance"]["points"]:
+        pytest.skip(f"results/paper is not a '{pin['provenance']['profile']}'-profile run ({points:g} points)")
+    verdicts = {c["id"]: c["verdict"] for c in json.loads(report.read_text())["claims"]}
+    assert verdicts == pin["verdicts"]
