@@ -331,7 +331,8 @@ def step_costs(field_b, y0, period, quick):
     out["rk4_kernel_vs_inlined_max_diff"] = float(
         np.abs(results["rk4_numba_inlined"] - results["rk4_kernel"]).max())
     if "rk4_c" in results:
-        out["rk4_kernel_vs_c_max_diff"] = float(np.abs(results["rk4_c"] - results["rk4_kernel"]).max())
+        out["rk4_kernel_vs_c_max_diff"] = float(
+            np.abs(results["rk4_c"] - results["rk4_kernel"]).max())
     tr = results["dopri5"]
     out["dopri5_rtol"] = 1e-9
     out["dopri5_ns_per_step"] = best["dopri5"] / tr.n_steps * 1e9

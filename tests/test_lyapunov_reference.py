@@ -1,7 +1,7 @@
 """Lyapunov exponents from the generic code against numbers obtained independently of it:
 published largest exponents (Lorenz, Rossler, Ueda; data/published), exact results (Liouville's
-formula, the zero exponent of an autonomous flow, a damped linear oscillator's -zeta, the closed-form
-tangent map across a kink of the dead-zone oscillator), numpy's QR, and the two-trajectory estimate
+formula, the zero exponent of an autonomous flow, a damped linear oscillator's -zeta, the
+closed-form tangent map across a kink of the dead-zone oscillator), numpy's QR, and the two-trajectory estimate
 as a cross-check of the variational one on smooth and kinked systems.
 
 Tolerances. A finite-time exponent fluctuates around its limit; the code's own standard error

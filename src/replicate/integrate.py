@@ -30,7 +30,7 @@ of the contract signature (:data:`RHS_TYPE`, ...). Any conforming model function
 type at call time; the kernel is compiled **once for all models**, cached on disk, and a new
 process loads it (measured: first call about 1 ms instead of 10-30 s of compilation; see
 ``tests/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``). A call through the
-function pointer costs ~2 ns more than an inlined call (RK4 step of the gear model: 133 ns vs
+function pointer costs ~2 ns more than an inlined call (RK4 step of the gear model: 131 ns vs
 122 ns, ``benchmarks/``), but *handing* a function value to another compiled function costs
 ~30-40 ns each time (even to one inlined at the IR level), so the stepping loop
 (:func:`advance`) calls the model functions in its own body and helpers on the hot path take
@@ -72,10 +72,10 @@ section II.5 and the code DOPRI5; Dormand & Prince, J. Comput. Appl. Math. 6, 19
   earliest crossing is found on the dense output (Illinois regula falsi), the step is
   **re-taken** with the shortened size so that it ends on the crossing (with its own error test),
   and the landing is refined with the dense output of the re-taken step (which is on the smooth
-  side of the kink) until the crossing time is known to ``max(event_tol, 4 eps |t|)``. No step therefore straddles a kink by more than that, and the
-  order of the method is kept for fields that are only piecewise smooth. The side of each event is
-  tracked explicitly (it flips at a located crossing), so a landing a rounding error short of the
-  surface is not found again. Limitation: a surface crossed twice inside one step (a graze shorter
+  side of the kink) until the crossing time is known to ``max(event_tol, 4 eps |t|)``. No step
+  therefore straddles a kink by more than that, and the order of the method is kept for fields
+  that are only piecewise smooth. The side of each event is tracked explicitly (it flips at a
+  located crossing), so a landing a rounding error short of the surface is not found again. Limitation: a surface crossed twice inside one step (a graze shorter
   than a step) is not seen, as in any sign-change event detector.
 * Local extrema of a chosen state component in the recorded window are located as the roots of
   the derivative of the dense output (Illinois), their values taken from the dense output.
@@ -334,7 +334,8 @@ class VectorField:
             object.__setattr__(self, "period", float(self.period))
         if self.state_names and len(self.state_names) != self.n_state:
             raise ValueError(
-                f"`state_names` must have n_state = {self.n_state} entries, got {self.state_names!r}"
+                f"`state_names` must have n_state = {self.n_state} entries, "
+                f"got {self.state_names!r}"
             )
 
 

@@ -300,7 +300,8 @@ class LyapunovSpectrum:
     from ``n_blocks`` block averages (``block_exponents``, shape ``(n_blocks, n)``);
     ``largest = exponents[0]``. ``last_tangent``: the tangent matrix at the end of the last
     interval before its renormalisation, ``Q R`` (from ``Phi = I`` when ``n_intervals = 1``: the
-    derivative of the flow map over the interval, see :func:`tangent_map`). ``mean_divergence``: time average of ``trace J`` over the same
+    derivative of the flow map over the interval, see :func:`tangent_map`).
+    ``mean_divergence``: time average of ``trace J`` over the same
     window (Liouville: equals ``exponents.sum()``). ``time``: averaging time. On failure
     (``status != 0``) the values cover the intervals completed before it (NaN if none).
     """
@@ -337,7 +338,8 @@ class LyapunovSpectrum:
 
 @dataclass(frozen=True)
 class LargestExponent:
-    """Result of :func:`largest_lyapunov_two_trajectory` (fields as in :class:`LyapunovSpectrum`)."""
+    """Result of :func:`largest_lyapunov_two_trajectory` (fields as in
+    :class:`LyapunovSpectrum`)."""
 
     value: float
     stderr: float
