@@ -181,10 +181,12 @@ def test_periodic_trajectory_matches_solve_ivp(validation_case, repo_root, syste
 def test_chaotic_trajectory_matches_solve_ivp(validation_case, repo_root, system):
     """Chaotic point: agreement while the expected separation tol * exp(lambda t) is small.
 
-    With lambda ~ 0.1 a difference of 1e-12 grows by ~e^(0.1 * 5.7) ~ 1.8 per period, ~1e5
-    after 20 periods. The comparison runs over 20 periods (bound 2e-6; observed 3e-7 for A,
-    2e-7 for B). Over the first 3 periods the two agree to the tolerance level; the growth of
-    the difference from there on (checked) is the chaos, not an error of either solver.
+    With lambda ~ 0.12 (two-trajectory estimate at this point) a difference of ~1e-11 grows by
+    ~e^(0.12 * 5.7) ~ 2 per period, ~1e6 after 20 periods, so the expected separation at the end
+    is ~1e-5 and depends on where on the attractor the run starts (observed 3e-7 to 2e-6). The
+    bound 1e-4 allows a factor ~10 of finite-time stretching fluctuations over that; an error
+    of the integrator shows up as a disagreement over the first 3 periods (bound 1e-10), long
+    before chaos amplifies the difference.
     """
     field = model.gear_model(validation_case, system, OMEGA_CHAOTIC)
     y0 = on_attractor(field, system, n_periods=100)
@@ -199,7 +201,7 @@ def test_chaotic_trajectory_matches_solve_ivp(validation_case, repo_root, system
     ref, _ = ref
     err = np.abs(tr.poincare - ref).max(axis=1)
     assert err[:3].max() < 1e-10, err
-    assert err.max() < 2e-6, err
+    assert err.max() < 1e-4, err
     assert err[-3:].max() > 100 * err[:3].max(), err  # sensitive dependence: it is chaotic
 
 
@@ -424,16 +426,19 @@ def test_rk4_order(validation_case, system, low, high):
 # --------------------------------------------------------------------------------------------
 # the variational equations through the kinks: exponents from Floquet multipliers
 
-#: The paper case itself (e_a = 0.1) at Omega = 1.85: a period-1 orbit of System A that loses
-#: contact every period, near a period doubling, so its Floquet multipliers are real (about
-#: -0.96 and -0.74) and its exponents depend on the Jacobian on both sides of the kinks.
+#: The paper case with e_a = 0.1 (pinned here: the case file's calibrated e_a may change) at
+#: Omega = 1.85: a period-1 orbit of System A that loses contact every period, near a period
+#: doubling, so its Floquet multipliers are real (about -0.96 and -0.74) and its exponents depend
+#: on the Jacobian on both sides of the kinks.
 OMEGA_REAL_MULTIPLIERS = 1.85
+E_A_REAL_MULTIPLIERS = 0.1
 
 
 def test_variational_exponents_match_floquet_multipliers(case):
     """Mesh-oscillator exponents from the variational spectrum (through ~2 kink crossings per
     period, no saltation correction) against log|mu| / T of the multipliers of the period map
     of the 1-DOF equation, obtained by central differences of branch-by-branch DOP853 runs."""
+    case = variant(case, e_a=E_A_REAL_MULTIPLIERS)
     field = model.gear_model(case, "A", OMEGA_REAL_MULTIPLIERS)
     y0 = on_attractor(field, "A", n_periods=600)
     tr = integrate.integrate_periods(field, y0, n_record=2, inside_signs=model.CONTACT_LOSS_SIGNS,
