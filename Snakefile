@@ -27,3 +27,23 @@ rule all:
     default_target: True
     input:
         get_all_targets(),
+
+
+# Light rules (small tables, figures, generated case files) run on the submitting host; only
+# the simulations (sweep chunks, continuation sweeps, diagnostics trajectories) become cluster jobs.
+localrules:
+    all,
+    fit_setup,
+    table1,
+    table1_check,
+    table2,
+    backlash_figure,
+    sweep_gather,
+    figure_bifurcation,
+    figure_lle,
+    figure_comparison,
+    comparison_summary,
+    claims_report,
+    robustness_variant_case,
+    robustness_table,
+    claims_robustness_figure,

@@ -7,7 +7,11 @@ rule fit_setup:
         parameters="data/published/parameters.yaml",
         table1="data/published/table1_coefficients.csv",
     output:
-        setup="results/{case}/fit/fit_setup.json",
+        setup=report(
+            "results/{case}/fit/fit_setup.json",
+            caption="../report/fit_setup.rst",
+            category="Table 1: polynomial fits",
+        ),
     log:
         "logs/{case}/fit_setup.log",
     script:

@@ -9,9 +9,17 @@ rule table1:
         adopted="data/published/adopted_polynomial.csv",
         setup="results/{case}/fit/fit_setup.json",
     output:
-        csv="results/{case}/tables/table1_fit_coefficients.csv",
+        csv=report(
+            "results/{case}/tables/table1_fit_coefficients.csv",
+            caption="../report/table1_fit_coefficients.rst",
+            category="Table 1: polynomial fits",
+        ),
         md="results/{case}/tables/table1_fit_coefficients.md",
-        quality_csv="results/{case}/tables/table1_fit_quality.csv",
+        quality_csv=report(
+            "results/{case}/tables/table1_fit_quality.csv",
+            caption="../report/table1_fit_quality.rst",
+            category="Table 1: polynomial fits",
+        ),
         quality_md="results/{case}/tables/table1_fit_quality.md",
     log:
         "logs/{case}/table1.log",
@@ -23,7 +31,11 @@ rule table1_check:
     input:
         table="results/{case}/tables/table1_fit_coefficients.csv",
     output:
-        ok="results/{case}/tables/table1_check.ok",
+        ok=report(
+            "results/{case}/tables/table1_check.ok",
+            caption="../report/table1_check.rst",
+            category="Table 1: polynomial fits",
+        ),
     log:
         "logs/{case}/table1_check.log",
     script:
@@ -35,7 +47,11 @@ rule table2:
         case=get_case_file,
         parameters="data/published/parameters.yaml",
     output:
-        csv="results/{case}/tables/table2_parameters.csv",
+        csv=report(
+            "results/{case}/tables/table2_parameters.csv",
+            caption="../report/table2_parameters.rst",
+            category="Table 2: parameters",
+        ),
         md="results/{case}/tables/table2_parameters.md",
     log:
         "logs/{case}/table2.log",
