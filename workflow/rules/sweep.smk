@@ -49,7 +49,11 @@ rule sweep_gather:
     input:
         unpack(get_sweep_gather_inputs),
     output:
-        "results/{case}/sweep/sweep_{system}.parquet",
+        report(
+            "results/{case}/sweep/sweep_{system}.parquet",
+            caption="../report/sweep_table.rst",
+            category="Sweep tables",
+        ),
     log:
         "logs/{case}/sweep/sweep_{system}.log",
     wildcard_constraints:
