@@ -35,6 +35,7 @@ import numpy as np
 import yaml
 
 from replicate._numba import jit
+from replicate.backlash import piecewise_linear, piecewise_linear_derivative
 from replicate.config import workflow_root
 from replicate.integrate import VectorField
 
@@ -172,30 +173,16 @@ def linear_oscillator_response(zeta: float, forcing: float, omega: float, t) -> 
 
 
 @jit
-def _dead_zone(x, b):
-    if x > b:
-        return x - b
-    if x < -b:
-        return x + b
-    return 0.0
-
-
-@jit
-def _dead_zone_slope(x, b):
-    return 1.0 if (x > b or x < -b) else 0.0
-
-
-@jit
 def gear_oscillator_rhs(t, y, p, dydt):
     dydt[0] = y[1]
-    dydt[1] = -2.0 * p[0] * y[1] - _dead_zone(y[0], p[4]) + p[1] + p[2] * math.cos(p[3] * t)
+    dydt[1] = -2.0 * p[0] * y[1] - piecewise_linear(y[0], p[4]) + p[1] + p[2] * math.cos(p[3] * t)
 
 
 @jit
 def gear_oscillator_jac(t, y, p, jac):
     jac[0, 0] = 0.0
     jac[0, 1] = 1.0
-    jac[1, 0] = -_dead_zone_slope(y[0], p[4])
+    jac[1, 0] = -piecewise_linear_derivative(y[0], p[4])
     jac[1, 1] = -2.0 * p[0]
 
 
@@ -207,7 +194,7 @@ def gear_oscillator_events(t, y, p, g):
 
 @jit
 def gear_oscillator_observables(t, y, p, out):
-    out[0] = _dead_zone(y[0], p[4])
+    out[0] = piecewise_linear(y[0], p[4])
 
 
 def gear_oscillator(zeta: float, f_m: float, f_a: float, omega: float, b: float) -> VectorField:
