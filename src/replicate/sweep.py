@@ -46,7 +46,6 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from replicate._numba import jit
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
 from replicate.config import load_case
 from replicate.integrate import (
@@ -58,7 +57,9 @@ from replicate.integrate import (
 from replicate.io import write_parquet
 from replicate.lyapunov import lyapunov_spectrum
 from replicate.model import (
+    CONTACT_LOSS_SIGNS,
     I_OMEGA,
+    OBS_D,
     axial_exponents,
     pack_parameters,
     N_EVENTS_A,
@@ -66,10 +67,10 @@ from replicate.model import (
     gear_model,
     mesh_period,
     relative_displacement,
-    relative_displacement_kernel,
     rest_state,
     with_omega,
 )
+from replicate.model import observables as model_observables
 from replicate.tables import recovered_setup
 
 log = logging.getLogger("replicate")
@@ -316,16 +317,6 @@ def check_complete(frame: pd.DataFrame, points: int, modes: Sequence[str]) -> No
 # one point
 
 
-@jit
-def _relative_displacement_observable(t, y, p, out):
-    """Observable for the integrator: the relative mesh displacement D (its max and min)."""
-    out[0] = relative_displacement_kernel(t, y, p)
-
-
-#: Contact loss ``|D| < b`` in terms of the kink events ``g = (D - b, D + b)``: g0 < 0 and g1 > 0.
-_INSIDE_SIGNS = (-1.0, 1.0)
-
-
 def sweep_field(case, system: str, omega: float, fit_results=None) -> VectorField:
     """The gear model of ``system`` at ``omega``, instrumented for the sweep.
 
@@ -338,7 +329,7 @@ def sweep_field(case, system: str, omega: float, fit_results=None) -> VectorFiel
         base,
         events=events_a,
         n_events=N_EVENTS_A,
-        observables=_relative_displacement_observable,
+        observables=model_observables,
         n_observables=1,
         period=mesh_period(omega),
     )
@@ -394,7 +385,7 @@ def simulate_point(
         period=period,
         extremum_component=4,
         max_extrema=MAX_MAXIMA_PER_PERIOD * n_record,
-        inside_signs=_INSIDE_SIGNS,
+        inside_signs=CONTACT_LOSS_SIGNS,
         options=options,
     )
     if not traj.ok:
@@ -402,7 +393,7 @@ def simulate_point(
     poincare = traj.poincare
     d_samples = relative_displacement(traj.sample_times, poincare, field.params)
     max_abs_d = float(
-        max(np.max(np.abs(d_samples)), abs(traj.observable_max[0]), abs(traj.observable_min[0]))
+        max(np.max(np.abs(d_samples)), abs(traj.observable_max[OBS_D]), abs(traj.observable_min[OBS_D]))
     )
     x5 = poincare[:, 4]
     # The period is read from D alone: D obeys a closed 1-DOF equation (docs/model.md), and the
