@@ -79,3 +79,42 @@ def setup_logging(log_path: str | Path | None) -> logging.Logger:
         h.setFormatter(fmt)
         logger.addHandler(h)
     return logger
+
+
+#: A parquet file begins and ends with these bytes; the footer (its schema and row groups)
+#: sits just before the trailing magic, its length in the 4 bytes before that.
+PARQUET_MAGIC = b"PAR1"
+
+
+def corrupt_parquet_files(root: str | Path) -> list[Path]:
+    """The ``.parquet`` files under ``root`` that are not whole parquet files (e.g. truncated).
+
+    A file is whole if it starts and ends with ``PAR1`` and pyarrow can read its footer.
+    Hidden files (``.name.*``, :func:`atomic_path`'s temporaries, possibly still being written)
+    are skipped. Writes are atomic, so a broken file here was damaged after it was written
+    (disk full, an aborted copy): the workflow deletes it so that Snakemake rebuilds it instead
+    of a consumer reading it.
+    """
+    import pyarrow.parquet as pq
+
+    corrupt = []
+    root = Path(root)
+    if not root.is_dir():
+        return corrupt
+    for path in sorted(root.rglob("*.parquet")):
+        if path.name.startswith(".") or not path.is_file():
+            continue
+        size = path.stat().st_size
+        with path.open("rb") as handle:
+            head = handle.read(4)
+            handle.seek(max(size - 4, 0))
+            tail = handle.read(4)
+        whole = size >= 12 and head == PARQUET_MAGIC and tail == PARQUET_MAGIC
+        if whole:
+            try:
+                pq.read_metadata(path)
+            except Exception:  # any failure to parse the footer means the file is unusable
+                whole = False
+        if not whole:
+            corrupt.append(path)
+    return corrupt

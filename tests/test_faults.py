@@ -1,0 +1,261 @@
+"""Faults, in a temporary copy of the workflow at a tiny resolution (issue 6, "Faults").
+
+* interruption: ``snakemake -c2`` SIGKILLed (the whole process group) in the middle of the
+  independent sweep; the rerun completes, does not redo the chunks that had finished, and writes
+  the same bytes as an uninterrupted run;
+* caching: after a complete run nothing is to be done; a change to a figure's code reruns only
+  that figure; a change to a model parameter reruns the sweep (and, today, the fit: see the
+  strict xfail below);
+* a truncated parquet (a chunk, which the gather would otherwise read and crash on; the gathered
+  table with its old mtime, which Snakemake's own checks do not see) is detected when the
+  workflow is parsed (common.smk, replicate.io.corrupt_parquet_files), deleted and rebuilt, and
+  the outputs are the same bytes as a clean run. A damaged intermediate whose consumers are up
+  to date is only deleted: nothing needs it, and it is rebuilt when something does.
+
+Determinism across ``-c1``/``-c2`` and chunk counts, and failed (diverging) points flagged in the
+table with the figures still built, are tested in tests/test_sweep_workflow.py; bad input in
+tests/test_config.py.
+"""
+
+from __future__ import annotations
+
+import base64
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conftest import REPO, WORKFLOW_PARTS, run_snakemake
+
+pytestmark = pytest.mark.workflow
+
+CHUNKS = 6
+#: 2 points per chunk, each chunk ~1 s of work after start-up, so a kill lands between chunks.
+TINY = {
+    "points": 2 * CHUNKS,
+    "chunks": CHUNKS,
+    "modes": ["independent"],
+    "transient_periods": 5,
+    "transient_min_time": 200.0,
+    "continuation_transient_periods": 5,
+    "record_periods": 16,
+    "record_min_periods": 16,
+    "record_time": 1.0,
+    "lyapunov_periods": 4,
+    "lyapunov_min_time": 40.0,
+    "lyapunov_periodic_time": 20.0,
+    "lyapunov_blocks": 3,
+    "lyapunov_periodic_blocks": 3,
+    "rtol": 1e-7,
+    "atol": 1e-9,
+}
+SWEEP = "results/paper/sweep/sweep_A.parquet"
+FIGURE = "results/paper/figures/bifurcation_A.png"
+FIT = "results/paper/fit/fit_setup.json"
+TARGETS = (SWEEP, FIGURE, FIT)
+CHUNK_DIR = "results/paper/sweep/A/independent"
+CHUNK_FILES = [f"{CHUNK_DIR}/chunk_{k}.parquet" for k in range(CHUNKS)]
+#: Compared byte for byte with the clean run.
+COMPARED = (SWEEP, FIGURE, "results/paper/figures/bifurcation_A.pdf", *CHUNK_FILES)
+
+
+def make_copy(dest: Path) -> Path:
+    dest.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", ".snakemake", "*.pyc")
+    for part in WORKFLOW_PARTS:
+        src = REPO / part
+        if src.is_dir():
+            shutil.copytree(src, dest / part, ignore=ignore)
+        else:
+            shutil.copy2(src, dest / part)
+    path = dest / "workflow" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    config["profile"] = "ci"
+    config["profiles"]["ci"]["sweep"] = dict(TINY)
+    config["profiles"]["ci"]["robustness"] = {"enabled": False}
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    return dest
+
+
+def build(workdir: Path, *extra: str) -> subprocess.CompletedProcess:
+    result = run_snakemake(workdir, *TARGETS, extra=("--cores", "2", *extra))
+    assert result.returncode == 0, result.stdout
+    return result
+
+
+def planned_jobs(workdir: Path) -> dict[str, int]:
+    """The job-stats table of a dry run: rule -> count ({} if nothing is to be done)."""
+    cmd = [sys.executable, "-m", "snakemake", *TARGETS, "--cores", "1", "--dry-run"]
+    result = subprocess.run(
+        cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+    assert result.returncode == 0, result.stdout
+    if "Nothing to be done" in result.stdout:
+        return {}
+    table = result.stdout.split("Job stats:", 1)[1].split("total", 1)[0]
+    return {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
+
+
+def mtimes(workdir: Path, names) -> dict[str, int]:
+    return {name: (workdir / name).stat().st_mtime_ns for name in names}
+
+
+def marked_incomplete(workdir: Path, name: str) -> bool:
+    """Whether Snakemake still marks ``name`` as being written (its .snakemake/incomplete)."""
+    marker = base64.b64encode(name.encode()).decode()
+    return (workdir / ".snakemake" / "incomplete" / marker).exists()
+
+
+@pytest.fixture(scope="module")
+def clean_run(tmp_path_factory) -> Path:
+    workdir = make_copy(tmp_path_factory.mktemp("clean") / "wf")
+    build(workdir)
+    return workdir
+
+
+def assert_same_bytes(workdir: Path, reference: Path) -> None:
+    for name in COMPARED:
+        assert (workdir / name).read_bytes() == (reference / name).read_bytes(), name
+
+
+def test_sigkill_mid_sweep_then_rerun_finishes_only_the_rest(clean_run, tmp_path):
+    workdir = make_copy(tmp_path / "wf")
+    cmd = [sys.executable, "-m", "snakemake", *TARGETS, "--cores", "2"]
+    process = subprocess.Popen(
+        cmd,
+        cwd=workdir,
+        env=dict(os.environ, MPLBACKEND="Agg"),
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    finished: list[str] = []
+    try:
+        deadline = time.monotonic() + 300
+        while not finished and process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+            finished = [
+                name
+                for name in CHUNK_FILES
+                if (workdir / name).exists() and not marked_incomplete(workdir, name)
+            ]
+    finally:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+    assert finished, "no chunk finished before the run ended or the deadline"
+    assert not (workdir / SWEEP).exists(), "killed too late: the gather had already run"
+    assert len(finished) < CHUNKS
+    before = mtimes(workdir, finished)
+
+    # A SIGKILLed Snakemake leaves its lock behind: `--unlock` first, then the same command with
+    # --rerun-incomplete (as the cluster profile sets it). Without it the rerun also passed in
+    # trials (atomic writes leave no output of a killed job), but a kill between a job's rename
+    # and Snakemake's bookkeeping would leave an output marked incomplete, which stops a rerun.
+    unlock = run_snakemake(workdir, *TARGETS, extra=("--unlock",))
+    assert unlock.returncode == 0, unlock.stdout
+    rerun = build(workdir, "--rerun-incomplete")
+    assert mtimes(workdir, finished) == before, "a chunk that had finished was rerun"
+    assert_same_bytes(workdir, clean_run)
+    assert planned_jobs(workdir) == {}, rerun.stdout
+
+
+def test_complete_run_has_nothing_to_do_and_figure_code_reruns_only_the_figure(clean_run, tmp_path):
+    workdir = tmp_path / "wf"
+    shutil.copytree(clean_run, workdir, symlinks=True)
+    assert planned_jobs(workdir) == {}
+    # No figure style is a setting (the style lives in src/replicate/figures/_sweep_style.py,
+    # which Snakemake does not track); the figure's script is tracked (rerun trigger `code`).
+    script = workdir / "workflow" / "scripts" / "figure_bifurcation.py"
+    script.write_text(script.read_text() + "# a style change\n")
+    assert planned_jobs(workdir) == {"figure_bifurcation": 1}
+
+
+def _change_e_a(workdir: Path) -> None:
+    path = workdir / "data" / "cases" / "paper.yaml"
+    case = yaml.safe_load(path.read_text())
+    case["unstated"]["e_a"]["value"] = 1.25 * case["unstated"]["e_a"]["value"]
+    path.write_text(yaml.safe_dump(case, sort_keys=False))
+
+
+def test_model_parameter_change_reruns_the_sweep(clean_run, tmp_path):
+    workdir = tmp_path / "wf"
+    shutil.copytree(clean_run, workdir, symlinks=True)
+    _change_e_a(workdir)
+    jobs = planned_jobs(workdir)
+    assert jobs.get("sweep_independent_chunk") == CHUNKS, jobs
+    assert jobs.get("sweep_gather") == 1 and jobs.get("figure_bifurcation") == 1, jobs
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="rule fit_setup takes the whole case file as input, so any edit of it reruns the fit "
+    "(and everything downstream of fit_setup.json, e.g. System B's gather)",
+)
+def test_model_parameter_change_does_not_rerun_the_fit(clean_run, tmp_path):
+    workdir = tmp_path / "wf"
+    shutil.copytree(clean_run, workdir, symlinks=True)
+    _change_e_a(workdir)
+    assert "fit_setup" not in planned_jobs(workdir)
+
+
+@pytest.mark.parametrize(
+    "name, keep_mtime, needed",
+    [
+        # a chunk damaged like a real truncation (new mtime): without the guard the gather
+        # reruns, reads it and crashes; with it, the chunk is deleted and, as an intermediate
+        # whose consumer is up to date (built from the whole chunk), rebuilt once requested
+        (CHUNK_FILES[1], False, False),
+        # the gathered table damaged with its old mtime: Snakemake's own checks see nothing
+        (SWEEP, True, True),
+    ],
+    ids=["chunk", "gathered-table-old-mtime"],
+)
+def test_truncated_parquet_is_detected_and_rebuilt(clean_run, tmp_path, name, keep_mtime, needed):
+    workdir = tmp_path / "wf"
+    shutil.copytree(clean_run, workdir, symlinks=True)
+    damaged = workdir / name
+    stat = damaged.stat()
+    data = damaged.read_bytes()
+    damaged.write_bytes(data[: len(data) // 2])
+    if keep_mtime:
+        os.utime(damaged, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    result = build(workdir)
+    assert f"{name}: not a whole parquet file" in result.stdout, result.stdout
+    assert damaged.exists() == needed
+    if not needed:
+        rebuilt = run_snakemake(workdir, name, extra=("--cores", "2"))
+        assert rebuilt.returncode == 0, rebuilt.stdout
+    assert damaged.stat().st_mtime_ns > stat.st_mtime_ns
+    others = [chunk for chunk in CHUNK_FILES if chunk != name]
+    assert mtimes(workdir, others) == mtimes(clean_run, others), "an intact chunk was rebuilt"
+    assert_same_bytes(workdir, clean_run)
+
+
+def test_corrupt_parquet_files_flags_exactly_the_broken_ones(tmp_path):
+    import pandas as pd
+
+    from replicate.io import corrupt_parquet_files, write_parquet
+
+    whole = tmp_path / "a" / "whole.parquet"
+    write_parquet(whole, pd.DataFrame({"omega": [0.5, 1.0, 1.5]}))
+    data = whole.read_bytes()
+    truncated = tmp_path / "a" / "b" / "truncated.parquet"
+    truncated.parent.mkdir()
+    truncated.write_bytes(data[: len(data) // 2])
+    # magic at both ends, but the footer cut out of the middle
+    gutted = tmp_path / "gutted.parquet"
+    gutted.write_bytes(data[:4] + data[-8:])
+    empty = tmp_path / "empty.parquet"
+    empty.write_bytes(b"")
+    # a temporary of atomic_path, possibly still being written: not ours to judge
+    (tmp_path / ".whole.parquet.x1y2.parquet").write_bytes(data[:10])
+    assert corrupt_parquet_files(tmp_path) == sorted([truncated, gutted, empty])
+    assert corrupt_parquet_files(tmp_path / "missing") == []
