@@ -4,8 +4,8 @@
   independent sweep; the rerun completes, does not redo the chunks that had finished, and writes
   the same bytes as an uninterrupted run;
 * caching: after a complete run nothing is to be done; a change to a figure's code reruns only
-  that figure; a change to a model parameter reruns the sweep (and, today, the fit: see the
-  strict xfail below);
+  that figure; a change to a model parameter reruns the sweep but not the fit (the
+  fit rules read only the case's fit settings, as params);
 * a truncated parquet (a chunk, which the gather would otherwise read and crash on; the gathered
   table with its old mtime, which Snakemake's own checks do not see) is detected when the
   workflow is parsed (common.smk, replicate.io.corrupt_parquet_files), deleted and rebuilt, and
@@ -194,11 +194,6 @@ def test_model_parameter_change_reruns_the_sweep(clean_run, tmp_path):
     assert jobs.get("sweep_gather") == 1 and jobs.get("figure_bifurcation") == 1, jobs
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="rule fit_setup takes the whole case file as input, so any edit of it reruns the fit "
-    "(and everything downstream of fit_setup.json, e.g. System B's gather)",
-)
 def test_model_parameter_change_does_not_rerun_the_fit(clean_run, tmp_path):
     workdir = tmp_path / "wf"
     shutil.copytree(clean_run, workdir, symlinks=True)

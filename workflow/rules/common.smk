@@ -124,6 +124,14 @@ def get_case(wildcards):
     return CASES[wildcards.case]
 
 
+def get_fit_settings(wildcards):
+    """What the fit rules read from a case: its `fit:` search space and the published b. Passed
+    as params (not the case file as input) so that editing a model parameter reruns no fit.
+    """
+    case = get_case(wildcards)
+    return {"fit": case.as_dict()["fit"], "b": case.published["b"].value}
+
+
 def _fit_case(case):
     """Whose fit results a case uses: a robustness variant shares its base case's fit (the
     variant changes no fit setting)."""

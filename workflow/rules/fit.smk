@@ -3,7 +3,6 @@
 
 rule fit_setup:
     input:
-        case=get_case_file,
         parameters="data/published/parameters.yaml",
         table1="data/published/table1_coefficients.csv",
     output:
@@ -14,6 +13,9 @@ rule fit_setup:
         ),
     log:
         "logs/{case}/fit_setup.log",
+    params:
+        case_file=get_case_file,
+        fit=get_fit_settings,
     script:
         "../scripts/fit_setup.py"
 

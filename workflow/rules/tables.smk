@@ -3,7 +3,6 @@
 
 rule table1:
     input:
-        case=get_case_file,
         parameters="data/published/parameters.yaml",
         table1="data/published/table1_coefficients.csv",
         adopted="data/published/adopted_polynomial.csv",
@@ -23,6 +22,8 @@ rule table1:
         quality_md="results/{case}/tables/table1_fit_quality.md",
     log:
         "logs/{case}/table1.log",
+    params:
+        fit=get_fit_settings,
     script:
         "../scripts/table1.py"
 

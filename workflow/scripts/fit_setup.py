@@ -5,7 +5,7 @@ from replicate.fit import FitSetup, search_case_fit_setup
 from replicate.io import setup_logging, write_json
 
 log = setup_logging(snakemake.log[0])
-case = load_case(snakemake.input.case, root=".")
+case = load_case(snakemake.params.case_file, root=".")
 record = search_case_fit_setup(case, root=".")
 write_json(snakemake.output.setup, record)
 best = record["best"]

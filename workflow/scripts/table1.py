@@ -1,13 +1,11 @@
 """Fit all orders with the recovered set-up; write Table 1 and the fit quality per order."""
 
-from replicate.config import load_case
 from replicate.io import setup_logging
 from replicate.tables import recovered_setup, write_fit_quality, write_table1
 
 log = setup_logging(snakemake.log[0])
-case = load_case(snakemake.input.case, root=".")
 setup = recovered_setup(snakemake.input.setup)
-b = case.published["b"].value
+b = snakemake.params.fit["b"]
 out = snakemake.output
 table = write_table1(setup, b, out.csv, out.md, root=".")
 quality = write_fit_quality(setup, b, out.quality_csv, out.quality_md, root=".")
