@@ -104,3 +104,21 @@ def _write_yaml(path: Path, data) -> Path:
 def write_yaml():
     """``write_yaml(path, data) -> path``: dump ``data`` as YAML (parents created)."""
     return _write_yaml
+
+
+#: A sweep resolution small enough for workflow tests (seconds per run); tests override the
+#: point count, chunking and modes they need.
+TINY_SWEEP_RESOLUTION = {
+    "transient_periods": 5,
+    "continuation_transient_periods": 5,
+    "record_periods": 16,
+    "record_min_periods": 16,
+    "record_time": 1.0,
+    "lyapunov_periods": 4,
+    "lyapunov_min_time": 40.0,
+    "lyapunov_periodic_time": 20.0,
+    "lyapunov_blocks": 3,
+    "lyapunov_periodic_blocks": 3,
+    "rtol": 1e-7,
+    "atol": 1e-9,
+}

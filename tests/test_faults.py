@@ -32,29 +32,18 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import REPO, WORKFLOW_PARTS, run_snakemake
+from conftest import REPO, TINY_SWEEP_RESOLUTION, WORKFLOW_PARTS, run_snakemake
 
 pytestmark = pytest.mark.workflow
 
 CHUNKS = 6
 #: 2 points per chunk, each chunk ~1 s of work after start-up, so a kill lands between chunks.
 TINY = {
+    **TINY_SWEEP_RESOLUTION,
     "points": 2 * CHUNKS,
     "chunks": CHUNKS,
     "modes": ["independent"],
-    "transient_periods": 5,
     "transient_min_time": 200.0,
-    "continuation_transient_periods": 5,
-    "record_periods": 16,
-    "record_min_periods": 16,
-    "record_time": 1.0,
-    "lyapunov_periods": 4,
-    "lyapunov_min_time": 40.0,
-    "lyapunov_periodic_time": 20.0,
-    "lyapunov_blocks": 3,
-    "lyapunov_periodic_blocks": 3,
-    "rtol": 1e-7,
-    "atol": 1e-9,
 }
 SWEEP = "results/paper/sweep/sweep_A.parquet"
 FIGURE = "results/paper/figures/bifurcation_A.png"

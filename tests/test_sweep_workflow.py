@@ -14,29 +14,18 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import run_snakemake
+from conftest import TINY_SWEEP_RESOLUTION, run_snakemake
 from replicate.integrate import STATUS_STATE_BOUND
 from replicate.sweep import read_sweep
 
 pytestmark = pytest.mark.workflow
 
 TINY = {
+    **TINY_SWEEP_RESOLUTION,
     "points": 6,
     "chunks": 2,
     "modes": ["independent", "continuation"],
-    "transient_periods": 5,
     "transient_min_time": 60.0,
-    "continuation_transient_periods": 5,
-    "record_periods": 16,
-    "record_min_periods": 16,
-    "record_time": 1.0,
-    "lyapunov_periods": 4,
-    "lyapunov_min_time": 40.0,
-    "lyapunov_periodic_time": 20.0,
-    "lyapunov_blocks": 3,
-    "lyapunov_periodic_blocks": 3,
-    "rtol": 1e-7,
-    "atol": 1e-9,
 }
 OUTPUTS = [
     "results/paper/sweep/sweep_A.parquet",
