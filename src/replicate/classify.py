@@ -45,10 +45,12 @@ References: Parker & Chua, *Practical Numerical Algorithms for Chaotic Systems* 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
+
+from replicate.config import known_settings
 
 #: The motion classes, in the order figures and tables list them.
 MOTION_CLASSES = ("periodic", "quasi-periodic", "chaotic", "unresolved", "failed")
@@ -75,14 +77,7 @@ class ClassificationThresholds:
     @classmethod
     def from_mapping(cls, settings: Mapping | None) -> "ClassificationThresholds":
         """Build from a settings mapping (e.g. the case file's ``sweep.classification``)."""
-        settings = dict(settings or {})
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(settings) - known)
-        if unknown:
-            raise ValueError(
-                f"`classification` has unknown key(s) {unknown}; allowed keys are {sorted(known)}"
-            )
-        return cls(**settings)
+        return cls(**known_settings(cls, settings, "`classification`"))
 
 
 def _as_samples(poincare) -> np.ndarray:

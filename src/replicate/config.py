@@ -13,6 +13,7 @@ unstated ones the case chose), and the case's backlash and fit settings.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import difflib
 import json
 import math
@@ -279,6 +280,19 @@ def fill_defaults(data: Any, schema: Mapping, root: Mapping | None = None) -> An
         if key in out:
             out[key] = fill_defaults(out[key], sub, root)
     return out
+
+
+def known_settings(cls, settings: Mapping | None, label: str) -> dict:
+    """``settings`` as a plain dict, after checking that every key is a field of dataclass ``cls``.
+
+    ``label`` names the settings in the error, e.g. "`classification`".
+    """
+    settings = dict(settings or {})
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(settings) - known)
+    if unknown:
+        raise ValueError(f"{label} has unknown key(s) {unknown}; allowed keys are {sorted(known)}")
+    return settings
 
 
 def _freeze(value: Any) -> Any:

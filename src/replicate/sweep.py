@@ -47,7 +47,7 @@ import numpy as np
 import pandas as pd
 
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
-from replicate.config import load_case
+from replicate.config import known_settings, load_case
 from replicate.integrate import (
     STATUS_NONFINITE,
     IntegratorOptions,
@@ -169,13 +169,7 @@ class SweepResolution:
 
     @classmethod
     def from_mapping(cls, settings: Mapping | None) -> "SweepResolution":
-        settings = dict(settings or {})
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(settings) - known)
-        if unknown:
-            raise ValueError(
-                f"sweep resolution has unknown key(s) {unknown}; allowed keys are {sorted(known)}"
-            )
+        settings = known_settings(cls, settings, "sweep resolution")
         if "modes" in settings:
             settings["modes"] = tuple(settings["modes"])
         return cls(**settings)

@@ -26,23 +26,11 @@ from replicate.backlash import (  # noqa: E402
 )
 from replicate.io import save_figure  # noqa: E402
 from replicate.tables import recovered_setup  # noqa: E402
+from replicate.figures._sweep_style import COLUMN_WIDTH  # noqa: E402
+from replicate.figures._sweep_style import STYLE as JOURNAL_STYLE  # noqa: E402
 
-STYLE = {
-    "font.size": 7.5,
-    "axes.labelsize": 7.5,
-    "axes.titlesize": 7.5,
-    "legend.fontsize": 7,
-    "xtick.labelsize": 7,
-    "ytick.labelsize": 7,
-    "lines.linewidth": 1.0,
-    "axes.linewidth": 0.6,
-    "xtick.major.width": 0.6,
-    "ytick.major.width": 0.6,
-    "legend.frameon": False,
-    "savefig.dpi": 300,
-    "figure.dpi": 150,
-    "pdf.fonttype": 42,
-}
+# the shared journal-column style, with a slightly larger legend and thicker lines for the four fits
+STYLE = {**JOURNAL_STYLE, "legend.fontsize": 7, "lines.linewidth": 1.0}
 ORDER_COLOURS = {3: "#1b9e77", 5: "#d95f02", 7: "#7570b3", 9: "#e7298a"}
 # orders 7 and 9 nearly coincide; a dashed 9 lets the 7 show through
 ORDER_STYLES = {9: (0, (3.0, 1.6))}
@@ -65,7 +53,7 @@ def plot_backlash_functions(
     [-``half_width``, ``half_width``]; ``system_b``: the case's System B coefficients for its half
     backlash ``b_case``."""
     with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(3, 1, figsize=(3.5, 6.6), layout="constrained")
+        fig, axes = plt.subplots(3, 1, figsize=(COLUMN_WIDTH, 6.6), layout="constrained")
         ax_fit, ax_dev, ax_b = axes
         x_max = RANGE_FACTOR * half_width * b_fit
         x = np.linspace(-x_max, x_max, 3001)
