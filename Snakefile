@@ -17,6 +17,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/sweep.smk"
+include: "workflow/rules/continuation.smk"
 include: "workflow/rules/figures_sweep.smk"
 include: "workflow/rules/claims.smk"
 include: "workflow/rules/diagnostics.smk"
@@ -41,6 +42,7 @@ localrules:
     sweep_gather,
     figure_bifurcation,
     figure_lle,
+    figure_continuation,
     figure_comparison,
     comparison_summary,
     claims_report,

@@ -25,6 +25,8 @@ profiles:
       rtol: 1.0e-6
       atol: 1.0e-8
       state_bound: 1.0e+6
+    # bifurcation analysis (src/replicate/orbits/analysis.py, OrbitStudySettings): defaults
+    continuation: {}
     # robustness study of the claims (case key `robustness:`): its variants at a reduced resolution;
     # a coarse grid needs a longer continuation transient (neighbouring attractors lie further apart)
     robustness:
@@ -51,6 +53,8 @@ profiles:
       rtol: 1.0e-6
       atol: 1.0e-8
       state_bound: 1.0e+6
+    # periods up to 4 and a coarser branch step keep the CI run short
+    continuation: {max_period: 4, max_branches: 12, max_omega_step: 0.02}
     robustness:
       subset: first
       sweep: {points: 50, chunks: 1, continuation_transient_periods: 200}

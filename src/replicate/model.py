@@ -281,6 +281,78 @@ def _relative_displacement_series(t, y, p, out):
 
 
 # --------------------------------------------------------------------------------------------
+# the reduced mesh equation (docs/model.md, section "A closed equation for D")
+#
+# D'' = X6' - c X2' + c X4' - E'' = F(tau) - P + e_a Omega^2 cos(Omega tau), with
+# P = 2 xi33 D' + s(tau) f(D): the mesh coordinate obeys a closed, periodically forced 1-DOF
+# equation in which neither the helix angle nor the mass ratios nor e_0 appear. State
+# ``z = (D, D')``; the kernels read the same parameter vector ``p`` as the 6-state field.
+
+N_MESH_STATE = 2
+MESH_STATE_NAMES = ("D", "D'")
+
+
+@jit
+def _mesh_field(t, z, p, f, dzdt):
+    """Fill ``dzdt`` of the mesh equation given the backlash force ``f = f(D)``."""
+    omega = p[I_OMEGA]
+    wt = omega * t
+    cos_wt = math.cos(wt)
+    force = p[I_FM] + p[I_EA] * omega * omega * cos_wt
+    if p[I_FA] != 0.0:
+        force += p[I_FA] * math.cos(p[I_OMEGA_A_RATIO] * wt)
+    dzdt[0] = z[1]
+    dzdt[1] = force - 2.0 * p[I_XI33] * z[1] - _stiffness(p, cos_wt, math.sin(wt)) * f
+
+
+@jit
+def _mesh_jacobian(t, p, slope, jac):
+    wt = p[I_OMEGA] * t
+    jac[0, 0] = 0.0
+    jac[0, 1] = 1.0
+    jac[1, 0] = -_stiffness(p, math.cos(wt), math.sin(wt)) * slope
+    jac[1, 1] = -2.0 * p[I_XI33]
+
+
+@jit
+def mesh_rhs_a(t, z, p, dzdt):
+    """Mesh equation of System A (piecewise-linear backlash)."""
+    _mesh_field(t, z, p, piecewise_linear(z[0], p[I_B]), dzdt)
+
+
+@jit
+def mesh_jac_a(t, z, p, jac):
+    """Jacobian of System A's mesh equation (dead-zone slope 0 on ``|D| = b``)."""
+    _mesh_jacobian(t, p, piecewise_linear_derivative(z[0], p[I_B]), jac)
+
+
+@jit
+def mesh_rhs_b(t, z, p, dzdt):
+    """Mesh equation of System B (odd polynomial)."""
+    _mesh_field(t, z, p, _polynomial_force(z[0], p), dzdt)
+
+
+@jit
+def mesh_jac_b(t, z, p, jac):
+    """Jacobian of System B's mesh equation."""
+    _mesh_jacobian(t, p, _polynomial_slope(z[0], p), jac)
+
+
+@jit
+def mesh_events(t, z, p, g):
+    """The contact boundaries ``D = b`` and ``D = -b``: System A's kinks; for System B (smooth)
+    they only mark where contact is lost, so crossings can be counted (grazing detection)."""
+    g[0] = z[0] - p[I_B]
+    g[1] = z[0] + p[I_B]
+
+
+@jit
+def mesh_observables(t, z, p, out):
+    """``out[OBS_D] = D``, as for the 6-state field."""
+    out[OBS_D] = z[0]
+
+
+# --------------------------------------------------------------------------------------------
 # parameter vector
 
 
@@ -402,6 +474,86 @@ def gear_model(
     )
 
 
+def mesh_model(
+    case,
+    system: str,
+    omega: float,
+    *,
+    coefficients: np.ndarray | None = None,
+    fit_results=None,
+    root: str | Path | None = None,
+) -> VectorField:
+    """The reduced mesh equation ``z = (D, D')`` of ``case`` for ``system`` at ``omega``.
+
+    Same arguments as :func:`gear_model` and the same parameter vector. Both systems carry the
+    two event functions ``D -/+ b`` (System A's kinks; for System B crossing markers only).
+    """
+    full = gear_model(case, system, omega, coefficients=coefficients, fit_results=fit_results,
+                      root=root)
+    return mesh_field_from(full)
+
+
+def mesh_field_from(full: VectorField) -> VectorField:
+    """The mesh equation with the parameter vector (and so the system) of a 6-state field."""
+    system = "A" if int(full.params[I_N_POLY]) == 0 else "B"
+    rhs, jac = (mesh_rhs_a, mesh_jac_a) if system == "A" else (mesh_rhs_b, mesh_jac_b)
+    return VectorField(
+        rhs=rhs,
+        jac=jac,
+        events=mesh_events,
+        n_events=N_EVENTS_A,
+        observables=mesh_observables,
+        n_observables=N_OBSERVABLES,
+        n_state=N_MESH_STATE,
+        params=full.params,
+        period=full.period,
+        name=f"{full.name}:mesh",
+        state_names=MESH_STATE_NAMES,
+    )
+
+
+def mesh_state(t: float, y, p: np.ndarray) -> np.ndarray:
+    """``(D, D')`` of the 6-state ``y`` at time ``t``."""
+    y = np.asarray(y, dtype=np.float64)
+    cot = p[I_COT_BETA]
+    omega = p[I_OMEGA]
+    e_rate = -p[I_EA] * omega * math.sin(omega * t)
+    d = float(relative_displacement_kernel(float(t), y, p))
+    return np.array([d, y[5] - cot * y[1] + cot * y[3] - e_rate])
+
+
+def full_state(t: float, z, axial, p: np.ndarray) -> np.ndarray:
+    """The 6-state with mesh state ``z = (D, D')`` and axial state ``axial = (X1..X4)`` at ``t``."""
+    x1, x2, x3, x4 = (float(v) for v in axial)
+    cot = p[I_COT_BETA]
+    omega = p[I_OMEGA]
+    e = p[I_E0] + p[I_EA] * math.cos(omega * t)
+    e_rate = -p[I_EA] * omega * math.sin(omega * t)
+    return np.array([x1, x2, x3, x4, z[0] + cot * x1 - cot * x3 + e,
+                     z[1] + cot * x2 - cot * x4 + e_rate])
+
+
+def axial_matrix(p: np.ndarray) -> np.ndarray:
+    """The constant 4x4 matrix ``A`` of the homogeneous axial system ``a' = A a`` (a = X1..X4):
+    the mesh force drives it but does not depend on it, so it carries the four axial Floquet
+    multipliers ``eig(expm(A n T))`` of every periodic orbit."""
+    a = np.zeros((4, 4))
+    a[0, 1] = a[2, 3] = 1.0
+    a[1, 0], a[1, 1] = -p[I_K11], -2.0 * p[I_XI11]
+    a[3, 2], a[3, 3] = -p[I_K22], -2.0 * p[I_XI22]
+    return a
+
+
+def axial_eigenvalues(p: np.ndarray) -> np.ndarray:
+    """The four eigenvalues of :func:`axial_matrix` in closed form, ``-xi +/- sqrt(xi^2 - k)``
+    per axial mode (complex when underdamped)."""
+    out = []
+    for xi, stiff in ((p[I_XI11], p[I_K11]), (p[I_XI22], p[I_K22])):
+        root = np.sqrt(complex(xi * xi - stiff))
+        out += [-xi + root, -xi - root]
+    return np.array(out, dtype=np.complex128)
+
+
 # --------------------------------------------------------------------------------------------
 # derived quantities the sweeps need
 
@@ -467,12 +619,7 @@ def axial_exponents(p: np.ndarray) -> np.ndarray:
     ``-xi, -xi`` per axial mode when underdamped (``k_ii > xi_ii**2``), otherwise
     ``-xi +/- sqrt(xi**2 - k_ii)``. Sorted in descending order.
     """
-    out = []
-    for xi, stiff in ((p[I_XI11], p[I_K11]), (p[I_XI22], p[I_K22])):
-        disc = xi * xi - stiff
-        root = math.sqrt(disc) if disc > 0 else 0.0
-        out += [-xi + root, -xi - root]
-    return np.sort(np.array(out, dtype=np.float64))[::-1]
+    return np.sort(axial_eigenvalues(p).real)[::-1].copy()
 
 
 def mesh_period(omega: float) -> float:

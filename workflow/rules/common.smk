@@ -11,6 +11,7 @@ from snakemake.utils import validate
 
 from replicate.config import ConfigError, load_case, load_workflow_config
 from replicate.io import corrupt_parquet_files
+from replicate.orbits.analysis import OrbitStudySettings
 from replicate.sweep import SweepResolution
 from replicate.sweep import axial_level as sweep_axial_level
 from replicate.sweep import check_sweep_settings
@@ -183,6 +184,42 @@ def get_sweep_gather_inputs(wildcards):
     return inputs
 
 
+def get_continuation_inputs(wildcards):
+    """The system's sweep table (seeds and membership), and what its field needs."""
+    return {
+        "sweep": f"results/{wildcards.case}/sweep/sweep_{wildcards.system}.parquet",
+        **get_sweep_inputs(wildcards),
+        **(
+            {"setup": f"results/{_fit_case(wildcards.case)}/fit/fit_setup.json"}
+            if wildcards.system == "B"
+            else {}
+        ),
+    }
+
+
+def get_continuation_settings(wildcards):
+    """The profile's ``continuation`` settings (OrbitStudySettings), all keys filled."""
+    return asdict(
+        OrbitStudySettings.from_mapping(
+            config["profiles"][PROFILE].get("continuation", {})
+        )
+    )
+
+
+def get_continuation_targets(case):
+    return [
+        path
+        for system in ("A", "B")
+        for path in (
+            f"results/{case}/continuation/branches_{system}.parquet",
+            f"results/{case}/tables/bifurcation_points_{system}.csv",
+            f"results/{case}/continuation/validation_{system}.json",
+            f"results/{case}/figures/continuation_{system}.png",
+            f"results/{case}/figures/continuation_{system}.pdf",
+        )
+    ]
+
+
 def get_sweep_resolution_text(wildcards):
     return sweep_resolution_text(PROFILE, get_sweep_resolution(wildcards.case))
 
@@ -316,6 +353,7 @@ def get_case_targets(case):
         f"results/{case}/figures/backlash_functions.png",
         f"results/{case}/figures/backlash_functions.pdf",
         *get_sweep_targets(case),
+        *get_continuation_targets(case),
         *get_claims_targets(case),
         *get_diagnostics_targets(case),
         *get_robustness_targets(case),

@@ -28,7 +28,25 @@ $defs:
     properties:
       description: {type: string}
       sweep: {$ref: "#/$defs/sweep_resolution"}
+      continuation: {$ref: "#/$defs/continuation"}
       robustness: {$ref: "#/$defs/robustness"}
+  continuation:
+    type: object
+    description: >-
+      Bifurcation analysis (src/replicate/orbits/analysis.py, OrbitStudySettings holds the
+      defaults): periodic orbits continued in Omega, seeded from the sweeps
+    additionalProperties: false
+    properties:
+      max_period: {type: integer, minimum: 1, maximum: 64, description: longest period traced, in mesh periods}
+      max_branches: {type: integer, minimum: 1, maximum: 1000, description: branches traced per system}
+      ds: {type: number, exclusiveMinimum: 0, maximum: 1, description: first arclength step}
+      max_omega_step: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: largest Omega step along a branch}
+      max_points: {type: integer, minimum: 10, maximum: 100000, description: points per branch}
+      rtol: {type: number, minimum: 1.0e-14, maximum: 1.0e-6, description: integrator relative tolerance of the shooting}
+      atol: {type: number, minimum: 1.0e-16, maximum: 1.0e-6, description: integrator absolute tolerance of the shooting}
+      tol: {type: number, minimum: 1.0e-13, maximum: 1.0e-4, description: Newton convergence tolerance}
+      membership_rtol: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: a sweep point lies on a branch within this relative distance}
+      seed_transient: {type: integer, minimum: 0, maximum: 100000, description: periods before the first Newton solve at the lowest Omega}
   robustness:
     description: >-
       How the robustness study of the claims (case key `robustness:`) runs in this profile. Its

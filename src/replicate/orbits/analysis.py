@@ -1,0 +1,497 @@
+"""The bifurcation analysis of one case and system of the gear model.
+
+It works on the reduced mesh equation (:func:`replicate.model.mesh_model`, state ``(D, D')``):
+the axial coordinates do not feed back, so the orbits, their mesh multipliers and every
+bifurcation are those of the 2-state equation, and the four axial multipliers are known in
+closed form (:func:`replicate.orbits.floquet.gear_multipliers`). The 6-state orbit, needed only
+for X5 (the paper's plotted coordinate), is the mesh orbit plus the periodic steady state of the
+linear axial system, ``a* = (I - expm(A n T))^-1 a(nT; a = 0)``.
+
+Seeding (so that every periodic attractor the sweeps saw lies on a traced branch): the low-Omega
+period-1 orbit first, then every periodic sweep point (independent, up, down), in order; a point
+whose orbit already lies on a traced branch of the same period is *covered*, any other is
+refined by Newton's method and starts a new branch, continued both ways. Each located period
+doubling on a branch starts the doubled branch (up to ``max_period``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.linalg import expm
+
+from replicate import model
+from replicate.integrate import IntegratorOptions, VectorField, integrate_periods
+from replicate.orbits.bifurcations import (
+    BORDER_COLLISION,
+    FOLD,
+    PERIOD_DOUBLING,
+    BifurcationPoint,
+    detect,
+    switch_at_doubling,
+)
+from replicate.orbits.continuation import Branch, BranchPoint, Continuation, ContinuationSettings
+from replicate.orbits.floquet import complex_pair_modulus, gear_multipliers
+from replicate.orbits.shooting import ShootingSettings, find_periodic_orbit, minimal_period
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class OrbitStudySettings:
+    """Settings of the analysis (``workflow/config.yaml``, ``profiles.<p>.continuation``).
+
+    ``max_period``: longest period traced (in mesh periods); ``max_branches`` per system;
+    ``ds``, ``max_omega_step``, ``max_points``: continuation step control; ``rtol``/``atol``:
+    integrator tolerances of the shooting; ``tol``: Newton convergence; ``membership_rtol``:
+    a sweep point lies on a branch when its Poincare sample is this close (relative) to an
+    iterate of the branch's orbit at its Omega; ``seed_transient``: periods of the low-Omega
+    transient before the first Newton solve.
+    """
+
+    max_period: int = 16
+    max_branches: int = 60
+    ds: float = 0.02
+    max_omega_step: float = 0.005
+    max_points: int = 4000
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    tol: float = 1e-8
+    membership_rtol: float = 1e-6
+    seed_transient: int = 300
+
+    @classmethod
+    def from_mapping(cls, settings) -> "OrbitStudySettings":
+        from replicate.config import known_settings
+
+        return cls(**known_settings(cls, settings, "continuation settings"))
+
+    @property
+    def options(self) -> IntegratorOptions:
+        return IntegratorOptions(rtol=self.rtol, atol=self.atol)
+
+
+@dataclass
+class TracedBranch:
+    branch: Branch
+    origin: str
+    bifurcations: list = field(default_factory=list)
+    records: list = field(default_factory=list)
+
+
+class GearOrbitStudy:
+    """Branches and bifurcation points of one case and system (see the module docstring)."""
+
+    def __init__(self, case, system: str, settings: OrbitStudySettings, *,
+                 omega_range: tuple[float, float], fit_half_width: float | None = None,
+                 coefficients=None):
+        self.case = case
+        self.system = system
+        self.settings = settings
+        self.omega_range = (float(omega_range[0]), float(omega_range[1]))
+        self.half_width = fit_half_width
+        self.full0 = model.gear_model(case, system, self.omega_range[0], coefficients=coefficients)
+        self.mesh0 = model.mesh_field_from(self.full0)
+        self.p0 = self.full0.params
+        self.shooting = ShootingSettings(tol=settings.tol, options=settings.options)
+        self.branches: list[TracedBranch] = []
+        self._orbit_cache: dict[int, dict] = {}
+        self._doublings: list[tuple[int, float]] = []
+
+    # -- fields --------------------------------------------------------------------------------
+    def mesh_field(self, omega: float) -> VectorField:
+        return dataclasses.replace(self.mesh0, params=model.with_omega(self.p0, omega),
+                                   period=model.mesh_period(omega))
+
+    def full_field(self, omega: float) -> VectorField:
+        return dataclasses.replace(self.full0, params=model.with_omega(self.p0, omega),
+                                   period=model.mesh_period(omega))
+
+    def continuation(self, n: int, rejoin_distance: float = 0.0) -> Continuation:
+        s = self.settings
+        lo, hi = self.omega_range
+        cs = ContinuationSettings(omega_min=lo, omega_max=hi, ds=s.ds,
+                                  max_omega_step=s.max_omega_step, max_points=s.max_points,
+                                  tol=s.tol, options=s.options)
+        seen = {"max": 0.0}
+        return Continuation(self.mesh_field, n, cs,
+                            stop=lambda point: self._stop(point, n, rejoin_distance, seen))
+
+    def _stop(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict) -> str | None:
+        if np.max(np.abs(point.state)) > STATE_BOUND:
+            return f"state bound {STATE_BOUND:g} exceeded at Omega = {point.omega:.9g}"
+        # A period-n branch born at a doubling meets a period-n/q orbit again at a doubling
+        # (a branch point of P^n); past it the continuation would follow the shorter orbit or
+        # the same orbit shifted by n/q periods. It ends once its distance to the shorter orbit
+        # falls below the distance its first point had from the doubling.
+        field_ = self.mesh_field(point.omega)
+        scale = 1.0 + np.max(np.abs(point.state))
+        for q in _prime_factors(n):
+            image = integrate_periods(field_, point.state, n_record=n // q,
+                                      options=self.settings.options)
+            if not image.ok:
+                continue
+            distance = np.max(np.abs(image.final_state - point.state)) / scale
+            seen["max"] = max(seen["max"], distance)
+            # near the doubling the distance shrinks like sqrt(|Omega - Omega*|); a step may
+            # pass the vertex without coming closer than a few per cent of the branch's spread
+            if distance < max(rejoin_distance, 1e-6, REJOIN_FRACTION * seen["max"]):
+                return (f"period fell to {n // q} at Omega = {point.omega:.9g} (rejoined the "
+                        f"period-{n // q} branch at a doubling)")
+        return None
+
+    # -- orbit properties ---------------------------------------------------------------------
+    def orbit_properties(self, point: BranchPoint, n: int) -> dict:
+        """D extrema and boundary crossings of the mesh orbit over ``n`` periods (cached)."""
+        key = id(point)
+        if key in self._orbit_cache:
+            return self._orbit_cache[key]
+        field_ = self.mesh_field(point.omega)
+        traj = integrate_periods(field_, point.state, n_record=n, extremum_component=0,
+                                 max_events=64 * n + 64, options=self.settings.options)
+        codes = traj.event_codes
+        out = {
+            "status": traj.status,
+            "d_max": traj.component_max,
+            "d_min": traj.component_min,
+            "d_maxima": traj.maxima_values.tolist(),
+            "crossings": (int(np.sum(np.abs(codes) == 1)), int(np.sum(np.abs(codes) == 2))),
+        }
+        self._orbit_cache[key] = out
+        return out
+
+    def crossings(self, n: int):
+        return lambda point: self.orbit_properties(point, n)["crossings"]
+
+    def axial_periodic_state(self, point: BranchPoint, n: int) -> np.ndarray:
+        """The 6-state of the orbit on the section: mesh state plus the axial steady state."""
+        full = self.full_field(point.omega)
+        duration = n * full.period
+        y0 = model.full_state(0.0, point.state, np.zeros(4), full.params)
+        traj = integrate_periods(full, y0, n_record=n, options=self.settings.options)
+        forced = traj.final_state[:4]
+        phi = expm(model.axial_matrix(full.params) * duration)
+        axial = np.linalg.solve(np.eye(4) - phi, forced)
+        return model.full_state(0.0, point.state, axial, full.params)
+
+    def record(self, tb: TracedBranch, index: int, point: BranchPoint) -> dict:
+        n = tb.branch.n
+        props = self.orbit_properties(point, n)
+        duration = n * model.mesh_period(point.omega)
+        mu = gear_multipliers(self.p0, point.monodromy, duration)
+        y6 = self.axial_periodic_state(point, n)
+        traj = integrate_periods(self.full_field(point.omega), y6, n_record=n,
+                                 extremum_component=4, options=self.settings.options)
+        return {
+            "point": index,
+            "omega": point.omega,
+            "d": float(point.state[0]),
+            "d_rate": float(point.state[1]),
+            "orbit_state": y6.tolist(),
+            "x5_maxima": traj.maxima_values.tolist(),
+            "x5_max": float(traj.component_max),
+            "d_max": float(props["d_max"]),
+            "d_min": float(props["d_min"]),
+            "d_maxima": props["d_maxima"],
+            "crossings_plus": props["crossings"][0],
+            "crossings_minus": props["crossings"][1],
+            "multipliers_abs": np.abs(mu).tolist(),
+            "multipliers_re": mu.real.tolist(),
+            "multipliers_im": mu.imag.tolist(),
+            "mesh_multiplier_max": float(np.max(np.abs(np.linalg.eigvals(point.monodromy)))),
+            "stable": bool(np.max(np.abs(mu)) < 1.0),
+            "left_fit_domain": bool(self.half_width is not None and
+                                    max(abs(props["d_max"]), abs(props["d_min"])) > self.half_width),
+            "liouville_error": float(abs(np.prod(mu).real / math.exp(
+                model.divergence(self.p0) * duration) - 1.0)),
+            "orbit_residual": float(np.max(np.abs(traj.final_state - y6))),
+        }
+
+    # -- tracing ------------------------------------------------------------------------------
+    def trace(self, state, omega: float, n: int, origin: str, *,
+              first: BranchPoint | None = None,
+              rejoin_distance: float = 0.0) -> TracedBranch | None:
+        """The branch through the orbit ``(state, omega)`` of period ``n``, both directions; or,
+        from a ready ``first`` point (a branch born at a doubling), along its tangent only."""
+        cont = self.continuation(n, rejoin_distance)
+        halves = {}
+        if first is not None:
+            halves[1.0] = cont.run(first)
+        for sense in (-1.0, 1.0) if first is None else ():
+            start = cont.start(state, omega, sense)
+            if start is None:
+                return None
+            halves[sense] = cont.run(start)
+            if halves[sense].message.startswith("closed"):
+                break  # an isola: one direction went all the way round
+        down = halves.get(-1.0)
+        up = halves.get(1.0)
+        points = []
+        if down is not None:
+            for point in down.points:  # the joined branch runs in the up half's orientation
+                point.tangent = -point.tangent
+            points = down.points[::-1]
+        if up is not None:
+            points = points + (up.points[1:] if points else up.points)
+        branch = Branch(n, points)
+        done = [h for h in (down, up) if h is not None]
+        bad = [h for h in done if h.status != "ok"]
+        branch.status = bad[0].status if bad else "ok"
+        branch.message = "; ".join(h.message for h in done if h.message)
+        tb = TracedBranch(branch, origin)
+        tb.bifurcations = detect(branch, cont, self.crossings(n))
+        self.branches.append(tb)
+        for bp in tb.bifurcations:
+            bp.branch_index = len(self.branches) - 1
+        log.info("%s %s: branch %d, period %d from %s: %d points, Omega %.4f..%.4f, %d "
+                 "bifurcation points (%s)", self.case.name, self.system, len(self.branches) - 1,
+                 n, origin, len(branch.points), min(p.omega for p in branch.points),
+                 max(p.omega for p in branch.points), len(tb.bifurcations), branch.message)
+        return tb
+
+    def trace_doublings(self, tb: TracedBranch, queue: list):
+        n = tb.branch.n
+        if 2 * n > self.settings.max_period:
+            return
+        for bp in tb.bifurcations:
+            if bp.kind != PERIOD_DOUBLING or self._attached(2 * n, bp.omega):
+                continue
+            self._doublings.append((2 * n, bp.omega))
+            cont2 = self.continuation(2 * n)
+            start = switch_at_doubling(cont2, bp, _monodromy_near(self, bp, n, tb.branch.points[bp.index]))
+            if start is None:
+                log.info("%s %s: no period-%d orbit found at the doubling at %.6f",
+                         self.case.name, self.system, 2 * n, bp.omega)
+                continue
+            image = integrate_periods(self.mesh_field(start.omega), start.state, n_record=n,
+                                      options=self.settings.options)
+            distance = float(np.max(np.abs(image.final_state - start.state)) /
+                             (1.0 + np.max(np.abs(start.state))))
+            queue.append((start.state, start.omega, 2 * n, f"doubling at {bp.omega:.6f}",
+                          start, 0.5 * distance, bp.omega))
+
+    def _attached(self, n: int, omega: float, ends_only: bool = False) -> bool:
+        """A period-``n`` branch already starts or ends (rejoins) at the doubling at ``omega``."""
+        ends = [] if ends_only else list(self._doublings)
+        for tb in self.branches:
+            if tb.branch.n == n:
+                ends += [(n, tb.branch.points[0].omega), (n, tb.branch.points[-1].omega)]
+        return any(m == n and abs(o - omega) < 2.0 * self.settings.max_omega_step
+                   for m, o in ends)
+
+    # -- membership ---------------------------------------------------------------------------
+    def on_branch(self, z, omega: float, n: int):
+        """``(branch index, stable, distance)`` of the traced orbit of period ``n`` through the
+        Poincare point ``z`` at ``omega``, or ``None``. The candidate state is interpolated
+        between the branch points that bracket ``omega`` and corrected at fixed Omega."""
+        best = None
+        field_ = self.mesh_field(omega)
+        scale = 1.0 + np.max(np.abs(z))
+        for bi, tb in enumerate(self.branches):
+            if tb.branch.n != n:
+                continue
+            pts = tb.branch.points
+            for k in range(len(pts) - 1):
+                a, b = pts[k], pts[k + 1]
+                if not (min(a.omega, b.omega) <= omega <= max(a.omega, b.omega)):
+                    continue
+                w = 0.0 if b.omega == a.omega else (omega - a.omega) / (b.omega - a.omega)
+                guess = (1 - w) * a.state + w * b.state
+                iterates = _iterates(field_, guess, n, self.settings.options)
+                if np.min(np.max(np.abs(iterates - z), axis=1)) > 0.05 * scale:
+                    continue
+                orbit = find_periodic_orbit(field_, guess, n, settings=self.shooting)
+                if not orbit.ok:
+                    continue
+                iterates = _iterates(field_, orbit.state, n, self.settings.options)
+                dist = float(np.min(np.max(np.abs(iterates - z), axis=1)) / scale)
+                if best is None or dist < best[2]:
+                    mu = gear_multipliers(self.p0, orbit.monodromy, n * field_.period)
+                    best = (bi, bool(np.max(np.abs(mu)) < 1.0), dist, k)
+        return best
+
+    def run(self, sweep: pd.DataFrame | None) -> None:
+        s = self.settings
+        queue = []
+        lo = self.omega_range[0]
+        field_ = self.mesh_field(lo)
+        z_rest = model.mesh_state(0.0, model.rest_state(self.p0, self.system), self.p0)
+        traj = integrate_periods(field_, z_rest, n_transient=s.seed_transient, n_record=1,
+                                 options=s.options)
+        if traj.ok:
+            queue.append((traj.final_state, lo, 1, "low-Omega period-1 orbit", None, 0.0, None))
+        self._drain(queue)
+        self.membership = []
+        if sweep is None:
+            return
+        rows = sweep[(sweep["status"] == 0) & (sweep["motion_class"] == "periodic")
+                     & (sweep["period"] <= s.max_period)]
+        for row in rows.itertuples(index=False):
+            omega, n = float(row.omega), int(row.period)
+            z = model.mesh_state(0.0, np.asarray(row.final_state), model.with_omega(self.p0, omega))
+            hit = self.on_branch(z, omega, n)
+            if hit is None and len(self.branches) < s.max_branches:
+                orbit = find_periodic_orbit(self.mesh_field(omega), z, n, settings=self.shooting)
+                if orbit.ok:
+                    m = minimal_period(self.mesh_field(omega), orbit, options=s.options)
+                    self._drain([(orbit.state, omega, m,
+                                  f"sweep point {row.mode}/{row.direction} #{row.point_index}",
+                                  None, 0.0, None)])
+                    hit = self.on_branch(z, omega, n)
+            self.membership.append({
+                "mode": row.mode, "direction": row.direction, "point_index": int(row.point_index),
+                "omega": omega, "period": n,
+                "branch": -1 if hit is None else hit[0],
+                "segment": -1 if hit is None else hit[3],
+                "on_stable_branch": bool(hit is not None and hit[1]),
+                "distance": math.nan if hit is None else hit[2],
+            })
+
+    def _drain(self, queue):
+        while queue and len(self.branches) < self.settings.max_branches:
+            state, omega, n, origin, first, rejoin, doubling = queue.pop(0)
+            if doubling is not None and self._attached(n, doubling, ends_only=True):
+                continue
+            z = np.asarray(state)
+            if self.branches and self.on_branch(z, omega, n) is not None:
+                continue
+            tb = self.trace(z, omega, n, origin, first=first, rejoin_distance=rejoin)
+            if tb is not None:
+                self.trace_doublings(tb, queue)
+
+    # -- tables -------------------------------------------------------------------------------
+    def branch_table(self) -> pd.DataFrame:
+        rows = []
+        for bi, tb in enumerate(self.branches):
+            for k, point in enumerate(tb.branch.points):
+                rec = self.record(tb, k, point)
+                rows.append({"case": self.case.name, "system": self.system, "branch": bi,
+                             "period": tb.branch.n, "origin": tb.origin,
+                             "branch_status": tb.branch.status,
+                             "branch_message": tb.branch.message, **rec})
+        return pd.DataFrame(rows)
+
+    def bifurcation_table(self) -> pd.DataFrame:
+        rows = []
+        for tb in self.branches:
+            for bp in tb.bifurcations:
+                rows.append({"case": self.case.name, "system": self.system, "kind": bp.kind,
+                             "omega": bp.omega, "period": bp.n, "branch": bp.branch_index,
+                             "multiplier_re": bp.multiplier.real,
+                             "multiplier_im": bp.multiplier.imag,
+                             "multiplier_abs": abs(bp.multiplier), "flank": bp.flank,
+                             "stable_before": bp.stable_before, "stable_after": bp.stable_after,
+                             "located": bp.located, "bracket": bp.bracket,
+                             "d": float(bp.state[0]), "d_rate": float(bp.state[1])})
+        return pd.DataFrame(rows, columns=BIFURCATION_COLUMNS)
+
+    def complex_pair_max(self) -> float:
+        vals = [complex_pair_modulus(np.linalg.eigvals(p.monodromy))
+                for tb in self.branches for p in tb.branch.points]
+        vals = [v for v in vals if math.isfinite(v)]
+        return max(vals) if vals else math.nan
+
+
+#: A doubled branch ends (has rejoined the shorter orbit at a doubling) when its distance to the
+#: shorter orbit falls below this fraction of the largest distance seen on the branch.
+REJOIN_FRACTION = 0.05
+#: A branch ends when a component of (D, D') exceeds this (far outside any sweep's range).
+STATE_BOUND = 1e3
+
+
+def _prime_factors(n: int) -> list[int]:
+    out, q = [], 2
+    while q * q <= n:
+        if n % q == 0:
+            out.append(q)
+            while n % q == 0:
+                n //= q
+        q += 1
+    if n > 1:
+        out.append(n)
+    return out
+
+
+BIFURCATION_COLUMNS = ["case", "system", "kind", "omega", "period", "branch", "multiplier_re",
+                       "multiplier_im", "multiplier_abs", "flank", "stable_before",
+                       "stable_after", "located", "bracket", "d", "d_rate"]
+
+
+def _iterates(field_: VectorField, u, n: int, options) -> np.ndarray:
+    """``u, P(u), ..., P^(n-1)(u)``."""
+    if n == 1:
+        return np.asarray(u, dtype=np.float64).reshape(1, -1)
+    traj = integrate_periods(field_, u, n_record=n - 1, options=options)
+    return np.vstack([np.asarray(u, dtype=np.float64), traj.poincare[: n - 1]])
+
+
+def _monodromy_near(study: GearOrbitStudy, bp: BifurcationPoint, n: int, fallback) -> np.ndarray:
+    orbit = find_periodic_orbit(study.mesh_field(bp.omega), bp.state, n, settings=study.shooting)
+    return orbit.monodromy if orbit.ok else fallback.monodromy
+
+
+__all__ = ["OrbitStudySettings", "GearOrbitStudy", "FOLD", "BORDER_COLLISION"]
+
+
+def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
+                       membership: pd.DataFrame) -> dict:
+    """Checks of the analysis against the sweeps and against structure (JSON-safe)."""
+    on = membership[membership["branch"] >= 0] if len(membership) else membership
+    n = int(len(membership))
+    return {
+        "system": study.system,
+        "branches": int(len(study.branches)),
+        "branch_points": int(len(branches)),
+        "periodic_sweep_points": n,
+        "on_traced_branch": int(len(on)),
+        "on_stable_branch": int(membership["on_stable_branch"].sum()) if n else 0,
+        "fraction_on_stable_branch": float(membership["on_stable_branch"].mean()) if n else None,
+        "distance_median": float(on["distance"].median()) if len(on) else None,
+        "distance_max": float(on["distance"].max()) if len(on) else None,
+        "liouville_error_max": float(branches["liouville_error"].max()) if len(branches) else None,
+        "complex_pair_modulus_max": study.complex_pair_max(),
+        # a complex pair of the planar mesh map has |mu|^2 = det M = exp(-2 xi33 n T) < 1, so it
+        # never reaches the unit circle; the bound at n = 1 and the highest Omega:
+        "complex_pair_modulus_bound": math.exp(-float(study.p0[model.I_XI33]) *
+                                               model.mesh_period(study.omega_range[1])),
+    }
+
+
+def run_case_study(case_file, system: str, sweep_path, settings, branches_out, points_out,
+                   membership_out, validation_out, *, fit_setup=None, case_name=None,
+                   root=None, fit_results=None) -> GearOrbitStudy:
+    """The workflow job: analyse one system of a case and write its tables atomically."""
+    from replicate.io import write_csv, write_json, write_parquet
+    from replicate.sweep import fit_half_width, load_sweep_case, read_sweep
+
+    case = load_sweep_case(case_file, case_name, root)
+    settings = OrbitStudySettings.from_mapping(settings)
+    omega = case.settings["sweep"]["omega"]
+    half_width = fit_half_width(case, fit_setup) if (system == "B" and fit_setup) else None
+    coefficients = None
+    if system == "B" and fit_results is not None:
+        from replicate.backlash import system_b_coefficients
+
+        coefficients = system_b_coefficients(case, fit_results=fit_results, root=root)
+    study = GearOrbitStudy(case, system, settings, omega_range=(omega["start"], omega["stop"]),
+                           fit_half_width=half_width, coefficients=coefficients)
+    sweep = read_sweep(sweep_path)
+    study.run(sweep)
+    branches = study.branch_table()
+    membership = pd.DataFrame(study.membership, columns=MEMBERSHIP_COLUMNS)
+    write_parquet(branches_out, branches)
+    write_csv(points_out, study.bifurcation_table())
+    write_csv(membership_out, membership)
+    summary = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+               for k, v in validation_summary(study, branches, membership).items()}
+    write_json(validation_out, summary)
+    return study
+
+
+MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "branch", "segment",
+                      "on_stable_branch", "distance"]

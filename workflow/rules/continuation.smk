@@ -1,0 +1,58 @@
+# Bifurcation analysis (src/replicate/orbits/): periodic orbits continued in Omega with their
+# Floquet multipliers, seeded from the low-Omega period-1 orbit and from every periodic
+# attractor of the sweeps; bifurcation points located; the figure over the sweeps.
+
+
+rule continuation:
+    input:
+        unpack(get_continuation_inputs),
+    output:
+        branches=report(
+            "results/{case}/continuation/branches_{system}.parquet",
+            caption="../report/continuation_branches.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        points=report(
+            "results/{case}/tables/bifurcation_points_{system}.csv",
+            caption="../report/bifurcation_points.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        membership="results/{case}/continuation/membership_{system}.csv",
+        validation="results/{case}/continuation/validation_{system}.json",
+    log:
+        "logs/{case}/continuation/{system}.log",
+    benchmark:
+        "benchmarks/results/rules/{case}/continuation_{system}.tsv"
+    wildcard_constraints:
+        system="A|B",
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    params:
+        case_file=get_case_file,
+        settings=get_continuation_settings,
+    script:
+        "../scripts/continuation.py"
+
+
+rule figure_continuation:
+    input:
+        sweep="results/{case}/sweep/sweep_{system}.parquet",
+        branches="results/{case}/continuation/branches_{system}.parquet",
+        points="results/{case}/tables/bifurcation_points_{system}.csv",
+    output:
+        png=report(
+            "results/{case}/figures/continuation_{system}.png",
+            caption="../report/continuation.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        pdf="results/{case}/figures/continuation_{system}.pdf",
+    log:
+        "logs/{case}/figures/continuation_{system}.log",
+    wildcard_constraints:
+        system="A|B",
+    script:
+        "../scripts/figure_continuation.py"

@@ -1,0 +1,19 @@
+"""Continue the periodic orbits of one system and locate their bifurcations."""
+
+from replicate.io import setup_logging
+from replicate.orbits.analysis import run_case_study
+
+setup_logging(snakemake.log[0])
+run_case_study(
+    snakemake.params.case_file,
+    snakemake.wildcards.system,
+    snakemake.input.sweep,
+    snakemake.params.settings,
+    snakemake.output.branches,
+    snakemake.output.points,
+    snakemake.output.membership,
+    snakemake.output.validation,
+    fit_setup=snakemake.input.get("setup"),
+    fit_results=snakemake.input.get("fit_results"),
+    root=".",
+)
