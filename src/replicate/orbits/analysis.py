@@ -73,7 +73,10 @@ class OrbitStudySettings:
 
     @property
     def options(self) -> IntegratorOptions:
-        return IntegratorOptions(rtol=self.rtol, atol=self.atol)
+        # a state bound and a step cap keep a diverging Newton iterate from integrating for
+        # minutes: no orbit of the mesh equation comes near them
+        return IntegratorOptions(rtol=self.rtol, atol=self.atol, state_bound=STATE_BOUND,
+                                 max_steps=1_000_000)
 
 
 @dataclass
@@ -456,9 +459,10 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
         "liouville_error_max": float(branches["liouville_error"].max()) if len(branches) else None,
         "complex_pair_modulus_max": study.complex_pair_max(),
         # a complex pair of the planar mesh map has |mu|^2 = det M = exp(-2 xi33 n T) < 1, so it
-        # never reaches the unit circle; the bound at n = 1 and the highest Omega:
-        "complex_pair_modulus_bound": math.exp(-float(study.p0[model.I_XI33]) *
-                                               model.mesh_period(study.omega_range[1])),
+        # never reaches the unit circle; its largest possible modulus on the traced branches:
+        "complex_pair_modulus_bound": max(
+            (math.exp(-float(study.p0[model.I_XI33]) * tb.branch.n * model.mesh_period(pt.omega))
+             for tb in study.branches for pt in tb.branch.points), default=math.nan),
     }
 
 

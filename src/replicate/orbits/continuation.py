@@ -61,7 +61,8 @@ class ContinuationSettings:
     max_corrector: int = 7
     max_turn: float = 0.35
     fd_step: float = 1e-6
-    options: IntegratorOptions = IntegratorOptions(rtol=1e-10, atol=1e-12)
+    options: IntegratorOptions = IntegratorOptions(rtol=1e-10, atol=1e-12, state_bound=1e3,
+                                                   max_steps=1_000_000)
 
     def __post_init__(self):
         if not (0.0 < self.omega_min < self.omega_max < math.inf):

@@ -44,7 +44,10 @@ class ShootingSettings:
 
     tol: float = 1e-9
     max_iterations: int = 12
-    options: IntegratorOptions = IntegratorOptions(rtol=1e-10, atol=1e-12)
+    options: IntegratorOptions = IntegratorOptions(rtol=1e-10, atol=1e-12, state_bound=1e3,
+                                                   max_steps=1_000_000)
+    #: a Newton step longer than this times ``1 + |u|`` has left the basin of the method
+    max_step: float = 10.0
 
     def __post_init__(self):
         if not (math.isfinite(self.tol) and 0.0 < self.tol < 1.0):
@@ -136,7 +139,7 @@ def find_periodic_orbit(field: VectorField, u0, n: int, *, t0: float = 0.0,
         if _norm(residual) <= settings.tol * scale and _norm(step) <= settings.tol * scale:
             return PeriodicOrbit(u, n, ev.monodromy, _norm(residual), iteration, ORBIT_CONVERGED,
                                  ORBIT_MESSAGES[ORBIT_CONVERGED])
-        if not np.all(np.isfinite(step)):
+        if not np.all(np.isfinite(step)) or _norm(step) > settings.max_step * scale:
             break
         u = u + step
     ev = stroboscopic_map(field, u, n, t0=t0, options=settings.options)

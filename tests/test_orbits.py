@@ -1,0 +1,231 @@
+"""Periodic orbits, continuation and bifurcations (src/replicate/orbits/), each against an
+independent reference:
+
+* the linear regime (System A never leaving contact, constant stiffness): orbit and all six
+  multipliers against the closed-form forced response and ``exp(lambda_i T)``;
+* the structure shortcut (2 mesh + 4 closed-form axial multipliers) against the 6x6 monodromy of
+  the general 6-state path, on nonlinear orbits of both systems;
+* Liouville: the product of the six multipliers against ``exp(div n T)`` on continued points;
+* a hardening Duffing oscillator (written here, not the gear model): folds of the continued
+  primary resonance against the jumps of brute-force up/down sweeps, and the branch against the
+  harmonic-balance amplitude where that approximation is accurate;
+* bad input: no convergence and a state bound end with a status, never an exception.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from replicate import model
+from replicate._numba import jit
+from replicate.config import load_case
+from replicate.integrate import IntegratorOptions, VectorField, integrate_periods
+from replicate.lyapunov import tangent_map
+from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
+from replicate.orbits.bifurcations import FOLD, detect
+from replicate.orbits.continuation import Continuation, ContinuationSettings
+from replicate.orbits.floquet import gear_multipliers, multipliers
+from replicate.orbits.shooting import ORBIT_CONVERGED, ShootingSettings, find_periodic_orbit
+
+
+@pytest.fixture(scope="module")
+def case(repo_root):
+    return load_case(repo_root / "data" / "cases" / "paper.yaml")
+
+
+def _at(field_: VectorField, p, omega):
+    return dataclasses.replace(field_, params=model.with_omega(p, omega),
+                               period=model.mesh_period(omega))
+
+
+def _assert_same_multipliers(got, expected, atol):
+    """Equal as multisets (greedy nearest matching; repeated axial pairs are allowed)."""
+    left = list(np.asarray(got, dtype=complex))
+    assert len(left) == len(expected)
+    for value in np.asarray(expected, dtype=complex):
+        k = int(np.argmin([abs(v - value) for v in left]))
+        assert abs(left[k] - value) <= atol, (got, expected)
+        left.pop(k)
+
+
+# -- linear regime -----------------------------------------------------------------------------
+
+
+def _linear_response(p, omega):
+    """(D, D') at t = 0 of D'' + 2 xi D' + k33 (D - b) = f_m + e_a Omega^2 cos(Omega t)."""
+    xi, k33 = p[model.I_XI33], p[model.I_K33]
+    amp = p[model.I_EA] * omega**2 / (k33 - omega**2 + 2j * xi * omega)
+    d0 = p[model.I_B] + p[model.I_FM] / k33
+    return np.array([d0 + amp.real, (1j * omega * amp).real])
+
+
+def test_linear_regime_orbit_and_multipliers_match_closed_form(case):
+    full = model.gear_model(case, "A", 0.5)
+    p = full.params.copy()
+    p[model.I_K] = 0.0  # constant stiffness: a linear oscillator while in contact
+    p[model.I_EA] = 0.02  # small enough that |D - D*| << f_m: contact never lost
+    mesh = dataclasses.replace(model.mesh_field_from(full), params=p)
+    cont = Continuation(lambda om: _at(mesh, p, om), 1,
+                        ContinuationSettings(omega_min=0.4, omega_max=0.8, max_omega_step=0.05,
+                                             tol=1e-11,
+                                             options=IntegratorOptions(rtol=1e-12, atol=1e-14)))
+    first = cont.start(_linear_response(p, 0.4), 0.4, +1.0)
+    branch = cont.run(first)
+    assert len(branch.points) > 5
+    xi, k33 = p[model.I_XI33], p[model.I_K33]
+    for point in branch.points:
+        if point.omega > 0.8:
+            continue
+        exact = _linear_response(p, point.omega)
+        np.testing.assert_allclose(point.state, exact, rtol=0, atol=1e-8)
+        period = model.mesh_period(point.omega)
+        lam = -xi + 1j * math.sqrt(k33 - xi**2)
+        expected = np.concatenate([np.exp(np.array([lam, lam.conjugate()]) * period),
+                                   np.exp(model.axial_eigenvalues(p) * period)])
+        got = gear_multipliers(p, point.monodromy, period)
+        _assert_same_multipliers(got, expected, 1e-8)
+
+
+# -- structure: reduced path against the general 6-state path -----------------------------------
+
+
+@pytest.mark.parametrize("system, omega", [("A", 1.6), ("A", 0.55), ("B", 1.6), ("B", 0.8)])
+def test_mesh_and_axial_multipliers_equal_the_six_state_monodromy(case, system, omega):
+    study = GearOrbitStudy(case, system, OrbitStudySettings(), omega_range=(0.1, 3.0))
+    mesh = study.mesh_field(omega)
+    guess = integrate_periods(mesh, np.array([1.5, 0.0]), n_transient=300, n_record=1).final_state
+    orbit = find_periodic_orbit(mesh, guess, 1, settings=study.shooting)
+    assert orbit.status == ORBIT_CONVERGED
+    from replicate.orbits.continuation import BranchPoint
+
+    point = BranchPoint(omega, orbit.state, orbit.monodromy, np.zeros(3), 0)
+    y6 = study.axial_periodic_state(point, 1)
+    full = study.full_field(omega)
+    tm = tangent_map(full, y6, duration=full.period, options=study.settings.options)
+    assert tm.ok
+    # the 6-state orbit is periodic too (the axial steady state is exact)
+    np.testing.assert_allclose(tm.final_state, y6, rtol=0, atol=1e-8)
+    six = multipliers(tm.matrix)
+    reduced = gear_multipliers(full.params, orbit.monodromy, full.period)
+    _assert_same_multipliers(six, reduced, 1e-8)
+
+
+# -- Liouville ----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("system", ["A", "B"])
+def test_liouville_on_every_continued_point(case, system):
+    study = GearOrbitStudy(case, system, OrbitStudySettings(), omega_range=(0.4, 0.9))
+    mesh = study.mesh_field(0.4)
+    guess = integrate_periods(mesh, np.array([1.5, 0.0]), n_transient=300, n_record=1).final_state
+    tb = study.trace(guess, 0.4, 1, "test")
+    assert len(tb.branch.points) > 20
+    div = model.divergence(study.p0)
+    for point in tb.branch.points:
+        period = model.mesh_period(point.omega)
+        mu = gear_multipliers(study.p0, point.monodromy, period)
+        assert abs(np.prod(mu).real / math.exp(div * period) - 1.0) < 1e-8
+        # the mesh block alone: det M = exp(-2 xi33 T), the part the integration decides
+        det = np.linalg.det(point.monodromy)
+        assert abs(det / math.exp(-2.0 * study.p0[model.I_XI33] * period) - 1.0) < 1e-8
+
+
+# -- Duffing: folds against brute-force jumps, branch against harmonic balance --------------------
+
+ZETA, GAMMA, FORCE = 0.05, 0.1, 0.3
+
+
+@jit
+def duffing_rhs(t, y, p, dydt):
+    dydt[0] = y[1]
+    dydt[1] = -2.0 * p[1] * y[1] - y[0] - p[2] * y[0] ** 3 + p[3] * math.cos(p[0] * t)
+
+
+@jit
+def duffing_jac(t, y, p, jac):
+    jac[0, 0] = 0.0
+    jac[0, 1] = 1.0
+    jac[1, 0] = -1.0 - 3.0 * p[2] * y[0] ** 2
+    jac[1, 1] = -2.0 * p[1]
+
+
+def duffing(omega: float) -> VectorField:
+    """x'' + 2 zeta x' + x + gamma x^3 = F cos(Omega t)."""
+    return VectorField(rhs=duffing_rhs, jac=duffing_jac, n_state=2,
+                       params=np.array([omega, ZETA, GAMMA, FORCE]),
+                       period=2.0 * math.pi / omega, name="duffing")
+
+
+def _hb_amplitudes(omega):
+    """Real roots a > 0 of [(1 - W^2 + 3/4 g a^2)^2 + (2 z W)^2] a^2 = F^2 (cubic in a^2)."""
+    c = 0.75 * GAMMA
+    d = 1.0 - omega**2
+    # (c s + d)^2 s + (2 z W)^2 s - F^2 = 0 with s = a^2
+    coeffs = [c * c, 2 * c * d, d * d + (2 * ZETA * omega) ** 2, -FORCE**2]
+    roots = np.roots(coeffs)
+    return sorted(math.sqrt(r.real) for r in roots if abs(r.imag) < 1e-9 and r.real > 0)
+
+
+def _amplitude(field_, y0):
+    traj = integrate_periods(field_, y0, n_record=1, extremum_component=0)
+    return traj.component_max, traj.final_state
+
+
+def test_duffing_folds_match_sweep_jumps_and_harmonic_balance():
+    grid = np.linspace(0.8, 2.2, 281)
+    step = grid[1] - grid[0]
+    amplitudes = {}
+    for name, order in (("up", grid), ("down", grid[::-1])):
+        y = np.array([0.0, 0.0])
+        out = []
+        for omega in order:
+            traj = integrate_periods(duffing(omega), y, n_transient=150, n_record=1)
+            y = traj.final_state
+            out.append(_amplitude(duffing(omega), y)[0])
+        amplitudes[name] = np.array(out) if name == "up" else np.array(out)[::-1]
+    jumps = {}
+    for name, amp in amplitudes.items():
+        ratio = np.abs(np.diff(amp)) / amp[:-1]
+        k = int(np.argmax(ratio))
+        assert ratio[k] > 0.5  # a clear jump
+        jumps[name] = 0.5 * (grid[k] + grid[k + 1])
+    cont = Continuation(duffing, 1, ContinuationSettings(omega_min=0.8, omega_max=2.2,
+                                                         max_omega_step=0.01))
+    y = integrate_periods(duffing(0.8), np.zeros(2), n_transient=200, n_record=1).final_state
+    branch = cont.run(cont.start(y, 0.8, +1.0))
+    folds = sorted(bp.omega for bp in detect(branch, cont) if bp.kind == FOLD)
+    assert len(folds) == 2
+    lower, upper = folds
+    assert abs(jumps["up"] - upper) <= 2 * step  # the up sweep falls off the upper fold
+    assert abs(jumps["down"] - lower) <= 2 * step  # the down sweep jumps up at the lower fold
+    # harmonic balance is accurate where the amplitude is small: the non-resonant ends
+    for point in branch.points:
+        if point.omega > 2.0 or point.omega < 0.9:
+            amp = _amplitude(duffing(point.omega), point.state)[0]
+            hb = _hb_amplitudes(point.omega)
+            assert min(abs(amp - a) / a for a in hb) < 0.02
+
+
+# -- bad input ----------------------------------------------------------------------------------
+
+
+def test_no_convergence_is_a_status():
+    result = find_periodic_orbit(duffing(1.3), np.array([50.0, -80.0]), 1,
+                                 settings=ShootingSettings(max_iterations=1))
+    assert result.status != ORBIT_CONVERGED
+    assert result.message
+
+
+def test_state_bound_ends_the_branch_with_a_status(case):
+    settings = ContinuationSettings(omega_min=0.8, omega_max=2.2, max_omega_step=0.01,
+                                    options=IntegratorOptions(rtol=1e-10, atol=1e-12,
+                                                              state_bound=1.5))
+    cont = Continuation(duffing, 1, settings)
+    y = integrate_periods(duffing(0.8), np.zeros(2), n_transient=200, n_record=1).final_state
+    branch = cont.run(cont.start(y, 0.8, +1.0))
+    assert branch.status == "corrector_failed"
+    assert "Omega" in branch.message
