@@ -90,7 +90,7 @@ def plot_continuation(sweep: pd.DataFrame, branches: pd.DataFrame, points: pd.Da
         panel_label(ax, "(a) branches over the sweeps")
         panel_label(ax_mu, "(b) Floquet multipliers")
         ax.legend(loc="upper right", fontsize=5, ncol=2, markerscale=1.5, framealpha=0.8)
-        fig.suptitle(f"{SYSTEM_NAMES[system]}: periodic orbits continued in $\\Omega$", y=0.995)
+        fig.suptitle(f"{SYSTEM_NAMES[system]}: continued orbits", y=0.995)
         fig.subplots_adjust(left=0.17, right=0.98, top=0.93, bottom=0.1)
     return fig
 
