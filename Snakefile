@@ -43,6 +43,7 @@ localrules:
     figure_bifurcation,
     figure_lle,
     figure_continuation,
+    basins_table,
     figure_comparison,
     comparison_summary,
     claims_report,

@@ -32,6 +32,7 @@ profiles:
     robustness:
       subset: all
       sweep: {points: 150, chunks: 2, continuation_transient_periods: 200}
+      continuation: {max_period: 8}
   ci:
     description: "Reduced resolution for continuous integration"
     sweep:
@@ -54,7 +55,9 @@ profiles:
       atol: 1.0e-8
       state_bound: 1.0e+6
     # periods up to 4 and a coarser branch step keep the CI run short
-    continuation: {max_period: 4, max_branches: 12, max_omega_step: 0.02}
+    continuation: {max_period: 4, max_branches: 12, max_omega_step: 0.02, basin_grid: 24,
+                   basin_max_periods: 150}
     robustness:
       subset: first
       sweep: {points: 50, chunks: 1, continuation_transient_periods: 200}
+      continuation: {max_period: 2, max_branches: 6}

@@ -11,7 +11,11 @@
 #                  a term without `branch` takes each branch listed under the claim's `branches`;
 #   {all: [...]} / {any: [...]} combine comparisons.
 # `quantifier` says whether the predicate must hold on `any` or on `all` of the listed branches
-# (independent, up, down: the three sweeps; continuation: metrics of up and down together).
+# (independent, up, down: the three sweeps; continuation: metrics of up and down together;
+# orbits: the bifurcation analysis, continued periodic orbits with their Floquet multipliers,
+# definitions in replicate.orbits.metrics). Claims about jumps, coexistence, grazing and the Hopf
+# route are judged on `orbits`: located bifurcations do not move with the numerical noise of a
+# brute-force sweep; the sweep heuristics stay in the summary table as a cross-check.
 # Verdicts: HOLDS, DOES NOT HOLD, or NOT EVALUABLE (a number is missing, too much of a system's
 # sweep is unresolved or failed, or the claim has no predicate and says why under `not_evaluable`).
 # Every threshold below is OURS, not the paper's: the paper gives none. `tolerance` says how we
@@ -48,31 +52,30 @@ claims:
     claim: >-
       The piecewise-linear system reacts sharply to frequency changes, jumping suddenly and often
       from one attractor to another.
-    branches: [continuation]
+    branches: [orbits]
     quantifier: any
     predicate:
-      left: {system: A, metric: jumps}
+      left: {system: A, metric: orbit_stable_folds}
       op: ">="
       right: {value: 6}
     tolerance: >-
-      "numerous" read as at least 6 jumps over the upward and downward sweeps together (3 per
-      direction on average)
+      "numerous" read as at least 6 folds with a stable side on the continued periodic branches
+      (each is a jump of any sweep that passes it)
 
   - id: A_grazing_changes
     section: "Dynamics of System A (Piecewise-Linear Backlash)"
     claim: >-
       Some of the sudden changes of the piecewise-linear system's attractor happen where the
       trajectory just touches the edge of the backlash zone (grazing, boundary crises).
-    branches: [up, down, independent]
+    branches: [orbits]
     quantifier: any
     predicate:
-      any:
-        - {left: {system: A, metric: grazing_jumps_front}, op: ">=", right: {value: 1}}
-        - {left: {system: A, metric: grazing_jumps}, op: ">=", right: {value: 1}}
+      left: {system: A, metric: orbit_attractor_grazing}
+      op: ">="
+      right: {value: 1}
     tolerance: >-
-      at least one jump within `grazing_window` (in Omega) of an onset of contact with a backlash
-      boundary in some sweep; the back flank D = -b counts only if the sweep table records the
-      minimum of D (`min_d`), so without it a claim not seen at D = b is not evaluable
+      at least one located grazing point (a local extremum of D touching D = +b or D = -b) or
+      border collision on a stable periodic branch
 
   - id: A_period5_window
     section: "Dynamics of System A (Piecewise-Linear Backlash)"
@@ -210,56 +213,58 @@ claims:
   - id: B_fewer_jumps
     section: "Dynamics of System B (7th-Order Polynomial Backlash)"
     claim: "The frequent jumps of the piecewise-linear system are mostly missing in the polynomial system."
-    branches: [continuation]
+    branches: [orbits]
     quantifier: all
     predicate:
       all:
-        - {left: {system: A, metric: jumps}, op: ">=", right: {value: 1}}
-        - {left: {system: B, metric: jumps}, op: "<=", right: {system: A, metric: jumps}, factor: 0.5}
+        - {left: {system: A, metric: orbit_stable_folds}, op: ">=", right: {value: 1}}
+        - {left: {system: B, metric: orbit_stable_folds}, op: "<=", right: {system: A, metric: orbit_stable_folds}, factor: 0.5}
     tolerance: >-
-      "largely absent" read as at most half as many jumps as A over both continuation sweeps (and
-      A must have some)
+      "largely absent" read as at most half as many folds with a stable side as A on the
+      continued branches (and A must have some)
 
   - id: B_fewer_grazing_changes
     section: "Dynamics of System B (7th-Order Polynomial Backlash)"
     claim: "The grazing-induced sudden changes of the piecewise-linear system are mostly missing in the polynomial system."
-    branches: [continuation]
+    branches: [orbits]
     quantifier: all
     predicate:
       all:
-        - {left: {system: A, metric: grazing_jumps}, op: ">=", right: {value: 1}}
-        - {left: {system: B, metric: grazing_jumps}, op: "<=", right: {system: A, metric: grazing_jumps}, factor: 0.5}
+        - {left: {system: A, metric: orbit_attractor_grazing}, op: ">=", right: {value: 1}}
+        - {left: {system: B, metric: orbit_attractor_grazing}, op: "<=", right: {system: A, metric: orbit_attractor_grazing}, factor: 0.5}
     tolerance: >-
-      at most half as many grazing-related jumps (at either boundary) as A, and A must have some;
-      not evaluable unless the sweep table records the minimum of D (`min_d`)
+      at most half as many grazing points and border collisions on stable branches (either
+      boundary) as A, and A must have some
 
   - id: B_fewer_coexisting_attractors
     section: "Dynamics of System B (7th-Order Polynomial Backlash)"
     claim: "The polynomial system has fewer coexisting attractors."
-    branches: [continuation]
+    branches: [orbits]
     quantifier: all
     predicate:
-      left: {system: B, metric: fraction_coexistence}
+      left: {system: B, metric: orbit_fraction_coexistence}
       op: "<"
-      right: {system: A, metric: fraction_coexistence}
+      right: {system: A, metric: orbit_fraction_coexistence}
     tolerance: >-
-      measured as the fraction of the Omega range where the upward and downward sweeps end on
-      different attractors; strictly smaller
+      measured as the fraction of the Omega range with two or more attractors (stable continued
+      periodic orbits, plus a chaotic or quasi-periodic attractor where a sweep found one);
+      strictly smaller
 
   - id: B_hopf_route
     section: "Dynamics of System B (7th-Order Polynomial Backlash)"
     claim: >-
       The polynomial system follows an orderly path: period-1, a Hopf-type onset of quasi-periodic
       motion, a short window of chaos or high-period motion, then period-1 again.
-    branches: [independent, up, down]
+    branches: [orbits]
     quantifier: any
     predicate:
-      all:
-        - {left: {system: B, metric: hopf_routes}, op: ">=", right: {value: 1}}
-        - {left: {system: B, metric: hopf_route_window_fraction}, op: "<=", right: {value: 0.1}}
+      left: {system: B, metric: orbit_neimark_sacker}
+      op: ">="
+      right: {value: 1}
     tolerance: >-
-      the route on significant runs (>= `min_run_points` points) in some sweep; "brief" read as a
-      chaotic-or-period-n window of at most 10 % of the Omega range
+      a Hopf-type onset of quasi-periodic motion from a periodic orbit is a Neimark-Sacker
+      bifurcation: at least one located on B's continued branches (the sweep heuristic
+      `hopf_routes` stays in the summary as a cross-check)
 
   - id: B_simpler_landscape
     section: "Dynamics of System B (7th-Order Polynomial Backlash)"

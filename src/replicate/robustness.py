@@ -37,6 +37,12 @@ REFERENCE = "reference"
 #: label of the case itself (its own claims report, at the profile's full sweep resolution)
 CASE_RUN = "case"
 PARAMETERS = ("e_a", "f_a", "phi", "beta_deg")
+#: Parameters that do not enter the closed mesh equation for D (docs/model.md): the helix angle
+#: and the mass ratios act only on the axial coordinates, e_0 only shifts X5. A variant changing
+#: only these (or only the integrator tolerances) is a *null variant*: its verdicts must equal
+#: the reference's, or the verdict is a fact about numerical noise, not about the model.
+NULL_PARAMETERS = ("beta_deg", "mu_p", "mu_g", "e_0")
+TOLERANCE_VARIANT = "tolerances"
 
 
 @dataclass(frozen=True)
@@ -46,15 +52,28 @@ class Variant:
     name: str
     unstated: Mapping[str, float] = field(default_factory=dict)
     order: int | None = None
+    #: integrator tolerances (sweeps and continuation) multiplied by this factor
+    tolerance_factor: float | None = None
 
     @property
     def changes_system_a(self) -> bool:
-        return bool(self.unstated)
+        return bool(self.unstated) or self.tolerance_factor is not None
+
+    @property
+    def is_null(self) -> bool:
+        """Changes nothing the mesh dynamics depends on (see :data:`NULL_PARAMETERS`)."""
+        if self.name == REFERENCE or self.order is not None:
+            return False
+        return all(k in NULL_PARAMETERS for k in self.unstated)
 
     def describe(self, case) -> str:
         if self.name == REFERENCE:
             return "the case's own values"
         parts = [f"{k} = {v:g} (case: {case.parameters[k]:g})" for k, v in self.unstated.items()]
+        if self.tolerance_factor is not None:
+            parts.append(f"integrator tolerances x {self.tolerance_factor:g}")
+        if self.is_null:
+            parts.append("null variant")
         if self.order is not None:
             parts.append(f"System B with the fitted order-{self.order} polynomial")
         return ", ".join(parts)
@@ -96,7 +115,29 @@ def variants(case, subset: str = "all") -> list[Variant]:
         if current["coefficients"] == "fitted" and int(current["order"]) == int(order):
             continue
         out.append(Variant(f"order={int(order)}", {}, int(order)))
+    names = {v.name for v in out}
+    nulls = {k: list(v) for k, v in settings.get("null_parameters", {}).items() if len(v)}
+    if subset == "first":
+        nulls = {k: v[:1] for k, v in nulls.items()}
+    for name in NULL_PARAMETERS:
+        for value in nulls.get(name, []):
+            label = f"{name}={_number(value)}"
+            if label not in names and not math.isclose(value, case.parameters[name]):
+                out.append(Variant(label, {name: float(value)}))
+                names.add(label)
+    factor = settings.get("null_tolerance_factor", 0.0)
+    if factor:
+        out.append(Variant(f"{TOLERANCE_VARIANT}={_number(factor)}", {}, None, float(factor)))
     return out
+
+
+def null_variant_changes(table: pd.DataFrame, null_names: Sequence[str]) -> pd.DataFrame:
+    """Rows of the robustness ``table`` where a null variant's verdict differs from the
+    reference's (empty when every null variant agrees)."""
+    ref = table[table["variant"] == REFERENCE].set_index("claim")["verdict"]
+    part = table[table["variant"].isin(list(null_names))].copy()
+    part["reference"] = part["claim"].map(ref)
+    return part[part["verdict"] != part["reference"]][["variant", "claim", "verdict", "reference"]]
 
 
 def variant_case_name(case_name: str, variant: str) -> str:
@@ -123,9 +164,13 @@ def variant_case_data(case, variant: Variant) -> dict:
         }
     if variant.order is not None:
         data["backlash"]["system_b"] = {"coefficients": "fitted", "order": int(variant.order)}
+    if variant.tolerance_factor is not None:
+        data["description"] += " (the workflow scales the profile's tolerances for it)"
     # a variant is judged, not diagnosed or varied again
     data["diagnostics"] = []
-    data["robustness"] = {"design": "one_at_a_time", "parameters": {}, "orders": []}
+    data["basins"] = []
+    data["robustness"] = {"design": "one_at_a_time", "parameters": {}, "orders": [],
+                          "null_parameters": {}, "null_tolerance_factor": 0.0}
     return data
 
 
@@ -249,6 +294,42 @@ def write_robustness_table(
         for name in labels
     }
     table = verdict_table(reports, descriptions)
+    table["null_variant"] = [n in by_name and by_name[n].is_null for n in table["variant"]]
     io.write_csv(csv_path, table)
     io.write_text(md_path, markdown(table, descriptions, f"Robustness of the claims, case `{case.name}`"))
     return table
+
+
+def check_null_variants(csv_path) -> list[str]:
+    """Problems of a written robustness table: every null variant's verdict that differs from
+    the reference's, one line each (empty list: all agree)."""
+    table = pd.read_csv(csv_path)
+    if "null_variant" not in table.columns:
+        raise ValueError(f"{csv_path}: has no `null_variant` column; rebuild it with "
+                         "`snakemake --forcerun robustness_table`")
+    nulls = sorted(set(table.loc[table["null_variant"].astype(bool), "variant"]))
+    changes = null_variant_changes(table, nulls)
+    return [f"null variant `{r.variant}`: claim `{r.claim}` is {r.verdict}, the reference's is "
+            f"{r.reference}" for r in changes.itertuples(index=False)]
+
+
+def main(argv=None) -> int:
+    """``python -m replicate.robustness CSV``: exit 1 when a null variant changed a verdict."""
+    import sys
+
+    args = list(sys.argv[1:] if argv is None else argv)
+    if len(args) != 1:
+        print("usage: python -m replicate.robustness results/<case>/tables/claims_robustness.csv",
+              file=sys.stderr)
+        return 2
+    problems = check_null_variants(args[0])
+    for line in problems:
+        print(line)
+    table = pd.read_csv(args[0])
+    n = int(table.loc[table["null_variant"].astype(bool), "variant"].nunique())
+    print(f"{n} null variants, {len(problems)} verdicts differ from the reference")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

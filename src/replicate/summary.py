@@ -68,6 +68,7 @@ import numpy as np
 import pandas as pd
 
 from replicate import io
+from replicate.orbits.metrics import ORBIT_METRICS, orbit_metrics
 
 log = logging.getLogger("replicate")
 
@@ -77,6 +78,8 @@ BRANCHES = ("independent", "up", "down")
 CONTINUATION = "continuation"
 #: pseudo-system of metrics that compare A with B
 CROSS = "AB"
+#: pseudo-branch of the metrics of the bifurcation analysis (continued periodic orbits)
+ORBITS = "orbits"
 MOTION_CLASSES = ("periodic", "quasi-periodic", "chaotic", "unresolved", "failed")
 #: summary classes: the motion classes with periodic split into period-1 and period-n
 SUMMARY_CLASSES = ("period1", "period_n", "quasi_periodic", "chaotic", "unresolved", "failed")
@@ -179,6 +182,8 @@ METRICS: dict[str, tuple[str, str]] = {
         "fraction of the common Omega range where A and B have different motion classes",
         "fraction",
     ),
+    # the bifurcation analysis (pseudo-branch ``orbits``; definitions in replicate.orbits.metrics)
+    **ORBIT_METRICS,
 }
 
 
@@ -627,8 +632,13 @@ def check_points(points: pd.DataFrame) -> None:
         raise ValueError(f"`system` must be one of A, B, got {bad!r}")
 
 
-def summarize(points: pd.DataFrame, settings: SummarySettings | None = None) -> Summary:
-    """Summary metrics of every (system, branch) in ``points`` (module docstring for definitions)."""
+def summarize(points: pd.DataFrame, settings: SummarySettings | None = None,
+              orbits: Mapping[str, Mapping[str, pd.DataFrame]] | None = None) -> Summary:
+    """Summary metrics of every (system, branch) in ``points`` (module docstring for definitions).
+
+    ``orbits``: per system, the bifurcation analysis tables ``points``, ``branches`` and
+    ``membership`` (:mod:`replicate.orbits.analysis`); their metrics form the branch ``orbits``.
+    """
     settings = settings or SummarySettings()
     check_points(points)
     points = points.copy()
@@ -653,6 +663,12 @@ def summarize(points: pd.DataFrame, settings: SummarySettings | None = None) -> 
         a, b = frames.get(("A", branch)), frames.get(("B", branch))
         if a is not None and b is not None:
             rows += [(CROSS, branch, k, v) for k, v in cross_metrics(a, b).items()]
+    for system, tables in (orbits or {}).items():
+        sweep = points[points["system"] == system]
+        omega = np.unique(sweep["omega"].to_numpy())
+        metrics = orbit_metrics(tables["points"], tables["branches"], tables["membership"],
+                                sweep, omega, cell_widths(omega))
+        rows += [(system, ORBITS, k, v) for k, v in metrics.items()]
     table = _rows(rows)
     return Summary(table=table, details=details, settings=settings)
 
@@ -663,7 +679,7 @@ def _rows(rows) -> pd.DataFrame:
     return table
 
 
-BRANCH_ORDER = (*BRANCHES, CONTINUATION)
+BRANCH_ORDER = (*BRANCHES, CONTINUATION, ORBITS)
 
 
 def wide_table(table: pd.DataFrame) -> pd.DataFrame:
@@ -759,10 +775,22 @@ def write_summary(
     json_path: str | Path,
     settings: SummarySettings,
     title: str,
+    orbit_paths: Mapping[str, Mapping[str, str | Path]] | None = None,
 ) -> Summary:
-    """Summarise the sweep tables and write the CSV, Markdown and JSON (details) outputs."""
+    """Summarise the sweep tables and write the CSV, Markdown and JSON (details) outputs.
+
+    ``orbit_paths``: per system, the paths of its bifurcation analysis tables (keys
+    ``points`` csv, ``branches`` parquet, ``membership`` csv)."""
     points = read_points(points_paths)
-    summary = summarize(points, settings)
+    orbits = {
+        system: {
+            "points": pd.read_csv(paths["points"]),
+            "branches": pd.read_parquet(paths["branches"]),
+            "membership": pd.read_csv(paths["membership"]),
+        }
+        for system, paths in (orbit_paths or {}).items()
+    }
+    summary = summarize(points, settings, orbits)
     log.info("summary of %d points: %d metric rows", len(points), len(summary.table))
     io.write_csv(csv_path, wide_table(summary.table))
     io.write_text(md_path, markdown(summary, title))

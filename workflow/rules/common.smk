@@ -1,7 +1,7 @@
 # Validation of the workflow settings and the study cases (before any job runs), and the input
 # functions `get_*` shared by the rule files.
 import re
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 from snakemake.common.configfile import load_configfile
@@ -153,7 +153,16 @@ def get_sweep_resolution(case=None):
     settings = dict(config["profiles"][PROFILE].get("sweep", {}))
     if case in VARIANT_CASES:
         settings.update(ROBUSTNESS.get("sweep", {}))
-    return SweepResolution.from_mapping(settings)
+    resolution = SweepResolution.from_mapping(settings)
+    return _scaled_tolerances(resolution, case)
+
+
+def _scaled_tolerances(settings, case):
+    """The tolerance null variant: rtol and atol times its factor (a dataclass copy)."""
+    factor = VARIANTS[case][1].tolerance_factor if case in VARIANTS else None
+    if factor is None:
+        return settings
+    return replace(settings, rtol=settings.rtol * factor, atol=settings.atol * factor)
 
 
 def get_sweep_settings(wildcards):
@@ -199,25 +208,44 @@ def get_continuation_inputs(wildcards):
 
 def get_continuation_settings(wildcards):
     """The profile's ``continuation`` settings (OrbitStudySettings), all keys filled."""
+    settings = dict(config["profiles"][PROFILE].get("continuation", {}))
+    if wildcards.case in VARIANT_CASES:
+        settings.update(ROBUSTNESS.get("continuation", {}))
     return asdict(
-        OrbitStudySettings.from_mapping(
-            config["profiles"][PROFILE].get("continuation", {})
-        )
+        _scaled_tolerances(OrbitStudySettings.from_mapping(settings), wildcards.case)
     )
 
 
+def get_basin_inputs(wildcards):
+    """The continued branches (attractors, coexistence points) and the sweep grid."""
+    inputs = {
+        "branches": f"results/{wildcards.case}/continuation/branches_{wildcards.system}.parquet",
+        "sweep": f"results/{wildcards.case}/sweep/sweep_{wildcards.system}.parquet",
+        **get_sweep_inputs(wildcards),
+    }
+    return inputs
+
+
 def get_continuation_targets(case):
-    return [
-        path
-        for system in ("A", "B")
-        for path in (
-            f"results/{case}/continuation/branches_{system}.parquet",
-            f"results/{case}/tables/bifurcation_points_{system}.csv",
-            f"results/{case}/continuation/validation_{system}.json",
-            f"results/{case}/figures/continuation_{system}.png",
-            f"results/{case}/figures/continuation_{system}.pdf",
-        )
-    ]
+    return (
+        [f"results/{case}/tables/basins.csv"]
+        + [
+            f"results/{case}/figures/basins_{system}.{ext}"
+            for system in ("A", "B")
+            for ext in ("png", "pdf")
+        ]
+        + [
+            path
+            for system in ("A", "B")
+            for path in (
+                f"results/{case}/continuation/branches_{system}.parquet",
+                f"results/{case}/tables/bifurcation_points_{system}.csv",
+                f"results/{case}/continuation/validation_{system}.json",
+                f"results/{case}/figures/continuation_{system}.png",
+                f"results/{case}/figures/continuation_{system}.pdf",
+            )
+        ]
+    )
 
 
 def get_sweep_resolution_text(wildcards):
@@ -237,7 +265,13 @@ def get_summary_inputs(wildcards):
             base, robustness_design.REFERENCE
         )
         sweep_a = f"results/{reference}/sweep/sweep_A.parquet"
-    return {"a": sweep_a, "b": f"results/{wildcards.case}/sweep/sweep_B.parquet"}
+    inputs = {"a": sweep_a, "b": f"results/{wildcards.case}/sweep/sweep_B.parquet"}
+    for system, sweep in (("A", sweep_a), ("B", inputs["b"])):
+        base = sweep.rsplit("/sweep/", 1)[0]
+        inputs[f"points_{system}"] = f"{base}/tables/bifurcation_points_{system}.csv"
+        inputs[f"branches_{system}"] = f"{base}/continuation/branches_{system}.parquet"
+        inputs[f"membership_{system}"] = f"{base}/continuation/membership_{system}.csv"
+    return inputs
 
 
 def get_summary_settings(wildcards):

@@ -56,3 +56,46 @@ rule figure_continuation:
         system="A|B",
     script:
         "../scripts/figure_continuation.py"
+
+
+rule basins:
+    input:
+        unpack(get_basin_inputs),
+    output:
+        table="results/{case}/tables/basins_{system}.csv",
+        png=report(
+            "results/{case}/figures/basins_{system}.png",
+            caption="../report/basins.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        pdf="results/{case}/figures/basins_{system}.pdf",
+    log:
+        "logs/{case}/continuation/basins_{system}.log",
+    benchmark:
+        "benchmarks/results/rules/{case}/basins_{system}.tsv"
+    wildcard_constraints:
+        system="A|B",
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    params:
+        case_file=get_case_file,
+        settings=get_continuation_settings,
+    script:
+        "../scripts/basins.py"
+
+
+rule basins_table:
+    input:
+        expand("results/{{case}}/tables/basins_{system}.csv", system=("A", "B")),
+    output:
+        report(
+            "results/{case}/tables/basins.csv",
+            caption="../report/basins_table.rst",
+            category="Bifurcation analysis",
+        ),
+    log:
+        "logs/{case}/tables/basins.log",
+    script:
+        "../scripts/basins_table.py"

@@ -187,6 +187,15 @@ properties:
     uniqueItems: true
     items: {type: number, exclusiveMinimum: 0}
     default: []
+  basins:
+    description: >-
+      Extra frequencies at which the basins of attraction are computed for both systems (besides
+      two coexistence points picked from the continuation automatically).
+    type: array
+    uniqueItems: true
+    maxItems: 20
+    items: {type: number, exclusiveMinimum: 0}
+    default: []
   robustness:
     description: >-
       Sensitivity of the claim verdicts to what the paper leaves unstated: each listed value
@@ -220,3 +229,26 @@ properties:
         uniqueItems: true
         items: {enum: [3, 5, 7, 9]}
         default: []
+      null_parameters:
+        description: >-
+          null variants: parameters that provably do not enter the mesh equation (docs/model.md),
+          each at these values; every verdict of a null variant must equal the reference's
+        type: object
+        additionalProperties: false
+        default: {beta_deg: [10.0, 25.0], mu_p: [0.15, 0.4], mu_g: [0.15, 0.4], e_0: [-0.1, 0.1]}
+        properties:
+          beta_deg:
+            type: array
+            uniqueItems: true
+            items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
+          mu_p: {type: array, uniqueItems: true, items: {type: number, exclusiveMinimum: 0, maximum: 100}}
+          mu_g: {type: array, uniqueItems: true, items: {type: number, exclusiveMinimum: 0, maximum: 100}}
+          e_0: {type: array, uniqueItems: true, items: {type: number, minimum: -100, maximum: 100}}
+      null_tolerance_factor:
+        description: >-
+          a null variant with every integrator tolerance (sweeps and continuation) multiplied by
+          this factor; 0 for none
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.5

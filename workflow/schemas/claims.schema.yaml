@@ -12,7 +12,7 @@ $defs:
         properties:
           system: {enum: [A, B, AB]}
           metric: {type: string, minLength: 1}
-          branch: {enum: [independent, up, down, continuation]}
+          branch: {enum: [independent, up, down, continuation, orbits]}
       - type: object
         additionalProperties: false
         required: [value]
@@ -65,7 +65,7 @@ properties:
           type: array
           minItems: 1
           uniqueItems: true
-          items: {enum: [independent, up, down, continuation]}
+          items: {enum: [independent, up, down, continuation, orbits]}
         quantifier: {enum: [any, all]}
         predicate: {$ref: "#/$defs/predicate"}
         tolerance: {type: string, minLength: 5}

@@ -47,6 +47,8 @@ $defs:
       tol: {type: number, minimum: 1.0e-13, maximum: 1.0e-4, description: Newton convergence tolerance}
       membership_rtol: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: a sweep point lies on a branch within this relative distance}
       seed_transient: {type: integer, minimum: 0, maximum: 100000, description: periods before the first Newton solve at the lowest Omega}
+      basin_grid: {type: integer, minimum: 4, maximum: 2000, description: cells per side of each basin grid}
+      basin_max_periods: {type: integer, minimum: 1, maximum: 100000, description: periods a basin cell may take to settle}
   robustness:
     description: >-
       How the robustness study of the claims (case key `robustness:`) runs in this profile. Its
@@ -64,6 +66,9 @@ $defs:
         description: "`all` listed values, or only the `first` value of each parameter and the first order"
         enum: [all, first]
         default: all
+      continuation:
+        description: overrides of the profile's continuation settings for the variants
+        $ref: "#/$defs/continuation"
       sweep:
         description: >-
           overrides of the profile's sweep resolution for the variants (a reduced resolution); any

@@ -11,4 +11,11 @@ write_summary(
     snakemake.output.json,
     SummarySettings(**snakemake.params.settings),
     f"Comparative summary, case `{snakemake.wildcards.case}`",
+    orbit_paths={
+        system: {
+            key: snakemake.input[f"{key}_{system}"]
+            for key in ("points", "branches", "membership")
+        }
+        for system in ("A", "B")
+    },
 )

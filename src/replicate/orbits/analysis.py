@@ -36,7 +36,7 @@ from replicate.orbits.bifurcations import (
     switch_at_doubling,
 )
 from replicate.orbits.continuation import Branch, BranchPoint, Continuation, ContinuationSettings
-from replicate.orbits.floquet import complex_pair_modulus, gear_multipliers
+from replicate.orbits.floquet import complex_pair_modulus, gear_multipliers, multipliers
 from replicate.orbits.shooting import ShootingSettings, find_periodic_orbit, minimal_period
 
 log = logging.getLogger(__name__)
@@ -51,7 +51,8 @@ class OrbitStudySettings:
     integrator tolerances of the shooting; ``tol``: Newton convergence; ``membership_rtol``:
     a sweep point lies on a branch when its Poincare sample is this close (relative) to an
     iterate of the branch's orbit at its Omega; ``seed_transient``: periods of the low-Omega
-    transient before the first Newton solve.
+    transient before the first Newton solve; ``basin_grid``: cells per side of the basin grids;
+    ``basin_max_periods``: periods a basin cell may take to settle on a known orbit.
     """
 
     max_period: int = 16
@@ -64,6 +65,8 @@ class OrbitStudySettings:
     tol: float = 1e-8
     membership_rtol: float = 1e-6
     seed_transient: int = 300
+    basin_grid: int = 200
+    basin_max_periods: int = 300
 
     @classmethod
     def from_mapping(cls, settings) -> "OrbitStudySettings":
@@ -187,6 +190,7 @@ class GearOrbitStudy:
         props = self.orbit_properties(point, n)
         duration = n * model.mesh_period(point.omega)
         mu = gear_multipliers(self.p0, point.monodromy, duration)
+        mesh_mu = multipliers(point.monodromy)
         y6 = self.axial_periodic_state(point, n)
         traj = integrate_periods(self.full_field(point.omega), y6, n_record=n,
                                  extremum_component=4, options=self.settings.options)
@@ -203,10 +207,12 @@ class GearOrbitStudy:
             "d_maxima": props["d_maxima"],
             "crossings_plus": props["crossings"][0],
             "crossings_minus": props["crossings"][1],
+            "mesh_multipliers_re": mesh_mu.real.tolist(),
+            "mesh_multipliers_im": mesh_mu.imag.tolist(),
             "multipliers_abs": np.abs(mu).tolist(),
             "multipliers_re": mu.real.tolist(),
             "multipliers_im": mu.imag.tolist(),
-            "mesh_multiplier_max": float(np.max(np.abs(np.linalg.eigvals(point.monodromy)))),
+            "mesh_multiplier_max": float(np.max(np.abs(mesh_mu))),
             "stable": bool(np.max(np.abs(mu)) < 1.0),
             "left_fit_domain": bool(self.half_width is not None and
                                     max(abs(props["d_max"]), abs(props["d_min"])) > self.half_width),
@@ -280,12 +286,26 @@ class GearOrbitStudy:
 
     def _attached(self, n: int, omega: float, ends_only: bool = False) -> bool:
         """A period-``n`` branch already starts or ends (rejoins) at the doubling at ``omega``."""
+        reach = 2.0 * self.settings.max_omega_step
         ends = [] if ends_only else list(self._doublings)
+        if any(m == n and abs(o - omega) < reach for m, o in ends):
+            return True
+        # a doubled branch passes through the doubling point (u*, Omega*) of the shorter orbit:
+        # any of its points near it in Omega and in state means the branch is traced already
+        parent = [bp for tb in self.branches for bp in tb.bifurcations
+                  if bp.kind == PERIOD_DOUBLING and 2 * bp.n == n and abs(bp.omega - omega) < 1e-9]
         for tb in self.branches:
-            if tb.branch.n == n:
-                ends += [(n, tb.branch.points[0].omega), (n, tb.branch.points[-1].omega)]
-        return any(m == n and abs(o - omega) < 2.0 * self.settings.max_omega_step
-                   for m, o in ends)
+            if tb.branch.n != n:
+                continue
+            if abs(tb.branch.points[0].omega - omega) < reach or \
+                    abs(tb.branch.points[-1].omega - omega) < reach:
+                return True
+            for bp in parent:
+                scale = 0.2 * (1.0 + np.max(np.abs(bp.state)))
+                if any(abs(pt.omega - omega) < reach and np.max(np.abs(pt.state - bp.state)) < scale
+                       for pt in tb.branch.points):
+                    return True
+        return False
 
     # -- membership ---------------------------------------------------------------------------
     def on_branch(self, z, omega: float, n: int):
@@ -301,12 +321,17 @@ class GearOrbitStudy:
             pts = tb.branch.points
             for k in range(len(pts) - 1):
                 a, b = pts[k], pts[k + 1]
-                if not (min(a.omega, b.omega) <= omega <= max(a.omega, b.omega)):
+                # a margin, so that a point between the last sampled point and the true fold
+                # (or branch end) is still tried
+                margin = 0.5 * self.settings.max_omega_step
+                if not (min(a.omega, b.omega) - margin <= omega <= max(a.omega, b.omega) + margin):
                     continue
                 w = 0.0 if b.omega == a.omega else (omega - a.omega) / (b.omega - a.omega)
+                w = min(1.0, max(0.0, w))
                 guess = (1 - w) * a.state + w * b.state
                 iterates = _iterates(field_, guess, n, self.settings.options)
-                if np.min(np.max(np.abs(iterates - z), axis=1)) > 0.05 * scale:
+                # a cheap filter only: the decision is made on the corrected orbit below
+                if np.min(np.max(np.abs(iterates - z), axis=1)) > PREFILTER * scale:
                     continue
                 orbit = find_periodic_orbit(field_, guess, n, settings=self.shooting)
                 if not orbit.ok:
@@ -351,7 +376,9 @@ class GearOrbitStudy:
                 "omega": omega, "period": n,
                 "branch": -1 if hit is None else hit[0],
                 "segment": -1 if hit is None else hit[3],
-                "on_stable_branch": bool(hit is not None and hit[1]),
+                # the issue's criterion: the sweep's own Poincare sample within membership_rtol
+                "on_stable_branch": bool(hit is not None and hit[1]
+                                         and hit[2] <= s.membership_rtol),
                 "distance": math.nan if hit is None else hit[2],
             })
 
@@ -400,6 +427,9 @@ class GearOrbitStudy:
         return max(vals) if vals else math.nan
 
 
+#: A sweep point is compared with a branch's corrected orbit only if the interpolated branch state
+#: is within this relative distance of it (a coarse branch step interpolates poorly near a peak).
+PREFILTER = 0.5
 #: A doubled branch ends (has rejoined the shorter orbit at a doubling) when its distance to the
 #: shorter orbit falls below this fraction of the largest distance seen on the branch.
 REJOIN_FRACTION = 0.05
@@ -499,3 +529,106 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
 
 MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "branch", "segment",
                       "on_stable_branch", "distance"]
+
+
+# -- basins of attraction at coexistence points -----------------------------------------------
+
+
+def coexistence_omegas(branches: pd.DataFrame, omega_grid: np.ndarray, count: int = 2) -> list:
+    """Up to ``count`` frequencies where stable periodic orbits coexist: the middle of the
+    widest run of grid points with two or more stable sheets, then of the next widest run."""
+    from replicate.orbits.metrics import _runs, stable_sheets
+
+    sheets = stable_sheets(branches, omega_grid)
+    runs = sorted(_runs(sheets >= 2), key=lambda r: (omega_grid[r[0]] - omega_grid[r[1]], r[0]))
+    return [float(omega_grid[(lo + hi) // 2]) for lo, hi in runs[:count]]
+
+
+def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -> list[dict]:
+    """The stable periodic orbits at ``omega``: each branch segment with stable ends that
+    brackets it, corrected by Newton's method at ``omega``; duplicates removed."""
+    field_ = study.mesh_field(omega)
+    found = []
+    for branch_id, rows in branches.groupby("branch", sort=True):
+        rows = rows.sort_values("point")
+        om, st = rows["omega"].to_numpy(), rows["stable"].to_numpy()
+        z = rows[["d", "d_rate"]].to_numpy()
+        n = int(rows["period"].iloc[0])
+        for k in range(len(om) - 1):
+            if not (st[k] and st[k + 1]) or not (min(om[k], om[k + 1]) <= omega <= max(om[k], om[k + 1])):
+                continue
+            w = 0.0 if om[k + 1] == om[k] else (omega - om[k]) / (om[k + 1] - om[k])
+            orbit = find_periodic_orbit(field_, (1 - w) * z[k] + w * z[k + 1], n,
+                                        settings=study.shooting)
+            if not orbit.ok:
+                continue
+            mu = gear_multipliers(study.p0, orbit.monodromy, n * field_.period)
+            if np.max(np.abs(mu)) >= 1.0:
+                continue
+            points = _iterates(field_, orbit.state, n, study.settings.options)
+            scale = 1e-6 * (1.0 + np.max(np.abs(points)))
+            if any(np.min(np.max(np.abs(a["points"] - points[0]), axis=1)) < scale for a in found):
+                continue
+            found.append({"branch": int(branch_id), "period": n, "points": points})
+    return found
+
+
+def run_case_basins(case_file, system: str, branches_path, sweep_path, settings, table_out,
+                    png_out, pdf_out, *, listed=(), case_name=None, root=None, fit_results=None):
+    """The workflow job: basins of one system at its coexistence frequencies (and ``listed``)."""
+    from replicate.figures.basins import plot_basins
+    from replicate.io import save_figure, write_csv
+    from replicate.orbits.basins import basins
+    from replicate.sweep import load_sweep_case, read_sweep
+
+    case = load_sweep_case(case_file, case_name, root)
+    settings = OrbitStudySettings.from_mapping(settings)
+    grid, max_periods = settings.basin_grid, settings.basin_max_periods
+    coefficients = None
+    if system == "B" and fit_results is not None:
+        from replicate.backlash import system_b_coefficients
+
+        coefficients = system_b_coefficients(case, fit_results=fit_results, root=root)
+    omega = case.settings["sweep"]["omega"]
+    study = GearOrbitStudy(case, system, settings, omega_range=(omega["start"], omega["stop"]),
+                           coefficients=coefficients)
+    branches = pd.read_parquet(branches_path)
+    listed = list(listed) or list(case.settings.get("basins", []))
+    grid_omega = np.unique(read_sweep(sweep_path)["omega"].to_numpy())
+    omegas = sorted(set(coexistence_omegas(branches, grid_omega)) | {float(o) for o in listed})
+    rows, panels = [], []
+    for om in omegas:
+        attractors = attractors_at(study, branches, om)
+        pts = np.vstack([a["points"] for a in attractors]) if attractors else np.zeros((0, 2))
+        d_lo = min(-2.0 * float(study.p0[model.I_B]), *(pts[:, 0] - 1.0)) if len(pts) else -2.0
+        d_hi = max(3.0, *(pts[:, 0] + 1.0)) if len(pts) else 3.0
+        r_lim = max(1.0, *(np.abs(pts[:, 1]) + 1.0)) if len(pts) else 1.0
+        d_values = np.linspace(d_lo, d_hi, grid)
+        r_values = np.linspace(-r_lim, r_lim, grid)
+        labels = basins(study.mesh_field(om), d_values, r_values,
+                        [a["points"] for a in attractors], max_periods=max_periods)
+        total = labels.size
+        for i, a in enumerate(attractors):
+            rows.append({"case": case.name, "system": system, "omega": om, "attractor": i,
+                         "kind": f"period-{a['period']}", "branch": a["branch"],
+                         "d": float(a["points"][0, 0]), "d_rate": float(a["points"][0, 1]),
+                         "cells": int(np.sum(labels == i)),
+                         "fraction": float(np.sum(labels == i) / total)})
+        for code, kind in ((-1, "chaotic/other"), (-2, "failed")):
+            rows.append({"case": case.name, "system": system, "omega": om, "attractor": code,
+                         "kind": kind, "branch": -1, "d": math.nan, "d_rate": math.nan,
+                         "cells": int(np.sum(labels == code)),
+                         "fraction": float(np.sum(labels == code) / total)})
+        panels.append({"omega": om, "labels": labels, "d": d_values, "rate": r_values,
+                       "attractors": attractors})
+        log.info("%s %s: basins at Omega = %.6f, %d attractors, %d x %d cells", case.name,
+                 system, om, len(attractors), grid, grid)
+    table = pd.DataFrame(rows, columns=BASIN_COLUMNS)
+    write_csv(table_out, table)
+    fig = plot_basins(panels, system, table)
+    save_figure(fig, png_out, pdf_out)
+    return table
+
+
+BASIN_COLUMNS = ["case", "system", "omega", "attractor", "kind", "branch", "d", "d_rate", "cells",
+                 "fraction"]

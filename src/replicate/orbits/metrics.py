@@ -1,0 +1,197 @@
+"""Summary metrics of the bifurcation analysis: the numbers the claims about jumps, coexisting
+attractors, grazing and the Hopf route are judged by (pseudo-branch ``orbits`` of the summary).
+
+Inputs per system: the located bifurcation points (``bifurcation_points_<system>.csv``), the
+branch points (``branches_<system>.parquet``), the membership of the sweeps' periodic points
+(``membership_<system>.csv``) and the sweep table. Definitions:
+
+* **stable fold**: a fold with a stable side; the branch turns and the stable orbit is lost, so
+  a sweep must jump there. These are the model's jumps between periodic attractors.
+* **hysteresis loop**: two consecutive stable folds of one branch with only unstable orbits
+  between them (an S-shaped branch: the up sweep jumps at one fold, the down sweep at the other).
+* **attractor grazing**: a grazing or border collision with a stable side (a periodic attractor
+  whose local extremum of D touches ``+b`` or ``-b``); ``_front`` at ``D = +b`` (contact loss
+  begins or ends), ``_back`` at ``D = -b`` (the back flank is reached).
+* **coexistence**: at each Omega of the sweep grid, the attractors are the stable orbits of
+  every traced branch (a branch folded over that Omega counts once per stable sheet) plus one
+  non-periodic attractor if some sweep found chaotic or quasi-periodic motion there. The
+  coexistence width is the total grid cell width (``summary.cell_widths``) where that count is
+  at least 2.
+* **sweep jumps explained**: consecutive points of an up or down sweep, both periodic and on a
+  traced branch, whose orbits are not joined along a branch without a fold between them (a jump
+  of the sweep); *explained* when a located fold, doubling, grazing/border collision lies within
+  ``window`` grid steps on one of the two branches, or one of the branches ends there.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from replicate.orbits.bifurcations import (
+    BORDER_COLLISION,
+    FOLD,
+    GRAZING,
+    NEIMARK_SACKER,
+    PERIOD_DOUBLING,
+)
+
+#: metric name -> (description, unit), in the form of ``replicate.summary.METRICS``
+ORBIT_METRICS: dict[str, tuple[str, str]] = {
+    "orbit_branches": ("periodic branches traced by continuation", "count"),
+    "orbit_stable_folds": ("folds with a stable side: jumps between periodic attractors", "count"),
+    "orbit_hysteresis_loops": ("S-shaped branch segments between two stable folds", "count"),
+    "orbit_period_doublings": ("located period doublings", "count"),
+    "orbit_neimark_sacker": ("located Neimark-Sacker points", "count"),
+    "orbit_complex_pair_max": ("largest modulus of a complex pair of mesh multipliers", "modulus"),
+    "orbit_grazing": ("grazing points and border collisions on all branches", "count"),
+    "orbit_attractor_grazing": ("grazing points and border collisions with a stable side", "count"),
+    "orbit_attractor_grazing_front": ("attractor grazing at D = +b", "count"),
+    "orbit_attractor_grazing_back": ("attractor grazing at D = -b", "count"),
+    "orbit_border_collisions": ("grazing points where the stability changes", "count"),
+    "orbit_coexistence_intervals": ("Omega intervals with two or more attractors", "count"),
+    "orbit_coexistence_width": ("total width of those intervals", "Omega"),
+    "orbit_fraction_coexistence": ("their width as a fraction of the Omega range", "fraction"),
+    "orbit_fraction_on_stable_branch": (
+        "fraction of the sweeps' periodic points lying on a stable traced branch", "fraction"),
+    "orbit_sweep_jumps": ("jumps of the up/down sweeps between two periodic attractors", "count"),
+    "orbit_sweep_jumps_explained": ("of those, explained by a located bifurcation", "count"),
+}
+
+
+def _runs(mask):
+    runs, start = [], None
+    for i, m in enumerate(mask):
+        if m and start is None:
+            start = i
+        if not m and start is not None:
+            runs.append((start, i - 1))
+            start = None
+    if start is not None:
+        runs.append((start, len(mask) - 1))
+    return runs
+
+
+def hysteresis_loops(points: pd.DataFrame) -> int:
+    count = 0
+    # the points of one branch are in arclength order in the table (detect() sorts by index)
+    for _, rows in points.groupby("branch", sort=False):
+        folds = rows[rows["kind"] == FOLD]
+        flags = list(zip(folds["stable_before"], folds["stable_after"]))
+        for (b0, a0), (b1, a1) in zip(flags, flags[1:]):
+            if b0 and not a0 and not b1 and a1:
+                count += 1
+    return count
+
+
+def stable_sheets(branches: pd.DataFrame, omega: np.ndarray) -> np.ndarray:
+    """Number of stable periodic orbits at each ``omega`` (one per stable branch segment that
+    brackets it)."""
+    count = np.zeros(omega.size, dtype=np.int64)
+    for _, rows in branches.groupby("branch", sort=False):
+        rows = rows.sort_values("point")
+        om = rows["omega"].to_numpy()
+        st = rows["stable"].to_numpy()
+        for k in range(len(om) - 1):
+            if not (st[k] and st[k + 1]):
+                continue
+            lo, hi = sorted((om[k], om[k + 1]))
+            # half-open so that a grid point on a shared end is counted once per sheet
+            count += (omega >= lo) & (omega < hi) if hi > lo else 0
+    return count
+
+
+def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.DataFrame,
+                grid_step: float, window: int = 2) -> tuple[int, int, list[dict]]:
+    """Jumps of the up/down sweeps between periodic attractors, and how many a located
+    bifurcation point explains (see the module docstring)."""
+    folds_by_branch = {b: rows for b, rows in points[points["kind"] == FOLD].groupby("branch")}
+    ends = {}
+    for b, rows in branches.groupby("branch"):
+        om = rows.sort_values("point")["omega"].to_numpy()
+        ends[b] = (om[0], om[-1])
+    listed = []
+    for direction in ("up", "down"):
+        rows = membership[(membership["mode"] == "continuation")
+                          & (membership["direction"] == direction)].sort_values("point_index")
+        if direction == "down":
+            rows = rows.iloc[::-1]
+        prev = None
+        for row in rows.itertuples(index=False):
+            if prev is not None and abs(row.point_index - prev.point_index) == 1 \
+                    and row.branch >= 0 and prev.branch >= 0:
+                jump = row.branch != prev.branch
+                if not jump:
+                    lo, hi = sorted((prev.segment, row.segment))
+                    folds = folds_by_branch.get(row.branch)
+                    jump = folds is not None and bool(
+                        ((folds["omega"] >= min(prev.omega, row.omega) - grid_step)
+                         & (folds["omega"] <= max(prev.omega, row.omega) + grid_step)).any()
+                        and hi - lo > 2)
+                if jump:
+                    listed.append(_explain(prev, row, points, ends, grid_step * window))
+            prev = row
+    explained = sum(1 for j in listed if j["explained_by"])
+    return len(listed), explained, listed
+
+
+def _explain(a, b, points, ends, reach):
+    lo, hi = min(a.omega, b.omega) - reach, max(a.omega, b.omega) + reach
+    near = points[(points["branch"].isin([a.branch, b.branch]))
+                  & (points["omega"] >= lo) & (points["omega"] <= hi)
+                  & points["kind"].isin([FOLD, PERIOD_DOUBLING, GRAZING, BORDER_COLLISION])]
+    kinds = sorted(set(near["kind"]))
+    for br in (a.branch, b.branch):
+        if br in ends and any(lo <= e <= hi for e in ends[br]):
+            kinds.append("branch_end")
+    return {"omega_from": a.omega, "omega_to": b.omega, "direction": a.direction,
+            "branch_from": int(a.branch), "branch_to": int(b.branch),
+            "explained_by": ",".join(kinds)}
+
+
+def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.DataFrame,
+                  sweep: pd.DataFrame, omega: np.ndarray, widths: np.ndarray) -> dict:
+    """The ``ORBIT_METRICS`` of one system. ``omega``/``widths``: the sweep grid and its cells."""
+    kinds = points["kind"] if len(points) else pd.Series([], dtype=str)
+    stable_side = points["stable_before"] | points["stable_after"] if len(points) else kinds
+    grazing = points[kinds.isin([GRAZING, BORDER_COLLISION])] if len(points) else points
+    attractor_grazing = grazing[grazing["stable_before"] | grazing["stable_after"]]
+    nonperiodic = sweep[(sweep["status"] == 0)
+                        & sweep["motion_class"].isin(["chaotic", "quasi-periodic"])]
+    chaotic_at = np.isin(np.round(omega, 12), np.round(nonperiodic["omega"].to_numpy(), 12))
+    count = stable_sheets(branches, omega) + chaotic_at.astype(np.int64)
+    mask = count >= 2
+    runs = _runs(mask)
+    width = float(np.sum(widths[mask]))
+    span = float(omega[-1] - omega[0])
+    step = span / max(1, omega.size - 1)
+    n_jumps, n_explained, _ = sweep_jumps(membership, points, branches, step)
+    mu_complex = []
+    for re_, im_ in zip(branches.get("mesh_multipliers_re", []),
+                        branches.get("mesh_multipliers_im", [])):
+        mu = np.asarray(re_) + 1j * np.asarray(im_)
+        mesh = mu[np.abs(mu.imag) > 1e-12]
+        mu_complex.append(float(np.max(np.abs(mesh))) if mesh.size else math.nan)
+    return {
+        "orbit_branches": int(branches["branch"].nunique()) if len(branches) else 0,
+        "orbit_stable_folds": int(((kinds == FOLD) & stable_side).sum()) if len(points) else 0,
+        "orbit_hysteresis_loops": hysteresis_loops(points) if len(points) else 0,
+        "orbit_period_doublings": int((kinds == PERIOD_DOUBLING).sum()),
+        "orbit_neimark_sacker": int((kinds == NEIMARK_SACKER).sum()),
+        "orbit_complex_pair_max": float(np.nanmax(mu_complex)) if np.isfinite(mu_complex).any()
+        else math.nan,
+        "orbit_grazing": int(len(grazing)),
+        "orbit_attractor_grazing": int(len(attractor_grazing)),
+        "orbit_attractor_grazing_front": int((attractor_grazing["flank"] == "+b").sum()),
+        "orbit_attractor_grazing_back": int((attractor_grazing["flank"] == "-b").sum()),
+        "orbit_border_collisions": int((kinds == BORDER_COLLISION).sum()),
+        "orbit_coexistence_intervals": len(runs),
+        "orbit_coexistence_width": width,
+        "orbit_fraction_coexistence": width / span if span > 0 else math.nan,
+        "orbit_fraction_on_stable_branch": float(membership["on_stable_branch"].mean())
+        if len(membership) else math.nan,
+        "orbit_sweep_jumps": n_jumps,
+        "orbit_sweep_jumps_explained": n_explained,
+    }
