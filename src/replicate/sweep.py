@@ -560,6 +560,21 @@ def run_points(
     return records_frame(records)
 
 
+def independent_point(case, system: str, omega: float, resolution, *, fit_results=None) -> dict:
+    """One point at ``omega`` exactly as an independent-mode sweep computes it (the case's
+    initial state, the full transient, the case's classification thresholds): the per-point
+    fields of :func:`simulate_point`. ``omega`` need not lie on the sweep grid (the diagnostics
+    of a listed frequency and ``replicate point`` use it)."""
+    if system not in SYSTEMS:
+        raise ValueError(f"`system` must be one of {SYSTEMS}, got {system!r}")
+    resolution = _resolution(resolution)
+    field = sweep_field(case, system, omega, fit_results=fit_results)
+    y0 = initial_state(case, field, system)
+    n_tr = transient_periods(omega, resolution.transient_periods, resolution.transient_min_time)
+    thresholds = ClassificationThresholds.from_mapping(case.settings["sweep"]["classification"])
+    return simulate_point(field, y0, n_tr, resolution, thresholds)
+
+
 def run_independent_chunk(
     case_file, system, chunk, resolution, output, *, fit_results=None, case_name=None, root=None
 ) -> pd.DataFrame:

@@ -286,16 +286,32 @@ SECTION_PERIODS = 1000
 SAMPLES_PER_PERIOD = 64
 
 
-def _listed_point(case, system, point, resolution, fit_results):
-    """Run the sweep's own point simulation at a listed Omega (independent-mode start)."""
-    from replicate.classify import ClassificationThresholds
-    from replicate import sweep
-
-    field_ = sweep.sweep_field(case, system, point.omega, fit_results=fit_results)
-    y0 = sweep.initial_state(case, field_, system)
-    n_tr = sweep.transient_periods(point.omega, resolution.transient_periods, resolution.transient_min_time)
-    thresholds = ClassificationThresholds.from_mapping(case.settings["sweep"]["classification"])
-    return sweep.simulate_point(field_, y0, n_tr, resolution, thresholds)
+def point_figure(case, point: DiagnosticPoint, fields_, resolution, *, fit_results=None):
+    """The diagnostics figure of ``point``, whose sweep fields are ``fields_`` (its sweep-table
+    row, or :func:`replicate.sweep.independent_point`; None: the kind is absent). Records
+    :data:`SECTION_PERIODS` periods from the point's final state. Returns the figure, the point
+    (its ``reason`` says why the figure is empty, if it is) and the class information drawn."""
+    trajectory, info = None, {}
+    if fields_ is not None:
+        if fields_["status"] != 0:
+            point = DiagnosticPoint(point.key, point.system, point.omega, None,
+                                    f"integration failed: {fields_['status_message']}")
+        else:
+            trajectory, message = simulate_window(
+                case, point.system, point.omega, fields_["final_state"],
+                section_periods=SECTION_PERIODS, samples_per_period=SAMPLES_PER_PERIOD,
+                rtol=resolution.rtol, atol=resolution.atol, fit_results=fit_results,
+            )
+            if trajectory is None:
+                point = DiagnosticPoint(point.key, point.system, point.omega, None,
+                                        f"recording failed: {message}")
+            info = dict(
+                motion_class=fields_["motion_class"], period=int(fields_["period"]),
+                largest_lyapunov=float(fields_["largest_lyapunov"]),
+                largest_lyapunov_err=float(fields_["largest_lyapunov_err"]),
+            )
+    fig = plot_diagnostics(trajectory, point, **info) if trajectory is not None else plot_diagnostics(None, point)
+    return fig, point, info
 
 
 def make(case_file, sweep_table, system, key, resolution, png, pdf, *, fit_results=None, case_name=None):
@@ -314,29 +330,15 @@ def make(case_file, sweep_table, system, key, resolution, png, pdf, *, fit_resul
     if key not in picks:
         raise ValueError(f"`key` must be one of {', '.join(picks)}, got {key!r}")
     point = picks[key]
-    trajectory, info = None, {}
+    fields_ = None
     if point.row is not None:
         if key in AUTO_KINDS:
             fields_ = point.row.to_dict()
         else:
-            fields_ = _listed_point(case, system, point, resolution, fit_results)
-        if fields_["status"] != 0:
-            point = DiagnosticPoint(key, system, point.omega, None, f"integration failed: {fields_['status_message']}")
-        else:
-            trajectory, message = simulate_window(
-                case, system, point.omega, fields_["final_state"], section_periods=SECTION_PERIODS,
-                samples_per_period=SAMPLES_PER_PERIOD, rtol=resolution.rtol, atol=resolution.atol,
-                fit_results=fit_results,
-            )
-            if trajectory is None:
-                point = DiagnosticPoint(key, system, point.omega, None, f"recording failed: {message}")
-            info = dict(
-                motion_class=fields_["motion_class"], period=int(fields_["period"]),
-                largest_lyapunov=float(fields_["largest_lyapunov"]),
-                largest_lyapunov_err=float(fields_["largest_lyapunov_err"]),
-            )
+            fields_ = sweep.independent_point(case, system, point.omega, resolution,
+                                              fit_results=fit_results)
+    fig, point, info = point_figure(case, point, fields_, resolution, fit_results=fit_results)
     log.info("diagnostics %s %s: Omega=%s %s", system, key, point.omega, info or point.reason)
-    fig = plot_diagnostics(trajectory, point, **info) if trajectory is not None else plot_diagnostics(None, point)
     save_figure(fig, png, pdf)
     plt.close(fig)
     return point, info

@@ -1,0 +1,387 @@
+"""The ``replicate`` command: one point, the verdicts of a built case, the report check.
+
+    replicate point paper A 1.43 [--figure point.png]   # simulate one point of a case
+    replicate claims [paper] [--pinned PIN.yaml]         # verdict table; exit 1 if pins changed
+    replicate check-report results/report.html           # every target of `all` in the report
+
+Paths are resolved against the working directory, as Snakemake does: the case file is
+``data/cases/<case>.yaml`` there (or ``--case-file``), the built results are under ``results/``.
+The schemas, the published data and the resolution profiles come from the working directory when
+it is a copy of the workflow, else from the installed package (:func:`replicate.config.workflow_root`).
+
+Exit status: 0 success; 1 the answer is "no" (a point failed, pinned verdicts changed, the report
+lacks targets); 2 the question could not be answered (bad arguments, missing or invalid files).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Sequence
+
+EXIT_OK, EXIT_NO, EXIT_ERROR = 0, 1, 2
+
+
+class CliError(Exception):
+    """A problem with the command's inputs; the message says which file or argument and why."""
+
+
+# --------------------------------------------------------------------------------------------
+# where things are
+
+
+def _workflow_dir(cwd: Path) -> Path | None:
+    """``cwd`` if it is a workflow directory (its own schemas and published data), else None
+    (then the checkout's or the installed package's copy applies)."""
+    if (cwd / "workflow" / "schemas").is_dir() and (cwd / "data" / "published").is_dir():
+        return cwd
+    return None
+
+
+def case_file(case: str, given: str | None, cwd: Path) -> Path:
+    """``--case-file`` if given, else ``data/cases/<case>.yaml`` in the working directory."""
+    if given:
+        path = Path(given)
+        path = path if path.is_absolute() else cwd / path
+        if not path.is_file():
+            raise CliError(f"--case-file {given}: file not found")
+        return path
+    path = cwd / "data" / "cases" / f"{case}.yaml"
+    if not path.is_file():
+        cases_dir = cwd / "data" / "cases"
+        available = sorted(p.stem for p in cases_dir.glob("*.yaml")) if cases_dir.is_dir() else []
+        hint = (
+            f"the cases there are {', '.join(available)}"
+            if available
+            else "run from a directory holding data/cases/ (e.g. the workflow's), or give --case-file PATH"
+        )
+        raise CliError(f"case {case!r}: no case file {path}; {hint}")
+    return path
+
+
+def settings_file(given: str | None, cwd: Path) -> Path:
+    """``--settings`` if given, else ``workflow/config.yaml`` of the working directory, else the
+    packaged copy of the workflow settings."""
+    from replicate.config import workflow_root
+
+    if given:
+        path = Path(given)
+        return path if path.is_absolute() else cwd / path
+    local = cwd / "workflow" / "config.yaml"
+    return local if local.is_file() else workflow_root() / "workflow" / "config.yaml"
+
+
+def sweep_resolution(path: Path, name: str | None, root: Path | None):
+    """The sweep resolution of profile ``name`` (default: the one the settings select) of the
+    workflow settings file ``path``, validated like the workflow validates it; and the name.
+
+    The one place the command reads the profile keys (``profile``, ``profiles.<name>.sweep``).
+    """
+    from replicate.config import fill_defaults, load_schema, load_yaml, validate
+    from replicate.sweep import SweepResolution
+
+    data = load_yaml(path)
+    schema = load_schema("config", root)
+    validate(data, schema, path, what="workflow settings")
+    data = fill_defaults(data, schema)
+    name = name or data["profile"]
+    if name not in data["profiles"]:
+        raise CliError(
+            f"--resolution {name}: {path} has no profile {name!r}; its profiles are "
+            f"{', '.join(data['profiles'])}"
+        )
+    try:
+        return SweepResolution.from_mapping(data["profiles"][name].get("sweep", {})), name
+    except ValueError as exc:
+        raise CliError(f"{path}: key `profiles.{name}.sweep` is invalid: {exc}") from None
+
+
+# --------------------------------------------------------------------------------------------
+# replicate point
+
+
+def _fmt_period(fields: dict) -> str:
+    return str(fields["period"]) if fields["motion_class"] == "periodic" else "none"
+
+
+def cmd_point(args, cwd: Path) -> int:
+    from replicate.config import load_case
+    from replicate import sweep
+
+    root = _workflow_dir(cwd)
+    path = case_file(args.case, args.case_file, cwd)
+    case = load_case(path, root=root, name=args.case)
+    resolution, profile = sweep_resolution(settings_file(args.settings, cwd), args.resolution, root)
+    fit_results = None
+    if args.system == "B" and case.settings["backlash"]["system_b"]["coefficients"] == "fitted":
+        fit_results = Path(args.fit_results or f"results/{args.case}/tables/table1_fit_coefficients.csv")
+        fit_results = fit_results if fit_results.is_absolute() else cwd / fit_results
+        if not fit_results.is_file():
+            raise CliError(
+                f"case {args.case!r} uses fitted System B coefficients and {fit_results} does not "
+                f"exist; build it (snakemake results/{args.case}/tables/table1_fit_coefficients.csv) "
+                "or give --fit-results PATH"
+            )
+    if not (math.isfinite(args.omega) and args.omega > 0):
+        raise CliError(f"omega must be a finite number > 0, got {args.omega!r}")
+    fields = sweep.independent_point(case, args.system, args.omega, resolution, fit_results=fit_results)
+    ok = fields["status"] == 0
+    record = {
+        "case": args.case,
+        "case_file": str(path),
+        "system": args.system,
+        "omega": args.omega,
+        "resolution": profile,
+        "motion_class": fields["motion_class"],
+        "period": int(fields["period"]) if ok else None,
+        "largest_lyapunov": float(fields["largest_lyapunov"]) if ok else None,
+        "largest_lyapunov_err": float(fields["largest_lyapunov_err"]) if ok else None,
+        "max_abs_d": float(fields["max_abs_d"]) if ok else None,
+        "status": int(fields["status"]),
+        "status_message": fields["status_message"],
+    }
+    if args.figure:
+        record["figure"] = _point_figure(case, args, fields, resolution, fit_results, cwd)
+    if args.json:
+        print(json.dumps(record, indent=2))
+    else:
+        print(f"case {args.case} ({path}), System {args.system}, Omega = {args.omega:g}, "
+              f"resolution '{profile}', independent start")
+        print(f"  class:                     {fields['motion_class']}")
+        if ok:
+            print(f"  period:                    {_fmt_period(fields)}")
+            print(f"  largest Lyapunov exponent: {fields['largest_lyapunov']:.6g}"
+                  f" +/- {fields['largest_lyapunov_err']:.2g}")
+            print(f"  max |D|:                   {fields['max_abs_d']:.6g}")
+            print("  status:                    0 (ok)")
+        else:
+            print(f"  status:                    {fields['status']} ({fields['status_message']})")
+        if args.figure:
+            print(f"  figure:                    {record['figure']}")
+    return EXIT_OK if ok else EXIT_NO
+
+
+def _point_figure(case, args, fields, resolution, fit_results, cwd: Path) -> str:
+    import matplotlib.pyplot as plt
+
+    from replicate.figures.diagnostics import DiagnosticPoint, omega_key, point_figure
+    from replicate.io import save_figure
+
+    out = Path(args.figure)
+    out = out if out.is_absolute() else cwd / out
+    if out.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise CliError(f"--figure {args.figure}: the name must end in .png, .pdf or .svg")
+    point = DiagnosticPoint(omega_key(args.omega), args.system, float(args.omega))
+    fig, point, _ = point_figure(case, point, fields, resolution, fit_results=fit_results)
+    save_figure(fig, out)
+    plt.close(fig)
+    return str(out)
+
+
+# --------------------------------------------------------------------------------------------
+# replicate claims
+
+
+def default_pin(case: str, cwd: Path) -> Path:
+    """Where the pinned verdicts of ``case`` are kept: ``tests/data/claims/<case>_verdicts.yaml``."""
+    return cwd / "tests" / "data" / "claims" / f"{case}_verdicts.yaml"
+
+
+def load_pin(path: Path) -> dict:
+    """A pin file: ``verdicts`` {claim id: verdict} and optional ``provenance`` (``points``:
+    Omega points per sweep of the run the verdicts were read from, ``profile``)."""
+    from replicate.claims import VERDICTS
+    from replicate.config import load_yaml
+
+    data = load_yaml(path)
+    verdicts = data.get("verdicts") if isinstance(data, dict) else None
+    if not isinstance(verdicts, dict) or not verdicts:
+        raise CliError(f"{path}: key `verdicts` must be a mapping of claim id to verdict")
+    bad = {k: v for k, v in verdicts.items() if v not in VERDICTS}
+    if bad:
+        key, value = next(iter(bad.items()))
+        raise CliError(
+            f"{path}: key `verdicts.{key}` has bad value {value!r}: must be one of "
+            + ", ".join(repr(v) for v in VERDICTS)
+        )
+    return {"verdicts": verdicts, "provenance": data.get("provenance") or {}}
+
+
+def _run_points(results: Path, case: str) -> float | None:
+    """Omega points per sweep of the built case (from its comparative summary), if known."""
+    from replicate.summary import lookup, read_summary
+
+    csv = results / case / "tables" / "comparison_summary.csv"
+    if not csv.is_file():
+        return None
+    value = lookup(read_summary(csv), "A", "independent", "n_points")
+    return value if math.isfinite(value) else None
+
+
+def compare_verdicts(verdicts: dict, pinned: dict) -> list[str]:
+    """One line per claim whose verdict differs from its pin (or that only one side has)."""
+    lines = []
+    for claim in dict.fromkeys([*pinned, *verdicts]):
+        now, pin = verdicts.get(claim), pinned.get(claim)
+        if now != pin:
+            lines.append(f"{claim}: pinned {pin or '(not pinned)'}, now {now or '(not in the report)'}")
+    return lines
+
+
+def _claims_of_case(results: Path, case: str, pinned_arg: str | None, cwd: Path) -> int:
+    report = results / case / "claims_report.json"
+    if not report.is_file():
+        raise CliError(
+            f"case {case!r}: no claims report {report}; build it first "
+            f"(snakemake results/{case}/claims_report.json)"
+        )
+    try:
+        claims = json.loads(report.read_text())["claims"]
+        verdicts = {c["id"]: c["verdict"] for c in claims}
+    except (ValueError, KeyError, TypeError) as exc:
+        raise CliError(f"{report}: not a claims report ({exc})") from None
+    width = max(len(c["id"]) for c in claims) if claims else 5
+    print(f"case {case}: {report}")
+    print(f"  {'claim':<{width}}  {'section':<10}  verdict")
+    for c in claims:
+        print(f"  {c['id']:<{width}}  {str(c.get('section', '')):<10}  {c['verdict']}")
+    counts = {v: sum(x == v for x in verdicts.values()) for v in dict.fromkeys(verdicts.values())}
+    print("  " + ", ".join(f"{v}: {n}" for v, n in counts.items()))
+
+    pin_path = Path(pinned_arg) if pinned_arg else default_pin(case, cwd)
+    pin_path = pin_path if pin_path.is_absolute() else cwd / pin_path
+    if not pin_path.is_file():
+        if pinned_arg:
+            raise CliError(f"--pinned {pinned_arg}: file not found")
+        print(f"  no pinned verdicts for case {case!r} ({pin_path}); nothing compared")
+        return EXIT_OK
+    pin = load_pin(pin_path)
+    pin_points = pin["provenance"].get("points")
+    run_points = _run_points(results, case)
+    if pin_points is not None and run_points is not None and run_points != pin_points:
+        raise CliError(
+            f"{pin_path} pins a run with {pin_points:g} Omega points per sweep "
+            f"(profile {pin['provenance'].get('profile', '?')!r}); results/{case} has "
+            f"{run_points:g}: not comparable; give --pinned with a pin of this resolution"
+        )
+    changed = compare_verdicts(verdicts, pin["verdicts"])
+    if changed:
+        print(f"  pinned verdicts CHANGED ({pin_path}), {len(changed)} claim(s):")
+        for line in changed:
+            print(f"    {line}")
+        return EXIT_NO
+    print(f"  pinned verdicts unchanged ({len(pin['verdicts'])} claims, {pin_path})")
+    return EXIT_OK
+
+
+def cmd_claims(args, cwd: Path) -> int:
+    results = Path(args.results)
+    results = results if results.is_absolute() else cwd / results
+    if args.case:
+        cases = [args.case]
+    else:
+        cases = sorted(p.parent.name for p in results.glob("*/claims_report.json"))
+        if not cases:
+            raise CliError(f"no built case under {results} (no {results}/<case>/claims_report.json)")
+    if args.pinned and len(cases) > 1:
+        raise CliError("--pinned applies to one case: name the case")
+    status = EXIT_OK
+    for case in cases:
+        status = max(status, _claims_of_case(results, case, args.pinned, cwd))
+    return status
+
+
+# --------------------------------------------------------------------------------------------
+# replicate check-report
+
+
+def cmd_check_report(args, cwd: Path) -> int:
+    from replicate import report_check
+
+    if not Path(args.report).is_file():
+        raise CliError(f"{args.report}: file not found (make it with snakemake --report {args.report})")
+    argv = [args.report, "--snakefile", args.snakefile]
+    if args.config:
+        argv += ["--config", *args.config]
+    return report_check.main(argv)
+
+
+# --------------------------------------------------------------------------------------------
+
+
+def parser() -> argparse.ArgumentParser:
+    from replicate import __version__
+
+    top = argparse.ArgumentParser(
+        prog="replicate",
+        description="Helical-gear backlash replication: single points, claim verdicts, report check.",
+    )
+    top.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser(
+        "point",
+        help="simulate one point of a case (class, period, largest exponent, max |D|)",
+        description="Simulate one point as the independent sweep does (the case's initial state, "
+        "transient, record, Lyapunov phase and classification) and print its class, period, largest "
+        "Lyapunov exponent with its standard error, max |D| and status. Exit status 1 if the "
+        "integration failed.",
+    )
+    p.add_argument("case", help="case name: the file data/cases/<case>.yaml of the working directory")
+    p.add_argument("system", choices=("A", "B"), help="A: piecewise-linear backlash; B: polynomial")
+    p.add_argument("omega", type=float, help="excitation frequency Omega (non-dimensional)")
+    p.add_argument("--case-file", metavar="PATH", help="the case file (default data/cases/<case>.yaml)")
+    p.add_argument("--resolution", metavar="NAME",
+                   help="resolution profile of the workflow settings (default: the one they select)")
+    p.add_argument("--settings", metavar="PATH",
+                   help="workflow settings file (default workflow/config.yaml, else the packaged one)")
+    p.add_argument("--fit-results", metavar="PATH",
+                   help="table1_fit_coefficients.csv, for a case with fitted System B coefficients "
+                   "(default results/<case>/tables/table1_fit_coefficients.csv)")
+    p.add_argument("--figure", metavar="PATH",
+                   help="also write the point's diagnostics figure (.png, .pdf or .svg)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(run=cmd_point)
+
+    c = sub.add_parser(
+        "claims",
+        help="verdict table of a built case; exit status 1 if the pinned verdicts changed",
+        description="Print the claim verdicts of results/<case>/claims_report.json and compare them "
+        "with the pinned verdicts (default tests/data/claims/<case>_verdicts.yaml, if present). Exit "
+        "status 1 if a verdict changed, 2 if the pin is for another resolution.",
+    )
+    c.add_argument("case", nargs="?", help="case name (default: every case built under --results)")
+    c.add_argument("--pinned", metavar="PATH",
+                   help="pin file: `verdicts: {claim: verdict}`, optional `provenance: {points: N}`")
+    c.add_argument("--results", default="results", metavar="DIR", help="results directory (default results)")
+    c.set_defaults(run=cmd_claims)
+
+    r = sub.add_parser(
+        "check-report",
+        help="check that a Snakemake report holds every target of rule all",
+        description="Exit status 1 and a list of what is missing unless the HTML report "
+        "(snakemake --report) holds every target of the workflow's rule all, or a twin of it.",
+    )
+    r.add_argument("report", help="the HTML report")
+    r.add_argument("--snakefile", default="Snakefile")
+    r.add_argument("--config", nargs="*", default=[], metavar="KEY=VALUE", help="as for snakemake")
+    r.set_defaults(run=cmd_check_report)
+    return top
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from replicate.config import ConfigError
+
+    args = parser().parse_args(argv)
+    try:
+        return args.run(args, Path.cwd())
+    except (CliError, ConfigError) as exc:
+        print(f"replicate {args.command}: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+
+
+if __name__ == "__main__":
+    sys.exit(main())
