@@ -136,7 +136,7 @@ def cmd_point(args, cwd: Path) -> int:
         "omega": args.omega,
         "resolution": profile,
         "motion_class": fields["motion_class"],
-        "period": int(fields["period"]) if ok else None,
+        "period": int(fields["period"]) if ok and fields["motion_class"] == "periodic" else None,
         "largest_lyapunov": float(fields["largest_lyapunov"]) if ok else None,
         "largest_lyapunov_err": float(fields["largest_lyapunov_err"]) if ok else None,
         "max_abs_d": float(fields["max_abs_d"]) if ok else None,

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The package outside the checkout, as a user installs it (issue 12): a copy of the repository in
+# a temporary directory, a fresh virtual environment, `pip install -c constraints.txt <copy>`
+# (not editable: the package reads the data its build copied in), then
+# `replicate point paper A 1.43` from a directory holding only data/cases/paper.yaml, which must
+# give a chaotic point.
+#
+#   bash .ci/check_install.sh    # CI_PYTHON=python3.11 to choose the interpreter
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+PYTHON="${CI_PYTHON:-python3}"
+WORK="$(mktemp -d)"
+trap 'rm -rf "$WORK"' EXIT
+
+# What a clone holds that the build reads; not the checkout's venv, results or caches.
+mkdir "$WORK/copy"
+for part in pyproject.toml setup.py MANIFEST.in README.md src data workflow; do
+    cp -r "$ROOT/$part" "$WORK/copy/"
+done
+find "$WORK/copy" -name __pycache__ -prune -exec rm -rf {} + -o -name '*.egg-info' -prune -exec rm -rf {} +
+
+"$PYTHON" -m venv "$WORK/venv"
+"$WORK/venv/bin/pip" install --quiet -c "$ROOT/constraints.txt" "$WORK/copy"
+
+mkdir -p "$WORK/user/data/cases"
+cp "$ROOT/data/cases/paper.yaml" "$WORK/user/data/cases/"
+cd "$WORK/user"
+NUMBA_CACHE_DIR="$WORK/numba-cache" MPLBACKEND=Agg \
+    "$WORK/venv/bin/replicate" point paper A 1.43 --json >"$WORK/point.json"
+cat "$WORK/point.json"
+"$WORK/venv/bin/python" - "$WORK/point.json" <<'PY'
+import json, sys
+point = json.load(open(sys.argv[1]))
+assert point["motion_class"] == "chaotic", f"expected a chaotic point, got {point['motion_class']}"
+assert "site-packages" in __import__("replicate").__file__
+print("installed package outside the checkout: replicate point paper A 1.43 is chaotic")
+PY
