@@ -23,7 +23,7 @@ fixed RK4 step of the 6-state model (the kernel, an RK4 loop with the field inli
 loop in C compiled by gcc -O2, all in this process), and per DOPRI5 step.
 
 Writes ``benchmarks/results/bench_integrators.json`` and prints a summary.
-    /work/venv/bin/python benchmarks/bench_integrators.py [--quick]
+    python benchmarks/bench_integrators.py [--quick]   # in the project's environment
 """
 
 from __future__ import annotations

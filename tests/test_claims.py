@@ -11,7 +11,8 @@ from replicate import claims as C
 from replicate.config import ConfigError, REPO_ROOT
 from replicate.summary import METRICS
 
-PAPER = Path("/work/shared/paper/helical-gear-backlash-paper.txt")
+#: the paper text is not in the repository; CI keeps it next to the clone, in ../shared/paper/
+PAPER = REPO_ROOT.parent / "shared" / "paper" / "helical-gear-backlash-paper.txt"
 
 
 def table(rows):

@@ -210,3 +210,28 @@ def test_built_package_runs_a_point_from_a_directory_holding_data_cases(built_pa
     assert point["motion_class"] == "chaotic"
     assert point["resolution"] == "paper"  # the packaged workflow settings select it
     assert yaml.safe_load((REPO / "workflow" / "config.yaml").read_text())["profile"] == "paper"
+
+
+#: an absolute path into a development machine's work or home directories
+_MACHINE_PATH = re.compile(r"(?<![\w.~-])/(?:work|home|Users|root)/[\w.-]+")
+
+
+def test_no_path_of_the_development_machine_in_tracked_files():
+    """Instructions and scripts use the active environment (or the one .ci/run creates), never a
+    path that exists only on the machine the project was written on."""
+    listed = subprocess.run(["git", "ls-files", "-z"], cwd=REPO, capture_output=True, timeout=60)
+    if listed.returncode != 0:
+        pytest.skip("not a git checkout: no list of tracked files")
+    hits = []
+    for name in listed.stdout.decode().split("\0"):
+        path = REPO / name
+        if not name or not path.is_file() or path.suffix in (".parquet", ".png", ".pdf"):
+            continue
+        try:
+            text = path.read_text()
+        except UnicodeDecodeError:
+            continue
+        for number, line in enumerate(text.splitlines(), 1):
+            if _MACHINE_PATH.search(line):
+                hits.append(f"{name}:{number}: {line.strip()}")
+    assert not hits, "development-machine paths:\n" + "\n".join(hits)

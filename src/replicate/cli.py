@@ -301,6 +301,13 @@ def cmd_claims(args, cwd: Path) -> int:
 def cmd_check_report(args, cwd: Path) -> int:
     from replicate import report_check
 
+    try:
+        import snakemake  # noqa: F401  (the report check reads rule `all` through its API)
+    except ImportError:
+        raise CliError(
+            "needs Snakemake, which reads the workflow's targets: pip install -r requirements.txt "
+            "(or the package's `workflow` extra)"
+        ) from None
     if not Path(args.report).is_file():
         raise CliError(f"{args.report}: file not found (make it with snakemake --report {args.report})")
     argv = [args.report, "--snakefile", args.snakefile]

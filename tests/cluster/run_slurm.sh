@@ -18,7 +18,8 @@ set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 REPO=${REPO:-$(cd "$HERE/../.." && pwd)}
-SNAKEMAKE=${SNAKEMAKE:-$(command -v snakemake || echo /work/venv/bin/snakemake)}
+# snakemake of the active environment, else of the one .ci/run creates in the clone (.venv/)
+SNAKEMAKE=${SNAKEMAKE:-$(command -v snakemake || echo "$REPO/.venv/bin/snakemake")}
 # The rule(s) (space-separated) whose jobs are the parameter-sweep chunks: each must have at
 # least one job in the run, and all of them must be SLURM jobs.
 CHUNK_RULE=${CHUNK_RULE:-}
@@ -45,7 +46,7 @@ die() {
 }
 
 [[ $(id -u) -eq 0 ]] || die "must run as root (installs packages, starts munged/slurmctld/slurmd)"
-[[ -x $SNAKEMAKE ]] || die "snakemake not found (set SNAKEMAKE=/path/to/snakemake)"
+[[ -x $SNAKEMAKE ]] || die "snakemake not found: activate the project's environment (pip install -r requirements.txt), or set SNAKEMAKE=/path/to/snakemake"
 [[ -f $REPO/Snakefile ]] || die "no Snakefile in REPO=$REPO"
 if pgrep -x slurmctld >/dev/null || pgrep -x slurmd >/dev/null; then
     die "a slurmctld/slurmd is already running on this machine; not touching it"
