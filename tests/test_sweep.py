@@ -82,16 +82,24 @@ def _record(index, mode="independent", direction="none", status=0):
     }
 
 
-def test_failed_record_has_no_nan_and_schema_dtypes(tmp_path):
+def test_failed_record_stores_nulls_not_placeholder_numbers(tmp_path):
+    """What a failed point did not measure is null in the table (a 0.0 exponent would read as
+    quasi-periodic motion); the schema's columns and dtypes are kept."""
+    import pyarrow.parquet as pq
+
     frame = sweep.records_frame([_record(0), _record(1, status=3)])
     assert list(frame.columns) == list(sweep.COLUMNS)
     failed = frame.iloc[1]
     assert failed["motion_class"] == "failed" and failed["period"] == 0
     assert failed["final_state"] == [0, 0, 0, 0, 1.1, 0]
+    missing = ["largest_lyapunov", "largest_lyapunov_err", "max_abs_d", "contact_loss_fraction"]
     numeric = frame.select_dtypes("number")
-    assert not numeric.isna().any().any()
+    assert numeric.columns[numeric.isna().any()].tolist() == missing
+    assert not frame.iloc[0][missing].isna().any()
     path = tmp_path / "t.parquet"
     frame.to_parquet(path)
+    stored = pq.read_table(path)
+    assert {c: stored.column(c).null_count for c in missing} == dict.fromkeys(missing, 1)
     back = sweep.read_sweep(path)
     pd.testing.assert_frame_equal(back, frame)
 

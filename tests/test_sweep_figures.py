@@ -1,4 +1,5 @@
-"""The sweep figures build from a constructed sweep table, failed points included, without NaN data."""
+"""The sweep figures build from a constructed sweep table, failed points included (their measurements
+null), and draw no value of a failed point."""
 
 import numpy as np
 import pytest
@@ -89,3 +90,24 @@ def test_figures_are_byte_reproducible(tables):
     bifurcation.make(paths["B"], root / "b2.png", root / "b2.pdf", "B")
     assert (root / "b1.png").read_bytes() == (root / "b2.png").read_bytes()
     assert (root / "b1.pdf").read_bytes() == (root / "b2.pdf").read_bytes()
+
+
+def test_failed_points_are_missing_in_the_lle_figure_and_the_summary(tables):
+    """A failed point's exponent is null: no line, band or maximum is drawn or computed from it."""
+    from replicate.summary import lookup, summarize
+
+    frame = sweep.read_sweep(tables[1]["A"])
+    failed = frame["status"] != 0
+    assert frame.loc[failed, "largest_lyapunov"].isna().all()
+    fig = lle.plot_lle(frame, "A", axial_level=-0.02)
+    lines = {line.get_label(): line for line in fig.axes[0].get_lines()}
+    indep = frame[(frame["mode"] == "independent")].sort_values("omega")
+    y = np.asarray(lines["independent"].get_ydata(), dtype=float)
+    np.testing.assert_array_equal(np.isnan(y), indep["status"].to_numpy() != 0)
+    ok = indep[indep["status"] == 0]
+    np.testing.assert_allclose(y[~np.isnan(y)], ok["largest_lyapunov"])
+
+    table = summarize(frame).table
+    assert lookup(table, "A", "independent", "largest_lyapunov_max") == ok["largest_lyapunov"].max()
+    assert lookup(table, "A", "independent", "mean_contact_loss_fraction") == ok["contact_loss_fraction"].mean()
+    assert lookup(table, "A", "independent", "fraction_failed") > 0

@@ -216,7 +216,9 @@ def chunk_bounds(points: int, chunks: int, chunk: int) -> tuple[int, int]:
 
 
 def failed_record(status: int, message: str, initial_state) -> dict:
-    """The NaN-free placeholder fields of a failed point (see ``docs/sweep_schema.md``)."""
+    """The fields of a failed point (see ``docs/sweep_schema.md``): its measurements are missing,
+    NaN here and null in the parquet table, never a number such as 0.0 that reads as a result
+    (an exponent of 0 looks like quasi-periodic motion)."""
     return {
         "status": int(status),
         "status_message": str(message),
@@ -225,10 +227,10 @@ def failed_record(status: int, message: str, initial_state) -> dict:
         "maxima_x5": [],
         "final_state": [float(v) for v in initial_state],
         "lyapunov_spectrum": [],
-        "largest_lyapunov": 0.0,
-        "largest_lyapunov_err": 0.0,
-        "max_abs_d": 0.0,
-        "contact_loss_fraction": 0.0,
+        "largest_lyapunov": math.nan,
+        "largest_lyapunov_err": math.nan,
+        "max_abs_d": math.nan,
+        "contact_loss_fraction": math.nan,
         "left_fit_domain": False,
         "motion_class": "failed",
         "period": 0,
