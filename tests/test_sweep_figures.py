@@ -111,3 +111,62 @@ def test_failed_points_are_missing_in_the_lle_figure_and_the_summary(tables):
     assert lookup(table, "A", "independent", "largest_lyapunov_max") == ok["largest_lyapunov"].max()
     assert lookup(table, "A", "independent", "mean_contact_loss_fraction") == ok["contact_loss_fraction"].mean()
     assert lookup(table, "A", "independent", "fraction_failed") > 0
+
+
+# --------------------------------------------------------------------------------------------
+# colours: safe for colour-blind readers and readable in grey-scale
+
+#: Machado, Oliveira & Fernandes (2009), severity 1, on linear RGB
+_CVD = {
+    "protanopia": [[0.152286, 1.052583, -0.204868], [0.114503, 0.786281, 0.099216], [-0.003882, -0.048116, 1.051998]],
+    "deuteranopia": [[0.367322, 0.860646, -0.227968], [0.280085, 0.672501, 0.047413], [-0.011820, 0.042940, 0.968881]],
+    "tritanopia": [[1.255528, -0.076749, -0.178779], [-0.078411, 0.930809, 0.147602], [0.004733, 0.691367, 0.303900]],
+}
+
+
+def _lab(colour, vision=None):
+    """CIELAB (D65) of a matplotlib colour, as seen with ``vision`` (a key of _CVD) or normally."""
+    from matplotlib.colors import to_rgb
+
+    c = np.asarray(to_rgb(colour))
+    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    if vision:
+        lin = np.clip(np.asarray(_CVD[vision]) @ lin, 0, 1)
+    xyz = np.array([[0.4124564, 0.3575761, 0.1804375], [0.2126729, 0.7151522, 0.0721750],
+                    [0.0193339, 0.1191920, 0.9503041]]) @ lin / np.array([0.95047, 1.0, 1.08883])
+    f = np.where(xyz > (6 / 29) ** 3, np.cbrt(xyz), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
+def _closest(colours: dict, distance):
+    import itertools
+
+    return min((distance(colours[a], colours[b]), a, b) for a, b in itertools.combinations(colours, 2))
+
+
+def test_class_palette_is_readable_in_grey_scale_and_for_colour_blind_readers():
+    """Any two motion classes differ in lightness (grey-scale print) and stay apart under
+    simulated protan-, deutan- and tritanopia; the old red/green palette failed both (e.g. P3 and
+    P6+ were 3 apart in lightness and 5 apart for deuteranopes)."""
+    from replicate.figures._sweep_style import CATEGORIES
+
+    colours = dict(CATEGORIES)
+    lightness, a, b = _closest(colours, lambda x, y: abs(_lab(x)[0] - _lab(y)[0]))
+    assert lightness >= 7.5, f"{a} and {b} differ by only {lightness:.1f} in grey-scale lightness L*"
+    for vision in _CVD:
+        delta, a, b = _closest(colours, lambda x, y: float(np.linalg.norm(_lab(x, vision) - _lab(y, vision))))
+        assert delta >= 12, f"{a} and {b} are only {delta:.1f} apart (CIELAB) under {vision}"
+
+
+def test_verdict_colours_and_line_colours_are_colour_blind_safe():
+    """The verdict cells (filled, like the class strip) also pass the grey-scale check; the line
+    colours of systems and sweep directions need only stay apart for colour-blind readers."""
+    from replicate.figures._sweep_style import DIRECTION_COLOURS, SYSTEM_COLOURS
+    from replicate.figures.claims_robustness import VERDICT_COLOURS
+
+    lightness, a, b = _closest(VERDICT_COLOURS, lambda x, y: abs(_lab(x)[0] - _lab(y)[0]))
+    assert lightness >= 10, f"{a} and {b}: {lightness:.1f} apart in grey-scale lightness"
+    for colours in (VERDICT_COLOURS, SYSTEM_COLOURS, DIRECTION_COLOURS):
+        for vision in _CVD:
+            delta, a, b = _closest(colours, lambda x, y: float(np.linalg.norm(_lab(x, vision) - _lab(y, vision))))
+            assert delta >= 20, f"{a} and {b} are only {delta:.1f} apart under {vision}"

@@ -36,16 +36,21 @@ STYLE = {
 COLUMN_WIDTH = 3.5  # inches, one journal column
 
 #: Strip categories: (label, colour). Period-n windows beyond 5 share one colour.
+#: Colour-blind safe and readable in grey-scale (tests/test_sweep_figures.py checks both): the
+#: hues of the Okabe-Ito palette (P2-P4 blue, P5 orange, P6+ reddish purple, QP bluish green,
+#: chaos vermillion, unresolved yellow), each lightened or darkened towards white or black to its
+#: own CIELAB lightness -- L* = 95, 79, 35, 22, 71, 62, 53, 44, 87, 0 -- so that any two classes
+#: differ by about 8 in grey-scale and stay apart under simulated protan-, deutan- and tritanopia.
 CATEGORIES = (
-    ("P1", "#d0d0d0"),
-    ("P2", "#9ecae1"),
-    ("P3", "#4292c6"),
-    ("P4", "#08519c"),
-    ("P5", "#ff7f00"),
-    ("P6+", "#807dba"),
-    ("QP", "#41ab5d"),
-    ("chaos", "#e31a1c"),
-    ("unres.", "#fee391"),
+    ("P1", "#F1F1F1"),
+    ("P2", "#98CAEF"),
+    ("P3", "#005688"),
+    ("P4", "#00375A"),
+    ("P5", "#E6A019"),
+    ("P6+", "#CD7DA9"),
+    ("QP", "#009069"),
+    ("chaos", "#AD4B00"),
+    ("unres.", "#EADE40"),
     ("failed", "#000000"),
 )
 CATEGORY_INDEX = {label: i for i, (label, _) in enumerate(CATEGORIES)}
