@@ -13,11 +13,12 @@ jobs: 50
 latency-wait: 60
 # An interrupted run leaves incomplete outputs; rebuild them instead of stopping.
 rerun-incomplete: true
-# Resubmit a failed job once (e.g. a node lost mid-job); a real error fails twice and stops.
+# Resubmit a failed job once (e.g. a node lost mid-job, or a job killed at its time limit: the
+# heavy rules' runtime grows with the attempt); a real error fails twice and stops.
 retries: 1
 printshellcmds: true
 # Every rule gets these unless it declares its own `resources:` (the sweep rules do: runtime,
-# mem_mb) or is overridden below. cpus_per_task defaults to the rule's `threads`; runtime is in
+# mem_mb; fit_setup and diagnostics_figure: runtime) or is overridden below. cpus_per_task defaults to the rule's `threads`; runtime is in
 # minutes, mem_mb in MB.
 default-resources:
   runtime: 15

@@ -14,9 +14,13 @@ rule diagnostics_figure:
         pdf="results/{case}/figures/diagnostics_{system}_{key}.pdf",
     log:
         "logs/{case}/figures/diagnostics_{system}_{key}.log",
+    benchmark:
+        "logs/{case}/figures/diagnostics_{system}_{key}.benchmark.tsv"
     wildcard_constraints:
         system="A|B",
         key=r"period1|period_n|quasi_periodic|chaotic|omega[0-9.e+-]+",
+    resources:
+        runtime=lambda wildcards, attempt: 15 * attempt,
     params:
         settings=get_diagnostics_settings,
     script:

@@ -13,6 +13,10 @@ rule fit_setup:
         ),
     log:
         "logs/{case}/fit_setup.log",
+    benchmark:
+        "logs/{case}/fit_setup.benchmark.tsv"
+    resources:
+        runtime=lambda wildcards, attempt: 15 * attempt,
     params:
         case_file=get_case_file,
         fit=get_fit_settings,

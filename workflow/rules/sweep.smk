@@ -12,11 +12,15 @@ rule sweep_independent_chunk:
         "results/{case}/sweep/{system}/independent/chunk_{chunk}.parquet",
     log:
         "logs/{case}/sweep/{system}/independent/chunk_{chunk}.log",
+    benchmark:
+        "logs/{case}/sweep/{system}/independent/chunk_{chunk}.benchmark.tsv"
     wildcard_constraints:
         system="A|B",
         chunk=r"\d+",
+    # runtime (minutes) grows with the attempt: a job resubmitted after a timeout (`retries`
+    # of profiles/slurm) gets twice the time
     resources:
-        runtime=60,
+        runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=1000,
     params:
         case_file=get_case_file,
@@ -32,11 +36,13 @@ rule sweep_continuation:
         "results/{case}/sweep/{system}/continuation_{direction}.parquet",
     log:
         "logs/{case}/sweep/{system}/continuation_{direction}.log",
+    benchmark:
+        "logs/{case}/sweep/{system}/continuation_{direction}.benchmark.tsv"
     wildcard_constraints:
         system="A|B",
         direction="up|down",
     resources:
-        runtime=120,
+        runtime=lambda wildcards, attempt: 120 * attempt,
         mem_mb=1000,
     params:
         case_file=get_case_file,

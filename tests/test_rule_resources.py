@@ -1,0 +1,61 @@
+"""Heavy rules record what they cost and get more time when resubmitted (issue 12).
+
+Each rule that integrates the model writes a Snakemake ``benchmark:`` file next to its log, and
+its ``runtime`` grows with the attempt, so that the SLURM profile's ``retries`` can succeed after
+a job was killed for exceeding its time.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+#: the rules whose jobs integrate the model
+HEAVY = ("sweep_independent_chunk", "sweep_continuation", "fit_setup", "diagnostics_figure")
+
+
+@pytest.fixture(scope="module")
+def workflow():
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import ConfigSettings, OutputSettings, ResourceSettings
+
+    snakefile = REPO / "Snakefile"
+    with SnakemakeApi(OutputSettings()) as api:
+        yield api.workflow(
+            resource_settings=ResourceSettings(),
+            config_settings=ConfigSettings(config={"profile": "ci"}),
+            snakefile=snakefile,
+            workdir=REPO,
+        )._workflow
+
+
+def _runtime(rule, attempt: int):
+    resource = rule.resources["runtime"]
+    # a Resource wraps the rule's callable (the pinned Snakemake keeps it as `_evaluator`)
+    evaluate = getattr(resource, "_evaluator", None)
+    assert evaluate is not None, f"rule {rule.name}: runtime is a constant ({resource!r}), not a function of the attempt"
+    return evaluate(None, attempt=attempt)
+
+
+@pytest.mark.parametrize("name", HEAVY)
+def test_heavy_rule_writes_a_benchmark_next_to_its_log(workflow, name):
+    rule = workflow.get_rule(name)
+    assert rule.benchmark is not None, f"rule {name} has no benchmark: directive"
+    log = str(rule.log[0])
+    assert str(rule.benchmark).startswith("logs/")
+    assert str(rule.benchmark).removesuffix(".benchmark.tsv") == log.removesuffix(".log")
+
+
+@pytest.mark.parametrize("name", HEAVY)
+def test_heavy_rule_runtime_grows_with_the_attempt(workflow, name):
+    rule = workflow.get_rule(name)
+    first, second = _runtime(rule, 1), _runtime(rule, 2)
+    assert first > 0 and second == 2 * first
+
+
+def test_slurm_profile_retries_so_the_longer_attempt_happens():
+    profile = yaml.safe_load((REPO / "profiles" / "slurm" / "config.yaml").read_text())
+    assert profile["retries"] >= 1
