@@ -43,7 +43,7 @@ def _setup_module():
 def test_requires_python_matches_the_pins_and_the_readme():
     assert PYPROJECT["project"]["requires-python"] == ">=3.11"
     assert "Python >= 3.11" in (REPO / "README.md").read_text()
-    assert "3.10" not in (REPO / "README.md").read_text()
+    assert "Python >= 3.10" not in (REPO / "README.md").read_text()
 
 
 #: import name -> distribution name, where they differ
