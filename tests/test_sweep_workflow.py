@@ -106,7 +106,9 @@ def test_failed_points_are_recorded_and_figures_complete(workflow_copy):
     assert (failed["status"] == STATUS_STATE_BOUND).all()
     assert failed["status_message"].str.contains("bound").all()
     assert (failed["motion_class"] == "failed").all()
-    assert not np.isnan(frame["largest_lyapunov"]).any()
+    # what a failed point did not measure is missing (null), every other point has its number
+    lle = frame["largest_lyapunov"].to_numpy()
+    assert np.isnan(lle[frame["status"] != 0]).all() and not np.isnan(lle[frame["status"] == 0]).any()
     for target in targets[1:]:
         assert (workflow_copy / target).stat().st_size > 10_000
     log = (workflow_copy / "logs/paper/sweep/A/independent/chunk_0.log").read_text()
