@@ -245,9 +245,9 @@ def _claims_of_case(results: Path, case: str, pinned_arg: str | None, cwd: Path)
         raise CliError(f"{report}: not a claims report ({exc})") from None
     width = max(len(c["id"]) for c in claims) if claims else 5
     print(f"case {case}: {report}")
-    print(f"  {'claim':<{width}}  {'section':<10}  verdict")
+    print(f"  {'claim':<{width}}  {'verdict':<13}  section")
     for c in claims:
-        print(f"  {c['id']:<{width}}  {str(c.get('section', '')):<10}  {c['verdict']}")
+        print(f"  {c['id']:<{width}}  {c['verdict']:<13}  {c.get('section', '')}")
     counts = {v: sum(x == v for x in verdicts.values()) for v in dict.fromkeys(verdicts.values())}
     print("  " + ", ".join(f"{v}: {n}" for v, n in counts.items()))
 
@@ -388,6 +388,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (CliError, ConfigError) as exc:
         print(f"replicate {args.command}: {exc}", file=sys.stderr)
         return EXIT_ERROR
+    except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
+        sys.stderr.close()
+        return EXIT_OK
 
 
 if __name__ == "__main__":
