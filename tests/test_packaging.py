@@ -164,6 +164,8 @@ def test_packaged_files_cover_what_the_package_reads():
 @pytest.fixture(scope="module")
 def built_package(tmp_path_factory) -> Path:
     """The package as the wheel holds it: setup.py's build_py run into a temporary directory."""
+    if importlib.util.find_spec("setuptools") is None:  # Python >= 3.12 venvs come without it
+        pytest.skip("setuptools is not installed in this environment (pip install setuptools)")
     lib = tmp_path_factory.mktemp("lib")
     result = subprocess.run(
         [sys.executable, "setup.py", "-q", "build_py", "--build-lib", str(lib)],
