@@ -159,14 +159,15 @@ def test_class_palette_is_readable_in_grey_scale_and_for_colour_blind_readers():
 
 
 def test_verdict_colours_and_line_colours_are_colour_blind_safe():
-    """The verdict cells (filled, like the class strip) also pass the grey-scale check; the line
-    colours of systems and sweep directions need only stay apart for colour-blind readers."""
+    """The verdict cells (filled, like the class strip) and the line colours of systems and sweep
+    directions, which overlap in the comparison and continuation panels, differ in grey-scale and
+    stay apart for colour-blind readers (the old System A/B lines were 4 apart in lightness)."""
     from replicate.figures._sweep_style import DIRECTION_COLOURS, SYSTEM_COLOURS
     from replicate.figures.claims_robustness import VERDICT_COLOURS
 
-    lightness, a, b = _closest(VERDICT_COLOURS, lambda x, y: abs(_lab(x)[0] - _lab(y)[0]))
-    assert lightness >= 10, f"{a} and {b}: {lightness:.1f} apart in grey-scale lightness"
     for colours in (VERDICT_COLOURS, SYSTEM_COLOURS, DIRECTION_COLOURS):
+        lightness, a, b = _closest(colours, lambda x, y: abs(_lab(x)[0] - _lab(y)[0]))
+        assert lightness >= 15, f"{a} and {b}: {lightness:.1f} apart in grey-scale lightness"
         for vision in _CVD:
             delta, a, b = _closest(colours, lambda x, y: float(np.linalg.norm(_lab(x, vision) - _lab(y, vision))))
             assert delta >= 20, f"{a} and {b} are only {delta:.1f} apart under {vision}"

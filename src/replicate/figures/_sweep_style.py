@@ -56,9 +56,11 @@ CATEGORIES = (
 CATEGORY_INDEX = {label: i for i, (label, _) in enumerate(CATEGORIES)}
 CATEGORY_CMAP = ListedColormap([c for _, c in CATEGORIES])
 
-DIRECTION_COLOURS = {"none": "k", "up": "#1f78b4", "down": "#e6550d"}
+#: Line and dot colours of the sweep directions and the systems, drawn over each other: apart for
+#: colour-blind readers and in grey-scale (L* 0 / 48 / 72 and 38 / 58; tests/test_sweep_figures.py)
+DIRECTION_COLOURS = {"none": "k", "up": "#1f78b4", "down": "#E69F00"}
 DIRECTION_LABELS = {"none": "independent", "up": "sweep up", "down": "sweep down"}
-SYSTEM_COLOURS = {"A": "#b2182b", "B": "#2166ac"}
+SYSTEM_COLOURS = {"A": "#b2182b", "B": "#4393C3"}
 SYSTEM_NAMES = {"A": "System A (piecewise-linear)", "B": "System B (polynomial)"}
 
 
