@@ -171,3 +171,23 @@ def test_verdict_colours_and_line_colours_are_colour_blind_safe():
         for vision in _CVD:
             delta, a, b = _closest(colours, lambda x, y: float(np.linalg.norm(_lab(x, vision) - _lab(y, vision))))
             assert delta >= 20, f"{a} and {b} are only {delta:.1f} apart under {vision}"
+
+
+@pytest.mark.parametrize("plot", ["bifurcation", "lle"])
+def test_failed_point_legend_entry_is_a_small_cross(tables, plot):
+    """The legend's cross is the size of the marker, not drawn across the axes (it was 102 x 75
+    pixels in the bifurcation figure)."""
+    frame = sweep.read_sweep(tables[1]["A"])
+    fig = bifurcation.plot_bifurcation(frame, "A") if plot == "bifurcation" else lle.plot_lle(frame, "A")
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    found = 0
+    for legend in [ax.get_legend() for ax in fig.axes] + list(fig.legends):
+        if legend is None:
+            continue
+        for handle, text in zip(legend.legend_handles, legend.get_texts()):
+            if text.get_text() == "failed point":
+                box = handle.get_window_extent(renderer)
+                found += 1
+                assert box.height < 20 and box.width < 60, (box.width, box.height)
+    assert found

@@ -13,6 +13,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from replicate.figures._sweep_style import (  # noqa: E402
@@ -33,6 +34,9 @@ from replicate.figures._sweep_style import (  # noqa: E402
 from replicate.io import save_figure  # noqa: E402
 from replicate.sweep import read_sweep  # noqa: E402
 
+
+#: legend enlargement of the maxima dots (drawn at s=0.15 in the panels)
+MAXIMA_MARKERSCALE = 12
 
 def plot_bifurcation(frame: pd.DataFrame, system: str, note: str = ""):
     """The figure for the sweep table ``frame`` of ``system`` (``note`` goes into the title)."""
@@ -65,8 +69,14 @@ def plot_bifurcation(frame: pd.DataFrame, system: str, note: str = ""):
                 mark_failures(ax, rows, DIRECTION_COLOURS[direction])
                 class_strip(panels[f"strip-{direction}"], rows, direction)
             panel_label(ax, f"({next(letter)}) continuation")
-            unique_legend(ax, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3, markerscale=12,
-                          handletextpad=0.2, borderaxespad=0.1, columnspacing=0.8)
+            unique_legend(ax, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=3,
+                          markerscale=MAXIMA_MARKERSCALE, handletextpad=0.2, borderaxespad=0.1,
+                          columnspacing=0.8)
+            # the scale is for the tiny maxima dots; the failure cross keeps its own size (scaled,
+            # it was drawn across the panel)
+            for handle in ax.get_legend().legend_handles:
+                if isinstance(handle, Line2D):
+                    handle.set_markersize(handle.get_markersize() / MAXIMA_MARKERSCALE)
         for kind in ("indep", "cont"):
             if kind in panels:
                 panels[kind].set_ylabel("local maxima of $X_5$")
