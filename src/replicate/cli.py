@@ -167,14 +167,14 @@ def cmd_point(args, cwd: Path) -> int:
 def _point_figure(case, args, fields, resolution, fit_results, cwd: Path) -> str:
     import matplotlib.pyplot as plt
 
-    from replicate.figures.diagnostics import DiagnosticPoint, omega_key, point_figure
+    from replicate.figures.diagnostics import POINT_KEY, DiagnosticPoint, point_figure
     from replicate.io import save_figure
 
     out = Path(args.figure)
     out = out if out.is_absolute() else cwd / out
     if out.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise CliError(f"--figure {args.figure}: the name must end in .png, .pdf or .svg")
-    point = DiagnosticPoint(omega_key(args.omega), args.system, float(args.omega))
+    point = DiagnosticPoint(POINT_KEY, args.system, float(args.omega))
     fig, point, _ = point_figure(case, point, fields, resolution, fit_results=fit_results)
     save_figure(fig, out)
     plt.close(fig)

@@ -32,6 +32,8 @@ import pandas as pd  # noqa: E402
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES  # noqa: E402
 from replicate.summary import runs, cell_widths  # noqa: E402
 
+#: key of a point chosen on the command line (``replicate point --figure``), not from a sweep
+POINT_KEY = "point"
 #: automatically picked kinds of point, in figure order; file names use these keys
 AUTO_KINDS = ("period1", "period_n", "quasi_periodic", "chaotic")
 KIND_TITLES = {
@@ -39,6 +41,7 @@ KIND_TITLES = {
     "period_n": "widest period-n window",
     "quasi_periodic": "quasi-periodic",
     "chaotic": "chaotic",
+    POINT_KEY: "one point, independent start",
 }
 
 
