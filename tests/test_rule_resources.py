@@ -1,7 +1,7 @@
 """Heavy rules record what they cost and get more time when resubmitted (issue 12).
 
-Each rule that integrates the model writes a Snakemake ``benchmark:`` file next to its log, and
-its ``runtime`` grows with the attempt, so that the SLURM profile's ``retries`` can succeed after
+Each rule that integrates the model writes a Snakemake ``benchmark:`` file (under the git-ignored
+``benchmarks/results/rules/``), and its ``runtime`` grows with the attempt, so that the SLURM profile's ``retries`` can succeed after
 a job was killed for exceeding its time.
 """
 
@@ -41,19 +41,21 @@ def _runtime(rule, attempt: int):
 
 
 @pytest.mark.parametrize("name", HEAVY)
-def test_heavy_rule_writes_a_benchmark_next_to_its_log(workflow, name):
+def test_heavy_rule_writes_a_benchmark(workflow, name):
     rule = workflow.get_rule(name)
     assert rule.benchmark is not None, f"rule {name} has no benchmark: directive"
-    log = str(rule.log[0])
-    assert str(rule.benchmark).startswith("logs/")
-    assert str(rule.benchmark).removesuffix(".benchmark.tsv") == log.removesuffix(".log")
+    # git-ignored, like logs/ and results/: a run leaves the tree clean
+    assert str(rule.benchmark).startswith("benchmarks/results/rules/{case")
+    assert "benchmarks/results/rules/" in (REPO / ".gitignore").read_text()
 
 
-@pytest.mark.parametrize("name", HEAVY)
-def test_heavy_rule_runtime_grows_with_the_attempt(workflow, name):
-    rule = workflow.get_rule(name)
-    first, second = _runtime(rule, 1), _runtime(rule, 2)
-    assert first > 0 and second == 2 * first
+def test_every_benchmarked_rule_gets_more_time_when_resubmitted(workflow):
+    """A rule worth benchmarking is one whose jobs may run into their time limit."""
+    benchmarked = [rule for rule in workflow.rules if rule.benchmark is not None]
+    assert {r.name for r in benchmarked} >= set(HEAVY)
+    for rule in benchmarked:
+        first, second = _runtime(rule, 1), _runtime(rule, 2)
+        assert first > 0 and second == 2 * first, f"rule {rule.name}: runtime {first}, then {second}"
 
 
 def test_slurm_profile_retries_so_the_longer_attempt_happens():

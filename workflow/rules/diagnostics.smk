@@ -15,7 +15,7 @@ rule diagnostics_figure:
     log:
         "logs/{case}/figures/diagnostics_{system}_{key}.log",
     benchmark:
-        "logs/{case}/figures/diagnostics_{system}_{key}.benchmark.tsv"
+        "benchmarks/results/rules/{case}/figures/diagnostics_{system}_{key}.tsv"
     wildcard_constraints:
         system="A|B",
         key=r"period1|period_n|quasi_periodic|chaotic|omega[0-9.e+-]+",

@@ -14,7 +14,7 @@ rule fit_setup:
     log:
         "logs/{case}/fit_setup.log",
     benchmark:
-        "logs/{case}/fit_setup.benchmark.tsv"
+        "benchmarks/results/rules/{case}/fit_setup.tsv"
     resources:
         runtime=lambda wildcards, attempt: 15 * attempt,
     params:

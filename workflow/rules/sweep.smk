@@ -13,7 +13,7 @@ rule sweep_independent_chunk:
     log:
         "logs/{case}/sweep/{system}/independent/chunk_{chunk}.log",
     benchmark:
-        "logs/{case}/sweep/{system}/independent/chunk_{chunk}.benchmark.tsv"
+        "benchmarks/results/rules/{case}/sweep/{system}/independent/chunk_{chunk}.tsv"
     wildcard_constraints:
         system="A|B",
         chunk=r"\d+",
@@ -37,7 +37,7 @@ rule sweep_continuation:
     log:
         "logs/{case}/sweep/{system}/continuation_{direction}.log",
     benchmark:
-        "logs/{case}/sweep/{system}/continuation_{direction}.benchmark.tsv"
+        "benchmarks/results/rules/{case}/sweep/{system}/continuation_{direction}.tsv"
     wildcard_constraints:
         system="A|B",
         direction="up|down",
