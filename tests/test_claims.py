@@ -194,10 +194,14 @@ def test_report_files(tmp_path):
 # ------------------------------------------------------------------ robustness variants and table
 
 
-def _case_with_robustness(tmp_path, robustness):
+def _case_with_robustness(tmp_path, robustness, nulls=False):
+    """The paper case with these robustness settings; without the default null variants unless
+    ``nulls`` (tests/test_null_variants.py covers those)."""
     from replicate.config import load_case
 
     data = yaml.safe_load((REPO_ROOT / "data" / "cases" / "paper.yaml").read_text())
+    if not nulls:
+        robustness = {"null_parameters": {}, "null_tolerance_factor": 0.0, **robustness}
     data["robustness"] = robustness
     path = tmp_path / "data" / "cases" / "paper.yaml"
     path.parent.mkdir(parents=True)

@@ -28,7 +28,7 @@ rule continuation:
     wildcard_constraints:
         system="A|B",
     resources:
-        runtime=60,
+        runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
         case_file=get_case_file,
@@ -77,7 +77,7 @@ rule basins:
     wildcard_constraints:
         system="A|B",
     resources:
-        runtime=60,
+        runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
         case_file=get_case_file,
