@@ -77,7 +77,7 @@ def _record(index, mode="independent", direction="none", status=0):
         **base, "status": 0, "status_message": "", "poincare_x5": [1.0, 1.0],
         "poincare_d": [0.5, 0.5], "maxima_x5": [2.0], "final_state": [0.0] * 6,
         "lyapunov_spectrum": [-0.02] * 6, "largest_lyapunov": -0.02, "largest_lyapunov_err": 1e-3,
-        "max_abs_d": 1.2, "contact_loss_fraction": 0.0, "left_fit_domain": False,
+        "max_abs_d": 1.2, "min_d": 0.8, "contact_loss_fraction": 0.0, "left_fit_domain": False,
         "motion_class": "periodic", "period": 1,
     }
 
@@ -92,7 +92,7 @@ def test_failed_record_stores_nulls_not_placeholder_numbers(tmp_path):
     failed = frame.iloc[1]
     assert failed["motion_class"] == "failed" and failed["period"] == 0
     assert failed["final_state"] == [0, 0, 0, 0, 1.1, 0]
-    missing = ["largest_lyapunov", "largest_lyapunov_err", "max_abs_d", "contact_loss_fraction"]
+    missing = ["largest_lyapunov", "largest_lyapunov_err", "max_abs_d", "min_d", "contact_loss_fraction"]
     numeric = frame.select_dtypes("number")
     assert numeric.columns[numeric.isna().any()].tolist() == missing
     assert not frame.iloc[0][missing].isna().any()

@@ -35,7 +35,7 @@ def logistic_table(system, points=60, failed=(5, 31)):
             rows.append({**base, "status": 0, "status_message": "", "poincare_x5": seq,
                          "poincare_d": seq - 0.5, "maxima_x5": 1 + 3 * seq,
                          "final_state": [0.0] * 6, "lyapunov_spectrum": [lam] + [-0.02] * 5,
-                         "largest_lyapunov": lam, "largest_lyapunov_err": 1e-3, "max_abs_d": 2.0,
+                         "largest_lyapunov": lam, "largest_lyapunov_err": 1e-3, "max_abs_d": 2.0, "min_d": 0.5,
                          "contact_loss_fraction": 0.1, "left_fit_domain": False,
                          "motion_class": cls, "period": period})
     return sweep.gather([sweep.records_frame(rows)])

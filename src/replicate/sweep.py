@@ -98,6 +98,7 @@ COLUMNS = {
     "largest_lyapunov": "float64",
     "largest_lyapunov_err": "float64",
     "max_abs_d": "float64",
+    "min_d": "float64",
     "contact_loss_fraction": "float64",
     "left_fit_domain": "bool",
     "motion_class": "object",
@@ -230,6 +231,7 @@ def failed_record(status: int, message: str, initial_state) -> dict:
         "largest_lyapunov": math.nan,
         "largest_lyapunov_err": math.nan,
         "max_abs_d": math.nan,
+        "min_d": math.nan,
         "contact_loss_fraction": math.nan,
         "left_fit_domain": False,
         "motion_class": "failed",
@@ -391,6 +393,8 @@ def simulate_point(
     max_abs_d = float(
         max(np.max(np.abs(d_samples)), abs(traj.observable_max[OBS_D]), abs(traj.observable_min[OBS_D]))
     )
+    # the back flank D = -b is reached when the minimum of D over the record is below -b
+    min_d = float(min(np.min(d_samples), traj.observable_min[OBS_D]))
     x5 = poincare[:, 4]
     # The period is read from D alone: D obeys a closed 1-DOF equation (docs/model.md), and the
     # axial coordinates, which X5 contains, are slaved to it by a linear, damped subsystem whose
@@ -425,6 +429,7 @@ def simulate_point(
         "largest_lyapunov": float(lyap["largest"]),
         "largest_lyapunov_err": float(lyap["largest_err"]),
         "max_abs_d": max_abs_d,
+        "min_d": min_d,
         "contact_loss_fraction": float(traj.inside_fraction),
         "left_fit_domain": False,
         "motion_class": motion_class,
