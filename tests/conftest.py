@@ -15,6 +15,12 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 
+#: The paper's text, relative to the repository root: CI clones the repository into a folder
+#: beside a copy of ``shared/``, and the development checkouts sit beside it too. Not part of the
+#: repository (its text is the paper's), so tests that read it need this location.
+PAPER = REPO.parent / "shared" / "paper" / "helical-gear-backlash-paper.txt"
+
+
 #: What a copy of the workflow needs: the thin Snakefile, the rules/schemas/scripts/captions and
 #: the inputs. Not results/, logs/ or .snakemake/, so every copy starts from nothing.
 WORKFLOW_PARTS = ("Snakefile", "workflow", "data")
@@ -23,6 +29,22 @@ WORKFLOW_PARTS = ("Snakefile", "workflow", "data")
 @pytest.fixture(scope="session")
 def repo_root() -> Path:
     return REPO
+
+
+@pytest.fixture(scope="session")
+def paper_text() -> str:
+    """The paper's text (:data:`PAPER`).
+
+    Missing, the test is skipped on a developer's machine but FAILS when the environment variable
+    ``CI`` is set (any non-empty value, as CI services set it): CI has the paper beside the clone,
+    so a missing file there means the checks against the paper silently stopped running.
+    """
+    if not PAPER.is_file():
+        message = f"paper text not found at {PAPER} (expected at ../shared/paper/ from the repository root)"
+        if os.environ.get("CI"):
+            pytest.fail(message + "; CI is set, so this is an error, not a skip")
+        pytest.skip(message)
+    return PAPER.read_text(encoding="utf-8")
 
 
 @pytest.fixture

@@ -1,7 +1,6 @@
 """The claims file and the verdict logic, on constructed summary tables."""
 
 import re
-from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -10,9 +9,6 @@ import yaml
 from replicate import claims as C
 from replicate.config import ConfigError, REPO_ROOT
 from replicate.summary import METRICS
-
-PAPER = Path("/work/shared/paper/helical-gear-backlash-paper.txt")
-
 
 def table(rows):
     return pd.DataFrame(rows, columns=["system", "branch", "metric", "value"]).astype({"value": float})
@@ -140,9 +136,8 @@ def test_claims_file_loads_and_covers_the_issue_list():
             assert "value" in term or term["metric"] in METRICS
 
 
-@pytest.mark.skipif(not PAPER.is_file(), reason="paper text not available")
-def test_claims_are_paraphrased_and_sections_exist():
-    paper = PAPER.read_text()
+def test_claims_are_paraphrased_and_sections_exist(paper_text):
+    paper = paper_text
     words = lambda s: re.findall(r"[a-z0-9-]+", s.lower())  # noqa: E731
     paper_words = " ".join(words(paper))
     headings = {line.strip() for line in paper.splitlines()}
