@@ -1,0 +1,81 @@
+"""The check of the ``ci``-profile verdicts against their pin (``replicate.pinned``), on constructed
+reports; the real comparison runs in ``.ci/run`` after the workflow stage."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+import yaml
+
+from replicate import pinned as P
+from conftest import REPO
+
+
+def write_run(tmp_path, verdicts: dict[str, str], points: int = 200):
+    report = tmp_path / "claims_report.json"
+    report.write_text(json.dumps({"claims": [{"id": k, "verdict": v} for k, v in verdicts.items()]}))
+    summary = tmp_path / "comparison_summary.csv"
+    pd.DataFrame({"branch": ["independent"], "metric": ["n_points"], "A": [points], "B": [points], "A_vs_B": [float("nan")]}).to_csv(
+        summary, index=False
+    )
+    return report, summary
+
+
+def run(tmp_path, *args):
+    return P.main(["--root", str(tmp_path), "--pin", str(tmp_path / "pin.yaml"), *args])
+
+
+def test_repin_then_check_passes_and_a_flip_fails_naming_the_claim(tmp_path, capsys):
+    write_run(tmp_path, {"a": "HOLDS", "b": "DOES NOT HOLD"})
+    args = ("--report", str(tmp_path / "claims_report.json"), "--summary", str(tmp_path / "comparison_summary.csv"))
+    assert run(tmp_path, *args) == 2  # no pin yet
+    assert run(tmp_path, "--repin", *args) == 2  # a re-pin needs a reason
+    assert "--reason" in capsys.readouterr().err
+    assert run(tmp_path, "--repin", "--reason", "first pin", *args) == 0
+    pin = yaml.safe_load((tmp_path / "pin.yaml").read_text())
+    assert pin["verdicts"] == {"a": "HOLDS", "b": "DOES NOT HOLD"} and pin["points"] == 200
+    assert [h["reason"] for h in pin["history"]] == ["first pin"]
+    assert run(tmp_path, *args) == 0
+    capsys.readouterr()
+
+    write_run(tmp_path, {"a": "HOLDS", "b": "HOLDS", "c": "NOT EVALUABLE"})
+    assert run(tmp_path, *args) == 1
+    err = capsys.readouterr().err
+    assert "b: pinned DOES NOT HOLD, now HOLDS" in err
+    assert "c: new claim, now NOT EVALUABLE" in err
+    assert "a:" not in err and "--repin --reason" in err
+
+    write_run(tmp_path, {"b": "HOLDS"})
+    assert run(tmp_path, *args) == 1
+    assert "a: pinned HOLDS, no longer in the report" in capsys.readouterr().err
+
+    # the re-pin keeps the history and records what changed
+    assert run(tmp_path, "--repin", "--reason", "b flipped on purpose", *args) == 0
+    pin = yaml.safe_load((tmp_path / "pin.yaml").read_text())
+    assert pin["verdicts"] == {"b": "HOLDS"}
+    assert [h["reason"] for h in pin["history"]] == ["first pin", "b flipped on purpose"]
+    assert pin["history"][-1]["changed"] == ["b: pinned DOES NOT HOLD, now HOLDS", "a: pinned HOLDS, no longer in the report"]
+
+
+def test_a_run_of_another_resolution_is_refused(tmp_path, capsys):
+    report, summary = write_run(tmp_path, {"a": "HOLDS"})
+    P.repin(tmp_path, tmp_path / "pin.yaml", report, summary, "pin")
+    write_run(tmp_path, {"a": "HOLDS"}, points=2000)
+    with pytest.raises(P.PinError, match="has 2000 Omega points per sweep.*with 200"):
+        P.check(tmp_path, tmp_path / "pin.yaml", report, summary)
+    write_run(tmp_path, {"a": "HOLDS"})
+    assert P.check(tmp_path, tmp_path / "pin.yaml", report, summary) == []
+    with pytest.raises(P.PinError, match="no claims report"):
+        P.check(tmp_path, tmp_path / "pin.yaml", tmp_path / "missing.json", summary)
+
+
+def test_the_committed_pin_is_a_ci_profile_pin():
+    pin = P.load_pin(REPO / P.PIN)
+    config = yaml.safe_load((REPO / "workflow" / "config.yaml").read_text())
+    assert pin["profile"] == P.PROFILE
+    # the pin describes the current ci profile's resolution (a change of it needs a re-pin)
+    assert pin["points"] == config["profiles"][P.PROFILE]["sweep"]["points"]
+    assert set(pin["verdicts"].values()) <= {"HOLDS", "DOES NOT HOLD", "NOT EVALUABLE"}
+    assert all(h["reason"].strip() and h["commit"] for h in pin["history"])
