@@ -134,6 +134,7 @@ def repin(root: Path, pin_path: Path, report: Path, summary: Path, reason: str) 
     points = run_points(summary)
     old = load_pin(pin_path) if pin_path.is_file() else {"verdicts": {}, "history": []}
     changed = differences(old["verdicts"], current)
+    history_changed = changed if old["verdicts"] else [f"first pin, {len(current)} claims"]
     commit = _git(root, "rev-parse", "HEAD") or "unknown (not a git checkout)"
     # Files that differ from the commit (tracked changes only; results/ and the pin are not code).
     uncommitted = [
@@ -145,7 +146,7 @@ def repin(root: Path, pin_path: Path, report: Path, summary: Path, reason: str) 
         "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "commit": commit,
         "reason": " ".join(reason.split()),
-        "changed": changed or ["(no verdict changed)"],
+        "changed": history_changed or ["(no verdict changed)"],
     }
     pin = {
         "profile": PROFILE,

@@ -1,0 +1,45 @@
+# Claim verdicts of the paper case at the `ci` resolution profile, pinned (replicate.pinned).
+# Checked by .ci/run after its workflow stage: `python -m replicate.pinned` fails, naming each
+# claim whose verdict differs from this file. Not edited by hand; after an intended change re-pin:
+#   snakemake -c2 all --config profile=ci
+#   python -m replicate.pinned --repin --reason "why the verdicts changed"
+# `made_at` is the commit the pinned run was made from (`uncommitted` lists files that differed
+# from it); `history` keeps every re-pin with its reason and the claims it changed.
+profile: ci
+points: 200
+report: results/paper/claims_report.json
+made_at:
+  commit: 19602501bcffd566b6920b699c9ab72297216a94
+  uncommitted:
+  - rc/replicate/pinned.py
+verdicts:
+  A_all_regimes: HOLDS
+  A_numerous_jumps: HOLDS
+  A_grazing_changes: NOT EVALUABLE
+  A_period5_window: HOLDS
+  A_period5_intermittent_chaos: DOES NOT HOLD
+  A_wide_chaotic_bands: HOLDS
+  A_poincare_shapes: NOT EVALUABLE
+  B_larger_period1: HOLDS
+  B_period1_low_high: HOLDS
+  B_leaves_period1_later: DOES NOT HOLD
+  B_later_complex_onset: HOLDS
+  B_narrower_complex_intervals: HOLDS
+  B_fewer_narrower_chaos: HOLDS
+  B_milder_chaos: HOLDS
+  B_fewer_jumps: HOLDS
+  B_fewer_grazing_changes: NOT EVALUABLE
+  B_fewer_coexisting_attractors: DOES NOT HOLD
+  B_hopf_route: DOES NOT HOLD
+  B_simpler_landscape: HOLDS
+  AB_decisive_difference: HOLDS
+  A_more_chaos: HOLDS
+  B_physically_consistent: NOT EVALUABLE
+  B_more_periodic: HOLDS
+history:
+- date: 2026-12-15 02:32 UTC
+  commit: 19602501bcffd566b6920b699c9ab72297216a94
+  reason: 'first pin: ci-profile run (200 points per sweep) of branch issue-14, workflow code as of main
+    71d17b5'
+  changed:
+  - first pin, 23 claims
