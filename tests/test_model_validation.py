@@ -79,15 +79,15 @@ def _branch_functions(b):
     }
 
 
-def solve_reference(make_rhs, displacement, system, b, coefficients, y0, t_samples):
-    """solve_ivp DOP853 1e-12 of ``make_rhs(force)`` from 0; states at ``t_samples``.
+def solve_reference(make_rhs, displacement, system, b, coefficients, y0, t_samples, tol=1e-12):
+    """solve_ivp DOP853 (rtol = atol = ``tol``) of ``make_rhs(force)`` from 0; states at ``t_samples``.
 
     ``make_rhs(force)`` returns ``rhs(tau, y)`` for a backlash force ``force(D)``;
     ``displacement(tau, y)`` is D. System B: one smooth run. System A: branch by branch, each
     branch's force smooth (linear), switching at terminal events on D = +/- b. Returns the
     states and the number of branch switches.
     """
-    opts = dict(method="DOP853", rtol=1e-12, atol=1e-12)
+    opts = dict(method="DOP853", rtol=tol, atol=tol)
     if system == "B":
         sol = solve_ivp(make_rhs(poly_reference(coefficients)), (0.0, t_samples[-1]), y0,
                         t_eval=t_samples, **opts)
@@ -121,7 +121,7 @@ def solve_reference(make_rhs, displacement, system, b, coefficients, y0, t_sampl
     return out, switches
 
 
-def reference_trajectory(params, omega, system, y0, t_samples, coefficients=None):
+def reference_trajectory(params, omega, system, y0, t_samples, coefficients=None, tol=1e-12):
     """The paper's dimensional equations (``DimensionalGear``) through ``solve_reference``."""
     gear = DimensionalGear(params, omega, pl_reference(params["b"]))
 
@@ -129,7 +129,7 @@ def reference_trajectory(params, omega, system, y0, t_samples, coefficients=None
         return DimensionalGear(params, omega, force).nondimensional_rhs
 
     return solve_reference(make_rhs, gear.relative_displacement, system, params["b"],
-                           coefficients, y0, t_samples)
+                           coefficients, y0, t_samples, tol)
 
 
 def mesh_oscillator_trajectory(params, omega, system, d0, t_samples, coefficients=None):

@@ -1,21 +1,50 @@
-"""Regression baseline of a small sweep of each system (24 points, Omega in [0.5, 1.7]).
+"""Regression baseline of a small sweep of each system (24 points, Omega in [0.5, 1.7]), every
+point of which is checked against an independent reference before the baseline is compared.
 
-The baseline was recorded only after the same test had checked the sweep against an independent
-solver: at the periodic end points of the range, the recorded stroboscopic samples of D equal those
-of scipy's DOP853 at rtol 1e-12 on the same vector field (to 1e-6). The check runs every time,
-before the comparison with the stored baseline, so a baseline can never be regenerated from a
-sweep that disagrees with the reference. Classes and periods are pinned for every point; numbers
-for the periodic points only (a chaotic trajectory is not reproducible across integrator changes
-beyond its predictability horizon; its points must stay chaotic with a positive exponent).
+**Independent** (recomputed on every run, without the project's vector field, integrator,
+Lyapunov code or classifier): for *every* point, the paper's dimensional equations
+(``DimensionalGear`` of ``test_model.py``; System A integrated branch by branch between the kinks,
+``test_model_validation.solve_reference``) are integrated with scipy's DOP853 at rtol = atol =
+1e-10 from the same initial state over the same transient and record. Shared with the sweep, as
+inputs: the initial state (the case's loaded rest state, ``model.rest_state``) and the numbers of
+transient and recorded periods (``sweep.transient_periods``, ``sweep.record_periods``). From that
+reference trajectory alone come
+
+* the **class and period** of the point: period p, the smallest p <= record/2 with
+  ``max |D_{i+p} - D_i| <= 1e-3 max |D|`` over the recorded stroboscopic samples of D (the
+  classifier's definition, implemented here on its own); otherwise ``chaotic`` when a
+  two-trajectory estimate of the largest exponent on the reference (perturbation 1e-7,
+  renormalised every mesh period over the sweep's Lyapunov window) exceeds ``CHAOS_LEVEL`` = 0.02,
+  and neither (the sweep must say ``unresolved`` or ``quasi-periodic``) when it is <= 0.005.
+  Between those the reference cannot decide, and accepts either neighbouring class: samples that
+  repeat only to between 1e-3 and 1e-2 of max |D| (an orbit still converging near a bifurcation:
+  periodic with that period, or unresolved), or an exponent in (0.005, 0.02] (chaotic or
+  unresolved). At most ``MAX_UNDECIDED`` points per system may be undecided; observed: System A
+  point 7 (Omega = 0.865, reference exponent 0.020, sweep unresolved with 0.010 +/- 0.010) and
+  point 9 (Omega = 0.970, samples repeat after 8 periods to 3.2e-3 of max |D|, sweep period-8,
+  whose tolerance is relative to the larger dense-output amplitude), System B none;
+* for the periodic points, every recorded sample of D (``poincare_d``) to 1e-6 (1e-5 for an
+  undecided one) and a lower bound on ``max_abs_d`` (the maximum over the reference's samples).
+
+**Recorded** (from the project's code, pinned by the baseline files in ``test_sweep_regression/``,
+and only checked for change): the Lyapunov exponents of the periodic points (their axial level is
+checked in ``test_model_validation``), ``max_abs_d`` beyond the bound above,
+``contact_loss_fraction``, and the Omega grid. A chaotic point's numbers are not pinned: a chaotic
+trajectory is not reproducible across integrator changes beyond its predictability horizon; its
+point must stay chaotic, by the reference and with a positive exponent in the sweep.
 """
+
+from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from replicate import sweep
 from replicate.config import load_case
-from replicate.model import relative_displacement
+from test_model import adopted_coefficients
+from test_model_validation import reference_trajectory
 
 POINTS = 24
 RESOLUTION = sweep.SweepResolution(
@@ -24,44 +53,112 @@ RESOLUTION = sweep.SweepResolution(
     lyapunov_periods=10, lyapunov_min_time=300.0, lyapunov_periodic_time=150.0,
     lyapunov_periodic_blocks=3, lyapunov_blocks=5, rtol=1e-8, atol=1e-10,
 )
+REFERENCE_TOL = 1e-10
+#: A period holds when the samples repeat to this fraction of max |D| (the classifier's rule) ...
+PERIOD_RTOL = 1e-3
+#: ... and a point whose samples repeat only to between 1e-3 and 1e-2 of max |D| is *near* that
+#: period (an orbit still converging slowly near a bifurcation, Floquet multiplier close to 1).
+NEAR_PERIOD_RTOL = 1e-2
+#: The reference exponent decides chaos above ``CHAOS_LEVEL``: twice the standard error (about
+#: 0.01) of a 300-time-unit average, the sweep's Lyapunov window here; between ``ZERO_BAND`` (the
+#: classifier's 0.005) and ``CHAOS_LEVEL`` it is too close to zero to decide.
+CHAOS_LEVEL = 0.02
+ZERO_BAND = 0.005
+SAMPLE_ATOL = 1e-6
+NEAR_SAMPLE_ATOL = 1e-5
+#: Points the reference cannot decide (near a period, or an exponent in (ZERO_BAND, CHAOS_LEVEL]),
+#: at most this many per system; observed: System A points 7 and 9, System B none.
+MAX_UNDECIDED = 2
 
 
 @pytest.fixture(scope="module")
 def small_case(repo_root):
     data = load_case(repo_root / "data/cases/paper.yaml").as_dict()
     data["sweep"]["omega"] = {"start": 0.5, "stop": 1.7}
-    return load_case(repo_root / "data/cases/paper.yaml", data=data, name="paper")
+    case = load_case(repo_root / "data/cases/paper.yaml", data=data, name="paper")
+    # the reference restarts the clock at 0 every mesh period (two-trajectory exponent): the
+    # forcing must then be T-periodic, which it is without the torque fluctuation
+    assert case.parameters["f_a"] == 0.0
+    return case
 
 
-def scipy_d_samples(case, system, omega, n_transient, n_record):
+def reference_period(d_samples: np.ndarray, max_period: int, rtol: float) -> int:
+    """Smallest p <= max_period with max |D_{i+p} - D_i| <= rtol max |D|; 0 if none."""
+    tolerance = rtol * np.max(np.abs(d_samples))
+    for p in range(1, max_period + 1):
+        if np.max(np.abs(d_samples[p:] - d_samples[:-p])) <= tolerance:
+            return p
+    return 0
+
+
+def reference_point(case, system, omega, coefficients):
+    """From the reference alone: (D samples of the record, accepted sweep classes, description).
+
+    The accepted classes are a set of (motion_class, period) pairs, period None = any.
+    """
+    from test_model import DimensionalGear, pl_reference
+
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
-    p = field.params
-    dydt = np.empty(6)
+    period = field.period
+    n_tr = sweep.transient_periods(omega, RESOLUTION.transient_periods, RESOLUTION.transient_min_time)
+    n_rec = sweep.record_periods(omega, RESOLUTION)
+    times = period * np.arange(n_tr + 1, n_tr + n_rec + 1)
+    y0 = sweep.initial_state(case, field, system)  # the case's rest state (data/cases/paper.yaml)
+    params = case.parameters
+    states, _ = reference_trajectory(params, omega, system, y0, times, coefficients, REFERENCE_TOL)
+    gear = DimensionalGear(params, omega, pl_reference(params["b"]))
+    d = np.array([gear.relative_displacement(t, y) for t, y in zip(times, states)])
+    p = reference_period(d, n_rec // 2, PERIOD_RTOL)
+    if p:
+        return d, {("periodic", p)}, f"period-{p}"
+    near = reference_period(d, n_rec // 2, NEAR_PERIOD_RTOL)
+    if near:
+        return d, {("periodic", near), ("unresolved", None)}, f"near period-{near} (undecided)"
+    # two-trajectory largest exponent over the sweep's Lyapunov window, renormalised every period
+    n_lyap = sweep.transient_periods(omega, RESOLUTION.lyapunov_periods, RESOLUTION.lyapunov_min_time)
+    d0 = 1e-7
+    a = states[-1]
+    b = a + d0 * np.ones(6) / math.sqrt(6.0)
+    total = 0.0
+    for _ in range(n_lyap):
+        (a,), _ = reference_trajectory(params, omega, system, a, np.array([period]), coefficients, REFERENCE_TOL)
+        (b,), _ = reference_trajectory(params, omega, system, b, np.array([period]), coefficients, REFERENCE_TOL)
+        dist = float(np.linalg.norm(b - a))
+        total += math.log(dist / d0)
+        b = a + (b - a) * (d0 / dist)
+    lle = total / (n_lyap * period)
+    if lle > CHAOS_LEVEL:
+        return d, {("chaotic", None)}, f"chaotic (exponent {lle:.3g})"
+    if lle > ZERO_BAND:
+        return d, {("chaotic", None), ("unresolved", None)}, f"exponent {lle:.3g} (undecided)"
+    return d, {("unresolved", None), ("quasi-periodic", None)}, f"not periodic, exponent {lle:.3g}"
 
-    def f(t, y):
-        field.rhs(t, np.ascontiguousarray(y), p, dydt)
-        return dydt.copy()
 
-    times = field.period * np.arange(n_transient + 1, n_transient + n_record + 1)
-    y0 = sweep.initial_state(case, field, system)
-    sol = solve_ivp(f, (0.0, times[-1]), y0, method="DOP853", rtol=1e-12, atol=1e-12,
-                    t_eval=times)
-    assert sol.success, sol.message
-    return relative_displacement(times, sol.y.T, p)
-
-
+@pytest.mark.slow
 @pytest.mark.parametrize("system", ["A", "B"])
-def test_small_sweep_baseline(small_case, system, num_regression, data_regression):
+def test_small_sweep_baseline(small_case, repo_root, system, num_regression, data_regression):
     frame = sweep.run_points(small_case, system, range(POINTS), RESOLUTION)
     assert (frame["status"] == 0).all()
-    # independent check first, at the two periodic end points of the range
-    for index in (0, POINTS - 1):
-        row = frame.iloc[index]
-        assert row["motion_class"] == "periodic"
-        n_tr = sweep.transient_periods(row["omega"], RESOLUTION.transient_periods,
-                                       RESOLUTION.transient_min_time)
-        ref = scipy_d_samples(small_case, system, row["omega"], n_tr, RESOLUTION.record_periods)
-        np.testing.assert_allclose(row["poincare_d"], ref, rtol=0, atol=1e-6)
+    coefficients = adopted_coefficients(repo_root)
+    # 1. every point against the independent reference, before any comparison with the baseline
+    problems, undecided = [], []
+    for _, row in frame.iterrows():
+        d_ref, accepted, what = reference_point(small_case, system, row["omega"], coefficients)
+        where = f"point {row['point_index']} (Omega = {row['omega']:.6g}, reference {what})"
+        if "undecided" in what:
+            undecided.append(where)
+        if not {(row["motion_class"], row["period"]), (row["motion_class"], None)} & accepted:
+            problems.append(f"{where}: sweep says {row['motion_class']}, period {row['period']}")
+        elif row["motion_class"] == "periodic":
+            atol = SAMPLE_ATOL if "undecided" not in what else NEAR_SAMPLE_ATOL
+            err = float(np.max(np.abs(np.asarray(row["poincare_d"]) - d_ref)))
+            if err > atol:
+                problems.append(f"{where}: D samples differ from the reference by {err:.2e} > {atol:g}")
+            if row["max_abs_d"] < np.max(np.abs(d_ref)) - atol:
+                problems.append(f"{where}: max_abs_d {row['max_abs_d']:.6g} is below the reference samples'")
+    assert not problems, "\n".join(problems)
+    assert len(undecided) <= MAX_UNDECIDED, "\n".join(undecided)
+    # 2. the recorded baseline
     data_regression.check({
         "omega": [round(float(w), 12) for w in frame["omega"]],
         "motion_class": frame["motion_class"].tolist(),
