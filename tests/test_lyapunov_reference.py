@@ -67,15 +67,31 @@ def test_largest_exponent_matches_published_value(estimates, name):
         spectrum.largest, spectrum.largest_stderr, published)
 
 
-def test_ueda_largest_exponent_lies_in_the_published_range(estimates):
-    spectrum, _ = estimates["ueda"]
-    assert spectrum.ok, spectrum.message
+#: Forcing periods averaged for the comparison with the published Ueda range (see the test).
+UEDA_PERIODS = 12000
+
+
+def test_ueda_largest_exponent_lies_in_the_published_range():
+    """The published range [0.0999, 0.1034], widened only by the statistical error of our average.
+
+    A finite-time exponent averaged over a time T scatters around its limit with a standard
+    deviation sigma(T) = sqrt(2 D / T) (D: the diffusion coefficient of the log-stretching, a
+    property of the attractor); the spread of the 10 block means measures it at the T used.
+    Averaging 12000 forcing periods (T = 12000 * 2 pi = 75 400 time units; measured sigma
+    8.6e-4, and 2.1e-3 over 3000 periods, as 1/sqrt(T) predicts) makes the tolerance 4 sigma
+    = 0.0034: the estimate must lie in [0.0965, 0.1068]. sigma itself must be below 0.0012
+    (the 3000-period value scaled by sqrt(3000 / 12000), with 15 % margin), so that a shorter or
+    noisier average cannot pass by widening the band. The project's own long-run estimate
+    (``long_run_range``) is not used: it would test the code against itself.
+    """
     ref = published_reference("ueda")
-    low = min(ref["largest_range"][0], ref["long_run_range"][0])
-    high = max(ref["largest_range"][1], ref["long_run_range"][1])
+    low, high = ref["largest_range"]
+    spectrum = lyapunov_spectrum(reference_system("ueda"), RUNS["ueda"][0], n_transient=RUNS["ueda"][2],
+                                 n_intervals=UEDA_PERIODS, options=OPTIONS)
+    assert spectrum.ok, spectrum.message
     s = spectrum.largest_stderr
-    assert s < RUNS["ueda"][4]
-    assert low - 4 * s < spectrum.largest < high + 4 * s, (spectrum.largest, s, low, high)
+    assert s < 0.0012, s
+    assert low - 4 * s <= spectrum.largest <= high + 4 * s, (spectrum.largest, s, low, high)
 
 
 @pytest.mark.parametrize("name", ["lorenz", "rossler"])

@@ -18,5 +18,6 @@ systems:
     parameters: {damping: "1/20", forcing: "15/2"}
     # published figures for the largest exponent range over this interval
     largest_range: [0.0999, 0.1034]
-    # a long independent run (issue 3) gives this range
+    # a long run reported in issue 3 gives this range (not used by the tests, which compare with the
+    # published range above)
     long_run_range: [0.103, 0.105]
