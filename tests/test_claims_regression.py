@@ -8,7 +8,12 @@ the provenance of the run. A change to the summary, the predicates or ``claims.y
 a verdict fails the first test; a new ``paper``-profile run in ``results/`` whose verdicts differ
 (a change of the dynamics, the sweep settings or the case) fails the second. To re-pin after an
 intended change: rebuild the fixture from the new sweep tables, read the new numbers and figures,
-and edit the YAML by hand.
+and edit the YAML by hand (record the commit of the run under ``provenance.commit``).
+
+The second test needs a ``paper``-profile run in ``results/`` and so never runs in CI, whose
+pytest stage comes before its workflow stage, at the ``ci`` resolution. The verdicts of that
+``ci`` run are pinned on their own (``ci_verdicts.yaml``) and compared by ``.ci/run`` after its
+workflow stage (``python -m replicate.pinned``, tests in ``test_pinned.py``).
 """
 
 from __future__ import annotations
