@@ -50,9 +50,23 @@ def test_table1_lists_every_published_coefficient_as_printed(table1, repo_root):
     assert list(table1.loc[table1["source"] == "adopted", "published"]) == [
         r["coefficient"] for r in adopted
     ]
-    np.testing.assert_allclose(
-        table1["difference"], table1["fitted"] - table1["published"].astype(float), atol=1e-17
-    )
+    # `fitted`, `difference` and `deviation_units` against an independent least-squares fit
+    # (numpy's lstsq on the 601-point grid of SETUP, the odd powers written out) and the printed
+    # text's own last digit, not against each other
+    x = np.linspace(-SETUP.half_width, SETUP.half_width, SETUP.n_intervals + 1)
+    target = np.where(x > 1.0, x - 1.0, np.where(x < -1.0, x + 1.0, 0.0))
+    for _, row in table1.iterrows():
+        powers = np.arange(1, row["order"] + 1, 2)
+        coeffs = np.linalg.lstsq(x[:, None] ** powers, target, rcond=None)[0]
+        fitted = coeffs[list(powers).index(row["power"])]
+        printed = float(row["published"])
+        mantissa, _, exponent = row["published"].partition("e")
+        unit = 10.0 ** (int(exponent or 0) - len(mantissa.partition(".")[2]))
+        where = (row["source"], row["order"], row["power"])
+        assert row["fitted"] == pytest.approx(fitted, abs=1e-12), where
+        assert row["difference"] == pytest.approx(fitted - printed, abs=1e-12), where
+        assert row["deviation_units"] == pytest.approx((fitted - printed) / unit, abs=1e-6), where
+        assert abs(fitted - printed) <= 0.5 * unit * (1 + 1e-9), where  # rounds to the print
     assert table1["rounds_to_published"].all()
     assert (table1["deviation_units"].abs() <= 0.5).all()
 
