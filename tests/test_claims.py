@@ -49,6 +49,33 @@ def test_factor():
     assert C.evaluate_claim(claim(pred, ["continuation"]), t, 0.25).verdict == C.FAILS
 
 
+@pytest.mark.parametrize(
+    "op, below, equal, above",
+    [
+        ("<", C.HOLDS, C.FAILS, C.FAILS),
+        ("<=", C.HOLDS, C.HOLDS, C.FAILS),
+        (">", C.FAILS, C.FAILS, C.HOLDS),
+        (">=", C.FAILS, C.HOLDS, C.HOLDS),
+    ],
+)
+def test_each_operator_below_at_and_above_the_bound(op, below, equal, above):
+    # the bound is factor * right + offset = 2 * 0.25 + 0.1 = 0.6; the left side below, at, above it
+    pred = {
+        "left": {"system": "B", "metric": "fraction_chaotic"},
+        "op": op,
+        "right": {"system": "A", "metric": "fraction_chaotic"},
+        "factor": 2.0,
+        "offset": 0.1,
+    }
+    verdicts = []
+    for left in (0.5, 0.6, 0.7):
+        t = table([("A", "independent", "fraction_chaotic", 0.25), ("B", "independent", "fraction_chaotic", left)])
+        r = C.evaluate_claim(claim(pred), t, 0.25)
+        assert f"{op} 2 * (A.fraction_chaotic[independent] = 0.25) + 0.1 = 0.6" in r.branches[0].checks[0]
+        verdicts.append(r.verdict)
+    assert verdicts == [below, equal, above]
+
+
 def test_missing_number_is_not_evaluable():
     t = table([("A", "independent", "fraction_period1", 0.40)])
     r = C.evaluate_claim(claim(GREATER), t, 0.25)

@@ -1,0 +1,308 @@
+"""Continuation sweeps, the Lyapunov block averaging of a sweep point and the gather step.
+
+* **Bookkeeping** of ``sweep.run_points`` / ``sweep.run_continuation`` with the point simulation
+  replaced by a recorder: the order of the points (the down sweep runs from the top of the range
+  down, and its table is sorted back), the state hand-off from point to point, the transients,
+  and the restart from the last good state after a failed point.
+* **Hysteresis against a known answer**, through the real machinery (``run_points``, the
+  integrator, the classifier, the summary's jumps and coexistence): a hardening Duffing
+  oscillator. With the stiffness fluctuation ``k = 0``, no mean force and System B's polynomial
+  ``f(D) = D + gamma D^3`` the gear's relative mesh displacement obeys the closed equation
+  (docs/model.md, section 5)
+
+      D'' + 2 xi33 D' + k33 (D + gamma D^3) = e_a Omega^2 cos(Omega tau),
+
+  a Duffing oscillator forced by the transmission error. Its first-harmonic balance
+  ``D = A cos(Omega tau - theta)`` gives ``A^2 [(k33 - Omega^2 + 3/4 k33 gamma A^2)^2 +
+  (2 xi33 Omega)^2] = (e_a Omega^2)^2``, a cubic in A^2 with three positive roots exactly in the
+  band of coexisting branches [Omega_L, Omega_R]: sweeping up, the response stays on the upper
+  branch up to Omega_R and drops; sweeping down, it stays on the lower branch down to Omega_L and
+  rises. For the parameters below (xi33 = 0.02, gamma = 0.05, e_a = 0.1) the band is
+  [1.0672, 1.1438] with an upper-branch amplitude 2.85 at Omega_R (gamma A^2 = 0.41: the
+  neglected third harmonic moves the band edges by well under the grid spacing 0.02).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from replicate import sweep
+from replicate.config import load_case
+from replicate.integrate import IntegratorOptions
+from replicate.reference_systems import forced_linear_oscillator
+from replicate.summary import SummarySettings, lookup, summarize
+
+CASE_FILE = "data/cases/paper.yaml"
+TINY = sweep.SweepResolution(
+    points=6, chunks=1, modes=("continuation",), transient_periods=7,
+    transient_min_time=0.0, continuation_transient_periods=3, continuation_transient_min_time=0.0,
+    record_periods=4, record_min_periods=4, record_time=1.0, lyapunov_periods=3,
+    lyapunov_min_time=0.0, lyapunov_periodic_time=0.0, lyapunov_periodic_blocks=3, lyapunov_blocks=3,
+)
+
+
+@pytest.fixture(scope="module")
+def case(repo_root):
+    return load_case(repo_root / CASE_FILE)
+
+
+class Recorder:
+    """Stands in for ``sweep.simulate_point``: records each call, fails at chosen Omegas, and
+    ends every successful point in a state that names it (``final_state[0] = Omega``)."""
+
+    def __init__(self, fail_at=()):
+        self.calls, self.fail_at = [], set(fail_at)
+
+    def __call__(self, field, y0, n_transient, resolution, thresholds):
+        omega = float(field.params[0])
+        self.calls.append((omega, np.array(y0, dtype=float), n_transient))
+        if any(math.isclose(omega, w) for w in self.fail_at):
+            return sweep.failed_record(3, "made to fail", y0)
+        final = np.full(6, 0.5)
+        final[0] = omega
+        return {
+            "status": 0, "status_message": "", "poincare_x5": [1.0], "poincare_d": [1.0],
+            "maxima_x5": [1.0], "final_state": final.tolist(), "lyapunov_spectrum": [-0.02] * 6,
+            "largest_lyapunov": -0.02, "largest_lyapunov_err": 0.001, "max_abs_d": 1.0,
+            "contact_loss_fraction": 0.0, "left_fit_domain": False, "motion_class": "periodic",
+            "period": 1,
+        }
+
+
+def _run(monkeypatch, tmp_path, repo_root, direction, recorder):
+    monkeypatch.setattr(sweep, "simulate_point", recorder)
+    return sweep.run_continuation(repo_root / CASE_FILE, "A", direction, TINY, tmp_path / f"{direction}.parquet")
+
+
+@pytest.mark.parametrize("direction", ["up", "down"])
+def test_continuation_order_hand_off_and_transients(monkeypatch, tmp_path, repo_root, case, direction):
+    recorder = Recorder()
+    frame = _run(monkeypatch, tmp_path, repo_root, direction, recorder)
+    grid = sweep.case_grid(case, TINY)
+    omegas = [c[0] for c in recorder.calls]
+    expected = grid if direction == "up" else grid[::-1]
+    np.testing.assert_array_equal(omegas, expected)
+    # the first point from the case's initial state with the full transient ...
+    start = sweep.initial_state(case, sweep.sweep_field(case, "A", grid[0]), "A")
+    np.testing.assert_array_equal(recorder.calls[0][1], start)
+    assert recorder.calls[0][2] == TINY.transient_periods
+    # ... every other from the previous point's final state, with the continuation transient
+    for (prev, _, _), (_, y0, n_tr) in zip(recorder.calls, recorder.calls[1:]):
+        assert y0[0] == prev and n_tr == TINY.continuation_transient_periods
+    # the table is in point order whatever the direction, and says which sweep it is
+    assert frame["point_index"].tolist() == list(range(TINY.points))
+    assert set(frame["direction"]) == {direction} and set(frame["mode"]) == {"continuation"}
+    np.testing.assert_array_equal(frame["omega"], grid)
+
+
+def test_continuation_restarts_from_the_last_good_state_after_a_failure(monkeypatch, tmp_path, repo_root, case):
+    grid = sweep.case_grid(case, TINY)
+    recorder = Recorder(fail_at=(grid[2], grid[3]))
+    frame = _run(monkeypatch, tmp_path, repo_root, "up", recorder)
+    by_omega = {round(w, 12): (y0, n) for w, y0, n in recorder.calls}
+    # points 2 and 3 fail; point 3 and point 4 start from point 1's final state
+    assert by_omega[round(grid[3], 12)][0][0] == grid[1]
+    assert by_omega[round(grid[4], 12)][0][0] == grid[1]
+    assert by_omega[round(grid[5], 12)][0][0] == grid[4]
+    assert frame["status"].tolist() == [0, 0, 3, 3, 0, 0]
+    assert frame.loc[2, "motion_class"] == "failed"
+
+
+def test_independent_points_all_start_from_the_initial_state(monkeypatch, case):
+    recorder = Recorder()
+    monkeypatch.setattr(sweep, "simulate_point", recorder)
+    res = sweep.SweepResolution(**{**TINY.as_dict(), "modes": ("independent",)})
+    sweep.run_points(case, "A", range(TINY.points), res)
+    start = sweep.initial_state(case, sweep.sweep_field(case, "A", 1.0), "A")
+    for _, y0, n_tr in recorder.calls:
+        np.testing.assert_array_equal(y0, start)
+        assert n_tr == TINY.transient_periods
+
+
+# ---------------------------------------------------------------- hysteresis of a Duffing oscillator
+
+XI33, GAMMA, E_A = 0.02, 0.05, 0.1
+DUFFING_GRID = (0.8, 1.6, 41)  # spacing 0.02
+
+
+def harmonic_balance_band(xi, gamma, e_a, k33=1.0):
+    """[Omega_L, Omega_R]: where the first-harmonic balance has three positive roots A^2."""
+
+    def n_roots(w):
+        a, c = k33 - w**2, 0.75 * k33 * gamma
+        roots = np.roots([c**2, 2 * a * c, a**2 + (2 * xi * w) ** 2, -(e_a * w**2) ** 2])
+        return sum(1 for r in roots if abs(r.imag) < 1e-9 and r.real > 0)
+
+    ws = np.linspace(0.5, 3.0, 25001)
+    band = ws[[n_roots(w) == 3 for w in ws]]
+    return float(band.min()), float(band.max())
+
+
+@pytest.fixture(scope="module")
+def duffing_sweeps(repo_root):
+    data = load_case(repo_root / CASE_FILE).as_dict()
+    data["published_overrides"] = {"k": 0.0, "f_m": 0.0, "xi33": XI33}
+    data["unstated"]["e_a"]["value"] = E_A
+    data["backlash"]["system_b"] = {"coefficients": "fitted", "order": 3}
+    data["sweep"]["omega"] = {"start": DUFFING_GRID[0], "stop": DUFFING_GRID[1]}
+    case = load_case(repo_root / CASE_FILE, data=data, name="duffing")
+    # decay time 1/xi33 = 50: 600 time units of transient leave exp(-12) of the previous branch
+    res = sweep.SweepResolution(
+        points=DUFFING_GRID[2], chunks=1, modes=("continuation",), transient_periods=10,
+        transient_min_time=600.0, continuation_transient_periods=10,
+        continuation_transient_min_time=600.0, record_periods=32, record_min_periods=32,
+        record_time=1.0, lyapunov_periods=4, lyapunov_min_time=100.0, lyapunov_periodic_time=50.0,
+        lyapunov_periodic_blocks=3, lyapunov_blocks=3, rtol=1e-9, atol=1e-11,
+    )
+    fit = {3: [1.0, GAMMA]}  # f(D) = D + gamma D^3
+    n = res.points
+    up = sweep.run_points(case, "B", range(n), res, mode="continuation", direction="up", fit_results=fit)
+    down = sweep.run_points(case, "B", range(n)[::-1], res, mode="continuation", direction="down",
+                            fit_results=fit)
+    return sweep.sort_frame(up), sweep.sort_frame(down)
+
+
+def test_harmonic_balance_band_of_the_chosen_parameters():
+    low, high = harmonic_balance_band(XI33, GAMMA, E_A)
+    assert low == pytest.approx(1.0672, abs=2e-4) and high == pytest.approx(1.1438, abs=2e-4)
+
+
+def test_duffing_hysteresis_matches_the_harmonic_balance(duffing_sweeps):
+    up, down = duffing_sweeps
+    low, high = harmonic_balance_band(XI33, GAMMA, E_A)
+    h = (DUFFING_GRID[1] - DUFFING_GRID[0]) / (DUFFING_GRID[2] - 1)
+    assert (up["status"] == 0).all() and (down["status"] == 0).all()
+    assert (up["motion_class"] == "periodic").all() and (up["period"] == 1).all()
+    assert (down["motion_class"] == "periodic").all() and (down["period"] == 1).all()
+    omega = up["omega"].to_numpy()
+    a_up, a_down = up["max_abs_d"].to_numpy(), down["max_abs_d"].to_numpy()
+    # one drop of the amplitude sweeping up (from the upper branch at omega[drop] to the lower
+    # one at omega[drop + 1]), one rise sweeping down (from the lower branch at omega[rise + 1]
+    # to the upper one at omega[rise]), each in the grid cell that holds the band edge (or its
+    # neighbour: the upper edge is 0.004 from a grid point)
+    drop = int(np.argmax(a_up[:-1] - a_up[1:]))
+    rise = int(np.argmax(a_down[:-1] - a_down[1:]))
+    assert a_up[drop] - a_up[drop + 1] > 1.0 and a_down[rise] - a_down[rise + 1] > 1.0
+    assert omega[drop] - h <= high <= omega[drop + 1] + h, (omega[drop], high)
+    assert omega[rise] - h <= low <= omega[rise + 1] + h, (omega[rise], low)
+    # the two sweeps coexist (different amplitudes) exactly inside the band, agree outside it
+    differ = np.abs(a_up - a_down) > 0.2
+    inside = (omega > low + h) & (omega < high - h)
+    outside = (omega < low - h) | (omega > high + h)
+    assert differ[inside].all() and not differ[outside].any()
+    # the upper branch's amplitude at the last point before the drop is the harmonic balance's
+    assert a_up[drop] == pytest.approx(2.85, rel=0.03)
+
+
+def test_summary_counts_the_two_jumps_and_the_coexistence_band(duffing_sweeps):
+    up, down = duffing_sweeps
+    low, high = harmonic_balance_band(XI33, GAMMA, E_A)
+    points = pd.concat([up, down], ignore_index=True)
+    summary = summarize(points, SummarySettings(b=1.0))
+    table = summary.table
+    assert lookup(table, "B", "up", "jumps") == 1
+    assert lookup(table, "B", "down", "jumps") == 1
+    assert lookup(table, "B", "continuation", "jumps") == 2
+    assert lookup(table, "B", "continuation", "coexistence_intervals") == 1
+    span = DUFFING_GRID[1] - DUFFING_GRID[0]
+    h = span / (DUFFING_GRID[2] - 1)
+    # the band covers (high - low) / span of the range, to a grid cell at each edge
+    fraction = lookup(table, "B", "continuation", "fraction_coexistence")
+    assert abs(fraction - (high - low) / span) <= 2 * h / span, (fraction, (high - low) / span)
+    (jump_up,) = summary.details["B"]["up"]["jumps_at_omega"]
+    (jump_down,) = summary.details["B"]["down"]["jumps_at_omega"]
+    assert abs(jump_up - high) <= h and abs(jump_down - low) <= h
+
+
+# ---------------------------------------------------------------- sweep._lyapunov
+
+
+class FakeSpectrum:
+    """The fields of `lyapunov.LyapunovSpectrum` that `sweep._lyapunov` reads."""
+
+    def __init__(self, blocks, ok=True):
+        self.block_exponents = blocks
+        self.ok, self.status, self.message = ok, 0 if ok else 5, "" if ok else "boom"
+        self.final_state = np.zeros(2)
+
+
+def test_lyapunov_rounds_the_window_and_discards_the_first_block(monkeypatch):
+    seen = {}
+    blocks = np.array([[0.9, 0.0], [0.1, -1.0], [0.2, -1.0], [0.3, -1.0]])
+
+    def fake(field, y, n_intervals, interval, n_blocks, t0, options):
+        seen.update(n_intervals=n_intervals, n_blocks=n_blocks, interval=interval, t0=t0)
+        return FakeSpectrum(blocks)
+
+    monkeypatch.setattr(sweep, "lyapunov_spectrum", fake)
+    field = forced_linear_oscillator(0.05, 1.0, 1.3)
+    out = sweep._lyapunov(field, np.zeros(2), 12.5, n_periods=10, blocks=4, options=IntegratorOptions())
+    # 10 periods rounded up to a multiple of 4 blocks; the renormalisation interval is the period
+    assert seen == {"n_intervals": 12, "n_blocks": 4, "interval": field.period, "t0": 12.5}
+    # the first block (0.9, the frame's alignment) is not in the mean ...
+    assert out["largest"] == pytest.approx(0.2) and out["spectrum"] == pytest.approx([0.2, -1.0])
+    # ... nor in the standard error: std of (0.1, 0.2, 0.3) over sqrt(3)
+    assert out["largest_err"] == pytest.approx(0.1 / math.sqrt(3))
+    # fewer periods than blocks, or fewer than 3 blocks, are raised to the minimum
+    sweep._lyapunov(field, np.zeros(2), 0.0, n_periods=2, blocks=2, options=IntegratorOptions())
+    assert seen["n_blocks"] == 3 and seen["n_intervals"] == 3
+
+
+def test_lyapunov_failures_become_a_status(monkeypatch):
+    field = forced_linear_oscillator(0.05, 1.0, 1.3)
+    monkeypatch.setattr(sweep, "lyapunov_spectrum", lambda *a, **k: FakeSpectrum(None, ok=False))
+    assert sweep._lyapunov(field, np.zeros(2), 0.0, 6, 3, IntegratorOptions())["status"] == 5
+    nan_blocks = np.array([[0.0], [np.nan], [0.1]])
+    monkeypatch.setattr(sweep, "lyapunov_spectrum", lambda *a, **k: FakeSpectrum(nan_blocks))
+    out = sweep._lyapunov(field, np.zeros(2), 0.0, 6, 3, IntegratorOptions())
+    assert out["status"] == sweep.STATUS_NONFINITE and "non-finite" in out["message"]
+
+
+def test_lyapunov_of_a_damped_linear_oscillator_is_minus_zeta():
+    # exact answer: both exponents -zeta; 300 periods in 10 blocks, the first one dropped
+    zeta = 0.05
+    field = forced_linear_oscillator(zeta, 1.0, 1.3)
+    out = sweep._lyapunov(field, np.zeros(2), 0.0, 300, 10, IntegratorOptions(rtol=1e-10, atol=1e-12))
+    assert out["status"] == 0
+    np.testing.assert_allclose(out["spectrum"], [-zeta, -zeta], atol=2e-3)
+    assert out["largest_err"] < 2e-3
+
+
+# ---------------------------------------------------------------- gather_sweep: left_fit_domain
+
+
+def test_gather_fills_left_fit_domain_for_system_b_only(tmp_path, repo_root):
+    res = sweep.SweepResolution(points=4, chunks=1, modes=("independent",))
+    fit_setup = tmp_path / "fit_setup.json"
+    fit_setup.write_text(json.dumps({"best": {"method": "discrete", "half_width": 3.0, "n_intervals": 600}}))
+
+    def part(system, max_abs_d, status):
+        records = []
+        for i, (d, s) in enumerate(zip(max_abs_d, status)):
+            base = {"case": "paper", "system": system, "mode": "independent", "direction": "none",
+                    "point_index": i, "omega": 0.5 + i}
+            rec = Recorder()(type("F", (), {"params": [0.5 + i]})(), np.zeros(6), 0, res, None)
+            if s:
+                rec = sweep.failed_record(s, "failed", np.zeros(6))
+            rec["max_abs_d"] = d if not s else rec["max_abs_d"]
+            records.append({**base, **rec})
+        path = tmp_path / f"{system}.parquet"
+        sweep.records_frame(records).to_parquet(path)
+        return path
+
+    # the case's b is 1, so B = 3: 3.5 leaves, 3.0 (on the edge) and 2.9 do not, a failed point never
+    b_part = part("B", [2.9, 3.0, 3.5, 9.0], [0, 0, 0, 3])
+    frame = sweep.gather_sweep(repo_root / CASE_FILE, "B", [b_part], res, tmp_path / "sweep_B.parquet",
+                               fit_setup=fit_setup)
+    assert frame["left_fit_domain"].tolist() == [False, False, True, False]
+    assert pd.read_parquet(tmp_path / "sweep_B.parquet")["left_fit_domain"].tolist() == [False, False, True, False]
+    a_part = part("A", [2.9, 3.0, 3.5, 9.0], [0, 0, 0, 0])
+    frame = sweep.gather_sweep(repo_root / CASE_FILE, "A", [a_part], res, tmp_path / "sweep_A.parquet")
+    assert not frame["left_fit_domain"].any()  # System A has no fit domain
+    with pytest.raises(ValueError, match="`fit_setup` is required for System B"):
+        sweep.gather_sweep(repo_root / CASE_FILE, "B", [b_part], res, tmp_path / "x.parquet")
