@@ -63,15 +63,20 @@ class Recorder:
         self.calls.append((omega, np.array(y0, dtype=float), n_transient))
         if any(math.isclose(omega, w) for w in self.fail_at):
             return sweep.failed_record(3, "made to fail", y0)
-        final = np.full(6, 0.5)
-        final[0] = omega
-        return {
-            "status": 0, "status_message": "", "poincare_x5": [1.0], "poincare_d": [1.0],
-            "maxima_x5": [1.0], "final_state": final.tolist(), "lyapunov_spectrum": [-0.02] * 6,
-            "largest_lyapunov": -0.02, "largest_lyapunov_err": 0.001, "max_abs_d": 1.0,
-            "contact_loss_fraction": 0.0, "left_fit_domain": False, "motion_class": "periodic",
-            "period": 1,
-        }
+        return point_fields(omega)
+
+
+def point_fields(omega: float, max_abs_d: float = 1.0) -> dict:
+    """The fields of a successful period-1 point whose final state names it (X1 = Omega)."""
+    final = np.full(6, 0.5)
+    final[0] = omega
+    return {
+        "status": 0, "status_message": "", "poincare_x5": [1.0], "poincare_d": [1.0],
+        "maxima_x5": [1.0], "final_state": final.tolist(), "lyapunov_spectrum": [-0.02] * 6,
+        "largest_lyapunov": -0.02, "largest_lyapunov_err": 0.001, "max_abs_d": max_abs_d,
+        "contact_loss_fraction": 0.0, "left_fit_domain": False, "motion_class": "periodic",
+        "period": 1,
+    }
 
 
 def _run(monkeypatch, tmp_path, repo_root, direction, recorder):
@@ -286,10 +291,7 @@ def test_gather_fills_left_fit_domain_for_system_b_only(tmp_path, repo_root):
         for i, (d, s) in enumerate(zip(max_abs_d, status)):
             base = {"case": "paper", "system": system, "mode": "independent", "direction": "none",
                     "point_index": i, "omega": 0.5 + i}
-            rec = Recorder()(type("F", (), {"params": [0.5 + i]})(), np.zeros(6), 0, res, None)
-            if s:
-                rec = sweep.failed_record(s, "failed", np.zeros(6))
-            rec["max_abs_d"] = d if not s else rec["max_abs_d"]
+            rec = sweep.failed_record(s, "failed", np.zeros(6)) if s else point_fields(0.5 + i, d)
             records.append({**base, **rec})
         path = tmp_path / f"{system}.parquet"
         sweep.records_frame(records).to_parquet(path)
