@@ -56,8 +56,17 @@ def test_new_case_is_only_a_file(workflow_copy, repo_root, paper_case_data, writ
     # Only the new case was built.
     assert not (workflow_copy / "results" / "paper").exists()
 
-    png = (workflow_copy / figure).read_bytes()
-    assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 10_000
+    # The figure is the package's figure of the new case's own fit outputs, byte for byte (its
+    # content is checked in test_backlash.py), and so it shows the new case's System B function.
+    from replicate.config import load_case
+    from replicate.figures.backlash_functions import make_backlash_figure
+
+    new_case = load_case(workflow_copy / "data" / "cases" / f"{NEW_CASE}.yaml", root=workflow_copy)
+    fit = workflow_copy / "results" / NEW_CASE
+    remade = workflow_copy / "remade"
+    make_backlash_figure(new_case, fit / "fit" / "fit_setup.json", fit / "tables" / "table1_fit_coefficients.csv",
+                         remade / "b.png", remade / "b.pdf")
+    assert (workflow_copy / figure).read_bytes() == (remade / "b.png").read_bytes()
 
     table = pd.read_csv(workflow_copy / table2).set_index("name")
     for name, (value, reason) in NEW_VALUES.items():

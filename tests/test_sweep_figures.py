@@ -1,16 +1,26 @@
-"""The sweep figures build from a constructed sweep table, failed points included, without NaN data."""
+"""The sweep figures, checked by content on a constructed sweep table (failed points included):
+the plotted points and lines are the table's values (matplotlib artists' data), the class strips
+are the table's classes, titles, panel labels, axis labels and legends are present, and the saved
+files are PNG/PDF of the journal-column size."""
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 from replicate import sweep
 from replicate.classify import classify_motion
 from replicate.figures import bifurcation, comparison, lle
+from replicate.figures._sweep_style import CATEGORY_INDEX, COLUMN_WIDTH, SYSTEM_NAMES, category, select
 from replicate.io import write_parquet
+
+PNG_DPI = 150  # see test_figure_files_are_png_and_pdf_of_the_column_width
 
 
 def logistic_table(system, points=60, failed=(5, 31)):
-    """Sweep-table rows whose 'maxima' are logistic-map iterates (a period-doubling cascade)."""
+    """Sweep-table rows whose 'maxima' are logistic-map iterates (a period-doubling cascade).
+
+    The three sweeps differ (maxima and exponents shifted by direction, B's by system), so a
+    figure that draws one sweep's data under another's label is caught."""
     omega = np.linspace(0.1, 3.0, points)
     rows = []
     for mode, direction in (("independent", "none"), ("continuation", "up"), ("continuation", "down")):
@@ -31,8 +41,10 @@ def logistic_table(system, points=60, failed=(5, 31)):
             seq = np.array(seq)
             lam = float(np.mean(np.log(np.abs(r * (1 - 2 * seq)) + 1e-300))) * 0.05
             cls, period = classify_motion(seq, 1.0, lam, 1e-3)
+            shift = {"none": 0.0, "up": 0.5, "down": -0.5}[direction] + (0.25 if system == "B" else 0.0)
+            lam += 0.002 * shift
             rows.append({**base, "status": 0, "status_message": "", "poincare_x5": seq,
-                         "poincare_d": seq - 0.5, "maxima_x5": 1 + 3 * seq,
+                         "poincare_d": seq - 0.5, "maxima_x5": 1 + 3 * seq + shift,
                          "final_state": [0.0] * 6, "lyapunov_spectrum": [lam] + [-0.02] * 5,
                          "largest_lyapunov": lam, "largest_lyapunov_err": 1e-3, "max_abs_d": 2.0,
                          "contact_loss_fraction": 0.1, "left_fit_domain": False,
@@ -56,11 +68,81 @@ def test_table_has_failed_points_and_several_classes(tables):
     assert {"periodic", "chaotic", "failed"} <= set(frame["motion_class"])
 
 
-def test_bifurcation_figure(tables):
+def panel(fig, title):
+    """The axes whose left title is ``title``."""
+    (ax,) = [ax for ax in fig.axes if ax.get_title(loc="left") == title]
+    return ax
+
+
+def scatter_of(ax, label=None):
+    """Offsets of the one scatter (PathCollection) of ``ax`` with that label."""
+    found = [c for c in ax.collections if type(c).__name__ == "PathCollection"
+             and (label is None or c.get_label() == label)]
+    assert len(found) == 1, [c.get_label() for c in ax.collections]
+    return np.asarray(found[0].get_offsets())
+
+
+def expected_maxima(rows):
+    ok = rows[rows["status"] == 0]
+    x = np.repeat(ok["omega"].to_numpy(), [len(m) for m in ok["maxima_x5"]])
+    return np.column_stack([x, np.concatenate([np.asarray(m, float) for m in ok["maxima_x5"]])])
+
+
+def strip_codes(ax):
+    (mesh,) = [c for c in ax.collections if type(c).__name__ == "QuadMesh"]
+    return np.asarray(mesh.get_array()).ravel()
+
+
+def expected_codes(rows):
+    return np.array([CATEGORY_INDEX[category(c, p)] for c, p in zip(rows["motion_class"], rows["period"])])
+
+
+def line(ax, label):
+    (found,) = [ln for ln in ax.get_lines() if ln.get_label() == label]
+    return np.asarray(found.get_xdata(), float), np.asarray(found.get_ydata(), float)
+
+
+def legend_texts(ax):
+    return [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_bifurcation_figure_plots_the_tables_maxima_and_classes(tables):
+    frame = sweep.read_sweep(tables[1]["A"])
+    fig = bifurcation.plot_bifurcation(frame, "A", note=", test")
+    assert fig._suptitle.get_text() == SYSTEM_NAMES["A"] + ", test"
+    assert fig.get_size_inches()[0] == COLUMN_WIDTH
+    indep = select(frame, "independent", "none")
+    ax_a = panel(fig, "(a) independent")
+    np.testing.assert_array_equal(scatter_of(ax_a), expected_maxima(indep))
+    ax_b = panel(fig, "(b) continuation")
+    for direction, label in (("up", "sweep up"), ("down", "sweep down")):
+        np.testing.assert_array_equal(scatter_of(ax_b, label), expected_maxima(select(frame, "continuation", direction)))
+    assert {"sweep up", "sweep down", "failed point"} <= set(legend_texts(ax_b))
+    assert ax_a.get_ylabel() == ax_b.get_ylabel() == "local maxima of $X_5$"
+    assert fig.axes[-1].get_xlabel() == r"excitation frequency $\Omega$"
+    # the strips: one cell per point, coloured by the point's class, in Omega order
+    strips = [ax for ax in fig.axes if ax.get_ylabel() in ("class", "up", "down")]
+    assert [ax.get_ylabel() for ax in strips] == ["class", "up", "down"]
+    for ax, direction in zip(strips, ("none", "up", "down")):
+        rows = select(frame, "independent" if direction == "none" else "continuation", direction)
+        np.testing.assert_array_equal(strip_codes(ax), expected_codes(rows))
+    # the class legend names exactly the categories present
+    present = {category(c, p) for c, p in zip(frame["motion_class"], frame["period"])}
+    assert set(t.get_text() for t in fig.legends[0].get_texts()) == present
+    plt.close(fig)
+
+
+def test_figure_files_are_png_and_pdf_of_the_column_width(tables):
     root, paths = tables
     png, pdf = root / "bif.png", root / "bif.pdf"
     bifurcation.make(paths["A"], png, pdf, "A")
-    assert png.stat().st_size > 10_000 and pdf.stat().st_size > 5_000
+    image = plt.imread(png)
+    # one journal column at the figure's dpi, and not a blank canvas. (STYLE's savefig.dpi 300
+    # is not in effect: io.save_figure runs after the rc_context of the plot has closed, so the
+    # PNG is saved at figure.dpi, 150.)
+    assert image.shape[1] == round(COLUMN_WIDTH * PNG_DPI)
+    assert (image[..., :3] < 0.5).mean() > 0.005
+    assert pdf.read_bytes().startswith(b"%PDF")
 
 
 def test_bifurcation_marks_failed_points_and_plots_no_nan(tables):
@@ -75,12 +157,61 @@ def test_bifurcation_marks_failed_points_and_plots_no_nan(tables):
                 assert np.isfinite(offsets).all()
 
 
-def test_lle_and_comparison_figures(tables):
+def test_lle_figure_plots_the_tables_exponents(tables):
+    frame = sweep.read_sweep(tables[1]["A"])
+    fig = lle.plot_lle(frame, "A", axial_level=-0.02)
+    ax = fig.axes[0]
+    assert fig._suptitle.get_text() == SYSTEM_NAMES["A"]
+    assert ax.get_ylabel() == r"largest exponent $\lambda_1$"
+    for direction, label in (("none", "independent"), ("up", "sweep up"), ("down", "sweep down")):
+        rows = select(frame, "independent" if direction == "none" else "continuation", direction)
+        x, y = line(ax, label)
+        ok = rows["status"].to_numpy() == 0
+        np.testing.assert_array_equal(x, rows["omega"])
+        np.testing.assert_array_equal(y[ok], rows["largest_lyapunov"][ok])
+        assert np.isnan(y[~ok]).all()  # failed points are gaps, not data
+    # the +/- 2 sigma band of the independent sweep spans lle -/+ 2 err at every successful point
+    indep = select(frame, "independent", "none")
+    ok = indep[indep["status"] == 0]
+    (band,) = [c for c in ax.collections if c.get_label().startswith(r"$\pm2\sigma$")]
+    vertices = np.concatenate([p.vertices for p in band.get_paths()])
+    for w, l, e in zip(ok["omega"], ok["largest_lyapunov"], ok["largest_lyapunov_err"]):
+        at = vertices[np.isclose(vertices[:, 0], w, rtol=0, atol=1e-12), 1]
+        assert np.isclose(at, l - 2 * e).any() and np.isclose(at, l + 2 * e).any(), w
+    _, axial = line(ax, "axial $-\\xi$ = -0.02")
+    np.testing.assert_array_equal(axial, [-0.02, -0.02])
+    np.testing.assert_array_equal(strip_codes(fig.axes[1]), expected_codes(indep))
+    assert "axial $-\\xi$ = -0.02" in legend_texts(ax)
+    plt.close(fig)
+
+
+def test_comparison_figure_plots_both_systems(tables):
+    frames = {s: sweep.read_sweep(tables[1][s]) for s in "AB"}
+    fig = comparison.plot_comparison(frames, axial_level=-0.02)
+    assert fig._suptitle.get_text() == "Systems A and B, independent sweep"
+    ax_c = panel(fig, "(c) largest Lyapunov exponent")
+    limits = []
+    for letter, system in zip("ab", "AB"):
+        rows = select(frames[system], "independent", "none")
+        ax = panel(fig, f"({letter}) {SYSTEM_NAMES[system]}")
+        np.testing.assert_array_equal(scatter_of(ax), expected_maxima(rows))
+        limits.append(ax.get_ylim())
+        x, y = line(ax_c, f"System {system}")
+        ok = rows["status"].to_numpy() == 0
+        np.testing.assert_array_equal(x, rows["omega"])
+        np.testing.assert_array_equal(y[ok], rows["largest_lyapunov"][ok])
+    assert limits[0] == limits[1]  # shared X5 axis, so the two diagrams compare by eye
+    assert {"System A", "System B"} <= set(legend_texts(ax_c))
+    plt.close(fig)
+
+
+def test_lle_and_comparison_files(tables):
     root, paths = tables
     lle.make(paths["A"], root / "lle.png", root / "lle.pdf", "A", axial_level=-0.02)
     comparison.make(paths["A"], paths["B"], root / "cmp.png", root / "cmp.pdf", axial_level=-0.02)
-    for name in ("lle.png", "lle.pdf", "cmp.png", "cmp.pdf"):
-        assert (root / name).stat().st_size > 5_000
+    for name in ("lle", "cmp"):
+        assert plt.imread(root / f"{name}.png").shape[1] == round(COLUMN_WIDTH * PNG_DPI)
+        assert (root / f"{name}.pdf").read_bytes().startswith(b"%PDF")
 
 
 def test_figures_are_byte_reproducible(tables):

@@ -5,7 +5,8 @@
   not four, to keep the test short; an effect of either setting would have to be cancelled
   exactly by the other to go unseen);
 * a point whose integration fails (state beyond a bound) is a row with its status, and the sweep
-  and its figures still complete.
+  and its figures still complete; the figures are those the package draws from that table (byte
+  for byte), whose content ``test_sweep_figures.py`` checks.
 """
 
 import shutil
@@ -15,8 +16,10 @@ import pytest
 import yaml
 
 from conftest import TINY_SWEEP_RESOLUTION, run_snakemake
+from replicate.config import load_case
+from replicate.figures import bifurcation, lle
 from replicate.integrate import STATUS_STATE_BOUND
-from replicate.sweep import read_sweep
+from replicate.sweep import axial_level, read_sweep
 
 pytestmark = pytest.mark.workflow
 
@@ -107,7 +110,14 @@ def test_failed_points_are_recorded_and_figures_complete(workflow_copy):
     assert failed["status_message"].str.contains("bound").all()
     assert (failed["motion_class"] == "failed").all()
     assert not np.isnan(frame["largest_lyapunov"]).any()
-    for target in targets[1:]:
-        assert (workflow_copy / target).stat().st_size > 10_000
+    # The figures are the package's figures of that table, byte for byte (so what
+    # test_sweep_figures checks of their artists holds for these files): failed points included.
+    case = load_case(case_path, root=workflow_copy)
+    remade = workflow_copy / "remade"
+    bifurcation.make(workflow_copy / targets[0], remade / "bif.png", remade / "bif.pdf", "A")
+    lle.make(workflow_copy / targets[0], remade / "lle.png", remade / "lle.pdf", "A",
+             axial_level=axial_level(case))
+    assert (workflow_copy / targets[1]).read_bytes() == (remade / "bif.png").read_bytes()
+    assert (workflow_copy / targets[2]).read_bytes() == (remade / "lle.png").read_bytes()
     log = (workflow_copy / "logs/paper/sweep/A/independent/chunk_0.log").read_text()
     assert "failed" in log
