@@ -3,9 +3,12 @@
 * interruption: ``snakemake -c2`` SIGKILLed (the whole process group) in the middle of the
   independent sweep; the rerun completes, does not redo the chunks that had finished, and writes
   the same bytes as an uninterrupted run;
-* caching: after a complete run nothing is to be done; a change to a figure's code reruns only
-  that figure; a change to a model parameter reruns the sweep but not the fit (the
-  fit rules read only the case's fit settings, as params);
+* caching: after a complete run nothing is to be done; a change to a figure's workflow script
+  reruns only that figure; a change to a model parameter reruns the sweep but not the fit (the
+  fit rules read only the case's fit settings, as params). A change to the package code
+  (``src/replicate/``, e.g. the figure module the script calls) reruns nothing: Snakemake tracks
+  a rule's script, not the modules it imports. Not tested here (the copy runs the installed
+  package); the README says to use ``--forcerun`` after editing the package;
 * a truncated parquet (a chunk, which the gather would otherwise read and crash on; the gathered
   table with its old mtime, which Snakemake's own checks do not see) is detected when the
   workflow is parsed (common.smk, replicate.io.corrupt_parquet_files), deleted and rebuilt, and
@@ -156,12 +159,13 @@ def test_sigkill_mid_sweep_then_rerun_finishes_only_the_rest(clean_run, tmp_path
     assert planned_jobs(workdir) == {}, rerun.stdout
 
 
-def test_complete_run_has_nothing_to_do_and_figure_code_reruns_only_the_figure(clean_run, tmp_path):
+def test_complete_run_has_nothing_to_do_and_a_figure_script_change_reruns_only_the_figure(clean_run, tmp_path):
     workdir = tmp_path / "wf"
     shutil.copytree(clean_run, workdir, symlinks=True)
     assert planned_jobs(workdir) == {}
     # No figure style is a setting (the style lives in src/replicate/figures/_sweep_style.py,
-    # which Snakemake does not track); the figure's script is tracked (rerun trigger `code`).
+    # which Snakemake does not track: an edit there reruns nothing, see the README); the
+    # figure's script is tracked (rerun trigger `code`).
     script = workdir / "workflow" / "scripts" / "figure_bifurcation.py"
     script.write_text(script.read_text() + "# a style change\n")
     assert planned_jobs(workdir) == {"figure_bifurcation": 1}
