@@ -64,11 +64,11 @@ def test_a_run_of_another_resolution_is_refused(tmp_path, capsys):
     P.repin(tmp_path, tmp_path / "pin.yaml", report, summary, "pin")
     write_run(tmp_path, {"a": "HOLDS"}, points=2000)
     with pytest.raises(P.PinError, match="has 2000 Omega points per sweep.*with 200"):
-        P.check(tmp_path, tmp_path / "pin.yaml", report, summary)
+        P.check(tmp_path / "pin.yaml", report, summary)
     write_run(tmp_path, {"a": "HOLDS"})
-    assert P.check(tmp_path, tmp_path / "pin.yaml", report, summary) == []
+    assert P.check(tmp_path / "pin.yaml", report, summary) == []
     with pytest.raises(P.PinError, match="no claims report"):
-        P.check(tmp_path, tmp_path / "pin.yaml", tmp_path / "missing.json", summary)
+        P.check(tmp_path / "pin.yaml", tmp_path / "missing.json", summary)
 
 
 def test_the_committed_pin_is_a_ci_profile_pin():

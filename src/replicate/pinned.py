@@ -104,7 +104,7 @@ def differences(pinned: dict[str, str], current: dict[str, str]) -> list[str]:
     return lines
 
 
-def check(root: Path, pin_path: Path, report: Path, summary: Path) -> list[str]:
+def check(pin_path: Path, report: Path, summary: Path) -> list[str]:
     """The differences between the pin and the run (empty: the verdicts are the pinned ones)."""
     pin = load_pin(pin_path)
     points = run_points(summary)
@@ -178,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
             changed = repin(root, pin_path, report, summary, args.reason)
             print(f"re-pinned {pin_path}: " + ("; ".join(changed) if changed else "no verdict changed"))
             return 0
-        changed = check(root, pin_path, report, summary)
+        changed = check(pin_path, report, summary)
     except PinError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
