@@ -1,7 +1,6 @@
 """The claims file and the verdict logic, on constructed summary tables."""
 
 import re
-from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -10,10 +9,6 @@ import yaml
 from replicate import claims as C
 from replicate.config import ConfigError, REPO_ROOT
 from replicate.summary import METRICS
-
-#: the paper text is not in the repository; CI keeps it next to the clone, in ../shared/paper/
-PAPER = REPO_ROOT.parent / "shared" / "paper" / "helical-gear-backlash-paper.txt"
-
 
 def table(rows):
     return pd.DataFrame(rows, columns=["system", "branch", "metric", "value"]).astype({"value": float})
@@ -52,6 +47,33 @@ def test_factor():
     assert C.evaluate_claim(claim(pred, ["continuation"]), t, 0.25).verdict == C.HOLDS
     t.loc[1, "value"] = 6
     assert C.evaluate_claim(claim(pred, ["continuation"]), t, 0.25).verdict == C.FAILS
+
+
+@pytest.mark.parametrize(
+    "op, below, equal, above",
+    [
+        ("<", C.HOLDS, C.FAILS, C.FAILS),
+        ("<=", C.HOLDS, C.HOLDS, C.FAILS),
+        (">", C.FAILS, C.FAILS, C.HOLDS),
+        (">=", C.FAILS, C.HOLDS, C.HOLDS),
+    ],
+)
+def test_each_operator_below_at_and_above_the_bound(op, below, equal, above):
+    # the bound is factor * right + offset = 2 * 0.25 + 0.1 = 0.6; the left side below, at, above it
+    pred = {
+        "left": {"system": "B", "metric": "fraction_chaotic"},
+        "op": op,
+        "right": {"system": "A", "metric": "fraction_chaotic"},
+        "factor": 2.0,
+        "offset": 0.1,
+    }
+    verdicts = []
+    for left in (0.5, 0.6, 0.7):
+        t = table([("A", "independent", "fraction_chaotic", 0.25), ("B", "independent", "fraction_chaotic", left)])
+        r = C.evaluate_claim(claim(pred), t, 0.25)
+        assert f"{op} 2 * (A.fraction_chaotic[independent] = 0.25) + 0.1 = 0.6" in r.branches[0].checks[0]
+        verdicts.append(r.verdict)
+    assert verdicts == [below, equal, above]
 
 
 def test_missing_number_is_not_evaluable():
@@ -141,9 +163,8 @@ def test_claims_file_loads_and_covers_the_issue_list():
             assert "value" in term or term["metric"] in METRICS
 
 
-@pytest.mark.skipif(not PAPER.is_file(), reason="paper text not available")
-def test_claims_are_paraphrased_and_sections_exist():
-    paper = PAPER.read_text()
+def test_claims_are_paraphrased_and_sections_exist(paper_text):
+    paper = paper_text
     words = lambda s: re.findall(r"[a-z0-9-]+", s.lower())  # noqa: E731
     paper_words = " ".join(words(paper))
     headings = {line.strip() for line in paper.splitlines()}
