@@ -21,6 +21,7 @@ rule continuation:
         ),
         membership="results/{case}/continuation/membership_{system}.csv",
         validation="results/{case}/continuation/validation_{system}.json",
+        jumps="results/{case}/continuation/sweep_jumps_{system}.csv",
     log:
         "logs/{case}/continuation/{system}.log",
     benchmark:

@@ -13,6 +13,7 @@ run_case_study(
     snakemake.output.points,
     snakemake.output.membership,
     snakemake.output.validation,
+    snakemake.output.jumps,
     fit_setup=snakemake.input.get("setup"),
     fit_results=snakemake.input.get("fit_results"),
     root=".",

@@ -497,8 +497,8 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
 
 
 def run_case_study(case_file, system: str, sweep_path, settings, branches_out, points_out,
-                   membership_out, validation_out, *, fit_setup=None, case_name=None,
-                   root=None, fit_results=None) -> GearOrbitStudy:
+                   membership_out, validation_out, jumps_out=None, *, fit_setup=None,
+                   case_name=None, root=None, fit_results=None) -> GearOrbitStudy:
     """The workflow job: analyse one system of a case and write its tables atomically."""
     from replicate.io import write_csv, write_json, write_parquet
     from replicate.sweep import fit_half_width, load_sweep_case, read_sweep
@@ -519,14 +519,23 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     branches = study.branch_table()
     membership = pd.DataFrame(study.membership, columns=MEMBERSHIP_COLUMNS)
     write_parquet(branches_out, branches)
-    write_csv(points_out, study.bifurcation_table())
+    points = study.bifurcation_table()
+    write_csv(points_out, points)
     write_csv(membership_out, membership)
+    if jumps_out is not None:
+        from replicate.orbits.metrics import sweep_jumps
+
+        grid = np.unique(sweep["omega"].to_numpy())
+        step = float(grid[-1] - grid[0]) / max(1, grid.size - 1)
+        listed = sweep_jumps(membership, points, branches, step)[2] if len(branches) else []
+        write_csv(jumps_out, pd.DataFrame(listed, columns=JUMP_COLUMNS))
     summary = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                for k, v in validation_summary(study, branches, membership).items()}
     write_json(validation_out, summary)
     return study
 
 
+JUMP_COLUMNS = ["omega_from", "omega_to", "direction", "branch_from", "branch_to", "explained_by"]
 MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "branch", "segment",
                       "on_stable_branch", "distance"]
 

@@ -58,6 +58,8 @@ ORBIT_METRICS: dict[str, tuple[str, str]] = {
         "fraction of the sweeps' periodic points lying on a stable traced branch", "fraction"),
     "orbit_sweep_jumps": ("jumps of the up/down sweeps between two periodic attractors", "count"),
     "orbit_sweep_jumps_explained": ("of those, explained by a located bifurcation", "count"),
+    "orbit_stable_folds_at_sweep_jumps": (
+        "stable folds with a jump of the up or down sweep within two grid steps", "count"),
 }
 
 
@@ -167,7 +169,11 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
     width = float(np.sum(widths[mask]))
     span = float(omega[-1] - omega[0])
     step = span / max(1, omega.size - 1)
-    n_jumps, n_explained, _ = sweep_jumps(membership, points, branches, step)
+    n_jumps, n_explained, listed = sweep_jumps(membership, points, branches, step)
+    folds = points[(kinds == FOLD) & stable_side] if len(points) else points
+    at_jumps = sum(1 for f in folds.itertuples(index=False)
+                   if any(min(j["omega_from"], j["omega_to"]) - 2 * step <= f.omega
+                          <= max(j["omega_from"], j["omega_to"]) + 2 * step for j in listed))
     mu_complex = []
     for re_, im_ in zip(branches.get("mesh_multipliers_re", []),
                         branches.get("mesh_multipliers_im", [])):
@@ -194,4 +200,5 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
         if len(membership) else math.nan,
         "orbit_sweep_jumps": n_jumps,
         "orbit_sweep_jumps_explained": n_explained,
+        "orbit_stable_folds_at_sweep_jumps": at_jumps,
     }
