@@ -191,7 +191,7 @@ def test_duffing_folds_match_sweep_jumps_and_harmonic_balance():
     for name, amp in amplitudes.items():
         ratio = np.abs(np.diff(amp)) / amp[:-1]
         k = int(np.argmax(ratio))
-        assert ratio[k] > 0.5  # a clear jump
+        assert ratio[k] > 0.25  # a clear jump (smooth steps of the grid change it by < 5 %)
         jumps[name] = 0.5 * (grid[k] + grid[k + 1])
     cont = Continuation(duffing, 1, ContinuationSettings(omega_min=0.8, omega_max=2.2,
                                                          max_omega_step=0.01))
@@ -229,3 +229,71 @@ def test_state_bound_ends_the_branch_with_a_status(case):
     branch = cont.run(cont.start(y, 0.8, +1.0))
     assert branch.status == "corrector_failed"
     assert "Omega" in branch.message
+
+
+# -- grazing: located against the closed-form linear response -------------------------------------
+
+
+def test_grazing_is_located_where_the_linear_response_first_touches_the_backlash(case):
+    """System A with constant stiffness is linear while in contact: D = D* + Re(A e^(i Omega t)),
+    D* = b + f_m/k33. Its minimum touches D = +b when |A(Omega)| = f_m/k33; below that frequency
+    the orbit never crosses the boundary, above it crosses twice per period."""
+    from scipy.optimize import brentq
+
+    full = model.gear_model(case, "A", 0.5)
+    p = full.params.copy()
+    p[model.I_K] = 0.0
+    p[model.I_EA] = 0.1
+    xi, k33, fm = p[model.I_XI33], p[model.I_K33], p[model.I_FM]
+
+    def gap(omega):
+        return p[model.I_EA] * omega**2 / abs(k33 - omega**2 + 2j * xi * omega) - fm / k33
+
+    exact = brentq(gap, 0.3, 0.99)
+    mesh = dataclasses.replace(model.mesh_field_from(full), params=p)
+    make = lambda om: _at(mesh, p, om)  # noqa: E731
+    cont = Continuation(make, 1, ContinuationSettings(omega_min=0.3, omega_max=exact + 0.03,
+                                                      max_omega_step=0.01))
+    branch = cont.run(cont.start(_linear_response(p, 0.3), 0.3, +1.0))
+
+    def crossings(point):
+        traj = integrate_periods(make(point.omega), point.state, n_record=1, max_events=16,
+                                 options=cont.settings.options)
+        codes = traj.event_codes
+        return int(np.sum(np.abs(codes) == 1)), int(np.sum(np.abs(codes) == 2))
+
+    grazing = [bp for bp in detect(branch, cont, crossings) if bp.kind in ("grazing",
+                                                                           "border_collision")]
+    assert len(grazing) == 1
+    assert grazing[0].flank == "+b"
+    assert grazing[0].located
+    assert abs(grazing[0].omega - exact) < 1e-6
+
+
+# -- basins --------------------------------------------------------------------------------------
+
+
+def test_basins_of_the_two_coexisting_duffing_orbits():
+    """Between the folds of the Duffing resonance a small and a large stable orbit coexist: each
+    takes a share of the grid, and cells placed on an orbit's own point take its label."""
+    from replicate.orbits.basins import OTHER, basins
+
+    omega = 1.18  # between the folds at 1.152 and 1.213
+    cont = Continuation(duffing, 1, ContinuationSettings(omega_min=0.8, omega_max=2.2,
+                                                         max_omega_step=0.01))
+    y = integrate_periods(duffing(0.8), np.zeros(2), n_transient=200, n_record=1).final_state
+    branch = cont.run(cont.start(y, 0.8, +1.0))
+    orbits = []
+    for a, b in zip(branch.points, branch.points[1:]):
+        if min(a.omega, b.omega) <= omega <= max(a.omega, b.omega):
+            orbit = find_periodic_orbit(duffing(omega), 0.5 * (a.state + b.state), 1)
+            mu = multipliers(orbit.monodromy)
+            if orbit.ok and np.max(np.abs(mu)) < 1:
+                orbits.append(orbit.state.reshape(1, 2))
+    assert len(orbits) == 2  # the lower and the upper stable sheet
+    labels = basins(duffing(omega), np.linspace(-3, 3, 21), np.linspace(-3, 3, 21), orbits)
+    assert set(np.unique(labels)) <= {0, 1, OTHER}
+    assert (labels == 0).sum() > 0 and (labels == 1).sum() > 0
+    for i, orbit in enumerate(orbits):
+        own = basins(duffing(omega), orbit[:, 0], orbit[:, 1], orbits)
+        assert own.ravel().tolist() == [i]

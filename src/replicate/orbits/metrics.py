@@ -88,20 +88,35 @@ def hysteresis_loops(points: pd.DataFrame) -> int:
     return count
 
 
-def stable_sheets(branches: pd.DataFrame, omega: np.ndarray) -> np.ndarray:
-    """Number of stable periodic orbits at each ``omega`` (one per stable branch segment that
-    brackets it)."""
+def stable_sheets(branches: pd.DataFrame, omega: np.ndarray,
+                  points: pd.DataFrame | None = None) -> np.ndarray:
+    """Number of stable periodic orbits at each ``omega``: one per stable piece of a branch
+    segment that brackets it. A segment with one stable and one unstable end is stable from its
+    stable end up to the located bifurcation point inside it (from ``points``), if any."""
     count = np.zeros(omega.size, dtype=np.int64)
-    for _, rows in branches.groupby("branch", sort=False):
+    changes = {}
+    if points is not None and len(points):
+        mixed = points[points["stable_before"] != points["stable_after"]]
+        changes = {b: rows["omega"].to_numpy() for b, rows in mixed.groupby("branch")}
+    for branch_id, rows in branches.groupby("branch", sort=False):
         rows = rows.sort_values("point")
         om = rows["omega"].to_numpy()
         st = rows["stable"].to_numpy()
+        located = changes.get(branch_id, np.zeros(0))
         for k in range(len(om) - 1):
-            if not (st[k] and st[k + 1]):
-                continue
             lo, hi = sorted((om[k], om[k + 1]))
+            if not (st[k] or st[k + 1]):
+                continue
+            if not (st[k] and st[k + 1]):
+                inside = located[(located >= lo) & (located <= hi)]
+                if not inside.size:
+                    continue
+                stable_end = om[k] if st[k] else om[k + 1]
+                cut = inside[np.argmin(np.abs(inside - stable_end))]
+                lo, hi = sorted((stable_end, cut))
             # half-open so that a grid point on a shared end is counted once per sheet
-            count += (omega >= lo) & (omega < hi) if hi > lo else 0
+            if hi > lo:
+                count += (omega >= lo) & (omega < hi)
     return count
 
 
@@ -163,7 +178,7 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
     nonperiodic = sweep[(sweep["status"] == 0)
                         & sweep["motion_class"].isin(["chaotic", "quasi-periodic"])]
     chaotic_at = np.isin(np.round(omega, 12), np.round(nonperiodic["omega"].to_numpy(), 12))
-    count = stable_sheets(branches, omega) + chaotic_at.astype(np.int64)
+    count = stable_sheets(branches, omega, points) + chaotic_at.astype(np.int64)
     mask = count >= 2
     runs = _runs(mask)
     width = float(np.sum(widths[mask]))
