@@ -14,7 +14,6 @@ Measured in one process, CPU time (the machine is shared; the load average is re
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 import platform

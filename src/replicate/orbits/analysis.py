@@ -546,10 +546,11 @@ MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "br
 def coexistence_omegas(branches: pd.DataFrame, omega_grid: np.ndarray, count: int = 2) -> list:
     """Up to ``count`` frequencies where stable periodic orbits coexist: the middle of the
     widest run of grid points with two or more stable sheets, then of the next widest run."""
-    from replicate.orbits.metrics import _runs, stable_sheets
+    from replicate.orbits.metrics import stable_sheets
+    from replicate.summary import runs as index_runs
 
     sheets = stable_sheets(branches, omega_grid)
-    runs = sorted(_runs(sheets >= 2), key=lambda r: (omega_grid[r[0]] - omega_grid[r[1]], r[0]))
+    runs = sorted(index_runs(sheets >= 2), key=lambda r: (omega_grid[r[0]] - omega_grid[r[1]], r[0]))
     return [float(omega_grid[(lo + hi) // 2]) for lo, hi in runs[:count]]
 
 

@@ -63,19 +63,6 @@ ORBIT_METRICS: dict[str, tuple[str, str]] = {
 }
 
 
-def _runs(mask):
-    runs, start = [], None
-    for i, m in enumerate(mask):
-        if m and start is None:
-            start = i
-        if not m and start is not None:
-            runs.append((start, i - 1))
-            start = None
-    if start is not None:
-        runs.append((start, len(mask) - 1))
-    return runs
-
-
 def hysteresis_loops(points: pd.DataFrame) -> int:
     count = 0
     # the points of one branch are in arclength order in the table (detect() sorts by index)
@@ -180,7 +167,9 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
     chaotic_at = np.isin(np.round(omega, 12), np.round(nonperiodic["omega"].to_numpy(), 12))
     count = stable_sheets(branches, omega, points) + chaotic_at.astype(np.int64)
     mask = count >= 2
-    runs = _runs(mask)
+    from replicate.summary import runs as index_runs  # summary imports this module
+
+    runs = index_runs(mask)
     width = float(np.sum(widths[mask]))
     span = float(omega[-1] - omega[0])
     step = span / max(1, omega.size - 1)
