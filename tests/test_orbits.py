@@ -297,3 +297,19 @@ def test_basins_of_the_two_coexisting_duffing_orbits():
     for i, orbit in enumerate(orbits):
         own = basins(duffing(omega), orbit[:, 0], orbit[:, 1], orbits)
         assert own.ravel().tolist() == [i]
+
+
+def test_a_branch_leaving_the_fit_domain_ends_with_a_status(case):
+    """With ``end_outside_fit_domain``, System B's branch ends, with a message, where its orbit's
+    |D| first exceeds the fit half-width (here a small one, 1.3, so the resonance crosses it)."""
+    settings = OrbitStudySettings(end_outside_fit_domain=True, max_period=1)
+    study = GearOrbitStudy(case, "B", settings, omega_range=(0.3, 1.0), fit_half_width=1.3)
+    guess = integrate_periods(study.mesh_field(0.3), np.array([1.0, 0.0]), n_transient=300,
+                              n_record=1).final_state
+    tb = study.trace(guess, 0.3, 1, "test")
+    assert tb.branch.status == "stopped"
+    assert "left the fit domain" in tb.branch.message
+    last = tb.branch.points[-1]
+    props = study.orbit_properties(last, 1)
+    assert max(abs(props["d_max"]), abs(props["d_min"])) > 1.3
+    assert last.omega < 1.0

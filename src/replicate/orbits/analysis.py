@@ -52,7 +52,11 @@ class OrbitStudySettings:
     a sweep point lies on a branch when its Poincare sample is this close (relative) to an
     iterate of the branch's orbit at its Omega; ``seed_transient``: periods of the low-Omega
     transient before the first Newton solve; ``basin_grid``: cells per side of the basin grids;
-    ``basin_max_periods``: periods a basin cell may take to settle on a known orbit.
+    ``basin_max_periods``: periods a basin cell may take to settle on a known orbit;
+    ``end_outside_fit_domain``: end a System B branch (status ``stopped``) where its orbit
+    leaves the polynomial's fit domain. Off by default: the sweeps evaluate System B there too,
+    and the analysis must follow the same attractors; every branch point records
+    ``left_fit_domain`` instead.
     """
 
     max_period: int = 16
@@ -67,6 +71,7 @@ class OrbitStudySettings:
     seed_transient: int = 300
     basin_grid: int = 200
     basin_max_periods: int = 300
+    end_outside_fit_domain: bool = False
 
     @classmethod
     def from_mapping(cls, settings) -> "OrbitStudySettings":
@@ -131,6 +136,11 @@ class GearOrbitStudy:
     def _stop(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict) -> str | None:
         if np.max(np.abs(point.state)) > STATE_BOUND:
             return f"state bound {STATE_BOUND:g} exceeded at Omega = {point.omega:.9g}"
+        if self.settings.end_outside_fit_domain and self.half_width is not None:
+            props = self.orbit_properties(point, n)
+            if max(abs(props["d_max"]), abs(props["d_min"])) > self.half_width:
+                return (f"left the fit domain |D| <= {self.half_width:g} of the polynomial at "
+                        f"Omega = {point.omega:.9g}")
         # A period-n branch born at a doubling meets a period-n/q orbit again at a doubling
         # (a branch point of P^n); past it the continuation would follow the shorter orbit or
         # the same orbit shifted by n/q periods. It ends once its distance to the shorter orbit
