@@ -20,7 +20,12 @@ rule continuation:
             subcategory="System {system}",
         ),
         membership="results/{case}/continuation/membership_{system}.csv",
-        validation="results/{case}/continuation/validation_{system}.json",
+        validation=report(
+            "results/{case}/continuation/validation_{system}.json",
+            caption="../report/continuation_validation.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
         jumps="results/{case}/continuation/sweep_jumps_{system}.csv",
     log:
         "logs/{case}/continuation/{system}.log",

@@ -1,0 +1,60 @@
+"""The paper-case validation of the bifurcation analysis, as a check of a built case:
+
+* at least ``min_fraction`` (99 %) of the sweeps' periodic points lie on a stable traced branch of
+  the same period (``validation_<system>.json``);
+* every jump of the up and down sweeps between two periodic attractors is explained by a
+  located bifurcation point within two grid steps (``sweep_jumps_<system>.csv``), or is listed;
+* no complex pair of mesh multipliers reaches the unit circle.
+
+``python -m replicate.orbits.validation results/<case>`` prints one line per system and exits 1
+when a check fails.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+
+def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]:
+    """Lines of the report; failures start with ``FAIL``."""
+    case_dir = Path(case_dir)
+    lines = []
+    for system in systems:
+        val = json.loads((case_dir / "continuation" / f"validation_{system}.json").read_text())
+        jumps = pd.read_csv(case_dir / "continuation" / f"sweep_jumps_{system}.csv")
+        frac = val["fraction_on_stable_branch"]
+        unexplained = jumps[jumps["explained_by"].isna() | (jumps["explained_by"] == "")]
+        ok = frac is not None and frac >= min_fraction
+        lines.append(f"{'ok' if ok else 'FAIL'} {system}: {val['on_stable_branch']} of "
+                     f"{val['periodic_sweep_points']} periodic sweep points on a stable branch "
+                     f"({frac if frac is None else round(100 * frac, 2)} %, need "
+                     f"{100 * min_fraction:g} %)")
+        lines.append(f"{'ok' if unexplained.empty else 'FAIL'} {system}: {len(jumps) - len(unexplained)} "
+                     f"of {len(jumps)} sweep jumps between periodic attractors explained by a "
+                     f"located bifurcation")
+        for r in unexplained.itertuples(index=False):
+            lines.append(f"    unexplained: {r.direction} sweep, Omega {r.omega_from:.6f} -> "
+                         f"{r.omega_to:.6f}, branch {r.branch_from} -> {r.branch_to}")
+        cmax, bound = val["complex_pair_modulus_max"], val["complex_pair_modulus_bound"]
+        ns_ok = cmax is None or cmax < 1.0
+        lines.append(f"{'ok' if ns_ok else 'FAIL'} {system}: largest complex-pair modulus "
+                     f"{cmax} (bound exp(-xi33 n T) = {bound})")
+    return lines
+
+
+def main(argv=None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    if len(args) != 1:
+        print("usage: python -m replicate.orbits.validation results/<case>", file=sys.stderr)
+        return 2
+    lines = check(args[0])
+    print("\n".join(lines))
+    return 1 if any(line.startswith("FAIL") for line in lines) else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
