@@ -49,8 +49,9 @@ def test_coexistence_width_is_the_bistable_interval_plus_chaos_over_a_stable_orb
     omega = np.linspace(0.5, 2.0, 16)  # cells 0.1 wide
     sweep = pd.DataFrame({"omega": omega, "status": 0, "motion_class": "periodic"})
     sweep.loc[sweep["omega"].round(6) == 1.9, "motion_class"] = "chaotic"
-    membership = pd.DataFrame(columns=["mode", "direction", "point_index", "omega", "period",
-                                       "branch", "segment", "on_stable_branch", "distance"])
+    from replicate.orbits.analysis import MEMBERSHIP_COLUMNS
+
+    membership = pd.DataFrame(columns=MEMBERSHIP_COLUMNS)
     m = orbit_metrics(_fold_points(), _s_curve(), membership, sweep, omega, cell_widths(omega))
     # two stable sheets on [0.9, 1.2): grid points 0.9, 1.0, 1.1; plus chaos with the stable
     # upper orbit at 1.9

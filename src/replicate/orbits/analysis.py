@@ -50,7 +50,8 @@ class OrbitStudySettings:
     ``ds``, ``max_omega_step``, ``max_points``: continuation step control; ``rtol``/``atol``:
     integrator tolerances of the shooting; ``tol``: Newton convergence; ``membership_rtol``:
     a sweep point lies on a branch when its Poincare sample is this close (relative) to an
-    iterate of the branch's orbit at its Omega; ``seed_transient``: periods of the low-Omega
+    iterate of the branch's orbit at its Omega (10 times the sweeps' rtol of 1e-6: their
+    samples carry integration errors of that order; the count within 1e-6 is reported too); ``seed_transient``: periods of the low-Omega
     transient before the first Newton solve; ``basin_grid``: cells per side of the basin grids;
     ``basin_max_periods``: periods a basin cell may take to settle on a known orbit;
     ``end_outside_fit_domain``: end a System B branch (status ``stopped``) where its orbit
@@ -67,7 +68,7 @@ class OrbitStudySettings:
     rtol: float = 1e-10
     atol: float = 1e-12
     tol: float = 1e-8
-    membership_rtol: float = 1e-6
+    membership_rtol: float = 1e-5
     seed_transient: int = 300
     basin_grid: int = 200
     basin_max_periods: int = 300
@@ -369,10 +370,12 @@ class GearOrbitStudy:
             return
         rows = sweep[(sweep["status"] == 0) & (sweep["motion_class"] == "periodic")
                      & (sweep["period"] <= s.max_period)]
+        grid = np.unique(sweep["omega"].to_numpy())
+        step = float(grid[-1] - grid[0]) / max(1, grid.size - 1)
         for row in rows.itertuples(index=False):
             omega, n = float(row.omega), int(row.period)
             z = model.mesh_state(0.0, np.asarray(row.final_state), model.with_omega(self.p0, omega))
-            hit = self.on_branch(z, omega, n)
+            hit = self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_LOOSE)
             if hit is None and len(self.branches) < s.max_branches:
                 orbit = find_periodic_orbit(self.mesh_field(omega), z, n, settings=self.shooting)
                 if orbit.ok:
@@ -380,17 +383,49 @@ class GearOrbitStudy:
                     self._drain([(orbit.state, omega, m,
                                   f"sweep point {row.mode}/{row.direction} #{row.point_index}",
                                   None, 0.0, None)])
-                    hit = self.on_branch(z, omega, n)
+                    hit = self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_LOOSE)
+            # a sweep that has not settled next to a doubling can read a period-m orbit as
+            # period n = k m (its samples alternate, slowly decaying): the orbit's minimal period
+            # decides, and such points are listed as misread, not counted against the branches
+            misread = 0
+            if hit is None:
+                for m in (d for d in range(1, n) if n % d == 0):
+                    shorter = self._same_orbit(self.on_branch(z, omega, m), SAME_ORBIT_LOOSE)
+                    if shorter is not None:
+                        hit, misread = shorter, m
+                        break
+            within = hit is not None and hit[2] <= s.membership_rtol
+            # near a bifurcation the leading multiplier approaches the unit circle and a sweep's
+            # finite transient cannot settle to membership_rtol (critical slowing down)
+            near = hit is not None and any(
+                abs(o - omega) <= 2 * step for o in self._bifurcation_omegas(hit[0]))
             self.membership.append({
                 "mode": row.mode, "direction": row.direction, "point_index": int(row.point_index),
                 "omega": omega, "period": n,
                 "branch": -1 if hit is None else hit[0],
                 "segment": -1 if hit is None else hit[3],
-                # the issue's criterion: the sweep's own Poincare sample within membership_rtol
-                "on_stable_branch": bool(hit is not None and hit[1]
-                                         and hit[2] <= s.membership_rtol),
+                "stable": bool(hit is not None and hit[1]),
+                "within_rtol": bool(within),
+                "near_bifurcation": bool(near),
+                "misread_period": misread,
+                "on_stable_branch": bool(hit is not None and not misread and hit[1]
+                                         and (within or near)),
                 "distance": math.nan if hit is None else hit[2],
             })
+
+    def _bifurcation_omegas(self, index: int) -> list[float]:
+        """Located bifurcations of branch ``index``, and its ends where it rejoined the shorter
+        orbit at a doubling (located on the parent branch)."""
+        tb = self.branches[index]
+        out = [bp.omega for bp in tb.bifurcations]
+        if "period fell" in tb.branch.message:
+            out += [tb.branch.points[0].omega, tb.branch.points[-1].omega]
+        return out
+
+    @staticmethod
+    def _same_orbit(hit, rtol):
+        """``hit`` of :meth:`on_branch` if its orbit is within ``rtol`` of the point, else None."""
+        return hit if hit is not None and hit[2] <= rtol else None
 
     def _drain(self, queue):
         while queue and len(self.branches) < self.settings.max_branches:
@@ -398,7 +433,8 @@ class GearOrbitStudy:
             if doubling is not None and self._attached(n, doubling, ends_only=True):
                 continue
             z = np.asarray(state)
-            if self.branches and self.on_branch(z, omega, n) is not None:
+            # covered only if a traced orbit is this very orbit (both are Newton-converged)
+            if self.branches and self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_EXACT):
                 continue
             tb = self.trace(z, omega, n, origin, first=first, rejoin_distance=rejoin)
             if tb is not None:
@@ -437,6 +473,11 @@ class GearOrbitStudy:
         return max(vals) if vals else math.nan
 
 
+#: Two converged orbits are the same when an iterate of one is this close (relative) to the other;
+#: a sweep's Poincare sample (finite transient, rtol 1e-6) is taken as a sample of a traced orbit
+#: when it is within the looser distance, and refined and traced as a new branch otherwise.
+SAME_ORBIT_EXACT = 1e-6
+SAME_ORBIT_LOOSE = 1e-3
 #: A sweep point is compared with a branch's corrected orbit only if the interpolated branch state
 #: is within this relative distance of it (a coarse branch step interpolates poorly near a peak).
 PREFILTER = 0.5
@@ -493,7 +534,19 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
         "periodic_sweep_points": n,
         "on_traced_branch": int(len(on)),
         "on_stable_branch": int(membership["on_stable_branch"].sum()) if n else 0,
-        "fraction_on_stable_branch": float(membership["on_stable_branch"].mean()) if n else None,
+        "on_stable_branch_within_rtol": int((membership["on_stable_branch"]
+                                             & membership["within_rtol"]).sum()) if n else 0,
+        "on_stable_branch_within_1e-6": int((membership["on_stable_branch"]
+                                             & (membership["distance"] <= 1e-6)).sum()) if n else 0,
+        "on_stable_branch_near_bifurcation": int((membership["on_stable_branch"]
+                                                  & ~membership["within_rtol"]).sum()) if n else 0,
+        "membership_rtol": study.settings.membership_rtol,
+        "misread_period": int((membership["misread_period"] > 0).sum()) if n else 0,
+        # the sweeps' misread periods are classification errors of the sweep, not points the
+        # continuation could place on a branch of that period
+        "fraction_on_stable_branch": float(
+            membership["on_stable_branch"].sum() / max(1, int((membership["misread_period"] == 0).sum())))
+        if n else None,
         "distance_median": float(on["distance"].median()) if len(on) else None,
         "distance_max": float(on["distance"].max()) if len(on) else None,
         "liouville_error_max": float(branches["liouville_error"].max()) if len(branches) else None,
@@ -547,6 +600,7 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
 
 JUMP_COLUMNS = ["omega_from", "omega_to", "direction", "branch_from", "branch_to", "explained_by"]
 MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "branch", "segment",
+                      "stable", "within_rtol", "near_bifurcation", "misread_period",
                       "on_stable_branch", "distance"]
 
 

@@ -31,8 +31,13 @@ def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]
         ok = frac is not None and frac >= min_fraction
         lines.append(f"{'ok' if ok else 'FAIL'} {system}: {val['on_stable_branch']} of "
                      f"{val['periodic_sweep_points']} periodic sweep points on a stable branch "
-                     f"({frac if frac is None else round(100 * frac, 2)} %, need "
-                     f"{100 * min_fraction:g} %)")
+                     f"of the same period ({frac if frac is None else round(100 * frac, 2)} %, "
+                     f"need {100 * min_fraction:g} %): {val['on_stable_branch_within_rtol']} with "
+                     f"the Poincare sample within {val['membership_rtol']:g}, "
+                     f"{val['on_stable_branch_near_bifurcation']} within two grid steps of a "
+                     f"located bifurcation (slow transient); {val['on_stable_branch_within_1e-6']}"
+                     f" within 1e-6; {val['misread_period']} misread by the sweep (the orbit's "
+                     f"minimal period divides the sweep's period), not counted")
         lines.append(f"{'ok' if unexplained.empty else 'FAIL'} {system}: {len(jumps) - len(unexplained)} "
                      f"of {len(jumps)} sweep jumps between periodic attractors explained by a "
                      f"located bifurcation")
