@@ -5,7 +5,7 @@ Spectrum (Benettin, Galgani, Giorgilli & Strelcyn, Meccanica 15, 9-20 and 21-30,
 -------------------------------------------------------------------------------------
 Along the trajectory ``x(t)`` of ``x' = f(t, x)`` the tangent matrix obeys the variational
 equation ``Phi' = J(t, x) Phi``, ``J = df/dx``; it is integrated together with ``x`` by the same
-adaptive Dormand-Prince integrator (:mod:`replicate.integrate`, ``MODE_VARIATIONAL``: state,
+adaptive Dormand-Prince integrator (:mod:`replicate.ode`, ``MODE_VARIATIONAL``: state,
 ``n x n`` tangent matrix and the integral of ``trace J``, all under the same error control).
 Every renormalisation interval ``Delta`` (for a forced system: the forcing period, so the
 orthonormalisation times are stroboscopic), ``Phi = Q R`` (modified Gram-Schmidt applied twice,
@@ -59,15 +59,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from replicate._numba import jit
-from replicate.integrate import (
-    _F8,
-    _I8,
+from replicate.ode import (
     CNT_EVENTS,
     CNT_REJECTED,
     CNT_RHS,
     CNT_STEPS,
+    CORE_FILES,
     EVENTS_TYPE,
+    F8,
+    I8,
     INDEX_VECTOR,
     JAC_TYPE,
     MATRIX,
@@ -81,18 +81,20 @@ from replicate.integrate import (
     VECTOR,
     IntegratorOptions,
     VectorField,
-    _CORE_FILES,
-    _check_count,
-    _options,
-    _period,
-    _require,
     advance,
+    check_count,
+    check_options,
+    check_period,
     check_state,
     compiled,
+    continue_from,
+    current_time,
+    engine_jit,
     field_functions,
     new_recorder,
     new_workspace,
     refresh,
+    require,
     start,
     status_message,
 )
@@ -111,7 +113,7 @@ _FLT_TIME = 2
 _N_FLT = 3
 
 
-@jit
+@engine_jit
 def orthonormalise(phi, n, log_r, r):
     """``Phi = Q R`` in place (``Phi`` = rows ``n x n`` stored flat, columns = vectors): modified
     Gram-Schmidt applied twice; writes ``R`` into ``r`` and ``log_r[i] = log R_ii``. Returns False
@@ -140,7 +142,7 @@ def orthonormalise(phi, n, log_r, r):
     return True
 
 
-@jit
+@engine_jit
 def _transient(rhs, jac, events, observables, n_events, p, y0, t0, interval, n_transient,
                options, ws, rec):
     n = y0.shape[0]
@@ -154,7 +156,7 @@ def _transient(rhs, jac, events, observables, n_events, p, y0, t0, interval, n_t
     return STATUS_SUCCESS
 
 
-@jit
+@engine_jit
 def _add_counters(out_int, ws):
     out_int[_INT_STEPS] += ws.counters[CNT_STEPS]
     out_int[_INT_REJECTED] += ws.counters[CNT_REJECTED]
@@ -170,7 +172,7 @@ def _spectrum_kernel(rhs, jac, events, observables, n_events, p, y0, t0, interva
     rec = new_recorder(-1, 0, 0, np.zeros(0), 0)
     status = _transient(rhs, jac, events, observables, n_events, p, y0, t0, interval,
                         n_transient, options, ws, rec)
-    t_start = ws.scalars[0]
+    t_start = current_time(ws)
     wv = new_workspace(MODE_VARIATIONAL, n, n_events)
     for i in range(n):
         wv.y[i] = ws.y[i]
@@ -179,9 +181,7 @@ def _spectrum_kernel(rhs, jac, events, observables, n_events, p, y0, t0, interva
     done = 0
     if status == STATUS_SUCCESS:
         start(rhs, jac, events, p, options, wv, t_start, interval)
-        for i in range(n_events):
-            wv.side[i] = ws.side[i]  # keep the sides of crossings located in the transient
-        wv.scalars[1] = ws.scalars[1]
+        continue_from(wv, ws, n_events)  # the step size, and the sides of located crossings
         block_length = n_intervals // n_blocks
         for j in range(1, n_intervals + 1):
             status = advance(rhs, jac, events, observables, p, options, t_start + j * interval,
@@ -207,17 +207,17 @@ def _spectrum_kernel(rhs, jac, events, observables, n_events, p, y0, t0, interva
     _add_counters(out_int, wv)
     out_int[_INT_STATUS] = status
     out_int[_INT_INTERVALS] = done
-    out_float[_FLT_T_FINAL] = final.scalars[0]
+    out_float[_FLT_T_FINAL] = current_time(final)
     out_float[_FLT_TRACE_INTEGRAL] = wv.y[n + n * n]
     out_float[_FLT_TIME] = done * interval
     return status
 
 
-_SPECTRUM_SIGNATURE = _I8(
-    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, _I8, VECTOR, VECTOR, _F8, _F8, _I8, _I8,
-    _I8, VECTOR, VECTOR, MATRIX, VECTOR, MATRIX, MATRIX, VECTOR, INDEX_VECTOR, VECTOR,
+_SPECTRUM_SIGNATURE = I8(
+    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, I8, VECTOR, VECTOR, F8, F8, I8, I8,
+    I8, VECTOR, VECTOR, MATRIX, VECTOR, MATRIX, MATRIX, VECTOR, INDEX_VECTOR, VECTOR,
 )
-spectrum_kernel = compiled(_spectrum_kernel, _SPECTRUM_SIGNATURE, (__file__, *_CORE_FILES))
+spectrum_kernel = compiled(_spectrum_kernel, _SPECTRUM_SIGNATURE, (__file__, *CORE_FILES))
 
 
 def _pair_kernel(rhs, jac, events, observables, n_events, p, y0, direction, separation, t0,
@@ -228,7 +228,7 @@ def _pair_kernel(rhs, jac, events, observables, n_events, p, y0, direction, sepa
     rec = new_recorder(-1, 0, 0, np.zeros(0), 0)
     status = _transient(rhs, jac, events, observables, n_events, p, y0, t0, interval,
                         n_transient, options, ws, rec)
-    t_start = ws.scalars[0]
+    t_start = current_time(ws)
     wp = new_workspace(MODE_PAIR, n, n_events)
     norm = 0.0
     for i in range(n):
@@ -241,9 +241,7 @@ def _pair_kernel(rhs, jac, events, observables, n_events, p, y0, direction, sepa
     total = 0.0
     if status == STATUS_SUCCESS:
         start(rhs, jac, events, p, options, wp, t_start, interval)
-        for i in range(n_events):
-            wp.side[i] = ws.side[i]
-        wp.scalars[1] = ws.scalars[1]
+        continue_from(wp, ws, n_events)
         block_length = n_intervals // n_blocks
         for j in range(1, n_align + n_intervals + 1):
             status = advance(rhs, jac, events, observables, p, options, t_start + j * interval,
@@ -269,23 +267,23 @@ def _pair_kernel(rhs, jac, events, observables, n_events, p, y0, direction, sepa
             for i in range(n):
                 wp.y[n + i] = wp.y[i] + scale * (wp.y[n + i] - wp.y[i])
             refresh(rhs, jac, events, p, wp, n_events)
-    final = wp if wp.scalars[0] > t_start else ws
+    final = wp if current_time(wp) > t_start else ws
     for i in range(n):
         out_state[i] = final.y[i]
     _add_counters(out_int, ws)
     _add_counters(out_int, wp)
     out_int[_INT_STATUS] = status
     out_int[_INT_INTERVALS] = done
-    out_float[_FLT_T_FINAL] = final.scalars[0]
+    out_float[_FLT_T_FINAL] = current_time(final)
     out_float[_FLT_TIME] = total
     return status
 
 
-_PAIR_SIGNATURE = _I8(
-    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, _I8, VECTOR, VECTOR, VECTOR, _F8, _F8, _F8,
-    _I8, _I8, _I8, _I8, VECTOR, VECTOR, VECTOR, VECTOR, INDEX_VECTOR, VECTOR,
+_PAIR_SIGNATURE = I8(
+    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, I8, VECTOR, VECTOR, VECTOR, F8, F8, F8,
+    I8, I8, I8, I8, VECTOR, VECTOR, VECTOR, VECTOR, INDEX_VECTOR, VECTOR,
 )
-pair_kernel = compiled(_pair_kernel, _PAIR_SIGNATURE, (__file__, *_CORE_FILES))
+pair_kernel = compiled(_pair_kernel, _PAIR_SIGNATURE, (__file__, *CORE_FILES))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -376,14 +374,14 @@ def _block_statistics(block_sums, block_time):
 
 
 def _common_arguments(field_, y0, interval, n_transient, n_intervals, n_blocks, t0, options):
-    opts = _options(options)
-    interval = _period(field_, interval, "interval")
-    n_transient = _check_count(n_transient, "n_transient", 0)
-    n_intervals = _check_count(n_intervals, "n_intervals", 1)
-    n_blocks = _check_count(n_blocks, "n_blocks", 1)
+    opts = check_options(options)
+    interval = check_period(field_, interval, "interval")
+    n_transient = check_count(n_transient, "n_transient", 0)
+    n_intervals = check_count(n_intervals, "n_intervals", 1)
+    n_blocks = check_count(n_blocks, "n_blocks", 1)
     if n_blocks > n_intervals:
         raise ValueError(f"`n_blocks` must be <= n_intervals = {n_intervals}, got {n_blocks!r}")
-    _require(t0, "t0", math.isfinite, "finite")
+    require(t0, "t0", math.isfinite, "finite")
     y = check_state(field_, y0)
     return opts, interval, n_transient, n_intervals, n_blocks, float(t0), y
 
@@ -469,8 +467,8 @@ def largest_lyapunov_two_trajectory(
     opts, interval, n_transient, n_intervals, n_blocks, t0, y = _common_arguments(
         field_, y0, interval, n_transient, n_intervals, n_blocks, t0, options
     )
-    n_align = _check_count(n_align, "n_align", 0)
-    _require(separation, "separation", lambda v: 0.0 < v < math.inf, "> 0 and finite")
+    n_align = check_count(n_align, "n_align", 0)
+    require(separation, "separation", lambda v: 0.0 < v < math.inf, "> 0 and finite")
     n = field_.n_state
     if direction is None:
         direction = np.ones(n)

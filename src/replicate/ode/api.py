@@ -1,0 +1,315 @@
+"""The adaptive integrator's Python entry point: :func:`integrate_periods` (transient, then a
+recorded window with stroboscopic samples, extrema, observables, time inside an event-defined
+region and an event log) and its result :class:`Trajectory`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from replicate.ode.augmented import MODE_STATE
+from replicate.ode.cache import compiled, engine_jit
+from replicate.ode.contract import (
+    EVENTS_TYPE,
+    F8,
+    I8,
+    INDEX_VECTOR,
+    JAC_TYPE,
+    MATRIX,
+    OBSERVABLES_TYPE,
+    RHS_TYPE,
+    STATUS_SUCCESS,
+    VECTOR,
+    VectorField,
+    check_count,
+    check_period,
+    check_state,
+    field_functions,
+    require,
+    status_message,
+)
+from replicate.ode.options import IntegratorOptions, check_options
+from replicate.ode.recording import open_window
+from replicate.ode.stepper import advance, start
+from replicate.ode.workspace import (
+    CNT_EVENTS,
+    CNT_EVENTS_UNCONVERGED,
+    CNT_LOGGED_EVENTS,
+    CNT_MAXIMA,
+    CNT_REJECTED,
+    CNT_RHS,
+    CNT_STEPS,
+    TOT_COMPONENT_MAX,
+    TOT_COMPONENT_MIN,
+    TOT_TIME_INSIDE,
+    TOT_TIME_RECORDED,
+    current_time,
+    new_recorder,
+    new_workspace,
+    step_size,
+)
+
+# Layout of the kernel's statistics vectors.
+INT_STATUS = 0
+INT_STEPS = 1
+INT_REJECTED = 2
+INT_RHS = 3
+INT_EVENTS = 4
+INT_EVENTS_UNCONVERGED = 5
+INT_MAXIMA = 6
+INT_SAMPLES = 7
+INT_LOGGED_EVENTS = 8
+N_INT_STATS = 9
+FLT_T_FINAL = 0
+FLT_TIME_INSIDE = 1
+FLT_TIME_RECORDED = 2
+FLT_COMPONENT_MAX = 3
+FLT_COMPONENT_MIN = 4
+FLT_LAST_STEP = 5
+N_FLT_STATS = 6
+
+
+@engine_jit
+def _copy_prefix(source, target, count):
+    """The first ``count`` entries of ``source`` into ``target`` (as many as it holds)."""
+    for i in range(min(count, target.shape[0])):
+        target[i] = source[i]
+
+
+def _integrate_kernel(rhs, jac, events, observables, n_events, n_observables, p, y0, t0, period,
+                      samples_per_period, n_transient, n_record, options, component,
+                      inside_signs, out_samples, out_maxima_times, out_maxima_values,
+                      out_observable_max, out_observable_min, out_event_times, out_event_codes,
+                      out_state, out_int, out_float):
+    n = y0.shape[0]
+    ws = new_workspace(MODE_STATE, n, n_events)
+    rec = new_recorder(component, n_observables, out_maxima_times.shape[0], inside_signs,
+                       out_event_times.shape[0])
+    ws.y[:] = y0
+    start(rhs, jac, events, p, options, ws, t0, period / samples_per_period)
+    status = STATUS_SUCCESS
+    n_total = (n_transient + n_record) * samples_per_period
+    n_skip = n_transient * samples_per_period
+    written = 0
+    if n_record > 0 and n_skip == 0:
+        open_window(observables, p, ws, rec)
+    for j in range(1, n_total + 1):
+        t_target = t0 + (j * period) / samples_per_period
+        status = advance(rhs, jac, events, observables, p, options, t_target, ws, rec)
+        if status != STATUS_SUCCESS:
+            break
+        if j > n_skip:
+            out_samples[written, :] = ws.y
+            written += 1
+        elif j == n_skip and n_record > 0:
+            open_window(observables, p, ws, rec)
+    out_state[:] = ws.y
+    _copy_prefix(rec.maxima_times, out_maxima_times, ws.counters[CNT_MAXIMA])
+    _copy_prefix(rec.maxima_values, out_maxima_values, ws.counters[CNT_MAXIMA])
+    out_observable_max[:] = rec.observable_max
+    out_observable_min[:] = rec.observable_min
+    _copy_prefix(rec.event_times, out_event_times, ws.counters[CNT_LOGGED_EVENTS])
+    _copy_prefix(rec.event_codes, out_event_codes, ws.counters[CNT_LOGGED_EVENTS])
+    out_int[INT_STATUS] = status
+    out_int[INT_STEPS] = ws.counters[CNT_STEPS]
+    out_int[INT_REJECTED] = ws.counters[CNT_REJECTED]
+    out_int[INT_RHS] = ws.counters[CNT_RHS]
+    out_int[INT_EVENTS] = ws.counters[CNT_EVENTS]
+    out_int[INT_EVENTS_UNCONVERGED] = ws.counters[CNT_EVENTS_UNCONVERGED]
+    out_int[INT_MAXIMA] = ws.counters[CNT_MAXIMA]
+    out_int[INT_SAMPLES] = written
+    out_int[INT_LOGGED_EVENTS] = ws.counters[CNT_LOGGED_EVENTS]
+    out_float[FLT_T_FINAL] = current_time(ws)
+    out_float[FLT_TIME_INSIDE] = rec.totals[TOT_TIME_INSIDE]
+    out_float[FLT_TIME_RECORDED] = rec.totals[TOT_TIME_RECORDED]
+    out_float[FLT_COMPONENT_MAX] = rec.totals[TOT_COMPONENT_MAX]
+    out_float[FLT_COMPONENT_MIN] = rec.totals[TOT_COMPONENT_MIN]
+    out_float[FLT_LAST_STEP] = step_size(ws)
+    return status
+
+
+_INTEGRATE_SIGNATURE = I8(
+    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, I8, I8, VECTOR, VECTOR, F8, F8, I8,
+    I8, I8, VECTOR, I8, VECTOR, MATRIX, VECTOR, VECTOR, VECTOR, VECTOR, VECTOR, INDEX_VECTOR,
+    VECTOR, INDEX_VECTOR, VECTOR,
+)
+#: Getter of the compiled kernel behind :func:`integrate_periods` (its ``.stats`` report the
+#: on-disk cache's hits and misses).
+integrate_kernel = compiled(_integrate_kernel, _INTEGRATE_SIGNATURE)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Result of :func:`integrate_periods`.
+
+    ``samples[j]`` is the state at ``sample_times[j]`` (only the first ``n_samples`` rows are
+    valid when ``status != 0``; the rest are NaN). ``poincare`` takes every
+    ``samples_per_period``-th sample (the stroboscopic Poincare points at the period multiples).
+    ``maxima_times/values``: local maxima of the chosen component in the recorded window (at most
+    ``max_extrema`` kept, ``n_maxima`` found). ``component_max/min``: its extreme values over the
+    window (located maxima and minima, window ends). ``observable_max/min``: running extremes of
+    the model's observables at the step end points of the window. ``inside_fraction``: fraction
+    of the recorded time during which every event ``k`` with ``inside_signs[k] != 0`` had that
+    sign (exact: steps end on the crossings). ``event_times``/``event_codes``: the located
+    crossings in the window (code ``+(k+1)``: event ``k`` became positive, ``-(k+1)``: negative;
+    at most ``max_events`` kept, ``n_logged_events`` found); ``n_events`` counts all crossings.
+    """
+
+    status: int
+    message: str
+    t_final: float
+    final_state: np.ndarray
+    sample_times: np.ndarray
+    samples: np.ndarray
+    samples_per_period: int
+    n_samples: int
+    maxima_times: np.ndarray
+    maxima_values: np.ndarray
+    n_maxima: int
+    component_max: float
+    component_min: float
+    observable_max: np.ndarray
+    observable_min: np.ndarray
+    inside_fraction: float
+    n_steps: int
+    n_rejected: int
+    n_rhs: int
+    n_events: int
+    n_events_unconverged: int
+    event_times: np.ndarray
+    event_codes: np.ndarray
+    n_logged_events: int
+
+    @property
+    def ok(self) -> bool:
+        return self.status == STATUS_SUCCESS
+
+    @property
+    def poincare(self) -> np.ndarray:
+        s = self.samples_per_period
+        return self.samples[s - 1 :: s]
+
+    @property
+    def maxima_truncated(self) -> bool:
+        return self.n_maxima > self.maxima_times.size
+
+
+def _inside_signs(field_: VectorField, inside_signs) -> np.ndarray:
+    if inside_signs is None:
+        return np.zeros(0)
+    signs = np.ascontiguousarray(np.asarray(inside_signs, dtype=np.float64).reshape(-1))
+    if signs.size != field_.n_events or not np.all(np.isin(signs, (-1.0, 0.0, 1.0))):
+        raise ValueError(
+            f"`inside_signs` must have n_events = {field_.n_events} entries in "
+            f"{{-1, 0, 1}}, got {inside_signs!r}"
+        )
+    return signs
+
+
+def _extremum_component(field_: VectorField, extremum_component) -> int:
+    if extremum_component is None:
+        return -1
+    component = check_count(extremum_component, "extremum_component", 0)
+    if component >= field_.n_state:
+        raise ValueError(
+            f"`extremum_component` must be in [0, {field_.n_state - 1}], "
+            f"got {extremum_component!r}"
+        )
+    return component
+
+
+def integrate_periods(
+    field_: VectorField,
+    y0,
+    *,
+    n_transient: int = 0,
+    n_record: int,
+    samples_per_period: int = 1,
+    period: float | None = None,
+    t0: float = 0.0,
+    extremum_component: int | None = None,
+    max_extrema: int | None = None,
+    inside_signs=None,
+    max_events: int = 0,
+    options: IntegratorOptions | None = None,
+) -> Trajectory:
+    """Integrate ``n_transient`` periods (discarded), then record ``n_record`` periods.
+
+    Samples are taken ``samples_per_period`` times per period, at ``t0 + j period /
+    samples_per_period`` exactly, for the recorded periods; every ``samples_per_period``-th one
+    is a stroboscopic (Poincare) sample. ``period`` defaults to the field's period (required for
+    an autonomous field: it is then just the sampling interval times ``samples_per_period``).
+    ``extremum_component``: the state index whose local maxima are located (dense output);
+    ``max_extrema`` of them are kept (default ``64 (n_record + 1)``, at most 100000; more found
+    are counted in ``n_maxima``).
+    ``inside_signs``: one entry per event function, +1/-1 = "inside" requires that sign, 0 =
+    ignored (System A, contact loss ``|D| < b``: ``(-1, +1)`` for ``g = (D - b, D + b)``).
+    ``max_events``: how many located crossings of the window to log (times and codes).
+    Never raises on numerical failure: see ``Trajectory.status``/``message``.
+    """
+    opts = check_options(options)
+    period = check_period(field_, period)
+    n_transient = check_count(n_transient, "n_transient", 0)
+    n_record = check_count(n_record, "n_record", 0)
+    spp = check_count(samples_per_period, "samples_per_period", 1)
+    if max_extrema is None:
+        max_extrema = min(100_000, 64 * (n_record + 1))
+    max_extrema = check_count(max_extrema, "max_extrema", 0)
+    max_events = check_count(max_events, "max_events", 0)
+    require(t0, "t0", math.isfinite, "finite")
+    y = check_state(field_, y0)
+    n = field_.n_state
+    component = _extremum_component(field_, extremum_component)
+    signs = _inside_signs(field_, inside_signs)
+    samples = np.full((n_record * spp, n), np.nan)
+    maxima_times = np.full(max_extrema, np.nan)
+    maxima_values = np.full(max_extrema, np.nan)
+    obs_max = np.full(field_.n_observables, np.nan)
+    obs_min = np.full(field_.n_observables, np.nan)
+    event_times = np.full(max_events, np.nan)
+    event_codes = np.zeros(max_events, dtype=np.int64)
+    state = np.empty(n)
+    out_int = np.zeros(N_INT_STATS, dtype=np.int64)
+    out_float = np.zeros(N_FLT_STATS)
+    status = integrate_kernel()(
+        *field_functions(field_), field_.n_events,
+        field_.n_observables, field_.params, y, float(t0), period, spp, n_transient, n_record,
+        opts.as_array(), component, signs, samples, maxima_times, maxima_values, obs_max,
+        obs_min, event_times, event_codes, state, out_int, out_float,
+    )
+    j = np.arange(n_transient * spp + 1, (n_transient + n_record) * spp + 1, dtype=np.float64)
+    n_max = int(out_int[INT_MAXIMA])
+    kept = min(n_max, max_extrema)
+    n_logged = int(out_int[INT_LOGGED_EVENTS])
+    recorded = out_float[FLT_TIME_RECORDED]
+    return Trajectory(
+        status=int(status),
+        message=status_message(status, out_float[FLT_T_FINAL]),
+        t_final=float(out_float[FLT_T_FINAL]),
+        final_state=state,
+        sample_times=float(t0) + (j * period) / spp,
+        samples=samples,
+        samples_per_period=spp,
+        n_samples=int(out_int[INT_SAMPLES]),
+        maxima_times=maxima_times[:kept].copy(),
+        maxima_values=maxima_values[:kept].copy(),
+        n_maxima=n_max,
+        component_max=float(out_float[FLT_COMPONENT_MAX]) if component >= 0 else math.nan,
+        component_min=float(out_float[FLT_COMPONENT_MIN]) if component >= 0 else math.nan,
+        observable_max=obs_max,
+        observable_min=obs_min,
+        inside_fraction=(
+            float(out_float[FLT_TIME_INSIDE] / recorded)
+            if signs.size and recorded > 0 else math.nan
+        ),
+        n_steps=int(out_int[INT_STEPS]),
+        n_rejected=int(out_int[INT_REJECTED]),
+        n_rhs=int(out_int[INT_RHS]),
+        n_events=int(out_int[INT_EVENTS]),
+        n_events_unconverged=int(out_int[INT_EVENTS_UNCONVERGED]),
+        event_times=event_times[: min(n_logged, max_events)].copy(),
+        event_codes=event_codes[: min(n_logged, max_events)].copy(),
+        n_logged_events=n_logged,
+    )

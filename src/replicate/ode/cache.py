@@ -1,0 +1,79 @@
+"""Kernels compiled once, for the contract signature, and cached on disk across processes.
+
+A kernel (a top-level compiled function called from Python) is compiled for one explicit
+signature whose function arguments have the first-class function type of the contract
+(:mod:`replicate.ode.contract`), so one compiled kernel serves every model and numba's on-disk
+cache can store it (measured: a fresh process loads it in about 1 ms instead of 10-30 s of
+compilation; ``tests/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``).
+
+numba itself checks only the timestamp of the file that defines a kernel, but a kernel's machine
+code includes every engine function it calls (the stepper, controller, events, ... in the other
+files of this package) and depends on the flags in ``replicate/_numba.py``. The cache here is
+therefore also keyed on a digest of the contents of all of those files (:data:`CORE_FILES`); a
+kernel defined elsewhere (:mod:`replicate.lyapunov`) adds its own file to them.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+from pathlib import Path
+
+from numba.core.caching import FunctionCache
+
+from replicate import _numba as _numba_module
+from replicate._numba import jit
+
+#: Every file of the engine package, and the module that sets numba's flags.
+CORE_FILES = (*sorted(str(p) for p in Path(__file__).resolve().parent.glob("*.py")),
+              _numba_module.__file__)
+
+
+class DependencyAwareCache(FunctionCache):
+    """numba's on-disk cache, invalidated also when one of ``dependencies`` changes.
+
+    The index key carries a digest of the dependencies' contents (see the module docstring).
+    """
+
+    def __init__(self, py_func, dependencies):
+        super().__init__(py_func)
+        digest = hashlib.sha256()
+        for path in dependencies:
+            digest.update(Path(path).read_bytes())
+        self._dependency_digest = digest.hexdigest()
+
+    def _index_key(self, sig, codegen):
+        return super()._index_key(sig, codegen) + (self._dependency_digest,)
+
+
+def compiled(py_func, signature, dependencies=CORE_FILES):
+    """``py_func`` compiled for ``signature`` only, on first use, cached on disk.
+
+    Returns a getter (compilation is deferred so that importing the module compiles nothing).
+    The dispatcher accepts no other signature: a model function passed as an argument is
+    converted to the first-class function type of the contract instead of specialising the
+    kernel (that is what makes the cache work across processes).
+    """
+
+    @functools.cache
+    def get():
+        dispatcher = jit(py_func)
+        dispatcher._cache = DependencyAwareCache(py_func, dependencies)
+        dispatcher.compile(signature)
+        dispatcher.disable_compile()
+        return dispatcher
+
+    return get
+
+
+def engine_jit(func=None, **overrides):
+    """``replicate._numba.jit`` without numba's own on-disk cache, for every compiled function
+    that a kernel calls (in this package, and helpers of kernels elsewhere that call into it).
+
+    numba would key such a function's cache entry on its own file only, yet its machine code
+    inlines and links callees from other files: after an edit of a callee the entry would be
+    stale, and a kernel recompiled because its dependency digest changed would link the stale
+    code. Uncached, these functions reach the disk only inside the kernels (:func:`compiled`),
+    whose entries are keyed on every file they depend on.
+    """
+    return jit(func, **{**overrides, "cache": False})

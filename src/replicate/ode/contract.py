@@ -1,0 +1,216 @@
+"""The integration contract: what a model hands the engine, and what the engine hands back.
+
+Vector-field contract
+---------------------
+A model is three (optionally four) numba-compiled functions on flat float64 arrays,
+
+* ``rhs(t, y, p, dydt)``   writes ``dydt = f(t, y; p)`` (``y``, ``p``, ``dydt``: 1-D float64);
+* ``jac(t, y, p, J)``      writes every entry of the ``n x n`` Jacobian ``J[i, j] = d f_i / d y_j``
+  (2-D float64, C order; the integrator zeroes ``J`` before the call, so a sparse Jacobian may
+  write only its non-zero entries);
+* ``events(t, y, p, g)``   writes the ``n_events`` event functions ``g`` (may be 0 of them) whose
+  sign changes mark the kinks of the vector field (System A: ``D - b`` and ``D + b``);
+* ``observables(t, y, p, out)`` (optional) writes ``n_observables`` scalars whose running maximum
+  and minimum over the recorded window are reported.
+
+All arrays are C-contiguous; the functions return nothing, must not allocate (they run inside the
+step loop) and must not raise. Decorate them with ``replicate._numba.jit`` (plain ``@jit`` is
+enough: the kernels compile the contract signature on first use). They are bundled with their
+sizes and parameter vector in a :class:`VectorField`; the integrator and :mod:`replicate.lyapunov`
+take that object, so a new model needs no change in the engine.
+
+Why the functions are passed as first-class function pointers
+------------------------------------------------------------
+numba's ``cache=True`` does not work for a kernel that receives a jitted function as an ordinary
+argument (its type is the specific dispatcher, whose pickled form carries a per-process UUID), nor
+for a kernel built as a closure over it: measured in a fresh process, the kernel is recompiled on
+every run and a new cache entry is written each time. The kernels are therefore compiled with an
+explicit signature whose function arguments have the *type* ``numba.types.FunctionType`` of the
+contract signature (:data:`RHS_TYPE`, ...). Any conforming model function converts to that type
+at call time; the kernel is compiled **once for all models**, cached on disk
+(:mod:`replicate.ode.cache`), and a new process loads it. A call through the function pointer
+costs ~2 ns more than an inlined call (RK4 step of the gear model: 131 ns vs 122 ns,
+``benchmarks/``), but *handing* a function value to another compiled function costs ~20-40 ns
+each time, even to a helper inlined at the IR level (measured: the array arguments of an inlined
+helper that calls through a function pointer keep their reference-count pairs), so the stepping
+loop (:func:`replicate.ode.stepper.advance`) calls the model functions in its own body and the
+helpers on its hot path take only arrays.
+
+Failures end a trajectory with a status (:data:`STATUS_MESSAGES`); the kernels never raise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numba import types
+
+from replicate._numba import jit
+
+# ---------------------------------------------------------------------------------------------
+# the contract as numba types
+
+F8 = types.float64
+I8 = types.int64
+VECTOR = types.float64[::1]
+MATRIX = types.float64[:, ::1]
+INDEX_VECTOR = types.int64[::1]
+
+#: ``rhs(t, y, p, dydt)``; ``events`` and ``observables`` have the same signature.
+RHS_SIGNATURE = types.void(F8, VECTOR, VECTOR, VECTOR)
+#: ``jac(t, y, p, J)``.
+JAC_SIGNATURE = types.void(F8, VECTOR, VECTOR, MATRIX)
+RHS_TYPE = types.FunctionType(RHS_SIGNATURE)
+JAC_TYPE = types.FunctionType(JAC_SIGNATURE)
+EVENTS_TYPE = RHS_TYPE
+OBSERVABLES_TYPE = RHS_TYPE
+
+#: Machine epsilon of float64.
+EPS = 2.220446049250313e-16
+
+
+@jit
+def no_events(t, y, p, g):
+    """Event function of a smooth field: writes nothing (use with ``n_events = 0``)."""
+    return
+
+
+@jit
+def no_observables(t, y, p, out):
+    """Observables of a field that reports none (``n_observables = 0``)."""
+    return
+
+
+# ---------------------------------------------------------------------------------------------
+# status codes
+
+STATUS_SUCCESS = 0
+STATUS_MAX_STEPS = 1
+STATUS_STEP_UNDERFLOW = 2
+STATUS_NONFINITE = 3
+STATUS_STATE_BOUND = 4
+
+STATUS_MESSAGES = {
+    STATUS_SUCCESS: "success",
+    STATUS_MAX_STEPS: "maximum number of steps reached",
+    STATUS_STEP_UNDERFLOW: "step size fell below the minimum step",
+    STATUS_NONFINITE: "the state or a trial step became non-finite",
+    STATUS_STATE_BOUND: "a state component exceeded the state bound",
+}
+
+
+def status_message(status: int, t: float) -> str:
+    """Human-readable message of a kernel status at time ``t``."""
+    text = STATUS_MESSAGES.get(int(status), f"unknown status {status}")
+    return text if status == STATUS_SUCCESS else f"{text} (at t = {t:.17g})"
+
+
+# ---------------------------------------------------------------------------------------------
+# argument checks shared by every entry point
+
+
+def require(value, name, ok, allowed):
+    """``ValueError`` naming ``name``, ``allowed`` and ``value`` unless ``ok(float(value))``."""
+    try:
+        good = bool(ok(float(value)))
+    except (TypeError, ValueError):
+        good = False
+    if not good:
+        raise ValueError(f"`{name}` must be {allowed}, got {value!r}")
+
+
+def check_count(value, name, low):
+    """``value`` as an ``int >= low``; ``ValueError`` naming ``name`` otherwise."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise ValueError(f"`{name}` must be an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def _is_dispatcher(func) -> bool:
+    return hasattr(func, "py_func") and hasattr(func, "compile")
+
+
+@dataclass(frozen=True, kw_only=True)
+class VectorField:
+    """A model for the integrator: compiled functions (see the module docstring) plus sizes.
+
+    ``params`` is the flat float64 parameter vector handed to every function; ``period`` the
+    forcing period (``None`` for an autonomous field; then callers give the sampling interval).
+    """
+
+    rhs: Any
+    jac: Any
+    n_state: int
+    params: np.ndarray
+    events: Any = no_events
+    n_events: int = 0
+    observables: Any = no_observables
+    n_observables: int = 0
+    period: float | None = None
+    name: str = ""
+    state_names: tuple = field(default=())
+
+    def __post_init__(self):
+        for name in ("rhs", "jac", "events", "observables"):
+            func = getattr(self, name)
+            if not _is_dispatcher(func):
+                raise ValueError(
+                    f"`{name}` must be a numba-compiled function (replicate._numba.jit), "
+                    f"got {func!r}"
+                )
+        for name, low in (("n_state", 1), ("n_events", 0), ("n_observables", 0)):
+            check_count(getattr(self, name), name, low)
+        params = np.ascontiguousarray(np.asarray(self.params, dtype=np.float64))
+        if params.ndim != 1:
+            raise ValueError(f"`params` must be a 1-D array, got shape {params.shape}")
+        if not np.all(np.isfinite(params)):
+            raise ValueError(f"`params` must be finite, got {params!r}")
+        object.__setattr__(self, "params", params)
+        if self.period is not None:
+            require(self.period, "period", lambda v: 0.0 < v < math.inf, "> 0 and finite or None")
+            object.__setattr__(self, "period", float(self.period))
+        if self.state_names and len(self.state_names) != self.n_state:
+            raise ValueError(
+                f"`state_names` must have n_state = {self.n_state} entries, "
+                f"got {self.state_names!r}"
+            )
+
+
+def field_functions(field_: VectorField) -> tuple:
+    """``(rhs, jac, events, observables)`` of ``field_`` as arguments for the kernels.
+
+    They are passed as numba dispatchers: numba converts each to the contract's function type
+    on every kernel call (a fixed cost: a whole ``integrate_periods`` call with no step costs
+    ~0.15 ms, measured), and the converted value calls the compiled function directly. An
+    object implementing numba's wrapper-address protocol converts faster but is then called
+    through its C wrapper, which made a RK4 step of the gear model ~2x slower (measured).
+    """
+    return field_.rhs, field_.jac, field_.events, field_.observables
+
+
+def check_state(field_: VectorField, y0, name: str = "y0") -> np.ndarray:
+    """``y0`` as a C-contiguous float64 copy of length ``n_state``; ``ValueError`` otherwise."""
+    y = np.array(y0, dtype=np.float64, copy=True).reshape(-1) if np.ndim(y0) <= 1 else None
+    if y is None or y.size != field_.n_state:
+        raise ValueError(
+            f"`{name}` must be a vector of length n_state = {field_.n_state}, got {y0!r}"
+        )
+    if not np.all(np.isfinite(y)):
+        raise ValueError(f"`{name}` must be finite, got {y0!r}")
+    return np.ascontiguousarray(y)
+
+
+def check_period(field_: VectorField, period, name: str = "period") -> float:
+    """``period``, or the field's own period when ``None``; ``ValueError`` for an autonomous
+    field without one, or for a value that is not positive and finite."""
+    if period is None:
+        period = field_.period
+    if period is None:
+        raise ValueError(
+            f"`{name}` must be given for the autonomous field {field_.name!r} (it has no period)"
+        )
+    require(period, name, lambda v: 0.0 < v < math.inf, "> 0 and finite")
+    return float(period)

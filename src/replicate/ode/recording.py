@@ -1,0 +1,105 @@
+"""What a recorded window collects from the accepted steps (state mode): local extrema of one
+state component, running extremes of the model's observables, time inside an event-defined
+region, time recorded (the event log is written by :func:`replicate.ode.events.cross`).
+
+Local extrema of the chosen component are located as the roots of the derivative of the dense
+output (the end slopes of a step are exact, so a sign change between them brackets one; the
+Illinois solver of :mod:`replicate.ode.roots`), their values taken from the dense output.
+"""
+
+from __future__ import annotations
+
+from replicate.ode.cache import engine_jit
+from replicate.ode.dense import dense_coefficients, dense_value
+from replicate.ode.roots import ROOT_SLOPE, illinois
+from replicate.ode.workspace import (
+    CNT_MAXIMA,
+    S_T,
+    SET_COMPONENT,
+    SET_RECORDING,
+    TOT_COMPONENT_MAX,
+    TOT_COMPONENT_MIN,
+    TOT_TIME_INSIDE,
+    TOT_TIME_RECORDED,
+    sizes,
+)
+
+#: Tolerance (in units of the step) on the time of a located extremum.
+EXTREMUM_TOL = 1e-15
+
+
+@engine_jit(inline="always")
+def _fold_component(totals, value):
+    totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], value)
+    totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], value)
+
+
+@engine_jit(inline="always")
+def _fold_observables(values, observable_max, observable_min):
+    for i in range(values.shape[0]):
+        v = values[i]
+        observable_max[i] = max(observable_max[i], v)
+        observable_min[i] = min(observable_min[i], v)
+
+
+@engine_jit
+def open_window(observables, p, ws, rec):
+    """Start recording into ``rec`` from the current point (its value counts for max/min)."""
+    rec.settings[SET_RECORDING] = 1
+    c = rec.settings[SET_COMPONENT]
+    if c >= 0:
+        _fold_component(rec.totals, ws.y[c])
+    if rec.observable_max.shape[0] > 0:
+        observables(ws.scalars[S_T], ws.y, p, rec.observable_buffer)
+        _fold_observables(rec.observable_buffer, rec.observable_max, rec.observable_min)
+
+
+@engine_jit(inline="always")
+def extremum_inside(k, component):
+    """Whether the slope of ``component`` changes sign between the step's ends (``k[0]``,
+    ``k[6]``: exact derivatives there)."""
+    slope0 = k[0, component]
+    slope1 = k[6, component]
+    return (slope0 > 0.0 and slope1 <= 0.0) or (slope0 < 0.0 and slope1 >= 0.0)
+
+
+@engine_jit
+def locate_extremum(events, p, ws, rec, t, h):
+    """The extremum of the chosen component inside the accepted step ``[t, t + h]`` (call when
+    :func:`extremum_inside`): a maximum is logged, both kinds fold into the component's range."""
+    mode, n, n_events = sizes(ws)
+    component = rec.settings[SET_COMPONENT]
+    slope0 = ws.k[0, component]
+    dense_coefficients(ws.y, ws.y_new, ws.k, ws.dense, h, n)
+    theta = illinois(ROOT_SLOPE, events, p, ws, t, h, component, h * slope0,
+                     h * ws.k[6, component], EXTREMUM_TOL)
+    value = dense_value(ws.dense, theta, component)
+    if slope0 > 0.0:
+        count = ws.counters[CNT_MAXIMA]
+        if count < rec.maxima_times.shape[0]:
+            rec.maxima_times[count] = t + theta * h
+            rec.maxima_values[count] = value
+        ws.counters[CNT_MAXIMA] = count + 1
+        rec.totals[TOT_COMPONENT_MAX] = max(rec.totals[TOT_COMPONENT_MAX], value)
+    else:
+        rec.totals[TOT_COMPONENT_MIN] = min(rec.totals[TOT_COMPONENT_MIN], value)
+
+
+@engine_jit(inline="always")
+def record_step(component, y_new, side, h, observable_values, observable_max, observable_min,
+                inside_signs, totals):
+    """Fold an accepted step of size ``h`` into the window: the component's end value, the
+    observables at the end (``observable_values``, just evaluated), the time inside (every event
+    ``k`` with ``inside_signs[k] != 0`` on that side: exact, since steps end on crossings), the
+    time recorded."""
+    if component >= 0:
+        _fold_component(totals, y_new[component])
+    _fold_observables(observable_values, observable_max, observable_min)
+    inside = inside_signs.shape[0] > 0
+    for i in range(inside_signs.shape[0]):
+        want = inside_signs[i]
+        if want != 0.0 and side[i] != want:
+            inside = False
+    if inside:
+        totals[TOT_TIME_INSIDE] += h
+    totals[TOT_TIME_RECORDED] += h

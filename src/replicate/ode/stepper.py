@@ -1,0 +1,267 @@
+"""The stepping core: :func:`start`, :func:`advance` (to an exact time), :func:`refresh`.
+
+One step of :func:`advance` is Hairer, Norsett & Wanner's DOPRI5 (1993, II.5): the stages of
+:mod:`replicate.ode.tableau` (the last one FSAL), the error norm, acceptance or rejection with
+the controller of :mod:`replicate.ode.controller`; in addition a step that crosses an event
+surface is re-taken to end on the crossing (:mod:`replicate.ode.events`), and every accepted
+step of a recorded window feeds the recorder (:mod:`replicate.ode.recording`). The integrated
+vector is that of the workspace's mode (:mod:`replicate.ode.augmented`).
+
+Failures end the integration with a status and never raise: step size below
+``max(min_step, 10 eps |t|)``, non-finite state or trial step, ``|y_i|`` above ``state_bound``,
+more than ``max_steps`` steps. The workspace then keeps the last good point.
+"""
+
+from __future__ import annotations
+
+import math
+
+from replicate.ode.cache import engine_jit
+from replicate.ode.augmented import (
+    MODE_STATE,
+    MODE_VARIATIONAL,
+    augmented_derivative,
+    clear,
+    core_size,
+    eval_events,
+    eval_rhs,
+    event_count,
+    model_point,
+    store_events,
+    trajectories,
+)
+from replicate.ode.contract import (
+    EPS,
+    STATUS_MAX_STEPS,
+    STATUS_NONFINITE,
+    STATUS_STATE_BOUND,
+    STATUS_SUCCESS,
+)
+from replicate.ode.controller import (
+    LOG_ERR_FLOOR,
+    initial_step,
+    next_step,
+    rejected_step,
+    step_towards,
+)
+from replicate.ode.events import cross, crossed, first_crossing, next_landing, pass_surfaces, sign
+from replicate.ode.options import (
+    OPT_ATOL,
+    OPT_EVENT_TOL,
+    OPT_FIRST_STEP,
+    OPT_MAX_STEP,
+    OPT_MAX_STEPS,
+    OPT_MIN_STEP,
+    OPT_RTOL,
+    OPT_STATE_BOUND,
+)
+from replicate.ode.recording import extremum_inside, locate_extremum, record_step
+from replicate.ode.tableau import (
+    DOPRI_C,
+    N_STAGES,
+    error_norm,
+    stage_point,
+    store_stage,
+    take_new_point,
+)
+from replicate.ode.workspace import (
+    CNT_REJECTED,
+    CNT_RHS,
+    CNT_STEPS,
+    S_ERR_OLD,
+    S_H,
+    S_REJECTED,
+    S_T,
+    SET_COMPONENT,
+    SET_RECORDING,
+    sizes,
+)
+
+
+@engine_jit(inline="always")
+def _evaluate_point(rhs, jac, events, p, ws, t):
+    """First stage ``ws.k[0] = f(t, ws.y)`` and the event values ``ws.g_old`` there."""
+    mode, n, n_events = sizes(ws)
+    eval_rhs(rhs, jac, mode, n, t, ws.y, p, ws.f_out, ws.jac_matrix, ws.x_buf, ws.f_buf)
+    store_stage(0, ws.f_out, ws.k)
+    ws.counters[CNT_RHS] += 1
+    eval_events(events, mode, n, n_events, t, ws.y, p, ws.g_old, ws.x_buf, ws.g_buf)
+
+
+@engine_jit
+def start(rhs, jac, events, p, options, ws, t, t_span):
+    """Initialise ``ws`` at time ``t`` from the vector already in ``ws.y``: first stage, event
+    sides, first step (``options[OPT_FIRST_STEP]`` or Hairer's estimate, at most ``t_span``)."""
+    mode, n, n_events = sizes(ws)
+    ws.scalars[S_T] = t
+    _evaluate_point(rhs, jac, events, p, ws, t)
+    for i in range(event_count(mode, n_events)):
+        ws.side[i] = -1.0 if ws.g_old[i] < 0.0 else 1.0
+    if options[OPT_FIRST_STEP] > 0.0:
+        h = options[OPT_FIRST_STEP]
+    else:
+        h = initial_step(rhs, jac, mode, n, t, p, options, ws, t_span)
+    ws.scalars[S_H] = h
+    ws.scalars[S_ERR_OLD] = 1e-4
+    ws.scalars[S_REJECTED] = 0.0
+
+
+@engine_jit
+def refresh(rhs, jac, events, p, ws, reset_sides_from):
+    """After the caller changed ``ws.y`` in place (renormalisation): recompute the first stage and
+    the event values; event sides from index ``reset_sides_from`` on are reset from the signs."""
+    mode, n, n_events = sizes(ws)
+    _evaluate_point(rhs, jac, events, p, ws, ws.scalars[S_T])
+    for i in range(reset_sides_from, event_count(mode, n_events)):
+        if ws.g_old[i] != 0.0:
+            ws.side[i] = sign(ws.g_old[i])
+
+
+@engine_jit(inline="always")
+def _state_status(y_new, core, bound):
+    """``STATUS_NONFINITE`` if a component is not finite, ``STATUS_STATE_BOUND`` if a model
+    state exceeds ``bound`` in magnitude, else ``STATUS_SUCCESS``."""
+    big = 0.0
+    finite = True
+    for i in range(y_new.shape[0]):
+        v = y_new[i]
+        if not math.isfinite(v):
+            finite = False
+        elif i < core and abs(v) > big:
+            big = abs(v)
+    if not finite:
+        return STATUS_NONFINITE
+    if big > bound:
+        return STATUS_STATE_BOUND
+    return STATUS_SUCCESS
+
+
+@engine_jit
+def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
+    """Integrate the workspace from its time to exactly ``t_target``; returns a status.
+
+    Once :func:`~replicate.ode.recording.open_window` has been called on ``rec`` (state mode
+    only), each accepted step feeds it. On failure the workspace keeps the last good point.
+    The model functions are called in this body, not through helpers (see
+    :mod:`replicate.ode.contract`), so one stage loop serves the trial step and the re-taken
+    steps of an event landing.
+    """
+    # Every array is taken out of the tuples once, here: each extraction is an atomic
+    # reference-count pair, which inside the step loop would cost more than the arithmetic.
+    y, y_new, y_err, y_stage, f_out, k = ws.y, ws.y_new, ws.y_err, ws.y_stage, ws.f_out, ws.k
+    g_old, g_new, g_buf, side, counters = ws.g_old, ws.g_new, ws.g_buf, ws.side, ws.counters
+    jac_matrix, x_buf, f_buf, scalars = ws.jac_matrix, ws.x_buf, ws.f_buf, ws.scalars
+    obs_values, obs_max, obs_min = rec.observable_buffer, rec.observable_max, rec.observable_min
+    inside_signs, totals = rec.inside_signs, rec.totals
+    event_times, event_codes = rec.event_times, rec.event_codes
+    mode, n, n_events = sizes(ws)
+    record = rec.settings[SET_RECORDING] != 0
+    component = rec.settings[SET_COMPONENT]
+    rtol, atol, min_step = options[OPT_RTOL], options[OPT_ATOL], options[OPT_MIN_STEP]
+    max_step, max_steps = options[OPT_MAX_STEP], options[OPT_MAX_STEPS]
+    event_tol, bound = options[OPT_EVENT_TOL], options[OPT_STATE_BOUND]
+    parts = trajectories(mode)
+    core = core_size(mode, n)
+    t = scalars[S_T]
+    h = scalars[S_H]
+    log_err_old = math.log(scalars[S_ERR_OLD])
+    rejected_last = scalars[S_REJECTED] > 0.0
+    status = STATUS_SUCCESS
+    while t < t_target:
+        if counters[CNT_STEPS] >= max_steps:
+            status = STATUS_MAX_STEPS
+            break
+        h_planned = min(h, max_step)
+        h_trial, lands = step_towards(h_planned, t_target - t)
+        time_tol = max(event_tol, 4.0 * EPS * abs(t))
+        h_cur = h_trial
+        first = -1  # the event whose crossing the step is being re-taken to end on
+        landings = 0
+        accepted = False
+        while True:  # the trial step, then the re-taken steps that end on a crossing
+            for stage in range(1, N_STAGES):
+                # (one buffer for every stage: binding an array to a new name per stage would
+                # cost a reference-count pair each time)
+                stage_point(stage, h_cur, y, k, y_stage)
+                ts = t + DOPRI_C[stage] * h_cur
+                if mode == MODE_STATE:
+                    rhs(ts, y_stage, p, f_out)
+                else:
+                    for part in range(parts):
+                        model_point(n, part, y_stage, x_buf)
+                        rhs(ts, x_buf, p, f_buf)
+                        if mode == MODE_VARIATIONAL:
+                            clear(jac_matrix)
+                            jac(ts, x_buf, p, jac_matrix)
+                        augmented_derivative(mode, n, part, y_stage, f_buf, jac_matrix, f_out)
+                store_stage(stage, f_out, k)
+            counters[CNT_RHS] += N_STAGES - 1
+            for i in range(y.shape[0]):
+                y_new[i] = y_stage[i]  # the 7th stage point is the 5th-order solution (FSAL)
+            if g_new.shape[0] > 0:
+                if mode == MODE_STATE:
+                    events(t + h_cur, y_new, p, g_new)
+                else:
+                    for part in range(parts):
+                        model_point(n, part, y_new, x_buf)
+                        events(t + h_cur, x_buf, p, g_buf)
+                        store_events(part, n_events, g_buf, g_new)
+            err = error_norm(h_cur, y, y_new, k, y_err, rtol, atol)
+            # Crossings first: a kink inside the step inflates its error estimate, and rejecting
+            # such a step would only shrink it until the kink is resolved by brute force.
+            if first < 0 and math.isfinite(err) and crossed(g_new, side):
+                first, theta = first_crossing(events, p, ws, t, h_trial, event_tol)
+                if theta * h_trial <= time_tol:
+                    # the crossing is at the start point: switch side, try the step again
+                    cross(side, counters, event_times, event_codes, record, t, first)
+                    h = h_planned
+                    break
+                lands = False
+                h_cur = theta * h_trial
+                continue
+            if not (err <= 1.0):
+                counters[CNT_REJECTED] += 1
+                h, status = rejected_step(h_cur, err, t, min_step)
+                rejected_last = True
+                break
+            log_err = math.log(err)
+            h_next = next_step(h_cur, log_err, log_err_old, h_planned if first < 0 else h_cur,
+                               rejected_last)
+            if first >= 0:
+                # a re-taken step ending (nearly) on the crossing: the step size that was fine
+                # but for the kink is a good next size
+                h_next = h_next if rejected_last else max(h_next, h_trial)
+                landings += 1
+                h_land = next_landing(events, p, ws, t, h_cur, h_trial, first, time_tol, landings)
+                if h_land > 0.0:
+                    h_cur = h_land
+                    continue
+            accepted = True
+            break
+        if status != STATUS_SUCCESS:
+            break
+        if not accepted:
+            continue
+        # accept the step [t, t + h_cur]
+        status = _state_status(y_new, core, bound)
+        if status != STATUS_SUCCESS:
+            break
+        if record:
+            if component >= 0 and extremum_inside(k, component):
+                locate_extremum(events, p, ws, rec, t, h_cur)
+            if obs_values.shape[0] > 0:
+                observables(t + h_cur, y_new, p, obs_values)
+            record_step(component, y_new, side, h_cur, obs_values, obs_max, obs_min, inside_signs,
+                        totals)
+        pass_surfaces(g_old, g_new, side, counters, event_times, event_codes, record, t + h_cur)
+        take_new_point(y, y_new, k)
+        counters[CNT_STEPS] += 1
+        t = t_target if lands else t + h_cur
+        log_err_old = max(log_err, LOG_ERR_FLOOR)
+        rejected_last = False
+        h = h_next
+    scalars[S_T] = t
+    scalars[S_H] = h
+    scalars[S_ERR_OLD] = math.exp(log_err_old)
+    scalars[S_REJECTED] = 1.0 if rejected_last else 0.0
+    return status
