@@ -9,9 +9,9 @@ pure-Python right-hand side (an independent transcription of the equations in
 ``docs/model.md``, checked here against the compiled field).
 
 Methods, each scanned over its accuracy setting:
-* ``dopri5``: :func:`replicate.integrate.integrate_periods` (compiled DOPRI5(4), event location
+* ``dopri5``: :func:`replicate.ode.integrate_periods` (compiled DOPRI5(4), event location
   on System A);
-* ``rk4``: :func:`replicate.integrate.integrate_rk4` (fixed step, no events);
+* ``rk4``: :func:`replicate.ode.integrate_rk4` (fixed step, no events);
 * ``scipy_rk45`` / ``scipy_dop853``: ``solve_ivp`` with the pure-Python right-hand side;
 * ``numbalsoda_dop853``: numbalsoda's DOP853 (C++), right-hand side = the project's compiled
   ``rhs`` wrapped in a numba ``cfunc`` (if numbalsoda is installed).
@@ -46,7 +46,7 @@ from scipy.integrate import solve_ivp
 
 from replicate._numba import jit
 from replicate.config import load_case
-from replicate.integrate import IntegratorOptions, integrate_periods, integrate_rk4
+from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
 from replicate.io import write_json
 from replicate.model import PARAMETER_INDEX, gear_model, rest_state, rhs_b
 

@@ -17,7 +17,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from replicate._numba import jit
-from replicate.integrate import (
+from replicate.ode import (
     STATUS_MAX_STEPS,
     STATUS_MESSAGES,
     STATUS_NONFINITE,
@@ -72,7 +72,7 @@ def ueda_py(params):
 _CACHE_PROBE = textwrap.dedent(
     """
     import json
-    from replicate.integrate import integrate_kernel, integrate_periods
+    from replicate.ode import integrate_kernel, integrate_periods
     from replicate.reference_systems import reference_system
     tr = integrate_periods(reference_system("ueda"), [2.5, 0.0], n_record=2)
     stats = integrate_kernel().stats
@@ -92,11 +92,54 @@ def test_kernels_load_from_cache_in_a_new_process():
     assert runs[1] == {"ok": True, "hits": 1, "misses": 0}, runs
 
 
+def test_kernel_cache_is_keyed_on_every_file_of_the_engine(tmp_path):
+    # numba checks only the file defining a kernel; the kernels inline code from every module of
+    # replicate.ode, so each of them (and the compile flags in _numba.py) must be in the key
+    from pathlib import Path
+
+    import replicate._numba
+    import replicate.ode
+    from replicate.ode import CORE_FILES, DependencyAwareCache
+
+    package = Path(replicate.ode.__file__).resolve().parent
+    assert {str(p) for p in package.glob("*.py")} | {replicate._numba.__file__} == set(CORE_FILES)
+    dependency = tmp_path / "callee.py"
+    keys = []
+    for text in ("x = 1\n", "x = 2\n"):
+        dependency.write_text(text)
+        cache = DependencyAwareCache(_cache_subject, [dependency])
+        keys.append(cache._index_key(_SUBJECT_SIGNATURE, _Codegen()))
+    assert keys[0] != keys[1]
+
+
+def _cache_subject(x):
+    return x
+
+
+_SUBJECT_SIGNATURE = "(float64,)"
+
+
+class _Codegen:
+    """What numba's index key asks of the code generator."""
+
+    def magic_tuple(self):
+        return ("test",)
+
+
+def test_integrate_module_re_exports_the_engine():
+    # backwards compatibility: code written against replicate.integrate keeps importing
+    import replicate.integrate as old_name
+    import replicate.ode as ode
+
+    for name in ode.__all__:
+        assert getattr(old_name, name) is getattr(ode, name), name
+
+
 _ALLOCATION_PROBE = textwrap.dedent(
     """
     import json
     from numba.core.runtime import rtsys
-    from replicate.integrate import integrate_periods, integrate_rk4
+    from replicate.ode import integrate_periods, integrate_rk4
     from replicate.reference_systems import reference_system
     field = reference_system("ueda")
 

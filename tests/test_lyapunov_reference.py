@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from replicate._numba import jit
-from replicate.integrate import STATUS_STATE_BOUND, IntegratorOptions, VectorField
+from replicate.ode import STATUS_STATE_BOUND, IntegratorOptions, VectorField
 from replicate.lyapunov import (
     largest_lyapunov_two_trajectory,
     lyapunov_spectrum,

@@ -31,7 +31,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from replicate import integrate, lyapunov, model
+from replicate import lyapunov, model, ode
 from replicate.config import load_case
 from test_model import (
     DimensionalGear,
@@ -60,8 +60,8 @@ def validation_case(case):
 def on_attractor(field, system, n_periods=300, rtol=1e-11):
     """A state on (or within ~1e-6 of) the attractor: rest state + transient periods."""
     y0 = model.rest_state(field.params, system)
-    tr = integrate.integrate_periods(field, y0, n_transient=n_periods, n_record=1,
-                                     options=integrate.IntegratorOptions(rtol=rtol, atol=rtol))
+    tr = ode.integrate_periods(field, y0, n_transient=n_periods, n_record=1,
+                                     options=ode.IntegratorOptions(rtol=rtol, atol=rtol))
     assert tr.ok, tr.message
     return tr.final_state
 
@@ -160,8 +160,8 @@ def test_periodic_trajectory_matches_solve_ivp(validation_case, repo_root, syste
     n_periods = 50
     T = field.period
     t_samples = T * np.arange(1, n_periods + 1)
-    tr = integrate.integrate_periods(field, y0, n_record=n_periods,
-                                     options=integrate.IntegratorOptions(rtol=1e-12, atol=1e-12))
+    tr = ode.integrate_periods(field, y0, n_record=n_periods,
+                                     options=ode.IntegratorOptions(rtol=1e-12, atol=1e-12))
     assert tr.ok, tr.message
     np.testing.assert_allclose(tr.sample_times[-1], t_samples[-1], rtol=1e-15)
     coefficients = adopted_coefficients(repo_root)
@@ -193,8 +193,8 @@ def test_chaotic_trajectory_matches_solve_ivp(validation_case, repo_root, system
     n_periods = 20
     T = field.period
     t_samples = T * np.arange(1, n_periods + 1)
-    tr = integrate.integrate_periods(field, y0, n_record=n_periods,
-                                     options=integrate.IntegratorOptions(rtol=1e-12, atol=1e-12))
+    tr = ode.integrate_periods(field, y0, n_record=n_periods,
+                                     options=ode.IntegratorOptions(rtol=1e-12, atol=1e-12))
     assert tr.ok, tr.message
     ref = reference_trajectory(validation_case.parameters, OMEGA_CHAOTIC, system, y0, t_samples,
                                adopted_coefficients(repo_root))
@@ -259,10 +259,10 @@ def test_linear_regime_matches_harmonic_solution(case, omega):
     # start from rest (off the orbit) and let the transient decay: slowest rate xi11 = 0.02,
     # so 1500 time units leave e^-30 of it
     n_transient = math.ceil(1500 / field.period / 2) * 2
-    tr = integrate.integrate_periods(
+    tr = ode.integrate_periods(
         field, model.rest_state(field.params, "A"), n_transient=n_transient, n_record=4,
         samples_per_period=16, inside_signs=model.CONTACT_LOSS_SIGNS,
-        options=integrate.IntegratorOptions(rtol=1e-12, atol=1e-12))
+        options=ode.IntegratorOptions(rtol=1e-12, atol=1e-12))
     assert tr.ok, tr.message
     assert tr.inside_fraction == 0.0 and tr.observable_min[model.OBS_D] > 1.5
     expected = np.array([exact(tau) for tau in tr.sample_times])
@@ -284,8 +284,8 @@ def test_relative_displacement_obeys_mesh_oscillator(validation_case, repo_root,
     field = model.gear_model(validation_case, system, omega)
     y0 = on_attractor(field, system, n_periods=50)
     n_periods = 10
-    tr = integrate.integrate_periods(field, y0, n_record=n_periods, samples_per_period=4,
-                                     options=integrate.IntegratorOptions(rtol=1e-12, atol=1e-12))
+    tr = ode.integrate_periods(field, y0, n_record=n_periods, samples_per_period=4,
+                                     options=ode.IntegratorOptions(rtol=1e-12, atol=1e-12))
     assert tr.ok, tr.message
     d_full = model.relative_displacement(tr.sample_times, tr.samples, field.params)
     p = field.params
@@ -301,7 +301,7 @@ def test_relative_displacement_obeys_mesh_oscillator(validation_case, repo_root,
 # 4. Liouville: the spectrum sum is the (constant) divergence
 
 
-LYAPUNOV_OPTIONS = integrate.IntegratorOptions(rtol=1e-9, atol=1e-9)
+LYAPUNOV_OPTIONS = ode.IntegratorOptions(rtol=1e-9, atol=1e-9)
 
 
 @pytest.mark.parametrize("system", ["A", "B"])
@@ -364,8 +364,8 @@ def test_variational_and_two_trajectory_agree(validation_case, system, omega):
 
 
 def _poincare(field, y0, rtol, n_periods=50):
-    tr = integrate.integrate_periods(field, y0, n_record=n_periods,
-                                     options=integrate.IntegratorOptions(rtol=rtol, atol=rtol))
+    tr = ode.integrate_periods(field, y0, n_record=n_periods,
+                                     options=ode.IntegratorOptions(rtol=rtol, atol=rtol))
     assert tr.ok, tr.message
     return tr.poincare, tr.n_rhs
 
@@ -414,7 +414,7 @@ def test_rk4_order(validation_case, system, low, high):
     steps = np.array([64, 128, 256, 512, 1024])
     errors = []
     for m in steps:
-        tr = integrate.integrate_rk4(field, y0, step=field.period / m, n_steps=20 * m,
+        tr = ode.integrate_rk4(field, y0, step=field.period / m, n_steps=20 * m,
                                      steps_per_sample=m)
         assert tr.ok, tr.message
         errors.append(np.abs(tr.samples - reference).max())
@@ -441,8 +441,8 @@ def test_variational_exponents_match_floquet_multipliers(case):
     case = variant(case, e_a=E_A_REAL_MULTIPLIERS)
     field = model.gear_model(case, "A", OMEGA_REAL_MULTIPLIERS)
     y0 = on_attractor(field, "A", n_periods=600)
-    tr = integrate.integrate_periods(field, y0, n_record=2, inside_signs=model.CONTACT_LOSS_SIGNS,
-                                     options=integrate.IntegratorOptions(rtol=1e-12, atol=1e-12))
+    tr = ode.integrate_periods(field, y0, n_record=2, inside_signs=model.CONTACT_LOSS_SIGNS,
+                                     options=ode.IntegratorOptions(rtol=1e-12, atol=1e-12))
     assert np.abs(tr.poincare[1] - tr.poincare[0]).max() < 1e-8  # period-1
     assert 0.05 < tr.inside_fraction < 0.5  # it does lose contact
     p = field.params

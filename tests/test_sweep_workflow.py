@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 from conftest import TINY_SWEEP_RESOLUTION, run_snakemake
-from replicate.integrate import STATUS_STATE_BOUND
+from replicate.ode import STATUS_STATE_BOUND
 from replicate.sweep import read_sweep
 
 pytestmark = pytest.mark.workflow

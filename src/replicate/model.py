@@ -40,7 +40,7 @@ from replicate.backlash import (
     piecewise_linear_derivative,
     system_b_coefficients,
 )
-from replicate.integrate import VectorField
+from replicate.ode import VectorField
 
 #: Names of the scalar entries of the parameter vector, in order. Case-file names where they
 #: exist; ``omega`` is the excitation frequency Omega, ``cot_beta`` = 1/tan(beta) (what enters
@@ -362,7 +362,7 @@ def gear_model(
 ) -> VectorField:
     """The helical-gear vector field of ``case`` for ``system`` 'A' or 'B' at ``omega``.
 
-    Returns a :class:`~replicate.integrate.VectorField` with ``period = 2 pi / omega``, one
+    Returns a :class:`~replicate.ode.VectorField` with ``period = 2 pi / omega``, one
     observable (``D``, index ``OBS_D``) and the parameter vector ``params`` (layout ``I_*``).
     System A uses the piecewise-linear backlash ``f_PL`` and two event functions (``D -/+ b``;
     for the contact-loss fraction pass ``inside_signs=CONTACT_LOSS_SIGNS`` to the integrator).

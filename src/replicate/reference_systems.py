@@ -1,6 +1,6 @@
 """Reference vector fields with published or closed-form behaviour, for validating the engine.
 
-Each factory returns a :class:`~replicate.integrate.VectorField` built on the same contract as the
+Each factory returns a :class:`~replicate.ode.VectorField` built on the same contract as the
 gear model, so the tests and benchmarks exercise the very code paths the sweeps use.
 
 * :func:`lorenz`: ``x' = sigma (y - x)``, ``y' = x (rho - z) - y``, ``z' = x y - beta z``
@@ -37,7 +37,7 @@ import yaml
 from replicate._numba import jit
 from replicate.backlash import piecewise_linear, piecewise_linear_derivative
 from replicate.config import workflow_root
-from replicate.integrate import VectorField
+from replicate.ode import VectorField
 
 LORENZ_PARAMETERS = ("sigma", "rho", "beta")
 ROSSLER_PARAMETERS = ("a", "b", "c")

@@ -1,7 +1,7 @@
 """Frequency sweeps of Systems A and B: one record per (system, Omega, initial state).
 
 For each Omega of the grid ``numpy.linspace(start, stop, points)`` a point is simulated in three
-phases with the engine (:func:`replicate.integrate.integrate_periods`,
+phases with the engine (:func:`replicate.ode.integrate_periods`,
 :func:`replicate.lyapunov.lyapunov_spectrum`, the model of :func:`replicate.model.gear_model`);
 ``T = 2 pi / Omega`` is the mesh period and every length is a whole number of periods, so all
 phases start and end on the stroboscopic section:
@@ -48,7 +48,7 @@ import pandas as pd
 
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
 from replicate.config import known_settings, load_case
-from replicate.integrate import (
+from replicate.ode import (
     STATUS_NONFINITE,
     IntegratorOptions,
     VectorField,

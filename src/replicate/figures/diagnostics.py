@@ -249,7 +249,7 @@ def simulate_window(
     the window continues that point's attractor with no further transient. Returns the trajectory
     and '' or, on numerical failure, None and the integrator's message.
     """
-    from replicate.integrate import IntegratorOptions, integrate_periods
+    from replicate.ode import IntegratorOptions, integrate_periods
     from replicate.model import gear_model
 
     field_ = gear_model(case, system, omega, fit_results=fit_results)

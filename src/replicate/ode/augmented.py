@@ -63,6 +63,13 @@ def model_point(n, part, z, x):
 
 
 @engine_jit(inline="always")
+def store_part(part, size, values, z):
+    """The ``size`` values of trajectory ``part`` (its derivative, its events) into ``z``."""
+    for i in range(size):
+        z[part * size + i] = values[i]
+
+
+@engine_jit
 def clear(matrix):
     """Zero a Jacobian buffer before the model writes its non-zero entries."""
     for i in range(matrix.shape[0]):
@@ -70,43 +77,36 @@ def clear(matrix):
             matrix[i, j] = 0.0
 
 
-@engine_jit(inline="always")
-def augmented_derivative(mode, n, part, z, f, jac_matrix, dz):
-    """``dz`` from the model's ``f`` at trajectory ``part`` (and, variational, its ``J``)."""
+@engine_jit
+def tangent_derivative(n, z, jac_matrix, dz):
+    """The variational part of ``dz``: ``J Phi`` (``Phi`` row-major after the state) and
+    ``trace J`` (the last component), from the Jacobian ``J`` at the state of ``z``."""
+    trace = 0.0
     for i in range(n):
-        dz[part * n + i] = f[i]
-    if mode == MODE_VARIATIONAL:
-        trace = 0.0
-        for i in range(n):
-            trace += jac_matrix[i, i]
-            for j in range(n):
-                acc = 0.0
-                for m in range(n):
-                    acc += jac_matrix[i, m] * z[n + m * n + j]
-                dz[n + i * n + j] = acc
-        dz[n + n * n] = trace
-
-
-@engine_jit(inline="always")
-def store_events(part, n_events, g_part, g):
-    """The event values of trajectory ``part`` into those of the integrated vector."""
-    for i in range(n_events):
-        g[part * n_events + i] = g_part[i]
+        trace += jac_matrix[i, i]
+        for j in range(n):
+            acc = 0.0
+            for m in range(n):
+                acc += jac_matrix[i, m] * z[n + m * n + j]
+            dz[n + i * n + j] = acc
+    dz[n + n * n] = trace
 
 
 @engine_jit(inline="always")
 def eval_rhs(rhs, jac, mode, n, t, z, p, dz, jac_matrix, x_buf, f_buf):
-    """``dz`` = derivative of the integrated vector ``z`` (outside the step loop)."""
+    """``dz`` = derivative of the integrated vector ``z`` (outside the step loop, which does the
+    same in its own body)."""
     if mode == MODE_STATE:
         rhs(t, z, p, dz)
         return
     for part in range(trajectories(mode)):
         model_point(n, part, z, x_buf)
         rhs(t, x_buf, p, f_buf)
-        if mode == MODE_VARIATIONAL:
-            clear(jac_matrix)
-            jac(t, x_buf, p, jac_matrix)
-        augmented_derivative(mode, n, part, z, f_buf, jac_matrix, dz)
+        store_part(part, n, f_buf, dz)
+    if mode == MODE_VARIATIONAL:
+        clear(jac_matrix)
+        jac(t, x_buf, p, jac_matrix)
+        tangent_derivative(n, z, jac_matrix, dz)
 
 
 @engine_jit(inline="always")
@@ -120,4 +120,4 @@ def eval_events(events, mode, n, n_events, t, z, p, g, x_buf, g_buf):
     for part in range(trajectories(mode)):
         model_point(n, part, z, x_buf)
         events(t, x_buf, p, g_buf)
-        store_events(part, n_events, g_buf, g)
+        store_part(part, n_events, g_buf, g)

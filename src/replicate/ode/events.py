@@ -10,7 +10,7 @@ and the landing is refined with the dense output of the re-taken step (which is 
 side of the kink) until the crossing time is known to ``max(event_tol, 4 eps |t|)``
 (:func:`next_landing`). No step therefore straddles a kink by more than that, and the order of
 the method is kept for fields that are only piecewise smooth. The side of each event is tracked
-explicitly (it flips at a located crossing, :func:`pass_surfaces`), so a landing a rounding error
+explicitly (it flips at a located crossing, :func:`cross`), so a landing a rounding error
 short of the surface is not found again. Limitation: a surface crossed twice inside one step (a
 graze shorter than a step) is not seen, as in any sign-change event detector.
 """
@@ -21,7 +21,7 @@ from replicate.ode.cache import engine_jit
 from replicate.ode.augmented import core_size, event_count
 from replicate.ode.contract import EPS
 from replicate.ode.dense import dense_coefficients
-from replicate.ode.roots import ROOT_EVENT, illinois, secant_beyond
+from replicate.ode.roots import ROOT_EVENT, illinois, probe_buffers, secant_beyond
 from replicate.ode.workspace import CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOGGED_EVENTS, sizes
 
 #: Re-taken steps per crossing before the landing is accepted as it is (counted as unconverged).
@@ -67,7 +67,8 @@ def first_crossing(events, p, ws, t, h, event_tol):
             if fa * side[i] <= 0.0:
                 theta = 0.0  # already on the surface at the start of the step
             else:
-                theta = illinois(ROOT_EVENT, events, p, ws, t, h, i, fa, gi, tol_theta)
+                theta = illinois(ROOT_EVENT, events, p, probe_buffers(ws), t, h, i, fa, gi,
+                                 tol_theta)
             if theta < theta_first:
                 theta_first = theta
                 first = i
@@ -87,10 +88,10 @@ def next_landing(events, p, ws, t, h, h_trial, index, time_tol, landings):
     dense_coefficients(ws.y, ws.y_new, ws.k, ws.dense, h, core_size(mode, n))
     tol_theta = time_tol / h
     if sign(g_end) != ws.side[index]:
-        theta = illinois(ROOT_EVENT, events, p, ws, t, h, index, ws.g_old[index], g_end,
-                         tol_theta)
+        theta = illinois(ROOT_EVENT, events, p, probe_buffers(ws), t, h, index,
+                         ws.g_old[index], g_end, tol_theta)
     else:
-        theta = secant_beyond(events, p, ws, t, h, index, g_end, tol_theta)
+        theta = secant_beyond(events, p, probe_buffers(ws), t, h, index, g_end, tol_theta)
     h_new = theta * h
     if abs(theta - 1.0) * h <= time_tol:
         return 0.0
@@ -100,7 +101,7 @@ def next_landing(events, p, ws, t, h, h_trial, index, time_tol, landings):
     return h_new
 
 
-@engine_jit(inline="always")
+@engine_jit
 def cross(side, counters, event_times, event_codes, record, t, index):
     """The trajectory crosses surface ``index`` at ``t``: switch its side, count the crossing
     and, in a recorded window, log it (code ``+(index + 1)`` upwards, ``-(index + 1)``
@@ -113,14 +114,3 @@ def cross(side, counters, event_times, event_codes, record, t, index):
             event_times[count] = t
             event_codes[count] = (index + 1) if side[index] > 0.0 else -(index + 1)
         counters[CNT_LOGGED_EVENTS] = count + 1
-
-
-@engine_jit(inline="always")
-def pass_surfaces(g_old, g_new, side, counters, event_times, event_codes, record, t_end):
-    """After an accepted step ending at ``t_end``: cross the surfaces whose event changed side,
-    and keep the end values as the start values of the next step."""
-    for i in range(g_new.shape[0]):
-        gi = g_new[i]
-        if gi != 0.0 and sign(gi) != side[i]:
-            cross(side, counters, event_times, event_codes, record, t_end, i)
-        g_old[i] = gi

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from replicate.ode.cache import engine_jit
 from replicate.ode.dense import dense_coefficients, dense_value
-from replicate.ode.roots import ROOT_SLOPE, illinois
+from replicate.ode.roots import ROOT_SLOPE, illinois, probe_buffers
 from replicate.ode.workspace import (
     CNT_MAXIMA,
     S_T,
@@ -71,7 +71,7 @@ def locate_extremum(events, p, ws, rec, t, h):
     component = rec.settings[SET_COMPONENT]
     slope0 = ws.k[0, component]
     dense_coefficients(ws.y, ws.y_new, ws.k, ws.dense, h, n)
-    theta = illinois(ROOT_SLOPE, events, p, ws, t, h, component, h * slope0,
+    theta = illinois(ROOT_SLOPE, events, p, probe_buffers(ws), t, h, component, h * slope0,
                      h * ws.k[6, component], EXTREMUM_TOL)
     value = dense_value(ws.dense, theta, component)
     if slope0 > 0.0:
@@ -83,23 +83,3 @@ def locate_extremum(events, p, ws, rec, t, h):
         rec.totals[TOT_COMPONENT_MAX] = max(rec.totals[TOT_COMPONENT_MAX], value)
     else:
         rec.totals[TOT_COMPONENT_MIN] = min(rec.totals[TOT_COMPONENT_MIN], value)
-
-
-@engine_jit(inline="always")
-def record_step(component, y_new, side, h, observable_values, observable_max, observable_min,
-                inside_signs, totals):
-    """Fold an accepted step of size ``h`` into the window: the component's end value, the
-    observables at the end (``observable_values``, just evaluated), the time inside (every event
-    ``k`` with ``inside_signs[k] != 0`` on that side: exact, since steps end on crossings), the
-    time recorded."""
-    if component >= 0:
-        _fold_component(totals, y_new[component])
-    _fold_observables(observable_values, observable_max, observable_min)
-    inside = inside_signs.shape[0] > 0
-    for i in range(inside_signs.shape[0]):
-        want = inside_signs[i]
-        if want != 0.0 and side[i] != want:
-            inside = False
-    if inside:
-        totals[TOT_TIME_INSIDE] += h
-    totals[TOT_TIME_RECORDED] += h

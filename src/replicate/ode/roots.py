@@ -21,9 +21,11 @@ MAX_ROOT_ITERATIONS = 200
 MAX_SECANT_ITERATIONS = 30
 
 
-@engine_jit(inline="always")
-def _probe_buffers(ws):
-    """What :func:`_objective` works in: sizes, dense output, probe and model buffers."""
+@engine_jit
+def probe_buffers(ws):
+    """What the root solvers work in, taken out of the workspace once per located root (a
+    solver handed the whole workspace would pay a reference-count pair per array per call):
+    sizes, dense output, probe point, event values and the model's buffers."""
     mode, n, n_events = sizes(ws)
     return mode, n, n_events, ws.dense, ws.y_stage, ws.g_probe, ws.x_buf, ws.g_buf
 
@@ -42,14 +44,15 @@ def _objective(kind, events, mode, n, n_events, t, h, theta, p, dense, y_probe, 
 
 
 @engine_jit
-def illinois(kind, events, p, ws, t, h, index, fa, fb, tol_theta):
+def illinois(kind, events, p, probe, t, h, index, fa, fb, tol_theta):
     """Root in ``(0, 1]`` of the objective ``kind``/``index`` given its values ``fa`` at 0 and
     ``fb`` at 1, of opposite signs: Illinois regula falsi down to a bracket ``<= tol_theta``.
 
     Returns, for an event, the end of the final bracket on the crossed side (a step landing
     there has crossed, so the crossing is not found again), and for an extremum the bracket's
-    midpoint (or, either way, a point where the objective is exactly zero)."""
-    mode, n, n_events, dense, y_probe, g_probe, x_buf, g_buf = _probe_buffers(ws)
+    midpoint (or, either way, a point where the objective is exactly zero). ``probe``: see
+    :func:`probe_buffers`."""
+    mode, n, n_events, dense, y_probe, g_probe, x_buf, g_buf = probe
     a = 0.0
     b = 1.0
     last = 0
@@ -79,11 +82,11 @@ def illinois(kind, events, p, ws, t, h, index, fa, fb, tol_theta):
 
 
 @engine_jit
-def secant_beyond(events, p, ws, t, h, index, f1, tol_theta):
+def secant_beyond(events, p, probe, t, h, index, f1, tol_theta):
     """Crossing of event ``index`` just after the end of the step (``g(1) = f1`` not crossed
     yet): secant iterations on the dense output, extrapolated slightly past ``theta = 1`` (at
     most to ``theta = 2``)."""
-    mode, n, n_events, dense, y_probe, g_probe, x_buf, g_buf = _probe_buffers(ws)
+    mode, n, n_events, dense, y_probe, g_probe, x_buf, g_buf = probe
     x0 = 1.0
     f0 = f1
     x1 = 1.0 - 1e-3

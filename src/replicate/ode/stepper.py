@@ -20,14 +20,12 @@ from replicate.ode.cache import engine_jit
 from replicate.ode.augmented import (
     MODE_STATE,
     MODE_VARIATIONAL,
-    augmented_derivative,
     clear,
     core_size,
     eval_events,
     eval_rhs,
     event_count,
-    model_point,
-    store_events,
+    tangent_derivative,
     trajectories,
 )
 from replicate.ode.contract import (
@@ -44,7 +42,7 @@ from replicate.ode.controller import (
     rejected_step,
     step_towards,
 )
-from replicate.ode.events import cross, crossed, first_crossing, next_landing, pass_surfaces, sign
+from replicate.ode.events import cross, crossed, first_crossing, next_landing, sign
 from replicate.ode.options import (
     OPT_ATOL,
     OPT_EVENT_TOL,
@@ -55,25 +53,25 @@ from replicate.ode.options import (
     OPT_RTOL,
     OPT_STATE_BOUND,
 )
-from replicate.ode.recording import extremum_inside, locate_extremum, record_step
-from replicate.ode.tableau import (
-    DOPRI_C,
-    N_STAGES,
-    error_norm,
-    stage_point,
-    store_stage,
-    take_new_point,
-)
+from replicate.ode.recording import extremum_inside, locate_extremum
+from replicate.ode.tableau import DOPRI_C, N_STAGES, error_norm, stage_point, store_stage
 from replicate.ode.workspace import (
     CNT_REJECTED,
     CNT_RHS,
     CNT_STEPS,
+    INFO_MODE,
+    INFO_N,
+    INFO_N_EVENTS,
     S_ERR_OLD,
     S_H,
     S_REJECTED,
     S_T,
     SET_COMPONENT,
     SET_RECORDING,
+    TOT_COMPONENT_MAX,
+    TOT_COMPONENT_MIN,
+    TOT_TIME_INSIDE,
+    TOT_TIME_RECORDED,
     sizes,
 )
 
@@ -117,25 +115,6 @@ def refresh(rhs, jac, events, p, ws, reset_sides_from):
             ws.side[i] = sign(ws.g_old[i])
 
 
-@engine_jit(inline="always")
-def _state_status(y_new, core, bound):
-    """``STATUS_NONFINITE`` if a component is not finite, ``STATUS_STATE_BOUND`` if a model
-    state exceeds ``bound`` in magnitude, else ``STATUS_SUCCESS``."""
-    big = 0.0
-    finite = True
-    for i in range(y_new.shape[0]):
-        v = y_new[i]
-        if not math.isfinite(v):
-            finite = False
-        elif i < core and abs(v) > big:
-            big = abs(v)
-    if not finite:
-        return STATUS_NONFINITE
-    if big > bound:
-        return STATUS_STATE_BOUND
-    return STATUS_SUCCESS
-
-
 @engine_jit
 def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     """Integrate the workspace from its time to exactly ``t_target``; returns a status.
@@ -144,28 +123,23 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     only), each accepted step feeds it. On failure the workspace keeps the last good point.
     The model functions are called in this body, not through helpers (see
     :mod:`replicate.ode.contract`), so one stage loop serves the trial step and the re-taken
-    steps of an event landing.
+    steps of an event landing. The hot path also does its own array loops: in a function this
+    size numba leaves the reference-count pair of every array handed to an inlined helper in
+    place (measured: 10-50% per step), so only rare paths and scalar helpers are factored out.
     """
-    # Every array is taken out of the tuples once, here: each extraction is an atomic
-    # reference-count pair, which inside the step loop would cost more than the arithmetic.
     y, y_new, y_err, y_stage, f_out, k = ws.y, ws.y_new, ws.y_err, ws.y_stage, ws.f_out, ws.k
     g_old, g_new, g_buf, side, counters = ws.g_old, ws.g_new, ws.g_buf, ws.side, ws.counters
-    jac_matrix, x_buf, f_buf, scalars = ws.jac_matrix, ws.x_buf, ws.f_buf, ws.scalars
+    jac_matrix, x_buf, f_buf, scalars, info = ws.jac_matrix, ws.x_buf, ws.f_buf, ws.scalars, ws.info
     obs_values, obs_max, obs_min = rec.observable_buffer, rec.observable_max, rec.observable_min
-    inside_signs, totals = rec.inside_signs, rec.totals
-    event_times, event_codes = rec.event_times, rec.event_codes
-    mode, n, n_events = sizes(ws)
-    record = rec.settings[SET_RECORDING] != 0
-    component = rec.settings[SET_COMPONENT]
+    inside_signs, totals, event_times, event_codes = rec.inside_signs, rec.totals, rec.event_times, rec.event_codes
+    mode, n, n_events = info[INFO_MODE], info[INFO_N], info[INFO_N_EVENTS]
+    record, component = rec.settings[SET_RECORDING] != 0, rec.settings[SET_COMPONENT]
     rtol, atol, min_step = options[OPT_RTOL], options[OPT_ATOL], options[OPT_MIN_STEP]
     max_step, max_steps = options[OPT_MAX_STEP], options[OPT_MAX_STEPS]
     event_tol, bound = options[OPT_EVENT_TOL], options[OPT_STATE_BOUND]
-    parts = trajectories(mode)
-    core = core_size(mode, n)
-    t = scalars[S_T]
-    h = scalars[S_H]
-    log_err_old = math.log(scalars[S_ERR_OLD])
-    rejected_last = scalars[S_REJECTED] > 0.0
+    size, parts, core = y.shape[0], trajectories(mode), core_size(mode, n)
+    t, h = scalars[S_T], scalars[S_H]
+    log_err_old, rejected_last = math.log(scalars[S_ERR_OLD]), scalars[S_REJECTED] > 0.0
     status = STATUS_SUCCESS
     while t < t_target:
         if counters[CNT_STEPS] >= max_steps:
@@ -174,42 +148,46 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
         h_planned = min(h, max_step)
         h_trial, lands = step_towards(h_planned, t_target - t)
         time_tol = max(event_tol, 4.0 * EPS * abs(t))
-        h_cur = h_trial
-        first = -1  # the event whose crossing the step is being re-taken to end on
-        landings = 0
-        accepted = False
+        h_cur, first, landings, accepted = h_trial, -1, 0, False
         while True:  # the trial step, then the re-taken steps that end on a crossing
             for stage in range(1, N_STAGES):
-                # (one buffer for every stage: binding an array to a new name per stage would
-                # cost a reference-count pair each time)
                 stage_point(stage, h_cur, y, k, y_stage)
                 ts = t + DOPRI_C[stage] * h_cur
                 if mode == MODE_STATE:
                     rhs(ts, y_stage, p, f_out)
-                else:
+                else:  # each trajectory in the model's own buffers (augmented.py)
                     for part in range(parts):
-                        model_point(n, part, y_stage, x_buf)
+                        for i in range(n):
+                            x_buf[i] = y_stage[part * n + i]
                         rhs(ts, x_buf, p, f_buf)
-                        if mode == MODE_VARIATIONAL:
-                            clear(jac_matrix)
-                            jac(ts, x_buf, p, jac_matrix)
-                        augmented_derivative(mode, n, part, y_stage, f_buf, jac_matrix, f_out)
-                store_stage(stage, f_out, k)
-            counters[CNT_RHS] += N_STAGES - 1
-            for i in range(y.shape[0]):
+                        for i in range(n):
+                            f_out[part * n + i] = f_buf[i]
+                    if mode == MODE_VARIATIONAL:
+                        clear(jac_matrix)
+                        jac(ts, x_buf, p, jac_matrix)
+                        tangent_derivative(n, y_stage, jac_matrix, f_out)
+                for i in range(size):
+                    k[stage, i] = f_out[i]
+            for i in range(size):
                 y_new[i] = y_stage[i]  # the 7th stage point is the 5th-order solution (FSAL)
+            counters[CNT_RHS] += N_STAGES - 1
             if g_new.shape[0] > 0:
                 if mode == MODE_STATE:
                     events(t + h_cur, y_new, p, g_new)
                 else:
                     for part in range(parts):
-                        model_point(n, part, y_new, x_buf)
+                        for i in range(n):
+                            x_buf[i] = y_new[part * n + i]
                         events(t + h_cur, x_buf, p, g_buf)
-                        store_events(part, n_events, g_buf, g_new)
+                        for i in range(n_events):
+                            g_new[part * n_events + i] = g_buf[i]
             err = error_norm(h_cur, y, y_new, k, y_err, rtol, atol)
             # Crossings first: a kink inside the step inflates its error estimate, and rejecting
             # such a step would only shrink it until the kink is resolved by brute force.
-            if first < 0 and math.isfinite(err) and crossed(g_new, side):
+            crossing = False
+            for i in range(g_new.shape[0]):
+                crossing = crossing or (g_new[i] != 0.0 and sign(g_new[i]) != side[i])
+            if first < 0 and math.isfinite(err) and crossing:
                 first, theta = first_crossing(events, p, ws, t, h_trial, event_tol)
                 if theta * h_trial <= time_tol:
                     # the crossing is at the start point: switch side, try the step again
@@ -243,25 +221,42 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
         if not accepted:
             continue
         # accept the step [t, t + h_cur]
-        status = _state_status(y_new, core, bound)
-        if status != STATUS_SUCCESS:
+        big, finite = 0.0, True
+        for i in range(size):
+            finite = finite and math.isfinite(y_new[i])
+            if i < core:
+                big = max(big, abs(y_new[i]))
+        if not finite or big > bound:
+            status = STATUS_STATE_BOUND if finite else STATUS_NONFINITE
             break
         if record:
-            if component >= 0 and extremum_inside(k, component):
-                locate_extremum(events, p, ws, rec, t, h_cur)
+            if component >= 0:
+                s0, s1 = k[0, component], k[6, component]
+                if (s0 > 0.0 and s1 <= 0.0) or (s0 < 0.0 and s1 >= 0.0):
+                    locate_extremum(events, p, ws, rec, t, h_cur)
+                totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], y_new[component])
+                totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], y_new[component])
             if obs_values.shape[0] > 0:
                 observables(t + h_cur, y_new, p, obs_values)
-            record_step(component, y_new, side, h_cur, obs_values, obs_max, obs_min, inside_signs,
-                        totals)
-        pass_surfaces(g_old, g_new, side, counters, event_times, event_codes, record, t + h_cur)
-        take_new_point(y, y_new, k)
+                for i in range(obs_values.shape[0]):
+                    obs_max[i] = max(obs_max[i], obs_values[i])
+                    obs_min[i] = min(obs_min[i], obs_values[i])
+            inside = inside_signs.shape[0] > 0
+            for i in range(inside_signs.shape[0]):
+                inside = inside and (inside_signs[i] == 0.0 or side[i] == inside_signs[i])
+            totals[TOT_TIME_INSIDE] += h_cur if inside else 0.0
+            totals[TOT_TIME_RECORDED] += h_cur
+        for i in range(g_new.shape[0]):
+            if g_new[i] != 0.0 and sign(g_new[i]) != side[i]:
+                cross(side, counters, event_times, event_codes, record, t + h_cur, i)
+            g_old[i] = g_new[i]
+        for i in range(size):
+            y[i] = y_new[i]
+            k[0, i] = k[6, i]
         counters[CNT_STEPS] += 1
         t = t_target if lands else t + h_cur
-        log_err_old = max(log_err, LOG_ERR_FLOOR)
-        rejected_last = False
-        h = h_next
-    scalars[S_T] = t
-    scalars[S_H] = h
+        log_err_old, rejected_last, h = max(log_err, LOG_ERR_FLOOR), False, h_next
+    scalars[S_T], scalars[S_H] = t, h
     scalars[S_ERR_OLD] = math.exp(log_err_old)
     scalars[S_REJECTED] = 1.0 if rejected_last else 0.0
     return status

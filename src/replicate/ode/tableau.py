@@ -105,10 +105,3 @@ def error_norm(h, y, y_new, k, y_err, rtol, atol):
         total += r * r
     return math.sqrt(total / size)
 
-
-@engine_jit(inline="always")
-def take_new_point(y, y_new, k):
-    """After an accepted step: ``y = y_new``, and the last stage is the next first one (FSAL)."""
-    for i in range(y.shape[0]):
-        y[i] = y_new[i]
-        k[0, i] = k[6, i]

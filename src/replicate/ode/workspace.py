@@ -104,9 +104,10 @@ def new_recorder(component, n_observables, max_extrema, inside_signs, max_events
     return rec
 
 
-@engine_jit(inline="always")
+@engine_jit
 def sizes(ws):
-    """``(mode, n, n_events)`` of a workspace."""
+    """``(mode, n, n_events)`` of a workspace. (Not inlined: an inlined helper that takes the
+    workspace binds it to a new name, a reference-count pair for each of its arrays.)"""
     return ws.info[INFO_MODE], ws.info[INFO_N], ws.info[INFO_N_EVENTS]
 
 
