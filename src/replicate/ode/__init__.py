@@ -44,108 +44,37 @@ Entry points
 Everything listed in ``__all__`` is the public API; other modules import only these names.
 """
 
-from replicate.ode.api import (
-    FLT_COMPONENT_MAX,
-    FLT_COMPONENT_MIN,
-    FLT_LAST_STEP,
-    FLT_T_FINAL,
-    FLT_TIME_INSIDE,
-    FLT_TIME_RECORDED,
-    INT_EVENTS,
-    INT_EVENTS_UNCONVERGED,
-    INT_LOGGED_EVENTS,
-    INT_MAXIMA,
-    INT_REJECTED,
-    INT_RHS,
-    INT_SAMPLES,
-    INT_STATUS,
-    INT_STEPS,
-    N_FLT_STATS,
-    N_INT_STATS,
-    Trajectory,
-    integrate_kernel,
-    integrate_periods,
-)
-from replicate.ode.augmented import (
-    MODE_PAIR,
-    MODE_STATE,
-    MODE_VARIATIONAL,
-    eval_events,
-    eval_rhs,
-    state_size,
-)
+from replicate.ode.api import (FLT_LAST_STEP, FLT_T_FINAL, INT_SAMPLES, INT_STATUS, N_FLT_STATS,
+                               N_INT_STATS, Trajectory, integrate_kernel, integrate_periods)
+from replicate.ode.augmented import (MODE_PAIR, MODE_STATE, MODE_VARIATIONAL, eval_events,
+                                     eval_rhs, state_size)
 from replicate.ode.cache import CORE_FILES, DependencyAwareCache, compiled, engine_jit
-from replicate.ode.contract import (
-    EPS,
-    EVENTS_TYPE,
-    F8,
-    I8,
-    INDEX_VECTOR,
-    JAC_SIGNATURE,
-    JAC_TYPE,
-    MATRIX,
-    OBSERVABLES_TYPE,
-    RHS_SIGNATURE,
-    RHS_TYPE,
-    STATUS_MAX_STEPS,
-    STATUS_MESSAGES,
-    STATUS_NONFINITE,
-    STATUS_STATE_BOUND,
-    STATUS_STEP_UNDERFLOW,
-    STATUS_SUCCESS,
-    VECTOR,
-    VectorField,
-    check_count,
-    check_period,
-    check_state,
-    field_functions,
-    no_events,
-    no_observables,
-    require,
-    status_message,
-)
+from replicate.ode.contract import (EPS, EVENTS_TYPE, F8, I8, INDEX_VECTOR, JAC_SIGNATURE,
+                                    JAC_TYPE, MATRIX, OBSERVABLES_TYPE, RHS_SIGNATURE, RHS_TYPE,
+                                    STATUS_MAX_STEPS, STATUS_MESSAGES, STATUS_NONFINITE,
+                                    STATUS_STATE_BOUND, STATUS_STEP_UNDERFLOW, STATUS_SUCCESS,
+                                    VECTOR, IntegrationResult, VectorField, check_count,
+                                    check_period, check_state, field_functions, no_events,
+                                    no_observables, require, status_message)
 from replicate.ode.dense import DOPRI_DENSE, dense_slope, dense_value
-from replicate.ode.options import (
-    N_OPTIONS,
-    OPT_ATOL,
-    OPT_EVENT_TOL,
-    OPT_FIRST_STEP,
-    OPT_MAX_STEP,
-    OPT_MAX_STEPS,
-    OPT_MIN_STEP,
-    OPT_RTOL,
-    OPT_STATE_BOUND,
-    IntegratorOptions,
-    check_options,
-)
+from replicate.ode.options import (N_OPTIONS, OPT_ATOL, OPT_EVENT_TOL, OPT_FIRST_STEP,
+                                   OPT_MAX_STEP, OPT_MAX_STEPS, OPT_MIN_STEP, OPT_RTOL,
+                                   OPT_STATE_BOUND, IntegratorOptions, check_options)
 from replicate.ode.recording import open_window
 from replicate.ode.rk4 import FixedStepTrajectory, integrate_rk4, rk4_kernel
 from replicate.ode.stepper import advance, refresh, start
 from replicate.ode.tableau import DOPRI_A, DOPRI_B, DOPRI_C, DOPRI_E
-from replicate.ode.workspace import (
-    CNT_EVENTS,
-    CNT_EVENTS_UNCONVERGED,
-    CNT_LOGGED_EVENTS,
-    CNT_MAXIMA,
-    CNT_REJECTED,
-    CNT_RHS,
-    CNT_STEPS,
-    N_COUNTERS,
-    N_SCALARS,
-    N_TOTALS,
-    Recorder,
-    Workspace,
-    continue_from,
-    current_time,
-    new_recorder,
-    new_workspace,
-    step_size,
-)
+from replicate.ode.workspace import (CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOGGED_EVENTS,
+                                     CNT_MAXIMA, CNT_REJECTED, CNT_RHS, CNT_STEPS, N_COUNTERS,
+                                     N_SCALARS, N_TOTALS, TOT_COMPONENT_MAX, TOT_COMPONENT_MIN,
+                                     TOT_TIME_INSIDE, TOT_TIME_RECORDED, Recorder, Workspace,
+                                     continue_from, current_time, new_recorder, new_workspace,
+                                     step_size)
 
 __all__ = [
     # contract
-    "VectorField", "no_events", "no_observables", "field_functions", "check_state",
-    "check_count", "check_period", "require", "EPS",
+    "VectorField", "IntegrationResult", "no_events", "no_observables", "field_functions",
+    "check_state", "check_count", "check_period", "require", "EPS",
     "F8", "I8", "VECTOR", "MATRIX", "INDEX_VECTOR", "RHS_SIGNATURE", "JAC_SIGNATURE",
     "RHS_TYPE", "JAC_TYPE", "EVENTS_TYPE", "OBSERVABLES_TYPE",
     "STATUS_SUCCESS", "STATUS_MAX_STEPS", "STATUS_STEP_UNDERFLOW", "STATUS_NONFINITE",
@@ -159,17 +88,15 @@ __all__ = [
     "Workspace", "Recorder", "new_workspace", "new_recorder", "current_time", "step_size",
     "continue_from", "CNT_STEPS", "CNT_REJECTED", "CNT_RHS", "CNT_EVENTS",
     "CNT_EVENTS_UNCONVERGED", "CNT_MAXIMA", "CNT_LOGGED_EVENTS", "N_COUNTERS",
-    "N_SCALARS", "N_TOTALS",
+    "N_SCALARS", "N_TOTALS", "TOT_TIME_INSIDE", "TOT_TIME_RECORDED", "TOT_COMPONENT_MAX",
+    "TOT_COMPONENT_MIN",
     "start", "advance", "refresh", "open_window",
     # the method's data
     "DOPRI_A", "DOPRI_B", "DOPRI_C", "DOPRI_E", "DOPRI_DENSE", "dense_value", "dense_slope",
     # entry points and kernels
     "integrate_periods", "Trajectory", "integrate_kernel", "integrate_rk4",
     "FixedStepTrajectory", "rk4_kernel",
-    "INT_STATUS", "INT_STEPS", "INT_REJECTED", "INT_RHS", "INT_EVENTS", "INT_EVENTS_UNCONVERGED",
-    "INT_MAXIMA", "INT_SAMPLES", "INT_LOGGED_EVENTS", "N_INT_STATS", "FLT_T_FINAL",
-    "FLT_TIME_INSIDE", "FLT_TIME_RECORDED", "FLT_COMPONENT_MAX", "FLT_COMPONENT_MIN",
-    "FLT_LAST_STEP", "N_FLT_STATS",
+    "INT_STATUS", "INT_SAMPLES", "N_INT_STATS", "FLT_T_FINAL", "FLT_LAST_STEP", "N_FLT_STATS",
     # compilation and caching
     "compiled", "engine_jit", "CORE_FILES", "DependencyAwareCache",
 ]

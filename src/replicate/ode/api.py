@@ -22,6 +22,7 @@ from replicate.ode.contract import (
     RHS_TYPE,
     STATUS_SUCCESS,
     VECTOR,
+    IntegrationResult,
     VectorField,
     check_count,
     check_period,
@@ -41,6 +42,8 @@ from replicate.ode.workspace import (
     CNT_REJECTED,
     CNT_RHS,
     CNT_STEPS,
+    N_COUNTERS,
+    N_TOTALS,
     TOT_COMPONENT_MAX,
     TOT_COMPONENT_MIN,
     TOT_TIME_INSIDE,
@@ -51,24 +54,14 @@ from replicate.ode.workspace import (
     step_size,
 )
 
-# Layout of the kernel's statistics vectors.
-INT_STATUS = 0
-INT_STEPS = 1
-INT_REJECTED = 2
-INT_RHS = 3
-INT_EVENTS = 4
-INT_EVENTS_UNCONVERGED = 5
-INT_MAXIMA = 6
-INT_SAMPLES = 7
-INT_LOGGED_EVENTS = 8
-N_INT_STATS = 9
-FLT_T_FINAL = 0
-FLT_TIME_INSIDE = 1
-FLT_TIME_RECORDED = 2
-FLT_COMPONENT_MAX = 3
-FLT_COMPONENT_MIN = 4
-FLT_LAST_STEP = 5
-N_FLT_STATS = 6
+# The kernel's statistics: the workspace counters (``CNT_*``) followed by these two, and the
+# recorder totals (``TOT_*``) followed by the end time and the last step size.
+INT_STATUS = N_COUNTERS
+INT_SAMPLES = N_COUNTERS + 1
+N_INT_STATS = N_COUNTERS + 2
+FLT_T_FINAL = N_TOTALS
+FLT_LAST_STEP = N_TOTALS + 1
+N_FLT_STATS = N_TOTALS + 2
 
 
 @engine_jit
@@ -112,20 +105,11 @@ def _integrate_kernel(rhs, jac, events, observables, n_events, n_observables, p,
     out_observable_min[:] = rec.observable_min
     _copy_prefix(rec.event_times, out_event_times, ws.counters[CNT_LOGGED_EVENTS])
     _copy_prefix(rec.event_codes, out_event_codes, ws.counters[CNT_LOGGED_EVENTS])
+    out_int[:N_COUNTERS] = ws.counters
     out_int[INT_STATUS] = status
-    out_int[INT_STEPS] = ws.counters[CNT_STEPS]
-    out_int[INT_REJECTED] = ws.counters[CNT_REJECTED]
-    out_int[INT_RHS] = ws.counters[CNT_RHS]
-    out_int[INT_EVENTS] = ws.counters[CNT_EVENTS]
-    out_int[INT_EVENTS_UNCONVERGED] = ws.counters[CNT_EVENTS_UNCONVERGED]
-    out_int[INT_MAXIMA] = ws.counters[CNT_MAXIMA]
     out_int[INT_SAMPLES] = written
-    out_int[INT_LOGGED_EVENTS] = ws.counters[CNT_LOGGED_EVENTS]
+    out_float[:N_TOTALS] = rec.totals
     out_float[FLT_T_FINAL] = current_time(ws)
-    out_float[FLT_TIME_INSIDE] = rec.totals[TOT_TIME_INSIDE]
-    out_float[FLT_TIME_RECORDED] = rec.totals[TOT_TIME_RECORDED]
-    out_float[FLT_COMPONENT_MAX] = rec.totals[TOT_COMPONENT_MAX]
-    out_float[FLT_COMPONENT_MIN] = rec.totals[TOT_COMPONENT_MIN]
     out_float[FLT_LAST_STEP] = step_size(ws)
     return status
 
@@ -141,7 +125,7 @@ integrate_kernel = compiled(_integrate_kernel, _INTEGRATE_SIGNATURE)
 
 
 @dataclass(frozen=True)
-class Trajectory:
+class Trajectory(IntegrationResult):
     """Result of :func:`integrate_periods`.
 
     ``samples[j]`` is the state at ``sample_times[j]`` (only the first ``n_samples`` rows are
@@ -157,12 +141,6 @@ class Trajectory:
     at most ``max_events`` kept, ``n_logged_events`` found); ``n_events`` counts all crossings.
     """
 
-    status: int
-    message: str
-    t_final: float
-    final_state: np.ndarray
-    sample_times: np.ndarray
-    samples: np.ndarray
     samples_per_period: int
     n_samples: int
     maxima_times: np.ndarray
@@ -181,10 +159,6 @@ class Trajectory:
     event_times: np.ndarray
     event_codes: np.ndarray
     n_logged_events: int
-
-    @property
-    def ok(self) -> bool:
-        return self.status == STATUS_SUCCESS
 
     @property
     def poincare(self) -> np.ndarray:
@@ -280,10 +254,10 @@ def integrate_periods(
         obs_min, event_times, event_codes, state, out_int, out_float,
     )
     j = np.arange(n_transient * spp + 1, (n_transient + n_record) * spp + 1, dtype=np.float64)
-    n_max = int(out_int[INT_MAXIMA])
+    n_max = int(out_int[CNT_MAXIMA])
     kept = min(n_max, max_extrema)
-    n_logged = int(out_int[INT_LOGGED_EVENTS])
-    recorded = out_float[FLT_TIME_RECORDED]
+    n_logged = int(out_int[CNT_LOGGED_EVENTS])
+    recorded = out_float[TOT_TIME_RECORDED]
     return Trajectory(
         status=int(status),
         message=status_message(status, out_float[FLT_T_FINAL]),
@@ -296,19 +270,19 @@ def integrate_periods(
         maxima_times=maxima_times[:kept].copy(),
         maxima_values=maxima_values[:kept].copy(),
         n_maxima=n_max,
-        component_max=float(out_float[FLT_COMPONENT_MAX]) if component >= 0 else math.nan,
-        component_min=float(out_float[FLT_COMPONENT_MIN]) if component >= 0 else math.nan,
+        component_max=float(out_float[TOT_COMPONENT_MAX]) if component >= 0 else math.nan,
+        component_min=float(out_float[TOT_COMPONENT_MIN]) if component >= 0 else math.nan,
         observable_max=obs_max,
         observable_min=obs_min,
         inside_fraction=(
-            float(out_float[FLT_TIME_INSIDE] / recorded)
+            float(out_float[TOT_TIME_INSIDE] / recorded)
             if signs.size and recorded > 0 else math.nan
         ),
-        n_steps=int(out_int[INT_STEPS]),
-        n_rejected=int(out_int[INT_REJECTED]),
-        n_rhs=int(out_int[INT_RHS]),
-        n_events=int(out_int[INT_EVENTS]),
-        n_events_unconverged=int(out_int[INT_EVENTS_UNCONVERGED]),
+        n_steps=int(out_int[CNT_STEPS]),
+        n_rejected=int(out_int[CNT_REJECTED]),
+        n_rhs=int(out_int[CNT_RHS]),
+        n_events=int(out_int[CNT_EVENTS]),
+        n_events_unconverged=int(out_int[CNT_EVENTS_UNCONVERGED]),
         event_times=event_times[: min(n_logged, max_events)].copy(),
         event_codes=event_codes[: min(n_logged, max_events)].copy(),
         n_logged_events=n_logged,

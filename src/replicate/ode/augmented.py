@@ -96,9 +96,6 @@ def tangent_derivative(n, z, jac_matrix, dz):
 def eval_rhs(rhs, jac, mode, n, t, z, p, dz, jac_matrix, x_buf, f_buf):
     """``dz`` = derivative of the integrated vector ``z`` (outside the step loop, which does the
     same in its own body)."""
-    if mode == MODE_STATE:
-        rhs(t, z, p, dz)
-        return
     for part in range(trajectories(mode)):
         model_point(n, part, z, x_buf)
         rhs(t, x_buf, p, f_buf)
@@ -112,12 +109,8 @@ def eval_rhs(rhs, jac, mode, n, t, z, p, dz, jac_matrix, x_buf, f_buf):
 @engine_jit(inline="always")
 def eval_events(events, mode, n, n_events, t, z, p, g, x_buf, g_buf):
     """Event functions ``g`` of the integrated vector ``z`` (outside the step loop)."""
-    if n_events == 0:
-        return
-    if mode == MODE_STATE:
-        events(t, z, p, g)
-        return
-    for part in range(trajectories(mode)):
-        model_point(n, part, z, x_buf)
-        events(t, x_buf, p, g_buf)
-        store_part(part, n_events, g_buf, g)
+    if n_events > 0:
+        for part in range(trajectories(mode)):
+            model_point(n, part, z, x_buf)
+            events(t, x_buf, p, g_buf)
+            store_part(part, n_events, g_buf, g)

@@ -102,6 +102,24 @@ STATUS_MESSAGES = {
 }
 
 
+@dataclass(frozen=True)
+class IntegrationResult:
+    """What every integration returns: ``status`` (``STATUS_*``) and its ``message``, the time
+    ``t_final`` reached and the state there, the sample times and the samples (NaN rows past a
+    failure)."""
+
+    status: int
+    message: str
+    t_final: float
+    final_state: np.ndarray
+    sample_times: np.ndarray
+    samples: np.ndarray
+
+    @property
+    def ok(self) -> bool:
+        return self.status == STATUS_SUCCESS
+
+
 def status_message(status: int, t: float) -> str:
     """Human-readable message of a kernel status at time ``t``."""
     text = STATUS_MESSAGES.get(int(status), f"unknown status {status}")

@@ -1,7 +1,8 @@
 """Step-size control of the Dormand-Prince pair (Hairer, Norsett & Wanner 1993, II.4 and
 II.5, the code DOPRI5 and its defaults).
 
-* Starting step: Hairer's estimate from ``f(t0, y0)`` and one more evaluation (:func:`initial_step`).
+* Starting step: Hairer's estimate from ``f(t0, y0)`` and one more evaluation
+  (:func:`initial_step`).
 * After an accepted step (error ``err <= 1``), the PI controller
   ``h_new = h / clip(err^0.17 / err_old^0.04 / 0.9, 1/10, 5)`` (``err_old`` floored at 1e-4); a
   step that follows a rejection may not grow (:func:`next_step`).

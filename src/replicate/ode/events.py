@@ -38,20 +38,11 @@ def sign(x):
     return 0.0
 
 
-@engine_jit(inline="always")
-def crossed(g_new, side):
-    """Whether some event value at the end of the step is off the side the trajectory is on."""
-    for i in range(g_new.shape[0]):
-        gi = g_new[i]
-        if gi != 0.0 and sign(gi) != side[i]:
-            return True
-    return False
-
-
 @engine_jit
 def first_crossing(events, p, ws, t, h, event_tol):
     """``(index, theta)`` of the earliest crossing inside the trial step ``[t, t + h]`` (``theta
-    = 0``: the trajectory was already on that surface at ``t``); call when :func:`crossed`."""
+    = 0``: the trajectory was already on that surface at ``t``); call when some event changed
+    side."""
     mode, n, n_events = sizes(ws)
     g_old = ws.g_old
     g_new = ws.g_new

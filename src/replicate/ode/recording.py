@@ -1,10 +1,13 @@
-"""What a recorded window collects from the accepted steps (state mode): local extrema of one
-state component, running extremes of the model's observables, time inside an event-defined
-region, time recorded (the event log is written by :func:`replicate.ode.events.cross`).
+"""A recorded window (state mode): :func:`open_window` starts it, and every accepted step of
+:func:`replicate.ode.stepper.advance` then folds into the recorder the end value of one state
+component, the model's observables, the time inside an event-defined region and the time
+recorded (those few lines live in the step loop itself: see :mod:`replicate.ode.stepper`); the
+event log is written by :func:`replicate.ode.events.cross`.
 
 Local extrema of the chosen component are located as the roots of the derivative of the dense
 output (the end slopes of a step are exact, so a sign change between them brackets one; the
-Illinois solver of :mod:`replicate.ode.roots`), their values taken from the dense output.
+Illinois solver of :mod:`replicate.ode.roots`), their values taken from the dense output
+(:func:`locate_extremum`).
 """
 
 from __future__ import annotations
@@ -19,8 +22,6 @@ from replicate.ode.workspace import (
     SET_RECORDING,
     TOT_COMPONENT_MAX,
     TOT_COMPONENT_MIN,
-    TOT_TIME_INSIDE,
-    TOT_TIME_RECORDED,
     sizes,
 )
 
@@ -54,19 +55,11 @@ def open_window(observables, p, ws, rec):
         _fold_observables(rec.observable_buffer, rec.observable_max, rec.observable_min)
 
 
-@engine_jit(inline="always")
-def extremum_inside(k, component):
-    """Whether the slope of ``component`` changes sign between the step's ends (``k[0]``,
-    ``k[6]``: exact derivatives there)."""
-    slope0 = k[0, component]
-    slope1 = k[6, component]
-    return (slope0 > 0.0 and slope1 <= 0.0) or (slope0 < 0.0 and slope1 >= 0.0)
-
-
 @engine_jit
 def locate_extremum(events, p, ws, rec, t, h):
     """The extremum of the chosen component inside the accepted step ``[t, t + h]`` (call when
-    :func:`extremum_inside`): a maximum is logged, both kinds fold into the component's range."""
+    the component's slope changes sign between the step's ends): a maximum is logged, both kinds
+    fold into the component's range."""
     mode, n, n_events = sizes(ws)
     component = rec.settings[SET_COMPONENT]
     slope0 = ws.k[0, component]

@@ -20,6 +20,7 @@ from replicate.ode.contract import (
     STATUS_STATE_BOUND,
     STATUS_SUCCESS,
     VECTOR,
+    IntegrationResult,
     VectorField,
     check_count,
     check_state,
@@ -101,21 +102,11 @@ rk4_kernel = compiled(_rk4_kernel, _RK4_SIGNATURE)
 
 
 @dataclass(frozen=True)
-class FixedStepTrajectory:
+class FixedStepTrajectory(IntegrationResult):
     """Result of :func:`integrate_rk4`: samples every ``steps_per_sample`` steps."""
 
-    status: int
-    message: str
-    t_final: float
-    final_state: np.ndarray
-    sample_times: np.ndarray
-    samples: np.ndarray
     n_samples: int
     n_steps: int
-
-    @property
-    def ok(self) -> bool:
-        return self.status == STATUS_SUCCESS
 
 
 def integrate_rk4(

@@ -42,7 +42,7 @@ from replicate.ode.controller import (
     rejected_step,
     step_towards,
 )
-from replicate.ode.events import cross, crossed, first_crossing, next_landing, sign
+from replicate.ode.events import cross, first_crossing, next_landing, sign
 from replicate.ode.options import (
     OPT_ATOL,
     OPT_EVENT_TOL,
@@ -53,27 +53,12 @@ from replicate.ode.options import (
     OPT_RTOL,
     OPT_STATE_BOUND,
 )
-from replicate.ode.recording import extremum_inside, locate_extremum
+from replicate.ode.recording import locate_extremum
 from replicate.ode.tableau import DOPRI_C, N_STAGES, error_norm, stage_point, store_stage
-from replicate.ode.workspace import (
-    CNT_REJECTED,
-    CNT_RHS,
-    CNT_STEPS,
-    INFO_MODE,
-    INFO_N,
-    INFO_N_EVENTS,
-    S_ERR_OLD,
-    S_H,
-    S_REJECTED,
-    S_T,
-    SET_COMPONENT,
-    SET_RECORDING,
-    TOT_COMPONENT_MAX,
-    TOT_COMPONENT_MIN,
-    TOT_TIME_INSIDE,
-    TOT_TIME_RECORDED,
-    sizes,
-)
+from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, INFO_MODE, INFO_N,
+                                     INFO_N_EVENTS, S_ERR_OLD, S_H, S_REJECTED, S_T,
+                                     SET_COMPONENT, SET_RECORDING, TOT_COMPONENT_MAX,
+                                     TOT_COMPONENT_MIN, TOT_TIME_INSIDE, TOT_TIME_RECORDED, sizes)
 
 
 @engine_jit(inline="always")
@@ -121,17 +106,19 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
 
     Once :func:`~replicate.ode.recording.open_window` has been called on ``rec`` (state mode
     only), each accepted step feeds it. On failure the workspace keeps the last good point.
-    The model functions are called in this body, not through helpers (see
-    :mod:`replicate.ode.contract`), so one stage loop serves the trial step and the re-taken
-    steps of an event landing. The hot path also does its own array loops: in a function this
-    size numba leaves the reference-count pair of every array handed to an inlined helper in
-    place (measured: 10-50% per step), so only rare paths and scalar helpers are factored out.
+    The model functions are called in this body (see :mod:`replicate.ode.contract`), so one
+    stage loop serves the trial step and the re-taken steps of an event landing. The hot path
+    also does its own array loops: in a function this size numba keeps the reference-count pair
+    of each array handed to an inlined helper (measured: up to 2x per step), so only rare paths
+    and scalar helpers are factored out.
     """
+    # each array out of the tuples once (every extraction is a reference-count pair)
     y, y_new, y_err, y_stage, f_out, k = ws.y, ws.y_new, ws.y_err, ws.y_stage, ws.f_out, ws.k
     g_old, g_new, g_buf, side, counters = ws.g_old, ws.g_new, ws.g_buf, ws.side, ws.counters
-    jac_matrix, x_buf, f_buf, scalars, info = ws.jac_matrix, ws.x_buf, ws.f_buf, ws.scalars, ws.info
+    jac_matrix, x_buf, f_buf, scalars = ws.jac_matrix, ws.x_buf, ws.f_buf, ws.scalars
     obs_values, obs_max, obs_min = rec.observable_buffer, rec.observable_max, rec.observable_min
-    inside_signs, totals, event_times, event_codes = rec.inside_signs, rec.totals, rec.event_times, rec.event_codes
+    inside_signs, totals, event_times = rec.inside_signs, rec.totals, rec.event_times
+    event_codes, info = rec.event_codes, ws.info
     mode, n, n_events = info[INFO_MODE], info[INFO_N], info[INFO_N_EVENTS]
     record, component = rec.settings[SET_RECORDING] != 0, rec.settings[SET_COMPONENT]
     rtol, atol, min_step = options[OPT_RTOL], options[OPT_ATOL], options[OPT_MIN_STEP]
