@@ -32,9 +32,8 @@ at call time; the kernel is compiled **once for all models**, cached on disk
 costs ~2 ns more than an inlined call (RK4 step of the gear model: 131 ns vs 122 ns,
 ``benchmarks/``), but *handing* a function value to another compiled function costs ~20-40 ns
 each time, even to a helper inlined at the IR level (measured: the array arguments of an inlined
-helper that calls through a function pointer keep their reference-count pairs), so the stepping
-loop (:func:`replicate.ode.stepper.advance`) calls the model functions in its own body and the
-helpers on its hot path take only arrays.
+helper keep their reference-count pairs), so the stepping loop
+(:func:`replicate.ode.stepper.advance`) calls the model functions in its own body.
 
 Failures end a trajectory with a status (:data:`STATUS_MESSAGES`); the kernels never raise.
 """
