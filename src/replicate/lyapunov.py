@@ -59,45 +59,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from replicate.ode import (
-    CNT_EVENTS,
-    CNT_REJECTED,
-    CNT_RHS,
-    CNT_STEPS,
-    CORE_FILES,
-    EVENTS_TYPE,
-    F8,
-    I8,
-    INDEX_VECTOR,
-    JAC_TYPE,
-    MATRIX,
-    MODE_PAIR,
-    MODE_STATE,
-    MODE_VARIATIONAL,
-    OBSERVABLES_TYPE,
-    RHS_TYPE,
-    STATUS_NONFINITE,
-    STATUS_SUCCESS,
-    VECTOR,
-    IntegratorOptions,
-    VectorField,
-    advance,
-    check_count,
-    check_options,
-    check_period,
-    check_state,
-    compiled,
-    continue_from,
-    current_time,
-    engine_jit,
-    field_functions,
-    new_recorder,
-    new_workspace,
-    refresh,
-    require,
-    start,
-    status_message,
-)
+from replicate.ode import (CNT_EVENTS, CNT_REJECTED, CNT_RHS, CNT_STEPS, CORE_FILES, EVENTS_TYPE,
+                           F8, I8, INDEX_VECTOR, JAC_TYPE, MATRIX, MODE_PAIR, MODE_STATE,
+                           MODE_VARIATIONAL, OBSERVABLES_TYPE, RHS_TYPE, STATUS_NONFINITE,
+                           STATUS_SUCCESS, VECTOR, IntegratorOptions, VectorField, advance,
+                           check_count, check_options, check_period, check_state, compiled,
+                           continue_from, current_time, engine_jit, field_functions,
+                           new_recorder, new_workspace, refresh, require, start, status_message)
 
 # Indices of the kernels' statistics vectors.
 _INT_STATUS = 0
