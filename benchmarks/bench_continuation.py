@@ -24,7 +24,7 @@ import numpy as np
 
 from replicate import model
 from replicate.config import load_case
-from replicate.integrate import integrate_periods
+from replicate.ode import integrate_periods
 from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
 from replicate.orbits.basins import basins
 from replicate.orbits.shooting import ShootingSettings, find_periodic_orbit

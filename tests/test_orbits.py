@@ -23,7 +23,7 @@ import pytest
 from replicate import model
 from replicate._numba import jit
 from replicate.config import load_case
-from replicate.integrate import IntegratorOptions, VectorField, integrate_periods
+from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.lyapunov import tangent_map
 from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
 from replicate.orbits.bifurcations import FOLD, detect

@@ -17,11 +17,11 @@ import math
 
 import numpy as np
 
-from replicate.integrate import (
-    _CORE_FILES,
-    _F8,
-    _I8,
+from replicate.ode import (
+    CORE_FILES,
     EVENTS_TYPE,
+    F8,
+    I8,
     INDEX_VECTOR,
     JAC_TYPE,
     MATRIX,
@@ -95,11 +95,11 @@ def _basin_kernel(rhs, jac, events, observables, n_events, p, cells, t0, period,
     return failed
 
 
-_BASIN_SIGNATURE = _I8(
-    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, _I8, VECTOR, MATRIX, _F8, _F8, _I8, _I8,
-    MATRIX, INDEX_VECTOR, _F8, VECTOR, INDEX_VECTOR, INDEX_VECTOR,
+_BASIN_SIGNATURE = I8(
+    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, I8, VECTOR, MATRIX, F8, F8, I8, I8,
+    MATRIX, INDEX_VECTOR, F8, VECTOR, INDEX_VECTOR, INDEX_VECTOR,
 )
-basin_kernel = compiled(_basin_kernel, _BASIN_SIGNATURE, (__file__, *_CORE_FILES))
+basin_kernel = compiled(_basin_kernel, _BASIN_SIGNATURE, (__file__, *CORE_FILES))
 
 
 def basins(field: VectorField, d_values, rate_values, attractors, *, t0: float = 0.0,
