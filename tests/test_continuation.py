@@ -33,7 +33,7 @@ import pytest
 
 from replicate import sweep
 from replicate.config import load_case
-from replicate.integrate import IntegratorOptions
+from replicate.ode import IntegratorOptions
 from replicate.reference_systems import forced_linear_oscillator
 from replicate.summary import SummarySettings, lookup, summarize
 
@@ -73,7 +73,7 @@ def point_fields(omega: float, max_abs_d: float = 1.0) -> dict:
     return {
         "status": 0, "status_message": "", "poincare_x5": [1.0], "poincare_d": [1.0],
         "maxima_x5": [1.0], "final_state": final.tolist(), "lyapunov_spectrum": [-0.02] * 6,
-        "largest_lyapunov": -0.02, "largest_lyapunov_err": 0.001, "max_abs_d": max_abs_d,
+        "largest_lyapunov": -0.02, "largest_lyapunov_err": 0.001, "max_abs_d": max_abs_d, "min_d": 1.0,
         "contact_loss_fraction": 0.0, "left_fit_domain": False, "motion_class": "periodic",
         "period": 1,
     }

@@ -15,6 +15,6 @@ One algorithm per module:
 * :mod:`.analysis`       -- the gear-model study of a case: seeding from the sweeps, all branches,
   the tables the workflow writes.
 
-Everything up to :mod:`.bifurcations` works for any :class:`~replicate.integrate.VectorField`
+Everything up to :mod:`.bifurcations` works for any :class:`~replicate.ode.VectorField`
 with a forcing period; only :mod:`.analysis` knows the gear model.
 """

@@ -26,7 +26,7 @@ import pandas as pd
 from scipy.linalg import expm
 
 from replicate import model
-from replicate.integrate import IntegratorOptions, VectorField, integrate_periods
+from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.orbits.bifurcations import (
     BORDER_COLLISION,
     FOLD,

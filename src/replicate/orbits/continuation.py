@@ -32,7 +32,7 @@ from typing import Callable
 
 import numpy as np
 
-from replicate.integrate import IntegratorOptions, VectorField
+from replicate.ode import IntegratorOptions, VectorField
 from replicate.orbits.shooting import check_period, stroboscopic_map
 
 BRANCH_OK = "ok"

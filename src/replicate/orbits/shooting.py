@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from replicate.integrate import IntegratorOptions, VectorField, integrate_periods
+from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.lyapunov import tangent_map
 
 ORBIT_CONVERGED = 0

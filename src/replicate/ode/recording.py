@@ -1,0 +1,78 @@
+"""A recorded window (state mode): :func:`open_window` starts it, and every accepted step of
+:func:`replicate.ode.stepper.advance` then folds into the recorder the end value of one state
+component, the model's observables, the time inside an event-defined region and the time
+recorded (those few lines live in the step loop itself: see :mod:`replicate.ode.stepper`); the
+event log is written by :func:`replicate.ode.events.cross`.
+
+Local extrema of the chosen component are located as the roots of the derivative of the dense
+output (the end slopes of a step are exact, so a sign change between them brackets one; the
+Illinois solver of :mod:`replicate.ode.roots`), their values taken from the dense output
+(:func:`locate_extremum`).
+"""
+
+from __future__ import annotations
+
+from replicate.ode.cache import engine_jit
+from replicate.ode.dense import dense_coefficients, dense_value
+from replicate.ode.roots import ROOT_SLOPE, illinois, probe_buffers
+from replicate.ode.workspace import (
+    CNT_MAXIMA,
+    S_T,
+    SET_COMPONENT,
+    SET_RECORDING,
+    TOT_COMPONENT_MAX,
+    TOT_COMPONENT_MIN,
+    sizes,
+)
+
+#: Tolerance (in units of the step) on the time of a located extremum.
+EXTREMUM_TOL = 1e-15
+
+
+@engine_jit(inline="always")
+def _fold_component(totals, value):
+    totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], value)
+    totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], value)
+
+
+@engine_jit(inline="always")
+def _fold_observables(values, observable_max, observable_min):
+    for i in range(values.shape[0]):
+        v = values[i]
+        observable_max[i] = max(observable_max[i], v)
+        observable_min[i] = min(observable_min[i], v)
+
+
+@engine_jit
+def open_window(observables, p, ws, rec):
+    """Start recording into ``rec`` from the current point (its value counts for max/min)."""
+    rec.settings[SET_RECORDING] = 1
+    c = rec.settings[SET_COMPONENT]
+    if c >= 0:
+        _fold_component(rec.totals, ws.y[c])
+    if rec.observable_max.shape[0] > 0:
+        observables(ws.scalars[S_T], ws.y, p, rec.observable_buffer)
+        _fold_observables(rec.observable_buffer, rec.observable_max, rec.observable_min)
+
+
+@engine_jit
+def locate_extremum(events, p, ws, rec, t, h):
+    """The extremum of the chosen component inside the accepted step ``[t, t + h]`` (call when
+    the component's slope changes sign between the step's ends): a maximum is logged, both kinds
+    fold into the component's range."""
+    mode, n, n_events = sizes(ws)
+    component = rec.settings[SET_COMPONENT]
+    slope0 = ws.k[0, component]
+    dense_coefficients(ws.y, ws.y_new, ws.k, ws.dense, h, n)
+    theta = illinois(ROOT_SLOPE, events, p, probe_buffers(ws), t, h, component, h * slope0,
+                     h * ws.k[6, component], EXTREMUM_TOL)
+    value = dense_value(ws.dense, theta, component)
+    if slope0 > 0.0:
+        count = ws.counters[CNT_MAXIMA]
+        if count < rec.maxima_times.shape[0]:
+            rec.maxima_times[count] = t + theta * h
+            rec.maxima_values[count] = value
+        ws.counters[CNT_MAXIMA] = count + 1
+        rec.totals[TOT_COMPONENT_MAX] = max(rec.totals[TOT_COMPONENT_MAX], value)
+    else:
+        rec.totals[TOT_COMPONENT_MIN] = min(rec.totals[TOT_COMPONENT_MIN], value)

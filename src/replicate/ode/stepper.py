@@ -1,0 +1,249 @@
+"""The stepping core: :func:`start`, :func:`advance` (to an exact time), :func:`refresh`.
+
+One step of :func:`advance` is Hairer, Norsett & Wanner's DOPRI5 (1993, II.5): the stages of
+:mod:`replicate.ode.tableau` (the last one FSAL), the error norm, acceptance or rejection with
+the controller of :mod:`replicate.ode.controller`; in addition a step that crosses an event
+surface is re-taken to end on the crossing (:mod:`replicate.ode.events`), and every accepted
+step of a recorded window feeds the recorder (:mod:`replicate.ode.recording`). The integrated
+vector is that of the workspace's mode (:mod:`replicate.ode.augmented`).
+
+Failures end the integration with a status and never raise: step size below
+``max(min_step, 10 eps |t|)``, non-finite state or trial step, ``|y_i|`` above ``state_bound``,
+more than ``max_steps`` steps. The workspace then keeps the last good point.
+"""
+
+from __future__ import annotations
+
+import math
+
+from replicate.ode.cache import engine_jit
+from replicate.ode.augmented import (
+    MODE_STATE,
+    MODE_VARIATIONAL,
+    clear,
+    core_size,
+    eval_events,
+    eval_rhs,
+    event_count,
+    tangent_derivative,
+    trajectories,
+)
+from replicate.ode.contract import (
+    EPS,
+    STATUS_MAX_STEPS,
+    STATUS_NONFINITE,
+    STATUS_STATE_BOUND,
+    STATUS_SUCCESS,
+)
+from replicate.ode.controller import (
+    LOG_ERR_FLOOR,
+    initial_step,
+    next_step,
+    rejected_step,
+    step_towards,
+)
+from replicate.ode.events import cross, first_crossing, next_landing, sign
+from replicate.ode.options import (
+    OPT_ATOL,
+    OPT_EVENT_TOL,
+    OPT_FIRST_STEP,
+    OPT_MAX_STEP,
+    OPT_MAX_STEPS,
+    OPT_MIN_STEP,
+    OPT_RTOL,
+    OPT_STATE_BOUND,
+)
+from replicate.ode.recording import locate_extremum
+from replicate.ode.tableau import DOPRI_C, N_STAGES, error_norm, stage_point, store_stage
+from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, INFO_MODE, INFO_N,
+                                     INFO_N_EVENTS, S_ERR_OLD, S_H, S_REJECTED, S_T,
+                                     SET_COMPONENT, SET_RECORDING, TOT_COMPONENT_MAX,
+                                     TOT_COMPONENT_MIN, TOT_TIME_INSIDE, TOT_TIME_RECORDED, sizes)
+
+
+@engine_jit(inline="always")
+def _evaluate_point(rhs, jac, events, p, ws, t):
+    """First stage ``ws.k[0] = f(t, ws.y)`` and the event values ``ws.g_old`` there."""
+    mode, n, n_events = sizes(ws)
+    eval_rhs(rhs, jac, mode, n, t, ws.y, p, ws.f_out, ws.jac_matrix, ws.x_buf, ws.f_buf)
+    store_stage(0, ws.f_out, ws.k)
+    ws.counters[CNT_RHS] += 1
+    eval_events(events, mode, n, n_events, t, ws.y, p, ws.g_old, ws.x_buf, ws.g_buf)
+
+
+@engine_jit
+def start(rhs, jac, events, p, options, ws, t, t_span):
+    """Initialise ``ws`` at time ``t`` from the vector already in ``ws.y``: first stage, event
+    sides, first step (``options[OPT_FIRST_STEP]`` or Hairer's estimate, at most ``t_span``)."""
+    mode, n, n_events = sizes(ws)
+    ws.scalars[S_T] = t
+    _evaluate_point(rhs, jac, events, p, ws, t)
+    for i in range(event_count(mode, n_events)):
+        ws.side[i] = -1.0 if ws.g_old[i] < 0.0 else 1.0
+    if options[OPT_FIRST_STEP] > 0.0:
+        h = options[OPT_FIRST_STEP]
+    else:
+        h = initial_step(rhs, jac, mode, n, t, p, options, ws, t_span)
+    ws.scalars[S_H] = h
+    ws.scalars[S_ERR_OLD] = 1e-4
+    ws.scalars[S_REJECTED] = 0.0
+
+
+@engine_jit
+def refresh(rhs, jac, events, p, ws, reset_sides_from):
+    """After the caller changed ``ws.y`` in place (renormalisation): recompute the first stage and
+    the event values; event sides from index ``reset_sides_from`` on are reset from the signs."""
+    mode, n, n_events = sizes(ws)
+    _evaluate_point(rhs, jac, events, p, ws, ws.scalars[S_T])
+    for i in range(reset_sides_from, event_count(mode, n_events)):
+        if ws.g_old[i] != 0.0:
+            ws.side[i] = sign(ws.g_old[i])
+
+
+@engine_jit
+def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
+    """Integrate the workspace from its time to exactly ``t_target``; returns a status.
+
+    Once :func:`~replicate.ode.recording.open_window` has been called on ``rec`` (state mode
+    only), each accepted step feeds it. On failure the workspace keeps the last good point.
+    The model functions are called in this body (see :mod:`replicate.ode.contract`), so one
+    stage loop serves the trial step and the re-taken steps of an event landing. The hot path
+    also does its own array loops: in a function this size numba keeps the reference-count pair
+    of each array handed to an inlined helper (measured: up to 2x per step), so only rare paths
+    and scalar helpers are factored out.
+    """
+    # each array out of the tuples once (every extraction is a reference-count pair)
+    y, y_new, y_err, y_stage, f_out, k = ws.y, ws.y_new, ws.y_err, ws.y_stage, ws.f_out, ws.k
+    g_old, g_new, g_buf, side, counters = ws.g_old, ws.g_new, ws.g_buf, ws.side, ws.counters
+    jac_matrix, x_buf, f_buf, scalars = ws.jac_matrix, ws.x_buf, ws.f_buf, ws.scalars
+    obs_values, obs_max, obs_min = rec.observable_buffer, rec.observable_max, rec.observable_min
+    inside_signs, totals, event_times = rec.inside_signs, rec.totals, rec.event_times
+    event_codes, info = rec.event_codes, ws.info
+    mode, n, n_events = info[INFO_MODE], info[INFO_N], info[INFO_N_EVENTS]
+    record, component = rec.settings[SET_RECORDING] != 0, rec.settings[SET_COMPONENT]
+    rtol, atol, min_step = options[OPT_RTOL], options[OPT_ATOL], options[OPT_MIN_STEP]
+    max_step, max_steps = options[OPT_MAX_STEP], options[OPT_MAX_STEPS]
+    event_tol, bound = options[OPT_EVENT_TOL], options[OPT_STATE_BOUND]
+    size, parts, core = y.shape[0], trajectories(mode), core_size(mode, n)
+    t, h = scalars[S_T], scalars[S_H]
+    log_err_old, rejected_last = math.log(scalars[S_ERR_OLD]), scalars[S_REJECTED] > 0.0
+    status = STATUS_SUCCESS
+    while t < t_target:
+        if counters[CNT_STEPS] >= max_steps:
+            status = STATUS_MAX_STEPS
+            break
+        h_planned = min(h, max_step)
+        h_trial, lands = step_towards(h_planned, t_target - t)
+        time_tol = max(event_tol, 4.0 * EPS * abs(t))
+        h_cur, first, landings, accepted = h_trial, -1, 0, False
+        while True:  # the trial step, then the re-taken steps that end on a crossing
+            for stage in range(1, N_STAGES):
+                stage_point(stage, h_cur, y, k, y_stage)
+                ts = t + DOPRI_C[stage] * h_cur
+                if mode == MODE_STATE:
+                    rhs(ts, y_stage, p, f_out)
+                else:  # each trajectory in the model's own buffers (augmented.py)
+                    for part in range(parts):
+                        for i in range(n):
+                            x_buf[i] = y_stage[part * n + i]
+                        rhs(ts, x_buf, p, f_buf)
+                        for i in range(n):
+                            f_out[part * n + i] = f_buf[i]
+                    if mode == MODE_VARIATIONAL:
+                        clear(jac_matrix)
+                        jac(ts, x_buf, p, jac_matrix)
+                        tangent_derivative(n, y_stage, jac_matrix, f_out)
+                for i in range(size):
+                    k[stage, i] = f_out[i]
+            for i in range(size):
+                y_new[i] = y_stage[i]  # the 7th stage point is the 5th-order solution (FSAL)
+            counters[CNT_RHS] += N_STAGES - 1
+            if g_new.shape[0] > 0:
+                if mode == MODE_STATE:
+                    events(t + h_cur, y_new, p, g_new)
+                else:
+                    for part in range(parts):
+                        for i in range(n):
+                            x_buf[i] = y_new[part * n + i]
+                        events(t + h_cur, x_buf, p, g_buf)
+                        for i in range(n_events):
+                            g_new[part * n_events + i] = g_buf[i]
+            err = error_norm(h_cur, y, y_new, k, y_err, rtol, atol)
+            # Crossings first: a kink inside the step inflates its error estimate, and rejecting
+            # such a step would only shrink it until the kink is resolved by brute force.
+            crossing = False
+            for i in range(g_new.shape[0]):
+                crossing = crossing or (g_new[i] != 0.0 and sign(g_new[i]) != side[i])
+            if first < 0 and math.isfinite(err) and crossing:
+                first, theta = first_crossing(events, p, ws, t, h_trial, event_tol)
+                if theta * h_trial <= time_tol:
+                    # the crossing is at the start point: switch side, try the step again
+                    cross(side, counters, event_times, event_codes, record, t, first)
+                    h = h_planned
+                    break
+                lands = False
+                h_cur = theta * h_trial
+                continue
+            if not (err <= 1.0):
+                counters[CNT_REJECTED] += 1
+                h, status = rejected_step(h_cur, err, t, min_step)
+                rejected_last = True
+                break
+            log_err = math.log(err)
+            h_next = next_step(h_cur, log_err, log_err_old, h_planned if first < 0 else h_cur,
+                               rejected_last)
+            if first >= 0:
+                # a re-taken step ending (nearly) on the crossing: the step size that was fine
+                # but for the kink is a good next size
+                h_next = h_next if rejected_last else max(h_next, h_trial)
+                landings += 1
+                h_land = next_landing(events, p, ws, t, h_cur, h_trial, first, time_tol, landings)
+                if h_land > 0.0:
+                    h_cur = h_land
+                    continue
+            accepted = True
+            break
+        if status != STATUS_SUCCESS:
+            break
+        if not accepted:
+            continue
+        # accept the step [t, t + h_cur]
+        big, finite = 0.0, True
+        for i in range(size):
+            finite = finite and math.isfinite(y_new[i])
+            if i < core:
+                big = max(big, abs(y_new[i]))
+        if not finite or big > bound:
+            status = STATUS_STATE_BOUND if finite else STATUS_NONFINITE
+            break
+        if record:
+            if component >= 0:
+                s0, s1 = k[0, component], k[6, component]
+                if (s0 > 0.0 and s1 <= 0.0) or (s0 < 0.0 and s1 >= 0.0):
+                    locate_extremum(events, p, ws, rec, t, h_cur)
+                totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], y_new[component])
+                totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], y_new[component])
+            if obs_values.shape[0] > 0:
+                observables(t + h_cur, y_new, p, obs_values)
+                for i in range(obs_values.shape[0]):
+                    obs_max[i] = max(obs_max[i], obs_values[i])
+                    obs_min[i] = min(obs_min[i], obs_values[i])
+            inside = inside_signs.shape[0] > 0
+            for i in range(inside_signs.shape[0]):
+                inside = inside and (inside_signs[i] == 0.0 or side[i] == inside_signs[i])
+            totals[TOT_TIME_INSIDE] += h_cur if inside else 0.0
+            totals[TOT_TIME_RECORDED] += h_cur
+        for i in range(g_new.shape[0]):
+            if g_new[i] != 0.0 and sign(g_new[i]) != side[i]:
+                cross(side, counters, event_times, event_codes, record, t + h_cur, i)
+            g_old[i] = g_new[i]
+        for i in range(size):
+            y[i] = y_new[i]
+            k[0, i] = k[6, i]
+        counters[CNT_STEPS] += 1
+        t = t_target if lands else t + h_cur
+        log_err_old, rejected_last, h = max(log_err, LOG_ERR_FLOOR), False, h_next
+    scalars[S_T], scalars[S_H] = t, h
+    scalars[S_ERR_OLD] = math.exp(log_err_old)
+    scalars[S_REJECTED] = 1.0 if rejected_last else 0.0
+    return status
