@@ -200,7 +200,10 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
         "orbit_coexistence_intervals": len(runs),
         "orbit_coexistence_width": width,
         "orbit_fraction_coexistence": width / span if span > 0 else math.nan,
-        "orbit_fraction_on_stable_branch": float(membership["on_stable_branch"].mean())
+        # a period the sweep misread next to a doubling is a sweep error, not counted
+        "orbit_fraction_on_stable_branch": float(
+            membership["on_stable_branch"].sum()
+            / max(1, int((membership.get("misread_period", 0) == 0).sum())))
         if len(membership) else math.nan,
         "orbit_sweep_jumps": n_jumps,
         "orbit_sweep_jumps_explained": n_explained,

@@ -9,13 +9,12 @@ profile: ci
 points: 200
 report: results/paper/claims_report.json
 made_at:
-  commit: 19602501bcffd566b6920b699c9ab72297216a94
-  uncommitted:
-  - rc/replicate/pinned.py
+  commit: db4f083d6fcd8af75028dd38b609fbb12bd55941
+  uncommitted: []
 verdicts:
   A_all_regimes: HOLDS
   A_numerous_jumps: HOLDS
-  A_grazing_changes: NOT EVALUABLE
+  A_grazing_changes: HOLDS
   A_period5_window: HOLDS
   A_period5_intermittent_chaos: DOES NOT HOLD
   A_wide_chaotic_bands: HOLDS
@@ -27,8 +26,8 @@ verdicts:
   B_narrower_complex_intervals: HOLDS
   B_fewer_narrower_chaos: HOLDS
   B_milder_chaos: HOLDS
-  B_fewer_jumps: HOLDS
-  B_fewer_grazing_changes: NOT EVALUABLE
+  B_fewer_jumps: DOES NOT HOLD
+  B_fewer_grazing_changes: DOES NOT HOLD
   B_fewer_coexisting_attractors: DOES NOT HOLD
   B_hopf_route: DOES NOT HOLD
   B_simpler_landscape: HOLDS
@@ -43,3 +42,14 @@ history:
     71d17b5'
   changed:
   - first pin, 23 claims
+- date: 2026-12-15 04:05 UTC
+  commit: db4f083d6fcd8af75028dd38b609fbb12bd55941
+  reason: 'Issue 9: the jump, grazing, coexistence and Hopf claims are judged on the continued periodic
+    orbits (summary branch orbits). A_grazing_changes becomes evaluable and HOLDS (attractor grazing located
+    on A''s stable branches); B_fewer_grazing_changes becomes evaluable and DOES NOT HOLD (B''s stable
+    orbits graze more often than A''s); B_fewer_jumps DOES NOT HOLD (B has more stable folds than A: 16
+    vs 9 at ci resolution)'
+  changed:
+  - 'A_grazing_changes: pinned NOT EVALUABLE, now HOLDS'
+  - 'B_fewer_jumps: pinned HOLDS, now DOES NOT HOLD'
+  - 'B_fewer_grazing_changes: pinned NOT EVALUABLE, now DOES NOT HOLD'
