@@ -46,9 +46,9 @@ history:
   commit: db4f083d6fcd8af75028dd38b609fbb12bd55941
   reason: 'Issue 9: the jump, grazing, coexistence and Hopf claims are judged on the continued periodic
     orbits (summary branch orbits). A_grazing_changes becomes evaluable and HOLDS (attractor grazing located
-    on A''s stable branches); B_fewer_grazing_changes becomes evaluable and DOES NOT HOLD (B''s stable
-    orbits graze more often than A''s); B_fewer_jumps DOES NOT HOLD (B has more stable folds than A: 16
-    vs 9 at ci resolution)'
+    on A''s stable branches); B_fewer_grazing_changes becomes evaluable and DOES NOT HOLD (as many grazing
+    points on stable orbits in B as in A, 8 and 8 at ci resolution); B_fewer_jumps DOES NOT HOLD (B has
+    more stable folds than A, 16 against 9 at ci resolution)'
   changed:
   - 'A_grazing_changes: pinned NOT EVALUABLE, now HOLDS'
   - 'B_fewer_jumps: pinned HOLDS, now DOES NOT HOLD'
