@@ -331,7 +331,7 @@ def _jumps(frame: pd.DataFrame, settings: SummarySettings) -> tuple[list[int], l
     periodic = frame["motion_class"].to_numpy() == "periodic"
     env = frame["envelope"].to_numpy()
     loss = frame["contact_loss_fraction"].to_numpy(dtype=float) > settings.contact_loss_threshold
-    if "min_d" in frame.columns:
+    if "min_d" in frame.columns and frame["min_d"].notna().any():
         back = frame["min_d"].to_numpy(dtype=float) < -settings.b
     else:
         back = np.zeros(len(frame), dtype=bool)
@@ -522,7 +522,7 @@ def sweep_metrics(frame: pd.DataFrame, settings: SummarySettings, system: str) -
     lab_ok = labels[ok]
     m["class_changes"] = int(np.sum(lab_ok[1:] != lab_ok[:-1]))
     jumps, front, back = _jumps(f, settings)
-    has_back = "min_d" in f.columns
+    has_back = "min_d" in f.columns and bool(f["min_d"].notna().any())
     grazing_front = _grazing_jumps(f, jumps, front, settings.grazing_window)
     grazing = _grazing_jumps(f, jumps, sorted(front + back), settings.grazing_window)
     m["jumps"] = len(jumps)

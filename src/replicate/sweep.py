@@ -288,6 +288,11 @@ def gather(frames: Iterable[pd.DataFrame]) -> pd.DataFrame:
 def read_sweep(path) -> pd.DataFrame:
     """Read a sweep table, checking that it has the documented columns (no silent partial read)."""
     frame = pd.read_parquet(path)
+    if "min_d" not in frame.columns and "max_abs_d" in frame.columns:
+        # tables written before min_d was recorded: the back flank is then unknown (null)
+        log.warning("%s: no min_d column (a table from before it was recorded); taken as null",
+                    path)
+        frame["min_d"] = math.nan
     missing = [c for c in COLUMNS if c not in frame.columns]
     if missing:
         raise ValueError(f"{path}: not a sweep table, missing column(s) {missing}")
