@@ -14,6 +14,23 @@ import pytest
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
+#: the pinned paper-profile run: slim sweep tables, its bifurcation analysis, the verdicts
+PAPER_RUN_DATA = REPO / "tests" / "data" / "claims"
+
+
+def paper_orbit_tables() -> dict:
+    """The pinned paper run's bifurcation analysis tables, per system, as ``summarize`` takes
+    them (the branches cut to the columns the orbit metrics read)."""
+    import pandas as pd
+
+    return {
+        system: {
+            "points": pd.read_csv(PAPER_RUN_DATA / f"paper_bifurcation_points_{system}.csv"),
+            "branches": pd.read_parquet(PAPER_RUN_DATA / f"paper_branches_slim_{system}.parquet"),
+            "membership": pd.read_csv(PAPER_RUN_DATA / f"paper_membership_{system}.csv"),
+        }
+        for system in ("A", "B")
+    }
 
 #: The paper's text, relative to the repository root: CI clones the repository into a folder
 #: beside a copy of ``shared/``, and the development checkouts sit beside it too. Not part of the

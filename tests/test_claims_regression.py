@@ -2,7 +2,9 @@
 
 ``tests/data/claims/paper_sweep_slim.parquet`` is a slim copy (``replicate.summary.slim_points``:
 the columns the summary reads, the maxima cut to their envelope) of the paper case's
-``paper``-profile sweep tables; ``paper_verdicts.yaml`` holds the verdicts, recorded after the
+``paper``-profile sweep tables, and ``paper_bifurcation_points_<system>.csv``,
+``paper_membership_<system>.csv`` and ``paper_branches_slim_<system>.parquet`` the tables of its
+bifurcation analysis (the branches cut to the columns the orbit metrics read); ``paper_verdicts.yaml`` holds the verdicts, recorded after the
 numbers and figures behind each were read and checked by hand (see its ``checked`` notes), with
 the provenance of the run. A change to the summary, the predicates or ``claims.yaml`` that flips
 a verdict fails the first test; a new ``paper``-profile run in ``results/`` whose verdicts differ
@@ -25,6 +27,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from conftest import paper_orbit_tables
 from replicate.claims import evaluate, load_claims
 from replicate.summary import SummarySettings, lookup, read_summary, summarize
 
@@ -39,7 +42,8 @@ def pinned():
 def test_pinned_verdicts_of_the_paper_case():
     pin = pinned()
     points = pd.read_parquet(DATA / "paper_sweep_slim.parquet")
-    summary = summarize(points, SummarySettings(**pin["summary_settings"]))
+    summary = summarize(points, SummarySettings(**pin["summary_settings"]),
+                        paper_orbit_tables())
     verdicts = {r.claim.id: r.verdict for r in evaluate(load_claims(), summary.table)}
     assert verdicts == pin["verdicts"]
     # the fixture is the run the pin describes

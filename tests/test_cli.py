@@ -14,6 +14,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from conftest import paper_orbit_tables
 from replicate.claims import write_report
 from replicate.summary import SummarySettings, summarize, wide_table
 from replicate import io
@@ -126,7 +127,7 @@ def built_case(tmp_path) -> Path:
     sweep fixture: the comparative summary and the claims report."""
     pin = yaml.safe_load((CLAIMS_DATA / "paper_verdicts.yaml").read_text())
     points = pd.read_parquet(CLAIMS_DATA / "paper_sweep_slim.parquet")
-    summary = summarize(points, SummarySettings(**pin["summary_settings"]))
+    summary = summarize(points, SummarySettings(**pin["summary_settings"]), paper_orbit_tables())
     csv = tmp_path / "results" / "paper" / "tables" / "comparison_summary.csv"
     io.write_csv(csv, wide_table(summary.table))
     write_report(csv, tmp_path / "results" / "paper" / "claims_report.md",
