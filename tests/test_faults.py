@@ -6,11 +6,11 @@
 * caching: after a complete run nothing is to be done; a change to a figure's code reruns only
   that figure; a change to a model parameter reruns the sweep but not the fit (the
   fit rules read only the case's fit settings, as params);
-* a truncated parquet (a chunk, which the gather would otherwise read and crash on; the gathered
-  table with its old mtime, which Snakemake's own checks do not see) is detected when the
-  workflow is parsed (common.smk, replicate.io.corrupt_parquet_files), deleted and rebuilt, and
-  the outputs are the same bytes as a clean run. A damaged intermediate whose consumers are up
-  to date is only deleted: nothing needs it, and it is rebuilt when something does.
+* damaged intermediates: nothing is deleted while the workflow is parsed (not by ``-n``, not by
+  ``--unlock``, and never a file no rule makes); a truncated or bit-flipped parquet, a truncated
+  JSON, is refused by the job that reads it with an error naming the file and
+  ``--forcerun <file>``, which rebuilds it and what depends on it, to the same bytes as a clean
+  run (replicate.io readers; docs/validation.md).
 
 Determinism across ``-c1``/``-c2`` and chunk counts, and failed (diverging) points flagged in the
 table with the figures still built, are tested in tests/test_sweep_workflow.py; bad input in
@@ -48,11 +48,12 @@ TINY = {
 SWEEP = "results/paper/sweep/sweep_A.parquet"
 FIGURE = "results/paper/figures/bifurcation_A.png"
 FIT = "results/paper/fit/fit_setup.json"
-TARGETS = (SWEEP, FIGURE, FIT)
+TABLE1 = "results/paper/tables/table1_fit_coefficients.csv"
+TARGETS = (SWEEP, FIGURE, FIT, TABLE1)
 CHUNK_DIR = "results/paper/sweep/A/independent"
 CHUNK_FILES = [f"{CHUNK_DIR}/chunk_{k}.parquet" for k in range(CHUNKS)]
 #: Compared byte for byte with the clean run.
-COMPARED = (SWEEP, FIGURE, "results/paper/figures/bifurcation_A.pdf", *CHUNK_FILES)
+COMPARED = (SWEEP, FIGURE, "results/paper/figures/bifurcation_A.pdf", *CHUNK_FILES, FIT, TABLE1)
 
 
 def make_copy(dest: Path) -> Path:
@@ -190,56 +191,74 @@ def test_model_parameter_change_does_not_rerun_the_fit(clean_run, tmp_path):
     assert "fit_setup" not in planned_jobs(workdir)
 
 
+def _run(workdir: Path, *extra: str) -> subprocess.CompletedProcess:
+    return run_snakemake(workdir, *TARGETS, extra=("--cores", "2", *extra))
+
+
+def _refused_naming(result: subprocess.CompletedProcess, name: str) -> None:
+    assert result.returncode != 0, result.stdout
+    assert f"{name}: not a whole" in result.stdout, result.stdout
+    assert f"--forcerun {name}" in result.stdout, result.stdout
+
+
+def test_parsing_deletes_nothing(clean_run, tmp_path):
+    """Not a dry run, not --unlock, not a run: a damaged output stays (for its reader to refuse),
+    and a file no rule makes (a Git LFS pointer in results/archive/) is never touched."""
+    workdir = tmp_path / "wf"
+    shutil.copytree(clean_run, workdir, symlinks=True)
+    pointer = workdir / "results" / "archive" / "a.parquet"
+    pointer.parent.mkdir(parents=True)
+    text = "version https://git-lfs.github.com/spec/v1\noid sha256:0\nsize 12\n"
+    pointer.write_text(text)
+    chunk = workdir / CHUNK_FILES[0]
+    stat = chunk.stat()
+    chunk.write_bytes(chunk.read_bytes()[:100])
+    os.utime(chunk, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    for extra in (("--dry-run",), ("--unlock",), ()):
+        result = _run(workdir, *extra)
+        assert result.returncode == 0, result.stdout
+        assert pointer.read_text() == text, extra
+        assert chunk.stat().st_size == 100, extra
+
+
 @pytest.mark.parametrize(
-    "name, keep_mtime, needed",
+    "name, damage, keep_mtime",
     [
-        # a chunk damaged like a real truncation (new mtime): without the guard the gather
-        # reruns, reads it and crashes; with it, the chunk is deleted and, as an intermediate
-        # whose consumer is up to date (built from the whole chunk), rebuilt once requested
-        (CHUNK_FILES[1], False, False),
-        # the gathered table damaged with its old mtime: Snakemake's own checks see nothing
-        (SWEEP, True, True),
+        # a chunk cut short like a real truncation (new mtime): the gather reruns and refuses it
+        (CHUNK_FILES[1], "truncate", False),
+        # the gathered table with one byte flipped inside a data page (its footer intact) and its
+        # old mtime, which Snakemake's own checks do not see: refused when a figure reruns
+        (SWEEP, "flip", True),
+        # a truncated JSON intermediate: table1 reruns and refuses it
+        (FIT, "truncate", False),
     ],
-    ids=["chunk", "gathered-table-old-mtime"],
+    ids=["chunk-truncated", "gathered-table-bit-flip", "fit-setup-json-truncated"],
 )
-def test_truncated_parquet_is_detected_and_rebuilt(clean_run, tmp_path, name, keep_mtime, needed):
+def test_damaged_intermediate_is_refused_by_its_reader_and_rebuilt_by_forcerun(
+    clean_run, tmp_path, name, damage, keep_mtime
+):
     workdir = tmp_path / "wf"
     shutil.copytree(clean_run, workdir, symlinks=True)
     damaged = workdir / name
     stat = damaged.stat()
-    data = damaged.read_bytes()
-    damaged.write_bytes(data[: len(data) // 2])
+    data = bytearray(damaged.read_bytes())
+    if damage == "truncate":
+        data = data[: len(data) // 2]
+    else:
+        data[len(data) // 3] ^= 0xFF
+    damaged.write_bytes(bytes(data))
     if keep_mtime:
         os.utime(damaged, ns=(stat.st_atime_ns, stat.st_mtime_ns))
-    result = build(workdir)
-    assert f"{name}: not a whole parquet file" in result.stdout, result.stdout
-    assert damaged.exists() == needed
-    if not needed:
-        rebuilt = run_snakemake(workdir, name, extra=("--cores", "2"))
-        assert rebuilt.returncode == 0, rebuilt.stdout
+        # nothing is to be done until a consumer reruns: a figure-code change makes one
+        script = workdir / "workflow" / "scripts" / "figure_bifurcation.py"
+        script.write_text(script.read_text() + "# a style change\n")
+    _refused_naming(_run(workdir), name)
+    assert damaged.read_bytes() == bytes(data), "the damaged file was changed or deleted"
+    # the recipe the message gives
+    rebuilt = _run(workdir, "--forcerun", name)
+    assert rebuilt.returncode == 0, rebuilt.stdout
     assert damaged.stat().st_mtime_ns > stat.st_mtime_ns
     others = [chunk for chunk in CHUNK_FILES if chunk != name]
     assert mtimes(workdir, others) == mtimes(clean_run, others), "an intact chunk was rebuilt"
     assert_same_bytes(workdir, clean_run)
-
-
-def test_corrupt_parquet_files_flags_exactly_the_broken_ones(tmp_path):
-    import pandas as pd
-
-    from replicate.io import corrupt_parquet_files, write_parquet
-
-    whole = tmp_path / "a" / "whole.parquet"
-    write_parquet(whole, pd.DataFrame({"omega": [0.5, 1.0, 1.5]}))
-    data = whole.read_bytes()
-    truncated = tmp_path / "a" / "b" / "truncated.parquet"
-    truncated.parent.mkdir()
-    truncated.write_bytes(data[: len(data) // 2])
-    # magic at both ends, but the footer cut out of the middle
-    gutted = tmp_path / "gutted.parquet"
-    gutted.write_bytes(data[:4] + data[-8:])
-    empty = tmp_path / "empty.parquet"
-    empty.write_bytes(b"")
-    # a temporary of atomic_path, possibly still being written: not ours to judge
-    (tmp_path / ".whole.parquet.x1y2.parquet").write_bytes(data[:10])
-    assert corrupt_parquet_files(tmp_path) == sorted([truncated, gutted, empty])
-    assert corrupt_parquet_files(tmp_path / "missing") == []
+    assert planned_jobs(workdir) == {}

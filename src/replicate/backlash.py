@@ -266,7 +266,10 @@ def coefficient_array(terms: Mapping[int, object]) -> np.ndarray:
 
 def read_fitted_coefficients(path) -> dict[int, np.ndarray]:
     """Fitted coefficients per order from ``table1_fit_coefficients.csv`` (this workflow's fit)."""
-    rows = _read_rows(Path(path))
+    from replicate.io import read_csv
+
+    columns = ("source", "order", "power", "fitted")
+    rows = read_csv(path, columns=columns, dtype=str, keep_default_na=False).to_dict("records")
     terms: dict[int, dict[int, float]] = {}
     for row in rows:
         if row.get("source", "table") != "table":

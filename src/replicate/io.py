@@ -1,7 +1,11 @@
-"""Atomic output writing and the small I/O conventions shared by every workflow step.
+"""Atomic, verified output writing and checked reading: the I/O conventions of every workflow step.
 
-Every file is written to a temporary sibling and renamed into place, so an interrupted job never
-leaves a half-written output that a later run could mistake for a finished one.
+Every file is written to a temporary sibling, read back (the writer's round trip), and only then
+renamed into place, so an interrupted or failed write never leaves a half-written output that a
+later run could mistake for a finished one. Readers of intermediates (:func:`read_parquet`,
+:func:`read_json`, :func:`read_csv`) check that the file is whole and raise :class:`DamagedFile`
+naming it and how to rebuild it (docs/validation.md). Nothing here deletes a file it did not
+just write.
 """
 
 from __future__ import annotations
@@ -36,24 +40,177 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
             tmp.unlink()
 
 
+class DamagedFile(ValueError):
+    """A file that is not whole (truncated, bit-flipped, not of its format); the message names it
+    and says how to rebuild it."""
+
+
+def _remedy(path: Path) -> str:
+    # Every intermediate lives under results/; anything else is an input of the workflow.
+    if "results" in path.parts:
+        return (
+            "it is an output of this workflow, damaged after it was written (writes are "
+            "atomic and verified: e.g. a full disk, an aborted copy or an edit); rebuild it and "
+            f"what depends on it with `snakemake <targets> --forcerun {path}`, or delete it and "
+            "rerun"
+        )
+    return "it is an input of the workflow: restore it (e.g. `git checkout -- <file>`)"
+
+
+def damaged(path: str | Path, kind: str, reason: str) -> DamagedFile:
+    """The error a reader raises for a file that is not a whole ``kind`` file."""
+    path = Path(path)
+    error = DamagedFile(f"{path}: not a whole {kind} file ({reason}); {_remedy(path)}")
+    error.reason = f"not a whole {kind} file: {reason}"
+    return error
+
+
+def _verified(tmp: Path, path: Path, check) -> None:
+    """Run ``check(tmp)`` (a reader of the format) on a just-written temporary before the rename:
+    a write that did not produce a whole file (e.g. a full disk) fails here, in the job that
+    wrote it, instead of in a later job that reads it."""
+    try:
+        check(tmp)
+    except DamagedFile as exc:
+        raise OSError(
+            f"{path}: the file just written reads back {exc.reason}; it was not put in place "
+            "(a full disk?)"
+        ) from None
+
+
 def write_text(path: str | Path, text: str) -> None:
+    path = Path(path)
     with atomic_path(path) as tmp:
-        tmp.write_text(text)
+        tmp.write_text(text, encoding="utf-8")
+
+        def check(t):
+            if t.read_text(encoding="utf-8") != text:
+                raise damaged(t, "text", "its content differs from what was written")
+
+        _verified(tmp, path, check)
+
+
+def _jsonable(data: Any) -> str:
+    return json.dumps(data, indent=2, sort_keys=True, allow_nan=False) + "\n"
 
 
 def write_json(path: str | Path, data: Any) -> None:
-    write_text(path, json.dumps(data, indent=2, sort_keys=True, allow_nan=False) + "\n")
+    path = Path(path)
+    text = _jsonable(data)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+
+        def check(t):
+            if _jsonable(read_json(t)) != text:
+                raise damaged(t, "JSON", "it reads back different from what was written")
+
+        _verified(tmp, path, check)
+
+
+def read_json(path: str | Path) -> Any:
+    """Read a JSON file written by :func:`write_json`; :class:`DamagedFile` if it is not whole."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise damaged(path, "JSON", f"not UTF-8 text at byte {exc.start}") from None
+    if not text.strip():
+        raise damaged(path, "JSON", "it is empty")
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise damaged(path, "JSON", f"{exc.msg} at line {exc.lineno}, column {exc.colno}") from None
 
 
 def write_csv(path: str | Path, frame) -> None:
     """Write a pandas DataFrame as CSV with full float precision (``repr`` round trip)."""
+    path = Path(path)
     with atomic_path(path) as tmp:
         frame.to_csv(tmp, index=False, float_format="%.17g", lineterminator="\n")
 
+        def check(t):
+            back = read_csv(t, dtype=str, keep_default_na=False)
+            if back.shape != frame.shape or list(back.columns) != [str(c) for c in frame.columns]:
+                raise damaged(
+                    t, "CSV", f"it reads back as {back.shape[0]} rows x {back.shape[1]} columns, "
+                    f"not the {frame.shape[0]} x {frame.shape[1]} written"
+                )
+
+        _verified(tmp, path, check)
+
+
+def read_csv(path: str | Path, columns=(), **kwargs):
+    """Read a CSV table (as :func:`pandas.read_csv` with ``kwargs``); :class:`DamagedFile` if it is
+    not whole: not UTF-8, not ending in a newline (cut inside a row: every table this workflow
+    writes ends with one), unparsable, or without the header ``columns``. A file cut exactly at a
+    row boundary still parses: CSV carries no checksum (docs/validation.md)."""
+    import pandas as pd
+
+    path = Path(path)
+    data = path.read_bytes()
+    if not data:
+        raise damaged(path, "CSV", "it is empty")
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise damaged(path, "CSV", f"not UTF-8 text at byte {exc.start}") from None
+    if not data.endswith(b"\n"):
+        raise damaged(path, "CSV", "it does not end with a newline: cut inside a row")
+    try:
+        frame = pd.read_csv(path, **kwargs)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError) as exc:
+        raise damaged(path, "CSV", f"{type(exc).__name__}: {exc}".strip()) from None
+    missing = [c for c in columns if c not in frame.columns]
+    if missing:
+        raise damaged(path, "CSV", f"its header lacks the column(s) {', '.join(missing)}")
+    return frame
+
+
+#: Parquet pages carry a CRC32 (written and verified): a bit flip inside a page that leaves the
+#: footer intact is caught by the reader instead of decoding to wrong numbers or failing deep in
+#: the decompressor.
+_PARQUET_WRITE = {"write_page_checksum": True}
+_PARQUET_READ = {"page_checksum_verification": True}
+
 
 def write_parquet(path: str | Path, frame) -> None:
+    path = Path(path)
     with atomic_path(path) as tmp:
-        frame.to_parquet(tmp, index=False)
+        frame.to_parquet(tmp, index=False, **_PARQUET_WRITE)
+
+        def check(t):
+            back = read_parquet(t)
+            if back.shape != frame.shape or list(back.columns) != list(frame.columns):
+                raise damaged(
+                    t, "parquet", f"it reads back as {back.shape[0]} rows x {back.shape[1]} "
+                    f"columns, not the {frame.shape[0]} x {frame.shape[1]} written"
+                )
+
+        _verified(tmp, path, check)
+
+
+def read_parquet(path: str | Path, **kwargs):
+    """Read a whole parquet file (every page decoded and its checksum verified);
+    :class:`DamagedFile` if it is truncated, bit-flipped or not parquet."""
+    import pandas as pd
+    import pyarrow as pa
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such file")
+    with path.open("rb") as handle:
+        head = handle.read(4)
+        handle.seek(0, os.SEEK_END)
+        size = handle.tell()
+        handle.seek(max(size - 4, 0))
+        tail = handle.read(4)
+    if size < 12 or head != PARQUET_MAGIC or tail != PARQUET_MAGIC:
+        raise damaged(path, "parquet", "it does not begin and end with the parquet marker PAR1: "
+                      "truncated, or not parquet")
+    try:
+        return pd.read_parquet(path, engine="pyarrow", **_PARQUET_READ, **kwargs)
+    except (OSError, pa.ArrowException) as exc:
+        raise damaged(path, "parquet", f"{type(exc).__name__}: {exc}") from None
 
 
 def save_figure(fig, *paths: str | Path) -> None:
@@ -81,40 +238,5 @@ def setup_logging(log_path: str | Path | None) -> logging.Logger:
     return logger
 
 
-#: A parquet file begins and ends with these bytes; the footer (its schema and row groups)
-#: sits just before the trailing magic, its length in the 4 bytes before that.
+#: A parquet file begins and ends with these bytes (its footer sits just before the trailing one).
 PARQUET_MAGIC = b"PAR1"
-
-
-def corrupt_parquet_files(root: str | Path) -> list[Path]:
-    """The ``.parquet`` files under ``root`` that are not whole parquet files (e.g. truncated).
-
-    A file is whole if it starts and ends with ``PAR1`` and pyarrow can read its footer.
-    Hidden files (``.name.*``, :func:`atomic_path`'s temporaries, possibly still being written)
-    are skipped. Writes are atomic, so a broken file here was damaged after it was written
-    (disk full, an aborted copy): the workflow deletes it so that Snakemake rebuilds it instead
-    of a consumer reading it.
-    """
-    import pyarrow.parquet as pq
-
-    corrupt = []
-    root = Path(root)
-    if not root.is_dir():
-        return corrupt
-    for path in sorted(root.rglob("*.parquet")):
-        if path.name.startswith(".") or not path.is_file():
-            continue
-        size = path.stat().st_size
-        with path.open("rb") as handle:
-            head = handle.read(4)
-            handle.seek(max(size - 4, 0))
-            tail = handle.read(4)
-        whole = size >= 12 and head == PARQUET_MAGIC and tail == PARQUET_MAGIC
-        if whole:
-            try:
-                pq.read_metadata(path)
-            except Exception:  # any failure to parse the footer means the file is unusable
-                whole = False
-        if not whole:
-            corrupt.append(path)
-    return corrupt

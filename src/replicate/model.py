@@ -444,7 +444,9 @@ def fit_half_width(fit_setup, b: float = 1.0) -> float:
             path = Path(fit_setup)
             if not path.is_file():
                 raise ValueError(f"`fit_setup` must be an existing fit_setup.json, got {path}")
-            data = json.loads(path.read_text())
+            from replicate.io import read_json
+
+            data = read_json(path)
         if not isinstance(data, Mapping) or "half_width" not in data.get("best", {}):
             raise ValueError(
                 "`fit_setup` must be a number, a fit_setup.json path or its mapping with "

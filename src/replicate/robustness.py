@@ -231,8 +231,6 @@ def write_robustness_table(
     ``labels[i]`` names ``report_paths[i]``: :data:`CASE_RUN` for the case's own report, else a
     variant name.
     """
-    import json
-
     if len(report_paths) != len(labels):
         raise ValueError(
             f"`report_paths` and `labels` must have equal lengths, got {len(report_paths)} "
@@ -242,7 +240,7 @@ def write_robustness_table(
     unknown = [n for n in labels if n != CASE_RUN and n not in by_name]
     if unknown:
         raise ValueError(f"`labels` must be '{CASE_RUN}' or variants of case {case.name!r}, got {unknown}")
-    reports = {name: json.loads(Path(p).read_text()) for name, p in zip(labels, report_paths)}
+    reports = {name: io.read_json(p) for name, p in zip(labels, report_paths)}
     run = f"the case as run (profile '{profile}' sweep resolution)" if profile else "the case as run"
     descriptions = {
         name: run if name == CASE_RUN else f"{by_name[name].describe(case)}, at the robustness resolution"

@@ -54,7 +54,7 @@ from replicate.integrate import (
     VectorField,
     integrate_periods,
 )
-from replicate.io import write_parquet
+from replicate.io import read_parquet, write_parquet
 from replicate.lyapunov import lyapunov_spectrum
 from replicate.model import (
     CONTACT_LOSS_SIGNS,
@@ -283,7 +283,7 @@ def gather(frames: Iterable[pd.DataFrame]) -> pd.DataFrame:
 
 def read_sweep(path) -> pd.DataFrame:
     """Read a sweep table, checking that it has the documented columns (no silent partial read)."""
-    frame = pd.read_parquet(path)
+    frame = read_parquet(path)
     missing = [c for c in COLUMNS if c not in frame.columns]
     if missing:
         raise ValueError(f"{path}: not a sweep table, missing column(s) {missing}")

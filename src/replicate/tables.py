@@ -7,7 +7,6 @@ Every published number is read from ``data/published/`` (through :mod:`replicate
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -19,7 +18,7 @@ from replicate.backlash import (
     read_table1,
 )
 from replicate.fit import FitSetup, fit_polynomial, max_deviation, rms_deviation, slope_at_origin
-from replicate.io import write_csv, write_text
+from replicate.io import damaged, read_csv, read_json, write_csv, write_text
 
 #: Relative change of a deviation measure (order n -> n + 2) below which we call it stabilised.
 #: Our threshold, not the paper's: the paper says only that "the deviation stabilizes for
@@ -64,7 +63,9 @@ def markdown_table(frame: pd.DataFrame, float_format: str = ".6g") -> str:
 
 def recovered_setup(fit_setup_path) -> FitSetup:
     """The best set-up recorded by the fit set-up search (``fit_setup.json``)."""
-    record = json.loads(Path(fit_setup_path).read_text())
+    record = read_json(fit_setup_path)
+    if not isinstance(record, dict) or "best" not in record:
+        raise damaged(fit_setup_path, "fit set-up", "it has no `best` record")
     return FitSetup.from_dict(record["best"])
 
 
@@ -226,7 +227,11 @@ def write_fit_quality(setup: FitSetup, b: float, csv_path, md_path, root=None) -
 def check_table1(csv_path, ok_path) -> None:
     """Raise :class:`Table1Mismatch` listing every coefficient that does not round to its
     printed digits; otherwise write a one-line confirmation to ``ok_path``."""
-    table = pd.read_csv(csv_path, dtype={"published": str, "fitted_rounded": str})
+    table = read_csv(
+        csv_path,
+        columns=("source", "order", "power", "published", "fitted", "fitted_rounded", "rounds_to_published"),
+        dtype={"published": str, "fitted_rounded": str},
+    )
     bad = table[~table["rounds_to_published"].astype(bool)]
     if len(bad):
         lines = [

@@ -6,11 +6,10 @@ from pathlib import Path
 
 from snakemake.common.configfile import load_configfile
 from snakemake.exceptions import WorkflowError
-from snakemake.logging import logger
 from snakemake.utils import validate
 
+from replicate.claims import load_claims
 from replicate.config import ConfigError, load_case, load_workflow_config
-from replicate.io import corrupt_parquet_files
 from replicate.sweep import SweepResolution
 from replicate.sweep import axial_level as sweep_axial_level
 from replicate.sweep import check_sweep_settings
@@ -52,6 +51,11 @@ def _load_settings_and_cases():
             )
         except ConfigError as exc:
             problems.append(str(exc))
+    # The claims too, now rather than in the claims_report job after every sweep.
+    try:
+        load_claims(root=WORKFLOW_ROOT)
+    except ConfigError as exc:
+        problems.append(str(exc))
     if problems:
         raise WorkflowError("\n".join(problems) + "\nNothing was run.")
     return settings, cases
@@ -345,13 +349,3 @@ def _check_sweeps():
 
 
 _check_sweeps()
-
-
-# A parquet output damaged after it was written (writes are atomic, so: a full disk, an aborted
-# copy) is deleted before the DAG is built, so that Snakemake rebuilds it instead of a job
-# reading it (tests/test_faults.py).
-for _path in corrupt_parquet_files("results"):
-    logger.warning(
-        f"{_path}: not a whole parquet file (truncated?); deleted, to be rebuilt"
-    )
-    _path.unlink()

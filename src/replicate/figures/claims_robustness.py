@@ -65,9 +65,9 @@ def plot_claims_robustness(table: pd.DataFrame, title: str = ""):
 
 def make(table_csv, png, pdf, case_name: str = "") -> None:
     """Read the robustness table, draw, save."""
-    from replicate.io import save_figure
+    from replicate.io import read_csv, save_figure
 
-    table = pd.read_csv(table_csv)
+    table = read_csv(table_csv)
     fig = plot_claims_robustness(table, f"Claims vs parameter sets, case {case_name}" if case_name else "")
     save_figure(fig, png, pdf)
     plt.close(fig)

@@ -1,0 +1,166 @@
+"""replicate.io: writers verify what they wrote before the atomic rename; readers refuse a file
+that is not whole with an error naming it and how to rebuild it (issue 13)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from replicate import io
+
+
+def _frame() -> pd.DataFrame:
+    return pd.DataFrame(
+        {
+            "omega": [0.5, 1.0, 1.5, 2.0],
+            "largest_lyapunov": [0.1, float("nan"), -0.2, 0.0],
+            "maxima_x5": [[1.0, 2.0], [], [3.0], [4.0, 5.0, 6.0]],
+        }
+    )
+
+
+def _results(tmp_path: Path) -> Path:
+    return tmp_path / "results" / "paper"
+
+
+@pytest.mark.parametrize(
+    "cut",
+    [lambda d: d[: len(d) // 2], lambda d: d[:-1], lambda d: d[4:], lambda d: b""],
+    ids=["half", "last-byte", "head", "empty"],
+)
+def test_truncated_parquet_is_refused_naming_the_file_and_the_rebuild(tmp_path, cut):
+    path = _results(tmp_path) / "sweep_A.parquet"
+    io.write_parquet(path, _frame())
+    path.write_bytes(cut(path.read_bytes()))
+    with pytest.raises(io.DamagedFile) as info:
+        io.read_parquet(path)
+    assert str(info.value).startswith(f"{path}: not a whole parquet file")
+    assert f"--forcerun {path}" in str(info.value)
+
+
+def test_bit_flip_inside_a_parquet_page_is_refused(tmp_path):
+    """The footer is intact, so only the page checksums the writer adds can tell: a single-bit
+    flip anywhere in the column chunks is refused, or (in a page header's statistics, which no
+    reader uses) reads back the same table; it never decodes to other numbers."""
+    import pyarrow.parquet as pq
+
+    path = _results(tmp_path) / "sweep_A.parquet"
+    io.write_parquet(path, _frame())
+    data = path.read_bytes()
+    meta = pq.read_metadata(path).row_group(0)
+    offsets = []
+    for k in range(meta.num_columns):
+        column = meta.column(k)
+        start = min(o for o in (column.dictionary_page_offset, column.data_page_offset) if o)
+        offsets += range(start, start + column.total_compressed_size)
+    assert len(offsets) > 100
+    original = io.read_parquet(path)
+    refused = 0
+    for offset in offsets:
+        flipped = bytearray(data)
+        flipped[offset] ^= 0x01
+        path.write_bytes(bytes(flipped))
+        try:
+            back = io.read_parquet(path)
+        except io.DamagedFile as exc:
+            assert str(exc).startswith(f"{path}: not a whole parquet file")
+            refused += 1
+        else:
+            pd.testing.assert_frame_equal(back, original)
+    assert refused > len(offsets) // 2
+
+
+def test_truncated_json_is_refused(tmp_path):
+    path = _results(tmp_path) / "fit" / "fit_setup.json"
+    io.write_json(path, {"best": {"half_width": 2.0}, "candidates": list(range(50))})
+    text = path.read_text()
+    for cut in (text[: len(text) // 2], "", text[:-3]):
+        path.write_text(cut)
+        with pytest.raises(io.DamagedFile) as info:
+            io.read_json(path)
+        assert str(info.value).startswith(f"{path}: not a whole JSON file")
+        assert "--forcerun" in str(info.value)
+
+
+def test_csv_cut_inside_a_row_or_not_utf8_is_refused(tmp_path):
+    path = _results(tmp_path) / "tables" / "t.csv"
+    io.write_csv(path, pd.DataFrame({"a": [1.5, 2.5], "b": ["x", "y"]}))
+    data = path.read_bytes()
+    for bad in (data[:-2], b"", b"\xff\xfe" + data, data.replace(b"a,b", b"a,c")):
+        path.write_bytes(bad)
+        with pytest.raises(io.DamagedFile) as info:
+            io.read_csv(path, columns=("a", "b"))
+        assert str(info.value).startswith(f"{path}: not a whole CSV file")
+
+
+def test_input_file_damage_says_restore_not_forcerun(tmp_path):
+    path = tmp_path / "data" / "published" / "x.csv"
+    path.parent.mkdir(parents=True)
+    path.write_bytes(b"a,b\n1,")
+    with pytest.raises(io.DamagedFile, match="restore it") as info:
+        io.read_csv(path)
+    assert "--forcerun" not in str(info.value)
+
+
+@pytest.mark.parametrize("kind", ["parquet", "json", "csv", "text"])
+def test_writer_that_does_not_read_back_leaves_the_old_file_in_place(tmp_path, monkeypatch, kind):
+    """A write that does not produce a whole file (simulated: the bytes land cut short, as on a
+    full disk) fails in the writing job, and the previous output is not replaced."""
+    path = _results(tmp_path) / f"out.{kind}"
+    writers = {
+        "parquet": lambda: io.write_parquet(path, _frame()),
+        "json": lambda: io.write_json(path, {"a": [1, 2, 3]}),
+        "csv": lambda: io.write_csv(path, pd.DataFrame({"a": [1.0, 2.0]})),
+        "text": lambda: io.write_text(path, "line one\nline two\n"),
+    }
+    writers[kind]()
+    before = path.read_bytes()
+
+    # cut the temporary file as soon as it is written: wrap the low-level write calls
+    cut_done = []
+    real_write_text = Path.write_text
+    real_to_parquet, real_to_csv = pd.DataFrame.to_parquet, pd.DataFrame.to_csv
+
+    def cut(p):
+        p = Path(p)
+        p.write_bytes(p.read_bytes()[: max(1, p.stat().st_size // 2)][:-1] or b"")
+        cut_done.append(p)
+
+    def write_text(self, data, *args, **kwargs):
+        result = real_write_text(self, data, *args, **kwargs)
+        if self.name.startswith(".out."):
+            cut(self)
+        return result
+
+    def to_parquet(self, p, *args, **kwargs):
+        real_to_parquet(self, p, *args, **kwargs)
+        cut(p)
+
+    def to_csv(self, p, *args, **kwargs):
+        real_to_csv(self, p, *args, **kwargs)
+        cut(p)
+
+    monkeypatch.setattr(Path, "write_text", write_text)
+    monkeypatch.setattr(pd.DataFrame, "to_parquet", to_parquet)
+    monkeypatch.setattr(pd.DataFrame, "to_csv", to_csv)
+    with pytest.raises(OSError, match="reads back") as info:
+        writers[kind]()
+    assert str(info.value).startswith(f"{path}: the file just written reads back")
+    assert cut_done
+    assert path.read_bytes() == before
+    assert [p.name for p in path.parent.iterdir()] == [path.name], "a temporary was left behind"
+
+
+def test_round_trip_of_every_writer(tmp_path):
+    base = _results(tmp_path)
+    io.write_parquet(base / "a.parquet", _frame())
+    back = io.read_parquet(base / "a.parquet")
+    assert back.shape == _frame().shape
+    io.write_json(base / "a.json", {"x": 1.5})
+    assert io.read_json(base / "a.json") == {"x": 1.5}
+    io.write_csv(base / "a.csv", pd.DataFrame({"x": [0.1, 1 / 3]}))
+    assert io.read_csv(base / "a.csv")["x"].tolist() == [0.1, 1 / 3]
+    assert json.loads((base / "a.json").read_text()) == {"x": 1.5}
