@@ -177,6 +177,108 @@ def test_bad_claims_files(tmp_path):
         C.load_claims(write(bad))
 
 
+def _claims_with(tmp_path, change):
+    """claims.yaml with ``change(claims)`` applied to its list; (path, the changed claim's id)."""
+    data = yaml.safe_load((REPO_ROOT / "data" / "published" / "claims.yaml").read_text())
+    claim_id = change(data["claims"])
+    path = tmp_path / "claims.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path, claim_id
+
+
+def _first_comparison(claims, **where):
+    """The first claim whose predicate is one comparison of per-sweep terms (optionally matching
+    ``where``: claim key -> value) and that comparison."""
+    for raw in claims:
+        pred = raw.get("predicate") or {}
+        if "left" in pred and "metric" in pred["left"] and all(raw.get(k) == v for k, v in where.items()):
+            return raw, pred
+    raise AssertionError("no such claim")
+
+
+def test_predicate_without_right_names_the_claim_and_the_key(tmp_path):
+    def change(claims):
+        raw, pred = _first_comparison(claims)
+        del pred["right"]
+        return raw["id"]
+
+    path, claim_id = _claims_with(tmp_path, change)
+    with pytest.raises(ConfigError) as info:
+        C.load_claims(path)
+    message = str(info.value)
+    assert f"{path}: claim `{claim_id}`" in message
+    assert "comparison `predicate` is missing key(s) `right`" in message
+    assert " or " not in message.split("missing key(s)")[1].split("\n")[0].split("(or combine")[0]
+
+
+@pytest.mark.parametrize(
+    "system, metric, branch",
+    [
+        ("AB", "fraction_period1", None),  # a per-system metric asked of the A-vs-B pseudo-system
+        ("A", "fit_domain_points", None),  # System B only
+        ("A", "coexistence_points", "independent"),  # continuation only
+        ("A", "class_disagreement_fraction", None),  # A vs B only
+    ],
+)
+def test_metric_the_summary_cannot_produce_there_is_rejected(tmp_path, system, metric, branch):
+    def change(claims):
+        raw, pred = _first_comparison(claims, quantifier="any")
+        pred["left"] = {"system": system, "metric": metric, **({"branch": branch} if branch else {})}
+        return raw["id"]
+
+    path, claim_id = _claims_with(tmp_path, change)
+    with pytest.raises(ConfigError) as info:
+        C.load_claims(path)
+    message = str(info.value)
+    assert f"claim `{claim_id}`" in message
+    assert f"asks for metric {metric!r} of system {system!r}" in message
+    assert "which the summary does not produce" in message
+
+
+def test_every_claim_problem_is_listed_at_once(tmp_path):
+    def change(claims):
+        ids = []
+        for raw in claims:
+            pred = raw.get("predicate") or {}
+            if "left" in pred and len(ids) < 2:
+                del pred["op"]
+                ids.append(raw["id"])
+        return ids
+
+    path, ids = _claims_with(tmp_path, change)
+    with pytest.raises(ConfigError, match="2 problems") as info:
+        C.load_claims(path)
+    for claim_id in ids:
+        assert f"claim `{claim_id}`" in str(info.value)
+
+
+@pytest.mark.workflow
+def test_snakemake_rejects_bad_claims_before_any_job_and_keeps_the_old_report(
+    workflow_copy, snakemake
+):
+    """Before: claims.yaml was read only by the claims_report job, after every sweep, and that
+    job removed the previous report first. Now the run stops while the workflow is parsed."""
+    report = workflow_copy / "results" / "paper" / "claims_report.md"
+    report.parent.mkdir(parents=True)
+    report.write_text("the previous good report\n")
+
+    def change(claims):
+        raw, pred = _first_comparison(claims)
+        del pred["right"]
+        return raw["id"]
+
+    path, claim_id = _claims_with(workflow_copy / "data" / "published", change)
+    for dry_run in (True, False):
+        result = snakemake(workflow_copy, "results/paper/claims_report.md", dry_run=dry_run,
+                           config={"profile": "ci"})
+        assert result.returncode != 0, result.stdout
+        assert f"claim `{claim_id}`" in result.stdout and "missing key(s) `right`" in result.stdout
+        assert "Nothing was run" in result.stdout
+        assert "Traceback" not in result.stdout
+    assert report.read_text() == "the previous good report\n"
+    assert not (workflow_copy / "logs").exists()
+
+
 def test_report_files(tmp_path):
     t = table([("A", "independent", "fraction_period1", 0.40), ("B", "independent", "fraction_period1", 0.60)])
     wide = t.pivot_table(index=["branch", "metric"], columns="system", values="value").reset_index()

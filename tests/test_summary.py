@@ -286,3 +286,29 @@ def test_grazing_of_the_back_flank_needs_min_d():
     assert m["onsets_back"] == 1 and m["grazing_jumps"] == 1 and det["grazing_jumps_at_omega"] == [0.5]
     assert m["grazing_jumps_front"] == 0
     assert "min_d" in S.slim_points(frame).columns
+
+
+def test_metric_scopes_are_exactly_what_summarize_reports():
+    """METRIC_SCOPES (the declaration the claims loader checks predicates against) against the
+    rows summarize() produces for both systems and every branch: each row with a value is
+    declared, and each declared (system, branch, metric) has a row. A metric added to the
+    summary without its scope fails here."""
+    frames = [
+        points(GRID, ["p1"] * 5 + ["ch"] * 3 + ["p1"] * 3, system=system, mode=mode, direction=direction)
+        for system in ("A", "B")
+        for mode, direction in (("independent", "none"), ("continuation", "up"), ("continuation", "down"))
+    ]
+    table = S.summarize(pd.concat(frames, ignore_index=True)).table
+    produced = {
+        (r.system, r.branch, r.metric) for r in table.itertuples() if not math.isnan(r.value)
+    }
+    rows = {(r.system, r.branch, r.metric) for r in table.itertuples()}
+    declared = {
+        (system, branch, metric)
+        for metric in S.METRICS
+        for system in S.metric_scope(metric)[0]
+        for branch in S.metric_scope(metric)[1]
+    }
+    assert produced <= declared, sorted(produced - declared)
+    assert declared <= rows, sorted(declared - rows)
+    assert set(S.METRIC_SCOPES) <= set(S.METRICS)

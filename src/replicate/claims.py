@@ -26,8 +26,8 @@ from typing import Any, Mapping, Sequence
 import pandas as pd
 
 from replicate import io
-from replicate.config import load_schema, load_yaml, validate, workflow_root
-from replicate.summary import CONTINUATION, CROSS, METRICS, lookup, read_summary
+from replicate.config import ConfigError, load_schema, load_yaml, validate, workflow_root
+from replicate.summary import CONTINUATION, CROSS, METRICS, lookup, metric_scope, read_summary
 
 log = logging.getLogger("replicate")
 
@@ -58,22 +58,20 @@ class ClaimSet:
 def load_claims(path: str | Path | None = None, root: str | Path | None = None) -> ClaimSet:
     """Read and validate ``data/published/claims.yaml`` (default path under ``root``).
 
-    Besides the schema, every metric a predicate names must be a summary metric, and ids unique.
+    Raises :class:`~replicate.config.ConfigError` listing every problem, each naming the claim:
+    a comparison without ``left``, ``op`` or ``right``, a metric the summary does not report, a
+    (system, branch, metric) the summary cannot produce (:data:`replicate.summary.METRIC_SCOPES`),
+    a repeated id; then the schema. The workflow runs this when it is parsed, before any job.
     """
     path = Path(path) if path else workflow_root(root) / "data" / "published" / "claims.yaml"
     data = load_yaml(path)
-    validate(data, load_schema("claims", root), path)
-    claims, seen = [], set()
+    problems = _claim_problems(data, path)
+    if problems:
+        count = f"{len(problems)} problem{'s' if len(problems) != 1 else ''}"
+        raise ConfigError(f"invalid claims ({count}):\n  " + "\n  ".join(problems))
+    validate(data, load_schema("claims", root), path, what="claims")
+    claims = []
     for raw in data["claims"]:
-        if raw["id"] in seen:
-            raise ValueError(f"{path}: claim id `{raw['id']}` is repeated; ids must be unique")
-        seen.add(raw["id"])
-        for term in _terms(raw.get("predicate")):
-            if "metric" in term and term["metric"] not in METRICS:
-                raise ValueError(
-                    f"{path}: claim `{raw['id']}` names metric {term['metric']!r}, which the summary "
-                    f"does not report; known metrics are {', '.join(METRICS)}"
-                )
         claims.append(
             Claim(
                 id=raw["id"],
@@ -90,6 +88,67 @@ def load_claims(path: str | Path | None = None, root: str | Path | None = None) 
     return ClaimSet(tuple(claims), float(settings["max_unclassified_fraction"]), data["source"])
 
 
+_COMPARISON_KEYS = ("left", "op", "right")
+
+
+def _claim_problems(data, path: Path) -> list[str]:
+    """What the schema would report as an opaque "... or ..." (a predicate is one of several
+    shapes) or cannot see (which metrics exist where), named by claim; [] if the claims are not
+    a list of mappings (the schema then says so)."""
+    claims = data.get("claims") if isinstance(data, dict) else None
+    if not isinstance(claims, list):
+        return []
+    problems, seen = [], set()
+    for index, raw in enumerate(claims):
+        if not isinstance(raw, dict):
+            continue
+        name = f"claim `{raw.get('id', f'#{index + 1}')}` (claims.{index})"
+        if raw.get("id") in seen:
+            problems.append(f"{path}: {name}: the id is repeated; ids must be unique")
+        seen.add(raw.get("id"))
+        branches = raw.get("branches") or ()
+        if isinstance(raw.get("predicate"), dict):
+            _predicate_problems(raw["predicate"], "predicate", branches, f"{path}: {name}", problems)
+    return problems
+
+
+def _predicate_problems(predicate, where, branches, label, problems) -> None:
+    if not isinstance(predicate, dict):
+        return
+    combined = [k for k in ("all", "any") if k in predicate]
+    if combined:
+        parts = predicate[combined[0]]
+        for k, part in enumerate(parts if isinstance(parts, list) else []):
+            _predicate_problems(part, f"{where}.{combined[0]}.{k}", branches, label, problems)
+        return
+    missing = [k for k in _COMPARISON_KEYS if k not in predicate]
+    if missing:
+        problems.append(
+            f"{label}: comparison `{where}` is missing key(s) {', '.join(f'`{k}`' for k in missing)}; "
+            f"a comparison needs {', '.join(_COMPARISON_KEYS)} (or combine comparisons with "
+            "`all:` or `any:`)"
+        )
+    for side in ("left", "right"):
+        term = predicate.get(side)
+        if not isinstance(term, dict) or "metric" not in term:
+            continue
+        metric, system = term["metric"], term.get("system")
+        if metric not in METRICS:
+            problems.append(
+                f"{label}: `{where}.{side}` names metric {metric!r}, which the summary does not "
+                f"report; known metrics are {', '.join(METRICS)}"
+            )
+            continue
+        systems, reported = metric_scope(metric)
+        for branch in [term["branch"]] if "branch" in term else branches:
+            if system not in systems or branch not in reported:
+                problems.append(
+                    f"{label}: `{where}.{side}` asks for metric {metric!r} of system {system!r} "
+                    f"on branch {branch!r}, which the summary does not produce; {metric!r} "
+                    f"exists for system(s) {', '.join(systems)} on branch(es) {', '.join(reported)}"
+                )
+
+
 def _terms(predicate):
     if predicate is None:
         return
@@ -97,8 +156,7 @@ def _terms(predicate):
         for p in predicate.get("all", predicate.get("any", [])):
             yield from _terms(p)
     else:
-        yield predicate["left"]
-        yield predicate["right"]
+        yield from (predicate[side] for side in ("left", "right") if side in predicate)
 
 
 # --------------------------------------------------------------------------------------------

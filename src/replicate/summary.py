@@ -182,6 +182,30 @@ METRICS: dict[str, tuple[str, str]] = {
 }
 
 
+#: Where each metric of :data:`METRICS` is reported: metric -> (systems, branches). Unlisted
+#: metrics are per sweep: Systems A and B, each of BRANCHES (:func:`sweep_metrics`). The one
+#: declaration of which (system, branch, metric) the summary can produce: the claims loader
+#: rejects a predicate naming any other, and tests/test_summary.py checks it against summarize().
+METRIC_SCOPES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    # System B only (A has no fit domain: NaN)
+    "fit_domain_points": (("B",), BRANCHES),
+    "fraction_fit_domain_left": (("B",), BRANCHES),
+    # per sweep, and summed over up and down as `continuation` (summarize)
+    **{name: (SYSTEMS, (*BRANCHES, CONTINUATION)) for name in ("jumps", "grazing_jumps", "grazing_jumps_front")},
+    # continuation only (continuation_metrics)
+    **{name: (SYSTEMS, (CONTINUATION,)) for name in ("coexistence_points", "coexistence_intervals", "fraction_coexistence")},
+    # A vs B (cross_metrics)
+    "class_disagreement_fraction": ((CROSS,), BRANCHES),
+}
+
+
+def metric_scope(metric: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(systems, branches) for which ``metric`` is reported (:data:`METRIC_SCOPES`)."""
+    if metric not in METRICS:
+        raise KeyError(metric)
+    return METRIC_SCOPES.get(metric, (SYSTEMS, BRANCHES))
+
+
 @dataclass(frozen=True)
 class SummarySettings:
     """Thresholds of the summary definitions (module docstring); defaults in the case schema."""
@@ -746,7 +770,7 @@ def slim_points(points: pd.DataFrame) -> pd.DataFrame:
 
 def read_points(paths: Iterable[str | Path]) -> pd.DataFrame:
     """Concatenate per-point sweep tables (parquet)."""
-    frames = [pd.read_parquet(p) for p in paths]
+    frames = [io.read_parquet(p) for p in paths]
     if not frames:
         raise ValueError("`paths` must name at least one sweep table, got none")
     return pd.concat(frames, ignore_index=True)
@@ -772,7 +796,7 @@ def write_summary(
 
 def read_summary(csv_path: str | Path) -> pd.DataFrame:
     """The long table back from a ``comparison_summary.csv``."""
-    return long_table(pd.read_csv(csv_path))
+    return long_table(io.read_csv(csv_path, columns=("branch", "metric", "A", "B", "A_vs_B")))
 
 
 def _json_safe(obj):
@@ -789,6 +813,8 @@ def _json_safe(obj):
 
 __all__ = [
     "METRICS",
+    "METRIC_SCOPES",
+    "metric_scope",
     "Summary",
     "SummarySettings",
     "summarize",
