@@ -156,7 +156,7 @@ BAD_CASES = [
     ),
     pytest.param(
         lambda d: set_key(d, "fit.half_widths", {"start": 1.5, "stop": 2.0, "step": 0}),
-        "fit.half_widths.step", "0", "must be > 0",
+        "fit.half_widths.step", "0", "must be >= 0.001",
         id="zero-half-width-step",
     ),
     pytest.param(

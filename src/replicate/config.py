@@ -39,15 +39,80 @@ class ConfigError(ValueError):
     """An invalid case or workflow-settings file; the message says where and why."""
 
 
+#: Most values a settings file may hold once YAML aliases (``*name``) are expanded: the
+#: shipped files hold a few hundred; an alias bomb (anchors nesting anchors) billions, which every
+#: later walk over the data (validation, defaults, hashing) would visit.
+MAX_YAML_VALUES = 100_000
+
+#: Largest size in bytes of a settings file (the shipped ones are a few kB).
+MAX_YAML_BYTES = 1_000_000
+
+#: Most candidate fit half-widths ``fit.half_widths`` may give (the paper case: 51).
+MAX_FIT_HALF_WIDTHS = 1000
+
+#: Largest integer a setting may hold: beyond 2**53 a float no longer holds every integer, and
+#: no setting needs more (the schemas bound each size far lower).
+MAX_INTEGER = 2**53
+
+
 class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last silently)."""
+    """SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last silently)
+    and a document that expands to more than :data:`MAX_YAML_VALUES` values."""
+
+    def construct_document(self, node):
+        _check_expanded_size(node)
+        return super().construct_document(node)
+
+
+def _check_expanded_size(root: yaml.Node) -> None:
+    """Count the values of ``root`` as if every alias were expanded, without expanding it (each
+    node's count is computed once); refuse a recursive alias, which no setting needs."""
+    sizes: dict[int, int] = {}
+    active: set[int] = set()
+
+    def size(node: yaml.Node) -> int:
+        key = id(node)
+        if key in sizes:
+            return sizes[key]
+        if key in active:
+            raise yaml.constructor.ConstructorError(
+                None, None, "an alias refers to a value that contains it (a recursive alias)",
+                node.start_mark,
+            )
+        active.add(key)
+        total = 1
+        if isinstance(node, yaml.SequenceNode):
+            total += sum(size(child) for child in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            total += sum(size(k) + size(v) for k, v in node.value)
+        active.discard(key)
+        sizes[key] = total
+        if total > MAX_YAML_VALUES:
+            raise yaml.constructor.ConstructorError(
+                None, None,
+                f"the document expands to more than {MAX_YAML_VALUES} values once its aliases "
+                "(*name) are expanded; a settings file needs far fewer (an alias bomb?)",
+                node.start_mark,
+            )
+        return total
+
+    size(root)
+
+
+_MERGE_TAG = "tag:yaml.org,2002:merge"
 
 
 def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False):
     seen: dict[Any, int] = {}
     for key_node, _ in node.value:
+        if key_node.tag == _MERGE_TAG:
+            continue  # a merge key `<<: *base`: its keys may be overridden here, by design
         key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
+        try:
+            repeated = key in seen
+        except TypeError:  # an unhashable key (a list or mapping as key): PyYAML says so below
+            break
+        if repeated:
             raise yaml.constructor.ConstructorError(
                 None,
                 None,
@@ -61,27 +126,59 @@ def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bo
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
+def _remedy(path: Path) -> str:
+    # A settings file under results/ was written by the workflow (a robustness variant's case).
+    if "results" in path.parts:
+        from replicate.io import _remedy as io_remedy
+
+        return f"; {io_remedy(path)}"
+    return ""
+
+
 def load_yaml(path: str | Path) -> Any:
-    """Read a YAML file, turning syntax errors into a :class:`ConfigError` naming the file."""
+    """Read a YAML file, turning every failure into a :class:`ConfigError` naming the file: not a
+    file, too large, not UTF-8 text, a syntax error, a key given twice, an alias bomb."""
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path}: file not found")
     try:
-        with path.open() as handle:
-            data = yaml.load(handle, Loader=_StrictLoader)
+        if not path.is_file():
+            what = "a directory, not a file" if path.is_dir() else (
+                "a symbolic link to a missing file" if path.is_symlink() else "file not found"
+            )
+            raise ConfigError(f"{path}: {what}")
+        size = path.stat().st_size
+        if size > MAX_YAML_BYTES:
+            raise ConfigError(
+                f"{path}: {size} bytes; a settings file must be at most {MAX_YAML_BYTES} bytes"
+            )
+        raw = path.read_bytes()
+    except OSError as exc:  # e.g. a name too long for the file system, no permission
+        raise ConfigError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        hint = " (it looks like UTF-16: save it as UTF-8)" if raw[:2] in (b"\xff\xfe", b"\xfe\xff") else ""
+        raise ConfigError(
+            f"{path}: not UTF-8 text (byte {exc.start} is 0x{raw[exc.start]:02x}){hint}; the file "
+            f"must be YAML text in UTF-8{_remedy(path)}"
+        ) from None
+    try:
+        data = yaml.load(text, Loader=_StrictLoader)
+    except ValueError as exc:  # an integer of thousands of digits (Python's conversion limit)
+        raise ConfigError(f"{path}: a value cannot be read: {exc}; fix the file") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
         snippet = ""
         if mark is not None:
-            lines = path.read_text().splitlines()
-            if mark.line < len(lines):
+            lines = text.splitlines()
+            if mark.line < len(lines) and len(lines[mark.line]) <= 200:
                 snippet = f"\n    {lines[mark.line]}\n    {' ' * mark.column}^"
-        kind = "YAML error" if isinstance(exc, yaml.constructor.ConstructorError) else "YAML syntax error"
-        raise ConfigError(
-            f"{path}: {kind}{where}: {problem}; the file must be valid YAML{snippet}"
-        ) from None
+        if isinstance(exc, yaml.constructor.ConstructorError):
+            kind, rule = "YAML error", ""
+        else:
+            kind, rule = "YAML syntax error", "; the file must be valid YAML"
+        raise ConfigError(f"{path}: {kind}{where}: {problem}{rule}{_remedy(path)}{snippet}") from None
     return {} if data is None else data
 
 
@@ -173,7 +270,7 @@ def _innermost(error: jsonschema.ValidationError) -> tuple[jsonschema.Validation
 
 
 def _describe(
-    error: jsonschema.ValidationError, label: str, allowed: str | None = None
+    error: jsonschema.ValidationError, label: str, allowed: str | None = None, only=None
 ) -> str:
     parts = list(error.absolute_path)
     key = _key_path(parts)
@@ -187,7 +284,7 @@ def _describe(
         )
     if error.validator == "additionalProperties":
         allowed = sorted(error.schema.get("properties", {}))
-        extra = sorted(set(error.instance) - set(allowed), key=str)
+        extra = sorted(only if only is not None else set(error.instance) - set(allowed), key=str)
         hints = []
         for k in extra:
             close = difflib.get_close_matches(str(k), allowed, n=1)
@@ -211,8 +308,12 @@ def problems(
     path, sources = Path(path), sources or {}
 
     def label(parts) -> str:
-        top = str(parts[0]) if parts else None
-        return sources.get(top, str(path)) if top is not None else str(path)
+        # the longest dotted prefix of the key that came from elsewhere, else the file
+        for n in range(len(parts), 0, -1):
+            where = sources.get(_key_path(parts[:n]))
+            if where is not None:
+                return where
+        return str(path)
 
     validator_cls = jsonschema.validators.validator_for(schema)
     validator = validator_cls(schema)
@@ -221,12 +322,28 @@ def problems(
     for error in errors:
         # allOf/$ref wrappers report their innermost failure, which names the real keyword
         error, allowed = _innermost(error)
-        leaves.append(_describe(error, label(list(error.absolute_path)), allowed))
+        parts = list(error.absolute_path)
+        if error.validator == "additionalProperties" and isinstance(error.instance, Mapping):
+            # each unknown key is blamed on where it was given (e.g. `--config proflie=paper`)
+            known = set(error.schema.get("properties", {}))
+            extra = [k for k in error.instance if k not in known]
+            for where in dict.fromkeys(label(parts + [k]) for k in extra):
+                leaves.append(_describe(error, where, allowed, only=[
+                    k for k in extra if label(parts + [k]) == where
+                ]))
+            continue
+        leaves.append(_describe(error, label(parts), allowed))
     for parts, value in _walk(data):
         if isinstance(value, float) and not math.isfinite(value):
             leaves.append(
                 f"{label(parts)}: key `{_key_path(parts)}` has bad value {value!r}: "
                 "must be a finite number"
+            )
+        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > MAX_INTEGER:
+            leaves.append(
+                f"{label(parts)}: key `{_key_path(parts)}` has bad value "
+                f"{_short_repr(value, 24)} ({len(str(abs(value)))} digits): must be at most "
+                f"{MAX_INTEGER} in magnitude"
             )
     return list(dict.fromkeys(leaves))
 
@@ -369,12 +486,35 @@ def _case_cross_checks(data: Mapping, path: Path) -> list[str]:
             f"{path}: key `fit.half_widths.stop` has bad value {widths['stop']!r}: "
             f"must be >= fit.half_widths.start ({widths['start']!r})"
         )
+    else:
+        count = math.floor((widths["stop"] - widths["start"]) / widths["step"] + 1e-9) + 1
+        if count > MAX_FIT_HALF_WIDTHS:
+            leaves.append(
+                f"{path}: key `fit.half_widths.step` has bad value {widths['step']!r}: the range "
+                f"[{widths['start']!r}, {widths['stop']!r}] then holds {count} candidate "
+                f"half-widths; it must hold at most {MAX_FIT_HALF_WIDTHS}"
+            )
     omega = data.get("sweep", {}).get("omega")
     if omega and omega["stop"] <= omega["start"]:
         leaves.append(
             f"{path}: key `sweep.omega.stop` has bad value {omega['stop']!r}: "
             f"must be > sweep.omega.start ({omega['start']!r})"
         )
+    # Each robustness value names a variant (and its results/ directory) by its printed form:
+    # values that print alike would be one variant, the others silently dropped.
+    from replicate.robustness import _number as variant_number
+
+    for name, values in data.get("robustness", {}).get("parameters", {}).items():
+        printed: dict[str, float] = {}
+        for value in values:
+            text = variant_number(value)
+            if text in printed:
+                leaves.append(
+                    f"{path}: key `robustness.parameters.{name}` has values {printed[text]!r} and "
+                    f"{value!r}, which both print as {text} and so would name one variant: "
+                    "values must differ in their first 6 significant digits"
+                )
+            printed.setdefault(text, value)
     return leaves
 
 
@@ -411,6 +551,12 @@ def load_case(
     )
 
 
+def available_cases(root: str | Path | None = None) -> list[str]:
+    """Names of the case files ``data/cases/<name>.yaml`` (regular files, or links to one)."""
+    cases_dir = workflow_root(root) / "data" / "cases"
+    return sorted(p.stem for p in cases_dir.glob("*.yaml") if p.is_file())
+
+
 def load_workflow_config(
     data: Mapping | None = None,
     path: str | Path | None = None,
@@ -430,12 +576,35 @@ def load_workflow_config(
         data = load_yaml(path)
     data = _thaw(data)
     schema = load_schema("config", root)
-    validate(data, schema, path, sources, what="workflow settings")
+    # `robustness.sweep` overrides keys of the profile's `sweep`: the same schema, checked here
+    # (in config.schema.yaml it is a plain mapping, so that no default is filled into it)
+    overrides = {
+        "$defs": schema["$defs"],
+        "type": "object",
+        "properties": {
+            "profiles": {
+                "type": "object",
+                "additionalProperties": {
+                    "type": "object",
+                    "properties": {
+                        "robustness": {
+                            "type": "object",
+                            "properties": {"sweep": {"$ref": "#/$defs/sweep_resolution"}},
+                        }
+                    },
+                },
+            }
+        },
+    }
+    leaves = problems(data, schema, path, sources)
+    leaves += problems(data, overrides, path, sources)
+    _raise("workflow settings", list(dict.fromkeys(leaves)))
     data = fill_defaults(data, schema)
     cases_dir = root / "data" / "cases"
     missing = [c for c in data["cases"] if not (cases_dir / f"{c}.yaml").is_file()]
     if missing:
-        available = ", ".join(sorted(p.stem for p in cases_dir.glob("*.yaml"))) or "(none)"
+        # a directory or a dangling symbolic link named *.yaml is not a case
+        available = ", ".join(sorted(available_cases(root))) or "(none)"
         _raise(
             "workflow settings",
             [

@@ -96,6 +96,10 @@ def variants(case, subset: str = "all") -> list[Variant]:
         if current["coefficients"] == "fitted" and int(current["order"]) == int(order):
             continue
         out.append(Variant(f"order={int(order)}", {}, int(order)))
+    names = [v.name for v in out]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:  # load_case refuses such a case file first; this keeps the names one-to-one
+        raise ValueError(f"robustness variants of case {case.name!r} repeat the name(s) {repeated}")
     return out
 
 

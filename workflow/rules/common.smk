@@ -4,12 +4,11 @@ import re
 from dataclasses import asdict
 from pathlib import Path
 
-from snakemake.common.configfile import load_configfile
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from replicate.claims import load_claims
-from replicate.config import ConfigError, load_case, load_workflow_config
+from replicate.config import ConfigError, load_case, load_workflow_config, load_yaml
 from replicate.sweep import SweepResolution
 from replicate.sweep import axial_level as sweep_axial_level
 from replicate.sweep import check_sweep_settings
@@ -23,24 +22,45 @@ from replicate.summary import SummarySettings
 WORKFLOW_ROOT = Path(workflow.basedir)
 
 
+def _leaf_keys(data, prefix=()):
+    """Dotted paths of every leaf of a nested mapping (a mapping's own path if it is empty)."""
+    if isinstance(data, dict) and data:
+        for key, value in data.items():
+            yield from _leaf_keys(value, prefix + (str(key),))
+    elif prefix:
+        yield ".".join(prefix)
+
+
 def _command_line_sources():
-    """Top-level settings given on the command line, mapped to where they came from."""
+    """Settings given on the command line, mapped (by dotted key) to where they came from. Each
+    --configfile is read again with the workflow's own YAML loader, which refuses what
+    Snakemake's takes silently (a key given twice, an alias bomb), naming the file."""
     settings = workflow.config_settings
-    sources = {}
+    sources, problems = {}, []
     for path in settings.configfiles:
-        for key in load_configfile(path) or {}:
-            sources[str(key)] = f"--configfile {path}"
+        try:
+            data = load_yaml(path)
+        except ConfigError as exc:
+            problems.append(f"--configfile {exc}")
+            continue
+        for key in _leaf_keys(data):
+            sources[key] = f"--configfile {path}"
     for key, value in settings.config.items():
+        for sub in _leaf_keys({key: value}):
+            sources[sub] = f"--config {key}={value}"
         sources[str(key)] = f"--config {key}={value}"
+    if problems:
+        raise WorkflowError("\n".join(problems) + "\nNothing was run.")
     return sources
+
+
+_SOURCES = _command_line_sources()
 
 
 def _load_settings_and_cases():
     """Validate everything a run reads; stop with one readable message listing every problem."""
     try:
-        settings = load_workflow_config(
-            config, root=WORKFLOW_ROOT, sources=_command_line_sources()
-        )
+        settings = load_workflow_config(config, root=WORKFLOW_ROOT, sources=_SOURCES)
     except ConfigError as exc:
         raise WorkflowError(f"{exc}\nNothing was run.") from None
     cases, problems = {}, []
@@ -76,14 +96,25 @@ PROFILE = config["profile"]
 # are written by rule robustness_variant_case; the Case objects are built here from the same data.
 ROBUSTNESS = dict(config["profiles"][PROFILE].get("robustness", {}))
 ROBUSTNESS_SUBSET = ROBUSTNESS.get("subset", "all")
+
+
+def _source(key):
+    """Where the setting at dotted ``key`` came from (the longest prefix given elsewhere)."""
+    parts = key.split(".")
+    for n in range(len(parts), 0, -1):
+        if ".".join(parts[:n]) in _SOURCES:
+            return _SOURCES[".".join(parts[:n])]
+    return "workflow/config.yaml"
+
+
 try:
     SweepResolution.from_mapping(
         {**config["profiles"][PROFILE].get("sweep", {}), **ROBUSTNESS.get("sweep", {})}
     )
 except ValueError as exc:
+    key = f"profiles.{PROFILE}.robustness.sweep"
     raise WorkflowError(
-        f"workflow/config.yaml: key `profiles.{PROFILE}.robustness.sweep` is invalid: {exc}\n"
-        "Nothing was run."
+        f"{_source(key)}: key `{key}` is invalid: {exc}\nNothing was run."
     ) from None
 
 
@@ -336,8 +367,9 @@ def _check_sweeps():
     try:
         resolution = get_sweep_resolution()
     except ValueError as exc:
+        key = f"profiles.{PROFILE}.sweep"
         raise WorkflowError(
-            f"workflow/config.yaml: profiles.{PROFILE}.sweep: {exc}\nNothing was run."
+            f"{_source(key)}: key `{key}`: {exc}\nNothing was run."
         ) from None
     for name, case in CASES.items():
         try:

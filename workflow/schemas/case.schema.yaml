@@ -23,15 +23,15 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      k33: {type: number, exclusiveMinimum: 0}
+      k33: {type: number, exclusiveMinimum: 0, maximum: 100}
       k: {type: number, minimum: 0, exclusiveMaximum: 1}
-      f_m: {type: number}
-      xi11: {type: number, minimum: 0}
-      xi22: {type: number, minimum: 0}
-      xi33: {type: number, minimum: 0}
-      k11: {type: number, exclusiveMinimum: 0}
-      k22: {type: number, exclusiveMinimum: 0}
-      b: {type: number, exclusiveMinimum: 0}
+      f_m: {type: number, minimum: -100, maximum: 100}
+      xi11: {type: number, minimum: 0, maximum: 10}
+      xi22: {type: number, minimum: 0, maximum: 10}
+      xi33: {type: number, minimum: 0, maximum: 10}
+      k11: {type: number, exclusiveMinimum: 0, maximum: 100}
+      k22: {type: number, exclusiveMinimum: 0, maximum: 100}
+      b: {type: number, minimum: 0.001, maximum: 1000}
   unstated:
     type: object
     additionalProperties: false
@@ -44,26 +44,35 @@ properties:
       mu_p:
         allOf:
           - $ref: "#/$defs/reasoned_number"
-          - properties: {value: {exclusiveMinimum: 0}}
+          - properties: {value: {exclusiveMinimum: 0, maximum: 100}}
       mu_g:
         allOf:
           - $ref: "#/$defs/reasoned_number"
-          - properties: {value: {exclusiveMinimum: 0}}
-      e_0: {$ref: "#/$defs/reasoned_number"}
+          - properties: {value: {exclusiveMinimum: 0, maximum: 100}}
+      e_0:
+        allOf:
+          - $ref: "#/$defs/reasoned_number"
+          - properties: {value: {minimum: -100, maximum: 100}}
       e_a:
         allOf:
           - $ref: "#/$defs/reasoned_number"
-          - properties: {value: {minimum: 0}}
+          - properties: {value: {minimum: 0, maximum: 100}}
       f_a:
         allOf:
           - $ref: "#/$defs/reasoned_number"
-          - properties: {value: {minimum: 0}}
+          - properties: {value: {minimum: 0, maximum: 100}}
       omega_a_ratio:
         allOf:
           - $ref: "#/$defs/reasoned_number"
-          - properties: {value: {exclusiveMinimum: 0}}
-      phi: {$ref: "#/$defs/reasoned_number"}
-      f_z: {$ref: "#/$defs/reasoned_number"}
+          - properties: {value: {exclusiveMinimum: 0, maximum: 100}}
+      phi:
+        allOf:
+          - $ref: "#/$defs/reasoned_number"
+          - properties: {value: {minimum: -100, maximum: 100}}
+      f_z:
+        allOf:
+          - $ref: "#/$defs/reasoned_number"
+          - properties: {value: {minimum: -100, maximum: 100}}
   backlash:
     type: object
     additionalProperties: false
@@ -93,15 +102,16 @@ properties:
         additionalProperties: false
         required: [start, stop, step]
         properties:
-          start: {type: number, exclusiveMinimum: 1}
-          stop: {type: number, exclusiveMinimum: 1}
-          step: {type: number, exclusiveMinimum: 0}
+          start: {type: number, exclusiveMinimum: 1, maximum: 100}
+          stop: {type: number, exclusiveMinimum: 1, maximum: 100}
+          step: {type: number, minimum: 0.001, maximum: 100}
         default: {start: 1.5, stop: 4.0, step: 0.05}
       spacings:
         description: candidate uniform sample spacings for discrete least squares
         type: array
         minItems: 1
-        items: {type: number, exclusiveMinimum: 0, maximum: 1}
+        maxItems: 50
+        items: {type: number, minimum: 0.0001, maximum: 1}
         default: [0.001, 0.002, 0.005, 0.01, 0.02, 0.025, 0.05, 0.1, 0.2, 0.25, 0.5]
       methods:
         type: array
@@ -123,8 +133,8 @@ properties:
         additionalProperties: false
         required: [start, stop]
         properties:
-          start: {type: number, exclusiveMinimum: 0}
-          stop: {type: number, exclusiveMinimum: 0}
+          start: {type: number, exclusiveMinimum: 0, maximum: 100}
+          stop: {type: number, exclusiveMinimum: 0, maximum: 100}
         default: {start: 0.1, stop: 3.0}
       initial_state:
         description: >-
@@ -132,7 +142,7 @@ properties:
           loaded static equilibrium of the system, replicate.model.rest_state) or X1..X6
         oneOf:
           - {const: rest}
-          - {type: array, minItems: 6, maxItems: 6, items: {type: number}}
+          - {type: array, minItems: 6, maxItems: 6, items: {type: number, minimum: -1.0e+6, maximum: 1.0e+6}}
         default: rest
       classification:
         description: thresholds of the motion classifier (src/replicate/classify.py)
@@ -143,7 +153,7 @@ properties:
           max_period: {type: integer, minimum: 1, maximum: 256, default: 64}
           period_rtol: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.001}
           zero_band: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.005}
-          sigma_factor: {type: number, exclusiveMinimum: 0, default: 2.0}
+          sigma_factor: {type: number, exclusiveMinimum: 0, maximum: 100, default: 2.0}
   summary:
     description: >-
       Thresholds of the comparative summary's definitions (src/replicate/summary.py: jumps,
@@ -156,16 +166,19 @@ properties:
         description: a jump is an envelope change (largest local maximum of X5) beyond this many b
         type: number
         exclusiveMinimum: 0
+        maximum: 100
         default: 0.2
       jump_isolation:
         description: a jump must be this many times any neighbouring step of the same sign (not a steep flank)
         type: number
         minimum: 1
+        maximum: 1000
         default: 3.0
       min_run_points:
         description: consecutive points a regime must last to count in onsets and routes
         type: integer
         minimum: 1
+        maximum: 1000
         default: 2
       contact_loss_threshold:
         description: an attractor loses contact if its contact_loss_fraction exceeds this
@@ -177,6 +190,7 @@ properties:
         description: a jump within this distance in Omega of a boundary onset is grazing-related
         type: number
         minimum: 0
+        maximum: 100
         default: 0.01
   diagnostics:
     description: >-
@@ -185,7 +199,8 @@ properties:
       for both systems.
     type: array
     uniqueItems: true
-    items: {type: number, exclusiveMinimum: 0}
+    maxItems: 50
+    items: {type: number, exclusiveMinimum: 0, maximum: 100}
     default: []
   robustness:
     description: >-
@@ -207,12 +222,13 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          e_a: {type: array, uniqueItems: true, items: {type: number, minimum: 0}}
-          f_a: {type: array, uniqueItems: true, items: {type: number, minimum: 0}}
-          phi: {type: array, uniqueItems: true, items: {type: number}}
+          e_a: {type: array, uniqueItems: true, maxItems: 20, items: {type: number, minimum: 0, maximum: 100}}
+          f_a: {type: array, uniqueItems: true, maxItems: 20, items: {type: number, minimum: 0, maximum: 100}}
+          phi: {type: array, uniqueItems: true, maxItems: 20, items: {type: number, minimum: -100, maximum: 100}}
           beta_deg:
             type: array
             uniqueItems: true
+            maxItems: 20
             items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
       orders:
         description: System B variants with the fitted odd polynomial of these orders

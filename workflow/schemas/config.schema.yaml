@@ -9,7 +9,8 @@ properties:
     type: array
     minItems: 1
     uniqueItems: true
-    items: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}
+    maxItems: 50
+    items: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$", maxLength: 64}
   profile:
     description: resolution profile to use
     enum: [paper, ci]
@@ -64,11 +65,13 @@ $defs:
         description: Omega grid points per system (and per continuation direction)
         type: integer
         minimum: 2
+        maximum: 100000
         default: 2000
       chunks:
         description: Snakemake jobs the independent sweep of one system is split into
         type: integer
         minimum: 1
+        maximum: 1000
         default: 8
       modes:
         description: initial-condition modes to run
@@ -81,76 +84,89 @@ $defs:
         description: mesh periods discarded before recording (independent mode)
         type: integer
         minimum: 0
+        maximum: 100000
         default: 300
       transient_min_time:
         description: minimum discarded time tau, so the axial modes (decay rate xi11) settle at high Omega
         type: number
         minimum: 0
+        maximum: 1.0e+6
         default: 300.0
       continuation_transient_periods:
         description: mesh periods discarded at each continuation step (it starts on the previous attractor)
         type: integer
         minimum: 0
+        maximum: 100000
         default: 100
       continuation_transient_min_time:
         description: minimum discarded time tau at each continuation step
         type: number
         minimum: 0
+        maximum: 1.0e+6
         default: 300.0
       record_periods:
         description: most mesh periods recorded (Poincare samples, maxima); >= 2 * max_period to detect max_period
         type: integer
         minimum: 2
+        maximum: 4096
         default: 128
       record_min_periods:
         description: fewest mesh periods recorded (at low Omega, where record_time is fewer periods)
         type: integer
         minimum: 2
+        maximum: 4096
         default: 32
       record_time:
         description: recorded time tau wanted; the record is ceil(record_time / T) periods clipped to [record_min_periods, record_periods]
         type: number
         exclusiveMinimum: 0
+        maximum: 1.0e+6
         default: 1000.0
       lyapunov_periods:
         description: mesh periods over which the Lyapunov spectrum is averaged (after the transient)
         type: integer
         minimum: 1
+        maximum: 100000
         default: 200
       lyapunov_min_time:
         description: minimum averaging time tau for the Lyapunov spectrum
         type: number
         minimum: 0
+        maximum: 1.0e+6
         default: 600.0
       lyapunov_periodic_time:
         description: averaging time tau for points whose samples are already periodic (their class does not depend on it)
         type: number
         minimum: 0
+        maximum: 1.0e+6
         default: 300.0
       lyapunov_periodic_blocks:
         description: blocks of a periodic point's Lyapunov window (the first is discarded as tangent-frame alignment)
         type: integer
         minimum: 3
+        maximum: 1000
         default: 4
       lyapunov_blocks:
         description: blocks of the Lyapunov window (the first is discarded as tangent-frame alignment; the rest give the standard error)
         type: integer
         minimum: 3
+        maximum: 1000
         default: 10
       rtol:
         description: relative tolerance of the adaptive integrator
         type: number
-        exclusiveMinimum: 0
+        minimum: 1.0e-13
         maximum: 0.001
         default: 1.0e-9
       atol:
         description: absolute tolerance of the adaptive integrator
         type: number
-        exclusiveMinimum: 0
+        minimum: 1.0e-15
         maximum: 0.001
         default: 1.0e-11
       state_bound:
         description: a state component beyond this ends the point as failed (divergence guard)
         type: number
         exclusiveMinimum: 0
+        maximum: 1.0e+12
         default: 1.0e+6

@@ -1,0 +1,274 @@
+"""Inputs a hostile or careless user may give (issue 13, "Inputs without bounds"): each is refused
+before any job with a message naming the file (or the command line), the key, the value and what
+is allowed -- or, for valid YAML the loader used to refuse (merge keys), accepted."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from replicate.config import (
+    ConfigError,
+    MAX_YAML_VALUES,
+    available_cases,
+    load_case,
+    load_workflow_config,
+    load_yaml,
+)
+
+
+def set_key(data: dict, dotted: str, value) -> dict:
+    node = data
+    *parents, last = dotted.split(".")
+    for part in parents:
+        node = node.setdefault(part, {})
+    node[last] = value
+    return data
+
+
+def alias_bomb(levels: int = 10, width: int = 9) -> str:
+    """YAML whose aliases expand to width**levels leaves (here 9**10, about 3.5e9)."""
+    lines = [f"l0: &l0 [{', '.join(['lol'] * width)}]"]
+    for k in range(1, levels + 1):
+        lines.append(f"l{k}: &l{k} [{', '.join([f'*l{k - 1}'] * width)}]")
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------------------------
+# the YAML loader
+
+
+def test_alias_bomb_is_refused_at_once(tmp_path):
+    path = tmp_path / "bomb.yaml"
+    path.write_text("description: x\n" + alias_bomb())
+    start = time.monotonic()
+    with pytest.raises(ConfigError) as info:
+        load_case(path)
+    assert time.monotonic() - start < 5
+    message = str(info.value)
+    assert message.startswith(f"{path}: YAML error")
+    assert f"more than {MAX_YAML_VALUES} values" in message and "aliases" in message
+
+
+def test_recursive_alias_is_refused(tmp_path):
+    path = tmp_path / "loop.yaml"
+    path.write_text("a: &x [1, *x]\n")
+    with pytest.raises(ConfigError, match="recursive alias"):
+        load_yaml(path)
+
+
+def test_merge_keys_are_accepted_and_may_be_overridden(tmp_path, repo_root):
+    """`<<: *mu_p` (valid YAML 1.1) used to be refused as invalid YAML."""
+    import re
+
+    text = (repo_root / "data" / "cases" / "paper.yaml").read_text()
+    text, n = re.subn(r"  mu_p:\n", "  mu_p: &mass\n", text, count=1)
+    text, m = re.subn(r"  mu_g:\n    value: 0\.25\n    reason: [^\n]*\n", "  mu_g:\n    <<: *mass\n    value: 0.3\n", text, count=1)
+    assert n == m == 1
+    path = tmp_path / "merge.yaml"
+    path.write_text(text)
+    case = load_case(path)
+    assert case.parameters["mu_g"] == 0.3
+    assert case.reason("mu_g") == case.reason("mu_p")
+
+
+def test_a_key_given_twice_next_to_a_merge_key_is_still_refused(tmp_path):
+    path = tmp_path / "twice.yaml"
+    path.write_text("base: &b {x: 1}\nc:\n  <<: *b\n  y: 2\n  y: 3\n")
+    with pytest.raises(ConfigError, match="key 'y' is given twice"):
+        load_yaml(path)
+
+
+@pytest.mark.parametrize(
+    "content, words",
+    [
+        ("description: x\n".encode("utf-16"), "looks like UTF-16"),
+        (bytes(range(256)) * 4, "not UTF-8 text"),
+        (b"description: x\x00\n", "unacceptable character"),
+    ],
+    ids=["utf-16", "binary", "nul-byte"],
+)
+def test_binary_or_utf16_case_file_names_the_file(tmp_path, content, words):
+    path = tmp_path / "odd.yaml"
+    path.write_bytes(content)
+    with pytest.raises(ConfigError) as info:
+        load_case(path)
+    assert str(info.value).startswith(f"{path}: ")
+    assert words in str(info.value)
+
+
+def test_case_file_that_is_a_directory_or_a_dangling_link(tmp_path):
+    cases = tmp_path / "data" / "cases"
+    cases.mkdir(parents=True)
+    (cases / "real.yaml").write_text("description: x\n")
+    (cases / "folder.yaml").mkdir()
+    os.symlink(tmp_path / "nowhere.yaml", cases / "dangling.yaml")
+    assert available_cases(tmp_path) == ["real"]
+    with pytest.raises(ConfigError, match="a directory, not a file"):
+        load_yaml(cases / "folder.yaml")
+    with pytest.raises(ConfigError, match="a symbolic link to a missing file"):
+        load_yaml(cases / "dangling.yaml")
+
+
+# --------------------------------------------------------------------------------------------
+# bounds of every size a user sets
+
+
+@pytest.mark.parametrize(
+    "dotted, value, allowed",
+    [
+        ("fit.half_widths.step", 1e-12, "must be >= 0.001"),
+        ("fit.spacings", [1e-300], "must be >= 0.0001"),
+        ("published_overrides.xi33", 1e300, "must be <= 10"),
+        ("published_overrides.xi11", 1e300, "must be <= 10"),
+        ("unstated.e_a.value", 1e300, "must be <= 100"),
+        ("sweep.omega", {"start": 0.1, "stop": 1e300}, "must be <= 100"),
+        ("summary.min_run_points", 10**9, "must be <= 1000"),
+        ("diagnostics", [1.0 + k / 100 for k in range(51)], "must have at most 50 items"),
+        ("robustness.parameters.e_a", [0.1 * (k + 1) for k in range(21)], "must have at most 20 items"),
+    ],
+)
+def test_case_sizes_have_upper_bounds_stated_in_the_message(
+    tmp_path, paper_case_data, write_yaml, dotted, value, allowed
+):
+    path = write_yaml(tmp_path / "big.yaml", set_key(paper_case_data, dotted, value))
+    with pytest.raises(ConfigError) as info:
+        load_case(path)
+    message = str(info.value)
+    assert f"{path}: key `{dotted}" in message and allowed in message, message
+
+
+def test_too_many_fit_half_widths(tmp_path, paper_case_data, write_yaml):
+    set_key(paper_case_data, "fit.half_widths", {"start": 1.5, "stop": 100.0, "step": 0.001})
+    path = write_yaml(tmp_path / "many.yaml", paper_case_data)
+    with pytest.raises(ConfigError, match="holds 98501 candidate half-widths; it must hold at most 1000"):
+        load_case(path)
+
+
+def test_integer_of_400_digits(tmp_path, paper_case_data, write_yaml):
+    text = yaml.safe_dump(paper_case_data, sort_keys=False)
+    text = text.replace("  mu_p:\n    value: 0.25", "  mu_p:\n    value: " + "9" * 400, 1)
+    path = tmp_path / "huge.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as info:
+        load_case(path)
+    message = str(info.value)
+    assert f"{path}: key `unstated.mu_p.value` has bad value" in message
+    assert "(400 digits)" in message and "must be at most" in message
+
+
+@pytest.mark.parametrize(
+    "dotted, value, allowed",
+    [
+        ("profiles.paper.sweep.points", 1_000_000_000, "must be <= 100000"),
+        ("profiles.paper.sweep.chunks", 10**6, "must be <= 1000"),
+        ("profiles.paper.sweep.record_periods", 10**9, "must be <= 4096"),
+        ("profiles.paper.sweep.rtol", 1e-300, "must be >= 1e-13"),
+        ("profiles.paper.sweep.transient_min_time", 1e300, "must be <= 1000000.0"),
+        ("profiles.ci.robustness.sweep.points", 10**9, "must be <= 100000"),
+        ("cases", ["a" * 300], "must have at most 64 characters"),
+    ],
+)
+def test_workflow_sizes_have_upper_bounds(workflow_config_data, dotted, value, allowed):
+    set_key(workflow_config_data, dotted, value)
+    with pytest.raises(ConfigError) as info:
+        load_workflow_config(data=workflow_config_data)
+    assert allowed in str(info.value), str(info.value)
+
+
+def test_robustness_values_that_print_alike_are_refused(tmp_path, paper_case_data, write_yaml):
+    set_key(paper_case_data, "robustness.parameters.e_a", [0.14, 0.1400000001])
+    path = write_yaml(tmp_path / "alike.yaml", paper_case_data)
+    with pytest.raises(ConfigError) as info:
+        load_case(path)
+    message = str(info.value)
+    assert f"{path}: key `robustness.parameters.e_a` has values 0.14 and 0.1400000001" in message
+    assert "print as 0.14" in message
+
+
+def test_unknown_key_from_the_command_line_is_blamed_on_it(workflow_config_data):
+    workflow_config_data["proflie"] = "paper"
+    with pytest.raises(ConfigError) as info:
+        load_workflow_config(data=workflow_config_data, sources={"proflie": "--config proflie=paper"})
+    message = str(info.value)
+    assert "--config proflie=paper: unknown key(s) `proflie` (did you mean `profile`?)" in message
+    assert "config.yaml" not in message
+
+
+# --------------------------------------------------------------------------------------------
+# through snakemake, where the user meets them
+
+
+def _refused(result, *parts: str) -> str:
+    output = result.stdout
+    assert result.returncode != 0, output
+    for part in parts:
+        assert part in output, (part, output)
+    assert "Nothing was run" in output, output
+    assert "Traceback (most recent call last)" not in output, output
+    return output
+
+
+@pytest.mark.workflow
+def test_snakemake_blames_a_misspelt_command_line_key_on_the_command_line(workflow_copy, snakemake):
+    result = snakemake(workflow_copy, dry_run=True, config={"proflie": "paper"})
+    output = _refused(result, "--config proflie=paper: unknown key(s) `proflie`")
+    assert "config.yaml: unknown" not in output
+
+
+@pytest.mark.workflow
+def test_snakemake_blames_configfile_and_lists_every_problem(workflow_copy, snakemake, write_yaml):
+    extra = write_yaml(
+        workflow_copy / "mine.yaml",
+        {"profiles": {"ci": {"robustness": {"sweep": {"points": 1, "chunks": 0}}},
+                      "paper": {"sweep": {"points": 1_000_000_000}}}},
+    )
+    result = snakemake(workflow_copy, dry_run=True, extra=("--configfile", str(extra)))
+    output = _refused(
+        result,
+        f"--configfile {extra}: key `profiles.ci.robustness.sweep.points` has bad value 1: must be >= 2",
+        f"--configfile {extra}: key `profiles.ci.robustness.sweep.chunks` has bad value 0: must be >= 1",
+        f"--configfile {extra}: key `profiles.paper.sweep.points` has bad value 1000000000: "
+        "must be <= 100000",
+    )
+    assert "workflow/config.yaml: key" not in output
+
+
+@pytest.mark.workflow
+def test_snakemake_refuses_a_key_given_twice_in_a_configfile(workflow_copy, snakemake):
+    extra = workflow_copy / "twice.yaml"
+    extra.write_text("profile: ci\nprofile: paper\n")
+    result = snakemake(workflow_copy, dry_run=True, extra=("--configfile", str(extra)))
+    _refused(result, f"--configfile {extra}: YAML error (line 2, column 1): key 'profile' is given twice")
+
+
+@pytest.mark.workflow
+def test_snakemake_refuses_hostile_case_files_before_any_job(workflow_copy, snakemake):
+    cases = workflow_copy / "data" / "cases"
+    (cases / "bomb.yaml").write_text("description: x\n" + alias_bomb())
+    (cases / "utf16.yaml").write_bytes((cases / "paper.yaml").read_text().encode("utf-16"))
+    (cases / "folder.yaml").mkdir()
+    start = time.monotonic()
+    result = snakemake(workflow_copy, "all", config={"cases": "[bomb,utf16,paper]"})
+    assert time.monotonic() - start < 120
+    _refused(
+        result,
+        f"{cases / 'bomb.yaml'}: YAML error",
+        f"more than {MAX_YAML_VALUES} values",
+        f"{cases / 'utf16.yaml'}: not UTF-8 text",
+    )
+    assert not (workflow_copy / "results").exists()
+    result = snakemake(workflow_copy, dry_run=True, config={"cases": "[ghost]"})
+    output = _refused(result, "available cases are bomb, paper, utf16")
+    assert "folder" not in output
+
+
+@pytest.mark.workflow
+def test_snakemake_refuses_a_300_character_case_name(workflow_copy, snakemake):
+    result = snakemake(workflow_copy, dry_run=True, config={"cases": f"[{'a' * 300}]"})
+    _refused(result, "key `cases.0` has bad value", "must have at most 64 characters")
+    assert "File name too long" not in result.stdout
