@@ -1,5 +1,6 @@
 from pathlib import Path
 
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version
 
 from replicate.config import load_yaml
@@ -21,6 +22,30 @@ include: "workflow/rules/figures_sweep.smk"
 include: "workflow/rules/claims.smk"
 include: "workflow/rules/diagnostics.smk"
 include: "workflow/rules/robustness.smk"
+
+
+# One live run per directory, even after `snakemake --unlock` (replicate.runguard): a run refuses
+# to start, naming the other's process, while another run of this directory is alive. Hooks run
+# only in the main process of a real run (not on a dry run, not in cluster jobs).
+onstart:
+    from replicate.runguard import RunAlive, claim
+
+    try:
+        claim()
+    except RunAlive as exc:
+        raise WorkflowError(f"{exc}\nNothing was run.") from None
+
+
+onsuccess:
+    from replicate.runguard import release
+
+    release()
+
+
+onerror:
+    from replicate.runguard import release
+
+    release()
 
 
 rule all:

@@ -262,3 +262,42 @@ def test_damaged_intermediate_is_refused_by_its_reader_and_rebuilt_by_forcerun(
     assert mtimes(workdir, others) == mtimes(clean_run, others), "an intact chunk was rebuilt"
     assert_same_bytes(workdir, clean_run)
     assert planned_jobs(workdir) == {}
+
+
+def test_second_run_is_refused_while_the_first_is_alive_even_after_unlock(clean_run, tmp_path):
+    """The README's resume recipe tried on a run that is in fact still going: `--unlock` removes
+    its lock, but the rerun refuses to start, naming the live run's process, and deletes nothing;
+    the first run then finishes with the clean run's bytes."""
+    workdir = make_copy(tmp_path / "wf")
+    cmd = [sys.executable, "-m", "snakemake", *TARGETS, "--cores", "1"]
+    first = subprocess.Popen(
+        cmd,
+        cwd=workdir,
+        env=dict(os.environ, MPLBACKEND="Agg"),
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    try:
+        record = workdir / ".snakemake" / "replicate_run.json"
+        deadline = time.monotonic() + 300
+        while not record.exists() and first.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert record.exists() and first.poll() is None, "the first run ended before the test"
+        unlock = run_snakemake(workdir, *TARGETS, extra=("--unlock",))
+        assert unlock.returncode == 0, unlock.stdout
+        second = run_snakemake(workdir, *TARGETS, extra=("--cores", "2", "--rerun-incomplete"))
+        assert first.poll() is None, "the first run ended before the second was refused"
+        assert second.returncode != 0, second.stdout
+        assert "another run of this directory is still alive" in second.stdout, second.stdout
+        assert f"process {first.pid} " in second.stdout, second.stdout
+        assert "Nothing was run" in second.stdout
+        assert first.wait(timeout=600) == 0
+    finally:
+        if first.poll() is None:
+            os.killpg(first.pid, signal.SIGKILL)
+            first.wait()
+    assert not record.exists(), "the first run did not remove its record"
+    assert_same_bytes(workdir, clean_run)
+    assert planned_jobs(workdir) == {}
