@@ -164,3 +164,15 @@ def test_round_trip_of_every_writer(tmp_path):
     io.write_csv(base / "a.csv", pd.DataFrame({"x": [0.1, 1 / 3]}))
     assert io.read_csv(base / "a.csv")["x"].tolist() == [0.1, 1 / 3]
     assert json.loads((base / "a.json").read_text()) == {"x": 1.5}
+
+
+def test_damaged_generated_case_file_names_the_rebuild(tmp_path):
+    """A robustness variant's case file is an intermediate too (results/.../variants/*.yaml)."""
+    from replicate.config import ConfigError, load_yaml
+
+    path = _results(tmp_path) / "robustness" / "variants" / "e_a=0.14.yaml"
+    io.write_text(path, "description: x\nunstated: {beta_deg: {value: 15.0\n")
+    with pytest.raises(ConfigError) as info:
+        load_yaml(path)
+    assert str(info.value).startswith(f"{path}: YAML syntax error")
+    assert f"--forcerun {path}" in str(info.value)

@@ -129,9 +129,9 @@ _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _c
 def _remedy(path: Path) -> str:
     # A settings file under results/ was written by the workflow (a robustness variant's case).
     if "results" in path.parts:
-        from replicate.io import _remedy as io_remedy
+        from replicate.io import rebuild_hint
 
-        return f"; {io_remedy(path)}"
+        return f"; {rebuild_hint(path)}"
     return ""
 
 

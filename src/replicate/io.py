@@ -45,7 +45,9 @@ class DamagedFile(ValueError):
     and says how to rebuild it."""
 
 
-def _remedy(path: Path) -> str:
+def rebuild_hint(path: str | Path) -> str:
+    """How to replace a damaged file: rebuild it if it is an intermediate, else restore it."""
+    path = Path(path)
     # Every intermediate lives under results/; anything else is an input of the workflow.
     if "results" in path.parts:
         return (
@@ -60,7 +62,7 @@ def _remedy(path: Path) -> str:
 def damaged(path: str | Path, kind: str, reason: str) -> DamagedFile:
     """The error a reader raises for a file that is not a whole ``kind`` file."""
     path = Path(path)
-    error = DamagedFile(f"{path}: not a whole {kind} file ({reason}); {_remedy(path)}")
+    error = DamagedFile(f"{path}: not a whole {kind} file ({reason}); {rebuild_hint(path)}")
     error.reason = f"not a whole {kind} file: {reason}"
     return error
 
