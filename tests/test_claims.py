@@ -279,6 +279,38 @@ def test_snakemake_rejects_bad_claims_before_any_job_and_keeps_the_old_report(
     assert not (workflow_copy / "logs").exists()
 
 
+@pytest.mark.workflow
+def test_failed_claims_report_job_keeps_the_previous_report(workflow_copy, snakemake):
+    """The claims_report job replaces its report only with a whole new one: when it fails (here
+    its summary table is damaged), Snakemake restores the previous report (outputs flagged
+    update() in workflow/rules/claims.smk); before, it removed the report when the job started."""
+    import os
+
+    from replicate import io
+    from replicate.summary import SummarySettings, summarize, wide_table
+
+    points = pd.read_parquet(Path(__file__).parent / "data" / "claims" / "paper_sweep_slim.parquet")
+    summary = workflow_copy / "results" / "paper" / "tables" / "comparison_summary.csv"
+    io.write_csv(summary, wide_table(summarize(points, SummarySettings()).table))
+    target = "results/paper/claims_report.md"
+    only = ("--allowed-rules", "claims_report")
+    built = snakemake(workflow_copy, target, extra=only, config={"profile": "ci"})
+    assert built.returncode == 0, built.stdout
+    reports = [workflow_copy / target, workflow_copy / "results" / "paper" / "claims_report.json"]
+    before = [p.read_bytes() for p in reports]
+
+    stat = summary.stat()
+    data = summary.read_bytes()
+    summary.write_bytes(data[: len(data) // 2])
+    os.utime(summary, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    failed = snakemake(workflow_copy, target, extra=(*only, "--forcerun", "claims_report"),
+                       config={"profile": "ci"})
+    assert failed.returncode != 0, failed.stdout
+    assert f"{summary.relative_to(workflow_copy)}: not a whole CSV file" in failed.stdout
+    assert "Restored previous version" in failed.stdout
+    assert [p.read_bytes() for p in reports] == before
+
+
 def test_report_files(tmp_path):
     t = table([("A", "independent", "fraction_period1", 0.40), ("B", "independent", "fraction_period1", 0.60)])
     wide = t.pivot_table(index=["branch", "metric"], columns="system", values="value").reset_index()

@@ -26,14 +26,19 @@ rule claims_report:
         summary="results/{case}/tables/comparison_summary.csv",
         claims="data/published/claims.yaml",
         schema="workflow/schemas/claims.schema.yaml",
+    # update(): Snakemake keeps the previous report while the job runs (it is replaced by the
+    # atomic rename of a whole new one) and restores it if the job fails; claims.yaml itself is
+    # validated when the workflow is parsed, before any job.
     output:
-        md=report(
-            "results/{case}/claims_report.md",
-            caption="../report/claims_report.rst",
-            category="Claims",
-            subcategory="Verdicts: {case}",
+        md=update(
+            report(
+                "results/{case}/claims_report.md",
+                caption="../report/claims_report.rst",
+                category="Claims",
+                subcategory="Verdicts: {case}",
+            )
         ),
-        json="results/{case}/claims_report.json",
+        json=update("results/{case}/claims_report.json"),
     log:
         "logs/{case}/claims_report.log",
     script:
