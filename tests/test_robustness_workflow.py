@@ -24,7 +24,12 @@ def dry_run(workdir, *targets, config=()):
 
 
 def planned_outputs(stdout: str) -> set[str]:
-    return {p.strip() for line in re.findall(r"^\s*output: (.*)$", stdout, re.M) for p in line.split(",")}
+    # an output flagged update() is listed as "<path> (update)"
+    return {
+        p.strip().removesuffix(" (update)")
+        for line in re.findall(r"^\s*output: (.*)$", stdout, re.M)
+        for p in line.split(",")
+    }
 
 
 @pytest.mark.workflow

@@ -310,5 +310,9 @@ def test_metric_scopes_are_exactly_what_summarize_reports():
         for branch in S.metric_scope(metric)[1]
     }
     assert produced <= declared, sorted(produced - declared)
-    assert declared <= rows, sorted(declared - rows)
+    # the bifurcation analysis (branch `orbits`) needs its own tables, not built here: its
+    # metrics are declared for it alone
+    sweeps = {(s_, b, m) for s_, b, m in declared if b != S.ORBITS}
+    assert sweeps <= rows, sorted(sweeps - rows)
+    assert {m for _, b, m in declared if b == S.ORBITS} == set(S.ORBIT_METRICS)
     assert set(S.METRIC_SCOPES) <= set(S.METRICS)

@@ -98,6 +98,7 @@ COLUMNS = {
     "largest_lyapunov": "float64",
     "largest_lyapunov_err": "float64",
     "max_abs_d": "float64",
+    "min_d": "float64",
     "contact_loss_fraction": "float64",
     "left_fit_domain": "bool",
     "motion_class": "object",
@@ -216,7 +217,9 @@ def chunk_bounds(points: int, chunks: int, chunk: int) -> tuple[int, int]:
 
 
 def failed_record(status: int, message: str, initial_state) -> dict:
-    """The NaN-free placeholder fields of a failed point (see ``docs/sweep_schema.md``)."""
+    """The fields of a failed point (see ``docs/sweep_schema.md``): its measurements are missing,
+    NaN here and null in the parquet table, never a number such as 0.0 that reads as a result
+    (an exponent of 0 looks like quasi-periodic motion)."""
     return {
         "status": int(status),
         "status_message": str(message),
@@ -225,10 +228,11 @@ def failed_record(status: int, message: str, initial_state) -> dict:
         "maxima_x5": [],
         "final_state": [float(v) for v in initial_state],
         "lyapunov_spectrum": [],
-        "largest_lyapunov": 0.0,
-        "largest_lyapunov_err": 0.0,
-        "max_abs_d": 0.0,
-        "contact_loss_fraction": 0.0,
+        "largest_lyapunov": math.nan,
+        "largest_lyapunov_err": math.nan,
+        "max_abs_d": math.nan,
+        "min_d": math.nan,
+        "contact_loss_fraction": math.nan,
         "left_fit_domain": False,
         "motion_class": "failed",
         "period": 0,
@@ -389,6 +393,8 @@ def simulate_point(
     max_abs_d = float(
         max(np.max(np.abs(d_samples)), abs(traj.observable_max[OBS_D]), abs(traj.observable_min[OBS_D]))
     )
+    # the back flank D = -b is reached when the minimum of D over the record is below -b
+    min_d = float(min(np.min(d_samples), traj.observable_min[OBS_D]))
     x5 = poincare[:, 4]
     # The period is read from D alone: D obeys a closed 1-DOF equation (docs/model.md), and the
     # axial coordinates, which X5 contains, are slaved to it by a linear, damped subsystem whose
@@ -423,6 +429,7 @@ def simulate_point(
         "largest_lyapunov": float(lyap["largest"]),
         "largest_lyapunov_err": float(lyap["largest_err"]),
         "max_abs_d": max_abs_d,
+        "min_d": min_d,
         "contact_loss_fraction": float(traj.inside_fraction),
         "left_fit_domain": False,
         "motion_class": motion_class,
@@ -558,6 +565,21 @@ def run_points(
         records.append(record)
         progress.update(record)
     return records_frame(records)
+
+
+def independent_point(case, system: str, omega: float, resolution, *, fit_results=None) -> dict:
+    """One point at ``omega`` exactly as an independent-mode sweep computes it (the case's
+    initial state, the full transient, the case's classification thresholds): the per-point
+    fields of :func:`simulate_point`. ``omega`` need not lie on the sweep grid (the diagnostics
+    of a listed frequency and ``replicate point`` use it)."""
+    if system not in SYSTEMS:
+        raise ValueError(f"`system` must be one of {SYSTEMS}, got {system!r}")
+    resolution = _resolution(resolution)
+    field = sweep_field(case, system, omega, fit_results=fit_results)
+    y0 = initial_state(case, field, system)
+    n_tr = transient_periods(omega, resolution.transient_periods, resolution.transient_min_time)
+    thresholds = ClassificationThresholds.from_mapping(case.settings["sweep"]["classification"])
+    return simulate_point(field, y0, n_tr, resolution, thresholds)
 
 
 def run_independent_chunk(

@@ -29,7 +29,28 @@ $defs:
     properties:
       description: {type: string}
       sweep: {$ref: "#/$defs/sweep_resolution"}
+      continuation: {$ref: "#/$defs/continuation"}
       robustness: {$ref: "#/$defs/robustness"}
+  continuation:
+    type: object
+    description: >-
+      Bifurcation analysis (src/replicate/orbits/analysis.py, OrbitStudySettings holds the
+      defaults): periodic orbits continued in Omega, seeded from the sweeps
+    additionalProperties: false
+    properties:
+      max_period: {type: integer, minimum: 1, maximum: 64, description: longest period traced, in mesh periods}
+      max_branches: {type: integer, minimum: 1, maximum: 1000, description: branches traced per system}
+      ds: {type: number, exclusiveMinimum: 0, maximum: 1, description: first arclength step}
+      max_omega_step: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: largest Omega step along a branch}
+      max_points: {type: integer, minimum: 10, maximum: 100000, description: points per branch}
+      rtol: {type: number, minimum: 1.0e-14, maximum: 1.0e-6, description: integrator relative tolerance of the shooting}
+      atol: {type: number, minimum: 1.0e-16, maximum: 1.0e-6, description: integrator absolute tolerance of the shooting}
+      tol: {type: number, minimum: 1.0e-13, maximum: 1.0e-4, description: Newton convergence tolerance}
+      membership_rtol: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: a sweep point lies on a branch within this relative distance}
+      seed_transient: {type: integer, minimum: 0, maximum: 100000, description: periods before the first Newton solve at the lowest Omega}
+      basin_grid: {type: integer, minimum: 4, maximum: 2000, description: cells per side of each basin grid}
+      basin_max_periods: {type: integer, minimum: 1, maximum: 100000, description: periods a basin cell may take to settle}
+      end_outside_fit_domain: {type: boolean, description: end a System B branch where its orbit leaves the fit domain of the polynomial}
   robustness:
     description: >-
       How the robustness study of the claims (case key `robustness:`) runs in this profile. Its
@@ -47,6 +68,9 @@ $defs:
         description: "`all` listed values, or only the `first` value of each parameter and the first order"
         enum: [all, first]
         default: all
+      continuation:
+        description: overrides of the profile's continuation settings for the variants
+        $ref: "#/$defs/continuation"
       sweep:
         description: >-
           overrides of the profile's sweep resolution for the variants (a reduced resolution); any

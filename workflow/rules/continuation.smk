@@ -1,0 +1,107 @@
+# Bifurcation analysis (src/replicate/orbits/): periodic orbits continued in Omega with their
+# Floquet multipliers, seeded from the low-Omega period-1 orbit and from every periodic
+# attractor of the sweeps; bifurcation points located; the figure over the sweeps.
+
+
+rule continuation:
+    input:
+        unpack(get_continuation_inputs),
+    output:
+        branches=report(
+            "results/{case}/continuation/branches_{system}.parquet",
+            caption="../report/continuation_branches.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        points=report(
+            "results/{case}/tables/bifurcation_points_{system}.csv",
+            caption="../report/bifurcation_points.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        membership="results/{case}/continuation/membership_{system}.csv",
+        validation=report(
+            "results/{case}/continuation/validation_{system}.json",
+            caption="../report/continuation_validation.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        jumps="results/{case}/continuation/sweep_jumps_{system}.csv",
+    log:
+        "logs/{case}/continuation/{system}.log",
+    benchmark:
+        "benchmarks/results/rules/{case}/continuation_{system}.tsv"
+    wildcard_constraints:
+        system="A|B",
+    resources:
+        runtime=lambda wildcards, attempt: 60 * attempt,
+        mem_mb=2000,
+    params:
+        case_file=get_case_file,
+        settings=get_continuation_settings,
+    script:
+        "../scripts/continuation.py"
+
+
+rule figure_continuation:
+    input:
+        sweep="results/{case}/sweep/sweep_{system}.parquet",
+        branches="results/{case}/continuation/branches_{system}.parquet",
+        points="results/{case}/tables/bifurcation_points_{system}.csv",
+    output:
+        png=report(
+            "results/{case}/figures/continuation_{system}.png",
+            caption="../report/continuation.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        pdf="results/{case}/figures/continuation_{system}.pdf",
+    log:
+        "logs/{case}/figures/continuation_{system}.log",
+    wildcard_constraints:
+        system="A|B",
+    script:
+        "../scripts/figure_continuation.py"
+
+
+rule basins:
+    input:
+        unpack(get_basin_inputs),
+    output:
+        table="results/{case}/tables/basins_{system}.csv",
+        png=report(
+            "results/{case}/figures/basins_{system}.png",
+            caption="../report/basins.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        pdf="results/{case}/figures/basins_{system}.pdf",
+    log:
+        "logs/{case}/continuation/basins_{system}.log",
+    benchmark:
+        "benchmarks/results/rules/{case}/basins_{system}.tsv"
+    wildcard_constraints:
+        system="A|B",
+    resources:
+        runtime=lambda wildcards, attempt: 60 * attempt,
+        mem_mb=2000,
+    params:
+        case_file=get_case_file,
+        settings=get_continuation_settings,
+    script:
+        "../scripts/basins.py"
+
+
+rule basins_table:
+    input:
+        expand("results/{{case}}/tables/basins_{system}.csv", system=("A", "B")),
+    output:
+        report(
+            "results/{case}/tables/basins.csv",
+            caption="../report/basins_table.rst",
+            category="Bifurcation analysis",
+        ),
+    log:
+        "logs/{case}/tables/basins.log",
+    script:
+        "../scripts/basins_table.py"
