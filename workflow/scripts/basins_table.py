@@ -2,7 +2,7 @@
 
 import pandas as pd
 
-from replicate.io import setup_logging, write_csv
+from replicate.io import read_csv, setup_logging, write_csv
 
 setup_logging(snakemake.log[0])
-write_csv(snakemake.output[0], pd.concat([pd.read_csv(p) for p in snakemake.input], ignore_index=True))
+write_csv(snakemake.output[0], pd.concat([read_csv(p) for p in snakemake.input], ignore_index=True))

@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES, new_figure, panel_label  # noqa: E402
-from replicate.io import save_figure  # noqa: E402
+from replicate.io import read_csv, read_parquet, save_figure  # noqa: E402
 from replicate.sweep import read_sweep  # noqa: E402
 
 #: Okabe-Ito colours by period (colour-blind safe), cycling for longer periods.
@@ -105,8 +105,8 @@ def _x5_at(branches: pd.DataFrame, branch_id: int, omega: float) -> float:
 
 def make(sweep_path, branches_path, points_path, png_path, pdf_path, system: str) -> None:
     sweep = read_sweep(sweep_path)
-    branches = pd.read_parquet(branches_path)
-    points = pd.read_csv(points_path)
+    branches = read_parquet(branches_path)
+    points = read_csv(points_path)
     fig = plot_continuation(sweep, branches, points, system)
     save_figure(fig, png_path, pdf_path)
     plt.close(fig)

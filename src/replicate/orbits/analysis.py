@@ -612,7 +612,9 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
     omega = case.settings["sweep"]["omega"]
     study = GearOrbitStudy(case, system, settings, omega_range=(omega["start"], omega["stop"]),
                            coefficients=coefficients)
-    branches = pd.read_parquet(branches_path)
+    from replicate.io import read_parquet
+
+    branches = read_parquet(branches_path)
     listed = list(listed) or list(case.settings.get("basins", []))
     grid_omega = np.unique(read_sweep(sweep_path)["omega"].to_numpy())
     omegas = sorted(set(coexistence_omegas(branches, grid_omega)) | {float(o) for o in listed})

@@ -12,11 +12,10 @@ when a check fails.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
-import pandas as pd
+from replicate.io import read_csv, read_json
 
 
 def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]:
@@ -24,8 +23,8 @@ def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]
     case_dir = Path(case_dir)
     lines = []
     for system in systems:
-        val = json.loads((case_dir / "continuation" / f"validation_{system}.json").read_text())
-        jumps = pd.read_csv(case_dir / "continuation" / f"sweep_jumps_{system}.csv")
+        val = read_json(case_dir / "continuation" / f"validation_{system}.json")
+        jumps = read_csv(case_dir / "continuation" / f"sweep_jumps_{system}.csv")
         frac = val["fraction_on_stable_branch"]
         unexplained = jumps[jumps["explained_by"].isna() | (jumps["explained_by"] == "")]
         ok = frac is not None and frac >= min_fraction
