@@ -156,7 +156,7 @@ BAD_CASES = [
     ),
     pytest.param(
         lambda d: set_key(d, "fit.half_widths", {"start": 1.5, "stop": 2.0, "step": 0}),
-        "fit.half_widths.step", "0", "must be > 0",
+        "fit.half_widths.step", "0", "must be >= 0.001",
         id="zero-half-width-step",
     ),
     pytest.param(
@@ -232,7 +232,7 @@ def test_unknown_top_level_key(tmp_path, paper_case_data, write_yaml):
         "unknown key(s) `sweeps`",
         "at the top level",
         "allowed at the top level are",
-        "backlash, description, diagnostics, fit",
+        "backlash, basins, description, diagnostics, fit",
     )
 
 

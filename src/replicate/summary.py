@@ -187,6 +187,32 @@ METRICS: dict[str, tuple[str, str]] = {
 }
 
 
+#: Where each metric of :data:`METRICS` is reported: metric -> (systems, branches). Unlisted
+#: metrics are per sweep: Systems A and B, each of BRANCHES (:func:`sweep_metrics`). The one
+#: declaration of which (system, branch, metric) the summary can produce: the claims loader
+#: rejects a predicate naming any other, and tests/test_summary.py checks it against summarize().
+METRIC_SCOPES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    # System B only (A has no fit domain: NaN)
+    "fit_domain_points": (("B",), BRANCHES),
+    "fraction_fit_domain_left": (("B",), BRANCHES),
+    # per sweep, and summed over up and down as `continuation` (summarize)
+    **{name: (SYSTEMS, (*BRANCHES, CONTINUATION)) for name in ("jumps", "grazing_jumps", "grazing_jumps_front")},
+    # continuation only (continuation_metrics)
+    **{name: (SYSTEMS, (CONTINUATION,)) for name in ("coexistence_points", "coexistence_intervals", "fraction_coexistence")},
+    # A vs B (cross_metrics)
+    "class_disagreement_fraction": ((CROSS,), BRANCHES),
+    # the bifurcation analysis of each system (summarize's ``orbits``)
+    **{name: (SYSTEMS, (ORBITS,)) for name in ORBIT_METRICS},
+}
+
+
+def metric_scope(metric: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(systems, branches) for which ``metric`` is reported (:data:`METRIC_SCOPES`)."""
+    if metric not in METRICS:
+        raise KeyError(metric)
+    return METRIC_SCOPES.get(metric, (SYSTEMS, BRANCHES))
+
+
 @dataclass(frozen=True)
 class SummarySettings:
     """Thresholds of the summary definitions (module docstring); defaults in the case schema."""
@@ -762,7 +788,7 @@ def slim_points(points: pd.DataFrame) -> pd.DataFrame:
 
 def read_points(paths: Iterable[str | Path]) -> pd.DataFrame:
     """Concatenate per-point sweep tables (parquet)."""
-    frames = [pd.read_parquet(p) for p in paths]
+    frames = [io.read_parquet(p) for p in paths]
     if not frames:
         raise ValueError("`paths` must name at least one sweep table, got none")
     return pd.concat(frames, ignore_index=True)
@@ -784,9 +810,9 @@ def write_summary(
     points = read_points(points_paths)
     orbits = {
         system: {
-            "points": pd.read_csv(paths["points"]),
-            "branches": pd.read_parquet(paths["branches"]),
-            "membership": pd.read_csv(paths["membership"]),
+            "points": io.read_csv(paths["points"]),
+            "branches": io.read_parquet(paths["branches"]),
+            "membership": io.read_csv(paths["membership"]),
         }
         for system, paths in (orbit_paths or {}).items()
     }
@@ -800,7 +826,7 @@ def write_summary(
 
 def read_summary(csv_path: str | Path) -> pd.DataFrame:
     """The long table back from a ``comparison_summary.csv``."""
-    return long_table(pd.read_csv(csv_path))
+    return long_table(io.read_csv(csv_path, columns=("branch", "metric", "A", "B", "A_vs_B")))
 
 
 def _json_safe(obj):
@@ -817,6 +843,8 @@ def _json_safe(obj):
 
 __all__ = [
     "METRICS",
+    "METRIC_SCOPES",
+    "metric_scope",
     "Summary",
     "SummarySettings",
     "summarize",

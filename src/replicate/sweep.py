@@ -54,7 +54,7 @@ from replicate.ode import (
     VectorField,
     integrate_periods,
 )
-from replicate.io import write_parquet
+from replicate.io import read_parquet, write_parquet
 from replicate.lyapunov import lyapunov_spectrum
 from replicate.model import (
     CONTACT_LOSS_SIGNS,
@@ -287,7 +287,7 @@ def gather(frames: Iterable[pd.DataFrame]) -> pd.DataFrame:
 
 def read_sweep(path) -> pd.DataFrame:
     """Read a sweep table, checking that it has the documented columns (no silent partial read)."""
-    frame = pd.read_parquet(path)
+    frame = read_parquet(path)
     if "min_d" not in frame.columns and "max_abs_d" in frame.columns:
         # tables written before min_d was recorded: the back flank is then unknown (null)
         log.warning("%s: no min_d column (a table from before it was recorded); taken as null",
