@@ -227,8 +227,13 @@ class GearOrbitStudy:
             "stable": bool(np.max(np.abs(mu)) < 1.0),
             "left_fit_domain": bool(self.half_width is not None and
                                     max(abs(props["d_max"]), abs(props["d_min"])) > self.half_width),
-            "liouville_error": float(abs(np.prod(mu).real / math.exp(
-                model.divergence(self.p0) * duration) - 1.0)),
+            # det M of the mesh monodromy times the axial product, against exp(div n T): the
+            # determinant itself, not the product of the computed eigenvalues, whose smallest
+            # is ill-conditioned next to a multiplier of 1e3 or more
+            "liouville_error": float(abs(
+                np.linalg.det(point.monodromy)
+                * np.prod(np.exp(model.axial_eigenvalues(self.p0) * duration)).real
+                / math.exp(model.divergence(self.p0) * duration) - 1.0)),
             "orbit_residual": float(np.max(np.abs(traj.final_state - y6))),
         }
 
