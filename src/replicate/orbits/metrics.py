@@ -5,8 +5,10 @@ Inputs per system: the located bifurcation points (``bifurcation_points_<system>
 branch points (``branches_<system>.parquet``), the membership of the sweeps' periodic points
 (``membership_<system>.csv``) and the sweep table. Definitions:
 
-* **stable fold**: a fold with a stable side; the branch turns and the stable orbit is lost, so
-  a sweep must jump there. These are the model's jumps between periodic attractors.
+* **stable fold**: a fold with exactly one stable side; the branch turns and the stable orbit is
+  lost, so a sweep must jump there. These are the model's jumps between periodic attractors. (A
+  turning point with stable orbits on both sides is the vertex of a doubled branch at its
+  doubling, where the two prongs are one orbit shifted by n periods: no jump.)
 * **hysteresis loop**: two consecutive stable folds of one branch with only unstable orbits
   between them (an S-shaped branch: the up sweep jumps at one fold, the down sweep at the other).
 * **attractor grazing**: a grazing or border collision with a stable side (a periodic attractor
@@ -160,6 +162,9 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
     """The ``ORBIT_METRICS`` of one system. ``omega``/``widths``: the sweep grid and its cells."""
     kinds = points["kind"] if len(points) else pd.Series([], dtype=str)
     stable_side = points["stable_before"] | points["stable_after"] if len(points) else kinds
+    # a fold that loses (or gains) stability; a turning point with stable orbits on both sides
+    # is the vertex of a doubled branch at its doubling (the two prongs are one orbit), no jump
+    one_stable_side = points["stable_before"] != points["stable_after"] if len(points) else kinds
     grazing = points[kinds.isin([GRAZING, BORDER_COLLISION])] if len(points) else points
     attractor_grazing = grazing[grazing["stable_before"] | grazing["stable_after"]]
     nonperiodic = sweep[(sweep["status"] == 0)
@@ -174,7 +179,7 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
     span = float(omega[-1] - omega[0])
     step = span / max(1, omega.size - 1)
     n_jumps, n_explained, listed = sweep_jumps(membership, points, branches, step)
-    folds = points[(kinds == FOLD) & stable_side] if len(points) else points
+    folds = points[(kinds == FOLD) & one_stable_side] if len(points) else points
     at_jumps = sum(1 for f in folds.itertuples(index=False)
                    if any(min(j["omega_from"], j["omega_to"]) - 2 * step <= f.omega
                           <= max(j["omega_from"], j["omega_to"]) + 2 * step for j in listed))
@@ -186,7 +191,7 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
         mu_complex.append(float(np.max(np.abs(mesh))) if mesh.size else math.nan)
     return {
         "orbit_branches": int(branches["branch"].nunique()) if len(branches) else 0,
-        "orbit_stable_folds": int(((kinds == FOLD) & stable_side).sum()) if len(points) else 0,
+        "orbit_stable_folds": int(((kinds == FOLD) & one_stable_side).sum()) if len(points) else 0,
         "orbit_hysteresis_loops": hysteresis_loops(points) if len(points) else 0,
         "orbit_period_doublings": int((kinds == PERIOD_DOUBLING).sum()),
         "orbit_neimark_sacker": int((kinds == NEIMARK_SACKER).sum()),
