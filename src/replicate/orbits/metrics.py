@@ -167,8 +167,8 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
     one_stable_side = points["stable_before"] != points["stable_after"] if len(points) else kinds
     grazing = points[kinds.isin([GRAZING, BORDER_COLLISION])] if len(points) else points
     attractor_grazing = grazing[grazing["stable_before"] | grazing["stable_after"]]
-    nonperiodic = sweep[(sweep["status"] == 0)
-                        & sweep["motion_class"].isin(["chaotic", "quasi-periodic"])]
+    # (a failed point has motion_class "failed", so no status column is needed)
+    nonperiodic = sweep[sweep["motion_class"].isin(["chaotic", "quasi-periodic"])]
     chaotic_at = np.isin(np.round(omega, 12), np.round(nonperiodic["omega"].to_numpy(), 12))
     count = stable_sheets(branches, omega, points) + chaotic_at.astype(np.int64)
     mask = count >= 2

@@ -6,7 +6,13 @@
 # (the sweep code of main 71d17b5): every verdict equal to the earlier run's at `previous_commit`;
 # the numbers under `checked` are this run's (comparison_summary, sweep tables); what was read off
 # figures (diagnostics, bifurcation panels) was read on the earlier run and not re-read.
+# Re-pinned for issue 9 (the jump, grazing, coexistence and Hopf claims judged on the continued
+# orbits): the sweep tables are bitwise the fixture's (checked), the bifurcation analysis tables
+# (paper_bifurcation_points_*, paper_membership_*, paper_branches_slim_*) come from the code at
+# `provenance.orbits_commit`; three verdicts changed (A_grazing_changes, B_fewer_jumps,
+# B_fewer_grazing_changes), checked on tables/bifurcation_points_*.csv and continuation_*.png.
 provenance:
+  orbits_commit: 992644f
   profile: paper
   points: 2000                      # Omega points per sweep (independent, up, down; per system)
   commit: 807781d8748f35d66e26695b2cda49a1c6df03ed
@@ -23,7 +29,7 @@ summary_settings:                   # the case file's `summary:` defaults at the
 verdicts:
   A_all_regimes: HOLDS
   A_numerous_jumps: HOLDS
-  A_grazing_changes: NOT EVALUABLE
+  A_grazing_changes: HOLDS
   A_period5_window: HOLDS
   A_period5_intermittent_chaos: DOES NOT HOLD
   A_wide_chaotic_bands: HOLDS
@@ -35,8 +41,8 @@ verdicts:
   B_narrower_complex_intervals: HOLDS
   B_fewer_narrower_chaos: HOLDS
   B_milder_chaos: HOLDS
-  B_fewer_jumps: HOLDS
-  B_fewer_grazing_changes: NOT EVALUABLE
+  B_fewer_jumps: DOES NOT HOLD
+  B_fewer_grazing_changes: DOES NOT HOLD
   B_fewer_coexisting_attractors: DOES NOT HOLD
   B_hopf_route: DOES NOT HOLD
   B_simpler_landscape: HOLDS
@@ -51,7 +57,11 @@ checked:
     diagnostics figure showed 20 tight clusters and spectral lines at multiples of Omega/20: a
     slowly converging period-20 orbit rather than a torus). Holds by the predicate, but on those
     few points.
-  A_numerous_jumps: 15 isolated envelope jumps over the up and down sweeps (13 in the earlier run, bifurcation_A, panel b).
+  A_numerous_jumps: >-
+    judged on the continuation (issue 9): 29 folds with one stable side on A's 31 branches
+    (tables/bifurcation_points_A.csv), e.g. the hysteresis loop of the period-1 resonance between
+    the folds at 0.4583 and 0.6028 (figures/continuation_A.png); the sweep heuristic counts 15
+    envelope jumps.
   A_period5_window: period 5 on 1.104-1.121 and 1.166-1.181 (24 points), diagnostics at Omega = 1.11.
   A_period5_intermittent_chaos: >-
     the sequence is chaos, period 5, period 10 (doubling bubble, one unresolved point at 1.160),
@@ -69,14 +79,24 @@ checked:
   B_narrower_complex_intervals: mean width 0.0032 against 0.053.
   B_fewer_narrower_chaos: 5 chaotic intervals (widest 0.007) against 8 (widest 0.277).
   B_milder_chaos: largest exponent 0.052 against 0.107.
-  B_fewer_jumps: 6 against 15, inside the factor 0.5 (7.5; 6 against 13 in the earlier run).
+  B_fewer_jumps: >-
+    judged on the continuation: 33 folds with one stable side in B against 29 in A (the limit is
+    14.5); B's 16 hysteresis loops against A's 12, many in the period-3/6 isolas at 0.51-0.80
+    and 1.05-1.68 (figures/continuation_B.png). The sweep heuristic (6 against 15 envelope jumps)
+    misses them because the sweeps stay on other attractors there.
   B_fewer_coexisting_attractors: >-
-    up and down sweeps disagree over 0.229 of the range in B against 0.097 in A: B's upward sweep
-    follows a period-3 branch from 1.30 to 1.68 (envelope up to 6.3) while the downward sweep is
-    period-2/1 (checked point by point); hardening of the 7th-order term.
+    judged on the continuation: two or more attractors over 0.272 of the range in B against 0.118
+    in A (21 intervals against 15); B's period-3 isola (1.05-1.68) coexists with its period-1/2
+    orbits, as the sweeps showed (up and down sweeps disagree over 0.229 against 0.097).
   B_hopf_route: >-
-    no quasi-periodic point in B; docs/calibration.md shows a Neimark-Sacker bifurcation cannot
-    occur in this model (constant divergence of the torsional subsystem).
+    no Neimark-Sacker point on B's 36 branches: the largest complex-pair modulus is 0.90068, equal
+    to its bound exp(-xi33 n T) (continuation/validation_B.json); no quasi-periodic point in B.
+  A_grazing_changes: >-
+    29 grazing points on stable branches of A (26 at D = +b, 3 at D = -b), e.g. the period-1
+    orbit starting to lose contact at 0.4725, 0.5267, 0.5753; none is a border collision (no
+    stability change at a grazing point).
+  B_fewer_grazing_changes: >-
+    31 grazing points on stable branches of B (21 at +b, 10 at -b) against 29 in A: not fewer.
   B_simpler_landscape: "48 class changes against 52, a narrow margin."
   AB_decisive_difference: classes differ over 0.393 of the common range.
   A_more_chaos: chaotic over 0.180 of the range against 0.0055.
