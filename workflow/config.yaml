@@ -32,7 +32,9 @@ profiles:
     robustness:
       subset: all
       sweep: {points: 150, chunks: 2, continuation_transient_periods: 200}
-      continuation: {max_period: 8}
+      # the variants trace what the mesh equation reaches from the low-Omega orbit through its
+      # doublings, not what a noisy sweep landed on: null variants then see the same branches
+      continuation: {max_period: 8, seed_from_sweeps: false}
   ci:
     description: "Reduced resolution for continuous integration"
     sweep:
@@ -60,4 +62,4 @@ profiles:
     robustness:
       subset: first
       sweep: {points: 50, chunks: 1, continuation_transient_periods: 200}
-      continuation: {max_period: 2, max_branches: 6}
+      continuation: {max_period: 2, max_branches: 6, seed_from_sweeps: false}

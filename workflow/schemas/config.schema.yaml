@@ -51,6 +51,7 @@ $defs:
       basin_grid: {type: integer, minimum: 4, maximum: 2000, description: cells per side of each basin grid}
       basin_max_periods: {type: integer, minimum: 1, maximum: 100000, description: periods a basin cell may take to settle}
       end_outside_fit_domain: {type: boolean, description: end a System B branch where its orbit leaves the fit domain of the polynomial}
+      seed_from_sweeps: {type: boolean, description: also start branches from the sweeps' periodic attractors not yet traced}
   robustness:
     description: >-
       How the robustness study of the claims (case key `robustness:`) runs in this profile. Its

@@ -57,7 +57,10 @@ class OrbitStudySettings:
     ``end_outside_fit_domain``: end a System B branch (status ``stopped``) where its orbit
     leaves the polynomial's fit domain. Off by default: the sweeps evaluate System B there too,
     and the analysis must follow the same attractors; every branch point records
-    ``left_fit_domain`` instead.
+    ``left_fit_domain`` instead; ``seed_from_sweeps``: also start branches from the sweeps'
+    periodic attractors not yet on a branch (else only from the low-Omega orbit and its
+    doublings: the traced set then depends on the mesh equation alone, not on which coexisting
+    attractor a sweep happened to land on, which is what the robustness variants need).
     """
 
     max_period: int = 16
@@ -73,6 +76,7 @@ class OrbitStudySettings:
     basin_grid: int = 200
     basin_max_periods: int = 300
     end_outside_fit_domain: bool = False
+    seed_from_sweeps: bool = True
 
     @classmethod
     def from_mapping(cls, settings) -> "OrbitStudySettings":
@@ -381,7 +385,7 @@ class GearOrbitStudy:
             omega, n = float(row.omega), int(row.period)
             z = model.mesh_state(0.0, np.asarray(row.final_state), model.with_omega(self.p0, omega))
             hit = self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_LOOSE)
-            if hit is None and len(self.branches) < s.max_branches:
+            if hit is None and s.seed_from_sweeps and len(self.branches) < s.max_branches:
                 orbit = find_periodic_orbit(self.mesh_field(omega), z, n, settings=self.shooting)
                 if orbit.ok:
                     m = minimal_period(self.mesh_field(omega), orbit, options=s.options)
