@@ -28,14 +28,18 @@ from scipy.linalg import expm
 from replicate import model
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.orbits.bifurcations import (
-    BORDER_COLLISION,
-    FOLD,
     PERIOD_DOUBLING,
     BifurcationPoint,
     detect,
     switch_at_doubling,
 )
-from replicate.orbits.continuation import Branch, BranchPoint, Continuation, ContinuationSettings
+from replicate.orbits.continuation import (
+    BRANCH_OK,
+    Branch,
+    BranchPoint,
+    Continuation,
+    ContinuationSettings,
+)
 from replicate.orbits.floquet import complex_pair_modulus, gear_multipliers, multipliers
 from replicate.orbits.shooting import ShootingSettings, find_periodic_orbit, minimal_period
 
@@ -269,7 +273,7 @@ class GearOrbitStudy:
             points = points + (up.points[1:] if points else up.points)
         branch = Branch(n, points)
         done = [h for h in (down, up) if h is not None]
-        bad = [h for h in done if h.status != "ok"]
+        bad = [h for h in done if h.status != BRANCH_OK]
         branch.status = bad[0].status if bad else "ok"
         branch.message = "; ".join(h.message for h in done if h.message)
         tb = TracedBranch(branch, origin)
@@ -528,7 +532,7 @@ def _monodromy_near(study: GearOrbitStudy, bp: BifurcationPoint, n: int, fallbac
     return orbit.monodromy if orbit.ok else fallback.monodromy
 
 
-__all__ = ["OrbitStudySettings", "GearOrbitStudy", "FOLD", "BORDER_COLLISION"]
+__all__ = ["OrbitStudySettings", "GearOrbitStudy", "run_case_study", "run_case_basins"]
 
 
 def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,

@@ -161,7 +161,6 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
                   sweep: pd.DataFrame, omega: np.ndarray, widths: np.ndarray) -> dict:
     """The ``ORBIT_METRICS`` of one system. ``omega``/``widths``: the sweep grid and its cells."""
     kinds = points["kind"] if len(points) else pd.Series([], dtype=str)
-    stable_side = points["stable_before"] | points["stable_after"] if len(points) else kinds
     # a fold that loses (or gains) stability; a turning point with stable orbits on both sides
     # is the vertex of a doubled branch at its doubling (the two prongs are one orbit), no jump
     one_stable_side = points["stable_before"] != points["stable_after"] if len(points) else kinds
