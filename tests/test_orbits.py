@@ -18,6 +18,7 @@ import dataclasses
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from replicate import model
@@ -313,3 +314,54 @@ def test_a_branch_leaving_the_fit_domain_ends_with_a_status(case):
     props = study.orbit_properties(last, 1)
     assert max(abs(props["d_max"]), abs(props["d_min"])) > 1.3
     assert last.omega < 1.0
+
+
+# -- membership of sweep points ------------------------------------------------------------------
+
+
+def _membership(case, hits, rows, sweep_resolution):
+    """The membership rows of ``GearOrbitStudy.run`` for sweep ``rows``, with the branches
+    replaced by ``hits[n]`` (what ``on_branch`` returns for period ``n``): the decision logic
+    alone, no tracing."""
+    from replicate.sweep import SweepResolution
+
+    study = GearOrbitStudy(case, "B", OrbitStudySettings(seed_from_sweeps=False, seed_transient=1),
+                           omega_range=(1.16, 1.17))
+    study._drain = lambda queue: None
+    study.on_branch = lambda z, omega, n: hits.get(n)
+    study._bifurcation_omegas = lambda index: []
+    y = model.rest_state(study.p0, "B").tolist()
+    sweep = pd.DataFrame([{"status": 0, "motion_class": "periodic", "final_state": y,
+                           "point_index": i, **row} for i, row in enumerate(rows)])
+    resolution = None if sweep_resolution is None else SweepResolution.from_mapping(sweep_resolution)
+    study.run(sweep, resolution)
+    return pd.DataFrame(study.membership)
+
+
+def test_slow_transients_count_on_the_branch_only_when_the_multiplier_explains_them(case):
+    """A sample 2e-4 from a stable period-6 orbit lies on it if the orbit's slowest multiplier
+    (0.97) leaves that much of a unit deviation after the sweep's settling time, 0.97^(periods/6),
+    and not if it is 0.5; a period-12 reading of that orbit is a misread period whose residual is
+    taken over 6-period iterations; without the sweep's resolution nothing is a slow transient."""
+    from replicate.orbits.analysis import settling_periods
+    from replicate.sweep import SweepResolution
+
+    resolution = {"transient_periods": 20, "transient_min_time": 2000.0,
+                  "continuation_transient_periods": 20, "continuation_transient_min_time": 300.0}
+    rows = [{"mode": "continuation", "direction": "up", "omega": 1.165, "period": 6},
+            {"mode": "independent", "direction": "none", "omega": 1.165, "period": 6}]
+    slow = _membership(case, {6: (0, True, 2e-4, 0, 0.97)}, rows, resolution)
+    settled = settling_periods("continuation", 1.165, SweepResolution.from_mapping(resolution))
+    assert settled == 56 + 128  # ceil(300 / T) transient periods, then the record
+    assert slow["residual_bound"].iloc[0] == pytest.approx(0.97 ** (settled / 6))
+    assert slow["slow_transient"].tolist() == [True, True]
+    assert slow["on_stable_branch"].tolist() == [True, True]
+    fast = _membership(case, {6: (0, True, 2e-4, 0, 0.5)}, rows, resolution)
+    assert fast["on_stable_branch"].tolist() == [False, False]
+    misread = _membership(case, {6: (0, True, 2e-4, 0, 0.97)},
+                          [{**rows[0], "period": 12}], resolution)
+    assert misread["misread_period"].tolist() == [6]
+    assert misread["residual_bound"].iloc[0] == pytest.approx(0.97 ** (settled / 6))
+    unknown = _membership(case, {6: (0, True, 2e-4, 0, 0.97)}, rows, None)
+    assert unknown["slow_transient"].tolist() == [False, False]
+    assert unknown["on_stable_branch"].tolist() == [False, False]

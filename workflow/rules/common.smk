@@ -200,6 +200,10 @@ def _scaled_tolerances(settings, case):
     return replace(settings, rtol=settings.rtol * factor, atol=settings.atol * factor)
 
 
+def get_sweep_resolution_dict(wildcards):
+    return get_sweep_resolution(wildcards.case).as_dict()
+
+
 def get_sweep_settings(wildcards):
     return sweep_job_settings(
         get_case(wildcards), wildcards.system, get_sweep_resolution(wildcards.case)

@@ -39,6 +39,7 @@ rule continuation:
     params:
         case_file=get_case_file,
         settings=get_continuation_settings,
+        sweep_resolution=get_sweep_resolution_dict,
     script:
         "../scripts/continuation.py"
 

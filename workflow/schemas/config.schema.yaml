@@ -41,6 +41,7 @@ $defs:
       max_period: {type: integer, minimum: 1, maximum: 64, description: longest period traced, in mesh periods}
       max_branches: {type: integer, minimum: 1, maximum: 1000, description: branches traced per system}
       ds: {type: number, exclusiveMinimum: 0, maximum: 1, description: first arclength step}
+      ds_min: {type: number, exclusiveMinimum: 0, maximum: 1, description: smallest arclength step before a branch ends (corrector_failed)}
       max_omega_step: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: largest Omega step along a branch}
       max_points: {type: integer, minimum: 10, maximum: 100000, description: points per branch}
       rtol: {type: number, minimum: 1.0e-14, maximum: 1.0e-6, description: integrator relative tolerance of the shooting}

@@ -17,4 +17,5 @@ run_case_study(
     fit_setup=snakemake.input.get("setup"),
     fit_results=snakemake.input.get("fit_results"),
     root=".",
+    sweep_resolution=snakemake.params.sweep_resolution,
 )

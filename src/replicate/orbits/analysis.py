@@ -51,7 +51,11 @@ class OrbitStudySettings:
     """Settings of the analysis (``workflow/config.yaml``, ``profiles.<p>.continuation``).
 
     ``max_period``: longest period traced (in mesh periods); ``max_branches`` per system;
-    ``ds``, ``max_omega_step``, ``max_points``: continuation step control; ``rtol``/``atol``:
+    ``ds``, ``max_omega_step``, ``max_points``: continuation step control; ``ds_min``: the
+    smallest arclength step before a branch ends (``corrector_failed``): on the paper case the
+    corrector of period-12 and -16 orbits with multipliers of 1e3 and more, whose integration
+    error P^n amplifies to the corrector's tolerance, otherwise crawls on at steps of 1e-7 until
+    ``max_points``; ``rtol``/``atol``:
     integrator tolerances of the shooting; ``tol``: Newton convergence; ``membership_rtol``:
     a sweep point lies on a branch when its Poincare sample is this close (relative) to an
     iterate of the branch's orbit at its Omega (10 times the sweeps' rtol of 1e-6: their
@@ -70,6 +74,7 @@ class OrbitStudySettings:
     max_period: int = 16
     max_branches: int = 60
     ds: float = 0.02
+    ds_min: float = 1e-5
     max_omega_step: float = 0.005
     max_points: int = 4000
     rtol: float = 1e-10
@@ -135,7 +140,7 @@ class GearOrbitStudy:
     def continuation(self, n: int, rejoin_distance: float = 0.0) -> Continuation:
         s = self.settings
         lo, hi = self.omega_range
-        cs = ContinuationSettings(omega_min=lo, omega_max=hi, ds=s.ds,
+        cs = ContinuationSettings(omega_min=lo, omega_max=hi, ds=s.ds, ds_min=s.ds_min,
                                   max_omega_step=s.max_omega_step, max_points=s.max_points,
                                   tol=s.tol, options=s.options)
         seen = {"max": 0.0}
@@ -333,9 +338,10 @@ class GearOrbitStudy:
 
     # -- membership ---------------------------------------------------------------------------
     def on_branch(self, z, omega: float, n: int):
-        """``(branch index, stable, distance)`` of the traced orbit of period ``n`` through the
-        Poincare point ``z`` at ``omega``, or ``None``. The candidate state is interpolated
-        between the branch points that bracket ``omega`` and corrected at fixed Omega."""
+        """``(branch index, stable, distance, segment, rho)`` of the traced orbit of period ``n``
+        nearest the Poincare point ``z`` at ``omega`` (``rho``: its largest mesh multiplier
+        modulus), or ``None``. The candidate state is interpolated between the branch points
+        that bracket ``omega`` and corrected at fixed Omega."""
         best = None
         field_ = self.mesh_field(omega)
         scale = 1.0 + np.max(np.abs(z))
@@ -364,10 +370,17 @@ class GearOrbitStudy:
                 dist = float(np.min(np.max(np.abs(iterates - z), axis=1)) / scale)
                 if best is None or dist < best[2]:
                     mu = gear_multipliers(self.p0, orbit.monodromy, n * field_.period)
-                    best = (bi, bool(np.max(np.abs(mu)) < 1.0), dist, k)
+                    rho = float(np.max(np.abs(multipliers(orbit.monodromy))))
+                    best = (bi, bool(np.max(np.abs(mu)) < 1.0), dist, k, rho)
         return best
 
-    def run(self, sweep: pd.DataFrame | None) -> None:
+    def run(self, sweep: pd.DataFrame | None, sweep_resolution=None) -> None:
+        """Trace the branches, then place every periodic point of ``sweep`` on them.
+
+        ``sweep_resolution`` (the sweeps' :class:`~replicate.sweep.SweepResolution`) gives the
+        periods each sweep point had to settle, for the slow-transient test of the membership;
+        without it only the located bifurcations mark slow transients.
+        """
         s = self.settings
         queue = []
         lo = self.omega_range[0]
@@ -412,6 +425,14 @@ class GearOrbitStudy:
             # finite transient cannot settle to membership_rtol (critical slowing down)
             near = hit is not None and any(
                 abs(o - omega) <= 2 * step for o in self._bifurcation_omegas(hit[0]))
+            # the same slowing down away from a located bifurcation (a multiplier that stays
+            # near -1 over an interval): what the sweep's settling time leaves of a unit
+            # deviation, rho^(periods / n), bounds the distance it can have reached
+            residual = math.nan
+            if hit is not None and sweep_resolution is not None:
+                settled = settling_periods(row.mode, omega, sweep_resolution)
+                residual = hit[4] ** (settled / (misread or n))
+            slow = bool(hit is not None and hit[2] <= residual)
             self.membership.append({
                 "mode": row.mode, "direction": row.direction, "point_index": int(row.point_index),
                 "omega": omega, "period": n,
@@ -420,10 +441,12 @@ class GearOrbitStudy:
                 "stable": bool(hit is not None and hit[1]),
                 "within_rtol": bool(within),
                 "near_bifurcation": bool(near),
+                "slow_transient": slow,
                 "misread_period": misread,
                 "on_stable_branch": bool(hit is not None and not misread and hit[1]
-                                         and (within or near)),
+                                         and (within or near or slow)),
                 "distance": math.nan if hit is None else hit[2],
+                "residual_bound": residual,
             })
 
     def _bifurcation_omegas(self, index: int) -> list[float]:
@@ -501,6 +524,22 @@ REJOIN_FRACTION = 0.05
 STATE_BOUND = 1e3
 
 
+def settling_periods(mode: str, omega: float, resolution) -> int:
+    """Mesh periods a sweep point of ``mode`` integrates before its Poincare sample is taken:
+    its transient plus its record (:func:`replicate.sweep.simulate_point`). A continuation
+    point counts the continuation transient (its first point had the full one: this errs on the
+    short side, which only loosens the slow-transient test at that one point)."""
+    from replicate.sweep import record_periods, transient_periods
+
+    if mode == "continuation":
+        n_transient = transient_periods(omega, resolution.continuation_transient_periods,
+                                        resolution.continuation_transient_min_time)
+    else:
+        n_transient = transient_periods(omega, resolution.transient_periods,
+                                        resolution.transient_min_time)
+    return n_transient + record_periods(omega, resolution)
+
+
 def _prime_factors(n: int) -> list[int]:
     out, q = [], 2
     while q * q <= n:
@@ -551,8 +590,8 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
                                              & membership["within_rtol"]).sum()) if n else 0,
         "on_stable_branch_within_1e-6": int((membership["on_stable_branch"]
                                              & (membership["distance"] <= 1e-6)).sum()) if n else 0,
-        "on_stable_branch_near_bifurcation": int((membership["on_stable_branch"]
-                                                  & ~membership["within_rtol"]).sum()) if n else 0,
+        "on_stable_branch_slow_transient": int((membership["on_stable_branch"]
+                                                & ~membership["within_rtol"]).sum()) if n else 0,
         "membership_rtol": study.settings.membership_rtol,
         "misread_period": int((membership["misread_period"] > 0).sum()) if n else 0,
         # the sweeps' misread periods are classification errors of the sweep, not points the
@@ -574,10 +613,14 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
 
 def run_case_study(case_file, system: str, sweep_path, settings, branches_out, points_out,
                    membership_out, validation_out, jumps_out=None, *, fit_setup=None,
-                   case_name=None, root=None, fit_results=None) -> GearOrbitStudy:
-    """The workflow job: analyse one system of a case and write its tables atomically."""
+                   case_name=None, root=None, fit_results=None,
+                   sweep_resolution=None) -> GearOrbitStudy:
+    """The workflow job: analyse one system of a case and write its tables atomically.
+
+    ``sweep_resolution``: the mapping of the sweeps' resolution (for the membership's
+    slow-transient test, see :meth:`GearOrbitStudy.run`)."""
     from replicate.io import write_csv, write_json, write_parquet
-    from replicate.sweep import fit_half_width, load_sweep_case, read_sweep
+    from replicate.sweep import SweepResolution, fit_half_width, load_sweep_case, read_sweep
 
     case = load_sweep_case(case_file, case_name, root)
     settings = OrbitStudySettings.from_mapping(settings)
@@ -591,7 +634,8 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     study = GearOrbitStudy(case, system, settings, omega_range=(omega["start"], omega["stop"]),
                            fit_half_width=half_width, coefficients=coefficients)
     sweep = read_sweep(sweep_path)
-    study.run(sweep)
+    resolution = None if sweep_resolution is None else SweepResolution.from_mapping(sweep_resolution)
+    study.run(sweep, resolution)
     branches = study.branch_table()
     membership = pd.DataFrame(study.membership, columns=MEMBERSHIP_COLUMNS)
     write_parquet(branches_out, branches)
@@ -613,8 +657,8 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
 
 JUMP_COLUMNS = ["omega_from", "omega_to", "direction", "branch_from", "branch_to", "explained_by"]
 MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "branch", "segment",
-                      "stable", "within_rtol", "near_bifurcation", "misread_period",
-                      "on_stable_branch", "distance"]
+                      "stable", "within_rtol", "near_bifurcation", "slow_transient",
+                      "misread_period", "on_stable_branch", "distance", "residual_bound"]
 
 
 # -- basins of attraction at coexistence points -----------------------------------------------

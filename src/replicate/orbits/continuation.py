@@ -216,9 +216,13 @@ class Continuation:
             if new is None:
                 ds = 0.5 * step
                 if ds < s.ds_min:
+                    # typically an orbit so unstable that the integration error of P^n, amplified
+                    # by its largest multiplier, reaches the corrector's tolerance
+                    rho = float(np.max(np.abs(np.linalg.eigvals(point.monodromy))))
                     branch.status = "corrector_failed"
                     branch.message = (f"corrector failed with ds < {s.ds_min:g} after "
-                                      f"Omega = {point.omega:.9g}")
+                                      f"Omega = {point.omega:.9g} (largest multiplier modulus "
+                                      f"{rho:.3g})")
                     break
                 continue
             branch.points.append(new)

@@ -33,8 +33,10 @@ def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]
                      f"of the same period ({frac if frac is None else round(100 * frac, 2)} %, "
                      f"need {100 * min_fraction:g} %): {val['on_stable_branch_within_rtol']} with "
                      f"the Poincare sample within {val['membership_rtol']:g}, "
-                     f"{val['on_stable_branch_near_bifurcation']} within two grid steps of a "
-                     f"located bifurcation (slow transient); {val['on_stable_branch_within_1e-6']}"
+                     f"{val['on_stable_branch_slow_transient']} farther but still settling "
+                     f"(within two grid steps of a located bifurcation, or within what the "
+                     f"sweep's settling time leaves of a unit deviation, rho^(periods/n)); "
+                     f"{val['on_stable_branch_within_1e-6']}"
                      f" within 1e-6; {val['misread_period']} misread by the sweep (the orbit's "
                      f"minimal period divides the sweep's period), not counted")
         lines.append(f"{'ok' if unexplained.empty else 'FAIL'} {system}: {len(jumps) - len(unexplained)} "
