@@ -59,3 +59,48 @@ def test_coexistence_width_is_the_bistable_interval_plus_chaos_over_a_stable_orb
     assert np.isclose(m["orbit_coexistence_width"], 0.4)
     assert m["orbit_stable_folds"] == 2 and m["orbit_hysteresis_loops"] == 1
     assert m["orbit_neimark_sacker"] == 0
+
+
+def test_liouville_check_allows_only_what_the_conditioning_of_the_monodromy_explains():
+    """1e-8 outright; beyond it only up to cond(M) times the shooting's rtol."""
+    from replicate.orbits.analysis import liouville_check
+
+    table = pd.DataFrame({"liouville_error": [1e-10, 5e-6, 5e-6],
+                          "liouville_condition": [10.0, 1e5, 1e3]})
+    # 5e-6 <= 1e5 * 1e-10 = 1e-5 passes; 5e-6 > max(1e-8, 1e3 * 1e-10 = 1e-7) does not
+    assert liouville_check(table, 1e-10) == {"liouville_points": 3, "liouville_within_1e-8": 1,
+                                             "liouville_within_bound": 2}
+
+
+def test_validation_report_fails_on_each_unmet_check(tmp_path):
+    """`python -m replicate.orbits.validation`: ok lines for a passing system, FAIL lines naming
+    the membership fraction, an unexplained jump, the Liouville count and a complex pair on the
+    unit circle."""
+    import json
+
+    from replicate.orbits.validation import check
+
+    good = {"fraction_on_stable_branch": 0.995, "on_stable_branch": 199,
+            "periodic_sweep_points": 200, "on_stable_branch_within_rtol": 190,
+            "membership_rtol": 1e-5, "on_stable_branch_slow_transient": 9,
+            "on_stable_branch_within_1e-6": 180, "misread_period": 0, "liouville_points": 50,
+            "liouville_within_1e-8": 50, "liouville_within_bound": 50,
+            "liouville_error_max": 1e-9, "complex_pair_modulus_max": 0.9,
+            "complex_pair_modulus_bound": 0.9}
+    bad = {**good, "fraction_on_stable_branch": 0.98, "liouville_within_bound": 49,
+           "complex_pair_modulus_max": 1.0}
+    cont = tmp_path / "continuation"
+    cont.mkdir()
+    columns = "omega_from,omega_to,direction,branch_from,branch_to,explained_by\n"
+    for system, val, jumps in (("A", good, "1.0,1.01,up,0,1,fold\n"),
+                               ("B", bad, "1.0,1.01,up,0,1,\n")):
+        (cont / f"validation_{system}.json").write_text(json.dumps(val))
+        (cont / f"sweep_jumps_{system}.csv").write_text(columns + jumps)
+    lines = check(tmp_path)
+    assert not [line for line in lines if line.startswith("FAIL A")]
+    failed = [line for line in lines if line.startswith("FAIL B")]
+    assert len(failed) == 4, lines
+    assert any("98.0 %" in line for line in failed)
+    assert any("unexplained" in line or "0 of 1 sweep jumps" in line for line in failed)
+    assert any("Liouville on 49 of 50" in line for line in failed)
+    assert any("complex-pair modulus 1.0" in line for line in failed)

@@ -35,6 +35,7 @@ from replicate.orbits.bifurcations import (
 )
 from replicate.orbits.continuation import (
     BRANCH_OK,
+    REJECT_STEP,
     Branch,
     BranchPoint,
     Continuation,
@@ -167,10 +168,15 @@ class GearOrbitStudy:
             if not image.ok:
                 continue
             distance = np.max(np.abs(image.final_state - point.state)) / scale
+            # the corrected point *is* the shorter orbit: the corrector jumped onto the parent
+            # branch (also a curve of fixed points of P^n, close by next to the doubling);
+            # a branch that really runs into the doubling comes no closer than a step allows
+            if distance <= SAME_ORBIT_EXACT:
+                return REJECT_STEP
             seen["max"] = max(seen["max"], distance)
             # near the doubling the distance shrinks like sqrt(|Omega - Omega*|); a step may
             # pass the vertex without coming closer than a few per cent of the branch's spread
-            if distance < max(rejoin_distance, 1e-6, REJOIN_FRACTION * seen["max"]):
+            if distance < max(rejoin_distance, REJOIN_FRACTION * seen["max"]):
                 return (f"period fell to {n // q} at Omega = {point.omega:.9g} (rejoined the "
                         f"period-{n // q} branch at a doubling)")
         return None
@@ -247,6 +253,9 @@ class GearOrbitStudy:
                 np.linalg.det(point.monodromy)
                 * np.prod(np.exp(model.axial_eigenvalues(self.p0) * duration)).real
                 / math.exp(model.divergence(self.p0) * duration) - 1.0)),
+            # det M is computed to about cond(M) times the relative accuracy of M's entries:
+            # the Liouville check is ill-conditioned on strongly unstable orbits
+            "liouville_condition": float(np.linalg.cond(point.monodromy)),
             "orbit_residual": float(np.max(np.abs(traj.final_state - y6))),
         }
 
@@ -365,6 +374,11 @@ class GearOrbitStudy:
                     continue
                 orbit = find_periodic_orbit(field_, guess, n, settings=self.shooting)
                 if not orbit.ok:
+                    continue
+                # Newton may converge to another orbit (a stable one next to this unstable
+                # branch): only an orbit within the segment's own spread is this branch's
+                reach = np.max(np.abs(b.state - a.state)) + SAME_ORBIT_LOOSE * scale
+                if np.max(np.abs(orbit.state - guess)) > reach:
                     continue
                 iterates = _iterates(field_, orbit.state, n, self.settings.options)
                 dist = float(np.min(np.max(np.abs(iterates - z), axis=1)) / scale)
@@ -574,6 +588,24 @@ def _monodromy_near(study: GearOrbitStudy, bp: BifurcationPoint, n: int, fallbac
 __all__ = ["OrbitStudySettings", "GearOrbitStudy", "run_case_study", "run_case_basins"]
 
 
+LIOUVILLE_RTOL = 1e-8
+
+
+def liouville_check(branches: pd.DataFrame, rtol: float) -> dict:
+    """Liouville on every continued point: ``det M`` times the axial product against
+    ``exp(div n T)``, to :data:`LIOUVILLE_RTOL`, or, where ``M`` is ill-conditioned (a strongly
+    unstable orbit), to ``cond(M) * rtol``: what a monodromy whose entries carry the
+    integrator's relative tolerance allows (the relative error of ``det M`` is at most
+    ``cond(M)`` times that of ``M``)."""
+    if not len(branches):
+        return {"liouville_points": 0, "liouville_within_1e-8": 0, "liouville_within_bound": 0}
+    error = branches["liouville_error"].to_numpy()
+    bound = np.maximum(LIOUVILLE_RTOL, branches["liouville_condition"].to_numpy() * rtol)
+    return {"liouville_points": int(error.size),
+            "liouville_within_1e-8": int(np.sum(error <= LIOUVILLE_RTOL)),
+            "liouville_within_bound": int(np.sum(error <= bound))}
+
+
 def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
                        membership: pd.DataFrame) -> dict:
     """Checks of the analysis against the sweeps and against structure (JSON-safe)."""
@@ -602,6 +634,7 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
         "distance_median": float(on["distance"].median()) if len(on) else None,
         "distance_max": float(on["distance"].max()) if len(on) else None,
         "liouville_error_max": float(branches["liouville_error"].max()) if len(branches) else None,
+        **liouville_check(branches, study.settings.rtol),
         "complex_pair_modulus_max": study.complex_pair_max(),
         # a complex pair of the planar mesh map has |mu|^2 = det M = exp(-2 xi33 n T) < 1, so it
         # never reaches the unit circle; its largest possible modulus on the traced branches:

@@ -36,6 +36,9 @@ from replicate.ode import IntegratorOptions, VectorField
 from replicate.orbits.shooting import check_period, stroboscopic_map
 
 BRANCH_OK = "ok"
+#: what a ``stop`` callback returns to refuse a converged point (the corrector jumped onto
+#: another solution curve): the step is halved and retried, like a failed corrector
+REJECT_STEP = object()
 
 
 @dataclass(frozen=True)
@@ -112,7 +115,7 @@ class Continuation:
 
     ``make_field(omega)`` returns the :class:`VectorField` at that frequency (its ``period``
     sets the map); ``stop(point)`` may return a message that ends the branch at that point
-    (a state bound, the fit domain of System B, ...).
+    (a state bound, the fit domain of System B, ...), or :data:`REJECT_STEP` to refuse it.
     """
 
     def __init__(self, make_field: Callable[[float], VectorField], n: int,
@@ -213,6 +216,9 @@ class Continuation:
             new, iterations = self.correct(point.x + step * point.tangent, point.tangent)
             if new is not None and float(new.tangent @ point.tangent) < math.cos(s.max_turn):
                 new = None
+            reason = self.stop(new) if (new is not None and self.stop) else None
+            if reason is REJECT_STEP:
+                new = None
             if new is None:
                 ds = 0.5 * step
                 if ds < s.ds_min:
@@ -235,7 +241,6 @@ class Continuation:
                 branch.status = BRANCH_OK
                 branch.message = f"left [{s.omega_min:g}, {s.omega_max:g}] at Omega = {new.omega:.9g}"
                 break
-            reason = self.stop(new) if self.stop else None
             if reason:
                 branch.status = "stopped"
                 branch.message = reason

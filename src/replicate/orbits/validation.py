@@ -45,6 +45,11 @@ def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]
         for r in unexplained.itertuples(index=False):
             lines.append(f"    unexplained: {r.direction} sweep, Omega {r.omega_from:.6f} -> "
                          f"{r.omega_to:.6f}, branch {r.branch_from} -> {r.branch_to}")
+        total, within = val["liouville_points"], val["liouville_within_bound"]
+        lines.append(f"{'ok' if within == total else 'FAIL'} {system}: Liouville on {within} of "
+                     f"{total} continued points ({val['liouville_within_1e-8']} within 1e-8, the "
+                     f"rest within cond(M) times the shooting's rtol; largest error "
+                     f"{val['liouville_error_max']})")
         cmax, bound = val["complex_pair_modulus_max"], val["complex_pair_modulus_bound"]
         ns_ok = cmax is None or cmax < 1.0
         lines.append(f"{'ok' if ns_ok else 'FAIL'} {system}: largest complex-pair modulus "
