@@ -349,11 +349,22 @@ class GearOrbitStudy:
     def on_branch(self, z, omega: float, n: int):
         """``(branch index, stable, distance, segment, rho)`` of the traced orbit of period ``n``
         nearest the Poincare point ``z`` at ``omega`` (``rho``: its largest mesh multiplier
-        modulus), or ``None``. The candidate state is interpolated between the branch points
-        that bracket ``omega`` and corrected at fixed Omega."""
+        modulus), or ``None``.
+
+        The orbit is Newton's from ``z`` itself when that converges to an orbit of minimal
+        period ``n`` (the sweep's own orbit): it belongs to a branch when one of its points lies
+        within the spread of a branch segment bracketing ``omega``. Otherwise each such segment's
+        interpolated state is corrected at fixed Omega. Next to a doubling, Newton from the
+        segment's state tends to the period-``n/2`` orbit, which is why ``z`` is tried first.
+        """
         best = None
         field_ = self.mesh_field(omega)
         scale = 1.0 + np.max(np.abs(z))
+        options = self.settings.options
+        own = find_periodic_orbit(field_, z, n, settings=self.shooting)
+        own_points = _iterates(field_, own.state, n, options) if own.ok else None
+        if own_points is not None and not _of_minimal_period(own_points):
+            own_points = None
         for bi, tb in enumerate(self.branches):
             if tb.branch.n != n:
                 continue
@@ -368,20 +379,25 @@ class GearOrbitStudy:
                 w = 0.0 if b.omega == a.omega else (omega - a.omega) / (b.omega - a.omega)
                 w = min(1.0, max(0.0, w))
                 guess = (1 - w) * a.state + w * b.state
-                iterates = _iterates(field_, guess, n, self.settings.options)
-                # a cheap filter only: the decision is made on the corrected orbit below
-                if np.min(np.max(np.abs(iterates - z), axis=1)) > PREFILTER * scale:
-                    continue
-                orbit = find_periodic_orbit(field_, guess, n, settings=self.shooting)
-                if not orbit.ok:
-                    continue
                 # Newton may converge to another orbit (a stable one next to this unstable
-                # branch): only an orbit within the segment's own spread is this branch's
+                # branch, the parent next to a doubling): only an orbit within the segment's
+                # own spread is this branch's
                 reach = np.max(np.abs(b.state - a.state)) + SAME_ORBIT_LOOSE * scale
-                if np.max(np.abs(orbit.state - guess)) > reach:
-                    continue
-                iterates = _iterates(field_, orbit.state, n, self.settings.options)
-                dist = float(np.min(np.max(np.abs(iterates - z), axis=1)) / scale)
+                if own_points is not None and \
+                        np.min(np.max(np.abs(own_points - guess), axis=1)) <= reach:
+                    orbit, points = own, own_points
+                else:
+                    iterates = _iterates(field_, guess, n, options)
+                    # a cheap filter only: the decision is made on the corrected orbit below
+                    if np.min(np.max(np.abs(iterates - z), axis=1)) > PREFILTER * scale:
+                        continue
+                    orbit = find_periodic_orbit(field_, guess, n, settings=self.shooting)
+                    if not orbit.ok or np.max(np.abs(orbit.state - guess)) > reach:
+                        continue
+                    points = _iterates(field_, orbit.state, n, options)
+                    if not _of_minimal_period(points):
+                        continue
+                dist = float(np.min(np.max(np.abs(points - z), axis=1)) / scale)
                 if best is None or dist < best[2]:
                     mu = gear_multipliers(self.p0, orbit.monodromy, n * field_.period)
                     rho = float(np.max(np.abs(multipliers(orbit.monodromy))))
@@ -570,6 +586,15 @@ def _prime_factors(n: int) -> list[int]:
 BIFURCATION_COLUMNS = ["case", "system", "kind", "omega", "period", "branch", "multiplier_re",
                        "multiplier_im", "multiplier_abs", "flank", "stable_before",
                        "stable_after", "located", "bracket", "d", "d_rate"]
+
+
+def _of_minimal_period(points: np.ndarray) -> bool:
+    """The orbit with iterates ``points`` (``u, P(u), ..., P^(n-1)(u)`` of a fixed point of
+    ``P^n``) is not of a shorter period ``n / q``."""
+    n = len(points)
+    scale = 1.0 + np.max(np.abs(points[0]))
+    return all(np.max(np.abs(points[n // q] - points[0])) / scale > SAME_ORBIT_EXACT
+               for q in _prime_factors(n))
 
 
 def _iterates(field_: VectorField, u, n: int, options) -> np.ndarray:
