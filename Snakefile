@@ -53,6 +53,7 @@ rule all:
     default_target: True
     input:
         get_all_targets(),
+        *get_basin_figure_functions(),
 
 
 # Light rules (small tables, figures, generated case files) run on the submitting host; only

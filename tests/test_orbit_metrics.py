@@ -104,3 +104,34 @@ def test_validation_report_fails_on_each_unmet_check(tmp_path):
     assert any("unexplained" in line or "0 of 1 sweep jumps" in line for line in failed)
     assert any("Liouville on 49 of 50" in line for line in failed)
     assert any("complex-pair modulus 1.0" in line for line in failed)
+
+
+def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
+    """The basin grids round-trip through their table (one row per Omega), the figure's image
+    is that grid (codes shifted by 2: failed, other, then the attractors) and its legend the
+    table's fractions; the file name carries Omega to 4 decimals."""
+    import json
+
+    from replicate.figures.basins import plot_basins
+    from replicate.orbits.analysis import GRID_COLUMNS, basin_figure_paths, basin_panel
+
+    labels = np.array([[0, 0, 1], [1, -1, -2]])
+    grids = pd.DataFrame([{"omega": 1.23456, "rows": 2, "cols": 3,
+                           "labels": labels.ravel().tolist(), "d": [0.0, 1.0, 2.0],
+                           "rate": [-1.0, 1.0],
+                           "attractors": json.dumps([{"branch": 3, "period": 1, "points": [[0.5, 0.1]]},
+                                                     {"branch": 7, "period": 2,
+                                                      "points": [[1.5, -0.5], [0.2, 0.4]]}])}],
+                         columns=GRID_COLUMNS)
+    table = pd.DataFrame({"omega": 1.23456, "attractor": [0, 1, -1, -2],
+                          "fraction": [2 / 6, 2 / 6, 1 / 6, 1 / 6]})
+    panel = basin_panel(grids, 1.2346)
+    assert panel["labels"].tolist() == labels.tolist()
+    fig = plot_basins([panel], "A", table)
+    ax = fig.axes[0]
+    assert np.asarray(ax.images[0].get_array()).tolist() == (labels + 2).tolist()
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend == ["period 1 (branch 3): 33%", "period 2 (branch 7): 33%", "chaotic/other: 17%"]
+    assert "1.2346" in ax.get_title()
+    assert basin_figure_paths("paper", "A", table) == [
+        "results/paper/figures/basins_A_omega1.2346.png", "results/paper/figures/basins_A_omega1.2346.pdf"]

@@ -60,7 +60,30 @@ def all_targets(snakefile: str | Path = "Snakefile", config: dict | None = None)
             workdir=snakefile.parent,
         )
         workflow = workflow_api._workflow  # parsed on creation in the pinned snakemake
-        return [str(t) for t in workflow.get_rule("all").input]
+        static = [str(t) for t in workflow.get_rule("all").input if not callable(t)]
+    return static + checkpoint_targets(static, snakefile.parent)
+
+
+def checkpoint_targets(static: Sequence[str], root: Path) -> list[str]:
+    """The targets of ``all`` that only the ``basins`` checkpoint's output names (its input
+    function ``get_basin_figures``): one basin figure per frequency of each basin table, named by
+    the same function as in the workflow. A missing table is itself a missing target."""
+    from replicate.io import read_csv
+    from replicate.orbits.analysis import basin_figure_paths
+
+    out = []
+    for target in static:
+        parts = Path(target).parts
+        if parts[-2:] != ("tables", "basins.csv") or len(parts) != 4:
+            continue
+        case = parts[1]
+        for system in ("A", "B"):
+            table = root / "results" / case / "tables" / f"basins_{system}.csv"
+            if table.exists():
+                out += basin_figure_paths(case, system, read_csv(table))
+            else:
+                out.append(str(table.relative_to(root)))
+    return out
 
 
 def _parse_config(items: Sequence[str]) -> dict:

@@ -9,7 +9,8 @@ from snakemake.utils import validate
 
 from replicate.claims import load_claims
 from replicate.config import ConfigError, load_case, load_workflow_config, load_yaml
-from replicate.orbits.analysis import OrbitStudySettings
+from replicate.io import read_csv
+from replicate.orbits.analysis import OrbitStudySettings, basin_figure_paths
 from replicate.sweep import SweepResolution
 from replicate.sweep import axial_level as sweep_axial_level
 from replicate.sweep import check_sweep_settings
@@ -266,25 +267,17 @@ def get_basin_inputs(wildcards):
 
 
 def get_continuation_targets(case):
-    return (
-        [f"results/{case}/tables/basins.csv"]
-        + [
-            f"results/{case}/figures/basins_{system}.{ext}"
-            for system in ("A", "B")
-            for ext in ("png", "pdf")
-        ]
-        + [
-            path
-            for system in ("A", "B")
-            for path in (
-                f"results/{case}/continuation/branches_{system}.parquet",
-                f"results/{case}/tables/bifurcation_points_{system}.csv",
-                f"results/{case}/continuation/validation_{system}.json",
-                f"results/{case}/figures/continuation_{system}.png",
-                f"results/{case}/figures/continuation_{system}.pdf",
-            )
-        ]
-    )
+    return [f"results/{case}/tables/basins.csv"] + [
+        path
+        for system in ("A", "B")
+        for path in (
+            f"results/{case}/continuation/branches_{system}.parquet",
+            f"results/{case}/tables/bifurcation_points_{system}.csv",
+            f"results/{case}/continuation/validation_{system}.json",
+            f"results/{case}/figures/continuation_{system}.png",
+            f"results/{case}/figures/continuation_{system}.pdf",
+        )
+    ]
 
 
 def get_sweep_resolution_text(wildcards):
@@ -431,6 +424,23 @@ def get_case_targets(case):
         *get_diagnostics_targets(case),
         *get_robustness_targets(case),
     ]
+
+
+def basin_figures_of(case, system):
+    """An input function: the basin figures of one case and system, one per frequency of its
+    basin table, known only once the ``basins`` checkpoint has run (the frequencies come from
+    the continuation). One function per checkpoint job, so that Snakemake schedules them all at
+    once rather than one after the other."""
+
+    def get_basin_figures(wildcards):
+        table = checkpoints.basins.get(case=case, system=system).output.table
+        return basin_figure_paths(case, system, read_csv(table))
+
+    return get_basin_figures
+
+
+def get_basin_figure_functions():
+    return [basin_figures_of(case, system) for case in CASES for system in ("A", "B")]
 
 
 def get_all_targets():

@@ -65,18 +65,15 @@ rule figure_continuation:
         "../scripts/figure_continuation.py"
 
 
-rule basins:
+# The frequencies of the basins come from the continuation (where stable orbits coexist): a
+# checkpoint, so that the figures, one per frequency, are known once it has run.
+checkpoint basins:
     input:
         unpack(get_basin_inputs),
     output:
+        # the grids first: the checkpoint's first output is what Snakemake checks for it
+        grids="results/{case}/continuation/basins_{system}.parquet",
         table="results/{case}/tables/basins_{system}.csv",
-        png=report(
-            "results/{case}/figures/basins_{system}.png",
-            caption="../report/basins.rst",
-            category="Bifurcation analysis",
-            subcategory="System {system}",
-        ),
-        pdf="results/{case}/figures/basins_{system}.pdf",
     log:
         "logs/{case}/continuation/basins_{system}.log",
     benchmark:
@@ -91,6 +88,27 @@ rule basins:
         settings=get_continuation_settings,
     script:
         "../scripts/basins.py"
+
+
+rule figure_basins:
+    input:
+        table="results/{case}/tables/basins_{system}.csv",
+        grids="results/{case}/continuation/basins_{system}.parquet",
+    output:
+        png=report(
+            "results/{case}/figures/basins_{system}_omega{omega}.png",
+            caption="../report/basins.rst",
+            category="Bifurcation analysis",
+            subcategory="System {system}",
+        ),
+        pdf="results/{case}/figures/basins_{system}_omega{omega}.pdf",
+    log:
+        "logs/{case}/figures/basins_{system}_omega{omega}.log",
+    wildcard_constraints:
+        system="A|B",
+        omega=r"\d+\.\d{4}",
+    script:
+        "../scripts/figure_basins.py"
 
 
 rule basins_table:

@@ -11,8 +11,7 @@ run_case_basins(
     snakemake.input.sweep,
     snakemake.params.settings,
     snakemake.output.table,
-    snakemake.output.png,
-    snakemake.output.pdf,
+    snakemake.output.grids,
     fit_results=snakemake.input.get("fit_results"),
     root=".",
 )

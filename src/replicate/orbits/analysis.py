@@ -762,11 +762,27 @@ def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -
     return found
 
 
+def basin_figure_stem(system: str, omega: float) -> str:
+    """``basins_<system>_omega<value>``: the file name (without suffix) of one basin figure;
+    the workflow, the figure script and the report check all name them through this."""
+    return f"basins_{system}_omega{omega:.4f}"
+
+
+def basin_figure_paths(case: str, system: str, table) -> list[str]:
+    """The basin figures (png and pdf) of ``case``/``system`` for the frequencies of its basin
+    table (``tables/basins_<system>.csv``)."""
+    omegas = sorted(set(float(o) for o in table["omega"]))
+    return [f"results/{case}/figures/{basin_figure_stem(system, o)}.{ext}"
+            for o in omegas for ext in ("png", "pdf")]
+
+
 def run_case_basins(case_file, system: str, branches_path, sweep_path, settings, table_out,
-                    png_out, pdf_out, *, listed=(), case_name=None, root=None, fit_results=None):
-    """The workflow job: basins of one system at its coexistence frequencies (and ``listed``)."""
-    from replicate.figures.basins import plot_basins
-    from replicate.io import save_figure, write_csv
+                    grids_out, *, listed=(), case_name=None, root=None, fit_results=None):
+    """The workflow job: basins of one system at its coexistence frequencies (and ``listed``);
+    the basin table and the label grids (one row per Omega, for the figures)."""
+    import json
+
+    from replicate.io import write_csv, write_parquet
     from replicate.orbits.basins import basins
     from replicate.sweep import load_sweep_case, read_sweep
 
@@ -810,15 +826,34 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
                          "kind": kind, "branch": -1, "d": math.nan, "d_rate": math.nan,
                          "cells": int(np.sum(labels == code)),
                          "fraction": float(np.sum(labels == code) / total)})
-        panels.append({"omega": om, "labels": labels, "d": d_values, "rate": r_values,
-                       "attractors": attractors})
+        panels.append({"omega": om, "rows": int(labels.shape[0]), "cols": int(labels.shape[1]),
+                       "labels": labels.ravel().tolist(), "d": d_values.tolist(),
+                       "rate": r_values.tolist(),
+                       "attractors": json.dumps([{"branch": a["branch"], "period": a["period"],
+                                                  "points": a["points"].tolist()}
+                                                 for a in attractors])})
         log.info("%s %s: basins at Omega = %.6f, %d attractors, %d x %d cells", case.name,
                  system, om, len(attractors), grid, grid)
     table = pd.DataFrame(rows, columns=BASIN_COLUMNS)
     write_csv(table_out, table)
-    fig = plot_basins(panels, system, table)
-    save_figure(fig, png_out, pdf_out)
+    write_parquet(grids_out, pd.DataFrame(panels, columns=GRID_COLUMNS))
     return table
+
+
+def basin_panel(grids: pd.DataFrame, omega: float) -> dict:
+    """The panel (label grid, axes, attractors) at ``omega`` of a basin-grid table."""
+    import json
+
+    row = grids.iloc[int(np.argmin(np.abs(grids["omega"].to_numpy() - omega)))]
+    attractors = [{**a, "points": np.asarray(a["points"], dtype=np.float64).reshape(-1, 2)}
+                  for a in json.loads(row["attractors"])]
+    return {"omega": float(row["omega"]), "d": np.asarray(row["d"]),
+            "rate": np.asarray(row["rate"]), "attractors": attractors,
+            "labels": np.asarray(row["labels"], dtype=np.int64).reshape(int(row["rows"]),
+                                                                         int(row["cols"]))}
+
+
+GRID_COLUMNS = ["omega", "rows", "cols", "labels", "d", "rate", "attractors"]
 
 
 BASIN_COLUMNS = ["case", "system", "omega", "attractor", "kind", "branch", "d", "d_rate", "cells",
