@@ -381,3 +381,21 @@ def test_fit_half_width(tmp_path):
         model.fit_half_width({"best": {}})
     with pytest.raises(ValueError, match="half-width must be a finite number > 0, got -1.0"):
         model.fit_half_width(-1.0)
+
+
+@pytest.mark.parametrize("xi_scale", [1.0, 30.0, "critical"])
+def test_axial_transition_equals_the_matrix_exponential(case, xi_scale):
+    """The closed-form ``expm(A t)`` per axial mode against scipy's ``expm`` of the 4x4 matrix:
+    the paper's underdamped modes, overdamped ones (damping x30) and a critically damped one
+    (the fallback)."""
+    from scipy.linalg import expm
+
+    p = model.gear_model(case, "A", 1.0).params.copy()
+    if xi_scale == "critical":
+        p[model.I_XI11] = math.sqrt(p[model.I_K11])
+    else:
+        p[model.I_XI11] *= xi_scale
+        p[model.I_XI22] *= xi_scale
+    for t in (0.01, 2 * math.pi, 40.0, 300.0):
+        expected = expm(model.axial_matrix(p) * t)
+        assert np.allclose(model.axial_transition(p, t), expected, rtol=1e-10, atol=1e-13)

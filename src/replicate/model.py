@@ -554,6 +554,30 @@ def axial_eigenvalues(p: np.ndarray) -> np.ndarray:
     return np.array(out, dtype=np.complex128)
 
 
+def axial_transition(p: np.ndarray, t: float) -> np.ndarray:
+    """``expm(A t)`` of :func:`axial_matrix`, per axial mode in closed form: the block
+    ``[[0, 1], [-k, -2 xi]]`` has the eigenvectors ``(1, lambda)``, so its exponential is
+    ``V diag(exp(lambda t)) V^-1`` with ``V = [[1, 1], [lambda_1, lambda_2]]``. A critically
+    damped mode (``lambda_1 = lambda_2``, not diagonalisable) takes scipy's ``expm``. About 100
+    times cheaper than ``expm`` of the 4x4 matrix, which the continuation needs at every point."""
+    lam = axial_eigenvalues(p)
+    out = np.zeros((4, 4))
+    for block in (0, 1):
+        l1, l2 = lam[2 * block], lam[2 * block + 1]
+        if abs(l1 - l2) <= 1e-8 * max(1.0, abs(l1)):
+            from scipy.linalg import expm
+
+            i = 2 * block
+            out[i:i + 2, i:i + 2] = expm(axial_matrix(p)[i:i + 2, i:i + 2] * t)
+            continue
+        e1, e2 = np.exp(l1 * t), np.exp(l2 * t)
+        # V diag(e) V^-1 with V^-1 = [[l2, -1], [-l1, 1]] / (l2 - l1)
+        phi = np.array([[l2 * e1 - l1 * e2, e2 - e1],
+                        [l1 * l2 * (e1 - e2), l2 * e2 - l1 * e1]]) / (l2 - l1)
+        out[2 * block:2 * block + 2, 2 * block:2 * block + 2] = phi.real
+    return out
+
+
 # --------------------------------------------------------------------------------------------
 # derived quantities the sweeps need
 

@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy.linalg import expm
 
 from replicate import model
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
@@ -211,7 +210,7 @@ class GearOrbitStudy:
         y0 = model.full_state(0.0, point.state, np.zeros(4), full.params)
         traj = integrate_periods(full, y0, n_record=n, options=self.settings.options)
         forced = traj.final_state[:4]
-        phi = expm(model.axial_matrix(full.params) * duration)
+        phi = model.axial_transition(full.params, duration)
         axial = np.linalg.solve(np.eye(4) - phi, forced)
         return model.full_state(0.0, point.state, axial, full.params)
 
