@@ -365,3 +365,25 @@ def test_slow_transients_count_on_the_branch_only_when_the_multiplier_explains_t
     unknown = _membership(case, {6: (0, True, 2e-4, 0, 0.97)}, rows, None)
     assert unknown["slow_transient"].tolist() == [False, False]
     assert unknown["on_stable_branch"].tolist() == [False, False]
+
+
+def test_a_doubled_branch_ends_at_the_next_doubling_even_when_a_step_crosses_its_vertex(case):
+    """System B's period-2 bubble between the doublings of its period-1 orbit near 0.497 and
+    0.702, traced at coarse steps (|Delta Omega| <= 0.02, the ci setting): a step crosses the
+    vertex at 0.702 onto the other half of the bubble (the same orbit shifted by one period)
+    without coming near the vertex. The branch must end there, once, not come back along the
+    shifted copy to the first doubling (which counted its bifurcations twice)."""
+    settings = OrbitStudySettings(max_period=2, max_branches=2, max_omega_step=0.02,
+                                  seed_from_sweeps=False)
+    study = GearOrbitStudy(case, "B", settings, omega_range=(0.1, 3.0))
+    study.run(None)
+    doublings = sorted(bp.omega for bp in study.branches[0].bifurcations
+                       if bp.kind == "period_doubling" and bp.omega < 0.75)
+    assert len(doublings) == 2 and doublings[0] == pytest.approx(0.4973, abs=1e-3)
+    bubble = study.branches[1].branch
+    omegas = [p.omega for p in bubble.points]
+    assert "period fell to 1" in bubble.message
+    # it runs from the first doubling to within two steps of the second, and never back
+    assert omegas[0] == pytest.approx(doublings[0], abs=1e-3)
+    assert doublings[1] - 0.04 <= omegas[-1] <= doublings[1] + 1e-6
+    assert all(b >= a for a, b in zip(omegas, omegas[1:]))

@@ -35,6 +35,7 @@ from replicate.orbits.bifurcations import (
 from replicate.orbits.continuation import (
     BRANCH_OK,
     REJECT_STEP,
+    EndBefore,
     Branch,
     BranchPoint,
     Continuation,
@@ -137,7 +138,8 @@ class GearOrbitStudy:
         return dataclasses.replace(self.full0, params=model.with_omega(self.p0, omega),
                                    period=model.mesh_period(omega))
 
-    def continuation(self, n: int, rejoin_distance: float = 0.0) -> Continuation:
+    def continuation(self, n: int, rejoin_distance: float = 0.0,
+                     birth: float | None = None) -> Continuation:
         s = self.settings
         lo, hi = self.omega_range
         cs = ContinuationSettings(omega_min=lo, omega_max=hi, ds=s.ds, ds_min=s.ds_min,
@@ -145,9 +147,12 @@ class GearOrbitStudy:
                                   tol=s.tol, options=s.options)
         seen = {"max": 0.0}
         return Continuation(self.mesh_field, n, cs,
-                            stop=lambda point: self._stop(point, n, rejoin_distance, seen))
+                            stop=lambda point: self._stop(point, n, rejoin_distance, seen, birth))
 
-    def _stop(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict) -> str | None:
+    def _stop(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict,
+              birth: float | None = None) -> str | None:
+        """Why the branch ends at ``point`` (a message), :data:`REJECT_STEP`, or ``None``.
+        ``birth``: the Omega of the doubling the branch was born at, if it was."""
         if np.max(np.abs(point.state)) > STATE_BOUND:
             return f"state bound {STATE_BOUND:g} exceeded at Omega = {point.omega:.9g}"
         if self.settings.end_outside_fit_domain and self.half_width is not None:
@@ -166,19 +171,41 @@ class GearOrbitStudy:
                                       options=self.settings.options)
             if not image.ok:
                 continue
+            # a step across the vertex of the doubling lands on the other half of the doubled
+            # branch, the same orbit shifted by n/q periods: clearly nearer the previous point's
+            # shifted image than the previous point itself (a coarse step may never come near the
+            # vertex, so the distance test below would miss it and retrace the branch)
+            last = seen.get(q)
+            if last is not None and np.max(np.abs(point.state - last[1])) < \
+                    0.5 * np.max(np.abs(point.state - last[0])):
+                return EndBefore(f"period fell to {n // q} at Omega = {last[2]:.9g} (passed the "
+                                 f"vertex of a doubling of the period-{n // q} branch)")
             distance = np.max(np.abs(image.final_state - point.state)) / scale
-            # the corrected point *is* the shorter orbit: the corrector jumped onto the parent
-            # branch (also a curve of fixed points of P^n, close by next to the doubling);
-            # a branch that really runs into the doubling comes no closer than a step allows
+            # the corrected point *is* the shorter orbit: either the branch has arrived at a
+            # doubling of it (the two curves of fixed points of P^n cross there), or the
+            # corrector jumped onto the parent branch, which runs close by next to a doubling;
+            # arrival only at a located doubling other than the one the branch was born at
             if distance <= SAME_ORBIT_EXACT:
-                return REJECT_STEP
+                if not self._at_doubling(point.omega, n // q, birth):
+                    return REJECT_STEP
+                return (f"period fell to {n // q} at Omega = {point.omega:.9g} (rejoined the "
+                        f"period-{n // q} branch at a doubling)")
             seen["max"] = max(seen["max"], distance)
+            seen[q] = (point.state, image.final_state, point.omega)
             # near the doubling the distance shrinks like sqrt(|Omega - Omega*|); a step may
             # pass the vertex without coming closer than a few per cent of the branch's spread
             if distance < max(rejoin_distance, REJOIN_FRACTION * seen["max"]):
                 return (f"period fell to {n // q} at Omega = {point.omega:.9g} (rejoined the "
                         f"period-{n // q} branch at a doubling)")
         return None
+
+    def _at_doubling(self, omega: float, m: int, birth: float | None) -> bool:
+        """A located doubling of a period-``m`` orbit lies within two Omega steps of ``omega``
+        (not counting the one at ``birth``)."""
+        reach = 2.0 * self.settings.max_omega_step
+        return any(bp.kind == PERIOD_DOUBLING and bp.n == m and abs(bp.omega - omega) <= reach
+                   and (birth is None or abs(bp.omega - birth) > 1e-9)
+                   for tb in self.branches for bp in tb.bifurcations)
 
     # -- orbit properties ---------------------------------------------------------------------
     def orbit_properties(self, point: BranchPoint, n: int) -> dict:
@@ -261,14 +288,16 @@ class GearOrbitStudy:
     # -- tracing ------------------------------------------------------------------------------
     def trace(self, state, omega: float, n: int, origin: str, *,
               first: BranchPoint | None = None,
-              rejoin_distance: float = 0.0) -> TracedBranch | None:
+              rejoin_distance: float = 0.0, birth: float | None = None) -> TracedBranch | None:
         """The branch through the orbit ``(state, omega)`` of period ``n``, both directions; or,
         from a ready ``first`` point (a branch born at a doubling), along its tangent only."""
-        cont = self.continuation(n, rejoin_distance)
+        cont = self.continuation(n, rejoin_distance, birth)
         halves = {}
         if first is not None:
             halves[1.0] = cont.run(first)
         for sense in (-1.0, 1.0) if first is None else ():
+            # each half with its own stopping state (the previous point, the largest distance)
+            cont = self.continuation(n, rejoin_distance, birth)
             start = cont.start(state, omega, sense)
             if start is None:
                 return None
@@ -501,7 +530,8 @@ class GearOrbitStudy:
             # covered only if a traced orbit is this very orbit (both are Newton-converged)
             if self.branches and self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_EXACT):
                 continue
-            tb = self.trace(z, omega, n, origin, first=first, rejoin_distance=rejoin)
+            tb = self.trace(z, omega, n, origin, first=first, rejoin_distance=rejoin,
+                            birth=doubling)
             if tb is not None:
                 self.trace_doublings(tb, queue)
 

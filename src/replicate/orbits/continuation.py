@@ -41,6 +41,11 @@ BRANCH_OK = "ok"
 REJECT_STEP = object()
 
 
+class EndBefore(str):
+    """A ``stop`` message that ends the branch *without* the point it was given (the point lies
+    past the end: e.g. on the other side of a doubling's vertex)."""
+
+
 @dataclass(frozen=True)
 class ContinuationSettings:
     """Step control and stopping rules of a branch.
@@ -115,7 +120,8 @@ class Continuation:
 
     ``make_field(omega)`` returns the :class:`VectorField` at that frequency (its ``period``
     sets the map); ``stop(point)`` may return a message that ends the branch at that point
-    (a state bound, the fit domain of System B, ...), or :data:`REJECT_STEP` to refuse it.
+    (a state bound, the fit domain of System B, ...), an :class:`EndBefore` message that ends
+    it before that point, or :data:`REJECT_STEP` to refuse the point and retry a shorter step.
     """
 
     def __init__(self, make_field: Callable[[float], VectorField], n: int,
@@ -219,6 +225,10 @@ class Continuation:
             reason = self.stop(new) if (new is not None and self.stop) else None
             if reason is REJECT_STEP:
                 new = None
+            if isinstance(reason, EndBefore):
+                branch.status = "stopped"
+                branch.message = str(reason)
+                break
             if new is None:
                 ds = 0.5 * step
                 if ds < s.ds_min:
