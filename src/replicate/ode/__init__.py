@@ -1,7 +1,9 @@
-"""The compiled ODE engine: adaptive Dormand-Prince 5(4) with event location, and fixed-step RK4.
+"""The compiled ODE engine: adaptive Dormand-Prince 5(4) or 8(5,3) with event location, and
+fixed-step RK4.
 
 Method: Hairer, Norsett & Wanner, *Solving Ordinary Differential Equations I*, 2nd ed. 1993,
-sections II.4-II.6 and the code DOPRI5; Dormand & Prince, J. Comput. Appl. Math. 6, 19-26, 1980.
+sections II.4-II.6 and II.10 and the codes DOPRI5 and DOP853; Dormand & Prince, J. Comput. Appl.
+Math. 6, 19-26, 1980. The pair is a setting (``IntegratorOptions(method="dopri5" | "dop853")``).
 Each part of the method is described in the module that implements it:
 
 =======================  ======================================================================
@@ -13,14 +15,16 @@ Each part of the method is described in the module that implements it:
                          (variational), two trajectories (pair)
 ``workspace``            the buffers of one integration and of a recorded window, and named
                          accessors to what they hold
-``tableau``              the Dormand-Prince tableau, stage points, local error norm
+``tableau``              the Dormand-Prince tableaux (DOPRI5, DOP853) and controller constants
+                         as data, stage points, local error norms
 ``controller``           starting step, PI step-size control, rejection, landing on sample times
-``dense``                the 4th-order dense output
+``dense``                the dense output (DOPRI5: order 4, DOP853: order 7)
 ``roots``                the one Illinois root solver (event crossings, extrema) and the secant
                          extrapolation that finishes a landing
 ``events``               event location: a step that crosses a kink is re-taken to end on it
 ``recording``            what a recorded window collects (extrema, observables, time inside)
-``stepper``              :func:`start`, :func:`advance` (the DOPRI5 loop), :func:`refresh`
+``stepper``              :func:`start`, :func:`advance` (the step loop of either pair),
+                         :func:`refresh`
 ``api``                  :func:`integrate_periods` and its :class:`Trajectory`
 ``rk4``                  :func:`integrate_rk4`, fixed-step classical Runge-Kutta
 ``cache``                kernels compiled once for the contract signature and cached on disk,
@@ -56,14 +60,16 @@ from replicate.ode.contract import (EPS, EVENTS_TYPE, F8, I8, INDEX_VECTOR, JAC_
                                     VECTOR, IntegrationResult, VectorField, check_count,
                                     check_period, check_state, field_functions, no_events,
                                     no_observables, require, status_message)
-from replicate.ode.dense import DOPRI_DENSE, dense_slope, dense_value
+from replicate.ode.dense import DOP853_DENSE, DOPRI_DENSE, dense_slope, dense_value
 from replicate.ode.options import (N_OPTIONS, OPT_ATOL, OPT_EVENT_TOL, OPT_FIRST_STEP,
-                                   OPT_MAX_STEP, OPT_MAX_STEPS, OPT_MIN_STEP, OPT_RTOL,
-                                   OPT_STATE_BOUND, IntegratorOptions, check_options)
+                                   OPT_MAX_STEP, OPT_MAX_STEPS, OPT_METHOD, OPT_MIN_STEP,
+                                   OPT_RTOL, OPT_STATE_BOUND, IntegratorOptions, check_options)
 from replicate.ode.recording import open_window
 from replicate.ode.rk4 import FixedStepTrajectory, integrate_rk4, rk4_kernel
 from replicate.ode.stepper import advance, refresh, start
-from replicate.ode.tableau import DOPRI_A, DOPRI_B, DOPRI_C, DOPRI_E
+from replicate.ode.tableau import (DOP853_A, DOP853_B, DOP853_C, DOP853_E3, DOP853_E5, DOPRI_A,
+                                   DOPRI_B, DOPRI_C, DOPRI_E, METHOD_DOP853, METHOD_DOPRI5,
+                                   METHOD_NAMES)
 from replicate.ode.workspace import (CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOGGED_EVENTS,
                                      CNT_MAXIMA, CNT_REJECTED, CNT_RHS, CNT_STEPS, N_COUNTERS,
                                      N_SCALARS, N_TOTALS, TOT_COMPONENT_MAX, TOT_COMPONENT_MIN,
@@ -82,7 +88,7 @@ __all__ = [
     # options
     "IntegratorOptions", "check_options", "N_OPTIONS", "OPT_RTOL", "OPT_ATOL",
     "OPT_FIRST_STEP", "OPT_MAX_STEP", "OPT_MIN_STEP", "OPT_STATE_BOUND", "OPT_MAX_STEPS",
-    "OPT_EVENT_TOL",
+    "OPT_EVENT_TOL", "OPT_METHOD",
     # modes, workspace, stepping
     "MODE_STATE", "MODE_VARIATIONAL", "MODE_PAIR", "state_size", "eval_rhs", "eval_events",
     "Workspace", "Recorder", "new_workspace", "new_recorder", "current_time", "step_size",
@@ -92,7 +98,10 @@ __all__ = [
     "TOT_COMPONENT_MIN",
     "start", "advance", "refresh", "open_window",
     # the method's data
-    "DOPRI_A", "DOPRI_B", "DOPRI_C", "DOPRI_E", "DOPRI_DENSE", "dense_value", "dense_slope",
+    "METHOD_NAMES", "METHOD_DOPRI5", "METHOD_DOP853",
+    "DOPRI_A", "DOPRI_B", "DOPRI_C", "DOPRI_E", "DOPRI_DENSE",
+    "DOP853_A", "DOP853_B", "DOP853_C", "DOP853_E5", "DOP853_E3", "DOP853_DENSE",
+    "dense_value", "dense_slope",
     # entry points and kernels
     "integrate_periods", "Trajectory", "integrate_kernel", "integrate_rk4",
     "FixedStepTrajectory", "rk4_kernel",

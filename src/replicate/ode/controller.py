@@ -1,14 +1,16 @@
-"""Step-size control of the Dormand-Prince pair (Hairer, Norsett & Wanner 1993, II.4 and
-II.5, the code DOPRI5 and its defaults).
+"""Step-size control of the Dormand-Prince pairs (Hairer, Norsett & Wanner 1993, II.4, II.5
+and II.10, the codes DOPRI5 and DOP853 and their defaults). The constants of each method are
+data (:data:`replicate.ode.tableau.CONTROL`); below, DOPRI5's values, DOP853's in brackets.
 
-* Starting step: Hairer's estimate from ``f(t0, y0)`` and one more evaluation
-  (:func:`initial_step`).
+* Starting step: Hairer's estimate from ``f(t0, y0)`` and one more evaluation, with the
+  exponent ``1/(q+1)`` = 1/5 [1/8] (:func:`initial_step`).
 * After an accepted step (error ``err <= 1``), the PI controller
-  ``h_new = h / clip(err^0.17 / err_old^0.04 / 0.9, 1/10, 5)`` (``err_old`` floored at 1e-4); a
-  step that follows a rejection may not grow (:func:`next_step`).
-* After a rejected step, ``h_new = h / min(5, err^0.2 / 0.9)``, or ``h / 10`` when the trial step
-  was not finite; below ``max(min_step, 10 eps |t|)`` the integration fails
-  (:func:`rejected_step`).
+  ``h_new = h / clip(err^0.17 / err_old^0.04 / 0.9, 1/10, 5)``
+  [``h / clip(err^(1/8) / 0.9, 1/6, 1/0.333)``] (``err_old`` floored at 1e-4); a step that
+  follows a rejection may not grow (:func:`next_step`).
+* After a rejected step, ``h_new = h / min(5, err^0.2 / 0.9)`` [``min(1/0.333, err^(1/8) /
+  0.9)``], or ``h / 10`` when the trial step was not finite; below ``max(min_step, 10 eps |t|)``
+  the integration fails (:func:`rejected_step`).
 * Steps land exactly on the sample times: a step is clipped to the next sample time, and halved
   when one more full step would leave a sliver (:func:`step_towards`).
 """
@@ -21,13 +23,11 @@ from replicate.ode.cache import engine_jit
 from replicate.ode.augmented import eval_rhs
 from replicate.ode.contract import EPS, STATUS_NONFINITE, STATUS_STEP_UNDERFLOW, STATUS_SUCCESS
 from replicate.ode.options import OPT_ATOL, OPT_MAX_STEP, OPT_RTOL
-from replicate.ode.workspace import CNT_RHS
+from replicate.ode.tableau import (CONTROL, CTL_BETA, CTL_EXPO, CTL_FAC_MAX, CTL_FAC_MIN,
+                                   CTL_REJECT_EXPO, CTL_START_EXPO)
+from replicate.ode.workspace import CNT_RHS, method_of
 
 SAFETY = 0.9
-FAC_MIN = 0.2  # the step shrinks by at most 5x per attempt
-FAC_MAX = 10.0  # and grows by at most 10x
-BETA = 0.04
-EXPO = 0.2 - 0.75 * BETA
 #: Hairer's floor on the previous error in the PI controller, as a logarithm.
 LOG_ERR_FLOOR = math.log(1e-4)
 
@@ -44,14 +44,16 @@ def step_towards(h_planned, remaining):
 
 
 @engine_jit(inline="always")
-def next_step(h, log_err, log_err_old, h_planned, rejected_last):
-    """Hairer's PI step-size controller after an accepted step of size ``h`` with error ``err``
-    (``h_planned``: the size before clipping to a sample time, which the clipping says nothing
-    against). Errors enter as logarithms (the previous one is kept from the last step)."""
+def next_step(method, h, log_err, log_err_old, h_planned, rejected_last):
+    """Hairer's PI step-size controller of ``method`` after an accepted step of size ``h`` with
+    error ``err`` (``h_planned``: the size before clipping to a sample time, which the clipping
+    says nothing against). Errors enter as logarithms (the previous one is kept from the last
+    step)."""
     # err^0.17 / err_old^0.04 as one exp (two pow calls cost ~3x more); err = 0 gives
     # log_err = -inf and fac = 0, clipped below
-    fac = math.exp(EXPO * log_err - BETA * log_err_old) / SAFETY
-    fac = max(1.0 / FAC_MAX, min(1.0 / FAC_MIN, fac))
+    fac = math.exp(CONTROL[method, CTL_EXPO] * log_err
+                   - CONTROL[method, CTL_BETA] * log_err_old) / SAFETY
+    fac = max(CONTROL[method, CTL_FAC_MIN], min(CONTROL[method, CTL_FAC_MAX], fac))
     h_next = h / fac
     if rejected_last:
         return min(h_next, h)
@@ -61,11 +63,13 @@ def next_step(h, log_err, log_err_old, h_planned, rejected_last):
 
 
 @engine_jit(inline="always")
-def rejected_step(h, err, t, min_step):
-    """``(h_new, status)`` after the step ``h`` was rejected with error ``err`` at time ``t``:
-    the shorter step to try, and a failure status if it fell below the smallest step."""
+def rejected_step(method, h, err, t, min_step):
+    """``(h_new, status)`` after the step ``h`` of ``method`` was rejected with error ``err`` at
+    time ``t``: the shorter step to try, and a failure status if it fell below the smallest
+    step."""
     if math.isfinite(err):
-        h_new = h / min(1.0 / FAC_MIN, err**0.2 / SAFETY)
+        h_new = h / min(CONTROL[method, CTL_FAC_MAX],
+                        err ** CONTROL[method, CTL_REJECT_EXPO] / SAFETY)
         failure = STATUS_STEP_UNDERFLOW
     else:
         h_new = 0.1 * h
@@ -111,7 +115,7 @@ def initial_step(rhs, jac, mode, n, t, p, options, ws, t_span):
     if max(d1, d2) <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** 0.2
+        h1 = (0.01 / max(d1, d2)) ** CONTROL[method_of(ws), CTL_START_EXPO]
     h = min(100.0 * h0, h1)
     if not (h > 0.0 and math.isfinite(h)):
         h = 1e-6

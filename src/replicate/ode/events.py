@@ -18,9 +18,9 @@ graze shorter than a step) is not seen, as in any sign-change event detector.
 from __future__ import annotations
 
 from replicate.ode.cache import engine_jit
-from replicate.ode.augmented import core_size, event_count
+from replicate.ode.augmented import event_count
 from replicate.ode.contract import EPS
-from replicate.ode.dense import dense_coefficients
+from replicate.ode.dense import prepare_dense
 from replicate.ode.roots import ROOT_EVENT, illinois, probe_buffers, secant_beyond
 from replicate.ode.workspace import CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOGGED_EVENTS, sizes
 
@@ -39,7 +39,7 @@ def sign(x):
 
 
 @engine_jit
-def first_crossing(events, p, ws, t, h, event_tol):
+def first_crossing(rhs, events, p, ws, t, h, event_tol):
     """``(index, theta)`` of the earliest crossing inside the trial step ``[t, t + h]`` (``theta
     = 0``: the trajectory was already on that surface at ``t``); call when some event changed
     side."""
@@ -47,7 +47,7 @@ def first_crossing(events, p, ws, t, h, event_tol):
     g_old = ws.g_old
     g_new = ws.g_new
     side = ws.side
-    dense_coefficients(ws.y, ws.y_new, ws.k, ws.dense, h, core_size(mode, n))
+    prepare_dense(rhs, p, ws, t, h)
     tol_theta = max(event_tol, 4.0 * EPS * abs(t + h)) / h
     theta_first = 2.0
     first = -1
@@ -67,16 +67,15 @@ def first_crossing(events, p, ws, t, h, event_tol):
 
 
 @engine_jit
-def next_landing(events, p, ws, t, h, h_trial, index, time_tol, landings):
+def next_landing(rhs, events, p, ws, t, h, h_trial, index, time_tol, landings):
     """After the accepted re-taken step ``[t, t + h]`` meant to end on the crossing of event
     ``index``: the size of the next attempt, or 0 if this step ends close enough (within
     ``time_tol``) or the landing gives up (after ``landings`` attempts, or an attempt outside
     ``(time_tol, 1.5 h_trial]``; counted in ``CNT_EVENTS_UNCONVERGED``)."""
-    mode, n, n_events = sizes(ws)
     g_end = ws.g_new[index]
     if g_end == 0.0:
         return 0.0
-    dense_coefficients(ws.y, ws.y_new, ws.k, ws.dense, h, core_size(mode, n))
+    prepare_dense(rhs, p, ws, t, h)
     tol_theta = time_tol / h
     if sign(g_end) != ws.side[index]:
         theta = illinois(ROOT_EVENT, events, p, probe_buffers(ws), t, h, index,

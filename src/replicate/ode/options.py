@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from replicate.ode.contract import EPS, require
+from replicate.ode.tableau import METHOD_NAMES
 
 # Layout of the packed options vector.
 OPT_RTOL = 0
@@ -19,7 +20,8 @@ OPT_MIN_STEP = 4
 OPT_STATE_BOUND = 5
 OPT_MAX_STEPS = 6
 OPT_EVENT_TOL = 7
-N_OPTIONS = 8
+OPT_METHOD = 8  # index into METHOD_NAMES
+N_OPTIONS = 9
 
 
 @dataclass(frozen=True)
@@ -31,7 +33,8 @@ class IntegratorOptions:
     step the error control may force (below it: ``STATUS_STEP_UNDERFLOW``); ``state_bound``: a
     state component beyond it ends the run (``STATUS_STATE_BOUND``); ``max_steps``: accepted
     steps per call; ``event_tol``: tolerance on a located crossing time (absolute; at least
-    4 eps |t| is used).
+    4 eps |t| is used); ``method``: the Runge-Kutta pair, ``"dopri5"`` (Dormand-Prince 5(4)) or
+    ``"dop853"`` (Dormand-Prince 8(5,3), fewer steps at tight tolerances).
     """
 
     rtol: float = 1e-9
@@ -42,6 +45,7 @@ class IntegratorOptions:
     state_bound: float = 1e8
     max_steps: int = 50_000_000
     event_tol: float = 1e-13
+    method: str = "dopri5"
 
     def __post_init__(self):
         require(self.rtol, "rtol", lambda v: 100 * EPS <= v < 1.0, f"in [{100 * EPS:.3g}, 1)")
@@ -54,6 +58,8 @@ class IntegratorOptions:
             raise ValueError(f"`max_steps` must be an integer >= 1, got {self.max_steps!r}")
         require(self.max_steps, "max_steps", lambda v: 1 <= v <= 2**53, "in [1, 2**53]")
         require(self.event_tol, "event_tol", lambda v: 0.0 < v < math.inf, "> 0 and finite")
+        if not isinstance(self.method, str) or self.method not in METHOD_NAMES:
+            raise ValueError(f"`method` must be one of {METHOD_NAMES}, got {self.method!r}")
 
     def as_array(self) -> np.ndarray:
         """The options packed for the kernels (layout: the ``OPT_*`` indices)."""
@@ -66,6 +72,7 @@ class IntegratorOptions:
         out[OPT_STATE_BOUND] = self.state_bound
         out[OPT_MAX_STEPS] = float(self.max_steps)
         out[OPT_EVENT_TOL] = self.event_tol
+        out[OPT_METHOD] = float(METHOD_NAMES.index(self.method))
         return out
 
 

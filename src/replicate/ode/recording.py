@@ -13,8 +13,9 @@ Illinois solver of :mod:`replicate.ode.roots`), their values taken from the dens
 from __future__ import annotations
 
 from replicate.ode.cache import engine_jit
-from replicate.ode.dense import dense_coefficients, dense_value
+from replicate.ode.dense import dense_value, prepare_dense
 from replicate.ode.roots import ROOT_SLOPE, illinois, probe_buffers
+from replicate.ode.tableau import STAGE_ROWS
 from replicate.ode.workspace import (
     CNT_MAXIMA,
     S_T,
@@ -22,7 +23,7 @@ from replicate.ode.workspace import (
     SET_RECORDING,
     TOT_COMPONENT_MAX,
     TOT_COMPONENT_MIN,
-    sizes,
+    method_of,
 )
 
 #: Tolerance (in units of the step) on the time of a located extremum.
@@ -56,17 +57,17 @@ def open_window(observables, p, ws, rec):
 
 
 @engine_jit
-def locate_extremum(events, p, ws, rec, t, h):
+def locate_extremum(rhs, events, p, ws, rec, t, h):
     """The extremum of the chosen component inside the accepted step ``[t, t + h]`` (call when
     the component's slope changes sign between the step's ends): a maximum is logged, both kinds
     fold into the component's range."""
-    mode, n, n_events = sizes(ws)
+    method = method_of(ws)
     component = rec.settings[SET_COMPONENT]
     slope0 = ws.k[0, component]
-    dense_coefficients(ws.y, ws.y_new, ws.k, ws.dense, h, n)
+    prepare_dense(rhs, p, ws, t, h)
     theta = illinois(ROOT_SLOPE, events, p, probe_buffers(ws), t, h, component, h * slope0,
-                     h * ws.k[6, component], EXTREMUM_TOL)
-    value = dense_value(ws.dense, theta, component)
+                     h * ws.k[STAGE_ROWS[method] - 1, component], EXTREMUM_TOL)
+    value = dense_value(method, ws.dense, theta, component)
     if slope0 > 0.0:
         count = ws.counters[CNT_MAXIMA]
         if count < rec.maxima_times.shape[0]:

@@ -1,8 +1,9 @@
 """The stepping core: :func:`start`, :func:`advance` (to an exact time), :func:`refresh`.
 
-One step of :func:`advance` is Hairer, Norsett & Wanner's DOPRI5 (1993, II.5): the stages of
-:mod:`replicate.ode.tableau` (the last one FSAL), the error norm, acceptance or rejection with
-the controller of :mod:`replicate.ode.controller`; in addition a step that crosses an event
+One step of :func:`advance` is Hairer, Norsett & Wanner's DOPRI5 or DOP853 (1993, II.5 and
+II.10), the pair chosen by the workspace's method (``options[OPT_METHOD]`` at :func:`start`): the
+stages of :mod:`replicate.ode.tableau` (the last one FSAL, at the new point), the error norm,
+acceptance or rejection with the controller of :mod:`replicate.ode.controller`; in addition a step that crosses an event
 surface is re-taken to end on the crossing (:mod:`replicate.ode.events`), and every accepted
 step of a recorded window feeds the recorder (:mod:`replicate.ode.recording`). The integrated
 vector is that of the workspace's mode (:mod:`replicate.ode.augmented`).
@@ -49,14 +50,16 @@ from replicate.ode.options import (
     OPT_FIRST_STEP,
     OPT_MAX_STEP,
     OPT_MAX_STEPS,
+    OPT_METHOD,
     OPT_MIN_STEP,
     OPT_RTOL,
     OPT_STATE_BOUND,
 )
 from replicate.ode.recording import locate_extremum
-from replicate.ode.tableau import DOPRI_C, N_STAGES, error_norm, stage_point, store_stage
-from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, INFO_MODE, INFO_N,
-                                     INFO_N_EVENTS, S_ERR_OLD, S_H, S_REJECTED, S_T,
+from replicate.ode.tableau import (STAGE_ROWS, local_error, stage_argument, stage_time,
+                                   store_stage)
+from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, INFO_METHOD, INFO_MODE,
+                                     INFO_N, INFO_N_EVENTS, S_ERR_OLD, S_H, S_REJECTED, S_T,
                                      SET_COMPONENT, SET_RECORDING, TOT_COMPONENT_MAX,
                                      TOT_COMPONENT_MIN, TOT_TIME_INSIDE, TOT_TIME_RECORDED, sizes)
 
@@ -74,8 +77,10 @@ def _evaluate_point(rhs, jac, events, p, ws, t):
 @engine_jit
 def start(rhs, jac, events, p, options, ws, t, t_span):
     """Initialise ``ws`` at time ``t`` from the vector already in ``ws.y``: first stage, event
-    sides, first step (``options[OPT_FIRST_STEP]`` or Hairer's estimate, at most ``t_span``)."""
+    sides, first step (``options[OPT_FIRST_STEP]`` or Hairer's estimate, at most ``t_span``), and
+    the Runge-Kutta pair of ``options`` for every later step."""
     mode, n, n_events = sizes(ws)
+    ws.info[INFO_METHOD] = int(options[OPT_METHOD])
     ws.scalars[S_T] = t
     _evaluate_point(rhs, jac, events, p, ws, t)
     for i in range(event_count(mode, n_events)):
@@ -120,6 +125,9 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     inside_signs, totals, event_times = rec.inside_signs, rec.totals, rec.event_times
     event_codes, info = rec.event_codes, ws.info
     mode, n, n_events = info[INFO_MODE], info[INFO_N], info[INFO_N_EVENTS]
+    method = info[INFO_METHOD]
+    n_rows = STAGE_ROWS[method]
+    fsal = n_rows - 1  # the last stage: the derivative at the new point
     record, component = rec.settings[SET_RECORDING] != 0, rec.settings[SET_COMPONENT]
     rtol, atol, min_step = options[OPT_RTOL], options[OPT_ATOL], options[OPT_MIN_STEP]
     max_step, max_steps = options[OPT_MAX_STEP], options[OPT_MAX_STEPS]
@@ -137,9 +145,9 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
         time_tol = max(event_tol, 4.0 * EPS * abs(t))
         h_cur, first, landings, accepted = h_trial, -1, 0, False
         while True:  # the trial step, then the re-taken steps that end on a crossing
-            for stage in range(1, N_STAGES):
-                stage_point(stage, h_cur, y, k, y_stage)
-                ts = t + DOPRI_C[stage] * h_cur
+            for stage in range(1, n_rows):
+                stage_argument(method, stage, h_cur, y, k, y_stage)
+                ts = t + stage_time(method, stage) * h_cur
                 if mode == MODE_STATE:
                     rhs(ts, y_stage, p, f_out)
                 else:  # each trajectory in the model's own buffers (augmented.py)
@@ -156,8 +164,8 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                 for i in range(size):
                     k[stage, i] = f_out[i]
             for i in range(size):
-                y_new[i] = y_stage[i]  # the 7th stage point is the 5th-order solution (FSAL)
-            counters[CNT_RHS] += N_STAGES - 1
+                y_new[i] = y_stage[i]  # the last stage's argument is the new point (FSAL)
+            counters[CNT_RHS] += n_rows - 1
             if g_new.shape[0] > 0:
                 if mode == MODE_STATE:
                     events(t + h_cur, y_new, p, g_new)
@@ -168,14 +176,14 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                         events(t + h_cur, x_buf, p, g_buf)
                         for i in range(n_events):
                             g_new[part * n_events + i] = g_buf[i]
-            err = error_norm(h_cur, y, y_new, k, y_err, rtol, atol)
+            err = local_error(method, h_cur, y, y_new, k, y_err, rtol, atol)
             # Crossings first: a kink inside the step inflates its error estimate, and rejecting
             # such a step would only shrink it until the kink is resolved by brute force.
             crossing = False
             for i in range(g_new.shape[0]):
                 crossing = crossing or (g_new[i] != 0.0 and sign(g_new[i]) != side[i])
             if first < 0 and math.isfinite(err) and crossing:
-                first, theta = first_crossing(events, p, ws, t, h_trial, event_tol)
+                first, theta = first_crossing(rhs, events, p, ws, t, h_trial, event_tol)
                 if theta * h_trial <= time_tol:
                     # the crossing is at the start point: switch side, try the step again
                     cross(side, counters, event_times, event_codes, record, t, first)
@@ -186,18 +194,19 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                 continue
             if not (err <= 1.0):
                 counters[CNT_REJECTED] += 1
-                h, status = rejected_step(h_cur, err, t, min_step)
+                h, status = rejected_step(method, h_cur, err, t, min_step)
                 rejected_last = True
                 break
             log_err = math.log(err)
-            h_next = next_step(h_cur, log_err, log_err_old, h_planned if first < 0 else h_cur,
-                               rejected_last)
+            h_next = next_step(method, h_cur, log_err, log_err_old,
+                               h_planned if first < 0 else h_cur, rejected_last)
             if first >= 0:
                 # a re-taken step ending (nearly) on the crossing: the step size that was fine
                 # but for the kink is a good next size
                 h_next = h_next if rejected_last else max(h_next, h_trial)
                 landings += 1
-                h_land = next_landing(events, p, ws, t, h_cur, h_trial, first, time_tol, landings)
+                h_land = next_landing(rhs, events, p, ws, t, h_cur, h_trial, first, time_tol,
+                                      landings)
                 if h_land > 0.0:
                     h_cur = h_land
                     continue
@@ -218,9 +227,9 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
             break
         if record:
             if component >= 0:
-                s0, s1 = k[0, component], k[6, component]
+                s0, s1 = k[0, component], k[fsal, component]
                 if (s0 > 0.0 and s1 <= 0.0) or (s0 < 0.0 and s1 >= 0.0):
-                    locate_extremum(events, p, ws, rec, t, h_cur)
+                    locate_extremum(rhs, events, p, ws, rec, t, h_cur)
                 totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], y_new[component])
                 totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], y_new[component])
             if obs_values.shape[0] > 0:
@@ -239,7 +248,7 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
             g_old[i] = g_new[i]
         for i in range(size):
             y[i] = y_new[i]
-            k[0, i] = k[6, i]
+            k[0, i] = k[fsal, i]
         counters[CNT_STEPS] += 1
         t = t_target if lands else t + h_cur
         log_err_old, rejected_last, h = max(log_err, LOG_ERR_FLOOR), False, h_next

@@ -20,6 +20,10 @@ import numpy as np
 
 from replicate.ode.cache import engine_jit
 from replicate.ode.augmented import event_count, state_size
+from replicate.ode.tableau import MAX_STAGE_ROWS
+
+#: Rows of a step's dense-output coefficients (DOP853's 7th-order extension; DOPRI5 uses 5).
+DENSE_ROWS = 8
 
 #: The buffers of one integration. ``y``: the integrated vector at the current time; ``y_new``,
 #: ``y_err``: the trial step's result and error estimate; ``y_stage``, ``f_out``: a stage's
@@ -59,6 +63,8 @@ N_COUNTERS = 7
 INFO_MODE = 0
 INFO_N = 1
 INFO_N_EVENTS = 2
+INFO_METHOD = 3  # the Runge-Kutta pair (``METHOD_*`` of replicate.ode.tableau), set by start()
+N_INFO = 4
 # ``settings`` and ``totals`` of a recorder.
 SET_COMPONENT = 0
 SET_RECORDING = 1
@@ -74,13 +80,13 @@ def new_workspace(mode, n, n_events):
     """Buffers of one integration in ``mode`` (allocated once, reused by every step)."""
     size = state_size(mode, n)
     n_ev = event_count(mode, n_events)
-    info = np.zeros(3, dtype=np.int64)
+    info = np.zeros(N_INFO, dtype=np.int64)
     info[INFO_MODE] = mode
     info[INFO_N] = n
     info[INFO_N_EVENTS] = n_events
     return Workspace(
         np.zeros(size), np.zeros(size), np.zeros(size), np.zeros(size), np.zeros(size),
-        np.zeros((7, size)), np.zeros((5, size)),
+        np.zeros((MAX_STAGE_ROWS, size)), np.zeros((DENSE_ROWS, size)),
         np.zeros(n_ev), np.zeros(n_ev), np.zeros(n_ev), np.ones(n_ev),
         np.zeros((n, n)), np.zeros(n), np.zeros(n), np.zeros(n_events), np.zeros(N_SCALARS),
         np.zeros(N_COUNTERS, dtype=np.int64), info,
@@ -109,6 +115,12 @@ def sizes(ws):
     """``(mode, n, n_events)`` of a workspace. (Not inlined: an inlined helper that takes the
     workspace binds it to a new name, a reference-count pair for each of its arrays.)"""
     return ws.info[INFO_MODE], ws.info[INFO_N], ws.info[INFO_N_EVENTS]
+
+
+@engine_jit
+def method_of(ws):
+    """The Runge-Kutta pair the workspace steps with (``METHOD_*``; set by ``start``)."""
+    return ws.info[INFO_METHOD]
 
 
 @engine_jit
