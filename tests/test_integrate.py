@@ -38,6 +38,12 @@ from replicate.reference_systems import (
 )
 
 TIGHT = IntegratorOptions(rtol=1e-11, atol=1e-13)
+#: The Runge-Kutta pairs: the trajectory and kink tests run with each.
+METHODS = pytest.mark.parametrize("method", ["dopri5", "dop853"])
+
+
+def tight(method):
+    return IntegratorOptions(rtol=TIGHT.rtol, atol=TIGHT.atol, method=method)
 
 
 def dop853(fun, t_end, y0, t_eval):
@@ -139,7 +145,7 @@ _ALLOCATION_PROBE = textwrap.dedent(
     """
     import json
     from numba.core.runtime import rtsys
-    from replicate.ode import integrate_periods, integrate_rk4
+    from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
     from replicate.reference_systems import reference_system
     field = reference_system("ueda")
 
@@ -154,8 +160,10 @@ _ALLOCATION_PROBE = textwrap.dedent(
                                           steps_per_sample=n))
         for n in (10, 100_000)
     ] + [
-        allocations(lambda: integrate_periods(field, [2.5, 0.0], n_record=1, period=period))
-        for period in (0.1, 1000.0)
+        allocations(lambda: integrate_periods(field, [2.5, 0.0], n_record=1, period=period,
+                                              extremum_component=0,
+                                              options=IntegratorOptions(method=method)))
+        for method in ("dopri5", "dop853") for period in (0.1, 1000.0)
     ]))
     """
 )
@@ -167,19 +175,22 @@ def test_step_loops_do_not_allocate():
     env = dict(os.environ, NUMBA_NRT_STATS="1")
     out = subprocess.run([sys.executable, "-c", _ALLOCATION_PROBE], capture_output=True,
                          text=True, check=True, env=env)
-    rk4_short, rk4_long, dopri_short, dopri_long = json.loads(out.stdout.strip().splitlines()[-1])
+    counts = json.loads(out.stdout.strip().splitlines()[-1])
+    rk4_short, rk4_long, dopri_short, dopri_long, dop853_short, dop853_long = counts
     assert rk4_short == rk4_long > 0
     assert dopri_short == dopri_long > 0
+    assert dop853_short == dop853_long > 0
 
 
 # ---------------------------------------------------------------------------------------------
 # trajectories against DOP853
 
 
-def test_lorenz_matches_dop853_over_ten_time_units():
+@METHODS
+def test_lorenz_matches_dop853_over_ten_time_units(method):
     field = reference_system("lorenz")
     y0 = [1.0, 1.0, 20.0]
-    tr = integrate_periods(field, y0, n_record=100, period=0.1, options=TIGHT)
+    tr = integrate_periods(field, y0, n_record=100, period=0.1, options=tight(method))
     assert tr.ok, tr.message
     ref = dop853(lorenz_py(field.params), 10.0, y0, tr.sample_times)
     err = np.abs(tr.samples - ref).max(axis=1)
@@ -189,21 +200,23 @@ def test_lorenz_matches_dop853_over_ten_time_units():
     assert err.max() < 1e-5
 
 
-def test_ueda_matches_dop853_over_ten_forcing_periods():
+@METHODS
+def test_ueda_matches_dop853_over_ten_forcing_periods(method):
     field = reference_system("ueda")
     y0 = [2.5, 0.0]
-    tr = integrate_periods(field, y0, n_record=10, samples_per_period=8, options=TIGHT)
+    tr = integrate_periods(field, y0, n_record=10, samples_per_period=8, options=tight(method))
     assert tr.ok, tr.message
     ref = dop853(ueda_py(field.params), 10 * field.period, y0, tr.sample_times)
     # chaotic (lambda ~ 0.1 per unit time): 10 periods amplify errors by ~e^6
     assert np.abs(tr.samples - ref).max() < 1e-6
 
 
-def test_periodic_forced_oscillator_matches_closed_form_over_fifty_periods():
+@METHODS
+def test_periodic_forced_oscillator_matches_closed_form_over_fifty_periods(method):
     zeta, force, omega = 0.05, 1.0, 1.3
     field = forced_linear_oscillator(zeta, force, omega)
     y0 = linear_oscillator_response(zeta, force, omega, 0.0)
-    tr = integrate_periods(field, y0, n_record=50, samples_per_period=4, options=TIGHT)
+    tr = integrate_periods(field, y0, n_record=50, samples_per_period=4, options=tight(method))
     assert tr.ok, tr.message
     exact = linear_oscillator_response(zeta, force, omega, tr.sample_times)
     assert np.abs(tr.samples - exact).max() < 1e-9
@@ -221,23 +234,40 @@ def test_transient_is_discarded_and_window_starts_after_it():
     np.testing.assert_allclose(split.samples, full.samples[4:], rtol=0, atol=1e-12)
 
 
-def test_observed_order_of_dopri5_and_tolerance_proportionality():
-    # A smooth non-chaotic problem with a closed form: the error is not scrambled by
-    # sign cancellations as in a chaotic one (Lorenz gives scattered points around order ~4.3).
+def observed_order(method, rtols):
+    """``(order, proportionality)``: slopes of log error vs log steps and vs log rtol at the end
+    of 5 periods of a forced linear oscillator (closed form), one run per tolerance."""
     zeta, force, omega = 0.05, 1.0, 1.3
     field = forced_linear_oscillator(zeta, force, omega)
     t_end = 5 * field.period
     y0 = linear_oscillator_response(zeta, force, omega, 0.0)
     exact = linear_oscillator_response(zeta, force, omega, t_end)
-    steps, errors, tols = [], [], []
-    for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11):
+    steps, errors = [], []
+    for rtol in rtols:
         tr = integrate_periods(field, y0, n_record=1, period=t_end,
-                               options=IntegratorOptions(rtol=rtol, atol=rtol * 1e-3))
+                               options=IntegratorOptions(rtol=rtol, atol=rtol * 1e-3,
+                                                         method=method))
         steps.append(tr.n_steps)
         errors.append(np.abs(tr.final_state - exact).max())
-        tols.append(rtol)
     order = -np.polyfit(np.log(steps), np.log(errors), 1)[0]
-    proportionality = np.polyfit(np.log(tols), np.log(errors), 1)[0]
+    proportionality = np.polyfit(np.log(rtols), np.log(errors), 1)[0]
+    return order, proportionality, steps, errors
+
+
+def test_observed_order_of_dop853():
+    # the 8th-order pair on the same problem: error ~ steps^-8 (from rtol 1e-5 down to 1e-12,
+    # before rounding errors take over)
+    order, proportionality, steps, errors = observed_order(
+        "dop853", (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12))
+    assert 7.3 < order < 8.7, (order, steps, errors)
+    assert 0.85 < proportionality < 1.15, (proportionality, errors)
+
+
+def test_observed_order_of_dopri5_and_tolerance_proportionality():
+    # A smooth non-chaotic problem with a closed form: the error is not scrambled by
+    # sign cancellations as in a chaotic one (Lorenz gives scattered points around order ~4.3).
+    order, proportionality, steps, errors = observed_order(
+        "dopri5", (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11))
     # 5th-order method with local extrapolation: error ~ steps^-5 (measured 5.03)
     assert 4.6 < order < 5.4, (order, steps, errors)
     # the global error follows the tolerance (measured slope 1.02)
@@ -282,11 +312,12 @@ def unforced_dead_zone():
     return gear_oscillator(0.0, 0.0, 0.0, 0.0, B)
 
 
-def test_event_crossings_match_closed_form():
+@METHODS
+def test_event_crossings_match_closed_form(method):
     field = unforced_dead_zone()
     crossings = dead_zone_crossings(40)
     tr = integrate_periods(field, [0.0, V0], n_record=40, period=1.0, max_events=100,
-                           options=IntegratorOptions(rtol=1e-12, atol=1e-14))
+                           options=IntegratorOptions(rtol=1e-12, atol=1e-14, method=method))
     assert tr.ok, tr.message
     m = tr.n_logged_events
     assert m == np.searchsorted(crossings, 40.0) == tr.n_events
@@ -299,7 +330,8 @@ def test_event_crossings_match_closed_form():
     np.testing.assert_array_equal(tr.event_codes, np.resize([1, -1, -2, 2], m))
 
 
-def test_event_location_keeps_the_order_of_the_method():
+@METHODS
+def test_event_location_keeps_the_order_of_the_method(method):
     # The same kinked field without its event functions lets steps straddle the kinks.
     located = unforced_dead_zone()
     blind = VectorField(rhs=located.rhs, jac=located.jac, n_state=2, params=located.params)
@@ -307,7 +339,7 @@ def test_event_location_keeps_the_order_of_the_method():
     # in the gap after 8 crossings, in free flight upwards from x = -b left at crossings[7]
     t_end = 0.5 * (crossings[7] + crossings[8])
     exact_x = -B + V0 * (t_end - crossings[7])
-    options = IntegratorOptions(rtol=1e-10, atol=1e-12)
+    options = IntegratorOptions(rtol=1e-10, atol=1e-12, method=method)
     err = {}
     for name, field in (("located", located), ("blind", blind)):
         tr = integrate_periods(field, [0.0, V0], n_record=1, period=t_end, options=options)
@@ -317,12 +349,13 @@ def test_event_location_keeps_the_order_of_the_method():
     assert err["blind"] > 10 * err["located"], err
 
 
-def test_local_maxima_from_dense_output_match_closed_form():
+@METHODS
+def test_local_maxima_from_dense_output_match_closed_form(method):
     field = unforced_dead_zone()
     cycle = 2 * (math.pi + 2 * B / V0)
     for rtol, tol_value in ((1e-8, 1e-7), (1e-12, 1e-11)):
         tr = integrate_periods(field, [0.0, V0], n_record=60, period=1.0, extremum_component=0,
-                               options=IntegratorOptions(rtol=rtol, atol=1e-14))
+                               options=IntegratorOptions(rtol=rtol, atol=1e-14, method=method))
         assert tr.ok, tr.message
         expected_times = B / V0 + math.pi / 2 + cycle * np.arange(tr.n_maxima)
         assert tr.n_maxima == np.searchsorted(B / V0 + math.pi / 2 + cycle * np.arange(10), 60)
@@ -333,12 +366,13 @@ def test_local_maxima_from_dense_output_match_closed_form():
         assert abs(tr.component_min + (B + V0)) < tol_value
 
 
-def test_time_inside_the_gap_matches_closed_form():
+@METHODS
+def test_time_inside_the_gap_matches_closed_form(method):
     field = unforced_dead_zone()
     window = (10.0, 50.0)
     tr = integrate_periods(field, [0.0, V0], n_transient=10, n_record=40, period=1.0,
-                           inside_signs=[-1, 1], options=IntegratorOptions(rtol=1e-12,
-                                                                          atol=1e-14))
+                           inside_signs=[-1, 1],
+                           options=IntegratorOptions(rtol=1e-12, atol=1e-14, method=method))
     assert tr.ok, tr.message
     # inside intervals: [0, t1], [t2, t3], [t4, t5], ... from the closed-form crossings
     c = dead_zone_crossings(40)

@@ -176,7 +176,7 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                         events(t + h_cur, x_buf, p, g_buf)
                         for i in range(n_events):
                             g_new[part * n_events + i] = g_buf[i]
-            err = local_error(method, h_cur, y, y_new, k, y_err, rtol, atol)
+            err = local_error(method, h_cur, y, y_new, k, y_err, rtol, atol, first >= 0)
             # Crossings first: a kink inside the step inflates its error estimate, and rejecting
             # such a step would only shrink it until the kink is resolved by brute force.
             crossing = False

@@ -340,9 +340,11 @@ assert not np.any(DOP853_E5[1:5]) and not np.any(DOP853_E3[1:5])
 
 
 @engine_jit(inline="always")
-def error_norm_dop853(h, y, y_new, k, y_err, rtol, atol):
-    """DOP853's ``err`` of the step ``y -> y_new`` of size ``h`` (the 5th-order estimate,
-    corrected by the 3rd-order one as in Hairer's code); writes ``h E5 k`` into ``y_err``."""
+def error_norm_dop853(h, y, y_new, k, y_err, rtol, atol, ends_on_kink):
+    """DOP853's ``err`` of the step ``y -> y_new`` of size ``h``: the 5th-order estimate,
+    corrected by the 3rd-order one as in Hairer's code, or, for a step that ends on a kink of
+    the field, the 5th-order estimate alone (see :func:`local_error`). Writes ``h E5 k`` into
+    ``y_err``."""
     size = y.shape[0]
     sum5 = 0.0
     sum3 = 0.0
@@ -357,6 +359,8 @@ def error_norm_dop853(h, y, y_new, k, y_err, rtol, atol):
         r3 = e3 / scale
         sum5 += r5 * r5
         sum3 += r3 * r3
+    if ends_on_kink:
+        return abs(h) * math.sqrt(sum5 / size)
     if sum5 == 0.0 and sum3 == 0.0:
         return 0.0
     return abs(h) * sum5 / math.sqrt(size * (sum5 + 0.01 * sum3))
@@ -380,8 +384,18 @@ def stage_time(method, stage):
 
 
 @engine_jit(inline="always")
-def local_error(method, h, y, y_new, k, y_err, rtol, atol):
-    """``err`` of the step just computed with ``method``."""
+def local_error(method, h, y, y_new, k, y_err, rtol, atol, ends_on_kink):
+    """``err`` of the step just computed with ``method``; ``ends_on_kink``: the step was re-taken
+    to end on an event surface.
+
+    DOP853's combined estimate scales the 5th-order one down by
+    ``sqrt(E5^2 / (E5^2 + 0.01 E3^2))``, on the premise of a smooth solution, over which the
+    8th-order error is far below the 5th-order estimate. A step that ends on a kink has its last
+    stage arguments (``c = 1``, of low order) on either side of the surface, and its error is of
+    the order of the 5th-order estimate itself (measured on the dead-zone oscillator, a step of
+    0.186 ending where contact is lost: error 1.2e-10, 5th-order estimate 3.2e-10, combined
+    estimate 2e-13, so the step passed at rtol 1e-12); such a step is held to the 5th-order
+    estimate. DOPRI5's estimate is used as it is."""
     if method == METHOD_DOP853:
-        return error_norm_dop853(h, y, y_new, k, y_err, rtol, atol)
+        return error_norm_dop853(h, y, y_new, k, y_err, rtol, atol, ends_on_kink)
     return error_norm(h, y, y_new, k, y_err, rtol, atol)
