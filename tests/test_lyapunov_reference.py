@@ -142,7 +142,8 @@ def test_damped_linear_oscillator_exponents_are_minus_zeta():
     assert spectrum.exponents.sum() == pytest.approx(-2 * zeta, abs=1e-8)
 
 
-def test_tangent_map_across_a_kink_matches_closed_form():
+@pytest.mark.parametrize("method", ["dopri5", "dop853"])
+def test_tangent_map_across_a_kink_matches_closed_form(method):
     # Dead-zone oscillator, undamped: free flight from (x0, v0) to x = b at t1 = (b - x0)/v0,
     # then harmonic contact x = b + v0 sin(t - t1). Differentiating the closed-form flow gives
     # Phi = [[cos tau, sin tau + t1 cos tau], [-sin tau, cos tau - t1 sin tau]], tau = T - t1,
@@ -153,7 +154,7 @@ def test_tangent_map_across_a_kink_matches_closed_form():
     tau = duration - t1
     field = gear_oscillator(0.0, 0.0, 0.0, 0.0, b)
     result = tangent_map(field, [x0, v0], duration=duration,
-                         options=IntegratorOptions(rtol=1e-12, atol=1e-14))
+                         options=IntegratorOptions(rtol=1e-12, atol=1e-14, method=method))
     assert result.ok, result.message
     exact = np.array([[math.cos(tau), math.sin(tau) + t1 * math.cos(tau)],
                       [-math.sin(tau), math.cos(tau) - t1 * math.sin(tau)]])
@@ -164,11 +165,13 @@ def test_tangent_map_across_a_kink_matches_closed_form():
 
 # Points of the kinked, forced dead-zone oscillator x'' + 0.1 x' + f_PL(x) = 0.1 + 0.3 cos(W t)
 # (found by a scan of W): chaotic at W = 1.2, periodic with impacts at W = 0.6.
+@pytest.mark.parametrize("method", ["dopri5", "dop853"])
 @pytest.mark.parametrize("omega, chaotic", [(1.2, True), (0.6, False)])
-def test_kinked_system_variational_and_two_trajectory_agree(omega, chaotic):
+def test_kinked_system_variational_and_two_trajectory_agree(omega, chaotic, method):
     zeta = 0.05
     field = gear_oscillator(zeta, 0.1, 0.3, omega, 1.0)
-    kwargs = dict(n_transient=200, n_intervals=1000 if chaotic else 300, options=OPTIONS)
+    options = IntegratorOptions(rtol=OPTIONS.rtol, atol=OPTIONS.atol, method=method)
+    kwargs = dict(n_transient=200, n_intervals=1000 if chaotic else 300, options=options)
     spectrum = lyapunov_spectrum(field, [1.1, 0.0], **kwargs)
     pair = largest_lyapunov_two_trajectory(field, [1.1, 0.0], **kwargs)
     assert spectrum.ok and pair.ok
@@ -181,6 +184,29 @@ def test_kinked_system_variational_and_two_trajectory_agree(omega, chaotic):
         assert spectrum.largest < -10 * spectrum.largest_stderr
     # Liouville with a constant divergence -2 zeta
     assert spectrum.exponents.sum() == pytest.approx(-2 * zeta, abs=1e-7)
+
+
+def test_dop853_lorenz_exponent_and_spectrum_sum():
+    """The variational and paired-trajectory modes with the 8th-order pair: Lorenz's published
+    largest exponent (same criterion as above), its exact spectrum sum, and the two-trajectory
+    estimate."""
+    y0, interval, n_transient, n_intervals, bound = RUNS["lorenz"]
+    options = IntegratorOptions(rtol=OPTIONS.rtol, atol=OPTIONS.atol, method="dop853")
+    kwargs = dict(interval=interval, n_transient=n_transient, n_intervals=n_intervals,
+                  options=options)
+    field = reference_system("lorenz")
+    spectrum = lyapunov_spectrum(field, y0, **kwargs)
+    pair = largest_lyapunov_two_trajectory(field, y0, **kwargs)
+    assert spectrum.ok and pair.ok
+    published = published_reference("lorenz")["largest"]
+    assert spectrum.largest_stderr < bound
+    assert abs(spectrum.largest - published) < 4 * spectrum.largest_stderr
+    p = published_reference("lorenz")["parameters"]
+    exact = -(p["sigma"] + 1.0 + p["beta"])
+    assert abs(spectrum.exponents.sum() - exact) < 1e-6 * abs(exact)
+    assert abs(spectrum.mean_divergence - exact) < 1e-9 * abs(exact)
+    combined = math.hypot(spectrum.largest_stderr, pair.stderr)
+    assert abs(spectrum.largest - pair.value) < 3 * combined
 
 
 def test_orthonormalise_matches_numpy_qr():

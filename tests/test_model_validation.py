@@ -152,8 +152,9 @@ def mesh_oscillator_trajectory(params, omega, system, d0, t_samples, coefficient
 # 1. trajectories against solve_ivp
 
 
+@pytest.mark.parametrize("method", ["dopri5", "dop853"])
 @pytest.mark.parametrize("system", ["A", "B"])
-def test_periodic_trajectory_matches_solve_ivp(validation_case, repo_root, system):
+def test_periodic_trajectory_matches_solve_ivp(validation_case, repo_root, system, method):
     """50 mesh periods at a period-1 point: every Poincare sample and the end state agree."""
     field = model.gear_model(validation_case, system, OMEGA_PERIODIC)
     y0 = on_attractor(field, system)
@@ -161,7 +162,8 @@ def test_periodic_trajectory_matches_solve_ivp(validation_case, repo_root, syste
     T = field.period
     t_samples = T * np.arange(1, n_periods + 1)
     tr = ode.integrate_periods(field, y0, n_record=n_periods,
-                                     options=ode.IntegratorOptions(rtol=1e-12, atol=1e-12))
+                                     options=ode.IntegratorOptions(rtol=1e-12, atol=1e-12,
+                                                                   method=method))
     assert tr.ok, tr.message
     np.testing.assert_allclose(tr.sample_times[-1], t_samples[-1], rtol=1e-15)
     coefficients = adopted_coefficients(repo_root)
@@ -317,6 +319,22 @@ def test_spectrum_sum_is_divergence(validation_case, system, omega):
     spectrum = lyapunov.lyapunov_spectrum(field, model.rest_state(field.params, system),
                                           n_transient=20, n_intervals=100, n_blocks=5,
                                           options=LYAPUNOV_OPTIONS)
+    assert spectrum.ok, spectrum.message
+    p = validation_case.parameters
+    expected = -2 * (p["xi11"] + p["xi22"] + p["xi33"])
+    assert spectrum.exponents.sum() == pytest.approx(expected, abs=1e-7)
+
+
+@pytest.mark.parametrize("system", ["A", "B"])
+@pytest.mark.parametrize("omega", [OMEGA_CHAOTIC, OMEGA_PERIODIC])
+def test_spectrum_sum_is_divergence_with_dop853(validation_case, system, omega):
+    """The same Liouville identity with the variational mode of the 8th-order pair."""
+    field = model.gear_model(validation_case, system, omega)
+    options = ode.IntegratorOptions(rtol=LYAPUNOV_OPTIONS.rtol, atol=LYAPUNOV_OPTIONS.atol,
+                                    method="dop853")
+    spectrum = lyapunov.lyapunov_spectrum(field, model.rest_state(field.params, system),
+                                          n_transient=20, n_intervals=100, n_blocks=5,
+                                          options=options)
     assert spectrum.ok, spectrum.message
     p = validation_case.parameters
     expected = -2 * (p["xi11"] + p["xi22"] + p["xi33"])
