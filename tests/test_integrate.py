@@ -499,6 +499,8 @@ def test_bad_state_options_and_fields_are_rejected():
         IntegratorOptions(rtol=0.0)
     with pytest.raises(ValueError, match="`max_steps`"):
         IntegratorOptions(max_steps=1.5)
+    with pytest.raises(ValueError, match=r"`method` must be one of \('dopri5', 'dop853'\)"):
+        IntegratorOptions(method="DOP853")
     with pytest.raises(ValueError, match="`rhs`"):
         VectorField(rhs=lambda t, y, p, d: None, jac=_scalar_jac, n_state=1, params=[0.0])
     with pytest.raises(ValueError, match="`n_state`"):

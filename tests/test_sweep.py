@@ -5,10 +5,12 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 from scipy.integrate import solve_ivp
 
 from replicate import sweep
 from replicate.config import load_case
+from replicate.ode import METHOD_NAMES, IntegratorOptions
 from replicate.model import relative_displacement
 
 CASE_FILE = "data/cases/paper.yaml"
@@ -56,6 +58,17 @@ def test_resolution_validation_names_the_key():
         sweep.SweepResolution(record_periods=16, record_min_periods=32)
     with pytest.raises(ValueError, match="`modes` must be a non-empty subset"):
         sweep.SweepResolution(modes=("sideways",))
+    with pytest.raises(ValueError, match=r"`method` must be one of \('dopri5', 'dop853'\), "
+                                         r"got 'rk45'"):
+        sweep.SweepResolution(method="rk45")
+
+
+def test_integrator_method_setting_defaults_to_the_engine_default(repo_root):
+    # the workflow schema's default (what a profile without the key gets) and the engine's
+    schema = yaml.safe_load((repo_root / "workflow/schemas/config.schema.yaml").read_text())
+    entry = schema["$defs"]["sweep_resolution"]["properties"]["method"]
+    assert entry["default"] == IntegratorOptions().method == sweep.SweepResolution().method
+    assert entry["enum"] == list(METHOD_NAMES)
 
 
 def test_record_length_is_clipped_by_time():
@@ -153,12 +166,15 @@ def _scipy_poincare(field, y0, n_periods):
     return sol.y.T
 
 
+@pytest.mark.parametrize("method", METHOD_NAMES)
 @pytest.mark.parametrize("system, omega", [("A", 0.6), ("A", 2.0), ("B", 0.9)])
-def test_poincare_samples_match_scipy_dop853(case, system, omega):
-    """The sweep's stroboscopic samples of X5 and D equal a DOP853 rtol 1e-12 solution."""
+def test_poincare_samples_match_scipy_dop853(case, system, omega, method):
+    """The sweep's stroboscopic samples of X5 and D equal a DOP853 rtol 1e-12 solution, with
+    either integrator setting."""
     res = sweep.SweepResolution(points=2, record_periods=8, record_min_periods=8,
                                 record_time=1.0, lyapunov_periods=4, lyapunov_min_time=0.0,
-                                lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-10, atol=1e-12)
+                                lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-10, atol=1e-12,
+                                method=method)
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
     y0 = sweep.initial_state(case, field, system)
     n_tr = 40

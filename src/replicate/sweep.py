@@ -49,6 +49,7 @@ import pandas as pd
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
 from replicate.config import known_settings, load_case
 from replicate.ode import (
+    METHOD_NAMES,
     STATUS_NONFINITE,
     IntegratorOptions,
     VectorField,
@@ -135,6 +136,7 @@ class SweepResolution:
     rtol: float = 1e-9
     atol: float = 1e-11
     state_bound: float = 1e6
+    method: str = IntegratorOptions.method
 
     def __post_init__(self):
         for name in ("points", "chunks", "record_periods", "record_min_periods", "lyapunov_periods"):
@@ -164,6 +166,8 @@ class SweepResolution:
                 raise ValueError(f"`{name}` must be in (0, 1e-3], got {value!r}")
         if not (math.isfinite(self.state_bound) and self.state_bound > 0):
             raise ValueError(f"`state_bound` must be a finite number > 0, got {self.state_bound!r}")
+        if self.method not in METHOD_NAMES:
+            raise ValueError(f"`method` must be one of {METHOD_NAMES}, got {self.method!r}")
         bad = [m for m in self.modes if m not in MODES]
         if bad or not self.modes:
             raise ValueError(f"`modes` must be a non-empty subset of {MODES}, got {self.modes!r}")
@@ -377,7 +381,8 @@ def simulate_point(
     omega = float(field.params[I_OMEGA])
     period = field.period
     options = IntegratorOptions(
-        rtol=resolution.rtol, atol=resolution.atol, state_bound=resolution.state_bound
+        rtol=resolution.rtol, atol=resolution.atol, state_bound=resolution.state_bound,
+        method=resolution.method,
     )
     n_record = record_periods(omega, resolution)
     traj = integrate_periods(
@@ -693,7 +698,7 @@ def resolution_text(profile: str, resolution) -> str:
         f"max({r.record_min_periods} T, {r.record_time:g})); Lyapunov over "
         f"max({r.lyapunov_periods} T, {r.lyapunov_min_time:g}) in {r.lyapunov_blocks} blocks "
         f"(periodic points: {r.lyapunov_periodic_time:g} in {r.lyapunov_periodic_blocks}); "
-        f"DOPRI5 rtol {r.rtol:g}, atol {r.atol:g}"
+        f"{r.method.upper()} rtol {r.rtol:g}, atol {r.atol:g}"
     )
 
 

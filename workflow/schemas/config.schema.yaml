@@ -195,3 +195,9 @@ $defs:
         exclusiveMinimum: 0
         maximum: 1.0e+12
         default: 1.0e+6
+      method:
+        description: >-
+          Runge-Kutta pair of the adaptive integrator, Dormand-Prince 5(4) or 8(5,3)
+          (benchmarks/README.md compares them)
+        enum: [dopri5, dop853]
+        default: dopri5
