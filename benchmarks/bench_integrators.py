@@ -4,23 +4,28 @@ Problem: the 6-state helical-gear model of the paper case (``data/cases/paper.ya
 (smooth polynomial backlash) and System A (piecewise-linear, kinked), at a periodic excitation
 frequency, from the loaded rest state, over ``N_PERIODS`` mesh periods. Accuracy of a run = the
 largest absolute deviation of the stroboscopic samples (all six states at each period multiple)
-from a reference computed by ``scipy.integrate.solve_ivp`` DOP853 at rtol = atol = 1e-12 with a
+from a reference. System B: ``scipy.integrate.solve_ivp`` DOP853 at rtol = atol = 1e-12 with a
 pure-Python right-hand side (an independent transcription of the equations in
-``docs/model.md``, checked here against the compiled field).
+``docs/model.md``, checked here against the compiled field). System A: solve_ivp steps across
+the kinks and is only good to ~5e-10 there, so the reference is the project's DOP853 with event
+location at rtol 1e-13, checked against its DOPRI5 at rtol 1e-13 (a different method: their
+distance is recorded as the reference's error) and against solve_ivp (distance recorded too).
 
 Methods, each scanned over its accuracy setting:
-* ``dopri5``: :func:`replicate.ode.integrate_periods` (compiled DOPRI5(4), event location
-  on System A);
+* ``dopri5``, ``dop853``: :func:`replicate.ode.integrate_periods` with the compiled DOPRI5(4)
+  or DOP853 (``IntegratorOptions.method``), event location on System A;
 * ``rk4``: :func:`replicate.ode.integrate_rk4` (fixed step, no events);
 * ``scipy_rk45`` / ``scipy_dop853``: ``solve_ivp`` with the pure-Python right-hand side;
 * ``numbalsoda_dop853``: numbalsoda's DOP853 (C++), right-hand side = the project's compiled
   ``rhs`` wrapped in a numba ``cfunc`` (if numbalsoda is installed).
 
 For each method the Pareto front (CPU time vs error) of its scan is interpolated log-log at
-target errors; the ratios of those times at equal accuracy are reported (``<method>/dopri5``:
-how many times longer than the project's integrator). Separately: nanoseconds per
-fixed RK4 step of the 6-state model (the kernel, an RK4 loop with the field inlined, and the same
-loop in C compiled by gcc -O2, all in this process), and per DOPRI5 step.
+target errors; the ratios of those times at equal accuracy are reported (``<method>/<ours>``:
+how many times longer than the project's integrator with ``ours`` = dopri5, dop853 or the
+faster of the two, ``best``), and the issue's targets checked against ``best`` (numbalsoda
+DOP853 no faster, solve_ivp DOP853 at least 100x slower). Separately: nanoseconds per fixed
+RK4 step of the 6-state model (the kernel, an RK4 loop with the field inlined, and the same loop
+in C compiled by gcc -O2, all in this process), and per DOPRI5 and DOP853 step.
 
 Writes ``benchmarks/results/bench_integrators.json`` and prints a summary.
     python benchmarks/bench_integrators.py [--quick]   # in the project's environment
@@ -131,10 +136,14 @@ def time_at_error(points, target):
 # the methods
 
 
-def scan_dopri5(field, y0, period, ref, quick):
+#: The project's integrator settings compared (``IntegratorOptions.method``).
+ENGINE_METHODS = ("dopri5", "dop853")
+
+
+def scan_engine(method, field, y0, period, ref, quick):
     rows = []
-    for rtol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
-        opts = IntegratorOptions(rtol=rtol, atol=rtol * 1e-3)
+    for rtol in (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
+        opts = IntegratorOptions(rtol=rtol, atol=rtol * 1e-3, method=method)
         run = lambda: integrate_periods(field, y0, n_record=N_PERIODS, period=period,  # noqa
                                         options=opts)
         seconds, tr = best_time(run, 3 if quick else 7)
@@ -264,8 +273,15 @@ void rk4(const double *p, double *y, double t0, double h, long n) {
 """
 
 
-def build_c_rk4():
-    """Compile the C RK4 loop with gcc -O2 (no fast-math); None if no compiler."""
+#: Extra gcc flags of the C variants: as is, and with sin and cos kept as two library calls
+#: (gcc -O2 merges the model's cos/sin pair of the same argument into one ``sincos`` call;
+#: numba's LLVM calls ``cos`` and ``sin``).
+C_VARIANTS = {"rk4_c": (), "rk4_c_separate_sin_cos": ("-fno-builtin-sin", "-fno-builtin-cos")}
+
+
+def build_c_rk4(flags=()):
+    """Compile the C RK4 loop with gcc -O2 (no fast-math) and ``flags``; None if no
+    compiler."""
     import replicate.model as model
 
     defines = [f"-D{name}={getattr(model, name)}" for name in dir(model)
@@ -273,7 +289,8 @@ def build_c_rk4():
     tmp = Path(tempfile.mkdtemp(prefix="bench_c_"))
     (tmp / "rk4.c").write_text(C_SOURCE)
     try:
-        subprocess.run(["gcc", "-O2", "-shared", "-fPIC", *defines, "-o", str(tmp / "rk4.so"),
+        subprocess.run(["gcc", "-O2", *flags, "-shared", "-fPIC", *defines, "-o",
+                        str(tmp / "rk4.so"),
                         str(tmp / "rk4.c"), "-lm"], check=True, capture_output=True)
     except (OSError, subprocess.CalledProcessError) as exc:
         return None, f"gcc failed: {exc}"
@@ -295,9 +312,8 @@ def step_costs(field_b, y0, period, quick):
     p = field_b.params
     bufs = [np.zeros(6) for _ in range(5)]
     _rk4_inlined(p, np.array(y0), 0.0, h, 10, *bufs)
-    lib, compiler = build_c_rk4()
-    out["c_compiler"] = compiler
-    opts = IntegratorOptions(rtol=1e-9, atol=1e-12)
+    libs = {name: build_c_rk4(flags) for name, flags in C_VARIANTS.items()}
+    out["c_compiler"] = libs["rk4_c"][1]
     periods = 400 if quick else 2000
 
     def kernel():
@@ -308,24 +324,29 @@ def step_costs(field_b, y0, period, quick):
         _rk4_inlined(p, y, 0.0, h, n, *bufs)
         return y
 
-    def c_run():
-        y = np.array(y0, dtype=np.float64)
-        lib.rk4(p.ctypes.data, y.ctypes.data, 0.0, h, n)
-        return y
+    def c_run(lib):
+        def run():
+            y = np.array(y0, dtype=np.float64)
+            lib.rk4(p.ctypes.data, y.ctypes.data, 0.0, h, n)
+            return y
+        return run
 
-    def dopri():
-        return integrate_periods(field_b, y0, n_record=periods, options=opts)
+    def adaptive(method):
+        opts = IntegratorOptions(rtol=1e-9, atol=1e-12, method=method)
+        return lambda: integrate_periods(field_b, y0, n_record=periods, options=opts)
 
-    variants = {"rk4_kernel": kernel, "rk4_numba_inlined": inlined, "dopri5": dopri}
-    if lib is not None:
-        variants["rk4_c"] = c_run
+    variants = {"rk4_kernel": kernel, "rk4_numba_inlined": inlined,
+                **{method: adaptive(method) for method in ENGINE_METHODS}}
+    for name, (lib, _) in libs.items():
+        if lib is not None:
+            variants[name] = c_run(lib)
     best = {name: math.inf for name in variants}
     results = {}
     for _ in range(reps):
         for name, run in variants.items():
             seconds, results[name] = best_time(run, 1)
             best[name] = min(best[name], seconds)
-    for name in ("rk4_kernel", "rk4_numba_inlined", "rk4_c"):
+    for name in ("rk4_kernel", "rk4_numba_inlined", *C_VARIANTS):
         if name in best:
             out[f"{name}_ns"] = best[name] / n * 1e9
     out["rk4_kernel_vs_inlined_max_diff"] = float(
@@ -333,10 +354,12 @@ def step_costs(field_b, y0, period, quick):
     if "rk4_c" in results:
         out["rk4_kernel_vs_c_max_diff"] = float(
             np.abs(results["rk4_c"] - results["rk4_kernel"]).max())
-    tr = results["dopri5"]
-    out["dopri5_rtol"] = 1e-9
-    out["dopri5_ns_per_step"] = best["dopri5"] / tr.n_steps * 1e9
-    out["dopri5_ns_per_rhs"] = best["dopri5"] / tr.n_rhs * 1e9
+    out["adaptive_rtol"] = 1e-9
+    for method in ENGINE_METHODS:
+        tr = results[method]
+        out[f"{method}_ns_per_step"] = best[method] / tr.n_steps * 1e9
+        out[f"{method}_ns_per_rhs"] = best[method] / tr.n_rhs * 1e9
+        out[f"{method}_rhs_per_step"] = tr.n_rhs / tr.n_steps
     return out
 
 
@@ -361,6 +384,28 @@ def machine_info():
         "scipy": scipy.__version__,
         "numba": numba.__version__,
     }
+
+
+def equal_accuracy_entry(times):
+    """Times at one error, ratios to each of the project's methods and to the faster of them
+    (``best``), and the issue's targets against ``best``."""
+    ours = {m: times[m] for m in ENGINE_METHODS if times.get(m)}
+    entry = {"seconds": times, "ratios": {}, "targets": {}}
+    if not ours:
+        return entry
+    best_method = min(ours, key=ours.get)
+    entry["best"] = best_method
+    for base, base_time in (*ours.items(), ("best", ours[best_method])):
+        entry["ratios"][base] = {f"{name}/{base}": (t / base_time if t else None)
+                                 for name, t in times.items() if name != base}
+    best_time_ = ours[best_method]
+    nbl = times.get("numbalsoda_dop853")
+    sdop = times.get("scipy_dop853")
+    entry["targets"] = {
+        "no_slower_than_numbalsoda_dop853": (nbl / best_time_ >= 1.0) if nbl else None,
+        "100x_faster_than_solve_ivp_dop853": (sdop / best_time_ >= 100.0) if sdop else None,
+    }
+    return entry
 
 
 def main(argv=None):
@@ -392,38 +437,46 @@ def main(argv=None):
         ref_sol = solve_ivp(fun, (0.0, t_eval[-1]), y0, method="DOP853", rtol=1e-12, atol=1e-12,
                             t_eval=t_eval)
         ref_seconds = time.perf_counter() - t0
-        ref = ref_sol.y.T[1:]
-        floor = integrate_periods(field, y0, n_record=N_PERIODS,
-                                  options=IntegratorOptions(rtol=1e-13, atol=1e-15))
-        scans = {
-            "dopri5": scan_dopri5(field, y0, period, ref, args.quick),
+        tight = {method: integrate_periods(
+            field, y0, n_record=N_PERIODS,
+            options=IntegratorOptions(rtol=1e-13, atol=1e-15, method=method)).samples
+            for method in ENGINE_METHODS}
+        scipy_ref = ref_sol.y.T[1:]
+        if field.n_events:
+            # solve_ivp steps across the kinks: the event-located DOP853 is the reference
+            ref = tight["dop853"]
+            reference = {"method": "replicate.ode DOP853 rtol 1e-13, atol 1e-15, event location",
+                         "error_estimate": float(np.abs(ref - tight["dopri5"]).max()),
+                         "deviation_from_solve_ivp_dop853_1e-12": float(
+                             np.abs(ref - scipy_ref).max())}
+        else:
+            ref = scipy_ref
+            reference = {"method": "solve_ivp DOP853 rtol=atol=1e-12, pure-Python rhs",
+                         "error_estimate": float(np.abs(ref - tight["dopri5"]).max()),
+                         "deviation_from_dop853_rtol1e-13": float(
+                             np.abs(ref - tight["dop853"]).max())}
+        reference.update(solve_ivp_seconds=ref_seconds, solve_ivp_n_rhs=int(ref_sol.nfev))
+        scans = {method: scan_engine(method, field, y0, period, ref, args.quick)
+                 for method in ENGINE_METHODS}
+        scans.update({
             "rk4": scan_rk4(field, y0, period, ref, args.quick),
             "scipy_rk45": scan_scipy("RK45", fun, y0, t_eval, ref, args.quick),
             "scipy_dop853": scan_scipy("DOP853", fun, y0, t_eval, ref, args.quick),
-        }
+        })
         if has_nbl:
             scans["numbalsoda_dop853"] = scan_numbalsoda(field, y0, t_eval, ref, args.quick)
-        floor_error = float(np.abs(floor.samples - ref).max())
+        floor_error = reference["error_estimate"]
         equal = {}
         for target in TARGETS:
             if target < 10 * floor_error:
-                # the reference itself is not that accurate here (System A: solve_ivp steps
-                # across the kinks)
                 equal[f"{target:.0e}"] = {"skipped": f"below 10 x the reference's own error "
                                                      f"({floor_error:.1e})"}
                 continue
             times = {name: time_at_error([(r["error"], r["seconds"]) for r in rows], target)
                      for name, rows in scans.items()}
-            ratios = {}
-            if times["dopri5"]:
-                ratios = {f"{name}/dopri5": (t / times["dopri5"] if t else None)
-                          for name, t in times.items() if name != "dopri5"}
-            equal[f"{target:.0e}"] = {"seconds": times, "ratios": ratios}
+            equal[f"{target:.0e}"] = equal_accuracy_entry(times)
         result["systems"][system] = {
-            "reference": {"method": "solve_ivp DOP853 rtol=atol=1e-12, pure-Python rhs",
-                          "seconds": ref_seconds, "n_rhs": int(ref_sol.nfev),
-                          "deviation_from_dopri5_rtol1e-13": floor_error,
-                          "dopri5_rtol1e-13_events": floor.n_events},
+            "reference": reference,
             "scans": scans,
             "equal_accuracy": equal,
         }
@@ -447,26 +500,33 @@ def _finite(obj):
 
 
 def print_summary(result):
-    print(f"machine: {result['machine']['cpu']}, load {result['machine']['load_average_at_start']}")
+    print(f"machine: {result['machine']['cpu']}, load {result['machine']['load_average_at_start']}"
+          f" -> {result['machine']['load_average_at_end']}")
     print(f"numbalsoda: {result['numbalsoda']}")
     for system, data in result["systems"].items():
-        print(f"\nSystem {system} (Omega = {OMEGA}, {N_PERIODS} periods); reference vs dopri5 at "
-              f"rtol 1e-13: {data['reference']['deviation_from_dopri5_rtol1e-13']:.1e}")
+        ref = data["reference"]
+        print(f"\nSystem {system} (Omega = {OMEGA}, {N_PERIODS} periods); reference "
+              f"{ref['method']}, its error ~{ref['error_estimate']:.1e}")
         for target, entry in data["equal_accuracy"].items():
             if "skipped" in entry:
                 print(f"  error {target}: skipped, {entry['skipped']}")
                 continue
             secs = ", ".join(f"{k} {v * 1e3:.2f} ms" if v else f"{k} n/a"
                              for k, v in entry["seconds"].items())
-            rats = ", ".join(f"{k} {v:.3g}x" if v else f"{k} n/a"
-                             for k, v in entry["ratios"].items())
-            print(f"  error {target}: {secs}\n      ratios: {rats}")
+            print(f"  error {target}: {secs}")
+            for base, ratios in entry["ratios"].items():
+                rats = ", ".join(f"{k} {v:.3g}x" if v else f"{k} n/a" for k, v in ratios.items())
+                print(f"      vs {base}: {rats}")
+            print(f"      best = {entry.get('best')}, targets: {entry['targets']}")
     sc = result["step_costs_system_b"]
     c = f"{sc['rk4_c_ns']:.0f} ns (C, {sc['c_compiler']})" if "rk4_c_ns" in sc else "C n/a"
     print(f"\nRK4 step, 6-state System B: kernel {sc['rk4_kernel_ns']:.0f} ns, numba inlined "
-          f"{sc['rk4_numba_inlined_ns']:.0f} ns, {c}")
-    print(f"DOPRI5 (rtol 1e-9): {sc['dopri5_ns_per_step']:.0f} ns per step, "
-          f"{sc['dopri5_ns_per_rhs']:.0f} ns per rhs evaluation")
+          f"{sc['rk4_numba_inlined_ns']:.0f} ns, {c}; C with separate sin/cos calls "
+          f"{sc.get('rk4_c_separate_sin_cos_ns', math.nan):.0f} ns")
+    for method in ENGINE_METHODS:
+        print(f"{method} (rtol {sc['adaptive_rtol']:g}): {sc[f'{method}_ns_per_step']:.0f} ns per "
+              f"step, {sc[f'{method}_ns_per_rhs']:.0f} ns per rhs evaluation "
+              f"({sc[f'{method}_rhs_per_step']:.2f} per step)")
 
 
 if __name__ == "__main__":
