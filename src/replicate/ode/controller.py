@@ -115,7 +115,7 @@ def initial_step(rhs, jac, mode, n, t, p, options, ws, t_span):
     if max(d1, d2) <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** CONTROL[method_of(ws), CTL_START_EXPO]
+        h1 = (0.01 / max(d1, d2)) ** CONTROL[method_of(ws.info), CTL_START_EXPO]
     h = min(100.0 * h0, h1)
     if not (h > 0.0 and math.isfinite(h)):
         h = 1e-6

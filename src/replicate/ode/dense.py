@@ -88,7 +88,7 @@ def dense_coefficients_dop853(rhs, p, ws, t, h):
     """Hairer's ``rcont1..8`` (DOP853) of the model states of the step ``[t, t + h]`` just
     computed: the three extra stages first (rows 13-15 of ``ws.k``, model states only; the
     field's ``rhs`` is evaluated on each trajectory of the integrated vector)."""
-    mode, n, n_events = sizes(ws)
+    mode, n, n_events = sizes(ws.info)
     core = core_size(mode, n)
     y, y_new, k, dense = ws.y, ws.y_new, ws.k, ws.dense
     y_stage, x_buf, f_buf = ws.y_stage, ws.x_buf, ws.f_buf
@@ -121,10 +121,10 @@ def dense_coefficients_dop853(rhs, p, ws, t, h):
 def prepare_dense(rhs, p, ws, t, h):
     """The dense output of the model states of the step ``[t, t + h]`` just computed (its stages
     in ``ws.k``, its end point in ``ws.y_new``) into ``ws.dense``, for the workspace's method."""
-    if method_of(ws) == METHOD_DOP853:
+    if method_of(ws.info) == METHOD_DOP853:
         dense_coefficients_dop853(rhs, p, ws, t, h)
     else:
-        mode, n, n_events = sizes(ws)
+        mode, n, n_events = sizes(ws.info)
         dense_coefficients(ws.y, ws.y_new, ws.k, ws.dense, h, core_size(mode, n))
 
 

@@ -43,7 +43,7 @@ def first_crossing(rhs, events, p, ws, t, h, event_tol):
     """``(index, theta)`` of the earliest crossing inside the trial step ``[t, t + h]`` (``theta
     = 0``: the trajectory was already on that surface at ``t``); call when some event changed
     side."""
-    mode, n, n_events = sizes(ws)
+    mode, n, n_events = sizes(ws.info)
     g_old = ws.g_old
     g_new = ws.g_new
     side = ws.side

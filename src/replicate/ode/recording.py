@@ -61,7 +61,7 @@ def locate_extremum(rhs, events, p, ws, rec, t, h):
     """The extremum of the chosen component inside the accepted step ``[t, t + h]`` (call when
     the component's slope changes sign between the step's ends): a maximum is logged, both kinds
     fold into the component's range."""
-    method = method_of(ws)
+    method = method_of(ws.info)
     component = rec.settings[SET_COMPONENT]
     slope0 = ws.k[0, component]
     prepare_dense(rhs, p, ws, t, h)

@@ -26,8 +26,8 @@ def probe_buffers(ws):
     """What the root solvers work in, taken out of the workspace once per located root (a
     solver handed the whole workspace would pay a reference-count pair per array per call):
     sizes, method, dense output, probe point, event values and the model's buffers."""
-    mode, n, n_events = sizes(ws)
-    return (mode, n, n_events, method_of(ws), ws.dense, ws.y_stage, ws.g_probe, ws.x_buf,
+    mode, n, n_events = sizes(ws.info)
+    return (mode, n, n_events, method_of(ws.info), ws.dense, ws.y_stage, ws.g_probe, ws.x_buf,
             ws.g_buf)
 
 

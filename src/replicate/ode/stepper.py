@@ -67,7 +67,7 @@ from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, INFO_METH
 @engine_jit(inline="always")
 def _evaluate_point(rhs, jac, events, p, ws, t):
     """First stage ``ws.k[0] = f(t, ws.y)`` and the event values ``ws.g_old`` there."""
-    mode, n, n_events = sizes(ws)
+    mode, n, n_events = sizes(ws.info)
     eval_rhs(rhs, jac, mode, n, t, ws.y, p, ws.f_out, ws.jac_matrix, ws.x_buf, ws.f_buf)
     store_stage(0, ws.f_out, ws.k)
     ws.counters[CNT_RHS] += 1
@@ -79,7 +79,7 @@ def start(rhs, jac, events, p, options, ws, t, t_span):
     """Initialise ``ws`` at time ``t`` from the vector already in ``ws.y``: first stage, event
     sides, first step (``options[OPT_FIRST_STEP]`` or Hairer's estimate, at most ``t_span``), and
     the Runge-Kutta pair of ``options`` for every later step."""
-    mode, n, n_events = sizes(ws)
+    mode, n, n_events = sizes(ws.info)
     ws.info[INFO_METHOD] = int(options[OPT_METHOD])
     ws.scalars[S_T] = t
     _evaluate_point(rhs, jac, events, p, ws, t)
@@ -98,7 +98,7 @@ def start(rhs, jac, events, p, options, ws, t, t_span):
 def refresh(rhs, jac, events, p, ws, reset_sides_from):
     """After the caller changed ``ws.y`` in place (renormalisation): recompute the first stage and
     the event values; event sides from index ``reset_sides_from`` on are reset from the signs."""
-    mode, n, n_events = sizes(ws)
+    mode, n, n_events = sizes(ws.info)
     _evaluate_point(rhs, jac, events, p, ws, ws.scalars[S_T])
     for i in range(reset_sides_from, event_count(mode, n_events)):
         if ws.g_old[i] != 0.0:

@@ -111,16 +111,18 @@ def new_recorder(component, n_observables, max_extrema, inside_signs, max_events
 
 
 @engine_jit
-def sizes(ws):
-    """``(mode, n, n_events)`` of a workspace. (Not inlined: an inlined helper that takes the
-    workspace binds it to a new name, a reference-count pair for each of its arrays.)"""
-    return ws.info[INFO_MODE], ws.info[INFO_N], ws.info[INFO_N_EVENTS]
+def sizes(info):
+    """``(mode, n, n_events)`` of a workspace from its ``info`` (callers pass ``ws.info``, not
+    the workspace: a compiled function handed the whole tuple receives all of its arrays, and an
+    inlined one binds them to new names, a reference-count pair for each array)."""
+    return info[INFO_MODE], info[INFO_N], info[INFO_N_EVENTS]
 
 
 @engine_jit
-def method_of(ws):
-    """The Runge-Kutta pair the workspace steps with (``METHOD_*``; set by ``start``)."""
-    return ws.info[INFO_METHOD]
+def method_of(info):
+    """The Runge-Kutta pair a workspace steps with (``METHOD_*``; set by ``start``), from its
+    ``info`` (see :func:`sizes`)."""
+    return info[INFO_METHOD]
 
 
 @engine_jit
