@@ -306,6 +306,17 @@ def test_relative_displacement_obeys_mesh_oscillator(validation_case, repo_root,
 LYAPUNOV_OPTIONS = ode.IntegratorOptions(rtol=1e-9, atol=1e-9)
 
 
+def assert_spectrum_sum_is_divergence(validation_case, system, omega, options):
+    field = model.gear_model(validation_case, system, omega)
+    spectrum = lyapunov.lyapunov_spectrum(field, model.rest_state(field.params, system),
+                                          n_transient=20, n_intervals=100, n_blocks=5,
+                                          options=options)
+    assert spectrum.ok, spectrum.message
+    p = validation_case.parameters
+    expected = -2 * (p["xi11"] + p["xi22"] + p["xi33"])
+    assert spectrum.exponents.sum() == pytest.approx(expected, abs=1e-7)
+
+
 @pytest.mark.parametrize("system", ["A", "B"])
 @pytest.mark.parametrize("omega", [0.5, OMEGA_CHAOTIC, 1.6, OMEGA_PERIODIC])
 def test_spectrum_sum_is_divergence(validation_case, system, omega):
@@ -315,30 +326,16 @@ def test_spectrum_sum_is_divergence(validation_case, system, omega):
     difference is the integration error of det Phi: about rtol per unit time, divided by the
     averaging time. Bound 1e-7 (observed <= 1e-9 at rtol 1e-9).
     """
-    field = model.gear_model(validation_case, system, omega)
-    spectrum = lyapunov.lyapunov_spectrum(field, model.rest_state(field.params, system),
-                                          n_transient=20, n_intervals=100, n_blocks=5,
-                                          options=LYAPUNOV_OPTIONS)
-    assert spectrum.ok, spectrum.message
-    p = validation_case.parameters
-    expected = -2 * (p["xi11"] + p["xi22"] + p["xi33"])
-    assert spectrum.exponents.sum() == pytest.approx(expected, abs=1e-7)
+    assert_spectrum_sum_is_divergence(validation_case, system, omega, LYAPUNOV_OPTIONS)
 
 
 @pytest.mark.parametrize("system", ["A", "B"])
 @pytest.mark.parametrize("omega", [OMEGA_CHAOTIC, OMEGA_PERIODIC])
 def test_spectrum_sum_is_divergence_with_dop853(validation_case, system, omega):
     """The same Liouville identity with the variational mode of the 8th-order pair."""
-    field = model.gear_model(validation_case, system, omega)
     options = ode.IntegratorOptions(rtol=LYAPUNOV_OPTIONS.rtol, atol=LYAPUNOV_OPTIONS.atol,
                                     method="dop853")
-    spectrum = lyapunov.lyapunov_spectrum(field, model.rest_state(field.params, system),
-                                          n_transient=20, n_intervals=100, n_blocks=5,
-                                          options=options)
-    assert spectrum.ok, spectrum.message
-    p = validation_case.parameters
-    expected = -2 * (p["xi11"] + p["xi22"] + p["xi33"])
-    assert spectrum.exponents.sum() == pytest.approx(expected, abs=1e-7)
+    assert_spectrum_sum_is_divergence(validation_case, system, omega, options)
 
 
 # --------------------------------------------------------------------------------------------

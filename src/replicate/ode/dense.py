@@ -68,15 +68,23 @@ _FSAL = DOP853_STAGES - 1
 
 
 @engine_jit
-def dense_coefficients(y, y_new, k, dense, h, size):
-    """Hairer's ``rcont`` (DOPRI5) for the first ``size`` components of the step just computed."""
+def _end_point_coefficients(y, y_new, k, dense, h, size, fsal):
+    """The first four coefficients, common to both methods: they make the extension match ``y``
+    and ``f`` at both ends of the step (``k[fsal]``: the derivative at the new point)."""
     for i in range(size):
         diff = y_new[i] - y[i]
         bspl = h * k[0, i] - diff
         dense[0, i] = y[i]
         dense[1, i] = diff
         dense[2, i] = bspl
-        dense[3, i] = diff - h * k[6, i] - bspl
+        dense[3, i] = diff - h * k[fsal, i] - bspl
+
+
+@engine_jit
+def dense_coefficients(y, y_new, k, dense, h, size):
+    """Hairer's ``rcont`` (DOPRI5) for the first ``size`` components of the step just computed."""
+    _end_point_coefficients(y, y_new, k, dense, h, size, 6)
+    for i in range(size):
         acc = 0.0
         for j in range(7):
             acc += DOPRI_DENSE[j] * k[j, i]
@@ -103,13 +111,8 @@ def dense_coefficients_dop853(rhs, p, ws, t, h):
             for i in range(n):
                 k[stage, part * n + i] = f_buf[i]
     ws.counters[CNT_RHS] += (DOP853_EXTENDED - DOP853_STAGES) * parts
+    _end_point_coefficients(y, y_new, k, dense, h, core, _FSAL)
     for i in range(core):
-        diff = y_new[i] - y[i]
-        bspl = h * k[0, i] - diff
-        dense[0, i] = y[i]
-        dense[1, i] = diff
-        dense[2, i] = bspl
-        dense[3, i] = diff - h * k[_FSAL, i] - bspl
         for r in range(4):
             acc = 0.0
             for m in range(_DENSE_COLUMN_INDEX.shape[0]):
