@@ -3,10 +3,11 @@
 One step of :func:`advance` is Hairer, Norsett & Wanner's DOPRI5 or DOP853 (1993, II.5 and
 II.10), the pair chosen by the workspace's method (``options[OPT_METHOD]`` at :func:`start`): the
 stages of :mod:`replicate.ode.tableau` (the last one FSAL, at the new point), the error norm,
-acceptance or rejection with the controller of :mod:`replicate.ode.controller`; in addition a step that crosses an event
-surface is re-taken to end on the crossing (:mod:`replicate.ode.events`), and every accepted
-step of a recorded window feeds the recorder (:mod:`replicate.ode.recording`). The integrated
-vector is that of the workspace's mode (:mod:`replicate.ode.augmented`).
+acceptance or rejection with the controller of :mod:`replicate.ode.controller`; in addition a
+step that crosses an event surface is re-taken to end on the crossing
+(:mod:`replicate.ode.events`), and every accepted step of a recorded window feeds the recorder
+(:mod:`replicate.ode.recording`). The integrated vector is that of the workspace's mode
+(:mod:`replicate.ode.augmented`).
 
 Failures end the integration with a status and never raise: step size below
 ``max(min_step, 10 eps |t|)``, non-finite state or trial step, ``|y_i|`` above ``state_bound``,
