@@ -23,6 +23,7 @@ include: "workflow/rules/figures_sweep.smk"
 include: "workflow/rules/claims.smk"
 include: "workflow/rules/diagnostics.smk"
 include: "workflow/rules/robustness.smk"
+include: "workflow/rules/maps.smk"
 
 
 # One live run per directory, even after `snakemake --unlock` (replicate.runguard): a run refuses
@@ -75,3 +76,7 @@ localrules:
     robustness_variant_case,
     robustness_table,
     claims_robustness_figure,
+    maps,
+    map_table,
+    map_figure,
+    map_claims_figure,

@@ -35,6 +35,13 @@ profiles:
       # the variants trace what the mesh equation reaches from the low-Omega orbit through its
       # doublings, not what a noisy sweep landed on: null variants then see the same branches
       continuation: {max_period: 8, seed_from_sweeps: false}
+    # two-parameter maps (docs/maps.md) at the reduced resolution of `all`; the full maps are the
+    # defaults of workflow/schemas/config.schema.yaml ($defs/maps)
+    maps:
+      omega_points: 100
+      axes:
+        e_a: {start: 0.1, stop: 0.6, step: 0.05, modes: [independent], orbits: true}
+        phi: {start: 0.0, stop: 6.283185307179586, step: 0.7853981633974483}
   ci:
     description: "Reduced resolution for continuous integration"
     sweep:
@@ -63,3 +70,9 @@ profiles:
       subset: first
       sweep: {points: 50, chunks: 1, continuation_transient_periods: 200}
       continuation: {max_period: 2, max_branches: 6, seed_from_sweeps: false}
+    maps:
+      omega_points: 30
+      continuation: {max_period: 2, max_branches: 6, seed_from_sweeps: false}
+      axes:
+        e_a: {start: 0.1, stop: 0.6, step: 0.25, modes: [independent], orbits: true}
+        phi: {start: 0.0, stop: 6.283185307179586, step: 3.141592653589793}

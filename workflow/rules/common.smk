@@ -426,6 +426,8 @@ def get_case_targets(case):
         *get_claims_targets(case),
         *get_diagnostics_targets(case),
         *get_robustness_targets(case),
+        # the two-parameter maps, defined in workflow/rules/maps.smk (included after this file)
+        *(get_maps_targets(case) if MAPS.enabled else []),
     ]
 
 

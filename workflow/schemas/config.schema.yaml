@@ -31,6 +31,7 @@ $defs:
       sweep: {$ref: "#/$defs/sweep_resolution"}
       continuation: {$ref: "#/$defs/continuation"}
       robustness: {$ref: "#/$defs/robustness"}
+      maps: {$ref: "#/$defs/maps", default: {}}
   continuation:
     type: object
     description: >-
@@ -195,3 +196,71 @@ $defs:
         exclusiveMinimum: 0
         maximum: 1.0e+12
         default: 1.0e+6
+  maps:
+    description: >-
+      Two-parameter maps (docs/maps.md, src/replicate/maps/): per case, motion class, largest
+      Lyapunov exponent and claim verdicts over Omega x each axis (an unstated parameter). Each
+      row (one parameter value) is the case with that value, run at the profile's sweep lengths
+      and tolerances on `omega_points` points. The defaults are the full resolution; a profile
+      may set a reduced one.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled:
+        description: build the maps in `all` (the `maps` target builds them anyway)
+        type: boolean
+        default: true
+      omega_points:
+        description: Omega points of every row, on the case's sweep range
+        type: integer
+        minimum: 2
+        maximum: 100000
+        default: 400
+      max_points_per_job:
+        description: most simulated points one row job may hold (Omega points x sweeps x 2 systems)
+        type: integer
+        minimum: 1
+        maximum: 10000000
+        default: 20000
+      continuation:
+        description: >-
+          overrides of the profile's continuation settings for the rows' bifurcation analysis
+          (axes with `orbits: true`): branches from the low-Omega orbit and its doublings only,
+          periods up to 4, the coarse branch step of the ci profile
+        $ref: "#/$defs/continuation"
+        default: {max_period: 4, max_branches: 12, max_omega_step: 0.02, seed_from_sweeps: false}
+      axes:
+        description: >-
+          the mapped parameters: each an unstated parameter of the case (checked against the
+          case file when the workflow starts), its values start, start + step, ... up to stop
+          (the case's own value added when it is not on the grid; a phase's stop = start + 2 pi
+          is the start again, left out)
+        type: object
+        minProperties: 1
+        additionalProperties: {$ref: "#/$defs/map_axis"}
+        default:
+          e_a: {start: 0.1, stop: 0.6, step: 0.02, modes: [independent, continuation], orbits: true}
+          phi: {start: 0.0, stop: 6.283185307179586, step: 0.39269908169872414, modes: [independent],
+                orbits: false}
+  map_axis:
+    type: object
+    additionalProperties: false
+    required: [start, stop, step]
+    properties:
+      start: {type: number, minimum: -100, maximum: 100}
+      stop: {type: number, minimum: -100, maximum: 100}
+      step: {type: number, maximum: 100, description: "> 0 (checked when the workflow starts)"}
+      modes:
+        description: sweep modes of each row (continuation = the up and down sweeps)
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [independent, continuation]}
+        default: [independent]
+      orbits:
+        description: >-
+          run the bifurcation analysis on each row (the claims about jumps, grazing,
+          coexistence and the Hopf route are judged on it; without it they are NOT EVALUABLE)
+        type: boolean
+        default: false

@@ -1,0 +1,63 @@
+"""Figure: the paper's claims against the values of a map's parameter, coloured by verdict
+(claims x values, the case's own value marked by a frame). The verdict colours are those of the
+robustness figure (Okabe-Ito blue / orange / light grey: apart for colour-blind readers and in
+grey-scale); a verdict outside them (a later UNDECIDED) gets the Okabe-Ito yellow."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.patches import Patch, Rectangle  # noqa: E402
+
+from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE  # noqa: E402
+from replicate.figures._sweep_style import STYLE  # noqa: E402
+from replicate.figures.claims_robustness import VERDICT_COLOURS  # noqa: E402
+from replicate.figures.maps import PARAMETER_LABELS  # noqa: E402
+
+UNDECIDED = "UNDECIDED"
+COLOURS = {**VERDICT_COLOURS, UNDECIDED: "#F0E442"}
+ORDER = (HOLDS, FAILS, UNDECIDED, NOT_EVALUABLE)
+
+
+def verdict_grid(table: pd.DataFrame):
+    """(claims, values, codes): ``codes[i, j]`` the index in :data:`ORDER` of claim i's verdict
+    at value j."""
+    claims = list(dict.fromkeys(table["claim"]))
+    values = sorted(set(table["value"]))
+    codes = np.full((len(claims), len(values)), ORDER.index(NOT_EVALUABLE))
+    for r in table.itertuples(index=False):
+        codes[claims.index(r.claim), values.index(r.value)] = ORDER.index(r.verdict)
+    return claims, values, codes
+
+
+def plot_claims_map(table: pd.DataFrame, case_value: float):
+    """The figure of a verdict table (:func:`replicate.maps.verdicts.verdict_table`)."""
+    parameter = str(table["parameter"].iloc[0])
+    claims, values, codes = verdict_grid(table)
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(2.6 + 0.22 * len(values), 0.9 + 0.19 * len(claims)))
+        ax.imshow(codes, cmap=ListedColormap([COLOURS[v] for v in ORDER]), vmin=-0.5,
+                  vmax=len(ORDER) - 0.5, aspect="auto", interpolation="nearest")
+        ax.set_xticks(range(len(values)), [f"{v:.3g}" for v in values], rotation=90)
+        ax.set_yticks(range(len(claims)), claims)
+        ax.set_xticks(np.arange(-0.5, len(values)), minor=True)
+        ax.set_yticks(np.arange(-0.5, len(claims)), minor=True)
+        ax.grid(which="minor", color="white", lw=0.8)
+        ax.tick_params(which="minor", length=0)
+        ax.tick_params(axis="both", which="major", length=0)
+        ax.set_xlabel(PARAMETER_LABELS.get(parameter, parameter))
+        nearest = int(np.argmin(np.abs(np.asarray(values) - case_value)))
+        ax.add_patch(Rectangle((nearest - 0.5, -0.5), 1.0, len(claims), fill=False, lw=1.4,
+                               edgecolor="black", label="case"))
+        shown = [v for v in ORDER if v in set(table["verdict"])]
+        ax.legend(handles=[Patch(color=COLOURS[v], label=v) for v in shown]
+                  + [Patch(fill=False, edgecolor="black", label=f"the case ({case_value:g})")],
+                  loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, borderaxespad=0.3)
+        fig.tight_layout()
+    return fig
