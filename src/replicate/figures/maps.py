@@ -89,6 +89,6 @@ def plot_map(table: pd.DataFrame, system: str, case_value: float, axial_level: f
         axes[0].set_title(f"{SYSTEM_NAMES[system]}: motion class", loc="left")
         axes[1].set_title("largest Lyapunov exponent (same scale for A and B)", loc="left")
         present = {CATEGORIES[int(c)][0] for c in codes[np.isfinite(codes)]}
-        class_legend(fig, present, y=-0.02)
-        fig.subplots_adjust(bottom=0.3)
+        fig.subplots_adjust(bottom=0.27, top=0.9)
+        class_legend(fig, present, y=0.0)
     return fig
