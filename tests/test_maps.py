@@ -8,6 +8,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -302,3 +303,23 @@ def test_claims_figure_draws_the_verdict_table():
     assert [t.get_text() for t in fig.axes[0].get_yticklabels()] == ["a", "b"]
     frame = fig.axes[0].patches[0]
     assert frame.get_x() == 0.5  # the column of 0.2, the case's value
+
+
+def test_all_plans_the_reduced_maps_one_job_per_row_and_they_can_be_switched_off(
+        workflow_copy, write_yaml, workflow_config_data):
+    from test_robustness_workflow import dry_run
+
+    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    assert result.returncode == 0, result.stdout
+    rows = set(re.findall(r"results/paper/maps/([a-z_]+=[-0-9.]+)/row\.json", result.stdout))
+    # the ci maps: e_a 0.1, 0.35, 0.6 and the case's 0.28; phi 0 (the case's) and pi
+    assert rows == {"e_a=0.1", "e_a=0.28", "e_a=0.35", "e_a=0.6", "phi=0", "phi=3.14159265359"}
+    for target in ("figures/map_A_omega_e_a.png", "figures/map_B_omega_phi.pdf",
+                   "tables/claims_vs_e_a.csv", "figures/claims_vs_e_a.png", "claims_vs_e_a.md"):
+        assert f"results/paper/{target}" in result.stdout
+    config = workflow_config_data
+    config["profiles"]["ci"]["maps"]["enabled"] = False
+    write_yaml(workflow_copy / "workflow" / "config.yaml", config)
+    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    assert result.returncode == 0, result.stdout
+    assert "results/paper/maps/" not in result.stdout
