@@ -12,12 +12,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
 from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE  # noqa: E402
 from replicate.figures._sweep_style import STYLE  # noqa: E402
-from replicate.figures.claims_robustness import VERDICT_COLOURS  # noqa: E402
+from replicate.figures.claims_robustness import VERDICT_COLOURS, draw_verdict_grid  # noqa: E402
 from replicate.figures.maps import PARAMETER_LABELS  # noqa: E402
 
 UNDECIDED = "UNDECIDED"
@@ -42,15 +41,8 @@ def plot_claims_map(table: pd.DataFrame, case_value: float):
     claims, values, codes = verdict_grid(table)
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots(figsize=(2.6 + 0.22 * len(values), 0.9 + 0.19 * len(claims)))
-        ax.imshow(codes, cmap=ListedColormap([COLOURS[v] for v in ORDER]), vmin=-0.5,
-                  vmax=len(ORDER) - 0.5, aspect="auto", interpolation="nearest")
-        ax.set_xticks(range(len(values)), [f"{v:.3g}" for v in values], rotation=90)
-        ax.set_yticks(range(len(claims)), claims)
-        ax.set_xticks(np.arange(-0.5, len(values)), minor=True)
-        ax.set_yticks(np.arange(-0.5, len(claims)), minor=True)
-        ax.grid(which="minor", color="white", lw=0.8)
-        ax.tick_params(which="minor", length=0)
-        ax.tick_params(axis="both", which="major", length=0)
+        draw_verdict_grid(ax, codes, [COLOURS[v] for v in ORDER], [f"{v:.3g}" for v in values],
+                          claims, rotation=90, ha="center", lw=0.8)
         ax.set_xlabel(PARAMETER_LABELS.get(parameter, parameter))
         nearest = int(np.argmin(np.abs(np.asarray(values) - case_value)))
         ax.add_patch(Rectangle((nearest - 0.5, -0.5), 1.0, len(claims), fill=False, lw=1.4,

@@ -30,6 +30,20 @@ VERDICT_COLOURS = {HOLDS: "#0072B2", FAILS: "#E69F00", NOT_EVALUABLE: "#DDDDDD"}
 _ORDER = (HOLDS, FAILS, NOT_EVALUABLE)
 
 
+def draw_verdict_grid(ax, grid, colours, columns, rows, rotation=60, ha="right", lw=1.0) -> None:
+    """Cells ``grid[i, j]`` (an index into ``colours``) of rows x columns, labelled, white lines
+    between the cells (also the claims-along-a-parameter figure, figures/claims_map.py)."""
+    ax.imshow(grid, cmap=ListedColormap(list(colours)), vmin=-0.5, vmax=len(colours) - 0.5,
+              aspect="auto", interpolation="nearest")
+    ax.set_xticks(range(len(columns)), columns, rotation=rotation, ha=ha)
+    ax.set_yticks(range(len(rows)), rows)
+    ax.set_xticks(np.arange(-0.5, len(columns)), minor=True)
+    ax.set_yticks(np.arange(-0.5, len(rows)), minor=True)
+    ax.grid(which="minor", color="white", lw=lw)
+    ax.tick_params(which="minor", length=0)
+    ax.tick_params(axis="both", which="major", length=0)
+
+
 def plot_claims_robustness(table: pd.DataFrame, title: str = ""):
     """The figure for the robustness table (columns variant, claim, verdict)."""
     claims = list(dict.fromkeys(table["claim"]))
@@ -43,15 +57,8 @@ def plot_claims_robustness(table: pd.DataFrame, title: str = ""):
         width = 2.6 + 0.42 * len(variants)
         height = 0.9 + 0.19 * len(claims)
         fig, ax = plt.subplots(figsize=(width, height))
-        ax.imshow(grid, cmap=ListedColormap([VERDICT_COLOURS[v] for v in _ORDER]), vmin=-0.5,
-                  vmax=len(_ORDER) - 0.5, aspect="auto", interpolation="nearest")
-        ax.set_xticks(range(len(variants)), variants, rotation=60, ha="right")
-        ax.set_yticks(range(len(claims)), claims)
-        ax.set_xticks(np.arange(-0.5, len(variants)), minor=True)
-        ax.set_yticks(np.arange(-0.5, len(claims)), minor=True)
-        ax.grid(which="minor", color="white", lw=1.0)
-        ax.tick_params(which="minor", length=0)
-        ax.tick_params(axis="both", which="major", length=0)
+        draw_verdict_grid(ax, grid, [VERDICT_COLOURS[v] for v in _ORDER], variants, claims,
+                          rotation=60, ha="right")
         for i, claim in enumerate(claims):
             ax.text(len(variants) - 0.35, i, status.get(claim, ""), va="center", ha="left", fontsize=6,
                     clip_on=False)
