@@ -35,13 +35,9 @@ profiles:
       # the variants trace what the mesh equation reaches from the low-Omega orbit through its
       # doublings, not what a noisy sweep landed on: null variants then see the same branches
       continuation: {max_period: 8, seed_from_sweeps: false}
-    # two-parameter maps (docs/maps.md) at the reduced resolution of `all`; the full maps are the
-    # defaults of workflow/schemas/config.schema.yaml ($defs/maps)
-    maps:
-      omega_points: 100
-      axes:
-        e_a: {start: 0.1, stop: 0.6, step: 0.05, modes: [independent], orbits: true}
-        phi: {start: 0.0, stop: 6.283185307179586, step: 0.7853981633974483}
+    # two-parameter maps (docs/maps.md): the reduced maps of `all` are the defaults of
+    # workflow/schemas/config.schema.yaml ($defs/maps); `--configfile workflow/maps_full.yaml`
+    # sets the full resolution
   ci:
     description: "Reduced resolution for continuous integration"
     sweep:

@@ -201,8 +201,8 @@ $defs:
       Two-parameter maps (docs/maps.md, src/replicate/maps/): per case, motion class, largest
       Lyapunov exponent and claim verdicts over Omega x each axis (an unstated parameter). Each
       row (one parameter value) is the case with that value, run at the profile's sweep lengths
-      and tolerances on `omega_points` points. The defaults are the full resolution; a profile
-      may set a reduced one.
+      and tolerances on `omega_points` points. The defaults are the reduced maps that `all`
+      builds; workflow/maps_full.yaml sets the full resolution (docs/maps.md).
     type: object
     additionalProperties: false
     default: {}
@@ -216,7 +216,7 @@ $defs:
         type: integer
         minimum: 2
         maximum: 100000
-        default: 400
+        default: 100
       max_points_per_job:
         description: most simulated points one row job may hold (Omega points x sweeps x 2 systems)
         type: integer
@@ -240,9 +240,8 @@ $defs:
         minProperties: 1
         additionalProperties: {$ref: "#/$defs/map_axis"}
         default:
-          e_a: {start: 0.1, stop: 0.6, step: 0.02, modes: [independent, continuation], orbits: true}
-          phi: {start: 0.0, stop: 6.283185307179586, step: 0.39269908169872414, modes: [independent],
-                orbits: false}
+          e_a: {start: 0.1, stop: 0.6, step: 0.05, modes: [independent], orbits: true}
+          phi: {start: 0.0, stop: 6.283185307179586, step: 0.7853981633974483}
   map_axis:
     type: object
     additionalProperties: false
