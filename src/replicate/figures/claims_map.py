@@ -45,8 +45,9 @@ def plot_claims_map(table: pd.DataFrame, case_value: float):
                           claims, rotation=90, ha="center", lw=0.8)
         ax.set_xlabel(PARAMETER_LABELS.get(parameter, parameter))
         nearest = int(np.argmin(np.abs(np.asarray(values) - case_value)))
-        ax.add_patch(Rectangle((nearest - 0.5, -0.5), 1.0, len(claims), fill=False, lw=1.4,
-                               edgecolor="black", label="case"))
+        # above the white cell borders, and not clipped at the axes' edges
+        ax.add_patch(Rectangle((nearest - 0.5, -0.5), 1.0, len(claims), fill=False, lw=1.8,
+                               edgecolor="black", label="case", zorder=5, clip_on=False))
         shown = [v for v in ORDER if v in set(table["verdict"])]
         ax.legend(handles=[Patch(color=COLOURS[v], label=v) for v in shown]
                   + [Patch(fill=False, edgecolor="black", label=f"the case ({case_value:g})")],
