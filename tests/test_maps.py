@@ -233,7 +233,9 @@ def test_the_smallest_conflicting_set_is_found_and_a_never_holding_claim_is_its_
     assert result["holds_at"]["a"] == [[0.1, 0.2]]
     assert result["holds_at"]["d"] == [[0.1, 0.1], [0.3, 0.4]]
     text = conflicts.markdown(result, "t")
-    assert "{`a`, `b`}" in text and "| `d` | 0.1, 0.3-0.4 |" in text and "- `f`" in text
+    assert result["undecided_at"]["e"] == [[0.2, 0.2]] and result["undecided_at"]["g"] == [[0.1, 0.4]]
+    assert "{`a`, `b`}" in text and "| `d` | 0.1, 0.3-0.4 | nowhere on the map |" in text
+    assert "| `g` | nowhere on the map | 0.1-0.4 |" in text and "- `f`" in text
 
 
 def test_three_claims_exclude_each_other_when_no_pair_does():

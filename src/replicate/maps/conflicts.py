@@ -112,9 +112,15 @@ def answer(wide: pd.DataFrame, parameter: str, case_value: float) -> dict:
         out["sets_found"] = len(conflict["sets"])
         out["sets"] = [list(s) for s in conflict["sets"][:MAX_SETS_LISTED]]
         involved = set(conflict["never"]) | {c for s in out["sets"] for c in s}
+    listed = [c for c in wide.index if c in involved or not out["consistent_values"]]
     out["holds_at"] = {
         claim: [list(r) for r in value_ranges(values, [v == HOLDS for v in wide.loc[claim]])]
-        for claim in wide.index if claim in involved or not out["consistent_values"]
+        for claim in listed
+    }
+    out["undecided_at"] = {
+        claim: [list(r) for r in value_ranges(values, [v not in (HOLDS, FAILS)
+                                                       for v in wide.loc[claim]])]
+        for claim in listed
     }
     if out["consistent_values"]:
         out["undecided_at_consistent"] = {
@@ -165,6 +171,8 @@ def markdown(result: dict, title: str) -> str:
     else:
         lines.append(f"No set of at most {result['searched_up_to']} of the other claims cannot "
                      "hold together.")
-    lines += ["", f"Where each claim holds (ranges of `{p}`):", "", "| claim | holds at |", "|---|---|"]
-    lines += [f"| `{c}` | {_ranges_text(r)} |" for c, r in result["holds_at"].items()]
+    lines += ["", f"Where each claim holds, and where it is not decided (ranges of `{p}`):", "",
+              "| claim | holds at | not decided at |", "|---|---|---|"]
+    lines += [f"| `{c}` | {_ranges_text(r)} | {_ranges_text(result['undecided_at'][c])} |"
+              for c, r in result["holds_at"].items()]
     return "\n".join(lines) + "\n"
