@@ -234,7 +234,7 @@ def test_the_smallest_conflicting_set_is_found_and_a_never_holding_claim_is_its_
     assert result["holds_at"]["d"] == [[0.1, 0.1], [0.3, 0.4]]
     text = conflicts.markdown(result, "t")
     assert result["undecided_at"]["e"] == [[0.2, 0.2]] and result["undecided_at"]["g"] == [[0.1, 0.4]]
-    assert "{`a`, `b`}" in text and "| `d` | 0.1, 0.3-0.4 | nowhere on the map |" in text
+    assert "{`a`, `b`}" in text and "| `d` | 0.1, 0.3-0.4 | none |" in text
     assert "| `g` | nowhere on the map | 0.1-0.4 |" in text and "- `f`" in text
 
 

@@ -130,9 +130,9 @@ def answer(wide: pd.DataFrame, parameter: str, case_value: float) -> dict:
     return out
 
 
-def _ranges_text(ranges) -> str:
+def _ranges_text(ranges, empty: str = "nowhere on the map") -> str:
     if not ranges:
-        return "nowhere on the map"
+        return empty
     return ", ".join(f"{a:g}" if math.isclose(a, b) else f"{a:g}-{b:g}" for a, b in ranges)
 
 
@@ -173,6 +173,6 @@ def markdown(result: dict, title: str) -> str:
                      "hold together.")
     lines += ["", f"Where each claim holds, and where it is not decided (ranges of `{p}`):", "",
               "| claim | holds at | not decided at |", "|---|---|---|"]
-    lines += [f"| `{c}` | {_ranges_text(r)} | {_ranges_text(result['undecided_at'][c])} |"
+    lines += [f"| `{c}` | {_ranges_text(r)} | {_ranges_text(result['undecided_at'][c], 'none')} |"
               for c, r in result["holds_at"].items()]
     return "\n".join(lines) + "\n"
