@@ -325,3 +325,20 @@ def test_all_plans_the_reduced_maps_one_job_per_row_and_they_can_be_switched_off
     result = dry_run(workflow_copy, "all", config=["profile=ci"])
     assert result.returncode == 0, result.stdout
     assert "results/paper/maps/" not in result.stdout
+
+
+def test_the_row_at_the_case_value_is_the_case_own_sweep(tmp_path, repo_root):
+    """At the case's own e_a the row is the case itself: its sweep equals the case's sweep on the
+    same Omega grid (run_points on the case file), bitwise."""
+    resolution = SweepResolution.from_mapping({**TINY_SWEEP_RESOLUTION, "points": 3})
+    case = load_case(repo_root / "data" / "cases" / "paper.yaml", root=repo_root)
+    setup = tmp_path / "fit_setup.json"
+    setup.write_text(json.dumps({"best": {"method": "discrete", "half_width": 3.0, "n_intervals": 600}}))
+    row_dir = tmp_path / "row"
+    run_row(case, Axis("e_a", 0.1, 0.6, 0.1), case.parameters["e_a"], resolution, 3, {}, row_dir,
+            fit_setup=setup, root=repo_root)
+    for system in ("A", "B"):
+        row = pd.read_parquet(row_dir / "sweep" / f"sweep_{system}.parquet")
+        own = run_points(case, system, [0, 1, 2], resolution)
+        for column in ("omega", "motion_class", "period", "largest_lyapunov", "max_abs_d"):
+            assert row[column].tolist() == own[column].tolist(), (system, column)
