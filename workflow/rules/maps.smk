@@ -146,7 +146,12 @@ rule map_table:
     input:
         unpack(get_map_rows),
     output:
-        table="results/{case}/maps/map_{parameter}.parquet",
+        table=report(
+            "results/{case}/maps/map_{parameter}.parquet",
+            caption="../report/maps_table.rst",
+            category="Maps",
+            subcategory="{parameter}",
+        ),
         csv=report(
             "results/{case}/tables/claims_vs_{parameter}.csv",
             caption="../report/maps_claims_table.rst",
