@@ -142,8 +142,9 @@ def run_row(case, axis: Axis, value: float, resolution: SweepResolution, omega_p
         "resolution": res.as_dict(),
         "orbit_settings": (asdict(OrbitStudySettings.from_mapping(orbit_settings))
                            if axis.orbits else None),
-        "cpu_seconds": round(time.process_time() - started, 1),
     }
+    # the CPU time goes to the log only: row.json is a result, the same bytes on every run (the
+    # rule's benchmark file records the cost)
     io.write_json(paths["row"], record)
-    log.info("%s: row done in %.1f s CPU", name, record["cpu_seconds"])
+    log.info("%s: row done in %.1f s CPU", name, time.process_time() - started)
     return record
