@@ -308,3 +308,36 @@ def test_gather_fills_left_fit_domain_for_system_b_only(tmp_path, repo_root):
     assert not frame["left_fit_domain"].any()  # System A has no fit domain
     with pytest.raises(ValueError, match="`fit_setup` is required for System B"):
         sweep.gather_sweep(repo_root / CASE_FILE, "B", [b_part], res, tmp_path / "x.parquet")
+
+
+def test_a_branch_whose_corrector_converges_only_for_tiny_steps_ends_stalled():
+    """The corrector of a strongly unstable orbit converges only for steps near ds_min; the
+    branch must end with status ``stalled`` after ``stall_steps`` such steps, not crawl on to
+    ``max_points``. Here the corrector of a straight line u = Omega is made to fail for any
+    step longer than 2e-5."""
+    import numpy as np
+
+    from replicate.ode import VectorField
+    from replicate.orbits.continuation import (
+        BranchPoint, Continuation, ContinuationSettings)
+
+    settings = ContinuationSettings(omega_min=0.5, omega_max=2.0, ds_min=1e-5, stall_steps=30,
+                                    max_points=500)
+    cont = Continuation(lambda omega: None, 1, settings)
+    tangent = np.array([1.0, 1.0]) / np.sqrt(2.0)
+
+    def correct(x_pred, direction):
+        step = float(np.linalg.norm(x_pred - cont._last))
+        if step > 2e-5:
+            return None, settings.max_corrector
+        x = np.array([x_pred[-1], x_pred[-1]])
+        cont._last = x
+        return BranchPoint(float(x[-1]), x[:-1].copy(), np.eye(1) * 5e4, tangent, 2), 2
+
+    first = BranchPoint(1.0, np.array([1.0]), np.eye(1) * 5e4, tangent, 1)
+    cont._last = first.x
+    cont.correct = correct
+    branch = cont.run(first)
+    assert branch.status == "stalled"
+    assert len(branch.points) == 31
+    assert "largest multiplier modulus 5e+04" in branch.message

@@ -52,7 +52,12 @@ class ContinuationSettings:
 
     ``ds``: first arclength step in ``(u, Omega)`` space; ``ds_min``/``ds_max``: its bounds;
     ``max_omega_step``: cap on ``|Delta Omega|`` per step; ``omega_min``/``omega_max``: the
-    branch ends when it leaves this interval; ``max_points`` per branch; ``tol``: corrector
+    branch ends when it leaves this interval; ``max_points`` per branch; ``stall_steps``: the
+    branch ends (``stalled``) after this many consecutive steps shorter than ``10 ds_min`` (the
+    corrector converges only for steps near ``ds_min``: on an orbit whose multiplier of 1e4 and
+    more amplifies the integration error of ``P^n`` to the corrector's tolerance, a step that
+    grows after each success and halves after each failure otherwise crawls on at
+    ``ds_min``-sized steps until ``max_points``); ``tol``: corrector
     convergence (max norm, relative to ``1 + |x|``); ``max_corrector`` Newton steps;
     ``max_turn``: largest angle (rad) between consecutive tangents; ``fd_step``: relative step of
     the central difference in Omega; ``options`` of the integrator.
@@ -65,6 +70,7 @@ class ContinuationSettings:
     ds_max: float = 0.2
     max_omega_step: float = 0.005
     max_points: int = 4000
+    stall_steps: int = 100
     tol: float = 1e-8
     max_corrector: int = 7
     max_turn: float = 0.35
@@ -84,7 +90,7 @@ class ContinuationSettings:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"`{name}` must be a finite number > 0, got {value!r}")
-        for name in ("max_points", "max_corrector"):
+        for name in ("max_points", "max_corrector", "stall_steps"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"`{name}` must be an integer >= 1, got {value!r}")
@@ -215,6 +221,7 @@ class Continuation:
         branch = Branch(self.n, [first])
         point = first
         ds = s.ds
+        short_steps = 0
         while len(branch.points) < s.max_points:
             # cap the frequency step: the branch must be resolved on the sweeps' scale
             t_omega = abs(point.tangent[-1])
@@ -243,6 +250,14 @@ class Continuation:
                 continue
             branch.points.append(new)
             point = new
+            short_steps = short_steps + 1 if step < 10.0 * s.ds_min else 0
+            if short_steps >= s.stall_steps:
+                rho = float(np.max(np.abs(np.linalg.eigvals(point.monodromy))))
+                branch.status = "stalled"
+                branch.message = (f"stalled: {short_steps} steps shorter than {10 * s.ds_min:g} "
+                                  f"up to Omega = {point.omega:.9g} (largest multiplier modulus "
+                                  f"{rho:.3g})")
+                break
             if iterations <= 3:
                 ds = min(s.ds_max, 1.5 * step)
             elif iterations >= 6:
