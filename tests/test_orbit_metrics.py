@@ -10,9 +10,11 @@ from replicate.orbits.metrics import hysteresis_loops, orbit_metrics, stable_she
 from replicate.summary import cell_widths
 
 
-def _branch(branch, omegas, stable, period=1):
+def _branch(branch, omegas, stable, period=1, origin="low-Omega period-1 orbit",
+            message="left [0.1, 3] at Omega = 0.1; left [0.1, 3] at Omega = 3"):
     return pd.DataFrame({"branch": branch, "point": range(len(omegas)), "omega": omegas,
-                         "stable": stable, "period": period,
+                         "stable": stable, "period": period, "origin": origin,
+                         "branch_message": message,
                          "mesh_multipliers_re": [[0.5, 0.1]] * len(omegas),
                          "mesh_multipliers_im": [[0.0, 0.0]] * len(omegas)})
 
@@ -135,3 +137,28 @@ def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
     assert "1.2346" in ax.get_title()
     assert basin_figure_paths("paper", "A", table) == [
         "results/paper/figures/basins_A_omega1.2346.png", "results/paper/figures/basins_A_omega1.2346.pdf"]
+
+
+def test_a_sweep_jump_is_explained_by_a_branch_end_only_where_that_end_is_a_doubling():
+    """Up-sweep jumps 0 -> 1 at 1.00 -> 1.01 and 1 -> 2 at 1.50 -> 1.51, with no located point
+    near either: branch 1 was born at a doubling at 1.005 (its first point), which explains the
+    first; branch 2's end at 1.505 is a failed corrector, not a bifurcation, which explains
+    nothing. Branch 1's upper end, where it rejoined the shorter orbit, is a doubling too."""
+    from replicate.orbits.metrics import doubling_ends, sweep_jumps
+
+    branches = pd.concat([
+        _branch(0, [0.5, 1.0, 1.5, 2.0], [True] * 4),
+        _branch(1, [1.005, 1.2, 1.45], [True] * 3, period=2, origin="doubling at 1.005000",
+                message="period fell to 1 at Omega = 1.45 (rejoined the period-1 branch at a doubling)"),
+        _branch(2, [1.505, 1.8], [True] * 2, period=3, origin="sweep point up #30",
+                message="corrector failed with ds < 1e-05 after Omega = 1.505; left [0.1, 3] at Omega = 3"),
+    ])
+    ends = doubling_ends(branches)
+    assert ends == {0: [], 1: [1.005, 1.45], 2: []}
+    membership = pd.DataFrame({
+        "mode": "continuation", "direction": "up", "point_index": [0, 1, 2, 3],
+        "omega": [1.0, 1.01, 1.50, 1.51], "branch": [0, 1, 1, 2], "segment": [0, 0, 1, 0]})
+    points = pd.DataFrame(columns=["kind", "omega", "branch"])
+    n, explained, listed = sweep_jumps(membership, points, branches, grid_step=0.01)
+    assert (n, explained) == (2, 1)
+    assert [j["explained_by"] for j in listed] == ["doubling_at_branch_end", ""]

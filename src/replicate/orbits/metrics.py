@@ -114,10 +114,7 @@ def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.Dat
     """Jumps of the up/down sweeps between periodic attractors, and how many a located
     bifurcation point explains (see the module docstring)."""
     folds_by_branch = {b: rows for b, rows in points[points["kind"] == FOLD].groupby("branch")}
-    ends = {}
-    for b, rows in branches.groupby("branch"):
-        om = rows.sort_values("point")["omega"].to_numpy()
-        ends[b] = (om[0], om[-1])
+    ends = doubling_ends(branches)
     listed = []
     for direction in ("up", "down"):
         rows = membership[(membership["mode"] == "continuation")
@@ -143,6 +140,28 @@ def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.Dat
     return len(listed), explained, listed
 
 
+def doubling_ends(branches: pd.DataFrame) -> dict:
+    """Per branch, the Omega of its ends that lie at a period doubling located on its parent
+    (or child) branch: the first point of a branch born at a doubling, and an end where it
+    rejoined the shorter orbit ("period fell to ..."). An end for any other reason (the Omega
+    range, a failed corrector, ``max_points``) is no bifurcation and explains no jump.
+
+    The joined branch runs from the end of its downward half to the end of its upward half, and
+    ``branch_message`` joins the halves' messages in that order (``"; "``); a branch born at a
+    doubling has one half, upward from its birth."""
+    out = {}
+    for b, rows in branches.groupby("branch"):
+        rows = rows.sort_values("point")
+        om = rows["omega"].to_numpy()
+        origin = str(rows["origin"].iloc[0])
+        messages = str(rows["branch_message"].iloc[0]).split("; ")
+        born = origin.startswith("doubling at")
+        halves = ["", *messages] if born else (messages + [""])[:2]
+        out[b] = [o for o, message, at_birth in ((om[0], halves[0], born), (om[-1], halves[-1], False))
+                  if at_birth or message.startswith("period fell")]
+    return out
+
+
 def _explain(a, b, points, ends, reach):
     lo, hi = min(a.omega, b.omega) - reach, max(a.omega, b.omega) + reach
     near = points[(points["branch"].isin([a.branch, b.branch]))
@@ -150,8 +169,8 @@ def _explain(a, b, points, ends, reach):
                   & points["kind"].isin([FOLD, PERIOD_DOUBLING, GRAZING, BORDER_COLLISION])]
     kinds = sorted(set(near["kind"]))
     for br in (a.branch, b.branch):
-        if br in ends and any(lo <= e <= hi for e in ends[br]):
-            kinds.append("branch_end")
+        if any(lo <= e <= hi for e in ends.get(br, ())):
+            kinds.append("doubling_at_branch_end")
     return {"omega_from": a.omega, "omega_to": b.omega, "direction": a.direction,
             "branch_from": int(a.branch), "branch_to": int(b.branch),
             "explained_by": ",".join(kinds)}
