@@ -169,3 +169,77 @@ def test_poincare_samples_match_scipy_dop853(case, system, omega):
     np.testing.assert_allclose(rec["poincare_x5"], ref[:, 4], rtol=0, atol=1e-6)
     np.testing.assert_allclose(rec["poincare_d"], relative_displacement(times, ref, field.params),
                                rtol=0, atol=1e-6)
+
+
+# --- a truncated maxima buffer and unconverged event landings are failed points --------------
+
+
+def _small_resolution():
+    return sweep.SweepResolution(points=2, record_periods=16, record_min_periods=16,
+                                 record_time=1.0, lyapunov_periods=6, lyapunov_min_time=0.0,
+                                 lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-8,
+                                 atol=1e-10)
+
+
+def _assert_failed_row(rec, status):
+    """A failed point: the status, a message, empty lists and nulls, class ``failed``, and a
+    row that the table schema accepts."""
+    assert rec["status"] == status and rec["status_message"]
+    assert rec["motion_class"] == "failed" and rec["period"] == 0
+    assert rec["poincare_x5"] == [] and rec["maxima_x5"] == [] and rec["lyapunov_spectrum"] == []
+    for name in ("largest_lyapunov", "largest_lyapunov_err", "max_abs_d", "min_d",
+                 "contact_loss_fraction"):
+        assert math.isnan(rec[name])
+    row = {"case": "paper", "system": "A", "mode": "independent", "direction": "none",
+           "point_index": 0, "omega": 1.0, **rec}
+    frame = sweep.records_frame([row])
+    assert frame["largest_lyapunov"].isna().all() and frame["status"].iloc[0] == status
+
+
+def test_a_truncated_maxima_buffer_is_a_failed_point(case, monkeypatch):
+    """At Omega = 0.3 the response rings at the natural frequency, several X5 maxima per mesh
+    period: with room for one per period the buffer overflows, and the point must not report
+    the first maxima as if they were all of them."""
+    field = sweep._at_omega(sweep.sweep_field(case, "A", 1.0), 0.3)
+    y0 = sweep.initial_state(case, field, "A")
+    res = _small_resolution()
+    rec = sweep.simulate_point(field, y0, 4, res, sweep.ClassificationThresholds())
+    assert rec["status"] == 0 and len(rec["maxima_x5"]) > 16  # more than one per period
+    monkeypatch.setattr(sweep, "MAX_MAXIMA_PER_PERIOD", 1)
+    rec = sweep.simulate_point(field, y0, 4, res, sweep.ClassificationThresholds())
+    _assert_failed_row(rec, sweep.STATUS_MAXIMA_TRUNCATED)
+    assert "16 kept" in rec["status_message"]
+
+
+def test_unconverged_event_landings_are_a_failed_point(case, monkeypatch):
+    """The engine counts the event landings it gave up on (``n_events_unconverged``); such a
+    point stepped across a kink with the wrong field, so it is a failed point. The counter is
+    set on the real trajectory (no small case provokes a failed landing reliably)."""
+    from dataclasses import replace
+
+    real = sweep.integrate_periods
+    monkeypatch.setattr(sweep, "integrate_periods",
+                        lambda *a, **k: replace(real(*a, **k), n_events_unconverged=3))
+    field = sweep._at_omega(sweep.sweep_field(case, "A", 1.0), 2.0)
+    y0 = sweep.initial_state(case, field, "A")
+    rec = sweep.simulate_point(field, y0, 4, _small_resolution(), sweep.ClassificationThresholds())
+    _assert_failed_row(rec, sweep.STATUS_EVENTS_UNCONVERGED)
+    assert "3 of" in rec["status_message"]
+
+
+def test_sweep_status_codes_are_failures_for_the_summary():
+    """The summary counts a sweep-level failure (not an engine code) as a failed point: on a
+    grid of 10 equal cells with the two failed points inside, 2 of 10 cell widths (0.2)."""
+    from replicate import summary
+
+    rows = []
+    for i in range(10):
+        if i in (3, 7):
+            status = sweep.STATUS_MAXIMA_TRUNCATED if i == 3 else sweep.STATUS_EVENTS_UNCONVERGED
+            rows.append({**_record(i), **sweep.failed_record(status, "sweep-level", [0] * 6)})
+        else:
+            rows.append(_record(i))
+    frame = sweep.records_frame(rows)
+    frame["omega"] = np.arange(10) * 0.1 + 0.05  # cells of 0.1 each but the two end halves
+    m, _ = summary.sweep_metrics(frame, summary.SummarySettings(), "A")
+    assert m["fraction_failed"] == pytest.approx(0.2 / 0.9)

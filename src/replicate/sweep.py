@@ -49,6 +49,7 @@ import pandas as pd
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
 from replicate.config import known_settings, load_case
 from replicate.ode import (
+    STATUS_MESSAGES,
     STATUS_NONFINITE,
     IntegratorOptions,
     VectorField,
@@ -105,6 +106,18 @@ COLUMNS = {
     "period": "int64",
 }
 LIST_COLUMNS = ("poincare_x5", "poincare_d", "maxima_x5", "final_state", "lyapunov_spectrum")
+#: Sweep-level failures of a point whose integration itself succeeded, beside the engine's
+#: ``STATUS_*`` codes (0-4): the record's local-maxima buffer overflowed (``maxima_x5`` would be
+#: an arbitrary prefix of the maxima), or an event landing gave up (a step ended near, not on, a
+#: kink D = -/+ b, so System A's field was stepped across its kink there). Either way the point's
+#: row is a failed point (nulls, class ``failed``), never a partial measurement.
+STATUS_MAXIMA_TRUNCATED = 101
+STATUS_EVENTS_UNCONVERGED = 102
+SWEEP_STATUS_MESSAGES = {
+    STATUS_MAXIMA_TRUNCATED: "record: local maxima of X5 overflowed their buffer",
+    STATUS_EVENTS_UNCONVERGED: "transient/record: an event landing did not converge",
+}
+assert not set(SWEEP_STATUS_MESSAGES) & set(STATUS_MESSAGES), "sweep and engine status codes clash"
 _MODE_ORDER = {m: i for i, m in enumerate(MODES)}
 _DIRECTION_ORDER = {d: i for i, d in enumerate(DIRECTIONS)}
 
@@ -393,6 +406,20 @@ def simulate_point(
     )
     if not traj.ok:
         return failed_record(traj.status, f"transient/record: {traj.message}", y0)
+    if traj.maxima_truncated:
+        return failed_record(
+            STATUS_MAXIMA_TRUNCATED,
+            f"{SWEEP_STATUS_MESSAGES[STATUS_MAXIMA_TRUNCATED]} ({traj.n_maxima} found, "
+            f"{traj.maxima_values.size} kept = {MAX_MAXIMA_PER_PERIOD} per recorded period)",
+            y0,
+        )
+    if traj.n_events_unconverged:
+        return failed_record(
+            STATUS_EVENTS_UNCONVERGED,
+            f"{SWEEP_STATUS_MESSAGES[STATUS_EVENTS_UNCONVERGED]} ({traj.n_events_unconverged} of "
+            f"{traj.n_events} crossings)",
+            y0,
+        )
     poincare = traj.poincare
     d_samples = relative_displacement(traj.sample_times, poincare, field.params)
     max_abs_d = float(
