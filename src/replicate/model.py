@@ -638,6 +638,23 @@ def rest_state(p: np.ndarray, system: str) -> np.ndarray:
     branch of positive slope nearest System A's ``D*``. A convenient initial condition in
     contact.
     """
+    d_star = rest_displacement(p, system)
+    cot = p[I_COT_BETA]
+    x1 = -p[I_MU_P] * (p[I_FM] + p[I_FZ]) / p[I_K11]
+    x3 = p[I_MU_G] * (p[I_FM] + p[I_FZ]) / p[I_K22]
+    return np.array([x1, 0.0, x3, 0.0, d_star + p[I_E0] + cot * x1 - cot * x3, 0.0])
+
+
+def rest_mesh_state(p: np.ndarray, system: str) -> np.ndarray:
+    """``(D, D')`` of :func:`rest_state` at ``t = 0``, from the mesh quantities alone:
+    ``(D* - e_a, 0)`` (``E(0) = e_0 + e_a``, ``E'(0) = 0``). Computed directly rather than through
+    :func:`mesh_state` so that it does not carry the rounding of ``X5 - c X1 + c X3``, which
+    depends on the helix angle and the mass ratios although ``D`` does not."""
+    return np.array([rest_displacement(p, system) - p[I_EA], 0.0])
+
+
+def rest_displacement(p: np.ndarray, system: str) -> float:
+    """``D*`` of the loaded static equilibrium, ``k33 f(D*) = f_m`` (see :func:`rest_state`)."""
     system = _check_system(system)
     load = p[I_FM] / p[I_K33]
     d_a = p[I_B] * np.sign(load) + load
@@ -653,7 +670,4 @@ def rest_state(p: np.ndarray, system: str) -> np.ndarray:
         if not real:
             raise ValueError(f"`p` has no stable static equilibrium for f_m = {p[I_FM]!r}")
         d_star = min(real, key=lambda r: abs(r - d_a))
-    cot = p[I_COT_BETA]
-    x1 = -p[I_MU_P] * (p[I_FM] + p[I_FZ]) / p[I_K11]
-    x3 = p[I_MU_G] * (p[I_FM] + p[I_FZ]) / p[I_K22]
-    return np.array([x1, 0.0, x3, 0.0, d_star + p[I_E0] + cot * x1 - cot * x3, 0.0])
+    return float(d_star)

@@ -45,6 +45,7 @@ from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
+from scipy.linalg import expm
 
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
 from replicate.config import known_settings, load_case
@@ -56,18 +57,23 @@ from replicate.ode import (
     integrate_periods,
 )
 from replicate.io import read_parquet, write_parquet
-from replicate.lyapunov import lyapunov_spectrum
+from replicate.lyapunov import lyapunov_spectrum, tangent_map
 from replicate.model import (
     CONTACT_LOSS_SIGNS,
     I_OMEGA,
     OBS_D,
     axial_exponents,
+    axial_matrix,
+    full_state,
+    mesh_field_from,
+    mesh_state,
     pack_parameters,
     N_EVENTS_A,
     events_a,
     gear_model,
     mesh_period,
     relative_displacement,
+    rest_mesh_state,
     rest_state,
     with_omega,
 )
@@ -77,6 +83,10 @@ from replicate.tables import recovered_setup
 log = logging.getLogger("replicate")
 
 MODES = ("independent", "continuation")
+#: How a point is integrated: ``full`` = the general 6-state path; ``mesh`` = the reduced mesh
+#: equation, for models whose mesh coordinate decouples (the gear model), see
+#: :func:`simulate_point_mesh`.
+EQUATIONS = ("full", "mesh")
 DIRECTIONS = ("none", "up", "down")
 SYSTEMS = ("A", "B")
 N_STATE = 6
@@ -148,8 +158,11 @@ class SweepResolution:
     rtol: float = 1e-9
     atol: float = 1e-11
     state_bound: float = 1e6
+    equations: str = "full"
 
     def __post_init__(self):
+        if self.equations not in EQUATIONS:
+            raise ValueError(f"`equations` must be one of {EQUATIONS}, got {self.equations!r}")
         for name in ("points", "chunks", "record_periods", "record_min_periods", "lyapunov_periods"):
             _check_int(name, getattr(self, name), 1)
         for name in ("lyapunov_blocks", "lyapunov_periodic_blocks"):
@@ -378,6 +391,61 @@ def simulate_point(
     n_transient: int,
     resolution: SweepResolution,
     thresholds: ClassificationThresholds,
+    *,
+    mesh_initial_state=None,
+) -> dict:
+    """The per-point fields of one point's row, on the path ``resolution.equations`` selects:
+    :func:`simulate_point_full` (the general 6-state path) or :func:`simulate_point_mesh`
+    (``mesh_initial_state``: its ``(D, D')`` start, by default that of ``initial_state``)."""
+    if resolution.equations == "mesh":
+        return simulate_point_mesh(field, initial_state, n_transient, resolution, thresholds,
+                                   mesh_initial_state=mesh_initial_state)
+    return simulate_point_full(field, initial_state, n_transient, resolution, thresholds)
+
+
+def _options(resolution: SweepResolution) -> IntegratorOptions:
+    return IntegratorOptions(
+        rtol=resolution.rtol, atol=resolution.atol, state_bound=resolution.state_bound
+    )
+
+
+def _record_failure(traj) -> tuple[int, str] | None:
+    """The status and message of a recorded trajectory that cannot give a row, or None."""
+    if not traj.ok:
+        return traj.status, f"transient/record: {traj.message}"
+    if traj.maxima_truncated:
+        return (STATUS_MAXIMA_TRUNCATED,
+                f"{SWEEP_STATUS_MESSAGES[STATUS_MAXIMA_TRUNCATED]} ({traj.n_maxima} found, "
+                f"{traj.maxima_values.size} kept = {MAX_MAXIMA_PER_PERIOD} per recorded period)")
+    if traj.n_events_unconverged:
+        return (STATUS_EVENTS_UNCONVERGED,
+                f"{SWEEP_STATUS_MESSAGES[STATUS_EVENTS_UNCONVERGED]} ({traj.n_events_unconverged}"
+                f" of {traj.n_events} crossings)")
+    return None
+
+
+def _record_x5(field, y0, n_transient, n_record, options, t0=0.0):
+    """The 6-state transient and record with X5's stroboscopic samples and local maxima."""
+    return integrate_periods(
+        field,
+        y0,
+        n_transient=n_transient,
+        n_record=n_record,
+        period=field.period,
+        t0=t0,
+        extremum_component=4,
+        max_extrema=MAX_MAXIMA_PER_PERIOD * max(n_record, 1),
+        inside_signs=CONTACT_LOSS_SIGNS,
+        options=options,
+    )
+
+
+def simulate_point_full(
+    field: VectorField,
+    initial_state,
+    n_transient: int,
+    resolution: SweepResolution,
+    thresholds: ClassificationThresholds,
 ) -> dict:
     """Transient, record and Lyapunov phases of one point; the per-point fields of its row.
 
@@ -388,38 +456,12 @@ def simulate_point(
     """
     y0 = np.asarray(initial_state, dtype=np.float64)
     omega = float(field.params[I_OMEGA])
-    period = field.period
-    options = IntegratorOptions(
-        rtol=resolution.rtol, atol=resolution.atol, state_bound=resolution.state_bound
-    )
+    options = _options(resolution)
     n_record = record_periods(omega, resolution)
-    traj = integrate_periods(
-        field,
-        y0,
-        n_transient=n_transient,
-        n_record=n_record,
-        period=period,
-        extremum_component=4,
-        max_extrema=MAX_MAXIMA_PER_PERIOD * n_record,
-        inside_signs=CONTACT_LOSS_SIGNS,
-        options=options,
-    )
-    if not traj.ok:
-        return failed_record(traj.status, f"transient/record: {traj.message}", y0)
-    if traj.maxima_truncated:
-        return failed_record(
-            STATUS_MAXIMA_TRUNCATED,
-            f"{SWEEP_STATUS_MESSAGES[STATUS_MAXIMA_TRUNCATED]} ({traj.n_maxima} found, "
-            f"{traj.maxima_values.size} kept = {MAX_MAXIMA_PER_PERIOD} per recorded period)",
-            y0,
-        )
-    if traj.n_events_unconverged:
-        return failed_record(
-            STATUS_EVENTS_UNCONVERGED,
-            f"{SWEEP_STATUS_MESSAGES[STATUS_EVENTS_UNCONVERGED]} ({traj.n_events_unconverged} of "
-            f"{traj.n_events} crossings)",
-            y0,
-        )
+    traj = _record_x5(field, y0, n_transient, n_record, options)
+    failure = _record_failure(traj)
+    if failure:
+        return failed_record(*failure, y0)
     poincare = traj.poincare
     d_samples = relative_displacement(traj.sample_times, poincare, field.params)
     max_abs_d = float(
@@ -467,6 +509,181 @@ def simulate_point(
         "motion_class": motion_class,
         "period": int(period_n),
     }
+
+
+def simulate_point_mesh(
+    field: VectorField,
+    initial_state,
+    n_transient: int,
+    resolution: SweepResolution,
+    thresholds: ClassificationThresholds,
+    *,
+    mesh_initial_state=None,
+) -> dict:
+    """The fields of :func:`simulate_point_full`, computed on the reduced mesh equation.
+
+    The gear model's mesh coordinate obeys a closed 1-DOF equation and the axial coordinates a
+    linear, damped system driven by the mesh force that does not feed back (docs/model.md), so:
+
+    * the transient and record are integrated for ``z = (D, D')`` only: the samples of D,
+      ``max_abs_d``, ``min_d`` (from D's extremes located on the dense output, where the full
+      path takes step ends) and the contact-loss fraction (events D = -/+ b) come from it, and
+      so does the class (from D's samples, as on the full path);
+    * the 6x6 Jacobian is block triangular, so the spectrum is the mesh equation's two exponents
+      and the four axial ones, ``-xi +/- Re sqrt(xi^2 - k)`` (:func:`model.axial_exponents`);
+    * a **periodic** point (D's samples repeat after ``n`` periods) takes its mesh exponents
+      from the mesh monodromy ``M`` over ``n T``: ``log|mu_i| / (n T)``, exact for the orbit,
+      with error 0 (no averaging); its X5 comes from the axial periodic steady state
+      ``a* = (I - expm(A n T))^-1 a(n T; a = 0)``: one 6-state integration over ``n T`` for the
+      forced response and one from ``a*`` for X5's samples and local maxima over one orbit
+      period, which repeat exactly over the record;
+    * a **non-periodic** point takes its mesh exponents from the stroboscopic QR average of the
+      2-state equation (same window and blocks as the full path), and X5's samples and maxima
+      from a 6-state integration of the same transient and record: a trajectory of the same
+      attractor, whose samples are not paired with D's (two integrations of a chaotic motion
+      part after a few Lyapunov times, on either path), and whose X5 range enters the
+      amplitude of the period test as on the full path.
+
+    The period test's amplitude is ``max(max|D|, X5 peak-to-peak)`` as on the full path; a
+    period is first looked for with ``max|D|`` alone (a stricter tolerance), so X5 is
+    reconstructed only where the motion is periodic. A failed mesh integration falls back to
+    the full path, which then decides the point's status. What is not on this path's D, class
+    and exponents: the helix angle, the mass ratios and ``e_0`` (bitwise, given the same
+    ``mesh_initial_state``).
+    """
+    y0 = np.asarray(initial_state, dtype=np.float64)
+    p = field.params
+    omega = float(p[I_OMEGA])
+    period = field.period
+    options = _options(resolution)
+    mesh = mesh_field_from(field)
+    z0 = (mesh_state(0.0, y0, p) if mesh_initial_state is None
+          else np.asarray(mesh_initial_state, dtype=np.float64))
+    n_record = record_periods(omega, resolution)
+    # D's extremes are located on the dense output (extremum_component 0), so they are exact;
+    # the full path takes them at step ends and samples, which can miss them by |D''| h^2 / 8
+    traj = integrate_periods(mesh, z0, n_transient=n_transient, n_record=n_record,
+                             period=period, extremum_component=0,
+                             max_extrema=MAX_MAXIMA_PER_PERIOD * n_record,
+                             inside_signs=CONTACT_LOSS_SIGNS, options=options)
+    if _record_failure(traj):
+        return simulate_point_full(field, y0, n_transient, resolution, thresholds)
+    d_samples = traj.poincare[:, 0]
+    max_abs_d = float(max(np.max(np.abs(d_samples)), abs(traj.component_max),
+                          abs(traj.component_min)))
+    min_d = float(min(np.min(d_samples), traj.component_min))
+    z_end, t_end = traj.final_state, traj.t_final
+    axial = axial_exponents(p)
+
+    def period_of(amplitude):
+        return detect_period(d_samples, amplitude, thresholds.max_period, thresholds.period_rtol,
+                             thresholds.tiny)
+
+    n_orbit = period_of(max_abs_d)
+    if n_orbit:
+        orbit = _periodic_x5(field, z_end, t_end, n_orbit, n_record, options)
+        if "status" in orbit:
+            return failed_record(orbit["status"], orbit["message"], y0)
+        x5_range = orbit["x5_range"]
+    else:
+        record = _record_x5(field, y0, n_transient, n_record, options)
+        failure = _record_failure(record)
+        if failure:
+            return failed_record(*failure, y0)
+        orbit = {"x5": record.poincare[:, 4], "maxima": record.maxima_values,
+                 "final_state": full_state(t_end, z_end, record.final_state[:4], p)}
+        x5_range = record.component_max - record.component_min
+    amplitude = max(max_abs_d, x5_range)
+    n_period = period_of(amplitude)
+    if n_period:
+        lyap = _monodromy_exponents(mesh, z_end, t_end, n_orbit or n_period, options)
+    else:
+        blocks = resolution.lyapunov_blocks
+        n_lyap = transient_periods(omega, resolution.lyapunov_periods, resolution.lyapunov_min_time)
+        lyap = _lyapunov(mesh, z_end, t_end, n_lyap, blocks, options)
+    if lyap["status"] != 0:
+        return failed_record(lyap["status"], f"lyapunov: {lyap['message']}", y0)
+    spectrum = np.sort(np.concatenate([lyap["spectrum"], axial]))[::-1]
+    # the largest exponent: the mesh one with its error, or the exact axial level
+    mesh_largest = max(lyap["spectrum"])
+    largest, largest_err = ((mesh_largest, lyap["largest_err"]) if mesh_largest >= axial[0]
+                            else (float(axial[0]), 0.0))
+    motion_class, period_n = classify_motion(d_samples, amplitude, largest, largest_err,
+                                             thresholds)
+    return {
+        "status": 0,
+        "status_message": "",
+        "poincare_x5": [float(v) for v in orbit["x5"]],
+        "poincare_d": d_samples.tolist(),
+        "maxima_x5": [float(v) for v in orbit["maxima"]],
+        "final_state": [float(v) for v in orbit["final_state"]],
+        "lyapunov_spectrum": [float(v) for v in spectrum],
+        "largest_lyapunov": float(largest),
+        "largest_lyapunov_err": float(largest_err),
+        "max_abs_d": max_abs_d,
+        "min_d": min_d,
+        "contact_loss_fraction": float(traj.inside_fraction),
+        "left_fit_domain": False,
+        "motion_class": motion_class,
+        "period": int(period_n),
+        "mesh_final_state": [float(v) for v in z_end],
+    }
+
+
+def _periodic_x5(field, z_end, t_end, n, n_record, options) -> dict:
+    """X5 over the record of a period-``n`` orbit whose mesh state at ``t_end`` (the end of the
+    record) is ``z_end``: the axial periodic steady state, then one orbit period of the 6-state
+    equation from it, tiled over the record (samples and local maxima repeat with period nT).
+    Returns ``x5`` (the record's samples), ``maxima``, ``x5_range``, ``final_state``, or a
+    failure's ``status`` and ``message``."""
+    p = field.params
+    period = field.period
+    duration = n * period
+    forced = integrate_periods(field, full_state(t_end, z_end, np.zeros(4), p), n_record=n,
+                               period=period, t0=t_end, options=options)
+    if not forced.ok:
+        return {"status": forced.status, "message": f"axial steady state: {forced.message}"}
+    phi = expm(axial_matrix(p) * duration)
+    axial = np.linalg.solve(np.eye(4) - phi, forced.final_state[:4])
+    start = full_state(t_end, z_end, axial, p)
+    orbit = _record_x5(field, start, 0, n, options, t0=t_end)
+    failure = _record_failure(orbit)
+    if failure:
+        return {"status": failure[0], "message": f"axial steady state: {failure[1]}"}
+    # sample j of the record (time t_end - (n_record - 1 - j) T) is at phase j + 1 - n_record of
+    # the orbit; orbit sample k is at t_end + (k + 1) T
+    phases = (np.arange(n_record) + 1 - n_record - 1) % n
+    x5 = orbit.poincare[phases, 4]
+    # a maximum at t_end + s (0 < s <= nT) recurs at t_end + s - m nT inside the record
+    # [t_end - n_record T, t_end]
+    times, values = [], []
+    for s_i, v in zip(orbit.maxima_times - t_end, orbit.maxima_values):
+        m = np.arange(1, int(math.floor((s_i + n_record * period) / duration + 1e-12)) + 1)
+        times += list(s_i - m * duration)
+        values += [v] * m.size
+    order = np.argsort(times, kind="stable")
+    return {
+        "x5": x5,
+        "maxima": np.asarray(values)[order],
+        "x5_range": float(orbit.component_max - orbit.component_min),
+        "final_state": start,
+    }
+
+
+def _monodromy_exponents(mesh, z, t0, n, options) -> dict:
+    """The mesh equation's two exponents of the period-``n`` orbit through ``(t0, z)``:
+    ``log|mu_i| / (n T)`` for the eigenvalues ``mu_i`` of the monodromy over ``n T`` (one period
+    of variational integration; exact for the orbit, so its error is reported as 0)."""
+    duration = n * mesh.period
+    tm = tangent_map(mesh, z, duration=duration, t0=t0, options=options)
+    if not tm.ok:
+        return {"status": tm.status, "message": tm.message}
+    mu = np.abs(np.linalg.eigvals(tm.matrix))
+    if not (np.all(np.isfinite(mu)) and np.all(mu > 0)):
+        return {"status": STATUS_NONFINITE, "message": "non-finite or zero monodromy multipliers"}
+    exponents = np.sort(np.log(mu) / duration)[::-1]
+    return {"status": 0, "message": "", "spectrum": [float(v) for v in exponents],
+            "largest": float(exponents[0]), "largest_err": 0.0}
 
 
 #: Cap on stored local maxima of X5 per recorded period (a low-Omega response rings at the
@@ -578,6 +795,10 @@ def run_points(
     template = sweep_field(case, system, grid[0], fit_results=fit_results)
     start = initial_state(case, template, system)
     state = start
+    # the mesh path starts from (D, D') itself (and continues from the previous point's), so that
+    # what does not enter the mesh equation does not enter its results through rounding either
+    start_mesh = mesh_start(case, template, system) if resolution.equations == "mesh" else None
+    state_mesh = start_mesh
     records = []
     progress = Progress(len(indices), label or f"{case.name} {system} {mode}/{direction}")
     for k, index in enumerate(indices):
@@ -586,13 +807,17 @@ def run_points(
         if mode == "continuation" and k > 0:
             n_tr = transient_periods(omega, resolution.continuation_transient_periods,
                                      resolution.continuation_transient_min_time)
-            y0 = state
+            y0, z0 = state, state_mesh
         else:
             n_tr = transient_periods(omega, resolution.transient_periods, resolution.transient_min_time)
-            y0 = start
-        fields_ = simulate_point(field, y0, n_tr, resolution, thresholds)
+            y0, z0 = start, start_mesh
+        if resolution.equations == "mesh":
+            fields_ = simulate_point(field, y0, n_tr, resolution, thresholds, mesh_initial_state=z0)
+        else:
+            fields_ = simulate_point(field, y0, n_tr, resolution, thresholds)
         if fields_["status"] == 0:
             state = np.asarray(fields_["final_state"])
+            state_mesh = fields_.get("mesh_final_state")
         record = _point_record(case, system, mode, direction, index, omega, fields_)
         records.append(record)
         progress.update(record)
@@ -611,7 +836,18 @@ def independent_point(case, system: str, omega: float, resolution, *, fit_result
     y0 = initial_state(case, field, system)
     n_tr = transient_periods(omega, resolution.transient_periods, resolution.transient_min_time)
     thresholds = ClassificationThresholds.from_mapping(case.settings["sweep"]["classification"])
+    if resolution.equations == "mesh":
+        return simulate_point(field, y0, n_tr, resolution, thresholds,
+                              mesh_initial_state=mesh_start(case, field, system))
     return simulate_point(field, y0, n_tr, resolution, thresholds)
+
+
+def mesh_start(case, field: VectorField, system: str) -> np.ndarray:
+    """The ``(D, D')`` of the case's ``sweep.initial_state`` at ``t = 0`` (for ``rest`` from the
+    mesh quantities alone, :func:`model.rest_mesh_state`)."""
+    if isinstance(case.settings["sweep"]["initial_state"], str):
+        return rest_mesh_state(field.params, system)
+    return mesh_state(0.0, initial_state(case, field, system), field.params)
 
 
 def run_independent_chunk(

@@ -195,3 +195,11 @@ $defs:
         exclusiveMinimum: 0
         maximum: 1.0e+12
         default: 1.0e+6
+      equations:
+        description: >-
+          how a point is integrated: full (the general 6-state path) or mesh (the reduced (D, D')
+          equation with the closed-form axial exponents and the axial periodic steady state;
+          replicate.sweep.simulate_point_mesh); results agree within their error bars
+          (tests/test_sweep_mesh.py), not bitwise
+        enum: [full, mesh]
+        default: full
