@@ -381,3 +381,15 @@ def test_fit_half_width(tmp_path):
         model.fit_half_width({"best": {}})
     with pytest.raises(ValueError, match="half-width must be a finite number > 0, got -1.0"):
         model.fit_half_width(-1.0)
+
+
+@pytest.mark.parametrize("xi, k", [(0.02, 1.5), (0.9, 0.5), (0.5, 0.25)])
+def test_axial_propagator_is_the_matrix_exponential(case, xi, k):
+    """The closed form against scipy's Pade expm, under-, over- and critically damped."""
+    from scipy.linalg import expm
+
+    p = model.gear_model(case, "A", 1.0).params.copy()
+    p[model.I_XI11], p[model.I_K11] = xi, k
+    for t in (0.0, 0.7, 31.4):
+        np.testing.assert_allclose(model.axial_propagator(p, t),
+                                   expm(model.axial_matrix(p) * t), rtol=1e-9, atol=1e-13)

@@ -544,6 +544,25 @@ def axial_matrix(p: np.ndarray) -> np.ndarray:
     return a
 
 
+def axial_propagator(p: np.ndarray, duration: float) -> np.ndarray:
+    """``expm(A duration)`` of :func:`axial_matrix` in closed form: the axial system is two
+    uncoupled damped oscillators ``x'' + 2 xi x' + k x = 0``, each with the 2x2 propagator
+    ``exp(-xi t) [[c + xi s, s], [-k s, c - xi s]]``, ``c = cos(w t)``, ``s = sin(w t) / w``,
+    ``w = sqrt(k - xi^2)`` (imaginary when overdamped, where cos and sin become cosh and sinh;
+    ``s = t`` at critical damping). ``scipy.linalg.expm`` gives the same to rounding but costs
+    milliseconds for a 4x4 matrix of large norm (Pade with many squarings)."""
+    t = float(duration)
+    out = np.zeros((4, 4))
+    for row, (xi, stiff) in ((0, (p[I_XI11], p[I_K11])), (2, (p[I_XI22], p[I_K22]))):
+        w = np.sqrt(complex(stiff - xi * xi))
+        c = np.cos(w * t).real
+        s = (np.sin(w * t) / w).real if w != 0 else t
+        decay = math.exp(-xi * t)
+        out[row:row + 2, row:row + 2] = decay * np.array([[c + xi * s, s],
+                                                          [-stiff * s, c - xi * s]])
+    return out
+
+
 def axial_eigenvalues(p: np.ndarray) -> np.ndarray:
     """The four eigenvalues of :func:`axial_matrix` in closed form, ``-xi +/- sqrt(xi^2 - k)``
     per axial mode (complex when underdamped)."""

@@ -45,7 +45,6 @@ from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
-from scipy.linalg import expm
 
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
 from replicate.config import known_settings, load_case
@@ -63,7 +62,7 @@ from replicate.model import (
     I_OMEGA,
     OBS_D,
     axial_exponents,
-    axial_matrix,
+    axial_propagator,
     full_state,
     mesh_field_from,
     mesh_state,
@@ -534,8 +533,8 @@ def simulate_point_mesh(
     * a **periodic** point (D's samples repeat after ``n`` periods) takes its mesh exponents
       from the mesh monodromy ``M`` over ``n T``: ``log|mu_i| / (n T)``, exact for the orbit,
       with error 0 (no averaging); its X5 comes from the axial periodic steady state
-      ``a* = (I - expm(A n T))^-1 a(n T; a = 0)``: one 6-state integration over ``n T`` for the
-      forced response and one from ``a*`` for X5's samples and local maxima over one orbit
+      ``a* = (I - expm(A n T))^-1 a(n T; a = 0)`` (``model.axial_propagator``): one 6-state
+      integration over ``n T`` for the forced response and one from ``a*`` for X5's samples and local maxima over one orbit
       period, which repeat exactly over the record;
     * a **non-periodic** point takes its mesh exponents from the stroboscopic QR average of the
       2-state equation (same window and blocks as the full path), and X5's samples and maxima
@@ -643,7 +642,7 @@ def _periodic_x5(field, z_end, t_end, n, n_record, options) -> dict:
                                period=period, t0=t_end, options=options)
     if not forced.ok:
         return {"status": forced.status, "message": f"axial steady state: {forced.message}"}
-    phi = expm(axial_matrix(p) * duration)
+    phi = axial_propagator(p, duration)
     axial = np.linalg.solve(np.eye(4) - phi, forced.final_state[:4])
     start = full_state(t_end, z_end, axial, p)
     orbit = _record_x5(field, start, 0, n, options, t0=t_end)
