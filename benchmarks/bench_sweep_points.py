@@ -26,7 +26,6 @@ import datetime as dt
 import json
 import math
 import os
-import platform
 import statistics
 import sys
 import time
@@ -36,6 +35,7 @@ from pathlib import Path
 
 import yaml
 
+from bench_integrators import machine_info  # noqa: E402  (benchmarks/ is the script's path)
 from replicate import sweep
 from replicate.classify import ClassificationThresholds
 
@@ -46,16 +46,6 @@ def class_label(rec: dict) -> str:
     if rec["motion_class"] == "periodic":
         return "period-1" if rec["period"] == 1 else "period-n"
     return rec["motion_class"]
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def timed(fn, *args, **kwargs):
@@ -148,8 +138,7 @@ def main(argv=None) -> int:
         "profile": args.profile,
         "points_per_system": len(grid),
         "resolution": resolution.as_dict(),
-        "cpu_model": cpu_model(),
-        "cpu_count": os.cpu_count(),
+        "machine": machine_info(),
         "load_average_start": [round(x, 2) for x in load_start],
         "load_average_end": [round(x, 2) for x in load_end],
         "wall_seconds": round(wall, 1),

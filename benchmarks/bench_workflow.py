@@ -2,6 +2,7 @@
 
     python benchmarks/bench_workflow.py --profile paper      # target: < 10 min on 2 cores
     python benchmarks/bench_workflow.py --profile ci         # target: well under 5 min
+    python benchmarks/bench_workflow.py --profile ci --sweep equations=mesh --keep
 
 The workflow (Snakefile, workflow/, data/) is copied to a temporary directory, so the checkout's
 results are untouched and every job runs. The numba cache is the machine's (compiled kernels are
@@ -9,6 +10,15 @@ loaded, not rebuilt: that is what a user's second run sees; pass ``--cold-cache`
 an empty cache directory instead). Per job, the time between the first and the last line of its
 log file is attributed to its rule; the sweep jobs' logs also give points per second. Results go
 to ``benchmarks/results/workflow_<profile>.json`` and are printed.
+
+Per rule, Snakemake's ``benchmark:`` files of the heavy rules (``workflow/rules/*.smk``,
+``benchmarks/results/rules/...`` inside the copy) give each job's wall and CPU seconds as a
+process, start-up included: ``startup_seconds`` = benchmark wall minus log span is what the job
+spends before its first and after its last log line (Python, pandas, numba, the case), the share
+fewer, longer jobs would save. ``--sweep key=value`` overrides one key of the profile's sweep
+resolution in the copy (e.g. ``equations=mesh``); the file name then carries it. With ``--keep``,
+the copy's verdicts can be compared with the pin: ``python -m replicate.pinned --report
+<copy>/results/paper/claims_report.json --summary <copy>/results/paper/tables/comparison_summary.csv``.
 
 Wall times depend on whatever else runs on the machine: the script records the load average at
 start and end next to the times, so a slow run on a busy machine is recognisable as such.
@@ -29,6 +39,8 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
+from bench_integrators import machine_info  # benchmarks/ is the script's directory
+
 REPO = Path(__file__).resolve().parents[1]
 STAMP = re.compile(r"^(\d{4}-\d\d-\d\d \d\d:\d\d:\d\d,\d{3}) ")
 RATE = re.compile(r"(\d+)/(\d+) points, ([\d.]+) points/s, (\d+) failed")
@@ -42,6 +54,42 @@ def copy_workflow(dest: Path) -> None:
             shutil.copytree(src, dest / part, ignore=ignore)
         else:
             shutil.copy2(src, dest / part)
+
+
+def set_sweep(dest: Path, profile: str, overrides: list[str]) -> None:
+    """Override keys of ``profiles.<profile>.sweep`` in the copy's workflow/config.yaml."""
+    import yaml
+
+    path = dest / "workflow" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    for item in overrides:
+        key, _, value = item.partition("=")
+        if not key or not _:
+            raise SystemExit(f"--sweep expects key=value, got {item!r}")
+        config["profiles"][profile]["sweep"][key] = yaml.safe_load(value)
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+
+
+def rule_benchmarks(work: Path) -> dict:
+    """Snakemake benchmark files of the copy, summed per rule (numbers stripped as for logs)."""
+    root = work / "benchmarks" / "results" / "rules"
+    out = defaultdict(lambda: {"jobs": 0, "wall_seconds": 0.0, "cpu_seconds": 0.0,
+                               "max_rss_mb": 0.0})
+    for tsv in sorted(root.rglob("*.tsv")) if root.is_dir() else ():
+        header, *rows = tsv.read_text().splitlines()
+        names = header.split("\t")
+        if not rows:
+            continue
+        values = dict(zip(names, rows[-1].split("\t")))
+        key = re.sub(r"\d+", "N", "/".join(tsv.relative_to(root).with_suffix("").parts[1:]))
+        entry = out[key]
+        entry["jobs"] += 1
+        entry["wall_seconds"] += float(values.get("s", 0) or 0)
+        entry["cpu_seconds"] += float(values.get("cpu_time", 0) or 0)
+        rss = values.get("max_rss", "NA")
+        if rss not in ("NA", "-", ""):
+            entry["max_rss_mb"] = max(entry["max_rss_mb"], float(rss))
+    return out
 
 
 def log_span(path: Path) -> float | None:
@@ -69,10 +117,14 @@ def main(argv=None) -> int:
     parser.add_argument("--target", nargs="+", default=["all"], help="snakemake targets")
     parser.add_argument("--cold-cache", action="store_true")
     parser.add_argument("--keep", action="store_true", help="keep the temporary workflow copy")
+    parser.add_argument("--sweep", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="override keys of the profile's sweep resolution in the copy")
     args = parser.parse_args(argv)
 
     work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
     copy_workflow(work)
+    if args.sweep:
+        set_sweep(work, args.profile, args.sweep)
     env = dict(os.environ, MPLBACKEND="Agg")
     if args.cold_cache:
         env["NUMBA_CACHE_DIR"] = str(work / ".numba-cache")
@@ -103,18 +155,28 @@ def main(argv=None) -> int:
             points[key]["failed"] += int(failed)
             points[key]["seconds"] += span or 0.0
     job_seconds = sum(v["seconds"] for v in per_rule.values())
+    benchmarks = rule_benchmarks(work)
+    for key, entry in benchmarks.items():
+        span = per_rule.get(key, {}).get("seconds")
+        entry["startup_seconds"] = (round(entry["wall_seconds"] - span, 1)
+                                    if span is not None else None)
+        for name in ("wall_seconds", "cpu_seconds", "max_rss_mb"):
+            entry[name] = round(entry[name], 1)
     record = {
         "profile": args.profile,
         "cores": args.cores,
         "target": args.target,
+        "sweep_overrides": args.sweep,
         "cold_cache": args.cold_cache,
         "wall_seconds": round(wall, 1),
         "job_seconds_sum": round(job_seconds, 1),
         "load_average_start": [round(x, 2) for x in load_start],
         "load_average_end": [round(x, 2) for x in load_end],
         "cpu_count": os.cpu_count(),
+        "machine": machine_info(),
         "per_rule": {k: {"jobs": v["jobs"], "seconds": round(v["seconds"], 1)}
                      for k, v in sorted(per_rule.items(), key=lambda kv: -kv[1]["seconds"])},
+        "rule_benchmarks": dict(sorted(benchmarks.items(), key=lambda kv: -kv[1]["wall_seconds"])),
         "sweep_points": {
             k: {**v, "seconds": round(v["seconds"], 1),
                 "seconds_per_point": round(v["seconds"] / v["points"], 4) if v["points"] else None}
@@ -123,6 +185,8 @@ def main(argv=None) -> int:
         "date": dt.datetime.now().isoformat(timespec="seconds"),
     }
     suffix = "" if args.target == ["all"] else "_partial"
+    for item in args.sweep:
+        suffix += "_" + re.sub(r"[^A-Za-z0-9.]+", "-", item)
     out = REPO / "benchmarks" / "results" / f"workflow_{args.profile}{suffix}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(record, indent=2) + "\n")

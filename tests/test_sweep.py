@@ -211,20 +211,36 @@ def test_a_truncated_maxima_buffer_is_a_failed_point(case, monkeypatch):
     assert "16 kept" in rec["status_message"]
 
 
-def test_unconverged_event_landings_are_a_failed_point(case, monkeypatch):
-    """The engine counts the event landings it gave up on (``n_events_unconverged``); such a
-    point stepped across a kink with the wrong field, so it is a failed point. The counter is
-    set on the real trajectory (no small case provokes a failed landing reliably)."""
+def _with_unconverged_landings(monkeypatch, count=3):
+    """Every trajectory reports ``count`` event landings the engine gave up on (the counter is
+    set on the real trajectory: no small case provokes a failed landing reliably)."""
     from dataclasses import replace
 
     real = sweep.integrate_periods
     monkeypatch.setattr(sweep, "integrate_periods",
-                        lambda *a, **k: replace(real(*a, **k), n_events_unconverged=3))
+                        lambda *a, **k: replace(real(*a, **k), n_events_unconverged=count))
+
+
+def test_unconverged_event_landings_are_a_failed_point_of_system_a(case, monkeypatch):
+    """System A: a landing that gave up stepped across a kink of the piecewise field, so the
+    point is failed."""
+    _with_unconverged_landings(monkeypatch)
     field = sweep._at_omega(sweep.sweep_field(case, "A", 1.0), 2.0)
     y0 = sweep.initial_state(case, field, "A")
     rec = sweep.simulate_point(field, y0, 4, _small_resolution(), sweep.ClassificationThresholds())
     _assert_failed_row(rec, sweep.STATUS_EVENTS_UNCONVERGED)
     assert "3 of" in rec["status_message"]
+
+
+def test_unconverged_event_landings_leave_a_system_b_point_as_it_is(case, monkeypatch):
+    """System B's field is smooth; its events only mark contact loss, so a landing that gave up
+    changes nothing the point reports: the row equals the one without it."""
+    field = sweep._at_omega(sweep.sweep_field(case, "B", 1.0), 2.0)
+    y0 = sweep.initial_state(case, field, "B")
+    args = (field, y0, 4, _small_resolution(), sweep.ClassificationThresholds())
+    clean = sweep.simulate_point(*args)
+    _with_unconverged_landings(monkeypatch)
+    assert sweep.simulate_point(*args) == clean and clean["status"] == 0
 
 
 def test_sweep_status_codes_are_failures_for_the_summary():

@@ -59,6 +59,7 @@ from replicate.io import read_parquet, write_parquet
 from replicate.lyapunov import lyapunov_spectrum, tangent_map
 from replicate.model import (
     CONTACT_LOSS_SIGNS,
+    I_N_POLY,
     I_OMEGA,
     OBS_D,
     axial_exponents,
@@ -117,9 +118,12 @@ COLUMNS = {
 LIST_COLUMNS = ("poincare_x5", "poincare_d", "maxima_x5", "final_state", "lyapunov_spectrum")
 #: Sweep-level failures of a point whose integration itself succeeded, beside the engine's
 #: ``STATUS_*`` codes (0-4): the record's local-maxima buffer overflowed (``maxima_x5`` would be
-#: an arbitrary prefix of the maxima), or an event landing gave up (a step ended near, not on, a
-#: kink D = -/+ b, so System A's field was stepped across its kink there). Either way the point's
-#: row is a failed point (nulls, class ``failed``), never a partial measurement.
+#: an arbitrary prefix of the maxima), or, for System A, an event landing gave up (a step ended
+#: near, not on, a kink D = -/+ b, so the piecewise field was stepped across its kink there).
+#: Either way the point's row is a failed point (nulls, class ``failed``), never a partial
+#: measurement. System B's field is smooth and its events D = -/+ b only mark contact loss: a
+#: landing that gives up moves a step end, not the solution, so it is not a failure (the ci grid's
+#: four such points have contact-loss fractions within 3.4e-7 of an rtol 1e-10 run).
 STATUS_MAXIMA_TRUNCATED = 101
 STATUS_EVENTS_UNCONVERGED = 102
 SWEEP_STATUS_MESSAGES = {
@@ -408,19 +412,25 @@ def _options(resolution: SweepResolution) -> IntegratorOptions:
     )
 
 
-def _record_failure(traj) -> tuple[int, str] | None:
-    """The status and message of a recorded trajectory that cannot give a row, or None."""
+def _record_failure(traj, events_are_kinks: bool) -> tuple[int, str] | None:
+    """The status and message of a recorded trajectory that cannot give a row, or None;
+    ``events_are_kinks``: the field is discontinuous on its event surfaces (System A)."""
     if not traj.ok:
         return traj.status, f"transient/record: {traj.message}"
     if traj.maxima_truncated:
         return (STATUS_MAXIMA_TRUNCATED,
                 f"{SWEEP_STATUS_MESSAGES[STATUS_MAXIMA_TRUNCATED]} ({traj.n_maxima} found, "
                 f"{traj.maxima_values.size} kept = {MAX_MAXIMA_PER_PERIOD} per recorded period)")
-    if traj.n_events_unconverged:
+    if traj.n_events_unconverged and events_are_kinks:
         return (STATUS_EVENTS_UNCONVERGED,
                 f"{SWEEP_STATUS_MESSAGES[STATUS_EVENTS_UNCONVERGED]} ({traj.n_events_unconverged}"
                 f" of {traj.n_events} crossings)")
     return None
+
+
+def _piecewise(field: VectorField) -> bool:
+    """System A: the field has no odd-polynomial coefficients (the layout of ``model.I_N_POLY``)."""
+    return int(field.params[I_N_POLY]) == 0
 
 
 def _record_x5(field, y0, n_transient, n_record, options, t0=0.0):
@@ -458,7 +468,7 @@ def simulate_point_full(
     options = _options(resolution)
     n_record = record_periods(omega, resolution)
     traj = _record_x5(field, y0, n_transient, n_record, options)
-    failure = _record_failure(traj)
+    failure = _record_failure(traj, _piecewise(field))
     if failure:
         return failed_record(*failure, y0)
     poincare = traj.poincare
@@ -565,7 +575,7 @@ def simulate_point_mesh(
                              period=period, extremum_component=0,
                              max_extrema=MAX_MAXIMA_PER_PERIOD * n_record,
                              inside_signs=CONTACT_LOSS_SIGNS, options=options)
-    if _record_failure(traj):
+    if _record_failure(traj, _piecewise(field)):
         return simulate_point_full(field, y0, n_transient, resolution, thresholds)
     d_samples = traj.poincare[:, 0]
     max_abs_d = float(max(np.max(np.abs(d_samples)), abs(traj.component_max),
@@ -586,7 +596,7 @@ def simulate_point_mesh(
         x5_range = orbit["x5_range"]
     else:
         record = _record_x5(field, y0, n_transient, n_record, options)
-        failure = _record_failure(record)
+        failure = _record_failure(record, _piecewise(field))
         if failure:
             return failed_record(*failure, y0)
         orbit = {"x5": record.poincare[:, 4], "maxima": record.maxima_values,
@@ -646,7 +656,7 @@ def _periodic_x5(field, z_end, t_end, n, n_record, options) -> dict:
     axial = np.linalg.solve(np.eye(4) - phi, forced.final_state[:4])
     start = full_state(t_end, z_end, axial, p)
     orbit = _record_x5(field, start, 0, n, options, t0=t_end)
-    failure = _record_failure(orbit)
+    failure = _record_failure(orbit, _piecewise(field))
     if failure:
         return {"status": failure[0], "message": f"axial steady state: {failure[1]}"}
     # sample j of the record (time t_end - (n_record - 1 - j) T) is at phase j + 1 - n_record of
@@ -956,6 +966,7 @@ def resolution_text(profile: str, resolution) -> str:
         f"max({r.lyapunov_periods} T, {r.lyapunov_min_time:g}) in {r.lyapunov_blocks} blocks "
         f"(periodic points: {r.lyapunov_periodic_time:g} in {r.lyapunov_periodic_blocks}); "
         f"DOPRI5 rtol {r.rtol:g}, atol {r.atol:g}"
+        + ("; on the reduced mesh equation" if r.equations == "mesh" else "")
     )
 
 
