@@ -10,7 +10,8 @@ a machine shared with other jobs. The full path's time is also split into its tr
 record (``sweep._record_x5``) and the rest (the Lyapunov phase). Points are grouped by the full
 path's class: period-1, period-n (n >= 2), chaotic, quasi-periodic, unresolved, failed. The
 agreement of the two paths on the whole grid (same class and period; exponents within
-``4 sigma + 1e-3``) is counted too.
+``4 sigma + 1e-3``) is counted too. Then the continuation sweep up the same grid (one sequential
+job of the workflow) is timed on each path, with the same agreement count.
 
 Times are process CPU seconds (less disturbed by other jobs than wall time), after one warm-up
 point per path (compilation, cache loading). Results:
@@ -110,6 +111,21 @@ def main(argv=None) -> int:
                 "cpu_full": t_full, "cpu_mesh": t_mesh, "cpu_full_record": t_record,
             })
         print(f"system {system}: {len(grid)} points done", flush=True)
+    # continuation (the sequential jobs on the workflow's critical path): the whole up sweep on
+    # each path, timed as one job would run it
+    continuation = []
+    for system in args.systems:
+        frames = {}
+        for eq, res in paths.items():
+            frames[eq], seconds = timed(sweep.run_points, case, system, range(len(grid)), res,
+                                        mode="continuation", direction="up")
+            continuation.append({"system": system, "equations": eq, "points": len(grid),
+                                 "seconds": round(seconds, 2),
+                                 "ms_per_point": round(1e3 * seconds / len(grid), 2)})
+        same = sum(agree(f, m) for (_, f), (_, m) in zip(frames["full"].iterrows(),
+                                                         frames["mesh"].iterrows()))
+        continuation[-1]["agree_with_full"] = same
+        print(f"system {system}: continuation up done", flush=True)
     wall = time.perf_counter() - wall_start
     load_end = os.getloadavg()
 
@@ -144,6 +160,7 @@ def main(argv=None) -> int:
         "wall_seconds": round(wall, 1),
         "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         "summary": summary,
+        "continuation_up": continuation,
         "points": points,
     }
     out = REPO / "benchmarks" / "results" / "bench_sweep_points.json"
@@ -155,6 +172,10 @@ def main(argv=None) -> int:
         print(f"{row['system']:3} {row['class']:15} {row['points']:4d} {row['full_ms_mean']:8.1f} "
               f"{row['mesh_ms_mean']:8.1f} {row['full_over_mesh']:6.2f} "
               f"{100 * row['full_lyapunov_share']:6.1f} {row['agree']:5d}")
+    for row in continuation:
+        print(f"continuation up {row['system']} {row['equations']:4}: {row['seconds']:7.2f} s, "
+              f"{row['ms_per_point']:6.1f} ms/point"
+              + (f", {row['agree_with_full']} of {row['points']} agree" if "agree_with_full" in row else ""))
     print(f"load {load_start} -> {load_end}; written {out}")
     return 0
 

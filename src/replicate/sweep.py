@@ -26,6 +26,12 @@ phases start and end on the stroboscopic section:
    tangent frame (see :func:`_lyapunov`), the exponents are the mean of the others and the
    largest one's standard error their spread over sqrt(blocks - 1).
 
+Two paths compute these phases (``equations``, default ``full``): ``full`` integrates the
+6-state model throughout (the general path, for any model); ``mesh`` integrates the closed
+2-state equation of the mesh coordinate and adds what the gear model's structure gives in
+closed form (the axial exponents, a periodic orbit's axial steady state), see
+:func:`simulate_point_mesh`; ``tests/test_sweep_mesh.py`` holds the two together.
+
 The motion is classified by :func:`replicate.classify.classify_motion`. The lengths of the
 ``paper`` and ``ci`` profiles come from a convergence check recorded in ``docs/calibration.md``.
 
@@ -449,13 +455,8 @@ def _record_x5(field, y0, n_transient, n_record, options, t0=0.0):
     )
 
 
-def simulate_point_full(
-    field: VectorField,
-    initial_state,
-    n_transient: int,
-    resolution: SweepResolution,
-    thresholds: ClassificationThresholds,
-) -> dict:
+def simulate_point_full(field: VectorField, initial_state, n_transient: int,
+                        resolution: SweepResolution, thresholds: ClassificationThresholds) -> dict:
     """Transient, record and Lyapunov phases of one point; the per-point fields of its row.
 
     Returns every column of the schema except the identifying ones (case, system, mode,
@@ -501,34 +502,30 @@ def simulate_point_full(
     motion_class, period_n = classify_motion(
         samples, amplitude, lyap["largest"], lyap["largest_err"], thresholds
     )
+    return ok_record(x5, d_samples, traj.maxima_values, traj.final_state, lyap["spectrum"],
+                     lyap["largest"], lyap["largest_err"], max_abs_d, min_d, traj.inside_fraction,
+                     motion_class, period_n)
+
+
+def ok_record(x5, d, maxima, final_state, spectrum, largest, largest_err, max_abs_d, min_d,
+              contact_loss_fraction, motion_class, period) -> dict:
+    """The fields of a successful point (``left_fit_domain`` is filled at gather time)."""
+    def floats(values):
+        return [float(v) for v in values]
+
     return {
-        "status": 0,
-        "status_message": "",
-        "poincare_x5": x5.tolist(),
-        "poincare_d": d_samples.tolist(),
-        "maxima_x5": traj.maxima_values.tolist(),
-        "final_state": traj.final_state.tolist(),
-        "lyapunov_spectrum": list(lyap["spectrum"]),
-        "largest_lyapunov": float(lyap["largest"]),
-        "largest_lyapunov_err": float(lyap["largest_err"]),
-        "max_abs_d": max_abs_d,
-        "min_d": min_d,
-        "contact_loss_fraction": float(traj.inside_fraction),
-        "left_fit_domain": False,
-        "motion_class": motion_class,
-        "period": int(period_n),
+        "status": 0, "status_message": "", "poincare_x5": floats(x5), "poincare_d": floats(d),
+        "maxima_x5": floats(maxima), "final_state": floats(final_state),
+        "lyapunov_spectrum": floats(spectrum), "largest_lyapunov": float(largest),
+        "largest_lyapunov_err": float(largest_err), "max_abs_d": float(max_abs_d),
+        "min_d": float(min_d), "contact_loss_fraction": float(contact_loss_fraction),
+        "left_fit_domain": False, "motion_class": motion_class, "period": int(period),
     }
 
 
-def simulate_point_mesh(
-    field: VectorField,
-    initial_state,
-    n_transient: int,
-    resolution: SweepResolution,
-    thresholds: ClassificationThresholds,
-    *,
-    mesh_initial_state=None,
-) -> dict:
+def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
+                        resolution: SweepResolution, thresholds: ClassificationThresholds, *,
+                        mesh_initial_state=None) -> dict:
     """The fields of :func:`simulate_point_full`, computed on the reduced mesh equation.
 
     The gear model's mesh coordinate obeys a closed 1-DOF equation and the axial coordinates a
@@ -555,7 +552,9 @@ def simulate_point_mesh(
 
     The period test's amplitude is ``max(max|D|, X5 peak-to-peak)`` as on the full path; a
     period is first looked for with ``max|D|`` alone (a stricter tolerance), so X5 is
-    reconstructed only where the motion is periodic. A failed mesh integration falls back to
+    reconstructed only where the motion is periodic. Besides the row's fields it returns
+    ``mesh_final_state``, ``(D, D')`` at the end of the record (the next continuation point's
+    start). A failed mesh integration falls back to
     the full path, which then decides the point's status. What is not on this path's D, class
     and exponents: the helix angle, the mass ratios and ``e_0`` (bitwise, given the same
     ``mesh_initial_state``).
@@ -619,24 +618,10 @@ def simulate_point_mesh(
                             else (float(axial[0]), 0.0))
     motion_class, period_n = classify_motion(d_samples, amplitude, largest, largest_err,
                                              thresholds)
-    return {
-        "status": 0,
-        "status_message": "",
-        "poincare_x5": [float(v) for v in orbit["x5"]],
-        "poincare_d": d_samples.tolist(),
-        "maxima_x5": [float(v) for v in orbit["maxima"]],
-        "final_state": [float(v) for v in orbit["final_state"]],
-        "lyapunov_spectrum": [float(v) for v in spectrum],
-        "largest_lyapunov": float(largest),
-        "largest_lyapunov_err": float(largest_err),
-        "max_abs_d": max_abs_d,
-        "min_d": min_d,
-        "contact_loss_fraction": float(traj.inside_fraction),
-        "left_fit_domain": False,
-        "motion_class": motion_class,
-        "period": int(period_n),
-        "mesh_final_state": [float(v) for v in z_end],
-    }
+    return {**ok_record(orbit["x5"], d_samples, orbit["maxima"], orbit["final_state"], spectrum,
+                        largest, largest_err, max_abs_d, min_d, traj.inside_fraction,
+                        motion_class, period_n),
+            "mesh_final_state": [float(v) for v in z_end]}
 
 
 def _periodic_x5(field, z_end, t_end, n, n_record, options) -> dict:
