@@ -134,16 +134,22 @@ def reference_point(case, system, omega, coefficients):
     return d, {("unresolved", None), ("quasi-periodic", None)}, f"not periodic, exponent {lle:.3g}"
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("system", ["A", "B"])
-def test_small_sweep_baseline(small_case, repo_root, system, num_regression, data_regression):
-    frame = sweep.run_points(small_case, system, range(POINTS), RESOLUTION)
-    assert (frame["status"] == 0).all()
-    coefficients = adopted_coefficients(repo_root)
-    # 1. every point against the independent reference, before any comparison with the baseline
+#: (system, point) of the mesh-path check where a chaotic transient may or may not have ended
+#: by the record (see test_small_mesh_sweep_against_the_reference)
+TRANSIENT_CHAOS = {("A", 13)}
+#: reference points already computed in this session, by (system, Omega): both paths' tests
+#: check against the same reference
+_REFERENCES: dict = {}
+
+
+def check_against_reference(case, system, frame, coefficients):
+    """Every point of ``frame`` against the independent reference: (problems, undecided)."""
     problems, undecided = [], []
     for _, row in frame.iterrows():
-        d_ref, accepted, what = reference_point(small_case, system, row["omega"], coefficients)
+        key = (system, float(row["omega"]))
+        if key not in _REFERENCES:
+            _REFERENCES[key] = reference_point(case, system, row["omega"], coefficients)
+        d_ref, accepted, what = _REFERENCES[key]
         where = f"point {row['point_index']} (Omega = {row['omega']:.6g}, reference {what})"
         if "undecided" in what:
             undecided.append(where)
@@ -156,6 +162,17 @@ def test_small_sweep_baseline(small_case, repo_root, system, num_regression, dat
                 problems.append(f"{where}: D samples differ from the reference by {err:.2e} > {atol:g}")
             if row["max_abs_d"] < np.max(np.abs(d_ref)) - atol:
                 problems.append(f"{where}: max_abs_d {row['max_abs_d']:.6g} is below the reference samples'")
+    return problems, undecided
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("system", ["A", "B"])
+def test_small_sweep_baseline(small_case, repo_root, system, num_regression, data_regression):
+    frame = sweep.run_points(small_case, system, range(POINTS), RESOLUTION)
+    assert (frame["status"] == 0).all()
+    coefficients = adopted_coefficients(repo_root)
+    # 1. every point against the independent reference, before any comparison with the baseline
+    problems, undecided = check_against_reference(small_case, system, frame, coefficients)
     assert not problems, "\n".join(problems)
     assert len(undecided) <= MAX_UNDECIDED, "\n".join(undecided)
     # 2. the recorded baseline
@@ -181,3 +198,40 @@ def test_small_sweep_baseline(small_case, repo_root, system, num_regression, dat
     )
     chaotic = frame[frame["motion_class"] == "chaotic"]
     assert (chaotic["largest_lyapunov"] > 0.01).all()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("system", ["A", "B"])
+def test_small_mesh_sweep_against_the_reference(small_case, repo_root, system):
+    """The reduced mesh path (``equations: mesh``) on the same grid, against the same
+    independent reference (classes, periods, D samples, max |D|); nothing of it is recorded.
+
+    Two settings differ from the baseline's, for reasons seen in a first run at the baseline's
+    own: the Lyapunov window is the profiles' 1200 time units, not 300 (at 300 System A's point
+    13, chaotic by the reference with exponent 0.031, came out unresolved: a 1-2 sigma event at
+    that window's standard error of about 0.01, which the full path happens to escape), and the
+    tolerances are rtol 1e-10, atol 1e-12 (at 1e-8 the D samples of point 9, an orbit still
+    converging next to a period-8 window, differed from the reference by 2.2e-5, beyond the
+    1e-5 allowed; the full path's differed by less). Transient and record are the baseline's, so
+    the reference is the same.
+
+    System A's point 13 (Omega = 1.178) is transient chaos after the baseline's short transient
+    (600 time units): the reference, chaotic over its window (exponent 0.031), has not left it
+    yet; the mesh path reaches a periodic attractor within the record (its mesh exponent is
+    below the axial level, no period <= 16 in 32 samples: unresolved), and so does the full path
+    at these tolerances (unresolved, exponent -0.004 +/- 0.016; chaotic only at rtol 1e-8).
+    Where the transient ends depends on the integration, so there ``unresolved`` is accepted
+    beside the reference's class (``TRANSIENT_CHAOS``); every other point is held as above."""
+    from dataclasses import replace
+
+    frame = sweep.run_points(small_case, system, range(POINTS),
+                             replace(RESOLUTION, equations="mesh", lyapunov_min_time=1200.0,
+                                     rtol=1e-10, atol=1e-12))
+    assert (frame["status"] == 0).all()
+    problems, undecided = check_against_reference(small_case, system, frame,
+                                                  adopted_coefficients(repo_root))
+    allowed = [f"point {i} (" for s_, i in TRANSIENT_CHAOS if s_ == system]
+    problems = [p for p in problems
+                if not (any(p.startswith(a) for a in allowed) and "sweep says unresolved" in p)]
+    assert not problems, "\n".join(problems)
+    assert len(undecided) <= MAX_UNDECIDED, "\n".join(undecided)
