@@ -59,3 +59,79 @@ def test_coexistence_width_is_the_bistable_interval_plus_chaos_over_a_stable_orb
     assert np.isclose(m["orbit_coexistence_width"], 0.4)
     assert m["orbit_stable_folds"] == 2 and m["orbit_hysteresis_loops"] == 1
     assert m["orbit_neimark_sacker"] == 0
+
+
+def test_liouville_check_allows_only_what_the_conditioning_of_the_monodromy_explains():
+    """1e-8 outright; beyond it only up to cond(M) times the shooting's rtol."""
+    from replicate.orbits.analysis import liouville_check
+
+    table = pd.DataFrame({"liouville_error": [1e-10, 5e-6, 5e-6],
+                          "liouville_condition": [10.0, 1e5, 1e3]})
+    # 5e-6 <= 1e5 * 1e-10 = 1e-5 passes; 5e-6 > max(1e-8, 1e3 * 1e-10 = 1e-7) does not
+    assert liouville_check(table, 1e-10) == {"liouville_points": 3, "liouville_within_1e-8": 1,
+                                             "liouville_within_bound": 2}
+
+
+def test_validation_report_fails_on_each_unmet_check(tmp_path):
+    """`python -m replicate.orbits.validation`: ok lines for a passing system, FAIL lines naming
+    the membership fraction, an unexplained jump, the Liouville count and a complex pair on the
+    unit circle."""
+    import json
+
+    from replicate.orbits.validation import check
+
+    good = {"fraction_on_stable_branch": 0.995, "on_stable_branch": 199,
+            "periodic_sweep_points": 200, "on_stable_branch_within_rtol": 190,
+            "membership_rtol": 1e-5, "on_stable_branch_slow_transient": 9,
+            "on_stable_branch_within_1e-6": 180, "misread_period": 0, "liouville_points": 50,
+            "liouville_within_1e-8": 50, "liouville_within_bound": 50,
+            "liouville_error_max": 1e-9, "complex_pair_modulus_max": 0.9,
+            "complex_pair_modulus_bound": 0.9}
+    bad = {**good, "fraction_on_stable_branch": 0.98, "liouville_within_bound": 49,
+           "complex_pair_modulus_max": 1.0}
+    cont = tmp_path / "continuation"
+    cont.mkdir()
+    columns = "omega_from,omega_to,direction,branch_from,branch_to,explained_by\n"
+    for system, val, jumps in (("A", good, "1.0,1.01,up,0,1,fold\n"),
+                               ("B", bad, "1.0,1.01,up,0,1,\n")):
+        (cont / f"validation_{system}.json").write_text(json.dumps(val))
+        (cont / f"sweep_jumps_{system}.csv").write_text(columns + jumps)
+    lines = check(tmp_path)
+    assert not [line for line in lines if line.startswith("FAIL A")]
+    failed = [line for line in lines if line.startswith("FAIL B")]
+    assert len(failed) == 4, lines
+    assert any("98.0 %" in line for line in failed)
+    assert any("unexplained" in line or "0 of 1 sweep jumps" in line for line in failed)
+    assert any("Liouville on 49 of 50" in line for line in failed)
+    assert any("complex-pair modulus 1.0" in line for line in failed)
+
+
+def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
+    """The basin grids round-trip through their table (one row per Omega), the figure's image
+    is that grid (codes shifted by 2: failed, other, then the attractors) and its legend the
+    table's fractions; the file name carries Omega to 4 decimals."""
+    import json
+
+    from replicate.figures.basins import plot_basins
+    from replicate.orbits.analysis import GRID_COLUMNS, basin_figure_paths, basin_panel
+
+    labels = np.array([[0, 0, 1], [1, -1, -2]])
+    grids = pd.DataFrame([{"omega": 1.23456, "rows": 2, "cols": 3,
+                           "labels": labels.ravel().tolist(), "d": [0.0, 1.0, 2.0],
+                           "rate": [-1.0, 1.0],
+                           "attractors": json.dumps([{"branch": 3, "period": 1, "points": [[0.5, 0.1]]},
+                                                     {"branch": 7, "period": 2,
+                                                      "points": [[1.5, -0.5], [0.2, 0.4]]}])}],
+                         columns=GRID_COLUMNS)
+    table = pd.DataFrame({"omega": 1.23456, "attractor": [0, 1, -1, -2],
+                          "fraction": [2 / 6, 2 / 6, 1 / 6, 1 / 6]})
+    panel = basin_panel(grids, 1.2346)
+    assert panel["labels"].tolist() == labels.tolist()
+    fig = plot_basins([panel], "A", table)
+    ax = fig.axes[0]
+    assert np.asarray(ax.images[0].get_array()).tolist() == (labels + 2).tolist()
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend == ["period 1 (branch 3): 33%", "period 2 (branch 7): 33%", "chaotic/other: 17%"]
+    assert "1.2346" in ax.get_title()
+    assert basin_figure_paths("paper", "A", table) == [
+        "results/paper/figures/basins_A_omega1.2346.png", "results/paper/figures/basins_A_omega1.2346.pdf"]

@@ -544,25 +544,6 @@ def axial_matrix(p: np.ndarray) -> np.ndarray:
     return a
 
 
-def axial_propagator(p: np.ndarray, duration: float) -> np.ndarray:
-    """``expm(A duration)`` of :func:`axial_matrix` in closed form: the axial system is two
-    uncoupled damped oscillators ``x'' + 2 xi x' + k x = 0``, each with the 2x2 propagator
-    ``exp(-xi t) [[c + xi s, s], [-k s, c - xi s]]``, ``c = cos(w t)``, ``s = sin(w t) / w``,
-    ``w = sqrt(k - xi^2)`` (imaginary when overdamped, where cos and sin become cosh and sinh;
-    ``s = t`` at critical damping). ``scipy.linalg.expm`` gives the same to rounding but costs
-    milliseconds for a 4x4 matrix of large norm (Pade with many squarings)."""
-    t = float(duration)
-    out = np.zeros((4, 4))
-    for row, (xi, stiff) in ((0, (p[I_XI11], p[I_K11])), (2, (p[I_XI22], p[I_K22]))):
-        w = np.sqrt(complex(stiff - xi * xi))
-        c = np.cos(w * t).real
-        s = (np.sin(w * t) / w).real if w != 0 else t
-        decay = math.exp(-xi * t)
-        out[row:row + 2, row:row + 2] = decay * np.array([[c + xi * s, s],
-                                                          [-stiff * s, c - xi * s]])
-    return out
-
-
 def axial_eigenvalues(p: np.ndarray) -> np.ndarray:
     """The four eigenvalues of :func:`axial_matrix` in closed form, ``-xi +/- sqrt(xi^2 - k)``
     per axial mode (complex when underdamped)."""
@@ -571,6 +552,30 @@ def axial_eigenvalues(p: np.ndarray) -> np.ndarray:
         root = np.sqrt(complex(xi * xi - stiff))
         out += [-xi + root, -xi - root]
     return np.array(out, dtype=np.complex128)
+
+
+def axial_transition(p: np.ndarray, t: float) -> np.ndarray:
+    """``expm(A t)`` of :func:`axial_matrix`, per axial mode in closed form: the block
+    ``[[0, 1], [-k, -2 xi]]`` has the eigenvectors ``(1, lambda)``, so its exponential is
+    ``V diag(exp(lambda t)) V^-1`` with ``V = [[1, 1], [lambda_1, lambda_2]]``. A critically
+    damped mode (``lambda_1 = lambda_2``, not diagonalisable) takes scipy's ``expm``. About 100
+    times cheaper than ``expm`` of the 4x4 matrix, which the continuation needs at every point."""
+    lam = axial_eigenvalues(p)
+    out = np.zeros((4, 4))
+    for block in (0, 1):
+        l1, l2 = lam[2 * block], lam[2 * block + 1]
+        if abs(l1 - l2) <= 1e-8 * max(1.0, abs(l1)):
+            from scipy.linalg import expm
+
+            i = 2 * block
+            out[i:i + 2, i:i + 2] = expm(axial_matrix(p)[i:i + 2, i:i + 2] * t)
+            continue
+        e1, e2 = np.exp(l1 * t), np.exp(l2 * t)
+        # V diag(e) V^-1 with V^-1 = [[l2, -1], [-l1, 1]] / (l2 - l1)
+        phi = np.array([[l2 * e1 - l1 * e2, e2 - e1],
+                        [l1 * l2 * (e1 - e2), l2 * e2 - l1 * e1]]) / (l2 - l1)
+        out[2 * block:2 * block + 2, 2 * block:2 * block + 2] = phi.real
+    return out
 
 
 # --------------------------------------------------------------------------------------------

@@ -55,6 +55,7 @@ import pandas as pd
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
 from replicate.config import known_settings, load_case
 from replicate.ode import (
+    METHOD_NAMES,
     STATUS_MESSAGES,
     STATUS_NONFINITE,
     IntegratorOptions,
@@ -69,7 +70,7 @@ from replicate.model import (
     I_OMEGA,
     OBS_D,
     axial_exponents,
-    axial_propagator,
+    axial_transition,
     full_state,
     mesh_field_from,
     mesh_state,
@@ -168,6 +169,7 @@ class SweepResolution:
     atol: float = 1e-11
     state_bound: float = 1e6
     equations: str = "full"
+    method: str = IntegratorOptions.method
 
     def __post_init__(self):
         if self.equations not in EQUATIONS:
@@ -199,6 +201,8 @@ class SweepResolution:
                 raise ValueError(f"`{name}` must be in (0, 1e-3], got {value!r}")
         if not (math.isfinite(self.state_bound) and self.state_bound > 0):
             raise ValueError(f"`state_bound` must be a finite number > 0, got {self.state_bound!r}")
+        if self.method not in METHOD_NAMES:
+            raise ValueError(f"`method` must be one of {METHOD_NAMES}, got {self.method!r}")
         bad = [m for m in self.modes if m not in MODES]
         if bad or not self.modes:
             raise ValueError(f"`modes` must be a non-empty subset of {MODES}, got {self.modes!r}")
@@ -414,7 +418,8 @@ def simulate_point(
 
 def _options(resolution: SweepResolution) -> IntegratorOptions:
     return IntegratorOptions(
-        rtol=resolution.rtol, atol=resolution.atol, state_bound=resolution.state_bound
+        rtol=resolution.rtol, atol=resolution.atol, state_bound=resolution.state_bound,
+        method=resolution.method,
     )
 
 
@@ -540,7 +545,7 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
     * a **periodic** point (D's samples repeat after ``n`` periods) takes its mesh exponents
       from the mesh monodromy ``M`` over ``n T``: ``log|mu_i| / (n T)``, exact for the orbit,
       with error 0 (no averaging); its X5 comes from the axial periodic steady state
-      ``a* = (I - expm(A n T))^-1 a(n T; a = 0)`` (``model.axial_propagator``): one 6-state
+      ``a* = (I - expm(A n T))^-1 a(n T; a = 0)`` (``model.axial_transition``): one 6-state
       integration over ``n T`` for the forced response and one from ``a*`` for X5's samples and local maxima over one orbit
       period, which repeat exactly over the record;
     * a **non-periodic** point takes its mesh exponents from the stroboscopic QR average of the
@@ -637,7 +642,7 @@ def _periodic_x5(field, z_end, t_end, n, n_record, options) -> dict:
                                period=period, t0=t_end, options=options)
     if not forced.ok:
         return {"status": forced.status, "message": f"axial steady state: {forced.message}"}
-    phi = axial_propagator(p, duration)
+    phi = axial_transition(p, duration)
     axial = np.linalg.solve(np.eye(4) - phi, forced.final_state[:4])
     start = full_state(t_end, z_end, axial, p)
     orbit = _record_x5(field, start, 0, n, options, t0=t_end)
@@ -950,7 +955,7 @@ def resolution_text(profile: str, resolution) -> str:
         f"max({r.record_min_periods} T, {r.record_time:g})); Lyapunov over "
         f"max({r.lyapunov_periods} T, {r.lyapunov_min_time:g}) in {r.lyapunov_blocks} blocks "
         f"(periodic points: {r.lyapunov_periodic_time:g} in {r.lyapunov_periodic_blocks}); "
-        f"DOPRI5 rtol {r.rtol:g}, atol {r.atol:g}"
+        f"{r.method.upper()} rtol {r.rtol:g}, atol {r.atol:g}"
         + ("; on the reduced mesh equation" if r.equations == "mesh" else "")
     )
 

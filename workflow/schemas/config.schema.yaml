@@ -31,6 +31,7 @@ $defs:
       sweep: {$ref: "#/$defs/sweep_resolution"}
       continuation: {$ref: "#/$defs/continuation"}
       robustness: {$ref: "#/$defs/robustness"}
+      maps: {$ref: "#/$defs/maps", default: {}}
   continuation:
     type: object
     description: >-
@@ -41,6 +42,7 @@ $defs:
       max_period: {type: integer, minimum: 1, maximum: 64, description: longest period traced, in mesh periods}
       max_branches: {type: integer, minimum: 1, maximum: 1000, description: branches traced per system}
       ds: {type: number, exclusiveMinimum: 0, maximum: 1, description: first arclength step}
+      ds_min: {type: number, exclusiveMinimum: 0, maximum: 1, description: smallest arclength step before a branch ends (corrector_failed)}
       max_omega_step: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: largest Omega step along a branch}
       max_points: {type: integer, minimum: 10, maximum: 100000, description: points per branch}
       rtol: {type: number, minimum: 1.0e-14, maximum: 1.0e-6, description: integrator relative tolerance of the shooting}
@@ -203,3 +205,76 @@ $defs:
           (tests/test_sweep_mesh.py), not bitwise
         enum: [full, mesh]
         default: full
+      method:
+        description: >-
+          Runge-Kutta pair of the adaptive integrator, Dormand-Prince 5(4) or 8(5,3)
+          (benchmarks/README.md compares them)
+        enum: [dopri5, dop853]
+        default: dopri5
+  maps:
+    description: >-
+      Two-parameter maps (docs/maps.md, src/replicate/maps/): per case, motion class, largest
+      Lyapunov exponent and claim verdicts over Omega x each axis (an unstated parameter). Each
+      row (one parameter value) is the case with that value, run at the profile's sweep lengths
+      and tolerances on `omega_points` points. The defaults are the reduced maps that `all`
+      builds; workflow/maps_full.yaml sets the full resolution (docs/maps.md).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled:
+        description: build the maps in `all` (the `maps` target builds them anyway)
+        type: boolean
+        default: true
+      omega_points:
+        description: Omega points of every row, on the case's sweep range
+        type: integer
+        minimum: 2
+        maximum: 100000
+        default: 100
+      max_points_per_job:
+        description: most simulated points one row job may hold (Omega points x sweeps x 2 systems)
+        type: integer
+        minimum: 1
+        maximum: 10000000
+        default: 20000
+      continuation:
+        description: >-
+          overrides of the profile's continuation settings for the rows' bifurcation analysis
+          (axes with `orbits: true`): branches from the low-Omega orbit and its doublings only,
+          periods up to 4, the coarse branch step of the ci profile
+        $ref: "#/$defs/continuation"
+        default: {max_period: 4, max_branches: 12, max_omega_step: 0.02, seed_from_sweeps: false}
+      axes:
+        description: >-
+          the mapped parameters: each an unstated parameter of the case (checked against the
+          case file when the workflow starts), its values start, start + step, ... up to stop
+          (the case's own value added when it is not on the grid; a phase's stop = start + 2 pi
+          is the start again, left out)
+        type: object
+        minProperties: 1
+        additionalProperties: {$ref: "#/$defs/map_axis"}
+        default:
+          e_a: {start: 0.1, stop: 0.6, step: 0.05, modes: [independent], orbits: true}
+          phi: {start: 0.0, stop: 6.283185307179586, step: 0.7853981633974483}
+  map_axis:
+    type: object
+    additionalProperties: false
+    required: [start, stop, step]
+    properties:
+      start: {type: number, minimum: -100, maximum: 100}
+      stop: {type: number, minimum: -100, maximum: 100}
+      step: {type: number, maximum: 100, description: "> 0 (checked when the workflow starts)"}
+      modes:
+        description: sweep modes of each row (continuation = the up and down sweeps)
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [independent, continuation]}
+        default: [independent]
+      orbits:
+        description: >-
+          run the bifurcation analysis on each row (the claims about jumps, grazing,
+          coexistence and the Hopf route are judged on it; without it they are NOT EVALUABLE)
+        type: boolean
+        default: false

@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy.linalg import expm
 
 from replicate import model
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
@@ -35,6 +34,8 @@ from replicate.orbits.bifurcations import (
 )
 from replicate.orbits.continuation import (
     BRANCH_OK,
+    REJECT_STEP,
+    EndBefore,
     Branch,
     BranchPoint,
     Continuation,
@@ -51,7 +52,11 @@ class OrbitStudySettings:
     """Settings of the analysis (``workflow/config.yaml``, ``profiles.<p>.continuation``).
 
     ``max_period``: longest period traced (in mesh periods); ``max_branches`` per system;
-    ``ds``, ``max_omega_step``, ``max_points``: continuation step control; ``rtol``/``atol``:
+    ``ds``, ``max_omega_step``, ``max_points``: continuation step control; ``ds_min``: the
+    smallest arclength step before a branch ends (``corrector_failed``): on the paper case the
+    corrector of period-12 and -16 orbits with multipliers of 1e3 and more, whose integration
+    error P^n amplifies to the corrector's tolerance, otherwise crawls on at steps of 1e-7 until
+    ``max_points``; ``rtol``/``atol``:
     integrator tolerances of the shooting; ``tol``: Newton convergence; ``membership_rtol``:
     a sweep point lies on a branch when its Poincare sample is this close (relative) to an
     iterate of the branch's orbit at its Omega (10 times the sweeps' rtol of 1e-6: their
@@ -70,6 +75,7 @@ class OrbitStudySettings:
     max_period: int = 16
     max_branches: int = 60
     ds: float = 0.02
+    ds_min: float = 1e-5
     max_omega_step: float = 0.005
     max_points: int = 4000
     rtol: float = 1e-10
@@ -132,17 +138,21 @@ class GearOrbitStudy:
         return dataclasses.replace(self.full0, params=model.with_omega(self.p0, omega),
                                    period=model.mesh_period(omega))
 
-    def continuation(self, n: int, rejoin_distance: float = 0.0) -> Continuation:
+    def continuation(self, n: int, rejoin_distance: float = 0.0,
+                     birth: float | None = None) -> Continuation:
         s = self.settings
         lo, hi = self.omega_range
-        cs = ContinuationSettings(omega_min=lo, omega_max=hi, ds=s.ds,
+        cs = ContinuationSettings(omega_min=lo, omega_max=hi, ds=s.ds, ds_min=s.ds_min,
                                   max_omega_step=s.max_omega_step, max_points=s.max_points,
                                   tol=s.tol, options=s.options)
         seen = {"max": 0.0}
         return Continuation(self.mesh_field, n, cs,
-                            stop=lambda point: self._stop(point, n, rejoin_distance, seen))
+                            stop=lambda point: self._stop(point, n, rejoin_distance, seen, birth))
 
-    def _stop(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict) -> str | None:
+    def _stop(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict,
+              birth: float | None = None) -> str | None:
+        """Why the branch ends at ``point`` (a message), :data:`REJECT_STEP`, or ``None``.
+        ``birth``: the Omega of the doubling the branch was born at, if it was."""
         if np.max(np.abs(point.state)) > STATE_BOUND:
             return f"state bound {STATE_BOUND:g} exceeded at Omega = {point.omega:.9g}"
         if self.settings.end_outside_fit_domain and self.half_width is not None:
@@ -161,14 +171,41 @@ class GearOrbitStudy:
                                       options=self.settings.options)
             if not image.ok:
                 continue
+            # a step across the vertex of the doubling lands on the other half of the doubled
+            # branch, the same orbit shifted by n/q periods: clearly nearer the previous point's
+            # shifted image than the previous point itself (a coarse step may never come near the
+            # vertex, so the distance test below would miss it and retrace the branch)
+            last = seen.get(q)
+            if last is not None and np.max(np.abs(point.state - last[1])) < \
+                    0.5 * np.max(np.abs(point.state - last[0])):
+                return EndBefore(f"period fell to {n // q} at Omega = {last[2]:.9g} (passed the "
+                                 f"vertex of a doubling of the period-{n // q} branch)")
             distance = np.max(np.abs(image.final_state - point.state)) / scale
+            # the corrected point *is* the shorter orbit: either the branch has arrived at a
+            # doubling of it (the two curves of fixed points of P^n cross there), or the
+            # corrector jumped onto the parent branch, which runs close by next to a doubling;
+            # arrival only at a located doubling other than the one the branch was born at
+            if distance <= SAME_ORBIT_EXACT:
+                if not self._at_doubling(point.omega, n // q, birth):
+                    return REJECT_STEP
+                return (f"period fell to {n // q} at Omega = {point.omega:.9g} (rejoined the "
+                        f"period-{n // q} branch at a doubling)")
             seen["max"] = max(seen["max"], distance)
+            seen[q] = (point.state, image.final_state, point.omega)
             # near the doubling the distance shrinks like sqrt(|Omega - Omega*|); a step may
             # pass the vertex without coming closer than a few per cent of the branch's spread
-            if distance < max(rejoin_distance, 1e-6, REJOIN_FRACTION * seen["max"]):
+            if distance < max(rejoin_distance, REJOIN_FRACTION * seen["max"]):
                 return (f"period fell to {n // q} at Omega = {point.omega:.9g} (rejoined the "
                         f"period-{n // q} branch at a doubling)")
         return None
+
+    def _at_doubling(self, omega: float, m: int, birth: float | None) -> bool:
+        """A located doubling of a period-``m`` orbit lies within two Omega steps of ``omega``
+        (not counting the one at ``birth``)."""
+        reach = 2.0 * self.settings.max_omega_step
+        return any(bp.kind == PERIOD_DOUBLING and bp.n == m and abs(bp.omega - omega) <= reach
+                   and (birth is None or abs(bp.omega - birth) > 1e-9)
+                   for tb in self.branches for bp in tb.bifurcations)
 
     # -- orbit properties ---------------------------------------------------------------------
     def orbit_properties(self, point: BranchPoint, n: int) -> dict:
@@ -200,7 +237,7 @@ class GearOrbitStudy:
         y0 = model.full_state(0.0, point.state, np.zeros(4), full.params)
         traj = integrate_periods(full, y0, n_record=n, options=self.settings.options)
         forced = traj.final_state[:4]
-        phi = expm(model.axial_matrix(full.params) * duration)
+        phi = model.axial_transition(full.params, duration)
         axial = np.linalg.solve(np.eye(4) - phi, forced)
         return model.full_state(0.0, point.state, axial, full.params)
 
@@ -242,20 +279,25 @@ class GearOrbitStudy:
                 np.linalg.det(point.monodromy)
                 * np.prod(np.exp(model.axial_eigenvalues(self.p0) * duration)).real
                 / math.exp(model.divergence(self.p0) * duration) - 1.0)),
+            # det M is computed to about cond(M) times the relative accuracy of M's entries:
+            # the Liouville check is ill-conditioned on strongly unstable orbits
+            "liouville_condition": float(np.linalg.cond(point.monodromy)),
             "orbit_residual": float(np.max(np.abs(traj.final_state - y6))),
         }
 
     # -- tracing ------------------------------------------------------------------------------
     def trace(self, state, omega: float, n: int, origin: str, *,
               first: BranchPoint | None = None,
-              rejoin_distance: float = 0.0) -> TracedBranch | None:
+              rejoin_distance: float = 0.0, birth: float | None = None) -> TracedBranch | None:
         """The branch through the orbit ``(state, omega)`` of period ``n``, both directions; or,
         from a ready ``first`` point (a branch born at a doubling), along its tangent only."""
-        cont = self.continuation(n, rejoin_distance)
+        cont = self.continuation(n, rejoin_distance, birth)
         halves = {}
         if first is not None:
             halves[1.0] = cont.run(first)
         for sense in (-1.0, 1.0) if first is None else ():
+            # each half with its own stopping state (the previous point, the largest distance)
+            cont = self.continuation(n, rejoin_distance, birth)
             start = cont.start(state, omega, sense)
             if start is None:
                 return None
@@ -333,12 +375,24 @@ class GearOrbitStudy:
 
     # -- membership ---------------------------------------------------------------------------
     def on_branch(self, z, omega: float, n: int):
-        """``(branch index, stable, distance)`` of the traced orbit of period ``n`` through the
-        Poincare point ``z`` at ``omega``, or ``None``. The candidate state is interpolated
-        between the branch points that bracket ``omega`` and corrected at fixed Omega."""
+        """``(branch index, stable, distance, segment, rho)`` of the traced orbit of period ``n``
+        nearest the Poincare point ``z`` at ``omega`` (``rho``: its largest mesh multiplier
+        modulus), or ``None``.
+
+        The orbit is Newton's from ``z`` itself when that converges to an orbit of minimal
+        period ``n`` (the sweep's own orbit): it belongs to a branch when one of its points lies
+        within the spread of a branch segment bracketing ``omega``. Otherwise each such segment's
+        interpolated state is corrected at fixed Omega. Next to a doubling, Newton from the
+        segment's state tends to the period-``n/2`` orbit, which is why ``z`` is tried first.
+        """
         best = None
         field_ = self.mesh_field(omega)
         scale = 1.0 + np.max(np.abs(z))
+        options = self.settings.options
+        own = find_periodic_orbit(field_, z, n, settings=self.shooting)
+        own_points = _iterates(field_, own.state, n, options) if own.ok else None
+        if own_points is not None and not _of_minimal_period(own_points):
+            own_points = None
         for bi, tb in enumerate(self.branches):
             if tb.branch.n != n:
                 continue
@@ -353,21 +407,38 @@ class GearOrbitStudy:
                 w = 0.0 if b.omega == a.omega else (omega - a.omega) / (b.omega - a.omega)
                 w = min(1.0, max(0.0, w))
                 guess = (1 - w) * a.state + w * b.state
-                iterates = _iterates(field_, guess, n, self.settings.options)
-                # a cheap filter only: the decision is made on the corrected orbit below
-                if np.min(np.max(np.abs(iterates - z), axis=1)) > PREFILTER * scale:
-                    continue
-                orbit = find_periodic_orbit(field_, guess, n, settings=self.shooting)
-                if not orbit.ok:
-                    continue
-                iterates = _iterates(field_, orbit.state, n, self.settings.options)
-                dist = float(np.min(np.max(np.abs(iterates - z), axis=1)) / scale)
+                # Newton may converge to another orbit (a stable one next to this unstable
+                # branch, the parent next to a doubling): only an orbit within the segment's
+                # own spread is this branch's
+                reach = np.max(np.abs(b.state - a.state)) + SAME_ORBIT_LOOSE * scale
+                if own_points is not None and \
+                        np.min(np.max(np.abs(own_points - guess), axis=1)) <= reach:
+                    orbit, points = own, own_points
+                else:
+                    iterates = _iterates(field_, guess, n, options)
+                    # a cheap filter only: the decision is made on the corrected orbit below
+                    if np.min(np.max(np.abs(iterates - z), axis=1)) > PREFILTER * scale:
+                        continue
+                    orbit = find_periodic_orbit(field_, guess, n, settings=self.shooting)
+                    if not orbit.ok or np.max(np.abs(orbit.state - guess)) > reach:
+                        continue
+                    points = _iterates(field_, orbit.state, n, options)
+                    if not _of_minimal_period(points):
+                        continue
+                dist = float(np.min(np.max(np.abs(points - z), axis=1)) / scale)
                 if best is None or dist < best[2]:
                     mu = gear_multipliers(self.p0, orbit.monodromy, n * field_.period)
-                    best = (bi, bool(np.max(np.abs(mu)) < 1.0), dist, k)
+                    rho = float(np.max(np.abs(multipliers(orbit.monodromy))))
+                    best = (bi, bool(np.max(np.abs(mu)) < 1.0), dist, k, rho)
         return best
 
-    def run(self, sweep: pd.DataFrame | None) -> None:
+    def run(self, sweep: pd.DataFrame | None, sweep_resolution=None) -> None:
+        """Trace the branches, then place every periodic point of ``sweep`` on them.
+
+        ``sweep_resolution`` (the sweeps' :class:`~replicate.sweep.SweepResolution`) gives the
+        periods each sweep point had to settle, for the slow-transient test of the membership;
+        without it only the located bifurcations mark slow transients.
+        """
         s = self.settings
         queue = []
         lo = self.omega_range[0]
@@ -412,6 +483,14 @@ class GearOrbitStudy:
             # finite transient cannot settle to membership_rtol (critical slowing down)
             near = hit is not None and any(
                 abs(o - omega) <= 2 * step for o in self._bifurcation_omegas(hit[0]))
+            # the same slowing down away from a located bifurcation (a multiplier that stays
+            # near -1 over an interval): what the sweep's settling time leaves of a unit
+            # deviation, rho^(periods / n), bounds the distance it can have reached
+            residual = math.nan
+            if hit is not None and sweep_resolution is not None:
+                settled = settling_periods(row.mode, omega, sweep_resolution)
+                residual = hit[4] ** (settled / (misread or n))
+            slow = bool(hit is not None and hit[2] <= residual)
             self.membership.append({
                 "mode": row.mode, "direction": row.direction, "point_index": int(row.point_index),
                 "omega": omega, "period": n,
@@ -420,10 +499,12 @@ class GearOrbitStudy:
                 "stable": bool(hit is not None and hit[1]),
                 "within_rtol": bool(within),
                 "near_bifurcation": bool(near),
+                "slow_transient": slow,
                 "misread_period": misread,
                 "on_stable_branch": bool(hit is not None and not misread and hit[1]
-                                         and (within or near)),
+                                         and (within or near or slow)),
                 "distance": math.nan if hit is None else hit[2],
+                "residual_bound": residual,
             })
 
     def _bifurcation_omegas(self, index: int) -> list[float]:
@@ -449,7 +530,8 @@ class GearOrbitStudy:
             # covered only if a traced orbit is this very orbit (both are Newton-converged)
             if self.branches and self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_EXACT):
                 continue
-            tb = self.trace(z, omega, n, origin, first=first, rejoin_distance=rejoin)
+            tb = self.trace(z, omega, n, origin, first=first, rejoin_distance=rejoin,
+                            birth=doubling)
             if tb is not None:
                 self.trace_doublings(tb, queue)
 
@@ -501,6 +583,22 @@ REJOIN_FRACTION = 0.05
 STATE_BOUND = 1e3
 
 
+def settling_periods(mode: str, omega: float, resolution) -> int:
+    """Mesh periods a sweep point of ``mode`` integrates before its Poincare sample is taken:
+    its transient plus its record (:func:`replicate.sweep.simulate_point`). A continuation
+    point counts the continuation transient (its first point had the full one: this errs on the
+    short side, which only loosens the slow-transient test at that one point)."""
+    from replicate.sweep import record_periods, transient_periods
+
+    if mode == "continuation":
+        n_transient = transient_periods(omega, resolution.continuation_transient_periods,
+                                        resolution.continuation_transient_min_time)
+    else:
+        n_transient = transient_periods(omega, resolution.transient_periods,
+                                        resolution.transient_min_time)
+    return n_transient + record_periods(omega, resolution)
+
+
 def _prime_factors(n: int) -> list[int]:
     out, q = [], 2
     while q * q <= n:
@@ -519,6 +617,15 @@ BIFURCATION_COLUMNS = ["case", "system", "kind", "omega", "period", "branch", "m
                        "stable_after", "located", "bracket", "d", "d_rate"]
 
 
+def _of_minimal_period(points: np.ndarray) -> bool:
+    """The orbit with iterates ``points`` (``u, P(u), ..., P^(n-1)(u)`` of a fixed point of
+    ``P^n``) is not of a shorter period ``n / q``."""
+    n = len(points)
+    scale = 1.0 + np.max(np.abs(points[0]))
+    return all(np.max(np.abs(points[n // q] - points[0])) / scale > SAME_ORBIT_EXACT
+               for q in _prime_factors(n))
+
+
 def _iterates(field_: VectorField, u, n: int, options) -> np.ndarray:
     """``u, P(u), ..., P^(n-1)(u)``."""
     if n == 1:
@@ -533,6 +640,24 @@ def _monodromy_near(study: GearOrbitStudy, bp: BifurcationPoint, n: int, fallbac
 
 
 __all__ = ["OrbitStudySettings", "GearOrbitStudy", "run_case_study", "run_case_basins"]
+
+
+LIOUVILLE_RTOL = 1e-8
+
+
+def liouville_check(branches: pd.DataFrame, rtol: float) -> dict:
+    """Liouville on every continued point: ``det M`` times the axial product against
+    ``exp(div n T)``, to :data:`LIOUVILLE_RTOL`, or, where ``M`` is ill-conditioned (a strongly
+    unstable orbit), to ``cond(M) * rtol``: what a monodromy whose entries carry the
+    integrator's relative tolerance allows (the relative error of ``det M`` is at most
+    ``cond(M)`` times that of ``M``)."""
+    if not len(branches):
+        return {"liouville_points": 0, "liouville_within_1e-8": 0, "liouville_within_bound": 0}
+    error = branches["liouville_error"].to_numpy()
+    bound = np.maximum(LIOUVILLE_RTOL, branches["liouville_condition"].to_numpy() * rtol)
+    return {"liouville_points": int(error.size),
+            "liouville_within_1e-8": int(np.sum(error <= LIOUVILLE_RTOL)),
+            "liouville_within_bound": int(np.sum(error <= bound))}
 
 
 def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
@@ -551,8 +676,8 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
                                              & membership["within_rtol"]).sum()) if n else 0,
         "on_stable_branch_within_1e-6": int((membership["on_stable_branch"]
                                              & (membership["distance"] <= 1e-6)).sum()) if n else 0,
-        "on_stable_branch_near_bifurcation": int((membership["on_stable_branch"]
-                                                  & ~membership["within_rtol"]).sum()) if n else 0,
+        "on_stable_branch_slow_transient": int((membership["on_stable_branch"]
+                                                & ~membership["within_rtol"]).sum()) if n else 0,
         "membership_rtol": study.settings.membership_rtol,
         "misread_period": int((membership["misread_period"] > 0).sum()) if n else 0,
         # the sweeps' misread periods are classification errors of the sweep, not points the
@@ -563,6 +688,7 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
         "distance_median": float(on["distance"].median()) if len(on) else None,
         "distance_max": float(on["distance"].max()) if len(on) else None,
         "liouville_error_max": float(branches["liouville_error"].max()) if len(branches) else None,
+        **liouville_check(branches, study.settings.rtol),
         "complex_pair_modulus_max": study.complex_pair_max(),
         # a complex pair of the planar mesh map has |mu|^2 = det M = exp(-2 xi33 n T) < 1, so it
         # never reaches the unit circle; its largest possible modulus on the traced branches:
@@ -574,10 +700,14 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
 
 def run_case_study(case_file, system: str, sweep_path, settings, branches_out, points_out,
                    membership_out, validation_out, jumps_out=None, *, fit_setup=None,
-                   case_name=None, root=None, fit_results=None) -> GearOrbitStudy:
-    """The workflow job: analyse one system of a case and write its tables atomically."""
+                   case_name=None, root=None, fit_results=None,
+                   sweep_resolution=None) -> GearOrbitStudy:
+    """The workflow job: analyse one system of a case and write its tables atomically.
+
+    ``sweep_resolution``: the mapping of the sweeps' resolution (for the membership's
+    slow-transient test, see :meth:`GearOrbitStudy.run`)."""
     from replicate.io import write_csv, write_json, write_parquet
-    from replicate.sweep import fit_half_width, load_sweep_case, read_sweep
+    from replicate.sweep import SweepResolution, fit_half_width, load_sweep_case, read_sweep
 
     case = load_sweep_case(case_file, case_name, root)
     settings = OrbitStudySettings.from_mapping(settings)
@@ -591,7 +721,8 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     study = GearOrbitStudy(case, system, settings, omega_range=(omega["start"], omega["stop"]),
                            fit_half_width=half_width, coefficients=coefficients)
     sweep = read_sweep(sweep_path)
-    study.run(sweep)
+    resolution = None if sweep_resolution is None else SweepResolution.from_mapping(sweep_resolution)
+    study.run(sweep, resolution)
     branches = study.branch_table()
     membership = pd.DataFrame(study.membership, columns=MEMBERSHIP_COLUMNS)
     write_parquet(branches_out, branches)
@@ -613,8 +744,8 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
 
 JUMP_COLUMNS = ["omega_from", "omega_to", "direction", "branch_from", "branch_to", "explained_by"]
 MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "branch", "segment",
-                      "stable", "within_rtol", "near_bifurcation", "misread_period",
-                      "on_stable_branch", "distance"]
+                      "stable", "within_rtol", "near_bifurcation", "slow_transient",
+                      "misread_period", "on_stable_branch", "distance", "residual_bound"]
 
 
 # -- basins of attraction at coexistence points -----------------------------------------------
@@ -660,11 +791,27 @@ def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -
     return found
 
 
+def basin_figure_stem(system: str, omega: float) -> str:
+    """``basins_<system>_omega<value>``: the file name (without suffix) of one basin figure;
+    the workflow, the figure script and the report check all name them through this."""
+    return f"basins_{system}_omega{omega:.4f}"
+
+
+def basin_figure_paths(case: str, system: str, table) -> list[str]:
+    """The basin figures (png and pdf) of ``case``/``system`` for the frequencies of its basin
+    table (``tables/basins_<system>.csv``)."""
+    omegas = sorted(set(float(o) for o in table["omega"]))
+    return [f"results/{case}/figures/{basin_figure_stem(system, o)}.{ext}"
+            for o in omegas for ext in ("png", "pdf")]
+
+
 def run_case_basins(case_file, system: str, branches_path, sweep_path, settings, table_out,
-                    png_out, pdf_out, *, listed=(), case_name=None, root=None, fit_results=None):
-    """The workflow job: basins of one system at its coexistence frequencies (and ``listed``)."""
-    from replicate.figures.basins import plot_basins
-    from replicate.io import save_figure, write_csv
+                    grids_out, *, listed=(), case_name=None, root=None, fit_results=None):
+    """The workflow job: basins of one system at its coexistence frequencies (and ``listed``);
+    the basin table and the label grids (one row per Omega, for the figures)."""
+    import json
+
+    from replicate.io import write_csv, write_parquet
     from replicate.orbits.basins import basins
     from replicate.sweep import load_sweep_case, read_sweep
 
@@ -708,15 +855,34 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
                          "kind": kind, "branch": -1, "d": math.nan, "d_rate": math.nan,
                          "cells": int(np.sum(labels == code)),
                          "fraction": float(np.sum(labels == code) / total)})
-        panels.append({"omega": om, "labels": labels, "d": d_values, "rate": r_values,
-                       "attractors": attractors})
+        panels.append({"omega": om, "rows": int(labels.shape[0]), "cols": int(labels.shape[1]),
+                       "labels": labels.ravel().tolist(), "d": d_values.tolist(),
+                       "rate": r_values.tolist(),
+                       "attractors": json.dumps([{"branch": a["branch"], "period": a["period"],
+                                                  "points": a["points"].tolist()}
+                                                 for a in attractors])})
         log.info("%s %s: basins at Omega = %.6f, %d attractors, %d x %d cells", case.name,
                  system, om, len(attractors), grid, grid)
     table = pd.DataFrame(rows, columns=BASIN_COLUMNS)
     write_csv(table_out, table)
-    fig = plot_basins(panels, system, table)
-    save_figure(fig, png_out, pdf_out)
+    write_parquet(grids_out, pd.DataFrame(panels, columns=GRID_COLUMNS))
     return table
+
+
+def basin_panel(grids: pd.DataFrame, omega: float) -> dict:
+    """The panel (label grid, axes, attractors) at ``omega`` of a basin-grid table."""
+    import json
+
+    row = grids.iloc[int(np.argmin(np.abs(grids["omega"].to_numpy() - omega)))]
+    attractors = [{**a, "points": np.asarray(a["points"], dtype=np.float64).reshape(-1, 2)}
+                  for a in json.loads(row["attractors"])]
+    return {"omega": float(row["omega"]), "d": np.asarray(row["d"]),
+            "rate": np.asarray(row["rate"]), "attractors": attractors,
+            "labels": np.asarray(row["labels"], dtype=np.int64).reshape(int(row["rows"]),
+                                                                         int(row["cols"]))}
+
+
+GRID_COLUMNS = ["omega", "rows", "cols", "labels", "d", "rate", "attractors"]
 
 
 BASIN_COLUMNS = ["case", "system", "omega", "attractor", "kind", "branch", "d", "d_rate", "cells",

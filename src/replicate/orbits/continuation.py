@@ -36,6 +36,14 @@ from replicate.ode import IntegratorOptions, VectorField
 from replicate.orbits.shooting import check_period, stroboscopic_map
 
 BRANCH_OK = "ok"
+#: what a ``stop`` callback returns to refuse a converged point (the corrector jumped onto
+#: another solution curve): the step is halved and retried, like a failed corrector
+REJECT_STEP = object()
+
+
+class EndBefore(str):
+    """A ``stop`` message that ends the branch *without* the point it was given (the point lies
+    past the end: e.g. on the other side of a doubling's vertex)."""
 
 
 @dataclass(frozen=True)
@@ -112,7 +120,8 @@ class Continuation:
 
     ``make_field(omega)`` returns the :class:`VectorField` at that frequency (its ``period``
     sets the map); ``stop(point)`` may return a message that ends the branch at that point
-    (a state bound, the fit domain of System B, ...).
+    (a state bound, the fit domain of System B, ...), an :class:`EndBefore` message that ends
+    it before that point, or :data:`REJECT_STEP` to refuse the point and retry a shorter step.
     """
 
     def __init__(self, make_field: Callable[[float], VectorField], n: int,
@@ -213,12 +222,23 @@ class Continuation:
             new, iterations = self.correct(point.x + step * point.tangent, point.tangent)
             if new is not None and float(new.tangent @ point.tangent) < math.cos(s.max_turn):
                 new = None
+            reason = self.stop(new) if (new is not None and self.stop) else None
+            if reason is REJECT_STEP:
+                new = None
+            if isinstance(reason, EndBefore):
+                branch.status = "stopped"
+                branch.message = str(reason)
+                break
             if new is None:
                 ds = 0.5 * step
                 if ds < s.ds_min:
+                    # typically an orbit so unstable that the integration error of P^n, amplified
+                    # by its largest multiplier, reaches the corrector's tolerance
+                    rho = float(np.max(np.abs(np.linalg.eigvals(point.monodromy))))
                     branch.status = "corrector_failed"
                     branch.message = (f"corrector failed with ds < {s.ds_min:g} after "
-                                      f"Omega = {point.omega:.9g}")
+                                      f"Omega = {point.omega:.9g} (largest multiplier modulus "
+                                      f"{rho:.3g})")
                     break
                 continue
             branch.points.append(new)
@@ -231,7 +251,6 @@ class Continuation:
                 branch.status = BRANCH_OK
                 branch.message = f"left [{s.omega_min:g}, {s.omega_max:g}] at Omega = {new.omega:.9g}"
                 break
-            reason = self.stop(new) if self.stop else None
             if reason:
                 branch.status = "stopped"
                 branch.message = reason

@@ -33,8 +33,10 @@ def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]
                      f"of the same period ({frac if frac is None else round(100 * frac, 2)} %, "
                      f"need {100 * min_fraction:g} %): {val['on_stable_branch_within_rtol']} with "
                      f"the Poincare sample within {val['membership_rtol']:g}, "
-                     f"{val['on_stable_branch_near_bifurcation']} within two grid steps of a "
-                     f"located bifurcation (slow transient); {val['on_stable_branch_within_1e-6']}"
+                     f"{val['on_stable_branch_slow_transient']} farther but still settling "
+                     f"(within two grid steps of a located bifurcation, or within what the "
+                     f"sweep's settling time leaves of a unit deviation, rho^(periods/n)); "
+                     f"{val['on_stable_branch_within_1e-6']}"
                      f" within 1e-6; {val['misread_period']} misread by the sweep (the orbit's "
                      f"minimal period divides the sweep's period), not counted")
         lines.append(f"{'ok' if unexplained.empty else 'FAIL'} {system}: {len(jumps) - len(unexplained)} "
@@ -43,6 +45,11 @@ def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]
         for r in unexplained.itertuples(index=False):
             lines.append(f"    unexplained: {r.direction} sweep, Omega {r.omega_from:.6f} -> "
                          f"{r.omega_to:.6f}, branch {r.branch_from} -> {r.branch_to}")
+        total, within = val["liouville_points"], val["liouville_within_bound"]
+        lines.append(f"{'ok' if within == total else 'FAIL'} {system}: Liouville on {within} of "
+                     f"{total} continued points ({val['liouville_within_1e-8']} within 1e-8, the "
+                     f"rest within cond(M) times the shooting's rtol; largest error "
+                     f"{val['liouville_error_max']})")
         cmax, bound = val["complex_pair_modulus_max"], val["complex_pair_modulus_bound"]
         ns_ok = cmax is None or cmax < 1.0
         lines.append(f"{'ok' if ns_ok else 'FAIL'} {system}: largest complex-pair modulus "
