@@ -1,14 +1,14 @@
 """Benchmark: wall time of ``snakemake -c2 all`` from an empty ``results/``, and where it goes.
 
-    python benchmarks/bench_workflow.py --profile paper      # target: < 10 min on 2 cores
-    python benchmarks/bench_workflow.py --profile ci         # target: well under 5 min
+    python benchmarks/bench_workflow.py --resolution paper      # target: < 10 min on 2 cores
+    python benchmarks/bench_workflow.py --resolution ci         # target: well under 5 min
 
 The workflow (Snakefile, workflow/, data/) is copied to a temporary directory, so the checkout's
 results are untouched and every job runs. The numba cache is the machine's (compiled kernels are
 loaded, not rebuilt: that is what a user's second run sees; pass ``--cold-cache`` to point numba at
 an empty cache directory instead). Per job, the time between the first and the last line of its
 log file is attributed to its rule; the sweep jobs' logs also give points per second. Results go
-to ``benchmarks/results/workflow_<profile>.json`` and are printed.
+to ``benchmarks/results/workflow_<resolution>.json`` and are printed.
 
 Wall times depend on whatever else runs on the machine: the script records the load average at
 start and end next to the times, so a slow run on a busy machine is recognisable as such.
@@ -64,7 +64,7 @@ def rule_of(log: Path, logs: Path) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--profile", default="paper", choices=["paper", "ci"])
+    parser.add_argument("--resolution", default="paper", choices=["paper", "ci"])
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--target", nargs="+", default=["all"], help="snakemake targets")
     parser.add_argument("--cold-cache", action="store_true")
@@ -77,7 +77,7 @@ def main(argv=None) -> int:
     if args.cold_cache:
         env["NUMBA_CACHE_DIR"] = str(work / ".numba-cache")
     cmd = [sys.executable, "-m", "snakemake", *args.target, "--cores", str(args.cores),
-           "--config", f"profile={args.profile}", "--quiet", "rules"]
+           "--config", f"resolution={args.resolution}", "--quiet", "rules"]
     load_start = os.getloadavg()
     start = time.perf_counter()
     proc = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
@@ -104,7 +104,7 @@ def main(argv=None) -> int:
             points[key]["seconds"] += span or 0.0
     job_seconds = sum(v["seconds"] for v in per_rule.values())
     record = {
-        "profile": args.profile,
+        "resolution": args.resolution,
         "cores": args.cores,
         "target": args.target,
         "cold_cache": args.cold_cache,
@@ -123,11 +123,11 @@ def main(argv=None) -> int:
         "date": dt.datetime.now().isoformat(timespec="seconds"),
     }
     suffix = "" if args.target == ["all"] else "_partial"
-    out = REPO / "benchmarks" / "results" / f"workflow_{args.profile}{suffix}.json"
+    out = REPO / "benchmarks" / "results" / f"workflow_{args.resolution}{suffix}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(record, indent=2))
-    print(f"wall time {wall / 60:.1f} min ({args.profile}, -c{args.cores}); written {out}")
+    print(f"wall time {wall / 60:.1f} min ({args.resolution}, -c{args.cores}); written {out}")
     if not args.keep:
         shutil.rmtree(work, ignore_errors=True)
     else:

@@ -293,7 +293,7 @@ def test_snakemake_rejects_bad_claims_before_any_job_and_keeps_the_old_report(
     path, claim_id = _claims_with(workflow_copy / "data" / "published", change)
     for dry_run in (True, False):
         result = snakemake(workflow_copy, "results/paper/claims_report.md", dry_run=dry_run,
-                           config={"profile": "ci"})
+                           config={"resolution": "ci"})
         assert result.returncode != 0, result.stdout
         assert f"claim `{claim_id}`" in result.stdout and "missing key(s) `right`" in result.stdout
         assert "Nothing was run" in result.stdout
@@ -317,7 +317,7 @@ def test_failed_claims_report_job_keeps_the_previous_report(workflow_copy, snake
     io.write_csv(summary, wide_table(summarize(points, SummarySettings()).table))
     target = "results/paper/claims_report.md"
     only = ("--allowed-rules", "claims_report")
-    built = snakemake(workflow_copy, target, extra=only, config={"profile": "ci"})
+    built = snakemake(workflow_copy, target, extra=only, config={"resolution": "ci"})
     assert built.returncode == 0, built.stdout
     reports = [workflow_copy / target, workflow_copy / "results" / "paper" / "claims_report.json"]
     before = [p.read_bytes() for p in reports]
@@ -327,7 +327,7 @@ def test_failed_claims_report_job_keeps_the_previous_report(workflow_copy, snake
     summary.write_bytes(data[: len(data) // 2])
     os.utime(summary, ns=(stat.st_atime_ns, stat.st_mtime_ns))
     failed = snakemake(workflow_copy, target, extra=(*only, "--forcerun", "claims_report"),
-                       config={"profile": "ci"})
+                       config={"resolution": "ci"})
     assert failed.returncode != 0, failed.stdout
     assert f"{summary.relative_to(workflow_copy)}: not a whole CSV file" in failed.stdout
     assert "Restored previous version" in failed.stdout

@@ -132,9 +132,9 @@ def _engine_point(repo_root, system, omega, e_a):
     data = load_case(repo_root / "data/cases/paper.yaml").as_dict()
     data["unstated"]["e_a"]["value"] = e_a
     case = load_case(repo_root / "data/cases/paper.yaml", data=data, name="reference")
-    res = sweep.SweepResolution(points=2, record_periods=64, record_min_periods=64,
+    res = sweep.SweepResolution.from_mapping(dict(points=2, record_periods=64, record_min_periods=64,
                                 record_time=1.0, lyapunov_periods=20, lyapunov_min_time=1200.0,
-                                lyapunov_periodic_time=300.0, rtol=1e-8, atol=1e-10)
+                                lyapunov_periodic_time=300.0, rtol=1e-8, atol=1e-10))
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
     y0 = sweep.initial_state(case, field, system)
     n_tr = sweep.transient_periods(omega, 20, 2000.0)

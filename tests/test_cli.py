@@ -65,7 +65,7 @@ def test_point_of_the_paper_case_is_chaotic_at_1_43(tmp_path):
     assert lines["class"] == "chaotic"
     assert lines["period"] == "none"
     lle, err = lines["largest Lyapunov exponent"].split("+/-")
-    # the paper-profile sweep reads 0.098 +/- 0.005 here (clearly positive: chaos)
+    # the paper-resolution sweep reads 0.098 +/- 0.005 here (clearly positive: chaos)
     assert float(lle) > 5 * float(err) > 0
     assert float(lines["max |D|"]) > 1.0
     assert lines["status"] == "0 (ok)"
@@ -74,13 +74,13 @@ def test_point_of_the_paper_case_is_chaotic_at_1_43(tmp_path):
 
 def test_point_json_matches_the_sweep_code(tmp_path):
     from replicate import sweep
-    from replicate.config import load_case, load_yaml
+    from replicate.config import load_case, load_workflow_config
 
     result = run("point", "paper", "B", "2.5", "--resolution", "ci", "--json", cwd=REPO)
     assert result.returncode == 0, result.stderr
     got = json.loads(result.stdout)
     case = load_case(REPO / "data" / "cases" / "paper.yaml")
-    settings = load_yaml(REPO / "workflow" / "config.yaml")["profiles"]["ci"]["sweep"]
+    settings = load_workflow_config(root=REPO)["resolutions"]["ci"]["sweep"]
     expected = sweep.independent_point(case, "B", 2.5, settings)
     assert got["resolution"] == "ci"
     for key in ("motion_class", "period", "largest_lyapunov", "largest_lyapunov_err", "max_abs_d", "status"):
@@ -113,8 +113,8 @@ def test_point_rejects_bad_arguments_with_a_message(tmp_path):
     assert bad_system.returncode == 2 and "invalid choice: 'C'" in bad_system.stderr
     bad_omega = run("point", "paper", "A", "-1", cwd=REPO)
     assert bad_omega.returncode == 2 and "omega must be a finite number > 0" in bad_omega.stderr
-    bad_profile = run("point", "paper", "A", "1.0", "--resolution", "fast", cwd=REPO)
-    assert bad_profile.returncode == 2 and "has no profile 'fast'" in bad_profile.stderr
+    bad_resolution = run("point", "paper", "A", "1.0", "--resolution", "fast", cwd=REPO)
+    assert bad_resolution.returncode == 2 and "has no resolution 'fast'" in bad_resolution.stderr
 
 
 # --------------------------------------------------------------------------------------------
@@ -171,7 +171,7 @@ def test_claims_exit_status_1_names_the_changed_verdict(built_case, write_yaml):
 
 def test_claims_refuses_a_pin_of_another_resolution(built_case, write_yaml):
     pin = write_yaml(built_case / "pin.yaml",
-                     {"provenance": {"points": 200, "profile": "ci"}, "verdicts": _report_verdicts(built_case)})
+                     {"provenance": {"points": 200, "resolution": "ci"}, "verdicts": _report_verdicts(built_case)})
     result = run("claims", "paper", "--pinned", str(pin), cwd=built_case)
     assert result.returncode == 2
     assert "pins a run with 200 Omega points" in result.stderr and "has 2000" in result.stderr
@@ -196,7 +196,7 @@ def test_check_report_is_the_report_check(tmp_path):
     lacks targets); a missing file is a usage error."""
     report = tmp_path / "report.html"
     report.write_text('<html>{"results/paper/fit/fit_setup.json": {"name": "x"}}</html>')
-    args = [str(report), "--snakefile", str(REPO / "Snakefile"), "--config", "profile=ci"]
+    args = [str(report), "--snakefile", str(REPO / "Snakefile"), "--config", "resolution=ci"]
     result = run("check-report", *args, cwd=REPO)
     module = subprocess.run([sys.executable, "-m", "replicate.report_check", *args], cwd=REPO,
                             capture_output=True, text=True, timeout=600)

@@ -8,11 +8,16 @@ drive ``snakemake`` in a temporary copy of the workflow and check that it stops 
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import subprocess
+import sys
 
 import pytest
+import yaml
 
 from replicate.config import ConfigError, load_case, load_workflow_config
+from replicate.sweep import SweepResolution
 
 
 def set_key(data: dict, dotted: str, value) -> None:
@@ -46,8 +51,113 @@ def test_paper_case_is_valid(repo_root):
 
 def test_shipped_workflow_config_is_valid(repo_root):
     settings = load_workflow_config(path=repo_root / "workflow" / "config.yaml")
-    assert settings["profile"] in {"paper", "ci"}
+    assert settings["resolution"] in {"paper", "ci"}
     assert "paper" in settings["cases"]
+
+
+# ---------------------------------------------------------------------------------------------
+# One source per setting: defaults only in workflow/schemas/config.schema.yaml, resolutions that
+# inherit (`extends`) instead of copying, the old key names read with a deprecation note.
+
+
+def _schema_sweep_defaults(repo_root) -> dict:
+    # read from the schema file directly, not through the code under test
+    schema = yaml.safe_load((repo_root / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    return {k: v["default"] for k, v in schema["$defs"]["sweep_resolution"]["properties"].items()}
+
+
+def test_sweep_resolution_has_no_defaults_of_its_own():
+    """The dataclass once said rtol 1e-9 and 300 transient periods while the profiles said 1e-6
+    and 20: its fields have no defaults now, so a resolution can only come from the schema's."""
+    with_defaults = [f.name for f in dataclasses.fields(SweepResolution)
+                     if f.default is not dataclasses.MISSING
+                     or f.default_factory is not dataclasses.MISSING]
+    assert with_defaults == []
+
+
+def test_an_empty_sweep_mapping_gets_the_schema_defaults(repo_root):
+    defaults = _schema_sweep_defaults(repo_root)
+    assert SweepResolution.from_mapping({}).as_dict() == defaults
+    # the calibrated lengths and tolerances of docs/calibration.md, section 3
+    assert (defaults["transient_periods"], defaults["transient_min_time"]) == (20, 2000.0)
+    assert (defaults["rtol"], defaults["atol"]) == (1e-6, 1e-8)
+
+
+def test_no_resolution_repeats_what_it_inherits(repo_root):
+    """No copied blocks: a key set in a resolution differs from what it would inherit (the
+    resolution it extends, else the schema's default)."""
+    raw = yaml.safe_load((repo_root / "workflow" / "config.yaml").read_text())["resolutions"]
+    defaults = _schema_sweep_defaults(repo_root)
+    resolved = load_workflow_config(root=repo_root)["resolutions"]
+    for name, block in raw.items():
+        inherited = resolved[block["extends"]]["sweep"] if "extends" in block else defaults
+        repeated = {k: v for k, v in block.get("sweep", {}).items() if inherited.get(k) == v}
+        assert repeated == {}, f"resolutions.{name}.sweep repeats {repeated}"
+
+
+def test_ci_extends_paper(repo_root):
+    """ci inherits every paper setting it does not set, through nested mappings too."""
+    settings = load_workflow_config(root=repo_root)["resolutions"]
+    paper, ci = settings["paper"], settings["ci"]
+    assert ci["sweep"]["points"] == 200 and paper["sweep"]["points"] == 2000
+    assert {k: v for k, v in ci["sweep"].items() if k not in ("points", "chunks")} == {
+        k: v for k, v in paper["sweep"].items() if k not in ("points", "chunks")
+    }
+    # robustness.sweep: ci sets points and chunks, paper's longer continuation transient stays
+    assert ci["robustness"]["sweep"]["continuation_transient_periods"] == 200
+    assert ci["robustness"]["continuation"]["seed_from_sweeps"] is False
+    assert ci["robustness"]["continuation"]["max_period"] == 2
+    assert "extends" not in ci
+
+
+def test_a_new_resolution_can_extend_ci(workflow_config_data, repo_root):
+    workflow_config_data["resolutions"]["quick"] = {
+        "extends": "ci", "description": "smoke test", "sweep": {"points": 20}
+    }
+    workflow_config_data["resolution"] = "quick"
+    settings = load_workflow_config(data=workflow_config_data, root=repo_root)
+    quick = settings["resolutions"]["quick"]
+    assert quick["sweep"]["points"] == 20 and quick["sweep"]["chunks"] == 4
+    assert quick["continuation"]["max_period"] == 4
+
+
+def test_deprecated_profile_key_on_the_command_line_is_read_with_a_note(workflow_config_data):
+    workflow_config_data["profile"] = "ci"  # --config profile=ci over the file's `resolution`
+    notes = []
+    settings = load_workflow_config(
+        data=workflow_config_data, sources={"profile": "--config profile=ci"}, notes=notes
+    )
+    assert settings["resolution"] == "ci" and "profile" not in settings
+    assert len(notes) == 1
+    assert_names_everything(
+        notes[0], "--config profile=ci: key `profile` is deprecated",
+        "will be removed in the next release", "call it `resolution`",
+    )
+
+
+def test_deprecated_file_of_the_old_form_is_read_with_notes(workflow_config_data, tmp_path,
+                                                            write_yaml):
+    workflow_config_data["profile"] = workflow_config_data.pop("resolution")
+    workflow_config_data["profiles"] = workflow_config_data.pop("resolutions")
+    path = write_yaml(tmp_path / "config.yaml", workflow_config_data)
+    notes = []
+    settings = load_workflow_config(path=path, notes=notes)
+    assert settings["resolution"] == "paper"
+    assert settings["resolutions"]["ci"]["sweep"]["points"] == 200
+    assert [n.split(": key ")[1].split(" ")[0] for n in notes] == ["`profile`", "`profiles`"]
+    assert all(n.startswith(str(path)) for n in notes)
+
+
+def test_deprecated_and_new_key_that_disagree_in_one_file(workflow_config_data, tmp_path,
+                                                          write_yaml):
+    workflow_config_data["profile"] = "ci"
+    path = write_yaml(tmp_path / "config.yaml", workflow_config_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_workflow_config(path=path)
+    assert_names_everything(
+        str(excinfo.value), str(path), "key `profile` (the deprecated name of `resolution`)",
+        "'ci'", "gives `resolution` 'paper'", "give only `resolution`",
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -340,9 +450,9 @@ def test_missing_case_file(tmp_path):
 
 BAD_CONFIGS = [
     pytest.param(
-        lambda d: set_key(d, "profile", "fast"),
-        "profile", "'fast'", "must be one of 'paper', 'ci'",
-        id="unknown-profile",
+        lambda d: set_key(d, "resolution", "fast"),
+        "resolution", "'fast'", "must be one of 'paper', 'ci' (the names under `resolutions`)",
+        id="unknown-resolution",
     ),
     pytest.param(
         lambda d: set_key(d, "cases", ["paper", "ghost"]),
@@ -370,14 +480,30 @@ BAD_CONFIGS = [
         id="case-name-with-path",
     ),
     pytest.param(
-        lambda d: set_key(d, "profiles.ci.description", 3),
-        "profiles.ci.description", "3", "must be text",
-        id="profile-description-not-text",
+        lambda d: set_key(d, "resolutions.ci.description", 3),
+        "resolutions.ci.description", "3", "must be text",
+        id="resolution-description-not-text",
     ),
     pytest.param(
-        lambda d: set_key(d, "profiles.ci.sweep.points", 1),
-        "profiles.ci.sweep.points", "1", "must be >= 2",
+        lambda d: set_key(d, "resolutions.ci.sweep.points", 1),
+        "resolutions.ci.sweep.points", "1", "must be >= 2",
         id="sweep-with-one-point",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "resolutions.ci.extends", "papr"),
+        "resolutions.ci.extends", "'papr'", "must name another resolution (paper)",
+        id="extends-unknown-resolution",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "resolutions.paper.extends", "ci"),
+        "resolutions.ci.extends", "'paper'",
+        "the resolutions paper -> ci -> paper extend each other in a cycle",
+        id="extends-cycle",
+    ),
+    pytest.param(
+        lambda d: set_key(d, "resolutions.ci.extends", "ci"),
+        "resolutions.ci.extends", "'ci'", "the resolutions ci -> ci extend each other in a cycle",
+        id="extends-itself",
     ),
 ]
 
@@ -396,35 +522,53 @@ def test_bad_workflow_setting_is_rejected(
     )
 
 
+def test_settings_that_contradict_each_other_once_inherited(workflow_config_data, tmp_path,
+                                                           write_yaml):
+    """ci sets record_min_periods; paper, which it extends, a smaller record_periods."""
+    workflow_config_data["resolutions"]["ci"]["sweep"]["record_min_periods"] = 64
+    workflow_config_data["resolutions"]["paper"]["sweep"]["record_periods"] = 48
+    path = write_yaml(tmp_path / "config.yaml", workflow_config_data)
+    with pytest.raises(ConfigError) as excinfo:
+        load_workflow_config(path=path)
+    message = str(excinfo.value)
+    assert_names_everything(
+        message, str(path), "key `resolutions.ci.sweep` (with what it inherits from paper) is "
+        "invalid: `record_min_periods` must be <= record_periods (48), got 64",
+    )
+    assert "resolutions.paper.sweep`" not in message  # paper alone is valid
+
+
 def test_unknown_workflow_setting_suggests_the_right_one(tmp_path, workflow_config_data, write_yaml):
-    workflow_config_data["profil"] = "ci"
+    workflow_config_data["resolutoin"] = "ci"
     path = write_yaml(tmp_path / "config.yaml", workflow_config_data)
     with pytest.raises(ConfigError) as excinfo:
         load_workflow_config(path=path)
     assert_names_everything(
-        str(excinfo.value), str(path), "`profil`", "did you mean `profile`?", "cases, profile"
+        str(excinfo.value), str(path), "`resolutoin`", "did you mean `resolution`?",
+        "cases, resolution, resolutions"
     )
 
 
 def test_missing_workflow_setting(tmp_path, workflow_config_data, write_yaml):
-    del workflow_config_data["profile"]
+    del workflow_config_data["resolution"]
     path = write_yaml(tmp_path / "config.yaml", workflow_config_data)
     with pytest.raises(ConfigError) as excinfo:
         load_workflow_config(path=path)
     assert_names_everything(
-        str(excinfo.value), str(path), "missing required key(s) `profile`", "cases, profile"
+        str(excinfo.value), str(path), "missing required key(s) `resolution`",
+        "cases, resolution, resolutions"
     )
 
 
 def test_command_line_value_is_blamed_on_the_command_line(workflow_config_data):
-    workflow_config_data["profile"] = "draft"
+    workflow_config_data["resolution"] = "draft"
     with pytest.raises(ConfigError) as excinfo:
         load_workflow_config(
-            data=workflow_config_data, sources={"profile": "--config profile=draft"}
+            data=workflow_config_data, sources={"resolution": "--config resolution=draft"}
         )
     message = str(excinfo.value)
     assert_names_everything(
-        message, "--config profile=draft: key `profile`", "'draft'", "'paper', 'ci'"
+        message, "--config resolution=draft: key `resolution`", "'draft'", "'paper', 'ci'"
     )
     assert "config.yaml" not in message
 
@@ -461,14 +605,33 @@ def test_snakemake_rejects_bad_case_file(workflow_copy, paper_case_data, write_y
 
 
 @pytest.mark.workflow
-def test_snakemake_rejects_bad_profile_on_command_line(workflow_copy, snakemake):
-    result = snakemake(workflow_copy, "all", config={"profile": "fast"})
+def test_snakemake_rejects_bad_resolution_on_command_line(workflow_copy, snakemake):
+    result = snakemake(workflow_copy, "all", config={"resolution": "fast"})
     assert_stopped_before_any_job(
         result,
         workflow_copy,
-        "--config profile=fast",
-        "key `profile` has bad value 'fast': must be one of 'paper', 'ci'",
+        "--config resolution=fast",
+        "key `resolution` has bad value 'fast': must be one of 'paper', 'ci'",
     )
+
+
+@pytest.mark.workflow
+def test_snakemake_reads_the_deprecated_profile_key_with_a_message(workflow_copy, snakemake):
+    """`--config profile=ci` (the old name) still selects the ci resolution, for one release."""
+    # a dry run that lists its jobs (the fixture's runs are quiet about them)
+    result = subprocess.run(
+        [sys.executable, "-m", "snakemake", "results/paper/sweep/sweep_A.parquet", "--cores", "1",
+         "--dry-run", "--config", "profile=ci"],
+        cwd=workflow_copy, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    assert result.returncode == 0, result.stdout
+    assert_names_everything(
+        result.stdout,
+        "--config profile=ci: key `profile` is deprecated",
+        "call it `resolution` (on the command line: --config resolution=ci)",
+        "chunk_3.parquet",  # ci: 4 chunks; paper: 8
+    )
+    assert "chunk_4.parquet" not in result.stdout
 
 
 @pytest.mark.workflow
@@ -502,7 +665,7 @@ def test_snakemake_rejects_bad_case_among_good_ones(workflow_copy, paper_case_da
 @pytest.mark.workflow
 def test_snakemake_rejects_broken_workflow_config(workflow_copy, snakemake):
     config_file = workflow_copy / "workflow" / "config.yaml"
-    config_file.write_text("cases: [paper\nprofile: ci\n")
+    config_file.write_text("cases: [paper\nresolution: ci\n")
     result = snakemake(workflow_copy, dry_run=True)
     assert_stopped_before_any_job(
         result, workflow_copy, str(config_file), "YAML syntax error", "line 2", "valid YAML"
@@ -512,5 +675,5 @@ def test_snakemake_rejects_broken_workflow_config(workflow_copy, snakemake):
 @pytest.mark.workflow
 def test_snakemake_accepts_the_unmodified_copy(workflow_copy, snakemake):
     """Control for the rejections above: the same copy, unmodified, plans its jobs."""
-    result = snakemake(workflow_copy, dry_run=True, config={"profile": "ci"})
+    result = snakemake(workflow_copy, dry_run=True, config={"resolution": "ci"})
     assert result.returncode == 0, result.stdout

@@ -38,12 +38,13 @@ from replicate.reference_systems import forced_linear_oscillator
 from replicate.summary import SummarySettings, lookup, summarize
 
 CASE_FILE = "data/cases/paper.yaml"
-TINY = sweep.SweepResolution(
+TINY = sweep.SweepResolution.from_mapping(dict(
     points=6, chunks=1, modes=("continuation",), transient_periods=7,
     transient_min_time=0.0, continuation_transient_periods=3, continuation_transient_min_time=0.0,
     record_periods=4, record_min_periods=4, record_time=1.0, lyapunov_periods=3,
     lyapunov_min_time=0.0, lyapunov_periodic_time=0.0, lyapunov_periodic_blocks=3, lyapunov_blocks=3,
-)
+    rtol=1e-9, atol=1e-11,
+))
 
 
 @pytest.fixture(scope="module")
@@ -121,7 +122,7 @@ def test_continuation_restarts_from_the_last_good_state_after_a_failure(monkeypa
 def test_independent_points_all_start_from_the_initial_state(monkeypatch, case):
     recorder = Recorder()
     monkeypatch.setattr(sweep, "simulate_point", recorder)
-    res = sweep.SweepResolution(**{**TINY.as_dict(), "modes": ("independent",)})
+    res = sweep.SweepResolution.from_mapping({**TINY.as_dict(), "modes": ("independent",)})
     sweep.run_points(case, "A", range(TINY.points), res)
     start = sweep.initial_state(case, sweep.sweep_field(case, "A", 1.0), "A")
     for _, y0, n_tr in recorder.calls:
@@ -157,13 +158,13 @@ def duffing_sweeps(repo_root):
     data["sweep"]["omega"] = {"start": DUFFING_GRID[0], "stop": DUFFING_GRID[1]}
     case = load_case(repo_root / CASE_FILE, data=data, name="duffing")
     # decay time 1/xi33 = 50: 600 time units of transient leave exp(-12) of the previous branch
-    res = sweep.SweepResolution(
+    res = sweep.SweepResolution.from_mapping(dict(
         points=DUFFING_GRID[2], chunks=1, modes=("continuation",), transient_periods=10,
         transient_min_time=600.0, continuation_transient_periods=10,
         continuation_transient_min_time=600.0, record_periods=32, record_min_periods=32,
         record_time=1.0, lyapunov_periods=4, lyapunov_min_time=100.0, lyapunov_periodic_time=50.0,
         lyapunov_periodic_blocks=3, lyapunov_blocks=3, rtol=1e-9, atol=1e-11,
-    )
+    ))
     fit = {3: [1.0, GAMMA]}  # f(D) = D + gamma D^3
     n = res.points
     up = sweep.run_points(case, "B", range(n), res, mode="continuation", direction="up", fit_results=fit)
@@ -282,7 +283,7 @@ def test_lyapunov_of_a_damped_linear_oscillator_is_minus_zeta():
 
 
 def test_gather_fills_left_fit_domain_for_system_b_only(tmp_path, repo_root):
-    res = sweep.SweepResolution(points=4, chunks=1, modes=("independent",))
+    res = sweep.SweepResolution.from_mapping(dict(points=4, chunks=1, modes=("independent",)))
     fit_setup = tmp_path / "fit_setup.json"
     fit_setup.write_text(json.dumps({"best": {"method": "discrete", "half_width": 3.0, "n_intervals": 600}}))
 

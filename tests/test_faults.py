@@ -70,9 +70,9 @@ def make_copy(dest: Path) -> Path:
             shutil.copy2(src, dest / part)
     path = dest / "workflow" / "config.yaml"
     config = yaml.safe_load(path.read_text())
-    config["profile"] = "ci"
-    config["profiles"]["ci"]["sweep"] = dict(TINY)
-    config["profiles"]["ci"]["robustness"] = {"enabled": False}
+    config["resolution"] = "ci"
+    config["resolutions"]["ci"]["sweep"] = dict(TINY)
+    config["resolutions"]["ci"]["robustness"] = {"enabled": False}
     path.write_text(yaml.safe_dump(config, sort_keys=False))
     return dest
 

@@ -164,12 +164,12 @@ def test_integer_of_400_digits(tmp_path, paper_case_data, write_yaml):
 @pytest.mark.parametrize(
     "dotted, value, allowed",
     [
-        ("profiles.paper.sweep.points", 1_000_000_000, "must be <= 100000"),
-        ("profiles.paper.sweep.chunks", 10**6, "must be <= 1000"),
-        ("profiles.paper.sweep.record_periods", 10**9, "must be <= 4096"),
-        ("profiles.paper.sweep.rtol", 1e-300, "must be >= 1e-13"),
-        ("profiles.paper.sweep.transient_min_time", 1e300, "must be <= 1000000.0"),
-        ("profiles.ci.robustness.sweep.points", 10**9, "must be <= 100000"),
+        ("resolutions.paper.sweep.points", 1_000_000_000, "must be <= 100000"),
+        ("resolutions.paper.sweep.chunks", 10**6, "must be <= 1000"),
+        ("resolutions.paper.sweep.record_periods", 10**9, "must be <= 4096"),
+        ("resolutions.paper.sweep.rtol", 1e-300, "must be >= 1e-13"),
+        ("resolutions.paper.sweep.transient_min_time", 1e300, "must be <= 1000000.0"),
+        ("resolutions.ci.robustness.sweep.points", 10**9, "must be <= 100000"),
         ("cases", ["a" * 300], "must have at most 64 characters"),
     ],
 )
@@ -191,11 +191,11 @@ def test_robustness_values_that_print_alike_are_refused(tmp_path, paper_case_dat
 
 
 def test_unknown_key_from_the_command_line_is_blamed_on_it(workflow_config_data):
-    workflow_config_data["proflie"] = "paper"
+    workflow_config_data["resolutoin"] = "paper"
     with pytest.raises(ConfigError) as info:
-        load_workflow_config(data=workflow_config_data, sources={"proflie": "--config proflie=paper"})
+        load_workflow_config(data=workflow_config_data, sources={"resolutoin": "--config resolutoin=paper"})
     message = str(info.value)
-    assert "--config proflie=paper: unknown key(s) `proflie` (did you mean `profile`?)" in message
+    assert "--config resolutoin=paper: unknown key(s) `resolutoin` (did you mean `resolution`?)" in message
     assert "config.yaml" not in message
 
 
@@ -215,8 +215,8 @@ def _refused(result, *parts: str) -> str:
 
 @pytest.mark.workflow
 def test_snakemake_blames_a_misspelt_command_line_key_on_the_command_line(workflow_copy, snakemake):
-    result = snakemake(workflow_copy, dry_run=True, config={"proflie": "paper"})
-    output = _refused(result, "--config proflie=paper: unknown key(s) `proflie`")
+    result = snakemake(workflow_copy, dry_run=True, config={"resolutoin": "paper"})
+    output = _refused(result, "--config resolutoin=paper: unknown key(s) `resolutoin`")
     assert "config.yaml: unknown" not in output
 
 
@@ -224,15 +224,15 @@ def test_snakemake_blames_a_misspelt_command_line_key_on_the_command_line(workfl
 def test_snakemake_blames_configfile_and_lists_every_problem(workflow_copy, snakemake, write_yaml):
     extra = write_yaml(
         workflow_copy / "mine.yaml",
-        {"profiles": {"ci": {"robustness": {"sweep": {"points": 1, "chunks": 0}}},
+        {"resolutions": {"ci": {"robustness": {"sweep": {"points": 1, "chunks": 0}}},
                       "paper": {"sweep": {"points": 1_000_000_000}}}},
     )
     result = snakemake(workflow_copy, dry_run=True, extra=("--configfile", str(extra)))
     output = _refused(
         result,
-        f"--configfile {extra}: key `profiles.ci.robustness.sweep.points` has bad value 1: must be >= 2",
-        f"--configfile {extra}: key `profiles.ci.robustness.sweep.chunks` has bad value 0: must be >= 1",
-        f"--configfile {extra}: key `profiles.paper.sweep.points` has bad value 1000000000: "
+        f"--configfile {extra}: key `resolutions.ci.robustness.sweep.points` has bad value 1: must be >= 2",
+        f"--configfile {extra}: key `resolutions.ci.robustness.sweep.chunks` has bad value 0: must be >= 1",
+        f"--configfile {extra}: key `resolutions.paper.sweep.points` has bad value 1000000000: "
         "must be <= 100000",
     )
     assert "workflow/config.yaml: key" not in output
@@ -241,9 +241,9 @@ def test_snakemake_blames_configfile_and_lists_every_problem(workflow_copy, snak
 @pytest.mark.workflow
 def test_snakemake_refuses_a_key_given_twice_in_a_configfile(workflow_copy, snakemake):
     extra = workflow_copy / "twice.yaml"
-    extra.write_text("profile: ci\nprofile: paper\n")
+    extra.write_text("resolution: ci\nresolution: paper\n")
     result = snakemake(workflow_copy, dry_run=True, extra=("--configfile", str(extra)))
-    _refused(result, f"--configfile {extra}: YAML error (line 2, column 1): key 'profile' is given twice")
+    _refused(result, f"--configfile {extra}: YAML error (line 2, column 1): key 'resolution' is given twice")
 
 
 @pytest.mark.workflow

@@ -46,7 +46,7 @@ def test_new_case_is_only_a_file(workflow_copy, repo_root, paper_case_data, writ
     table2 = f"results/{NEW_CASE}/tables/table2_parameters.csv"
     figure = f"results/{NEW_CASE}/figures/backlash_functions.png"
     result = snakemake(
-        workflow_copy, table2, figure, config={"cases": f"[{NEW_CASE}]", "profile": "ci"}
+        workflow_copy, table2, figure, config={"cases": f"[{NEW_CASE}]", "resolution": "ci"}
     )
     assert result.returncode == 0, result.stdout
 

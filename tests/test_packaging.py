@@ -211,7 +211,7 @@ def test_built_package_runs_a_point_from_a_directory_holding_data_cases(built_pa
     point = json.loads(result.stdout)
     assert point["motion_class"] == "chaotic"
     assert point["resolution"] == "paper"  # the packaged workflow settings select it
-    assert yaml.safe_load((REPO / "workflow" / "config.yaml").read_text())["profile"] == "paper"
+    assert yaml.safe_load((REPO / "workflow" / "config.yaml").read_text())["resolution"] == "paper"
 
 
 #: an absolute path into a development machine's work or home directories

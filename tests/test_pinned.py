@@ -1,4 +1,4 @@
-"""The check of the ``ci``-profile verdicts against their pin (``replicate.pinned``), on constructed
+"""The check of the ``ci``-resolution verdicts against their pin (``replicate.pinned``), on constructed
 reports; the real comparison runs in ``.ci/run`` after the workflow stage."""
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from replicate import pinned as P
+from replicate.config import load_workflow_config
 from conftest import REPO
 
 
@@ -71,11 +72,11 @@ def test_a_run_of_another_resolution_is_refused(tmp_path, capsys):
         P.check(tmp_path / "pin.yaml", tmp_path / "missing.json", summary)
 
 
-def test_the_committed_pin_is_a_ci_profile_pin():
+def test_the_committed_pin_is_a_ci_resolution_pin():
     pin = P.load_pin(REPO / P.PIN)
-    config = yaml.safe_load((REPO / "workflow" / "config.yaml").read_text())
-    assert pin["profile"] == P.PROFILE
-    # the pin describes the current ci profile's resolution (a change of it needs a re-pin)
-    assert pin["points"] == config["profiles"][P.PROFILE]["sweep"]["points"]
+    config = load_workflow_config(root=REPO)
+    assert pin["profile"] == P.RESOLUTION
+    # the pin describes the current ci resolution (a change of it needs a re-pin)
+    assert pin["points"] == config["resolutions"][P.RESOLUTION]["sweep"]["points"]
     assert set(pin["verdicts"].values()) <= {"HOLDS", "DOES NOT HOLD", "NOT EVALUABLE"}
     assert all(h["reason"].strip() and h["commit"] for h in pin["history"])

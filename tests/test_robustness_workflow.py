@@ -34,10 +34,10 @@ def planned_outputs(stdout: str) -> set[str]:
 
 @pytest.mark.workflow
 def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
-    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode == 0, result.stdout
     out = planned_outputs(result.stdout)
-    # ci profile: the first value of each parameter and the first order (case file `robustness:`)
+    # ci resolution: the first value of each parameter and the first order (case file `robustness:`)
     from replicate.config import load_case
     from replicate.robustness import variants as robustness_variants
 
@@ -53,7 +53,7 @@ def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
         assert f"{base}/claims_report.json" in out
         # the variant's continuation sweeps come from the same rule as the case's
         assert f"{base}/sweep/B/continuation_up.parquet" in out
-        # robustness resolution of the ci profile: one chunk
+        # robustness settings of the ci resolution: one chunk
         assert f"{base}/sweep/B/independent/chunk_0.parquet" in out
         assert f"{base}/sweep/B/independent/chunk_1.parquet" not in out
     # System A does not depend on System B's polynomial: the order variant reuses the reference's
@@ -68,14 +68,14 @@ def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
 @pytest.mark.workflow
 def test_robustness_can_be_switched_off_and_bad_overrides_are_rejected(workflow_copy, workflow_config_data, write_yaml):
     config = workflow_config_data
-    config["profiles"]["ci"]["robustness"]["enabled"] = False
+    config["resolutions"]["ci"]["robustness"]["enabled"] = False
     write_yaml(workflow_copy / "workflow" / "config.yaml", config)
-    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode == 0, result.stdout
     assert not any("robustness" in p for p in planned_outputs(result.stdout))
 
-    config["profiles"]["ci"]["robustness"] = {"sweep": {"pointz": 10}}
+    config["resolutions"]["ci"]["robustness"] = {"sweep": {"pointz": 10}}
     write_yaml(workflow_copy / "workflow" / "config.yaml", config)
-    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode != 0
-    assert "profiles.ci.robustness.sweep" in result.stdout and "pointz" in result.stdout
+    assert "resolutions.ci.robustness.sweep" in result.stdout and "pointz" in result.stdout

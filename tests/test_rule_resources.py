@@ -26,7 +26,7 @@ def workflow():
     with SnakemakeApi(OutputSettings()) as api:
         yield api.workflow(
             resource_settings=ResourceSettings(),
-            config_settings=ConfigSettings(config={"profile": "ci"}),
+            config_settings=ConfigSettings(config={"resolution": "ci"}),
             snakefile=snakefile,
             workdir=REPO,
         )._workflow

@@ -41,7 +41,7 @@ def test_chunk_and_grid_bad_input():
 
 
 def test_grid_is_linspace_of_the_case_range(case):
-    res = sweep.SweepResolution(points=11)
+    res = sweep.SweepResolution.from_mapping(dict(points=11))
     grid = sweep.case_grid(case, res)
     omega = case.settings["sweep"]["omega"]
     assert grid[0] == omega["start"] and grid[-1] == omega["stop"] and grid.size == 11
@@ -51,15 +51,15 @@ def test_resolution_validation_names_the_key():
     with pytest.raises(ValueError, match="unknown key"):
         sweep.SweepResolution.from_mapping({"pionts": 10})
     with pytest.raises(ValueError, match="`points` must be"):
-        sweep.SweepResolution(points=1)
+        sweep.SweepResolution.from_mapping(dict(points=1))
     with pytest.raises(ValueError, match="`record_min_periods` must be <= record_periods"):
-        sweep.SweepResolution(record_periods=16, record_min_periods=32)
+        sweep.SweepResolution.from_mapping(dict(record_periods=16, record_min_periods=32))
     with pytest.raises(ValueError, match="`modes` must be a non-empty subset"):
-        sweep.SweepResolution(modes=("sideways",))
+        sweep.SweepResolution.from_mapping(dict(modes=("sideways",)))
 
 
 def test_record_length_is_clipped_by_time():
-    res = sweep.SweepResolution(record_periods=128, record_min_periods=32, record_time=1000.0)
+    res = sweep.SweepResolution.from_mapping(dict(record_periods=128, record_min_periods=32, record_time=1000.0))
     assert sweep.record_periods(3.0, res) == 128  # 1000 / T = 478 periods > 128
     assert sweep.record_periods(0.1, res) == 32  # 1000 / T = 16 periods < 32
     assert sweep.record_periods(0.5, res) == math.ceil(1000 / (2 * math.pi / 0.5))
@@ -125,7 +125,7 @@ def test_read_sweep_rejects_a_foreign_table(tmp_path):
 
 
 def test_job_settings_follow_only_what_the_sweep_depends_on(case):
-    res = sweep.SweepResolution(points=10)
+    res = sweep.SweepResolution.from_mapping(dict(points=10))
     a = sweep.job_settings(case, "A", res)
     b = sweep.job_settings(case, "B", res)
     assert "backlash" not in a and b["backlash"]["coefficients"] == "published"
@@ -156,9 +156,9 @@ def _scipy_poincare(field, y0, n_periods):
 @pytest.mark.parametrize("system, omega", [("A", 0.6), ("A", 2.0), ("B", 0.9)])
 def test_poincare_samples_match_scipy_dop853(case, system, omega):
     """The sweep's stroboscopic samples of X5 and D equal a DOP853 rtol 1e-12 solution."""
-    res = sweep.SweepResolution(points=2, record_periods=8, record_min_periods=8,
+    res = sweep.SweepResolution.from_mapping(dict(points=2, record_periods=8, record_min_periods=8,
                                 record_time=1.0, lyapunov_periods=4, lyapunov_min_time=0.0,
-                                lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-10, atol=1e-12)
+                                lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-10, atol=1e-12))
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
     y0 = sweep.initial_state(case, field, system)
     n_tr = 40

@@ -47,12 +47,12 @@ from test_model import adopted_coefficients
 from test_model_validation import reference_trajectory
 
 POINTS = 24
-RESOLUTION = sweep.SweepResolution(
+RESOLUTION = sweep.SweepResolution.from_mapping(dict(
     points=POINTS, chunks=1, modes=("independent",), transient_periods=10,
     transient_min_time=600.0, record_periods=32, record_min_periods=32, record_time=1.0,
     lyapunov_periods=10, lyapunov_min_time=300.0, lyapunov_periodic_time=150.0,
     lyapunov_periodic_blocks=3, lyapunov_blocks=5, rtol=1e-8, atol=1e-10,
-)
+))
 REFERENCE_TOL = 1e-10
 #: A period holds when the samples repeat to this fraction of max |D| (the classifier's rule) ...
 PERIOD_RTOL = 1e-3

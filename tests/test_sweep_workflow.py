@@ -40,8 +40,8 @@ OUTPUTS = [
 def configure(workdir, **overrides):
     path = workdir / "workflow" / "config.yaml"
     config = yaml.safe_load(path.read_text())
-    config["profile"] = "ci"
-    config["profiles"]["ci"]["sweep"] = {**TINY, **overrides}
+    config["resolution"] = "ci"
+    config["resolutions"]["ci"]["sweep"] = {**TINY, **overrides}
     path.write_text(yaml.safe_dump(config, sort_keys=False))
 
 

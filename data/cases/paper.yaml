@@ -43,7 +43,7 @@ fit:
 # class, picked from the sweep automatically).
 diagnostics: [1.11]     # inside System A's period-5 window (docs/calibration.md)
 # Robustness of the claim verdicts to what the paper leaves unstated: each value is one variant
-# (one setting changed, the rest as above), swept at the profile's robustness resolution.
+# (one setting changed, the rest as above), swept at the robustness settings of the workflow's resolution.
 robustness:
   design: one_at_a_time
   parameters:

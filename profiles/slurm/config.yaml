@@ -1,6 +1,6 @@
 # Snakemake (>= 9) profile for running this workflow on a SLURM cluster with
 # snakemake-executor-plugin-slurm (pinned in requirements.txt). Use from the repository root:
-#   snakemake --profile profiles/slurm --config profile=paper
+#   snakemake --profile profiles/slurm --config resolution=paper
 # Site-specific settings go on the command line (or in a copy of this file), e.g.
 #   --default-resources slurm_account=<account> slurm_partition=<partition>
 # and, on clusters without an accounting database (sacct unusable), --slurm-status-command squeue

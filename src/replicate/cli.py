@@ -6,7 +6,7 @@
 
 Paths are resolved against the working directory, as Snakemake does: the case file is
 ``data/cases/<case>.yaml`` there (or ``--case-file``), the built results are under ``results/``.
-The schemas, the published data and the resolution profiles come from the working directory when
+The schemas, the published data and the resolutions come from the working directory when
 it is a copy of the workflow, else from the installed package (:func:`replicate.config.workflow_root`).
 
 Exit status: 0 success; 1 the answer is "no" (a point failed, pinned verdicts changed, the report
@@ -75,28 +75,24 @@ def settings_file(given: str | None, cwd: Path) -> Path:
 
 
 def sweep_resolution(path: Path, name: str | None, root: Path | None):
-    """The sweep resolution of profile ``name`` (default: the one the settings select) of the
-    workflow settings file ``path``, validated like the workflow validates it; and the name.
-
-    The one place the command reads the profile keys (``profile``, ``profiles.<name>.sweep``).
+    """The sweep settings of resolution ``name`` (default: the one the settings select) of the
+    workflow settings file ``path``, validated and resolved as the workflow does
+    (:func:`replicate.config.resolve_settings`); and the name. Deprecation notes (old key names)
+    go to stderr.
     """
-    from replicate.config import fill_defaults, load_schema, load_yaml, validate
+    from replicate.config import load_yaml, resolve_settings
     from replicate.sweep import SweepResolution
 
-    data = load_yaml(path)
-    schema = load_schema("config", root)
-    validate(data, schema, path, what="workflow settings")
-    data = fill_defaults(data, schema)
-    name = name or data["profile"]
-    if name not in data["profiles"]:
+    data, notes = resolve_settings(load_yaml(path), path, root)
+    for note in notes:
+        print(f"replicate: warning: {note}", file=sys.stderr)
+    name = name or data["resolution"]
+    if name not in data["resolutions"]:
         raise CliError(
-            f"--resolution {name}: {path} has no profile {name!r}; its profiles are "
-            f"{', '.join(data['profiles'])}"
+            f"--resolution {name}: {path} has no resolution {name!r}; its resolutions are "
+            f"{', '.join(data['resolutions'])}"
         )
-    try:
-        return SweepResolution.from_mapping(data["profiles"][name].get("sweep", {})), name
-    except ValueError as exc:
-        raise CliError(f"{path}: key `profiles.{name}.sweep` is invalid: {exc}") from None
+    return SweepResolution.from_mapping(data["resolutions"][name]["sweep"], root=root), name
 
 
 # --------------------------------------------------------------------------------------------
@@ -114,7 +110,7 @@ def cmd_point(args, cwd: Path) -> int:
     root = _workflow_dir(cwd)
     path = case_file(args.case, args.case_file, cwd)
     case = load_case(path, root=root, name=args.case)
-    resolution, profile = sweep_resolution(settings_file(args.settings, cwd), args.resolution, root)
+    resolution, resolution_name = sweep_resolution(settings_file(args.settings, cwd), args.resolution, root)
     fit_results = None
     if args.system == "B" and case.settings["backlash"]["system_b"]["coefficients"] == "fitted":
         fit_results = Path(args.fit_results or f"results/{args.case}/tables/table1_fit_coefficients.csv")
@@ -134,7 +130,7 @@ def cmd_point(args, cwd: Path) -> int:
         "case_file": str(path),
         "system": args.system,
         "omega": args.omega,
-        "resolution": profile,
+        "resolution": resolution_name,
         "motion_class": fields["motion_class"],
         "period": int(fields["period"]) if ok and fields["motion_class"] == "periodic" else None,
         "largest_lyapunov": float(fields["largest_lyapunov"]) if ok else None,
@@ -149,7 +145,7 @@ def cmd_point(args, cwd: Path) -> int:
         print(json.dumps(record, indent=2))
     else:
         print(f"case {args.case} ({path}), System {args.system}, Omega = {args.omega:g}, "
-              f"resolution '{profile}', independent start")
+              f"resolution '{resolution_name}', independent start")
         print(f"  class:                     {fields['motion_class']}")
         if ok:
             print(f"  period:                    {_fmt_period(fields)}")
@@ -192,7 +188,8 @@ def default_pin(case: str, cwd: Path) -> Path:
 
 def load_pin(path: Path) -> dict:
     """A pin file: ``verdicts`` {claim id: verdict} and optional ``provenance`` (``points``:
-    Omega points per sweep of the run the verdicts were read from, ``profile``)."""
+    Omega points per sweep of the run the verdicts were read from, ``profile``: the name of
+    its resolution)."""
     from replicate.claims import VERDICTS
     from replicate.config import load_yaml
 
@@ -264,7 +261,7 @@ def _claims_of_case(results: Path, case: str, pinned_arg: str | None, cwd: Path)
     if pin_points is not None and run_points is not None and run_points != pin_points:
         raise CliError(
             f"{pin_path} pins a run with {pin_points:g} Omega points per sweep "
-            f"(profile {pin['provenance'].get('profile', '?')!r}); results/{case} has "
+            f"(resolution {pin['provenance'].get('profile', '?')!r}); results/{case} has "
             f"{run_points:g}: not comparable; give --pinned with a pin of this resolution"
         )
     changed = compare_verdicts(verdicts, pin["verdicts"])
@@ -342,7 +339,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("omega", type=float, help="excitation frequency Omega (non-dimensional)")
     p.add_argument("--case-file", metavar="PATH", help="the case file (default data/cases/<case>.yaml)")
     p.add_argument("--resolution", metavar="NAME",
-                   help="resolution profile of the workflow settings (default: the one they select)")
+                   help="resolution of the workflow settings (default: the one they select)")
     p.add_argument("--settings", metavar="PATH",
                    help="workflow settings file (default workflow/config.yaml, else the packaged one)")
     p.add_argument("--fit-results", metavar="PATH",

@@ -15,6 +15,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import difflib
+import functools
 import json
 import math
 from dataclasses import dataclass, field
@@ -510,6 +511,34 @@ class Case:
         return json.dumps(self.as_dict(), sort_keys=True)
 
 
+#: The sections of a case file a job may receive in its resolved case spec (:func:`case_from_spec`).
+SPEC_SECTIONS = ("sweep", "basins", "diagnostics")
+
+
+def case_from_spec(spec: Mapping, name: str | None = None) -> Case:
+    """The case a workflow job runs, built from its resolved case spec alone (what its rule
+    declares in ``params``: ``replicate.sweep.job_settings`` or ``case_spec``), not from the case
+    file, so that what reruns the job and what it computes are the same thing.
+
+    ``spec``: ``case_file`` (where the settings came from: names the case, locates its workflow
+    directory), ``parameters`` (every model parameter, resolved), optionally ``backlash`` (System
+    B's ``backlash.system_b``) and the sections :data:`SPEC_SECTIONS`. The case's ``settings``
+    hold only these, so a job that reads another setting fails, naming it, instead of reading it
+    from a file its rule did not declare.
+    """
+    path = Path(spec["case_file"])
+    settings = {key: spec[key] for key in SPEC_SECTIONS if key in spec}
+    if "backlash" in spec:
+        settings["backlash"] = {"system_b": spec["backlash"]}
+    return Case(
+        name=path.stem if name is None else name,
+        path=path,
+        parameters=MappingProxyType({k: float(v) for k, v in spec["parameters"].items()}),
+        settings=_freeze(_thaw(settings)),
+        published=MappingProxyType({}),
+    )
+
+
 def _case_cross_checks(data: Mapping, path: Path) -> list[str]:
     """Rules between keys that a JSON Schema cannot state (run on a schema-valid case)."""
     leaves = []
@@ -596,32 +625,148 @@ def available_cases(root: str | Path | None = None) -> list[str]:
     return sorted(p.stem for p in cases_dir.glob("*.yaml") if p.is_file())
 
 
-def load_workflow_config(
-    data: Mapping | None = None,
-    path: str | Path | None = None,
-    root: str | Path | None = None,
-    sources: Mapping[str, str] | None = None,
-) -> dict:
-    """Validate the workflow settings (already loaded as ``data``, or read from ``path``).
+#: Workflow-settings keys renamed, read under their old name for one release (with a
+#: deprecation message): ``profile`` clashed with Snakemake's own ``--profile``.
+DEPRECATED_KEYS = {"profile": "resolution", "profiles": "resolutions"}
 
-    Also checks that every listed case has a file in ``data/cases/``. ``sources`` maps top-level
-    keys set elsewhere than ``path`` (``--config``, ``--configfile``) to that place, for the
-    messages.
+
+def _merge(base: Mapping, over: Mapping) -> dict:
+    """``over`` on top of ``base``: mappings merge key by key, any other value replaces."""
+    out = copy.deepcopy(dict(base))
+    for key, value in over.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _renamed(data: dict, path: Path, sources: dict) -> tuple[dict, list[str], list[str]]:
+    """``data`` with the :data:`DEPRECATED_KEYS` under their new names; the deprecation notes and
+    the problems (an old and a new key that disagree, given in the same place)."""
+    data, notes, leaves = dict(data), [], []
+    given = dict(sources)
+    for key in given:  # messages about a renamed key name the place it was given
+        head, _, rest = key.partition(".")
+        if head in DEPRECATED_KEYS:
+            sources.setdefault(".".join(filter(None, (DEPRECATED_KEYS[head], rest))), given[key])
+    for old, new in DEPRECATED_KEYS.items():
+        if old not in data:
+            continue
+        value = data.pop(old)
+        where_old = given.get(old, str(path))
+        example = f" (on the command line: --config {new}={value})" if old == "profile" else ""
+        notes.append(
+            f"{where_old}: key `{old}` is deprecated and will be removed in the next release "
+            f"(`profile` clashed with Snakemake's own --profile): call it `{new}`{example}"
+        )
+        if old == "profiles" and isinstance(value, Mapping):
+            # merged over the new key: a file of the old form overrides what it names
+            current = data.get(new)
+            data[new] = _merge(current, value) if isinstance(current, Mapping) else value
+        elif new not in data or data[new] == value or (old in given and new not in given):
+            # given alone, alike, or on the command line over the settings file's value
+            data[new] = value
+        else:
+            leaves.append(
+                f"{where_old}: key `{old}` (the deprecated name of `{new}`) has value "
+                f"{_short_repr(value)}, but {given.get(new, str(path))} gives `{new}` "
+                f"{_short_repr(data[new])}; give only `{new}`"
+            )
+    return data, notes, leaves
+
+
+def _where(sources: Mapping[str, str], key: str, path: Path) -> str:
+    """Where the setting at dotted ``key`` came from: the longest prefix of it given elsewhere
+    (``--config``, ``--configfile``), else the settings file."""
+    parts = key.split(".")
+    for n in range(len(parts), 0, -1):
+        if ".".join(parts[:n]) in sources:
+            return sources[".".join(parts[:n])]
+    return str(path)
+
+
+def _extends_chains(resolutions: Mapping, path: Path, sources: Mapping) -> tuple[dict, list[str]]:
+    """For each resolution, the names it inherits from (itself first, then what it extends, ...);
+    the problems: an unknown `extends` target, resolutions that extend each other in a cycle
+    (each reported once, at the key that names it)."""
+    chains, leaves, reported = {}, [], set()
+    for name in resolutions:
+        chain = [name]
+        while True:
+            target = resolutions[chain[-1]].get("extends")
+            if target is None:
+                chains[name] = chain
+                break
+            key = f"resolutions.{chain[-1]}.extends"
+            if target not in resolutions or target in chain:
+                what = key if target not in resolutions else frozenset(chain[chain.index(target):])
+                if what not in reported:
+                    reported.add(what)
+                    if target not in resolutions:
+                        others = [n for n in resolutions if n != chain[-1]]
+                        allowed = (f"must name another resolution ({', '.join(others)})"
+                                   if others else "there is no other resolution to extend")
+                    else:
+                        cycle = " -> ".join(chain[chain.index(target):] + [target])
+                        allowed = (f"the resolutions {cycle} extend each other in a cycle; one "
+                                   "of them must extend none")
+                    leaves.append(f"{_where(sources, key, path)}: key `{key}` has bad value "
+                                  f"{_short_repr(target)}: {allowed}")
+                break
+            chain.append(target)
+    return chains, leaves
+
+
+def _resolution_checks(chain: list, block: Mapping, path: Path, sources: Mapping) -> list[str]:
+    """What the schema cannot check of one resolved resolution (with its robustness overrides):
+    its sweep settings (:class:`replicate.sweep.SweepResolution`) and continuation settings
+    (:class:`replicate.orbits.analysis.OrbitStudySettings`) as the jobs will build them."""
+    from replicate.orbits.analysis import OrbitStudySettings
+    from replicate.sweep import SweepResolution
+
+    name, robustness = chain[0], block["robustness"]
+    inherited = f" (with what it inherits from {', '.join(chain[1:])})" if chain[1:] else ""
+    checks = [
+        ("sweep", SweepResolution.from_mapping, block["sweep"]),
+        ("robustness.sweep", SweepResolution.from_mapping,
+         {**block["sweep"], **robustness["sweep"]}),
+        ("continuation", OrbitStudySettings.from_mapping, block["continuation"]),
+        ("robustness.continuation", OrbitStudySettings.from_mapping,
+         {**block["continuation"], **robustness.get("continuation", {})}),
+    ]
+    leaves = []
+    for part, build, settings in checks:
+        key = f"resolutions.{name}.{part}"
+        try:
+            build(settings)
+        except ValueError as exc:
+            leaves.append(f"{_where(sources, key, path)}: key `{key}`{inherited} is invalid: {exc}")
+    return leaves
+
+
+def resolve_settings(
+    data: Mapping, path: str | Path, root: str | Path | None = None,
+    sources: Mapping[str, str] | None = None,
+) -> tuple[dict, list[str]]:
+    """The workflow settings ``data`` (read from ``path``) validated, with every resolution
+    resolved: its ``extends`` chain applied and the schema's defaults filled in (the one source of
+    every default), so that ``resolutions.<name>`` holds all the settings a job uses. Returns the
+    settings and the deprecation notes (old key names read, :data:`DEPRECATED_KEYS`) to show.
+
+    Raises :class:`ConfigError` listing every problem, each naming the file (or the command-line
+    option) it came from, the key, the bad value and what is allowed.
     """
-    root = workflow_root(root)
-    path = Path(path) if path else root / "workflow" / "config.yaml"
-    sources = dict(sources or {})
-    if data is None:
-        data = load_yaml(path)
-    data = _thaw(data)
+    path, sources = Path(path), dict(sources or {})
+    data, notes, leaves = _renamed(_thaw(data), path, sources)
     schema = load_schema("config", root)
-    # `robustness.sweep` overrides keys of the profile's `sweep`: the same schema, checked here
+    # `robustness.sweep` overrides keys of the resolution's `sweep`: the same schema, checked here
     # (in config.schema.yaml it is a plain mapping, so that no default is filled into it)
     overrides = {
         "$defs": schema["$defs"],
         "type": "object",
         "properties": {
-            "profiles": {
+            "resolutions": {
                 "type": "object",
                 "additionalProperties": {
                     "type": "object",
@@ -635,10 +780,65 @@ def load_workflow_config(
             }
         },
     }
-    leaves = problems(data, schema, path, sources)
+    leaves += problems(data, schema, path, sources)
     leaves += problems(data, overrides, path, sources)
     _raise("workflow settings", list(dict.fromkeys(leaves)))
     data = fill_defaults(data, schema)
+    raw = data["resolutions"]
+    chains, leaves = _extends_chains(raw, path, sources)
+    if data["resolution"] not in raw:
+        leaves.append(
+            f"{_where(sources, 'resolution', path)}: key `resolution` has bad value "
+            f"{_short_repr(data['resolution'])}: must be one of "
+            + ", ".join(repr(n) for n in raw)
+            + " (the names under `resolutions`)"
+        )
+    resolved = {}
+    for name, chain in chains.items():
+        block: dict = {}
+        for link in reversed(chain):
+            block = _merge(block, {k: v for k, v in raw[link].items() if k != "extends"})
+        resolved[name] = fill_defaults(block, schema["$defs"]["resolution"], schema)
+        leaves += _resolution_checks(chain, resolved[name], path, sources)
+    _raise("workflow settings", list(dict.fromkeys(leaves)))
+    data["resolutions"] = resolved
+    return data, notes
+
+
+def resolution_defaults(root: str | Path | None = None) -> dict:
+    """The sweep resolution's defaults, from ``workflow/schemas/config.schema.yaml`` (the one
+    place they are given)."""
+    return copy.deepcopy(_resolution_defaults(workflow_root(root)))
+
+
+@functools.lru_cache(maxsize=8)
+def _resolution_defaults(root: Path) -> dict:
+    # read once per workflow directory: every sweep job's params are built from it
+    properties = load_schema("config", root)["$defs"]["sweep_resolution"]["properties"]
+    return {key: sub["default"] for key, sub in properties.items()}
+
+
+def load_workflow_config(
+    data: Mapping | None = None,
+    path: str | Path | None = None,
+    root: str | Path | None = None,
+    sources: Mapping[str, str] | None = None,
+    notes: list | None = None,
+) -> dict:
+    """Validate and resolve the workflow settings (already loaded as ``data``, or read from
+    ``path``): :func:`resolve_settings`, and every listed case has a file in ``data/cases/``.
+
+    ``sources`` maps keys set elsewhere than ``path`` (``--config``, ``--configfile``) to that
+    place, for the messages; the deprecation notes are appended to ``notes`` if given.
+    """
+    root = workflow_root(root)
+    path = Path(path) if path else root / "workflow" / "config.yaml"
+    sources = dict(sources or {})
+    if data is None:
+        data = load_yaml(path)
+    data, found = resolve_settings(data, path, root, sources)
+    if notes is not None:
+        notes.extend(found)
     cases_dir = root / "data" / "cases"
     missing = [c for c in data["cases"] if not (cases_dir / f"{c}.yaml").is_file()]
     if missing:

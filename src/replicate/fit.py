@@ -433,16 +433,24 @@ def probe_neighbourhood(
 
 
 def search_case_fit_setup(case, root=None, n_runner_ups: int = 10) -> dict:
-    """:func:`search_fit_setup` over the search space of ``case.settings['fit']``, against the
-    published Table 1, for the paper's normalised backlash (the published ``b``)."""
-    fit = case.settings["fit"]
+    """:func:`search_fit_settings` of ``case``: the search space ``case.settings['fit']``, the
+    paper's normalised backlash (the published ``b``)."""
+    return search_fit_settings(case.settings["fit"], case.published["b"].value, case.name,
+                               root=root, n_runner_ups=n_runner_ups)
+
+
+def search_fit_settings(fit: Mapping, b: float, name: str, root=None,
+                        n_runner_ups: int = 10) -> dict:
+    """:func:`search_fit_setup` over the search space ``fit`` (a case's ``fit:`` settings),
+    against the published Table 1 (of the workflow directory ``root``), for half backlash ``b``;
+    the record names the case ``name``. The workflow's fit_setup job runs it on its params."""
     record = search_fit_setup(
         read_table1(root),
         half_widths=dict(fit["half_widths"]),
         spacings=list(fit["spacings"]),
         methods=list(fit["methods"]),
-        b=case.published["b"].value,
+        b=b,
         n_runner_ups=n_runner_ups,
     )
-    record["case"] = case.name
+    record["case"] = name
     return record

@@ -1,4 +1,4 @@
-"""The claim verdicts of the ``ci`` profile, pinned, and compared with a fresh run.
+"""The claim verdicts of the ``ci`` resolution, pinned, and compared with a fresh run.
 
 CI (``.ci/run``) builds the whole workflow at the reduced ``ci`` resolution and then runs
 
@@ -10,17 +10,17 @@ new claim and every claim that disappeared. A change of the dynamics, the sweep,
 metrics, the predicates or ``claims.yaml`` that flips a verdict at CI resolution therefore fails CI
 until it is re-pinned on purpose, with a reason:
 
-    snakemake -c2 all --config profile=ci
+    snakemake -c2 all --config resolution=ci
     python -m replicate.pinned --repin --reason "why the verdicts changed"
 
 The re-pin writes the new verdicts, the commit they were made at (and the files that differed from
 it, if any), and appends the reason with the list of changed claims to the pin's ``history``.
 
 The ``ci`` verdicts are *not* the paper's verdicts (200 points per sweep instead of 2000; the
-paper-profile verdicts, checked by hand, are pinned in ``paper_verdicts.yaml``): they pin what the
+paper-resolution verdicts, checked by hand, are pinned in ``paper_verdicts.yaml``): they pin what the
 current code does at that resolution, so that a change of it is seen and explained.
 
-The run is identified as a ``ci``-profile run by its number of Omega points per sweep
+The run is identified as a ``ci``-resolution run by its number of Omega points per sweep
 (``n_points`` of System A's independent sweep in ``comparison_summary.csv``); a report of another
 resolution is refused rather than compared.
 """
@@ -44,13 +44,13 @@ from replicate.summary import lookup, read_summary
 PIN = Path("tests") / "data" / "claims" / "ci_verdicts.yaml"
 REPORT = Path("results") / "paper" / "claims_report.json"
 SUMMARY = Path("results") / "paper" / "tables" / "comparison_summary.csv"
-PROFILE = "ci"
+RESOLUTION = "ci"
 
 HEADER = """\
-# Claim verdicts of the paper case at the `ci` resolution profile, pinned (replicate.pinned).
+# Claim verdicts of the paper case at the `ci` resolution, pinned (replicate.pinned).
 # Checked by .ci/run after its workflow stage: `python -m replicate.pinned` fails, naming each
 # claim whose verdict differs from this file. Not edited by hand; after an intended change re-pin:
-#   snakemake -c2 all --config profile=ci
+#   snakemake -c2 all --config resolution=ci
 #   python -m replicate.pinned --repin --reason "why the verdicts changed"
 # `made_at` is the commit the pinned run was made from (`uncommitted` lists files that differed
 # from it); `history` keeps every re-pin with its reason and the claims it changed.
@@ -64,7 +64,7 @@ class PinError(RuntimeError):
 def report_verdicts(report: Path) -> dict[str, str]:
     """{claim id: verdict} of a ``claims_report.json``."""
     if not report.is_file():
-        raise PinError(f"{report}: no claims report; run `snakemake -c2 all --config profile={PROFILE}` first")
+        raise PinError(f"{report}: no claims report; run `snakemake -c2 all --config resolution={RESOLUTION}` first")
     try:
         claims = json.loads(report.read_text())["claims"]
         return {c["id"]: c["verdict"] for c in claims}
@@ -111,9 +111,9 @@ def check(pin_path: Path, report: Path, summary: Path) -> list[str]:
     if points != pin["points"]:
         raise PinError(
             f"{summary}: the run has {points} Omega points per sweep, the pin ({pin_path}) was made "
-            f"from a `{pin['profile']}`-profile run with {pin['points']}; run "
-            f"`snakemake -c2 all --config profile={pin['profile']}`, or re-pin if the `{PROFILE}` "
-            "profile itself changed"
+            f"from a `{pin['profile']}`-resolution run with {pin['points']}; run "
+            f"`snakemake -c2 all --config resolution={pin['profile']}`, or re-pin if the `{RESOLUTION}` "
+            "resolution itself changed"
         )
     return differences(pin["verdicts"], report_verdicts(report))
 
@@ -149,7 +149,7 @@ def repin(root: Path, pin_path: Path, report: Path, summary: Path, reason: str) 
         "changed": history_changed or ["(no verdict changed)"],
     }
     pin = {
-        "profile": PROFILE,
+        "profile": RESOLUTION,
         "points": points,
         "report": str(REPORT),
         "made_at": {"commit": commit, "uncommitted": uncommitted},

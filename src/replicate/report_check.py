@@ -1,6 +1,6 @@
 """Check that a Snakemake report contains every target of the workflow's ``all`` rule.
 
-    python -m replicate.report_check results/report.html [--config profile=ci ...]
+    python -m replicate.report_check results/report.html [--config resolution=ci ...]
 
 The targets are read from the workflow itself (the inputs of rule ``all``, through Snakemake's
 API, so the list cannot drift from ``get_all_targets``). The report (``snakemake --report``, a

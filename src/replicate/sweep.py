@@ -27,7 +27,8 @@ phases start and end on the stroboscopic section:
    largest one's standard error their spread over sqrt(blocks - 1).
 
 The motion is classified by :func:`replicate.classify.classify_motion`. The lengths of the
-``paper`` and ``ci`` profiles come from a convergence check recorded in ``docs/calibration.md``.
+``paper`` and ``ci`` resolutions (the defaults of ``workflow/schemas/config.schema.yaml``) come from
+a convergence check recorded in ``docs/calibration.md``.
 
 Two initial-condition modes: ``independent`` (every point from the case's ``initial_state``;
 embarrassingly parallel, run in chunks whose union does not depend on the chunk count) and
@@ -47,7 +48,7 @@ import numpy as np
 import pandas as pd
 
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
-from replicate.config import known_settings, load_case
+from replicate.config import case_from_spec, known_settings, load_case, resolution_defaults
 from replicate.ode import (
     STATUS_NONFINITE,
     IntegratorOptions,
@@ -115,26 +116,30 @@ _DIRECTION_ORDER = {d: i for i, d in enumerate(DIRECTIONS)}
 
 @dataclass(frozen=True)
 class SweepResolution:
-    """Resolution settings of one profile (``workflow/config.yaml``, ``profiles.<p>.sweep``)."""
+    """Sweep settings of one resolution (``workflow/config.yaml``, ``resolutions.<r>.sweep``).
 
-    points: int = 2000
-    chunks: int = 8
-    modes: tuple = MODES
-    transient_periods: int = 300
-    transient_min_time: float = 300.0
-    continuation_transient_periods: int = 100
-    continuation_transient_min_time: float = 300.0
-    record_periods: int = 128
-    record_min_periods: int = 32
-    record_time: float = 1000.0
-    lyapunov_periods: int = 200
-    lyapunov_min_time: float = 600.0
-    lyapunov_periodic_time: float = 300.0
-    lyapunov_periodic_blocks: int = 4
-    lyapunov_blocks: int = 10
-    rtol: float = 1e-9
-    atol: float = 1e-11
-    state_bound: float = 1e6
+    No field has a default here: the defaults are those of ``workflow/schemas/config.schema.yaml``
+    (``$defs.sweep_resolution``), which :meth:`from_mapping` fills in.
+    """
+
+    points: int
+    chunks: int
+    modes: tuple
+    transient_periods: int
+    transient_min_time: float
+    continuation_transient_periods: int
+    continuation_transient_min_time: float
+    record_periods: int
+    record_min_periods: int
+    record_time: float
+    lyapunov_periods: int
+    lyapunov_min_time: float
+    lyapunov_periodic_time: float
+    lyapunov_periodic_blocks: int
+    lyapunov_blocks: int
+    rtol: float
+    atol: float
+    state_bound: float
 
     def __post_init__(self):
         for name in ("points", "chunks", "record_periods", "record_min_periods", "lyapunov_periods"):
@@ -169,10 +174,11 @@ class SweepResolution:
             raise ValueError(f"`modes` must be a non-empty subset of {MODES}, got {self.modes!r}")
 
     @classmethod
-    def from_mapping(cls, settings: Mapping | None) -> "SweepResolution":
-        settings = known_settings(cls, settings, "sweep resolution")
-        if "modes" in settings:
-            settings["modes"] = tuple(settings["modes"])
+    def from_mapping(cls, settings: Mapping | None, root=None) -> "SweepResolution":
+        """The resolution ``settings`` sets, every other field at the schema's default (of the
+        workflow directory ``root``; default: :func:`replicate.config.workflow_root`)."""
+        settings = {**resolution_defaults(root), **known_settings(cls, settings, "sweep resolution")}
+        settings["modes"] = tuple(settings["modes"])
         return cls(**settings)
 
     def as_dict(self) -> dict:
@@ -491,9 +497,14 @@ def _lyapunov(field, y, t0, n_periods, blocks, options) -> dict:
 # sweeps
 
 
-def load_sweep_case(case_file, case_name: str | None = None, root=None):
-    """The validated case (``case_name`` overrides the file stem, e.g. for derived cases)."""
-    return load_case(case_file, root=root, name=case_name)
+def load_sweep_case(source, case_name: str | None = None, root=None):
+    """The case a job runs: from ``source``, its resolved case spec (a mapping its rule declares
+    in ``params``: :func:`job_settings` or :func:`case_spec` with ``case_file``;
+    :func:`replicate.config.case_from_spec`), or else a case file, validated. ``case_name``
+    overrides the file stem, e.g. for derived cases."""
+    if isinstance(source, Mapping):
+        return case_from_spec(source, case_name)
+    return load_case(source, root=root, name=case_name)
 
 
 def _point_record(case, system, mode, direction, index, omega, fields_) -> dict:
@@ -588,10 +599,12 @@ def independent_point(case, system: str, omega: float, resolution, *, fit_result
 
 
 def run_independent_chunk(
-    case_file, system, chunk, resolution, output, *, fit_results=None, case_name=None, root=None
+    case, system, chunk, resolution, output, *, fit_results=None, case_name=None, root=None
 ) -> pd.DataFrame:
-    """Independent-mode rows of chunk ``chunk`` (of ``resolution.chunks``), written to ``output``."""
-    case = load_sweep_case(case_file, case_name, root)
+    """Independent-mode rows of chunk ``chunk`` (of ``resolution.chunks``), written to ``output``.
+
+    ``case``: the job's case spec or a case file (:func:`load_sweep_case`)."""
+    case = load_sweep_case(case, case_name, root)
     resolution = _resolution(resolution)
     lo, hi = chunk_bounds(resolution.points, resolution.chunks, int(chunk))
     log.info("%s %s independent: chunk %d of %d, points [%d, %d)", case.name, system, chunk,
@@ -603,10 +616,11 @@ def run_independent_chunk(
 
 
 def run_continuation(
-    case_file, system, direction, resolution, output, *, fit_results=None, case_name=None, root=None
+    case, system, direction, resolution, output, *, fit_results=None, case_name=None, root=None
 ) -> pd.DataFrame:
-    """One continuation sweep (``up``: increasing Omega, ``down``), written to ``output``."""
-    case = load_sweep_case(case_file, case_name, root)
+    """One continuation sweep (``up``: increasing Omega, ``down``), written to ``output``;
+    ``case`` as for :func:`run_independent_chunk`."""
+    case = load_sweep_case(case, case_name, root)
     resolution = _resolution(resolution)
     indices = range(resolution.points)
     if direction == "down":
@@ -624,10 +638,11 @@ def fit_half_width(case, fit_setup) -> float:
 
 
 def gather_sweep(
-    case_file, system, parts, resolution, output, *, fit_setup=None, case_name=None, root=None
+    case, system, parts, resolution, output, *, fit_setup=None, case_name=None, root=None
 ) -> pd.DataFrame:
-    """Gather chunk and continuation tables of one system, fill ``left_fit_domain``, write."""
-    case = load_sweep_case(case_file, case_name, root)
+    """Gather chunk and continuation tables of one system, fill ``left_fit_domain``, write;
+    ``case`` as for :func:`run_independent_chunk`."""
+    case = load_sweep_case(case, case_name, root)
     resolution = _resolution(resolution)
     frame = gather(read_sweep(path) for path in parts)
     check_complete(frame, resolution.points, resolution.modes)
@@ -656,18 +671,34 @@ def job_settings(case, system: str, resolution) -> dict:
 
     Snakemake reruns a job when its params change; listing exactly these (and not the case file
     as an input) means that editing e.g. the fit search space reruns no sweep, while changing a
-    model parameter, the polynomial or the resolution reruns the sweeps it affects.
+    model parameter, the polynomial or the resolution reruns the sweeps it affects. The job builds
+    its case from these alone (with its rule's ``case_file``, :func:`load_sweep_case`).
     """
-    resolution = _resolution(resolution)
+    spec = case_spec(case, system)
+    # the key order of these params is part of what Snakemake compares to decide on a rerun
+    out = {key: spec[key] for key in ("system", "parameters", "sweep")}
+    out["resolution"] = _resolution(resolution).as_dict()
+    if "backlash" in spec:
+        out["backlash"] = spec["backlash"]
+    return out
+
+
+def case_spec(case, system: str, sections: Sequence[str] = ()) -> dict:
+    """What a job of ``(case, system)`` other than a sweep reads of the case (Snakemake
+    ``params``; :func:`load_sweep_case` builds the case from it): the file it came from, the
+    model parameters, the ``sweep:`` settings, System B's polynomial, and ``sections`` of
+    :data:`replicate.config.SPEC_SECTIONS` (e.g. ``basins``)."""
     settings = case.as_dict()
     out = {
+        "case_file": str(case.path),
         "system": system,
         "parameters": {k: float(case.parameters[k]) for k in sorted(case.parameters)},
         "sweep": settings["sweep"],
-        "resolution": resolution.as_dict(),
     }
     if system == "B":
         out["backlash"] = settings["backlash"]["system_b"]
+    for section in sections:
+        out[section] = settings[section]
     return out
 
 
@@ -683,11 +714,11 @@ def part_paths(case_name: str, system: str, resolution) -> list[str]:
     return paths
 
 
-def resolution_text(profile: str, resolution) -> str:
-    """One line for captions: profile, points, transient/record/Lyapunov lengths, tolerances."""
+def resolution_text(name: str, resolution) -> str:
+    """One line for captions: resolution name, points, transient/record/Lyapunov lengths, tolerances."""
     r = _resolution(resolution)
     return (
-        f"profile '{profile}': {r.points} Omega points per sweep; independent transient "
+        f"resolution '{name}': {r.points} Omega points per sweep; independent transient "
         f"max({r.transient_periods} T, {r.transient_min_time:g}), continuation transient "
         f"max({r.continuation_transient_periods} T, {r.continuation_transient_min_time:g}); record min({r.record_periods} T, "
         f"max({r.record_min_periods} T, {r.record_time:g})); Lyapunov over "

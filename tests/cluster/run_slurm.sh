@@ -3,7 +3,7 @@
 #
 # Stands up munged + slurmctld + slurmd on this machine (Debian's slurm-wlm and munge, installed
 # if absent; no accounting database, so job states come from `squeue` with a long MinJobAge),
-# runs the `ci` resolution profile of the workflow through snakemake-executor-plugin-slurm with
+# runs the `ci` resolution of the workflow through snakemake-executor-plugin-slurm with
 # profiles/slurm in one copy of the repository, checks that every job of a non-local rule (and
 # at least one job of $CHUNK_RULE, if set) ran as a SLURM job that completed, runs the same
 # targets locally with -c2 in a second copy (or takes a finished local run, $REFERENCE), and
@@ -11,7 +11,7 @@
 # whatever happened.
 #
 # Needs root (apt-get, daemons). Usage: bash tests/cluster/run_slurm.sh
-# Settings (environment, documented below): SNAKEMAKE, CHUNK_RULE, TARGETS, WORKFLOW_PROFILE,
+# Settings (environment, documented below): SNAKEMAKE, CHUNK_RULE, TARGETS, WORKFLOW_RESOLUTION,
 #   LOCAL_CORES, STATUS_INIT_SECONDS, SLURMCTLD_PORT, SLURMD_PORT, REFERENCE, KEEP_WORKDIR=1 (keep
 #   the work directory with both copies, logs and the cluster's logs).
 set -euo pipefail
@@ -24,7 +24,7 @@ SNAKEMAKE=${SNAKEMAKE:-$(command -v snakemake || echo "$REPO/.venv/bin/snakemake
 # least one job in the run, and all of them must be SLURM jobs.
 CHUNK_RULE=${CHUNK_RULE:-}
 TARGETS=${TARGETS:-all}
-WORKFLOW_PROFILE=${WORKFLOW_PROFILE:-ci}
+WORKFLOW_RESOLUTION=${WORKFLOW_RESOLUTION:-ci}
 LOCAL_CORES=${LOCAL_CORES:-2}
 # The plugin's default first status check comes 40 s after a submission (sized for busy
 # clusters); a private one-node cluster answers at once.
@@ -33,7 +33,7 @@ SLURMCTLD_PORT=${SLURMCTLD_PORT:-6817}
 SLURMD_PORT=${SLURMD_PORT:-6818}
 KEEP_WORKDIR=${KEEP_WORKDIR:-0}
 # A directory (a clone of this repository) whose results/ already holds a finished local run of
-# the same targets and profile, e.g. CI's clone after its workflow stage. Empty: this script
+# the same targets and resolution, e.g. CI's clone after its workflow stage. Empty: this script
 # makes its own local run with -c$LOCAL_CORES in a second copy.
 REFERENCE=${REFERENCE:-}
 read -r -a TARGET_LIST <<<"$TARGETS"
@@ -214,13 +214,13 @@ copy_repo "$WORK/slurm"
 [[ -n $REFERENCE ]] || copy_repo "$WORK/local"
 
 # --- 4. the workflow through SLURM --------------------------------------------------------------
-phase "running '$TARGETS' (profile=$WORKFLOW_PROFILE) through SLURM"
+phase "running '$TARGETS' (resolution=$WORKFLOW_RESOLUTION) through SLURM"
 set +e
 (
     cd "$WORK/slurm"
     # Each copy imports its own package source (and keeps its own numba cache).
     PYTHONPATH=$WORK/slurm/src${PYTHONPATH:+:$PYTHONPATH} "$SNAKEMAKE" "${TARGET_LIST[@]}" \
-        --profile profiles/slurm --config profile="$WORKFLOW_PROFILE" \
+        --profile profiles/slurm --config resolution="$WORKFLOW_RESOLUTION" \
         --slurm-status-command squeue --slurm-no-account \
         --slurm-init-seconds-before-status-checks "$STATUS_INIT_SECONDS" \
         --slurm-keep-successful-logs
@@ -330,7 +330,7 @@ else
     (
         cd "$REF_DIR"
         PYTHONPATH=$REF_DIR/src${PYTHONPATH:+:$PYTHONPATH} "$SNAKEMAKE" \
-            "${TARGET_LIST[@]}" -c"$LOCAL_CORES" --config profile="$WORKFLOW_PROFILE"
+            "${TARGET_LIST[@]}" -c"$LOCAL_CORES" --config resolution="$WORKFLOW_RESOLUTION"
     ) >"$WORK/local_run.log" 2>&1
     rc=$?
     set -e

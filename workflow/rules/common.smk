@@ -5,13 +5,21 @@ from dataclasses import asdict, replace
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
+from snakemake.logging import logger
 from snakemake.utils import validate
 
 from replicate.claims import load_claims
-from replicate.config import ConfigError, load_case, load_workflow_config, load_yaml
+from replicate.config import (
+    DEPRECATED_KEYS,
+    ConfigError,
+    load_case,
+    load_workflow_config,
+    load_yaml,
+)
 from replicate.orbits.analysis import OrbitStudySettings
 from replicate.sweep import SweepResolution
 from replicate.sweep import axial_level as sweep_axial_level
+from replicate.sweep import case_spec as sweep_case_spec
 from replicate.sweep import check_sweep_settings
 from replicate.sweep import job_settings as sweep_job_settings
 from replicate.sweep import part_paths as sweep_part_paths
@@ -59,11 +67,18 @@ _SOURCES = _command_line_sources()
 
 
 def _load_settings_and_cases():
-    """Validate everything a run reads; stop with one readable message listing every problem."""
+    """Validate everything a run reads, once, before any job; stop with one readable message
+    listing every problem. The settings come back resolved: each resolution with its `extends`
+    chain applied and every default (workflow/schemas/config.schema.yaml) filled in."""
+    notes = []
     try:
-        settings = load_workflow_config(config, root=WORKFLOW_ROOT, sources=_SOURCES)
+        settings = load_workflow_config(
+            config, root=WORKFLOW_ROOT, sources=_SOURCES, notes=notes
+        )
     except ConfigError as exc:
         raise WorkflowError(f"{exc}\nNothing was run.") from None
+    for note in notes:
+        logger.warning(f"Warning: {note}")
     cases, problems = {}, []
     for name in settings["cases"]:
         try:
@@ -82,41 +97,25 @@ def _load_settings_and_cases():
     return settings, cases
 
 
-# Our validator first: its messages name the file, key, bad value and what is allowed; then
-# Snakemake's own schema validation of the same settings (a second, independent reading).
+# Our validator reads the settings (its messages name the file, key, bad value and what is
+# allowed); Snakemake's own `validate` would fill the schema's defaults into every resolution
+# before its `extends` is applied, so it checks only the cases (a second, independent reading).
 _settings, CASES = _load_settings_and_cases()
+for _deprecated in DEPRECATED_KEYS:
+    config.pop(_deprecated, None)
 config.update(_settings)
-validate(config, "../schemas/config.schema.yaml")
 for _case in CASES.values():
     validate(_case.as_dict(), "../schemas/case.schema.yaml")
-PROFILE = config["profile"]
+RESOLUTION = config["resolution"]
+#: The selected resolution, resolved: every sweep and robustness setting present.
+SETTINGS = config["resolutions"][RESOLUTION]
 
 
 # Robustness variants (replicate.robustness): derived cases named `<case>/robustness/<variant>`,
-# swept and judged by the ordinary rules at the profile's robustness resolution. Their case files
+# swept and judged by the ordinary rules at the resolution's robustness settings. Their case files
 # are written by rule robustness_variant_case; the Case objects are built here from the same data.
-ROBUSTNESS = dict(config["profiles"][PROFILE].get("robustness", {}))
-ROBUSTNESS_SUBSET = ROBUSTNESS.get("subset", "all")
-
-
-def _source(key):
-    """Where the setting at dotted ``key`` came from (the longest prefix given elsewhere)."""
-    parts = key.split(".")
-    for n in range(len(parts), 0, -1):
-        if ".".join(parts[:n]) in _SOURCES:
-            return _SOURCES[".".join(parts[:n])]
-    return "workflow/config.yaml"
-
-
-try:
-    SweepResolution.from_mapping(
-        {**config["profiles"][PROFILE].get("sweep", {}), **ROBUSTNESS.get("sweep", {})}
-    )
-except ValueError as exc:
-    key = f"profiles.{PROFILE}.robustness.sweep"
-    raise WorkflowError(
-        f"{_source(key)}: key `{key}` is invalid: {exc}\nNothing was run."
-    ) from None
+ROBUSTNESS = SETTINGS["robustness"]
+ROBUSTNESS_SUBSET = ROBUSTNESS["subset"]
 
 
 def variant_case_file(name):
@@ -127,7 +126,7 @@ def variant_case_file(name):
 VARIANTS = {}
 for _base, _case in CASES.items():
     _variants = robustness_design.variants(_case, ROBUSTNESS_SUBSET)
-    if ROBUSTNESS.get("enabled", True) and len(_variants) > 1:
+    if ROBUSTNESS["enabled"] and len(_variants) > 1:
         for _variant in _variants:
             _name = robustness_design.variant_case_name(_base, _variant.name)
             VARIANTS[_name] = (_base, _variant)
@@ -183,12 +182,12 @@ def _variant_file_input(wildcards):
 
 
 def get_sweep_resolution(case=None):
-    """The sweep resolution of the selected profile (``profiles.<profile>.sweep``); for a
-    robustness variant with the profile's ``robustness.sweep`` overrides."""
-    settings = dict(config["profiles"][PROFILE].get("sweep", {}))
+    """The sweep settings of the selected resolution (``resolutions.<resolution>.sweep``); for a
+    robustness variant with the resolution's ``robustness.sweep`` overrides."""
+    settings = dict(SETTINGS["sweep"])
     if case in VARIANT_CASES:
-        settings.update(ROBUSTNESS.get("sweep", {}))
-    resolution = SweepResolution.from_mapping(settings)
+        settings.update(ROBUSTNESS["sweep"])
+    resolution = SweepResolution.from_mapping(settings, root=WORKFLOW_ROOT)
     return _scaled_tolerances(resolution, case)
 
 
@@ -207,12 +206,15 @@ def get_sweep_settings(wildcards):
 
 
 def get_sweep_inputs(wildcards):
-    """System B with fitted coefficients needs this workflow's fit table; nothing else does."""
+    """System B's polynomial: this workflow's fit table (fitted coefficients) or the paper's
+    adopted polynomial (published ones); System A reads no file."""
     inputs = _variant_file_input(wildcards)
     system_b = get_case(wildcards).settings["backlash"]["system_b"]
     if wildcards.system == "B" and system_b["coefficients"] == "fitted":
         fit = _fit_case(wildcards.case)
         inputs["fit_results"] = f"results/{fit}/tables/table1_fit_coefficients.csv"
+    elif wildcards.system == "B":
+        inputs["adopted"] = "data/published/adopted_polynomial.csv"
     return inputs
 
 
@@ -241,9 +243,18 @@ def get_continuation_inputs(wildcards):
     }
 
 
+def get_orbit_case(wildcards):
+    """What the continuation and basins jobs read of the case (sweep.case_spec), as params: the
+    model, the Omega range, System B's polynomial and the case's extra basin frequencies.
+    """
+    spec = sweep_case_spec(get_case(wildcards), wildcards.system, sections=("basins",))
+    # the path as the rules name it (relative): a moved workflow directory reruns nothing
+    return {**spec, "case_file": get_case_file(wildcards)}
+
+
 def get_continuation_settings(wildcards):
-    """The profile's ``continuation`` settings (OrbitStudySettings), all keys filled."""
-    settings = dict(config["profiles"][PROFILE].get("continuation", {}))
+    """The resolution's ``continuation`` settings (OrbitStudySettings), all keys filled."""
+    settings = dict(SETTINGS["continuation"])
     if wildcards.case in VARIANT_CASES:
         settings.update(ROBUSTNESS.get("continuation", {}))
     return asdict(
@@ -284,7 +295,7 @@ def get_continuation_targets(case):
 
 
 def get_sweep_resolution_text(wildcards):
-    return sweep_resolution_text(PROFILE, get_sweep_resolution(wildcards.case))
+    return sweep_resolution_text(RESOLUTION, get_sweep_resolution(wildcards.case))
 
 
 def get_axial_level(wildcards):
@@ -365,7 +376,7 @@ def get_robustness_settings(wildcards):
     labels = [robustness_design.CASE_RUN] + [
         VARIANTS[name][1].name for name in _variant_names(wildcards.case)
     ]
-    return {"labels": labels, "subset": ROBUSTNESS_SUBSET, "profile": PROFILE}
+    return {"labels": labels, "subset": ROBUSTNESS_SUBSET, "resolution": RESOLUTION}
 
 
 def get_claims_targets(case):
@@ -434,15 +445,10 @@ def get_all_targets():
 
 
 def _check_sweeps():
-    """Sweep settings the schemas cannot check (e.g. omega.stop > omega.start), before any job."""
+    """Sweep settings the schemas cannot check (e.g. omega.stop > omega.start), before any job
+    (the resolutions themselves were checked with the settings)."""
     problems = []
-    try:
-        resolution = get_sweep_resolution()
-    except ValueError as exc:
-        key = f"profiles.{PROFILE}.sweep"
-        raise WorkflowError(
-            f"{_source(key)}: key `{key}`: {exc}\nNothing was run."
-        ) from None
+    resolution = get_sweep_resolution()
     for name, case in CASES.items():
         try:
             check_sweep_settings(case, resolution)

@@ -37,7 +37,7 @@ rule continuation:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
-        case_file=get_case_file,
+        case=get_orbit_case,
         settings=get_continuation_settings,
     script:
         "../scripts/continuation.py"
@@ -86,7 +86,7 @@ rule basins:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
-        case_file=get_case_file,
+        case=get_orbit_case,
         settings=get_continuation_settings,
     script:
         "../scripts/basins.py"

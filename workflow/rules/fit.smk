@@ -3,7 +3,6 @@
 
 rule fit_setup:
     input:
-        parameters="data/published/parameters.yaml",
         table1="data/published/table1_coefficients.csv",
     output:
         setup=report(
@@ -18,7 +17,6 @@ rule fit_setup:
     resources:
         runtime=lambda wildcards, attempt: 15 * attempt,
     params:
-        case_file=get_case_file,
         fit=get_fit_settings,
     script:
         "../scripts/fit_setup.py"

@@ -1,7 +1,7 @@
 # Robustness of the claim verdicts to the unstated parameters. Each variant of a case is a derived
 # case named `<case>/robustness/<variant>`: its case file is written here, and it is swept,
 # summarised and judged by the ordinary sweep and claims rules (their outputs land under
-# results/<case>/robustness/<variant>/), at the profile's robustness resolution.
+# results/<case>/robustness/<variant>/), at the resolution's robustness settings.
 
 
 rule robustness_variant_case:

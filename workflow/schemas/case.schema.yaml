@@ -122,7 +122,7 @@ properties:
   sweep:
     description: >-
       Frequency sweeps of Systems A and B (docs/sweep_schema.md). The number of points and the
-      transient/record lengths are resolution settings of the workflow profile, not of the case.
+      transient/record lengths are settings of the workflow's resolution, not of the case.
     type: object
     additionalProperties: false
     default: {}
@@ -216,7 +216,7 @@ properties:
       Sensitivity of the claim verdicts to what the paper leaves unstated: each listed value
       becomes a variant case (the case with that one value changed, or, for `orders`, System B
       with this workflow's fitted polynomial of that order) swept through the same rules at the
-      profile's reduced robustness resolution.
+      robustness settings of the workflow's resolution.
     type: object
     additionalProperties: false
     default: {}

@@ -1,8 +1,12 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: workflow settings (workflow/config.yaml)
+description: >-
+  Every default of the workflow settings is given here and nowhere else (the sweep resolution's
+  below; the continuation's in OrbitStudySettings). A resolution in workflow/config.yaml sets only
+  what differs from them, or from the resolution it `extends`.
 type: object
 additionalProperties: false
-required: [cases, profile, profiles]
+required: [cases, resolution, resolutions]
 properties:
   cases:
     description: names of study cases; each must be a file data/cases/<name>.yaml
@@ -11,26 +15,36 @@ properties:
     uniqueItems: true
     maxItems: 50
     items: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$", maxLength: 64}
-  profile:
-    description: resolution profile to use
-    enum: [paper, ci]
-  profiles:
+  resolution:
+    description: >-
+      the resolution to run, one of `resolutions` (formerly `profile`, which clashed with
+      Snakemake's own --profile; the old key is still read, with a deprecation message)
+    type: string
+    pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"
+    maxLength: 64
+  resolutions:
+    description: named resolutions (formerly `profiles`); `paper` and `ci` must exist
     type: object
-    additionalProperties: false
     required: [paper, ci]
-    properties:
-      paper: {$ref: "#/$defs/profile"}
-      ci: {$ref: "#/$defs/profile"}
+    maxProperties: 50
+    propertyNames: {pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$", maxLength: 64}
+    additionalProperties: {$ref: "#/$defs/resolution"}
 $defs:
-  profile:
+  resolution:
     type: object
     additionalProperties: false
     required: [description]
     properties:
+      extends:
+        description: >-
+          another resolution this one starts from: its settings apply, then this one's
+          (mappings merge key by key, any other value replaces)
+        type: string
+        maxLength: 64
       description: {type: string}
-      sweep: {$ref: "#/$defs/sweep_resolution"}
-      continuation: {$ref: "#/$defs/continuation"}
-      robustness: {$ref: "#/$defs/robustness"}
+      sweep: {$ref: "#/$defs/sweep_resolution", default: {}}
+      continuation: {$ref: "#/$defs/continuation", default: {}}
+      robustness: {$ref: "#/$defs/robustness", default: {}}
   continuation:
     type: object
     description: >-
@@ -54,8 +68,8 @@ $defs:
       seed_from_sweeps: {type: boolean, description: also start branches from the sweeps' periodic attractors not yet traced}
   robustness:
     description: >-
-      How the robustness study of the claims (case key `robustness:`) runs in this profile. Its
-      variants are swept through the same rules as the case, at the profile's sweep resolution
+      How the robustness study of the claims (case key `robustness:`) runs at this resolution. Its
+      variants are swept through the same rules as the case, at this resolution's sweep settings
       with these overrides.
     type: object
     additionalProperties: false
@@ -70,11 +84,11 @@ $defs:
         enum: [all, first]
         default: all
       continuation:
-        description: overrides of the profile's continuation settings for the variants
+        description: overrides of the resolution's continuation settings for the variants
         $ref: "#/$defs/continuation"
       sweep:
         description: >-
-          overrides of the profile's sweep resolution for the variants (a reduced resolution); any
+          overrides of the resolution's sweep settings for the variants (a reduced resolution); any
           key of `sweep` (checked against it when the workflow starts)
         type: object
         default: {}
@@ -110,19 +124,19 @@ $defs:
         type: integer
         minimum: 0
         maximum: 100000
-        default: 300
+        default: 20
       transient_min_time:
         description: minimum discarded time tau, so the axial modes (decay rate xi11) settle at high Omega
         type: number
         minimum: 0
         maximum: 1.0e+6
-        default: 300.0
+        default: 2000.0
       continuation_transient_periods:
         description: mesh periods discarded at each continuation step (it starts on the previous attractor)
         type: integer
         minimum: 0
         maximum: 100000
-        default: 100
+        default: 20
       continuation_transient_min_time:
         description: minimum discarded time tau at each continuation step
         type: number
@@ -152,13 +166,13 @@ $defs:
         type: integer
         minimum: 1
         maximum: 100000
-        default: 200
+        default: 20
       lyapunov_min_time:
         description: minimum averaging time tau for the Lyapunov spectrum
         type: number
         minimum: 0
         maximum: 1.0e+6
-        default: 600.0
+        default: 1200.0
       lyapunov_periodic_time:
         description: averaging time tau for points whose samples are already periodic (their class does not depend on it)
         type: number
@@ -182,13 +196,13 @@ $defs:
         type: number
         minimum: 1.0e-13
         maximum: 0.001
-        default: 1.0e-9
+        default: 1.0e-6
       atol:
         description: absolute tolerance of the adaptive integrator
         type: number
         minimum: 1.0e-15
         maximum: 0.001
-        default: 1.0e-11
+        default: 1.0e-8
       state_bound:
         description: a state component beyond this ends the point as failed (divergence guard)
         type: number

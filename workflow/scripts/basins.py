@@ -5,7 +5,8 @@ from replicate.orbits.analysis import run_case_basins
 
 setup_logging(snakemake.log[0])
 run_case_basins(
-    snakemake.params.case_file,
+    # the case as the rule's params declare it (the case file is not read)
+    snakemake.params.case,
     snakemake.wildcards.system,
     snakemake.input.branches,
     snakemake.input.sweep,

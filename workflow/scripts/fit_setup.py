@@ -1,12 +1,12 @@
 """Search the fit set-ups (method, B, h) for the one that reproduces the published Table 1."""
 
-from replicate.config import load_case
-from replicate.fit import FitSetup, search_case_fit_setup
+from replicate.fit import FitSetup, search_fit_settings
 from replicate.io import setup_logging, write_json
 
 log = setup_logging(snakemake.log[0])
-case = load_case(snakemake.params.case_file, root=".")
-record = search_case_fit_setup(case, root=".")
+# the search space and b as the rule's params declare them (the case file is not read)
+fit = snakemake.params.fit
+record = search_fit_settings(fit["fit"], fit["b"], snakemake.wildcards.case, root=".")
 write_json(snakemake.output.setup, record)
 best = record["best"]
 log.info(

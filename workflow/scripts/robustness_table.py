@@ -13,5 +13,5 @@ write_robustness_table(
     snakemake.output.csv,
     snakemake.output.md,
     subset=settings["subset"],
-    profile=settings["profile"],
+    profile=settings["resolution"],
 )

@@ -5,7 +5,8 @@ from replicate.sweep import run_continuation
 
 setup_logging(snakemake.log[0])
 run_continuation(
-    snakemake.params.case_file,
+    # the case as the rule's params declare it (the case file is not read)
+    {**snakemake.params.settings, "case_file": snakemake.params.case_file},
     snakemake.wildcards.system,
     snakemake.wildcards.direction,
     snakemake.params.settings["resolution"],

@@ -5,7 +5,8 @@ from replicate.sweep import gather_sweep
 
 setup_logging(snakemake.log[0])
 gather_sweep(
-    snakemake.params.case_file,
+    # the case as the rule's params declare it (the case file is not read)
+    {**snakemake.params.settings, "case_file": snakemake.params.case_file},
     snakemake.wildcards.system,
     list(snakemake.input.parts),
     snakemake.params.settings["resolution"],

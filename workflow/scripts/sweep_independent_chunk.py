@@ -5,7 +5,8 @@ from replicate.sweep import run_independent_chunk
 
 setup_logging(snakemake.log[0])
 run_independent_chunk(
-    snakemake.params.case_file,
+    # the case as the rule's params declare it (the case file is not read)
+    {**snakemake.params.settings, "case_file": snakemake.params.case_file},
     snakemake.wildcards.system,
     int(snakemake.wildcards.chunk),
     snakemake.params.settings["resolution"],

@@ -241,11 +241,14 @@ def simulate_window(
     *,
     section_periods: int = 1000,
     samples_per_period: int = 64,
-    rtol: float = 1e-9,
-    atol: float = 1e-11,
+    rtol: float,
+    atol: float,
     fit_results=None,
 ) -> tuple[Trajectory | None, str]:
     """Record ``section_periods`` mesh periods from ``initial_state`` at time 0.
+
+    ``rtol``, ``atol``: the integrator tolerances, those of the sweep resolution the point
+    comes from (no default here: the resolution's are in the workflow's config schema).
 
     ``initial_state`` is a sweep point's ``final_state``: the state at the end of its record, a
     whole number of mesh periods after its start, so the forcing phase at time 0 is the same and
@@ -317,18 +320,21 @@ def point_figure(case, point: DiagnosticPoint, fields_, resolution, *, fit_resul
     return fig, point, info
 
 
-def make(case_file, sweep_table, system, key, resolution, png, pdf, *, fit_results=None, case_name=None):
-    """Pick the point ``key`` of ``system`` from its sweep table, record it, draw, save."""
+def make(case, sweep_table, system, key, resolution, png, pdf, *, listed, fit_results=None,
+         case_name=None):
+    """Pick the point ``key`` of ``system`` from its sweep table, record it, draw, save.
+
+    ``case``: the job's case spec, or a case file (:func:`replicate.sweep.load_sweep_case`);
+    ``listed``: the case's extra diagnostics frequencies (its ``diagnostics:`` list)."""
     import logging
 
     from replicate import sweep
-    from replicate.config import load_case
     from replicate.io import save_figure
 
     log = logging.getLogger("replicate")
-    case = load_case(case_file, name=case_name)
+    case = sweep.load_sweep_case(case, case_name)
     resolution = sweep.SweepResolution.from_mapping(resolution)
-    listed = list(case.settings["diagnostics"])
+    listed = list(listed)
     picks = {p.key: p for p in pick_points(sweep.read_sweep(sweep_table), system, listed)}
     if key not in picks:
         raise ValueError(f"`key` must be one of {', '.join(picks)}, got {key!r}")

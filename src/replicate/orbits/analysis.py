@@ -48,7 +48,7 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class OrbitStudySettings:
-    """Settings of the analysis (``workflow/config.yaml``, ``profiles.<p>.continuation``).
+    """Settings of the analysis (``workflow/config.yaml``, ``resolutions.<r>.continuation``).
 
     ``max_period``: longest period traced (in mesh periods); ``max_branches`` per system;
     ``ds``, ``max_omega_step``, ``max_points``: continuation step control; ``rtol``/``atol``:
