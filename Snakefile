@@ -72,6 +72,7 @@ localrules:
     figure_comparison,
     comparison_summary,
     claims_report,
+    readme_results,
     robustness_variant_case,
     robustness_table,
     claims_robustness_figure,

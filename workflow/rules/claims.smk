@@ -43,3 +43,20 @@ rule claims_report:
         "logs/{case}/claims_report.log",
     script:
         "../scripts/claims_report.py"
+
+
+rule readme_results:
+    input:
+        summary="results/{case}/tables/comparison_summary.csv",
+        report="results/{case}/claims_report.json",
+    output:
+        report(
+            "results/{case}/readme_results.md",
+            caption="../report/readme_results.rst",
+            category="Claims",
+            subcategory="Verdicts: {case}",
+        ),
+    log:
+        "logs/{case}/readme_results.log",
+    script:
+        "../scripts/readme_results.py"

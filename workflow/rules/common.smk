@@ -386,6 +386,7 @@ def get_claims_targets(case):
         f"results/{case}/tables/comparison_summary.json",
         f"results/{case}/claims_report.md",
         f"results/{case}/claims_report.json",
+        f"results/{case}/readme_results.md",
     ]
 
 
