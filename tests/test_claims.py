@@ -314,7 +314,7 @@ def test_failed_claims_report_job_keeps_the_previous_report(workflow_copy, snake
 
     points = pd.read_parquet(Path(__file__).parent / "data" / "claims" / "paper_sweep_slim.parquet")
     summary = workflow_copy / "results" / "paper" / "tables" / "comparison_summary.csv"
-    io.write_csv(summary, wide_table(summarize(points, SummarySettings()).table))
+    io.write_csv(summary, wide_table(summarize(points, SummarySettings.from_mapping({}, b=1.0)).table))
     target = "results/paper/claims_report.md"
     only = ("--allowed-rules", "claims_report")
     built = snakemake(workflow_copy, target, extra=only, config={"resolution": "ci"})

@@ -70,7 +70,7 @@ def test_quasi_periodic_and_chaotic_sequences_have_no_period():
 
 
 def test_lyapunov_classes():
-    t = ClassificationThresholds()
+    t = ClassificationThresholds.from_mapping({})
     assert classify_lyapunov(0.05, 0.005, t) == "chaotic"
     assert classify_lyapunov(0.008, 0.005, t) == "unresolved"  # positive but within 2 sigma
     assert classify_lyapunov(0.001, 0.001, t) == "quasi-periodic"
@@ -119,7 +119,7 @@ def test_thresholds_validate_and_load_from_mapping():
     with pytest.raises(ValueError, match="unknown key"):
         ClassificationThresholds.from_mapping({"maxperiod": 3})
     with pytest.raises(ValueError, match="`period_rtol` must be a finite number > 0, got -1"):
-        ClassificationThresholds(period_rtol=-1)
+        ClassificationThresholds.from_mapping({"period_rtol": -1})
 
 
 # --- reference cases of the engine: the class is known independently of the classifier ------
@@ -138,7 +138,7 @@ def _engine_point(repo_root, system, omega, e_a):
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
     y0 = sweep.initial_state(case, field, system)
     n_tr = sweep.transient_periods(omega, 20, 2000.0)
-    return field, y0, n_tr, sweep.simulate_point(field, y0, n_tr, res, ClassificationThresholds())
+    return field, y0, n_tr, sweep.simulate_point(field, y0, n_tr, res, ClassificationThresholds.from_mapping({}))
 
 
 def test_engine_linear_regime_is_period_one(repo_root):

@@ -17,6 +17,8 @@ import pytest
 import yaml
 
 from replicate.config import ConfigError, load_case, load_workflow_config
+from replicate.classify import ClassificationThresholds
+from replicate.summary import SummarySettings
 from replicate.sweep import SweepResolution
 
 
@@ -81,6 +83,24 @@ def test_an_empty_sweep_mapping_gets_the_schema_defaults(repo_root):
     # the calibrated lengths and tolerances of docs/calibration.md, section 3
     assert (defaults["transient_periods"], defaults["transient_min_time"]) == (20, 2000.0)
     assert (defaults["rtol"], defaults["atol"]) == (1e-6, 1e-8)
+
+
+def test_case_thresholds_take_their_defaults_from_the_case_schema(repo_root):
+    """The classification and summary thresholds were given twice (the dataclasses and the case
+    schema, agreeing by luck): now only the schema gives them."""
+    schema = yaml.safe_load((repo_root / "workflow" / "schemas" / "case.schema.yaml").read_text())
+    props = schema["properties"]
+    classification = {k: v["default"] for k, v in
+                      props["sweep"]["properties"]["classification"]["properties"].items()}
+    summary = {k: v["default"] for k, v in props["summary"]["properties"].items()}
+    for cls in (ClassificationThresholds, SummarySettings):
+        with_defaults = [f.name for f in dataclasses.fields(cls)
+                         if f.default is not dataclasses.MISSING and f.name != "tiny"]
+        assert with_defaults == [], cls
+    built = dataclasses.asdict(ClassificationThresholds.from_mapping({}))
+    assert {k: built[k] for k in classification} == classification
+    built = dataclasses.asdict(SummarySettings.from_mapping({}, b=0.5))
+    assert built == {**summary, "b": 0.5}
 
 
 def test_no_resolution_repeats_what_it_inherits(repo_root):

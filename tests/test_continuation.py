@@ -209,7 +209,7 @@ def test_summary_counts_the_two_jumps_and_the_coexistence_band(duffing_sweeps):
     up, down = duffing_sweeps
     low, high = harmonic_balance_band(XI33, GAMMA, E_A)
     points = pd.concat([up, down], ignore_index=True)
-    summary = summarize(points, SummarySettings(b=1.0))
+    summary = summarize(points, SummarySettings.from_mapping({}, b=1.0))
     table = summary.table
     assert lookup(table, "B", "up", "jumps") == 1
     assert lookup(table, "B", "down", "jumps") == 1

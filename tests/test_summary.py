@@ -13,7 +13,7 @@ GRID = np.round(np.linspace(0.0, 1.0, 11), 12)  # cells: 0.05, 0.1 x 9, 0.05
 
 
 def metrics(frame, system="A", **kw):
-    return S.sweep_metrics(frame, S.SummarySettings(**kw), system)
+    return S.sweep_metrics(frame, S.SummarySettings.from_mapping({k: v for k, v in kw.items() if k != "b"}, b=kw.get("b", 1.0)), system)
 
 
 def test_cell_widths_tile_the_range():
@@ -222,7 +222,7 @@ def test_write_summary_files(tmp_path):
     frame = points(GRID, ["p1"] * 5 + ["ch"] * 6)
     frame.to_parquet(tmp_path / "a.parquet")
     S.write_summary(
-        [tmp_path / "a.parquet"], tmp_path / "s.csv", tmp_path / "s.md", tmp_path / "s.json", S.SummarySettings(), "t"
+        [tmp_path / "a.parquet"], tmp_path / "s.csv", tmp_path / "s.md", tmp_path / "s.json", S.SummarySettings.from_mapping({}, b=1.0), "t"
     )
     assert S.read_summary(tmp_path / "s.csv").shape[0] > 20
     assert "chaotic intervals" in (tmp_path / "s.md").read_text()
@@ -241,7 +241,8 @@ def test_write_summary_files(tmp_path):
 )
 def test_bad_settings(kwargs, message):
     with pytest.raises(ValueError) as err:
-        S.SummarySettings(**kwargs)
+        S.SummarySettings.from_mapping({k: v for k, v in kwargs.items() if k != "b"},
+                                       b=kwargs.get("b", 1.0))
     assert str(err.value) == message
 
 

@@ -162,7 +162,8 @@ def test_poincare_samples_match_scipy_dop853(case, system, omega):
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
     y0 = sweep.initial_state(case, field, system)
     n_tr = 40
-    rec = sweep.simulate_point(field, y0, n_tr, res, sweep.ClassificationThresholds())
+    rec = sweep.simulate_point(field, y0, n_tr, res,
+                                sweep.ClassificationThresholds.from_mapping({}))
     assert rec["status"] == 0
     ref = _scipy_poincare(field, y0, n_tr + 8)[n_tr:]
     times = field.period * np.arange(n_tr + 1, n_tr + 9)

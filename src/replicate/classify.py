@@ -50,7 +50,7 @@ from typing import Mapping
 
 import numpy as np
 
-from replicate.config import known_settings
+from replicate.config import case_defaults, known_settings
 
 #: The motion classes, in the order figures and tables list them.
 MOTION_CLASSES = ("periodic", "quasi-periodic", "chaotic", "unresolved", "failed")
@@ -58,12 +58,17 @@ MOTION_CLASSES = ("periodic", "quasi-periodic", "chaotic", "unresolved", "failed
 
 @dataclass(frozen=True)
 class ClassificationThresholds:
-    """Thresholds of :func:`classify_motion` (see the module docstring for the reasoning)."""
+    """Thresholds of :func:`classify_motion` (see the module docstring for the reasoning).
 
-    max_period: int = 64
-    period_rtol: float = 1e-3
-    zero_band: float = 0.005
-    sigma_factor: float = 2.0
+    The case settings have no defaults here: they are those of the case schema
+    (``sweep.classification`` in ``workflow/schemas/case.schema.yaml``), which :meth:`from_mapping`
+    fills in. ``tiny`` is not a case setting: the floor below which an amplitude counts as zero.
+    """
+
+    max_period: int
+    period_rtol: float
+    zero_band: float
+    sigma_factor: float
     tiny: float = 1e-12
 
     def __post_init__(self):
@@ -76,8 +81,10 @@ class ClassificationThresholds:
 
     @classmethod
     def from_mapping(cls, settings: Mapping | None) -> "ClassificationThresholds":
-        """Build from a settings mapping (e.g. the case file's ``sweep.classification``)."""
-        return cls(**known_settings(cls, settings, "`classification`"))
+        """Build from a settings mapping (e.g. the case file's ``sweep.classification``); the
+        keys it does not set take the case schema's defaults."""
+        given = known_settings(cls, settings, "`classification`")
+        return cls(**{**case_defaults("sweep.classification"), **given})
 
 
 def _as_samples(poincare) -> np.ndarray:
@@ -134,7 +141,7 @@ def classify_motion(
     failed: bool = False,
 ) -> tuple[str, int]:
     """``(motion_class, period)`` of one point; ``period`` is 0 unless the class is periodic."""
-    thresholds = thresholds or ClassificationThresholds()
+    thresholds = thresholds or ClassificationThresholds.from_mapping({})
     if failed:
         return "failed", 0
     period = detect_period(

@@ -818,6 +818,20 @@ def _resolution_defaults(root: Path) -> dict:
     return {key: sub["default"] for key, sub in properties.items()}
 
 
+def case_defaults(section: str, root: str | Path | None = None) -> dict:
+    """The defaults of the case-file section ``section`` (dotted, e.g. ``sweep.classification``),
+    from ``workflow/schemas/case.schema.yaml`` (the one place they are given)."""
+    return copy.deepcopy(_case_defaults(section, workflow_root(root)))
+
+
+@functools.lru_cache(maxsize=16)
+def _case_defaults(section: str, root: Path) -> dict:
+    schema = load_schema("case", root)
+    for part in section.split("."):
+        schema = schema["properties"][part]
+    return {key: sub["default"] for key, sub in schema["properties"].items() if "default" in sub}
+
+
 def load_workflow_config(
     data: Mapping | None = None,
     path: str | Path | None = None,

@@ -68,6 +68,7 @@ import numpy as np
 import pandas as pd
 
 from replicate import io
+from replicate.config import case_defaults, known_settings
 from replicate.orbits.metrics import ORBIT_METRICS, orbit_metrics
 
 log = logging.getLogger("replicate")
@@ -215,14 +216,18 @@ def metric_scope(metric: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
 
 @dataclass(frozen=True)
 class SummarySettings:
-    """Thresholds of the summary definitions (module docstring); defaults in the case schema."""
+    """Thresholds of the summary definitions (module docstring), and the half backlash ``b``.
 
-    jump_threshold: float = 0.2
-    jump_isolation: float = 3.0
-    min_run_points: int = 2
-    contact_loss_threshold: float = 1e-3
-    grazing_window: float = 0.01
-    b: float = 1.0
+    No defaults here: the thresholds' are those of the case schema (``summary`` in
+    ``workflow/schemas/case.schema.yaml``), which :meth:`from_mapping` fills in.
+    """
+
+    jump_threshold: float
+    jump_isolation: float
+    min_run_points: int
+    contact_loss_threshold: float
+    grazing_window: float
+    b: float
 
     def __post_init__(self):
         checks = [
@@ -239,17 +244,16 @@ class SummarySettings:
                 raise ValueError(f"`{name}` must be {allowed}, got {value!r}")
 
     @classmethod
+    def from_mapping(cls, settings: Mapping | None, b: float) -> "SummarySettings":
+        """The thresholds ``settings`` sets (a case's ``summary:``), the others at the case
+        schema's defaults, and the half backlash ``b``."""
+        given = known_settings(cls, settings, "`summary`")
+        return cls(**{**case_defaults("summary"), **given, "b": float(b)})
+
+    @classmethod
     def from_case(cls, case) -> "SummarySettings":
         """Thresholds from ``case.settings['summary']`` and the backlash ``b`` of the case."""
-        raw = dict(case.settings.get("summary", {}))
-        return cls(
-            jump_threshold=float(raw.get("jump_threshold", cls.jump_threshold)),
-            jump_isolation=float(raw.get("jump_isolation", cls.jump_isolation)),
-            min_run_points=int(raw.get("min_run_points", cls.min_run_points)),
-            contact_loss_threshold=float(raw.get("contact_loss_threshold", cls.contact_loss_threshold)),
-            grazing_window=float(raw.get("grazing_window", cls.grazing_window)),
-            b=float(case.parameters["b"]),
-        )
+        return cls.from_mapping(case.settings.get("summary", {}), case.parameters["b"])
 
 
 # --------------------------------------------------------------------------------------------
@@ -665,7 +669,8 @@ def summarize(points: pd.DataFrame, settings: SummarySettings | None = None,
     ``orbits``: per system, the bifurcation analysis tables ``points``, ``branches`` and
     ``membership`` (:mod:`replicate.orbits.analysis`); their metrics form the branch ``orbits``.
     """
-    settings = settings or SummarySettings()
+    # without settings: the case schema's thresholds, b = 1 (the paper's normalised backlash)
+    settings = settings or SummarySettings.from_mapping({}, b=1.0)
     check_points(points)
     points = points.copy()
     points["branch"] = [branch_name(m, d) for m, d in zip(points["mode"], points["direction"])]
