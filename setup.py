@@ -14,7 +14,7 @@ from setuptools import setup
 from setuptools.command.build_py import build_py
 
 HERE = Path(__file__).resolve().parent
-#: Paths (relative to the repository) copied into the package; ``tests/test_packaging.py`` checks
+#: Paths (relative to the repository) copied into the package; ``tests/workflow/test_packaging.py`` checks
 #: that every file the package opens by default is among them.
 PACKAGED = ("data/published", "workflow/schemas", "workflow/config.yaml")
 

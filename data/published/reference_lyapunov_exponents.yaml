@@ -1,5 +1,5 @@
 # Largest Lyapunov exponents of the reference systems used to validate the project's generic
-# Lyapunov code (tests/test_lyapunov_reference.py). Not from the helical-gear paper; kept here so
+# Lyapunov code (tests/reference/test_lyapunov_reference.py). Not from the helical-gear paper; kept here so
 # that no published number is retyped in code or tests. Parameters are exact fractions as strings.
 source: >-
   J. C. Sprott, Chaos and Time-Series Analysis, Oxford University Press, 2003, Appendix A

@@ -3,7 +3,7 @@
 The numbers the README quotes for the paper case (verdict counts, the A-vs-B measures, the
 bifurcation analysis counts) are not typed by hand: rule ``readme_results`` writes them to
 ``results/<case>/readme_results.md``, and the README holds a copy of that file between the marker
-lines :data:`BEGIN` and :data:`END`. A test (``tests/test_readme_results.py``) renders the block
+lines :data:`BEGIN` and :data:`END`. A test (``tests/unit/test_readme_results.py``) renders the block
 from the pinned paper run (``tests/data/claims/``) and fails when the committed README differs.
 
     python -m replicate.readme_results update README.md results/paper/readme_results.md

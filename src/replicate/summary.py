@@ -191,7 +191,7 @@ METRICS: dict[str, tuple[str, str]] = {
 #: Where each metric of :data:`METRICS` is reported: metric -> (systems, branches). Unlisted
 #: metrics are per sweep: Systems A and B, each of BRANCHES (:func:`sweep_metrics`). The one
 #: declaration of which (system, branch, metric) the summary can produce: the claims loader
-#: rejects a predicate naming any other, and tests/test_summary.py checks it against summarize().
+#: rejects a predicate naming any other, and tests/unit/test_summary.py checks it against summarize().
 METRIC_SCOPES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     # System B only (A has no fit domain: NaN)
     "fit_domain_points": (("B",), BRANCHES),

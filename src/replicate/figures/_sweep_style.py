@@ -36,7 +36,7 @@ STYLE = {
 COLUMN_WIDTH = 3.5  # inches, one journal column
 
 #: Strip categories: (label, colour). Period-n windows beyond 5 share one colour.
-#: Colour-blind safe and readable in grey-scale (tests/test_sweep_figures.py checks both): the
+#: Colour-blind safe and readable in grey-scale (tests/unit/test_sweep_figures.py checks both): the
 #: hues of the Okabe-Ito palette (P2-P4 blue, P5 orange, P6+ reddish purple, QP bluish green,
 #: chaos vermillion, unresolved yellow), each lightened or darkened towards white or black to its
 #: own CIELAB lightness -- L* = 95, 79, 35, 22, 71, 62, 53, 44, 87, 0 -- so that any two classes
@@ -57,7 +57,7 @@ CATEGORY_INDEX = {label: i for i, (label, _) in enumerate(CATEGORIES)}
 CATEGORY_CMAP = ListedColormap([c for _, c in CATEGORIES])
 
 #: Line and dot colours of the sweep directions and the systems, drawn over each other: apart for
-#: colour-blind readers and in grey-scale (L* 0 / 48 / 72 and 38 / 58; tests/test_sweep_figures.py)
+#: colour-blind readers and in grey-scale (L* 0 / 48 / 72 and 38 / 58; tests/unit/test_sweep_figures.py)
 DIRECTION_COLOURS = {"none": "k", "up": "#1f78b4", "down": "#E69F00"}
 DIRECTION_LABELS = {"none": "independent", "up": "sweep up", "down": "sweep down"}
 SYSTEM_COLOURS = {"A": "#b2182b", "B": "#4393C3"}

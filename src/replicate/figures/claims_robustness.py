@@ -25,7 +25,7 @@ from replicate.figures._sweep_style import STYLE  # noqa: E402
 from replicate.robustness import robustness_classes  # noqa: E402
 
 #: blue / orange / light grey (Okabe-Ito): apart for colour-blind readers and in grey-scale
-#: (L* 46, 72, 88), unlike green / red (tests/test_sweep_figures.py)
+#: (L* 46, 72, 88), unlike green / red (tests/unit/test_sweep_figures.py)
 VERDICT_COLOURS = {HOLDS: "#0072B2", FAILS: "#E69F00", NOT_EVALUABLE: "#DDDDDD"}
 _ORDER = (HOLDS, FAILS, NOT_EVALUABLE)
 

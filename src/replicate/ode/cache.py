@@ -4,7 +4,7 @@ A kernel (a top-level compiled function called from Python) is compiled for one 
 signature whose function arguments have the first-class function type of the contract
 (:mod:`replicate.ode.contract`), so one compiled kernel serves every model and numba's on-disk
 cache can store it (measured: a fresh process loads it in about 1 ms instead of 10-30 s of
-compilation; ``tests/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``).
+compilation; ``tests/reference/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``).
 
 numba itself checks only the timestamp of the file that defines a kernel, but a kernel's machine
 code includes every engine function it calls (the stepper, controller, events, ... in the other

@@ -1,4 +1,4 @@
-# Pinned claim verdicts of the paper case (tests/test_claims_regression.py), and where they come
+# Pinned claim verdicts of the paper case (tests/reference/test_claims_regression.py), and where they come
 # from. Recorded by hand after reading the numbers (results/paper/tables/comparison_summary.md,
 # results/paper/claims_report.md) and the figures (comparison_AB, bifurcation_A/B, diagnostics_*)
 # of the run below; `checked` says what was looked at for each decided verdict.

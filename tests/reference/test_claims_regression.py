@@ -31,8 +31,8 @@ from conftest import paper_orbit_tables
 from replicate.claims import evaluate, load_claims
 from replicate.summary import SummarySettings, lookup, read_summary, summarize
 
-DATA = Path(__file__).parent / "data" / "claims"
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
+DATA = REPO / "tests" / "data" / "claims"
 
 
 def pinned():

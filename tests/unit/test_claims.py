@@ -1,7 +1,6 @@
 """The claims file and the verdict logic, on constructed summary tables."""
 
 import re
-from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -10,6 +9,8 @@ import yaml
 from replicate import claims as C
 from replicate.config import ConfigError, REPO_ROOT
 from replicate.summary import METRICS
+
+from helpers import claims_with, first_comparison
 
 def table(rows):
     return pd.DataFrame(rows, columns=["system", "branch", "metric", "value"]).astype({"value": float})
@@ -200,32 +201,13 @@ def test_bad_claims_files(tmp_path):
         C.load_claims(write(bad))
 
 
-def _claims_with(tmp_path, change):
-    """claims.yaml with ``change(claims)`` applied to its list; (path, the changed claim's id)."""
-    data = yaml.safe_load((REPO_ROOT / "data" / "published" / "claims.yaml").read_text())
-    claim_id = change(data["claims"])
-    path = tmp_path / "claims.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path, claim_id
-
-
-def _first_comparison(claims, **where):
-    """The first claim whose predicate is one comparison of per-sweep terms (optionally matching
-    ``where``: claim key -> value) and that comparison."""
-    for raw in claims:
-        pred = raw.get("predicate") or {}
-        if "left" in pred and "metric" in pred["left"] and all(raw.get(k) == v for k, v in where.items()):
-            return raw, pred
-    raise AssertionError("no such claim")
-
-
 def test_predicate_without_right_names_the_claim_and_the_key(tmp_path):
     def change(claims):
-        raw, pred = _first_comparison(claims)
+        raw, pred = first_comparison(claims)
         del pred["right"]
         return raw["id"]
 
-    path, claim_id = _claims_with(tmp_path, change)
+    path, claim_id = claims_with(tmp_path, change)
     with pytest.raises(ConfigError) as info:
         C.load_claims(path)
     message = str(info.value)
@@ -245,11 +227,11 @@ def test_predicate_without_right_names_the_claim_and_the_key(tmp_path):
 )
 def test_metric_the_summary_cannot_produce_there_is_rejected(tmp_path, system, metric, branch):
     def change(claims):
-        raw, pred = _first_comparison(claims, quantifier="any")
+        raw, pred = first_comparison(claims, quantifier="any")
         pred["left"] = {"system": system, "metric": metric, **({"branch": branch} if branch else {})}
         return raw["id"]
 
-    path, claim_id = _claims_with(tmp_path, change)
+    path, claim_id = claims_with(tmp_path, change)
     with pytest.raises(ConfigError) as info:
         C.load_claims(path)
     message = str(info.value)
@@ -268,70 +250,11 @@ def test_every_claim_problem_is_listed_at_once(tmp_path):
                 ids.append(raw["id"])
         return ids
 
-    path, ids = _claims_with(tmp_path, change)
+    path, ids = claims_with(tmp_path, change)
     with pytest.raises(ConfigError, match="2 problems") as info:
         C.load_claims(path)
     for claim_id in ids:
         assert f"claim `{claim_id}`" in str(info.value)
-
-
-@pytest.mark.workflow
-def test_snakemake_rejects_bad_claims_before_any_job_and_keeps_the_old_report(
-    workflow_copy, snakemake
-):
-    """Before: claims.yaml was read only by the claims_report job, after every sweep, and that
-    job removed the previous report first. Now the run stops while the workflow is parsed."""
-    report = workflow_copy / "results" / "paper" / "claims_report.md"
-    report.parent.mkdir(parents=True)
-    report.write_text("the previous good report\n")
-
-    def change(claims):
-        raw, pred = _first_comparison(claims)
-        del pred["right"]
-        return raw["id"]
-
-    path, claim_id = _claims_with(workflow_copy / "data" / "published", change)
-    for dry_run in (True, False):
-        result = snakemake(workflow_copy, "results/paper/claims_report.md", dry_run=dry_run,
-                           config={"resolution": "ci"})
-        assert result.returncode != 0, result.stdout
-        assert f"claim `{claim_id}`" in result.stdout and "missing key(s) `right`" in result.stdout
-        assert "Nothing was run" in result.stdout
-        assert "Traceback" not in result.stdout
-    assert report.read_text() == "the previous good report\n"
-    assert not (workflow_copy / "logs").exists()
-
-
-@pytest.mark.workflow
-def test_failed_claims_report_job_keeps_the_previous_report(workflow_copy, snakemake):
-    """The claims_report job replaces its report only with a whole new one: when it fails (here
-    its summary table is damaged), Snakemake restores the previous report (outputs flagged
-    update() in workflow/rules/claims.smk); before, it removed the report when the job started."""
-    import os
-
-    from replicate import io
-    from replicate.summary import SummarySettings, summarize, wide_table
-
-    points = pd.read_parquet(Path(__file__).parent / "data" / "claims" / "paper_sweep_slim.parquet")
-    summary = workflow_copy / "results" / "paper" / "tables" / "comparison_summary.csv"
-    io.write_csv(summary, wide_table(summarize(points, SummarySettings.from_mapping({}, b=1.0)).table))
-    target = "results/paper/claims_report.md"
-    only = ("--allowed-rules", "claims_report")
-    built = snakemake(workflow_copy, target, extra=only, config={"resolution": "ci"})
-    assert built.returncode == 0, built.stdout
-    reports = [workflow_copy / target, workflow_copy / "results" / "paper" / "claims_report.json"]
-    before = [p.read_bytes() for p in reports]
-
-    stat = summary.stat()
-    data = summary.read_bytes()
-    summary.write_bytes(data[: len(data) // 2])
-    os.utime(summary, ns=(stat.st_atime_ns, stat.st_mtime_ns))
-    failed = snakemake(workflow_copy, target, extra=(*only, "--forcerun", "claims_report"),
-                       config={"resolution": "ci"})
-    assert failed.returncode != 0, failed.stdout
-    assert f"{summary.relative_to(workflow_copy)}: not a whole CSV file" in failed.stdout
-    assert "Restored previous version" in failed.stdout
-    assert [p.read_bytes() for p in reports] == before
 
 
 def test_report_files(tmp_path):
@@ -352,7 +275,7 @@ def test_report_files(tmp_path):
 
 def _case_with_robustness(tmp_path, robustness, nulls=False):
     """The paper case with these robustness settings; without the default null variants unless
-    ``nulls`` (tests/test_null_variants.py covers those)."""
+    ``nulls`` (tests/unit/test_null_variants.py covers those)."""
     from replicate.config import load_case
 
     data = yaml.safe_load((REPO_ROOT / "data" / "cases" / "paper.yaml").read_text())

@@ -1,4 +1,4 @@
-"""replicate.runguard: which records of an earlier run block a new one (tests/test_faults.py has
+"""replicate.runguard: which records of an earlier run block a new one (tests/workflow/test_faults.py has
 the real two-run case through snakemake)."""
 
 from __future__ import annotations

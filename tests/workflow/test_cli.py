@@ -19,7 +19,7 @@ from replicate.claims import write_report
 from replicate.summary import SummarySettings, summarize, wide_table
 from replicate import io
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 CLAIMS_DATA = REPO / "tests" / "data" / "claims"
 
 

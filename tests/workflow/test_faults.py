@@ -16,8 +16,8 @@
   run (replicate.io readers; docs/validation.md).
 
 Determinism across ``-c1``/``-c2`` and chunk counts, and failed (diverging) points flagged in the
-table with the figures still built, are tested in tests/test_sweep_workflow.py; bad input in
-tests/test_config.py.
+table with the figures still built, are tested in tests/workflow/test_sweep_workflow.py; bad input in
+tests/unit/test_config.py.
 """
 
 from __future__ import annotations

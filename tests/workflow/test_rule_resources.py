@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 #: the rules whose jobs integrate the model
 HEAVY = ("sweep_independent_chunk", "sweep_continuation", "fit_setup", "diagnostics_figure")
 

@@ -1,17 +1,16 @@
 """Bad input is rejected before anything runs, with a message a user can act on.
 
 Every malformed case file or workflow setting must raise :class:`replicate.config.ConfigError`
-(a ``ValueError``) whose message names the FILE, the KEY, the BAD VALUE and WHAT IS ALLOWED. Most
-cases go straight through ``load_case`` / ``load_workflow_config`` (fast); the ``workflow`` ones
-drive ``snakemake`` in a temporary copy of the workflow and check that it stops before any job.
+(a ``ValueError``) whose message names the FILE, the KEY, the BAD VALUE and WHAT IS ALLOWED. They go
+straight through ``load_case`` / ``load_workflow_config`` (fast); tests/workflow/
+test_config_snakemake.py drives ``snakemake`` in a temporary copy of the workflow and checks that
+it stops before any job.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import subprocess
-import sys
 
 import pytest
 import yaml
@@ -21,24 +20,7 @@ from replicate.classify import ClassificationThresholds
 from replicate.summary import SummarySettings
 from replicate.sweep import SweepResolution
 
-
-def set_key(data: dict, dotted: str, value) -> None:
-    *parents, last = dotted.split(".")
-    for part in parents:
-        data = data.setdefault(part, {})
-    data[last] = value
-
-
-def drop_key(data: dict, dotted: str) -> None:
-    *parents, last = dotted.split(".")
-    for part in parents:
-        data = data[part]
-    del data[last]
-
-
-def assert_names_everything(message: str, *parts: str) -> None:
-    for part in parts:
-        assert part in message, f"{part!r} missing from the message:\n{message}"
+from helpers import assert_names_everything, drop_key, set_key
 
 
 # ---------------------------------------------------------------------------------------------
@@ -591,109 +573,3 @@ def test_command_line_value_is_blamed_on_the_command_line(workflow_config_data):
         message, "--config resolution=draft: key `resolution`", "'draft'", "'paper', 'ci'"
     )
     assert "config.yaml" not in message
-
-
-# ---------------------------------------------------------------------------------------------
-# Through Snakemake: the workflow stops at parse time, before any job, with the same message.
-
-
-def assert_stopped_before_any_job(result, workflow_dir, *parts: str) -> None:
-    output = result.stdout
-    assert result.returncode != 0, output
-    assert_names_everything(output, *parts)
-    assert "Nothing was run" in output or "YAML syntax error" in output, output
-    produced = [p for p in (workflow_dir / "results").rglob("*") if p.is_file()]
-    assert produced == [], produced
-    assert not (workflow_dir / "logs").exists()
-    assert "Traceback (most recent call last)" not in output, output
-
-
-@pytest.mark.workflow
-def test_snakemake_rejects_bad_case_file(workflow_copy, paper_case_data, write_yaml, snakemake):
-    set_key(paper_case_data, "unstated.beta_deg.value", 95)
-    set_key(paper_case_data, "published_overrides.xi33", -0.05)
-    case_file = write_yaml(workflow_copy / "data" / "cases" / "paper.yaml", paper_case_data)
-    # A real run, not a dry run: nothing may be built.
-    result = snakemake(workflow_copy, "all")
-    assert_stopped_before_any_job(
-        result,
-        workflow_copy,
-        str(case_file),
-        "key `unstated.beta_deg.value` has bad value 95: must be < 90",
-        "key `published_overrides.xi33` has bad value -0.05: must be >= 0",
-    )
-
-
-@pytest.mark.workflow
-def test_snakemake_rejects_bad_resolution_on_command_line(workflow_copy, snakemake):
-    result = snakemake(workflow_copy, "all", config={"resolution": "fast"})
-    assert_stopped_before_any_job(
-        result,
-        workflow_copy,
-        "--config resolution=fast",
-        "key `resolution` has bad value 'fast': must be one of 'paper', 'ci'",
-    )
-
-
-@pytest.mark.workflow
-def test_snakemake_reads_the_deprecated_profile_key_with_a_message(workflow_copy, snakemake):
-    """`--config profile=ci` (the old name) still selects the ci resolution, for one release."""
-    # a dry run that lists its jobs (the fixture's runs are quiet about them)
-    result = subprocess.run(
-        [sys.executable, "-m", "snakemake", "results/paper/sweep/sweep_A.parquet", "--cores", "1",
-         "--dry-run", "--config", "profile=ci"],
-        cwd=workflow_copy, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-    )
-    assert result.returncode == 0, result.stdout
-    assert_names_everything(
-        result.stdout,
-        "--config profile=ci: key `profile` is deprecated",
-        "call it `resolution` (on the command line: --config resolution=ci)",
-        "chunk_3.parquet",  # ci: 4 chunks; paper: 8
-    )
-    assert "chunk_4.parquet" not in result.stdout
-
-
-@pytest.mark.workflow
-def test_snakemake_rejects_case_without_file(workflow_copy, snakemake):
-    result = snakemake(workflow_copy, dry_run=True, config={"cases": "[paper,ghost]"})
-    assert_stopped_before_any_job(
-        result,
-        workflow_copy,
-        "--config cases=",
-        "key `cases` has bad value 'ghost'",
-        str(workflow_copy / "data" / "cases" / "ghost.yaml"),
-        "available cases are paper",
-    )
-
-
-@pytest.mark.workflow
-def test_snakemake_rejects_bad_case_among_good_ones(workflow_copy, paper_case_data, write_yaml,
-                                                    snakemake):
-    set_key(paper_case_data, "backlash.system_b.coefficients", "measured")
-    bad = write_yaml(workflow_copy / "data" / "cases" / "variant.yaml", paper_case_data)
-    result = snakemake(workflow_copy, "all", config={"cases": "[paper,variant]"})
-    assert_stopped_before_any_job(
-        result,
-        workflow_copy,
-        str(bad),
-        "key `backlash.system_b.coefficients` has bad value 'measured'",
-        "must be one of 'published', 'fitted'",
-    )
-
-
-@pytest.mark.workflow
-def test_snakemake_rejects_broken_workflow_config(workflow_copy, snakemake):
-    config_file = workflow_copy / "workflow" / "config.yaml"
-    config_file.write_text("cases: [paper\nresolution: ci\n")
-    result = snakemake(workflow_copy, dry_run=True)
-    assert_stopped_before_any_job(
-        result, workflow_copy, str(config_file), "YAML syntax error", "line 2", "valid YAML"
-    )
-
-
-@pytest.mark.workflow
-def test_snakemake_accepts_the_unmodified_copy(workflow_copy, snakemake):
-    """Control for the rejections above: the same copy, unmodified, plans its jobs."""
-    result = snakemake(workflow_copy, dry_run=True, config={"resolution": "ci"})
-    assert result.returncode == 0, result.stdout
