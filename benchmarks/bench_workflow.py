@@ -1,21 +1,21 @@
 """Benchmark: wall time of ``snakemake -c2 all`` from an empty ``results/``, and where it goes.
 
-    python benchmarks/bench_workflow.py --profile paper      # target: < 10 min on 2 cores
-    python benchmarks/bench_workflow.py --profile ci         # target: well under 5 min
-    python benchmarks/bench_workflow.py --profile ci --sweep equations=mesh --keep
+    python benchmarks/bench_workflow.py --resolution paper      # target: < 10 min on 2 cores
+    python benchmarks/bench_workflow.py --resolution ci         # target: well under 5 min
+    python benchmarks/bench_workflow.py --resolution ci --sweep equations=mesh --keep
 
 The workflow (Snakefile, workflow/, data/) is copied to a temporary directory, so the checkout's
 results are untouched and every job runs. The numba cache is the machine's (compiled kernels are
 loaded, not rebuilt: that is what a user's second run sees; pass ``--cold-cache`` to point numba at
 an empty cache directory instead). Per job, the time between the first and the last line of its
 log file is attributed to its rule; the sweep jobs' logs also give points per second. Results go
-to ``benchmarks/results/workflow_<profile>.json`` and are printed.
+to ``benchmarks/results/workflow_<resolution>.json`` and are printed.
 
 Per rule, Snakemake's ``benchmark:`` files of the heavy rules (``workflow/rules/*.smk``,
 ``benchmarks/results/rules/...`` inside the copy) give each job's wall and CPU seconds as a
 process, start-up included: ``startup_seconds`` = benchmark wall minus log span is what the job
 spends before its first and after its last log line (Python, pandas, numba, the case), the share
-fewer, longer jobs would save. ``--sweep key=value`` overrides one key of the profile's sweep
+fewer, longer jobs would save. ``--sweep key=value`` overrides one key of the resolution's sweep
 resolution in the copy (e.g. ``equations=mesh``); the file name then carries it. With ``--keep``,
 the copy's verdicts can be compared with the pin: ``python -m replicate.pinned --report
 <copy>/results/paper/claims_report.json --summary <copy>/results/paper/tables/comparison_summary.csv``.
@@ -56,8 +56,8 @@ def copy_workflow(dest: Path) -> None:
             shutil.copy2(src, dest / part)
 
 
-def set_sweep(dest: Path, profile: str, overrides: list[str]) -> None:
-    """Override keys of ``profiles.<profile>.sweep`` in the copy's workflow/config.yaml."""
+def set_sweep(dest: Path, resolution: str, overrides: list[str]) -> None:
+    """Override keys of ``resolutions.<resolution>.sweep`` in the copy's workflow/config.yaml."""
     import yaml
 
     path = dest / "workflow" / "config.yaml"
@@ -66,7 +66,7 @@ def set_sweep(dest: Path, profile: str, overrides: list[str]) -> None:
         key, _, value = item.partition("=")
         if not key or not _:
             raise SystemExit(f"--sweep expects key=value, got {item!r}")
-        config["profiles"][profile]["sweep"][key] = yaml.safe_load(value)
+        config["resolutions"][resolution]["sweep"][key] = yaml.safe_load(value)
     path.write_text(yaml.safe_dump(config, sort_keys=False))
 
 
@@ -112,24 +112,24 @@ def rule_of(log: Path, logs: Path) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--profile", default="paper", choices=["paper", "ci"])
+    parser.add_argument("--resolution", default="paper", choices=["paper", "ci"])
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--target", nargs="+", default=["all"], help="snakemake targets")
     parser.add_argument("--cold-cache", action="store_true")
     parser.add_argument("--keep", action="store_true", help="keep the temporary workflow copy")
     parser.add_argument("--sweep", nargs="*", default=[], metavar="KEY=VALUE",
-                        help="override keys of the profile's sweep resolution in the copy")
+                        help="override keys of the resolution's sweep settings in the copy")
     args = parser.parse_args(argv)
 
     work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
     copy_workflow(work)
     if args.sweep:
-        set_sweep(work, args.profile, args.sweep)
+        set_sweep(work, args.resolution, args.sweep)
     env = dict(os.environ, MPLBACKEND="Agg")
     if args.cold_cache:
         env["NUMBA_CACHE_DIR"] = str(work / ".numba-cache")
     cmd = [sys.executable, "-m", "snakemake", *args.target, "--cores", str(args.cores),
-           "--config", f"profile={args.profile}", "--quiet", "rules"]
+           "--config", f"resolution={args.resolution}", "--quiet", "rules"]
     load_start = os.getloadavg()
     start = time.perf_counter()
     proc = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
@@ -163,7 +163,7 @@ def main(argv=None) -> int:
         for name in ("wall_seconds", "cpu_seconds", "max_rss_mb"):
             entry[name] = round(entry[name], 1)
     record = {
-        "profile": args.profile,
+        "resolution": args.resolution,
         "cores": args.cores,
         "target": args.target,
         "sweep_overrides": args.sweep,
@@ -187,11 +187,11 @@ def main(argv=None) -> int:
     suffix = "" if args.target == ["all"] else "_partial"
     for item in args.sweep:
         suffix += "_" + re.sub(r"[^A-Za-z0-9.]+", "-", item)
-    out = REPO / "benchmarks" / "results" / f"workflow_{args.profile}{suffix}.json"
+    out = REPO / "benchmarks" / "results" / f"workflow_{args.resolution}{suffix}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(record, indent=2))
-    print(f"wall time {wall / 60:.1f} min ({args.profile}, -c{args.cores}); written {out}")
+    print(f"wall time {wall / 60:.1f} min ({args.resolution}, -c{args.cores}); written {out}")
     if not args.keep:
         shutil.rmtree(work, ignore_errors=True)
     else:

@@ -1,7 +1,7 @@
 # The full resolution of the two-parameter maps (docs/maps.md), a resolution of its own for a
 # cluster: snakemake maps --profile profiles/slurm --configfile workflow/maps_full.yaml
-# (merged over workflow/config.yaml: the paper profile's sweep lengths, these map grids).
-profiles:
+# (merged over workflow/config.yaml: the paper resolution's sweep lengths, these map grids).
+resolutions:
   paper:
     maps:
       omega_points: 400

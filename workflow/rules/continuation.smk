@@ -37,7 +37,7 @@ rule continuation:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
-        case_file=get_case_file,
+        case=get_orbit_case,
         settings=get_continuation_settings,
         sweep_resolution=get_sweep_resolution_dict,
     script:
@@ -84,7 +84,7 @@ checkpoint basins:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
-        case_file=get_case_file,
+        case=get_orbit_case,
         settings=get_continuation_settings,
     script:
         "../scripts/basins.py"

@@ -1,17 +1,27 @@
 # Two-parameter maps (docs/maps.md): per case, motion class and largest Lyapunov exponent over
-# Omega x each axis of the profile's `maps` settings, and the claim verdicts along it. One job
+# Omega x each axis of the resolution's `maps` settings, and the claim verdicts along it. One job
 # per row (one parameter value: a derived case run through the ordinary sweep, orbit, summary
 # and claims functions, replicate.maps.row), each cached under results/<case>/maps/<p>=<v>/;
 # then per axis the map table, the verdict table with the answer, and the figures.
 from replicate.maps.grid import MapSettings, MapSettingsError, axis_values, value_name
 
-MAPS_KEY = f"profiles.{PROFILE}.maps"
+MAPS_KEY = f"resolutions.{RESOLUTION}.maps"
+
+
+def _source(key):
+    """Where the setting at dotted ``key`` came from (the longest prefix given on the command
+    line, else the workflow's config file)."""
+    parts = key.split(".")
+    for n in range(len(parts), 0, -1):
+        if ".".join(parts[:n]) in _SOURCES:
+            return _SOURCES[".".join(parts[:n])]
+    return "workflow/config.yaml"
 
 
 def _load_map_settings():
-    """The profile's map settings, checked against every case, before any job."""
+    """The resolution's map settings, checked against every case, before any job."""
     try:
-        settings = MapSettings.from_mapping(config["profiles"][PROFILE]["maps"], MAPS_KEY)
+        settings = MapSettings.from_mapping(SETTINGS.get("maps", {}), MAPS_KEY)
         for _case in CASES.values():
             settings.check_case(_case, MAPS_KEY)
     except MapSettingsError as exc:
@@ -46,7 +56,7 @@ def get_map_row_params(wildcards):
             f"the rows are {', '.join(values)}"
         )
     axis = MAPS.axis(wildcards.parameter)
-    orbits = dict(config["profiles"][PROFILE].get("continuation", {}))
+    orbits = dict(SETTINGS.get("continuation", {}))
     orbits.update(MAPS.continuation)
     return {
         "case": CASES[wildcards.case].as_dict(),

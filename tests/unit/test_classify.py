@@ -70,7 +70,7 @@ def test_quasi_periodic_and_chaotic_sequences_have_no_period():
 
 
 def test_lyapunov_classes():
-    t = ClassificationThresholds()
+    t = ClassificationThresholds.from_mapping({})
     assert classify_lyapunov(0.05, 0.005, t) == "chaotic"
     assert classify_lyapunov(0.008, 0.005, t) == "unresolved"  # positive but within 2 sigma
     assert classify_lyapunov(0.001, 0.001, t) == "quasi-periodic"
@@ -119,7 +119,7 @@ def test_thresholds_validate_and_load_from_mapping():
     with pytest.raises(ValueError, match="unknown key"):
         ClassificationThresholds.from_mapping({"maxperiod": 3})
     with pytest.raises(ValueError, match="`period_rtol` must be a finite number > 0, got -1"):
-        ClassificationThresholds(period_rtol=-1)
+        ClassificationThresholds.from_mapping({"period_rtol": -1})
 
 
 # --- reference cases of the engine: the class is known independently of the classifier ------
@@ -132,13 +132,13 @@ def _engine_point(repo_root, system, omega, e_a):
     data = load_case(repo_root / "data/cases/paper.yaml").as_dict()
     data["unstated"]["e_a"]["value"] = e_a
     case = load_case(repo_root / "data/cases/paper.yaml", data=data, name="reference")
-    res = sweep.SweepResolution(points=2, record_periods=64, record_min_periods=64,
+    res = sweep.SweepResolution.from_mapping(dict(points=2, record_periods=64, record_min_periods=64,
                                 record_time=1.0, lyapunov_periods=20, lyapunov_min_time=1200.0,
-                                lyapunov_periodic_time=300.0, rtol=1e-8, atol=1e-10)
+                                lyapunov_periodic_time=300.0, rtol=1e-8, atol=1e-10))
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
     y0 = sweep.initial_state(case, field, system)
     n_tr = sweep.transient_periods(omega, 20, 2000.0)
-    return field, y0, n_tr, sweep.simulate_point(field, y0, n_tr, res, ClassificationThresholds())
+    return field, y0, n_tr, sweep.simulate_point(field, y0, n_tr, res, ClassificationThresholds.from_mapping({}))
 
 
 def test_engine_linear_regime_is_period_one(repo_root):

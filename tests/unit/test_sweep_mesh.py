@@ -28,11 +28,11 @@ from replicate.model import (I_COT_BETA, I_E0, I_MU_G, I_MU_P, I_XI33, mesh_fiel
 CASE_FILE = "data/cases/paper.yaml"
 #: the ci profile's lengths and tolerances (workflow/config.yaml), written out so the test does
 #: not move with the profile
-RESOLUTION = sweep.SweepResolution(
+RESOLUTION = sweep.SweepResolution.from_mapping(dict(
     points=2, transient_periods=20, transient_min_time=2000.0, record_periods=128,
     record_min_periods=32, record_time=1000.0, lyapunov_periods=20, lyapunov_min_time=1200.0,
     lyapunov_periodic_time=300.0, lyapunov_periodic_blocks=4, lyapunov_blocks=10, rtol=1e-6,
-    atol=1e-8)
+    atol=1e-8))
 #: (system, Omega, class the full path gives there): period-1, period-5 (System A's window),
 #: period-2, chaotic, and a period-1 point of System B near its doubling (mesh exponent -0.005,
 #: above the axial level, so the largest exponent is the mesh one)
@@ -151,8 +151,8 @@ def test_null_parameters_leave_the_mesh_results_bitwise_unchanged(case):
 
 def test_equations_setting_is_validated_and_its_default_is_the_schemas(repo_root):
     with pytest.raises(ValueError, match=r"`equations` must be one of \('full', 'mesh'\), got 'x'"):
-        sweep.SweepResolution(equations="x")
+        sweep.SweepResolution.from_mapping(dict(equations="x"))
     schema = yaml.safe_load((repo_root / "workflow/schemas/config.schema.yaml").read_text())
     setting = schema["$defs"]["sweep_resolution"]["properties"]["equations"]
     assert setting["enum"] == list(sweep.EQUATIONS)
-    assert setting["default"] == sweep.SweepResolution().equations == "full"
+    assert setting["default"] == sweep.SweepResolution.from_mapping({}).equations == "full"

@@ -16,8 +16,8 @@
   run (replicate.io readers; docs/validation.md).
 
 Determinism across ``-c1``/``-c2`` and chunk counts, and failed (diverging) points flagged in the
-table with the figures still built, are tested in tests/test_sweep_workflow.py; bad input in
-tests/test_config.py.
+table with the figures still built, are tested in tests/workflow/test_sweep_workflow.py; bad input in
+tests/unit/test_config.py.
 """
 
 from __future__ import annotations
@@ -70,9 +70,9 @@ def make_copy(dest: Path) -> Path:
             shutil.copy2(src, dest / part)
     path = dest / "workflow" / "config.yaml"
     config = yaml.safe_load(path.read_text())
-    config["profile"] = "ci"
-    config["profiles"]["ci"]["sweep"] = dict(TINY)
-    config["profiles"]["ci"]["robustness"] = {"enabled": False}
+    config["resolution"] = "ci"
+    config["resolutions"]["ci"]["sweep"] = dict(TINY)
+    config["resolutions"]["ci"]["robustness"] = {"enabled": False}
     path.write_text(yaml.safe_dump(config, sort_keys=False))
     return dest
 

@@ -43,7 +43,7 @@ def test_chunk_and_grid_bad_input():
 
 
 def test_grid_is_linspace_of_the_case_range(case):
-    res = sweep.SweepResolution(points=11)
+    res = sweep.SweepResolution.from_mapping(dict(points=11))
     grid = sweep.case_grid(case, res)
     omega = case.settings["sweep"]["omega"]
     assert grid[0] == omega["start"] and grid[-1] == omega["stop"] and grid.size == 11
@@ -53,26 +53,26 @@ def test_resolution_validation_names_the_key():
     with pytest.raises(ValueError, match="unknown key"):
         sweep.SweepResolution.from_mapping({"pionts": 10})
     with pytest.raises(ValueError, match="`points` must be"):
-        sweep.SweepResolution(points=1)
+        sweep.SweepResolution.from_mapping(dict(points=1))
     with pytest.raises(ValueError, match="`record_min_periods` must be <= record_periods"):
-        sweep.SweepResolution(record_periods=16, record_min_periods=32)
+        sweep.SweepResolution.from_mapping(dict(record_periods=16, record_min_periods=32))
     with pytest.raises(ValueError, match="`modes` must be a non-empty subset"):
-        sweep.SweepResolution(modes=("sideways",))
+        sweep.SweepResolution.from_mapping(dict(modes=("sideways",)))
     with pytest.raises(ValueError, match=r"`method` must be one of \('dopri5', 'dop853'\), "
                                          r"got 'rk45'"):
-        sweep.SweepResolution(method="rk45")
+        sweep.SweepResolution.from_mapping(dict(method="rk45"))
 
 
 def test_integrator_method_setting_defaults_to_the_engine_default(repo_root):
-    # the workflow schema's default (what a profile without the key gets) and the engine's
+    # the workflow schema's default (what a resolution without the key gets) and the engine's
     schema = yaml.safe_load((repo_root / "workflow/schemas/config.schema.yaml").read_text())
     entry = schema["$defs"]["sweep_resolution"]["properties"]["method"]
-    assert entry["default"] == IntegratorOptions().method == sweep.SweepResolution().method
+    assert entry["default"] == IntegratorOptions().method == sweep.SweepResolution.from_mapping({}).method
     assert entry["enum"] == list(METHOD_NAMES)
 
 
 def test_record_length_is_clipped_by_time():
-    res = sweep.SweepResolution(record_periods=128, record_min_periods=32, record_time=1000.0)
+    res = sweep.SweepResolution.from_mapping(dict(record_periods=128, record_min_periods=32, record_time=1000.0))
     assert sweep.record_periods(3.0, res) == 128  # 1000 / T = 478 periods > 128
     assert sweep.record_periods(0.1, res) == 32  # 1000 / T = 16 periods < 32
     assert sweep.record_periods(0.5, res) == math.ceil(1000 / (2 * math.pi / 0.5))
@@ -138,7 +138,7 @@ def test_read_sweep_rejects_a_foreign_table(tmp_path):
 
 
 def test_job_settings_follow_only_what_the_sweep_depends_on(case):
-    res = sweep.SweepResolution(points=10)
+    res = sweep.SweepResolution.from_mapping(dict(points=10))
     a = sweep.job_settings(case, "A", res)
     b = sweep.job_settings(case, "B", res)
     assert "backlash" not in a and b["backlash"]["coefficients"] == "published"
@@ -171,14 +171,15 @@ def _scipy_poincare(field, y0, n_periods):
 def test_poincare_samples_match_scipy_dop853(case, system, omega, method):
     """The sweep's stroboscopic samples of X5 and D equal a DOP853 rtol 1e-12 solution, with
     either integrator setting."""
-    res = sweep.SweepResolution(points=2, record_periods=8, record_min_periods=8,
+    res = sweep.SweepResolution.from_mapping(dict(points=2, record_periods=8, record_min_periods=8,
                                 record_time=1.0, lyapunov_periods=4, lyapunov_min_time=0.0,
                                 lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-10, atol=1e-12,
-                                method=method)
+                                method=method))
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
     y0 = sweep.initial_state(case, field, system)
     n_tr = 40
-    rec = sweep.simulate_point(field, y0, n_tr, res, sweep.ClassificationThresholds())
+    rec = sweep.simulate_point(field, y0, n_tr, res,
+                                sweep.ClassificationThresholds.from_mapping({}))
     assert rec["status"] == 0
     ref = _scipy_poincare(field, y0, n_tr + 8)[n_tr:]
     times = field.period * np.arange(n_tr + 1, n_tr + 9)
@@ -191,10 +192,10 @@ def test_poincare_samples_match_scipy_dop853(case, system, omega, method):
 
 
 def _small_resolution():
-    return sweep.SweepResolution(points=2, record_periods=16, record_min_periods=16,
-                                 record_time=1.0, lyapunov_periods=6, lyapunov_min_time=0.0,
-                                 lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-8,
-                                 atol=1e-10)
+    return sweep.SweepResolution.from_mapping(dict(
+        points=2, record_periods=16, record_min_periods=16, record_time=1.0, lyapunov_periods=6,
+        lyapunov_min_time=0.0, lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-8,
+        atol=1e-10))
 
 
 def _assert_failed_row(rec, status):

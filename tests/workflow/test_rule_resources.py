@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 #: the rules whose jobs integrate the model
 HEAVY = ("sweep_independent_chunk", "sweep_continuation", "fit_setup", "diagnostics_figure")
 
@@ -26,7 +26,7 @@ def workflow():
     with SnakemakeApi(OutputSettings()) as api:
         yield api.workflow(
             resource_settings=ResourceSettings(),
-            config_settings=ConfigSettings(config={"profile": "ci"}),
+            config_settings=ConfigSettings(config={"resolution": "ci"}),
             snakefile=snakefile,
             workdir=REPO,
         )._workflow
