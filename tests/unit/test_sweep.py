@@ -220,10 +220,10 @@ def test_a_truncated_maxima_buffer_is_a_failed_point(case, monkeypatch):
     field = sweep._at_omega(sweep.sweep_field(case, "A", 1.0), 0.3)
     y0 = sweep.initial_state(case, field, "A")
     res = _small_resolution()
-    rec = sweep.simulate_point(field, y0, 4, res, sweep.ClassificationThresholds())
+    rec = sweep.simulate_point(field, y0, 4, res, sweep.ClassificationThresholds.from_mapping({}))
     assert rec["status"] == 0 and len(rec["maxima_x5"]) > 16  # more than one per period
     monkeypatch.setattr(sweep, "MAX_MAXIMA_PER_PERIOD", 1)
-    rec = sweep.simulate_point(field, y0, 4, res, sweep.ClassificationThresholds())
+    rec = sweep.simulate_point(field, y0, 4, res, sweep.ClassificationThresholds.from_mapping({}))
     _assert_failed_row(rec, sweep.STATUS_MAXIMA_TRUNCATED)
     assert "16 kept" in rec["status_message"]
 
@@ -244,7 +244,7 @@ def test_unconverged_event_landings_are_a_failed_point_of_system_a(case, monkeyp
     _with_unconverged_landings(monkeypatch)
     field = sweep._at_omega(sweep.sweep_field(case, "A", 1.0), 2.0)
     y0 = sweep.initial_state(case, field, "A")
-    rec = sweep.simulate_point(field, y0, 4, _small_resolution(), sweep.ClassificationThresholds())
+    rec = sweep.simulate_point(field, y0, 4, _small_resolution(), sweep.ClassificationThresholds.from_mapping({}))
     _assert_failed_row(rec, sweep.STATUS_EVENTS_UNCONVERGED)
     assert "3 of" in rec["status_message"]
 
@@ -254,7 +254,7 @@ def test_unconverged_event_landings_leave_a_system_b_point_as_it_is(case, monkey
     changes nothing the point reports: the row equals the one without it."""
     field = sweep._at_omega(sweep.sweep_field(case, "B", 1.0), 2.0)
     y0 = sweep.initial_state(case, field, "B")
-    args = (field, y0, 4, _small_resolution(), sweep.ClassificationThresholds())
+    args = (field, y0, 4, _small_resolution(), sweep.ClassificationThresholds.from_mapping({}))
     clean = sweep.simulate_point(*args)
     _with_unconverged_landings(monkeypatch)
     assert sweep.simulate_point(*args) == clean and clean["status"] == 0
@@ -274,5 +274,5 @@ def test_sweep_status_codes_are_failures_for_the_summary():
             rows.append(_record(i))
     frame = sweep.records_frame(rows)
     frame["omega"] = np.arange(10) * 0.1 + 0.05  # cells of 0.1 each but the two end halves
-    m, _ = summary.sweep_metrics(frame, summary.SummarySettings(), "A")
+    m, _ = summary.sweep_metrics(frame, summary.SummarySettings.from_mapping({}, 1.0), "A")
     assert m["fraction_failed"] == pytest.approx(0.2 / 0.9)

@@ -108,7 +108,7 @@ def test_monodromy_exponents_match_a_long_qr_average(case, system, omega, n):
     p = field.params
     res = RESOLUTION
     rec = sweep.simulate_point(field, rest_state(p, system), 400, replace(res, equations="mesh"),
-                               sweep.ClassificationThresholds(),
+                               sweep.ClassificationThresholds.from_mapping({}),
                                mesh_initial_state=rest_mesh_state(p, system))
     assert rec["period"] == n
     z = np.asarray(rec["mesh_final_state"])
@@ -139,7 +139,7 @@ def test_null_parameters_leave_the_mesh_results_bitwise_unchanged(case):
                 q[index] = value
             variant = replace(field, params=q)
             results.append(sweep.simulate_point(
-                variant, rest_state(q, system), 60, res, sweep.ClassificationThresholds(),
+                variant, rest_state(q, system), 60, res, sweep.ClassificationThresholds.from_mapping({}),
                 mesh_initial_state=rest_mesh_state(q, system)))
         base, other = results
         for name in ("poincare_d", "motion_class", "period", "lyapunov_spectrum",
