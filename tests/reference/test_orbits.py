@@ -106,7 +106,10 @@ def test_mesh_and_axial_multipliers_equal_the_six_state_monodromy(case, system, 
     point = BranchPoint(omega, orbit.state, orbit.monodromy, np.zeros(3), 0)
     y6 = study.axial_periodic_state(point, 1)
     full = study.full_field(omega)
-    tm = tangent_map(full, y6, duration=full.period, options=study.settings.options)
+    # the general path as the reference, integrated tighter than the shooting (at the same
+    # rtol 1e-10 its variational solution across System A's kinks is good to a few 1e-8 only)
+    tight = IntegratorOptions(rtol=1e-12, atol=1e-14, state_bound=1e3, max_steps=10**6)
+    tm = tangent_map(full, y6, duration=full.period, options=tight)
     assert tm.ok
     # the 6-state orbit is periodic too (the axial steady state is exact)
     np.testing.assert_allclose(tm.final_state, y6, rtol=0, atol=1e-8)
