@@ -85,16 +85,16 @@ def test_value_names_are_short_and_distinct():
 def test_bad_map_settings_stop_the_workflow_before_any_job(workflow_copy, snakemake, write_yaml,
                                                            workflow_config_data):
     config = workflow_config_data
-    config["profiles"]["ci"]["maps"]["axes"]["e_a"]["step"] = 0.0
+    config["resolutions"]["ci"]["maps"]["axes"]["e_a"]["step"] = 0.0
     write_yaml(workflow_copy / "workflow" / "config.yaml", config)
-    result = snakemake(workflow_copy, "maps", config={"profile": "ci"}, dry_run=True)
+    result = snakemake(workflow_copy, "maps", config={"resolution": "ci"}, dry_run=True)
     assert result.returncode != 0
-    assert "key `profiles.ci.maps.axes.e_a.step` must be > 0, got 0.0" in result.stdout
+    assert "key `resolutions.ci.maps.axes.e_a.step` must be > 0, got 0.0" in result.stdout
     assert "Nothing was run." in result.stdout
-    config["profiles"]["ci"]["maps"]["axes"]["e_a"]["step"] = 0.1
-    config["profiles"]["ci"]["maps"]["axes"]["k"] = {"start": 0.1, "stop": 0.2, "step": 0.1}
+    config["resolutions"]["ci"]["maps"]["axes"]["e_a"]["step"] = 0.1
+    config["resolutions"]["ci"]["maps"]["axes"]["k"] = {"start": 0.1, "stop": 0.2, "step": 0.1}
     write_yaml(workflow_copy / "workflow" / "config.yaml", config)
-    result = snakemake(workflow_copy, "maps", config={"profile": "ci"}, dry_run=True)
+    result = snakemake(workflow_copy, "maps", config={"resolution": "ci"}, dry_run=True)
     assert result.returncode != 0
     assert "parameter 'k', which case 'paper' does not leave unstated" in result.stdout
 
@@ -311,7 +311,7 @@ def test_all_plans_the_reduced_maps_one_job_per_row_and_they_can_be_switched_off
         workflow_copy, write_yaml, workflow_config_data):
     from test_robustness_workflow import dry_run
 
-    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode == 0, result.stdout
     rows = set(re.findall(r"results/paper/maps/([a-z_]+=[-0-9.]+)/row\.json", result.stdout))
     # the ci maps: e_a 0.1, 0.35, 0.6 and the case's 0.28; phi 0 (the case's) and pi
@@ -320,9 +320,9 @@ def test_all_plans_the_reduced_maps_one_job_per_row_and_they_can_be_switched_off
                    "tables/claims_vs_e_a.csv", "figures/claims_vs_e_a.png", "claims_vs_e_a.md"):
         assert f"results/paper/{target}" in result.stdout
     config = workflow_config_data
-    config["profiles"]["ci"]["maps"]["enabled"] = False
+    config["resolutions"]["ci"]["maps"]["enabled"] = False
     write_yaml(workflow_copy / "workflow" / "config.yaml", config)
-    result = dry_run(workflow_copy, "all", config=["profile=ci"])
+    result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode == 0, result.stdout
     assert "results/paper/maps/" not in result.stdout
 

@@ -1,6 +1,6 @@
 """The settings of the two-parameter maps and the parameter values of each map.
 
-``workflow/config.yaml``, ``profiles.<profile>.maps`` (schema and defaults in
+``workflow/config.yaml``, ``resolutions.<resolution>.maps`` (schema and defaults in
 ``workflow/schemas/config.schema.yaml``, ``$defs/maps``): the Omega points of every row, the
 largest number of simulated points one row job may hold, the orbit-continuation overrides of the
 rows, and one *axis* per mapped parameter -- an unstated parameter of the case

@@ -43,7 +43,7 @@ SYSTEMS = ("A", "B")
 
 
 def row_resolution(resolution: SweepResolution, omega_points: int, modes) -> SweepResolution:
-    """The profile's sweep resolution (every length and tolerance as the case's own sweeps) on
+    """The resolution's sweep settings (every length and tolerance as the case's own sweeps) on
     the map's Omega grid, in one chunk, with the axis's modes."""
     return replace(resolution, points=int(omega_points), chunks=1, modes=tuple(modes))
 
