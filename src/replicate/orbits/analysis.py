@@ -126,7 +126,7 @@ class GearOrbitStudy:
         self.p0 = self.full0.params
         self.shooting = ShootingSettings(tol=settings.tol, options=settings.options)
         self.branches: list[TracedBranch] = []
-        self._orbit_cache: dict[int, dict] = {}
+        self._orbit_cache: dict[tuple, dict] = {}
         self._doublings: list[tuple[int, float]] = []
 
     # -- fields --------------------------------------------------------------------------------
@@ -210,7 +210,11 @@ class GearOrbitStudy:
     # -- orbit properties ---------------------------------------------------------------------
     def orbit_properties(self, point: BranchPoint, n: int) -> dict:
         """D extrema and boundary crossings of the mesh orbit over ``n`` periods (cached)."""
-        key = id(point)
+        # keyed by the orbit itself: an ``id`` of a branch point can be reused by a later one
+        # once the first is freed (a rejected bisection or corrector point), which returned
+        # another orbit's crossings and D extremes, and made the grazing count depend on memory
+        # layout (null variants differed in it)
+        key = (n, float(point.omega), point.state.tobytes())
         if key in self._orbit_cache:
             return self._orbit_cache[key]
         field_ = self.mesh_field(point.omega)
