@@ -11,15 +11,17 @@
 # (paper_bifurcation_points_*, paper_membership_*, paper_branches_slim_*) come from the code at
 # `provenance.orbits_commit`; three verdicts changed (A_grazing_changes, B_fewer_jumps,
 # B_fewer_grazing_changes), checked on tables/bifurcation_points_*.csv and continuation_*.png.
-# Orbit tables regenerated (issue 9, second round) from a paper-profile run of the code at
-# `provenance.orbits_commit` (membership by the sweep point's own orbit, slow transients, ds_min,
-# refused jumps onto the parent branch, vertex crossings); the sweep tables of that run are
-# value for value the fixture's (checked); the branches keep `origin` and `branch_message` (a
-# branch end explains a sweep jump only where it is a doubling). Every verdict is unchanged;
-# the orbit numbers moved (stable folds A 29 -> 31, B 33; attractor grazing A 29 -> 33, B 31 -> 38;
-# sweep jumps between periodic attractors A 49 -> 28, B 31 -> 7, all explained).
+# Orbit tables regenerated (issue 9, second round) from a paper-profile run of the continuation
+# at `provenance.orbits_commit` (membership by the sweep point's own orbit, slow transients,
+# ds_min and stalled branches, refused jumps onto the parent branch, vertex crossings, orbit
+# properties cached by the orbit instead of id(point)); the sweep tables of that run are value for
+# value the fixture's (checked); the branches keep `origin` and `branch_message` (a branch end
+# explains a sweep jump only where it is a doubling). Every verdict is unchanged; the orbit
+# numbers moved (stable folds A 29 -> 31, B 33; attractor grazing A 29 -> 19, B 31 -> 13, the
+# earlier counts partly other orbits' crossings from the id-keyed cache; sweep jumps between
+# periodic attractors A 49 -> 28, B 31 -> 7, all explained).
 provenance:
-  orbits_commit: 23a46fd
+  orbits_commit: 4db7545
   profile: paper
   points: 2000                      # Omega points per sweep (independent, up, down; per system)
   commit: 807781d8748f35d66e26695b2cda49a1c6df03ed
