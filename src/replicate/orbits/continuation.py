@@ -241,22 +241,17 @@ class Continuation:
                 if ds < s.ds_min:
                     # typically an orbit so unstable that the integration error of P^n, amplified
                     # by its largest multiplier, reaches the corrector's tolerance
-                    rho = float(np.max(np.abs(np.linalg.eigvals(point.monodromy))))
                     branch.status = "corrector_failed"
-                    branch.message = (f"corrector failed with ds < {s.ds_min:g} after "
-                                      f"Omega = {point.omega:.9g} (largest multiplier modulus "
-                                      f"{rho:.3g})")
+                    branch.message = _ended(f"corrector failed with ds < {s.ds_min:g} after", point)
                     break
                 continue
             branch.points.append(new)
             point = new
             short_steps = short_steps + 1 if step < 10.0 * s.ds_min else 0
             if short_steps >= s.stall_steps:
-                rho = float(np.max(np.abs(np.linalg.eigvals(point.monodromy))))
                 branch.status = "stalled"
-                branch.message = (f"stalled: {short_steps} steps shorter than {10 * s.ds_min:g} "
-                                  f"up to Omega = {point.omega:.9g} (largest multiplier modulus "
-                                  f"{rho:.3g})")
+                branch.message = _ended(
+                    f"stalled: {short_steps} steps shorter than {10 * s.ds_min:g} up to", point)
                 break
             if iterations <= 3:
                 ds = min(s.ds_max, 1.5 * step)
@@ -277,6 +272,13 @@ class Continuation:
             branch.status = "max_points"
             branch.message = f"{s.max_points} points reached at Omega = {point.omega:.9g}"
         return branch
+
+
+def _ended(what: str, point: BranchPoint) -> str:
+    """``what`` with the last point's Omega and largest multiplier modulus (why the corrector
+    gives up there, usually: that multiplier amplifies the integration error of ``P^n``)."""
+    rho = float(np.max(np.abs(np.linalg.eigvals(point.monodromy))))
+    return f"{what} Omega = {point.omega:.9g} (largest multiplier modulus {rho:.3g})"
 
 
 def _closed(branch: Branch) -> bool:
