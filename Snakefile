@@ -23,6 +23,7 @@ include: "workflow/rules/figures_sweep.smk"
 include: "workflow/rules/claims.smk"
 include: "workflow/rules/diagnostics.smk"
 include: "workflow/rules/robustness.smk"
+include: "workflow/rules/maps_common.smk"
 include: "workflow/rules/maps.smk"
 
 
