@@ -392,6 +392,15 @@ def transient_periods(omega: float, periods: int, min_time: float) -> int:
     return max(int(periods), int(math.ceil(min_time / mesh_period(omega) - 1e-9)))
 
 
+def point_transient_periods(omega: float, resolution: "SweepResolution", handed_over: bool) -> int:
+    """Transient periods of one sweep point: the continuation transient for a point that starts
+    from the previous point's attractor (``handed_over``), else the full one."""
+    if handed_over:
+        return transient_periods(omega, resolution.continuation_transient_periods,
+                                 resolution.continuation_transient_min_time)
+    return transient_periods(omega, resolution.transient_periods, resolution.transient_min_time)
+
+
 def record_periods(omega: float, resolution: "SweepResolution") -> int:
     """Recorded periods: ``ceil(record_time / T)`` clipped to [record_min_periods, record_periods].
 
@@ -814,13 +823,9 @@ def run_points(
     for k, index in enumerate(indices):
         omega = grid[index]
         field = _at_omega(template, omega)
-        if mode == "continuation" and k > 0:
-            n_tr = transient_periods(omega, resolution.continuation_transient_periods,
-                                     resolution.continuation_transient_min_time)
-            y0, z0 = state, state_mesh
-        else:
-            n_tr = transient_periods(omega, resolution.transient_periods, resolution.transient_min_time)
-            y0, z0 = start, start_mesh
+        handed_over = mode == "continuation" and k > 0
+        n_tr = point_transient_periods(omega, resolution, handed_over)
+        y0, z0 = (state, state_mesh) if handed_over else (start, start_mesh)
         if resolution.equations == "mesh":
             fields_ = simulate_point(field, y0, n_tr, resolution, thresholds, mesh_initial_state=z0)
         else:
@@ -844,7 +849,7 @@ def independent_point(case, system: str, omega: float, resolution, *, fit_result
     resolution = _resolution(resolution)
     field = sweep_field(case, system, omega, fit_results=fit_results)
     y0 = initial_state(case, field, system)
-    n_tr = transient_periods(omega, resolution.transient_periods, resolution.transient_min_time)
+    n_tr = point_transient_periods(omega, resolution, handed_over=False)
     thresholds = ClassificationThresholds.from_mapping(case.settings["sweep"]["classification"])
     if resolution.equations == "mesh":
         return simulate_point(field, y0, n_tr, resolution, thresholds,

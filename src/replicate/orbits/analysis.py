@@ -592,15 +592,10 @@ def settling_periods(mode: str, omega: float, resolution) -> int:
     its transient plus its record (:func:`replicate.sweep.simulate_point`). A continuation
     point counts the continuation transient (its first point had the full one: this errs on the
     short side, which only loosens the slow-transient test at that one point)."""
-    from replicate.sweep import record_periods, transient_periods
+    from replicate.sweep import point_transient_periods, record_periods
 
-    if mode == "continuation":
-        n_transient = transient_periods(omega, resolution.continuation_transient_periods,
-                                        resolution.continuation_transient_min_time)
-    else:
-        n_transient = transient_periods(omega, resolution.transient_periods,
-                                        resolution.transient_min_time)
-    return n_transient + record_periods(omega, resolution)
+    return (point_transient_periods(omega, resolution, handed_over=mode == "continuation")
+            + record_periods(omega, resolution))
 
 
 def _prime_factors(n: int) -> list[int]:
