@@ -7,6 +7,9 @@ predicate: comparisons ``left op factor * right + offset`` of summary metrics
 
 * ``HOLDS`` -- the predicate is true (on some/every branch, as the quantifier says);
 * ``DOES NOT HOLD`` -- it is false on every evaluable branch (``any``) or on some branch (``all``);
+* ``UNDECIDED`` -- a comparison it rests on is within its ``margin``: left and bound differ by no
+  more than the numerical noise that the null variants measured (docs/claims.md, "Margins"), so
+  the sign of the difference is not a fact about the model;
 * ``NOT EVALUABLE`` -- a number it needs is missing, more than ``max_unclassified_fraction`` of a
   sweep it reads is unresolved or failed, or the claim has no predicate (``not_evaluable`` says
   why).
@@ -31,8 +34,10 @@ from replicate.summary import CONTINUATION, CROSS, METRICS, lookup, metric_scope
 
 log = logging.getLogger("replicate")
 
-HOLDS, FAILS, NOT_EVALUABLE = "HOLDS", "DOES NOT HOLD", "NOT EVALUABLE"
-VERDICTS = (HOLDS, FAILS, NOT_EVALUABLE)
+HOLDS, FAILS, UNDECIDED, NOT_EVALUABLE = "HOLDS", "DOES NOT HOLD", "UNDECIDED", "NOT EVALUABLE"
+VERDICTS = (HOLDS, FAILS, UNDECIDED, NOT_EVALUABLE)
+#: a comparison within its margin (three-valued logic: True, False, WITHIN_MARGIN; None = missing)
+WITHIN_MARGIN = "within margin"
 _OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge}
 
 
@@ -214,17 +219,36 @@ def _num(value: float) -> str:
     return "missing" if not math.isfinite(value) else f"{value:.4g}"
 
 
-def _evaluate(predicate, branch, table, checks, numbers) -> bool | None:
-    """True/False, or None when a number is missing."""
+def _combine(parts, combinator: str):
+    """``all``/``any`` over True, False, WITHIN_MARGIN and None (missing).
+
+    ``all``: one False decides; else a missing number makes it missing; else a comparison within
+    its margin makes it undecided. ``any``: one True decides, the rest in the mirror order.
+    """
+    decisive, other = (False, True) if combinator == "all" else (True, False)
+    if any(p is decisive for p in parts):
+        return decisive
+    if any(p is None for p in parts):
+        return None
+    if any(p == WITHIN_MARGIN for p in parts):
+        return WITHIN_MARGIN
+    return other
+
+
+def margin_width(margin: Mapping[str, Any] | None, left: float, bound: float) -> float:
+    """The half-width of a comparison's undecided band: max(absolute, relative max(|l|, |b|))."""
+    if not margin:
+        return 0.0
+    return max(float(margin.get("absolute", 0.0)),
+               float(margin.get("relative", 0.0)) * max(abs(left), abs(bound)))
+
+
+def _evaluate(predicate, branch, table, checks, numbers):
+    """True, False, WITHIN_MARGIN, or None when a number is missing."""
     if "all" in predicate or "any" in predicate:
-        parts = [_evaluate(p, branch, table, checks, numbers) for p in predicate.get("all", predicate.get("any", []))]
-        if "all" in predicate:
-            if any(p is False for p in parts):
-                return False
-            return None if any(p is None for p in parts) else True
-        if any(p is True for p in parts):
-            return True
-        return None if any(p is None for p in parts) else False
+        combinator = "all" if "all" in predicate else "any"
+        parts = [_evaluate(p, branch, table, checks, numbers) for p in predicate[combinator]]
+        return _combine(parts, combinator)
     left, ltext = _term_value(predicate["left"], branch, table, numbers)
     right, rtext = _term_value(predicate["right"], branch, table, numbers)
     factor, offset = float(predicate.get("factor", 1.0)), float(predicate.get("offset", 0.0))
@@ -240,7 +264,13 @@ def _evaluate(predicate, branch, table, checks, numbers) -> bool | None:
         checks.append(f"{ltext} {predicate['op']} {rhs}: not evaluable (missing number)")
         return None
     ok = bool(_OPS[predicate["op"]](left, bound))
-    checks.append(f"{ltext} {predicate['op']} {rhs}: {'true' if ok else 'false'}")
+    width = margin_width(predicate.get("margin"), left, bound)
+    if width > 0.0 and abs(left - bound) <= width:
+        checks.append(f"{ltext} {predicate['op']} {rhs}: {'true' if ok else 'false'}, but within "
+                      f"the margin {width:.4g} of the null variants' noise: undecided")
+        return WITHIN_MARGIN
+    checks.append(f"{ltext} {predicate['op']} {rhs}: {'true' if ok else 'false'}"
+                  + (f" (beyond the margin {width:.4g})" if width > 0.0 else ""))
     return ok
 
 
@@ -280,16 +310,32 @@ def evaluate_claim(claim: Claim, table: pd.DataFrame, max_unclassified_fraction:
             res.reason = poor
         elif value is None:
             res.reason = "a number the predicate needs is missing for this sweep"
+        elif value == WITHIN_MARGIN:
+            res.verdict = UNDECIDED
         else:
             res.verdict = HOLDS if value else FAILS
         results.append(res)
-    verdicts = [r.verdict for r in results]
-    if claim.quantifier == "any":
-        verdict = HOLDS if HOLDS in verdicts else FAILS if FAILS in verdicts else NOT_EVALUABLE
-    else:
-        verdict = FAILS if FAILS in verdicts else HOLDS if verdicts and all(v == HOLDS for v in verdicts) else NOT_EVALUABLE
+    verdict = combine_verdicts([r.verdict for r in results], claim.quantifier)
     reason = "; ".join(r.reason for r in results if r.reason) if verdict == NOT_EVALUABLE else ""
+    if verdict == UNDECIDED:
+        reason = ("a comparison it rests on is within its margin, the numerical noise measured by "
+                  "the null variants (docs/claims.md, Margins)")
     return ClaimResult(claim, verdict, results, reason)
+
+
+def combine_verdicts(verdicts: Sequence[str], quantifier: str) -> str:
+    """The claim's verdict from its branches' verdicts.
+
+    ``all``: one branch that does not hold decides; else one not evaluable makes the claim not
+    evaluable; else one undecided makes it undecided; else it holds (no branch: not evaluable).
+    ``any``: one branch that holds decides; else one undecided makes it undecided; else one that
+    does not hold; else not evaluable.
+    """
+    if not verdicts:
+        return NOT_EVALUABLE
+    order = (FAILS, NOT_EVALUABLE, UNDECIDED, HOLDS) if quantifier == "all" else \
+        (HOLDS, UNDECIDED, FAILS, NOT_EVALUABLE)
+    return next(v for v in order if v in verdicts)
 
 
 def evaluate(claims: ClaimSet, table: pd.DataFrame) -> list[ClaimResult]:
@@ -322,7 +368,7 @@ def markdown(results: Sequence[ClaimResult], title: str) -> str:
         if r.claim.tolerance:
             lines.append(f"Tolerance: {r.claim.tolerance} (quantifier over sweeps: {r.claim.quantifier}).")
         if r.reason:
-            lines.append(f"Not evaluable: {r.reason}.")
+            lines.append(f"{r.verdict.capitalize()}: {r.reason}.")
         for b in r.branches:
             lines.append(f"- {b.branch} sweep: **{b.verdict}**" + (f" ({b.reason})" if b.reason else ""))
             lines += [f"  - {c}" for c in b.checks]

@@ -23,6 +23,7 @@ from typing import Callable, Mapping, Sequence
 import pandas as pd
 
 from replicate import io
+from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, UNDECIDED, VERDICTS
 from replicate.summary import lookup, read_summary
 
 BEGIN = (
@@ -32,7 +33,7 @@ BEGIN = (
 END = "<!-- END generated results -->"
 
 #: Verdicts in the order the block lists them.
-VERDICT_ORDER = ("HOLDS", "DOES NOT HOLD", "NOT EVALUABLE")
+VERDICT_ORDER = VERDICTS
 
 
 def _number(value: float, digits: int = 3) -> str:
@@ -85,8 +86,9 @@ def render(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
     points = lookup(table, "A", "independent", "n_points")
     lo, hi = (lookup(table, "A", "independent", m) for m in ("omega_min", "omega_max"))
     lines = [
-        f"{len(counts['HOLDS'])} of the {len(claims)} claims we extracted hold, "
-        f"{len(counts['DOES NOT HOLD'])} do not and {len(counts['NOT EVALUABLE'])} cannot be "
+        f"{len(counts[HOLDS])} of the {len(claims)} claims we extracted hold, "
+        f"{len(counts[FAILS])} do not, {len(counts[UNDECIDED])} are undecided (within the "
+        f"numerical noise the null variants measure) and {len(counts[NOT_EVALUABLE])} cannot be "
         f"judged from the model (`results/{case}/claims_report.md`; {_count(points)} Omega "
         f"points per sweep on [{_number(lo)}, {_number(hi)}]).",
         "",

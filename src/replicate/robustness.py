@@ -29,7 +29,7 @@ import yaml
 
 from replicate import io
 from replicate.config import load_case
-from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, VERDICTS
+from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, UNDECIDED, VERDICTS
 
 #: case-name infix of derived robustness cases
 SEPARATOR = "/robustness/"
@@ -251,7 +251,7 @@ def robustness_classes(table: pd.DataFrame) -> pd.DataFrame:
 def markdown(table: pd.DataFrame, descriptions: Mapping[str, str], title: str) -> str:
     classes = robustness_classes(table)
     variants_ = list(dict.fromkeys(table["variant"]))
-    short = {HOLDS: "holds", FAILS: "fails", NOT_EVALUABLE: "n/e"}
+    short = {HOLDS: "holds", FAILS: "fails", UNDECIDED: "undecided", NOT_EVALUABLE: "n/e"}
     lines = [f"# {title}", "", "## Variants", ""]
     lines += [f"- `{v}`: {descriptions.get(v, '')}" for v in variants_]
     lines += ["", "## Verdicts", "", "| claim | " + " | ".join(f"`{v}`" for v in variants_) + " | status |"]

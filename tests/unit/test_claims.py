@@ -98,6 +98,84 @@ def test_all_and_any_with_missing_parts():
     assert verdict({"any": [false, true]}) == C.HOLDS
 
 
+FEWER = {
+    "left": {"system": "B", "metric": "chaotic_intervals"},
+    "op": "<",
+    "right": {"system": "A", "metric": "chaotic_intervals"},
+    "margin": {"absolute": 1, "relative": 0.1, "reason": "measured noise of the count"},
+}
+
+
+@pytest.mark.parametrize(
+    "a, b, expected",
+    [
+        # the band is max(1, 0.1 * max(|a|, |b|)): |a - b| within it is undecided, either side of it
+        (4, 3, C.UNDECIDED), (3, 3, C.UNDECIDED), (2, 3, C.UNDECIDED),
+        (5, 3, C.HOLDS), (1, 3, C.FAILS),
+        (30, 28, C.UNDECIDED), (30, 27, C.UNDECIDED), (31, 27, C.HOLDS), (25, 28, C.FAILS),
+    ],
+)
+def test_margin_makes_a_comparison_within_the_noise_undecided(a, b, expected):
+    t = table([("A", "independent", "chaotic_intervals", a), ("B", "independent", "chaotic_intervals", b)])
+    r = C.evaluate_claim(claim(FEWER), t, 0.25)
+    assert r.verdict == expected
+    if expected == C.UNDECIDED:
+        assert "within the margin" in r.branches[0].checks[0] and "margin" in r.reason
+    else:
+        assert "beyond the margin" in r.branches[0].checks[0]
+
+
+def test_a_comparison_without_margin_is_decided_at_any_distance():
+    plain = {k: v for k, v in FEWER.items() if k != "margin"}
+    t = table([("A", "independent", "chaotic_intervals", 4), ("B", "independent", "chaotic_intervals", 3)])
+    assert C.evaluate_claim(claim(plain), t, 0.25).verdict == C.HOLDS
+
+
+def test_undecided_parts_under_all_and_any():
+    t = table([("A", "independent", "chaotic_intervals", 4), ("B", "independent", "chaotic_intervals", 3),
+               ("A", "independent", "jumps", 3)])
+    true = {"left": {"system": "A", "metric": "jumps"}, "op": ">=", "right": {"value": 1}}
+    false = {"left": {"system": "A", "metric": "jumps"}, "op": ">=", "right": {"value": 5}}
+    missing = {"left": {"system": "B", "metric": "jumps"}, "op": ">=", "right": {"value": 1}}
+    verdict = lambda p: C.evaluate_claim(claim(p), t, 0.25).verdict  # noqa: E731
+    assert verdict({"all": [true, FEWER]}) == C.UNDECIDED
+    assert verdict({"all": [false, FEWER]}) == C.FAILS  # a false part decides `all`
+    assert verdict({"all": [missing, FEWER]}) == C.NOT_EVALUABLE
+    assert verdict({"any": [true, FEWER]}) == C.HOLDS  # a true part decides `any`
+    assert verdict({"any": [false, FEWER]}) == C.UNDECIDED
+    assert verdict({"any": [missing, FEWER]}) == C.NOT_EVALUABLE
+
+
+@pytest.mark.parametrize(
+    "quantifier, verdicts, expected",
+    [
+        ("all", [C.HOLDS, C.UNDECIDED], C.UNDECIDED),
+        ("all", [C.FAILS, C.UNDECIDED], C.FAILS),
+        ("all", [C.NOT_EVALUABLE, C.UNDECIDED], C.NOT_EVALUABLE),
+        ("all", [C.HOLDS, C.HOLDS], C.HOLDS),
+        ("any", [C.FAILS, C.UNDECIDED], C.UNDECIDED),
+        ("any", [C.HOLDS, C.UNDECIDED], C.HOLDS),
+        ("any", [C.FAILS, C.NOT_EVALUABLE], C.FAILS),
+        ("any", [], C.NOT_EVALUABLE),
+    ],
+)
+def test_branch_verdicts_combine_with_undecided_between_decided_and_missing(quantifier, verdicts, expected):
+    assert C.combine_verdicts(verdicts, quantifier) == expected
+
+
+@pytest.mark.parametrize("margin, named", [({"absolute": 1}, "reason"),
+                                            ({"reason": "measured noise of the count"}, "absolute")])
+def test_a_margin_needs_a_reason_and_a_width(tmp_path, margin, named):
+    def change(claims):
+        raw, pred = first_comparison(claims)
+        pred["margin"] = margin
+        return raw["id"]
+
+    path, _ = claims_with(tmp_path, change)
+    with pytest.raises(ConfigError, match=named):
+        C.load_claims(path)
+
+
 def test_quantifier_over_branches():
     pred = {"left": {"system": "A", "metric": "period5_points"}, "op": ">=", "right": {"value": 2}}
     t = table([("A", "independent", "period5_points", 0), ("A", "up", "period5_points", 3)])
@@ -354,5 +432,6 @@ def test_robustness_classes():
     fig = plot_claims_robustness(table, "t")
     image = fig.axes[0].images[0].get_array()
     assert image.shape == (3, 3)
-    # row b, column e_a=0.2 is DOES NOT HOLD: index 1 of (HOLDS, DOES NOT HOLD, NOT EVALUABLE)
-    assert image[1, 1] == 1 and image[0, 0] == 0 and image[2, 2] == 2
+    # row b, column e_a=0.2 is DOES NOT HOLD: index 1 of (HOLDS, DOES NOT HOLD, UNDECIDED,
+    # NOT EVALUABLE)
+    assert image[1, 1] == 1 and image[0, 0] == 0 and image[2, 2] == 3

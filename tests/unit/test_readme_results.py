@@ -57,7 +57,9 @@ def test_block_numbers_come_from_the_summary():
     block = fixture_block()
     verdicts = list(pin["verdicts"].values())
     assert block.startswith(f"{verdicts.count('HOLDS')} of the {len(verdicts)} claims we extracted hold, "
-                            f"{verdicts.count('DOES NOT HOLD')} do not and "
+                            f"{verdicts.count('DOES NOT HOLD')} do not, "
+                            f"{verdicts.count('UNDECIDED')} are undecided (within the numerical "
+                            f"noise the null variants measure) and "
                             f"{verdicts.count('NOT EVALUABLE')} cannot be judged")
     share = 100 * lookup(table, "B", "independent", "fraction_period1")
     row = next(line for line in block.splitlines() if line.startswith("| period-1 share"))

@@ -28,6 +28,19 @@ $defs:
       right: {$ref: "#/$defs/term"}
       factor: {type: number, exclusiveMinimum: 0}
       offset: {type: number}
+      margin:
+        description: >-
+          the comparison is UNDECIDED when left and the bound differ by no more than
+          max(absolute, relative * max(|left|, |bound|)): the numerical noise measured by the
+          null variants (docs/claims.md, "Margins")
+        type: object
+        additionalProperties: false
+        required: [reason]
+        anyOf: [{required: [absolute]}, {required: [relative]}]
+        properties:
+          absolute: {type: number, minimum: 0}
+          relative: {type: number, minimum: 0, exclusiveMaximum: 1}
+          reason: {type: string, minLength: 10}
   predicate:
     oneOf:
       - $ref: "#/$defs/comparison"

@@ -213,12 +213,17 @@ $defs:
         default: 1.0e+6
       equations:
         description: >-
-          how a point is integrated: full (the general 6-state path) or mesh (the reduced (D, D')
-          equation with the closed-form axial exponents and the axial periodic steady state;
-          replicate.sweep.simulate_point_mesh); results agree within their error bars
-          (tests/test_sweep_mesh.py), not bitwise
+          how a point is integrated: mesh (the default: the reduced (D, D') equation with the
+          closed-form axial exponents and the axial periodic steady state;
+          replicate.sweep.simulate_point_mesh) or full (the general 6-state path, for a model
+          whose mesh equation does not close). They agree within their error bars
+          (tests/unit/test_sweep_mesh.py), not bitwise. The mesh path is the default because the
+          parameters that do not enter the mesh equation (helix angle, mass ratios, e_0) then
+          leave every mesh result bitwise unchanged, so a null variant can only differ through
+          the axial X5 (docs/claims.md, Null variants), and because it is 1.7-2.2x faster
+          (benchmarks/results/bench_sweep_points.json)
         enum: [full, mesh]
-        default: full
+        default: mesh
       method:
         description: >-
           Runge-Kutta pair of the adaptive integrator, Dormand-Prince 5(4) or 8(5,3)

@@ -1,7 +1,6 @@
 """Figure: the paper's claims against the values of a map's parameter, coloured by verdict
 (claims x values, the case's own value marked by a frame). The verdict colours are those of the
-robustness figure (Okabe-Ito blue / orange / light grey: apart for colour-blind readers and in
-grey-scale); a verdict outside them (a later UNDECIDED) gets the Okabe-Ito yellow."""
+robustness figure (apart for colour-blind readers and in grey-scale)."""
 
 from __future__ import annotations
 
@@ -14,14 +13,12 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
-from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE  # noqa: E402
+from replicate.claims import NOT_EVALUABLE  # noqa: E402
 from replicate.figures._sweep_style import STYLE  # noqa: E402
-from replicate.figures.claims_robustness import VERDICT_COLOURS, draw_verdict_grid  # noqa: E402
+from replicate.figures.claims_robustness import VERDICT_COLOURS, VERDICT_ORDER, draw_verdict_grid  # noqa: E402
 from replicate.figures.maps import PARAMETER_LABELS  # noqa: E402
 
-UNDECIDED = "UNDECIDED"
-COLOURS = {**VERDICT_COLOURS, UNDECIDED: "#F0E442"}
-ORDER = (HOLDS, FAILS, UNDECIDED, NOT_EVALUABLE)
+COLOURS, ORDER = VERDICT_COLOURS, VERDICT_ORDER
 
 
 def verdict_grid(table: pd.DataFrame):

@@ -3,9 +3,9 @@ verdict.
 
 One row per claim (``data/published/claims.yaml`` order), one column per variant (the reference
 first: the case's own values at the robustness resolution, then one changed unstated parameter or
-System B polynomial order per column). Green: HOLDS, red: DOES NOT HOLD, grey: NOT EVALUABLE. A
-row of one colour is a verdict that does not depend on what the paper left unstated; a row of
-both green and red is a verdict that does.
+System B polynomial order per column), coloured by :data:`VERDICT_COLOURS`. A row of one colour
+is a verdict that does not depend on what the paper left unstated; a row with both HOLDS and
+DOES NOT HOLD is a verdict that does.
 """
 
 from __future__ import annotations
@@ -20,14 +20,15 @@ import pandas as pd  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE  # noqa: E402
+from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, UNDECIDED  # noqa: E402
 from replicate.figures._sweep_style import STYLE  # noqa: E402
 from replicate.robustness import robustness_classes  # noqa: E402
 
-#: blue / orange / light grey (Okabe-Ito): apart for colour-blind readers and in grey-scale
-#: (L* 46, 72, 88), unlike green / red (tests/unit/test_sweep_figures.py)
-VERDICT_COLOURS = {HOLDS: "#0072B2", FAILS: "#E69F00", NOT_EVALUABLE: "#DDDDDD"}
-_ORDER = (HOLDS, FAILS, NOT_EVALUABLE)
+#: blue / orange (Okabe-Ito), Tol's indigo for UNDECIDED, light grey: apart for colour-blind
+#: readers and in grey-scale (L* 46, 71, 22, 88), unlike green / red
+#: (tests/unit/test_sweep_figures.py)
+VERDICT_COLOURS = {HOLDS: "#0072B2", FAILS: "#E69F00", UNDECIDED: "#332288", NOT_EVALUABLE: "#DDDDDD"}
+VERDICT_ORDER = (HOLDS, FAILS, UNDECIDED, NOT_EVALUABLE)
 
 
 def draw_verdict_grid(ax, grid, colours, columns, rows, rotation=60, ha="right", lw=1.0) -> None:
@@ -48,7 +49,7 @@ def plot_claims_robustness(table: pd.DataFrame, title: str = ""):
     """The figure for the robustness table (columns variant, claim, verdict)."""
     claims = list(dict.fromkeys(table["claim"]))
     variants = list(dict.fromkeys(table["variant"]))
-    index = {v: i for i, v in enumerate(_ORDER)}
+    index = {v: i for i, v in enumerate(VERDICT_ORDER)}
     grid = np.full((len(claims), len(variants)), index[NOT_EVALUABLE])
     for r in table.itertuples(index=False):
         grid[claims.index(r.claim), variants.index(r.variant)] = index[r.verdict]
@@ -57,13 +58,13 @@ def plot_claims_robustness(table: pd.DataFrame, title: str = ""):
         width = 2.6 + 0.42 * len(variants)
         height = 0.9 + 0.19 * len(claims)
         fig, ax = plt.subplots(figsize=(width, height))
-        draw_verdict_grid(ax, grid, [VERDICT_COLOURS[v] for v in _ORDER], variants, claims,
+        draw_verdict_grid(ax, grid, [VERDICT_COLOURS[v] for v in VERDICT_ORDER], variants, claims,
                           rotation=60, ha="right")
         for i, claim in enumerate(claims):
             ax.text(len(variants) - 0.35, i, status.get(claim, ""), va="center", ha="left", fontsize=6,
                     clip_on=False)
         ax.legend(
-            handles=[Patch(color=VERDICT_COLOURS[v], label=v) for v in _ORDER],
+            handles=[Patch(color=VERDICT_COLOURS[v], label=v) for v in VERDICT_ORDER],
             loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, borderaxespad=0.3,
         )
         if title:
