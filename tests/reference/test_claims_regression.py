@@ -61,3 +61,20 @@ def test_current_paper_run_reproduces_the_pinned_verdicts():
         pytest.skip(f"results/paper is not a '{pin['provenance']['profile']}'-profile run ({points:g} points)")
     verdicts = {c["id"]: c["verdict"] for c in json.loads(report.read_text())["claims"]}
     assert verdicts == pin["verdicts"]
+
+
+def test_every_fold_a_sweep_rides_in_the_paper_run_is_where_the_sweep_leaves_it():
+    """The located folds against the brute-force sweeps, which know nothing of them: in the
+    pinned paper run, each up or down sweep that rode a stable sheet into its fold left the
+    sheet within two grid steps of the fold (none earlier, none beyond). Folds no sweep rode
+    are where the sweeps sat on another attractor."""
+    from replicate.orbits.metrics import NOT_RIDDEN, RIDE_AT_FOLD, fold_rides
+
+    points = pd.read_parquet(DATA / "paper_sweep_slim.parquet")
+    grid = sorted(set(points["omega"]))
+    step = (grid[-1] - grid[0]) / (len(grid) - 1)
+    for system, tables in paper_orbit_tables().items():
+        rides = fold_rides(tables["points"], tables["branches"], tables["membership"], step)
+        ridden = rides[rides["ride"] != NOT_RIDDEN]
+        assert len(ridden) >= 4, (system, rides)
+        assert (ridden["ride"] == RIDE_AT_FOLD).all(), ridden

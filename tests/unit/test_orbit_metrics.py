@@ -4,9 +4,11 @@ with known answers."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import pandas as pd
 
-from replicate.orbits.metrics import hysteresis_loops, orbit_metrics, stable_sheets
+from replicate.orbits.metrics import (NOT_RIDDEN, RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD,
+                                      fold_rides, hysteresis_loops, orbit_metrics, stable_sheets)
 from replicate.summary import cell_widths
 
 
@@ -31,6 +33,42 @@ def _fold_points():
         "kind": ["fold", "fold"], "omega": [1.2, 0.9], "period": [1, 1], "branch": [0, 0],
         "flank": ["", ""], "stable_before": [True, False], "stable_after": [False, True],
     })
+
+
+def _sweep_on(direction, omegas, segments, branch=0, step=0.1):
+    """Membership rows of a continuation sweep on a grid of step ``step`` from 0.5."""
+    from replicate.orbits.analysis import MEMBERSHIP_COLUMNS
+
+    rows = pd.DataFrame(columns=MEMBERSHIP_COLUMNS)
+    rows["omega"] = omegas
+    rows["point_index"] = [int(round((o - 0.5) / step)) for o in omegas]
+    rows["segment"] = segments
+    rows["mode"], rows["direction"], rows["branch"], rows["period"] = "continuation", direction, branch, 1
+    rows["stable"] = rows["on_stable_branch"] = True
+    return rows
+
+
+@pytest.mark.parametrize("last, ride", [(1.15, RIDE_AT_FOLD), (0.9, RIDE_LEFT_EARLY),
+                                        (1.5, RIDE_PAST_FOLD)])
+def test_a_ridden_fold_is_where_the_sweep_leaves_its_sheet(last, ride):
+    """The S-curve's lower sheet (branch points 0-3, below the fold at 1.2) is the up sweep's;
+    the up sweep's last point on it decides: within two grid steps of the fold, earlier, or
+    beyond it (which a located fold forbids)."""
+    omegas = [o for o in (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.15, 1.3, 1.4, 1.5) if o <= last]
+    segments = [min(2, int(o > 0.8) + int(o > 1.0)) for o in omegas]
+    rides = fold_rides(_fold_points(), _s_curve(), _sweep_on("up", omegas, segments), 0.1)
+    lower = rides[rides["omega"] == 1.2].iloc[0]
+    assert lower["approach"] == "up" and lower["ride"] == ride
+    assert lower["gap_steps"] == pytest.approx((1.2 - last) / 0.1)
+    # the upper sheet (points 7-9, above the fold at 0.9) belongs to the down sweep: none here
+    upper = rides[rides["omega"] == 0.9].iloc[0]
+    assert upper["approach"] == "down" and upper["ride"] == NOT_RIDDEN
+
+
+def test_a_sweep_on_another_branch_does_not_ride_the_fold():
+    rides = fold_rides(_fold_points(), _s_curve(),
+                       _sweep_on("up", [1.0, 1.1], [1, 2], branch=3), 0.1)
+    assert (rides["ride"] == NOT_RIDDEN).all()
 
 
 def test_stable_sheets_count_both_stable_parts_of_an_s_curve():
@@ -91,21 +129,31 @@ def test_validation_report_fails_on_each_unmet_check(tmp_path):
             "complex_pair_modulus_bound": 0.9}
     bad = {**good, "fraction_on_stable_branch": 0.98, "liouville_within_bound": 49,
            "complex_pair_modulus_max": 1.0}
-    cont = tmp_path / "continuation"
+    cont, tables = tmp_path / "continuation", tmp_path / "tables"
     cont.mkdir()
+    tables.mkdir()
     columns = "omega_from,omega_to,direction,branch_from,branch_to,explained_by\n"
-    for system, val, jumps in (("A", good, "1.0,1.01,up,0,1,fold\n"),
-                               ("B", bad, "1.0,1.01,up,0,1,\n")):
+    # A's up sweep leaves the lower sheet at its fold (1.2), B's two grid steps too early
+    for system, val, jumps, last in (("A", good, "1.0,1.01,up,0,1,fold\n", 1.15),
+                                     ("B", bad, "1.0,1.01,up,0,1,\n", 0.9)):
         (cont / f"validation_{system}.json").write_text(json.dumps(val))
         (cont / f"sweep_jumps_{system}.csv").write_text(columns + jumps)
+        _s_curve().to_parquet(cont / f"branches_{system}.parquet")
+        _fold_points().to_csv(tables / f"bifurcation_points_{system}.csv", index=False)
+        omegas = [o for o in (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.15) if o <= last]
+        _sweep_on("up", omegas, [min(2, int(o > 0.8) + int(o > 1.0)) for o in omegas]).to_csv(
+            cont / f"membership_{system}.csv", index=False)
     lines = check(tmp_path)
-    assert not [line for line in lines if line.startswith("FAIL A")]
+    assert not [line for line in lines if line.startswith("FAIL A")], lines
+    assert any(line.startswith("ok A: 1 of the 1 stable folds a sweep rode") for line in lines)
     failed = [line for line in lines if line.startswith("FAIL B")]
-    assert len(failed) == 4, lines
+    assert len(failed) == 5, lines
     assert any("98.0 %" in line for line in failed)
     assert any("unexplained" in line or "0 of 1 sweep jumps" in line for line in failed)
     assert any("Liouville on 49 of 50" in line for line in failed)
     assert any("complex-pair modulus 1.0" in line for line in failed)
+    assert any("0 of the 1 stable folds a sweep rode" in line for line in failed)
+    assert any("left early: up sweep, fold at Omega 1.200000" in line for line in lines)
 
 
 def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():

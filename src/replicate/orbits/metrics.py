@@ -23,6 +23,12 @@ branch points (``branches_<system>.parquet``), the membership of the sweeps' per
   traced branch, whose orbits are not joined along a branch without a fold between them (a jump
   of the sweep); *explained* when a located fold, doubling, grazing/border collision lies within
   ``window`` grid steps on one of the two branches, or one of the branches ends there.
+* **ridden fold** (:func:`fold_rides`): a stable fold whose stable sheet (the run of stable
+  branch points ending at the fold) carries points of the sweep that approaches it (the up
+  sweep for a sheet below the fold's Omega, the down sweep for one above). The sweep must leave
+  the sheet at the fold: its last point on the sheet lies within ``window`` grid steps of the
+  located fold. A sweep that leaves earlier, or stays beyond, contradicts the located fold. A
+  fold that no sweep rides shows no jump in the sweeps (they sit on another attractor there).
 """
 
 from __future__ import annotations
@@ -60,9 +66,73 @@ ORBIT_METRICS: dict[str, tuple[str, str]] = {
         "fraction of the sweeps' periodic points lying on a stable traced branch", "fraction"),
     "orbit_sweep_jumps": ("jumps of the up/down sweeps between two periodic attractors", "count"),
     "orbit_sweep_jumps_explained": ("of those, explained by a located bifurcation", "count"),
-    "orbit_stable_folds_at_sweep_jumps": (
-        "stable folds with a jump of the up or down sweep within two grid steps", "count"),
+    "orbit_stable_folds_ridden": (
+        "stable folds whose stable sheet the approaching up or down sweep rode", "count"),
+    "orbit_ridden_folds_left_at_fold": (
+        "of those, the sweep left the sheet within two grid steps of the located fold", "count"),
 }
+
+RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD = "left at the fold", "left early", "past the fold"
+NOT_RIDDEN = "not ridden"
+
+
+def _stable_sheet(omega: np.ndarray, stable: np.ndarray, fold_omega: float,
+                  stable_before: bool) -> list[int]:
+    """Branch point positions of the stable run that ends at the fold: the turning point of
+    ``omega`` nearest ``fold_omega``, then stable points away from it on the stable side
+    (``stable_before``: lower positions). Empty if the branch does not turn or the stable side
+    has no branch point (a stable piece shorter than one continuation step)."""
+    step = np.diff(omega)
+    turns = [t for t in range(1, omega.size - 1) if step[t - 1] * step[t] < 0]
+    if not turns:
+        return []
+    t = min(turns, key=lambda k: abs(omega[k] - fold_omega))
+    direction = -1 if stable_before else 1
+    k = t if stable[t] else t + direction
+    run = []
+    while 0 <= k < stable.size and stable[k]:
+        run.append(k)
+        k += direction
+    return run
+
+
+def fold_rides(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.DataFrame,
+               grid_step: float, window: int = 2) -> pd.DataFrame:
+    """Per stable fold: the sweep direction that approaches its stable sheet, whether that
+    sweep rode the sheet, and where it left it (see the module docstring, *ridden fold*).
+
+    Columns: ``omega``, ``branch``, ``period``, ``approach`` (``up``/``down``, empty when the
+    sheet has no branch point), ``ride`` (:data:`RIDE_AT_FOLD`, :data:`RIDE_LEFT_EARLY`,
+    :data:`RIDE_PAST_FOLD` or :data:`NOT_RIDDEN`) and ``gap_steps`` (grid steps from the sweep's
+    last point on the sheet to the fold, positive before it; NaN when not ridden).
+    """
+    rows = []
+    if not len(points):
+        return pd.DataFrame(rows, columns=["omega", "branch", "period", "approach", "ride", "gap_steps"])
+    folds = points[(points["kind"] == FOLD) & (points["stable_before"] != points["stable_after"])]
+    sweeps = membership[membership["mode"] == "continuation"]
+    for f in folds.itertuples(index=False):
+        b = branches[branches["branch"] == f.branch].sort_values("point")
+        om, st = b["omega"].to_numpy(), b["stable"].to_numpy().astype(bool)
+        sheet = _stable_sheet(om, st, f.omega, bool(f.stable_before))
+        if not sheet:
+            rows.append((f.omega, f.branch, f.period, "", NOT_RIDDEN, math.nan))
+            continue
+        # a sheet below the fold's Omega is entered by the up sweep, one above by the down sweep
+        approach = "up" if np.median(om[sheet[:5]]) < f.omega else "down"
+        lo, hi = min(sheet), max(sheet)
+        # membership segment k is the branch interval between points k and k + 1
+        on = sweeps[(sweeps["direction"] == approach) & (sweeps["branch"] == f.branch)
+                    & (sweeps["segment"] >= lo - 1) & (sweeps["segment"] <= hi)]
+        if not len(on):
+            rows.append((f.omega, f.branch, f.period, approach, NOT_RIDDEN, math.nan))
+            continue
+        last = on["omega"].max() if approach == "up" else on["omega"].min()
+        gap = (f.omega - last if approach == "up" else last - f.omega) / grid_step
+        ride = RIDE_AT_FOLD if -window <= gap <= window else \
+            RIDE_LEFT_EARLY if gap > window else RIDE_PAST_FOLD
+        rows.append((f.omega, f.branch, f.period, approach, ride, gap))
+    return pd.DataFrame(rows, columns=["omega", "branch", "period", "approach", "ride", "gap_steps"])
 
 
 def hysteresis_loops(points: pd.DataFrame) -> int:
@@ -197,10 +267,7 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
     span = float(omega[-1] - omega[0])
     step = span / max(1, omega.size - 1)
     n_jumps, n_explained, listed = sweep_jumps(membership, points, branches, step)
-    folds = points[(kinds == FOLD) & one_stable_side] if len(points) else points
-    at_jumps = sum(1 for f in folds.itertuples(index=False)
-                   if any(min(j["omega_from"], j["omega_to"]) - 2 * step <= f.omega
-                          <= max(j["omega_from"], j["omega_to"]) + 2 * step for j in listed))
+    rides = fold_rides(points, branches, membership, step)["ride"]
     mu_complex = []
     for re_, im_ in zip(branches.get("mesh_multipliers_re", []),
                         branches.get("mesh_multipliers_im", [])):
@@ -230,5 +297,6 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
         if len(membership) else math.nan,
         "orbit_sweep_jumps": n_jumps,
         "orbit_sweep_jumps_explained": n_explained,
-        "orbit_stable_folds_at_sweep_jumps": at_jumps,
+        "orbit_stable_folds_ridden": int((rides != NOT_RIDDEN).sum()),
+        "orbit_ridden_folds_left_at_fold": int((rides == RIDE_AT_FOLD).sum()),
     }

@@ -4,6 +4,9 @@
   the same period (``validation_<system>.json``);
 * every jump of the up and down sweeps between two periodic attractors is explained by a
   located bifurcation point within two grid steps (``sweep_jumps_<system>.csv``), or is listed;
+* every stable fold whose stable sheet a sweep rode is where that sweep left the sheet, within
+  two grid steps (:func:`replicate.orbits.metrics.fold_rides`): the located fold against the
+  brute-force sweep's own loss of the attractor;
 * no complex pair of mesh multipliers reaches the unit circle.
 
 ``python -m replicate.orbits.validation results/<case>`` prints one line per system and exits 1
@@ -15,7 +18,34 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import pandas as pd
+
 from replicate.io import read_csv, read_json
+from replicate.orbits.metrics import RIDE_AT_FOLD, NOT_RIDDEN, fold_rides
+
+
+def _grid_step(membership) -> float:
+    """The sweeps' Omega step, from two of their points (index and Omega)."""
+    rows = membership.sort_values("point_index")
+    first, last = rows.iloc[0], rows.iloc[-1]
+    return float((last["omega"] - first["omega"]) / max(1, last["point_index"] - first["point_index"]))
+
+
+def fold_ride_lines(case_dir, system) -> list[str]:
+    case_dir = Path(case_dir)
+    membership = read_csv(case_dir / "continuation" / f"membership_{system}.csv")
+    rides = fold_rides(read_csv(case_dir / "tables" / f"bifurcation_points_{system}.csv"),
+                       pd.read_parquet(case_dir / "continuation" / f"branches_{system}.parquet"),
+                       membership, _grid_step(membership))
+    ridden = rides[rides["ride"] != NOT_RIDDEN]
+    bad = ridden[ridden["ride"] != RIDE_AT_FOLD]
+    lines = [f"{'ok' if bad.empty else 'FAIL'} {system}: {len(ridden) - len(bad)} of the "
+             f"{len(ridden)} stable folds a sweep rode are where it left the sheet, within two "
+             f"grid steps (largest gap {ridden['gap_steps'].abs().max():.3g} steps); "
+             f"{len(rides) - len(ridden)} of the {len(rides)} stable folds no sweep rode"]
+    lines += [f"    {r.ride}: {r.approach} sweep, fold at Omega {r.omega:.6f} (branch {r.branch}, "
+              f"period {r.period}), {r.gap_steps:.3g} grid steps" for r in bad.itertuples(index=False)]
+    return lines
 
 
 def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]:
@@ -45,6 +75,7 @@ def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]
         for r in unexplained.itertuples(index=False):
             lines.append(f"    unexplained: {r.direction} sweep, Omega {r.omega_from:.6f} -> "
                          f"{r.omega_to:.6f}, branch {r.branch_from} -> {r.branch_to}")
+        lines += fold_ride_lines(case_dir, system)
         total, within = val["liouville_points"], val["liouville_within_bound"]
         lines.append(f"{'ok' if within == total else 'FAIL'} {system}: Liouville on {within} of "
                      f"{total} continued points ({val['liouville_within_1e-8']} within 1e-8, the "
