@@ -52,6 +52,8 @@ RESOLUTION = sweep.SweepResolution.from_mapping(dict(
     transient_min_time=600.0, record_periods=32, record_min_periods=32, record_time=1.0,
     lyapunov_periods=10, lyapunov_min_time=300.0, lyapunov_periodic_time=150.0,
     lyapunov_periodic_blocks=3, lyapunov_blocks=5, rtol=1e-8, atol=1e-10,
+    # the general 6-state path; the mesh path (the workflow's default) has its own test below
+    equations="full",
 ))
 REFERENCE_TOL = 1e-10
 #: A period holds when the samples repeat to this fraction of max |D| (the classifier's rule) ...

@@ -155,4 +155,4 @@ def test_equations_setting_is_validated_and_its_default_is_the_schemas(repo_root
     schema = yaml.safe_load((repo_root / "workflow/schemas/config.schema.yaml").read_text())
     setting = schema["$defs"]["sweep_resolution"]["properties"]["equations"]
     assert setting["enum"] == list(sweep.EQUATIONS)
-    assert setting["default"] == sweep.SweepResolution.from_mapping({}).equations == "full"
+    assert setting["default"] == sweep.SweepResolution.from_mapping({}).equations == "mesh"
