@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -57,14 +58,20 @@ class Recorder:
     ends every successful point in a state that names it (``final_state[0] = Omega``)."""
 
     def __init__(self, fail_at=()):
-        self.calls, self.fail_at = [], set(fail_at)
+        self.calls, self.mesh_starts, self.fail_at = [], [], set(fail_at)
 
-    def __call__(self, field, y0, n_transient, resolution, thresholds):
+    def __call__(self, field, y0, n_transient, resolution, thresholds, mesh_initial_state=None):
         omega = float(field.params[0])
         self.calls.append((omega, np.array(y0, dtype=float), n_transient))
+        self.mesh_starts.append(None if mesh_initial_state is None
+                                else np.array(mesh_initial_state, dtype=float))
         if any(math.isclose(omega, w) for w in self.fail_at):
             return sweep.failed_record(3, "made to fail", y0)
-        return point_fields(omega)
+        fields = point_fields(omega)
+        if resolution.equations == "mesh":
+            # the mesh path hands over its (D, D') as well; it names the point too
+            fields["mesh_final_state"] = [omega, 0.5]
+        return fields
 
 
 def point_fields(omega: float, max_abs_d: float = 1.0) -> dict:
@@ -80,15 +87,19 @@ def point_fields(omega: float, max_abs_d: float = 1.0) -> dict:
     }
 
 
-def _run(monkeypatch, tmp_path, repo_root, direction, recorder):
+def _run(monkeypatch, tmp_path, repo_root, direction, recorder, resolution=TINY):
     monkeypatch.setattr(sweep, "simulate_point", recorder)
-    return sweep.run_continuation(repo_root / CASE_FILE, "A", direction, TINY, tmp_path / f"{direction}.parquet")
+    return sweep.run_continuation(repo_root / CASE_FILE, "A", direction, resolution,
+                                  tmp_path / f"{direction}.parquet")
 
 
+@pytest.mark.parametrize("equations", sweep.EQUATIONS)
 @pytest.mark.parametrize("direction", ["up", "down"])
-def test_continuation_order_hand_off_and_transients(monkeypatch, tmp_path, repo_root, case, direction):
+def test_continuation_order_hand_off_and_transients(monkeypatch, tmp_path, repo_root, case, direction,
+                                                    equations):
     recorder = Recorder()
-    frame = _run(monkeypatch, tmp_path, repo_root, direction, recorder)
+    frame = _run(monkeypatch, tmp_path, repo_root, direction, recorder,
+                 replace(TINY, equations=equations))
     grid = sweep.case_grid(case, TINY)
     omegas = [c[0] for c in recorder.calls]
     expected = grid if direction == "up" else grid[::-1]
@@ -100,6 +111,14 @@ def test_continuation_order_hand_off_and_transients(monkeypatch, tmp_path, repo_
     # ... every other from the previous point's final state, with the continuation transient
     for (prev, _, _), (_, y0, n_tr) in zip(recorder.calls, recorder.calls[1:]):
         assert y0[0] == prev and n_tr == TINY.continuation_transient_periods
+    # the mesh path: (D, D') from the case's initial state first, then the previous point's
+    if equations == "mesh":
+        template = sweep.sweep_field(case, "A", grid[0])
+        np.testing.assert_array_equal(recorder.mesh_starts[0], sweep.mesh_start(case, template, "A"))
+        for (prev, _, _), z0 in zip(recorder.calls, recorder.mesh_starts[1:]):
+            assert z0[0] == prev
+    else:
+        assert all(z0 is None for z0 in recorder.mesh_starts)
     # the table is in point order whatever the direction, and says which sweep it is
     assert frame["point_index"].tolist() == list(range(TINY.points))
     assert set(frame["direction"]) == {direction} and set(frame["mode"]) == {"continuation"}

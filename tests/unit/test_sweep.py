@@ -170,11 +170,12 @@ def _scipy_poincare(field, y0, n_periods):
 @pytest.mark.parametrize("system, omega", [("A", 0.6), ("A", 2.0), ("B", 0.9)])
 def test_poincare_samples_match_scipy_dop853(case, system, omega, method):
     """The sweep's stroboscopic samples of X5 and D equal a DOP853 rtol 1e-12 solution, with
-    either integrator setting."""
+    either integrator setting, on the general 6-state path (the mesh path's X5 of a periodic
+    point is its axial periodic steady state, tests/unit/test_sweep_mesh.py)."""
     res = sweep.SweepResolution.from_mapping(dict(points=2, record_periods=8, record_min_periods=8,
                                 record_time=1.0, lyapunov_periods=4, lyapunov_min_time=0.0,
                                 lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-10, atol=1e-12,
-                                method=method))
+                                method=method, equations="full"))
     field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
     y0 = sweep.initial_state(case, field, system)
     n_tr = 40
@@ -192,10 +193,12 @@ def test_poincare_samples_match_scipy_dop853(case, system, omega, method):
 
 
 def _small_resolution():
+    # the 6-state path, whose recorded trajectory fills the maxima buffer (the mesh path takes a
+    # periodic point's X5 maxima from its axial steady state, one orbit's worth)
     return sweep.SweepResolution.from_mapping(dict(
         points=2, record_periods=16, record_min_periods=16, record_time=1.0, lyapunov_periods=6,
         lyapunov_min_time=0.0, lyapunov_blocks=3, lyapunov_periodic_blocks=3, rtol=1e-8,
-        atol=1e-10))
+        atol=1e-10, equations="full"))
 
 
 def _assert_failed_row(rec, status):
