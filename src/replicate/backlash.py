@@ -281,30 +281,44 @@ def read_fitted_coefficients(path) -> dict[int, np.ndarray]:
 def system_b_coefficients(case, fit_results=None, root=None) -> np.ndarray:
     """Coefficient array (powers 1, 3, 5, ...) of the System B backlash function of ``case``.
 
-    ``case.settings['backlash']['system_b']['coefficients']`` selects the source:
-
-    * ``published`` — the paper's adopted four-decimal 7th-order polynomial
-      (``data/published/adopted_polynomial.csv``);
-    * ``fitted`` — this workflow's least-squares fit of order
-      ``case.settings['backlash']['system_b']['order']``; ``fit_results`` must then be the path
-      of ``results/<case>/tables/table1_fit_coefficients.csv`` or a mapping {order: coefficients}.
-
-    Both are polynomials for b = 1; the result is scaled to the case's half backlash
-    ``case.parameters['b']`` by :func:`scale_to_backlash` (f_h(x) = b p(x / b)).
-    ``root`` is the workflow directory holding ``data/published`` (default: the one containing the
-    case file's ``data/cases/`` directory, else this checkout).
+    ``case.settings['backlash']['system_b']['coefficients']`` selects the source and
+    ``...['order']`` the order of a fitted polynomial (:func:`polynomial_coefficients`), scaled
+    to the case's half backlash ``case.parameters['b']``. ``root`` is the workflow directory
+    holding ``data/published`` (default: the one containing the case file's ``data/cases/``
+    directory, else this checkout).
     """
     system_b = case.settings["backlash"]["system_b"]
     source = system_b["coefficients"]
+    if source == "published" and root is None:
+        root = _root_of_case(case)
+    return polynomial_coefficients(
+        source, b=case.parameters["b"], order=system_b.get("order"), fit_results=fit_results,
+        root=root, case_name=case.name,
+    )
+
+
+def polynomial_coefficients(source, *, b: float, order=None, fit_results=None, root=None,
+                            case_name: str = "") -> np.ndarray:
+    """Coefficient array (powers 1, 3, 5, ...) of a published or fitted odd polynomial.
+
+    ``source``:
+
+    * ``published`` — the paper's adopted four-decimal 7th-order polynomial
+      (``data/published/adopted_polynomial.csv`` under ``root``, default this checkout);
+    * ``fitted`` — this workflow's least-squares fit of ``order``; ``fit_results`` must then be
+      the path of ``results/<case>/tables/table1_fit_coefficients.csv`` or a mapping
+      {order: coefficients}.
+
+    Both are polynomials for b = 1; the result is scaled to half backlash ``b`` by
+    :func:`scale_to_backlash` (f_h(x) = b p(x / b)). ``case_name`` only names the case in errors.
+    """
     if source == "published":
-        if root is None:
-            root = _root_of_case(case)
         coeffs = coefficient_array(read_adopted_polynomial(root))
     elif source == "fitted":
-        order = int(system_b["order"])
+        order = int(order)
         if fit_results is None:
             raise ValueError(
-                f"`fit_results` is required when case {case.name!r} selects fitted System B "
+                f"`fit_results` is required when case {case_name!r} selects fitted System B "
                 f"coefficients (order {order}); pass the path of table1_fit_coefficients.csv "
                 "or a mapping {order: coefficients}"
             )
@@ -327,7 +341,7 @@ def system_b_coefficients(case, fit_results=None, root=None) -> np.ndarray:
         raise ValueError(
             f"`backlash.system_b.coefficients` must be 'published' or 'fitted', got {source!r}"
         )
-    return scale_to_backlash(coeffs, case.parameters["b"])
+    return scale_to_backlash(coeffs, b)
 
 
 def _root_of_case(case) -> Path:

@@ -40,6 +40,17 @@ from replicate.backlash import (
     piecewise_linear_derivative,
     system_b_coefficients,
 )
+from replicate.backlash_family import (
+    BLOCK_KIND,
+    KIND_PIECEWISE_LINEAR,
+    BacklashFunction,
+    PiecewiseLinear,
+    Polynomial,
+    family_derivative,
+    family_events,
+    family_value,
+    from_block,
+)
 from replicate.ode import VectorField
 
 #: Names of the scalar entries of the parameter vector, in order. Case-file names where they
@@ -96,6 +107,11 @@ I_SIN_PHI = 20
 I_N_POLY = 21
 #: Index of alpha_1; alpha_(2j+1) is at ``I_POLY + j``.
 I_POLY = 22
+#: The general layout of :func:`backlash_model` (any function of ``replicate.backlash_family``):
+#: ``n_poly = 0`` and, from ``I_BACKLASH`` on, the function's block ``[kind code, n, data]``.
+#: System A's vector ends at ``I_POLY`` and System B's after its coefficients, so a vector has
+#: the general layout iff it is longer than ``I_POLY + n_poly`` (:func:`has_backlash_block`).
+I_BACKLASH = I_POLY
 
 N_STATE = 6
 STATE_NAMES = ("X1", "X2", "X3", "X4", "X5", "X6")
@@ -268,6 +284,33 @@ def events_b(t, y, p, g):
 
 
 @jit
+def rhs_backlash(t, y, p, dydt):
+    """Vector field with the backlash function of the block at ``p[I_BACKLASH:]`` (any kind of
+    ``replicate.backlash_family``, chosen by its code at run time)."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d = _displacement(y, p, cos_wt)
+    _field(t, y, p, cos_wt, sin_wt, family_value(d, p, I_BACKLASH), dydt)
+
+
+@jit
+def jac_backlash(t, y, p, jac):
+    """Jacobian of :func:`rhs_backlash`; on a piecewise-linear kink the dead-zone slope."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    d = _displacement(y, p, cos_wt)
+    _jacobian(p, cos_wt, math.sin(wt), family_derivative(d, p, I_BACKLASH), jac)
+
+
+@jit
+def events_backlash(t, y, p, g):
+    """The declared kinks of the block's function: ``g[j] = D - kink_j`` (piecewise_linear:
+    ``D - b``, ``D + b`` as :func:`events_a`; none for the smooth kinds)."""
+    family_events(relative_displacement_kernel(t, y, p), p, I_BACKLASH, g)
+
+
+@jit
 def observables(t, y, p, out):
     """Observables for the integrator's recorder: ``out[OBS_D] = D`` (contact loss when
     ``|D| < b``; System B outside its fit domain when ``|D| > B``)."""
@@ -339,6 +382,18 @@ def mesh_jac_b(t, z, p, jac):
 
 
 @jit
+def mesh_rhs_backlash(t, z, p, dzdt):
+    """Mesh equation with the backlash function of the block at ``p[I_BACKLASH:]``."""
+    _mesh_field(t, z, p, family_value(z[0], p, I_BACKLASH), dzdt)
+
+
+@jit
+def mesh_jac_backlash(t, z, p, jac):
+    """Jacobian of :func:`mesh_rhs_backlash`."""
+    _mesh_jacobian(t, p, family_derivative(z[0], p, I_BACKLASH), jac)
+
+
+@jit
 def mesh_events(t, z, p, g):
     """The contact boundaries ``D = b`` and ``D = -b``: System A's kinks; for System B (smooth)
     they only mark where contact is lost, so crossings can be counted (grazing detection)."""
@@ -397,10 +452,57 @@ def with_omega(p: np.ndarray, omega: float) -> np.ndarray:
 
 
 def unpack_parameters(p: np.ndarray) -> dict[str, float]:
-    """The named scalar entries of ``p`` (plus ``coefficients``), for records and messages."""
+    """The named scalar entries of ``p`` (plus ``coefficients``, and ``backlash``, the block of
+    the general layout), for records and messages."""
     out = {name: float(p[i]) for i, name in enumerate(PARAMETER_NAMES)}
     out["coefficients"] = [float(c) for c in p[I_POLY : I_POLY + int(p[I_N_POLY])]]
+    if has_backlash_block(p):
+        out["backlash"] = [float(v) for v in p[I_BACKLASH:]]
     return out
+
+
+def pack_backlash_parameters(case, omega: float, backlash: BacklashFunction) -> np.ndarray:
+    """The parameter vector of ``case`` at ``omega`` in the general layout: the scalars of
+    :func:`pack_parameters` (``n_poly = 0``), then ``backlash.block()`` from ``I_BACKLASH``."""
+    if not isinstance(backlash, BacklashFunction):
+        raise ValueError(
+            "`backlash` must be a replicate.backlash_family spec (PiecewiseLinear, Polynomial, "
+            f"SmoothedDeadZone, Tabulated), got {backlash!r}"
+        )
+    b_case = float(case.parameters["b"])
+    b_own = getattr(backlash, "b", b_case)
+    if b_own != b_case:
+        # the contact-loss events, contact_loss and the mesh events read the case's b (p[I_B])
+        raise ValueError(
+            f"the {backlash.kind} backlash function's half backlash `b` = {b_own!r} must equal "
+            f"case {case.name!r}'s parameters.b = {b_case!r}"
+        )
+    return np.concatenate((pack_parameters(case, omega), backlash.block()))
+
+
+def has_backlash_block(p: np.ndarray) -> bool:
+    """Whether ``p`` has the general layout (a backlash block after the scalars)."""
+    return p.size > I_POLY + int(p[I_N_POLY])
+
+
+def backlash_of(p: np.ndarray) -> BacklashFunction:
+    """The backlash function of a parameter vector of any layout: System A's f_PL, System B's
+    polynomial, or the block of the general layout."""
+    if has_backlash_block(p):
+        return from_block(p[I_BACKLASH:])
+    n = int(p[I_N_POLY])
+    if n == 0:
+        return PiecewiseLinear(b=p[I_B])
+    return Polynomial(coefficients=tuple(p[I_POLY : I_POLY + n]))
+
+
+def events_are_kinks(p: np.ndarray) -> bool:
+    """Whether the field of ``p`` has kinks on ``D = -/+ b`` (System A, piecewise_linear), so an
+    event landing that gives up has stepped the field across a kink. For the smooth functions
+    the events ``D = -/+ b`` only mark contact loss."""
+    if has_backlash_block(p):
+        return int(p[I_BACKLASH + BLOCK_KIND]) == KIND_PIECEWISE_LINEAR
+    return int(p[I_N_POLY]) == 0
 
 
 def _check_omega(omega) -> float:
@@ -493,10 +595,47 @@ def mesh_model(
     return mesh_field_from(full)
 
 
+def backlash_model(case, backlash: BacklashFunction, omega: float) -> VectorField:
+    """The helical-gear vector field of ``case`` at ``omega`` with any backlash function of
+    ``replicate.backlash_family`` (the general layout, :func:`pack_backlash_parameters`).
+
+    The compiled field (:func:`rhs_backlash`, :func:`jac_backlash`, :func:`events_backlash`)
+    dispatches on the function's kind code; its event functions are the function's declared
+    kinks (``backlash.kinks``: ``D - b``, ``D + b`` for piecewise_linear, none otherwise).
+    ``PiecewiseLinear(b, k=1)`` gives System A's trajectories bitwise (tests/reference/
+    test_backlash_family_model.py). A kind with its own ``b`` must have the case's ``b``.
+    """
+    omega = _check_omega(omega)
+    p = pack_backlash_parameters(case, omega, backlash)
+    return VectorField(
+        rhs=rhs_backlash,
+        jac=jac_backlash,
+        events=events_backlash,
+        n_events=len(backlash.kinks),
+        observables=observables,
+        n_observables=N_OBSERVABLES,
+        n_state=N_STATE,
+        params=p,
+        period=mesh_period(omega),
+        name=f"{case.name}:{backlash.kind}",
+        state_names=STATE_NAMES,
+    )
+
+
+def mesh_backlash_model(case, backlash: BacklashFunction, omega: float) -> VectorField:
+    """The reduced mesh equation ``z = (D, D')`` of :func:`backlash_model` (the same parameter
+    vector; the two event functions ``D -/+ b`` as for :func:`mesh_model`)."""
+    return mesh_field_from(backlash_model(case, backlash, omega))
+
+
 def mesh_field_from(full: VectorField) -> VectorField:
     """The mesh equation with the parameter vector (and so the system) of a 6-state field."""
-    system = "A" if int(full.params[I_N_POLY]) == 0 else "B"
-    rhs, jac = (mesh_rhs_a, mesh_jac_a) if system == "A" else (mesh_rhs_b, mesh_jac_b)
+    if has_backlash_block(full.params):
+        rhs, jac = mesh_rhs_backlash, mesh_jac_backlash
+    elif int(full.params[I_N_POLY]) == 0:
+        rhs, jac = mesh_rhs_a, mesh_jac_a
+    else:
+        rhs, jac = mesh_rhs_b, mesh_jac_b
     return VectorField(
         rhs=rhs,
         jac=jac,
@@ -678,20 +817,63 @@ def rest_mesh_state(p: np.ndarray, system: str) -> np.ndarray:
 
 
 def rest_displacement(p: np.ndarray, system: str) -> float:
-    """``D*`` of the loaded static equilibrium, ``k33 f(D*) = f_m`` (see :func:`rest_state`)."""
-    system = _check_system(system)
+    """``D*`` of the loaded static equilibrium, ``k33 f(D*) = f_m`` (see :func:`rest_state`).
+
+    A vector of the general layout (:func:`backlash_model`) carries its backlash function, and
+    ``system`` is then not read: piecewise_linear ``D* = b sign(f_m) + f_m / (k33 k)``
+    (System A's for ``k = 1``); polynomial as System B; the smoothed dead zone System A's ``D*``
+    when that lies beyond the corner band, else the root of ``f(D) = f_m / k33`` in it; a table
+    the root of ``f(D) = f_m / k33`` (``f`` is non-decreasing) nearest System A's ``D*``.
+    """
     load = p[I_FM] / p[I_K33]
     d_a = p[I_B] * np.sign(load) + load
-    if system == "A":
+    if has_backlash_block(p):
+        d_star = _rest_displacement_of(backlash_of(p), load, d_a)
+    elif _check_system(system) == "A":
         d_star = d_a
     else:
-        coefficients = p[I_POLY : I_POLY + int(p[I_N_POLY])]
-        poly = np.zeros(2 * coefficients.size + 1)
-        poly[1::2] = coefficients
-        roots = np.polynomial.Polynomial(poly - np.eye(1, poly.size)[0] * load).roots()
-        slope = np.polynomial.Polynomial(poly).deriv()
-        real = [r.real for r in roots if abs(r.imag) < 1e-9 and slope(r.real) > 0]
-        if not real:
-            raise ValueError(f"`p` has no stable static equilibrium for f_m = {p[I_FM]!r}")
-        d_star = min(real, key=lambda r: abs(r - d_a))
+        d_star = _polynomial_rest(p[I_POLY : I_POLY + int(p[I_N_POLY])], load, d_a)
     return float(d_star)
+
+
+def _polynomial_rest(coefficients, load: float, d_a: float) -> float:
+    """The root of ``f_h(D) = load`` with positive slope nearest ``d_a``."""
+    poly = np.zeros(2 * len(coefficients) + 1)
+    poly[1::2] = coefficients
+    roots = np.polynomial.Polynomial(poly - np.eye(1, poly.size)[0] * load).roots()
+    slope = np.polynomial.Polynomial(poly).deriv()
+    real = [r.real for r in roots if abs(r.imag) < 1e-9 and slope(r.real) > 0]
+    if not real:
+        raise ValueError(f"`p` has no stable static equilibrium for f_m / k33 = {load!r}")
+    return min(real, key=lambda r: abs(r - d_a))
+
+
+def _rest_displacement_of(backlash: BacklashFunction, load: float, d_a: float) -> float:
+    if isinstance(backlash, Polynomial):
+        return _polynomial_rest(np.array(backlash.coefficients), load, d_a)
+    if isinstance(backlash, PiecewiseLinear):
+        return backlash.b * np.sign(load) + load / backlash.k
+    if abs(load) >= 0.5 * getattr(backlash, "epsilon", math.inf):
+        return d_a  # the smoothed dead zone is f_PL beyond its corner band
+    return _monotone_root(backlash, load, d_a)
+
+
+def _monotone_root(backlash: BacklashFunction, load: float, start: float) -> float:
+    """A root of ``f(D) = load`` for a non-decreasing ``f``, bracketed outward from ``start``."""
+    from scipy.optimize import brentq
+
+    def residual(d):
+        return float(backlash.evaluate(np.array([d]))[0]) - load
+
+    if residual(start) == 0.0:
+        return start
+    width = 1.0
+    for _ in range(60):
+        lo, hi = start - width, start + width
+        if residual(lo) <= 0.0 <= residual(hi):
+            return brentq(residual, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+        width *= 2.0
+    raise ValueError(
+        f"the {backlash.kind} backlash function never reaches f_m / k33 = {load!r}: no static "
+        "equilibrium (a table whose end slope is 0 is bounded)"
+    )

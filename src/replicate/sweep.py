@@ -67,11 +67,12 @@ from replicate.io import read_parquet, write_parquet
 from replicate.lyapunov import lyapunov_spectrum, tangent_map
 from replicate.model import (
     CONTACT_LOSS_SIGNS,
-    I_N_POLY,
     I_OMEGA,
     OBS_D,
     axial_exponents,
     axial_transition,
+    backlash_model,
+    events_are_kinks,
     full_state,
     mesh_field_from,
     mesh_state,
@@ -372,7 +373,17 @@ def sweep_field(case, system: str, omega: float, fit_results=None) -> VectorFiel
     ``D`` as an observable: for System A the events are the kinks the integrator must not step
     across; for System B (smooth) they only make the time inside the backlash exact.
     """
-    base = gear_model(case, system, omega, fit_results=fit_results)
+    return _instrumented(gear_model(case, system, omega, fit_results=fit_results), omega)
+
+
+def sweep_backlash_field(case, backlash, omega: float) -> VectorField:
+    """:func:`sweep_field` for any backlash function of ``replicate.backlash_family``
+    (:func:`model.backlash_model`), instrumented the same way (its kinks, if any, are
+    ``D = -/+ b``: ``model.backlash_model`` requires the case's ``b``)."""
+    return _instrumented(backlash_model(case, backlash, omega), omega)
+
+
+def _instrumented(base: VectorField, omega: float) -> VectorField:
     return replace(
         base,
         events=events_a,
@@ -455,8 +466,8 @@ def _record_failure(traj, events_are_kinks: bool) -> tuple[int, str] | None:
 
 
 def _piecewise(field: VectorField) -> bool:
-    """System A: the field has no odd-polynomial coefficients (the layout of ``model.I_N_POLY``)."""
-    return int(field.params[I_N_POLY]) == 0
+    """The field has kinks on its events ``D = -/+ b`` (System A, ``model.events_are_kinks``)."""
+    return events_are_kinks(field.params)
 
 
 def _record_x5(field, y0, n_transient, n_record, options, t0=0.0):
@@ -846,8 +857,15 @@ def independent_point(case, system: str, omega: float, resolution, *, fit_result
     of a listed frequency and ``replicate point`` use it)."""
     if system not in SYSTEMS:
         raise ValueError(f"`system` must be one of {SYSTEMS}, got {system!r}")
+    return field_point(case, sweep_field(case, system, omega, fit_results=fit_results), system,
+                       resolution)
+
+
+def field_point(case, field: VectorField, system: str | None, resolution) -> dict:
+    """:func:`independent_point` of an instrumented ``field`` (:func:`sweep_field`,
+    :func:`sweep_backlash_field`; ``system`` is not read for the latter's general layout)."""
     resolution = _resolution(resolution)
-    field = sweep_field(case, system, omega, fit_results=fit_results)
+    omega = float(field.params[I_OMEGA])
     y0 = initial_state(case, field, system)
     n_tr = point_transient_periods(omega, resolution, handed_over=False)
     thresholds = ClassificationThresholds.from_mapping(case.settings["sweep"]["classification"])
