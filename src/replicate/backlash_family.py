@@ -75,7 +75,7 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import ClassVar
 
@@ -196,9 +196,10 @@ def tabulated(x, table):
     h = knots[i + 1] - knots[i]
     t = (x - knots[i]) / h
     s = 1.0 - t
-    # cubic Hermite basis: (1 + 2t)(1 - t)^2, t(1 - t)^2, t^2(3 - 2t), t^2(t - 1)
-    return ((1.0 + 2.0 * t) * s * s * values[i] + t * s * s * h * slopes[i]
-            + t * t * (3.0 - 2.0 * t) * values[i + 1] - t * t * s * h * slopes[i + 1])
+    # cubic Hermite basis (1 + 2t)(1 - t)^2, t^2(3 - 2t), t(1 - t)^2, t^2(t - 1), written with
+    # the first two summed to 1 so that a flat run (equal values, zero slopes) is exactly flat
+    return (values[i] + (values[i + 1] - values[i]) * t * t * (3.0 - 2.0 * t)
+            + h * t * s * (s * slopes[i] - t * slopes[i + 1]))
 
 
 @jit
@@ -482,18 +483,18 @@ def _check_table(knots, values, source: str, first_row: int):
     if knots.size < MIN_TABLE_POINTS:
         raise ValueError(f"{source}: a backlash table needs at least {MIN_TABLE_POINTS} points "
                          f"(rows), got {knots.size}")
-    for i, (d, f) in enumerate(zip(knots, values)):
+    for i, (d, f) in enumerate(zip(knots.tolist(), values.tolist())):
         for name, v in (("D", d), ("f", f)):
             if not math.isfinite(v):
                 raise ValueError(f"{source}: row {first_row + i}: {name} must be a finite "
                                  f"number, got {v!r}")
         if i and not d > knots[i - 1]:
             raise ValueError(f"{source}: row {first_row + i}: D must be strictly increasing, "
-                             f"got {d!r} after {knots[i - 1]!r}")
+                             f"got {d!r} after {float(knots[i - 1])!r}")
         if i and f < values[i - 1]:
             raise ValueError(f"{source}: row {first_row + i}: f must be non-decreasing "
                              f"(a monotone backlash function), got {f!r} after "
-                             f"{values[i - 1]!r}")
+                             f"{float(values[i - 1])!r}")
     return knots, values
 
 
@@ -548,7 +549,7 @@ def backlash_function(kind: str, **params) -> BacklashFunction:
 
 
 def _parameter_names(cls) -> list[str]:
-    return list(cls.__dataclass_fields__)
+    return [f.name for f in fields(cls)]
 
 
 def from_mapping(mapping: Mapping, *, b: float, root=None, fit_results=None) -> BacklashFunction:
@@ -592,7 +593,8 @@ def from_block(block) -> BacklashFunction:
     block = np.asarray(block, dtype=np.float64)
     code = int(block[BLOCK_KIND])
     if code not in CODES:
-        raise ValueError(f"unknown backlash kind code {block[BLOCK_KIND]!r}; allowed {sorted(CODES)}")
+        raise ValueError(f"unknown backlash kind code {float(block[BLOCK_KIND])!r}; allowed "
+                         f"{sorted(CODES)}")
     data = block[BLOCK_DATA:BLOCK_DATA + int(block[BLOCK_SIZE])]
     cls = CODES[code]
     if cls is Polynomial:

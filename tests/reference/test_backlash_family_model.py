@@ -1,0 +1,212 @@
+"""The gear model with any backlash function (``model.backlash_model``, issue 15) against the
+model's own Systems A and B, which these tests treat as the independent references:
+
+* ``piecewise_linear`` with contact stiffness 1 and ``polynomial`` with System B's coefficients
+  reproduce System A and System B **bitwise**: a trajectory of the 6-state and of the mesh
+  equation, and whole sweep points (class, period, exponents, max |D|, every other field), on
+  the full and on the mesh path. The general field computes ``1.0 * f_PL(D)``, which is
+  ``f_PL(D)`` exactly, and dispatches on a kind code it reads from the parameter vector; any
+  other difference (a reordered sum, an event in another order, another rest state) would show.
+* ``smoothed_dead_zone`` with a small corner width converges to System A on a grid of Omega.
+* ``tabulated`` from samples of the 7th-order polynomial reproduces System B's sweep points.
+* the general field's Jacobian against central differences of its right-hand side.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from replicate import backlash_family as bf
+from replicate import model, sweep
+from replicate.backlash import system_b_coefficients
+from replicate.config import load_case
+from replicate.ode import IntegratorOptions, integrate_periods
+
+CASE_FILE = "data/cases/paper.yaml"
+#: the ci profile's lengths and tolerances (workflow/config.yaml), written out so the tests do
+#: not move with the profile (as tests/unit/test_sweep_mesh.py)
+RESOLUTION = sweep.SweepResolution.from_mapping(dict(
+    points=2, transient_periods=20, transient_min_time=2000.0, record_periods=128,
+    record_min_periods=32, record_time=1000.0, lyapunov_periods=20, lyapunov_min_time=1200.0,
+    lyapunov_periodic_time=300.0, lyapunov_periodic_blocks=4, lyapunov_blocks=10, rtol=1e-6,
+    atol=1e-8))
+
+
+@pytest.fixture(scope="module")
+def case(repo_root):
+    return load_case(repo_root / CASE_FILE)
+
+
+@pytest.fixture(scope="module")
+def polynomial(case):
+    return bf.Polynomial(coefficients=tuple(system_b_coefficients(case)))
+
+
+def general_point(case, backlash, omega, resolution):
+    return sweep.field_point(case, sweep.sweep_backlash_field(case, backlash, omega), None,
+                             resolution)
+
+
+# --------------------------------------------------------------------------------------------
+# bitwise: piecewise_linear (k = 1) is System A, polynomial is System B
+
+
+def _trajectory(field, y0):
+    traj = integrate_periods(field, y0, n_transient=30, n_record=20, extremum_component=0,
+                             inside_signs=model.CONTACT_LOSS_SIGNS,
+                             options=IntegratorOptions(rtol=1e-8, atol=1e-10))
+    assert traj.ok, traj.message
+    return (traj.poincare.tolist(), traj.final_state.tolist(), traj.maxima_values.tolist(),
+            traj.inside_fraction, traj.n_events, traj.observable_max.tolist(),
+            traj.observable_min.tolist())
+
+
+@pytest.mark.parametrize("omega", [1.11, 1.5])
+def test_piecewise_linear_trajectory_is_system_as_bitwise(case, omega):
+    """Period-5 and chaotic motion, with kink crossings every period (events landed on)."""
+    a = model.gear_model(case, "A", omega)
+    g = model.backlash_model(case, bf.PiecewiseLinear(b=1.0, k=1.0), omega)
+    assert g.n_events == a.n_events == 2
+    y0 = model.rest_state(a.params, "A")
+    assert model.rest_state(g.params, None).tolist() == y0.tolist()
+    full_a, full_g = _trajectory(a, y0), _trajectory(g, y0)
+    assert full_a[4] > 0  # the trajectory crosses the kinks
+    assert full_g == full_a
+    mesh_a, mesh_g = model.mesh_field_from(a), model.mesh_backlash_model(case, bf.PiecewiseLinear(),
+                                                                         omega)
+    z0 = model.rest_mesh_state(a.params, "A")
+    assert model.rest_mesh_state(g.params, None).tolist() == z0.tolist()
+    assert _trajectory(mesh_g, z0) == _trajectory(mesh_a, z0)
+
+
+@pytest.mark.parametrize("omega, equations", [(2.0, "full"), (1.11, "mesh"), (1.5, "mesh")])
+def test_piecewise_linear_sweep_point_is_system_as_bitwise(case, omega, equations):
+    """Every field of the point's row (class, period, spectrum, max |D|, samples, ...)."""
+    res = replace(RESOLUTION, equations=equations)
+    a = sweep.independent_point(case, "A", omega, res)
+    g = general_point(case, bf.PiecewiseLinear(), omega, res)
+    assert a["status"] == 0
+    assert g == a
+
+
+def test_polynomial_sweep_point_is_system_bs_bitwise(case, polynomial):
+    res = replace(RESOLUTION, equations="mesh")
+    b = sweep.independent_point(case, "B", 1.5, res)
+    assert b["status"] == 0 and b["period"] == 2
+    assert general_point(case, polynomial, 1.5, res) == b
+    assert model.rest_displacement(
+        model.backlash_model(case, polynomial, 1.5).params, None
+    ) == model.rest_displacement(model.gear_model(case, "B", 1.5).params, "B")
+
+
+def test_kink_events_decide_event_failures_by_kind(case, polynomial):
+    """An event landing that gives up fails a point only where the events are kinks."""
+    p = {kind: model.backlash_model(case, spec, 1.0).params for kind, spec in (
+        ("pl", bf.PiecewiseLinear(k=0.54)), ("poly", polynomial),
+        ("sdz", bf.SmoothedDeadZone(epsilon=0.1)))}
+    assert model.events_are_kinks(p["pl"])
+    assert not model.events_are_kinks(p["poly"]) and not model.events_are_kinks(p["sdz"])
+    assert model.events_are_kinks(model.gear_model(case, "A", 1.0).params)
+    assert not model.events_are_kinks(model.gear_model(case, "B", 1.0).params)
+
+
+def test_a_function_with_another_half_backlash_than_the_case_is_rejected(case):
+    with pytest.raises(ValueError) as info:
+        model.backlash_model(case, bf.PiecewiseLinear(b=0.5), 1.0)
+    for part in ("piecewise_linear", "`b` = 0.5", "parameters.b = 1.0"):
+        assert part in str(info.value)
+    with pytest.raises(ValueError, match="replicate.backlash_family spec"):
+        model.backlash_model(case, "piecewise_linear", 1.0)
+
+
+# --------------------------------------------------------------------------------------------
+# smoothed dead zone -> System A
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("omega", [0.5, 1.0, 1.11, 1.5, 2.0])
+def test_smoothed_dead_zone_converges_to_system_a(case, omega):
+    """epsilon = 1e-3 (sup |f - f_PL| = 6.9e-5): the class and period of System A's point,
+    period-1, period-5 and chaotic; the largest exponent within 4 combined standard errors (plus
+    1e-3 as in tests/unit/test_sweep_mesh.py: a periodic point's exponent has error 0); a periodic
+    point's max |D| within sup |f - f_PL| + 1e-5 (the orbit's shift under a force perturbation,
+    measured at most 0.03 times it at these points, plus the integration error at rtol 1e-6)."""
+    res = replace(RESOLUTION, equations="mesh")
+    spec = bf.SmoothedDeadZone(b=1.0, epsilon=1e-3)
+    a = sweep.independent_point(case, "A", omega, res)
+    g = general_point(case, spec, omega, res)
+    assert a["status"] == g["status"] == 0
+    assert (g["motion_class"], g["period"]) == (a["motion_class"], a["period"])
+    err = math.hypot(a["largest_lyapunov_err"], g["largest_lyapunov_err"])
+    assert abs(g["largest_lyapunov"] - a["largest_lyapunov"]) <= 4 * err + 1e-3
+    if a["motion_class"] == "periodic":
+        assert abs(g["max_abs_d"] - a["max_abs_d"]) <= spec.sup_error + 1e-5
+
+
+# --------------------------------------------------------------------------------------------
+# tabulated samples of the polynomial -> System B
+
+
+@pytest.mark.parametrize("omega, period", [(2.0, 1), (1.5, 2)])
+def test_tabulated_polynomial_reproduces_system_b(case, polynomial, omega, period):
+    """A table of the 7th-order polynomial at 306 points (h = 0.01) on [0.45, 3.5].
+
+    The polynomial is not monotone (its slope is negative for |D| < 0.437), so no admissible
+    table covers it all; these points stay in 0.58 <= D <= 1.47, inside the monotone part the
+    table samples. There the PCHIP interpolant is within 1.2e-6 of the polynomial (measured
+    below). Tolerances: the class, period and largest exponent (the axial -0.02 of a periodic
+    point) equal; D's extremes and the contact-loss fraction within 10 times the table's
+    interpolation error plus 1e-5 for the integration error at rtol 1e-6 (measured
+    differences: 6e-9 at Omega = 2.0, 1.5e-7 at 1.5)."""
+    knots = np.linspace(0.45, 3.5, 306)
+    table = bf.Tabulated(knots=knots, values=polynomial.evaluate(knots))
+    x = np.linspace(0.45, 3.5, 30001)
+    interpolation_error = float(np.max(np.abs(table.evaluate(x) - polynomial.evaluate(x))))
+    assert interpolation_error < 2e-6
+    res = replace(RESOLUTION, equations="mesh")
+    b = sweep.independent_point(case, "B", omega, res)
+    t = general_point(case, table, omega, res)
+    assert b["status"] == t["status"] == 0
+    assert (t["motion_class"], t["period"]) == (b["motion_class"], b["period"]) == ("periodic",
+                                                                                  period)
+    assert t["largest_lyapunov"] == b["largest_lyapunov"]
+    assert 0.45 < b["min_d"] and b["max_abs_d"] < 3.5  # inside the table
+    tol = 10 * interpolation_error + 1e-5
+    for name in ("max_abs_d", "min_d", "contact_loss_fraction"):
+        assert abs(t[name] - b[name]) <= tol, name
+    np.testing.assert_allclose(t["lyapunov_spectrum"], b["lyapunov_spectrum"], rtol=0, atol=1e-4)
+
+
+# --------------------------------------------------------------------------------------------
+# the general field's Jacobian
+
+
+@pytest.mark.parametrize("spec, d", [
+    (bf.PiecewiseLinear(k=0.54), 1.3),
+    (bf.SmoothedDeadZone(epsilon=0.2), 1.04),  # inside the corner band
+    (bf.Tabulated(knots=[-2, -1, 1, 1.5, 3], values=[-1, 0, 0, 0.4, 2]), 1.2),
+])
+def test_general_jacobian_is_the_difference_of_the_field(case, spec, d):
+    full = model.backlash_model(case, spec, 1.3)
+    p = full.params
+    t = 0.7
+    y = model.rest_state(p, None) + np.array([0.01, -0.02, 0.015, 0.01, 0.0, 0.05])
+    y[4] += d - model.relative_displacement(t, y, p)  # put D where the function is curved
+    assert model.relative_displacement(t, y, p) == pytest.approx(d, abs=1e-12)
+    for field_, state in ((full, y), (model.mesh_field_from(full), model.mesh_state(t, y, p))):
+        n = state.size
+        jac = np.zeros((n, n))
+        field_.jac(t, state, p, jac)
+        fd = np.zeros((n, n))
+        h = 1e-6
+        for j in range(n):
+            up, down, e = np.zeros(n), np.zeros(n), np.zeros(n)
+            e[j] = h
+            field_.rhs(t, state + e, p, up)
+            field_.rhs(t, state - e, p, down)
+            fd[:, j] = (up - down) / (2 * h)
+        np.testing.assert_allclose(jac, fd, rtol=0, atol=1e-7)
