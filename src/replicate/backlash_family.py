@@ -63,9 +63,11 @@ are declared: the slope is continuous, only the second derivative jumps at the t
 
 The compiled kernels read a **block** of floats: ``[kind code, n, data_0 .. data_(n-1)]``
 (offsets ``BLOCK_KIND``, ``BLOCK_SIZE``, ``BLOCK_DATA``); :meth:`BacklashFunction.block` builds
-it and :func:`family_value`, :func:`family_derivative`, :func:`family_events` dispatch on the
-code, reading the block from any float64 array at an offset (the model appends it to its
-parameter vector, :func:`replicate.model.backlash_model`). The data of each kind:
+it. Each kind has its value and slope kernels reading the block from any float64 array at an
+offset (``piecewise_linear_value(x, p, start)``, ``..._slope``, and so on; the model appends the
+block to its parameter vector and has one compiled field per kind,
+:func:`replicate.model.backlash_model`); :func:`family_value`, :func:`family_derivative` and
+:func:`family_events` dispatch on the code (vectorised evaluation, tests). The data of each kind:
 piecewise_linear ``(b, k)``; polynomial the coefficients; smoothed_dead_zone ``(b, epsilon)``;
 tabulated the knots, values and PCHIP slopes (``3 n_points`` numbers).
 """
@@ -220,21 +222,72 @@ def tabulated_derivative(x, table):
             + (1.0 - t) * (1.0 - 3.0 * t) * slopes[i] + t * (3.0 * t - 2.0) * slopes[i + 1])
 
 
+# Each kind's value and slope read from a block at ``p[start:]``: what the model's compiled
+# fields of that kind call (replicate.model: one field per kind, see the module docstring of
+# replicate.model for why not one field that dispatches), and what family_value dispatches to.
+
+
+@jit
+def piecewise_linear_value(x, p, start):
+    i = start + BLOCK_DATA
+    return p[i + 1] * piecewise_linear(x, p[i])
+
+
+@jit
+def piecewise_linear_slope(x, p, start):
+    i = start + BLOCK_DATA
+    return p[i + 1] * piecewise_linear_derivative(x, p[i])
+
+
+@jit
+def polynomial_value(x, p, start):
+    i = start + BLOCK_DATA
+    return odd_polynomial(x, p[i:i + int(p[start + BLOCK_SIZE])])
+
+
+@jit
+def polynomial_slope(x, p, start):
+    i = start + BLOCK_DATA
+    return odd_polynomial_derivative(x, p[i:i + int(p[start + BLOCK_SIZE])])
+
+
+@jit
+def smoothed_dead_zone_value(x, p, start):
+    i = start + BLOCK_DATA
+    return smoothed_dead_zone(x, p[i], p[i + 1])
+
+
+@jit
+def smoothed_dead_zone_slope(x, p, start):
+    i = start + BLOCK_DATA
+    return smoothed_dead_zone_derivative(x, p[i], p[i + 1])
+
+
+@jit
+def tabulated_value(x, p, start):
+    i = start + BLOCK_DATA
+    return tabulated(x, p[i:i + int(p[start + BLOCK_SIZE])])
+
+
+@jit
+def tabulated_slope(x, p, start):
+    i = start + BLOCK_DATA
+    return tabulated_derivative(x, p[i:i + int(p[start + BLOCK_SIZE])])
+
+
 @jit
 def family_value(x, p, start):
-    """f(x) of the backlash block at ``p[start:]``; NaN for an unknown kind code (the
-    integrator then stops with its non-finite status: kernels must not raise)."""
+    """f(x) of the backlash block at ``p[start:]``, whatever its kind; NaN for an unknown kind
+    code (kernels must not raise)."""
     kind = p[start + BLOCK_KIND]
-    i = start + BLOCK_DATA
     if kind == KIND_PIECEWISE_LINEAR:
-        return p[i + 1] * piecewise_linear(x, p[i])
-    n = int(p[start + BLOCK_SIZE])
+        return piecewise_linear_value(x, p, start)
     if kind == KIND_POLYNOMIAL:
-        return odd_polynomial(x, p[i:i + n])
+        return polynomial_value(x, p, start)
     if kind == KIND_SMOOTHED_DEAD_ZONE:
-        return smoothed_dead_zone(x, p[i], p[i + 1])
+        return smoothed_dead_zone_value(x, p, start)
     if kind == KIND_TABULATED:
-        return tabulated(x, p[i:i + n])
+        return tabulated_value(x, p, start)
     return math.nan
 
 
@@ -243,16 +296,14 @@ def family_derivative(x, p, start):
     """f'(x) of the backlash block at ``p[start:]`` (NaN for an unknown kind code). On a kink
     of piecewise_linear, the dead-zone slope 0 (as ``piecewise_linear_derivative``)."""
     kind = p[start + BLOCK_KIND]
-    i = start + BLOCK_DATA
     if kind == KIND_PIECEWISE_LINEAR:
-        return p[i + 1] * piecewise_linear_derivative(x, p[i])
-    n = int(p[start + BLOCK_SIZE])
+        return piecewise_linear_slope(x, p, start)
     if kind == KIND_POLYNOMIAL:
-        return odd_polynomial_derivative(x, p[i:i + n])
+        return polynomial_slope(x, p, start)
     if kind == KIND_SMOOTHED_DEAD_ZONE:
-        return smoothed_dead_zone_derivative(x, p[i], p[i + 1])
+        return smoothed_dead_zone_slope(x, p, start)
     if kind == KIND_TABULATED:
-        return tabulated_derivative(x, p[i:i + n])
+        return tabulated_slope(x, p, start)
     return math.nan
 
 

@@ -43,15 +43,24 @@ from replicate.backlash import (
 from replicate.backlash_family import (
     BLOCK_KIND,
     KIND_PIECEWISE_LINEAR,
+    KIND_POLYNOMIAL,
+    KIND_SMOOTHED_DEAD_ZONE,
+    KIND_TABULATED,
     BacklashFunction,
     PiecewiseLinear,
     Polynomial,
-    family_derivative,
     family_events,
-    family_value,
     from_block,
+    piecewise_linear_slope,
+    piecewise_linear_value,
+    polynomial_slope,
+    polynomial_value,
+    smoothed_dead_zone_slope,
+    smoothed_dead_zone_value,
+    tabulated_slope,
+    tabulated_value,
 )
-from replicate.ode import VectorField
+from replicate.ode import VectorField, no_events
 
 #: Names of the scalar entries of the parameter vector, in order. Case-file names where they
 #: exist; ``omega`` is the excitation frequency Omega, ``cot_beta`` = 1/tan(beta) (what enters
@@ -283,31 +292,93 @@ def events_b(t, y, p, g):
     return
 
 
+# The fields of the backlash family (backlash_model): one compiled field per kind, each calling
+# its kind's kernels on the block at p[I_BACKLASH:]. Not one field that dispatches on the kind
+# code: that costs 2.0-2.9 times System A's or B's field per evaluation, 1.3-1.4 times per sweep
+# integration (benchmarks/bench_backlash_family.py), where a field per kind costs what A and B
+# cost. ``piecewise_linear`` with k = 1 is System A bitwise, ``polynomial`` System B.
+
+
 @jit
-def rhs_backlash(t, y, p, dydt):
-    """Vector field with the backlash function of the block at ``p[I_BACKLASH:]`` (any kind of
-    ``replicate.backlash_family``, chosen by its code at run time)."""
+def rhs_piecewise_linear(t, y, p, dydt):
+    """Vector field with a ``piecewise_linear`` block (half backlash b, contact stiffness k) at ``p[I_BACKLASH:]``."""
     wt = p[I_OMEGA] * t
     cos_wt = math.cos(wt)
     sin_wt = math.sin(wt)
     d = _displacement(y, p, cos_wt)
-    _field(t, y, p, cos_wt, sin_wt, family_value(d, p, I_BACKLASH), dydt)
+    _field(t, y, p, cos_wt, sin_wt, piecewise_linear_value(d, p, I_BACKLASH), dydt)
 
 
 @jit
-def jac_backlash(t, y, p, jac):
-    """Jacobian of :func:`rhs_backlash`; on a piecewise-linear kink the dead-zone slope."""
+def jac_piecewise_linear(t, y, p, jac):
+    """Jacobian of :func:`rhs_piecewise_linear`."""
     wt = p[I_OMEGA] * t
     cos_wt = math.cos(wt)
     d = _displacement(y, p, cos_wt)
-    _jacobian(p, cos_wt, math.sin(wt), family_derivative(d, p, I_BACKLASH), jac)
+    _jacobian(p, cos_wt, math.sin(wt), piecewise_linear_slope(d, p, I_BACKLASH), jac)
 
 
 @jit
-def events_backlash(t, y, p, g):
-    """The declared kinks of the block's function: ``g[j] = D - kink_j`` (piecewise_linear:
-    ``D - b``, ``D + b`` as :func:`events_a`; none for the smooth kinds)."""
+def events_piecewise_linear(t, y, p, g):
+    """The kinks of a ``piecewise_linear`` block, ``g = (D - b, D + b)`` as :func:`events_a`."""
     family_events(relative_displacement_kernel(t, y, p), p, I_BACKLASH, g)
+
+
+@jit
+def rhs_polynomial(t, y, p, dydt):
+    """Vector field with a ``polynomial`` block (odd polynomial) at ``p[I_BACKLASH:]``."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d = _displacement(y, p, cos_wt)
+    _field(t, y, p, cos_wt, sin_wt, polynomial_value(d, p, I_BACKLASH), dydt)
+
+
+@jit
+def jac_polynomial(t, y, p, jac):
+    """Jacobian of :func:`rhs_polynomial`."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    d = _displacement(y, p, cos_wt)
+    _jacobian(p, cos_wt, math.sin(wt), polynomial_slope(d, p, I_BACKLASH), jac)
+
+
+@jit
+def rhs_smoothed_dead_zone(t, y, p, dydt):
+    """Vector field with a ``smoothed_dead_zone`` block (f_PL with C-infinity corners) at ``p[I_BACKLASH:]``."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d = _displacement(y, p, cos_wt)
+    _field(t, y, p, cos_wt, sin_wt, smoothed_dead_zone_value(d, p, I_BACKLASH), dydt)
+
+
+@jit
+def jac_smoothed_dead_zone(t, y, p, jac):
+    """Jacobian of :func:`rhs_smoothed_dead_zone`."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    d = _displacement(y, p, cos_wt)
+    _jacobian(p, cos_wt, math.sin(wt), smoothed_dead_zone_slope(d, p, I_BACKLASH), jac)
+
+
+@jit
+def rhs_tabulated(t, y, p, dydt):
+    """Vector field with a ``tabulated`` block (monotone cubic Hermite table) at ``p[I_BACKLASH:]``."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d = _displacement(y, p, cos_wt)
+    _field(t, y, p, cos_wt, sin_wt, tabulated_value(d, p, I_BACKLASH), dydt)
+
+
+@jit
+def jac_tabulated(t, y, p, jac):
+    """Jacobian of :func:`rhs_tabulated`."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    d = _displacement(y, p, cos_wt)
+    _jacobian(p, cos_wt, math.sin(wt), tabulated_slope(d, p, I_BACKLASH), jac)
 
 
 @jit
@@ -382,15 +453,43 @@ def mesh_jac_b(t, z, p, jac):
 
 
 @jit
-def mesh_rhs_backlash(t, z, p, dzdt):
-    """Mesh equation with the backlash function of the block at ``p[I_BACKLASH:]``."""
-    _mesh_field(t, z, p, family_value(z[0], p, I_BACKLASH), dzdt)
+def mesh_rhs_piecewise_linear(t, z, p, dzdt):
+    _mesh_field(t, z, p, piecewise_linear_value(z[0], p, I_BACKLASH), dzdt)
 
 
 @jit
-def mesh_jac_backlash(t, z, p, jac):
-    """Jacobian of :func:`mesh_rhs_backlash`."""
-    _mesh_jacobian(t, p, family_derivative(z[0], p, I_BACKLASH), jac)
+def mesh_jac_piecewise_linear(t, z, p, jac):
+    _mesh_jacobian(t, p, piecewise_linear_slope(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_rhs_polynomial(t, z, p, dzdt):
+    _mesh_field(t, z, p, polynomial_value(z[0], p, I_BACKLASH), dzdt)
+
+
+@jit
+def mesh_jac_polynomial(t, z, p, jac):
+    _mesh_jacobian(t, p, polynomial_slope(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_rhs_smoothed_dead_zone(t, z, p, dzdt):
+    _mesh_field(t, z, p, smoothed_dead_zone_value(z[0], p, I_BACKLASH), dzdt)
+
+
+@jit
+def mesh_jac_smoothed_dead_zone(t, z, p, jac):
+    _mesh_jacobian(t, p, smoothed_dead_zone_slope(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_rhs_tabulated(t, z, p, dzdt):
+    _mesh_field(t, z, p, tabulated_value(z[0], p, I_BACKLASH), dzdt)
+
+
+@jit
+def mesh_jac_tabulated(t, z, p, jac):
+    _mesh_jacobian(t, p, tabulated_slope(z[0], p, I_BACKLASH), jac)
 
 
 @jit
@@ -405,6 +504,17 @@ def mesh_events(t, z, p, g):
 def mesh_observables(t, z, p, out):
     """``out[OBS_D] = D``, as for the 6-state field."""
     out[OBS_D] = z[0]
+
+
+#: kind code -> (rhs, jac, mesh rhs, mesh jac) of the backlash family's compiled fields
+FAMILY_FIELDS = {
+    KIND_PIECEWISE_LINEAR: (rhs_piecewise_linear, jac_piecewise_linear,
+                            mesh_rhs_piecewise_linear, mesh_jac_piecewise_linear),
+    KIND_POLYNOMIAL: (rhs_polynomial, jac_polynomial, mesh_rhs_polynomial, mesh_jac_polynomial),
+    KIND_SMOOTHED_DEAD_ZONE: (rhs_smoothed_dead_zone, jac_smoothed_dead_zone,
+                              mesh_rhs_smoothed_dead_zone, mesh_jac_smoothed_dead_zone),
+    KIND_TABULATED: (rhs_tabulated, jac_tabulated, mesh_rhs_tabulated, mesh_jac_tabulated),
+}
 
 
 # --------------------------------------------------------------------------------------------
@@ -599,18 +709,19 @@ def backlash_model(case, backlash: BacklashFunction, omega: float) -> VectorFiel
     """The helical-gear vector field of ``case`` at ``omega`` with any backlash function of
     ``replicate.backlash_family`` (the general layout, :func:`pack_backlash_parameters`).
 
-    The compiled field (:func:`rhs_backlash`, :func:`jac_backlash`, :func:`events_backlash`)
-    dispatches on the function's kind code; its event functions are the function's declared
-    kinks (``backlash.kinks``: ``D - b``, ``D + b`` for piecewise_linear, none otherwise).
+    The compiled field is that of the function's kind (``FAMILY_FIELDS``: ``rhs_<kind>``,
+    ``jac_<kind>``); its event functions are the function's declared kinks (``backlash.kinks``:
+    ``D - b``, ``D + b`` for piecewise_linear, :func:`events_piecewise_linear`; none otherwise).
     ``PiecewiseLinear(b, k=1)`` gives System A's trajectories bitwise (tests/reference/
     test_backlash_family_model.py). A kind with its own ``b`` must have the case's ``b``.
     """
     omega = _check_omega(omega)
     p = pack_backlash_parameters(case, omega, backlash)
+    rhs, jac = FAMILY_FIELDS[backlash.code][:2]
     return VectorField(
-        rhs=rhs_backlash,
-        jac=jac_backlash,
-        events=events_backlash,
+        rhs=rhs,
+        jac=jac,
+        events=events_piecewise_linear if backlash.kinks else no_events,
         n_events=len(backlash.kinks),
         observables=observables,
         n_observables=N_OBSERVABLES,
@@ -631,7 +742,7 @@ def mesh_backlash_model(case, backlash: BacklashFunction, omega: float) -> Vecto
 def mesh_field_from(full: VectorField) -> VectorField:
     """The mesh equation with the parameter vector (and so the system) of a 6-state field."""
     if has_backlash_block(full.params):
-        rhs, jac = mesh_rhs_backlash, mesh_jac_backlash
+        rhs, jac = FAMILY_FIELDS[int(full.params[I_BACKLASH])][2:]
     elif int(full.params[I_N_POLY]) == 0:
         rhs, jac = mesh_rhs_a, mesh_jac_a
     else:
