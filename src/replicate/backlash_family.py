@@ -29,11 +29,12 @@ everywhere, and ``S(u) + S(1 - u) = 1``. ``f(x) = sign(x) epsilon R(u)`` in the 
 ``R(u) = int_0^u S``; ``R(1) = 1/2`` by the symmetry, so outside the band ``f = x - b`` exactly
 (the same floating-point expression as f_PL) and inside ``|x| <= b - epsilon/2`` exactly 0.
 
-  Why this regularisation and not softplus or log-cosh (``x - (eps/2)(logcosh((x+b)/eps) -
-  logcosh((x-b)/eps))``, analytic): log-cosh is never exactly 0 inside nor exactly of slope 1
-  outside, and the slope it has at a point ``d`` beyond the kink is ``1 - (1 - tanh(2 (d - b) /
-  eps)) / 2`` -- at the paper's loaded operating point ``D* - b = f_m = 0.1`` with ``eps = 0.2``
-  that is 0.88, a change of the operating-point stiffness. The compactly supported step changes
+  Why this regularisation and not softplus or log-cosh (f_PL = x - (|x + b| - |x - b|) / 2 with
+  ``|u|`` replaced by ``(eps/2) logcosh(2 u / eps)``, analytic, closed form): log-cosh is never
+  exactly 0 inside nor exactly of slope 1 outside; its slope beyond the kink is
+  ``1 - (tanh(2 (x + b) / eps) - tanh(2 (x - b) / eps)) / 2`` -- at the paper's loaded operating
+  point ``D* - b = f_m = 0.1`` with ``eps = 0.2`` that is 0.88, a change of the operating-point
+  stiffness. The compactly supported step changes
   f_PL only inside the two bands: separated teeth carry exactly no force, teeth in contact beyond
   the band have exactly the contact stiffness 1, so a comparison with System A isolates
   smoothness alone (issue 15's decomposition). The price: ``R`` has no closed form; it is
