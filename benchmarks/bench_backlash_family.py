@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 import time
@@ -42,8 +41,7 @@ from replicate import model, sweep
 from replicate.backlash import system_b_coefficients
 from replicate.config import load_case
 from replicate._numba import jit
-from replicate.model import (I_BACKLASH, I_OMEGA, _displacement, _field, _jacobian, _mesh_field,
-                             _mesh_jacobian)
+from replicate.model import I_BACKLASH, _field, _jacobian, _mesh_field, _mesh_jacobian, _phase
 from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
 
 REPO = Path(__file__).resolve().parents[1]
@@ -55,19 +53,14 @@ STEPS_PER_PERIOD = 200
 
 @jit
 def rhs_dispatch(t, y, p, dydt):
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    sin_wt = math.sin(wt)
-    d = _displacement(y, p, cos_wt)
+    cos_wt, sin_wt, d = _phase(t, y, p)
     _field(t, y, p, cos_wt, sin_wt, bf.family_value(d, p, I_BACKLASH), dydt)
 
 
 @jit
 def jac_dispatch(t, y, p, jac):
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    d = _displacement(y, p, cos_wt)
-    _jacobian(p, cos_wt, math.sin(wt), bf.family_derivative(d, p, I_BACKLASH), jac)
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _jacobian(p, cos_wt, sin_wt, bf.family_derivative(d, p, I_BACKLASH), jac)
 
 
 @jit

@@ -8,6 +8,14 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 
+#: the ci profile's sweep lengths and tolerances (workflow/config.yaml), written out so the tests
+#: that simulate sweep points with them do not move with the profile
+CI_SWEEP_SETTINGS = dict(
+    points=2, transient_periods=20, transient_min_time=2000.0, record_periods=128,
+    record_min_periods=32, record_time=1000.0, lyapunov_periods=20, lyapunov_min_time=1200.0,
+    lyapunov_periodic_time=300.0, lyapunov_periodic_blocks=4, lyapunov_blocks=10, rtol=1e-6,
+    atol=1e-8)
+
 
 def set_key(data: dict, dotted: str, value) -> dict:
     """Set ``data[a][b]... = value`` for ``dotted`` = "a.b..." (creating mappings); ``data``."""

@@ -21,6 +21,11 @@ constants below (the one source of truth for the layout); ``pack_parameters`` bu
 validated :class:`~replicate.config.Case`. System B's odd-polynomial coefficients
 ``alpha_1, alpha_3, ...`` sit at the end of ``p``, from ``I_POLY`` on, and their number at
 ``I_N_POLY``, so one vector carries everything a kernel needs and any polynomial order works.
+
+Any function of the backlash family (``replicate.backlash_family``: piecewise-linear with a
+contact stiffness, polynomial, smoothed dead zone, table) runs through :func:`backlash_model`:
+its block follows the scalars (``I_BACKLASH``, ``n_poly = 0``) and each kind has its own compiled
+fields (``FAMILY_FIELDS``); docs/model.md, section 7.
 """
 
 from __future__ import annotations
@@ -300,22 +305,25 @@ def events_b(t, y, p, g):
 
 
 @jit
-def rhs_piecewise_linear(t, y, p, dydt):
-    """Vector field with a ``piecewise_linear`` block (half backlash b, contact stiffness k) at ``p[I_BACKLASH:]``."""
+def _phase(t, y, p):
+    """cos and sin of Omega t and D at (t, y): what every kind's field needs first."""
     wt = p[I_OMEGA] * t
     cos_wt = math.cos(wt)
-    sin_wt = math.sin(wt)
-    d = _displacement(y, p, cos_wt)
+    return cos_wt, math.sin(wt), _displacement(y, p, cos_wt)
+
+
+@jit
+def rhs_piecewise_linear(t, y, p, dydt):
+    """Vector field with a ``piecewise_linear`` block (half backlash b, contact stiffness k) at ``p[I_BACKLASH:]``."""
+    cos_wt, sin_wt, d = _phase(t, y, p)
     _field(t, y, p, cos_wt, sin_wt, piecewise_linear_value(d, p, I_BACKLASH), dydt)
 
 
 @jit
 def jac_piecewise_linear(t, y, p, jac):
     """Jacobian of :func:`rhs_piecewise_linear`."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    d = _displacement(y, p, cos_wt)
-    _jacobian(p, cos_wt, math.sin(wt), piecewise_linear_slope(d, p, I_BACKLASH), jac)
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _jacobian(p, cos_wt, sin_wt, piecewise_linear_slope(d, p, I_BACKLASH), jac)
 
 
 @jit
@@ -327,58 +335,43 @@ def events_piecewise_linear(t, y, p, g):
 @jit
 def rhs_polynomial(t, y, p, dydt):
     """Vector field with a ``polynomial`` block (odd polynomial) at ``p[I_BACKLASH:]``."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    sin_wt = math.sin(wt)
-    d = _displacement(y, p, cos_wt)
+    cos_wt, sin_wt, d = _phase(t, y, p)
     _field(t, y, p, cos_wt, sin_wt, polynomial_value(d, p, I_BACKLASH), dydt)
 
 
 @jit
 def jac_polynomial(t, y, p, jac):
     """Jacobian of :func:`rhs_polynomial`."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    d = _displacement(y, p, cos_wt)
-    _jacobian(p, cos_wt, math.sin(wt), polynomial_slope(d, p, I_BACKLASH), jac)
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _jacobian(p, cos_wt, sin_wt, polynomial_slope(d, p, I_BACKLASH), jac)
 
 
 @jit
 def rhs_smoothed_dead_zone(t, y, p, dydt):
     """Vector field with a ``smoothed_dead_zone`` block (f_PL with C-infinity corners) at ``p[I_BACKLASH:]``."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    sin_wt = math.sin(wt)
-    d = _displacement(y, p, cos_wt)
+    cos_wt, sin_wt, d = _phase(t, y, p)
     _field(t, y, p, cos_wt, sin_wt, smoothed_dead_zone_value(d, p, I_BACKLASH), dydt)
 
 
 @jit
 def jac_smoothed_dead_zone(t, y, p, jac):
     """Jacobian of :func:`rhs_smoothed_dead_zone`."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    d = _displacement(y, p, cos_wt)
-    _jacobian(p, cos_wt, math.sin(wt), smoothed_dead_zone_slope(d, p, I_BACKLASH), jac)
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _jacobian(p, cos_wt, sin_wt, smoothed_dead_zone_slope(d, p, I_BACKLASH), jac)
 
 
 @jit
 def rhs_tabulated(t, y, p, dydt):
     """Vector field with a ``tabulated`` block (monotone cubic Hermite table) at ``p[I_BACKLASH:]``."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    sin_wt = math.sin(wt)
-    d = _displacement(y, p, cos_wt)
+    cos_wt, sin_wt, d = _phase(t, y, p)
     _field(t, y, p, cos_wt, sin_wt, tabulated_value(d, p, I_BACKLASH), dydt)
 
 
 @jit
 def jac_tabulated(t, y, p, jac):
     """Jacobian of :func:`rhs_tabulated`."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    d = _displacement(y, p, cos_wt)
-    _jacobian(p, cos_wt, math.sin(wt), tabulated_slope(d, p, I_BACKLASH), jac)
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _jacobian(p, cos_wt, sin_wt, tabulated_slope(d, p, I_BACKLASH), jac)
 
 
 @jit

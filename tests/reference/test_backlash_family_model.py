@@ -19,6 +19,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from helpers import CI_SWEEP_SETTINGS
 
 from replicate import backlash_family as bf
 from replicate import model, sweep
@@ -27,13 +28,8 @@ from replicate.config import load_case
 from replicate.ode import IntegratorOptions, integrate_periods
 
 CASE_FILE = "data/cases/paper.yaml"
-#: the ci profile's lengths and tolerances (workflow/config.yaml), written out so the tests do
-#: not move with the profile (as tests/unit/test_sweep_mesh.py)
-RESOLUTION = sweep.SweepResolution.from_mapping(dict(
-    points=2, transient_periods=20, transient_min_time=2000.0, record_periods=128,
-    record_min_periods=32, record_time=1000.0, lyapunov_periods=20, lyapunov_min_time=1200.0,
-    lyapunov_periodic_time=300.0, lyapunov_periodic_blocks=4, lyapunov_blocks=10, rtol=1e-6,
-    atol=1e-8))
+#: the ci profile's lengths and tolerances, written out (tests/helpers.py)
+RESOLUTION = sweep.SweepResolution.from_mapping(CI_SWEEP_SETTINGS)
 
 
 @pytest.fixture(scope="module")

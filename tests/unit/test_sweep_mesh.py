@@ -18,6 +18,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import yaml
+from helpers import CI_SWEEP_SETTINGS
 
 from replicate import sweep
 from replicate.config import load_case
@@ -26,13 +27,8 @@ from replicate.model import (I_COT_BETA, I_E0, I_MU_G, I_MU_P, I_XI33, mesh_fiel
                              rest_mesh_state, rest_state)
 
 CASE_FILE = "data/cases/paper.yaml"
-#: the ci profile's lengths and tolerances (workflow/config.yaml), written out so the test does
-#: not move with the profile
-RESOLUTION = sweep.SweepResolution.from_mapping(dict(
-    points=2, transient_periods=20, transient_min_time=2000.0, record_periods=128,
-    record_min_periods=32, record_time=1000.0, lyapunov_periods=20, lyapunov_min_time=1200.0,
-    lyapunov_periodic_time=300.0, lyapunov_periodic_blocks=4, lyapunov_blocks=10, rtol=1e-6,
-    atol=1e-8))
+#: the ci profile's lengths and tolerances, written out (tests/helpers.py)
+RESOLUTION = sweep.SweepResolution.from_mapping(CI_SWEEP_SETTINGS)
 #: (system, Omega, class the full path gives there): period-1, period-5 (System A's window),
 #: period-2, chaotic, and a period-1 point of System B near its doubling (mesh exponent -0.005,
 #: above the axial level, so the largest exponent is the mesh one)
