@@ -286,6 +286,12 @@ def test_from_mapping_takes_the_cases_b_and_the_published_polynomial(repo_root, 
     assert np.array_equal(poly.coefficients, system_b_coefficients(case))
     explicit = bf.from_mapping({"kind": "polynomial", "coefficients": list(ADOPTED)}, b=1.0)
     assert explicit.coefficients == ADOPTED
+    fitted = bf.from_mapping({"kind": "polynomial", "coefficients": "fitted", "order": 3}, b=2.0,
+                             fit_results={3: [0.5, 0.25]})
+    assert fitted.coefficients == (0.5, 0.25 / 4.0)  # c_p b**(1 - p): b p(x / b)
+    with pytest.raises(ValueError, match="has no order 5 fit"):
+        bf.from_mapping({"kind": "polynomial", "coefficients": "fitted", "order": 5}, b=1.0,
+                        fit_results={3: [0.5, 0.25]})
     (tmp_path / "t.csv").write_text("D,f\n-1,0\n1,0\n2,1\n3,2\n")
     tab = bf.from_mapping({"kind": "tabulated", "table": "t.csv"}, b=1.0, root=tmp_path)
     assert tab.knots == (-1.0, 1.0, 2.0, 3.0)
