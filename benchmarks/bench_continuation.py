@@ -27,7 +27,7 @@ from replicate.config import load_case
 from replicate.ode import integrate_periods
 from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
 from replicate.orbits.basins import basins
-from replicate.orbits.shooting import ShootingSettings, find_periodic_orbit
+from replicate.orbits.shooting import find_periodic_orbit
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -45,13 +45,14 @@ def main():
     case = load_case(ROOT / "data" / "cases" / "paper.yaml")
     out = {"machine": platform.platform(), "cpus": os.cpu_count(),
            "load_start": os.getloadavg()[0]}
-    shooting = ShootingSettings()
+    defaults = OrbitStudySettings.from_mapping({})  # the workflow's (config schema) settings
+    shooting = defaults.shooting
     for system, omega in (("A", 0.4), ("B", 0.4)):
         full = model.gear_model(case, system, omega)
         mesh = model.mesh_field_from(full)
         z = integrate_periods(mesh, np.array([1.5, 0.0]), n_transient=300, n_record=1).final_state
         orbit = find_periodic_orbit(mesh, z, 1, settings=shooting)
-        study = GearOrbitStudy(case, system, OrbitStudySettings(), omega_range=(0.1, 3.0))
+        study = GearOrbitStudy(case, system, defaults, omega_range=(0.1, 3.0))
         from replicate.orbits.continuation import BranchPoint
 
         y6 = study.axial_periodic_state(BranchPoint(omega, orbit.state, orbit.monodromy,
@@ -62,7 +63,7 @@ def main():
         out[f"shooting_{system}"] = {"omega": omega, "mesh_cpu_s": t2, "six_state_cpu_s": t6,
                                      "ratio": t6 / t2, "mesh_iterations": o2.iterations,
                                      "six_state_iterations": o6.iterations}
-        study = GearOrbitStudy(case, system, OrbitStudySettings(max_period=1),
+        study = GearOrbitStudy(case, system, OrbitStudySettings.from_mapping({"max_period": 1}),
                                omega_range=(0.1, 3.0))
         guess = integrate_periods(study.mesh_field(0.1), np.array([1.0, 0.0]),
                                   n_transient=300, n_record=1).final_state
@@ -70,7 +71,7 @@ def main():
         n = len(tb.branch.points)
         out[f"branch_{system}"] = {"points": n, "cpu_s": t_branch, "ms_per_point": 1e3 * t_branch / n,
                                    "bifurcation_points": len(tb.bifurcations)}
-    study = GearOrbitStudy(case, "A", OrbitStudySettings(), omega_range=(0.1, 3.0))
+    study = GearOrbitStudy(case, "A", defaults, omega_range=(0.1, 3.0))
     mesh = study.mesh_field(0.5226)
     z = integrate_periods(mesh, np.array([1.2, 0.0]), n_transient=300, n_record=1).final_state
     orbit = find_periodic_orbit(mesh, z, 1, settings=shooting)

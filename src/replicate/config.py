@@ -442,7 +442,8 @@ def known_settings(cls, settings: Mapping | None, label: str) -> dict:
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(settings) - known)
     if unknown:
-        raise ValueError(f"{label} has unknown key(s) {unknown}; allowed keys are {sorted(known)}")
+        given = ", ".join(f"`{k}` (value {_short_repr(settings[k])})" for k in unknown)
+        raise ValueError(f"{label} has unknown key(s) {given}; allowed keys are {sorted(known)}")
     return settings
 
 
@@ -733,7 +734,9 @@ def _resolution_checks(chain: list, block: Mapping, path: Path, sources: Mapping
          {**block["sweep"], **robustness["sweep"]}),
         ("continuation", OrbitStudySettings.from_mapping, block["continuation"]),
         ("robustness.continuation", OrbitStudySettings.from_mapping,
-         {**block["continuation"], **robustness.get("continuation", {})}),
+         {**block["continuation"], **robustness["continuation"]}),
+        ("maps.continuation", OrbitStudySettings.from_mapping,
+         {**block["continuation"], **block["maps"]["continuation"]}),
     ]
     leaves = []
     for part, build, settings in checks:
@@ -760,8 +763,11 @@ def resolve_settings(
     path, sources = Path(path), dict(sources or {})
     data, notes, leaves = _renamed(_thaw(data), path, sources)
     schema = load_schema("config", root)
-    # `robustness.sweep` overrides keys of the resolution's `sweep`: the same schema, checked here
-    # (in config.schema.yaml it is a plain mapping, so that no default is filled into it)
+    # `robustness.sweep`, `robustness.continuation` and `maps.continuation` override keys of the
+    # resolution's `sweep` and `continuation`: the same schemas, checked here (in
+    # config.schema.yaml they are plain mappings, so that no default is filled into them: a
+    # filled-in default would replace the resolution's own value)
+    sweep, continuation = {"$ref": "#/$defs/sweep_resolution"}, {"$ref": "#/$defs/continuation"}
     overrides = {
         "$defs": schema["$defs"],
         "type": "object",
@@ -773,8 +779,9 @@ def resolve_settings(
                     "properties": {
                         "robustness": {
                             "type": "object",
-                            "properties": {"sweep": {"$ref": "#/$defs/sweep_resolution"}},
-                        }
+                            "properties": {"sweep": sweep, "continuation": continuation},
+                        },
+                        "maps": {"type": "object", "properties": {"continuation": continuation}},
                     },
                 },
             }
@@ -805,17 +812,38 @@ def resolve_settings(
     return data, notes
 
 
-def resolution_defaults(root: str | Path | None = None) -> dict:
-    """The sweep resolution's defaults, from ``workflow/schemas/config.schema.yaml`` (the one
-    place they are given)."""
-    return copy.deepcopy(_resolution_defaults(workflow_root(root)))
+def settings_defaults(definition: str, root: str | Path | None = None) -> dict:
+    """The defaults of the workflow settings' block ``definition`` (a ``$defs`` name of
+    ``workflow/schemas/config.schema.yaml``, e.g. ``sweep_resolution``, ``continuation``): the
+    one place they are given."""
+    return copy.deepcopy(_settings_defaults(definition, workflow_root(root)))
 
 
 @functools.lru_cache(maxsize=8)
-def _resolution_defaults(root: Path) -> dict:
-    # read once per workflow directory: every sweep job's params are built from it
-    properties = load_schema("config", root)["$defs"]["sweep_resolution"]["properties"]
+def _settings_defaults(definition: str, root: Path) -> dict:
+    # read once per workflow directory: every sweep and continuation job's params are built from it
+    properties = load_schema("config", root)["$defs"][definition]["properties"]
+    missing = sorted(key for key, sub in properties.items() if "default" not in sub)
+    if missing:  # a dataclass built from these would fail with a bare TypeError instead
+        raise ConfigError(f"workflow/schemas/config.schema.yaml: `$defs.{definition}` gives no "
+                          f"default for {missing}; every property of it needs one")
     return {key: sub["default"] for key, sub in properties.items()}
+
+
+def check_settings(definition: str, settings: Mapping, label: str,
+                   root: str | Path | None = None) -> None:
+    """Raise :class:`ConfigError` unless ``settings`` satisfy ``$defs.<definition>`` of the
+    workflow-settings schema; each line of the message names ``label``, the key, its bad value and
+    what is allowed (:func:`problems`)."""
+    validate(dict(settings), _definition_schema(definition, workflow_root(root)), label,
+             what=label)
+
+
+@functools.lru_cache(maxsize=8)
+def _definition_schema(definition: str, root: Path) -> dict:
+    # read once per workflow directory: the workflow builds settings for every job
+    defs = load_schema("config", root)["$defs"]
+    return {"$defs": defs, "$ref": f"#/$defs/{definition}"}
 
 
 def case_defaults(section: str, root: str | Path | None = None) -> dict:

@@ -54,7 +54,7 @@ import numpy as np
 import pandas as pd
 
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
-from replicate.config import case_from_spec, known_settings, load_case, resolution_defaults
+from replicate.config import case_from_spec, known_settings, load_case, settings_defaults
 from replicate.ode import (
     METHOD_NAMES,
     STATUS_MESSAGES,
@@ -216,7 +216,8 @@ class SweepResolution:
     def from_mapping(cls, settings: Mapping | None, root=None) -> "SweepResolution":
         """The resolution ``settings`` sets, every other field at the schema's default (of the
         workflow directory ``root``; default: :func:`replicate.config.workflow_root`)."""
-        settings = {**resolution_defaults(root), **known_settings(cls, settings, "sweep resolution")}
+        settings = {**settings_defaults("sweep_resolution", root),
+                    **known_settings(cls, settings, "sweep resolution")}
         settings["modes"] = tuple(settings["modes"])
         return cls(**settings)
 

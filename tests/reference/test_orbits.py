@@ -33,6 +33,17 @@ from replicate.orbits.floquet import gear_multipliers, multipliers
 from replicate.orbits.shooting import ORBIT_CONVERGED, ShootingSettings, find_periodic_orbit
 
 
+#: The numerics of the tests on oscillators other than the gear model (Duffing, the linear
+#: regime): stated here, not taken from the workflow's continuation settings.
+_OPTIONS = IntegratorOptions(rtol=1e-10, atol=1e-12, state_bound=1e3, max_steps=1_000_000)
+_SHOOTING = ShootingSettings(tol=1e-9, options=_OPTIONS)
+
+
+def _branch_settings(**given) -> ContinuationSettings:
+    return ContinuationSettings(**{"ds": 0.02, "ds_min": 1e-7, "max_points": 4000, "tol": 1e-8,
+                                   "options": _OPTIONS, **given})
+
+
 @pytest.fixture(scope="module")
 def case(repo_root):
     return load_case(repo_root / "data" / "cases" / "paper.yaml")
@@ -71,9 +82,9 @@ def test_linear_regime_orbit_and_multipliers_match_closed_form(case):
     p[model.I_EA] = 0.02  # small enough that |D - D*| << f_m: contact never lost
     mesh = dataclasses.replace(model.mesh_field_from(full), params=p)
     cont = Continuation(lambda om: _at(mesh, p, om), 1,
-                        ContinuationSettings(omega_min=0.4, omega_max=0.8, max_omega_step=0.05,
-                                             tol=1e-11,
-                                             options=IntegratorOptions(rtol=1e-12, atol=1e-14)))
+                        _branch_settings(omega_min=0.4, omega_max=0.8, max_omega_step=0.05,
+                                         tol=1e-11,
+                                         options=IntegratorOptions(rtol=1e-12, atol=1e-14)))
     first = cont.start(_linear_response(p, 0.4), 0.4, +1.0)
     branch = cont.run(first)
     assert len(branch.points) > 5
@@ -96,7 +107,7 @@ def test_linear_regime_orbit_and_multipliers_match_closed_form(case):
 
 @pytest.mark.parametrize("system, omega", [("A", 1.6), ("A", 0.55), ("B", 1.6), ("B", 0.8)])
 def test_mesh_and_axial_multipliers_equal_the_six_state_monodromy(case, system, omega):
-    study = GearOrbitStudy(case, system, OrbitStudySettings(), omega_range=(0.1, 3.0))
+    study = GearOrbitStudy(case, system, OrbitStudySettings.from_mapping({}), omega_range=(0.1, 3.0))
     mesh = study.mesh_field(omega)
     guess = integrate_periods(mesh, np.array([1.5, 0.0]), n_transient=300, n_record=1).final_state
     orbit = find_periodic_orbit(mesh, guess, 1, settings=study.shooting)
@@ -123,7 +134,7 @@ def test_mesh_and_axial_multipliers_equal_the_six_state_monodromy(case, system, 
 
 @pytest.mark.parametrize("system", ["A", "B"])
 def test_liouville_on_every_continued_point(case, system):
-    study = GearOrbitStudy(case, system, OrbitStudySettings(), omega_range=(0.4, 0.9))
+    study = GearOrbitStudy(case, system, OrbitStudySettings.from_mapping({}), omega_range=(0.4, 0.9))
     mesh = study.mesh_field(0.4)
     guess = integrate_periods(mesh, np.array([1.5, 0.0]), n_transient=300, n_record=1).final_state
     tb = study.trace(guess, 0.4, 1, "test")
@@ -197,8 +208,8 @@ def test_duffing_folds_match_sweep_jumps_and_harmonic_balance():
         k = int(np.argmax(ratio))
         assert ratio[k] > 0.25  # a clear jump (smooth steps of the grid change it by < 5 %)
         jumps[name] = 0.5 * (grid[k] + grid[k + 1])
-    cont = Continuation(duffing, 1, ContinuationSettings(omega_min=0.8, omega_max=2.2,
-                                                         max_omega_step=0.01))
+    cont = Continuation(duffing, 1, _branch_settings(omega_min=0.8, omega_max=2.2,
+                                                     max_omega_step=0.01))
     y = integrate_periods(duffing(0.8), np.zeros(2), n_transient=200, n_record=1).final_state
     branch = cont.run(cont.start(y, 0.8, +1.0))
     folds = sorted(bp.omega for bp in detect(branch, cont) if bp.kind == FOLD)
@@ -219,15 +230,15 @@ def test_duffing_folds_match_sweep_jumps_and_harmonic_balance():
 
 def test_no_convergence_is_a_status():
     result = find_periodic_orbit(duffing(1.3), np.array([50.0, -80.0]), 1,
-                                 settings=ShootingSettings(max_iterations=1))
+                                 settings=dataclasses.replace(_SHOOTING, max_iterations=1))
     assert result.status != ORBIT_CONVERGED
     assert result.message
 
 
 def test_state_bound_ends_the_branch_with_a_status(case):
-    settings = ContinuationSettings(omega_min=0.8, omega_max=2.2, max_omega_step=0.01,
-                                    options=IntegratorOptions(rtol=1e-10, atol=1e-12,
-                                                              state_bound=1.5))
+    settings = _branch_settings(omega_min=0.8, omega_max=2.2, max_omega_step=0.01,
+                                options=IntegratorOptions(rtol=1e-10, atol=1e-12,
+                                                          state_bound=1.5))
     cont = Continuation(duffing, 1, settings)
     y = integrate_periods(duffing(0.8), np.zeros(2), n_transient=200, n_record=1).final_state
     branch = cont.run(cont.start(y, 0.8, +1.0))
@@ -256,8 +267,8 @@ def test_grazing_is_located_where_the_linear_response_first_touches_the_backlash
     exact = brentq(gap, 0.3, 0.99)
     mesh = dataclasses.replace(model.mesh_field_from(full), params=p)
     make = lambda om: _at(mesh, p, om)  # noqa: E731
-    cont = Continuation(make, 1, ContinuationSettings(omega_min=0.3, omega_max=exact + 0.03,
-                                                      max_omega_step=0.01))
+    cont = Continuation(make, 1, _branch_settings(omega_min=0.3, omega_max=exact + 0.03,
+                                                  max_omega_step=0.01))
     branch = cont.run(cont.start(_linear_response(p, 0.3), 0.3, +1.0))
 
     def crossings(point):
@@ -283,14 +294,15 @@ def test_basins_of_the_two_coexisting_duffing_orbits():
     from replicate.orbits.basins import OTHER, basins
 
     omega = 1.18  # between the folds at 1.152 and 1.213
-    cont = Continuation(duffing, 1, ContinuationSettings(omega_min=0.8, omega_max=2.2,
-                                                         max_omega_step=0.01))
+    cont = Continuation(duffing, 1, _branch_settings(omega_min=0.8, omega_max=2.2,
+                                                     max_omega_step=0.01))
     y = integrate_periods(duffing(0.8), np.zeros(2), n_transient=200, n_record=1).final_state
     branch = cont.run(cont.start(y, 0.8, +1.0))
     orbits = []
     for a, b in zip(branch.points, branch.points[1:]):
         if min(a.omega, b.omega) <= omega <= max(a.omega, b.omega):
-            orbit = find_periodic_orbit(duffing(omega), 0.5 * (a.state + b.state), 1)
+            orbit = find_periodic_orbit(duffing(omega), 0.5 * (a.state + b.state), 1,
+                                        settings=_SHOOTING)
             mu = multipliers(orbit.monodromy)
             if orbit.ok and np.max(np.abs(mu)) < 1:
                 orbits.append(orbit.state.reshape(1, 2))
@@ -306,7 +318,7 @@ def test_basins_of_the_two_coexisting_duffing_orbits():
 def test_a_branch_leaving_the_fit_domain_ends_with_a_status(case):
     """With ``end_outside_fit_domain``, System B's branch ends, with a message, where its orbit's
     |D| first exceeds the fit half-width (here a small one, 1.3, so the resonance crosses it)."""
-    settings = OrbitStudySettings(end_outside_fit_domain=True, max_period=1)
+    settings = OrbitStudySettings.from_mapping({"end_outside_fit_domain": True, "max_period": 1})
     study = GearOrbitStudy(case, "B", settings, omega_range=(0.3, 1.0), fit_half_width=1.3)
     guess = integrate_periods(study.mesh_field(0.3), np.array([1.0, 0.0]), n_transient=300,
                               n_record=1).final_state
@@ -328,7 +340,8 @@ def _membership(case, hits, rows, sweep_resolution):
     alone, no tracing."""
     from replicate.sweep import SweepResolution
 
-    study = GearOrbitStudy(case, "B", OrbitStudySettings(seed_from_sweeps=False, seed_transient=1),
+    study = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False,
+                                                                  "seed_transient": 1}),
                            omega_range=(1.16, 1.17))
     study._drain = lambda queue: None
     study.on_branch = lambda z, omega, n: hits.get(n)
@@ -376,8 +389,8 @@ def test_a_doubled_branch_ends_at_the_next_doubling_even_when_a_step_crosses_its
     vertex at 0.702 onto the other half of the bubble (the same orbit shifted by one period)
     without coming near the vertex. The branch must end there, once, not come back along the
     shifted copy to the first doubling (which counted its bifurcations twice)."""
-    settings = OrbitStudySettings(max_period=2, max_branches=2, max_omega_step=0.02,
-                                  seed_from_sweeps=False)
+    settings = OrbitStudySettings.from_mapping({"max_period": 2, "max_branches": 2,
+                                                "max_omega_step": 0.02, "seed_from_sweeps": False})
     study = GearOrbitStudy(case, "B", settings, omega_range=(0.1, 3.0))
     study.run(None)
     doublings = sorted(bp.omega for bp in study.branches[0].bifurcations
@@ -400,7 +413,7 @@ def test_cached_orbit_properties_are_those_of_the_point_itself(case):
     the same mesh equation differed in it. Here the reuse is provoked, and checked to happen."""
     from replicate.orbits.continuation import BranchPoint
 
-    study = GearOrbitStudy(case, "A", OrbitStudySettings(), omega_range=(0.3, 1.2))
+    study = GearOrbitStudy(case, "A", OrbitStudySettings.from_mapping({}), omega_range=(0.3, 1.2))
     field_ = study.mesh_field(0.8)
     contact = integrate_periods(field_, np.array([1.5, 0.0]), n_transient=300, n_record=1).final_state
     free = np.array([0.0, 0.0])  # inside the backlash: a different orbit segment, other crossings

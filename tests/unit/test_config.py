@@ -85,6 +85,99 @@ def test_case_thresholds_take_their_defaults_from_the_case_schema(repo_root):
     assert built == {**summary, "b": 0.5}
 
 
+def _schema_continuation(repo_root) -> dict:
+    schema = yaml.safe_load((repo_root / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    return schema["$defs"]["continuation"]["properties"]
+
+
+def test_continuation_settings_have_no_defaults_of_their_own():
+    """OrbitStudySettings held every continuation default in Python (the schema none), and the
+    solvers it builds had their own, different ones (Newton tol 1e-9 against 1e-8, ds_min 1e-7
+    against 1e-5): now only the schema gives them. The solvers keep defaults only for the
+    constants of the method, which are no workflow setting."""
+    from replicate.orbits.analysis import OrbitStudySettings
+    from replicate.orbits.continuation import ContinuationSettings
+    from replicate.orbits.shooting import ShootingSettings
+
+    def with_defaults(cls):
+        return {f.name for f in dataclasses.fields(cls)
+                if f.default is not dataclasses.MISSING
+                or f.default_factory is not dataclasses.MISSING}
+
+    assert with_defaults(OrbitStudySettings) == set()
+    assert with_defaults(ShootingSettings) == {"max_iterations", "max_step"}
+    assert with_defaults(ContinuationSettings) == {"ds_max", "stall_steps", "max_corrector",
+                                                   "max_turn", "fd_step"}
+
+
+def test_an_empty_continuation_mapping_gets_the_schema_defaults(repo_root):
+    from replicate.orbits.analysis import OrbitStudySettings
+
+    props = _schema_continuation(repo_root)
+    assert [k for k, v in props.items() if "default" not in v] == []
+    defaults = {k: v["default"] for k, v in props.items()}
+    built = OrbitStudySettings.from_mapping({})
+    assert dataclasses.asdict(built) == defaults
+    # the values the published-resolution results were computed with (the dataclass's old
+    # defaults), typed as the schema declares them
+    assert defaults == {"max_period": 16, "max_branches": 60, "ds": 0.02, "ds_min": 1e-5,
+                        "max_omega_step": 0.005, "max_points": 4000, "rtol": 1e-10,
+                        "atol": 1e-12, "tol": 1e-8, "membership_rtol": 1e-5,
+                        "seed_transient": 300, "basin_grid": 200, "basin_max_periods": 300,
+                        "end_outside_fit_domain": False, "seed_from_sweeps": True}
+    assert all(type(defaults[k]) is type(v) for k, v in dataclasses.asdict(built).items())
+    # the solvers get the same numbers
+    assert (built.shooting.tol, built.shooting.options.rtol, built.shooting.options.atol) == \
+        (1e-8, 1e-10, 1e-12)
+    branch = built.continuation_settings(0.1, 3.0)
+    assert (branch.ds, branch.ds_min, branch.max_omega_step, branch.max_points, branch.tol) == \
+        (0.02, 1e-5, 0.005, 4000, 1e-8)
+
+
+@pytest.mark.parametrize("given, expected", [
+    ({"max_periods": 4}, ["continuation settings", "unknown key(s) `max_periods` (value 4)",
+                          "allowed keys are", "'max_period'"]),
+    ({"max_period": 0}, ["continuation settings", "`max_period`", "bad value 0", ">= 1"]),
+    ({"rtol": 1e-3}, ["continuation settings", "`rtol`", "bad value 0.001", "<= 1e-06"]),
+    ({"basin_grid": 2.5}, ["continuation settings", "`basin_grid`", "bad value 2.5",
+                           "must be an integer"]),
+    ({"seed_from_sweeps": "no"}, ["`seed_from_sweeps`", "bad value 'no'", "true or false"]),
+])
+def test_a_bad_continuation_setting_is_refused_by_name(given, expected):
+    """Settings built in Python (CLI, tests, map rows) are checked against the same schema as
+    the workflow's settings file."""
+    from replicate.orbits.analysis import OrbitStudySettings
+
+    with pytest.raises(ValueError) as info:
+        OrbitStudySettings.from_mapping(given)
+    for part in expected:
+        assert part in str(info.value), (part, str(info.value))
+
+
+def test_continuation_overrides_keep_what_they_do_not_name(repo_root):
+    """`robustness.continuation` and `maps.continuation` override single keys of the
+    resolution's `continuation`: the schema's defaults must not be filled into them, or ci's
+    `max_omega_step: 0.02` would fall back to the default 0.005 for its variants and map rows."""
+    resolved = load_workflow_config(root=repo_root)["resolutions"]["ci"]
+    assert resolved["continuation"]["max_omega_step"] == 0.02
+    assert resolved["robustness"]["continuation"] == {"max_period": 2, "max_branches": 6,
+                                                      "seed_from_sweeps": False}
+    assert resolved["maps"]["continuation"] == {"max_period": 2, "max_branches": 6,
+                                                "seed_from_sweeps": False}
+
+
+@pytest.mark.parametrize("where", ["robustness", "maps"])
+def test_a_bad_continuation_override_stops_the_workflow_by_name(repo_root, where):
+    data = yaml.safe_load((repo_root / "workflow" / "config.yaml").read_text())
+    data["resolutions"]["ci"].setdefault(where, {})["continuation"] = {"max_perod": 2, "ds": -1}
+    with pytest.raises(ConfigError) as info:
+        load_workflow_config(data=data, root=repo_root)
+    message = str(info.value)
+    assert f"resolutions.ci.{where}.continuation" in message
+    assert "continuation.max_perod` (did you mean `max_period`?)" in message
+    assert "bad value -1" in message
+
+
 def test_no_resolution_repeats_what_it_inherits(repo_root):
     """No copied blocks: a key set in a resolution differs from what it would inherit (the
     resolution it extends, else the schema's default)."""

@@ -318,12 +318,13 @@ def test_a_branch_whose_corrector_converges_only_for_tiny_steps_ends_stalled():
     step longer than 2e-5."""
     import numpy as np
 
-    from replicate.ode import VectorField
+    from replicate.ode import IntegratorOptions, VectorField
     from replicate.orbits.continuation import (
         BranchPoint, Continuation, ContinuationSettings)
 
-    settings = ContinuationSettings(omega_min=0.5, omega_max=2.0, ds_min=1e-5, stall_steps=30,
-                                    max_points=500)
+    settings = ContinuationSettings(omega_min=0.5, omega_max=2.0, ds=0.02, ds_min=1e-5,
+                                    max_omega_step=0.005, stall_steps=30, max_points=500,
+                                    tol=1e-8, options=IntegratorOptions())
     cont = Continuation(lambda omega: None, 1, settings)
     tangent = np.array([1.0, 1.0]) / np.sqrt(2.0)
 

@@ -1,9 +1,9 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: workflow settings (workflow/config.yaml)
 description: >-
-  Every default of the workflow settings is given here and nowhere else (the sweep resolution's
-  below; the continuation's in OrbitStudySettings). A resolution in workflow/config.yaml sets only
-  what differs from them, or from the resolution it `extends`.
+  Every default of the workflow settings is given here and nowhere else (the dataclasses that
+  hold them, e.g. SweepResolution and OrbitStudySettings, have none). A resolution in
+  workflow/config.yaml sets only what differs from them, or from the resolution it `extends`.
 type: object
 additionalProperties: false
 required: [cases, resolution, resolutions]
@@ -49,25 +49,51 @@ $defs:
   continuation:
     type: object
     description: >-
-      Bifurcation analysis (src/replicate/orbits/analysis.py, OrbitStudySettings holds the
-      defaults): periodic orbits continued in Omega, seeded from the sweeps
+      Bifurcation analysis (src/replicate/orbits/analysis.py, OrbitStudySettings, which has no
+      defaults of its own): periodic orbits continued in Omega, seeded from the sweeps
     additionalProperties: false
+    default: {}
     properties:
-      max_period: {type: integer, minimum: 1, maximum: 64, description: longest period traced, in mesh periods}
-      max_branches: {type: integer, minimum: 1, maximum: 1000, description: branches traced per system}
-      ds: {type: number, exclusiveMinimum: 0, maximum: 1, description: first arclength step}
-      ds_min: {type: number, exclusiveMinimum: 0, maximum: 1, description: smallest arclength step before a branch ends (corrector_failed)}
-      max_omega_step: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: largest Omega step along a branch}
-      max_points: {type: integer, minimum: 10, maximum: 100000, description: points per branch}
-      rtol: {type: number, minimum: 1.0e-14, maximum: 1.0e-6, description: integrator relative tolerance of the shooting}
-      atol: {type: number, minimum: 1.0e-16, maximum: 1.0e-6, description: integrator absolute tolerance of the shooting}
-      tol: {type: number, minimum: 1.0e-13, maximum: 1.0e-4, description: Newton convergence tolerance}
-      membership_rtol: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: a sweep point lies on a branch within this relative distance}
-      seed_transient: {type: integer, minimum: 0, maximum: 100000, description: periods before the first Newton solve at the lowest Omega}
-      basin_grid: {type: integer, minimum: 4, maximum: 2000, description: cells per side of each basin grid}
-      basin_max_periods: {type: integer, minimum: 1, maximum: 100000, description: periods a basin cell may take to settle}
-      end_outside_fit_domain: {type: boolean, description: end a System B branch where its orbit leaves the fit domain of the polynomial}
-      seed_from_sweeps: {type: boolean, description: also start branches from the sweeps' periodic attractors not yet traced}
+      max_period: {type: integer, minimum: 1, maximum: 64, default: 16, description: longest period traced, in mesh periods}
+      max_branches: {type: integer, minimum: 1, maximum: 1000, default: 60, description: branches traced per system}
+      ds: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02, description: first arclength step}
+      ds_min:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 1.0e-5
+        description: >-
+          smallest arclength step before a branch ends (corrector_failed); smaller steps let the
+          corrector of the period-12 and -16 orbits of the paper case (multipliers of 1e3 and more)
+          crawl on at 1e-7 until max_points
+      max_omega_step: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.005, description: largest Omega step along a branch}
+      max_points: {type: integer, minimum: 10, maximum: 100000, default: 4000, description: points per branch}
+      rtol: {type: number, minimum: 1.0e-14, maximum: 1.0e-6, default: 1.0e-10, description: integrator relative tolerance of the shooting}
+      atol: {type: number, minimum: 1.0e-16, maximum: 1.0e-6, default: 1.0e-12, description: integrator absolute tolerance of the shooting}
+      tol: {type: number, minimum: 1.0e-13, maximum: 1.0e-4, default: 1.0e-8, description: Newton convergence tolerance (shooting and continuation corrector)}
+      membership_rtol:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.1
+        default: 1.0e-5
+        description: >-
+          a sweep point lies on a branch within this relative distance (10 times the sweeps' rtol:
+          their samples carry integration errors of that order)
+      seed_transient: {type: integer, minimum: 0, maximum: 100000, default: 300, description: periods before the first Newton solve at the lowest Omega}
+      basin_grid: {type: integer, minimum: 4, maximum: 2000, default: 200, description: cells per side of each basin grid}
+      basin_max_periods: {type: integer, minimum: 1, maximum: 100000, default: 300, description: periods a basin cell may take to settle}
+      end_outside_fit_domain:
+        type: boolean
+        default: false
+        description: >-
+          end a System B branch where its orbit leaves the fit domain of the polynomial (off: the
+          sweeps evaluate System B there too, and the analysis follows the same attractors)
+      seed_from_sweeps:
+        type: boolean
+        default: true
+        description: >-
+          also start branches from the sweeps' periodic attractors not yet traced (off: only the
+          low-Omega orbit and its doublings, so the traced set depends on the mesh equation alone)
   robustness:
     description: >-
       How the robustness study of the claims (case key `robustness:`) runs at this resolution. Its
@@ -86,8 +112,11 @@ $defs:
         enum: [all, first]
         default: all
       continuation:
-        description: overrides of the resolution's continuation settings for the variants
-        $ref: "#/$defs/continuation"
+        description: >-
+          overrides of the resolution's continuation settings for the variants; any key of
+          `continuation` (checked against it when the workflow starts)
+        type: object
+        default: {}
       sweep:
         description: >-
           overrides of the resolution's sweep settings for the variants (a reduced resolution); any
@@ -229,7 +258,7 @@ $defs:
     description: >-
       Two-parameter maps (docs/maps.md, src/replicate/maps/): per case, motion class, largest
       Lyapunov exponent and claim verdicts over Omega x each axis (an unstated parameter). Each
-      row (one parameter value) is the case with that value, run at the profile's sweep lengths
+      row (one parameter value) is the case with that value, run at the resolution's sweep lengths
       and tolerances on `omega_points` points. The defaults are the reduced maps that `all`
       builds; workflow/maps_full.yaml sets the full resolution (docs/maps.md).
     type: object
@@ -254,10 +283,11 @@ $defs:
         default: 20000
       continuation:
         description: >-
-          overrides of the profile's continuation settings for the rows' bifurcation analysis
+          overrides of the resolution's continuation settings for the rows' bifurcation analysis
           (axes with `orbits: true`): branches from the low-Omega orbit and its doublings only,
-          periods up to 4, the coarse branch step of the ci profile
-        $ref: "#/$defs/continuation"
+          periods up to 4, the coarse branch step of the ci resolution; any key of `continuation`
+          (checked against it when the workflow starts)
+        type: object
         default: {max_period: 4, max_branches: 12, max_omega_step: 0.02, seed_from_sweeps: false}
       axes:
         description: >-

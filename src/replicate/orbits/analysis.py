@@ -20,6 +20,7 @@ import dataclasses
 import logging
 import math
 from dataclasses import dataclass, field
+from typing import Mapping
 
 import numpy as np
 import pandas as pd
@@ -51,48 +52,48 @@ log = logging.getLogger(__name__)
 class OrbitStudySettings:
     """Settings of the analysis (``workflow/config.yaml``, ``resolutions.<r>.continuation``).
 
-    ``max_period``: longest period traced (in mesh periods); ``max_branches`` per system;
-    ``ds``, ``max_omega_step``, ``max_points``: continuation step control; ``ds_min``: the
-    smallest arclength step before a branch ends (``corrector_failed``): on the paper case the
-    corrector of period-12 and -16 orbits with multipliers of 1e3 and more, whose integration
-    error P^n amplifies to the corrector's tolerance, otherwise crawls on at steps of 1e-7 until
-    ``max_points``; ``rtol``/``atol``:
-    integrator tolerances of the shooting; ``tol``: Newton convergence; ``membership_rtol``:
-    a sweep point lies on a branch when its Poincare sample is this close (relative) to an
-    iterate of the branch's orbit at its Omega (10 times the sweeps' rtol of 1e-6: their
-    samples carry integration errors of that order; the count within 1e-6 is reported too); ``seed_transient``: periods of the low-Omega
-    transient before the first Newton solve; ``basin_grid``: cells per side of the basin grids;
-    ``basin_max_periods``: periods a basin cell may take to settle on a known orbit;
-    ``end_outside_fit_domain``: end a System B branch (status ``stopped``) where its orbit
-    leaves the polynomial's fit domain. Off by default: the sweeps evaluate System B there too,
-    and the analysis must follow the same attractors; every branch point records
-    ``left_fit_domain`` instead; ``seed_from_sweeps``: also start branches from the sweeps'
-    periodic attractors not yet on a branch (else only from the low-Omega orbit and its
-    doublings: the traced set then depends on the mesh equation alone, not on which coexisting
-    attractor a sweep happened to land on, which is what the robustness variants need).
+    No field has a default here: the defaults, the allowed values and what each setting means
+    are those of ``workflow/schemas/config.schema.yaml`` (``$defs.continuation``), which
+    :meth:`from_mapping` fills in and checks. ``max_period``: longest period traced (in mesh
+    periods); ``max_branches`` per system; ``ds``, ``ds_min``, ``max_omega_step``,
+    ``max_points``: continuation step control; ``rtol``/``atol``: integrator tolerances of the
+    shooting; ``tol``: Newton convergence; ``membership_rtol``: a sweep point lies on a branch
+    when its Poincare sample is this close (relative) to an iterate of the branch's orbit at its
+    Omega; ``seed_transient``: periods of the low-Omega transient before the first Newton solve;
+    ``basin_grid``, ``basin_max_periods``: the basin grids; ``end_outside_fit_domain``: end a
+    System B branch (status ``stopped``) where its orbit leaves the polynomial's fit domain
+    (every branch point records ``left_fit_domain`` either way); ``seed_from_sweeps``: also
+    start branches from the sweeps' periodic attractors not yet on a branch.
     """
 
-    max_period: int = 16
-    max_branches: int = 60
-    ds: float = 0.02
-    ds_min: float = 1e-5
-    max_omega_step: float = 0.005
-    max_points: int = 4000
-    rtol: float = 1e-10
-    atol: float = 1e-12
-    tol: float = 1e-8
-    membership_rtol: float = 1e-5
-    seed_transient: int = 300
-    basin_grid: int = 200
-    basin_max_periods: int = 300
-    end_outside_fit_domain: bool = False
-    seed_from_sweeps: bool = True
+    max_period: int
+    max_branches: int
+    ds: float
+    ds_min: float
+    max_omega_step: float
+    max_points: int
+    rtol: float
+    atol: float
+    tol: float
+    membership_rtol: float
+    seed_transient: int
+    basin_grid: int
+    basin_max_periods: int
+    end_outside_fit_domain: bool
+    seed_from_sweeps: bool
 
     @classmethod
-    def from_mapping(cls, settings) -> "OrbitStudySettings":
-        from replicate.config import known_settings
+    def from_mapping(cls, settings: Mapping | None, root=None) -> "OrbitStudySettings":
+        """The continuation ``settings`` given, every other field at the schema's default (of the
+        workflow directory ``root``; default: :func:`replicate.config.workflow_root`); raises
+        :class:`~replicate.config.ConfigError` naming each unknown key, or each bad value and
+        what the schema allows."""
+        from replicate.config import check_settings, known_settings, settings_defaults
 
-        return cls(**known_settings(cls, settings, "continuation settings"))
+        label = "continuation settings"
+        settings = {**settings_defaults("continuation", root), **known_settings(cls, settings, label)}
+        check_settings("continuation", settings, label, root)
+        return cls(**settings)
 
     @property
     def options(self) -> IntegratorOptions:
@@ -100,6 +101,18 @@ class OrbitStudySettings:
         # minutes: no orbit of the mesh equation comes near them
         return IntegratorOptions(rtol=self.rtol, atol=self.atol, state_bound=STATE_BOUND,
                                  max_steps=1_000_000)
+
+    @property
+    def shooting(self) -> ShootingSettings:
+        """The Newton solver of the orbits, at these tolerances."""
+        return ShootingSettings(tol=self.tol, options=self.options)
+
+    def continuation_settings(self, omega_min: float, omega_max: float) -> ContinuationSettings:
+        """The step control of a branch on ``[omega_min, omega_max]``, at these settings."""
+        return ContinuationSettings(omega_min=omega_min, omega_max=omega_max, ds=self.ds,
+                                    ds_min=self.ds_min, max_omega_step=self.max_omega_step,
+                                    max_points=self.max_points, tol=self.tol,
+                                    options=self.options)
 
 
 @dataclass
@@ -124,7 +137,7 @@ class GearOrbitStudy:
         self.full0 = model.gear_model(case, system, self.omega_range[0], coefficients=coefficients)
         self.mesh0 = model.mesh_field_from(self.full0)
         self.p0 = self.full0.params
-        self.shooting = ShootingSettings(tol=settings.tol, options=settings.options)
+        self.shooting = settings.shooting
         self.branches: list[TracedBranch] = []
         self._orbit_cache: dict[tuple, dict] = {}
         self._doublings: list[tuple[int, float]] = []
@@ -140,11 +153,7 @@ class GearOrbitStudy:
 
     def continuation(self, n: int, rejoin_distance: float = 0.0,
                      birth: float | None = None) -> Continuation:
-        s = self.settings
-        lo, hi = self.omega_range
-        cs = ContinuationSettings(omega_min=lo, omega_max=hi, ds=s.ds, ds_min=s.ds_min,
-                                  max_omega_step=s.max_omega_step, max_points=s.max_points,
-                                  tol=s.tol, options=s.options)
+        cs = self.settings.continuation_settings(*self.omega_range)
         seen = {"max": 0.0}
         return Continuation(self.mesh_field, n, cs,
                             stop=lambda point: self._stop(point, n, rejoin_distance, seen, birth))
@@ -709,7 +718,7 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     from replicate.sweep import SweepResolution, fit_half_width, load_sweep_case, read_sweep
 
     case = load_sweep_case(case_file, case_name, root)
-    settings = OrbitStudySettings.from_mapping(settings)
+    settings = OrbitStudySettings.from_mapping(settings, root)
     omega = case.settings["sweep"]["omega"]
     half_width = fit_half_width(case, fit_setup) if (system == "B" and fit_setup) else None
     coefficients = None
@@ -815,7 +824,7 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
     from replicate.sweep import load_sweep_case, read_sweep
 
     case = load_sweep_case(case_file, case_name, root)
-    settings = OrbitStudySettings.from_mapping(settings)
+    settings = OrbitStudySettings.from_mapping(settings, root)
     grid, max_periods = settings.basin_grid, settings.basin_max_periods
     coefficients = None
     if system == "B" and fit_results is not None:

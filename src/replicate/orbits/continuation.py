@@ -65,18 +65,20 @@ class ContinuationSettings:
 
     omega_min: float
     omega_max: float
-    ds: float = 0.02
-    ds_min: float = 1e-7
+    # no defaults for these: in the workflow they are continuation settings (the config schema
+    # gives their defaults, OrbitStudySettings.continuation_settings passes them)
+    ds: float
+    ds_min: float
+    max_omega_step: float
+    max_points: int
+    tol: float
+    options: IntegratorOptions
+    # constants of the method, no workflow setting
     ds_max: float = 0.2
-    max_omega_step: float = 0.005
-    max_points: int = 4000
     stall_steps: int = 100
-    tol: float = 1e-8
     max_corrector: int = 7
     max_turn: float = 0.35
     fd_step: float = 1e-6
-    options: IntegratorOptions = IntegratorOptions(rtol=1e-10, atol=1e-12, state_bound=1e3,
-                                                   max_steps=1_000_000)
 
     def __post_init__(self):
         if not (0.0 < self.omega_min < self.omega_max < math.inf):

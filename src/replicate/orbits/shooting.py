@@ -39,13 +39,17 @@ ORBIT_MESSAGES = {
 @dataclass(frozen=True)
 class ShootingSettings:
     """``tol``: convergence when ``|P^n(u) - u| <= tol (1 + |u|)`` and the last Newton step is
-    below ``tol (1 + |u|)`` too (max norms); ``max_iterations`` Newton steps; ``options`` of the
-    integrator (default: rtol 1e-10, atol 1e-12, so the residual can reach ~1e-9)."""
+    below ``tol (1 + |u|)`` too (max norms); ``options`` of the integrator (its tolerances bound
+    the residual ``tol`` can reach); ``max_iterations`` Newton steps.
 
-    tol: float = 1e-9
+    ``tol`` and ``options`` have no default: in the workflow they are the continuation settings
+    ``tol``, ``rtol``, ``atol`` (``OrbitStudySettings.shooting``, defaults in the config schema).
+    ``max_iterations`` and ``max_step`` are constants of the method, no workflow setting.
+    """
+
+    tol: float
+    options: IntegratorOptions
     max_iterations: int = 12
-    options: IntegratorOptions = IntegratorOptions(rtol=1e-10, atol=1e-12, state_bound=1e3,
-                                                   max_steps=1_000_000)
     #: a Newton step longer than this times ``1 + |u|`` has left the basin of the method
     max_step: float = 10.0
 
@@ -111,15 +115,14 @@ def _norm(v) -> float:
     return float(np.max(np.abs(v)))
 
 
-def find_periodic_orbit(field: VectorField, u0, n: int, *, t0: float = 0.0,
-                        settings: ShootingSettings | None = None) -> PeriodicOrbit:
+def find_periodic_orbit(field: VectorField, u0, n: int, *, settings: ShootingSettings,
+                        t0: float = 0.0) -> PeriodicOrbit:
     """Newton's method for ``P^n(u) = u`` from the guess ``u0``.
 
     Each iteration integrates the state and the variational equations once over ``n T``
     and solves ``(M - I) du = -(P^n(u) - u)``. The monodromy returned is evaluated at the
     converged state (one more integration), so its multipliers belong to the orbit.
     """
-    settings = settings or ShootingSettings()
     n = check_period(n)
     u = np.array(u0, dtype=np.float64)
     eye = np.eye(u.size)
