@@ -1,6 +1,6 @@
 """Benchmark: what the reduced two-parameter maps add to ``snakemake -c2 all`` (docs/maps.md).
 
-    python benchmarks/bench_maps.py --profile paper      # budget: at most 60 s wall on 2 cores
+    python benchmarks/bench_maps.py --resolution paper   # budget: at most 60 s wall on 2 cores
 
 The workflow is copied to a temporary directory (as ``bench_workflow.py`` does); the only input
 of the maps, System B's fit setup, is built first and not timed; then ``snakemake -c2 maps`` is
@@ -8,7 +8,7 @@ timed: every job it runs is one ``all`` adds for the maps. Per row job the rule'
 file gives its wall and CPU seconds. Wall times depend on what else runs on the machine: the load
 average at start and end is recorded beside them, and the CPU seconds, less disturbed by other
 jobs, give the wall time the maps would take on two free cores (CPU sum / 2). Results go to
-``benchmarks/results/maps_<profile>.json`` and are printed.
+``benchmarks/results/maps_<resolution>.json`` and are printed.
 """
 
 from __future__ import annotations
@@ -40,12 +40,12 @@ def row_costs(workdir: Path, case: str = "paper") -> dict:
     return out
 
 
-def summarise(workdir: Path, profile: str, cores: int, wall: float, load_start, load_end,
+def summarise(workdir: Path, resolution: str, cores: int, wall: float, load_start, load_end,
               jobs: int | None = None) -> dict:
     rows = row_costs(workdir)
     cpu = sum(r["cpu"] for r in rows.values())
     return {
-        "profile": profile,
+        "resolution": resolution,
         "cores": cores,
         "target": ["maps"],
         "wall_seconds": round(wall, 1),
@@ -65,14 +65,14 @@ def summarise(workdir: Path, profile: str, cores: int, wall: float, load_start, 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--profile", default="paper", choices=["paper", "ci"])
+    parser.add_argument("--resolution", default="paper", choices=["paper", "ci"])
     parser.add_argument("--cores", type=int, default=2)
     args = parser.parse_args(argv)
     work = Path(tempfile.mkdtemp(prefix="bench_maps_"))
     copy_workflow(work)
     env = dict(os.environ, MPLBACKEND="Agg")
     base = [sys.executable, "-m", "snakemake", "--cores", str(args.cores), "--config",
-            f"profile={args.profile}", "--quiet", "rules"]
+            f"resolution={args.resolution}", "--quiet", "rules"]
     subprocess.run([*base, "results/paper/fit/fit_setup.json"], cwd=work, env=env, check=True,
                    capture_output=True)
     load_start = os.getloadavg()
@@ -83,8 +83,8 @@ def main(argv=None) -> int:
     if proc.returncode != 0:
         print(proc.stdout[-5000:], proc.stderr[-5000:], sep="\n")
         return proc.returncode
-    record = summarise(work, args.profile, args.cores, wall, load_start, load_end)
-    out = REPO / "benchmarks" / "results" / f"maps_{args.profile}.json"
+    record = summarise(work, args.resolution, args.cores, wall, load_start, load_end)
+    out = REPO / "benchmarks" / "results" / f"maps_{args.resolution}.json"
     out.write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(record, indent=2))
     shutil.rmtree(work, ignore_errors=True)

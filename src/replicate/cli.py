@@ -188,8 +188,8 @@ def default_pin(case: str, cwd: Path) -> Path:
 
 def load_pin(path: Path) -> dict:
     """A pin file: ``verdicts`` {claim id: verdict} and optional ``provenance`` (``points``:
-    Omega points per sweep of the run the verdicts were read from, ``profile``: the name of
-    its resolution)."""
+    Omega points per sweep of the run the verdicts were read from, ``resolution``: the name of
+    its resolution; the old name ``profile`` is read with a deprecation message)."""
     from replicate.claims import VERDICTS
     from replicate.config import load_yaml
 
@@ -204,7 +204,15 @@ def load_pin(path: Path) -> dict:
             f"{path}: key `verdicts.{key}` has bad value {value!r}: must be one of "
             + ", ".join(repr(v) for v in VERDICTS)
         )
-    return {"verdicts": verdicts, "provenance": data.get("provenance") or {}}
+    provenance = data.get("provenance") or {}
+    if isinstance(provenance, dict):
+        from replicate.pinned import PinError, with_resolution_key
+
+        try:
+            provenance = with_resolution_key(provenance, f"{path}: `provenance`")
+        except PinError as exc:
+            raise CliError(str(exc)) from None
+    return {"verdicts": verdicts, "provenance": provenance}
 
 
 def _run_points(results: Path, case: str) -> float | None:
@@ -261,7 +269,7 @@ def _claims_of_case(results: Path, case: str, pinned_arg: str | None, cwd: Path)
     if pin_points is not None and run_points is not None and run_points != pin_points:
         raise CliError(
             f"{pin_path} pins a run with {pin_points:g} Omega points per sweep "
-            f"(resolution {pin['provenance'].get('profile', '?')!r}); results/{case} has "
+            f"(resolution {pin['provenance'].get('resolution', '?')!r}); results/{case} has "
             f"{run_points:g}: not comparable; give --pinned with a pin of this resolution"
         )
     changed = compare_verdicts(verdicts, pin["verdicts"])

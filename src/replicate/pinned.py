@@ -33,7 +33,9 @@ import json
 import math
 import subprocess
 import sys
+import warnings
 from pathlib import Path
+from typing import Mapping
 
 import yaml
 
@@ -82,11 +84,40 @@ def run_points(summary: Path) -> int:
     return int(points)
 
 
+#: The pins' former name of their ``resolution`` key (as the workflow setting: ``profile``
+#: clashed with Snakemake's own ``--profile``). Pins are written with ``resolution``; a pin file
+#: with the old key is still read, with a deprecation message, for one release.
+OLD_RESOLUTION_KEY = "profile"
+_told: set[str] = set()
+
+
+def with_resolution_key(block: Mapping, where: str) -> dict:
+    """``block`` (a pin, or a pin's ``provenance``) with its resolution under ``resolution``:
+    an old ``profile`` key is renamed, with a deprecation message once per ``where`` (the file
+    and key named in it). Raises :class:`PinError` if both keys are given and differ."""
+    block = dict(block)
+    if OLD_RESOLUTION_KEY not in block:
+        return block
+    old = block.pop(OLD_RESOLUTION_KEY)
+    if block.setdefault("resolution", old) != old:
+        raise PinError(f"{where}: key `{OLD_RESOLUTION_KEY}` (the old name of `resolution`) has "
+                       f"value {old!r}, but `resolution` is {block['resolution']!r}; give only "
+                       "`resolution`")
+    if where not in _told:
+        _told.add(where)
+        warnings.warn(f"{where}: key `{OLD_RESOLUTION_KEY}` is deprecated and will not be read "
+                      "after the next release: call it `resolution` (a re-pin writes it so)",
+                      FutureWarning, stacklevel=2)
+    return block
+
+
 def load_pin(path: Path) -> dict:
     if not path.is_file():
         raise PinError(f"{path}: no pin; make one with `python -m replicate.pinned --repin --reason ...`")
     pin = yaml.safe_load(path.read_text())
-    for key in ("profile", "points", "verdicts"):
+    if isinstance(pin, dict):
+        pin = with_resolution_key(pin, str(path))
+    for key in ("resolution", "points", "verdicts"):
         if not isinstance(pin, dict) or key not in pin:
             raise PinError(f"{path}: key `{key}` is missing")
     return pin
@@ -111,8 +142,8 @@ def check(pin_path: Path, report: Path, summary: Path) -> list[str]:
     if points != pin["points"]:
         raise PinError(
             f"{summary}: the run has {points} Omega points per sweep, the pin ({pin_path}) was made "
-            f"from a `{pin['profile']}`-resolution run with {pin['points']}; run "
-            f"`snakemake -c2 all --config resolution={pin['profile']}`, or re-pin if the `{RESOLUTION}` "
+            f"from a `{pin['resolution']}`-resolution run with {pin['points']}; run "
+            f"`snakemake -c2 all --config resolution={pin['resolution']}`, or re-pin if the `{RESOLUTION}` "
             "resolution itself changed"
         )
     return differences(pin["verdicts"], report_verdicts(report))
@@ -149,7 +180,7 @@ def repin(root: Path, pin_path: Path, report: Path, summary: Path, reason: str) 
         "changed": history_changed or ["(no verdict changed)"],
     }
     pin = {
-        "profile": RESOLUTION,
+        "resolution": RESOLUTION,
         "points": points,
         "report": str(REPORT),
         "made_at": {"commit": commit, "uncommitted": uncommitted},

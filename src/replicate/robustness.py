@@ -7,7 +7,7 @@ identical to the base case except for that one setting (``one_at_a_time``) or fo
 its file is written by a rule (``results/<case>/robustness/variants/<variant>.yaml``) and it is
 swept, summarised and judged by the same rules as any case, under the case name
 ``<case>/robustness/<variant>`` (so its outputs sit under ``results/<case>/robustness/<variant>/``),
-at the profile's reduced robustness resolution. The reference variant runs at that resolution
+at the reduced robustness settings of the workflow's resolution. The reference variant runs at that resolution
 too, so every verdict in the robustness table is measured the same way.
 
 An ``order=n`` variant switches System B to this workflow's fitted polynomial of order n
@@ -34,7 +34,7 @@ from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, VERDICTS
 #: case-name infix of derived robustness cases
 SEPARATOR = "/robustness/"
 REFERENCE = "reference"
-#: label of the case itself (its own claims report, at the profile's full sweep resolution)
+#: label of the case itself (its own claims report, at the full sweep settings of the resolution)
 CASE_RUN = "case"
 PARAMETERS = ("e_a", "f_a", "phi", "beta_deg")
 #: Parameters that do not enter the closed mesh equation for D (docs/model.md): the helix angle
@@ -87,7 +87,7 @@ def variants(case, subset: str = "all") -> list[Variant]:
     """The variants of ``case`` (reference first), from its ``robustness:`` settings.
 
     ``subset`` ``first`` keeps only the first listed value of each parameter and the first order
-    (a smaller grid for the ``ci`` profile); ``all`` keeps every value.
+    (a smaller grid for the ``ci`` resolution); ``all`` keeps every value.
     """
     if subset not in ("all", "first"):
         raise ValueError(f"`subset` must be 'all' or 'first', got {subset!r}")
@@ -169,7 +169,7 @@ def variant_case_data(case, variant: Variant) -> dict:
     if variant.order is not None:
         data["backlash"]["system_b"] = {"coefficients": "fitted", "order": int(variant.order)}
     if variant.tolerance_factor is not None:
-        data["description"] += " (the workflow scales the profile's tolerances for it)"
+        data["description"] += " (the workflow scales the resolution's tolerances for it)"
     # a variant is judged, not diagnosed or varied again
     data["diagnostics"] = []
     data["basins"] = []
@@ -273,7 +273,7 @@ def write_robustness_table(
     csv_path,
     md_path,
     subset: str = "all",
-    profile: str = "",
+    resolution: str = "",
 ) -> pd.DataFrame:
     """Gather claims reports into the robustness table (CSV and Markdown).
 
@@ -290,7 +290,7 @@ def write_robustness_table(
     if unknown:
         raise ValueError(f"`labels` must be '{CASE_RUN}' or variants of case {case.name!r}, got {unknown}")
     reports = {name: io.read_json(p) for name, p in zip(labels, report_paths)}
-    run = f"the case as run (profile '{profile}' sweep resolution)" if profile else "the case as run"
+    run = f"the case as run (resolution '{resolution}')" if resolution else "the case as run"
     descriptions = {
         name: run if name == CASE_RUN else f"{by_name[name].describe(case)}, at the robustness resolution"
         for name in labels

@@ -58,6 +58,6 @@ def test_current_paper_run_reproduces_the_pinned_verdicts():
         pytest.skip("no results/paper run in this checkout")
     points = lookup(read_summary(summary_csv), "A", "independent", "n_points")
     if points != pin["provenance"]["points"]:
-        pytest.skip(f"results/paper is not a '{pin['provenance']['profile']}'-profile run ({points:g} points)")
+        pytest.skip(f"results/paper is not a '{pin['provenance']['resolution']}'-resolution run ({points:g} points)")
     verdicts = {c["id"]: c["verdict"] for c in json.loads(report.read_text())["claims"]}
     assert verdicts == pin["verdicts"]

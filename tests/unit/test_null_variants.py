@@ -48,3 +48,23 @@ def test_check_null_variants_names_each_changed_verdict(tmp_path):
     _table(agreeing).to_csv(path, index=False)
     assert robustness.check_null_variants(path) == []
     assert robustness.main([str(path)]) == 0
+
+
+def test_the_robustness_table_names_the_resolution_of_the_case_run(case, tmp_path):
+    """The workflow setting is `resolution` (it was `profile`, which clashed with Snakemake's
+    own --profile): the table's words and its builder's parameter say so."""
+    import json
+
+    report = {"claims": [{"id": "c1", "verdict": "HOLDS", "branches": [{"checks": ["x = 1"]}]}]}
+    paths = []
+    for name in (robustness.CASE_RUN, robustness.REFERENCE):
+        paths.append(tmp_path / f"{name}.json")
+        paths[-1].write_text(json.dumps(report))
+    robustness.write_robustness_table(paths, [robustness.CASE_RUN, robustness.REFERENCE], case,
+                                      tmp_path / "t.csv", tmp_path / "t.md", resolution="ci")
+    text = (tmp_path / "t.md").read_text()
+    assert "the case as run (resolution 'ci')" in text
+    assert "profile" not in text
+    tolerance = [v for v in robustness.variants(case) if v.tolerance_factor is not None][0]
+    description = robustness.variant_case_data(case, tolerance)["description"]
+    assert "resolution's tolerances" in description and "profile" not in description

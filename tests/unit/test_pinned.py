@@ -75,8 +75,70 @@ def test_a_run_of_another_resolution_is_refused(tmp_path, capsys):
 def test_the_committed_pin_is_a_ci_resolution_pin():
     pin = P.load_pin(REPO / P.PIN)
     config = load_workflow_config(root=REPO)
-    assert pin["profile"] == P.RESOLUTION
+    assert pin["resolution"] == P.RESOLUTION
     # the pin describes the current ci resolution (a change of it needs a re-pin)
     assert pin["points"] == config["resolutions"][P.RESOLUTION]["sweep"]["points"]
     assert set(pin["verdicts"].values()) <= {"HOLDS", "DOES NOT HOLD", "NOT EVALUABLE"}
     assert all(h["reason"].strip() and h["commit"] for h in pin["history"])
+
+
+# -- the pin's `resolution` key (formerly `profile`, as the workflow setting) -------------------
+
+
+def test_a_repin_writes_the_resolution_key_and_the_committed_pins_use_it(tmp_path):
+    report, summary = write_run(tmp_path, {"a": "HOLDS"})
+    P.repin(tmp_path, tmp_path / "pin.yaml", report, summary, "pin")
+    written = yaml.safe_load((tmp_path / "pin.yaml").read_text())
+    assert written["resolution"] == "ci" and "profile" not in written
+    # read as text, not through the code under test
+    ci = yaml.safe_load((REPO / P.PIN).read_text())
+    paper = yaml.safe_load((REPO / "tests" / "data" / "claims" / "paper_verdicts.yaml").read_text())
+    assert ci["resolution"] == "ci" and "profile" not in ci
+    assert paper["provenance"]["resolution"] == "paper" and "profile" not in paper["provenance"]
+
+
+def _old_pin(tmp_path, resolution="ci"):
+    report, summary = write_run(tmp_path, {"a": "HOLDS"})
+    P.repin(tmp_path, tmp_path / "pin.yaml", report, summary, "pin")
+    pin = yaml.safe_load((tmp_path / "pin.yaml").read_text())
+    pin = {"profile": pin.pop("resolution"), **pin}
+    if resolution != "ci":
+        pin["resolution"] = resolution
+    (tmp_path / "pin.yaml").write_text(yaml.safe_dump(pin, sort_keys=False))
+    return report, summary
+
+
+def test_a_pin_with_the_old_profile_key_is_read_with_one_deprecation_message(tmp_path):
+    report, summary = _old_pin(tmp_path)
+    path = tmp_path / "pin.yaml"
+    with pytest.warns(FutureWarning) as caught:
+        assert P.load_pin(path)["resolution"] == "ci"
+        assert P.check(path, report, summary) == []  # read again: no second message
+    messages = [str(w.message) for w in caught if issubclass(w.category, FutureWarning)]
+    assert len(messages) == 1
+    assert str(path) in messages[0] and "`profile` is deprecated" in messages[0]
+    assert "`resolution`" in messages[0]
+    # a re-pin rewrites it with the new key
+    P.repin(tmp_path, path, report, summary, "again")
+    written = yaml.safe_load(path.read_text())
+    assert written["resolution"] == "ci" and "profile" not in written
+    assert [h["reason"] for h in written["history"]] == ["pin", "again"]
+
+
+def test_a_pin_giving_both_keys_differently_is_refused(tmp_path):
+    _old_pin(tmp_path, resolution="paper")
+    with pytest.raises(P.PinError, match=r"`profile` \(the old name of `resolution`\) has value "
+                                         r"'ci', but `resolution` is 'paper'"):
+        P.load_pin(tmp_path / "pin.yaml")
+
+
+def test_the_cli_reads_an_old_paper_pin_provenance(tmp_path):
+    from replicate.cli import load_pin
+
+    data = yaml.safe_load((REPO / "tests" / "data" / "claims" / "paper_verdicts.yaml").read_text())
+    data["provenance"]["profile"] = data["provenance"].pop("resolution")
+    path = tmp_path / "paper_verdicts.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.warns(FutureWarning, match="`provenance`: key `profile` is deprecated"):
+        pin = load_pin(path)
+    assert pin["provenance"]["resolution"] == "paper" and "profile" not in pin["provenance"]

@@ -13,5 +13,5 @@ write_robustness_table(
     snakemake.output.csv,
     snakemake.output.md,
     subset=settings["subset"],
-    profile=settings["resolution"],
+    resolution=settings["resolution"],
 )

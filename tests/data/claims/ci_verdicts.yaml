@@ -5,7 +5,7 @@
 #   python -m replicate.pinned --repin --reason "why the verdicts changed"
 # `made_at` is the commit the pinned run was made from (`uncommitted` lists files that differed
 # from it); `history` keeps every re-pin with its reason and the claims it changed.
-profile: ci
+resolution: ci
 points: 200
 report: results/paper/claims_report.json
 made_at:

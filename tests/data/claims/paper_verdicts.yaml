@@ -22,7 +22,7 @@
 # periodic attractors A 49 -> 28, B 31 -> 7, all explained).
 provenance:
   orbits_commit: 4db7545
-  profile: paper
+  resolution: paper
   points: 2000                      # Omega points per sweep (independent, up, down; per system)
   commit: 807781d8748f35d66e26695b2cda49a1c6df03ed
   previous_commit: 8bbfa0532631008d1260752b53d033369b891be6
