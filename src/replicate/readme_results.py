@@ -1,15 +1,21 @@
-"""The README's results block, generated from a built case: its claims report and summary.
+"""The generated results blocks of the README and of docs/claims.md, from a built case: its
+claims report and summary.
 
 The numbers the README quotes for the paper case (verdict counts, the A-vs-B measures, the
 bifurcation analysis counts) are not typed by hand: rule ``readme_results`` writes them to
 ``results/<case>/readme_results.md``, and the README holds a copy of that file between the marker
-lines :data:`BEGIN` and :data:`END`. A test (``tests/unit/test_readme_results.py``) renders the block
-from the pinned paper run (``tests/data/claims/``) and fails when the committed README differs.
+lines :data:`BEGIN` and :data:`END`. The same rule writes ``results/<case>/claims_doc_results.md``:
+the *named* blocks of ``docs/claims.md`` (each between the marker lines of :func:`markers`), e.g.
+every claim's verdict with the numbers behind it. Tests (``tests/unit/test_readme_results.py``)
+render the blocks from the pinned paper run (``tests/data/claims/``) and fail when the committed
+README or docs/claims.md differs.
 
     python -m replicate.readme_results update README.md results/paper/readme_results.md
+    python -m replicate.readme_results update docs/claims.md results/paper/claims_doc_results.md
     python -m replicate.readme_results check README.md results/paper/readme_results.md
 
-``update`` replaces the README's block by the file; ``check`` exits 1 if they differ.
+``update`` replaces the file's block(s) by the generated ones (a generated file with named blocks
+replaces each block of that name); ``check`` exits 1 if they differ.
 """
 
 from __future__ import annotations
@@ -24,12 +30,28 @@ import pandas as pd
 
 from replicate import io
 from replicate.summary import lookup, read_summary
+from replicate.tables import markdown_table
 
 BEGIN = (
     "<!-- BEGIN generated results (rule readme_results -> results/paper/readme_results.md; "
     "python -m replicate.readme_results update README.md ...): do not edit by hand -->"
 )
 END = "<!-- END generated results -->"
+
+#: Names of the generated blocks of docs/claims.md, in the order the generated file holds them.
+CLAIMS_DOC_BLOCKS = ("claims-verdicts",)
+
+
+def markers(name: str | None = None) -> tuple[str, str]:
+    """The BEGIN and END marker lines of the block ``name`` (``None``: the README's block)."""
+    if name is None:
+        return BEGIN, END
+    return (
+        f"<!-- BEGIN generated {name} (rule readme_results -> results/paper/"
+        "claims_doc_results.md; python -m replicate.readme_results update docs/claims.md ...): "
+        "do not edit by hand -->",
+        f"<!-- END generated {name} -->",
+    )
 
 #: Verdicts in the order the block lists them.
 VERDICT_ORDER = ("HOLDS", "DOES NOT HOLD", "NOT EVALUABLE")
@@ -110,58 +132,120 @@ def render(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_block(summary_csv, report_json, output, case: str) -> str:
-    """The workflow job: the block of a built case, from its summary CSV and claims report."""
-    block = render(io.read_json(report_json)["claims"], read_summary(summary_csv), case)
+def render_claims_verdicts(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
+    """docs/claims.md's block ``claims-verdicts``: the verdict counts and, per claim, its verdict
+    with the numbers its predicate compared (or why it cannot be judged), verdicts in the order
+    of :data:`replicate.claims.VERDICTS`."""
+    from replicate.claims import VERDICTS
+
+    other = sorted({c["verdict"] for c in claims} - set(VERDICTS))
+    if other:
+        raise ValueError(f"claims with verdicts other than {VERDICTS}: {other}")
+    ordered = sorted(claims, key=lambda c: VERDICTS.index(c["verdict"]))  # stable: claim order
+    counts = ", ".join(f"{v}: {sum(c['verdict'] == v for c in claims)}" for v in VERDICTS)
+    points = lookup(table, "A", "independent", "n_points")
+    lo, hi = (lookup(table, "A", "independent", m) for m in ("omega_min", "omega_max"))
+    rows = pd.DataFrame(
+        [
+            {
+                "verdict": c["verdict"],
+                "claim": f"`{c['id']}`",
+                "numbers (the predicate's comparisons, or why it is not judged)": (
+                    "; ".join(check for b in c.get("branches", []) for check in b["checks"])
+                    or c.get("reason", "")
+                ),
+            }
+            for c in ordered
+        ]
+    )
+    return (
+        f"{len(claims)} claims, `{case}` case, {_count(points)} Omega points per sweep on "
+        f"[{_number(lo)}, {_number(hi)}]: {counts} (`results/{case}/claims_report.md`).\n\n"
+        + markdown_table(rows)
+    )
+
+
+def render_claims_doc(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
+    """The generated file of docs/claims.md: each block of :data:`CLAIMS_DOC_BLOCKS` between its
+    marker lines."""
+    parts = {"claims-verdicts": render_claims_verdicts(claims, table, case)}
+    out = []
+    for name in CLAIMS_DOC_BLOCKS:
+        begin, end = markers(name)
+        out.append(f"{begin}\n{parts[name]}{end}\n")
+    return "\n".join(out)
+
+
+def write_block(summary_csv, report_json, output, case: str, claims_doc=None) -> str:
+    """The workflow job: the README block of a built case, from its summary CSV and claims
+    report, and (to ``claims_doc``) the blocks of docs/claims.md."""
+    claims, table = io.read_json(report_json)["claims"], read_summary(summary_csv)
+    block = render(claims, table, case)
     io.write_text(output, block)
+    if claims_doc is not None:
+        io.write_text(claims_doc, render_claims_doc(claims, table, case))
     return block
 
 
-def _bounds(text: str, where: str) -> tuple[int, int]:
-    """Start and end offsets of the block's content between the marker lines of ``text``."""
-    begins, ends = text.count(BEGIN + "\n"), text.count("\n" + END)
+def _bounds(text: str, where: str, name: str | None = None) -> tuple[int, int]:
+    """Start and end offsets of the content of block ``name`` between its marker lines."""
+    begin, end_ = markers(name)
+    begins, ends = text.count(begin + "\n"), text.count("\n" + end_)
     if begins != 1 or ends != 1:
         raise ValueError(
             f"{where}: must hold the marker lines once each (found {begins} x BEGIN, {ends} x END):"
-            f"\n  {BEGIN}\n  {END}"
+            f"\n  {begin}\n  {end_}"
         )
-    start = text.index(BEGIN + "\n") + len(BEGIN) + 1
-    end = text.index("\n" + END) + 1
+    start = text.index(begin + "\n") + len(begin) + 1
+    end = text.index("\n" + end_) + 1
     if end < start:
         raise ValueError(f"{where}: the END marker comes before the BEGIN marker")
     return start, end
 
 
-def extract(text: str, where: str = "README") -> str:
-    """The content of the generated block of ``text``."""
-    start, end = _bounds(text, where)
+def extract(text: str, where: str = "README", name: str | None = None) -> str:
+    """The content of the generated block ``name`` of ``text``."""
+    start, end = _bounds(text, where, name)
     return text[start:end]
 
 
-def splice(text: str, block: str, where: str = "README") -> str:
-    """``text`` with its generated block replaced by ``block``."""
-    start, end = _bounds(text, where)
+def splice(text: str, block: str, where: str = "README", name: str | None = None) -> str:
+    """``text`` with its generated block ``name`` replaced by ``block``."""
+    start, end = _bounds(text, where, name)
     return text[:start] + block + text[end:]
+
+
+def named_blocks(generated: str) -> dict[str | None, str]:
+    """{name: content} of a generated file: its named blocks (:func:`markers`), or, if it has
+    none, the whole file as the README's block (name ``None``)."""
+    names = [n for n in CLAIMS_DOC_BLOCKS if markers(n)[0] in generated]
+    if not names:
+        return {None: generated}
+    return {n: extract(generated, "the generated file", n) for n in names}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m replicate.readme_results", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("action", choices=("update", "check"))
-    parser.add_argument("readme", type=Path)
-    parser.add_argument("block", type=Path, help="results/<case>/readme_results.md")
+    parser.add_argument("readme", type=Path, help="README.md or docs/claims.md")
+    parser.add_argument("block", type=Path, help="results/<case>/readme_results.md or "
+                                                 "results/<case>/claims_doc_results.md")
     args = parser.parse_args(argv)
     try:
         text = args.readme.read_text(encoding="utf-8")
-        block = args.block.read_text(encoding="utf-8")
+        blocks = named_blocks(args.block.read_text(encoding="utf-8"))
         if args.action == "check":
-            if extract(text, str(args.readme)) != block:
+            stale = [n for n, b in blocks.items() if extract(text, str(args.readme), n) != b]
+            if stale:
                 print(f"{args.readme}: the generated results block differs from {args.block}; run "
                       f"`python -m replicate.readme_results update {args.readme} {args.block}`")
                 return 1
             print(f"{args.readme}: the generated results block equals {args.block}")
             return 0
-        io.write_text(args.readme, splice(text, block, str(args.readme)))
+        for name, block in blocks.items():
+            text = splice(text, block, str(args.readme), name)
+        io.write_text(args.readme, text)
         print(f"{args.readme}: results block replaced by {args.block}")
         return 0
     except (OSError, ValueError) as exc:

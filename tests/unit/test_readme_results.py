@@ -94,3 +94,67 @@ def test_check_command_fails_on_a_stale_readme(tmp_path, capsys):
     assert R.main(["update", str(readme), str(block)]) == 0
     assert R.main(["check", str(readme), str(block)]) == 0
     assert readme.read_text() == f"{R.BEGIN}\nnew\n{R.END}\n"
+
+
+# -- docs/claims.md: the named blocks of the same generator -------------------------------------
+
+
+def fixture_claims():
+    return [r.as_dict() for r in evaluate(load_claims(), fixture_table())]
+
+
+def test_committed_claims_doc_holds_the_blocks_of_the_pinned_paper_run(tmp_path):
+    """docs/claims.md quoted verdicts and fold/grazing counts by hand (29 folds, 31 against 29
+    grazing points) after the fixture had moved to 31, 33 and 19, 13: now they are generated."""
+    generated = R.render_claims_doc(fixture_claims(), fixture_table(), "paper")
+    doc = (REPO / "docs" / "claims.md").read_text(encoding="utf-8")
+    stale = [name for name, block in R.named_blocks(generated).items()
+             if R.extract(doc, "docs/claims.md", name) != block]
+    if stale:
+        out = tmp_path / "claims_doc_results.md"
+        out.write_text(generated)
+        pytest.fail(
+            f"docs/claims.md's generated block(s) {stale} differ from what the pinned paper run "
+            f"gives; the blocks are in {out}: python -m replicate.readme_results update "
+            f"docs/claims.md {out}"
+        )
+
+
+def test_claims_doc_numbers_come_from_the_summary():
+    pin = yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
+    table = fixture_table()
+    block = R.named_blocks(R.render_claims_doc(fixture_claims(), table, "paper"))["claims-verdicts"]
+    verdicts = list(pin["verdicts"].values())
+    assert block.startswith(f"{len(verdicts)} claims, `paper` case, 2000 Omega points")
+    assert (f"HOLDS: {verdicts.count('HOLDS')}, DOES NOT HOLD: {verdicts.count('DOES NOT HOLD')}, "
+            f"NOT EVALUABLE: {verdicts.count('NOT EVALUABLE')}") in block
+    rows = {line.split("|")[2].strip(): line for line in block.splitlines() if line.startswith("| ")}
+    # every pinned claim once, with its pinned verdict
+    assert {k.strip("`"): v.split("|")[1].strip() for k, v in rows.items()
+            if k.startswith("`")} == pin["verdicts"]
+    folds = {s: int(lookup(table, s, "orbits", "orbit_stable_folds")) for s in ("A", "B")}
+    assert (f"B.orbit_stable_folds[orbits] = {folds['B']} <= 0.5 * "
+            f"(A.orbit_stable_folds[orbits] = {folds['A']})") in rows["`B_fewer_jumps`"]
+
+
+def test_update_replaces_each_named_block_and_leaves_the_rest(tmp_path, capsys):
+    begin, end = R.markers("claims-verdicts")
+    doc = tmp_path / "claims.md"
+    doc.write_text(f"# Claims\n\nprose 29 folds\n\n{begin}\nold\n{end}\n\nmore prose\n")
+    generated = tmp_path / "claims_doc_results.md"
+    generated.write_text(f"{begin}\nnew | table\n{end}\n")
+    assert R.main(["check", str(doc), str(generated)]) == 1
+    assert "update" in capsys.readouterr().out
+    assert R.main(["update", str(doc), str(generated)]) == 0
+    assert doc.read_text() == f"# Claims\n\nprose 29 folds\n\n{begin}\nnew | table\n{end}\n\nmore prose\n"
+    assert R.main(["check", str(doc), str(generated)]) == 0
+    # the README's unnamed block is not a claims.md block: the markers differ
+    with pytest.raises(ValueError, match="marker lines once each"):
+        R.extract(doc.read_text())
+
+
+def test_an_unknown_verdict_is_refused_not_dropped():
+    table = pd.DataFrame({"system": ["A"], "branch": ["independent"], "metric": ["n_points"],
+                          "value": [10.0]})
+    with pytest.raises(ValueError, match="MAYBE"):
+        R.render_claims_verdicts([{"id": "x", "verdict": "MAYBE"}], table, "c")

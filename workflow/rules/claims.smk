@@ -50,9 +50,15 @@ rule readme_results:
         summary="results/{case}/tables/comparison_summary.csv",
         report="results/{case}/claims_report.json",
     output:
-        report(
+        readme=report(
             "results/{case}/readme_results.md",
             caption="../report/readme_results.rst",
+            category="Claims",
+            subcategory="Verdicts: {case}",
+        ),
+        doc=report(
+            "results/{case}/claims_doc_results.md",
+            caption="../report/claims_doc_results.rst",
             category="Claims",
             subcategory="Verdicts: {case}",
         ),

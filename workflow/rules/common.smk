@@ -384,6 +384,7 @@ def get_claims_targets(case):
         f"results/{case}/claims_report.md",
         f"results/{case}/claims_report.json",
         f"results/{case}/readme_results.md",
+        f"results/{case}/claims_doc_results.md",
     ]
 
 
