@@ -16,7 +16,7 @@ import yaml
 
 from conftest import PAPER_RUN_DATA, REPO, paper_orbit_tables
 from replicate import readme_results as R
-from replicate.claims import evaluate, load_claims
+from replicate.claims import VERDICTS, evaluate, load_claims
 from replicate.summary import SummarySettings, lookup, summarize
 
 
@@ -126,8 +126,8 @@ def test_claims_doc_numbers_come_from_the_summary():
     block = R.named_blocks(R.render_claims_doc(fixture_claims(), table, "paper"))["claims-verdicts"]
     verdicts = list(pin["verdicts"].values())
     assert block.startswith(f"{len(verdicts)} claims, `paper` case, 2000 Omega points")
-    assert (f"HOLDS: {verdicts.count('HOLDS')}, DOES NOT HOLD: {verdicts.count('DOES NOT HOLD')}, "
-            f"NOT EVALUABLE: {verdicts.count('NOT EVALUABLE')}") in block
+    # every verdict counted, in the order of the verdict list (a count of 0 too)
+    assert ", ".join(f"{v}: {verdicts.count(v)}" for v in VERDICTS) in block
     rows = {line.split("|")[2].strip(): line for line in block.splitlines() if line.startswith("| ")}
     # every pinned claim once, with its pinned verdict
     assert {k.strip("`"): v.split("|")[1].strip() for k, v in rows.items()
