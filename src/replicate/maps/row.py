@@ -114,8 +114,10 @@ def run_row(case, axis: Axis, value: float, resolution: SweepResolution, omega_p
                      fit_setup=fit_setup if system == "B" else None, case_name=name, root=root)
     shutil.rmtree(parts_dir, ignore_errors=True)
     orbit_paths = None
+    # the schema's defaults filled in, checked once: what the row runs and what row.json records
+    settings = (asdict(OrbitStudySettings.from_mapping(orbit_settings, root)) if axis.orbits
+                else None)
     if axis.orbits:
-        settings = asdict(OrbitStudySettings.from_mapping(orbit_settings))
         for system in SYSTEMS:
             run_case_study(case_file, system, paths[f"sweep_{system}"], settings,
                            paths[f"branches_{system}"], paths[f"points_{system}"],
@@ -141,8 +143,7 @@ def run_row(case, axis: Axis, value: float, resolution: SweepResolution, omega_p
         "sweeps": list(directions(res.modes)),
         "orbits": bool(axis.orbits),
         "resolution": res.as_dict(),
-        "orbit_settings": (asdict(OrbitStudySettings.from_mapping(orbit_settings))
-                           if axis.orbits else None),
+        "orbit_settings": settings,
     }
     # the CPU time goes to the log only: row.json is a result, the same bytes on every run (the
     # rule's benchmark file records the cost)

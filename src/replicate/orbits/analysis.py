@@ -91,7 +91,8 @@ class OrbitStudySettings:
         from replicate.config import check_settings, known_settings, settings_defaults
 
         label = "continuation settings"
-        settings = {**settings_defaults("continuation", root), **known_settings(cls, settings, label)}
+        settings = {**settings_defaults("continuation", root),
+                    **known_settings(cls, settings, label)}
         check_settings("continuation", settings, label, root)
         return cls(**settings)
 
