@@ -142,8 +142,6 @@ def render_claims_verdicts(claims: Sequence[Mapping], table: pd.DataFrame, case:
     """docs/claims.md's block ``claims-verdicts``: the verdict counts and, per claim, its verdict
     with the numbers its predicate compared (or why it cannot be judged), verdicts in the order
     of :data:`replicate.claims.VERDICTS`."""
-    from replicate.claims import VERDICTS
-
     other = sorted({c["verdict"] for c in claims} - set(VERDICTS))
     if other:
         raise ValueError(f"claims with verdicts other than {VERDICTS}: {other}")
