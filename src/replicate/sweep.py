@@ -582,9 +582,10 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
       part after a few Lyapunov times, on either path), and whose X5 range enters the
       amplitude of the period test as on the full path.
 
-    The period test's amplitude is ``max(max|D|, X5 peak-to-peak)`` as on the full path; a
-    period is first looked for with ``max|D|`` alone (a stricter tolerance), so X5 is
-    reconstructed only where the motion is periodic. Besides the row's fields it returns
+    The period test's amplitude is ``max|D|`` alone (the full path's also holds X5's range): the
+    class and period are then functions of D only, so the parameters that scale X5 (the helix
+    angle, the mass ratios) cannot move a period test that sits at its tolerance. A failed
+    6-state X5 record of a non-periodic point is retried once at a tenth of the tolerances. Besides the row's fields it returns
     ``mesh_final_state``, ``(D, D')`` at the end of the record (the next continuation point's
     start). A failed mesh integration falls back to
     the full path, which then decides the point's status. What is not on this path's D, class
@@ -619,24 +620,30 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
         return detect_period(d_samples, amplitude, thresholds.max_period, thresholds.period_rtol,
                              thresholds.tiny)
 
-    n_orbit = period_of(max_abs_d)
-    if n_orbit:
-        orbit = _periodic_x5(field, z_end, t_end, n_orbit, n_record, options)
+    # the class and period are D's alone: an amplitude with X5 in it (as on the full path) would
+    # let the helix angle and the mass ratios, which scale X5, move a period test at its margin
+    amplitude = max_abs_d
+    n_period = period_of(amplitude)
+    if n_period:
+        orbit = _periodic_x5(field, z_end, t_end, n_period, n_record, options)
         if "status" in orbit:
             return failed_record(orbit["status"], orbit["message"], y0)
-        x5_range = orbit["x5_range"]
     else:
         record = _record_x5(field, y0, n_transient, n_record, options)
         failure = _record_failure(record, _piecewise(field))
         if failure:
+            # this 6-state record only supplies X5 (the point's D, class and exponents are the
+            # mesh equation's); a landing or step failure of it is retried once at a tenth of
+            # the tolerances before it fails the point
+            record = _record_x5(field, y0, n_transient, n_record,
+                                replace(options, rtol=options.rtol / 10, atol=options.atol / 10))
+            failure = _record_failure(record, _piecewise(field))
+        if failure:
             return failed_record(*failure, y0)
         orbit = {"x5": record.poincare[:, 4], "maxima": record.maxima_values,
                  "final_state": full_state(t_end, z_end, record.final_state[:4], p)}
-        x5_range = record.component_max - record.component_min
-    amplitude = max(max_abs_d, x5_range)
-    n_period = period_of(amplitude)
     if n_period:
-        lyap = _monodromy_exponents(mesh, z_end, t_end, n_orbit or n_period, options)
+        lyap = _monodromy_exponents(mesh, z_end, t_end, n_period, options)
     else:
         blocks = resolution.lyapunov_blocks
         n_lyap = transient_periods(omega, resolution.lyapunov_periods, resolution.lyapunov_min_time)
@@ -660,7 +667,7 @@ def _periodic_x5(field, z_end, t_end, n, n_record, options) -> dict:
     """X5 over the record of a period-``n`` orbit whose mesh state at ``t_end`` (the end of the
     record) is ``z_end``: the axial periodic steady state, then one orbit period of the 6-state
     equation from it, tiled over the record (samples and local maxima repeat with period nT).
-    Returns ``x5`` (the record's samples), ``maxima``, ``x5_range``, ``final_state``, or a
+    Returns ``x5`` (the record's samples), ``maxima``, ``final_state``, or a
     failure's ``status`` and ``message``."""
     p = field.params
     period = field.period
@@ -691,7 +698,6 @@ def _periodic_x5(field, z_end, t_end, n, n_record, options) -> dict:
     return {
         "x5": x5,
         "maxima": np.asarray(values)[order],
-        "x5_range": float(orbit.component_max - orbit.component_min),
         "final_state": start,
     }
 

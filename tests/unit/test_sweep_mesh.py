@@ -123,9 +123,11 @@ def test_monodromy_exponents_match_a_long_qr_average(case, system, omega, n):
 def test_null_parameters_leave_the_mesh_results_bitwise_unchanged(case):
     """The helix angle, the mass ratios and e_0 are not in the mesh equation: with the mesh
     state as the start, D's samples, the class, the exponents and the contact loss are
-    bitwise the same; X5 (which contains the axial coordinates) is not."""
+    bitwise the same; X5 (which contains the axial coordinates) is not. Omega 0.8785 is in
+    System A's doubling cascade, where the period test once took X5's range into its tolerance
+    and the helix angle moved a period-64 point to period 32 (paper robustness resolution)."""
     res = replace(RESOLUTION, equations="mesh")
-    for system, omega in (("A", 1.11), ("A", 1.5), ("B", 2.0)):
+    for system, omega in (("A", 0.878523), ("A", 1.11), ("A", 1.5), ("B", 2.0)):
         field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
         results = []
         for values in ({}, {I_COT_BETA: 1.0 / math.tan(math.radians(25.0)), I_MU_P: 0.4,
