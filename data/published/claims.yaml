@@ -40,7 +40,15 @@ claims:
     predicate:
       all:
         - {left: {system: A, metric: points_period1}, op: ">=", right: {value: 2}}
-        - {left: {system: A, metric: points_quasi_periodic}, op: ">=", right: {value: 2}}
+        - left: {system: A, metric: points_quasi_periodic}
+          op: ">="
+          right: {value: 2}
+          margin:
+            absolute: 2
+            reason: >-
+              A has 0-3 quasi-periodic points per 2000-point sweep across the realizations of
+              the model measured (the 6-state and the mesh path, tolerances halved; docs/claims.md,
+              Margins), so a count within 2 of the bound is noise
         - {left: {system: A, metric: points_chaotic}, op: ">=", right: {value: 2}}
         - {left: {system: A, metric: max_period}, op: ">=", right: {value: 3}}
     tolerance: >-
@@ -86,6 +94,12 @@ claims:
       left: {system: A, metric: period5_points}
       op: ">="
       right: {value: 2}
+      margin:
+        absolute: 1
+        reason: >-
+          a sweep's period-5 count moved by 1-2 points between the null variants and
+          realizations measured (docs/claims.md, Margins); one point more or less must not
+          decide the window
     tolerance: "at least 2 period-5 points in one sweep"
 
   - id: A_period5_intermittent_chaos
@@ -193,7 +207,14 @@ claims:
     quantifier: all
     predicate:
       all:
-        - {left: {system: B, metric: chaotic_intervals}, op: "<", right: {system: A, metric: chaotic_intervals}}
+        - left: {system: B, metric: chaotic_intervals}
+          op: "<"
+          right: {system: A, metric: chaotic_intervals}
+          margin:
+            absolute: 2
+            reason: >-
+              A's count of chaotic intervals moved by 2 between the null variants at 150 points
+              (halved tolerances) and B's by 1 (docs/claims.md, Margins)
         - {left: {system: B, metric: chaotic_width_max}, op: "<", right: {system: A, metric: chaotic_width_max}}
     tolerance: "strict inequalities on the count and on the widest interval"
 
@@ -231,7 +252,15 @@ claims:
     predicate:
       all:
         - {left: {system: A, metric: orbit_attractor_grazing}, op: ">=", right: {value: 1}}
-        - {left: {system: B, metric: orbit_attractor_grazing}, op: "<=", right: {system: A, metric: orbit_attractor_grazing}, factor: 0.5}
+        - left: {system: B, metric: orbit_attractor_grazing}
+          op: "<="
+          right: {system: A, metric: orbit_attractor_grazing}
+          factor: 0.5
+          margin:
+            absolute: 2
+            reason: >-
+              the grazing counts moved by 2-4 between realizations at 2000 points (which
+              branches the sweeps seed; docs/claims.md, Margins)
     tolerance: >-
       at most half as many grazing points and border collisions on stable branches (either
       boundary) as A, and A must have some
@@ -245,6 +274,11 @@ claims:
       left: {system: B, metric: orbit_fraction_coexistence}
       op: "<"
       right: {system: A, metric: orbit_fraction_coexistence}
+      margin:
+        absolute: 0.02
+        reason: >-
+          three grid cells at 150 points (one cell moved the fraction by 0.0067 between null
+          variants; docs/claims.md, Margins)
     tolerance: >-
       measured as the fraction of the Omega range with two or more attractors (stable continued
       periodic orbits, plus a chaotic or quasi-periodic attractor where a sweep found one);
@@ -275,6 +309,11 @@ claims:
       left: {system: B, metric: class_changes}
       op: "<"
       right: {system: A, metric: class_changes}
+      margin:
+        relative: 0.15
+        reason: >-
+          A's class changes moved by up to 8 of 59 (14 %) between realizations at 2000 points
+          (the 6-state and the mesh path, tolerances halved; docs/claims.md, Margins)
     tolerance: "fewer changes of motion class (period-n counted by n) between neighbouring points"
 
   # ---------------------------------------------------------------- comparison and conclusion
