@@ -2,17 +2,17 @@
 
 ``tests/data/claims/paper_sweep_slim.parquet`` is a slim copy (``replicate.summary.slim_points``:
 the columns the summary reads, the maxima cut to their envelope) of the paper case's
-``paper``-profile sweep tables, and ``paper_bifurcation_points_<system>.csv``,
+``paper``-resolution sweep tables, and ``paper_bifurcation_points_<system>.csv``,
 ``paper_membership_<system>.csv`` and ``paper_branches_slim_<system>.parquet`` the tables of its
 bifurcation analysis (the branches cut to the columns the orbit metrics read); ``paper_verdicts.yaml`` holds the verdicts, recorded after the
 numbers and figures behind each were read and checked by hand (see its ``checked`` notes), with
 the provenance of the run. A change to the summary, the predicates or ``claims.yaml`` that flips
-a verdict fails the first test; a new ``paper``-profile run in ``results/`` whose verdicts differ
+a verdict fails the first test; a new ``paper``-resolution run in ``results/`` whose verdicts differ
 (a change of the dynamics, the sweep settings or the case) fails the second. To re-pin after an
 intended change: rebuild the fixture from the new sweep tables, read the new numbers and figures,
 and edit the YAML by hand (record the commit of the run under ``provenance.commit``).
 
-The second test needs a ``paper``-profile run in ``results/`` and so never runs in CI, whose
+The second test needs a ``paper``-resolution run in ``results/`` and so never runs in CI, whose
 pytest stage comes before its workflow stage, at the ``ci`` resolution. The verdicts of that
 ``ci`` run are pinned on their own (``ci_verdicts.yaml``) and compared by ``.ci/run`` after its
 workflow stage (``python -m replicate.pinned``, tests in ``test_pinned.py``).
