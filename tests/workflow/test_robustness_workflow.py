@@ -79,3 +79,156 @@ def test_robustness_can_be_switched_off_and_bad_overrides_are_rejected(workflow_
     result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode != 0
     assert "resolutions.ci.robustness.sweep" in result.stdout and "pointz" in result.stdout
+
+
+# --------------------------------------------------------------------------------------------
+# one job per variant, through Snakemake at a tiny resolution
+
+#: the case's own sweeps and orbits and its variants' at the same settings, so that the
+#: reference variant (the case's own parameters) is the case run through the per-step rules
+TINY_SWEEP = {"points": 6, "chunks": 2, "modes": ["independent", "continuation"],
+              "transient_min_time": 60.0, "continuation_transient_min_time": 60.0}
+TINY_ORBITS = {"max_period": 2, "max_branches": 3, "seed_from_sweeps": False}
+REFERENCE = "results/paper/robustness/reference"
+ORDER = "results/paper/robustness/order=3"
+PHI = "results/paper/robustness/phi=1.5708"
+VARIANT_REPORTS = [f"{d}/claims_report.json" for d in (REFERENCE, ORDER, PHI)]
+CASE_FILES = ["results/paper/claims_report.json",
+              "results/paper/continuation/branches_A.parquet",
+              "results/paper/continuation/branches_B.parquet"]
+
+
+def sweep_outputs(base: str, system: str) -> list[str]:
+    """What the per-step rules write for one system of a case (sweep.smk, continuation.smk)."""
+    return [
+        f"{base}/sweep/{system}/independent/chunk_0.parquet",
+        f"{base}/sweep/{system}/independent/chunk_1.parquet",
+        f"{base}/sweep/{system}/continuation_up.parquet",
+        f"{base}/sweep/{system}/continuation_down.parquet",
+        f"{base}/sweep/sweep_{system}.parquet",
+        f"{base}/continuation/branches_{system}.parquet",
+        f"{base}/tables/bifurcation_points_{system}.csv",
+        f"{base}/continuation/membership_{system}.csv",
+        f"{base}/continuation/validation_{system}.json",
+        f"{base}/continuation/sweep_jumps_{system}.csv",
+    ]
+
+
+def planned_jobs(stdout: str) -> list[tuple[str, str]]:
+    """``(rule, case wildcard)`` of every job of a dry run."""
+    jobs = []
+    for block in re.split(r"\n(?=rule |localrule |checkpoint )", stdout):
+        head = re.match(r"(?:local)?(?:rule|checkpoint) (\w+):", block)
+        if head:
+            case = re.search(r"^\s*wildcards: .*?case=([^,\n]+)", block, re.M)
+            jobs.append((head.group(1), case.group(1) if case else ""))
+    return jobs
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory, repo_root):
+    """The case and three variants (the reference, an order and a parameter variant) built."""
+    import shutil
+
+    import yaml
+
+    from conftest import TINY_SWEEP_RESOLUTION, WORKFLOW_PARTS, run_snakemake
+
+    workdir = tmp_path_factory.mktemp("robustness") / "wf"
+    workdir.mkdir()
+    for part in WORKFLOW_PARTS:
+        src = repo_root / part
+        if src.is_dir():
+            shutil.copytree(src, workdir / part, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, workdir / part)
+    path = workdir / "workflow" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    config["resolution"] = "ci"
+    sweep = {**TINY_SWEEP_RESOLUTION, **TINY_SWEEP}
+    ci = config["resolutions"]["ci"]
+    ci["sweep"], ci["continuation"] = sweep, TINY_ORBITS
+    # every robustness setting spelled out (else the paper resolution's would be inherited)
+    ci["robustness"] = {"subset": "first", "sweep": sweep, "continuation": TINY_ORBITS}
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    result = run_snakemake(workdir, *CASE_FILES, *VARIANT_REPORTS, extra=("--cores", "2"))
+    assert result.returncode == 0, result.stdout
+    return workdir, result.stdout
+
+
+@pytest.mark.workflow
+def test_a_variant_is_one_job_writing_what_the_per_step_rules_write(tiny_run):
+    workdir, _ = tiny_run
+    for base, systems in ((REFERENCE, "AB"), (PHI, "AB"), (ORDER, "B")):
+        expected = [p for s in systems for p in sweep_outputs(base, s)] + [
+            f"{base}/tables/comparison_summary.csv", f"{base}/claims_report.json"]
+        missing = [p for p in expected if not (workdir / p).is_file()]
+        assert not missing, missing
+        # each step logged to its own file, as its rule would
+        chunk_log = workdir / base.replace("results/", "logs/", 1) / "sweep/B/independent/chunk_1.log"
+        assert "points/s" in chunk_log.read_text()
+    # the order variant shares the reference's System A: it sweeps none of its own
+    assert not (workdir / ORDER / "sweep" / "A").exists()
+    assert not (workdir / ORDER / "sweep" / "sweep_A.parquet").exists()
+    benchmarks = sorted(p.parent.name for p in
+                        (workdir / "benchmarks/results/rules/paper/robustness").glob("*/robustness_variant.tsv"))
+    assert benchmarks == ["order=3", "phi=1.5708", "reference"]
+
+
+@pytest.mark.workflow
+def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_run):
+    """At equal settings the reference variant is the case itself: its one job and the case's
+    per-step jobs give the same tables (pandas equality: the files' metadata name the case)."""
+    import pandas as pd
+
+    from replicate.io import read_json
+
+    workdir, _ = tiny_run
+    for system in "AB":
+        for case_file, variant_file in zip(sweep_outputs("results/paper", system),
+                                           sweep_outputs(REFERENCE, system)):
+            if case_file.endswith(".json"):
+                continue  # the validation record names the case
+            read = pd.read_parquet if case_file.endswith(".parquet") else pd.read_csv
+            pd.testing.assert_frame_equal(read(workdir / variant_file), read(workdir / case_file),
+                                          obj=variant_file)
+    case_report = read_json(workdir / "results/paper/claims_report.json")
+    variant_report = read_json(workdir / f"{REFERENCE}/claims_report.json")
+    assert variant_report == case_report
+
+
+@pytest.mark.workflow
+def test_a_changed_input_reruns_only_the_variants_that_read_it(tiny_run):
+    """The reference's System A is an input of the order variant only: touched, it reruns that
+    variant's job alone, which writes the same bytes again. A variant's missing intermediate
+    reruns that variant alone; its case file, rewritten, reruns nothing (ancient)."""
+    import os
+    import time
+
+    from conftest import run_snakemake
+
+    workdir, _ = tiny_run
+    targets = (*CASE_FILES, *VARIANT_REPORTS)
+
+    def planned():
+        result = dry_run(workdir, *targets)
+        assert result.returncode == 0, result.stdout
+        return sorted(planned_jobs(result.stdout))
+
+    assert planned() == []
+    (workdir / "results/paper/robustness/variants/phi=1.5708.yaml").touch()
+    assert planned() == []
+
+    order_files = sorted((workdir / ORDER).rglob("*.*"))
+    before = {p: p.read_bytes() for p in order_files}
+    time.sleep(0.01)
+    (workdir / f"{REFERENCE}/sweep/sweep_A.parquet").touch()
+    others = {p: p.stat().st_mtime_ns for d in (REFERENCE, PHI) for p in (workdir / d).rglob("*.*")}
+    assert planned() == [("robustness_variant_system_b", "paper/robustness/order=3")]
+    result = run_snakemake(workdir, *targets)
+    assert result.returncode == 0, result.stdout
+    assert {p: p.read_bytes() for p in order_files} == before
+    assert {p: p.stat().st_mtime_ns for p in others} == others
+
+    os.remove(workdir / PHI / "sweep/B/continuation_up.parquet")
+    assert planned() == [("robustness_variant", "paper/robustness/phi=1.5708")]

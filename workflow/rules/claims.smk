@@ -15,6 +15,10 @@ rule comparison_summary:
         json="results/{case}/tables/comparison_summary.json",
     log:
         "logs/{case}/tables/comparison_summary.log",
+    # the study cases; a robustness variant's summary and report are steps of its job
+    # (robustness_variant)
+    wildcard_constraints:
+        case=BASE_CASE_PATTERN,
     params:
         settings=get_summary_settings,
     script:
@@ -41,6 +45,8 @@ rule claims_report:
         json=update("results/{case}/claims_report.json"),
     log:
         "logs/{case}/claims_report.log",
+    wildcard_constraints:
+        case=BASE_CASE_PATTERN,
     script:
         "../scripts/claims_report.py"
 

@@ -3,6 +3,7 @@
 import re
 from dataclasses import asdict, replace
 from pathlib import Path
+from types import SimpleNamespace
 
 from snakemake.exceptions import WorkflowError
 from snakemake.logging import logger
@@ -182,14 +183,19 @@ def _variant_file_input(wildcards):
     return {}
 
 
-def get_sweep_resolution(case=None):
+def _sweep_resolution(variant):
     """The sweep settings of the selected resolution (``resolutions.<resolution>.sweep``); for a
-    robustness variant with the resolution's ``robustness.sweep`` overrides."""
+    robustness variant (``variant`` true) with the resolution's ``robustness.sweep`` overrides.
+    """
     settings = dict(SETTINGS["sweep"])
-    if case in VARIANT_CASES:
+    if variant:
         settings.update(ROBUSTNESS["sweep"])
-    resolution = SweepResolution.from_mapping(settings, root=WORKFLOW_ROOT)
-    return _scaled_tolerances(resolution, case)
+    return SweepResolution.from_mapping(settings, root=WORKFLOW_ROOT)
+
+
+def get_sweep_resolution(case=None):
+    """The sweep settings of ``case`` (:func:`_sweep_resolution`, a tolerance variant's scaled)."""
+    return _scaled_tolerances(_sweep_resolution(case in VARIANT_CASES), case)
 
 
 def _scaled_tolerances(settings, case):
@@ -302,7 +308,7 @@ def get_axial_level(wildcards):
 def get_summary_inputs(wildcards):
     """The two sweep tables; an `order=n` variant (System B only) reuses its reference's A."""
     sweep_a = f"results/{wildcards.case}/sweep/sweep_A.parquet"
-    if wildcards.case in VARIANTS and not VARIANTS[wildcards.case][1].changes_system_a:
+    if "A" not in variant_systems(wildcards.case):
         base = VARIANTS[wildcards.case][0]
         reference = robustness_design.variant_case_name(
             base, robustness_design.REFERENCE
@@ -338,6 +344,115 @@ def get_diagnostics_settings(wildcards):
             case, wildcards.system, get_sweep_resolution(wildcards.case)
         ),
         "listed": list(case.settings["diagnostics"]),
+    }
+
+
+def variant_systems(case):
+    """The systems a case sweeps itself: both, except a robustness variant that changes only
+    System B's polynomial (it shares the reference variant's System A)."""
+    if case in VARIANTS and case not in _VARIANTS_SWEEPING_A:
+        return ("B",)
+    return ("A", "B")
+
+
+_VARIANTS_SWEEPING_A = {
+    name
+    for name, (_, variant) in VARIANTS.items()
+    if variant.changes_system_a or variant.name == robustness_design.REFERENCE
+}
+
+
+def _alternation(names):
+    """A wildcard pattern matching exactly ``names`` (none: a pattern matching nothing)."""
+    return "|".join(re.escape(name) for name in sorted(names)) or "(?!)"
+
+
+#: The variant case names of each of the two variant rules (robustness.smk).
+VARIANTS_AB_PATTERN = _alternation(_VARIANTS_SWEEPING_A)
+VARIANTS_B_PATTERN = _alternation(set(VARIANTS) - _VARIANTS_SWEEPING_A)
+
+
+# One job per robustness variant (robustness_variant in robustness.smk) runs the steps the
+# per-step rules run for a case (sweep chunks, continuation sweeps, gather, bifurcation analysis
+# per system, then the summary and the claims report) in one process, each writing the file and
+# the log its rule would write for a case. A job per step paid ~2 s of start-up (Python, pandas,
+# numba's cache) for ~1 s of work at the robustness resolutions.
+
+
+def _with_system(wildcards, system):
+    """The wildcards of the per-step rule of ``system`` (for the get_* functions above)."""
+    return SimpleNamespace(case=wildcards.case, system=system)
+
+
+def variant_job_files(systems):
+    """``(outputs, logs)`` of a variant's job sweeping ``systems``, named by step, at the paths
+    the per-step rules use for a case (``{case}`` is the variant's case name). A sweep part's
+    name is its file's stem and system (``chunk_0_A``, ``continuation_up_B``); its log is the
+    part's path under logs/."""
+    outputs, logs = {}, {}
+    for system in systems:
+        for path in sweep_part_paths("{case}", system, _sweep_resolution(variant=True)):
+            name = f"{Path(path).stem}_{system}"
+            outputs[name] = path
+            logs[name] = (
+                "logs/"
+                + path.removeprefix("results/").removesuffix(".parquet")
+                + ".log"
+            )
+        outputs |= {
+            f"sweep_{system}": f"results/{{case}}/sweep/sweep_{system}.parquet",
+            f"branches_{system}": f"results/{{case}}/continuation/branches_{system}.parquet",
+            f"points_{system}": f"results/{{case}}/tables/bifurcation_points_{system}.csv",
+            f"membership_{system}": f"results/{{case}}/continuation/membership_{system}.csv",
+            f"validation_{system}": f"results/{{case}}/continuation/validation_{system}.json",
+            f"jumps_{system}": f"results/{{case}}/continuation/sweep_jumps_{system}.csv",
+        }
+        logs[f"sweep_{system}"] = f"logs/{{case}}/sweep/sweep_{system}.log"
+        logs[f"continuation_{system}"] = f"logs/{{case}}/continuation/{system}.log"
+    outputs |= {
+        "summary_csv": "results/{case}/tables/comparison_summary.csv",
+        "summary_md": "results/{case}/tables/comparison_summary.md",
+        "summary_json": "results/{case}/tables/comparison_summary.json",
+        # as for claims_report (claims.smk), the previous report is kept until the new one is whole
+        "report_md": update("results/{case}/claims_report.md"),
+        "report_json": update("results/{case}/claims_report.json"),
+    }
+    logs["summary"] = "logs/{case}/tables/comparison_summary.log"
+    logs["report"] = "logs/{case}/claims_report.log"
+    return outputs, logs
+
+
+def get_variant_job_inputs(wildcards):
+    """What a variant's job reads: its case file (ancient, as for the per-step rules), System B's
+    polynomial and fit set-up, the claims, and the reference's System A tables if it shares
+    them (named as the job's own outputs would be)."""
+    inputs = {
+        **get_sweep_inputs(_with_system(wildcards, "B")),
+        "setup": f"results/{_fit_case(wildcards.case)}/fit/fit_setup.json",
+        "claims": "data/published/claims.yaml",
+        "schema": "workflow/schemas/claims.schema.yaml",
+    }
+    if "A" not in variant_systems(wildcards.case):
+        summary = get_summary_inputs(wildcards)
+        inputs["sweep_A"] = summary["a"]
+        for key in ("points_A", "branches_A", "membership_A"):
+            inputs[key] = summary[key]
+    return inputs
+
+
+def get_variant_sweep_settings(wildcards):
+    """Per system the variant sweeps, its sweep jobs' params (get_sweep_settings)."""
+    return {
+        system: get_sweep_settings(_with_system(wildcards, system))
+        for system in variant_systems(wildcards.case)
+    }
+
+
+def get_variant_orbit_cases(wildcards):
+    """Per system the variant sweeps, its continuation job's case params (get_orbit_case)."""
+    return {
+        system: get_orbit_case(_with_system(wildcards, system))
+        for system in variant_systems(wildcards.case)
     }
 
 

@@ -31,7 +31,9 @@ rule continuation:
         "logs/{case}/continuation/{system}.log",
     benchmark:
         "benchmarks/results/rules/{case}/continuation_{system}.tsv"
+    # the study cases; a robustness variant's analysis is a step of its job (robustness_variant)
     wildcard_constraints:
+        case=BASE_CASE_PATTERN,
         system="A|B",
     resources:
         runtime=lambda wildcards, attempt: 60 * attempt,

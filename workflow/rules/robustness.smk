@@ -1,7 +1,8 @@
 # Robustness of the claim verdicts to the unstated parameters. Each variant of a case is a derived
 # case named `<case>/robustness/<variant>`: its case file is written here, and it is swept,
-# summarised and judged by the ordinary sweep and claims rules (their outputs land under
-# results/<case>/robustness/<variant>/), at the resolution's robustness settings.
+# analysed, summarised and judged, at the resolution's robustness settings, by the functions the
+# per-step rules call for a case, in one job per variant (rule robustness_variant; its outputs
+# and logs land where the per-step rules would put them, under results/<case>/robustness/<variant>/).
 
 
 rule robustness_variant_case:
@@ -18,6 +19,45 @@ rule robustness_variant_case:
         settings=get_variant_settings,
     script:
         "../scripts/robustness_variant_case.py"
+
+
+# A variant's steps, in one process: a job per step paid ~2 s of start-up for ~1 s of work. A
+# variant that changes only System B's polynomial reads the reference variant's System A tables
+# (rule robustness_variant_system_b); every other variant sweeps both systems.
+rule robustness_variant:
+    input:
+        unpack(get_variant_job_inputs),
+    output:
+        **variant_job_files(("A", "B"))[0],
+    log:
+        **variant_job_files(("A", "B"))[1],
+    benchmark:
+        "benchmarks/results/rules/{case}/robustness_variant.tsv"
+    wildcard_constraints:
+        case=VARIANTS_AB_PATTERN,
+    # the sum of its steps' rules' limits would be hours; at the paper's robustness resolution a
+    # variant takes minutes
+    resources:
+        runtime=lambda wildcards, attempt: 60 * attempt,
+        mem_mb=2000,
+    params:
+        case_file=get_case_file,
+        sweeps=get_variant_sweep_settings,
+        orbit_cases=get_variant_orbit_cases,
+        continuation=get_continuation_settings,
+        sweep_resolution=get_sweep_resolution_dict,
+        summary=get_summary_settings,
+    script:
+        "../scripts/robustness_variant.py"
+
+
+use rule robustness_variant as robustness_variant_system_b with:
+    output:
+        **variant_job_files(("B",))[0],
+    log:
+        **variant_job_files(("B",))[1],
+    wildcard_constraints:
+        case=VARIANTS_B_PATTERN,
 
 
 rule robustness_table:

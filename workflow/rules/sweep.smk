@@ -1,6 +1,7 @@
 # Frequency sweeps of Systems A and B (docs/sweep_schema.md). The independent sweep of each system
 # is scattered into `chunks` jobs and gathered; each continuation sweep (up, down) is one
-# sequential job. The jobs depend on the case only through `params.settings` (the model
+# sequential job. For the study cases only: a robustness variant runs the same steps in its one
+# job (rule robustness_variant). The jobs depend on the case only through `params.settings` (the model
 # parameters, System B's coefficients, the sweep settings and the resolution), so editing an
 # unrelated key of the case file reruns no sweep.
 
@@ -15,6 +16,7 @@ rule sweep_independent_chunk:
     benchmark:
         "benchmarks/results/rules/{case}/sweep/{system}/independent/chunk_{chunk}.tsv"
     wildcard_constraints:
+        case=BASE_CASE_PATTERN,
         system="A|B",
         chunk=r"\d+",
     # runtime (minutes) grows with the attempt: a job resubmitted after a timeout (`retries`
@@ -39,6 +41,7 @@ rule sweep_continuation:
     benchmark:
         "benchmarks/results/rules/{case}/sweep/{system}/continuation_{direction}.tsv"
     wildcard_constraints:
+        case=BASE_CASE_PATTERN,
         system="A|B",
         direction="up|down",
     resources:
@@ -63,6 +66,7 @@ rule sweep_gather:
     log:
         "logs/{case}/sweep/sweep_{system}.log",
     wildcard_constraints:
+        case=BASE_CASE_PATTERN,
         system="A|B",
     params:
         case_file=get_case_file,
