@@ -22,6 +22,13 @@ the copy's verdicts can be compared with the pin: ``python -m replicate.pinned -
 
 Wall times depend on whatever else runs on the machine: the script records the load average at
 start and end next to the times, so a slow run on a busy machine is recognisable as such.
+
+``--summarise DIR --run-output FILE [--time FILE]`` times nothing: it reads a finished run in
+``DIR`` (e.g. a fresh clone run with ``/usr/bin/time -v snakemake -c2 all ... > FILE``) and prints,
+per Snakemake rule, its jobs and the wall and CPU seconds of their ``benchmark:`` files; the
+rules come from the run's own output (each job's ``rule``, ``log`` and ``benchmark`` lines), and
+``--time`` adds the whole run's wall and CPU seconds from GNU time's report; ``--compare OTHER``
+compares every file of its ``results/`` with another run's (bytes, else pandas frame equality).
 """
 
 from __future__ import annotations
@@ -92,6 +99,104 @@ def rule_benchmarks(work: Path) -> dict:
     return out
 
 
+JOB_HEAD = re.compile(r"^(?:local)?(?:rule|checkpoint) (\w+):$")
+
+
+def jobs_of_run(text: str) -> list[dict]:
+    """Every job a Snakemake run announced in its output: rule, log files, benchmark file."""
+    jobs, current = [], None
+    for line in text.splitlines():
+        head = JOB_HEAD.match(line)
+        if head:
+            current = {"rule": head.group(1), "logs": [], "benchmark": None}
+            jobs.append(current)
+        elif current is not None and line.startswith("    "):
+            key, _, value = line.strip().partition(": ")
+            if key == "log":
+                current["logs"] = [p.strip() for p in value.split(",")]
+            elif key == "benchmark":
+                current["benchmark"] = value.strip()
+        else:
+            current = None
+    return jobs
+
+
+def gnu_time(path: Path) -> dict:
+    """Wall, user and system seconds and peak memory from a ``/usr/bin/time -v`` report."""
+    fields = {}
+    for line in path.read_text().splitlines():
+        key, _, value = line.strip().rpartition(": ")
+        fields[key] = value
+    h_m_s = [float(x) for x in fields["Elapsed (wall clock) time (h:mm:ss or m:ss)"].split(":")]
+    wall = sum(x * 60 ** k for k, x in enumerate(reversed(h_m_s)))
+    user, system = float(fields["User time (seconds)"]), float(fields["System time (seconds)"])
+    return {"wall_seconds": round(wall, 1), "cpu_seconds": round(user + system, 1),
+            "user_seconds": user, "system_seconds": system,
+            "max_rss_mb": round(int(fields["Maximum resident set size (kbytes)"]) / 1024, 1)}
+
+
+def per_rule_of_run(work: Path, jobs: list[dict]) -> dict:
+    """Per rule: jobs, and the summed wall and CPU seconds of their benchmark files (a job as a
+    process, start-up included) and of their logs' spans (first to last line, every step)."""
+    out = defaultdict(lambda: {"jobs": 0, "benchmarked_jobs": 0, "wall_seconds": 0.0,
+                               "cpu_seconds": 0.0, "log_span_seconds": 0.0})
+    for job in jobs:
+        entry = out[job["rule"]]
+        entry["jobs"] += 1
+        for log in job["logs"]:
+            if (work / log).is_file():
+                entry["log_span_seconds"] += log_span(work / log) or 0.0
+        tsv = work / job["benchmark"] if job["benchmark"] else None
+        if tsv is not None and tsv.is_file():
+            header, *rows = tsv.read_text().splitlines()
+            values = dict(zip(header.split("\t"), rows[-1].split("\t")))
+            entry["benchmarked_jobs"] += 1
+            entry["wall_seconds"] += float(values.get("s", 0) or 0)
+            entry["cpu_seconds"] += float(values.get("cpu_time", 0) or 0)
+    rounded = {rule: {k: round(v, 1) if isinstance(v, float) else v for k, v in entry.items()}
+               for rule, entry in out.items()}
+    return dict(sorted(rounded.items(), key=lambda kv: (-kv[1]["cpu_seconds"], kv[0])))
+
+
+def summarise(work: Path, run_output: Path, time_report: Path | None) -> dict:
+    jobs = jobs_of_run(run_output.read_text(errors="replace"))
+    per_rule = per_rule_of_run(work, jobs)
+    record = {
+        "workdir": str(work),
+        "jobs": len(jobs),
+        "benchmarked_cpu_seconds": round(sum(r["cpu_seconds"] for r in per_rule.values()), 1),
+        "per_rule": per_rule,
+    }
+    if time_report is not None:
+        record["run"] = gnu_time(time_report)
+    return record
+
+
+def compare_results(work: Path, other: Path) -> dict:
+    """Every file under ``results/`` of two runs: the same bytes, or (parquet and CSV tables)
+    equal as pandas frames although the bytes differ, or different, or in one run only."""
+    import pandas as pd
+
+    def files(root):
+        return {p.relative_to(root).as_posix() for p in (root / "results").rglob("*") if p.is_file()}
+
+    mine, theirs = files(work), files(other)
+    out = {"same_bytes": 0, "equal_frames": [], "different": [],
+           "only_in_first": sorted(mine - theirs), "only_in_second": sorted(theirs - mine)}
+    for name in sorted(mine & theirs):
+        a, b = work / name, other / name
+        if a.read_bytes() == b.read_bytes():
+            out["same_bytes"] += 1
+            continue
+        read = {".parquet": pd.read_parquet, ".csv": pd.read_csv}.get(a.suffix)
+        try:
+            same = read is not None and read(a).equals(read(b))
+        except Exception:  # noqa: BLE001 - an unreadable file is simply "different"
+            same = False
+        out["equal_frames" if same else "different"].append(name)
+    return out
+
+
 def log_span(path: Path) -> float | None:
     stamps = []
     for line in path.read_text(errors="replace").splitlines():
@@ -119,7 +224,22 @@ def main(argv=None) -> int:
     parser.add_argument("--keep", action="store_true", help="keep the temporary workflow copy")
     parser.add_argument("--sweep", nargs="*", default=[], metavar="KEY=VALUE",
                         help="override keys of the resolution's sweep settings in the copy")
+    parser.add_argument("--summarise", type=Path, metavar="DIR",
+                        help="time nothing: summarise the finished run in DIR (see the docstring)")
+    parser.add_argument("--run-output", type=Path, help="with --summarise: the run's output")
+    parser.add_argument("--time", type=Path, help="with --summarise: its /usr/bin/time -v report")
+    parser.add_argument("--compare", type=Path, metavar="OTHER",
+                        help="with --summarise: compare every file of results/ with run OTHER's")
     args = parser.parse_args(argv)
+    if args.summarise:
+        if args.run_output is None:
+            parser.error("--summarise needs --run-output")
+        record = summarise(args.summarise, args.run_output, args.time)
+        if args.compare:
+            record["compared_with"] = str(args.compare)
+            record["results"] = compare_results(args.summarise, args.compare)
+        print(json.dumps(record, indent=2))
+        return 0
 
     work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
     copy_workflow(work)

@@ -1,7 +1,9 @@
-"""The robustness study runs its variants through the ordinary sweep rules (dry runs of a copy of
-the workflow): one derived case per variant under results/<case>/robustness/<variant>/, at the
-robustness resolution, System A shared by the polynomial-order variants, and bad settings
-rejected before anything runs."""
+"""The robustness study runs its variants through the functions of the per-step rules, in one job
+per variant: one derived case per variant under results/<case>/robustness/<variant>/, at the
+robustness resolution, System A shared by the polynomial-order variants, and bad settings rejected
+before anything runs (dry runs of a copy of the workflow); then a real run at a tiny resolution:
+each variant's job writes every file the per-step rules would, the reference variant equals the
+case built by those rules, and a changed input reruns only the variants that read it."""
 
 from __future__ import annotations
 
@@ -33,7 +35,7 @@ def planned_outputs(stdout: str) -> set[str]:
 
 
 @pytest.mark.workflow
-def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
+def test_variants_are_derived_cases_in_one_job_each(workflow_copy):
     result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode == 0, result.stdout
     out = planned_outputs(result.stdout)
@@ -51,7 +53,7 @@ def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
         assert f"results/paper/robustness/variants/{v}.yaml" in out
         assert f"{base}/sweep/sweep_B.parquet" in out
         assert f"{base}/claims_report.json" in out
-        # the variant's continuation sweeps come from the same rule as the case's
+        # every intermediate of the per-step rules is still a file (the variant's job writes it)
         assert f"{base}/sweep/B/continuation_up.parquet" in out
         # robustness settings of the ci resolution: one chunk
         assert f"{base}/sweep/B/independent/chunk_0.parquet" in out
@@ -63,6 +65,16 @@ def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
     assert not any(re.match(r"results/paper/robustness/.*/fit/", p) for p in out)
     for target in ("tables/claims_robustness.csv", "figures/claims_robustness.png"):
         assert f"results/paper/{target}" in out
+    # one job per variant; the per-step rules run the case alone
+    jobs = planned_jobs(result.stdout)
+    variant_rules = ("robustness_variant", "robustness_variant_system_b")
+    variant_jobs = sorted(case for rule, case in jobs if rule in variant_rules)
+    assert variant_jobs == sorted(f"paper/robustness/{v}" for v in variants)
+    assert [case for rule, case in jobs if rule == "robustness_variant_system_b"] == [
+        f"paper/robustness/{order_variant}"]
+    per_step = ("sweep_independent_chunk", "sweep_continuation", "sweep_gather", "continuation",
+                "comparison_summary", "claims_report")
+    assert {case for rule, case in jobs if rule in per_step} == {"paper"}
 
 
 @pytest.mark.workflow
@@ -88,7 +100,7 @@ def test_robustness_can_be_switched_off_and_bad_overrides_are_rejected(workflow_
 #: reference variant (the case's own parameters) is the case run through the per-step rules
 TINY_SWEEP = {"points": 6, "chunks": 2, "modes": ["independent", "continuation"],
               "transient_min_time": 60.0, "continuation_transient_min_time": 60.0}
-TINY_ORBITS = {"max_period": 2, "max_branches": 3, "seed_from_sweeps": False}
+TINY_ORBITS = {"max_period": 2, "max_branches": 2, "seed_from_sweeps": False}
 REFERENCE = "results/paper/robustness/reference"
 ORDER = "results/paper/robustness/order=3"
 PHI = "results/paper/robustness/phi=1.5708"
@@ -178,23 +190,30 @@ def test_a_variant_is_one_job_writing_what_the_per_step_rules_write(tiny_run):
 @pytest.mark.workflow
 def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_run):
     """At equal settings the reference variant is the case itself: its one job and the case's
-    per-step jobs give the same tables (pandas equality: the files' metadata name the case)."""
+    per-step jobs give the same tables (pandas equality, the rows' `case` column aside), the same
+    summary and the same verdicts (bytes)."""
     import pandas as pd
 
     from replicate.io import read_json
 
     workdir, _ = tiny_run
+    compared = 0
     for system in "AB":
         for case_file, variant_file in zip(sweep_outputs("results/paper", system),
                                            sweep_outputs(REFERENCE, system)):
             if case_file.endswith(".json"):
-                continue  # the validation record names the case
+                assert read_json(workdir / variant_file) == read_json(workdir / case_file)
+                continue
             read = pd.read_parquet if case_file.endswith(".parquet") else pd.read_csv
-            pd.testing.assert_frame_equal(read(workdir / variant_file), read(workdir / case_file),
-                                          obj=variant_file)
-    case_report = read_json(workdir / "results/paper/claims_report.json")
-    variant_report = read_json(workdir / f"{REFERENCE}/claims_report.json")
-    assert variant_report == case_report
+            variant, case = read(workdir / variant_file), read(workdir / case_file)
+            if "case" in case.columns:  # the rows name their case
+                assert set(case.pop("case")) == {"paper"}
+                assert set(variant.pop("case")) == {"reference"}
+            pd.testing.assert_frame_equal(variant, case, obj=variant_file)
+            compared += len(case)
+    assert compared > 0
+    for name in ("tables/comparison_summary.csv", "claims_report.json"):
+        assert (workdir / REFERENCE / name).read_bytes() == (workdir / "results/paper" / name).read_bytes()
 
 
 @pytest.mark.workflow
