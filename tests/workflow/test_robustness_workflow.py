@@ -177,13 +177,14 @@ def test_a_variant_is_one_job_writing_what_the_per_step_rules_write(tiny_run):
         missing = [p for p in expected if not (workdir / p).is_file()]
         assert not missing, missing
         # each step logged to its own file, as its rule would
-        chunk_log = workdir / base.replace("results/", "logs/", 1) / "sweep/B/independent/chunk_1.log"
+        logs = workdir / base.replace("results/", "logs/", 1)
+        chunk_log = logs / "sweep/B/independent/chunk_1.log"
         assert "points/s" in chunk_log.read_text()
     # the order variant shares the reference's System A: it sweeps none of its own
     assert not (workdir / ORDER / "sweep" / "A").exists()
     assert not (workdir / ORDER / "sweep" / "sweep_A.parquet").exists()
-    benchmarks = sorted(p.parent.name for p in
-                        (workdir / "benchmarks/results/rules/paper/robustness").glob("*/robustness_variant.tsv"))
+    rules = workdir / "benchmarks/results/rules/paper/robustness"
+    benchmarks = sorted(p.parent.name for p in rules.glob("*/robustness_variant.tsv"))
     assert benchmarks == ["order=3", "phi=1.5708", "reference"]
 
 
@@ -213,24 +214,29 @@ def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_r
             compared += len(case)
     assert compared > 0
     for name in ("tables/comparison_summary.csv", "claims_report.json"):
-        assert (workdir / REFERENCE / name).read_bytes() == (workdir / "results/paper" / name).read_bytes()
+        case_bytes = (workdir / "results/paper" / name).read_bytes()
+        assert (workdir / REFERENCE / name).read_bytes() == case_bytes
 
 
 @pytest.mark.workflow
 def test_a_changed_input_reruns_only_the_variants_that_read_it(tiny_run):
-    """The reference's System A is an input of the order variant only: touched, it reruns that
-    variant's job alone, which writes the same bytes again. A variant's missing intermediate
-    reruns that variant alone; its case file, rewritten, reruns nothing (ancient)."""
+    """The reference's System A is an input of the order variant only: rewritten (other bytes,
+    the same table), it reruns that variant's job alone, which writes the same bytes again. A
+    variant's missing intermediate, asked for, reruns that variant alone; its case file, touched,
+    reruns nothing (ancient). (Touching the table would rerun nothing either: Snakemake compares
+    the checksum it recorded for the input.)"""
     import os
     import time
+
+    import pyarrow.parquet as pq
 
     from conftest import run_snakemake
 
     workdir, _ = tiny_run
     targets = (*CASE_FILES, *VARIANT_REPORTS)
 
-    def planned():
-        result = dry_run(workdir, *targets)
+    def planned(*also):
+        result = dry_run(workdir, *targets, *also)
         assert result.returncode == 0, result.stdout
         return sorted(planned_jobs(result.stdout))
 
@@ -241,7 +247,10 @@ def test_a_changed_input_reruns_only_the_variants_that_read_it(tiny_run):
     order_files = sorted((workdir / ORDER).rglob("*.*"))
     before = {p: p.read_bytes() for p in order_files}
     time.sleep(0.01)
-    (workdir / f"{REFERENCE}/sweep/sweep_A.parquet").touch()
+    shared = workdir / f"{REFERENCE}/sweep/sweep_A.parquet"
+    table = pq.read_table(shared)
+    pq.write_table(table, shared, compression="gzip")
+    assert pq.read_table(shared).equals(table)
     others = {p: p.stat().st_mtime_ns for d in (REFERENCE, PHI) for p in (workdir / d).rglob("*.*")}
     assert planned() == [("robustness_variant_system_b", "paper/robustness/order=3")]
     result = run_snakemake(workdir, *targets)
@@ -249,5 +258,7 @@ def test_a_changed_input_reruns_only_the_variants_that_read_it(tiny_run):
     assert {p: p.read_bytes() for p in order_files} == before
     assert {p: p.stat().st_mtime_ns for p in others} == others
 
+    # a missing intermediate that is asked for (Snakemake checks only the outputs it needs)
     os.remove(workdir / PHI / "sweep/B/continuation_up.parquet")
-    assert planned() == [("robustness_variant", "paper/robustness/phi=1.5708")]
+    assert planned(f"{PHI}/sweep/B/continuation_up.parquet") == [
+        ("robustness_variant", "paper/robustness/phi=1.5708")]

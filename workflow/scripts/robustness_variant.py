@@ -69,7 +69,9 @@ write_summary(
     SummarySettings(**params.summary),
     f"Comparative summary, case `{case_name}`",
     orbit_paths={
-        system: {key: own_or_input(f"{key}_{system}") for key in ("points", "branches", "membership")}
+        system: {
+            key: own_or_input(f"{key}_{system}") for key in ("points", "branches", "membership")
+        }
         for system in ("A", "B")
     },
 )
