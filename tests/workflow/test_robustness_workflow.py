@@ -1,7 +1,9 @@
-"""The robustness study runs its variants through the ordinary sweep rules (dry runs of a copy of
-the workflow): one derived case per variant under results/<case>/robustness/<variant>/, at the
-robustness resolution, System A shared by the polynomial-order variants, and bad settings
-rejected before anything runs."""
+"""The robustness study runs its variants through the functions of the per-step rules, in one job
+per variant: one derived case per variant under results/<case>/robustness/<variant>/, at the
+robustness resolution, System A shared by the polynomial-order variants, and bad settings rejected
+before anything runs (dry runs of a copy of the workflow); then a real run at a tiny resolution:
+each variant's job writes every file the per-step rules would, the reference variant equals the
+case built by those rules, and a changed input reruns only the variants that read it."""
 
 from __future__ import annotations
 
@@ -33,7 +35,7 @@ def planned_outputs(stdout: str) -> set[str]:
 
 
 @pytest.mark.workflow
-def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
+def test_variants_are_derived_cases_in_one_job_each(workflow_copy):
     result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode == 0, result.stdout
     out = planned_outputs(result.stdout)
@@ -51,7 +53,7 @@ def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
         assert f"results/paper/robustness/variants/{v}.yaml" in out
         assert f"{base}/sweep/sweep_B.parquet" in out
         assert f"{base}/claims_report.json" in out
-        # the variant's continuation sweeps come from the same rule as the case's
+        # every intermediate of the per-step rules is still a file (the variant's job writes it)
         assert f"{base}/sweep/B/continuation_up.parquet" in out
         # robustness settings of the ci resolution: one chunk
         assert f"{base}/sweep/B/independent/chunk_0.parquet" in out
@@ -63,6 +65,16 @@ def test_variants_are_derived_cases_through_the_sweep_rules(workflow_copy):
     assert not any(re.match(r"results/paper/robustness/.*/fit/", p) for p in out)
     for target in ("tables/claims_robustness.csv", "figures/claims_robustness.png"):
         assert f"results/paper/{target}" in out
+    # one job per variant; the per-step rules run the case alone
+    jobs = planned_jobs(result.stdout)
+    variant_rules = ("robustness_variant", "robustness_variant_system_b")
+    variant_jobs = sorted(case for rule, case in jobs if rule in variant_rules)
+    assert variant_jobs == sorted(f"paper/robustness/{v}" for v in variants)
+    assert [case for rule, case in jobs if rule == "robustness_variant_system_b"] == [
+        f"paper/robustness/{order_variant}"]
+    per_step = ("sweep_independent_chunk", "sweep_continuation", "sweep_gather", "continuation",
+                "comparison_summary", "claims_report")
+    assert {case for rule, case in jobs if rule in per_step} == {"paper"}
 
 
 @pytest.mark.workflow
@@ -79,3 +91,174 @@ def test_robustness_can_be_switched_off_and_bad_overrides_are_rejected(workflow_
     result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode != 0
     assert "resolutions.ci.robustness.sweep" in result.stdout and "pointz" in result.stdout
+
+
+# --------------------------------------------------------------------------------------------
+# one job per variant, through Snakemake at a tiny resolution
+
+#: the case's own sweeps and orbits and its variants' at the same settings, so that the
+#: reference variant (the case's own parameters) is the case run through the per-step rules
+TINY_SWEEP = {"points": 6, "chunks": 2, "modes": ["independent", "continuation"],
+              "transient_min_time": 60.0, "continuation_transient_min_time": 60.0}
+TINY_ORBITS = {"max_period": 2, "max_branches": 2, "seed_from_sweeps": False}
+REFERENCE = "results/paper/robustness/reference"
+ORDER = "results/paper/robustness/order=3"
+PHI = "results/paper/robustness/phi=1.5708"
+VARIANT_REPORTS = [f"{d}/claims_report.json" for d in (REFERENCE, ORDER, PHI)]
+CASE_FILES = ["results/paper/claims_report.json",
+              "results/paper/continuation/branches_A.parquet",
+              "results/paper/continuation/branches_B.parquet"]
+
+
+def sweep_outputs(base: str, system: str) -> list[str]:
+    """What the per-step rules write for one system of a case (sweep.smk, continuation.smk)."""
+    return [
+        f"{base}/sweep/{system}/independent/chunk_0.parquet",
+        f"{base}/sweep/{system}/independent/chunk_1.parquet",
+        f"{base}/sweep/{system}/continuation_up.parquet",
+        f"{base}/sweep/{system}/continuation_down.parquet",
+        f"{base}/sweep/sweep_{system}.parquet",
+        f"{base}/continuation/branches_{system}.parquet",
+        f"{base}/tables/bifurcation_points_{system}.csv",
+        f"{base}/continuation/membership_{system}.csv",
+        f"{base}/continuation/validation_{system}.json",
+        f"{base}/continuation/sweep_jumps_{system}.csv",
+    ]
+
+
+def planned_jobs(stdout: str) -> list[tuple[str, str]]:
+    """``(rule, case wildcard)`` of every job of a dry run."""
+    jobs = []
+    for block in re.split(r"\n(?=rule |localrule |checkpoint )", stdout):
+        head = re.match(r"(?:local)?(?:rule|checkpoint) (\w+):", block)
+        if head:
+            case = re.search(r"^\s*wildcards: .*?case=([^,\n]+)", block, re.M)
+            jobs.append((head.group(1), case.group(1) if case else ""))
+    return jobs
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory, repo_root):
+    """The case and three variants (the reference, an order and a parameter variant) built."""
+    import shutil
+
+    import yaml
+
+    from conftest import TINY_SWEEP_RESOLUTION, WORKFLOW_PARTS, run_snakemake
+
+    workdir = tmp_path_factory.mktemp("robustness") / "wf"
+    workdir.mkdir()
+    for part in WORKFLOW_PARTS:
+        src = repo_root / part
+        if src.is_dir():
+            shutil.copytree(src, workdir / part, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, workdir / part)
+    path = workdir / "workflow" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    config["resolution"] = "ci"
+    sweep = {**TINY_SWEEP_RESOLUTION, **TINY_SWEEP}
+    ci = config["resolutions"]["ci"]
+    ci["sweep"], ci["continuation"] = sweep, TINY_ORBITS
+    # every robustness setting spelled out (else the paper resolution's would be inherited)
+    ci["robustness"] = {"subset": "first", "sweep": sweep, "continuation": TINY_ORBITS}
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    result = run_snakemake(workdir, *CASE_FILES, *VARIANT_REPORTS, extra=("--cores", "2"))
+    assert result.returncode == 0, result.stdout
+    return workdir, result.stdout
+
+
+@pytest.mark.workflow
+def test_a_variant_is_one_job_writing_what_the_per_step_rules_write(tiny_run):
+    workdir, _ = tiny_run
+    for base, systems in ((REFERENCE, "AB"), (PHI, "AB"), (ORDER, "B")):
+        expected = [p for s in systems for p in sweep_outputs(base, s)] + [
+            f"{base}/tables/comparison_summary.csv", f"{base}/claims_report.json"]
+        missing = [p for p in expected if not (workdir / p).is_file()]
+        assert not missing, missing
+        # each step logged to its own file, as its rule would
+        logs = workdir / base.replace("results/", "logs/", 1)
+        chunk_log = logs / "sweep/B/independent/chunk_1.log"
+        assert "points/s" in chunk_log.read_text()
+    # the order variant shares the reference's System A: it sweeps none of its own
+    assert not (workdir / ORDER / "sweep" / "A").exists()
+    assert not (workdir / ORDER / "sweep" / "sweep_A.parquet").exists()
+    rules = workdir / "benchmarks/results/rules/paper/robustness"
+    benchmarks = sorted(p.parent.name for p in rules.glob("*/robustness_variant.tsv"))
+    assert benchmarks == ["order=3", "phi=1.5708", "reference"]
+
+
+@pytest.mark.workflow
+def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_run):
+    """At equal settings the reference variant is the case itself: its one job and the case's
+    per-step jobs give the same tables (pandas equality, the rows' `case` column aside), the same
+    summary and the same verdicts (bytes)."""
+    import pandas as pd
+
+    from replicate.io import read_json
+
+    workdir, _ = tiny_run
+    compared = 0
+    for system in "AB":
+        for case_file, variant_file in zip(sweep_outputs("results/paper", system),
+                                           sweep_outputs(REFERENCE, system)):
+            if case_file.endswith(".json"):
+                assert read_json(workdir / variant_file) == read_json(workdir / case_file)
+                continue
+            read = pd.read_parquet if case_file.endswith(".parquet") else pd.read_csv
+            variant, case = read(workdir / variant_file), read(workdir / case_file)
+            if "case" in case.columns:  # the rows name their case
+                assert set(case.pop("case")) == {"paper"}
+                assert set(variant.pop("case")) == {"reference"}
+            pd.testing.assert_frame_equal(variant, case, obj=variant_file)
+            compared += len(case)
+    assert compared > 0
+    for name in ("tables/comparison_summary.csv", "claims_report.json"):
+        case_bytes = (workdir / "results/paper" / name).read_bytes()
+        assert (workdir / REFERENCE / name).read_bytes() == case_bytes
+
+
+@pytest.mark.workflow
+def test_a_changed_input_reruns_only_the_variants_that_read_it(tiny_run):
+    """The reference's System A is an input of the order variant only: rewritten (other bytes,
+    the same table), it reruns that variant's job alone, which writes the same bytes again. A
+    variant's missing intermediate, asked for, reruns that variant alone; its case file, touched,
+    reruns nothing (ancient). (Touching the table would rerun nothing either: Snakemake compares
+    the checksum it recorded for the input.)"""
+    import os
+    import time
+
+    import pyarrow.parquet as pq
+
+    from conftest import run_snakemake
+
+    workdir, _ = tiny_run
+    targets = (*CASE_FILES, *VARIANT_REPORTS)
+
+    def planned(*also):
+        result = dry_run(workdir, *targets, *also)
+        assert result.returncode == 0, result.stdout
+        return sorted(planned_jobs(result.stdout))
+
+    assert planned() == []
+    (workdir / "results/paper/robustness/variants/phi=1.5708.yaml").touch()
+    assert planned() == []
+
+    order_files = sorted((workdir / ORDER).rglob("*.*"))
+    before = {p: p.read_bytes() for p in order_files}
+    time.sleep(0.01)
+    shared = workdir / f"{REFERENCE}/sweep/sweep_A.parquet"
+    table = pq.read_table(shared)
+    pq.write_table(table, shared, compression="gzip")
+    assert pq.read_table(shared).equals(table)
+    others = {p: p.stat().st_mtime_ns for d in (REFERENCE, PHI) for p in (workdir / d).rglob("*.*")}
+    assert planned() == [("robustness_variant_system_b", "paper/robustness/order=3")]
+    result = run_snakemake(workdir, *targets)
+    assert result.returncode == 0, result.stdout
+    assert {p: p.read_bytes() for p in order_files} == before
+    assert {p: p.stat().st_mtime_ns for p in others} == others
+
+    # a missing intermediate that is asked for (Snakemake checks only the outputs it needs)
+    os.remove(workdir / PHI / "sweep/B/continuation_up.parquet")
+    assert planned(f"{PHI}/sweep/B/continuation_up.parquet") == [
+        ("robustness_variant", "paper/robustness/phi=1.5708")]
