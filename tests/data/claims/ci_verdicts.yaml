@@ -9,13 +9,13 @@ resolution: ci
 points: 200
 report: results/paper/claims_report.json
 made_at:
-  commit: db4f083d6fcd8af75028dd38b609fbb12bd55941
+  commit: 9150c19a5b39b0c972472e17cf76706b5247eb0d
   uncommitted: []
 verdicts:
-  A_all_regimes: HOLDS
+  A_all_regimes: UNDECIDED
   A_numerous_jumps: HOLDS
   A_grazing_changes: HOLDS
-  A_period5_window: HOLDS
+  A_period5_window: UNDECIDED
   A_period5_intermittent_chaos: DOES NOT HOLD
   A_wide_chaotic_bands: HOLDS
   A_poincare_shapes: NOT EVALUABLE
@@ -53,3 +53,12 @@ history:
   - 'A_grazing_changes: pinned NOT EVALUABLE, now HOLDS'
   - 'B_fewer_jumps: pinned HOLDS, now DOES NOT HOLD'
   - 'B_fewer_grazing_changes: pinned NOT EVALUABLE, now DOES NOT HOLD'
+- date: 2026-12-15 09:56 UTC
+  commit: 9150c19a5b39b0c972472e17cf76706b5247eb0d
+  reason: 'margins (issue 9): at 200 points A has 0-2 quasi-periodic points per sweep and 1-3 period-5
+    points, within the margins measured on the null variants and realizations (docs/claims.md, Margins),
+    so A_all_regimes and A_period5_window are UNDECIDED; checked on results/paper/claims_report.md of
+    this ci run'
+  changed:
+  - 'A_all_regimes: pinned HOLDS, now UNDECIDED'
+  - 'A_period5_window: pinned HOLDS, now UNDECIDED'
