@@ -310,10 +310,11 @@ claims:
       op: "<"
       right: {system: A, metric: class_changes}
       margin:
-        relative: 0.15
+        relative: 0.25
         reason: >-
-          A's class changes moved by up to 8 of 59 (14 %) between realizations at 2000 points
-          (the 6-state and the mesh path, tolerances halved; docs/claims.md, Margins)
+          between realizations at 2000 points (the 6-state and the mesh path, tolerances
+          halved) A's class changes moved between 52 and 59 and B's between 47 and 52, so B's
+          lead ranged from 1 to 12 changes, up to a fifth of A's count (docs/claims.md, Margins)
     tolerance: "fewer changes of motion class (period-n counted by n) between neighbouring points"
 
   # ---------------------------------------------------------------- comparison and conclusion
