@@ -9,7 +9,7 @@ resolution: ci
 points: 200
 report: results/paper/claims_report.json
 made_at:
-  commit: 9150c19a5b39b0c972472e17cf76706b5247eb0d
+  commit: d627bd900871c5ed846433da7935d3ff5ba98009
   uncommitted: []
 verdicts:
   A_all_regimes: UNDECIDED
@@ -30,7 +30,7 @@ verdicts:
   B_fewer_grazing_changes: DOES NOT HOLD
   B_fewer_coexisting_attractors: DOES NOT HOLD
   B_hopf_route: DOES NOT HOLD
-  B_simpler_landscape: HOLDS
+  B_simpler_landscape: UNDECIDED
   AB_decisive_difference: HOLDS
   A_more_chaos: HOLDS
   B_physically_consistent: NOT EVALUABLE
@@ -62,3 +62,11 @@ history:
   changed:
   - 'A_all_regimes: pinned HOLDS, now UNDECIDED'
   - 'A_period5_window: pinned HOLDS, now UNDECIDED'
+- date: 2026-12-15 10:01 UTC
+  commit: d627bd900871c5ed846433da7935d3ff5ba98009
+  reason: 'margins (issue 9): B_simpler_landscape''s comparison (15 against 19 class changes at 200 points)
+    lies within the class-change margin, a quarter of the larger count, set from the spread of B''s lead
+    between realizations at 2000 points (docs/claims.md, Margins); claims reports re-evaluated on this
+    ci run''s summaries'
+  changed:
+  - 'B_simpler_landscape: pinned HOLDS, now UNDECIDED'
