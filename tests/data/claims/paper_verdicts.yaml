@@ -20,12 +20,20 @@
 # numbers moved (stable folds A 29 -> 31, B 33; attractor grazing A 29 -> 19, B 31 -> 13, the
 # earlier counts partly other orbits' crossings from the id-keyed cache; sweep jumps between
 # periodic attractors A 49 -> 28, B 31 -> 7, all explained).
+# Re-pinned (issue 9, third round) from a paper-resolution run of aca09a0 (sweeps on the mesh
+# equation, now the default; class and period from D alone; continuation as before): the sweep
+# and orbit tables of that run replace the fixture's. Verdicts judged with the margins of
+# data/published/claims.yaml: A_all_regimes and B_simpler_landscape become UNDECIDED (their
+# comparisons lie within the noise measured between this run, the 6-state run at 807781d/4db7545
+# and a run with every tolerance halved; docs/claims.md, Margins); every other verdict is
+# unchanged, and equal in all three runs. The numbers under `checked` were re-read on this run's
+# summary where they changed.
 provenance:
-  orbits_commit: 4db7545
+  orbits_commit: aca09a0
   resolution: paper
   points: 2000                      # Omega points per sweep (independent, up, down; per system)
-  commit: 807781d8748f35d66e26695b2cda49a1c6df03ed
-  previous_commit: 8bbfa0532631008d1260752b53d033369b891be6
+  commit: aca09a0
+  previous_commit: 807781d8748f35d66e26695b2cda49a1c6df03ed
   e_a: 0.28
   fixture: paper_sweep_slim.parquet # replicate.summary.slim_points of results/paper/sweep/sweep_{A,B}.parquet
 summary_settings:                   # the case file's `summary:` defaults at the time
@@ -36,7 +44,7 @@ summary_settings:                   # the case file's `summary:` defaults at the
   grazing_window: 0.01
   b: 1.0
 verdicts:
-  A_all_regimes: HOLDS
+  A_all_regimes: UNDECIDED
   A_numerous_jumps: HOLDS
   A_grazing_changes: HOLDS
   A_period5_window: HOLDS
@@ -54,18 +62,18 @@ verdicts:
   B_fewer_grazing_changes: DOES NOT HOLD
   B_fewer_coexisting_attractors: DOES NOT HOLD
   B_hopf_route: DOES NOT HOLD
-  B_simpler_landscape: HOLDS
+  B_simpler_landscape: UNDECIDED
   AB_decisive_difference: HOLDS
   A_more_chaos: HOLDS
   B_physically_consistent: NOT EVALUABLE
   B_more_periodic: HOLDS
 checked:
   A_all_regimes: >-
-    period-1 1336, chaotic 360, periods up to 36 in the independent sweep; quasi-periodic only 3
-    isolated points (Omega = 0.953, 0.981, 1.014; in the earlier run Omega = 1.017, whose
-    diagnostics figure showed 20 tight clusters and spectral lines at multiples of Omega/20: a
-    slowly converging period-20 orbit rather than a torus). Holds by the predicate, but on those
-    few points.
+    period-1, chaotic (361 points) and periods up to 32 in every sweep, but quasi-periodic
+    motion only on 0-4 isolated points per sweep (0 independent, 2 up, 4 down here; 3, 2, 1 in
+    the 6-state run, 0, 1, 3 with the tolerances halved; in an earlier run the one examined,
+    Omega = 1.017, was a slowly converging period-20 orbit rather than a torus): within the
+    margin of 2, UNDECIDED.
   A_numerous_jumps: >-
     judged on the continuation (issue 9): 29 folds with one stable side on A's 31 branches
     (tables/bifurcation_points_A.csv), e.g. the hysteresis loop of the period-1 resonance between
@@ -86,7 +94,9 @@ checked:
     is 0.54, against 1 for f_PL in contact, so B's torsional resonances sit lower.
   B_later_complex_onset: B's first chaotic run at 0.663 (inside that window), A's at 0.841.
   B_narrower_complex_intervals: mean width 0.0032 against 0.053.
-  B_fewer_narrower_chaos: 5 chaotic intervals (widest 0.007) against 8 (widest 0.277).
+  B_fewer_narrower_chaos: >-
+    5 chaotic intervals (widest 0.007) against 10 (widest 0.277); 8 and 9 in the other two runs,
+    beyond the margin of 2 in all three.
   B_milder_chaos: largest exponent 0.052 against 0.107.
   B_fewer_jumps: >-
     judged on the continuation: 33 folds with one stable side in B against 29 in A (the limit is
@@ -101,12 +111,15 @@ checked:
     no Neimark-Sacker point on B's 36 branches: the largest complex-pair modulus is 0.90068, equal
     to its bound exp(-xi33 n T) (continuation/validation_B.json); no quasi-periodic point in B.
   A_grazing_changes: >-
-    29 grazing points on stable branches of A (26 at D = +b, 3 at D = -b), e.g. the period-1
-    orbit starting to lose contact at 0.4725, 0.5267, 0.5753; none is a border collision (no
+    15 grazing points on stable branches of A (14 at D = +b, 1 at D = -b), e.g. the period-1
+    orbit starting to lose contact at 0.4725, 0.5267, 0.5754; none is a border collision (no
     stability change at a grazing point).
   B_fewer_grazing_changes: >-
-    31 grazing points on stable branches of B (21 at +b, 10 at -b) against 29 in A: not fewer.
-  B_simpler_landscape: "48 class changes against 52, a narrow margin."
+    15 grazing points on stable branches of B (8 at +b, 7 at -b) against 15 in A: not fewer
+    (13 against 19 in the 6-state run, 17 against 17 with the tolerances halved).
+  B_simpler_landscape: >-
+    47 class changes against 59 here, 48 against 52 in the 6-state run, 52 against 53 with the
+    tolerances halved: B's lead (1-12) is within the noise between runs, UNDECIDED.
   AB_decisive_difference: classes differ over 0.393 of the common range.
   A_more_chaos: chaotic over 0.180 of the range against 0.0055.
   B_more_periodic: periodic over 0.992 against 0.817.
