@@ -9,10 +9,12 @@ import copy
 import json
 import math
 import re
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, load_claims, write_report
 from replicate.config import load_case
@@ -26,6 +28,12 @@ from replicate.sweep import SweepResolution, run_points
 
 from conftest import TINY_SWEEP_RESOLUTION
 
+
+def _axis(parameter, start, stop, step, modes=("independent",), orbits=False) -> Axis:
+    """An axis with the schema's defaults for what a test does not vary (tests only: the
+    package takes them from the schema, `MapSettings.from_mapping`)."""
+    return Axis(parameter, start, stop, step, tuple(modes), orbits)
+
 H, F, N = HOLDS, FAILS, NOT_EVALUABLE
 
 
@@ -33,30 +41,45 @@ H, F, N = HOLDS, FAILS, NOT_EVALUABLE
 
 
 def test_axis_values_add_the_case_value_and_drop_the_repeated_phase():
-    e_a = Axis("e_a", 0.1, 0.6, 0.05)
+    e_a = _axis("e_a", 0.1, 0.6, 0.05)
     values = axis_values(e_a, case_value=0.28)
     assert len(values) == 12 and 0.28 in values and values[0] == 0.1 and values[-1] == 0.6
     assert values == sorted(values)
     assert axis_values(e_a, case_value=0.3) == axis_values(e_a)  # on the grid already: once
     # 0.1 + 25 * 0.02 is 0.6000000000000001 in floats: the stop is still on the grid
-    assert axis_values(Axis("e_a", 0.1, 0.6, 0.02))[-1] == 0.6
-    assert len(axis_values(Axis("e_a", 0.1, 0.6, 0.02))) == 26
-    phi = axis_values(Axis("phi", 0.0, 2 * math.pi, 2 * math.pi / 16), case_value=0.0)
+    assert axis_values(_axis("e_a", 0.1, 0.6, 0.02))[-1] == 0.6
+    assert len(axis_values(_axis("e_a", 0.1, 0.6, 0.02))) == 26
+    phi = axis_values(_axis("phi", 0.0, 2 * math.pi, 2 * math.pi / 16), case_value=0.0)
     assert len(phi) == 16 and phi[0] == 0.0 and phi[-1] < 2 * math.pi - 0.1
 
 
 @pytest.mark.parametrize(
     "axis, message",
     [
-        (Axis("e_a", 0.3, 0.3, 0.02), r"`maps.axes.e_a.stop` must be > .*empty or inverted, got 0.3"),
-        (Axis("e_a", 0.6, 0.1, 0.02), r"`maps.axes.e_a.stop` must be > .*empty or inverted, got 0.1"),
-        (Axis("e_a", 0.1, 0.6, 0.0), r"`maps.axes.e_a.step` must be > 0, got 0.0"),
-        (Axis("e_a", 0.1, 0.6, -0.1), r"`maps.axes.e_a.step` must be > 0, got -0.1"),
+        (_axis("e_a", 0.3, 0.3, 0.02), r"`maps.axes.e_a.stop` must be > .*empty or inverted, got 0.3"),
+        (_axis("e_a", 0.6, 0.1, 0.02), r"`maps.axes.e_a.stop` must be > .*empty or inverted, got 0.1"),
+        (_axis("e_a", 0.1, 0.6, 0.0), r"`maps.axes.e_a.step` must be > 0, got 0.0"),
+        (_axis("e_a", 0.1, 0.6, -0.1), r"`maps.axes.e_a.step` must be > 0, got -0.1"),
     ],
 )
 def test_bad_ranges_are_refused_naming_the_key_and_value(axis, message):
     with pytest.raises(MapSettingsError, match=message):
-        MapSettings(axes=(axis,)).check()
+        replace(MapSettings.from_mapping({}), axes=(axis,)).check()
+
+
+def test_map_settings_have_one_default_the_schemas(repo_root):
+    """No default in the dataclasses (a second one once said 400 Omega points where the schema
+    says 100); an empty block is the schema's reduced maps."""
+    import dataclasses
+
+    for cls in (MapSettings, Axis):
+        assert all(f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+                   for f in dataclasses.fields(cls)), cls
+    schema = yaml.safe_load((repo_root / "workflow/schemas/config.schema.yaml").read_text())["$defs"]
+    settings = MapSettings.from_mapping({})
+    assert settings.omega_points == schema["maps"]["properties"]["omega_points"]["default"]
+    assert settings.axis("phi").modes == tuple(schema["map_axis"]["properties"]["modes"]["default"])
+    assert settings.axis("phi").orbits is schema["map_axis"]["properties"]["orbits"]["default"]
 
 
 def test_too_many_points_per_job_and_a_stated_parameter_are_refused(repo_root):
@@ -109,7 +132,7 @@ def test_a_map_row_equals_the_derived_case_swept_directly(tmp_path, repo_root, p
     case = load_case(repo_root / "data" / "cases" / "paper.yaml", root=repo_root)
     setup = tmp_path / "fit_setup.json"
     setup.write_text(json.dumps({"best": {"method": "discrete", "half_width": 3.0, "n_intervals": 600}}))
-    axis = Axis("e_a", 0.1, 0.6, 0.1, modes=("independent", "continuation"))
+    axis = _axis("e_a", 0.1, 0.6, 0.1, modes=("independent", "continuation"))
     row_dir = tmp_path / "results" / "paper" / "maps" / "e_a=0.2"
     record = run_row(case, axis, 0.2, resolution, 4, {}, row_dir, fit_setup=setup, root=repo_root)
     assert record["sweeps"] == ["none", "up", "down"] and not record["orbits"]
@@ -335,7 +358,7 @@ def test_the_row_at_the_case_value_is_the_case_own_sweep(tmp_path, repo_root):
     setup = tmp_path / "fit_setup.json"
     setup.write_text(json.dumps({"best": {"method": "discrete", "half_width": 3.0, "n_intervals": 600}}))
     row_dir = tmp_path / "row"
-    run_row(case, Axis("e_a", 0.1, 0.6, 0.1), case.parameters["e_a"], resolution, 3, {}, row_dir,
+    run_row(case, _axis("e_a", 0.1, 0.6, 0.1), case.parameters["e_a"], resolution, 3, {}, row_dir,
             fit_setup=setup, root=repo_root)
     for system in ("A", "B"):
         row = pd.read_parquet(row_dir / "sweep" / f"sweep_{system}.parquet")

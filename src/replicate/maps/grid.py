@@ -35,45 +35,54 @@ class MapSettingsError(ValueError):
 
 @dataclass(frozen=True)
 class Axis:
-    """One mapped parameter: its values ``start, start + step, ...`` up to ``stop``."""
+    """One mapped parameter: its values ``start, start + step, ...`` up to ``stop``; ``modes``
+    the sweep modes of each row, ``orbits`` whether each row runs the bifurcation analysis."""
 
     parameter: str
     start: float
     stop: float
     step: float
-    modes: tuple[str, ...] = ("independent",)
-    orbits: bool = False
+    modes: tuple[str, ...]
+    orbits: bool
 
 
 @dataclass(frozen=True)
 class MapSettings:
-    omega_points: int = 400
-    max_points_per_job: int = 20000
-    continuation: Mapping = field(default_factory=dict)
-    axes: tuple[Axis, ...] = ()
-    enabled: bool = True
+    """The ``maps`` settings (no defaults here: :meth:`from_mapping` takes them from the schema,
+    ``$defs.maps`` and ``$defs.map_axis`` of workflow/schemas/config.schema.yaml)."""
+
+    omega_points: int
+    max_points_per_job: int
+    continuation: Mapping
+    axes: tuple[Axis, ...]
+    enabled: bool
 
     @classmethod
-    def from_mapping(cls, data: Mapping, key: str = "maps") -> "MapSettings":
-        """From the (schema-checked, defaults filled) ``maps`` block; ``key`` names it in errors."""
-        data = dict(data)
+    def from_mapping(cls, data: Mapping, key: str = "maps", root=None) -> "MapSettings":
+        """From a ``maps`` block (``key`` names it in errors): every key it does not give, and
+        every axis key an axis does not give, at the schema's default."""
+        from replicate.config import load_schema, settings_defaults, workflow_root
+
+        data = {**settings_defaults("maps", root), **dict(data)}
+        axis_schema = load_schema("config", workflow_root(root))["$defs"]["map_axis"]["properties"]
+        axis_defaults = {k: v["default"] for k, v in axis_schema.items() if "default" in v}
         axes = []
-        for name, raw in dict(data.get("axes", {})).items():
-            raw = dict(raw)
+        for name, raw in dict(data["axes"]).items():
+            raw = {**axis_defaults, **dict(raw)}
             axes.append(Axis(
                 parameter=str(name),
                 start=float(raw["start"]),
                 stop=float(raw["stop"]),
                 step=float(raw["step"]),
-                modes=tuple(raw.get("modes", ("independent",))),
-                orbits=bool(raw.get("orbits", False)),
+                modes=tuple(raw["modes"]),
+                orbits=bool(raw["orbits"]),
             ))
         settings = cls(
-            omega_points=int(data.get("omega_points", cls.omega_points)),
-            max_points_per_job=int(data.get("max_points_per_job", cls.max_points_per_job)),
-            continuation=dict(data.get("continuation", {})),
+            omega_points=int(data["omega_points"]),
+            max_points_per_job=int(data["max_points_per_job"]),
+            continuation=dict(data["continuation"]),
             axes=tuple(axes),
-            enabled=bool(data.get("enabled", True)),
+            enabled=bool(data["enabled"]),
         )
         settings.check(key)
         return settings
