@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from replicate import pinned as P
+from replicate.claims import VERDICTS
 from replicate.config import load_workflow_config
 from conftest import REPO
 
@@ -78,7 +79,7 @@ def test_the_committed_pin_is_a_ci_resolution_pin():
     assert pin["resolution"] == P.RESOLUTION
     # the pin describes the current ci resolution (a change of it needs a re-pin)
     assert pin["points"] == config["resolutions"][P.RESOLUTION]["sweep"]["points"]
-    assert set(pin["verdicts"].values()) <= {"HOLDS", "DOES NOT HOLD", "NOT EVALUABLE"}
+    assert set(pin["verdicts"].values()) <= set(VERDICTS)
     assert all(h["reason"].strip() and h["commit"] for h in pin["history"])
 
 

@@ -225,6 +225,19 @@ def test_parsing_deletes_nothing(clean_run, tmp_path):
         assert chunk.stat().st_size == 100, extra
 
 
+def _inside_a_data_page(path) -> int:
+    """A byte offset inside the compressed body of a data page (covered by its checksum): near
+    the end of the largest column chunk of the first row group, past its page headers. A fixed
+    fraction of the file can land in a page header, which no checksum covers."""
+    import pyarrow.parquet as pq
+
+    group = pq.ParquetFile(path).metadata.row_group(0)
+    chunk = max((group.column(i) for i in range(group.num_columns)),
+                key=lambda c: c.total_compressed_size)
+    start = chunk.dictionary_page_offset if chunk.has_dictionary_page else chunk.data_page_offset
+    return int(start + chunk.total_compressed_size - 16)
+
+
 @pytest.mark.parametrize(
     "name, damage, keep_mtime",
     [
@@ -249,7 +262,7 @@ def test_damaged_intermediate_is_refused_by_its_reader_and_rebuilt_by_forcerun(
     if damage == "truncate":
         data = data[: len(data) // 2]
     else:
-        data[len(data) // 3] ^= 0xFF
+        data[_inside_a_data_page(damaged)] ^= 0xFF
     damaged.write_bytes(bytes(data))
     if keep_mtime:
         os.utime(damaged, ns=(stat.st_atime_ns, stat.st_mtime_ns))
