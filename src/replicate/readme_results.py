@@ -54,8 +54,6 @@ def markers(name: str | None = None) -> tuple[str, str]:
         f"<!-- END generated {name} -->",
     )
 
-#: Verdicts in the order the block lists them.
-VERDICT_ORDER = VERDICTS
 
 
 def _number(value: float, digits: int = 3) -> str:
@@ -105,10 +103,10 @@ ROWS: tuple[tuple[str, str, str, Callable[[float], str]], ...] = (
 def render(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
     """The block's Markdown (without the markers): ``claims`` as in ``claims_report.json``
     (``id``, ``verdict``), ``table`` the case's comparative summary (long form)."""
-    counts = {v: [c["id"] for c in claims if c["verdict"] == v] for v in VERDICT_ORDER}
-    other = [c["id"] for c in claims if c["verdict"] not in VERDICT_ORDER]
+    counts = {v: [c["id"] for c in claims if c["verdict"] == v] for v in VERDICTS}
+    other = [c["id"] for c in claims if c["verdict"] not in VERDICTS]
     if other:
-        raise ValueError(f"claims with verdicts other than {VERDICT_ORDER}: {other}")
+        raise ValueError(f"claims with verdicts other than {VERDICTS}: {other}")
     points = lookup(table, "A", "independent", "n_points")
     lo, hi = (lookup(table, "A", "independent", m) for m in ("omega_min", "omega_max"))
     lines = [
@@ -131,7 +129,7 @@ def render(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
     ]
     lines.append(f"| up/down sweep jumps explained by a located bifurcation | {jumps[0]} | {jumps[1]} |")
     lines.append("")
-    for verdict in VERDICT_ORDER:
+    for verdict in VERDICTS:
         if counts[verdict]:
             ids = ", ".join(f"`{i}`" for i in counts[verdict])
             lines.append(f"- **{verdict}** ({len(counts[verdict])}): {ids}")

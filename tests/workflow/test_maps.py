@@ -316,7 +316,8 @@ def test_map_figure_draws_the_table():
 
 
 def test_claims_figure_draws_the_verdict_table():
-    from replicate.figures.claims_map import ORDER, plot_claims_map
+    from replicate.claims import VERDICTS as ORDER
+    from replicate.figures.claims_map import plot_claims_map
 
     verdicts = _verdicts({"a": [H, F, N, H], "b": [F, F, H, N]})
     table = pd.DataFrame(

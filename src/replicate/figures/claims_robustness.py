@@ -20,7 +20,7 @@ import pandas as pd  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, UNDECIDED  # noqa: E402
+from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, UNDECIDED, VERDICTS  # noqa: E402
 from replicate.figures._sweep_style import STYLE  # noqa: E402
 from replicate.robustness import robustness_classes  # noqa: E402
 
@@ -28,7 +28,6 @@ from replicate.robustness import robustness_classes  # noqa: E402
 #: readers and in grey-scale (L* 46, 71, 22, 88), unlike green / red
 #: (tests/unit/test_sweep_figures.py)
 VERDICT_COLOURS = {HOLDS: "#0072B2", FAILS: "#E69F00", UNDECIDED: "#332288", NOT_EVALUABLE: "#DDDDDD"}
-VERDICT_ORDER = (HOLDS, FAILS, UNDECIDED, NOT_EVALUABLE)
 
 
 def draw_verdict_grid(ax, grid, colours, columns, rows, rotation=60, ha="right", lw=1.0) -> None:
@@ -49,7 +48,7 @@ def plot_claims_robustness(table: pd.DataFrame, title: str = ""):
     """The figure for the robustness table (columns variant, claim, verdict)."""
     claims = list(dict.fromkeys(table["claim"]))
     variants = list(dict.fromkeys(table["variant"]))
-    index = {v: i for i, v in enumerate(VERDICT_ORDER)}
+    index = {v: i for i, v in enumerate(VERDICTS)}
     grid = np.full((len(claims), len(variants)), index[NOT_EVALUABLE])
     for r in table.itertuples(index=False):
         grid[claims.index(r.claim), variants.index(r.variant)] = index[r.verdict]
@@ -58,13 +57,13 @@ def plot_claims_robustness(table: pd.DataFrame, title: str = ""):
         width = 2.6 + 0.42 * len(variants)
         height = 0.9 + 0.19 * len(claims)
         fig, ax = plt.subplots(figsize=(width, height))
-        draw_verdict_grid(ax, grid, [VERDICT_COLOURS[v] for v in VERDICT_ORDER], variants, claims,
+        draw_verdict_grid(ax, grid, [VERDICT_COLOURS[v] for v in VERDICTS], variants, claims,
                           rotation=60, ha="right")
         for i, claim in enumerate(claims):
             ax.text(len(variants) - 0.35, i, status.get(claim, ""), va="center", ha="left", fontsize=6,
                     clip_on=False)
         ax.legend(
-            handles=[Patch(color=VERDICT_COLOURS[v], label=v) for v in VERDICT_ORDER],
+            handles=[Patch(color=VERDICT_COLOURS[v], label=v) for v in VERDICTS],
             loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, borderaxespad=0.3,
         )
         if title:

@@ -18,9 +18,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import pandas as pd
-
-from replicate.io import read_csv, read_json
+from replicate.io import read_csv, read_json, read_parquet
 from replicate.orbits.metrics import RIDE_AT_FOLD, NOT_RIDDEN, fold_rides
 
 
@@ -35,7 +33,7 @@ def fold_ride_lines(case_dir, system) -> list[str]:
     case_dir = Path(case_dir)
     membership = read_csv(case_dir / "continuation" / f"membership_{system}.csv")
     rides = fold_rides(read_csv(case_dir / "tables" / f"bifurcation_points_{system}.csv"),
-                       pd.read_parquet(case_dir / "continuation" / f"branches_{system}.parquet"),
+                       read_parquet(case_dir / "continuation" / f"branches_{system}.parquet"),
                        membership, _grid_step(membership))
     ridden = rides[rides["ride"] != NOT_RIDDEN]
     bad = ridden[ridden["ride"] != RIDE_AT_FOLD]
