@@ -407,10 +407,13 @@ def test_a_doubled_branch_ends_at_the_next_doubling_even_when_a_step_crosses_its
 
 def test_cached_orbit_properties_are_those_of_the_point_itself(case):
     """A point's crossings of +b/-b and D extremes (what grazing is read from) are its own orbit's
-    even when Python gives it the ``id`` of a freed earlier point (as it does for refused
-    corrector and bisection points): they were cached by ``id(point)``, so a point could get
-    another orbit's crossings, the grazing count depended on memory layout, and null variants of
-    the same mesh equation differed in it. Here the reuse is provoked, and checked to happen."""
+    even when it has the ``id`` of an earlier point with another orbit (Python reuses the id of a
+    freed object, as it did for refused corrector and bisection points): they were cached by
+    ``id(point)``, so a point could get another orbit's crossings, the grazing count depended on
+    memory layout, and null variants of the same mesh equation differed in it. Whether Python
+    reuses an id is up to its allocator (a first version of this test waited for it and failed
+    when it did not happen), so the same id is made certain here: one object whose orbit is
+    replaced in place between the two calls."""
     from replicate.orbits.continuation import BranchPoint
 
     study = GearOrbitStudy(case, "A", OrbitStudySettings.from_mapping({}), omega_range=(0.3, 1.2))
@@ -418,21 +421,12 @@ def test_cached_orbit_properties_are_those_of_the_point_itself(case):
     contact = integrate_periods(field_, np.array([1.5, 0.0]), n_transient=300, n_record=1).final_state
     free = np.array([0.0, 0.0])  # inside the backlash: a different orbit segment, other crossings
 
-    def point(state):
-        return BranchPoint(0.8, np.array(state, dtype=float), np.eye(2), np.zeros(3), 0)
-
-    first = point(contact)
-    old_id, old = id(first), study.orbit_properties(first, 1)
-    del first
-    reused = None
-    for _ in range(1000):
-        candidate = point(free)
-        if id(candidate) == old_id:
-            reused = candidate
-            break
-    assert reused is not None, "Python did not reuse the id; the test cannot show the fault"
+    point = BranchPoint(0.8, np.array(contact, dtype=float), np.eye(2), np.zeros(3), 0)
+    old_id, old = id(point), study.orbit_properties(point, 1)
+    point.state[:] = free
+    assert id(point) == old_id
     direct = integrate_periods(field_, free, n_record=1, extremum_component=0, max_events=128,
                                options=study.settings.options)
-    got = study.orbit_properties(reused, 1)
+    got = study.orbit_properties(point, 1)
     assert got["d_max"] == direct.component_max and got["d_min"] == direct.component_min
     assert (got["d_max"], got["d_min"]) != (old["d_max"], old["d_min"])
