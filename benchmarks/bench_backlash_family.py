@@ -38,7 +38,7 @@ import numpy as np
 from bench_integrators import machine_info  # noqa: E402  (benchmarks/ is the script's path)
 from replicate import backlash_family as bf
 from replicate import model, sweep
-from replicate.backlash import system_b_coefficients
+from replicate.backlash import system_coefficients
 from replicate.config import load_case
 from replicate._numba import jit
 from replicate.model import I_BACKLASH, _field, _jacobian, _mesh_field, _mesh_jacobian, _phase
@@ -126,7 +126,7 @@ def main(argv=None) -> int:
     periods_dopri = 40 if args.quick else 400
 
     case = load_case(REPO / "data" / "cases" / "paper.yaml")
-    poly = bf.Polynomial(coefficients=tuple(system_b_coefficients(case)))
+    poly = bf.Polynomial(coefficients=tuple(system_coefficients(case, "B")))
     knots = np.linspace(0.45, 3.5, 306)
     others = {"smoothed_dead_zone": bf.SmoothedDeadZone(epsilon=0.05),
               "tabulated": bf.Tabulated(knots=knots, values=poly.evaluate(knots))}

@@ -278,21 +278,27 @@ def read_fitted_coefficients(path) -> dict[int, np.ndarray]:
     return {order: coefficient_array(t) for order, t in sorted(terms.items())}
 
 
-def system_b_coefficients(case, fit_results=None, root=None) -> np.ndarray:
-    """Coefficient array (powers 1, 3, 5, ...) of the System B backlash function of ``case``.
+def system_coefficients(case, system: str = "B", fit_results=None, root=None) -> np.ndarray:
+    """Coefficient array (powers 1, 3, 5, ...) of the polynomial backlash function of ``system``
+    of ``case`` (System B by default).
 
-    ``case.settings['backlash']['system_b']['coefficients']`` selects the source and
-    ``...['order']`` the order of a fitted polynomial (:func:`polynomial_coefficients`), scaled
-    to the case's half backlash ``case.parameters['b']``. ``root`` is the workflow directory
+    The system's ``backlash.coefficients`` selects the source (``published``, ``fitted`` with
+    ``order``: :func:`polynomial_coefficients`, scaled to the case's half backlash
+    ``case.parameters['b']``; or the coefficients themselves). ``root`` is the workflow directory
     holding ``data/published`` (default: the one containing the case file's ``data/cases/``
     directory, else this checkout).
     """
-    system_b = case.settings["backlash"]["system_b"]
-    source = system_b["coefficients"]
+    function = case.system(system)["backlash"]
+    if function["kind"] != "polynomial":
+        raise ValueError(f"`system` {system!r} of case {case.name!r} has a {function['kind']} "
+                         "backlash function, not a polynomial")
+    source = function.get("coefficients", "published")
+    if not isinstance(source, str):
+        return check_coefficients(source)
     if source == "published" and root is None:
         root = _root_of_case(case)
     return polynomial_coefficients(
-        source, b=case.parameters["b"], order=system_b.get("order"), fit_results=fit_results,
+        source, b=case.parameters["b"], order=function.get("order"), fit_results=fit_results,
         root=root, case_name=case.name,
     )
 

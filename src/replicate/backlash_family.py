@@ -13,7 +13,11 @@ its kinks (the points where the slope jumps) declared for event location:
   so the model's System A is reproduced bitwise.
 
 ``polynomial`` (:class:`Polynomial`): the odd polynomial ``sum_i c[i] x**(2 i + 1)`` of
-:func:`replicate.backlash.odd_polynomial` (System B's function); no kinks.
+:func:`replicate.backlash.odd_polynomial` (System B's function); no kinks. With
+``linear_beyond = L > 0`` it is continued linearly beyond ``|x| = L``,
+``f(x) = p(L) + p'(L) (x - L)`` for ``x > L`` (and the odd mirror image): the polynomial without
+its hardening outside a fit domain (issue 15's system E). Value and slope are continuous at
+``+/- L``; only the curvature jumps there, so no kink is declared.
 
 ``smoothed_dead_zone`` (:class:`SmoothedDeadZone`, ``b``, corner width ``epsilon``,
 ``0 < epsilon <= 2 b``): f_PL with each corner rounded over ``[b - epsilon/2, b + epsilon/2]``
@@ -69,7 +73,8 @@ offset (``piecewise_linear_value(x, p, start)``, ``..._slope``, and so on; the m
 block to its parameter vector and has one compiled field per kind,
 :func:`replicate.model.backlash_model`); :func:`family_value`, :func:`family_derivative` and
 :func:`family_events` dispatch on the code (vectorised evaluation, tests). The data of each kind:
-piecewise_linear ``(b, k)``; polynomial the coefficients; smoothed_dead_zone ``(b, epsilon)``;
+piecewise_linear ``(b, k)``; polynomial ``linear_beyond`` (0: none), then the coefficients;
+smoothed_dead_zone ``(b, epsilon)``;
 tabulated the knots, values and PCHIP slopes (``3 n_points`` numbers).
 """
 
@@ -243,13 +248,23 @@ def piecewise_linear_slope(x, p, start):
 @jit
 def polynomial_value(x, p, start):
     i = start + BLOCK_DATA
-    return odd_polynomial(x, p[i:i + int(p[start + BLOCK_SIZE])])
+    coeffs = p[i + 1:i + int(p[start + BLOCK_SIZE])]
+    edge = p[i]
+    if edge > 0.0 and abs(x) > edge:
+        # continued with the value and slope at the edge (odd, as the polynomial)
+        e = edge if x > 0.0 else -edge
+        return odd_polynomial(e, coeffs) + odd_polynomial_derivative(e, coeffs) * (x - e)
+    return odd_polynomial(x, coeffs)
 
 
 @jit
 def polynomial_slope(x, p, start):
     i = start + BLOCK_DATA
-    return odd_polynomial_derivative(x, p[i:i + int(p[start + BLOCK_SIZE])])
+    coeffs = p[i + 1:i + int(p[start + BLOCK_SIZE])]
+    edge = p[i]
+    if edge > 0.0 and abs(x) > edge:
+        return odd_polynomial_derivative(edge, coeffs)
+    return odd_polynomial_derivative(x, coeffs)
 
 
 @jit
@@ -402,18 +417,26 @@ class PiecewiseLinear(BacklashFunction):
 
 @dataclass(frozen=True)
 class Polynomial(BacklashFunction):
-    """Odd polynomial with ``coefficients`` of the powers 1, 3, 5, ... (System B's kind)."""
+    """Odd polynomial with ``coefficients`` of the powers 1, 3, 5, ... (System B's kind);
+    ``linear_beyond`` > 0: continued linearly beyond ``|x| = linear_beyond`` with the value and
+    slope there (0: the polynomial everywhere)."""
 
     coefficients: tuple
+    linear_beyond: float = 0.0
     kind: ClassVar[str] = "polynomial"
     code: ClassVar[int] = KIND_POLYNOMIAL
 
     def __post_init__(self):
         coeffs = check_coefficients(self.coefficients)
         object.__setattr__(self, "coefficients", tuple(float(c) for c in coeffs))
+        edge = self.linear_beyond
+        if edge != 0.0:
+            edge = _positive("linear_beyond", edge, "where the linear continuation starts")
+        object.__setattr__(self, "linear_beyond", float(edge))
 
     def data(self) -> np.ndarray:
-        return np.array(self.coefficients)
+        # the edge first (0: none), then the coefficients
+        return np.array((self.linear_beyond, *self.coefficients))
 
 
 @dataclass(frozen=True)
@@ -629,12 +652,15 @@ def from_mapping(mapping: Mapping, *, b: float, root=None, fit_results=None) -> 
     if kind == "polynomial" and isinstance(params.get("coefficients"), str):
         source = params.pop("coefficients")
         order = params.pop("order", None)
+        edge = params.pop("linear_beyond", 0.0)
         if params:
             raise ValueError(f"backlash kind 'polynomial' with coefficients {source!r} takes only "
-                             f"'order', got {sorted(params)}")
+                             f"'order' and 'linear_beyond', got {sorted(params)}")
         coeffs = polynomial_coefficients(source, b=b, order=order, fit_results=fit_results,
                                          root=root)
-        return Polynomial(coefficients=tuple(coeffs))
+        return Polynomial(coefficients=tuple(coeffs), linear_beyond=edge)
+    if kind == "polynomial":
+        params.pop("order", None)  # the schema's default; only a fitted polynomial reads it
     if kind in ("piecewise_linear", "smoothed_dead_zone"):
         params.setdefault("b", b)
     return backlash_function(kind, **params)
@@ -650,7 +676,7 @@ def from_block(block) -> BacklashFunction:
     data = block[BLOCK_DATA:BLOCK_DATA + int(block[BLOCK_SIZE])]
     cls = CODES[code]
     if cls is Polynomial:
-        return Polynomial(coefficients=tuple(data))
+        return Polynomial(coefficients=tuple(data[1:]), linear_beyond=float(data[0]))
     if cls is Tabulated:
         n = data.size // 3
         return Tabulated(knots=data[:n], values=data[n:2 * n])

@@ -422,14 +422,20 @@ def fill_defaults(data: Any, schema: Mapping, root: Mapping | None = None) -> An
         for part in ref:
             target = target[part]
         return fill_defaults(data, target, root)
-    if not isinstance(data, dict) or "properties" not in schema:
+    if isinstance(data, list) and isinstance(schema.get("items"), Mapping):
+        return [fill_defaults(item, schema["items"], root) for item in data]
+    if not isinstance(data, dict):
         return copy.deepcopy(data)
     out = copy.deepcopy(data)
-    for key, sub in schema["properties"].items():
+    for key, sub in schema.get("properties", {}).items():
         if key not in out and "default" in sub:
             out[key] = copy.deepcopy(sub["default"])
         if key in out:
             out[key] = fill_defaults(out[key], sub, root)
+    # the branch of an `if`/`then` that applies (e.g. a backlash function's kind) has defaults too
+    for part in schema.get("allOf", ()):
+        if "if" in part and "then" in part and jsonschema.Draft202012Validator(part["if"]).is_valid(out):
+            out = fill_defaults(out, part["then"], root)
     return out
 
 
@@ -508,8 +514,63 @@ class Case:
         """Plain, JSON-serialisable copy of the validated settings (for provenance records)."""
         return _thaw(self.settings)
 
+    @property
+    def systems(self) -> tuple[dict, ...]:
+        """The case's systems in their order (:func:`case_systems`)."""
+        return case_systems(self.settings)
+
+    @property
+    def system_names(self) -> tuple[str, ...]:
+        return tuple(entry["name"] for entry in self.systems)
+
+    @property
+    def fit_domain_systems(self) -> tuple[str, ...]:
+        """The systems whose function is the fit's polynomial (published or fitted, as System
+        B's): their sweeps record where |D| leaves the fit domain."""
+        return tuple(
+            entry["name"] for entry in self.systems
+            if entry["backlash"]["kind"] == "polynomial"
+            and isinstance(entry["backlash"].get("coefficients", "published"), str)
+        )
+
+    def system(self, name: str) -> dict:
+        """The entry ``{name, label, backlash}`` of system ``name``; ValueError naming the
+        case's systems for any other."""
+        for entry in self.systems:
+            if entry["name"] == name:
+                return entry
+        raise ValueError(
+            f"`system` must be one of the systems of case {self.name!r} "
+            f"({', '.join(self.system_names)}), got {name!r}"
+        )
+
     def fingerprint(self) -> str:
         return json.dumps(self.as_dict(), sort_keys=True)
+
+
+#: The labels of the paper's two systems (a case without a `systems` list has exactly these).
+PAPER_SYSTEM_LABELS = {
+    "A": "System A (piecewise-linear backlash)",
+    "B": "System B (polynomial backlash)",
+}
+
+
+def case_systems(settings: Mapping) -> tuple[dict, ...]:
+    """The systems of a case's ``settings``: its ``systems`` list, else the paper's two, A
+    (``piecewise_linear``, contact stiffness 1) and B (the ``polynomial`` of
+    ``backlash.system_b``: published, or fitted of an order). Each entry is a plain dict
+    ``{name, label, backlash: {kind, ...}}``."""
+    if "systems" in settings:
+        return tuple(_thaw(entry) for entry in settings["systems"])
+    system_b = _thaw(settings.get("backlash", {}).get("system_b", {}))
+    system_b.setdefault("coefficients", "published")
+    system_b.setdefault("order", 7)
+    return (
+        {"name": "A", "label": PAPER_SYSTEM_LABELS["A"],
+         "backlash": {"kind": "piecewise_linear", "k": 1.0}},
+        {"name": "B", "label": PAPER_SYSTEM_LABELS["B"],
+         "backlash": {"kind": "polynomial", **system_b}},
+    )
 
 
 #: The sections of a case file a job may receive in its resolved case spec (:func:`case_from_spec`).
@@ -522,14 +583,17 @@ def case_from_spec(spec: Mapping, name: str | None = None) -> Case:
     file, so that what reruns the job and what it computes are the same thing.
 
     ``spec``: ``case_file`` (where the settings came from: names the case, locates its workflow
-    directory), ``parameters`` (every model parameter, resolved), optionally ``backlash`` (System
-    B's ``backlash.system_b``) and the sections :data:`SPEC_SECTIONS`. The case's ``settings``
-    hold only these, so a job that reads another setting fails, naming it, instead of reading it
-    from a file its rule did not declare.
+    directory), ``parameters`` (every model parameter, resolved), optionally ``systems`` (the
+    entries of the systems the job runs, :func:`case_systems`) or, in older specs, ``backlash``
+    (System B's ``backlash.system_b``), and the sections :data:`SPEC_SECTIONS`. The case's
+    ``settings`` hold only these, so a job that reads another setting fails, naming it, instead
+    of reading it from a file its rule did not declare.
     """
     path = Path(spec["case_file"])
     settings = {key: spec[key] for key in SPEC_SECTIONS if key in spec}
-    if "backlash" in spec:
+    if "systems" in spec:
+        settings["systems"] = list(spec["systems"])
+    elif "backlash" in spec:
         settings["backlash"] = {"system_b": spec["backlash"]}
     return Case(
         name=path.stem if name is None else name,
@@ -587,6 +651,57 @@ def _case_cross_checks(data: Mapping, path: Path) -> list[str]:
     return leaves
 
 
+def _system_checks(data: Mapping, path: Path, b: float, root: Path) -> list[str]:
+    """Rules of the `systems`, `studies` and `decomposition` keys that a JSON Schema cannot
+    state: names once, a system's `b` the case's, each function buildable (a table readable and
+    monotone, corners that do not overlap), the decomposition naming the case's systems."""
+    from replicate import backlash_family
+
+    leaves = []
+    if "systems" in data and "backlash" in data:
+        leaves.append(
+            f"{path}: key `backlash` has bad value {_short_repr(data['backlash'])}: a case with "
+            "a `systems` list gives each system's function there, not under `backlash`"
+        )
+    systems = case_systems(data)
+    names = [entry["name"] for entry in systems]
+    for i, entry in enumerate(systems):
+        where = f"systems[{i}]"
+        if names.index(entry["name"]) != i:
+            leaves.append(
+                f"{path}: key `{where}.name` has bad value {entry['name']!r}: that name is "
+                f"already systems[{names.index(entry['name'])}]'s; each system needs its own"
+            )
+        function = dict(entry["backlash"])
+        if "b" in function and not math.isclose(function["b"], b, rel_tol=0, abs_tol=1e-12):
+            leaves.append(
+                f"{path}: key `{where}.backlash.b` has bad value {function['b']!r}: it must be "
+                f"the case's half backlash b = {b!r} (the model's event surfaces are D = -/+ b)"
+            )
+            continue
+        if function["kind"] == "polynomial" and isinstance(function.get("coefficients"), str):
+            continue  # a published or fitted polynomial: checked by the fit and Table 1
+        try:
+            backlash_family.from_mapping(function, b=b, root=root)
+        except ValueError as exc:
+            leaves.append(f"{path}: key `{where}.backlash` is invalid: {exc}")
+    decomposition = data.get("decomposition")
+    if decomposition:
+        refs = [("decomposition.reference", decomposition["reference"]),
+                ("decomposition.target", decomposition["target"])]
+        for j, factor in enumerate(decomposition["factors"]):
+            refs += [(f"decomposition.factors[{j}].from", factor["from"]),
+                     (f"decomposition.factors[{j}].to", factor["to"])]
+        for key, value in refs:
+            if value not in names:
+                leaves.append(f"{path}: key `{key}` has bad value {value!r}: must be one of the "
+                              f"case's systems ({', '.join(names)})")
+        factor_names = [f["name"] for f in decomposition["factors"]]
+        for name in sorted({n for n in factor_names if factor_names.count(n) > 1}):
+            leaves.append(f"{path}: key `decomposition.factors` names the factor {name!r} twice")
+    return leaves
+
+
 def load_case(
     path: str | Path,
     root: str | Path | None = None,
@@ -611,6 +726,7 @@ def load_case(
     parameters = {name: p.value for name, p in published.items()}
     parameters.update({k: float(v) for k, v in data["published_overrides"].items()})
     parameters.update({k: float(v["value"]) for k, v in data["unstated"].items()})
+    _raise("study case", _system_checks(data, path, parameters["b"], workflow_root(root)))
     return Case(
         name=path.stem if name is None else name,
         path=path,

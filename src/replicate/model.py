@@ -30,6 +30,7 @@ fields (``FAMILY_FIELDS``); docs/model.md, section 7.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -43,7 +44,8 @@ from replicate.backlash import (
     odd_polynomial_derivative,
     piecewise_linear,
     piecewise_linear_derivative,
-    system_b_coefficients,
+    _root_of_case,
+    system_coefficients,
 )
 from replicate.backlash_family import (
     BLOCK_KIND,
@@ -56,6 +58,7 @@ from replicate.backlash_family import (
     Polynomial,
     family_events,
     from_block,
+    from_mapping as backlash_from_mapping,
     piecewise_linear_slope,
     piecewise_linear_value,
     polynomial_slope,
@@ -135,7 +138,6 @@ OBS_D = 0
 N_OBSERVABLES = 1
 #: System A's kink surfaces D = b and D = -b.
 N_EVENTS_A = 2
-SYSTEMS = ("A", "B")
 #: ``inside_signs`` for ``integrate_periods``: inside the backlash when D - b < 0 and D + b > 0.
 CONTACT_LOSS_SIGNS = (-1.0, 1.0)
 
@@ -618,12 +620,6 @@ def _check_omega(omega) -> float:
     return value
 
 
-def _check_system(system) -> str:
-    if system not in SYSTEMS:
-        raise ValueError(f"`system` must be one of 'A', 'B', got {system!r}")
-    return system
-
-
 # --------------------------------------------------------------------------------------------
 # the model object
 
@@ -637,33 +633,44 @@ def gear_model(
     fit_results=None,
     root: str | Path | None = None,
 ) -> VectorField:
-    """The helical-gear vector field of ``case`` for ``system`` 'A' or 'B' at ``omega``.
+    """The helical-gear vector field of ``case`` for its system ``system`` at ``omega``.
 
     Returns a :class:`~replicate.ode.VectorField` with ``period = 2 pi / omega``, one
-    observable (``D``, index ``OBS_D``) and the parameter vector ``params`` (layout ``I_*``).
-    System A uses the piecewise-linear backlash ``f_PL`` and two event functions (``D -/+ b``;
-    for the contact-loss fraction pass ``inside_signs=CONTACT_LOSS_SIGNS`` to the integrator).
-    System B uses the odd polynomial of the case (``backlash.system_b_coefficients``:
-    published or fitted, as the case file selects), unless ``coefficients`` are given.
-    ``fit_results`` (path of ``table1_fit_coefficients.csv`` or {order: coefficients}) is
-    required when the case selects fitted coefficients; ``root`` is the workflow directory
-    holding ``data/published``.
+    observable (``D``, index ``OBS_D``) and the parameter vector ``params``. The system's
+    backlash function (``case.system(system)``) selects the layout: the paper's System A
+    (``piecewise_linear`` with contact stiffness 1: ``f_PL`` and two event functions ``D -/+ b``;
+    for the contact-loss fraction pass ``inside_signs=CONTACT_LOSS_SIGNS`` to the integrator)
+    and a ``polynomial`` everywhere (System B's layout: published, fitted or listed
+    coefficients, unless ``coefficients`` are given) have fields of their own; every other
+    function of the family runs on :func:`backlash_model` (the general layout). ``fit_results``
+    (path of ``table1_fit_coefficients.csv`` or {order: coefficients}) is required for a fitted
+    polynomial; ``root`` is the workflow directory holding ``data/published`` and the tables.
     """
-    system = _check_system(system)
     omega = _check_omega(omega)
-    if system == "A":
+    function = case.system(system)["backlash"]
+    if root is None:
+        root = _root_of_case(case)
+    if _is_system_a(function):
         if coefficients is not None:
             raise ValueError(
-                f"`coefficients` must be None for system 'A' (piecewise-linear), "
+                f"`coefficients` must be None for system {system!r} (piecewise-linear), "
                 f"got {coefficients!r}"
             )
         p = pack_parameters(case, omega)
         rhs, jac, events, n_events = rhs_a, jac_a, events_a, N_EVENTS_A
-    else:
+    elif function["kind"] == "polynomial" and not function.get("linear_beyond"):
         if coefficients is None:
-            coefficients = system_b_coefficients(case, fit_results=fit_results, root=root)
+            coefficients = system_coefficients(case, system, fit_results=fit_results, root=root)
         p = pack_parameters(case, omega, coefficients)
         rhs, jac, events, n_events = rhs_b, jac_b, events_b, 0
+    else:
+        if coefficients is not None:
+            raise ValueError(f"`coefficients` must be None for system {system!r} "
+                             f"({function['kind']}), got {coefficients!r}")
+        backlash = backlash_from_mapping(function, b=case.parameters["b"], root=root,
+                                         fit_results=fit_results)
+        return dataclasses.replace(backlash_model(case, backlash, omega),
+                                   name=f"{case.name}:{system}")
     return VectorField(
         rhs=rhs,
         jac=jac,
@@ -677,6 +684,13 @@ def gear_model(
         name=f"{case.name}:{system}",
         state_names=STATE_NAMES,
     )
+
+
+def _is_system_a(function: Mapping) -> bool:
+    """Whether a backlash entry is the paper's System A (f_PL of the case's b, stiffness 1), which
+    has a field of its own (the general layout gives the same trajectories bitwise, at the cost
+    of a second compiled field)."""
+    return function["kind"] == "piecewise_linear" and float(function.get("k", 1.0)) == 1.0
 
 
 def mesh_model(
@@ -933,7 +947,7 @@ def rest_displacement(p: np.ndarray, system: str) -> float:
     d_a = p[I_B] * np.sign(load) + load
     if has_backlash_block(p):
         d_star = _rest_displacement_of(backlash_of(p), load, d_a)
-    elif _check_system(system) == "A":
+    elif int(p[I_N_POLY]) == 0:  # System A's layout (no polynomial)
         d_star = d_a
     else:
         d_star = _polynomial_rest(p[I_POLY : I_POLY + int(p[I_N_POLY])], load, d_a)
@@ -954,7 +968,14 @@ def _polynomial_rest(coefficients, load: float, d_a: float) -> float:
 
 def _rest_displacement_of(backlash: BacklashFunction, load: float, d_a: float) -> float:
     if isinstance(backlash, Polynomial):
-        return _polynomial_rest(np.array(backlash.coefficients), load, d_a)
+        d_star = _polynomial_rest(np.array(backlash.coefficients), load, d_a)
+        if 0.0 < backlash.linear_beyond < abs(d_star):
+            raise ValueError(
+                f"the rest displacement D* = {d_star!r} of the polynomial lies beyond its "
+                f"`linear_beyond` = {backlash.linear_beyond!r}, where the function is no longer "
+                "the polynomial: choose linear_beyond > |D*|"
+            )
+        return d_star
     if isinstance(backlash, PiecewiseLinear):
         return backlash.b * np.sign(load) + load / backlash.k
     if abs(load) >= 0.5 * getattr(backlash, "epsilon", math.inf):

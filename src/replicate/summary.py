@@ -73,6 +73,8 @@ from replicate.orbits.metrics import ORBIT_METRICS, orbit_metrics
 
 log = logging.getLogger("replicate")
 
+#: the paper's systems, which the claims and the cross metrics compare (a case may have others:
+#: every system of a sweep table gets its own metrics)
 SYSTEMS = ("A", "B")
 BRANCHES = ("independent", "up", "down")
 #: pseudo-branch of metrics that combine the up and down continuation sweeps
@@ -228,8 +230,12 @@ class SummarySettings:
     contact_loss_threshold: float
     grazing_window: float
     b: float
+    #: the systems whose function is the fit's polynomial (``Case.fit_domain_systems``): their
+    #: points that leave the fit domain are counted
+    fit_domain_systems: tuple
 
     def __post_init__(self):
+        object.__setattr__(self, "fit_domain_systems", tuple(self.fit_domain_systems))
         checks = [
             ("jump_threshold", self.jump_threshold > 0, "> 0"),
             ("jump_isolation", self.jump_isolation >= 1, ">= 1"),
@@ -244,16 +250,20 @@ class SummarySettings:
                 raise ValueError(f"`{name}` must be {allowed}, got {value!r}")
 
     @classmethod
-    def from_mapping(cls, settings: Mapping | None, b: float) -> "SummarySettings":
+    def from_mapping(cls, settings: Mapping | None, b: float,
+                     fit_domain_systems: Sequence[str] = ("B",)) -> "SummarySettings":
         """The thresholds ``settings`` sets (a case's ``summary:``), the others at the case
-        schema's defaults, and the half backlash ``b``."""
+        schema's defaults, the half backlash ``b`` and the systems with a fit domain."""
         given = known_settings(cls, settings, "`summary`")
-        return cls(**{**case_defaults("summary"), **given, "b": float(b)})
+        return cls(**{**case_defaults("summary"), **given, "b": float(b),
+                      "fit_domain_systems": tuple(fit_domain_systems)})
 
     @classmethod
     def from_case(cls, case) -> "SummarySettings":
-        """Thresholds from ``case.settings['summary']`` and the backlash ``b`` of the case."""
-        return cls.from_mapping(case.settings.get("summary", {}), case.parameters["b"])
+        """Thresholds from ``case.settings['summary']``, the backlash ``b`` of the case and its
+        systems with a fit domain."""
+        return cls.from_mapping(case.settings.get("summary", {}), case.parameters["b"],
+                                case.fit_domain_systems)
 
 
 # --------------------------------------------------------------------------------------------
@@ -570,7 +580,7 @@ def sweep_metrics(frame: pd.DataFrame, settings: SummarySettings, system: str) -
     m["fraction_contact_loss"] = frac(ok & (loss > settings.contact_loss_threshold))
     m["mean_contact_loss_fraction"] = float(np.nanmean(loss[ok])) if ok.any() else math.nan
 
-    if system == "B":
+    if system in settings.fit_domain_systems:
         left = f["left_fit_domain"].to_numpy(dtype=bool) & ok
         m["fit_domain_points"] = int(left.sum())
         m["fraction_fit_domain_left"] = frac(left)
@@ -657,9 +667,10 @@ def check_points(points: pd.DataFrame) -> None:
     missing = [c for c in REQUIRED_COLUMNS if c not in points.columns]
     if missing:
         raise ValueError(f"`points` must have the sweep-table columns {', '.join(missing)}; they are missing")
-    bad = sorted(set(points["system"]) - set(SYSTEMS))
+    bad = sorted(s for s in set(points["system"]) if not isinstance(s, str) or s == CROSS or not s)
     if bad:
-        raise ValueError(f"`system` must be one of A, B, got {bad!r}")
+        raise ValueError(f"`system` must be a system's name (not {CROSS!r}, the cross metrics' "
+                         f"pseudo-system), got {bad!r}")
 
 
 def summarize(points: pd.DataFrame, settings: SummarySettings | None = None,
@@ -681,7 +692,7 @@ def summarize(points: pd.DataFrame, settings: SummarySettings | None = None,
         metrics, det = sweep_metrics(frame, settings, system)
         rows += [(system, branch, k, v) for k, v in metrics.items()]
         details.setdefault(system, {})[branch] = det
-    for system in SYSTEMS:
+    for system in system_columns(points["system"]):
         up, down = frames.get((system, "up")), frames.get((system, "down"))
         if up is None or down is None:
             continue
@@ -714,11 +725,13 @@ BRANCH_ORDER = (*BRANCHES, CONTINUATION, ORBITS)
 
 
 def wide_table(table: pd.DataFrame) -> pd.DataFrame:
-    """One row per (metric, branch), columns A, B and A_vs_B, plus unit and description."""
+    """One row per (metric, branch), a column per system (the paper's A and B first, then the
+    others by name) and A_vs_B, plus unit and description."""
+    systems = system_columns(table["system"])
     wide = table.pivot_table(index=["metric", "branch"], columns="system", values="value", aggfunc="first", dropna=False)
-    wide = wide.reindex(columns=[*SYSTEMS, CROSS]).rename(columns={CROSS: "A_vs_B"}).reset_index()
+    wide = wide.reindex(columns=[*systems, CROSS]).rename(columns={CROSS: CROSS_COLUMN}).reset_index()
     # a metric that does not apply to a branch (e.g. coexistence of the independent sweep) has no row
-    wide = wide[wide[["A", "B", "A_vs_B"]].notna().any(axis=1)]
+    wide = wide[wide[[*systems, CROSS_COLUMN]].notna().any(axis=1)]
     order = {name: i for i, name in enumerate(METRICS)}
     border = {name: i for i, name in enumerate(BRANCH_ORDER)}
     wide["_o"] = [(border[b], order.get(m, len(order))) for m, b in zip(wide["metric"], wide["branch"])]
@@ -726,13 +739,27 @@ def wide_table(table: pd.DataFrame) -> pd.DataFrame:
     wide.columns.name = None
     wide["unit"] = [METRICS[m][1] for m in wide["metric"]]
     wide["description"] = [METRICS[m][0] for m in wide["metric"]]
-    return wide[["branch", "metric", "A", "B", "A_vs_B", "unit", "description"]]
+    return wide[["branch", "metric", *systems, CROSS_COLUMN, "unit", "description"]]
+
+
+#: the column of the cross metrics in the wide table
+CROSS_COLUMN = "A_vs_B"
+#: the wide table's columns that are not systems
+_WIDE_COLUMNS = ("branch", "metric", CROSS_COLUMN, "unit", "description")
+
+
+def system_columns(names) -> list[str]:
+    """The systems among ``names`` (without the cross pseudo-system) in the summary's order:
+    the paper's A and B first, then the others sorted by name."""
+    present = {str(n) for n in names} - {CROSS}
+    return [s for s in SYSTEMS if s in present] + sorted(present - set(SYSTEMS))
 
 
 def long_table(wide: pd.DataFrame) -> pd.DataFrame:
     """Inverse of :func:`wide_table` (the claims read the CSV back this way)."""
     parts = []
-    for column, system in (("A", "A"), ("B", "B"), ("A_vs_B", CROSS)):
+    columns = [c for c in wide.columns if c not in _WIDE_COLUMNS]
+    for column, system in (*((c, c) for c in columns), (CROSS_COLUMN, CROSS)):
         part = wide[["branch", "metric", column]].rename(columns={column: "value"})
         part = part[part["value"].notna()]
         part.insert(0, "system", system)
@@ -757,12 +784,13 @@ def markdown(summary: Summary, title: str) -> str:
         part = wide[wide["branch"] == branch]
         if part.empty:
             continue
-        lines += ["", f"## {branch}", "", "| metric | A | B | A vs B | unit | description |", "|---|---|---|---|---|---|"]
-        for r in part.itertuples(index=False):
-            lines.append(
-                f"| `{r.metric}` | {_fmt(r.A, r.unit)} | {_fmt(r.B, r.unit)} | {_fmt(r.A_vs_B, r.unit)} "
-                f"| {r.unit} | {r.description} |"
-            )
+        values = [c for c in wide.columns if c not in ("branch", "metric", "unit", "description")]
+        heads = [c.replace("_", " ") for c in values]
+        lines += ["", f"## {branch}", "", f"| metric | {' | '.join(heads)} | unit | description |",
+                  "|---|" + "---|" * (len(values) + 2)]
+        for r in part.to_dict("records"):
+            cells = " | ".join(_fmt(r[c], r["unit"]) for c in values)
+            lines.append(f"| `{r['metric']}` | {cells} | {r['unit']} | {r['description']} |")
     lines += ["", "## Intervals", ""]
     for system, branches in summary.details.items():
         for branch, det in branches.items():
@@ -831,7 +859,7 @@ def write_summary(
 
 def read_summary(csv_path: str | Path) -> pd.DataFrame:
     """The long table back from a ``comparison_summary.csv``."""
-    return long_table(io.read_csv(csv_path, columns=("branch", "metric", "A", "B", "A_vs_B")))
+    return long_table(io.read_csv(csv_path, columns=("branch", "metric", CROSS_COLUMN)))
 
 
 def _json_safe(obj):

@@ -97,7 +97,6 @@ MODES = ("independent", "continuation")
 #: :func:`simulate_point_mesh`.
 EQUATIONS = ("full", "mesh")
 DIRECTIONS = ("none", "up", "down")
-SYSTEMS = ("A", "B")
 N_STATE = 6
 
 #: Columns of a sweep table, in order, with their pandas dtypes ("object" = list or string).
@@ -820,8 +819,7 @@ def run_points(
     initial state with the full transient), with ``continuation_transient_periods``; after a
     failed point the next starts from the last successful final state.
     """
-    if system not in SYSTEMS:
-        raise ValueError(f"`system` must be one of {SYSTEMS}, got {system!r}")
+    case.system(system)  # ValueError naming the case's systems
     if mode not in MODES:
         raise ValueError(f"`mode` must be one of {MODES}, got {mode!r}")
     expected = ("none",) if mode == "independent" else ("up", "down")
@@ -862,8 +860,7 @@ def independent_point(case, system: str, omega: float, resolution, *, fit_result
     initial state, the full transient, the case's classification thresholds): the per-point
     fields of :func:`simulate_point`. ``omega`` need not lie on the sweep grid (the diagnostics
     of a listed frequency and ``replicate point`` use it)."""
-    if system not in SYSTEMS:
-        raise ValueError(f"`system` must be one of {SYSTEMS}, got {system!r}")
+    case.system(system)  # ValueError naming the case's systems
     return field_point(case, sweep_field(case, system, omega, fit_results=fit_results), system,
                        resolution)
 
@@ -938,12 +935,13 @@ def gather_sweep(
     resolution = _resolution(resolution)
     frame = gather(read_sweep(path) for path in parts)
     check_complete(frame, resolution.points, resolution.modes)
-    if system == "B":
+    if system in case.fit_domain_systems:
         if fit_setup is None:
-            raise ValueError("`fit_setup` is required for System B (the fit half-width B)")
+            raise ValueError(f"`fit_setup` is required for system {system!r} (the fit "
+                             "half-width B of its polynomial)")
         half_width = fit_half_width(case, fit_setup)
         frame["left_fit_domain"] = (frame["status"] == 0) & (frame["max_abs_d"] > half_width)
-        log.info("System B fit half-width B = %g; %d of %d points leave it", half_width,
+        log.info("%s: fit half-width B = %g; %d of %d points leave it", system, half_width,
                  int(frame["left_fit_domain"].sum()), len(frame))
     failed = int((frame["status"] != 0).sum())
     log.info("%s %s: %d rows, %d failed; classes %s", case.name, system, len(frame), failed,
@@ -970,25 +968,24 @@ def job_settings(case, system: str, resolution) -> dict:
     # the key order of these params is part of what Snakemake compares to decide on a rerun
     out = {key: spec[key] for key in ("system", "parameters", "sweep")}
     out["resolution"] = _resolution(resolution).as_dict()
-    if "backlash" in spec:
-        out["backlash"] = spec["backlash"]
+    out["systems"] = spec["systems"]
     return out
 
 
 def case_spec(case, system: str, sections: Sequence[str] = ()) -> dict:
     """What a job of ``(case, system)`` other than a sweep reads of the case (Snakemake
     ``params``; :func:`load_sweep_case` builds the case from it): the file it came from, the
-    model parameters, the ``sweep:`` settings, System B's polynomial, and ``sections`` of
-    :data:`replicate.config.SPEC_SECTIONS` (e.g. ``basins``)."""
+    model parameters, the ``sweep:`` settings, the system's entry (its backlash function; a
+    one-item ``systems`` list), and ``sections`` of :data:`replicate.config.SPEC_SECTIONS`
+    (e.g. ``basins``)."""
     settings = case.as_dict()
     out = {
         "case_file": str(case.path),
         "system": system,
         "parameters": {k: float(case.parameters[k]) for k in sorted(case.parameters)},
         "sweep": settings["sweep"],
+        "systems": [case.system(system)],
     }
-    if system == "B":
-        out["backlash"] = settings["backlash"]["system_b"]
     for section in sections:
         out[section] = settings[section]
     return out

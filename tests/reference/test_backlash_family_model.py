@@ -23,7 +23,7 @@ from helpers import CI_SWEEP_SETTINGS
 
 from replicate import backlash_family as bf
 from replicate import model, sweep
-from replicate.backlash import system_b_coefficients
+from replicate.backlash import system_coefficients
 from replicate.config import load_case
 from replicate.ode import IntegratorOptions, integrate_periods
 
@@ -39,7 +39,7 @@ def case(repo_root):
 
 @pytest.fixture(scope="module")
 def polynomial(case):
-    return bf.Polynomial(coefficients=tuple(system_b_coefficients(case)))
+    return bf.Polynomial(coefficients=tuple(system_coefficients(case, "B")))
 
 
 def general_point(case, backlash, omega, resolution):

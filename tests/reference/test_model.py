@@ -15,6 +15,8 @@ import json
 import math
 from types import MappingProxyType
 
+import re
+
 import numpy as np
 import pytest
 
@@ -300,7 +302,7 @@ def test_bad_omega(case, omega):
 
 @pytest.mark.parametrize("system", ["C", "a", 1, None])
 def test_bad_system(case, system):
-    with pytest.raises(ValueError, match=r"`system` must be one of 'A', 'B', got " + repr(system)):
+    with pytest.raises(ValueError, match=r"`system` must be one of the systems of case 'paper' \(A, B\), got " + re.escape(repr(system))):
         model.gear_model(case, system, 1.0)
 
 

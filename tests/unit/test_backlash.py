@@ -25,7 +25,7 @@ from replicate.backlash import (
     read_fitted_coefficients,
     read_table1,
     scale_to_backlash,
-    system_b_coefficients,
+    system_coefficients,
 )
 from replicate.config import load_case
 
@@ -182,7 +182,7 @@ def _case(tmp_path, repo_root, write_yaml, data, name="variant"):
 def test_system_b_published_is_the_adopted_polynomial(repo_root):
     case = load_case(repo_root / "data" / "cases" / "paper.yaml", root=repo_root)
     expected = [float(r["coefficient"]) for r in _raw_rows(repo_root, "adopted_polynomial.csv")]
-    coeffs = system_b_coefficients(case)
+    coeffs = system_coefficients(case, "B")
     assert coeffs.dtype == np.float64 and coeffs.ndim == 1
     np.testing.assert_array_equal(coeffs, expected)
     # the paper's point: the adopted function has a negative slope at the origin
@@ -195,15 +195,15 @@ def test_system_b_fitted_and_scaled(tmp_path, repo_root, write_yaml, paper_case_
     data["published_overrides"] = {"b": 2.0}
     case = _case(tmp_path, repo_root, write_yaml, data)
     with pytest.raises(ValueError, match=r"`fit_results` is required .*\(order 5\)"):
-        system_b_coefficients(case)
+        system_coefficients(case, "B")
     fits = {3: np.array([0.1, 0.2]), 5: np.array([-0.05, 0.18, -0.0117])}
-    coeffs = system_b_coefficients(case, fit_results=fits)
+    coeffs = system_coefficients(case, "B", fit_results=fits)
     x = np.linspace(-7, 7, 101)
     np.testing.assert_allclose(
         odd_polynomial_values(x, coeffs), 2.0 * odd_polynomial_values(x / 2.0, fits[5]), atol=1e-14
     )
     with pytest.raises(ValueError, match=r"`fit_results` has no order 5 fit; it has orders \[3\]"):
-        system_b_coefficients(case, fit_results={3: fits[3]})
+        system_coefficients(case, "B", fit_results={3: fits[3]})
 
 
 def test_read_fitted_coefficients_uses_table_rows_only(tmp_path):

@@ -23,7 +23,7 @@ from replicate.backlash import (
     odd_polynomial_derivative,
     piecewise_linear,
     piecewise_linear_derivative,
-    system_b_coefficients,
+    system_coefficients,
 )
 from replicate.config import load_case
 
@@ -283,7 +283,7 @@ def test_from_mapping_takes_the_cases_b_and_the_published_polynomial(repo_root, 
     case = load_case(repo_root / "data" / "cases" / "paper.yaml")
     poly = bf.from_mapping({"kind": "polynomial", "coefficients": "published"}, b=1.0,
                            root=repo_root)
-    assert np.array_equal(poly.coefficients, system_b_coefficients(case))
+    assert np.array_equal(poly.coefficients, system_coefficients(case, "B"))
     explicit = bf.from_mapping({"kind": "polynomial", "coefficients": list(ADOPTED)}, b=1.0)
     assert explicit.coefficients == ADOPTED
     fitted = bf.from_mapping({"kind": "polynomial", "coefficients": "fitted", "order": 3}, b=2.0,

@@ -82,7 +82,7 @@ def test_case_thresholds_take_their_defaults_from_the_case_schema(repo_root):
     built = dataclasses.asdict(ClassificationThresholds.from_mapping({}))
     assert {k: built[k] for k in classification} == classification
     built = dataclasses.asdict(SummarySettings.from_mapping({}, b=0.5))
-    assert built == {**summary, "b": 0.5}
+    assert built == {**summary, "b": 0.5, "fit_domain_systems": ("B",)}
 
 
 def _schema_continuation(repo_root) -> dict:
@@ -437,7 +437,7 @@ def test_unknown_top_level_key(tmp_path, paper_case_data, write_yaml):
         "unknown key(s) `sweeps`",
         "at the top level",
         "allowed at the top level are",
-        "backlash, basins, description, diagnostics, fit",
+        "backlash, basins, decomposition, description, diagnostics, fit",
     )
 
 

@@ -326,7 +326,7 @@ def test_gather_fills_left_fit_domain_for_system_b_only(tmp_path, repo_root):
     a_part = part("A", [2.9, 3.0, 3.5, 9.0], [0, 0, 0, 0])
     frame = sweep.gather_sweep(repo_root / CASE_FILE, "A", [a_part], res, tmp_path / "sweep_A.parquet")
     assert not frame["left_fit_domain"].any()  # System A has no fit domain
-    with pytest.raises(ValueError, match="`fit_setup` is required for System B"):
+    with pytest.raises(ValueError, match="`fit_setup` is required for system .B."):
         sweep.gather_sweep(repo_root / CASE_FILE, "B", [b_part], res, tmp_path / "x.parquet")
 
 

@@ -128,7 +128,8 @@ def test_a_spec_case_holds_only_the_declared_sections():
     spec = sweep.case_spec(case, "B", sections=("basins",))
     built = sweep.load_sweep_case(spec)
     assert built.name == "paper" and dict(built.parameters) == dict(case.parameters)
-    assert set(built.settings) == {"sweep", "backlash", "basins"}
+    assert set(built.settings) == {"sweep", "systems", "basins"}
+    assert built.system_names == ("B",)
     with pytest.raises(KeyError):
         built.settings["fit"]
 

@@ -250,8 +250,10 @@ def test_bad_tables():
     frame = points(GRID, ["p1"] * 11)
     with pytest.raises(ValueError, match="`points` must have the sweep-table columns motion_class"):
         S.summarize(frame.drop(columns="motion_class"))
-    with pytest.raises(ValueError, match="`system` must be one of A, B, got \\['C'\\]"):
-        S.summarize(frame.assign(system="C"))
+    with pytest.raises(ValueError, match="`system` must be a system's name .*got \\['AB'\\]"):
+        S.summarize(frame.assign(system="AB"))
+    # any other name is a system of its own (a case may have more than the paper's two)
+    assert set(S.summarize(frame.assign(system="C")).table["system"]) == {"C"}
     with pytest.raises(ValueError, match="`mode`/`direction` must be"):
         S.summarize(frame.assign(mode="sideways"))
     with pytest.raises(ValueError, match="`motion_class` must be one of"):

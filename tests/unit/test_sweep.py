@@ -141,7 +141,10 @@ def test_job_settings_follow_only_what_the_sweep_depends_on(case):
     res = sweep.SweepResolution.from_mapping(dict(points=10))
     a = sweep.job_settings(case, "A", res)
     b = sweep.job_settings(case, "B", res)
-    assert "backlash" not in a and b["backlash"]["coefficients"] == "published"
+    # each job carries its own system's function only: A's sweeps do not rerun when B's changes
+    assert [e["name"] for e in a["systems"]] == ["A"] and [e["name"] for e in b["systems"]] == ["B"]
+    assert a["systems"][0]["backlash"] == {"kind": "piecewise_linear", "k": 1.0}
+    assert b["systems"][0]["backlash"]["coefficients"] == "published"
     assert a["parameters"]["e_a"] == case.parameters["e_a"]
     assert "fit" not in a and "fit" not in b  # the fit search space does not change a sweep
 

@@ -8,6 +8,71 @@ type: object
 additionalProperties: false
 required: [description, unstated]
 $defs:
+  backlash_function:
+    description: >-
+      A backlash function of the family (src/replicate/backlash_family.py), by `kind`; `b`, where
+      a kind takes it, defaults to the case's half backlash (and must equal it: the model's event
+      surfaces are D = -/+ b).
+    type: object
+    required: [kind]
+    properties:
+      kind: {enum: [piecewise_linear, polynomial, smoothed_dead_zone, tabulated]}
+    allOf:
+      - if: {properties: {kind: {const: piecewise_linear}}}
+        then:
+          additionalProperties: false
+          properties:
+            kind: {const: piecewise_linear}
+            b: {type: number, exclusiveMinimum: 0}
+            k:
+              description: contact stiffness ratio (slope of f outside the backlash)
+              type: number
+              exclusiveMinimum: 0
+              maximum: 100
+              default: 1.0
+      - if: {properties: {kind: {const: polynomial}}}
+        then:
+          additionalProperties: false
+          properties:
+            kind: {const: polynomial}
+            coefficients:
+              description: "`published` (the paper's 7th-order function), `fitted` (this workflow's fit of `order`), or the coefficients of x, x^3, x^5, ..."
+              oneOf:
+                - enum: [published, fitted]
+                - {type: array, minItems: 1, maxItems: 10, items: {type: number}}
+              default: published
+            order:
+              description: odd polynomial order, used when coefficients is `fitted`
+              enum: [3, 5, 7, 9]
+              default: 7
+            linear_beyond:
+              description: >-
+                continue the polynomial linearly (its value and slope at |D| = this) beyond
+                |D| = this; absent: the polynomial everywhere
+              type: number
+              exclusiveMinimum: 0
+              maximum: 1000
+      - if: {properties: {kind: {const: smoothed_dead_zone}}}
+        then:
+          additionalProperties: false
+          required: [epsilon]
+          properties:
+            kind: {const: smoothed_dead_zone}
+            b: {type: number, exclusiveMinimum: 0}
+            epsilon:
+              description: width of each rounded corner (0 < epsilon <= 2 b)
+              type: number
+              exclusiveMinimum: 0
+      - if: {properties: {kind: {const: tabulated}}}
+        then:
+          additionalProperties: false
+          required: [table]
+          properties:
+            kind: {const: tabulated}
+            table:
+              description: CSV file with columns D,f (a monotone table, >= 4 rows), relative to the workflow directory
+              type: string
+              minLength: 1
   reasoned_number:
     type: object
     additionalProperties: false
@@ -91,6 +156,68 @@ properties:
             description: odd polynomial order, used when coefficients is `fitted`
             enum: [3, 5, 7, 9]
             default: 7
+  systems:
+    description: >-
+      The systems the case compares, each a name, a label and a backlash function of the family
+      (src/replicate/backlash_family.py). Without this key the case has the paper's two systems:
+      A (piecewise-linear, contact stiffness 1) and B (the polynomial of `backlash.system_b`);
+      a case with `systems` gives no `backlash`. Claims name systems (A, B); a case whose claims
+      are evaluated (`studies.claims`) must have every system they name.
+    type: array
+    minItems: 1
+    maxItems: 12
+    items:
+      type: object
+      additionalProperties: false
+      required: [name, label, backlash]
+      properties:
+        name:
+          description: a letter, then letters or digits (results are named by it, e.g. sweep_<name>.parquet)
+          type: string
+          pattern: "^[A-Za-z][A-Za-z0-9]{0,15}$"
+        label: {type: string, minLength: 1, maxLength: 80}
+        reason:
+          description: why this system is in the case (which question it answers)
+          type: string
+        backlash: {$ref: "#/$defs/backlash_function"}
+  studies:
+    description: Which studies of the workflow run for this case (its sweeps and continuation always run).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      claims:
+        description: judge the paper's claims (data/published/claims.yaml) on this case's summary
+        type: boolean
+        default: true
+      maps:
+        description: the two-parameter maps of the workflow's resolution (docs/maps.md)
+        type: boolean
+        default: true
+  decomposition:
+    description: >-
+      Attribute the change of each summary metric from system `reference` to system `target`
+      to factors, each the change between two systems of the case (`from` -> `to`) that differ
+      in that factor alone; what the factors leave over is the interaction (README, docs/model.md).
+    type: object
+    additionalProperties: false
+    required: [reference, target, factors]
+    properties:
+      reference: {type: string}
+      target: {type: string}
+      factors:
+        type: array
+        minItems: 1
+        maxItems: 8
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, label, from, to]
+          properties:
+            name: {type: string, pattern: "^[a-z][a-z0-9_]{0,39}$"}
+            label: {type: string, minLength: 1}
+            from: {type: string}
+            to: {type: string}
   fit:
     type: object
     additionalProperties: false

@@ -22,7 +22,7 @@ from replicate.backlash import (  # noqa: E402
     odd_polynomial_derivative_values,
     odd_polynomial_values,
     read_fitted_coefficients,
-    system_b_coefficients,
+    system_coefficients,
 )
 from replicate.io import save_figure  # noqa: E402
 from replicate.tables import recovered_setup  # noqa: E402
@@ -141,7 +141,7 @@ def make_backlash_figure(case, fit_setup_path, table1_path, png_path, pdf_path) 
     """Build the figure for ``case`` from the workflow's fit outputs and save PNG and PDF."""
     setup = recovered_setup(fit_setup_path)
     fits = read_fitted_coefficients(table1_path)
-    system_b = system_b_coefficients(case, fit_results=fits)
+    system_b = system_coefficients(case, "B", fit_results=fits)
     source = case.settings["backlash"]["system_b"]
     label = (
         "System B, adopted (paper)"

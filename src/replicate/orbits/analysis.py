@@ -129,13 +129,14 @@ class GearOrbitStudy:
 
     def __init__(self, case, system: str, settings: OrbitStudySettings, *,
                  omega_range: tuple[float, float], fit_half_width: float | None = None,
-                 coefficients=None):
+                 coefficients=None, fit_results=None, root=None):
         self.case = case
         self.system = system
         self.settings = settings
         self.omega_range = (float(omega_range[0]), float(omega_range[1]))
         self.half_width = fit_half_width
-        self.full0 = model.gear_model(case, system, self.omega_range[0], coefficients=coefficients)
+        self.full0 = model.gear_model(case, system, self.omega_range[0], coefficients=coefficients,
+                                      fit_results=fit_results, root=root)
         self.mesh0 = model.mesh_field_from(self.full0)
         self.p0 = self.full0.params
         self.shooting = settings.shooting
@@ -721,14 +722,10 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     case = load_sweep_case(case_file, case_name, root)
     settings = OrbitStudySettings.from_mapping(settings, root)
     omega = case.settings["sweep"]["omega"]
-    half_width = fit_half_width(case, fit_setup) if (system == "B" and fit_setup) else None
-    coefficients = None
-    if system == "B" and fit_results is not None:
-        from replicate.backlash import system_b_coefficients
-
-        coefficients = system_b_coefficients(case, fit_results=fit_results, root=root)
+    has_domain = system in case.fit_domain_systems and fit_setup
+    half_width = fit_half_width(case, fit_setup) if has_domain else None
     study = GearOrbitStudy(case, system, settings, omega_range=(omega["start"], omega["stop"]),
-                           fit_half_width=half_width, coefficients=coefficients)
+                           fit_half_width=half_width, fit_results=fit_results, root=root)
     sweep = read_sweep(sweep_path)
     resolution = None if sweep_resolution is None else SweepResolution.from_mapping(sweep_resolution)
     study.run(sweep, resolution)
@@ -827,14 +824,9 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
     case = load_sweep_case(case_file, case_name, root)
     settings = OrbitStudySettings.from_mapping(settings, root)
     grid, max_periods = settings.basin_grid, settings.basin_max_periods
-    coefficients = None
-    if system == "B" and fit_results is not None:
-        from replicate.backlash import system_b_coefficients
-
-        coefficients = system_b_coefficients(case, fit_results=fit_results, root=root)
     omega = case.settings["sweep"]["omega"]
     study = GearOrbitStudy(case, system, settings, omega_range=(omega["start"], omega["stop"]),
-                           coefficients=coefficients)
+                           fit_results=fit_results, root=root)
     from replicate.io import read_parquet
 
     branches = read_parquet(branches_path)

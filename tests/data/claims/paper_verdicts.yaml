@@ -43,6 +43,7 @@ summary_settings:                   # the case file's `summary:` defaults at the
   contact_loss_threshold: 0.001
   grazing_window: 0.01
   b: 1.0
+  fit_domain_systems: [B]             # added when the setting was introduced: the run's case had B alone
 verdicts:
   A_all_regimes: UNDECIDED
   A_numerous_jumps: HOLDS
