@@ -25,6 +25,7 @@ include: "workflow/rules/diagnostics.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/maps_common.smk"
 include: "workflow/rules/maps.smk"
+include: "workflow/rules/decomposition.smk"
 
 
 # One live run per directory, even after `snakemake --unlock` (replicate.runguard): a run refuses
@@ -83,3 +84,4 @@ localrules:
     map_table,
     map_figure,
     map_claims_figure,
+    decomposition,

@@ -2,7 +2,7 @@
 # Cases are files data/cases/<name>.yaml. A resolution sets what differs from the defaults of
 # workflow/schemas/config.schema.yaml (the one place every default is given), or from the
 # resolution it `extends`; choose one with `--config resolution=ci`.
-cases: [paper]
+cases: [paper, decomposition]
 resolution: paper
 resolutions:
   paper:

@@ -282,6 +282,22 @@ def _systems(predicate) -> set[str]:
     return out
 
 
+def case_system_problems(claims: "ClaimSet", case) -> list[str]:
+    """One line per claim that names a system ``case`` does not have (the claims of a case
+    whose ``studies.claims`` is on are judged on its summary; such a claim could never be)."""
+    have = set(case.system_names)
+    problems = []
+    for claim in claims.claims:
+        missing = sorted(_systems(claim.predicate) - have) if claim.predicate else []
+        if missing:
+            problems.append(
+                f"{case.path}: claim {claim.id!r} names system(s) {', '.join(missing)}, which "
+                f"case {case.name!r} lacks (its systems: {', '.join(case.system_names)}); name "
+                "its systems so, or set `studies.claims: false`"
+            )
+    return problems
+
+
 def _unclassified(table, systems, branch, limit) -> str:
     """Reason the branch is too poorly classified to judge, or ''."""
     sweeps = ("up", "down") if branch == CONTINUATION else (branch,)

@@ -111,13 +111,18 @@ def cmd_point(args, cwd: Path) -> int:
     path = case_file(args.case, args.case_file, cwd)
     case = load_case(path, root=root, name=args.case)
     resolution, resolution_name = sweep_resolution(settings_file(args.settings, cwd), args.resolution, root)
+    try:
+        function = case.system(args.system)["backlash"]
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
     fit_results = None
-    if args.system == "B" and case.settings["backlash"]["system_b"]["coefficients"] == "fitted":
+    if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
         fit_results = Path(args.fit_results or f"results/{args.case}/tables/table1_fit_coefficients.csv")
         fit_results = fit_results if fit_results.is_absolute() else cwd / fit_results
         if not fit_results.is_file():
             raise CliError(
-                f"case {args.case!r} uses fitted System B coefficients and {fit_results} does not "
+                f"case {args.case!r} gives system {args.system} fitted polynomial coefficients and "
+                f"{fit_results} does not "
                 f"exist; build it (snakemake results/{args.case}/tables/table1_fit_coefficients.csv) "
                 "or give --fit-results PATH"
             )
@@ -343,7 +348,8 @@ def parser() -> argparse.ArgumentParser:
         "integration failed.",
     )
     p.add_argument("case", help="case name: the file data/cases/<case>.yaml of the working directory")
-    p.add_argument("system", choices=("A", "B"), help="A: piecewise-linear backlash; B: polynomial")
+    p.add_argument("system", help="a system of the case (the paper's: A piecewise-linear backlash, "
+                   "B polynomial)")
     p.add_argument("omega", type=float, help="excitation frequency Omega (non-dimensional)")
     p.add_argument("--case-file", metavar="PATH", help="the case file (default data/cases/<case>.yaml)")
     p.add_argument("--resolution", metavar="NAME",

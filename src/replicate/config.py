@@ -18,6 +18,7 @@ import difflib
 import functools
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -658,11 +659,6 @@ def _system_checks(data: Mapping, path: Path, b: float, root: Path) -> list[str]
     from replicate import backlash_family
 
     leaves = []
-    if "systems" in data and "backlash" in data:
-        leaves.append(
-            f"{path}: key `backlash` has bad value {_short_repr(data['backlash'])}: a case with "
-            "a `systems` list gives each system's function there, not under `backlash`"
-        )
     systems = case_systems(data)
     names = [entry["name"] for entry in systems]
     for i, entry in enumerate(systems):
@@ -685,6 +681,15 @@ def _system_checks(data: Mapping, path: Path, b: float, root: Path) -> list[str]
             backlash_family.from_mapping(function, b=b, root=root)
         except ValueError as exc:
             leaves.append(f"{path}: key `{where}.backlash` is invalid: {exc}")
+    studies = data.get("studies", {})
+    for study, what in (("robustness", "the robustness study's variant jobs"),
+                        ("maps", "the two-parameter maps' row jobs")):
+        if studies.get(study, True) and names != ["A", "B"]:
+            leaves.append(
+                f"{path}: key `studies.{study}` has bad value True: {what} are written for the "
+                f"paper's two systems A and B, and this case has {', '.join(names)}; set "
+                f"`studies.{study}: false`"
+            )
     decomposition = data.get("decomposition")
     if decomposition:
         refs = [("decomposition.reference", decomposition["reference"]),
@@ -700,6 +705,33 @@ def _system_checks(data: Mapping, path: Path, b: float, root: Path) -> list[str]
         for name in sorted({n for n in factor_names if factor_names.count(n) > 1}):
             leaves.append(f"{path}: key `decomposition.factors` names the factor {name!r} twice")
     return leaves
+
+
+def _extended_case(data: Any, path: Path, seen: tuple[Path, ...] = ()) -> Any:
+    """A case file with ``extends: <case>`` on top of that case's file (in the same directory):
+    mappings merge key by key, any other value replaces, and a key set to null is removed (e.g.
+    ``backlash: null`` in a case that lists its own ``systems``). ``extends`` stays in the data,
+    naming where the rest came from."""
+    if not isinstance(data, dict) or "extends" not in data:
+        return data
+    base_name = data["extends"]
+    if not isinstance(base_name, str) or not re.fullmatch(r"[A-Za-z0-9_-]+", base_name):
+        raise ConfigError(f"invalid study case (1 problem):\n  {path}: key `extends` has bad value "
+                          f"{_short_repr(base_name)}: must be the name of a case file in "
+                          f"{path.parent} (letters, digits, _ and -)")
+    base_path = path.parent / f"{base_name}.yaml"
+    if base_path in (path, *seen) or not base_path.is_file():
+        why = "it extends itself" if base_path in (path, *seen) else f"{base_path} does not exist"
+        raise ConfigError(f"invalid study case (1 problem):\n  {path}: key `extends` has bad value "
+                          f"{base_name!r}: {why}")
+    base = _extended_case(load_yaml(base_path), base_path, (*seen, path))
+    base.pop("extends", None)
+    merged = _merge(base, {k: v for k, v in data.items()})
+
+    def drop_nulls(d):
+        return {k: drop_nulls(v) if isinstance(v, dict) else v for k, v in d.items() if v is not None}
+
+    return drop_nulls(merged)
 
 
 def load_case(
@@ -718,9 +750,17 @@ def load_case(
     """
     path = Path(path)
     data = load_yaml(path) if data is None else _thaw(data)
+    data = _extended_case(data, path)
     schema = load_schema("case", root)
     validate(data, schema, path, what="study case")
+    if "systems" in data and "backlash" in data:
+        _raise("study case", [
+            f"{path}: key `backlash` has bad value {_short_repr(data['backlash'])}: a case with "
+            "a `systems` list gives each system's function there, not under `backlash`"
+        ])
     data = fill_defaults(data, schema)
+    if "systems" in data:
+        del data["backlash"]  # the schema's default for the paper's System B: not this case's
     _raise("study case", _case_cross_checks(data, path))
     published = load_published_parameters(root)
     parameters = {name: p.value for name, p in published.items()}

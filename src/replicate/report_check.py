@@ -77,7 +77,9 @@ def checkpoint_targets(static: Sequence[str], root: Path) -> list[str]:
         if parts[-2:] != ("tables", "basins.csv") or len(parts) != 4:
             continue
         case = parts[1]
-        for system in ("A", "B"):
+        systems = sorted(p.name[len("basins_"):-len(".parquet")]
+                         for p in (root / "results" / case / "continuation").glob("basins_*.parquet"))
+        for system in systems or ("A", "B"):
             table = root / "results" / case / "tables" / f"basins_{system}.csv"
             if table.exists():
                 out += basin_figure_paths(case, system, read_csv(table))

@@ -110,9 +110,10 @@ def variants(case, subset: str = "all") -> list[Variant]:
             if changed:
                 label = ",".join(f"{n}={_number(v)}" for n, v in changed.items())
                 out.append(Variant(label, changed))
-    current = case.settings["backlash"]["system_b"]
+    polynomials = [case.system(name)["backlash"] for name in case.fit_domain_systems]
     for order in orders:
-        if current["coefficients"] == "fitted" and int(current["order"]) == int(order):
+        if polynomials and all(f.get("coefficients") == "fitted" and int(f["order"]) == int(order)
+                               for f in polynomials):
             continue
         out.append(Variant(f"order={int(order)}", {}, int(order)))
     listed = [v.name for v in out]
@@ -167,7 +168,13 @@ def variant_case_data(case, variant: Variant) -> dict:
             "reason": f"robustness variant of case '{case.name}' (its value {old['value']:g}: {old['reason']})",
         }
     if variant.order is not None:
-        data["backlash"]["system_b"] = {"coefficients": "fitted", "order": int(variant.order)}
+        fitted = {"coefficients": "fitted", "order": int(variant.order)}
+        if "systems" in data:  # every system with the fit's polynomial takes the fitted one
+            for entry in data["systems"]:
+                if entry["name"] in case.fit_domain_systems:
+                    entry["backlash"].update(fitted)
+        else:
+            data["backlash"]["system_b"] = fitted
     if variant.tolerance_factor is not None:
         data["description"] += " (the workflow scales the resolution's tolerances for it)"
     # a variant is judged, not diagnosed or varied again

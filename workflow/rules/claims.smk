@@ -1,4 +1,4 @@
-# The comparative summary of the sweeps of Systems A and B, and the paper's claims judged on it.
+# The comparative summary of the sweeps of a case's systems, and the paper's claims judged on it.
 
 
 rule comparison_summary:
@@ -21,6 +21,7 @@ rule comparison_summary:
         case=BASE_CASE_PATTERN,
     params:
         settings=get_summary_settings,
+        systems=get_case_systems,
     script:
         "../scripts/comparison_summary.py"
 

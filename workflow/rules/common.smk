@@ -9,7 +9,7 @@ from snakemake.exceptions import WorkflowError
 from snakemake.logging import logger
 from snakemake.utils import validate
 
-from replicate.claims import load_claims
+from replicate.claims import case_system_problems, load_claims
 from replicate.config import (
     DEPRECATED_KEYS,
     ConfigError,
@@ -89,11 +89,16 @@ def _load_settings_and_cases():
             )
         except ConfigError as exc:
             problems.append(str(exc))
-    # The claims too, now rather than in the claims_report job after every sweep.
+    # The claims too, now rather than in the claims_report job after every sweep, and the
+    # systems they name against each case that judges them.
     try:
-        load_claims(root=WORKFLOW_ROOT)
+        claims = load_claims(root=WORKFLOW_ROOT)
     except ConfigError as exc:
         problems.append(str(exc))
+    else:
+        for case in cases.values():
+            if case.settings["studies"]["claims"]:
+                problems += case_system_problems(claims, case)
     if problems:
         raise WorkflowError("\n".join(problems) + "\nNothing was run.")
     return settings, cases
@@ -128,7 +133,7 @@ def variant_case_file(name):
 VARIANTS = {}
 for _base, _case in CASES.items():
     _variants = robustness_design.variants(_case, ROBUSTNESS_SUBSET)
-    if ROBUSTNESS["enabled"] and len(_variants) > 1:
+    if ROBUSTNESS["enabled"] and _case.settings["studies"]["robustness"] and len(_variants) > 1:
         for _variant in _variants:
             _name = robustness_design.variant_case_name(_base, _variant.name)
             VARIANTS[_name] = (_base, _variant)
@@ -142,6 +147,10 @@ VARIANT_CASES = {
     for _name, (_base, _variant) in VARIANTS.items()
 }
 BASE_CASE_PATTERN = "|".join(re.escape(name) for name in CASES)
+#: Every system name of the cases (a case's own systems are case_systems(case)).
+SYSTEM_PATTERN = "|".join(
+    sorted({re.escape(name) for case in CASES.values() for name in case.system_names})
+)
 
 
 wildcard_constraints:
@@ -216,17 +225,32 @@ def get_sweep_settings(wildcards):
     )
 
 
+def case_systems(case):
+    """The names of the systems of case ``case`` (a study case or a robustness variant)."""
+    return get_case(SimpleNamespace(case=case)).system_names
+
+
 def get_sweep_inputs(wildcards):
-    """System B's polynomial: this workflow's fit table (fitted coefficients) or the paper's
-    adopted polynomial (published ones); System A reads no file."""
+    """The files the system's backlash function is built from: a fitted polynomial this
+    workflow's fit table, a published one the paper's adopted polynomial, a table its CSV file;
+    a piecewise-linear or smoothed function reads no file."""
     inputs = _variant_file_input(wildcards)
-    system_b = get_case(wildcards).settings["backlash"]["system_b"]
-    if wildcards.system == "B" and system_b["coefficients"] == "fitted":
+    function = get_case(wildcards).system(wildcards.system)["backlash"]
+    if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
         fit = _fit_case(wildcards.case)
         inputs["fit_results"] = f"results/{fit}/tables/table1_fit_coefficients.csv"
-    elif wildcards.system == "B":
+    elif function["kind"] == "polynomial" and function.get("coefficients") == "published":
         inputs["adopted"] = "data/published/adopted_polynomial.csv"
+    elif function["kind"] == "tabulated":
+        inputs["table"] = function["table"]
     return inputs
+
+
+def _fit_setup_input(wildcards):
+    """The fit set-up (its half-width B) for a system whose function is the fit's polynomial."""
+    if wildcards.system in get_case(wildcards).fit_domain_systems:
+        return {"setup": f"results/{_fit_case(wildcards.case)}/fit/fit_setup.json"}
+    return {}
 
 
 def get_sweep_gather_inputs(wildcards):
@@ -235,9 +259,8 @@ def get_sweep_gather_inputs(wildcards):
             wildcards.case, wildcards.system, get_sweep_resolution(wildcards.case)
         ),
         **_variant_file_input(wildcards),
+        **_fit_setup_input(wildcards),
     }
-    if wildcards.system == "B":
-        inputs["setup"] = f"results/{_fit_case(wildcards.case)}/fit/fit_setup.json"
     return inputs
 
 
@@ -246,11 +269,7 @@ def get_continuation_inputs(wildcards):
     return {
         "sweep": f"results/{wildcards.case}/sweep/sweep_{wildcards.system}.parquet",
         **get_sweep_inputs(wildcards),
-        **(
-            {"setup": f"results/{_fit_case(wildcards.case)}/fit/fit_setup.json"}
-            if wildcards.system == "B"
-            else {}
-        ),
+        **_fit_setup_input(wildcards),
     }
 
 
@@ -286,7 +305,7 @@ def get_basin_inputs(wildcards):
 def get_continuation_targets(case):
     return [f"results/{case}/tables/basins.csv"] + [
         path
-        for system in ("A", "B")
+        for system in case_systems(case)
         for path in (
             f"results/{case}/continuation/branches_{system}.parquet",
             f"results/{case}/tables/bifurcation_points_{system}.csv",
@@ -306,21 +325,28 @@ def get_axial_level(wildcards):
 
 
 def get_summary_inputs(wildcards):
-    """The two sweep tables; an `order=n` variant (System B only) reuses its reference's A."""
-    sweep_a = f"results/{wildcards.case}/sweep/sweep_A.parquet"
-    if "A" not in variant_systems(wildcards.case):
-        base = VARIANTS[wildcards.case][0]
-        reference = robustness_design.variant_case_name(
-            base, robustness_design.REFERENCE
-        )
-        sweep_a = f"results/{reference}/sweep/sweep_A.parquet"
-    inputs = {"a": sweep_a, "b": f"results/{wildcards.case}/sweep/sweep_B.parquet"}
-    for system, sweep in (("A", sweep_a), ("B", inputs["b"])):
-        base = sweep.rsplit("/sweep/", 1)[0]
+    """Per system of the case, its sweep table and bifurcation analysis (``sweep_<system>``,
+    ``points_<system>``, ...); an `order=n` variant (the polynomial systems only) reuses its
+    reference's other systems."""
+    own = variant_systems(wildcards.case)
+    inputs = {}
+    for system in case_systems(wildcards.case):
+        base = f"results/{wildcards.case}"
+        if system not in own:
+            reference = robustness_design.variant_case_name(
+                VARIANTS[wildcards.case][0], robustness_design.REFERENCE
+            )
+            base = f"results/{reference}"
+        inputs[f"sweep_{system}"] = f"{base}/sweep/sweep_{system}.parquet"
         inputs[f"points_{system}"] = f"{base}/tables/bifurcation_points_{system}.csv"
         inputs[f"branches_{system}"] = f"{base}/continuation/branches_{system}.parquet"
         inputs[f"membership_{system}"] = f"{base}/continuation/membership_{system}.csv"
     return inputs
+
+
+def get_case_systems(wildcards):
+    """The case's system names, in the case's order (a params entry)."""
+    return list(case_systems(wildcards.case))
 
 
 def get_summary_settings(wildcards):
@@ -348,11 +374,12 @@ def get_diagnostics_settings(wildcards):
 
 
 def variant_systems(case):
-    """The systems a case sweeps itself: both, except a robustness variant that changes only
-    System B's polynomial (it shares the reference variant's System A)."""
+    """The systems a case sweeps itself: all of them, except a robustness variant that changes
+    only the polynomials (it shares the reference variant's other systems)."""
+    systems = case_systems(case)
     if case in VARIANTS and case not in _VARIANTS_SWEEPING_A:
-        return ("B",)
-    return ("A", "B")
+        return tuple(s for s in systems if s in get_case(SimpleNamespace(case=case)).fit_domain_systems)
+    return systems
 
 
 _VARIANTS_SWEEPING_A = {
@@ -423,20 +450,21 @@ def variant_job_files(systems):
 
 
 def get_variant_job_inputs(wildcards):
-    """What a variant's job reads: its case file (ancient, as for the per-step rules), System B's
-    polynomial and fit set-up, the claims, and the reference's System A tables if it shares
-    them (named as the job's own outputs would be)."""
+    """What a variant's job reads: its case file (ancient, as for the per-step rules), what its
+    systems' functions are built from and the fit set-up, the claims, and the reference's
+    tables of the systems it shares (named as the job's own outputs would be)."""
     inputs = {
-        **get_sweep_inputs(_with_system(wildcards, "B")),
-        "setup": f"results/{_fit_case(wildcards.case)}/fit/fit_setup.json",
         "claims": "data/published/claims.yaml",
         "schema": "workflow/schemas/claims.schema.yaml",
     }
-    if "A" not in variant_systems(wildcards.case):
-        summary = get_summary_inputs(wildcards)
-        inputs["sweep_A"] = summary["a"]
-        for key in ("points_A", "branches_A", "membership_A"):
-            inputs[key] = summary[key]
+    own = variant_systems(wildcards.case)
+    for system in own:
+        inputs.update(get_sweep_inputs(_with_system(wildcards, system)))
+        inputs.update(_fit_setup_input(_with_system(wildcards, system)))
+    summary = get_summary_inputs(wildcards)
+    for system in set(case_systems(wildcards.case)) - set(own):
+        for key in ("sweep", "points", "branches", "membership"):
+            inputs[f"{key}_{system}"] = summary[f"{key}_{system}"]
     return inputs
 
 
@@ -507,7 +535,7 @@ def get_diagnostics_targets(case):
     keys = diagnostics_figure_keys(CASES[case].settings["diagnostics"])
     return [
         f"results/{case}/figures/diagnostics_{system}_{key}.{ext}"
-        for system in ("A", "B")
+        for system in case_systems(case)
         for key in keys
         for ext in ("png", "pdf")
     ]
@@ -525,12 +553,48 @@ def get_robustness_targets(case):
 
 
 def get_sweep_targets(case):
-    figures = ["bifurcation_A", "bifurcation_B", "lle_A", "lle_B", "comparison_AB"]
-    return [f"results/{case}/sweep/sweep_{s}.parquet" for s in ("A", "B")] + [
+    systems = case_systems(case)
+    figures = [f"{kind}_{s}" for kind in ("bifurcation", "lle") for s in systems]
+    if {"A", "B"} <= set(systems):
+        figures.append("comparison_AB")
+    return [f"results/{case}/sweep/sweep_{s}.parquet" for s in systems] + [
         f"results/{case}/figures/{name}.{ext}"
         for name in figures
         for ext in ("png", "pdf")
     ]
+
+
+def get_decomposition_targets(case):
+    return [
+        f"results/{case}/tables/decomposition.csv",
+        f"results/{case}/tables/decomposition_claims.csv",
+        f"results/{case}/tables/decomposition.md",
+        f"results/{case}/figures/decomposition.png",
+        f"results/{case}/figures/decomposition.pdf",
+    ]
+
+
+def get_decomposition_inputs(wildcards):
+    """The case's summary, every system's sweep and bifurcation tables (for the verdicts with
+    each system in B's place), the claims, and what each system's function is built from."""
+    inputs = {
+        "summary": f"results/{wildcards.case}/tables/comparison_summary.csv",
+        "claims": "data/published/claims.yaml",
+        **get_summary_inputs(wildcards),
+    }
+    for system in case_systems(wildcards.case):
+        inputs.update(get_sweep_inputs(_with_system(wildcards, system)))
+    return inputs
+
+
+def get_decomposition_params(wildcards):
+    """What the decomposition job reads of the case: its block, the systems' entries, b."""
+    case = get_case(wildcards)
+    return {
+        "decomposition": case.as_dict()["decomposition"],
+        "systems": [dict(entry) for entry in case.systems],
+        "b": float(case.parameters["b"]),
+    }
 
 
 def get_case_targets(case):
@@ -544,15 +608,24 @@ def get_case_targets(case):
         f"results/{case}/tables/table1_check.ok",
         f"results/{case}/tables/table2_parameters.csv",
         f"results/{case}/tables/table2_parameters.md",
-        f"results/{case}/figures/backlash_functions.png",
-        f"results/{case}/figures/backlash_functions.pdf",
+        # the fit and System B's polynomial (a case without a system B has no such figure)
+        *(
+            [
+                f"results/{case}/figures/backlash_functions.png",
+                f"results/{case}/figures/backlash_functions.pdf",
+            ]
+            if "B" in case_systems(case)
+            else []
+        ),
         *get_sweep_targets(case),
         *get_continuation_targets(case),
-        *get_claims_targets(case),
+        *(get_claims_targets(case) if CASES[case].settings["studies"]["claims"] else []),
         *get_diagnostics_targets(case),
         *get_robustness_targets(case),
         # the two-parameter maps, defined in workflow/rules/maps.smk (included after this file)
-        *(get_maps_targets(case) if MAPS.enabled else []),
+        *(get_maps_targets(case) if MAPS.enabled and CASES[case].settings["studies"]["maps"] else []),
+        # the decomposition of a case that has one (workflow/rules/decomposition.smk)
+        *(get_decomposition_targets(case) if "decomposition" in CASES[case].settings else []),
     ]
 
 
@@ -570,7 +643,7 @@ def basin_figures_of(case, system):
 
 
 def get_basin_figure_functions():
-    return [basin_figures_of(case, system) for case in CASES for system in ("A", "B")]
+    return [basin_figures_of(case, system) for case in CASES for system in case_systems(case)]
 
 
 def get_all_targets():

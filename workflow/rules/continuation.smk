@@ -34,7 +34,7 @@ rule continuation:
     # the study cases; a robustness variant's analysis is a step of its job (robustness_variant)
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
-        system="A|B",
+        system=SYSTEM_PATTERN,
     resources:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
@@ -62,7 +62,7 @@ rule figure_continuation:
     log:
         "logs/{case}/figures/continuation_{system}.log",
     wildcard_constraints:
-        system="A|B",
+        system=SYSTEM_PATTERN,
     script:
         "../scripts/figure_continuation.py"
 
@@ -81,7 +81,7 @@ checkpoint basins:
     benchmark:
         "benchmarks/results/rules/{case}/basins_{system}.tsv"
     wildcard_constraints:
-        system="A|B",
+        system=SYSTEM_PATTERN,
     resources:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
@@ -107,7 +107,7 @@ rule figure_basins:
     log:
         "logs/{case}/figures/basins_{system}_omega{omega}.log",
     wildcard_constraints:
-        system="A|B",
+        system=SYSTEM_PATTERN,
         omega=r"\d+\.\d{4}",
     script:
         "../scripts/figure_basins.py"
@@ -115,7 +115,11 @@ rule figure_basins:
 
 rule basins_table:
     input:
-        expand("results/{{case}}/tables/basins_{system}.csv", system=("A", "B")),
+        lambda wildcards: expand(
+            "results/{case}/tables/basins_{system}.csv",
+            case=wildcards.case,
+            system=case_systems(wildcards.case),
+        ),
     output:
         report(
             "results/{case}/tables/basins.csv",

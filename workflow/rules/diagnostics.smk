@@ -17,7 +17,7 @@ rule diagnostics_figure:
     benchmark:
         "benchmarks/results/rules/{case}/figures/diagnostics_{system}_{key}.tsv"
     wildcard_constraints:
-        system="A|B",
+        system=SYSTEM_PATTERN,
         key=r"period1|period_n|quasi_periodic|chaotic|omega[0-9.e+-]+",
     resources:
         runtime=lambda wildcards, attempt: 15 * attempt,

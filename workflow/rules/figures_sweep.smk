@@ -15,7 +15,7 @@ rule figure_bifurcation:
     log:
         "logs/{case}/figures/bifurcation_{system}.log",
     wildcard_constraints:
-        system="A|B",
+        system=SYSTEM_PATTERN,
     params:
         resolution=get_sweep_resolution_text,
     script:
@@ -36,7 +36,7 @@ rule figure_lle:
     log:
         "logs/{case}/figures/lle_{system}.log",
     wildcard_constraints:
-        system="A|B",
+        system=SYSTEM_PATTERN,
     params:
         resolution=get_sweep_resolution_text,
         axial_level=get_axial_level,

@@ -87,7 +87,7 @@ rule map_figure:
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
         parameter=MAP_PARAMETERS,
-        system="A|B",
+        system=SYSTEM_PATTERN,
     params:
         case_value=lambda wildcards: CASES[wildcards.case].parameters[
             wildcards.parameter

@@ -83,8 +83,8 @@ def get_map_row_inputs(wildcards):
         "case": f"data/cases/{wildcards.case}.yaml",
         "setup": f"results/{wildcards.case}/fit/fit_setup.json",
     }
-    system_b = CASES[wildcards.case].settings["backlash"]["system_b"]
-    if system_b["coefficients"] == "fitted":
+    # a case with maps has the paper's systems A and B (replicate.config checks it)
+    if CASES[wildcards.case].system("B")["backlash"].get("coefficients") == "fitted":
         inputs["fit_results"] = (
             f"results/{wildcards.case}/tables/table1_fit_coefficients.csv"
         )

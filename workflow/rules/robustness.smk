@@ -47,6 +47,7 @@ rule robustness_variant:
         continuation=get_continuation_settings,
         sweep_resolution=get_sweep_resolution_dict,
         summary=get_summary_settings,
+        systems=get_case_systems,
     script:
         "../scripts/robustness_variant.py"
 

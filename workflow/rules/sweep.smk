@@ -17,7 +17,7 @@ rule sweep_independent_chunk:
         "benchmarks/results/rules/{case}/sweep/{system}/independent/chunk_{chunk}.tsv"
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
-        system="A|B",
+        system=SYSTEM_PATTERN,
         chunk=r"\d+",
     # runtime (minutes) grows with the attempt: a job resubmitted after a timeout (`retries`
     # of profiles/slurm) gets twice the time
@@ -42,7 +42,7 @@ rule sweep_continuation:
         "benchmarks/results/rules/{case}/sweep/{system}/continuation_{direction}.tsv"
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
-        system="A|B",
+        system=SYSTEM_PATTERN,
         direction="up|down",
     resources:
         runtime=lambda wildcards, attempt: 120 * attempt,
@@ -67,7 +67,7 @@ rule sweep_gather:
         "logs/{case}/sweep/sweep_{system}.log",
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
-        system="A|B",
+        system=SYSTEM_PATTERN,
     params:
         case_file=get_case_file,
         settings=get_sweep_settings,

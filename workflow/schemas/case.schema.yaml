@@ -82,6 +82,11 @@ $defs:
       reason: {type: string, minLength: 10}
 properties:
   description: {type: string, minLength: 1}
+  extends:
+    description: >-
+      the name of another case file of the same directory that this one starts from (its keys
+      merged under this file's; a key set to null here is removed)
+    type: string
   published_overrides:
     description: Replace published parameters (data/published/parameters.yaml) for a variant case.
     type: object
@@ -194,6 +199,12 @@ properties:
         description: the two-parameter maps of the workflow's resolution (docs/maps.md)
         type: boolean
         default: true
+      robustness:
+        description: >-
+          the robustness study of the claim verdicts (key `robustness`; its variant jobs are
+          written for the paper's two systems A and B)
+        type: boolean
+        default: true
   decomposition:
     description: >-
       Attribute the change of each summary metric from system `reference` to system `target`
@@ -218,6 +229,26 @@ properties:
             label: {type: string, minLength: 1}
             from: {type: string}
             to: {type: string}
+      metrics:
+        description: >-
+          the summary metrics to attribute (replicate.summary METRICS, replicate.orbits.metrics),
+          each on one branch of the summary
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [metric, branch]
+          properties:
+            metric: {type: string}
+            branch: {enum: [independent, up, down, continuation, orbits]}
+        default:
+          - {metric: fraction_period1, branch: independent}
+          - {metric: fraction_chaotic, branch: independent}
+          - {metric: first_omega_period1_lost, branch: independent}
+          - {metric: orbit_stable_folds, branch: orbits}
+          - {metric: orbit_fraction_coexistence, branch: orbits}
+          - {metric: orbit_attractor_grazing, branch: orbits}
   fit:
     type: object
     additionalProperties: false

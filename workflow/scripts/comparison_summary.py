@@ -1,11 +1,12 @@
-"""Comparative summary of the sweeps of Systems A and B."""
+"""Comparative summary of the sweeps and bifurcation analyses of a case's systems."""
 
 from replicate.io import setup_logging
 from replicate.summary import SummarySettings, write_summary
 
+systems = snakemake.params.systems
 setup_logging(snakemake.log[0])
 write_summary(
-    [snakemake.input.a, snakemake.input.b],
+    [snakemake.input[f"sweep_{system}"] for system in systems],
     snakemake.output.csv,
     snakemake.output.md,
     snakemake.output.json,
@@ -16,6 +17,6 @@ write_summary(
             key: snakemake.input[f"{key}_{system}"]
             for key in ("points", "branches", "membership")
         }
-        for system in ("A", "B")
+        for system in systems
     },
 )

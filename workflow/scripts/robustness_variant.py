@@ -15,7 +15,8 @@ case_name = snakemake.wildcards.case
 
 
 def own_or_input(name):
-    """A table of the variant's own steps, else the one it shares (the reference's System A)."""
+    """A table of the variant's own steps, else the one it shares (the reference's, of a system
+    the variant does not change)."""
     return output.get(name) or snakemake.input[name]
 
 
@@ -23,8 +24,9 @@ for system, settings in params.sweeps.items():
     # the case as the rule's params declare it (the case file is not read)
     case = {**settings, "case_file": params.case_file}
     resolution = settings["resolution"]
-    fit_results = snakemake.input.get("fit_results") if system == "B" else None
-    fit_setup = snakemake.input.setup if system == "B" else None
+    # read only for a system whose function needs them (a fitted polynomial; the fit domain)
+    fit_results = snakemake.input.get("fit_results")
+    fit_setup = snakemake.input.get("setup")
     parts = []
     if "independent" in resolution["modes"]:
         for chunk in range(resolution["chunks"]):
@@ -62,7 +64,7 @@ for system, settings in params.sweeps.items():
 
 setup_logging(log.summary)
 write_summary(
-    [own_or_input("sweep_A"), own_or_input("sweep_B")],
+    [own_or_input(f"sweep_{system}") for system in params.systems],
     output.summary_csv,
     output.summary_md,
     output.summary_json,
@@ -72,7 +74,7 @@ write_summary(
         system: {
             key: own_or_input(f"{key}_{system}") for key in ("points", "branches", "membership")
         }
-        for system in ("A", "B")
+        for system in params.systems
     },
 )
 setup_logging(log.report)

@@ -61,7 +61,16 @@ CATEGORY_CMAP = ListedColormap([c for _, c in CATEGORIES])
 DIRECTION_COLOURS = {"none": "k", "up": "#1f78b4", "down": "#E69F00"}
 DIRECTION_LABELS = {"none": "independent", "up": "sweep up", "down": "sweep down"}
 SYSTEM_COLOURS = {"A": "#b2182b", "B": "#4393C3"}
-SYSTEM_NAMES = {"A": "System A (piecewise-linear)", "B": "System B (polynomial)"}
+
+
+class _SystemNames(dict):
+    """The paper's systems by their description; any other system of a case by its name."""
+
+    def __missing__(self, system):
+        return f"System {system}"
+
+
+SYSTEM_NAMES = _SystemNames(A="System A (piecewise-linear)", B="System B (polynomial)")
 
 
 def category(motion_class: str, period: int) -> str:

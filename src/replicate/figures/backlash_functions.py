@@ -142,7 +142,7 @@ def make_backlash_figure(case, fit_setup_path, table1_path, png_path, pdf_path) 
     setup = recovered_setup(fit_setup_path)
     fits = read_fitted_coefficients(table1_path)
     system_b = system_coefficients(case, "B", fit_results=fits)
-    source = case.settings["backlash"]["system_b"]
+    source = case.system("B")["backlash"]
     label = (
         "System B, adopted (paper)"
         if source["coefficients"] == "published"
