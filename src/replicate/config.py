@@ -662,11 +662,11 @@ def _system_checks(data: Mapping, path: Path, b: float, root: Path) -> list[str]
     systems = case_systems(data)
     names = [entry["name"] for entry in systems]
     for i, entry in enumerate(systems):
-        where = f"systems[{i}]"
+        where = f"systems.{i}"
         if names.index(entry["name"]) != i:
             leaves.append(
                 f"{path}: key `{where}.name` has bad value {entry['name']!r}: that name is "
-                f"already systems[{names.index(entry['name'])}]'s; each system needs its own"
+                f"already systems.{names.index(entry['name'])}'s; each system needs its own"
             )
         function = dict(entry["backlash"])
         if "b" in function and not math.isclose(function["b"], b, rel_tol=0, abs_tol=1e-12):
@@ -680,7 +680,11 @@ def _system_checks(data: Mapping, path: Path, b: float, root: Path) -> list[str]
         try:
             backlash_family.from_mapping(function, b=b, root=root)
         except ValueError as exc:
-            leaves.append(f"{path}: key `{where}.backlash` is invalid: {exc}")
+            # the key the kind's check is about: its table file, its corner width
+            sub = {"tabulated": "table", "smoothed_dead_zone": "epsilon"}.get(function["kind"])
+            key, value = (f"{where}.backlash.{sub}", function[sub]) if sub else (
+                f"{where}.backlash", function)
+            leaves.append(f"{path}: key `{key}` has bad value {_short_repr(value)}: {exc}")
     studies = data.get("studies", {})
     for study, what in (("robustness", "the robustness study's variant jobs"),
                         ("maps", "the two-parameter maps' row jobs")):

@@ -39,6 +39,8 @@ from replicate.summary import METRICS, SummarySettings, lookup, read_summary, su
 
 #: the name of the leftover column: total minus the factors
 RESIDUAL = "residual"
+#: the name of the README's generated block (replicate.readme_results.markers)
+README_BLOCK = "decomposition"
 TOTAL = "total"
 
 
@@ -114,12 +116,12 @@ def substitute_verdicts(points: pd.DataFrame, orbits: Mapping[str, Mapping[str, 
     ``orbits``: per system its bifurcation analysis tables (as :func:`summarize` takes them)."""
     out = {}
     for system in systems:
-        rename = {reference: "A", system: "B"}
-        part = points[points["system"].isin(rename)].copy()
-        part["system"] = part["system"].map(rename)
-        pair_orbits = {rename[s]: orbits[s] for s in (reference, system) if s in orbits}
+        pair = {"A": reference, "B": system}  # a system may stand for both (a control)
+        part = pd.concat([points[points["system"] == own].assign(system=name)
+                          for name, own in pair.items()], ignore_index=True)
+        pair_orbits = {name: orbits[own] for name, own in pair.items() if own in orbits}
         pair_settings = dataclasses.replace(settings, fit_domain_systems=tuple(
-            rename[s] for s in (reference, system) if s in settings.fit_domain_systems))
+            name for name, own in pair.items() if own in settings.fit_domain_systems))
         table = summarize(part, pair_settings, pair_orbits).table
         out[system] = {r.claim.id: r.verdict for r in evaluate(claims, table)}
     frame = pd.DataFrame(out)
@@ -158,14 +160,70 @@ def markdown(frame: pd.DataFrame, spec: DecompositionSpec, verdicts: pd.DataFram
     return "\n".join(lines) + "\n"
 
 
+def readme_block(frame: pd.DataFrame, verdicts: pd.DataFrame, spec: DecompositionSpec,
+                 table: pd.DataFrame, case: str) -> str:
+    """The README's block of the decomposition (its numbers all from the results): the table of
+    changes, the largest factor of each metric, and the claims whose verdict changes when B is
+    replaced by another system."""
+    n = lookup(table, spec.reference, "independent", "n_points")
+    lo = lookup(table, spec.reference, "independent", "omega_min")
+    hi = lookup(table, spec.reference, "independent", "omega_max")
+    points = f"{n:.0f}" if math.isfinite(n) else "n/a"
+    factors = [f.name for f in spec.factors]
+    lines = [
+        f"Case `{case}`, {points} Omega points per sweep on [{lo:.4g}, {hi:.4g}]: each metric "
+        f"for every system, its change {spec.reference} -> {spec.target} and the change each "
+        f"factor makes alone (`results/{case}/tables/decomposition.md`).",
+        "",
+        "| metric | " + " | ".join(spec.systems) + f" | {spec.target} - {spec.reference} | "
+        + " | ".join(f"{f.name} ({f.result} - {f.source})" for f in spec.factors)
+        + " | residual |",
+        "|---|" + "---|" * (len(spec.systems) + len(factors) + 2),
+    ]
+    for r in frame.to_dict("records"):
+        values = [f"{r[s]:.4g}" if math.isfinite(r[s]) else "n/a" for s in spec.systems]
+        changes = [_fmt(r[c], r["unit"]) for c in (TOTAL, *factors, RESIDUAL)]
+        lines.append(f"| `{r['metric']}` [{r['branch']}] | " + " | ".join(values + changes) + " |")
+    lines += ["", "The factor with the largest change of each metric:", ""]
+    for r in frame.to_dict("records"):
+        known = {f: r[f] for f in factors if math.isfinite(r[f])}
+        if not known or not math.isfinite(r[TOTAL]):
+            lines.append(f"- `{r['metric']}`: not decomposed (a system lacks the number)")
+            continue
+        top = max(known, key=lambda f: abs(known[f]))
+        if known[top] == 0:
+            lines.append(f"- `{r['metric']}`: no factor changes it on its own "
+                         f"(total {_fmt(r[TOTAL], r['unit'])})")
+        else:
+            lines.append(f"- `{r['metric']}`: {top} ({_fmt(known[top], r['unit'])} of a total "
+                         f"{_fmt(r[TOTAL], r['unit'])}; residual {_fmt(r[RESIDUAL], r['unit'])})")
+    others = [c for c in verdicts.columns if c not in ("claim", spec.target)]
+    changed = verdicts[(verdicts[others].ne(verdicts[spec.target], axis=0)).any(axis=1)] \
+        if others else verdicts.iloc[0:0]
+    lines += ["", f"Claims whose verdict changes when another system takes {spec.target}'s place "
+              f"({len(changed)} of {len(verdicts)}; `results/{case}/tables/decomposition_claims.csv`):",
+              ""]
+    if len(changed):
+        heads = [spec.target, *others]
+        lines += ["| claim | " + " | ".join(heads) + " |", "|---|" + "---|" * len(heads)]
+        for r in changed.to_dict("records"):
+            lines.append(f"| `{r['claim']}` | " + " | ".join(r[h] for h in heads) + " |")
+    else:
+        lines.append("none.")
+    return "\n".join(lines) + "\n"
+
+
 def write_decomposition(spec: DecompositionSpec, summary_csv, sweeps: Mapping[str, str],
                         orbit_paths: Mapping[str, Mapping[str, str]], settings: SummarySettings,
                         labels: Mapping[str, str], claims_path, csv_path, verdicts_path, md_path,
-                        title: str) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Decompose the case's summary, judge the substitutes, write the CSV tables and Markdown."""
+                        readme_path, case: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Decompose the case's summary, judge the substitutes, write the CSV tables, the Markdown
+    and the README block (between the markers of ``replicate.readme_results``)."""
+    from replicate.readme_results import markers
     from replicate.summary import read_points
 
-    frame = decompose(read_summary(summary_csv), spec)
+    table = read_summary(summary_csv)
+    frame = decompose(table, spec)
     systems = list(sweeps)
     points = read_points([sweeps[s] for s in systems])
     orbits = {
@@ -178,5 +236,7 @@ def write_decomposition(spec: DecompositionSpec, summary_csv, sweeps: Mapping[st
                                    load_claims(claims_path))
     io.write_csv(csv_path, frame)
     io.write_csv(verdicts_path, verdicts)
-    io.write_text(md_path, markdown(frame, spec, verdicts, labels, title))
+    io.write_text(md_path, markdown(frame, spec, verdicts, labels, f"Decomposition, case `{case}`"))
+    begin, end = markers(README_BLOCK)
+    io.write_text(readme_path, f"{begin}\n{readme_block(frame, verdicts, spec, table, case)}{end}\n")
     return frame, verdicts

@@ -43,14 +43,23 @@ END = "<!-- END generated results -->"
 CLAIMS_DOC_BLOCKS = ("claims-verdicts",)
 
 
+#: Where each named block comes from (the rule, its output, the file it goes into).
+BLOCK_SOURCES = {
+    **{name: ("readme_results", "results/paper/claims_doc_results.md", "docs/claims.md")
+       for name in CLAIMS_DOC_BLOCKS},
+    "decomposition": ("decomposition", "results/decomposition/readme_decomposition.md",
+                      "README.md"),
+}
+
+
 def markers(name: str | None = None) -> tuple[str, str]:
     """The BEGIN and END marker lines of the block ``name`` (``None``: the README's block)."""
     if name is None:
         return BEGIN, END
+    rule, output, into = BLOCK_SOURCES[name]
     return (
-        f"<!-- BEGIN generated {name} (rule readme_results -> results/paper/"
-        "claims_doc_results.md; python -m replicate.readme_results update docs/claims.md ...): "
-        "do not edit by hand -->",
+        f"<!-- BEGIN generated {name} (rule {rule} -> {output}; python -m "
+        f"replicate.readme_results update {into} ...): do not edit by hand -->",
         f"<!-- END generated {name} -->",
     )
 
@@ -220,7 +229,7 @@ def splice(text: str, block: str, where: str = "README", name: str | None = None
 def named_blocks(generated: str) -> dict[str | None, str]:
     """{name: content} of a generated file: its named blocks (:func:`markers`), or, if it has
     none, the whole file as the README's block (name ``None``)."""
-    names = [n for n in CLAIMS_DOC_BLOCKS if markers(n)[0] in generated]
+    names = [n for n in BLOCK_SOURCES if markers(n)[0] in generated]
     if not names:
         return {None: generated}
     return {n: extract(generated, "the generated file", n) for n in names}

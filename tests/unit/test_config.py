@@ -437,7 +437,7 @@ def test_unknown_top_level_key(tmp_path, paper_case_data, write_yaml):
         "unknown key(s) `sweeps`",
         "at the top level",
         "allowed at the top level are",
-        "backlash, basins, decomposition, description, diagnostics, fit",
+        "backlash, basins, decomposition, description, diagnostics, extends, fit",
     )
 
 

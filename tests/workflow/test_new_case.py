@@ -87,3 +87,63 @@ def test_new_case_is_only_a_file(workflow_copy, repo_root, paper_case_data, writ
     for name, entry in paper_case_data["unstated"].items():
         if name not in NEW_VALUES:
             assert table.loc[name, "value_used"] == entry["value"], name
+
+
+@pytest.mark.workflow
+def test_a_new_system_is_only_a_case_entry(workflow_copy, paper_case_data, write_yaml, snakemake):
+    """A case with a system of its own (here a measured-looking mesh force: a table, softer
+    than A's contact) builds its sweep and figures through the same rules, with no rule edited;
+    the sweep's points are those of the engine on the function read from the table itself, and
+    editing the table reruns the sweep."""
+    import numpy as np
+
+    from conftest import TINY_SWEEP_RESOLUTION
+    from replicate import backlash_family
+    from replicate.config import load_case
+    from replicate.sweep import SweepResolution, field_point, read_sweep, sweep_backlash_field
+
+    snakefile_before = (workflow_copy / "Snakefile").read_bytes()
+    knots = np.linspace(-6.0, 6.0, 25)
+    soft = backlash_family.PiecewiseLinear(b=1.0, k=0.8).evaluate(knots)
+    table = workflow_copy / "data" / "tables" / "measured.csv"
+    table.parent.mkdir(parents=True)
+    table.write_text("D,f\n" + "".join(f"{float(d)!r},{float(f)!r}\n" for d, f in zip(knots, soft)))
+    case = copy.deepcopy(paper_case_data)
+    case.pop("backlash")
+    case["description"] = "The paper's gear pair with a tabulated mesh force"
+    case["systems"] = [{"name": "T", "label": "tabulated mesh force",
+                        "backlash": {"kind": "tabulated", "table": "data/tables/measured.csv"}}]
+    case["studies"] = {"claims": False, "maps": False, "robustness": False}
+    write_yaml(workflow_copy / "data" / "cases" / "measured.yaml", case)
+    config = yaml.safe_load((workflow_copy / "workflow" / "config.yaml").read_text())
+    config["resolutions"]["ci"]["sweep"] = {**TINY_SWEEP_RESOLUTION, "points": 4, "chunks": 1,
+                                            "modes": ["independent"], "transient_min_time": 60.0}
+    write_yaml(workflow_copy / "workflow" / "config.yaml", config)
+    rules_before = tree_digest(workflow_copy / "workflow" / "rules")
+
+    sweep = "results/measured/sweep/sweep_T.parquet"
+    figure = "results/measured/figures/bifurcation_T.png"
+    result = snakemake(workflow_copy, sweep, figure,
+                       config={"cases": "[measured]", "resolution": "ci"})
+    assert result.returncode == 0, result.stdout
+    assert tree_digest(workflow_copy / "workflow" / "rules") == rules_before
+    assert (workflow_copy / "Snakefile").read_bytes() == snakefile_before
+
+    built = load_case(workflow_copy / "data" / "cases" / "measured.yaml", root=workflow_copy)
+    resolution = SweepResolution.from_mapping(config["resolutions"]["ci"]["sweep"])
+    function = backlash_family.Tabulated.from_csv(table)
+    frame = read_sweep(workflow_copy / sweep)
+    assert len(frame) == 4 and set(frame["system"]) == {"T"} and (frame["status"] == 0).all()
+    for row in frame.itertuples():
+        expected = field_point(built, sweep_backlash_field(built, function, row.omega), None,
+                               resolution)
+        assert row.max_abs_d == expected["max_abs_d"]
+        assert row.largest_lyapunov == expected["largest_lyapunov"]
+
+    # the table is an input of the sweep jobs: editing it reruns them
+    built_at = (workflow_copy / sweep).stat().st_mtime_ns
+    assert "6.0,4.0\n" in table.read_text()
+    table.write_text(table.read_text().replace("6.0,4.0\n", "6.0,4.5\n"))
+    again = snakemake(workflow_copy, sweep, config={"cases": "[measured]", "resolution": "ci"})
+    assert again.returncode == 0, again.stdout
+    assert (workflow_copy / sweep).stat().st_mtime_ns > built_at

@@ -133,7 +133,11 @@ def variant_case_file(name):
 VARIANTS = {}
 for _base, _case in CASES.items():
     _variants = robustness_design.variants(_case, ROBUSTNESS_SUBSET)
-    if ROBUSTNESS["enabled"] and _case.settings["studies"]["robustness"] and len(_variants) > 1:
+    if (
+        ROBUSTNESS["enabled"]
+        and _case.settings["studies"]["robustness"]
+        and len(_variants) > 1
+    ):
         for _variant in _variants:
             _name = robustness_design.variant_case_name(_base, _variant.name)
             VARIANTS[_name] = (_base, _variant)
@@ -239,7 +243,9 @@ def get_sweep_inputs(wildcards):
     if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
         fit = _fit_case(wildcards.case)
         inputs["fit_results"] = f"results/{fit}/tables/table1_fit_coefficients.csv"
-    elif function["kind"] == "polynomial" and function.get("coefficients") == "published":
+    elif (
+        function["kind"] == "polynomial" and function.get("coefficients") == "published"
+    ):
         inputs["adopted"] = "data/published/adopted_polynomial.csv"
     elif function["kind"] == "tabulated":
         inputs["table"] = function["table"]
@@ -378,7 +384,11 @@ def variant_systems(case):
     only the polynomials (it shares the reference variant's other systems)."""
     systems = case_systems(case)
     if case in VARIANTS and case not in _VARIANTS_SWEEPING_A:
-        return tuple(s for s in systems if s in get_case(SimpleNamespace(case=case)).fit_domain_systems)
+        return tuple(
+            s
+            for s in systems
+            if s in get_case(SimpleNamespace(case=case)).fit_domain_systems
+        )
     return systems
 
 
@@ -569,6 +579,7 @@ def get_decomposition_targets(case):
         f"results/{case}/tables/decomposition.csv",
         f"results/{case}/tables/decomposition_claims.csv",
         f"results/{case}/tables/decomposition.md",
+        f"results/{case}/readme_decomposition.md",
         f"results/{case}/figures/decomposition.png",
         f"results/{case}/figures/decomposition.pdf",
     ]
@@ -576,7 +587,8 @@ def get_decomposition_targets(case):
 
 def get_decomposition_inputs(wildcards):
     """The case's summary, every system's sweep and bifurcation tables (for the verdicts with
-    each system in B's place), the claims, and what each system's function is built from."""
+    each system in B's place), the claims, and what each system's function is built from.
+    """
     inputs = {
         "summary": f"results/{wildcards.case}/tables/comparison_summary.csv",
         "claims": "data/published/claims.yaml",
@@ -619,13 +631,25 @@ def get_case_targets(case):
         ),
         *get_sweep_targets(case),
         *get_continuation_targets(case),
-        *(get_claims_targets(case) if CASES[case].settings["studies"]["claims"] else []),
+        *(
+            get_claims_targets(case)
+            if CASES[case].settings["studies"]["claims"]
+            else []
+        ),
         *get_diagnostics_targets(case),
         *get_robustness_targets(case),
         # the two-parameter maps, defined in workflow/rules/maps.smk (included after this file)
-        *(get_maps_targets(case) if MAPS.enabled and CASES[case].settings["studies"]["maps"] else []),
+        *(
+            get_maps_targets(case)
+            if MAPS.enabled and CASES[case].settings["studies"]["maps"]
+            else []
+        ),
         # the decomposition of a case that has one (workflow/rules/decomposition.smk)
-        *(get_decomposition_targets(case) if "decomposition" in CASES[case].settings else []),
+        *(
+            get_decomposition_targets(case)
+            if "decomposition" in CASES[case].settings
+            else []
+        ),
     ]
 
 
@@ -643,7 +667,11 @@ def basin_figures_of(case, system):
 
 
 def get_basin_figure_functions():
-    return [basin_figures_of(case, system) for case in CASES for system in case_systems(case)]
+    return [
+        basin_figures_of(case, system)
+        for case in CASES
+        for system in case_systems(case)
+    ]
 
 
 def get_all_targets():

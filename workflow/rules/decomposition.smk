@@ -18,6 +18,7 @@ rule decomposition:
             category="Decomposition",
         ),
         md="results/{case}/tables/decomposition.md",
+        readme="results/{case}/readme_decomposition.md",
         png=report(
             "results/{case}/figures/decomposition.png",
             caption="../report/decomposition.rst",

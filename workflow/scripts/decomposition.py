@@ -25,7 +25,8 @@ frame, verdicts = write_decomposition(
     output.csv,
     output.claims,
     output.md,
-    f"Decomposition, case `{snakemake.wildcards.case}`",
+    output.readme,
+    snakemake.wildcards.case,
 )
 functions = {
     name: backlash_family.from_mapping(entry["backlash"], b=params.case["b"], root=".",

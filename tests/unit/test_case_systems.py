@@ -1,0 +1,250 @@
+"""Systems as a list in the case file (issue 15): what a case may say about its systems, what is
+refused before any job (naming the file, the key, the bad value and what is allowed), and the
+decomposition case's numbers, recomputed here from the published polynomial."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from replicate import backlash_family, model
+from replicate.backlash import (
+    odd_polynomial_derivative_values,
+    odd_polynomial_values,
+    read_adopted_polynomial,
+    coefficient_array,
+)
+from replicate.claims import case_system_problems, load_claims
+from replicate.config import ConfigError, load_case
+
+from helpers import assert_names_everything
+
+PAPER_SYSTEMS = [
+    {"name": "A", "label": "dead zone", "backlash": {"kind": "piecewise_linear"}},
+    {"name": "B", "label": "polynomial", "backlash": {"kind": "polynomial"}},
+]
+
+
+@pytest.fixture
+def systems_case(paper_case_data):
+    """The paper's case with a systems list (A and B as the paper's), the studies that need
+    exactly A and B switched off."""
+    data = copy.deepcopy(paper_case_data)
+    data.pop("backlash")
+    data["studies"] = {"robustness": False, "maps": False}
+    data["systems"] = copy.deepcopy(PAPER_SYSTEMS)
+    return data
+
+
+def _load(tmp_path, write_yaml, data, name="case"):
+    return load_case(write_yaml(tmp_path / f"{name}.yaml", data))
+
+
+def test_a_case_without_a_systems_list_has_the_papers_two(repo_root):
+    case = load_case(repo_root / "data" / "cases" / "paper.yaml")
+    assert case.system_names == ("A", "B")
+    assert case.system("A")["backlash"] == {"kind": "piecewise_linear", "k": 1.0}
+    assert case.system("B")["backlash"] == {"kind": "polynomial", "coefficients": "published",
+                                            "order": 7}
+    assert case.fit_domain_systems == ("B",)
+
+
+def test_a_systems_list_gives_the_same_fields_as_the_papers_systems(tmp_path, write_yaml,
+                                                                     systems_case, repo_root):
+    listed = _load(tmp_path, write_yaml, systems_case)
+    paper = load_case(repo_root / "data" / "cases" / "paper.yaml")
+    for system in ("A", "B"):
+        a, b = model.gear_model(listed, system, 1.3), model.gear_model(paper, system, 1.3)
+        assert a.rhs is b.rhs and np.array_equal(a.params, b.params)
+    # the schema's defaults of each kind are filled in
+    assert listed.system("A")["backlash"]["k"] == 1.0
+    assert listed.system("B")["backlash"]["coefficients"] == "published"
+
+
+def _with(system):
+    return lambda data: data["systems"].append(system)
+
+
+def _table(tmp_path, text):
+    path = tmp_path / "table.csv"
+    path.write_text(text)
+    return str(path)
+
+
+BAD = [
+    pytest.param(_with({"name": "X", "label": "x", "backlash": {"kind": "cubic"}}),
+                 "systems.2.backlash.kind", "'cubic'", "must be one of 'piecewise_linear'",
+                 id="unknown-function"),
+    pytest.param(_with({"name": "X", "label": "x",
+                        "backlash": {"kind": "piecewise_linear", "k": -0.5}}),
+                 "systems.2.backlash.k", "-0.5", "must be > 0", id="negative-stiffness"),
+    pytest.param(_with({"name": "X", "label": "x",
+                        "backlash": {"kind": "smoothed_dead_zone", "epsilon": 0.0}}),
+                 "systems.2.backlash.epsilon", "0.0", "must be > 0", id="epsilon-zero"),
+    pytest.param(_with({"name": "X", "label": "x",
+                        "backlash": {"kind": "smoothed_dead_zone", "epsilon": 2.5}}),
+                 "systems.2.backlash.epsilon", "2.5", "must be <= 2 b = 2.0",
+                 id="corners-overlap"),
+    pytest.param(_with({"name": "A", "label": "again",
+                        "backlash": {"kind": "piecewise_linear", "k": 2.0}}),
+                 "systems.2.name", "'A'", "already systems.0's", id="named-twice"),
+    pytest.param(_with({"name": "X", "label": "x",
+                        "backlash": {"kind": "piecewise_linear", "b": 0.5}}),
+                 "systems.2.backlash.b", "0.5", "the case's half backlash b = 1.0",
+                 id="another-half-backlash"),
+    pytest.param(_with({"name": "2X", "label": "x", "backlash": {"kind": "piecewise_linear"}}),
+                 "systems.2.name", "'2X'", "must match the pattern", id="bad-name"),
+    pytest.param(lambda data: data.update(backlash={"system_b": {"coefficients": "fitted"}}),
+                 "backlash", "{'system_b'", "gives each system's function there",
+                 id="backlash-beside-systems"),
+    pytest.param(lambda data: data.update(studies={"maps": False}),
+                 "studies.robustness", "True", "set `studies.robustness: false`",
+                 id="robustness-with-other-systems"),
+    pytest.param(lambda data: data.update(decomposition={
+        "reference": "A", "target": "Q",
+        "factors": [{"name": "f", "label": "f", "from": "A", "to": "B"}]}),
+                 "decomposition.target", "'Q'", "must be one of the case's systems",
+                 id="decomposition-of-a-missing-system"),
+]
+
+
+@pytest.mark.parametrize(("mutate", "key", "bad_value", "allowed"), BAD)
+def test_bad_systems_are_rejected(tmp_path, write_yaml, systems_case, mutate, key, bad_value,
+                                  allowed):
+    if key == "studies.robustness":  # needs a system besides A and B
+        systems_case["systems"].append({"name": "X", "label": "x",
+                                        "backlash": {"kind": "piecewise_linear", "k": 2.0}})
+    mutate(systems_case)
+    path = write_yaml(tmp_path / "bad.yaml", systems_case)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(str(excinfo.value), str(path), f"key `{key}`",
+                            f"bad value {bad_value}", allowed)
+
+
+@pytest.mark.parametrize("rows, allowed", [
+    ("D,f\n0,0\n1,1\n2,2\n", "needs at least 4 points (rows), got 3"),
+    ("D,f\n0,0\n1,1\n2,0.5\n3,3\n", "row 4: f must be non-decreasing"),
+], ids=["too-short", "not-monotone"])
+def test_a_bad_table_is_rejected_naming_the_case_key_and_the_row(tmp_path, write_yaml,
+                                                                 systems_case, rows, allowed):
+    table = tmp_path / "mesh.csv"
+    table.write_text(rows)
+    systems_case["systems"].append({"name": "T", "label": "measured",
+                                    "backlash": {"kind": "tabulated", "table": str(table)}})
+    path = write_yaml(tmp_path / "bad.yaml", systems_case)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(str(excinfo.value), str(path), "key `systems.2.backlash.table`",
+                            f"bad value '{table}'", allowed)
+
+
+def test_a_claim_naming_a_system_the_case_lacks_is_a_problem(tmp_path, write_yaml, systems_case):
+    systems_case["systems"][1]["name"] = "P"  # the polynomial, not named B
+    case = _load(tmp_path, write_yaml, systems_case)
+    problems = case_system_problems(load_claims(), case)
+    assert problems and all("names system(s) B" in p and str(case.path) in p
+                            and "studies.claims: false" in p for p in problems)
+    # every claim that compares A with B is named (the A-only claims are not)
+    assert any("'B_fewer_jumps'" in p for p in problems)
+    assert not any("'A_all_regimes'" in p for p in problems)
+    # with the paper's names nothing is missing
+    systems_case["systems"][1]["name"] = "B"
+    assert case_system_problems(load_claims(), _load(tmp_path, write_yaml, systems_case)) == []
+
+
+def test_a_case_extends_another_and_a_null_removes_a_key(tmp_path, write_yaml, paper_case_data):
+    write_yaml(tmp_path / "base.yaml", paper_case_data)
+    child = {"extends": "base", "description": "the base with another e_a",
+             "unstated": {"e_a": {"value": 0.2, "reason": "a child case's own value"}},
+             "robustness": None}
+    case = _load(tmp_path, write_yaml, child, "child")
+    assert case.parameters["e_a"] == 0.2
+    assert case.parameters["phi"] == paper_case_data["unstated"]["phi"]["value"]
+    assert case.settings["robustness"]["parameters"] == {}  # removed, then the schema's default
+    with pytest.raises(ConfigError, match="does not exist"):
+        _load(tmp_path, write_yaml, {**child, "extends": "nowhere"}, "orphan")
+    with pytest.raises(ConfigError, match="it extends itself"):
+        _load(tmp_path, write_yaml, {**child, "extends": "loop"}, "loop")
+
+
+# --- the decomposition case's numbers ---------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def decomposition(repo_root):
+    return load_case(repo_root / "data" / "cases" / "decomposition.yaml")
+
+
+@pytest.fixture(scope="module")
+def published(repo_root):
+    return coefficient_array(read_adopted_polynomial(repo_root))
+
+
+def test_the_decomposition_case_is_the_paper_case_with_three_more_systems(decomposition,
+                                                                          repo_root):
+    paper = load_case(repo_root / "data" / "cases" / "paper.yaml")
+    assert dict(decomposition.parameters) == dict(paper.parameters)
+    assert decomposition.system_names == ("A", "B", "C", "D", "E")
+    for system in ("A", "B"):
+        assert np.array_equal(model.gear_model(decomposition, system, 1.0).params,
+                              model.gear_model(paper, system, 1.0).params)
+
+
+def test_system_d_has_the_polynomials_stiffness_at_its_operating_point(decomposition, published):
+    d_star = model.rest_displacement(model.gear_model(decomposition, "B", 1.0).params, "B")
+    k = decomposition.system("D")["backlash"]["k"]
+    assert k == pytest.approx(float(odd_polynomial_derivative_values(d_star, published)), abs=5e-5)
+
+
+def test_system_c_is_smooth_and_as_stiff_as_a_at_the_operating_point(decomposition, published):
+    p = decomposition.parameters
+    fn = backlash_family.from_mapping(decomposition.system("C")["backlash"], b=p["b"])
+    d_star = p["b"] + p["f_m"] / p["k33"]
+    # the corner band ends at the operating point: the slope there is exactly A's
+    assert fn.epsilon / 2 == pytest.approx(p["f_m"] / p["k33"])
+    assert fn.slope(np.array([d_star]))[0] == 1.0
+    # its largest distance from f_PL lies within the polynomial's
+    x = np.linspace(0.0, 3.0, 30001)
+    poly_deviation = np.max(np.abs(odd_polynomial_values(x, published) - np.maximum(x - 1.0, 0.0)))
+    assert fn.sup_error <= poly_deviation
+
+
+def test_system_e_is_the_polynomial_inside_and_linear_outside(decomposition, published):
+    fn = backlash_family.from_mapping(decomposition.system("E")["backlash"],
+                                      b=decomposition.parameters["b"])
+    edge = fn.linear_beyond
+    assert edge == 3.0
+    inside = np.linspace(-edge, edge, 601)
+    assert np.array_equal(fn.evaluate(inside), odd_polynomial_values(inside, published))
+    outside = np.array([3.5, 5.0, -4.0])
+    p3, s3 = odd_polynomial_values(3.0, published), odd_polynomial_derivative_values(3.0, published)
+    expected = np.sign(outside) * (p3 + s3 * (np.abs(outside) - 3.0))
+    assert fn.evaluate(outside) == pytest.approx(expected, rel=1e-14)
+    assert fn.slope(outside) == pytest.approx(np.full(3, s3), rel=1e-14)
+    # the numbers its label and reason quote
+    assert (round(float(p3), 4), round(float(s3), 4)) == (2.0067, 1.3457)
+
+
+@pytest.mark.parametrize("edge", [0.8, 3.0])
+def test_linear_continuation_slope_is_the_difference_of_its_values(published, edge):
+    fn = backlash_family.Polynomial(coefficients=tuple(published), linear_beyond=edge)
+    x = np.array([-5.0, -edge - 0.3, -0.5, 0.2, edge - 0.1, edge + 0.1, 4.0])
+    h = 1e-6
+    numeric = (fn.evaluate(x + h) - fn.evaluate(x - h)) / (2 * h)
+    assert fn.slope(x) == pytest.approx(numeric, rel=1e-7, abs=1e-8)
+    # continuous in value at the edge
+    left, right = fn.evaluate(np.array([edge - 1e-12, edge + 1e-12]))
+    assert math.isclose(left, right, abs_tol=1e-10)
+
+
+def test_a_rest_state_beyond_the_linear_part_is_refused(tmp_path, write_yaml,
+                                                        systems_case):
+    systems_case["systems"][1]["backlash"]["linear_beyond"] = 0.5  # D* = 1.013 lies beyond
+    case = _load(tmp_path, write_yaml, systems_case)
+    field_ = model.gear_model(case, "B", 1.0)
+    with pytest.raises(ValueError, match="choose linear_beyond > \\|D\\*\\|"):
+        model.rest_displacement(field_.params, "B")

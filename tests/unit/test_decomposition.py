@@ -1,0 +1,84 @@
+"""The decomposition of a metric's change into factors (replicate.decomposition): its arithmetic
+on a table whose numbers are chosen here, nulls where a system lacks a number, and the claims
+judged with a system in B's place, which for B itself must be the pinned paper run's verdicts."""
+
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+import pytest
+import yaml
+
+from conftest import PAPER_RUN_DATA, paper_orbit_tables
+from replicate.claims import load_claims
+from replicate.decomposition import RESIDUAL, TOTAL, DecompositionSpec, decompose, markdown
+from replicate.decomposition import substitute_verdicts
+from replicate.summary import SummarySettings
+
+SPEC = DecompositionSpec.from_mapping({
+    "reference": "A", "target": "B",
+    "factors": [{"name": "smoothness", "label": "s", "from": "A", "to": "C"},
+                {"name": "stiffness", "label": "k", "from": "A", "to": "D"},
+                {"name": "hardening", "label": "h", "from": "E", "to": "B"}],
+    "metrics": [{"metric": "fraction_period1", "branch": "independent"},
+                {"metric": "orbit_stable_folds", "branch": "orbits"}],
+})
+
+
+def _table(values: dict) -> pd.DataFrame:
+    rows = [(system, branch, metric, value) for (system, branch, metric), value in values.items()]
+    return pd.DataFrame(rows, columns=["system", "branch", "metric", "value"])
+
+
+def test_total_factors_and_residual_are_the_differences():
+    values = {("A", "independent", "fraction_period1"): 0.50,
+              ("B", "independent", "fraction_period1"): 0.90,
+              ("C", "independent", "fraction_period1"): 0.55,
+              ("D", "independent", "fraction_period1"): 0.75,
+              ("E", "independent", "fraction_period1"): 0.80}
+    for system, folds in zip("ABCDE", (12, 2, 10, 6, 4)):
+        values[(system, "orbits", "orbit_stable_folds")] = folds
+    frame = decompose(_table(values), SPEC).set_index("metric")
+    row = frame.loc["fraction_period1"]
+    assert row[TOTAL] == pytest.approx(0.40)
+    assert (row["smoothness"], row["stiffness"], row["hardening"]) == pytest.approx((0.05, 0.25, 0.10))
+    assert row[RESIDUAL] == pytest.approx(0.0, abs=1e-15)
+    folds = frame.loc["orbit_stable_folds"]
+    assert (folds[TOTAL], folds["smoothness"], folds["stiffness"], folds["hardening"],
+            folds[RESIDUAL]) == (-10, -2, -6, -2, 0)
+    assert [folds[s] for s in "ABCDE"] == [12, 2, 10, 6, 4]
+
+
+def test_a_missing_number_is_a_null_not_a_change():
+    values = {(s, "independent", "fraction_period1"): v
+              for s, v in zip("ABCD", (0.5, 0.9, 0.55, 0.75))}  # E is missing
+    frame = decompose(_table(values), SPEC).set_index("metric")
+    row = frame.loc["fraction_period1"]
+    assert row[TOTAL] == pytest.approx(0.40) and row["smoothness"] == pytest.approx(0.05)
+    assert math.isnan(row["hardening"]) and math.isnan(row[RESIDUAL])
+    assert all(math.isnan(v) for v in frame.loc["orbit_stable_folds", [TOTAL, RESIDUAL]])
+    text = markdown(frame.reset_index(), SPEC, pd.DataFrame({"claim": []}), {}, "t")
+    assert "n/a" in text
+
+
+def test_an_unknown_metric_is_refused_by_name():
+    with pytest.raises(ValueError, match=r"unknown metric\(s\) \['period_one'\]"):
+        DecompositionSpec.from_mapping({"reference": "A", "target": "B", "factors": [],
+                                        "metrics": [{"metric": "period_one", "branch": "independent"}]})
+
+
+def test_b_in_its_own_place_gives_the_pinned_paper_verdicts():
+    pin = yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
+    points = pd.read_parquet(PAPER_RUN_DATA / "paper_sweep_slim.parquet")
+    settings = SummarySettings(**pin["summary_settings"])
+    orbits = paper_orbit_tables()
+    frame = substitute_verdicts(points, orbits, settings, "A", ["B"], load_claims())
+    assert dict(zip(frame["claim"], frame["B"])) == pin["verdicts"]
+    # and A in B's place (a control): the claims "B has fewer ... than A" are judged on two
+    # equal systems, so they do not hold, while A's own claims keep their verdicts
+    same = substitute_verdicts(points, orbits, settings, "A", ["A"], load_claims())
+    verdicts = dict(zip(same["claim"], same["A"]))
+    assert verdicts["B_fewer_jumps"] == "DOES NOT HOLD"
+    assert verdicts["B_fewer_narrower_chaos"] == "DOES NOT HOLD"
+    assert verdicts["A_numerous_jumps"] == pin["verdicts"]["A_numerous_jumps"]
