@@ -46,9 +46,22 @@ def fold_ride_lines(case_dir, system) -> list[str]:
     return lines
 
 
-def check(case_dir, systems=("A", "B"), min_fraction: float = 0.99) -> list[str]:
-    """Lines of the report; failures start with ``FAIL``."""
+def case_systems(case_dir) -> list[str]:
+    """The systems with a bifurcation analysis under ``case_dir`` (the paper's A and B first)."""
+    from replicate.summary import system_columns
+
+    found = [p.name[len("validation_"):-len(".json")]
+             for p in (Path(case_dir) / "continuation").glob("validation_*.json")]
+    return system_columns(found)
+
+
+def check(case_dir, systems=None, min_fraction: float = 0.99) -> list[str]:
+    """Lines of the report; failures start with ``FAIL``. ``systems``: default every system
+    the case's results hold (:func:`case_systems`)."""
     case_dir = Path(case_dir)
+    systems = case_systems(case_dir) if systems is None else systems
+    if not systems:
+        return [f"FAIL: no continuation/validation_<system>.json under {case_dir}"]
     lines = []
     for system in systems:
         val = read_json(case_dir / "continuation" / f"validation_{system}.json")
