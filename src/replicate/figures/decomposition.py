@@ -24,6 +24,7 @@ from replicate.summary import METRICS  # noqa: E402
 SYSTEM_PALETTE = ("#EE6677", "#4477AA", "#228833", "#CCBB44", "#AA3377", "#66CCEE", "#BBBBBB")
 #: bar colours: the total dark grey, the factors Tol's "muted" hues, the residual light grey
 TOTAL_COLOUR, RESIDUAL_COLOUR = "0.25", "0.75"
+LINE_STYLES = ("-", (0, (5, 2)), (0, (1, 1.5)), (0, (6, 2, 1, 2)), (0, (3, 3)), "-", (0, (2, 4)))
 FACTOR_PALETTE = ("#332288", "#117733", "#DDCC77", "#CC6677", "#88CCEE", "#882255")
 
 
@@ -42,9 +43,12 @@ def plot_decomposition(frame: pd.DataFrame, spec: DecompositionSpec,
         ax_s = fig.add_subplot(grid[0, 2])
         x = np.linspace(-4.0 * b, 4.0 * b, 1601)
         for i, (system, fn) in enumerate(functions.items()):
-            colour = SYSTEM_PALETTE[i % len(SYSTEM_PALETTE)]
-            ax_f.plot(x, fn.evaluate(x), color=colour, lw=1.0, label=f"{system}: {labels[system]}")
-            ax_s.plot(x, fn.slope(x), color=colour, lw=1.0)
+            # colour and dash both differ, so systems that coincide somewhere (A and C outside
+            # C's corners) stay apart
+            style = dict(color=SYSTEM_PALETTE[i % len(SYSTEM_PALETTE)],
+                         ls=LINE_STYLES[i % len(LINE_STYLES)], lw=1.6 if i == 0 else 1.0)
+            ax_f.plot(x, fn.evaluate(x), label=f"{system}: {labels[system]}", **style)
+            ax_s.plot(x, fn.slope(x), **style)
         ax_f.set_xlabel("$D$")
         ax_f.set_ylabel("$f(D)$")
         ax_f.set_title("(a) backlash functions", loc="left")
@@ -67,11 +71,14 @@ def plot_decomposition(frame: pd.DataFrame, spec: DecompositionSpec,
             shown = [v if math.isfinite(v) else 0.0 for v in values]
             ax.bar(range(len(names)), shown, color=colours, width=0.7)
             for j, v in enumerate(values):
-                if not math.isfinite(v):  # a null: say so on the axis instead of drawing a 0
-                    ax.text(j, 0, "n/a", ha="center", va="bottom", fontsize=5.5, rotation=90)
+                # a null says so on the axis instead of drawing nothing; an exact 0 is marked
+                # so that it does not read as a missing bar
+                if not math.isfinite(v) or v == 0:
+                    ax.text(j, 0, "n/a" if not math.isfinite(v) else "0", ha="center",
+                            va="bottom", fontsize=5.5)
             ax.axhline(0, color="k", lw=0.5)
             ax.set_xticks(range(len(names)), ticks, rotation=45, ha="right", fontsize=5.5)
-            ax.set_title(f"({chr(ord('c') + k)}) {r['metric']} [{r['branch']}]", loc="left",
+            ax.set_title(f"({chr(ord('c') + k)}) {r['metric']}\n[{r['branch']}]", loc="left",
                          fontsize=6.5)
             ax.set_ylabel(f"change ({METRICS[r['metric']][1]})", fontsize=6)
         handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours]
