@@ -18,7 +18,11 @@ rule decomposition:
             category="Decomposition",
         ),
         md="results/{case}/tables/decomposition.md",
-        readme="results/{case}/readme_decomposition.md",
+        readme=report(
+            "results/{case}/readme_decomposition.md",
+            caption="../report/readme_decomposition.rst",
+            category="Decomposition",
+        ),
         png=report(
             "results/{case}/figures/decomposition.png",
             caption="../report/decomposition.rst",
