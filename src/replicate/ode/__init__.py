@@ -53,12 +53,14 @@ from replicate.ode.api import (FLT_LAST_STEP, FLT_T_FINAL, INT_SAMPLES, INT_STAT
 from replicate.ode.augmented import (MODE_PAIR, MODE_STATE, MODE_VARIATIONAL, eval_events,
                                      eval_rhs, state_size)
 from replicate.ode.cache import CORE_FILES, DependencyAwareCache, compiled, engine_jit
-from replicate.ode.contract import (EPS, EVENTS_TYPE, F8, I8, INDEX_VECTOR, JAC_SIGNATURE,
+from replicate.ode.contract import (EPS, EVENTS_TYPE, F8, FUNCTION_VALUES_TYPE, I8,
+                                    INDEX_VECTOR, JAC_SIGNATURE,
                                     JAC_TYPE, MATRIX, OBSERVABLES_TYPE, RHS_SIGNATURE, RHS_TYPE,
                                     STATUS_MAX_STEPS, STATUS_MESSAGES, STATUS_NONFINITE,
                                     STATUS_STATE_BOUND, STATUS_STEP_UNDERFLOW, STATUS_SUCCESS,
                                     VECTOR, IntegrationResult, VectorField, check_count,
-                                    check_period, check_state, field_functions, no_events,
+                                    check_period, check_state, field_functions,
+                                    function_values, no_events,
                                     no_observables, require, status_message)
 from replicate.ode.dense import DOP853_DENSE, DOPRI_DENSE, dense_slope, dense_value
 from replicate.ode.options import (N_OPTIONS, OPT_ATOL, OPT_EVENT_TOL, OPT_FIRST_STEP,
@@ -80,6 +82,7 @@ from replicate.ode.workspace import (CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOG
 __all__ = [
     # contract
     "VectorField", "IntegrationResult", "no_events", "no_observables", "field_functions",
+    "function_values", "FUNCTION_VALUES_TYPE",
     "check_state", "check_count", "check_period", "require", "EPS",
     "F8", "I8", "VECTOR", "MATRIX", "INDEX_VECTOR", "RHS_SIGNATURE", "JAC_SIGNATURE",
     "RHS_TYPE", "JAC_TYPE", "EVENTS_TYPE", "OBSERVABLES_TYPE",

@@ -12,14 +12,11 @@ import numpy as np
 from replicate.ode.augmented import MODE_STATE
 from replicate.ode.cache import compiled, engine_jit
 from replicate.ode.contract import (
-    EVENTS_TYPE,
     F8,
+    FUNCTION_VALUES_TYPE,
     I8,
     INDEX_VECTOR,
-    JAC_TYPE,
     MATRIX,
-    OBSERVABLES_TYPE,
-    RHS_TYPE,
     STATUS_SUCCESS,
     VECTOR,
     IntegrationResult,
@@ -27,7 +24,7 @@ from replicate.ode.contract import (
     check_count,
     check_period,
     check_state,
-    field_functions,
+    function_values,
     require,
     status_message,
 )
@@ -71,11 +68,12 @@ def _copy_prefix(source, target, count):
         target[i] = source[i]
 
 
-def _integrate_kernel(rhs, jac, events, observables, n_events, n_observables, p, y0, t0, period,
+def _integrate_kernel(functions, n_events, n_observables, p, y0, t0, period,
                       samples_per_period, n_transient, n_record, options, component,
                       inside_signs, out_samples, out_maxima_times, out_maxima_values,
                       out_observable_max, out_observable_min, out_event_times, out_event_codes,
                       out_state, out_int, out_float):
+    rhs, jac, events, observables = functions[0]
     n = y0.shape[0]
     ws = new_workspace(MODE_STATE, n, n_events)
     rec = new_recorder(component, n_observables, out_maxima_times.shape[0], inside_signs,
@@ -115,9 +113,8 @@ def _integrate_kernel(rhs, jac, events, observables, n_events, n_observables, p,
 
 
 _INTEGRATE_SIGNATURE = I8(
-    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, I8, I8, VECTOR, VECTOR, F8, F8, I8,
-    I8, I8, VECTOR, I8, VECTOR, MATRIX, VECTOR, VECTOR, VECTOR, VECTOR, VECTOR, INDEX_VECTOR,
-    VECTOR, INDEX_VECTOR, VECTOR,
+    FUNCTION_VALUES_TYPE, I8, I8, VECTOR, VECTOR, F8, F8, I8, I8, I8, VECTOR, I8, VECTOR, MATRIX,
+    VECTOR, VECTOR, VECTOR, VECTOR, VECTOR, INDEX_VECTOR, VECTOR, INDEX_VECTOR, VECTOR,
 )
 #: Getter of the compiled kernel behind :func:`integrate_periods` (its ``.stats`` report the
 #: on-disk cache's hits and misses).
@@ -248,7 +245,7 @@ def integrate_periods(
     out_int = np.zeros(N_INT_STATS, dtype=np.int64)
     out_float = np.zeros(N_FLT_STATS)
     status = integrate_kernel()(
-        *field_functions(field_), field_.n_events,
+        function_values(field_), field_.n_events,
         field_.n_observables, field_.params, y, float(t0), period, spp, n_transient, n_record,
         opts.as_array(), component, signs, samples, maxima_times, maxima_values, obs_max,
         obs_min, event_times, event_codes, state, out_int, out_float,

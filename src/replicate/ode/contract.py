@@ -35,6 +35,13 @@ each time, even to a helper inlined at the IR level (measured: the array argumen
 helper keep their reference-count pairs), so the stepping loop
 (:func:`replicate.ode.stepper.advance`) calls the model functions in its own body.
 
+Converting a dispatcher to a function value is done by numba in Python, at every call of a
+kernel that takes it as an argument (two address look-ups per function: ~0.13 ms for the four
+functions of a field, measured, more than a whole short integration). The kernels of this
+package therefore take the four values already converted, in one typed list
+(:data:`FUNCTION_VALUES_TYPE`, :func:`function_values`: converted once per set of functions and
+kept), which numba hands over as one pointer (a kernel call then costs ~1 us).
+
 Failures end a trajectory with a status (:data:`STATUS_MESSAGES`); the kernels never raise.
 """
 
@@ -45,9 +52,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import types
+from numba import typed, types
 
 from replicate._numba import jit
+from replicate.ode.cache import compiled
 
 # ---------------------------------------------------------------------------------------------
 # the contract as numba types
@@ -66,6 +74,11 @@ RHS_TYPE = types.FunctionType(RHS_SIGNATURE)
 JAC_TYPE = types.FunctionType(JAC_SIGNATURE)
 EVENTS_TYPE = RHS_TYPE
 OBSERVABLES_TYPE = RHS_TYPE
+#: ``(rhs, jac, events, observables)`` of one field as function values.
+FUNCTIONS_TUPLE = types.Tuple((RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE))
+#: What a kernel receives instead of the four functions: a typed list holding their tuple
+#: (:func:`function_values`; the kernel unpacks ``values[0]``).
+FUNCTION_VALUES_TYPE = types.ListType(FUNCTIONS_TUPLE)
 
 #: Machine epsilon of float64.
 EPS = 2.220446049250313e-16
@@ -200,12 +213,38 @@ def field_functions(field_: VectorField) -> tuple:
     """``(rhs, jac, events, observables)`` of ``field_`` as arguments for the kernels.
 
     They are passed as numba dispatchers: numba converts each to the contract's function type
-    on every kernel call (a fixed cost: a whole ``integrate_periods`` call with no step costs
-    ~0.15 ms, measured), and the converted value calls the compiled function directly. An
-    object implementing numba's wrapper-address protocol converts faster but is then called
-    through its C wrapper, which made a RK4 step of the gear model ~2x slower (measured).
+    on every kernel call (a fixed cost: ~0.13 ms for the four, measured; the engine's own
+    kernels take :func:`function_values` instead), and the converted value calls the compiled
+    function directly. An object implementing numba's wrapper-address protocol converts faster
+    but is then called through its C wrapper, which made a RK4 step of the gear model ~2x
+    slower (measured).
     """
     return field_.rhs, field_.jac, field_.events, field_.observables
+
+
+def _pack_function_values(rhs, jac, events, observables):
+    values = typed.List.empty_list(FUNCTIONS_TUPLE)
+    values.append((rhs, jac, events, observables))
+    return values
+
+
+_pack_kernel = compiled(_pack_function_values,
+                        FUNCTION_VALUES_TYPE(RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE))
+# Converted values by the functions they came from. The values are raw addresses of the
+# functions' compiled code, which lives as long as their dispatchers: the keys hold those.
+_FUNCTION_VALUES: dict = {}
+
+
+def function_values(field_: VectorField):
+    """The four model functions of ``field_`` converted once to the contract's function values
+    and packed for the kernels (:data:`FUNCTION_VALUES_TYPE`; see the module docstring). Kept
+    per set of functions, so every field built from the same ones (a sweep's fields, one per
+    Omega) shares them."""
+    key = field_functions(field_)
+    values = _FUNCTION_VALUES.get(key)
+    if values is None:
+        values = _FUNCTION_VALUES[key] = _pack_kernel()(*key)
+    return values
 
 
 def check_state(field_: VectorField, y0, name: str = "y0") -> np.ndarray:

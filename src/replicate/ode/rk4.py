@@ -12,10 +12,10 @@ import numpy as np
 from replicate.ode.cache import compiled
 from replicate.ode.contract import (
     F8,
+    FUNCTION_VALUES_TYPE,
     I8,
     INDEX_VECTOR,
     MATRIX,
-    RHS_TYPE,
     STATUS_NONFINITE,
     STATUS_STATE_BOUND,
     STATUS_SUCCESS,
@@ -24,7 +24,7 @@ from replicate.ode.contract import (
     VectorField,
     check_count,
     check_state,
-    field_functions,
+    function_values,
     require,
     status_message,
 )
@@ -36,8 +36,9 @@ RK4_SAMPLES = 2
 N_RK4_STATS = 3
 
 
-def _rk4_kernel(rhs, p, y0, t0, step, n_steps, steps_per_sample, bound, out_samples, out_state,
-                out_int):
+def _rk4_kernel(functions, p, y0, t0, step, n_steps, steps_per_sample, bound, out_samples,
+                out_state, out_int):
+    rhs = functions[0][0]
     n = y0.shape[0]
     y = y0.copy()
     k1 = np.empty(n)
@@ -96,7 +97,7 @@ def _rk4_kernel(rhs, p, y0, t0, step, n_steps, steps_per_sample, bound, out_samp
     return status
 
 
-_RK4_SIGNATURE = I8(RHS_TYPE, VECTOR, VECTOR, F8, F8, I8, I8, F8, MATRIX, VECTOR, INDEX_VECTOR)
+_RK4_SIGNATURE = I8(FUNCTION_VALUES_TYPE, VECTOR, VECTOR, F8, F8, I8, I8, F8, MATRIX, VECTOR, INDEX_VECTOR)
 #: Getter of the compiled kernel behind :func:`integrate_rk4`.
 rk4_kernel = compiled(_rk4_kernel, _RK4_SIGNATURE)
 
@@ -134,8 +135,7 @@ def integrate_rk4(
     samples = np.full((n_samples, field_.n_state), np.nan)
     state = np.empty(field_.n_state)
     out_int = np.zeros(N_RK4_STATS, dtype=np.int64)
-    rhs = field_functions(field_)[0]
-    status = rk4_kernel()(rhs, field_.params, y, float(t0), float(step), n_steps, every,
+    status = rk4_kernel()(function_values(field_), field_.params, y, float(t0), float(step), n_steps, every,
                           float(state_bound), samples, state, out_int)
     done = int(out_int[RK4_STEPS])
     t_final = float(t0) + done * float(step)
