@@ -19,8 +19,9 @@ Each part of the method is described in the module that implements it:
                          as data, stage points, local error norms
 ``controller``           starting step, PI step-size control, rejection, landing on sample times
 ``dense``                the dense output (DOPRI5: order 4, DOP853: order 7)
-``roots``                the one Illinois root solver (event crossings, extrema) and the secant
-                         extrapolation that finishes a landing
+``roots``                Illinois root solving on the dense output (event crossings, extrema;
+                         one bracket update) and the secant extrapolation that finishes a
+                         landing
 ``events``               event location: a step that crosses a kink is re-taken to end on it
 ``recording``            what a recorded window collects (extrema, observables, time inside)
 ``stepper``              :func:`start`, :func:`advance` (the step loop of either pair),

@@ -23,7 +23,7 @@ from replicate.ode.augmented import core_size, trajectories
 from replicate.ode.cache import engine_jit
 from replicate.ode.tableau import (DOP853_C, DOP853_EXTENDED, DOP853_STAGES, METHOD_DOP853,
                                    stage_point_dop853)
-from replicate.ode.workspace import CNT_RHS, method_of, sizes
+from replicate.ode.workspace import CNT_RHS
 
 #: Coefficients ``d_j`` of the 4th-order continuous extension (Hairer's DOPRI5, ``rcont5``).
 DOPRI_DENSE = np.array([-12715105075.0 / 11282082432.0, 0.0, 87487479700.0 / 32700410799.0,
@@ -92,14 +92,13 @@ def dense_coefficients(y, y_new, k, dense, h, size):
 
 
 @engine_jit
-def dense_coefficients_dop853(rhs, p, ws, t, h):
+def dense_coefficients_dop853(rhs, p, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf, f_buf,
+                              counters):
     """Hairer's ``rcont1..8`` (DOP853) of the model states of the step ``[t, t + h]`` just
-    computed: the three extra stages first (rows 13-15 of ``ws.k``, model states only; the
-    field's ``rhs`` is evaluated on each trajectory of the integrated vector)."""
-    mode, n, n_events = sizes(ws.info)
+    computed: the three extra stages first (rows 13-15 of ``k``, model states only; the field's
+    ``rhs`` is evaluated on each trajectory of the integrated vector, in ``x_buf``/``f_buf``, the
+    stage arguments in ``y_stage``; counted in ``counters``)."""
     core = core_size(mode, n)
-    y, y_new, k, dense = ws.y, ws.y_new, ws.k, ws.dense
-    y_stage, x_buf, f_buf = ws.y_stage, ws.x_buf, ws.f_buf
     parts = trajectories(mode)
     for stage in range(DOP853_STAGES, DOP853_EXTENDED):
         stage_point_dop853(stage, h, y, k, y_stage, core)
@@ -110,7 +109,7 @@ def dense_coefficients_dop853(rhs, p, ws, t, h):
             rhs(ts, x_buf, p, f_buf)
             for i in range(n):
                 k[stage, part * n + i] = f_buf[i]
-    ws.counters[CNT_RHS] += (DOP853_EXTENDED - DOP853_STAGES) * parts
+    counters[CNT_RHS] += (DOP853_EXTENDED - DOP853_STAGES) * parts
     _end_point_coefficients(y, y_new, k, dense, h, core, _FSAL)
     for i in range(core):
         for r in range(4):
@@ -120,15 +119,18 @@ def dense_coefficients_dop853(rhs, p, ws, t, h):
             dense[4 + r, i] = h * acc
 
 
-@engine_jit
-def prepare_dense(rhs, p, ws, t, h):
-    """The dense output of the model states of the step ``[t, t + h]`` just computed (its stages
-    in ``ws.k``, its end point in ``ws.y_new``) into ``ws.dense``, for the workspace's method."""
-    if method_of(ws.info) == METHOD_DOP853:
-        dense_coefficients_dop853(rhs, p, ws, t, h)
+@engine_jit(inline="always")
+def prepare_dense(rhs, p, method, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf, f_buf,
+                  counters):
+    """The dense output of ``method`` for the model states of the step ``[t, t + h]`` just
+    computed (its stages in ``k``, its end point in ``y_new``) into ``dense``. The arrays are
+    the workspace's, handed over one by one: a rare-path helper handed the whole workspace pays
+    a reference-count pair for each of its 18 arrays."""
+    if method == METHOD_DOP853:
+        dense_coefficients_dop853(rhs, p, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf,
+                                  f_buf, counters)
     else:
-        mode, n, n_events = sizes(ws.info)
-        dense_coefficients(ws.y, ws.y_new, ws.k, ws.dense, h, core_size(mode, n))
+        dense_coefficients(y, y_new, k, dense, h, core_size(mode, n))
 
 
 @engine_jit

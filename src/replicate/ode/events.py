@@ -21,8 +21,8 @@ from replicate.ode.cache import engine_jit
 from replicate.ode.augmented import event_count
 from replicate.ode.contract import EPS
 from replicate.ode.dense import prepare_dense
-from replicate.ode.roots import ROOT_EVENT, illinois, probe_buffers, secant_beyond
-from replicate.ode.workspace import CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOGGED_EVENTS, sizes
+from replicate.ode.roots import event_root, secant_beyond
+from replicate.ode.workspace import CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOGGED_EVENTS
 
 #: Re-taken steps per crossing before the landing is accepted as it is (counted as unconverged).
 MAX_LANDING_ITERATIONS = 8
@@ -39,15 +39,14 @@ def sign(x):
 
 
 @engine_jit
-def first_crossing(rhs, events, p, ws, t, h, event_tol):
+def first_crossing(rhs, events, p, method, mode, n, n_events, t, h, event_tol, y, y_new, k,
+                   dense, y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe, g_buf, side):
     """``(index, theta)`` of the earliest crossing inside the trial step ``[t, t + h]`` (``theta
     = 0``: the trajectory was already on that surface at ``t``); call when some event changed
-    side."""
-    mode, n, n_events = sizes(ws.info)
-    g_old = ws.g_old
-    g_new = ws.g_new
-    side = ws.side
-    prepare_dense(rhs, p, ws, t, h)
+    side. The arguments are the workspace's sizes and arrays (see
+    :func:`replicate.ode.dense.prepare_dense`)."""
+    prepare_dense(rhs, p, method, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf, f_buf,
+                  counters)
     tol_theta = max(event_tol, 4.0 * EPS * abs(t + h)) / h
     theta_first = 2.0
     first = -1
@@ -58,8 +57,8 @@ def first_crossing(rhs, events, p, ws, t, h, event_tol):
             if fa * side[i] <= 0.0:
                 theta = 0.0  # already on the surface at the start of the step
             else:
-                theta = illinois(ROOT_EVENT, events, p, probe_buffers(ws), t, h, i, fa, gi,
-                                 tol_theta)
+                theta = event_root(events, p, mode, n, n_events, method, t, h, i, fa, gi,
+                                   tol_theta, dense, y_stage, g_probe, x_buf, g_buf)
             if theta < theta_first:
                 theta_first = theta
                 first = i
@@ -67,26 +66,31 @@ def first_crossing(rhs, events, p, ws, t, h, event_tol):
 
 
 @engine_jit
-def next_landing(rhs, events, p, ws, t, h, h_trial, index, time_tol, landings):
+def next_landing(rhs, events, p, method, mode, n, n_events, t, h, h_trial, index, time_tol,
+                 landings, y, y_new, k, dense, y_stage, x_buf, f_buf, counters, g_old, g_new,
+                 g_probe, g_buf, side):
     """After the accepted re-taken step ``[t, t + h]`` meant to end on the crossing of event
     ``index``: the size of the next attempt, or 0 if this step ends close enough (within
     ``time_tol``) or the landing gives up (after ``landings`` attempts, or an attempt outside
-    ``(time_tol, 1.5 h_trial]``; counted in ``CNT_EVENTS_UNCONVERGED``)."""
-    g_end = ws.g_new[index]
+    ``(time_tol, 1.5 h_trial]``; counted in ``CNT_EVENTS_UNCONVERGED``). The other arguments
+    as in :func:`first_crossing`."""
+    g_end = g_new[index]
     if g_end == 0.0:
         return 0.0
-    prepare_dense(rhs, p, ws, t, h)
+    prepare_dense(rhs, p, method, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf, f_buf,
+                  counters)
     tol_theta = time_tol / h
-    if sign(g_end) != ws.side[index]:
-        theta = illinois(ROOT_EVENT, events, p, probe_buffers(ws), t, h, index,
-                         ws.g_old[index], g_end, tol_theta)
+    if sign(g_end) != side[index]:
+        theta = event_root(events, p, mode, n, n_events, method, t, h, index, g_old[index],
+                           g_end, tol_theta, dense, y_stage, g_probe, x_buf, g_buf)
     else:
-        theta = secant_beyond(events, p, probe_buffers(ws), t, h, index, g_end, tol_theta)
+        theta = secant_beyond(events, p, mode, n, n_events, method, t, h, index, g_end,
+                              tol_theta, dense, y_stage, g_probe, x_buf, g_buf)
     h_new = theta * h
     if abs(theta - 1.0) * h <= time_tol:
         return 0.0
     if landings >= MAX_LANDING_ITERATIONS or not (time_tol < h_new <= 1.5 * h_trial):
-        ws.counters[CNT_EVENTS_UNCONVERGED] += 1
+        counters[CNT_EVENTS_UNCONVERGED] += 1
         return 0.0
     return h_new
 

@@ -6,7 +6,7 @@ event log is written by :func:`replicate.ode.events.cross`.
 
 Local extrema of the chosen component are located as the roots of the derivative of the dense
 output (the end slopes of a step are exact, so a sign change between them brackets one; the
-Illinois solver of :mod:`replicate.ode.roots`), their values taken from the dense output
+Illinois solver :func:`replicate.ode.roots.slope_root`), their values taken from the dense output
 (:func:`locate_extremum`).
 """
 
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from replicate.ode.cache import engine_jit
 from replicate.ode.dense import dense_value, prepare_dense
-from replicate.ode.roots import ROOT_SLOPE, illinois, probe_buffers
+from replicate.ode.roots import slope_root
 from replicate.ode.tableau import STAGE_ROWS
 from replicate.ode.workspace import (
     CNT_MAXIMA,
@@ -23,7 +23,6 @@ from replicate.ode.workspace import (
     SET_RECORDING,
     TOT_COMPONENT_MAX,
     TOT_COMPONENT_MIN,
-    method_of,
 )
 
 #: Tolerance (in units of the step) on the time of a located extremum.
@@ -57,23 +56,25 @@ def open_window(observables, p, ws, rec):
 
 
 @engine_jit
-def locate_extremum(rhs, events, p, ws, rec, t, h):
-    """The extremum of the chosen component inside the accepted step ``[t, t + h]`` (call when
-    the component's slope changes sign between the step's ends): a maximum is logged, both kinds
-    fold into the component's range."""
-    method = method_of(ws.info)
-    component = rec.settings[SET_COMPONENT]
-    slope0 = ws.k[0, component]
-    prepare_dense(rhs, p, ws, t, h)
-    theta = illinois(ROOT_SLOPE, events, p, probe_buffers(ws), t, h, component, h * slope0,
-                     h * ws.k[STAGE_ROWS[method] - 1, component], EXTREMUM_TOL)
-    value = dense_value(method, ws.dense, theta, component)
+def locate_extremum(rhs, p, method, mode, n, t, h, component, y, y_new, k, dense, y_stage,
+                    x_buf, f_buf, counters, maxima_times, maxima_values, totals):
+    """The extremum of ``component`` inside the accepted step ``[t, t + h]`` (call when the
+    component's slope changes sign between the step's ends): a maximum is logged in
+    ``maxima_times``/``maxima_values``, both kinds fold into the component's range in
+    ``totals``. The arguments are the workspace's and the recorder's sizes and arrays (see
+    :func:`replicate.ode.dense.prepare_dense`)."""
+    slope0 = k[0, component]
+    prepare_dense(rhs, p, method, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf, f_buf,
+                  counters)
+    theta = slope_root(method, dense, component, h * slope0,
+                       h * k[STAGE_ROWS[method] - 1, component], EXTREMUM_TOL)
+    value = dense_value(method, dense, theta, component)
     if slope0 > 0.0:
-        count = ws.counters[CNT_MAXIMA]
-        if count < rec.maxima_times.shape[0]:
-            rec.maxima_times[count] = t + theta * h
-            rec.maxima_values[count] = value
-        ws.counters[CNT_MAXIMA] = count + 1
-        rec.totals[TOT_COMPONENT_MAX] = max(rec.totals[TOT_COMPONENT_MAX], value)
+        count = counters[CNT_MAXIMA]
+        if count < maxima_times.shape[0]:
+            maxima_times[count] = t + theta * h
+            maxima_values[count] = value
+        counters[CNT_MAXIMA] = count + 1
+        totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], value)
     else:
-        rec.totals[TOT_COMPONENT_MIN] = min(rec.totals[TOT_COMPONENT_MIN], value)
+        totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], value)

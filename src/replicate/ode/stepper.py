@@ -122,9 +122,10 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     y, y_new, y_err, y_stage, f_out, k = ws.y, ws.y_new, ws.y_err, ws.y_stage, ws.f_out, ws.k
     g_old, g_new, g_buf, side, counters = ws.g_old, ws.g_new, ws.g_buf, ws.side, ws.counters
     jac_matrix, x_buf, f_buf, scalars = ws.jac_matrix, ws.x_buf, ws.f_buf, ws.scalars
+    dense, g_probe, info = ws.dense, ws.g_probe, ws.info
     obs_values, obs_max, obs_min = rec.observable_buffer, rec.observable_max, rec.observable_min
     inside_signs, totals, event_times = rec.inside_signs, rec.totals, rec.event_times
-    event_codes, info = rec.event_codes, ws.info
+    event_codes, maxima_times, maxima_values = rec.event_codes, rec.maxima_times, rec.maxima_values
     mode, n, n_events = info[INFO_MODE], info[INFO_N], info[INFO_N_EVENTS]
     method = info[INFO_METHOD]
     n_rows = STAGE_ROWS[method]
@@ -184,7 +185,10 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
             for i in range(g_new.shape[0]):
                 crossing = crossing or (g_new[i] != 0.0 and sign(g_new[i]) != side[i])
             if first < 0 and math.isfinite(err) and crossing:
-                first, theta = first_crossing(rhs, events, p, ws, t, h_trial, event_tol)
+                first, theta = first_crossing(rhs, events, p, method, mode, n, n_events, t,
+                                              h_trial, event_tol, y, y_new, k, dense, y_stage,
+                                              x_buf, f_buf, counters, g_old, g_new, g_probe,
+                                              g_buf, side)
                 if theta * h_trial <= time_tol:
                     # the crossing is at the start point: switch side, try the step again
                     cross(side, counters, event_times, event_codes, record, t, first)
@@ -206,8 +210,10 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                 # but for the kink is a good next size
                 h_next = h_next if rejected_last else max(h_next, h_trial)
                 landings += 1
-                h_land = next_landing(rhs, events, p, ws, t, h_cur, h_trial, first, time_tol,
-                                      landings)
+                h_land = next_landing(rhs, events, p, method, mode, n, n_events, t, h_cur,
+                                      h_trial, first, time_tol, landings, y, y_new, k, dense,
+                                      y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe,
+                                      g_buf, side)
                 if h_land > 0.0:
                     h_cur = h_land
                     continue
@@ -230,7 +236,9 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
             if component >= 0:
                 s0, s1 = k[0, component], k[fsal, component]
                 if (s0 > 0.0 and s1 <= 0.0) or (s0 < 0.0 and s1 >= 0.0):
-                    locate_extremum(rhs, events, p, ws, rec, t, h_cur)
+                    locate_extremum(rhs, p, method, mode, n, t, h_cur, component, y, y_new, k,
+                                    dense, y_stage, x_buf, f_buf, counters, maxima_times,
+                                    maxima_values, totals)
                 totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], y_new[component])
                 totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], y_new[component])
             if obs_values.shape[0] > 0:
