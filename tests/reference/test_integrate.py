@@ -141,6 +141,30 @@ def test_integrate_module_re_exports_the_engine():
         assert getattr(old_name, name) is getattr(ode, name), name
 
 
+@jit
+def _sign_of_first_state(t, y, p, g):
+    g[0] = y[0]
+
+
+def test_model_functions_are_converted_once_per_set_of_functions():
+    # the kernels take a field's four functions converted once (function_values): every field
+    # built from the same functions (a sweep's fields, one per Omega) shares the conversion, a
+    # field with another function gets its own, and both integrate as the fields they are
+    from dataclasses import replace
+
+    from replicate.ode import function_values
+
+    field = reference_system("ueda")
+    scaled = replace(field, params=field.params * 1.01)
+    with_event = replace(field, events=_sign_of_first_state, n_events=1)
+    assert function_values(scaled) is function_values(field)
+    assert function_values(with_event) is not function_values(field)
+    plain = integrate_periods(field, [2.5, 0.0], n_record=20)
+    evented = integrate_periods(with_event, [2.5, 0.0], n_record=20)
+    assert plain.n_events == 0 and evented.n_events > 0
+    assert np.allclose(plain.samples, evented.samples, rtol=0, atol=1e-6)
+
+
 _ALLOCATION_PROBE = textwrap.dedent(
     """
     import json
