@@ -24,8 +24,9 @@ target errors; the ratios of those times at equal accuracy are reported (``<meth
 how many times longer than the project's integrator with ``ours`` = dopri5, dop853 or the
 faster of the two, ``best``), and the issue's targets checked against ``best`` (numbalsoda
 DOP853 no faster, solve_ivp DOP853 at least 100x slower). Separately: nanoseconds per fixed
-RK4 step of the 6-state model (the kernel, an RK4 loop with the field inlined, and the same loop
-in C compiled by gcc -O2, all in this process), and per DOPRI5 and DOP853 step.
+RK4 step of the 6-state model (the kernel, an RK4 loop with the field inlined, its stage loops
+of fixed or of run-time length, and the same loop in C compiled by gcc -O2, all in this
+process), and per DOPRI5 and DOP853 step.
 
 Writes ``benchmarks/results/bench_integrators.json`` and prints a summary.
     python benchmarks/bench_integrators.py [--quick]   # in the project's environment
@@ -237,6 +238,27 @@ def _rk4_inlined(p, y, t0, h, n, k1, k2, k3, k4, tmp):
             y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
+@jit
+def _rk4_inlined_runtime_length(p, y, t0, h, n, k1, k2, k3, k4, tmp):
+    """:func:`_rk4_inlined` with the stage loops over the state's length read at run time, as
+    the kernel's are (the same arithmetic): what separates the kernel from the loop above."""
+    size = y.shape[0]
+    for i in range(n):
+        t = t0 + i * h
+        rhs_b(t, y, p, k1)
+        for j in range(size):
+            tmp[j] = y[j] + 0.5 * h * k1[j]
+        rhs_b(t + 0.5 * h, tmp, p, k2)
+        for j in range(size):
+            tmp[j] = y[j] + 0.5 * h * k2[j]
+        rhs_b(t + 0.5 * h, tmp, p, k3)
+        for j in range(size):
+            tmp[j] = y[j] + h * k3[j]
+        rhs_b(t + h, tmp, p, k4)
+        for j in range(size):
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
 C_SOURCE = r"""
 #include <math.h>
 /* System B right-hand side, transcribed from docs/model.md; parameter indices from the model. */
@@ -312,6 +334,7 @@ def step_costs(field_b, y0, period, quick):
     p = field_b.params
     bufs = [np.zeros(6) for _ in range(5)]
     _rk4_inlined(p, np.array(y0), 0.0, h, 10, *bufs)
+    _rk4_inlined_runtime_length(p, np.array(y0), 0.0, h, 10, *bufs)
     libs = {name: build_c_rk4(flags) for name, flags in C_VARIANTS.items()}
     out["c_compiler"] = libs["rk4_c"][1]
     periods = 400 if quick else 2000
@@ -322,6 +345,11 @@ def step_costs(field_b, y0, period, quick):
     def inlined():
         y = np.array(y0, dtype=np.float64)
         _rk4_inlined(p, y, 0.0, h, n, *bufs)
+        return y
+
+    def inlined_runtime_length():
+        y = np.array(y0, dtype=np.float64)
+        _rk4_inlined_runtime_length(p, y, 0.0, h, n, *bufs)
         return y
 
     def c_run(lib):
@@ -336,6 +364,7 @@ def step_costs(field_b, y0, period, quick):
         return lambda: integrate_periods(field_b, y0, n_record=periods, options=opts)
 
     variants = {"rk4_kernel": kernel, "rk4_numba_inlined": inlined,
+                "rk4_numba_inlined_runtime_length": inlined_runtime_length,
                 **{method: adaptive(method) for method in ENGINE_METHODS}}
     for name, (lib, _) in libs.items():
         if lib is not None:
@@ -346,11 +375,13 @@ def step_costs(field_b, y0, period, quick):
         for name, run in variants.items():
             seconds, results[name] = best_time(run, 1)
             best[name] = min(best[name], seconds)
-    for name in ("rk4_kernel", "rk4_numba_inlined", *C_VARIANTS):
+    for name in ("rk4_kernel", "rk4_numba_inlined", "rk4_numba_inlined_runtime_length",
+                 *C_VARIANTS):
         if name in best:
             out[f"{name}_ns"] = best[name] / n * 1e9
-    out["rk4_kernel_vs_inlined_max_diff"] = float(
-        np.abs(results["rk4_numba_inlined"] - results["rk4_kernel"]).max())
+    for name in ("rk4_numba_inlined", "rk4_numba_inlined_runtime_length"):
+        out[f"rk4_kernel_vs_{name.removeprefix('rk4_numba_')}_max_diff"] = float(
+            np.abs(results[name] - results["rk4_kernel"]).max())
     if "rk4_c" in results:
         out["rk4_kernel_vs_c_max_diff"] = float(
             np.abs(results["rk4_c"] - results["rk4_kernel"]).max())
@@ -521,7 +552,9 @@ def print_summary(result):
     sc = result["step_costs_system_b"]
     c = f"{sc['rk4_c_ns']:.0f} ns (C, {sc['c_compiler']})" if "rk4_c_ns" in sc else "C n/a"
     print(f"\nRK4 step, 6-state System B: kernel {sc['rk4_kernel_ns']:.0f} ns, numba inlined "
-          f"{sc['rk4_numba_inlined_ns']:.0f} ns, {c}; C with separate sin/cos calls "
+          f"{sc['rk4_numba_inlined_ns']:.0f} ns (stage loops of run-time length "
+          f"{sc['rk4_numba_inlined_runtime_length_ns']:.0f} ns), {c}; "
+          f"C with separate sin/cos calls "
           f"{sc.get('rk4_c_separate_sin_cos_ns', math.nan):.0f} ns")
     for method in ENGINE_METHODS:
         print(f"{method} (rtol {sc['adaptive_rtol']:g}): {sc[f'{method}_ns_per_step']:.0f} ns per "

@@ -55,13 +55,12 @@ from replicate.ode.augmented import (MODE_PAIR, MODE_STATE, MODE_VARIATIONAL, ev
                                      eval_rhs, state_size)
 from replicate.ode.cache import CORE_FILES, DependencyAwareCache, compiled, engine_jit
 from replicate.ode.contract import (EPS, EVENTS_TYPE, F8, FUNCTION_VALUES_TYPE, I8,
-                                    INDEX_VECTOR, JAC_SIGNATURE,
-                                    JAC_TYPE, MATRIX, OBSERVABLES_TYPE, RHS_SIGNATURE, RHS_TYPE,
-                                    STATUS_MAX_STEPS, STATUS_MESSAGES, STATUS_NONFINITE,
-                                    STATUS_STATE_BOUND, STATUS_STEP_UNDERFLOW, STATUS_SUCCESS,
-                                    VECTOR, IntegrationResult, VectorField, check_count,
-                                    check_period, check_state, field_functions,
-                                    function_values, no_events,
+                                    INDEX_VECTOR, JAC_SIGNATURE, JAC_TYPE, MATRIX,
+                                    OBSERVABLES_TYPE, RHS_SIGNATURE, RHS_TYPE, STATUS_MAX_STEPS,
+                                    STATUS_MESSAGES, STATUS_NONFINITE, STATUS_STATE_BOUND,
+                                    STATUS_STEP_UNDERFLOW, STATUS_SUCCESS, VECTOR,
+                                    IntegrationResult, VectorField, check_count, check_period,
+                                    check_state, field_functions, function_values, no_events,
                                     no_observables, require, status_message)
 from replicate.ode.dense import DOP853_DENSE, DOPRI_DENSE, dense_slope, dense_value
 from replicate.ode.options import (N_OPTIONS, OPT_ATOL, OPT_EVENT_TOL, OPT_FIRST_STEP,

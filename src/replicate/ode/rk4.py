@@ -97,7 +97,8 @@ def _rk4_kernel(functions, p, y0, t0, step, n_steps, steps_per_sample, bound, ou
     return status
 
 
-_RK4_SIGNATURE = I8(FUNCTION_VALUES_TYPE, VECTOR, VECTOR, F8, F8, I8, I8, F8, MATRIX, VECTOR, INDEX_VECTOR)
+_RK4_SIGNATURE = I8(FUNCTION_VALUES_TYPE, VECTOR, VECTOR, F8, F8, I8, I8, F8, MATRIX, VECTOR,
+                    INDEX_VECTOR)
 #: Getter of the compiled kernel behind :func:`integrate_rk4`.
 rk4_kernel = compiled(_rk4_kernel, _RK4_SIGNATURE)
 
@@ -135,8 +136,8 @@ def integrate_rk4(
     samples = np.full((n_samples, field_.n_state), np.nan)
     state = np.empty(field_.n_state)
     out_int = np.zeros(N_RK4_STATS, dtype=np.int64)
-    status = rk4_kernel()(function_values(field_), field_.params, y, float(t0), float(step), n_steps, every,
-                          float(state_bound), samples, state, out_int)
+    status = rk4_kernel()(function_values(field_), field_.params, y, float(t0), float(step),
+                          n_steps, every, float(state_bound), samples, state, out_int)
     done = int(out_int[RK4_STEPS])
     t_final = float(t0) + done * float(step)
     idx = np.arange(1, n_samples + 1, dtype=np.float64) * every
