@@ -29,8 +29,9 @@ explicit signature whose function arguments have the *type* ``numba.types.Functi
 contract signature (:data:`RHS_TYPE`, ...). Any conforming model function converts to that type
 at call time; the kernel is compiled **once for all models**, cached on disk
 (:mod:`replicate.ode.cache`), and a new process loads it. A call through the function pointer
-costs ~2 ns more than an inlined call (RK4 step of the gear model: 131 ns vs 122 ns,
-``benchmarks/``), but *handing* a function value to another compiled function costs ~20-40 ns
+costs 0-3 ns more than an inlined call (an RK4 step of the gear model, four calls: the kernel
+142-155 ns, the same loop with the model inlined 141-142 ns; ``benchmarks/README.md``), but
+*handing* a function value to another compiled function costs ~20-40 ns
 each time, even to a helper inlined at the IR level (measured: the array arguments of an inlined
 helper keep their reference-count pairs), so the stepping loop
 (:func:`replicate.ode.stepper.advance`) calls the model functions in its own body.
