@@ -14,30 +14,54 @@ import contextlib
 import json
 import logging
 import os
+import signal
 import sys
 import tempfile
+import threading
 from pathlib import Path
 from typing import Any, Iterator
 
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path next to ``path``; rename it onto ``path`` if the block succeeds."""
+    """Yield a temporary path next to ``path``; rename it onto ``path`` if the block succeeds.
+
+    The temporary is removed however the block ends, SIGTERM included: SLURM sends it to every
+    process of a job it cancels or that reaches its time limit (Snakemake too, to a local job
+    it stops), and its default action ends the process at once, without ``finally``, which left
+    ``.<name>.<random><suffix>`` files next to outputs (found by tests/cluster/run_slurm.sh with
+    INTERRUPT_AFTER). So in a process that would die of SIGTERM, a SIGTERM during the block (a
+    write and its read-back: short) is held until the temporary is renamed or removed, and the
+    process then dies of it all the same. A process with its own SIGTERM handler keeps it. A
+    SIGKILL (a node lost, a job past SLURM's KillWait) cannot be held: its temporary remains,
+    never read as an output.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp)
+    held: list[int] = []
+    hold = (signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+            and threading.current_thread() is threading.main_thread())
+    if hold:
+        signal.signal(signal.SIGTERM, lambda signum, frame: held.append(signum))
     try:
-        yield tmp
-        # mkstemp creates the file 0600; give the output the permissions a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+        os.close(fd)
+        tmp = Path(tmp)
+        try:
+            yield tmp
+            # mkstemp creates the file 0600; give the output the permissions a plain open() would.
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, path)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        if hold:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            if held:
+                os.kill(os.getpid(), signal.SIGTERM)
 
 
 class DamagedFile(ValueError):

@@ -7,13 +7,14 @@
 # profiles/slurm in one copy of the repository, checks that every job of a non-local rule (and
 # at least one job of $CHUNK_RULE, if set) ran as a SLURM job that completed, runs the same
 # targets locally with -c2 in a second copy (or takes a finished local run, $REFERENCE), and
-# compares every output under results/ byte for byte. The cluster is shut down on exit,
-# whatever happened.
+# compares every output under results/ byte for byte. With INTERRUPT_AFTER=N it first
+# interrupts the SLURM run once N jobs of $CHUNK_RULE have finished and runs it again, which must
+# run only the jobs that had not finished. The cluster is shut down on exit, whatever happened.
 #
 # Needs root (apt-get, daemons). Usage: bash tests/cluster/run_slurm.sh
 # Settings (environment, documented below): SNAKEMAKE, CHUNK_RULE, TARGETS, WORKFLOW_RESOLUTION,
-#   LOCAL_CORES, STATUS_INIT_SECONDS, SLURMCTLD_PORT, SLURMD_PORT, REFERENCE, KEEP_WORKDIR=1 (keep
-#   the work directory with both copies, logs and the cluster's logs).
+#   LOCAL_CORES, STATUS_INIT_SECONDS, SLURMCTLD_PORT, SLURMD_PORT, REFERENCE, INTERRUPT_AFTER,
+#   KEEP_WORKDIR=1 (keep the work directory with both copies, logs and the cluster's logs).
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -36,6 +37,11 @@ KEEP_WORKDIR=${KEEP_WORKDIR:-0}
 # the same targets and resolution, e.g. CI's clone after its workflow stage. Empty: this script
 # makes its own local run with -c$LOCAL_CORES in a second copy.
 REFERENCE=${REFERENCE:-}
+# 0: one SLURM run. N > 0: interrupt the SLURM run as Ctrl-C would (SIGINT to Snakemake, which
+# cancels its queued and running SLURM jobs) once N jobs of the CHUNK_RULE rules have finished,
+# then run the same command again. The second run must plan no job that finished in the first
+# (every rule) and exactly the CHUNK_RULE jobs that did not; the checks below apply to it.
+INTERRUPT_AFTER=${INTERRUPT_AFTER:-0}
 read -r -a TARGET_LIST <<<"$TARGETS"
 
 T0=$SECONDS
@@ -48,6 +54,9 @@ die() {
 [[ $(id -u) -eq 0 ]] || die "must run as root (installs packages, starts munged/slurmctld/slurmd)"
 [[ -x $SNAKEMAKE ]] || die "snakemake not found: activate the project's environment (pip install -r requirements.txt), or set SNAKEMAKE=/path/to/snakemake"
 [[ -f $REPO/Snakefile ]] || die "no Snakefile in REPO=$REPO"
+[[ $INTERRUPT_AFTER =~ ^[0-9]+$ ]] || die "INTERRUPT_AFTER=$INTERRUPT_AFTER: not a count of jobs (0 = no interruption)"
+[[ $INTERRUPT_AFTER -eq 0 || -n $CHUNK_RULE ]] ||
+    die "INTERRUPT_AFTER=$INTERRUPT_AFTER counts jobs of CHUNK_RULE, which is empty: name the rule(s)"
 if pgrep -x slurmctld >/dev/null || pgrep -x slurmd >/dev/null; then
     die "a slurmctld/slurmd is already running on this machine; not touching it"
 fi
@@ -214,17 +223,60 @@ copy_repo "$WORK/slurm"
 [[ -n $REFERENCE ]] || copy_repo "$WORK/local"
 
 # --- 4. the workflow through SLURM --------------------------------------------------------------
-phase "running '$TARGETS' (resolution=$WORKFLOW_RESOLUTION) through SLURM"
-set +e
-(
-    cd "$WORK/slurm"
-    # Each copy imports its own package source (and keeps its own numba cache).
-    PYTHONPATH=$WORK/slurm/src${PYTHONPATH:+:$PYTHONPATH} "$SNAKEMAKE" "${TARGET_LIST[@]}" \
-        --profile profiles/slurm --config resolution="$WORKFLOW_RESOLUTION" \
+run_cluster() {
+    # Each copy imports its own package source (and keeps its own numba cache). `exec`, so that
+    # $! of a background call is Snakemake itself (the interruption signals it).
+    cd "$WORK/slurm" && PYTHONPATH=$WORK/slurm/src${PYTHONPATH:+:$PYTHONPATH} exec "$SNAKEMAKE" \
+        "${TARGET_LIST[@]}" --profile profiles/slurm --config resolution="$WORKFLOW_RESOLUTION" \
         --slurm-status-command squeue --slurm-no-account \
         --slurm-init-seconds-before-status-checks "$STATUS_INIT_SECONDS" \
         --slurm-keep-successful-logs
-) >"$WORK/slurm_run.log" 2>&1
+}
+finished_chunks() {
+    # "Finished jobid: 7 (Rule: map_row)" lines of Snakemake's log, for the CHUNK_RULE rules
+    local n=0 rule
+    for rule in $CHUNK_RULE; do
+        n=$((n + $(grep -c "^Finished jobid: [0-9]* (Rule: $rule)\$" "$1" || true)))
+    done
+    echo "$n"
+}
+
+INTERRUPTED_LOG=
+if [[ $INTERRUPT_AFTER -gt 0 ]]; then
+    INTERRUPTED_LOG=$WORK/slurm_run_interrupted.log
+    phase "running '$TARGETS' (resolution=$WORKFLOW_RESOLUTION) through SLURM, interrupted after $INTERRUPT_AFTER $CHUNK_RULE job(s)"
+    # Job control on for this one job: a background job of a script ignores SIGINT otherwise.
+    set -m
+    (run_cluster) >"$INTERRUPTED_LOG" 2>&1 &
+    snakemake_pid=$!
+    set +m
+    while kill -0 "$snakemake_pid" 2>/dev/null; do
+        if [[ $(finished_chunks "$INTERRUPTED_LOG") -ge $INTERRUPT_AFTER ]]; then
+            kill -INT "$snakemake_pid"
+            break
+        fi
+        sleep 1
+    done
+    set +e
+    wait "$snakemake_pid"
+    rc=$?
+    set -e
+    n_done=$(finished_chunks "$INTERRUPTED_LOG")
+    [[ $rc -ne 0 ]] || die "the SLURM run ended (exit 0) before it could be interrupted ($n_done $CHUNK_RULE jobs): lower INTERRUPT_AFTER"
+    [[ $n_done -ge $INTERRUPT_AFTER ]] || {
+        tail -n 60 "$INTERRUPTED_LOG" >&2
+        die "the SLURM run failed (exit $rc) before $INTERRUPT_AFTER $CHUNK_RULE jobs finished (log $INTERRUPTED_LOG)"
+    }
+    # Snakemake cancels its SLURM jobs when interrupted; what is still queued or running would
+    # race the second run for the same outputs.
+    left=$(squeue -h -t running,pending,completing -o '%i %T')
+    [[ -z $left ]] || die "SLURM jobs still active after the interrupted Snakemake exited: $left"
+    phase "interrupted (Snakemake exit $rc) after $n_done $CHUNK_RULE job(s) had finished; no SLURM job left active"
+fi
+
+phase "running '$TARGETS' (resolution=$WORKFLOW_RESOLUTION) through SLURM"
+set +e
+(run_cluster) >"$WORK/slurm_run.log" 2>&1
 rc=$?
 set -e
 if [[ $rc -ne 0 ]]; then
@@ -236,46 +288,77 @@ phase "SLURM run finished"
 # --- 5. did every job of a non-local rule run as a SLURM job? -----------------------------------
 squeue -h -t all -o '%i|%T|%k' >"$WORK/squeue.txt"
 CHUNK_RULE=$CHUNK_RULE SLURM_LOGS="$WORK/slurm/.snakemake/slurm_logs" \
-    python3 - "$WORK/slurm_run.log" "$WORK/squeue.txt" <<'PY'
+    python3 - "$WORK/slurm_run.log" "$WORK/squeue.txt" ${INTERRUPTED_LOG:+"$INTERRUPTED_LOG"} <<'PY'
 import os, re, sys
 from collections import Counter
 from pathlib import Path
 
-log = Path(sys.argv[1]).read_text().splitlines()
+
+def parse_log(path):
+    """Snakemake's log: {jobid: rule}, the local jobs, {jobid: SLURM jobid}, {jobid: outputs},
+    the finished jobs and the planned jobs per rule ("Job stats" table at the start)."""
+    log = Path(path).read_text().splitlines()
+    rule_of, local, submitted, outputs, finished = {}, set(), {}, {}, set()
+    header = None
+    for line in log:
+        m = re.match(r"^(local)?(?:rule|checkpoint) (\S+):$", line.strip())
+        if m:
+            header = (m.group(2), bool(m.group(1)), [])
+            continue
+        m = re.match(r"^output: (.*)$", line.strip())
+        if m and header:
+            header[2].extend(m.group(1).split(", "))
+            continue
+        m = re.match(r"^jobid: (\d+)$", line.strip())
+        if m and header:
+            rule_of[m.group(1)] = header[0]
+            outputs[m.group(1)] = header[2]
+            if header[1]:
+                local.add(m.group(1))
+            header = None
+            continue
+        m = re.search(r"Job (\d+) has been submitted with SLURM jobid (\d+)", line)
+        if m:
+            submitted[m.group(1)] = m.group(2)
+        m = re.match(r"^Finished jobid: (\d+) ", line.strip())
+        if m:
+            finished.add(m.group(1))
+    planned = Counter()
+    if "Job stats:" in log:
+        for line in log[log.index("Job stats:") + 3:]:
+            fields = line.split()
+            if len(fields) != 2 or fields[0] == "total":
+                break
+            planned[fields[0]] = int(fields[1])
+    return rule_of, local, submitted, outputs, finished, planned
+
+
+rule_of, local, submitted, outputs, _, planned = parse_log(sys.argv[1])
 squeue = {}
 for line in Path(sys.argv[2]).read_text().splitlines():
     jobid, state, comment = line.split("|", 2)
     squeue[jobid] = (state, comment)
+chunk_rules = os.environ.get("CHUNK_RULE", "").split()
 
-rule_of, local = {}, set()
-header = None
-submitted = {}
-for line in log:
-    m = re.match(r"^(local)?(?:rule|checkpoint) (\S+):$", line.strip())
-    if m:
-        header = (m.group(2), bool(m.group(1)))
-        continue
-    m = re.match(r"^jobid: (\d+)$", line.strip())
-    if m and header:
-        rule_of[m.group(1)] = header[0]
-        if header[1]:
-            local.add(m.group(1))
-        header = None
-        continue
-    m = re.search(r"Job (\d+) has been submitted with SLURM jobid (\d+)", line)
-    if m:
-        submitted[m.group(1)] = m.group(2)
+resume_problems = []
+if len(sys.argv) > 3:
+    # The interrupted run: nothing that finished there may run again, and every CHUNK_RULE job
+    # that did not finish must.
+    rule_1, _, _, outputs_1, finished_1, planned_1 = parse_log(sys.argv[3])
+    done_outputs = {f for job in finished_1 for f in outputs_1[job]}
+    for job, rule in rule_of.items():
+        again = done_outputs.intersection(outputs[job])
+        if again:
+            resume_problems.append(f"job {job} ({rule}) reruns output(s) the interrupted run finished: {sorted(again)}")
+    for chunk in chunk_rules:
+        done = sum(1 for job in finished_1 if rule_1[job] == chunk)
+        if planned[chunk] != planned_1[chunk] - done:
+            resume_problems.append(f"{chunk}: {planned_1[chunk]} jobs planned, {done} finished before the "
+                                   f"interruption, but the second run plans {planned[chunk]}, not {planned_1[chunk] - done}")
+        print(f"resumed: {chunk}: {planned_1[chunk]} jobs planned, {done} finished before the interruption, "
+              f"{planned[chunk]} run after it")
 
-# The jobs Snakemake planned ("Job stats" table at the start): every one must show up above.
-planned = Counter()
-if "Job stats:" in log:
-    for line in log[log.index("Job stats:") + 3:]:
-        fields = line.split()
-        if len(fields) != 2 or fields[0] == "total":
-            break
-        planned[fields[0]] = int(fields[1])
-
-problems = []
+problems = list(resume_problems)
 if not rule_of:
     problems.append("no jobs found in the SLURM run's log (nothing to do?)")
 per_rule = Counter()
@@ -302,7 +385,7 @@ for job, rule in sorted(rule_of.items(), key=lambda kv: int(kv[0])):
 
 if planned != per_rule:
     problems.append(f"jobs planned {dict(planned)} differ from jobs run {dict(per_rule)}")
-for chunk in os.environ.get("CHUNK_RULE", "").split():
+for chunk in chunk_rules:
     if per_rule[chunk] == 0:
         problems.append(f"CHUNK_RULE {chunk} had no jobs in this run")
     elif per_rule_slurm[chunk] != per_rule[chunk]:

@@ -176,3 +176,57 @@ def test_damaged_generated_case_file_names_the_rebuild(tmp_path):
         load_yaml(path)
     assert str(info.value).startswith(f"{path}: YAML syntax error")
     assert f"--forcerun {path}" in str(info.value)
+
+
+_WRITER_STOPPED_MID_WRITE = """
+import sys, time
+from pathlib import Path
+from replicate import io
+
+target, go_on = Path(sys.argv[1]), Path(sys.argv[2])
+with io.atomic_path(target) as tmp:
+    tmp.write_text("whole")
+    print("writing", flush=True)
+    while not go_on.exists():  # the parent's SIGTERM arrives here, inside the block
+        time.sleep(0.01)
+print("after the write", flush=True)
+"""
+
+
+def test_sigterm_during_a_write_leaves_no_temporary_and_still_ends_the_process(tmp_path):
+    """SLURM's scancel and time limit send SIGTERM; its default action skipped the removal of the
+    temporary (a `.sweep_A.parquet.*.parquet` left in results/ by an interrupted cluster run)."""
+    import signal
+    import subprocess
+    import sys
+
+    target, go_on = _results(tmp_path) / "sweep_A.parquet", tmp_path / "go_on"
+    writer = subprocess.Popen([sys.executable, "-c", _WRITER_STOPPED_MID_WRITE, str(target), str(go_on)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert writer.stdout.readline() == "writing\n"
+        writer.send_signal(signal.SIGTERM)
+        go_on.touch()
+        out, _ = writer.communicate(timeout=60)
+    finally:
+        writer.kill()
+    assert writer.returncode == -signal.SIGTERM, "the process did not end by the signal"
+    assert "after the write" not in out
+    assert [p.name for p in target.parent.iterdir() if p.name != target.name] == [], \
+        "a temporary was left behind"
+
+
+def test_a_process_own_sigterm_handler_is_kept(tmp_path):
+    import signal
+
+    def handler(signum, frame):
+        pass
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        io.write_json(_results(tmp_path) / "a.json", {"x": 1})
+        assert signal.getsignal(signal.SIGTERM) is handler
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    io.write_json(_results(tmp_path) / "b.json", {"x": 1})
+    assert signal.getsignal(signal.SIGTERM) is previous
