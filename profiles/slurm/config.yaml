@@ -1,6 +1,7 @@
 # Snakemake (>= 9) profile for running this workflow on a SLURM cluster with
 # snakemake-executor-plugin-slurm (pinned in requirements.txt). Use from the repository root:
 #   snakemake --profile profiles/slurm --config resolution=paper
+#   snakemake maps --profile profiles/slurm --configfile workflow/maps_full.yaml   (full maps)
 # Site-specific settings go on the command line (or in a copy of this file), e.g.
 #   --default-resources slurm_account=<account> slurm_partition=<partition>
 # and, on clusters without an accounting database (sacct unusable), --slurm-status-command squeue
@@ -17,8 +18,8 @@ rerun-incomplete: true
 # heavy rules' runtime grows with the attempt); a real error fails twice and stops.
 retries: 1
 printshellcmds: true
-# Every rule gets these unless it declares its own `resources:` (the sweep rules do: runtime,
-# mem_mb; fit_setup and diagnostics_figure: runtime) or is overridden below. cpus_per_task defaults to the rule's `threads`; runtime is in
+# Every rule gets these unless it declares its own `resources:` (the sweep rules, robustness_variant
+# and map_row do: runtime, mem_mb; fit_setup and diagnostics_figure: runtime) or is overridden below. cpus_per_task defaults to the rule's `threads`; runtime is in
 # minutes, mem_mb in MB.
 default-resources:
   runtime: 15
