@@ -1,7 +1,7 @@
 """The full maps as the SLURM profile submits them (issue 11, docs/cluster.md), checked without
 SLURM by a dry run: the profile and workflow/maps_full.yaml parse together, the plan has one
-cluster job per row of the issue's full grid, and every other job of `maps` runs on the
-submitting host (a SLURM job costs tens of seconds of status checks however short it is).
+cluster job per row of the issue's full grid (the paper case), and every other job of `maps`
+runs on the submitting host (a SLURM job costs tens of seconds of status checks however short it is).
 tests/cluster/run_slurm.sh runs the maps on a real SLURM cluster."""
 
 from __future__ import annotations
@@ -71,14 +71,16 @@ def test_full_maps_through_the_slurm_profile_are_one_cluster_job_per_row(workflo
     jobs = _planned_jobs(result.stdout)
     local = _localrules()
 
-    cluster_jobs = Counter(rule for rule, _, _ in jobs if rule not in local)
-    assert cluster_jobs == {"map_row": len(FULL_E_A_ROWS) + FULL_PHI_ROWS}, cluster_jobs
+    cluster_rules = {rule for rule, _, _ in jobs if rule not in local}
+    assert cluster_rules == {"map_row"}, f"SLURM jobs of rules other than map_row: {cluster_rules}"
 
+    # the paper case's rows (other cases of workflow/config.yaml may have maps of their own)
     rows = Counter(re.search(r"results/paper/maps/([a-z_]+=[-0-9.]+)/", out).group(1)
-                   for rule, out, _ in jobs if rule == "map_row")
+                   for rule, out, _ in jobs if rule == "map_row" and out.startswith("results/paper/"))
     assert max(rows.values()) == 1, "a row planned twice"
     assert {r for r in rows if r.startswith("e_a=")} == FULL_E_A_ROWS
     assert sum(r.startswith("phi=") for r in rows) == FULL_PHI_ROWS
+    assert len(rows) == len(FULL_E_A_ROWS) + FULL_PHI_ROWS  # no row of another parameter
 
     # A row asks for its own time and memory, more than the profile gives a rule that declares
     # nothing (sized for light rules).
