@@ -14,7 +14,7 @@
 # Needs root (apt-get, daemons). Usage: bash tests/cluster/run_slurm.sh
 # Settings (environment, documented below): SNAKEMAKE, CHUNK_RULE, TARGETS, WORKFLOW_RESOLUTION,
 #   LOCAL_CORES, STATUS_INIT_SECONDS, SLURMCTLD_PORT, SLURMD_PORT, REFERENCE, INTERRUPT_AFTER,
-#   KEEP_WORKDIR=1 (keep the work directory with both copies, logs and the cluster's logs).
+#   INTERRUPT_SIGNAL, KEEP_WORKDIR=1 (keep the work directory with both copies, logs and the cluster's logs).
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -42,6 +42,12 @@ REFERENCE=${REFERENCE:-}
 # then run the same command again. The second run must plan no job that finished in the first
 # (every rule) and exactly the CHUNK_RULE jobs that did not; the checks below apply to it.
 INTERRUPT_AFTER=${INTERRUPT_AFTER:-0}
+# INT: as above. KILL: as when the login session is lost (SIGKILL: Snakemake cancels nothing and
+# leaves its lock). The SLURM jobs it had submitted run on; the script waits until they have
+# ended, runs `--unlock`, then the same command. Rows those jobs finished after the kill may be
+# rerun or kept (both are right), so the second run must plan at most the CHUNK_RULE jobs that
+# had not finished when Snakemake was killed, and none that had.
+INTERRUPT_SIGNAL=${INTERRUPT_SIGNAL:-INT}
 read -r -a TARGET_LIST <<<"$TARGETS"
 
 T0=$SECONDS
@@ -57,6 +63,8 @@ die() {
 [[ $INTERRUPT_AFTER =~ ^[0-9]+$ ]] || die "INTERRUPT_AFTER=$INTERRUPT_AFTER: not a count of jobs (0 = no interruption)"
 [[ $INTERRUPT_AFTER -eq 0 || -n $CHUNK_RULE ]] ||
     die "INTERRUPT_AFTER=$INTERRUPT_AFTER counts jobs of CHUNK_RULE, which is empty: name the rule(s)"
+[[ $INTERRUPT_SIGNAL == INT || $INTERRUPT_SIGNAL == KILL ]] ||
+    die "INTERRUPT_SIGNAL=$INTERRUPT_SIGNAL: must be INT (Ctrl-C) or KILL (a lost login session)"
 if pgrep -x slurmctld >/dev/null || pgrep -x slurmd >/dev/null; then
     die "a slurmctld/slurmd is already running on this machine; not touching it"
 fi
@@ -230,7 +238,7 @@ run_cluster() {
         "${TARGET_LIST[@]}" --profile profiles/slurm --config resolution="$WORKFLOW_RESOLUTION" \
         --slurm-status-command squeue --slurm-no-account \
         --slurm-init-seconds-before-status-checks "$STATUS_INIT_SECONDS" \
-        --slurm-keep-successful-logs
+        --slurm-keep-successful-logs "$@"
 }
 finished_chunks() {
     # "Finished jobid: 7 (Rule: map_row)" lines of Snakemake's log, for the CHUNK_RULE rules
@@ -244,7 +252,7 @@ finished_chunks() {
 INTERRUPTED_LOG=
 if [[ $INTERRUPT_AFTER -gt 0 ]]; then
     INTERRUPTED_LOG=$WORK/slurm_run_interrupted.log
-    phase "running '$TARGETS' (resolution=$WORKFLOW_RESOLUTION) through SLURM, interrupted after $INTERRUPT_AFTER $CHUNK_RULE job(s)"
+    phase "running '$TARGETS' (resolution=$WORKFLOW_RESOLUTION) through SLURM, SIG$INTERRUPT_SIGNAL after $INTERRUPT_AFTER $CHUNK_RULE job(s)"
     # Job control on for this one job: a background job of a script ignores SIGINT otherwise.
     set -m
     (run_cluster) >"$INTERRUPTED_LOG" 2>&1 &
@@ -252,7 +260,7 @@ if [[ $INTERRUPT_AFTER -gt 0 ]]; then
     set +m
     while kill -0 "$snakemake_pid" 2>/dev/null; do
         if [[ $(finished_chunks "$INTERRUPTED_LOG") -ge $INTERRUPT_AFTER ]]; then
-            kill -INT "$snakemake_pid"
+            kill -"$INTERRUPT_SIGNAL" "$snakemake_pid"
             break
         fi
         sleep 1
@@ -267,11 +275,23 @@ if [[ $INTERRUPT_AFTER -gt 0 ]]; then
         tail -n 60 "$INTERRUPTED_LOG" >&2
         die "the SLURM run failed (exit $rc) before $INTERRUPT_AFTER $CHUNK_RULE jobs finished (log $INTERRUPTED_LOG)"
     }
-    # Snakemake cancels its SLURM jobs when interrupted; what is still queued or running would
-    # race the second run for the same outputs.
-    left=$(squeue -h -t running,pending,completing -o '%i %T')
-    [[ -z $left ]] || die "SLURM jobs still active after the interrupted Snakemake exited: $left"
-    phase "interrupted (Snakemake exit $rc) after $n_done $CHUNK_RULE job(s) had finished; no SLURM job left active"
+    if [[ $INTERRUPT_SIGNAL == INT ]]; then
+        # Snakemake cancels its SLURM jobs when interrupted; what is still queued or running
+        # would race the second run for the same outputs.
+        left=$(squeue -h -t running,pending,completing -o '%i %T')
+        [[ -z $left ]] || die "SLURM jobs still active after the interrupted Snakemake exited: $left"
+        phase "interrupted (Snakemake exit $rc) after $n_done $CHUNK_RULE job(s) had finished; no SLURM job left active"
+    else
+        orphans=$(squeue -h -t running,pending,completing -o '%i' | wc -l)
+        phase "killed (exit $rc) after $n_done $CHUNK_RULE job(s) had finished; waiting for its $orphans SLURM job(s) still queued or running"
+        while [[ -n $(squeue -h -t running,pending,completing) ]]; do sleep 2; done
+        set +e
+        (run_cluster --unlock) >"$WORK/slurm_unlock.log" 2>&1
+        rc=$?
+        set -e
+        [[ $rc -eq 0 ]] || die "snakemake --unlock exited $rc (log $WORK/slurm_unlock.log)"
+        phase "its SLURM jobs ended: $(squeue -h -t all -o '%T' | sort | uniq -c | xargs); unlocked"
+    fi
 fi
 
 phase "running '$TARGETS' (resolution=$WORKFLOW_RESOLUTION) through SLURM"
@@ -287,7 +307,7 @@ phase "SLURM run finished"
 
 # --- 5. did every job of a non-local rule run as a SLURM job? -----------------------------------
 squeue -h -t all -o '%i|%T|%k' >"$WORK/squeue.txt"
-CHUNK_RULE=$CHUNK_RULE SLURM_LOGS="$WORK/slurm/.snakemake/slurm_logs" \
+CHUNK_RULE=$CHUNK_RULE INTERRUPT_SIGNAL=$INTERRUPT_SIGNAL SLURM_LOGS="$WORK/slurm/.snakemake/slurm_logs" \
     python3 - "$WORK/slurm_run.log" "$WORK/squeue.txt" ${INTERRUPTED_LOG:+"$INTERRUPTED_LOG"} <<'PY'
 import os, re, sys
 from collections import Counter
@@ -339,6 +359,8 @@ for line in Path(sys.argv[2]).read_text().splitlines():
     jobid, state, comment = line.split("|", 2)
     squeue[jobid] = (state, comment)
 chunk_rules = os.environ.get("CHUNK_RULE", "").split()
+# a second run after a SIGKILL may have no CHUNK_RULE job left: its SLURM jobs finished them
+killed = len(sys.argv) > 3 and os.environ.get("INTERRUPT_SIGNAL") == "KILL"
 
 resume_problems = []
 if len(sys.argv) > 3:
@@ -350,11 +372,14 @@ if len(sys.argv) > 3:
         again = done_outputs.intersection(outputs[job])
         if again:
             resume_problems.append(f"job {job} ({rule}) reruns output(s) the interrupted run finished: {sorted(again)}")
+    # after a SIGKILL, jobs that finished on SLURM after it may be kept (at most) or rerun
     for chunk in chunk_rules:
         done = sum(1 for job in finished_1 if rule_1[job] == chunk)
-        if planned[chunk] != planned_1[chunk] - done:
+        left = planned_1[chunk] - done
+        if planned[chunk] > left or (planned[chunk] < left and not killed):
             resume_problems.append(f"{chunk}: {planned_1[chunk]} jobs planned, {done} finished before the "
-                                   f"interruption, but the second run plans {planned[chunk]}, not {planned_1[chunk] - done}")
+                                   f"interruption, but the second run plans {planned[chunk]}, not "
+                                   f"{'at most ' if killed else ''}{left}")
         print(f"resumed: {chunk}: {planned_1[chunk]} jobs planned, {done} finished before the interruption, "
               f"{planned[chunk]} run after it")
 
@@ -387,7 +412,8 @@ if planned != per_rule:
     problems.append(f"jobs planned {dict(planned)} differ from jobs run {dict(per_rule)}")
 for chunk in chunk_rules:
     if per_rule[chunk] == 0:
-        problems.append(f"CHUNK_RULE {chunk} had no jobs in this run")
+        if not killed:
+            problems.append(f"CHUNK_RULE {chunk} had no jobs in this run")
     elif per_rule_slurm[chunk] != per_rule[chunk]:
         problems.append(f"only {per_rule_slurm[chunk]} of {per_rule[chunk]} {chunk} jobs ran on SLURM")
 
