@@ -641,7 +641,7 @@ def get_case_targets(case):
         # the two-parameter maps, defined in workflow/rules/maps.smk (included after this file)
         *(
             get_maps_targets(case)
-            if MAPS.enabled and CASES[case].settings["studies"]["maps"]
+            if MAPS.enabled and case in MAP_CASES
             else []
         ),
         # the decomposition of a case that has one (workflow/rules/decomposition.smk)

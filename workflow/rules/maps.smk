@@ -5,7 +5,7 @@
 # then per axis the map table, the verdict table with the answer, and the figures.
 rule maps:
     input:
-        [t for case in CASES for t in get_maps_targets(case)],
+        [t for case in MAP_CASES for t in get_maps_targets(case)],
 
 
 rule map_row:

@@ -21,13 +21,16 @@ def _load_map_settings():
     try:
         settings = MapSettings.from_mapping(SETTINGS.get("maps", {}), MAPS_KEY)
         for _case in CASES.values():
-            settings.check_case(_case, MAPS_KEY)
+            if _case.settings["studies"]["maps"]:
+                settings.check_case(_case, MAPS_KEY)
     except MapSettingsError as exc:
         raise WorkflowError(f"{_source(MAPS_KEY)}: {exc}\nNothing was run.") from None
     return settings
 
 
 MAPS = _load_map_settings()
+#: The cases whose maps are built (`studies.maps` of the case file).
+MAP_CASES = [name for name, case in CASES.items() if case.settings["studies"]["maps"]]
 MAP_PARAMETERS = "|".join(re.escape(axis.parameter) for axis in MAPS.axes)
 
 
