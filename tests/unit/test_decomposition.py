@@ -82,3 +82,60 @@ def test_b_in_its_own_place_gives_the_pinned_paper_verdicts():
     assert verdicts["B_fewer_jumps"] == "DOES NOT HOLD"
     assert verdicts["B_fewer_narrower_chaos"] == "DOES NOT HOLD"
     assert verdicts["A_numerous_jumps"] == pin["verdicts"]["A_numerous_jumps"]
+
+
+# --- the pinned paper-resolution run (tests/data/decomposition/README.md) ----------------------
+
+PINNED = PAPER_RUN_DATA.parent / "decomposition"
+
+
+def _pinned():
+    from replicate.config import load_case
+    from replicate.summary import read_summary
+    from conftest import REPO
+
+    case = load_case(REPO / "data" / "cases" / "decomposition.yaml")
+    spec = DecompositionSpec.from_mapping(case.settings["decomposition"])
+    return spec, read_summary(PINNED / "comparison_summary.csv")
+
+
+def test_the_pinned_run_reproduces_the_pinned_paper_run_in_a_and_b():
+    """The independent check of the fixture: the decomposition case's A and B are the paper's
+    systems, and a separate paper-resolution run of the paper case gave the same numbers."""
+    from test_readme_results import fixture_table
+
+    _, table = _pinned()
+    paper = fixture_table()
+    merged = paper.merge(table, on=["system", "branch", "metric"], suffixes=("_paper", "_case"))
+    merged = merged[merged["system"].isin(["A", "B", "AB"])]
+    assert len(merged) > 300
+    same = (merged["value_paper"] == merged["value_case"]) | (
+        merged["value_paper"].isna() & merged["value_case"].isna())
+    assert same.all(), merged[~same]
+
+
+def test_the_pinned_tables_are_what_the_code_makes_of_the_pinned_summary():
+    from replicate.io import read_csv
+
+    spec, table = _pinned()
+    pinned = read_csv(PINNED / "decomposition.csv")
+    made = decompose(table, spec)
+    pd.testing.assert_frame_equal(made.reset_index(drop=True), pinned, check_dtype=False)
+
+
+def test_the_readme_holds_the_block_of_the_pinned_run(tmp_path):
+    from conftest import REPO
+    from replicate import readme_results as R
+    from replicate.decomposition import README_BLOCK, readme_block
+    from replicate.io import read_csv
+
+    spec, table = _pinned()
+    block = readme_block(decompose(table, spec), read_csv(PINNED / "decomposition_claims.csv"),
+                         spec, table, "decomposition")
+    readme = (REPO / "README.md").read_text(encoding="utf-8")
+    if R.extract(readme, "README.md", README_BLOCK) != block:
+        begin, end = R.markers(README_BLOCK)
+        out = tmp_path / "readme_decomposition.md"
+        out.write_text(f"{begin}\n{block}{end}\n", encoding="utf-8")
+        pytest.fail("README.md's decomposition block is not what the pinned run gives; the block "
+                    f"is in {out}: python -m replicate.readme_results update README.md {out}")

@@ -110,7 +110,7 @@ def test_point_finds_the_case_in_the_working_directory(tmp_path):
 
 def test_point_rejects_bad_arguments_with_a_message(tmp_path):
     bad_system = run("point", "paper", "C", "1.0", cwd=REPO)
-    assert bad_system.returncode == 2 and "invalid choice: 'C'" in bad_system.stderr
+    assert bad_system.returncode == 2 and "must be one of the systems of case 'paper' (A, B), got 'C'" in bad_system.stderr
     bad_omega = run("point", "paper", "A", "-1", cwd=REPO)
     assert bad_omega.returncode == 2 and "omega must be a finite number > 0" in bad_omega.stderr
     bad_resolution = run("point", "paper", "A", "1.0", "--resolution", "fast", cwd=REPO)
