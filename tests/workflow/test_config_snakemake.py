@@ -80,7 +80,7 @@ def test_snakemake_rejects_case_without_file(workflow_copy, snakemake):
         "--config cases=",
         "key `cases` has bad value 'ghost'",
         str(workflow_copy / "data" / "cases" / "ghost.yaml"),
-        "available cases are paper",
+        "available cases are decomposition, paper",
     )
 
 

@@ -71,6 +71,7 @@ def make_copy(dest: Path) -> Path:
     path = dest / "workflow" / "config.yaml"
     config = yaml.safe_load(path.read_text())
     config["resolution"] = "ci"
+    config["cases"] = ["paper"]  # the faults are the paper case's; parsing one case is quicker
     config["resolutions"]["ci"]["sweep"] = dict(TINY)
     config["resolutions"]["ci"]["robustness"] = {"enabled": False}
     path.write_text(yaml.safe_dump(config, sort_keys=False))

@@ -75,7 +75,7 @@ def test_snakemake_refuses_hostile_case_files_before_any_job(workflow_copy, snak
     )
     assert not (workflow_copy / "results").exists()
     result = snakemake(workflow_copy, dry_run=True, config={"cases": "[ghost]"})
-    output = _refused(result, "available cases are bomb, paper, utf16")
+    output = _refused(result, "available cases are bomb, decomposition, paper, utf16")
     assert "folder" not in output
 
 

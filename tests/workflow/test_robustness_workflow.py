@@ -74,7 +74,9 @@ def test_variants_are_derived_cases_in_one_job_each(workflow_copy):
         f"paper/robustness/{order_variant}"]
     per_step = ("sweep_independent_chunk", "sweep_continuation", "sweep_gather", "continuation",
                 "comparison_summary", "claims_report")
-    assert {case for rule, case in jobs if rule in per_step} == {"paper"}
+    # (the study cases: the paper's and the decomposition, which has no robustness study)
+    assert {case for rule, case in jobs if rule in per_step} == {"paper", "decomposition"}
+    assert not any(p.startswith("results/decomposition/robustness") for p in out)
 
 
 @pytest.mark.workflow
