@@ -114,3 +114,26 @@ def test_snakemake_accepts_the_unmodified_copy(workflow_copy, snakemake):
     """Control for the rejections above: the same copy, unmodified, plans its jobs."""
     result = snakemake(workflow_copy, dry_run=True, config={"resolution": "ci"})
     assert result.returncode == 0, result.stdout
+
+
+@pytest.mark.workflow
+def test_snakemake_rejects_a_case_lacking_a_system_its_claims_name(workflow_copy, paper_case_data,
+                                                                   write_yaml, snakemake):
+    """The claims compare systems A and B: a case that judges them (`studies.claims`, on by
+    default) but names its polynomial P stops before any job, naming the claims, the system
+    and the way out."""
+    paper_case_data.pop("backlash")
+    paper_case_data["studies"] = {"robustness": False, "maps": False}
+    paper_case_data["systems"] = [
+        {"name": "A", "label": "dead zone", "backlash": {"kind": "piecewise_linear"}},
+        {"name": "P", "label": "polynomial", "backlash": {"kind": "polynomial"}},
+    ]
+    bad = write_yaml(workflow_copy / "data" / "cases" / "renamed.yaml", paper_case_data)
+    result = snakemake(workflow_copy, "all", config={"cases": "[renamed]"})
+    assert_stopped_before_any_job(
+        result,
+        workflow_copy,
+        str(bad),
+        "claim 'B_fewer_jumps' names system(s) B, which case 'renamed' lacks (its systems: A, P)",
+        "set `studies.claims: false`",
+    )
