@@ -652,21 +652,36 @@ def _case_cross_checks(data: Mapping, path: Path) -> list[str]:
     return leaves
 
 
-def _system_checks(data: Mapping, path: Path, b: float, root: Path) -> list[str]:
+#: Names a system may not have: the summary's pseudo-system and the columns of its wide table
+#: and of the decomposition table, which hold a column per system.
+RESERVED_SYSTEM_NAMES = ("AB", "A_vs_B", "branch", "metric", "unit", "description", "total",
+                         "residual", "claim")
+
+
+def _system_checks(data: Mapping, path: Path, parameters: Mapping, root: Path) -> list[str]:
     """Rules of the `systems`, `studies` and `decomposition` keys that a JSON Schema cannot
     state: names once, a system's `b` the case's, each function buildable (a table readable and
     monotone, corners that do not overlap), the decomposition naming the case's systems."""
     from replicate import backlash_family
 
+    b = parameters["b"]
     leaves = []
     systems = case_systems(data)
     names = [entry["name"] for entry in systems]
+    folded = [name.lower() for name in names]
     for i, entry in enumerate(systems):
         where = f"systems.{i}"
-        if names.index(entry["name"]) != i:
+        if entry["name"] in RESERVED_SYSTEM_NAMES:
+            leaves.append(
+                f"{path}: key `{where}.name` has bad value {entry['name']!r}: the summary and "
+                f"its tables use that name themselves; not one of {', '.join(RESERVED_SYSTEM_NAMES)}"
+            )
+        if folded.index(folded[i]) != i:
             leaves.append(
                 f"{path}: key `{where}.name` has bad value {entry['name']!r}: that name is "
-                f"already systems.{names.index(entry['name'])}'s; each system needs its own"
+                f"already systems.{folded.index(folded[i])}'s (names that differ only in case "
+                "would share their result files on a case-insensitive file system); each "
+                "system needs its own"
             )
         function = dict(entry["backlash"])
         if "b" in function and not math.isclose(function["b"], b, rel_tol=0, abs_tol=1e-12):
@@ -675,16 +690,32 @@ def _system_checks(data: Mapping, path: Path, b: float, root: Path) -> list[str]
                 f"the case's half backlash b = {b!r} (the model's event surfaces are D = -/+ b)"
             )
             continue
-        if function["kind"] == "polynomial" and isinstance(function.get("coefficients"), str):
-            continue  # a published or fitted polynomial: checked by the fit and Table 1
+        if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
+            continue  # this workflow's fit: built by its job (checked by the fit and Table 1)
         try:
-            backlash_family.from_mapping(function, b=b, root=root)
+            built = backlash_family.from_mapping(function, b=b, root=root)
         except ValueError as exc:
             # the key the kind's check is about: its table file, its corner width
             sub = {"tabulated": "table", "smoothed_dead_zone": "epsilon"}.get(function["kind"])
             key, value = (f"{where}.backlash.{sub}", function[sub]) if sub else (
                 f"{where}.backlash", function)
             leaves.append(f"{path}: key `{key}` has bad value {_short_repr(value)}: {exc}")
+            continue
+        edge = getattr(built, "linear_beyond", 0.0)
+        if edge:
+            # the rest state (the sweeps' start) must lie where the function is the polynomial
+            from replicate.model import polynomial_rest_displacement
+
+            try:
+                d_star = polynomial_rest_displacement(built.coefficients, parameters)
+            except ValueError as exc:
+                d_star, why = None, str(exc)
+            if d_star is None or abs(d_star) >= edge:
+                why = why if d_star is None else (
+                    f"the loaded rest displacement D* = {d_star:.6g} lies beyond it, where the "
+                    "function is no longer the polynomial")
+                leaves.append(f"{path}: key `{where}.backlash.linear_beyond` has bad value "
+                              f"{edge!r}: {why}; it must be > |D*|")
     studies = data.get("studies", {})
     for study, what in (("robustness", "the robustness study's variant jobs"),
                         ("maps", "the two-parameter maps' row jobs")):
@@ -714,8 +745,9 @@ def _system_checks(data: Mapping, path: Path, b: float, root: Path) -> list[str]
 def _extended_case(data: Any, path: Path, seen: tuple[Path, ...] = ()) -> Any:
     """A case file with ``extends: <case>`` on top of that case's file (in the same directory):
     mappings merge key by key, any other value replaces, and a key set to null is removed (e.g.
-    ``backlash: null`` in a case that lists its own ``systems``). ``extends`` stays in the data,
-    naming where the rest came from."""
+    ``backlash: null`` in a case that lists its own ``systems``). The result is whole: it has no
+    ``extends`` (a derived case written from it, a robustness variant or a map row, must not
+    look for a base file beside itself); :func:`extended_files` names the files it came from."""
     if not isinstance(data, dict) or "extends" not in data:
         return data
     base_name = data["extends"]
@@ -729,13 +761,29 @@ def _extended_case(data: Any, path: Path, seen: tuple[Path, ...] = ()) -> Any:
         raise ConfigError(f"invalid study case (1 problem):\n  {path}: key `extends` has bad value "
                           f"{base_name!r}: {why}")
     base = _extended_case(load_yaml(base_path), base_path, (*seen, path))
-    base.pop("extends", None)
-    merged = _merge(base, {k: v for k, v in data.items()})
+    merged = _merge(base, {k: v for k, v in data.items() if k != "extends"})
 
     def drop_nulls(d):
         return {k: drop_nulls(v) if isinstance(v, dict) else v for k, v in d.items() if v is not None}
 
     return drop_nulls(merged)
+
+
+def extended_files(path: str | Path) -> list[Path]:
+    """The case files ``path`` extends, nearest first (what a job reading the case also reads;
+    empty for a case without ``extends``). The case is validated elsewhere: a broken chain ends
+    the list."""
+    path, out = Path(path), []
+    while path.is_file():
+        data = load_yaml(path)
+        base = data.get("extends") if isinstance(data, dict) else None
+        if not isinstance(base, str) or not re.fullmatch(r"[A-Za-z0-9_-]+", base):
+            break
+        path = path.parent / f"{base}.yaml"
+        if path in out:
+            break
+        out.append(path)
+    return out
 
 
 def load_case(
@@ -770,7 +818,7 @@ def load_case(
     parameters = {name: p.value for name, p in published.items()}
     parameters.update({k: float(v) for k, v in data["published_overrides"].items()})
     parameters.update({k: float(v["value"]) for k, v in data["unstated"].items()})
-    _raise("study case", _system_checks(data, path, parameters["b"], workflow_root(root)))
+    _raise("study case", _system_checks(data, path, parameters, workflow_root(root)))
     return Case(
         name=path.stem if name is None else name,
         path=path,

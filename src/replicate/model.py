@@ -954,6 +954,14 @@ def rest_displacement(p: np.ndarray, system: str) -> float:
     return float(d_star)
 
 
+def polynomial_rest_displacement(coefficients, parameters: Mapping) -> float:
+    """``D*`` of a polynomial function with a case's ``parameters`` (names as in
+    ``case.parameters``): what :func:`rest_displacement` gives for it, before any vector."""
+    load = parameters["f_m"] / parameters["k33"]
+    d_a = parameters["b"] * np.sign(load) + load
+    return float(_polynomial_rest(np.asarray(coefficients, dtype=float), load, d_a))
+
+
 def _polynomial_rest(coefficients, load: float, d_a: float) -> float:
     """The root of ``f_h(D) = load`` with positive slope nearest ``d_a``."""
     poly = np.zeros(2 * len(coefficients) + 1)

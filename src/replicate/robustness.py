@@ -111,7 +111,8 @@ def variants(case, subset: str = "all") -> list[Variant]:
                 label = ",".join(f"{n}={_number(v)}" for n, v in changed.items())
                 out.append(Variant(label, changed))
     polynomials = [case.system(name)["backlash"] for name in case.fit_domain_systems]
-    for order in orders:
+    # an order variant changes the fit's polynomials: a case without one has no such variant
+    for order in orders if polynomials else []:
         if polynomials and all(f.get("coefficients") == "fitted" and int(f["order"]) == int(order)
                                for f in polynomials):
             continue

@@ -169,8 +169,8 @@ METRICS: dict[str, tuple[str, str]] = {
         "fraction",
     ),
     "mean_contact_loss_fraction": ("mean over points of the time fraction inside the backlash", "fraction"),
-    "fit_domain_points": ("System B points whose motion left the polynomial's fit domain", "count"),
-    "fraction_fit_domain_left": ("fraction of the Omega range where System B left the fit domain", "fraction"),
+    "fit_domain_points": ("points whose motion left the fit domain of the system's polynomial (System B; a system with the fit's polynomial)", "count"),
+    "fraction_fit_domain_left": ("fraction of the Omega range where the system's polynomial left its fit domain (System B; a system with the fit's polynomial)", "fraction"),
     "hopf_routes": ("Hopf-type routes P1 -> QP -> complex window -> P1 found", "count"),
     "hopf_route_window_fraction": (
         "smallest complex-window width of a Hopf-type route, as a fraction of the range "

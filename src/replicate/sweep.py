@@ -984,7 +984,8 @@ def case_spec(case, system: str, sections: Sequence[str] = ()) -> dict:
         "system": system,
         "parameters": {k: float(case.parameters[k]) for k in sorted(case.parameters)},
         "sweep": settings["sweep"],
-        "systems": [case.system(system)],
+        # the function only: a system's label or reason is prose, rerunning nothing
+        "systems": [{"name": system, "backlash": case.system(system)["backlash"]}],
     }
     for section in sections:
         out[section] = settings[section]

@@ -163,6 +163,11 @@ def test_a_case_extends_another_and_a_null_removes_a_key(tmp_path, write_yaml, p
              "robustness": None}
     case = _load(tmp_path, write_yaml, child, "child")
     assert case.parameters["e_a"] == 0.2
+    # the merged case is whole: a derived case written from it needs no base file
+    assert "extends" not in case.settings
+    from replicate.config import extended_files
+
+    assert extended_files(tmp_path / "child.yaml") == [tmp_path / "base.yaml"]
     assert case.parameters["phi"] == paper_case_data["unstated"]["phi"]["value"]
     assert case.settings["robustness"]["parameters"] == {}  # removed, then the schema's default
     with pytest.raises(ConfigError, match="does not exist"):
@@ -241,10 +246,50 @@ def test_linear_continuation_slope_is_the_difference_of_its_values(published, ed
     assert math.isclose(left, right, abs_tol=1e-10)
 
 
-def test_a_rest_state_beyond_the_linear_part_is_refused(tmp_path, write_yaml,
-                                                        systems_case):
+def test_a_rest_state_beyond_the_linear_part_is_refused(tmp_path, write_yaml, systems_case):
     systems_case["systems"][1]["backlash"]["linear_beyond"] = 0.5  # D* = 1.013 lies beyond
-    case = _load(tmp_path, write_yaml, systems_case)
-    field_ = model.gear_model(case, "B", 1.0)
+    path = write_yaml(tmp_path / "bad.yaml", systems_case)
+    with pytest.raises(ConfigError) as excinfo:  # at load, before any job
+        load_case(path)
+    assert_names_everything(str(excinfo.value), str(path), "key `systems.1.backlash.linear_beyond`",
+                            "bad value 0.5", "D* = 1.01339 lies beyond it", "must be > |D*|")
+    # and the engine refuses such a function itself, whoever builds it
+    fn = backlash_family.Polynomial(coefficients=tuple(model.system_coefficients(
+        _load(tmp_path, write_yaml, {**systems_case, "systems": PAPER_SYSTEMS}, "ok"), "B")),
+        linear_beyond=0.5)
+    case = _load(tmp_path, write_yaml, {**systems_case, "systems": PAPER_SYSTEMS}, "ok")
     with pytest.raises(ValueError, match="choose linear_beyond > \\|D\\*\\|"):
-        model.rest_displacement(field_.params, "B")
+        model.rest_displacement(model.backlash_model(case, fn, 1.0).params, "B")
+
+
+@pytest.mark.parametrize("name", ["AB", "unit", "residual"])
+def test_a_reserved_system_name_is_refused(tmp_path, write_yaml, systems_case, name):
+    systems_case["systems"].append({"name": name, "label": "x",
+                                    "backlash": {"kind": "piecewise_linear", "k": 2.0}})
+    path = write_yaml(tmp_path / "bad.yaml", systems_case)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(str(excinfo.value), str(path), "key `systems.2.name`",
+                            f"bad value {name!r}", "the summary and its tables use that name")
+
+
+def test_names_that_differ_only_in_case_are_refused(tmp_path, write_yaml, systems_case):
+    systems_case["systems"].append({"name": "a", "label": "x",
+                                    "backlash": {"kind": "piecewise_linear", "k": 2.0}})
+    path = write_yaml(tmp_path / "bad.yaml", systems_case)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    assert_names_everything(str(excinfo.value), "key `systems.2.name`", "bad value 'a'",
+                            "already systems.0's", "case-insensitive")
+
+
+def test_a_case_without_a_polynomial_has_no_order_variants(tmp_path, write_yaml, systems_case):
+    from replicate.robustness import variants
+
+    systems_case["systems"][1]["backlash"] = {"kind": "smoothed_dead_zone", "epsilon": 0.2}
+    case = _load(tmp_path, write_yaml, systems_case)
+    assert case.fit_domain_systems == ()
+    assert not [v for v in variants(case) if v.order is not None]
+    paper = _load(tmp_path, write_yaml, {**systems_case, "systems": PAPER_SYSTEMS}, "paper_like")
+    # the published polynomial: each fitted order is a variant (7 included: fitted, not printed)
+    assert [v.order for v in variants(paper) if v.order is not None] == [3, 5, 7, 9]

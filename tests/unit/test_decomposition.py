@@ -114,7 +114,19 @@ def test_the_pinned_run_reproduces_the_pinned_paper_run_in_a_and_b():
     assert same.all(), merged[~same]
 
 
+def test_the_pinned_verdicts_with_b_in_its_place_are_the_pinned_paper_runs():
+    """The substitute verdicts' B column is a judgement of the paper's own two systems: a
+    separate run of the paper case gave the same 23 verdicts."""
+    from replicate.io import read_csv
+
+    pin = yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
+    claims = read_csv(PINNED / "decomposition_claims.csv")
+    assert dict(zip(claims["claim"], claims["B"])) == pin["verdicts"]
+
+
 def test_the_pinned_tables_are_what_the_code_makes_of_the_pinned_summary():
+    """A regression guard (the same code wrote the pinned table; the checks above and the
+    arithmetic test are the independent ones)."""
     from replicate.io import read_csv
 
     spec, table = _pinned()

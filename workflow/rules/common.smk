@@ -13,6 +13,7 @@ from replicate.claims import case_system_problems, load_claims
 from replicate.config import (
     DEPRECATED_KEYS,
     ConfigError,
+    extended_files as extended_case_files,
     load_case,
     load_workflow_config,
     load_yaml,
@@ -168,6 +169,15 @@ def get_case_file(wildcards):
     return f"data/cases/{wildcards.case}.yaml"
 
 
+def get_extended_case_files(wildcards):
+    """The case files a study case's file extends (`extends:`): read by a job that loads it, so
+    declared beside it (none for a variant's generated file, which is whole)."""
+    if wildcards.case in VARIANT_CASES:
+        return []
+    path = WORKFLOW_ROOT / "data" / "cases" / f"{wildcards.case}.yaml"
+    return [str(p.relative_to(WORKFLOW_ROOT)) for p in extended_case_files(path)]
+
+
 def get_case(wildcards):
     if wildcards.case in VARIANT_CASES:
         return VARIANT_CASES[wildcards.case]
@@ -248,7 +258,8 @@ def get_sweep_inputs(wildcards):
     ):
         inputs["adopted"] = "data/published/adopted_polynomial.csv"
     elif function["kind"] == "tabulated":
-        inputs["table"] = function["table"]
+        # keyed by system: a job reading several systems (decomposition, variants) has them all
+        inputs[f"table_{wildcards.system}"] = function["table"]
     return inputs
 
 
@@ -514,6 +525,7 @@ def _variant_names(case):
 def get_robustness_reports(wildcards):
     return {
         "case": f"data/cases/{wildcards.case}.yaml",
+        "extended": get_extended_case_files(wildcards),
         "reports": [f"results/{wildcards.case}/claims_report.json"]
         + [
             f"results/{name}/claims_report.json"
@@ -626,7 +638,7 @@ def get_case_targets(case):
                 f"results/{case}/figures/backlash_functions.png",
                 f"results/{case}/figures/backlash_functions.pdf",
             ]
-            if "B" in case_systems(case)
+            if "B" in CASES[case].fit_domain_systems
             else []
         ),
         *get_sweep_targets(case),

@@ -25,6 +25,7 @@ rule fit_setup:
 rule backlash_figure:
     input:
         case=get_case_file,
+        extended=get_extended_case_files,
         parameters="data/published/parameters.yaml",
         adopted="data/published/adopted_polynomial.csv",
         setup="results/{case}/fit/fit_setup.json",

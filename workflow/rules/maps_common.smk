@@ -84,13 +84,13 @@ def get_map_row_inputs(wildcards):
     fit table."""
     inputs = {
         "case": f"data/cases/{wildcards.case}.yaml",
+        "extended": get_extended_case_files(wildcards),
         "setup": f"results/{wildcards.case}/fit/fit_setup.json",
     }
-    # a case with maps has the paper's systems A and B (replicate.config checks it)
-    if CASES[wildcards.case].system("B")["backlash"].get("coefficients") == "fitted":
-        inputs["fit_results"] = (
-            f"results/{wildcards.case}/tables/table1_fit_coefficients.csv"
-        )
+    # what each system's function is built from, as for its sweeps (a case with maps has the
+    # paper's systems A and B; replicate.config checks it)
+    for system in CASES[wildcards.case].system_names:
+        inputs.update(get_sweep_inputs(_with_system(wildcards, system)))
     return inputs
 
 

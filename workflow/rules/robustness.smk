@@ -8,6 +8,7 @@
 rule robustness_variant_case:
     input:
         case="data/cases/{case}.yaml",
+        extended=get_extended_case_files,
     output:
         "results/{case}/robustness/variants/{variant}.yaml",
     log:

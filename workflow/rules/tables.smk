@@ -46,6 +46,7 @@ rule table1_check:
 rule table2:
     input:
         case=get_case_file,
+        extended=get_extended_case_files,
         parameters="data/published/parameters.yaml",
     output:
         csv=report(
