@@ -651,11 +651,7 @@ def get_case_targets(case):
         *get_diagnostics_targets(case),
         *get_robustness_targets(case),
         # the two-parameter maps, defined in workflow/rules/maps.smk (included after this file)
-        *(
-            get_maps_targets(case)
-            if MAPS.enabled and case in MAP_CASES
-            else []
-        ),
+        *(get_maps_targets(case) if MAPS.enabled and case in MAP_CASES else []),
         # the decomposition of a case that has one (workflow/rules/decomposition.smk)
         *(
             get_decomposition_targets(case)
