@@ -100,7 +100,7 @@ def main(argv=None) -> int:
                                  thresholds, mesh_initial_state=z0)
             n_record = sweep.record_periods(omega, resolution)
             _, t_record = timed(sweep._record_x5, field, y0, n_tr, n_record,
-                                sweep._options(resolution))
+                                sweep.integrator_options(resolution))
             points.append({
                 "system": system, "point_index": index, "omega": float(omega),
                 "class_full": class_label(full), "period_full": full["period"],

@@ -373,17 +373,18 @@ def sweep_field(case, system: str, omega: float, fit_results=None) -> VectorFiel
     ``D`` as an observable: for System A the events are the kinks the integrator must not step
     across; for System B (smooth) they only make the time inside the backlash exact.
     """
-    return _instrumented(gear_model(case, system, omega, fit_results=fit_results), omega)
+    return instrumented_field(gear_model(case, system, omega, fit_results=fit_results), omega)
 
 
 def sweep_backlash_field(case, backlash, omega: float) -> VectorField:
     """:func:`sweep_field` for any backlash function of ``replicate.backlash_family``
     (:func:`model.backlash_model`), instrumented the same way (its kinks, if any, are
     ``D = -/+ b``: ``model.backlash_model`` requires the case's ``b``)."""
-    return _instrumented(backlash_model(case, backlash, omega), omega)
+    return instrumented_field(backlash_model(case, backlash, omega), omega)
 
 
-def _instrumented(base: VectorField, omega: float) -> VectorField:
+def instrumented_field(base: VectorField, omega: float) -> VectorField:
+    """``base`` at ``omega`` with the sweep's instrumentation (:func:`sweep_field`)."""
     return replace(
         base,
         events=events_a,
@@ -442,7 +443,8 @@ def simulate_point(
     return simulate_point_full(field, initial_state, n_transient, resolution, thresholds)
 
 
-def _options(resolution: SweepResolution) -> IntegratorOptions:
+def integrator_options(resolution: SweepResolution) -> IntegratorOptions:
+    """The adaptive integrator's options of a sweep point at ``resolution``."""
     return IntegratorOptions(
         rtol=resolution.rtol, atol=resolution.atol, state_bound=resolution.state_bound,
         method=resolution.method,
@@ -497,7 +499,7 @@ def simulate_point_full(field: VectorField, initial_state, n_transient: int,
     """
     y0 = np.asarray(initial_state, dtype=np.float64)
     omega = float(field.params[I_OMEGA])
-    options = _options(resolution)
+    options = integrator_options(resolution)
     n_record = record_periods(omega, resolution)
     traj = _record_x5(field, y0, n_transient, n_record, options)
     failure = _record_failure(traj, _piecewise(field))
@@ -595,7 +597,7 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
     p = field.params
     omega = float(p[I_OMEGA])
     period = field.period
-    options = _options(resolution)
+    options = integrator_options(resolution)
     mesh = mesh_field_from(field)
     z0 = (mesh_state(0.0, y0, p) if mesh_initial_state is None
           else np.asarray(mesh_initial_state, dtype=np.float64))

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -26,9 +28,15 @@ from replicate._numba import jit
 from replicate.config import load_case
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.lyapunov import tangent_map
-from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
+from replicate.orbits.analysis import (
+    BranchHit,
+    GearOrbitStudy,
+    OrbitStudySettings,
+    TracedBranch,
+    settling_periods,
+)
 from replicate.orbits.bifurcations import FOLD, detect
-from replicate.orbits.continuation import Continuation, ContinuationSettings
+from replicate.orbits.continuation import Branch, BranchPoint, Continuation, ContinuationSettings
 from replicate.orbits.floquet import gear_multipliers, multipliers
 from replicate.orbits.shooting import ORBIT_CONVERGED, ShootingSettings, find_periodic_orbit
 
@@ -359,28 +367,89 @@ def test_slow_transients_count_on_the_branch_only_when_the_multiplier_explains_t
     (0.97) leaves that much of a unit deviation after the sweep's settling time, 0.97^(periods/6),
     and not if it is 0.5; a period-12 reading of that orbit is a misread period whose residual is
     taken over 6-period iterations; without the sweep's resolution nothing is a slow transient."""
-    from replicate.orbits.analysis import settling_periods
     from replicate.sweep import SweepResolution
 
     resolution = {"transient_periods": 20, "transient_min_time": 2000.0,
                   "continuation_transient_periods": 20, "continuation_transient_min_time": 300.0}
     rows = [{"mode": "continuation", "direction": "up", "omega": 1.165, "period": 6},
             {"mode": "independent", "direction": "none", "omega": 1.165, "period": 6}]
-    slow = _membership(case, {6: (0, True, 2e-4, 0, 0.97)}, rows, resolution)
+    slow = _membership(case, {6: BranchHit(0, True, 2e-4, 0, 0.97)}, rows, resolution)
     settled = settling_periods("continuation", 1.165, SweepResolution.from_mapping(resolution))
     assert settled == 56 + 128  # ceil(300 / T) transient periods, then the record
     assert slow["residual_bound"].iloc[0] == pytest.approx(0.97 ** (settled / 6))
     assert slow["slow_transient"].tolist() == [True, True]
     assert slow["on_stable_branch"].tolist() == [True, True]
-    fast = _membership(case, {6: (0, True, 2e-4, 0, 0.5)}, rows, resolution)
+    fast = _membership(case, {6: BranchHit(0, True, 2e-4, 0, 0.5)}, rows, resolution)
     assert fast["on_stable_branch"].tolist() == [False, False]
-    misread = _membership(case, {6: (0, True, 2e-4, 0, 0.97)},
+    misread = _membership(case, {6: BranchHit(0, True, 2e-4, 0, 0.97)},
                           [{**rows[0], "period": 12}], resolution)
     assert misread["misread_period"].tolist() == [6]
     assert misread["residual_bound"].iloc[0] == pytest.approx(0.97 ** (settled / 6))
-    unknown = _membership(case, {6: (0, True, 2e-4, 0, 0.97)}, rows, None)
+    unknown = _membership(case, {6: BranchHit(0, True, 2e-4, 0, 0.97)}, rows, None)
     assert unknown["slow_transient"].tolist() == [False, False]
     assert unknown["on_stable_branch"].tolist() == [False, False]
+
+
+def test_a_sweep_sample_offset_by_the_sweeps_integrator_lies_on_the_branch():
+    """The decomposition case's System C (the dead zone smoothed over 0.2) at Omega = 0.6498: the
+    sweep's period-1 sample (rtol 1e-6) lies 2.8e-5 from the exact orbit (shooting at rtol 1e-10),
+    more than membership_rtol; it is the sweep integrator's error (1000 times smaller at rtol
+    1e-8), and the sweep's integrator started on the exact orbit settles to within 1e-6 of the
+    sample: a point of the branch. A sample moved by 1e-4 off the orbit is not."""
+    import replicate.sweep as sweep
+
+    root = Path(__file__).resolve().parents[2]
+    case = sweep.load_sweep_case(root / "data" / "cases" / "decomposition.yaml")
+    omega = 0.649825
+    study = GearOrbitStudy(case, "C", OrbitStudySettings.from_mapping({}), omega_range=(0.1, 3.0))
+    resolution = sweep.SweepResolution.from_mapping({})
+    row = sweep.independent_point(case, "C", omega, resolution)
+    assert row["motion_class"] == "periodic" and row["period"] == 1
+    z = model.mesh_state(0.0, np.asarray(row["final_state"]), model.with_omega(study.p0, omega))
+    orbit = find_periodic_orbit(study.mesh_field(omega), z, 1, settings=study.shooting)
+    scale = 1.0 + np.max(np.abs(z))
+    distance = float(np.max(np.abs(orbit.state - z)) / scale)
+    assert 1e-5 < distance < 1e-4
+    finer = sweep.independent_point(case, "C", omega,
+                                    dataclasses.replace(resolution, rtol=1e-8, atol=1e-10))
+    z_fine = model.mesh_state(0.0, np.asarray(finer["final_state"]), model.with_omega(study.p0, omega))
+    assert np.max(np.abs(orbit.state - z_fine)) / scale < 1e-3 * distance * 10
+    rho = float(np.max(np.abs(multipliers(orbit.monodromy))))
+    hit = BranchHit(0, True, distance, 0, rho, orbit.state)
+    settled = settling_periods("independent", omega, resolution)
+    offset = study.sweep_integrator_offset(z, hit, 1, omega, SimpleNamespace(**row), resolution,
+                                           settled)
+    assert offset < 1e-6
+    moved = z + np.array([1e-4 * scale, 0.0])
+    assert study.sweep_integrator_offset(moved, hit, 1, omega, SimpleNamespace(**row), resolution,
+                                         settled) > 5e-5
+
+
+def test_of_two_segments_giving_the_sweeps_orbit_the_nearer_one_is_its_segment(case):
+    """Next to a fold two segments of one branch bracket Omega (the unstable sheet and the stable
+    one) and Newton from the sweep's own sample gives the same orbit for both: the segment whose
+    interpolated state is nearest the orbit is the point's segment, not the first one tried."""
+    study = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False}),
+                           omega_range=(1.9, 2.1))
+    omega = 2.0
+    field_ = study.mesh_field(omega)
+    z0 = model.mesh_state(0.0, model.rest_state(study.p0, "B"), study.p0)
+    start = integrate_periods(field_, z0, n_transient=300, n_record=1,
+                              options=study.settings.options).final_state
+    orbit = find_periodic_orbit(field_, start, 1, settings=study.shooting)
+    assert orbit.ok
+    x = orbit.state
+    far = x + np.array([0.05, 0.0])
+
+    def point(w, state):
+        return BranchPoint(w, np.array(state), orbit.monodromy, np.zeros(3), 0)
+
+    branch = Branch(1, [point(omega - 0.001, far), point(omega + 0.001, x), point(omega - 0.001, x)])
+    study.branches = [TracedBranch(branch, "test")]
+    hit = study.on_branch(x, omega, 1)
+    assert hit is not None and hit.distance < 1e-12
+    assert hit.segment == 1
+    assert np.max(np.abs(hit.nearest - x)) < 1e-12
 
 
 def test_a_doubled_branch_ends_at_the_next_doubling_even_when_a_step_crosses_its_vertex(case):

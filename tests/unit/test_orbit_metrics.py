@@ -122,7 +122,8 @@ def test_validation_report_fails_on_each_unmet_check(tmp_path):
 
     good = {"fraction_on_stable_branch": 0.995, "on_stable_branch": 199,
             "periodic_sweep_points": 200, "on_stable_branch_within_rtol": 190,
-            "membership_rtol": 1e-5, "on_stable_branch_slow_transient": 9,
+            "membership_rtol": 1e-5, "on_stable_branch_sweep_integrator": 0,
+            "on_stable_branch_slow_transient": 9,
             "on_stable_branch_within_1e-6": 180, "misread_period": 0, "liouville_points": 50,
             "liouville_within_1e-8": 50, "liouville_within_bound": 50,
             "liouville_error_max": 1e-9, "complex_pair_modulus_max": 0.9,

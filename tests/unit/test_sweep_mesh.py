@@ -109,11 +109,11 @@ def test_monodromy_exponents_match_a_long_qr_average(case, system, omega, n):
     assert rec["period"] == n
     z = np.asarray(rec["mesh_final_state"])
     t0 = 0.0  # the end of the record is a whole number of periods: the same phase
-    mono = sweep._monodromy_exponents(mesh, z, t0, n, sweep._options(res))
+    mono = sweep._monodromy_exponents(mesh, z, t0, n, sweep.integrator_options(res))
     assert mono["status"] == 0
     n_intervals = 10 * math.ceil(4000.0 / field.period / 10)
     qr = lyapunov_spectrum(mesh, z, n_intervals=n_intervals, n_blocks=10,
-                           options=sweep._options(replace(res, rtol=1e-9, atol=1e-11)))
+                           options=sweep.integrator_options(replace(res, rtol=1e-9, atol=1e-11)))
     kept = qr.block_exponents[1:]
     mean, err = kept.mean(axis=0), kept.std(axis=0, ddof=1) / math.sqrt(kept.shape[0])
     assert mono["spectrum"][0] == pytest.approx(mean[0], abs=4 * err[0] + 2e-4)

@@ -20,7 +20,7 @@ import dataclasses
 import logging
 import math
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Mapping, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -114,6 +114,23 @@ class OrbitStudySettings:
                                     ds_min=self.ds_min, max_omega_step=self.max_omega_step,
                                     max_points=self.max_points, tol=self.tol,
                                     options=self.options)
+
+
+class BranchHit(NamedTuple):
+    """Where :meth:`GearOrbitStudy.on_branch` places a sweep point's Poincare sample ``z``.
+
+    ``branch`` (index), ``stable`` (all six multipliers inside the unit circle), ``distance``
+    (of ``z`` to the nearest iterate of the orbit, relative to ``1 + max|z|``), ``segment`` (the
+    branch interval ``[segment, segment + 1]`` the orbit was found from), ``rho`` (largest mesh
+    multiplier modulus), ``nearest`` (that iterate, a mesh state on the section ``t = 0 mod T``;
+    ``None`` where it is unknown)."""
+
+    branch: int
+    stable: bool
+    distance: float
+    segment: int
+    rho: float
+    nearest: np.ndarray | None = None
 
 
 @dataclass
@@ -390,15 +407,19 @@ class GearOrbitStudy:
 
     # -- membership ---------------------------------------------------------------------------
     def on_branch(self, z, omega: float, n: int):
-        """``(branch index, stable, distance, segment, rho)`` of the traced orbit of period ``n``
-        nearest the Poincare point ``z`` at ``omega`` (``rho``: its largest mesh multiplier
-        modulus), or ``None``.
+        """The :class:`BranchHit` of the traced orbit of period ``n`` nearest the Poincare point
+        ``z`` at ``omega``, or ``None``.
 
         The orbit is Newton's from ``z`` itself when that converges to an orbit of minimal
         period ``n`` (the sweep's own orbit): it belongs to a branch when one of its points lies
         within the spread of a branch segment bracketing ``omega``. Otherwise each such segment's
         interpolated state is corrected at fixed Omega. Next to a doubling, Newton from the
         segment's state tends to the period-``n/2`` orbit, which is why ``z`` is tried first.
+
+        Next to a fold the sweep's own orbit lies within reach of segments on both sides of it
+        (the stable sheet and the unstable one): of the segments that give the same orbit, the
+        one whose interpolated state is nearest that orbit is its segment (the fold-ride and
+        sweep-jump metrics read from it which side of a fold a sweep point is on).
         """
         best = None
         field_ = self.mesh_field(omega)
@@ -440,11 +461,15 @@ class GearOrbitStudy:
                     points = _iterates(field_, orbit.state, n, options)
                     if not _of_minimal_period(points):
                         continue
-                dist = float(np.min(np.max(np.abs(points - z), axis=1)) / scale)
-                if best is None or dist < best[2]:
+                gaps = np.max(np.abs(points - z), axis=1)
+                dist = float(np.min(gaps) / scale)
+                guess_gap = float(np.min(np.max(np.abs(points - guess), axis=1)))
+                if best is None or (dist, guess_gap) < (best.distance, best_guess_gap):
                     mu = gear_multipliers(self.p0, orbit.monodromy, n * field_.period)
                     rho = float(np.max(np.abs(multipliers(orbit.monodromy))))
-                    best = (bi, bool(np.max(np.abs(mu)) < 1.0), dist, k, rho)
+                    best = BranchHit(bi, bool(np.max(np.abs(mu)) < 1.0), dist, k, rho,
+                                     points[int(np.argmin(gaps))].copy())
+                    best_guess_gap = guess_gap
         return best
 
     def run(self, sweep: pd.DataFrame | None, sweep_resolution=None) -> None:
@@ -472,55 +497,98 @@ class GearOrbitStudy:
         grid = np.unique(sweep["omega"].to_numpy())
         step = float(grid[-1] - grid[0]) / max(1, grid.size - 1)
         for row in rows.itertuples(index=False):
-            omega, n = float(row.omega), int(row.period)
-            z = model.mesh_state(0.0, np.asarray(row.final_state), model.with_omega(self.p0, omega))
-            hit = self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_LOOSE)
-            if hit is None and s.seed_from_sweeps and len(self.branches) < s.max_branches:
-                orbit = find_periodic_orbit(self.mesh_field(omega), z, n, settings=self.shooting)
-                if orbit.ok:
-                    m = minimal_period(self.mesh_field(omega), orbit, options=s.options)
-                    self._drain([(orbit.state, omega, m,
-                                  f"sweep point {row.mode}/{row.direction} #{row.point_index}",
-                                  None, 0.0, None)])
-                    hit = self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_LOOSE)
-            # a sweep that has not settled next to a doubling can read a period-m orbit as
-            # period n = k m (its samples alternate, slowly decaying): the orbit's minimal period
-            # decides, and such points are listed as misread, not counted against the branches
-            misread = 0
-            if hit is None:
-                for m in (d for d in range(1, n) if n % d == 0):
-                    shorter = self._same_orbit(self.on_branch(z, omega, m), SAME_ORBIT_LOOSE)
-                    if shorter is not None:
-                        hit, misread = shorter, m
-                        break
-            within = hit is not None and hit[2] <= s.membership_rtol
-            # near a bifurcation the leading multiplier approaches the unit circle and a sweep's
-            # finite transient cannot settle to membership_rtol (critical slowing down)
-            near = hit is not None and any(
-                abs(o - omega) <= 2 * step for o in self._bifurcation_omegas(hit[0]))
-            # the same slowing down away from a located bifurcation (a multiplier that stays
-            # near -1 over an interval): what the sweep's settling time leaves of a unit
-            # deviation, rho^(periods / n), bounds the distance it can have reached
-            residual = math.nan
-            if hit is not None and sweep_resolution is not None:
-                settled = settling_periods(row.mode, omega, sweep_resolution)
-                residual = hit[4] ** (settled / (misread or n))
-            slow = bool(hit is not None and hit[2] <= residual)
-            self.membership.append({
-                "mode": row.mode, "direction": row.direction, "point_index": int(row.point_index),
-                "omega": omega, "period": n,
-                "branch": -1 if hit is None else hit[0],
-                "segment": -1 if hit is None else hit[3],
-                "stable": bool(hit is not None and hit[1]),
-                "within_rtol": bool(within),
-                "near_bifurcation": bool(near),
-                "slow_transient": slow,
-                "misread_period": misread,
-                "on_stable_branch": bool(hit is not None and not misread and hit[1]
-                                         and (within or near or slow)),
-                "distance": math.nan if hit is None else hit[2],
-                "residual_bound": residual,
-            })
+            self.membership.append(self._membership_row(row, step, sweep_resolution))
+
+    def _membership_row(self, row, step: float, sweep_resolution) -> dict:
+        """Where one periodic sweep point lies (a row of ``membership_<system>.csv``); seeds a
+        branch from it when none covers it (``seed_from_sweeps``)."""
+        s = self.settings
+        omega, n = float(row.omega), int(row.period)
+        z = model.mesh_state(0.0, np.asarray(row.final_state), model.with_omega(self.p0, omega))
+        hit = self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_LOOSE)
+        if hit is None and s.seed_from_sweeps and len(self.branches) < s.max_branches:
+            orbit = find_periodic_orbit(self.mesh_field(omega), z, n, settings=self.shooting)
+            if orbit.ok:
+                m = minimal_period(self.mesh_field(omega), orbit, options=s.options)
+                self._drain([(orbit.state, omega, m,
+                              f"sweep point {row.mode}/{row.direction} #{row.point_index}",
+                              None, 0.0, None)])
+                hit = self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_LOOSE)
+        # a sweep that has not settled next to a doubling can read a period-m orbit as
+        # period n = k m (its samples alternate, slowly decaying): the orbit's minimal period
+        # decides, and such points are listed as misread, not counted against the branches
+        misread = 0
+        if hit is None:
+            for m in (d for d in range(1, n) if n % d == 0):
+                shorter = self._same_orbit(self.on_branch(z, omega, m), SAME_ORBIT_LOOSE)
+                if shorter is not None:
+                    hit, misread = shorter, m
+                    break
+        within = hit is not None and hit.distance <= s.membership_rtol
+        # near a bifurcation the leading multiplier approaches the unit circle and a sweep's
+        # finite transient cannot settle to membership_rtol (critical slowing down)
+        near = hit is not None and any(
+            abs(o - omega) <= 2 * step for o in self._bifurcation_omegas(hit.branch))
+        # the same slowing down away from a located bifurcation (a multiplier that stays
+        # near -1 over an interval): what the sweep's settling time leaves of a unit
+        # deviation, rho^(periods / n), bounds the distance it can have reached
+        residual = offset = math.nan
+        if hit is not None and sweep_resolution is not None:
+            settled = settling_periods(row.mode, omega, sweep_resolution)
+            residual = hit.rho ** (settled / (misread or n))
+            if not within and hit.nearest is not None and hit.rho < 1.0:
+                offset = self.sweep_integrator_offset(z, hit, misread or n, omega, row,
+                                                      sweep_resolution, settled)
+        slow = bool(hit is not None and hit.distance <= residual)
+        integrator = bool(offset <= s.membership_rtol)
+        return {
+            "mode": row.mode, "direction": row.direction, "point_index": int(row.point_index),
+            "omega": omega, "period": n,
+            "branch": -1 if hit is None else hit.branch,
+            "segment": -1 if hit is None else hit.segment,
+            "stable": bool(hit is not None and hit.stable),
+            "within_rtol": bool(within),
+            "within_sweep_integrator": integrator,
+            "near_bifurcation": bool(near),
+            "slow_transient": slow,
+            "misread_period": misread,
+            "on_stable_branch": bool(hit is not None and not misread and hit.stable
+                                     and (within or integrator or near or slow)),
+            "distance": math.nan if hit is None else hit.distance,
+            "sweep_integrator_distance": offset,
+            "residual_bound": residual,
+        }
+
+    def sweep_integrator_offset(self, z, hit: BranchHit, n: int, omega: float, row,
+                                resolution, settled: int) -> float:
+        """Distance (relative to ``1 + max|z|``) of the sweep's sample ``z`` from where the
+        sweep's own integrator settles when started on the orbit's iterate ``hit.nearest``.
+
+        The sweep integrates at its tolerances (rtol 1e-6 by default), the shooting at 1e-10:
+        the sweep's attractor is the exact orbit moved by the sweep's integration error, whose
+        size depends on the field (a smoothed dead zone's corners, with curvature ~1/epsilon,
+        move it by some 1e-5 where Systems A and B stay within 1e-5). Started on the exact orbit,
+        the sweep's integrator (its field, equations and options) approaches its own attractor
+        as ``rho^k`` in ``k`` n-periods: ``k`` is taken so that ``rho^k < 1e-3`` (at most the
+        periods the sweep point itself settled), so the comparison is between two trajectories
+        of the same numerical map."""
+        from replicate.sweep import instrumented_field, integrator_options
+
+        iterations = max(1, math.ceil(math.log(1e-3) / math.log(max(hit.rho, 1e-300))))
+        iterations = min(iterations, max(1, settled // n))
+        full = instrumented_field(self.full_field(omega), omega)
+        if resolution.equations == "mesh":
+            field_, start = model.mesh_field_from(full), np.asarray(hit.nearest)
+        else:
+            axial = np.asarray(row.final_state)[:4]
+            field_, start = full, model.full_state(0.0, hit.nearest, axial, full.params)
+        traj = integrate_periods(field_, start, n_record=iterations * n,
+                                 options=integrator_options(resolution))
+        if not traj.ok:
+            return math.nan
+        end = traj.final_state if resolution.equations == "mesh" else \
+            model.mesh_state(0.0, traj.final_state, full.params)
+        return float(np.max(np.abs(end - z)) / (1.0 + np.max(np.abs(z))))
 
     def _bifurcation_omegas(self, index: int) -> list[float]:
         """Located bifurcations of branch ``index``, and its ends where it rejoined the shorter
@@ -534,7 +602,7 @@ class GearOrbitStudy:
     @staticmethod
     def _same_orbit(hit, rtol):
         """``hit`` of :meth:`on_branch` if its orbit is within ``rtol`` of the point, else None."""
-        return hit if hit is not None and hit[2] <= rtol else None
+        return hit if hit is not None and hit.distance <= rtol else None
 
     def _drain(self, queue):
         while queue and len(self.branches) < self.settings.max_branches:
@@ -686,8 +754,14 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
                                              & membership["within_rtol"]).sum()) if n else 0,
         "on_stable_branch_within_1e-6": int((membership["on_stable_branch"]
                                              & (membership["distance"] <= 1e-6)).sum()) if n else 0,
+        "on_stable_branch_sweep_integrator": int((membership["on_stable_branch"]
+                                                  & ~membership["within_rtol"]
+                                                  & membership["within_sweep_integrator"]).sum())
+        if n else 0,
         "on_stable_branch_slow_transient": int((membership["on_stable_branch"]
-                                                & ~membership["within_rtol"]).sum()) if n else 0,
+                                                & ~membership["within_rtol"]
+                                                & ~membership["within_sweep_integrator"]).sum())
+        if n else 0,
         "membership_rtol": study.settings.membership_rtol,
         "misread_period": int((membership["misread_period"] > 0).sum()) if n else 0,
         # the sweeps' misread periods are classification errors of the sweep, not points the
@@ -750,8 +824,9 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
 
 JUMP_COLUMNS = ["omega_from", "omega_to", "direction", "branch_from", "branch_to", "explained_by"]
 MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "branch", "segment",
-                      "stable", "within_rtol", "near_bifurcation", "slow_transient",
-                      "misread_period", "on_stable_branch", "distance", "residual_bound"]
+                      "stable", "within_rtol", "within_sweep_integrator", "near_bifurcation",
+                      "slow_transient", "misread_period", "on_stable_branch", "distance",
+                      "sweep_integrator_distance", "residual_bound"]
 
 
 # -- basins of attraction at coexistence points -----------------------------------------------
