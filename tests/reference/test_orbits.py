@@ -394,8 +394,8 @@ def test_a_sweep_sample_offset_by_the_sweeps_integrator_lies_on_the_branch():
     """The decomposition case's System C (the dead zone smoothed over 0.2) at Omega = 0.6498: the
     sweep's period-1 sample (rtol 1e-6) lies 2.8e-5 from the exact orbit (shooting at rtol 1e-10),
     more than membership_rtol; it is the sweep integrator's error (1000 times smaller at rtol
-    1e-8), and the sweep's integrator started on the exact orbit settles to within 1e-6 of the
-    sample: a point of the branch. A sample moved by 1e-4 off the orbit is not."""
+    1e-8), and the sweep's integrator started on the exact orbit strays as far from it (the
+    spread): a point of the branch. A sample three times as far is not."""
     import replicate.sweep as sweep
 
     root = Path(__file__).resolve().parents[2]
@@ -413,16 +413,16 @@ def test_a_sweep_sample_offset_by_the_sweeps_integrator_lies_on_the_branch():
     finer = sweep.independent_point(case, "C", omega,
                                     dataclasses.replace(resolution, rtol=1e-8, atol=1e-10))
     z_fine = model.mesh_state(0.0, np.asarray(finer["final_state"]), model.with_omega(study.p0, omega))
-    assert np.max(np.abs(orbit.state - z_fine)) / scale < 1e-3 * distance * 10
+    assert np.max(np.abs(orbit.state - z_fine)) / scale < 1e-2 * distance
     rho = float(np.max(np.abs(multipliers(orbit.monodromy))))
     hit = BranchHit(0, True, distance, 0, rho, orbit.state)
     settled = settling_periods("independent", omega, resolution)
-    offset = study.sweep_integrator_offset(z, hit, 1, omega, SimpleNamespace(**row), resolution,
+    spread = study.sweep_integrator_spread(z, hit, 1, omega, SimpleNamespace(**row), resolution,
                                            settled)
-    assert offset < 1e-6
-    moved = z + np.array([1e-4 * scale, 0.0])
-    assert study.sweep_integrator_offset(moved, hit, 1, omega, SimpleNamespace(**row), resolution,
-                                         settled) > 5e-5
+    assert distance <= spread < 3 * distance
+    tight = dataclasses.replace(resolution, rtol=1e-10, atol=1e-12)
+    assert study.sweep_integrator_spread(z, hit, 1, omega, SimpleNamespace(**row), tight,
+                                         settled) < 1e-7
 
 
 def test_of_two_segments_giving_the_sweeps_orbit_the_nearer_one_is_its_segment(case):

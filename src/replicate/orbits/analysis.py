@@ -532,15 +532,15 @@ class GearOrbitStudy:
         # the same slowing down away from a located bifurcation (a multiplier that stays
         # near -1 over an interval): what the sweep's settling time leaves of a unit
         # deviation, rho^(periods / n), bounds the distance it can have reached
-        residual = offset = math.nan
+        residual = spread = math.nan
         if hit is not None and sweep_resolution is not None:
             settled = settling_periods(row.mode, omega, sweep_resolution)
             residual = hit.rho ** (settled / (misread or n))
             if not within and hit.nearest is not None and hit.rho < 1.0:
-                offset = self.sweep_integrator_offset(z, hit, misread or n, omega, row,
+                spread = self.sweep_integrator_spread(z, hit, misread or n, omega, row,
                                                       sweep_resolution, settled)
         slow = bool(hit is not None and hit.distance <= residual)
-        integrator = bool(offset <= s.membership_rtol)
+        integrator = bool(hit is not None and hit.distance <= spread)
         return {
             "mode": row.mode, "direction": row.direction, "point_index": int(row.point_index),
             "omega": omega, "period": n,
@@ -555,40 +555,44 @@ class GearOrbitStudy:
             "on_stable_branch": bool(hit is not None and not misread and hit.stable
                                      and (within or integrator or near or slow)),
             "distance": math.nan if hit is None else hit.distance,
-            "sweep_integrator_distance": offset,
+            "sweep_integrator_spread": spread,
             "residual_bound": residual,
         }
 
-    def sweep_integrator_offset(self, z, hit: BranchHit, n: int, omega: float, row,
+    def sweep_integrator_spread(self, z, hit: BranchHit, n: int, omega: float, row,
                                 resolution, settled: int) -> float:
-        """Distance (relative to ``1 + max|z|``) of the sweep's sample ``z`` from where the
-        sweep's own integrator settles when started on the orbit's iterate ``hit.nearest``.
+        """How far (relative to ``1 + max|z|``) the sweep's own integrator strays from the
+        orbit's iterate ``hit.nearest`` when started on it: the largest distance of its samples
+        at multiples of ``n`` periods over :data:`SPREAD_ITERATIONS` n-periods, once the start's
+        deviation has decayed (``rho^k < 1e-3``, ``k`` at most the n-periods the sweep point
+        itself settled).
 
         The sweep integrates at its tolerances (rtol 1e-6 by default), the shooting at 1e-10:
-        the sweep's attractor is the exact orbit moved by the sweep's integration error, whose
+        the sweep's attractor is the exact orbit seen through the sweep's integration error, whose
         size depends on the field (a smoothed dead zone's corners, with curvature ~1/epsilon,
-        move it by some 1e-5 where Systems A and B stay within 1e-5). Started on the exact orbit,
-        the sweep's integrator (its field, equations and options) approaches its own attractor
-        as ``rho^k`` in ``k`` n-periods: ``k`` is taken so that ``rho^k < 1e-3`` (at most the
-        periods the sweep point itself settled), so the comparison is between two trajectories
-        of the same numerical map."""
+        put it near 3e-5 where Systems A and B stay within 1e-5), and whose direction moves with
+        the adaptive step grid's phase against the forcing, period after period. A sweep sample
+        no farther from the orbit than this spread is the orbit seen through that integrator."""
         from replicate.sweep import instrumented_field, integrator_options
 
-        iterations = max(1, math.ceil(math.log(1e-3) / math.log(max(hit.rho, 1e-300))))
-        iterations = min(iterations, max(1, settled // n))
+        settle = max(1, math.ceil(math.log(1e-3) / math.log(max(hit.rho, 1e-300))))
+        settle = min(settle, max(1, settled // n))
         full = instrumented_field(self.full_field(omega), omega)
         if resolution.equations == "mesh":
             field_, start = model.mesh_field_from(full), np.asarray(hit.nearest)
         else:
             axial = np.asarray(row.final_state)[:4]
             field_, start = full, model.full_state(0.0, hit.nearest, axial, full.params)
-        traj = integrate_periods(field_, start, n_record=iterations * n,
+        traj = integrate_periods(field_, start, n_transient=settle * n,
+                                 n_record=SPREAD_ITERATIONS * n,
                                  options=integrator_options(resolution))
         if not traj.ok:
             return math.nan
-        end = traj.final_state if resolution.equations == "mesh" else \
-            model.mesh_state(0.0, traj.final_state, full.params)
-        return float(np.max(np.abs(end - z)) / (1.0 + np.max(np.abs(z))))
+        samples = np.asarray(traj.poincare)[n - 1::n]
+        if resolution.equations != "mesh":
+            samples = np.array([model.mesh_state(0.0, y, full.params) for y in samples])
+        deviation = np.max(np.abs(samples - np.asarray(hit.nearest)), axis=1)
+        return float(np.max(deviation) / (1.0 + np.max(np.abs(z))))
 
     def _bifurcation_omegas(self, index: int) -> list[float]:
         """Located bifurcations of branch ``index``, and its ends where it rejoined the shorter
@@ -662,6 +666,9 @@ PREFILTER = 0.5
 #: A doubled branch ends (has rejoined the shorter orbit at a doubling) when its distance to the
 #: shorter orbit falls below this fraction of the largest distance seen on the branch.
 REJOIN_FRACTION = 0.05
+#: n-periods of the sweep integrator's samples from which its spread about an orbit is taken
+#: (:meth:`GearOrbitStudy.sweep_integrator_spread`).
+SPREAD_ITERATIONS = 64
 #: A branch ends when a component of (D, D') exceeds this (far outside any sweep's range).
 STATE_BOUND = 1e3
 
@@ -826,7 +833,7 @@ JUMP_COLUMNS = ["omega_from", "omega_to", "direction", "branch_from", "branch_to
 MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "branch", "segment",
                       "stable", "within_rtol", "within_sweep_integrator", "near_bifurcation",
                       "slow_transient", "misread_period", "on_stable_branch", "distance",
-                      "sweep_integrator_distance", "residual_bound"]
+                      "sweep_integrator_spread", "residual_bound"]
 
 
 # -- basins of attraction at coexistence points -----------------------------------------------
