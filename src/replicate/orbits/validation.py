@@ -2,8 +2,8 @@
 
 * at least ``min_fraction`` (99 %) of the sweeps' periodic points lie on a stable traced branch of
   the same period (``validation_<system>.json``): their Poincare sample within
-  ``membership_rtol`` of the exact orbit, or of where the sweep's own integrator settles when
-  started on it (its tolerance moves the attractor), or further but still settling;
+  ``membership_rtol`` of the exact orbit, or no farther from it than the sweep's own integrator
+  strays from it (its tolerances move the attractor), or farther but still settling;
 * every jump of the up and down sweeps between two periodic attractors is explained by a
   located bifurcation point within two grid steps (``sweep_jumps_<system>.csv``), or is listed;
 * every stable fold whose stable sheet a sweep rode is where that sweep left the sheet, within
@@ -76,8 +76,8 @@ def check(case_dir, systems=None, min_fraction: float = 0.99) -> list[str]:
                      f"of the same period ({frac if frac is None else round(100 * frac, 2)} %, "
                      f"need {100 * min_fraction:g} %): {val['on_stable_branch_within_rtol']} with "
                      f"the Poincare sample within {val['membership_rtol']:g}, "
-                     f"{val['on_stable_branch_sweep_integrator']} within it of where "
-                     f"the sweep's integrator settles from the orbit, "
+                     f"{val['on_stable_branch_sweep_integrator']} farther but no farther "
+                     f"than the sweep's own integrator strays from the orbit, "
                      f"{val['on_stable_branch_slow_transient']} farther but still settling "
                      f"(within two grid steps of a located bifurcation, or within what the "
                      f"sweep's settling time leaves of a unit deviation, rho^(periods/n)); "
