@@ -428,7 +428,8 @@ def test_a_sweep_sample_offset_by_the_sweeps_integrator_lies_on_the_branch():
 def test_of_two_segments_giving_the_sweeps_orbit_the_nearer_one_is_its_segment(case):
     """Next to a fold two segments of one branch bracket Omega (the unstable sheet and the stable
     one) and Newton from the sweep's own sample gives the same orbit for both: the segment whose
-    interpolated state is nearest the orbit is the point's segment, not the first one tried."""
+    interpolated state is nearest the orbit is the point's segment, not the first one tried. Of
+    two branches giving it, the earlier one is the point's branch."""
     study = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False}),
                            omega_range=(1.9, 2.1))
     omega = 2.0
@@ -450,6 +451,13 @@ def test_of_two_segments_giving_the_sweeps_orbit_the_nearer_one_is_its_segment(c
     assert hit is not None and hit.distance < 1e-12
     assert hit.segment == 1
     assert np.max(np.abs(hit.nearest - x)) < 1e-12
+    # two branches tracing that orbit: the earlier one keeps it, however near the later one's
+    # segment lies (otherwise a sweep alternates between them and every step reads as a jump)
+    first = Branch(1, [point(omega - 0.001, far), point(omega + 0.001, x)])
+    second = Branch(1, [point(omega - 0.001, x), point(omega + 0.001, x)])
+    study.branches = [TracedBranch(first, "first"), TracedBranch(second, "second")]
+    hit = study.on_branch(x, omega, 1)
+    assert hit is not None and hit.branch == 0 and hit.distance < 1e-12
 
 
 def test_a_doubled_branch_ends_at_the_next_doubling_even_when_a_step_crosses_its_vertex(case):

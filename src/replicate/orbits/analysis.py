@@ -417,9 +417,10 @@ class GearOrbitStudy:
         segment's state tends to the period-``n/2`` orbit, which is why ``z`` is tried first.
 
         Next to a fold the sweep's own orbit lies within reach of segments on both sides of it
-        (the stable sheet and the unstable one): of the segments that give the same orbit, the
-        one whose interpolated state is nearest that orbit is its segment (the fold-ride and
-        sweep-jump metrics read from it which side of a fold a sweep point is on).
+        (the stable sheet and the unstable one): of the segments of one branch that give the
+        same orbit, the one whose interpolated state is nearest that orbit is its segment (the
+        fold-ride and sweep-jump metrics read from it which side of a fold a sweep point is
+        on). Of two branches that give the same orbit, the earlier one is its branch.
         """
         best = None
         field_ = self.mesh_field(omega)
@@ -464,7 +465,10 @@ class GearOrbitStudy:
                 gaps = np.max(np.abs(points - z), axis=1)
                 dist = float(np.min(gaps) / scale)
                 guess_gap = float(np.min(np.max(np.abs(points - guess), axis=1)))
-                if best is None or (dist, guess_gap) < (best.distance, best_guess_gap):
+                # across branches the nearer orbit wins and a tie keeps the earlier branch (two
+                # branches can trace one orbit); within a branch a tie goes to the nearer segment
+                if best is None or dist < best.distance or (
+                        dist == best.distance and bi == best.branch and guess_gap < best_guess_gap):
                     mu = gear_multipliers(self.p0, orbit.monodromy, n * field_.period)
                     rho = float(np.max(np.abs(multipliers(orbit.monodromy))))
                     best = BranchHit(bi, bool(np.max(np.abs(mu)) < 1.0), dist, k, rho,
