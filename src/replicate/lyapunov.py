@@ -59,13 +59,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from replicate.ode import (CNT_EVENTS, CNT_REJECTED, CNT_RHS, CNT_STEPS, CORE_FILES, EVENTS_TYPE,
-                           F8, I8, INDEX_VECTOR, JAC_TYPE, MATRIX, MODE_PAIR, MODE_STATE,
-                           MODE_VARIATIONAL, OBSERVABLES_TYPE, RHS_TYPE, STATUS_NONFINITE,
-                           STATUS_SUCCESS, VECTOR, IntegratorOptions, VectorField, advance,
-                           check_count, check_options, check_period, check_state, compiled,
-                           continue_from, current_time, engine_jit, field_functions,
-                           new_recorder, new_workspace, refresh, require, start, status_message)
+from replicate.ode import (CNT_EVENTS, CNT_REJECTED, CNT_RHS, CNT_STEPS, CORE_FILES, F8,
+                           FUNCTION_VALUES_TYPE, I8, INDEX_VECTOR, MATRIX, MODE_PAIR, MODE_STATE,
+                           MODE_VARIATIONAL, STATUS_NONFINITE, STATUS_SUCCESS, VECTOR,
+                           IntegratorOptions, VectorField, advance, check_count, check_options,
+                           check_period, check_state, compiled, continue_from, current_time,
+                           engine_jit, function_values, new_recorder, new_workspace, refresh,
+                           require, start, status_message)
 
 # Indices of the kernels' statistics vectors.
 _INT_STATUS = 0
@@ -132,9 +132,10 @@ def _add_counters(out_int, ws):
     out_int[_INT_EVENTS] += ws.counters[CNT_EVENTS]
 
 
-def _spectrum_kernel(rhs, jac, events, observables, n_events, p, y0, t0, interval, n_transient,
-                     n_intervals, n_blocks, options, out_sums, out_block_sums, out_block_time,
-                     out_q, out_r, out_state, out_int, out_float):
+def _spectrum_kernel(functions, n_events, p, y0, t0, interval, n_transient, n_intervals,
+                     n_blocks, options, out_sums, out_block_sums, out_block_time, out_q, out_r,
+                     out_state, out_int, out_float):
+    rhs, jac, events, observables = functions[0]
     n = y0.shape[0]
     ws = new_workspace(MODE_STATE, n, n_events)
     rec = new_recorder(-1, 0, 0, np.zeros(0), 0)
@@ -182,15 +183,16 @@ def _spectrum_kernel(rhs, jac, events, observables, n_events, p, y0, t0, interva
 
 
 _SPECTRUM_SIGNATURE = I8(
-    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, I8, VECTOR, VECTOR, F8, F8, I8, I8,
-    I8, VECTOR, VECTOR, MATRIX, VECTOR, MATRIX, MATRIX, VECTOR, INDEX_VECTOR, VECTOR,
+    FUNCTION_VALUES_TYPE, I8, VECTOR, VECTOR, F8, F8, I8, I8, I8, VECTOR, VECTOR, MATRIX, VECTOR,
+    MATRIX, MATRIX, VECTOR, INDEX_VECTOR, VECTOR,
 )
 spectrum_kernel = compiled(_spectrum_kernel, _SPECTRUM_SIGNATURE, (__file__, *CORE_FILES))
 
 
-def _pair_kernel(rhs, jac, events, observables, n_events, p, y0, direction, separation, t0,
-                 interval, n_transient, n_align, n_intervals, n_blocks, options, out_block_sums,
-                 out_block_time, out_state, out_int, out_float):
+def _pair_kernel(functions, n_events, p, y0, direction, separation, t0, interval, n_transient,
+                 n_align, n_intervals, n_blocks, options, out_block_sums, out_block_time,
+                 out_state, out_int, out_float):
+    rhs, jac, events, observables = functions[0]
     n = y0.shape[0]
     ws = new_workspace(MODE_STATE, n, n_events)
     rec = new_recorder(-1, 0, 0, np.zeros(0), 0)
@@ -248,8 +250,8 @@ def _pair_kernel(rhs, jac, events, observables, n_events, p, y0, direction, sepa
 
 
 _PAIR_SIGNATURE = I8(
-    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, I8, VECTOR, VECTOR, VECTOR, F8, F8, F8,
-    I8, I8, I8, I8, VECTOR, VECTOR, VECTOR, VECTOR, INDEX_VECTOR, VECTOR,
+    FUNCTION_VALUES_TYPE, I8, VECTOR, VECTOR, VECTOR, F8, F8, F8, I8, I8, I8, I8, VECTOR, VECTOR,
+    VECTOR, VECTOR, INDEX_VECTOR, VECTOR,
 )
 pair_kernel = compiled(_pair_kernel, _PAIR_SIGNATURE, (__file__, *CORE_FILES))
 
@@ -385,7 +387,7 @@ def lyapunov_spectrum(
     out_int = np.zeros(_N_INT, dtype=np.int64)
     out_float = np.zeros(_N_FLT)
     status = spectrum_kernel()(
-        *field_functions(field_), field_.n_events,
+        function_values(field_), field_.n_events,
         field_.params, y, t0, interval, n_transient, n_intervals, n_blocks, opts.as_array(),
         sums, block_sums, block_time, q, r, state, out_int, out_float,
     )
@@ -451,7 +453,7 @@ def largest_lyapunov_two_trajectory(
     out_int = np.zeros(_N_INT, dtype=np.int64)
     out_float = np.zeros(_N_FLT)
     status = pair_kernel()(
-        *field_functions(field_), field_.n_events,
+        function_values(field_), field_.n_events,
         field_.params, y, direction, float(separation), t0, interval, n_transient, n_align,
         n_intervals, n_blocks, opts.as_array(), block_sums, block_time, state, out_int,
         out_float,

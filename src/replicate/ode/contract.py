@@ -211,14 +211,14 @@ class VectorField:
 
 
 def field_functions(field_: VectorField) -> tuple:
-    """``(rhs, jac, events, observables)`` of ``field_`` as arguments for the kernels.
+    """``(rhs, jac, events, observables)`` of ``field_`` as numba dispatchers: the key of
+    :func:`function_values`, which every kernel of the project takes instead.
 
-    They are passed as numba dispatchers: numba converts each to the contract's function type
-    on every kernel call (a fixed cost: ~0.13 ms for the four, measured; the engine's own
-    kernels take :func:`function_values` instead), and the converted value calls the compiled
-    function directly. An object implementing numba's wrapper-address protocol converts faster
-    but is then called through its C wrapper, which made a RK4 step of the gear model ~2x
-    slower (measured).
+    Passed to a kernel as they are, numba would convert each to the contract's function type
+    on every kernel call (a fixed cost: ~0.13 ms for the four, measured); the converted value
+    calls the compiled function directly. An object implementing numba's wrapper-address
+    protocol converts faster but is then called through its C wrapper, which made a RK4 step
+    of the gear model ~2x slower (measured).
     """
     return field_.rhs, field_.jac, field_.events, field_.observables
 

@@ -19,22 +19,19 @@ import numpy as np
 
 from replicate.ode import (
     CORE_FILES,
-    EVENTS_TYPE,
     F8,
+    FUNCTION_VALUES_TYPE,
     I8,
     INDEX_VECTOR,
-    JAC_TYPE,
     MATRIX,
     MODE_STATE,
-    OBSERVABLES_TYPE,
-    RHS_TYPE,
     STATUS_SUCCESS,
     VECTOR,
     IntegratorOptions,
     VectorField,
     advance,
     compiled,
-    field_functions,
+    function_values,
     new_recorder,
     new_workspace,
     start,
@@ -44,8 +41,8 @@ OTHER = -1
 FAILED = -2
 
 
-def _basin_kernel(rhs, jac, events, observables, n_events, p, cells, t0, period, min_periods,
-                  max_periods, targets, target_labels, tol, options, out_labels, out_periods):
+def _basin_kernel(functions, n_events, p, cells, t0, period, min_periods, max_periods, targets,
+                  target_labels, tol, options, out_labels, out_periods):
     """Label every row of ``cells`` (n_cells x n) by the target it settles on.
 
     ``targets`` (m x n): the attractors' points on the section; ``target_labels`` (m): the
@@ -54,6 +51,7 @@ def _basin_kernel(rhs, jac, events, observables, n_events, p, cells, t0, period,
     ``min_periods``). Writes ``out_labels`` (OTHER / FAILED codes) and ``out_periods`` (periods
     integrated). Returns the number of failed cells.
     """
+    rhs, jac, events, observables = functions[0]
     n_cells, n = cells.shape
     m = targets.shape[0]
     failed = 0
@@ -96,8 +94,8 @@ def _basin_kernel(rhs, jac, events, observables, n_events, p, cells, t0, period,
 
 
 _BASIN_SIGNATURE = I8(
-    RHS_TYPE, JAC_TYPE, EVENTS_TYPE, OBSERVABLES_TYPE, I8, VECTOR, MATRIX, F8, F8, I8, I8,
-    MATRIX, INDEX_VECTOR, F8, VECTOR, INDEX_VECTOR, INDEX_VECTOR,
+    FUNCTION_VALUES_TYPE, I8, VECTOR, MATRIX, F8, F8, I8, I8, MATRIX, INDEX_VECTOR, F8, VECTOR,
+    INDEX_VECTOR, INDEX_VECTOR,
 )
 basin_kernel = compiled(_basin_kernel, _BASIN_SIGNATURE, (__file__, *CORE_FILES))
 
@@ -134,7 +132,7 @@ def basins(field: VectorField, d_values, rate_values, attractors, *, t0: float =
     out = np.zeros(cells.shape[0], dtype=np.int64)
     periods = np.zeros(cells.shape[0], dtype=np.int64)
     opts = options or IntegratorOptions(rtol=1e-8, atol=1e-10, state_bound=1e3, max_steps=10**6)
-    basin_kernel()(*field_functions(field), field.n_events, field.params, cells, float(t0),
+    basin_kernel()(function_values(field), field.n_events, field.params, cells, float(t0),
                    float(field.period), int(min_periods), int(max_periods), targets, labels,
                    float(tol), opts.as_array(), out, periods)
     return out.reshape(grid_d.shape)
