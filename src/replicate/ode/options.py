@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from replicate.ode.cache import engine_jit
 from replicate.ode.contract import EPS, require
 from replicate.ode.tableau import METHOD_NAMES
 
@@ -74,6 +75,14 @@ class IntegratorOptions:
         out[OPT_EVENT_TOL] = self.event_tol
         out[OPT_METHOD] = float(METHOD_NAMES.index(self.method))
         return out
+
+
+@engine_jit(inline="always")
+def step_settings(options):
+    """What the step loop reads of the packed ``options``: ``(rtol, atol, min_step, max_step,
+    max_steps, event_tol, state_bound)``."""
+    return (options[OPT_RTOL], options[OPT_ATOL], options[OPT_MIN_STEP], options[OPT_MAX_STEP],
+            options[OPT_MAX_STEPS], options[OPT_EVENT_TOL], options[OPT_STATE_BOUND])
 
 
 def check_options(options) -> IntegratorOptions:

@@ -9,6 +9,16 @@ step that crosses an event surface is re-taken to end on the crossing
 (:mod:`replicate.ode.recording`). The integrated vector is that of the workspace's mode
 (:mod:`replicate.ode.augmented`).
 
+The step loop calls the model functions in its own body, never through a helper: handing a
+function value to another compiled function costs ~20-40 ns each time
+(:mod:`replicate.ode.contract`; measured again: the stages and event values of the augmented
+modes through :func:`~replicate.ode.augmented.eval_rhs` and
+:func:`~replicate.ode.augmented.eval_events` made a full-path sweep point of System A at
+Omega = 1.5, chaotic, most of it the variational integration with kink events, 1.14-1.16x
+slower). Its state-mode array loops are written out as well (the state check and the crossing
+test as inlined helpers: 1-3 % slower per integration, near the noise of
+``benchmarks/bench_engine_change.py``; not taken).
+
 Failures end the integration with a status and never raise: step size below
 ``max(min_step, 10 eps |t|)``, non-finite state or trial step, ``|y_i|`` above ``state_bound``,
 more than ``max_steps`` steps. The workspace then keeps the last good point.
@@ -27,16 +37,13 @@ from replicate.ode.augmented import (
     eval_events,
     eval_rhs,
     event_count,
+    model_point,
+    store_part,
     tangent_derivative,
     trajectories,
 )
-from replicate.ode.contract import (
-    EPS,
-    STATUS_MAX_STEPS,
-    STATUS_NONFINITE,
-    STATUS_STATE_BOUND,
-    STATUS_SUCCESS,
-)
+from replicate.ode.contract import (EPS, STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_STATE_BOUND,
+                                    STATUS_SUCCESS)
 from replicate.ode.controller import (
     LOG_ERR_FLOOR,
     initial_step,
@@ -45,24 +52,14 @@ from replicate.ode.controller import (
     step_towards,
 )
 from replicate.ode.events import cross, first_crossing, next_landing, sign
-from replicate.ode.options import (
-    OPT_ATOL,
-    OPT_EVENT_TOL,
-    OPT_FIRST_STEP,
-    OPT_MAX_STEP,
-    OPT_MAX_STEPS,
-    OPT_METHOD,
-    OPT_MIN_STEP,
-    OPT_RTOL,
-    OPT_STATE_BOUND,
-)
+from replicate.ode.options import OPT_FIRST_STEP, OPT_METHOD, step_settings
 from replicate.ode.recording import locate_extremum
 from replicate.ode.tableau import (STAGE_ROWS, local_error, stage_argument, stage_time,
                                    store_stage)
-from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, INFO_METHOD, INFO_MODE,
-                                     INFO_N, INFO_N_EVENTS, S_ERR_OLD, S_H, S_REJECTED, S_T,
-                                     SET_COMPONENT, SET_RECORDING, TOT_COMPONENT_MAX,
-                                     TOT_COMPONENT_MIN, TOT_TIME_INSIDE, TOT_TIME_RECORDED, sizes)
+from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, INFO_METHOD, S_ERR_OLD,
+                                     S_H, S_REJECTED, S_T, SET_COMPONENT, SET_RECORDING,
+                                     TOT_COMPONENT_MAX, TOT_COMPONENT_MIN, TOT_TIME_INSIDE,
+                                     TOT_TIME_RECORDED, sizes)
 
 
 @engine_jit(inline="always")
@@ -142,31 +139,21 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
 
     Once :func:`~replicate.ode.recording.open_window` has been called on ``rec`` (state mode
     only), each accepted step feeds it. On failure the workspace keeps the last good point.
-    The model functions are called in this body (see :mod:`replicate.ode.contract`), so one
-    stage loop serves the trial step and the re-taken steps of an event landing. The hot path
-    also does its own array loops: in a function this size numba keeps the reference-count pair
-    of each array handed to an inlined helper (measured: up to 2x per step), so only rare paths
-    and scalar helpers are factored out.
     """
     # each array out of the tuples once (every extraction is a reference-count pair)
     y, y_new, y_err, y_stage, f_out, k = ws.y, ws.y_new, ws.y_err, ws.y_stage, ws.f_out, ws.k
     g_old, g_new, g_buf, side, counters = ws.g_old, ws.g_new, ws.g_buf, ws.side, ws.counters
     jac_matrix, x_buf, f_buf, scalars = ws.jac_matrix, ws.x_buf, ws.f_buf, ws.scalars
-    dense, g_probe, info = ws.dense, ws.g_probe, ws.info
-    event_times, event_codes = rec.event_times, rec.event_codes
-    mode, n, n_events = info[INFO_MODE], info[INFO_N], info[INFO_N_EVENTS]
-    method = info[INFO_METHOD]
-    n_rows = STAGE_ROWS[method]
-    fsal = n_rows - 1  # the last stage: the derivative at the new point
+    dense, info, event_times, event_codes = ws.dense, ws.info, rec.event_times, rec.event_codes
+    (mode, n, n_events), method = sizes(info), info[INFO_METHOD]
+    fsal = STAGE_ROWS[method] - 1  # stages 1 ... fsal; the last is the derivative at the new point
     record, component = rec.settings[SET_RECORDING] != 0, rec.settings[SET_COMPONENT]
-    rtol, atol, min_step = options[OPT_RTOL], options[OPT_ATOL], options[OPT_MIN_STEP]
-    max_step, max_steps = options[OPT_MAX_STEP], options[OPT_MAX_STEPS]
-    event_tol, bound = options[OPT_EVENT_TOL], options[OPT_STATE_BOUND]
+    rtol, atol, min_step, max_step, max_steps, event_tol, bound = step_settings(options)
     size, parts, core = y.shape[0], trajectories(mode), core_size(mode, n)
     t, h = scalars[S_T], scalars[S_H]
     log_err_old, rejected_last = math.log(scalars[S_ERR_OLD]), scalars[S_REJECTED] > 0.0
     status = STATUS_SUCCESS
-    while t < t_target:
+    while t < t_target and status == STATUS_SUCCESS:
         if counters[CNT_STEPS] >= max_steps:
             status = STATUS_MAX_STEPS
             break
@@ -175,18 +162,16 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
         time_tol = max(event_tol, 4.0 * EPS * abs(t))
         h_cur, first, landings, accepted = h_trial, -1, 0, False
         while True:  # the trial step, then the re-taken steps that end on a crossing
-            for stage in range(1, n_rows):
+            for stage in range(1, fsal + 1):  # the stages k_i = f(t + c_i h, y + h sum a_ij k_j)
                 stage_argument(method, stage, h_cur, y, k, y_stage)
                 ts = t + stage_time(method, stage) * h_cur
                 if mode == MODE_STATE:
                     rhs(ts, y_stage, p, f_out)
                 else:  # each trajectory in the model's own buffers (augmented.py)
                     for part in range(parts):
-                        for i in range(n):
-                            x_buf[i] = y_stage[part * n + i]
+                        model_point(n, part, y_stage, x_buf)
                         rhs(ts, x_buf, p, f_buf)
-                        for i in range(n):
-                            f_out[part * n + i] = f_buf[i]
+                        store_part(part, n, f_buf, f_out)
                     if mode == MODE_VARIATIONAL:
                         clear(jac_matrix)
                         jac(ts, x_buf, p, jac_matrix)
@@ -195,17 +180,15 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                     k[stage, i] = f_out[i]
             for i in range(size):
                 y_new[i] = y_stage[i]  # the last stage's argument is the new point (FSAL)
-            counters[CNT_RHS] += n_rows - 1
-            if g_new.shape[0] > 0:
+            counters[CNT_RHS] += fsal
+            if g_new.shape[0] > 0:  # the event functions at the new point
                 if mode == MODE_STATE:
                     events(t + h_cur, y_new, p, g_new)
                 else:
                     for part in range(parts):
-                        for i in range(n):
-                            x_buf[i] = y_new[part * n + i]
+                        model_point(n, part, y_new, x_buf)
                         events(t + h_cur, x_buf, p, g_buf)
-                        for i in range(n_events):
-                            g_new[part * n_events + i] = g_buf[i]
+                        store_part(part, n_events, g_buf, g_new)
             err = local_error(method, h_cur, y, y_new, k, y_err, rtol, atol, first >= 0)
             # Crossings first: a kink inside the step inflates its error estimate, and rejecting
             # such a step would only shrink it until the kink is resolved by brute force.
@@ -215,17 +198,15 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
             if first < 0 and math.isfinite(err) and crossing:
                 first, theta = first_crossing(rhs, events, p, method, mode, n, n_events, t,
                                               h_trial, event_tol, y, y_new, k, dense, y_stage,
-                                              x_buf, f_buf, counters, g_old, g_new, g_probe,
-                                              g_buf, side)
-                if theta * h_trial <= time_tol:
-                    # the crossing is at the start point: switch side, try the step again
+                                              x_buf, f_buf, counters, g_old, g_new,
+                                              ws.g_probe, g_buf, side)
+                if theta * h_trial <= time_tol:  # at the start point: switch side, try again
                     cross(side, counters, event_times, event_codes, record, t, first)
                     h = h_planned
                     break
-                lands = False
-                h_cur = theta * h_trial
+                lands, h_cur = False, theta * h_trial
                 continue
-            if not (err <= 1.0):
+            if not (err <= 1.0):  # reject (a NaN error too)
                 counters[CNT_REJECTED] += 1
                 h, status = rejected_step(method, h_cur, err, t, min_step)
                 rejected_last = True
@@ -240,14 +221,12 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                 landings += 1
                 h_land = next_landing(rhs, events, p, method, mode, n, n_events, t, h_cur,
                                       h_trial, first, time_tol, landings, y, y_new, k, dense,
-                                      y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe,
-                                      g_buf, side)
+                                      y_stage, x_buf, f_buf, counters, g_old, g_new,
+                                      ws.g_probe, g_buf, side)
                 if h_land > 0.0:
                     h_cur = h_land
                     continue
             accepted = True
-            break
-        if status != STATUS_SUCCESS:
             break
         if not accepted:
             continue
@@ -255,8 +234,7 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
         big, finite = 0.0, True
         for i in range(size):
             finite = finite and math.isfinite(y_new[i])
-            if i < core:
-                big = max(big, abs(y_new[i]))
+            big = max(big, abs(y_new[i])) if i < core else big
         if not finite or big > bound:
             status = STATUS_STATE_BOUND if finite else STATUS_NONFINITE
             break
@@ -273,7 +251,6 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
         counters[CNT_STEPS] += 1
         t = t_target if lands else t + h_cur
         log_err_old, rejected_last, h = max(log_err, LOG_ERR_FLOOR), False, h_next
-    scalars[S_T], scalars[S_H] = t, h
-    scalars[S_ERR_OLD] = math.exp(log_err_old)
+    scalars[S_T], scalars[S_H], scalars[S_ERR_OLD] = t, h, math.exp(log_err_old)
     scalars[S_REJECTED] = 1.0 if rejected_last else 0.0
     return status
