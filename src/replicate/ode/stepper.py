@@ -17,7 +17,10 @@ modes through :func:`~replicate.ode.augmented.eval_rhs` and
 Omega = 1.5, chaotic, most of it the variational integration with kink events, 1.14-1.16x
 slower). Its state-mode array loops are written out as well (the state check and the crossing
 test as inlined helpers: 1-3 % slower per integration, near the noise of
-``benchmarks/bench_engine_change.py``; not taken).
+``benchmarks/bench_engine_change.py``; not taken). What the recorder takes of an accepted step
+is in this body for the same reason: as a function of its own (``record_step`` of 5e1a970,
+handed the recorder's tuple and two function values at every accepted step) it made the
+integrations 1.2-1.7x slower (in one process against the engine before it, ee4a00d).
 
 Failures end the integration with a status and never raise: step size below
 ``max(min_step, 10 eps |t|)``, non-finite state or trial step, ``|y_i|`` above ``state_bound``,
@@ -104,36 +107,6 @@ def refresh(rhs, jac, events, p, ws, reset_sides_from):
 
 
 @engine_jit
-def record_step(rhs, observables, p, method, mode, n, t, h_cur, component, fsal, y, y_new, k,
-                dense, y_stage, x_buf, f_buf, counters, side, rec):
-    """What the recorder takes of an accepted step ``[t, t + h_cur]`` (state mode): an extremum
-    of ``component`` inside it (located on the dense output), the component's running max and
-    min, the observables' running max and min at the new point, and the time inside the
-    ``inside_signs`` region and recorded. Once per accepted step, outside the stage loop."""
-    totals = rec.totals
-    if component >= 0:
-        s0, s1 = k[0, component], k[fsal, component]
-        if (s0 > 0.0 and s1 <= 0.0) or (s0 < 0.0 and s1 >= 0.0):
-            locate_extremum(rhs, p, method, mode, n, t, h_cur, component, y, y_new, k,
-                            dense, y_stage, x_buf, f_buf, counters, rec.maxima_times,
-                            rec.maxima_values, totals)
-        totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], y_new[component])
-        totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], y_new[component])
-    obs_values, obs_max, obs_min = rec.observable_buffer, rec.observable_max, rec.observable_min
-    if obs_values.shape[0] > 0:
-        observables(t + h_cur, y_new, p, obs_values)
-        for i in range(obs_values.shape[0]):
-            obs_max[i] = max(obs_max[i], obs_values[i])
-            obs_min[i] = min(obs_min[i], obs_values[i])
-    inside_signs = rec.inside_signs
-    inside = inside_signs.shape[0] > 0
-    for i in range(inside_signs.shape[0]):
-        inside = inside and (inside_signs[i] == 0.0 or side[i] == inside_signs[i])
-    totals[TOT_TIME_INSIDE] += h_cur if inside else 0.0
-    totals[TOT_TIME_RECORDED] += h_cur
-
-
-@engine_jit
 def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     """Integrate the workspace from its time to exactly ``t_target``; returns a status.
 
@@ -144,7 +117,10 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     y, y_new, y_err, y_stage, f_out, k = ws.y, ws.y_new, ws.y_err, ws.y_stage, ws.f_out, ws.k
     g_old, g_new, g_buf, side, counters = ws.g_old, ws.g_new, ws.g_buf, ws.side, ws.counters
     jac_matrix, x_buf, f_buf, scalars = ws.jac_matrix, ws.x_buf, ws.f_buf, ws.scalars
-    dense, info, event_times, event_codes = ws.dense, ws.info, rec.event_times, rec.event_codes
+    dense, info = ws.dense, ws.info
+    obs_values, obs_max, obs_min = rec.observable_buffer, rec.observable_max, rec.observable_min
+    inside_signs, totals, event_times = rec.inside_signs, rec.totals, rec.event_times
+    event_codes, maxima_times, maxima_values = rec.event_codes, rec.maxima_times, rec.maxima_values
     (mode, n, n_events), method = sizes(info), info[INFO_METHOD]
     fsal = STAGE_ROWS[method] - 1  # stages 1 ... fsal; the last is the derivative at the new point
     record, component = rec.settings[SET_RECORDING] != 0, rec.settings[SET_COMPONENT]
@@ -238,9 +214,25 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
         if not finite or big > bound:
             status = STATUS_STATE_BOUND if finite else STATUS_NONFINITE
             break
-        if record:
-            record_step(rhs, observables, p, method, mode, n, t, h_cur, component, fsal, y,
-                        y_new, k, dense, y_stage, x_buf, f_buf, counters, side, rec)
+        if record:  # what the recorder takes of the step (state mode)
+            if component >= 0:
+                s0, s1 = k[0, component], k[fsal, component]
+                if (s0 > 0.0 and s1 <= 0.0) or (s0 < 0.0 and s1 >= 0.0):
+                    locate_extremum(rhs, p, method, mode, n, t, h_cur, component, y, y_new, k,
+                                    dense, y_stage, x_buf, f_buf, counters, maxima_times,
+                                    maxima_values, totals)
+                totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], y_new[component])
+                totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], y_new[component])
+            if obs_values.shape[0] > 0:
+                observables(t + h_cur, y_new, p, obs_values)
+                for i in range(obs_values.shape[0]):
+                    obs_max[i] = max(obs_max[i], obs_values[i])
+                    obs_min[i] = min(obs_min[i], obs_values[i])
+            inside = inside_signs.shape[0] > 0
+            for i in range(inside_signs.shape[0]):
+                inside = inside and (inside_signs[i] == 0.0 or side[i] == inside_signs[i])
+            totals[TOT_TIME_INSIDE] += h_cur if inside else 0.0
+            totals[TOT_TIME_RECORDED] += h_cur
         for i in range(g_new.shape[0]):
             if g_new[i] != 0.0 and sign(g_new[i]) != side[i]:
                 cross(side, counters, event_times, event_codes, record, t + h_cur, i)
