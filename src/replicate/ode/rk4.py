@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from replicate.ode.cache import compiled
+from replicate.ode.cache import compiled, engine_jit
 from replicate.ode.contract import (
     F8,
     FUNCTION_VALUES_TYPE,
@@ -36,16 +36,17 @@ RK4_SAMPLES = 2
 N_RK4_STATS = 3
 
 
-def _rk4_kernel(functions, p, y0, t0, step, n_steps, steps_per_sample, bound, out_samples,
-                out_state, out_int):
-    rhs = functions[0][0]
-    n = y0.shape[0]
-    y = y0.copy()
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    tmp = np.empty(n)
+#: The gear model's state length: the kernel runs a copy of its step loop with this length as a
+#: compile-time constant (what made the benchmark's inlined loop 7-8 ns per step faster than
+#: the same loop with the length read at run time): 0.92-0.93x the time per step, the same
+#: bits (benchmarks/README.md).
+UNROLLED_LENGTH = 6
+
+
+@engine_jit(inline="always")
+def _rk4_steps(rhs, n, p, y, k1, k2, k3, k4, tmp, t0, step, n_steps, steps_per_sample, bound,
+               out_samples):
+    """``n_steps`` RK4 steps of ``y`` in place; ``(status, steps done, samples written)``."""
     half = 0.5 * step
     sixth = step / 6.0
     countdown = steps_per_sample
@@ -85,6 +86,25 @@ def _rk4_kernel(functions, p, y0, t0, step, n_steps, steps_per_sample, bound, ou
                 for j in range(n):
                     out_samples[written, j] = y[j]
                 written += 1
+    return status, done, written
+
+
+def _rk4_kernel(functions, p, y0, t0, step, n_steps, steps_per_sample, bound, out_samples,
+                out_state, out_int):
+    rhs = functions[0][0]
+    n = y0.shape[0]
+    y = y0.copy()
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    tmp = np.empty(n)
+    if n == UNROLLED_LENGTH:
+        status, done, written = _rk4_steps(rhs, UNROLLED_LENGTH, p, y, k1, k2, k3, k4, tmp, t0,
+                                           step, n_steps, steps_per_sample, bound, out_samples)
+    else:
+        status, done, written = _rk4_steps(rhs, n, p, y, k1, k2, k3, k4, tmp, t0, step, n_steps,
+                                           steps_per_sample, bound, out_samples)
     if status == STATUS_SUCCESS:
         for j in range(n):
             if not math.isfinite(y[j]):
