@@ -9,15 +9,16 @@ at 1e-12 is 3.3e-12 on B; on A solve_ivp is only good to 4.7e-10, see README.md)
 the error and the equal-error interpolation are those of ``bench_integrators.py``.
 
 Counts, to tell the number of evaluations from their cost: ours are the engine's counters;
-numbalsoda reports none, so a second cfunc, given the parameters with four more slots after
+numbalsoda reports none, so a second cfunc, given the parameters with five more slots after
 them (the field reads only its own ``n_params``), counts its calls there, outside the timed runs
-(its output is checked bitwise against the uncounted one's). Its accepted steps are the calls at
-the same time as the call before (stage 12 of DOP853 has c = 1 and the FSAL evaluation at the
-new point follows only on acceptance; the start of the next sample interval, at the same time
-again, is not counted twice); its rejected steps follow from ``evaluations = 2 intervals + 12
-accepted + 11 rejected`` (the wrapper calls Hairer's code once per sample interval, which
-evaluates f(t0) and one more for the initial step each time, and 11 stages on a rejection),
-which must come out whole. Per point: ns per evaluation (CPU time / evaluations); per method: a
+(its output is checked bitwise against the uncounted one's). numbalsoda 0.3.4's ``dop853`` runs
+Hairer's DOP853 (Jacob Williams' Fortran edition) once over the whole span with dense output at
+the sample times (``iout = 3``). Its accepted steps are the calls at the same time as the call
+before (stage 12 has c = 1, and the FSAL evaluation at the new point follows only on
+acceptance); its dense-output blocks (3 evaluations at c = 0.1, 0.2, 0.78, on an accepted step
+holding a sample time) are the calls right after such a pair whose time is earlier; its
+rejected steps (11 evaluations each) follow from ``evaluations = 2 (f(t0) and the starting-step
+estimate) + 12 accepted + 3 dense blocks + 11 rejected``, which must come out whole. Per point: ns per evaluation (CPU time / evaluations); per method: a
 least-squares line ``seconds = fixed + marginal * evaluations`` over its points; and the bare
 model call, timed in a numba loop, as the floor of any integrator's cost per evaluation.
 
@@ -47,8 +48,9 @@ from replicate.ode import IntegratorOptions, integrate_periods  # noqa: E402
 
 NUMBALSODA = "numbalsoda_dop853"
 #: Slots after the field's parameters used by the counting cfunc: calls, time of the last call,
-#: whether the last call repeated the time of the one before, accepted steps.
-SLOT_CALLS, SLOT_LAST_T, SLOT_REPEATED, SLOT_ACCEPTED = range(4)
+#: whether the last call repeated the time of the one before, accepted steps, dense-output blocks.
+SLOT_CALLS, SLOT_LAST_T, SLOT_REPEATED, SLOT_ACCEPTED, SLOT_DENSE = range(5)
+N_SLOTS = 5
 
 RESULTS = Path(__file__).resolve().parent / "results" / "bench_numbalsoda.json"
 RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11)
@@ -70,10 +72,12 @@ def numbalsoda_rhs(field):
     @cfunc(lsoda_sig)
     def rhs_counting(t, u, du, p):
         rhs(t, carray(u, (6,)), carray(p, (n_params,)), carray(du, (6,)))
-        slots = carray(p, (n_params + 4,))[n_params:]
+        slots = carray(p, (n_params + N_SLOTS,))[n_params:]
         slots[SLOT_CALLS] += 1.0
         repeated = t == slots[SLOT_LAST_T] and slots[SLOT_REPEATED] == 0.0
+        dense = slots[SLOT_REPEATED] != 0.0 and t < slots[SLOT_LAST_T]
         slots[SLOT_ACCEPTED] += 1.0 if repeated else 0.0
+        slots[SLOT_DENSE] += 1.0 if dense else 0.0
         slots[SLOT_REPEATED] = 1.0 if repeated else 0.0
         slots[SLOT_LAST_T] = t
 
@@ -91,19 +95,22 @@ def numbalsoda_run(address, u0, t_eval, params, rtol):
 
 
 def numbalsoda_counts(rhs_c, rhs_counting, params, u0, t_eval, rtol):
-    """``{n_rhs, n_steps, n_rejected}`` of numbalsoda's run at ``rtol`` (module docstring)."""
-    slots = np.array([0.0, np.nan, 0.0, 0.0])
+    """``{n_rhs, n_steps, n_rejected, n_dense_blocks}`` of numbalsoda's run at ``rtol`` (module
+    docstring)."""
+    slots = np.zeros(N_SLOTS)
+    slots[SLOT_LAST_T] = np.nan
     counting = np.concatenate([params, slots])
     counted = numbalsoda_run(rhs_counting.address, u0, t_eval, counting, rtol)
     plain = numbalsoda_run(rhs_c.address, u0, t_eval, params.copy(), rtol)
     if not np.array_equal(counted, plain):
         raise RuntimeError(f"the counting cfunc changed numbalsoda's output at rtol {rtol:g}")
-    n_rhs, n_accepted = (int(counting[params.size + s]) for s in (SLOT_CALLS, SLOT_ACCEPTED))
-    n_rejected, rest = divmod(n_rhs - 2 * (t_eval.size - 1) - 12 * n_accepted, 11)
+    n_rhs, n_accepted, n_dense = (int(counting[params.size + s])
+                                  for s in (SLOT_CALLS, SLOT_ACCEPTED, SLOT_DENSE))
+    n_rejected, rest = divmod(n_rhs - 2 - 12 * n_accepted - 3 * n_dense, 11)
     if rest or n_rejected < 0:
-        raise RuntimeError(f"numbalsoda at rtol {rtol:g}: {n_rhs} evaluations are not "
-                           f"2 per interval + 12 x {n_accepted} accepted + 11 per rejected")
-    return dict(n_rhs=n_rhs, n_steps=n_accepted, n_rejected=n_rejected)
+        raise RuntimeError(f"numbalsoda at rtol {rtol:g}: {n_rhs} evaluations are not 2 + "
+                           f"12 x {n_accepted} accepted + 3 x {n_dense} dense + 11 per rejected")
+    return dict(n_rhs=n_rhs, n_steps=n_accepted, n_rejected=n_rejected, n_dense_blocks=n_dense)
 
 
 def runs_of(field, y0, t_eval):
@@ -217,7 +224,8 @@ def main(argv=None) -> int:
             c = counts[m, r]
             print(f"    {m:18s} rtol {r:.0e}: error {errors[m, r]:.2e}, {c['n_rhs']} evals, "
                   f"{c['n_steps']} accepted, {c['n_rejected']} rejected, "
-                  f"{best[m, r] / c['n_rhs'] * 1e9:.1f} ns/eval")
+                  + (f"{c['n_dense_blocks']} dense blocks, " if "n_dense_blocks" in c else "")
+                  + f"{best[m, r] / c['n_rhs'] * 1e9:.1f} ns/eval")
     result["machine"]["load_end"] = list(os.getloadavg())
     write_json(Path(args.output), result)
     return 0
