@@ -18,9 +18,10 @@ before (stage 12 has c = 1, and the FSAL evaluation at the new point follows onl
 acceptance); its dense-output blocks (3 evaluations at c = 0.1, 0.2, 0.78, on an accepted step
 holding a sample time) are the calls right after such a pair whose time is earlier; its
 rejected steps (11 evaluations each) follow from ``evaluations = 2 (f(t0) and the starting-step
-estimate) + 12 accepted + 3 dense blocks + 11 rejected``, which must come out whole. Per point: ns per evaluation (CPU time / evaluations); per method: a
-least-squares line ``seconds = fixed + marginal * evaluations`` over its points; and the bare
-model call, timed in a numba loop, as the floor of any integrator's cost per evaluation.
+estimate) + 12 accepted + 3 dense blocks + 11 rejected``, which must come out whole. Per
+point: ns per evaluation (CPU time / evaluations); per method: a least-squares line ``seconds =
+fixed + marginal * evaluations`` over its points; and the bare model call, timed in a numba
+loop, as the floor of any integrator's cost per evaluation.
 
     python benchmarks/bench_numbalsoda.py [--rounds 15]   # needs numbalsoda (requirements.txt)
 
