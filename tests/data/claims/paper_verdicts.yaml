@@ -28,8 +28,15 @@
 # and a run with every tolerance halved; docs/claims.md, Margins); every other verdict is
 # unchanged, and equal in all three runs. The numbers under `checked` were re-read on this run's
 # summary where they changed.
+# Membership regenerated (issue 15's validation gap) from a paper-resolution run of the
+# continuation at `provenance.membership_commit` on sweeps value for value the fixture's (checked):
+# the branches and bifurcation points are the fixture's exactly (checked), the membership gains the
+# sweep integrator's spread and places a point next to a fold on the nearer sheet; A's sweep jumps
+# 19 -> 18 and its ridden folds 12 -> 13 (all explained, all left at the fold); every verdict is
+# unchanged.
 provenance:
   orbits_commit: aca09a0
+  membership_commit: 1153d66
   resolution: paper
   points: 2000                      # Omega points per sweep (independent, up, down; per system)
   commit: aca09a0
