@@ -239,6 +239,55 @@ def read_parquet(path: str | Path, **kwargs):
         raise damaged(path, "parquet", f"{type(exc).__name__}: {exc}") from None
 
 
+def copy_for_case(source: str | Path, target: str | Path, source_case: str, case: str) -> None:
+    """Write ``source`` (an output of case ``source_case``) as ``target``, the same output of
+    ``case``: its ``case`` column (parquet, CSV) or key (JSON) renamed, every other value as read.
+
+    For a job of ``case`` whose computation equals that of ``source_case``'s job (the workflow's
+    reuse of identical systems): the target is what the job would have written itself. A ``case``
+    field that names a third case means the source is not such an output: ``ValueError``.
+    """
+    source, target = Path(source), Path(target)
+
+    def renamed(values, where):
+        values = list(values)
+        wrong = sorted({str(v) for v in values} - {source_case})
+        if wrong:
+            raise ValueError(f"{source}: {where} holds {', '.join(map(repr, wrong))}, not only "
+                             f"{source_case!r}: not an output of case {source_case!r}")
+        return [case] * len(values)
+
+    if source.suffix == ".parquet":
+        frame = read_parquet(source)
+        if "case" in frame.columns:
+            frame["case"] = renamed(frame["case"], "its column `case`")
+        write_parquet(target, frame)
+    elif source.suffix == ".csv":
+        # every field as text: the numbers are copied digit for digit
+        frame = read_csv(source, dtype=str, keep_default_na=False)
+        if "case" in frame.columns:
+            frame["case"] = renamed(frame["case"], "its column `case`")
+        write_csv(target, frame)
+    elif source.suffix == ".json":
+        data = read_json(source)
+        if isinstance(data, dict) and "case" in data:
+            data["case"] = renamed([data["case"]], "its key `case`")[0]
+        write_json(target, data)
+    else:
+        raise ValueError(f"`source` must be a .parquet, .csv or .json file, got {str(source)!r}")
+
+
+def copy_reused_outputs(inputs, outputs, source_case: str, case: str) -> None:
+    """A workflow job of a reused system: each named output ``<name>`` written from the input
+    ``reused_<name>``, the same output of ``source_case`` (:func:`copy_for_case`)."""
+    log = logging.getLogger("replicate")
+    for name, target in outputs.items():
+        source = inputs[f"reused_{name}"]
+        copy_for_case(source, target, source_case, case)
+        log.info("%s: taken from %s (case %r computes the same: workflow setting "
+                 "reuse_identical_systems)", target, source, source_case)
+
+
 def save_figure(fig, *paths: str | Path) -> None:
     """Save a matplotlib figure to each path (format from the suffix), atomically, reproducibly."""
     for path in paths:

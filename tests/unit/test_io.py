@@ -230,3 +230,41 @@ def test_a_process_own_sigterm_handler_is_kept(tmp_path):
         signal.signal(signal.SIGTERM, previous)
     io.write_json(_results(tmp_path) / "b.json", {"x": 1})
     assert signal.getsignal(signal.SIGTERM) is previous
+
+
+# --------------------------------------------------------------------------------------------
+# copy_for_case: a reused system's outputs, the same as the job would write them
+
+def test_copy_for_case_renames_only_the_case_field(tmp_path):
+    frame = pd.DataFrame({"case": ["paper", "paper"], "omega": [0.1 + 0.2, 1 / 3],
+                          "attractors": ['[{"a": 1, "b": "x,y"}]', ""]})
+    io.write_csv(tmp_path / "t.csv", frame)
+    io.write_parquet(tmp_path / "t.parquet", frame)
+    io.write_json(tmp_path / "t.json", {"case": "paper", "omega": 1 / 3, "rows": [1, 2]})
+    for suffix in (".csv", ".parquet", ".json"):
+        # to the same case: nothing changes, byte for byte (CSV and JSON) or value for value
+        io.copy_for_case(tmp_path / f"t{suffix}", tmp_path / f"same{suffix}", "paper", "paper")
+        io.copy_for_case(tmp_path / f"t{suffix}", tmp_path / f"other{suffix}", "paper", "decomp")
+    for suffix in (".csv", ".json"):
+        assert (tmp_path / f"same{suffix}").read_bytes() == (tmp_path / f"t{suffix}").read_bytes()
+    same = io.read_parquet(tmp_path / "same.parquet")
+    pd.testing.assert_frame_equal(same, frame)
+    for other in (io.read_parquet(tmp_path / "other.parquet"),
+                  io.read_csv(tmp_path / "other.csv", dtype=str, keep_default_na=False)):
+        assert list(other["case"]) == ["decomp", "decomp"]
+    assert io.read_parquet(tmp_path / "other.parquet")["omega"].tolist() == [0.1 + 0.2, 1 / 3]
+    # the CSV's numbers digit for digit: only the case field differs
+    text = (tmp_path / "t.csv").read_text().replace("paper", "decomp")
+    assert (tmp_path / "other.csv").read_text() == text
+    assert io.read_json(tmp_path / "other.json") == {"case": "decomp", "omega": 1 / 3,
+                                                     "rows": [1, 2]}
+
+
+def test_copy_for_case_refuses_an_output_of_a_third_case(tmp_path):
+    io.write_csv(tmp_path / "t.csv", pd.DataFrame({"case": ["paper", "other"], "x": [1, 2]}))
+    with pytest.raises(ValueError, match=r"t\.csv: its column `case` holds 'other'"):
+        io.copy_for_case(tmp_path / "t.csv", tmp_path / "u.csv", "paper", "decomp")
+    assert not (tmp_path / "u.csv").exists()
+    (tmp_path / "t.txt").write_text("x")
+    with pytest.raises(ValueError, match="must be a .parquet, .csv or .json"):
+        io.copy_for_case(tmp_path / "t.txt", tmp_path / "u.txt", "paper", "decomp")

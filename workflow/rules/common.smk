@@ -271,6 +271,8 @@ def _fit_setup_input(wildcards):
 
 
 def get_sweep_gather_inputs(wildcards):
+    if reused_from(wildcards):
+        return get_reused_inputs(wildcards, rules.sweep_gather)
     inputs = {
         "parts": sweep_part_paths(
             wildcards.case, wildcards.system, get_sweep_resolution(wildcards.case)
@@ -283,6 +285,8 @@ def get_sweep_gather_inputs(wildcards):
 
 def get_continuation_inputs(wildcards):
     """The system's sweep table (seeds and membership), and what its field needs."""
+    if reused_from(wildcards):
+        return get_reused_inputs(wildcards, rules.continuation)
     return {
         "sweep": f"results/{wildcards.case}/sweep/sweep_{wildcards.system}.parquet",
         **get_sweep_inputs(wildcards),
@@ -311,12 +315,78 @@ def get_continuation_settings(wildcards):
 
 def get_basin_inputs(wildcards):
     """The continued branches (attractors, coexistence points) and the sweep grid."""
+    if reused_from(wildcards):
+        return get_reused_inputs(wildcards, rules.basins)
     inputs = {
         "branches": f"results/{wildcards.case}/continuation/branches_{wildcards.system}.parquet",
         "sweep": f"results/{wildcards.case}/sweep/sweep_{wildcards.system}.parquet",
         **get_sweep_inputs(wildcards),
     }
     return inputs
+
+
+# Reuse of identical systems: the sweep, continuation and basin jobs of a system of a study case
+# depend on the case only through their params and input files (the get_* functions above). When
+# all of these equal those of the same system of an earlier case in `cases` (the decomposition
+# case's A and B are the paper case's), the jobs would compute the same numbers: the later case
+# takes the earlier one's outputs (replicate.io.copy_for_case renames their `case` field) instead
+# of recomputing them. `reuse_identical_systems: false` recomputes them, e.g. to check the two.
+
+
+def _system_job_identity(case, system):
+    """Everything the sweep, continuation and basin jobs of ``(case, system)`` compute from:
+    their params (the case file's name aside) and their input files, with the case's own
+    directory under results/ written as ``<case>`` (its files there, the fit's, follow from
+    the fit settings, part of the identity)."""
+    w = SimpleNamespace(case=case, system=system)
+    orbit = {k: v for k, v in get_orbit_case(w).items() if k != "case_file"}
+    own = f"results/{_fit_case(case)}/"
+    inputs = {
+        key: str(path).replace(own, "results/<case>/")
+        for key, path in {**get_sweep_inputs(w), **_fit_setup_input(w)}.items()
+    }
+    return repr(
+        (
+            get_sweep_settings(w),
+            orbit,
+            get_continuation_settings(w),
+            get_fit_settings(w),
+            sorted(inputs.items()),
+        )
+    )
+
+
+def _reused_systems():
+    """``{(case, system): earlier case}`` for every system a study case takes from another."""
+    if not config["reuse_identical_systems"]:
+        return {}
+    reused, first = {}, {}
+    for case in CASES:
+        for system in case_systems(case):
+            identity = _system_job_identity(case, system)
+            if identity in first:
+                reused[(case, system)] = first[identity]
+            else:
+                first[identity] = case
+    return reused
+
+
+REUSED_SYSTEMS = _reused_systems()
+
+
+def reused_from(wildcards):
+    """The case whose outputs the system's jobs take (``""``: they compute their own)."""
+    return REUSED_SYSTEMS.get((wildcards.case, wildcards.system), "")
+
+
+def get_reused_inputs(wildcards, rule):
+    """A reused system's job reads the earlier case's outputs of the same rule, one per output,
+    named ``reused_<output name>``."""
+    source = SimpleNamespace(case=reused_from(wildcards), system=wildcards.system)
+    return {
+        f"reused_{name}": str(pattern).format(**vars(source))
+        for name, pattern in rule.output.items()
+    }
 
 
 def get_continuation_targets(case):

@@ -42,6 +42,7 @@ rule continuation:
         case=get_orbit_case,
         settings=get_continuation_settings,
         sweep_resolution=get_sweep_resolution_dict,
+        reused_from=reused_from,
     script:
         "../scripts/continuation.py"
 
@@ -88,6 +89,7 @@ checkpoint basins:
     params:
         case=get_orbit_case,
         settings=get_continuation_settings,
+        reused_from=reused_from,
     script:
         "../scripts/basins.py"
 

@@ -58,7 +58,7 @@ rule sweep_gather:
     input:
         unpack(get_sweep_gather_inputs),
     output:
-        report(
+        table=report(
             "results/{case}/sweep/sweep_{system}.parquet",
             caption="../report/sweep_table.rst",
             category="Sweep tables",
@@ -71,5 +71,6 @@ rule sweep_gather:
     params:
         case_file=get_case_file,
         settings=get_sweep_settings,
+        reused_from=reused_from,
     script:
         "../scripts/sweep_gather.py"

@@ -22,6 +22,15 @@ properties:
     type: string
     pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"
     maxLength: 64
+  reuse_identical_systems:
+    description: >-
+      true: a system of a study case whose sweep, continuation and basin jobs would compute
+      exactly what those of the same system of an earlier case in `cases` compute (the same
+      params and input files, workflow/rules/common.smk) takes that case's outputs instead of
+      recomputing them (the decomposition case's A and B are the paper case's); false: every
+      case computes its own, e.g. to check that the two agree
+    type: boolean
+    default: true
   resolutions:
     description: named resolutions (formerly `profiles`); `paper` and `ci` must exist
     type: object
