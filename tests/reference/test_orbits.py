@@ -33,6 +33,7 @@ from replicate.orbits.analysis import (
     GearOrbitStudy,
     OrbitStudySettings,
     TracedBranch,
+    attractors_at,
     settling_periods,
 )
 from replicate.orbits.bifurcations import FOLD, detect
@@ -321,6 +322,35 @@ def test_basins_of_the_two_coexisting_duffing_orbits():
     for i, orbit in enumerate(orbits):
         own = basins(duffing(omega), orbit[:, 0], orbit[:, 1], orbits)
         assert own.ravel().tolist() == [i]
+
+
+def test_a_basin_attractor_is_stable_by_its_multipliers_at_omega_not_by_the_segment_ends(case):
+    """A stable stretch shorter than one continuation step (paper System A's period-16 orbit at
+    Omega = 0.8399: stable at the branch's first point, unstable at its second) is still an
+    attractor of the basins at an Omega inside it: the orbit corrected there decides."""
+    study = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False}),
+                           omega_range=(1.9, 2.1))
+    omega = 2.0
+    field_ = study.mesh_field(omega)
+    z0 = model.mesh_state(0.0, model.rest_state(study.p0, "B"), study.p0)
+    start = integrate_periods(field_, z0, n_transient=300, n_record=1,
+                              options=study.settings.options).final_state
+    orbit = find_periodic_orbit(field_, start, 1, settings=study.shooting)
+    assert orbit.ok
+    mu = gear_multipliers(study.p0, orbit.monodromy, field_.period)
+    assert np.max(np.abs(mu)) < 1.0  # the attractor the sweep reaches: stable
+
+    def branches(flags):
+        return pd.DataFrame({"branch": 0, "point": [0, 1], "period": 1,
+                             "omega": [omega - 0.001, omega + 0.001], "stable": flags,
+                             "d": orbit.state[0], "d_rate": orbit.state[1]})
+
+    for flags in ([True, True], [True, False], [False, False]):
+        found = attractors_at(study, branches(flags), omega)
+        assert [(a["branch"], a["period"]) for a in found] == [(0, 1)], flags
+        assert np.max(np.abs(found[0]["points"][0] - orbit.state)) < 1e-8
+    # a segment that does not bracket Omega gives nothing
+    assert attractors_at(study, branches([True, True]), omega + 0.01) == []
 
 
 def test_a_branch_leaving_the_fit_domain_ends_with_a_status(case):

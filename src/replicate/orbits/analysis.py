@@ -855,17 +855,20 @@ def coexistence_omegas(branches: pd.DataFrame, omega_grid: np.ndarray, count: in
 
 
 def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -> list[dict]:
-    """The stable periodic orbits at ``omega``: each branch segment with stable ends that
-    brackets it, corrected by Newton's method at ``omega``; duplicates removed."""
+    """The stable periodic orbits at ``omega``: each branch segment that brackets it, corrected
+    by Newton's method at ``omega`` and kept if its multipliers there lie inside the unit circle;
+    duplicates removed. The segment's end flags do not decide: a stable stretch shorter than one
+    continuation step (a period-16 orbit of the paper's System A between its birth and its next
+    doubling) has one stable end or none, and is still an attractor at ``omega``."""
     field_ = study.mesh_field(omega)
     found = []
     for branch_id, rows in branches.groupby("branch", sort=True):
         rows = rows.sort_values("point")
-        om, st = rows["omega"].to_numpy(), rows["stable"].to_numpy()
+        om = rows["omega"].to_numpy()
         z = rows[["d", "d_rate"]].to_numpy()
         n = int(rows["period"].iloc[0])
         for k in range(len(om) - 1):
-            if not (st[k] and st[k + 1]) or not (min(om[k], om[k + 1]) <= omega <= max(om[k], om[k + 1])):
+            if not (min(om[k], om[k + 1]) <= omega <= max(om[k], om[k + 1])):
                 continue
             w = 0.0 if om[k + 1] == om[k] else (omega - om[k]) / (om[k + 1] - om[k])
             orbit = find_periodic_orbit(field_, (1 - w) * z[k] + w * z[k + 1], n,
