@@ -277,15 +277,21 @@ def copy_for_case(source: str | Path, target: str | Path, source_case: str, case
         raise ValueError(f"`source` must be a .parquet, .csv or .json file, got {str(source)!r}")
 
 
-def copy_reused_outputs(inputs, outputs, source_case: str, case: str) -> None:
-    """A workflow job of a reused system: each named output ``<name>`` written from the input
-    ``reused_<name>``, the same output of ``source_case`` (:func:`copy_for_case`)."""
+def take_reused_outputs(job) -> bool:
+    """For a Snakemake job of a reused system (its ``params.reused_from`` names the earlier case
+    whose job computes the same, workflow/rules/common.smk): write each named output ``<name>``
+    from the input ``reused_<name>``, that case's same output (:func:`copy_for_case`), and return
+    True. False for any other job: it computes its outputs itself."""
+    source_case = job.params.get("reused_from")
+    if not source_case:
+        return False
     log = logging.getLogger("replicate")
-    for name, target in outputs.items():
-        source = inputs[f"reused_{name}"]
-        copy_for_case(source, target, source_case, case)
+    for name, target in job.output.items():
+        source = job.input[f"reused_{name}"]
+        copy_for_case(source, target, source_case, job.wildcards.case)
         log.info("%s: taken from %s (case %r computes the same: workflow setting "
                  "reuse_identical_systems)", target, source, source_case)
+    return True
 
 
 def save_figure(fig, *paths: str | Path) -> None:

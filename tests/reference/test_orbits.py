@@ -324,19 +324,26 @@ def test_basins_of_the_two_coexisting_duffing_orbits():
         assert own.ravel().tolist() == [i]
 
 
-def test_a_basin_attractor_is_stable_by_its_multipliers_at_omega_not_by_the_segment_ends(case):
-    """A stable stretch shorter than one continuation step (paper System A's period-16 orbit at
-    Omega = 0.8399: stable at the branch's first point, unstable at its second) is still an
-    attractor of the basins at an Omega inside it: the orbit corrected there decides."""
+def _system_b_attractor(case):
+    """A study of the paper's System B near Omega = 2, its mesh field at 2 and the period-1 orbit
+    the loaded rest state settles on there (shooting from the end of 300 periods)."""
     study = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False}),
                            omega_range=(1.9, 2.1))
-    omega = 2.0
-    field_ = study.mesh_field(omega)
+    field_ = study.mesh_field(2.0)
     z0 = model.mesh_state(0.0, model.rest_state(study.p0, "B"), study.p0)
     start = integrate_periods(field_, z0, n_transient=300, n_record=1,
                               options=study.settings.options).final_state
     orbit = find_periodic_orbit(field_, start, 1, settings=study.shooting)
     assert orbit.ok
+    return study, field_, orbit
+
+
+def test_a_basin_attractor_is_stable_by_its_multipliers_at_omega_not_by_the_segment_ends(case):
+    """A stable stretch shorter than one continuation step (paper System A's period-16 orbit at
+    Omega = 0.8399: stable at the branch's first point, unstable at its second) is still an
+    attractor of the basins at an Omega inside it: the orbit corrected there decides."""
+    study, field_, orbit = _system_b_attractor(case)
+    omega = 2.0
     mu = gear_multipliers(study.p0, orbit.monodromy, field_.period)
     assert np.max(np.abs(mu)) < 1.0  # the attractor the sweep reaches: stable
 
@@ -460,15 +467,8 @@ def test_of_two_segments_giving_the_sweeps_orbit_the_nearer_one_is_its_segment(c
     one) and Newton from the sweep's own sample gives the same orbit for both: the segment whose
     interpolated state is nearest the orbit is the point's segment, not the first one tried. Of
     two branches giving it, the earlier one is the point's branch."""
-    study = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False}),
-                           omega_range=(1.9, 2.1))
+    study, field_, orbit = _system_b_attractor(case)
     omega = 2.0
-    field_ = study.mesh_field(omega)
-    z0 = model.mesh_state(0.0, model.rest_state(study.p0, "B"), study.p0)
-    start = integrate_periods(field_, z0, n_transient=300, n_record=1,
-                              options=study.settings.options).final_state
-    orbit = find_periodic_orbit(field_, start, 1, settings=study.shooting)
-    assert orbit.ok
     x = orbit.state
     far = x + np.array([0.05, 0.0])
 

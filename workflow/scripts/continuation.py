@@ -1,14 +1,11 @@
 """Continue the periodic orbits of one system and locate their bifurcations."""
 
-from replicate.io import copy_reused_outputs, setup_logging
+from replicate.io import setup_logging, take_reused_outputs
 from replicate.orbits.analysis import run_case_study
 
 setup_logging(snakemake.log[0])
-if snakemake.params.reused_from:
-    # the same system of an earlier case computes the same (workflow/rules/common.smk)
-    copy_reused_outputs(snakemake.input, snakemake.output, snakemake.params.reused_from,
-                        snakemake.wildcards.case)
-else:
+# a system whose jobs compute what an earlier case's compute takes its outputs (common.smk)
+if not take_reused_outputs(snakemake):
     run_case_study(
         # the case as the rule's params declare it (the case file is not read)
         snakemake.params.case,

@@ -1,14 +1,11 @@
 """Gather the chunks and continuation sweeps of one system into its sweep table."""
 
-from replicate.io import copy_reused_outputs, setup_logging
+from replicate.io import setup_logging, take_reused_outputs
 from replicate.sweep import gather_sweep
 
 setup_logging(snakemake.log[0])
-if snakemake.params.reused_from:
-    # the same system of an earlier case computes the same (workflow/rules/common.smk)
-    copy_reused_outputs(snakemake.input, snakemake.output, snakemake.params.reused_from,
-                        snakemake.wildcards.case)
-else:
+# a system whose jobs compute what an earlier case's compute takes its outputs (common.smk)
+if not take_reused_outputs(snakemake):
     gather_sweep(
         # the case as the rule's params declare it (the case file is not read)
         {**snakemake.params.settings, "case_file": snakemake.params.case_file},
