@@ -338,26 +338,53 @@ def _system_b_attractor(case):
     return study, field_, orbit
 
 
+def _segments(*branches):
+    """A branch table of two-point segments around ``omega``: ``(period, state, flags)`` each."""
+    rows = []
+    for b, (period, omega, state, flags) in enumerate(branches):
+        for point, (w, stable) in enumerate(zip((omega - 0.001, omega + 0.001), flags)):
+            rows.append({"branch": b, "point": point, "period": period, "omega": w,
+                         "stable": stable, "d": state[0], "d_rate": state[1]})
+    return pd.DataFrame(rows)
+
+
 def test_a_basin_attractor_is_stable_by_its_multipliers_at_omega_not_by_the_segment_ends(case):
     """A stable stretch shorter than one continuation step (paper System A's period-16 orbit at
     Omega = 0.8399: stable at the branch's first point, unstable at its second) is still an
-    attractor of the basins at an Omega inside it: the orbit corrected there decides."""
+    attractor of the basins at an Omega inside it: the orbit corrected there decides, whatever
+    the segment's end flags say. It is the attractor of the segment it lies on (not of one whose
+    Newton solve reached it from afar), with its minimal period (not of a period-2 segment whose
+    Newton solve reached it next to a doubling)."""
     study, field_, orbit = _system_b_attractor(case)
     omega = 2.0
     mu = gear_multipliers(study.p0, orbit.monodromy, field_.period)
     assert np.max(np.abs(mu)) < 1.0  # the attractor the sweep reaches: stable
-
-    def branches(flags):
-        return pd.DataFrame({"branch": 0, "point": [0, 1], "period": 1,
-                             "omega": [omega - 0.001, omega + 0.001], "stable": flags,
-                             "d": orbit.state[0], "d_rate": orbit.state[1]})
-
+    x = orbit.state
     for flags in ([True, True], [True, False], [False, False]):
-        found = attractors_at(study, branches(flags), omega)
+        found = attractors_at(study, _segments((1, omega, x, flags)), omega)
         assert [(a["branch"], a["period"]) for a in found] == [(0, 1)], flags
-        assert np.max(np.abs(found[0]["points"][0] - orbit.state)) < 1e-8
+        assert np.max(np.abs(found[0]["points"][0] - x)) < 1e-8
     # a segment that does not bracket Omega gives nothing
-    assert attractors_at(study, branches([True, True]), omega + 0.01) == []
+    assert attractors_at(study, _segments((1, omega, x, [True, True])), omega + 0.01) == []
+    # listed first: a period-2 segment on the orbit (Newton on P^2 reaches the period-1 orbit)
+    # and a period-1 segment 0.05 away from it (Newton reaches it from outside the segment)
+    found = attractors_at(study, _segments((2, omega, x, [True, True]),
+                                           (1, omega, x + np.array([0.05, 0.0]), [True, True]),
+                                           (1, omega, x, [True, True]),
+                                           (1, omega, x, [True, True])), omega)
+    assert [(a["branch"], a["period"]) for a in found] == [(2, 1)]  # once, from its segment
+    # an unstable orbit flagged stable at both ends is no attractor: System B's period-1 orbit at
+    # Omega = 0.6, between the doubling at 0.497 and the period-2 attractor's end at 0.70
+    low = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False}),
+                         omega_range=(0.55, 0.65))
+    f06 = low.mesh_field(0.6)
+    z0 = model.mesh_state(0.0, model.rest_state(low.p0, "B"), low.p0)
+    start = integrate_periods(f06, z0, n_transient=300, n_record=1,
+                              options=low.settings.options).final_state
+    saddle = find_periodic_orbit(f06, start, 1, settings=low.shooting)
+    assert saddle.ok
+    assert np.max(np.abs(gear_multipliers(low.p0, saddle.monodromy, f06.period))) > 1.2
+    assert attractors_at(low, _segments((1, 0.6, saddle.state, [True, True])), 0.6) == []
 
 
 def test_a_branch_leaving_the_fit_domain_ends_with_a_status(case):

@@ -859,7 +859,11 @@ def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -
     by Newton's method at ``omega`` and kept if its multipliers there lie inside the unit circle;
     duplicates removed. The segment's end flags do not decide: a stable stretch shorter than one
     continuation step (a period-16 orbit of the paper's System A between its birth and its next
-    doubling) has one stable end or none, and is still an attractor at ``omega``."""
+    doubling) has one stable end or none, and is still an attractor at ``omega``. As in
+    :meth:`GearOrbitStudy.on_branch`, only an orbit within the segment's own spread is the
+    segment's (Newton from an unstable sheet may reach a stable orbit of another branch), and
+    only one of minimal period ``n`` (next to a doubling, Newton on a period-2m segment may reach
+    the period-m orbit, which is that orbit's, not this branch's)."""
     field_ = study.mesh_field(omega)
     found = []
     for branch_id, rows in branches.groupby("branch", sort=True):
@@ -871,14 +875,17 @@ def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -
             if not (min(om[k], om[k + 1]) <= omega <= max(om[k], om[k + 1])):
                 continue
             w = 0.0 if om[k + 1] == om[k] else (omega - om[k]) / (om[k + 1] - om[k])
-            orbit = find_periodic_orbit(field_, (1 - w) * z[k] + w * z[k + 1], n,
-                                        settings=study.shooting)
-            if not orbit.ok:
+            guess = (1 - w) * z[k] + w * z[k + 1]
+            orbit = find_periodic_orbit(field_, guess, n, settings=study.shooting)
+            reach = np.max(np.abs(z[k + 1] - z[k])) + SAME_ORBIT_LOOSE * (1.0 + np.max(np.abs(guess)))
+            if not orbit.ok or np.max(np.abs(orbit.state - guess)) > reach:
                 continue
             mu = gear_multipliers(study.p0, orbit.monodromy, n * field_.period)
             if np.max(np.abs(mu)) >= 1.0:
                 continue
             points = _iterates(field_, orbit.state, n, study.settings.options)
+            if not _of_minimal_period(points):
+                continue
             scale = 1e-6 * (1.0 + np.max(np.abs(points)))
             if any(np.min(np.max(np.abs(a["points"] - points[0]), axis=1)) < scale for a in found):
                 continue
