@@ -88,11 +88,12 @@ def test_a_parameter_that_differs_ends_the_reuse(workflow_copy, write_yaml):
         assert "results/paper/" not in inputs
 
 
-TARGETS = [f"results/decomposition/{p}" for p in (
-    "sweep/sweep_A.parquet", "continuation/branches_A.parquet",
-    "tables/bifurcation_points_A.csv", "continuation/membership_A.csv",
-    "continuation/validation_A.json", "continuation/sweep_jumps_A.csv",
-    "continuation/basins_A.parquet", "tables/basins_A.csv")]
+#: Both systems: B's jobs also read the fit set-up under the case's own results/ directory.
+TARGETS = [f"results/decomposition/{p}" for s in "AB" for p in (
+    f"sweep/sweep_{s}.parquet", f"continuation/branches_{s}.parquet",
+    f"tables/bifurcation_points_{s}.csv", f"continuation/membership_{s}.csv",
+    f"continuation/validation_{s}.json", f"continuation/sweep_jumps_{s}.csv",
+    f"continuation/basins_{s}.parquet", f"tables/basins_{s}.csv")]
 
 
 @pytest.mark.workflow
@@ -106,6 +107,10 @@ def test_the_taken_outputs_equal_the_decomposition_cases_own(workflow_copy, writ
     ci["continuation"] = {**ci["continuation"], "max_period": 2, "max_branches": 2,
                           "seed_from_sweeps": False, "basin_grid": 6, "basin_max_periods": 20}
     write_yaml(path, config)
+    # a listed basin frequency, so that the basin tables have rows whatever the tiny
+    # continuation finds (the decomposition case extends the paper's: the same for both)
+    case_path = workflow_copy / "data" / "cases" / "paper.yaml"
+    write_yaml(case_path, {**yaml.safe_load(case_path.read_text()), "basins": [2.0]})
     taken = run_snakemake(workflow_copy, *TARGETS, extra=("--cores", "2"))
     assert taken.returncode == 0, taken.stdout
     # computed by the paper case, not by the decomposition case
@@ -132,3 +137,5 @@ def test_the_taken_outputs_equal_the_decomposition_cases_own(workflow_copy, writ
             frame = read_parquet(mine) if target.endswith(".parquet") else read_csv(mine)
             if "case" in frame.columns:
                 assert set(frame["case"]) <= {"decomposition"}
+            if "basins" in target or "sweep/" in target:
+                assert len(frame) > 0, target  # a comparison of empty tables could not fail

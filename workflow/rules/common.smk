@@ -1,5 +1,6 @@
 # Validation of the workflow settings and the study cases (before any job runs), and the input
 # functions `get_*` shared by the rule files.
+import functools
 import re
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -333,31 +334,50 @@ def get_basin_inputs(wildcards):
 # of recomputing them. `reuse_identical_systems: false` recomputes them, e.g. to check the two.
 
 
+#: The rules whose jobs a reused system does not run (the sweep parts, their gathering, the
+#: bifurcation analysis, the basins): the identity of a system's jobs is read from their params.
+REUSE_RULES = (
+    "sweep_independent_chunk",
+    "sweep_continuation",
+    "sweep_gather",
+    "continuation",
+    "basins",
+)
+
+
+def _without_case_file(value):
+    """A params value with the case file's name left out (the file's own path differs per case;
+    the jobs build the case from the params, not from the file)."""
+    if isinstance(value, dict):
+        return {k: v for k, v in value.items() if k != "case_file"}
+    return value
+
+
 def _system_job_identity(case, system):
-    """Everything the sweep, continuation and basin jobs of ``(case, system)`` compute from:
-    their params (the case file's name aside) and their input files, with the case's own
-    directory under results/ written as ``<case>`` (its files there, the fit's, follow from
-    the fit settings, part of the identity)."""
+    """Everything the jobs of REUSE_RULES compute from for ``(case, system)``: every param of
+    those rules (read from the rules themselves, so that a param added later counts), the case
+    file's name and the reuse itself aside, and their input files, with the case's own directory
+    under results/ written as ``<case>`` (its files there, the fit's, follow from the fit
+    settings, part of the identity)."""
     w = SimpleNamespace(case=case, system=system)
-    orbit = {k: v for k, v in get_orbit_case(w).items() if k != "case_file"}
+    params = {
+        f"{name}.{key}": _without_case_file(value(w) if callable(value) else value)
+        for name in REUSE_RULES
+        for key, value in getattr(rules, name).params.items()
+        if key not in ("case_file", "reused_from")
+    }
     own = f"results/{_fit_case(case)}/"
     inputs = {
         key: str(path).replace(own, "results/<case>/")
         for key, path in {**get_sweep_inputs(w), **_fit_setup_input(w)}.items()
     }
-    return repr(
-        (
-            get_sweep_settings(w),
-            orbit,
-            get_continuation_settings(w),
-            get_fit_settings(w),
-            sorted(inputs.items()),
-        )
-    )
+    return repr((sorted(params.items()), get_fit_settings(w), sorted(inputs.items())))
 
 
+@functools.cache
 def _reused_systems():
-    """``{(case, system): earlier case}`` for every system a study case takes from another."""
+    """``{(case, system): earlier case}`` for every system a study case takes from another
+    (computed when a job is first planned: the rules' params are defined by then)."""
     if not config["reuse_identical_systems"]:
         return {}
     reused, first = {}, {}
@@ -371,12 +391,9 @@ def _reused_systems():
     return reused
 
 
-REUSED_SYSTEMS = _reused_systems()
-
-
 def reused_from(wildcards):
     """The case whose outputs the system's jobs take (``""``: they compute their own)."""
-    return REUSED_SYSTEMS.get((wildcards.case, wildcards.system), "")
+    return _reused_systems().get((wildcards.case, wildcards.system), "")
 
 
 def get_reused_inputs(wildcards, rule):
