@@ -324,12 +324,13 @@ def test_basins_of_the_two_coexisting_duffing_orbits():
         assert own.ravel().tolist() == [i]
 
 
-def _system_b_attractor(case):
-    """A study of the paper's System B near Omega = 2, its mesh field at 2 and the period-1 orbit
-    the loaded rest state settles on there (shooting from the end of 300 periods)."""
+def _system_b_orbit(case, omega=2.0):
+    """A study of the paper's System B near ``omega``, its mesh field there and the period-1
+    orbit Newton's method finds from where the loaded rest state is after 300 periods (at 2 the
+    attractor; at 0.6, past the doubling at 0.497, the unstable orbit inside the period-2 one)."""
     study = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False}),
-                           omega_range=(1.9, 2.1))
-    field_ = study.mesh_field(2.0)
+                           omega_range=(omega - 0.1, omega + 0.1))
+    field_ = study.mesh_field(omega)
     z0 = model.mesh_state(0.0, model.rest_state(study.p0, "B"), study.p0)
     start = integrate_periods(field_, z0, n_transient=300, n_record=1,
                               options=study.settings.options).final_state
@@ -355,7 +356,7 @@ def test_a_basin_attractor_is_stable_by_its_multipliers_at_omega_not_by_the_segm
     the segment's end flags say. It is the attractor of the segment it lies on (not of one whose
     Newton solve reached it from afar), with its minimal period (not of a period-2 segment whose
     Newton solve reached it next to a doubling)."""
-    study, field_, orbit = _system_b_attractor(case)
+    study, field_, orbit = _system_b_orbit(case)
     omega = 2.0
     mu = gear_multipliers(study.p0, orbit.monodromy, field_.period)
     assert np.max(np.abs(mu)) < 1.0  # the attractor the sweep reaches: stable
@@ -375,14 +376,7 @@ def test_a_basin_attractor_is_stable_by_its_multipliers_at_omega_not_by_the_segm
     assert [(a["branch"], a["period"]) for a in found] == [(2, 1)]  # once, from its segment
     # an unstable orbit flagged stable at both ends is no attractor: System B's period-1 orbit at
     # Omega = 0.6, between the doubling at 0.497 and the period-2 attractor's end at 0.70
-    low = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False}),
-                         omega_range=(0.55, 0.65))
-    f06 = low.mesh_field(0.6)
-    z0 = model.mesh_state(0.0, model.rest_state(low.p0, "B"), low.p0)
-    start = integrate_periods(f06, z0, n_transient=300, n_record=1,
-                              options=low.settings.options).final_state
-    saddle = find_periodic_orbit(f06, start, 1, settings=low.shooting)
-    assert saddle.ok
+    low, f06, saddle = _system_b_orbit(case, 0.6)
     assert np.max(np.abs(gear_multipliers(low.p0, saddle.monodromy, f06.period))) > 1.2
     assert attractors_at(low, _segments((1, 0.6, saddle.state, [True, True])), 0.6) == []
 
@@ -494,7 +488,7 @@ def test_of_two_segments_giving_the_sweeps_orbit_the_nearer_one_is_its_segment(c
     one) and Newton from the sweep's own sample gives the same orbit for both: the segment whose
     interpolated state is nearest the orbit is the point's segment, not the first one tried. Of
     two branches giving it, the earlier one is the point's branch."""
-    study, field_, orbit = _system_b_attractor(case)
+    study, field_, orbit = _system_b_orbit(case)
     omega = 2.0
     x = orbit.state
     far = x + np.array([0.05, 0.0])
