@@ -344,16 +344,19 @@ def parse_log(path):
         if m:
             finished.add(m.group(1))
     planned = Counter()
+    # a checkpoint's dependents (the basin figures, one per frequency the basins job finds) are
+    # added to the DAG when it has run: they are not in the first "Job stats" table
+    planned_later = any("DAG of jobs will be updated after completion" in line for line in log)
     if "Job stats:" in log:
         for line in log[log.index("Job stats:") + 3:]:
             fields = line.split()
             if len(fields) != 2 or fields[0] == "total":
                 break
             planned[fields[0]] = int(fields[1])
-    return rule_of, local, submitted, outputs, finished, planned
+    return rule_of, local, submitted, outputs, finished, planned, planned_later
 
 
-rule_of, local, submitted, outputs, _, planned = parse_log(sys.argv[1])
+rule_of, local, submitted, outputs, _, planned, planned_later = parse_log(sys.argv[1])
 squeue = {}
 for line in Path(sys.argv[2]).read_text().splitlines():
     jobid, state, comment = line.split("|", 2)
@@ -366,7 +369,7 @@ resume_problems = []
 if len(sys.argv) > 3:
     # The interrupted run: nothing that finished there may run again, and every CHUNK_RULE job
     # that did not finish must.
-    rule_1, _, _, outputs_1, finished_1, planned_1 = parse_log(sys.argv[3])
+    rule_1, _, _, outputs_1, finished_1, planned_1, _ = parse_log(sys.argv[3])
     done_outputs = {f for job in finished_1 for f in outputs_1[job]}
     for job, rule in rule_of.items():
         again = done_outputs.intersection(outputs[job])
@@ -408,8 +411,12 @@ for job, rule in sorted(rule_of.items(), key=lambda kv: int(kv[0])):
         problems.append(f"no SLURM log file for job {slurm_id} (rule {rule})")
     per_rule_slurm[rule] += 1
 
-if planned != per_rule:
+unplanned = sorted(set(per_rule) - set(planned))
+if any(planned[rule] != per_rule[rule] for rule in planned) or (unplanned and not planned_later):
     problems.append(f"jobs planned {dict(planned)} differ from jobs run {dict(per_rule)}")
+elif unplanned:
+    print(f"added after a checkpoint ran (not in the first plan): "
+          + ", ".join(f"{rule} {per_rule[rule]}" for rule in unplanned))
 for chunk in chunk_rules:
     if per_rule[chunk] == 0:
         if not killed:
