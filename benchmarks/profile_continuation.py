@@ -21,6 +21,7 @@ import cProfile
 import dataclasses
 import datetime as dt
 import json
+import os
 import pstats
 import sys
 import tempfile
@@ -103,7 +104,7 @@ def main() -> None:
                        "share": round(cum / total, 3)})
     result = {
         "date": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
-        "machine": {**machine, "load_average_at_end": list(__import__("os").getloadavg())},
+        "machine": {**machine, "load_average_at_end": list(os.getloadavg())},
         "case": args.case, "system": args.system, "resolution": args.resolution,
         "cpu_seconds": round(cpu, 1),
         "branches": len(study.branches), "membership_rows": len(study.membership),
