@@ -558,3 +558,60 @@ def test_cached_orbit_properties_are_those_of_the_point_itself(case):
     got = study.orbit_properties(point, 1)
     assert got["d_max"] == direct.component_max and got["d_min"] == direct.component_min
     assert (got["d_max"], got["d_min"]) != (old["d_max"], old["d_min"])
+
+
+def test_a_branch_ends_where_it_runs_onto_a_traced_orbit_and_not_beside_a_distinct_one(case):
+    """System A's period-1 S-curve (folds near 0.458 and 0.603). Branch 0 is its lower sheet,
+    traced only up to 0.5; a second branch, started on the upper sheet at 0.479, runs down to the
+    fold at 0.458, along the unstable middle sheet up to the fold at 0.603 and back along the
+    lower sheet. It passes the Omega of branch 0's orbits twice on other orbits (0.458-0.5, upper
+    and middle sheet), and must join branch 0 only once it is on that orbit: before, it traced
+    the lower sheet a second time, counted as a second stable orbit wherever the two overlapped."""
+    settings = OrbitStudySettings.from_mapping({"seed_from_sweeps": False})
+    study = GearOrbitStudy(case, "A", settings, omega_range=(0.3, 0.65))
+    z0 = model.mesh_state(0.0, model.rest_state(study.p0, "A"), study.p0)
+    low = integrate_periods(study.mesh_field(0.3), z0, n_transient=300, n_record=1,
+                            options=settings.options).final_state
+    s_curve = study.trace(low, 0.3, 1, "the whole S-curve").branch
+    omegas = [p.omega for p in s_curve.points]
+    crossing = [k for k in range(len(omegas) - 1)
+                if min(omegas[k], omegas[k + 1]) <= 0.48 <= max(omegas[k], omegas[k + 1])]
+    assert len(crossing) == 3  # lower, middle, upper sheet
+    upper = s_curve.points[crossing[-1]]
+
+    study = GearOrbitStudy(case, "A", settings, omega_range=(0.3, 0.5))
+    lower = study.trace(low, 0.3, 1, "the lower sheet").branch
+    assert max(p.omega for p in lower.points) < 0.51
+    study.omega_range = (0.3, 0.65)
+    second = study.trace(upper.state, upper.omega, 1, "the upper sheet")
+    folds = sorted(bp.omega for bp in second.bifurcations if bp.kind == "fold")
+    assert folds == [pytest.approx(0.458, abs=2e-3), pytest.approx(0.603, abs=2e-3)]
+    assert second.branch.message.count("joined branch 0") == 1
+    # the last point is the first on branch 0's orbit: within its span, on the lower sheet
+    end = second.branch.points[0]
+    assert "joined branch 0" in second.branch.message.split("; ")[0]
+    assert 0.46 < end.omega <= max(p.omega for p in lower.points) + settings.max_omega_step
+    hit = study.on_branch(end.state, end.omega, 1)
+    assert hit is not None and hit.branch == 0 and hit.distance < 1e-6
+
+
+def test_a_branch_ends_where_it_runs_onto_its_own_orbit_shifted(case):
+    """System A's period-12 bubble between its period-6 parent at 0.8664 and the vertex near
+    0.832, started at a point of the paper-resolution run (0.8326, next to the vertex): the
+    downward half turns at the vertex and comes back along the other prong (the same orbit
+    shifted by 6 periods); the upward half, on the first prong, must stop once its orbit is one
+    the downward half has traced, so that the bubble's fold and doublings are counted once
+    (before, the fold at 0.866575 and both doublings were counted twice)."""
+    settings = OrbitStudySettings.from_mapping({"seed_from_sweeps": False})
+    study = GearOrbitStudy(case, "A", settings, omega_range=(0.8, 0.9))
+    omega = 0.832616308154077
+    orbit = find_periodic_orbit(study.mesh_field(omega),
+                                np.array([0.7256955188881469, 0.09581693735200818]), 12,
+                                settings=study.shooting)
+    assert orbit.ok
+    tb = study.trace(orbit.state, omega, 12, "test")
+    assert "ran onto its own orbit shifted by 6 periods" in tb.branch.message
+    located = [(bp.kind, bp.omega) for bp in tb.bifurcations]
+    for kind, at in (("fold", 0.866575), ("period_doubling", 0.865995),
+                     ("period_doubling", 0.833179)):
+        assert sum(1 for k, o in located if k == kind and abs(o - at) < 1e-5) == 1, located

@@ -211,3 +211,58 @@ def test_a_sweep_jump_is_explained_by_a_branch_end_only_where_that_end_is_a_doub
     n, explained, listed = sweep_jumps(membership, points, branches, grid_step=0.01)
     assert (n, explained) == (2, 1)
     assert [j["explained_by"] for j in listed] == ["doubling_at_branch_end", ""]
+
+
+def test_a_step_across_a_join_is_no_jump_and_the_joined_piece_is_one_attractor():
+    """Branch 1 was traced down from a sweep point where branch 0 (the same orbit family) had
+    ended early at 1.30, and ended on branch 0's orbit at 1.295 (``joined branch 0``), the first
+    point of its joined half. A sweep stepping from one to the other along that segment
+    follows one curve of orbits; the same pair of branches far from it (1.00 -> 1.01) is a jump
+    (unexplained: nothing is located there). Where both branches cover the orbit (1.295-1.30)
+    it is one stable orbit, not two."""
+    from replicate.orbits.metrics import branch_joins, sweep_jumps
+
+    branches = pd.concat([
+        _branch(0, [0.5, 1.0, 1.30], [True] * 3),
+        _branch(1, [1.295, 1.5, 2.0], [True] * 3, origin="sweep point up #80",
+                message="joined branch 0 at Omega = 1.295 (the same period-1 orbit); "
+                        "left [0.1, 3] at Omega = 3"),
+    ])
+    assert branch_joins(branches) == {1: [(0, 0)]}
+    points = pd.DataFrame(columns=["kind", "omega", "branch"])
+    across = pd.DataFrame({
+        "mode": "continuation", "direction": "up", "point_index": [0, 1],
+        "omega": [1.30, 1.31], "branch": [0, 1], "segment": [1, 0]})
+    assert sweep_jumps(across, points, branches, grid_step=0.01)[:2] == (0, 0)
+    elsewhere = across.assign(omega=[1.0, 1.01])
+    assert sweep_jumps(elsewhere, points, branches, grid_step=0.01)[:2] == (1, 0)
+    grid = np.array([0.9, 1.297, 1.4, 2.5])
+    assert stable_sheets(branches, grid).tolist() == [1, 1, 1, 0]
+
+
+@pytest.mark.parametrize("misread, span_omega, period, jumps", [
+    (6, 1.1880, 12, 0),   # misread on the parent, inside the child's span: the sweep was on it
+    (0, 1.1880, 12, 1),   # placed on the parent as a period-12 orbit of its own: a jump
+    (6, 1.1840, 12, 1),   # the misread point lies below the child's birth: a jump
+    (6, 1.1880, 6, 1),    # the sweep read the parent's period: a jump
+])
+def test_a_misread_point_next_to_a_doubling_and_the_child_born_there_are_no_jump(
+        misread, span_omega, period, jumps):
+    """System B's up sweep at the paper resolution: the sample at 1.1880 reads period 12, Newton
+    from it falls onto the period-6 parent (branch 0) past its doubling at 1.184416 (listed as
+    misread with period 6), the next at 1.1895 is on the child born there (branch 1). Only the
+    combination of all four conditions clears the step."""
+    from replicate.orbits.metrics import sweep_jumps
+
+    branches = pd.concat([
+        _branch(0, [1.09, 1.2, 1.30], [True, False, True], period=6),
+        _branch(1, [1.184417, 1.2, 1.227], [True] * 3, period=12, origin="doubling at 1.184416",
+                message="period fell to 6 at Omega = 1.227 (rejoined the period-6 branch at a doubling)"),
+    ])
+    points = pd.DataFrame({"kind": ["period_doubling"], "omega": [1.1844161], "branch": [0],
+                           "period": [6]})
+    membership = pd.DataFrame({
+        "mode": "continuation", "direction": "up", "point_index": [0, 1],
+        "omega": [span_omega, 1.1895], "period": [period, 12], "branch": [0, 1],
+        "segment": [0, 0], "misread_period": [misread, 0]})
+    assert sweep_jumps(membership, points, branches, grid_step=0.00145)[0] == jumps

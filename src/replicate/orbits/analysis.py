@@ -171,9 +171,13 @@ class GearOrbitStudy:
                                    period=model.mesh_period(omega))
 
     def continuation(self, n: int, rejoin_distance: float = 0.0,
-                     birth: float | None = None) -> Continuation:
+                     birth: float | None = None, traced: list | None = None) -> Continuation:
+        """The continuation of period-``n`` orbits with this study's stopping rules.
+        ``traced``: the point lists of the branch being traced (its halves so far; the last one
+        grows with every accepted point), against which a new point is checked for an orbit
+        traced already (:meth:`_traced_already`)."""
         cs = self.settings.continuation_settings(*self.omega_range)
-        seen = {"max": 0.0}
+        seen = {"max": 0.0, "traced": traced if traced is not None else [[]]}
         return Continuation(self.mesh_field, n, cs,
                             stop=lambda point: self._stop(point, n, rejoin_distance, seen, birth))
 
@@ -181,6 +185,16 @@ class GearOrbitStudy:
               birth: float | None = None) -> str | None:
         """Why the branch ends at ``point`` (a message), :data:`REJECT_STEP`, or ``None``.
         ``birth``: the Omega of the doubling the branch was born at, if it was."""
+        reason = self._end_reason(point, n, rejoin_distance, seen, birth)
+        if reason is None:
+            reason = self._traced_already(point, n, seen["traced"])
+        if reason is None and seen["traced"]:
+            seen["traced"][-1].append(point)
+        return reason
+
+    def _end_reason(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict,
+                    birth: float | None = None) -> str | None:
+        """The state bound, the fit domain and the return to a shorter orbit (:meth:`_stop`)."""
         if np.max(np.abs(point.state)) > STATE_BOUND:
             return f"state bound {STATE_BOUND:g} exceeded at Omega = {point.omega:.9g}"
         if self.settings.end_outside_fit_domain and self.half_width is not None:
@@ -225,6 +239,62 @@ class GearOrbitStudy:
             if distance < max(rejoin_distance, REJOIN_FRACTION * seen["max"]):
                 return (f"period fell to {n // q} at Omega = {point.omega:.9g} (rejoined the "
                         f"period-{n // q} branch at a doubling)")
+        return None
+
+    def _traced_already(self, point: BranchPoint, n: int, own: list) -> str | None:
+        """Why the branch being traced ends at ``point``: its orbit is one traced already,
+        on another branch of period ``n`` (the branch has run onto it: it was seeded where that
+        branch had ended early, or from a sweep point the other covers only elsewhere), or on
+        this branch itself shifted by ``j`` periods (it has passed the vertex of a doubled
+        branch, whose two prongs are one orbit: the second prong would repeat every point and
+        bifurcation of the first). ``own``: this branch's halves so far. The branch ends with
+        ``point`` on another branch (the joined branches are one curve) and before it on its own
+        shifted orbit (:class:`EndBefore`).
+
+        Candidates are the segments bracketing ``point.omega`` whose interpolated state lies
+        within the segment's spread of an iterate of ``point`` (any iterate for another branch,
+        ``P^j`` with ``0 < j < n`` for this one); the decision is Newton's: the orbit corrected
+        from the segment's state at this Omega has ``point``'s iterate within
+        :data:`SAME_ORBIT_EXACT`. Without the test, such duplicates counted their stable
+        stretches twice as coexisting attractors, and their grazing points and doublings twice.
+        """
+        omega = point.omega
+        margin = 0.5 * self.settings.max_omega_step
+        candidates = []
+        for bi, tb in enumerate(self.branches):
+            if tb.branch.n == n:
+                candidates += [(bi, a, b) for a, b in zip(tb.branch.points, tb.branch.points[1:])
+                               if min(a.omega, b.omega) - margin <= omega
+                               <= max(a.omega, b.omega) + margin]
+        if n > 1:
+            for half in own:
+                candidates += [(None, a, b) for a, b in zip(half, half[1:])
+                               if min(a.omega, b.omega) <= omega <= max(a.omega, b.omega)]
+        if not candidates:
+            return None
+        field_ = self.mesh_field(omega)
+        scale = 1.0 + np.max(np.abs(point.state))
+        iterates = _iterates(field_, point.state, n, self.settings.options)
+        for bi, a, b in candidates:
+            w = 0.0 if b.omega == a.omega else min(1.0, max(0.0, (omega - a.omega) / (b.omega - a.omega)))
+            guess = (1 - w) * a.state + w * b.state
+            reach = np.max(np.abs(b.state - a.state)) + SAME_ORBIT_LOOSE * scale
+            shifts = iterates if bi is not None else iterates[1:]
+            if np.min(np.max(np.abs(shifts - guess), axis=1)) > reach:
+                continue
+            orbit = find_periodic_orbit(field_, guess, n, settings=self.shooting)
+            if not orbit.ok:
+                continue
+            gaps = np.max(np.abs(shifts - orbit.state), axis=1)
+            j = int(np.argmin(gaps))
+            if gaps[j] > SAME_ORBIT_EXACT * scale:
+                continue
+            if bi is not None:
+                # kept: the step from the last point to it is the piece of the curve between
+                # the two branches (orbit_metrics counts it once, stable_sheets)
+                return f"joined branch {bi} at Omega = {omega:.9g} (the same period-{n} orbit)"
+            return EndBefore(f"ran onto its own orbit shifted by {j + 1} periods at Omega = "
+                             f"{omega:.9g} (the vertex of a doubled branch)")
         return None
 
     def _at_doubling(self, omega: float, m: int, birth: float | None) -> bool:
@@ -323,16 +393,18 @@ class GearOrbitStudy:
               rejoin_distance: float = 0.0, birth: float | None = None) -> TracedBranch | None:
         """The branch through the orbit ``(state, omega)`` of period ``n``, both directions; or,
         from a ready ``first`` point (a branch born at a doubling), along its tangent only."""
-        cont = self.continuation(n, rejoin_distance, birth)
+        traced = [[first]] if first is not None else []
+        cont = self.continuation(n, rejoin_distance, birth, traced)
         halves = {}
         if first is not None:
             halves[1.0] = cont.run(first)
         for sense in (-1.0, 1.0) if first is None else ():
             # each half with its own stopping state (the previous point, the largest distance)
-            cont = self.continuation(n, rejoin_distance, birth)
+            cont = self.continuation(n, rejoin_distance, birth, traced)
             start = cont.start(state, omega, sense)
             if start is None:
                 return None
+            traced.append([start])
             halves[sense] = cont.run(start)
             if halves[sense].message.startswith("closed"):
                 break  # an isola: one direction went all the way round

@@ -22,7 +22,12 @@ branch points (``branches_<system>.parquet``), the membership of the sweeps' per
 * **sweep jumps explained**: consecutive points of an up or down sweep, both periodic and on a
   traced branch, whose orbits are not joined along a branch without a fold between them (a jump
   of the sweep); *explained* when a located fold, doubling, grazing/border collision lies within
-  ``window`` grid steps on one of the two branches, or one of the branches ends there.
+  ``window`` grid steps on one of the two branches, or one of the branches ends there. Two
+  steps are no jump: across the point where one branch ran onto the other's orbit (they are one
+  curve of orbits, :func:`branch_joins`), and between a sample the membership placed on the
+  parent of a doubling as misread (Newton from it fell onto the parent, next to which the child
+  runs) and the child born there, when the sweep read the child's period at both and the
+  misread point lies within the child's Omega span (:func:`_misread_child`).
 * **ridden fold** (:func:`fold_rides`): a stable fold whose stable sheet (the run of stable
   branch points ending at the fold) carries points of the sweep that approaches it (the up
   sweep for a sheet below the fold's Omega, the down sweep for one above). The sweep must leave
@@ -34,6 +39,7 @@ branch points (``branches_<system>.parquet``), the membership of the sweeps' per
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -71,6 +77,9 @@ ORBIT_METRICS: dict[str, tuple[str, str]] = {
     "orbit_ridden_folds_left_at_fold": (
         "of those, the sweep left the sheet within two grid steps of the located fold", "count"),
 }
+
+#: the message of a branch that ended on another branch's orbit (GearOrbitStudy._traced_already)
+_JOINED = re.compile(r"joined branch (\d+) at Omega = ([-+0-9.eE]+)")
 
 RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD = "left at the fold", "left early", "past the fold"
 NOT_RIDDEN = "not ridden"
@@ -151,17 +160,24 @@ def stable_sheets(branches: pd.DataFrame, omega: np.ndarray,
                   points: pd.DataFrame | None = None) -> np.ndarray:
     """Number of stable periodic orbits at each ``omega``: one per stable piece of a branch
     segment that brackets it. A segment with one stable and one unstable end is stable from its
-    stable end up to the located bifurcation point inside it (from ``points``), if any."""
+    stable end up to the located bifurcation point inside it (from ``points``), if any. The
+    segment along which a branch joined another (:func:`branch_joins`) counts only outside the
+    other branch's Omega span, which holds that orbit already."""
     count = np.zeros(omega.size, dtype=np.int64)
     changes = {}
     if points is not None and len(points):
         mixed = points[points["stable_before"] != points["stable_after"]]
         changes = {b: rows["omega"].to_numpy() for b, rows in mixed.groupby("branch")}
+    joins = branch_joins(branches)
+    spans = {b: (rows["omega"].min(), rows["omega"].max()) for b, rows in branches.groupby("branch")}
     for branch_id, rows in branches.groupby("branch", sort=False):
         rows = rows.sort_values("point")
         om = rows["omega"].to_numpy()
         st = rows["stable"].to_numpy()
         located = changes.get(branch_id, np.zeros(0))
+        joined = {}
+        for segment, other in joins.get(branch_id, ()):
+            joined.setdefault(segment, []).append(other)
         for k in range(len(om) - 1):
             lo, hi = sorted((om[k], om[k + 1]))
             if not (st[k] or st[k + 1]):
@@ -173,10 +189,25 @@ def stable_sheets(branches: pd.DataFrame, omega: np.ndarray,
                 stable_end = om[k] if st[k] else om[k + 1]
                 cut = inside[np.argmin(np.abs(inside - stable_end))]
                 lo, hi = sorted((stable_end, cut))
+            pieces = [(lo, hi)]
+            for other in joined.get(k, ()):
+                a, b = spans[other]
+                pieces = [piece for lo_, hi_ in pieces
+                          for piece in ((lo_, min(hi_, a)), (max(lo_, b), hi_))]
             # half-open so that a grid point on a shared end is counted once per sheet
-            if hi > lo:
-                count += (omega >= lo) & (omega < hi)
+            for lo, hi in pieces:
+                if hi > lo:
+                    count += (omega >= lo) & (omega < hi)
     return count
+
+
+def _segment_spans(branches: pd.DataFrame) -> dict:
+    """``{branch: [(lo, hi) of each segment's Omega]}``."""
+    out = {}
+    for b, rows in branches.groupby("branch"):
+        om = rows.sort_values("point")["omega"].to_numpy()
+        out[b] = [tuple(sorted((om[k], om[k + 1]))) for k in range(len(om) - 1)]
+    return out
 
 
 def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.DataFrame,
@@ -185,6 +216,11 @@ def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.Dat
     bifurcation point explains (see the module docstring)."""
     folds_by_branch = {b: rows for b, rows in points[points["kind"] == FOLD].groupby("branch")}
     ends = doubling_ends(branches)
+    joins = branch_joins(branches)
+    parents = doubling_parents(points, branches)
+    spans = {b: (rows["omega"].min(), rows["omega"].max()) for b, rows in branches.groupby("branch")}
+    segments = _segment_spans(branches)
+    reach = grid_step * window
     listed = []
     for direction in ("up", "down"):
         rows = membership[(membership["mode"] == "continuation")
@@ -195,8 +231,10 @@ def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.Dat
         for row in rows.itertuples(index=False):
             if prev is not None and abs(row.point_index - prev.point_index) == 1 \
                     and row.branch >= 0 and prev.branch >= 0:
-                jump = row.branch != prev.branch
-                if not jump:
+                jump = row.branch != prev.branch and not (
+                    _across_join(prev, row, joins, segments, reach)
+                    or _misread_child(prev, row, parents, spans))
+                if row.branch == prev.branch:
                     lo, hi = sorted((prev.segment, row.segment))
                     folds = folds_by_branch.get(row.branch)
                     jump = folds is not None and bool(
@@ -204,32 +242,92 @@ def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.Dat
                          & (folds["omega"] <= max(prev.omega, row.omega) + grid_step)).any()
                         and hi - lo > 2)
                 if jump:
-                    listed.append(_explain(prev, row, points, ends, grid_step * window))
+                    listed.append(_explain(prev, row, points, ends, reach))
             prev = row
     explained = sum(1 for j in listed if j["explained_by"])
     return len(listed), explained, listed
+
+
+def branch_joins(branches: pd.DataFrame) -> dict:
+    """``{branch: [(segment, other), ...]}``: the end segments of a branch whose end point lies
+    on the orbit of branch ``other`` (the half ended ``joined branch <other> at Omega = ...``):
+    the two branches are one curve of orbits, joined along that segment."""
+    out = {}
+    for b, rows in branches.groupby("branch"):
+        for segment, _, _, message, _ in _branch_ends(rows):
+            joined = _JOINED.match(message)
+            if joined:
+                out.setdefault(b, []).append((segment, int(joined.group(1))))
+    return out
+
+
+def _branch_ends(rows: pd.DataFrame) -> list[tuple]:
+    """``(segment, end Omega, adjacent Omega, message, at_birth)`` of a branch's first and last
+    points (a branch of one point has no segment: ``-1``).
+
+    The joined branch runs from the end of its downward half to the end of its upward half, and
+    ``branch_message`` joins the halves' messages in that order (``"; "``); a branch born at a
+    doubling has one half, upward from its birth."""
+    rows = rows.sort_values("point")
+    om = rows["omega"].to_numpy()
+    messages = str(rows["branch_message"].iloc[0]).split("; ")
+    born = str(rows["origin"].iloc[0]).startswith("doubling at")
+    halves = ["", *messages] if born else (messages + [""])[:2]
+    last = len(om) - 1
+    return [(0 if last else -1, om[0], om[min(1, last)], halves[0], born),
+            (last - 1, om[-1], om[max(0, last - 1)], halves[-1], False)]
+
+
+def doubling_parents(points: pd.DataFrame, branches: pd.DataFrame) -> dict:
+    """``{child: {parent, ...}}``: the branches on which the doubling a branch was born at
+    (its origin ``doubling at <Omega>``, to 6 decimals) is located."""
+    doublings = points[points["kind"] == PERIOD_DOUBLING] if len(points) else points
+    out = {}
+    for b, rows in branches.groupby("branch"):
+        origin = str(rows["origin"].iloc[0])
+        if not origin.startswith("doubling at "):
+            continue
+        at = float(origin.removeprefix("doubling at "))
+        near = doublings[(doublings["omega"] - at).abs() <= 5.1e-7]
+        out[b] = {int(p) for p in near["branch"] if p != b}
+    return out
+
+
+def _across_join(a, b, joins, spans, reach) -> bool:
+    """The sweep steps from one branch to the other across the segment along which one joined
+    the other (within ``reach``)."""
+    for j, k in ((a.branch, b.branch), (b.branch, a.branch)):
+        for segment, other in joins.get(j, ()):
+            if other != k:
+                continue
+            lo, hi = spans[j][segment]
+            if min(a.omega, b.omega) - reach <= hi and lo <= max(a.omega, b.omega) + reach:
+                return True
+    return False
+
+
+def _misread_child(a, b, parents, spans) -> bool:
+    """One point's period-``n`` sample was placed on the period-``n/k`` parent as misread
+    (Newton from it converged to the parent, which the child orbit lies next to past the
+    doubling), the other lies on the child born at a doubling of that parent, the sweep read the
+    child's period at both, and the misread point lies where the child exists: the sweep was on
+    the child all along, and did not jump."""
+    for m, c in ((a, b), (b, a)):
+        lo, hi = spans.get(c.branch, (math.inf, -math.inf))
+        if getattr(m, "misread_period", 0) and m.period == c.period \
+                and m.branch in parents.get(c.branch, ()) and lo <= m.omega <= hi:
+            return True
+    return False
 
 
 def doubling_ends(branches: pd.DataFrame) -> dict:
     """Per branch, the Omega of its ends that lie at a period doubling located on its parent
     (or child) branch: the first point of a branch born at a doubling, and an end where it
     rejoined the shorter orbit ("period fell to ..."). An end for any other reason (the Omega
-    range, a failed corrector, ``max_points``) is no bifurcation and explains no jump.
-
-    The joined branch runs from the end of its downward half to the end of its upward half, and
-    ``branch_message`` joins the halves' messages in that order (``"; "``); a branch born at a
-    doubling has one half, upward from its birth."""
-    out = {}
-    for b, rows in branches.groupby("branch"):
-        rows = rows.sort_values("point")
-        om = rows["omega"].to_numpy()
-        origin = str(rows["origin"].iloc[0])
-        messages = str(rows["branch_message"].iloc[0]).split("; ")
-        born = origin.startswith("doubling at")
-        halves = ["", *messages] if born else (messages + [""])[:2]
-        out[b] = [o for o, message, at_birth in ((om[0], halves[0], born), (om[-1], halves[-1], False))
-                  if at_birth or message.startswith("period fell")]
-    return out
+    range, a failed corrector, ``max_points``, a join) is no bifurcation and explains no jump."""
+    return {b: [end for _, end, _, message, at_birth in _branch_ends(rows)
+                if at_birth or message.startswith("period fell")]
+            for b, rows in branches.groupby("branch")}
 
 
 def _explain(a, b, points, ends, reach):
