@@ -100,8 +100,10 @@ def run_snakemake(
     dry_run: bool = False,
     extra: tuple[str, ...] = (),
     timeout: float = 1800,
+    quiet: bool = True,
 ) -> subprocess.CompletedProcess:
-    """Run ``snakemake <targets> --cores 1 --quiet progress rules`` in ``workdir``.
+    """Run ``snakemake <targets> --cores 1 --quiet progress rules`` in ``workdir`` (without
+    ``--quiet`` for ``quiet=False``: a dry run then lists every job with its inputs and outputs).
 
     Targets come first on purpose: ``-q`` and ``--config`` take any number of values, so
     ``snakemake -q all`` would read ``all`` as a quietness level, not as the target, and then
@@ -109,7 +111,7 @@ def run_snakemake(
     stdout and stderr are merged into ``.stdout`` for the test's assertions.
     """
     cmd = [sys.executable, "-m", "snakemake", *targets, "--cores", "1"]
-    cmd += ["--quiet", "progress", "rules", *extra]
+    cmd += [*(("--quiet", "progress", "rules") if quiet else ()), *extra]
     if dry_run:
         cmd.append("--dry-run")
     if config:

@@ -33,13 +33,8 @@ def _jobs(stdout: str) -> dict[str, tuple[str, str]]:
 
 
 def _planned(workdir, *config):
-    import subprocess
-    import sys
-
-    cmd = [sys.executable, "-m", "snakemake", "all", "--cores", "1", "--dry-run",
-           "--config", "resolution=ci", *config]
-    result = subprocess.run(cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, timeout=600, stdin=subprocess.DEVNULL)
+    result = run_snakemake(workdir, "all", dry_run=True, quiet=False, timeout=600,
+                           config=dict(item.split("=", 1) for item in ("resolution=ci", *config)))
     assert result.returncode == 0, result.stdout
     return _jobs(result.stdout)
 

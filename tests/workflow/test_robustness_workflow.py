@@ -9,20 +9,16 @@ from __future__ import annotations
 
 import os
 import re
-import subprocess
-import sys
 
 import pytest
 
+from conftest import run_snakemake
+
 
 def dry_run(workdir, *targets, config=()):
-    cmd = [sys.executable, "-m", "snakemake", *targets, "--cores", "1", "--dry-run"]
-    if config:
-        cmd += ["--config", *config]
-    return subprocess.run(
-        cmd, cwd=workdir, env=dict(os.environ, MPLBACKEND="Agg"), stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=600,
-    )
+    """The dry run of ``targets``, every job listed (``config``: ``key=value`` strings)."""
+    return run_snakemake(workdir, *targets, dry_run=True, quiet=False, timeout=600,
+                         config=dict(item.split("=", 1) for item in config))
 
 
 def planned_outputs(stdout: str) -> set[str]:
