@@ -100,8 +100,10 @@ def _pinned():
 
 
 def test_the_pinned_run_reproduces_the_pinned_paper_run_in_a_and_b():
-    """The independent check of the fixture: the decomposition case's A and B are the paper's
-    systems, and a separate paper-resolution run of the paper case gave the same numbers."""
+    """The decomposition case's A and B are the paper's systems: the two pinned runs agree on
+    every number of A, B and A-vs-B. (Both fixtures now come from one run, whose decomposition
+    took A and B from the paper case by the reuse of identical systems; the earlier fixture was
+    a separate run, tests/data/decomposition/README.md.)"""
     from test_readme_results import fixture_table
 
     _, table = _pinned()

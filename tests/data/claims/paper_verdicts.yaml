@@ -34,9 +34,22 @@
 # sweep integrator's spread and places a point next to a fold on the nearer sheet; A's sweep jumps
 # 19 -> 18 and its ridden folds 12 -> 13 (all explained, all left at the fold); every verdict is
 # unchanged.
+# Re-pinned (an orbit traced once) from one paper-resolution run on this project's 2-core machine:
+# the sweeps of 38d2a5c (the sweep code of main; classes, periods, min_d equal to the earlier
+# fixture's at all 12000 points, exponents at all but 3, X5 envelopes within 1.5e-7 relative at
+# periodic points), the bifurcation analysis and everything downstream of `provenance.orbits_commit`:
+# a branch ends where it runs onto an orbit traced already (B's branches 17 and 29 had retraced
+# 11/12 and 25, A's 12 and B's 27 came back along their own orbit shifted by 6 periods), no sweep
+# jump across such a join or from a point misread next to a doubling to the child born there. Of
+# the 353 summary numbers 13 moved, all orbit counts (A's stable folds 29 -> 28, doublings
+# 56 -> 53, grazing 64 -> 62; B's doublings 72 -> 68, grazing 49 -> 44, attractor grazing
+# 15 -> 12, coexistence share 0.305 -> 0.270 in 20 intervals, sweep jumps 6 -> 4, all explained),
+# and the complex-pair maxima by 1e-10 (another machine than the earlier fixture's). Every verdict
+# is unchanged; the `checked` notes below are this run's numbers where they moved.
 provenance:
-  orbits_commit: aca09a0
-  membership_commit: 1153d66
+  orbits_commit: 1cb1ce6
+  membership_commit: 1cb1ce6
+  sweep_commit: 38d2a5c
   resolution: paper
   points: 2000                      # Omega points per sweep (independent, up, down; per system)
   commit: aca09a0
@@ -83,7 +96,7 @@ checked:
     Omega = 1.017, was a slowly converging period-20 orbit rather than a torus): within the
     margin of 2, UNDECIDED.
   A_numerous_jumps: >-
-    judged on the continuation (issue 9): 29 folds with one stable side on A's 31 branches
+    judged on the continuation (issue 9): 28 folds with one stable side on A's 29 branches
     (tables/bifurcation_points_A.csv), e.g. the hysteresis loop of the period-1 resonance between
     the folds at 0.4583 and 0.6028 (figures/continuation_A.png); the sweep heuristic counts 15
     envelope jumps.
@@ -107,23 +120,23 @@ checked:
     beyond the margin of 2 in all three.
   B_milder_chaos: largest exponent 0.052 against 0.107.
   B_fewer_jumps: >-
-    judged on the continuation: 33 folds with one stable side in B against 29 in A (the limit is
-    14.5); B's 16 hysteresis loops against A's 12, many in the period-3/6 isolas at 0.51-0.80
+    judged on the continuation: 33 folds with one stable side in B against 28 in A (the limit is
+    14); B's 16 hysteresis loops against A's 11, many in the period-3/6 isolas at 0.51-0.80
     and 1.05-1.68 (figures/continuation_B.png). The sweep heuristic (6 against 15 envelope jumps)
     misses them because the sweeps stay on other attractors there.
   B_fewer_coexisting_attractors: >-
-    judged on the continuation: two or more attractors over 0.272 of the range in B against 0.118
-    in A (21 intervals against 15); B's period-3 isola (1.05-1.68) coexists with its period-1/2
+    judged on the continuation: two or more attractors over 0.270 of the range in B against 0.114
+    in A (20 intervals against 14); B's period-3 isola (1.05-1.68) coexists with its period-1/2
     orbits, as the sweeps showed (up and down sweeps disagree over 0.229 against 0.097).
   B_hopf_route: >-
-    no Neimark-Sacker point on B's 36 branches: the largest complex-pair modulus is 0.90068, equal
+    no Neimark-Sacker point on B's 35 branches: the largest complex-pair modulus is 0.90068, equal
     to its bound exp(-xi33 n T) (continuation/validation_B.json); no quasi-periodic point in B.
   A_grazing_changes: >-
     15 grazing points on stable branches of A (14 at D = +b, 1 at D = -b), e.g. the period-1
     orbit starting to lose contact at 0.4725, 0.5267, 0.5754; none is a border collision (no
     stability change at a grazing point).
   B_fewer_grazing_changes: >-
-    15 grazing points on stable branches of B (8 at +b, 7 at -b) against 15 in A: not fewer
+    12 grazing points on stable branches of B (7 at +b, 5 at -b) against 15 in A: not fewer
     (13 against 19 in the 6-state run, 17 against 17 with the tolerances halved).
   B_simpler_landscape: >-
     47 class changes against 59 here, 48 against 52 in the 6-state run, 52 against 53 with the
