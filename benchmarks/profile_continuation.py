@@ -39,6 +39,8 @@ STAGES = [
     ("branch tracing (seeded from the sweeps included)", "orbits/analysis.py", "trace"),
     ("  corrector steps (Newton with the monodromy)", "orbits/continuation.py", "correct"),
     ("  bifurcation location by bisection", "orbits/bifurcations.py", "bisect"),
+    ("  is the new point's orbit traced already (joins, shifted orbits)", "orbits/analysis.py",
+     "_traced_already"),
     ("membership of the sweep points: Newton from each sample", "orbits/analysis.py", "on_branch"),
     ("membership: the sweep integrator's spread", "orbits/analysis.py", "sweep_integrator_spread"),
     ("branch table (X5 maxima, D extremes of every point)", "orbits/analysis.py", "branch_table"),

@@ -266,3 +266,52 @@ def test_a_misread_point_next_to_a_doubling_and_the_child_born_there_are_no_jump
         "omega": [span_omega, 1.1895], "period": [period, 12], "branch": [0, 1],
         "segment": [0, 0], "misread_period": [misread, 0]})
     assert sweep_jumps(membership, points, branches, grid_step=0.00145)[0] == jumps
+
+
+def test_join_segments_at_either_end_of_a_branch_and_of_a_branch_born_at_a_doubling():
+    """``branch_joins`` reads each end's message from the halves' order: the downward half's end
+    is the first point (segment 0), the upward half's the last (segment ``len - 2``); a branch born
+    at a doubling has only the upward half. Branch 1 joined branch 0 at both ends (traced from a
+    sweep point between two pieces of one curve): it is one stable orbit with them, counted once,
+    and only over the gaps its join segments fill."""
+    from replicate.orbits.metrics import branch_joins
+
+    branches = pd.concat([
+        _branch(0, [0.5, 0.8, 1.0], [True] * 3),
+        _branch(1, [0.99, 1.05, 1.1, 1.15, 1.21], [True] * 5, origin="sweep point up #60",
+                message="joined branch 0 at Omega = 0.99 (the same period-1 orbit); "
+                        "joined branch 2 at Omega = 1.21 (the same period-1 orbit)"),
+        _branch(2, [1.2, 1.5, 2.0], [True] * 3),
+        _branch(3, [1.6, 1.8, 1.95], [True] * 3, period=2, origin="doubling at 1.600000",
+                message="joined branch 4 at Omega = 1.95 (the same period-2 orbit)"),
+        _branch(4, [1.9, 2.0, 2.5], [True] * 3, period=2, origin="sweep point up #90",
+                message="left [0.1, 3] at Omega = 0.1; left [0.1, 3] at Omega = 3"),
+    ])
+    assert branch_joins(branches) == {1: [(0, 0), (3, 2)], 3: [(1, 4)]}
+    grid = np.array([0.7, 0.995, 1.02, 1.205, 1.3, 1.7, 1.93, 1.97])
+    #   0.995: branch 0 only (branch 1's join segment 0.99-1.05 counts from 1.0 on); 1.205:
+    #   branch 2 only; from 1.7 on the period-1 orbit of branch 2 and one period-2 orbit
+    #   (branch 3 up to 1.9, branch 4 from there: branch 3's join segment counts below 1.9)
+    assert stable_sheets(branches, grid).tolist() == [1, 1, 1, 1, 1, 2, 2, 2]
+
+
+def test_a_step_near_a_join_onto_another_sheet_of_the_joining_branch_is_a_jump():
+    """Branch 1 joined branch 0 at 1.295 (its segment 0), and folds back near there (its points
+    2-3 return to 1.29): a sweep step from branch 0 to branch 1's folded-back segment 2 lies
+    within reach of the join in Omega but not along it."""
+    from replicate.orbits.metrics import sweep_jumps
+
+    branches = pd.concat([
+        _branch(0, [0.5, 1.0, 1.30], [True] * 3),
+        _branch(1, [1.295, 1.5, 1.6, 1.29, 1.2], [True, True, False, True, True],
+                origin="sweep point up #80",
+                message="joined branch 0 at Omega = 1.295 (the same period-1 orbit); "
+                        "left [0.1, 3] at Omega = 0.1"),
+    ])
+    points = pd.DataFrame(columns=["kind", "omega", "branch"])
+    step = pd.DataFrame({
+        "mode": "continuation", "direction": "up", "point_index": [0, 1],
+        "omega": [1.28, 1.29], "branch": [0, 1], "segment": [1, 3]})
+    assert sweep_jumps(step, points, branches, grid_step=0.01)[0] == 1
+    along = step.assign(omega=[1.30, 1.31], segment=[1, 0])
+    assert sweep_jumps(along, points, branches, grid_step=0.01)[0] == 0

@@ -251,11 +251,12 @@ class GearOrbitStudy:
         ``point`` on another branch (the joined branches are one curve) and before it on its own
         shifted orbit (:class:`EndBefore`).
 
-        Candidates are the segments bracketing ``point.omega`` whose interpolated state lies
-        within the segment's spread of an iterate of ``point`` (any iterate for another branch,
-        ``P^j`` with ``0 < j < n`` for this one); the decision is Newton's: the orbit corrected
-        from the segment's state at this Omega has ``point``'s iterate within
-        :data:`SAME_ORBIT_EXACT`. Without the test, such duplicates counted their stable
+        Candidates are the segments bracketing ``point.omega`` (another branch's with the
+        membership's margin of half ``max_omega_step`` beyond its ends) whose interpolated state
+        lies within the segment's spread of an iterate of ``point`` (any iterate for another
+        branch, ``P^j`` with ``0 < j < n`` for this one); the decision is Newton's: the orbit
+        corrected from the segment's state at this Omega has ``point``'s iterate within
+        :data:`SAME_ORBIT_EXACT` (relative to ``1 + max|u|``). Without the test, such duplicates counted their stable
         stretches twice as coexisting attractors, and their grazing points and doublings twice.
         """
         omega = point.omega
@@ -275,6 +276,8 @@ class GearOrbitStudy:
         field_ = self.mesh_field(omega)
         scale = 1.0 + np.max(np.abs(point.state))
         iterates = _iterates(field_, point.state, n, self.settings.options)
+        if not np.isfinite(iterates).all():
+            return None  # a failed integration (NaN rows) decides nothing: no join
         for bi, a, b in candidates:
             w = 0.0 if b.omega == a.omega else min(1.0, max(0.0, (omega - a.omega) / (b.omega - a.omega)))
             guess = (1 - w) * a.state + w * b.state

@@ -267,7 +267,7 @@ def _branch_ends(rows: pd.DataFrame) -> list[tuple]:
 
     The joined branch runs from the end of its downward half to the end of its upward half, and
     ``branch_message`` joins the halves' messages in that order (``"; "``); a branch born at a
-    doubling has one half, upward from its birth."""
+    doubling has one half, from its birth (its first point) along the switching tangent."""
     rows = rows.sort_values("point")
     om = rows["omega"].to_numpy()
     messages = str(rows["branch_message"].iloc[0]).split("; ")
@@ -295,10 +295,11 @@ def doubling_parents(points: pd.DataFrame, branches: pd.DataFrame) -> dict:
 
 def _across_join(a, b, joins, spans, reach) -> bool:
     """The sweep steps from one branch to the other across the segment along which one joined
-    the other (within ``reach``)."""
-    for j, k in ((a.branch, b.branch), (b.branch, a.branch)):
+    the other: within ``reach`` of it in Omega, and the point on the joining branch on that
+    segment or the next (not on another sheet of that branch folded back near the join)."""
+    for on_j, j, k in ((a, a.branch, b.branch), (b, b.branch, a.branch)):
         for segment, other in joins.get(j, ()):
-            if other != k:
+            if other != k or abs(int(on_j.segment) - segment) > 1:
                 continue
             lo, hi = spans[j][segment]
             if min(a.omega, b.omega) - reach <= hi and lo <= max(a.omega, b.omega) + reach:
