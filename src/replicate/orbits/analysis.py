@@ -256,8 +256,9 @@ class GearOrbitStudy:
         lies within the segment's spread of an iterate of ``point`` (any iterate for another
         branch, ``P^j`` with ``0 < j < n`` for this one); the decision is Newton's: the orbit
         corrected from the segment's state at this Omega has ``point``'s iterate within
-        :data:`SAME_ORBIT_EXACT` (relative to ``1 + max|u|``). Without the test, such duplicates counted their stable
-        stretches twice as coexisting attractors, and their grazing points and doublings twice.
+        :data:`SAME_ORBIT_EXACT` (relative to ``1 + max|u|``). Without the test, such duplicates
+        counted their stable stretches twice as coexisting attractors, and their grazing points
+        and doublings twice.
         """
         omega = point.omega
         margin = 0.5 * self.settings.max_omega_step
@@ -279,9 +280,7 @@ class GearOrbitStudy:
         if not np.isfinite(iterates).all():
             return None  # a failed integration (NaN rows) decides nothing: no join
         for bi, a, b in candidates:
-            w = 0.0 if b.omega == a.omega else min(1.0, max(0.0, (omega - a.omega) / (b.omega - a.omega)))
-            guess = (1 - w) * a.state + w * b.state
-            reach = np.max(np.abs(b.state - a.state)) + SAME_ORBIT_LOOSE * scale
+            guess, reach = _segment_guess(a, b, omega, scale)
             shifts = iterates if bi is not None else iterates[1:]
             if np.min(np.max(np.abs(shifts - guess), axis=1)) > reach:
                 continue
@@ -516,13 +515,10 @@ class GearOrbitStudy:
                 margin = 0.5 * self.settings.max_omega_step
                 if not (min(a.omega, b.omega) - margin <= omega <= max(a.omega, b.omega) + margin):
                     continue
-                w = 0.0 if b.omega == a.omega else (omega - a.omega) / (b.omega - a.omega)
-                w = min(1.0, max(0.0, w))
-                guess = (1 - w) * a.state + w * b.state
                 # Newton may converge to another orbit (a stable one next to this unstable
                 # branch, the parent next to a doubling): only an orbit within the segment's
                 # own spread is this branch's
-                reach = np.max(np.abs(b.state - a.state)) + SAME_ORBIT_LOOSE * scale
+                guess, reach = _segment_guess(a, b, omega, scale)
                 if own_points is not None and \
                         np.min(np.max(np.abs(own_points - guess), axis=1)) <= reach:
                     orbit, points = own, own_points
@@ -788,6 +784,16 @@ def _of_minimal_period(points: np.ndarray) -> bool:
     scale = 1.0 + np.max(np.abs(points[0]))
     return all(np.max(np.abs(points[n // q] - points[0])) / scale > SAME_ORBIT_EXACT
                for q in _prime_factors(n))
+
+
+def _segment_guess(a: BranchPoint, b: BranchPoint, omega: float, scale: float):
+    """The state of the branch segment ``a``-``b`` interpolated (linearly in Omega, clamped to
+    the segment) at ``omega``, and the segment's reach: its spread plus :data:`SAME_ORBIT_LOOSE`
+    times ``scale``. An orbit farther than that from the guess is not this segment's."""
+    w = 0.0 if b.omega == a.omega else (omega - a.omega) / (b.omega - a.omega)
+    w = min(1.0, max(0.0, w))
+    guess = (1 - w) * a.state + w * b.state
+    return guess, np.max(np.abs(b.state - a.state)) + SAME_ORBIT_LOOSE * scale
 
 
 def _iterates(field_: VectorField, u, n: int, options) -> np.ndarray:

@@ -79,7 +79,7 @@ ORBIT_METRICS: dict[str, tuple[str, str]] = {
 }
 
 #: the message of a branch that ended on another branch's orbit (GearOrbitStudy._traced_already)
-_JOINED = re.compile(r"joined branch (\d+) at Omega = ([-+0-9.eE]+)")
+_JOINED = re.compile(r"joined branch (\d+) at Omega")
 
 RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD = "left at the fold", "left early", "past the fold"
 NOT_RIDDEN = "not ridden"
@@ -169,7 +169,7 @@ def stable_sheets(branches: pd.DataFrame, omega: np.ndarray,
         mixed = points[points["stable_before"] != points["stable_after"]]
         changes = {b: rows["omega"].to_numpy() for b, rows in mixed.groupby("branch")}
     joins = branch_joins(branches)
-    spans = {b: (rows["omega"].min(), rows["omega"].max()) for b, rows in branches.groupby("branch")}
+    spans = _branch_spans(branches)
     for branch_id, rows in branches.groupby("branch", sort=False):
         rows = rows.sort_values("point")
         om = rows["omega"].to_numpy()
@@ -201,6 +201,11 @@ def stable_sheets(branches: pd.DataFrame, omega: np.ndarray,
     return count
 
 
+def _branch_spans(branches: pd.DataFrame) -> dict:
+    """``{branch: (lowest, highest Omega of its points)}``."""
+    return {b: (rows["omega"].min(), rows["omega"].max()) for b, rows in branches.groupby("branch")}
+
+
 def _segment_spans(branches: pd.DataFrame) -> dict:
     """``{branch: [(lo, hi) of each segment's Omega]}``."""
     out = {}
@@ -218,7 +223,7 @@ def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.Dat
     ends = doubling_ends(branches)
     joins = branch_joins(branches)
     parents = doubling_parents(points, branches)
-    spans = {b: (rows["omega"].min(), rows["omega"].max()) for b, rows in branches.groupby("branch")}
+    spans = _branch_spans(branches)
     segments = _segment_spans(branches)
     reach = grid_step * window
     listed = []
@@ -254,7 +259,7 @@ def branch_joins(branches: pd.DataFrame) -> dict:
     the two branches are one curve of orbits, joined along that segment."""
     out = {}
     for b, rows in branches.groupby("branch"):
-        for segment, _, _, message, _ in _branch_ends(rows):
+        for segment, _, message, _ in _branch_ends(rows):
             joined = _JOINED.match(message)
             if joined:
                 out.setdefault(b, []).append((segment, int(joined.group(1))))
@@ -262,8 +267,8 @@ def branch_joins(branches: pd.DataFrame) -> dict:
 
 
 def _branch_ends(rows: pd.DataFrame) -> list[tuple]:
-    """``(segment, end Omega, adjacent Omega, message, at_birth)`` of a branch's first and last
-    points (a branch of one point has no segment: ``-1``).
+    """``(segment, end Omega, message, at_birth)`` of a branch's first and last points (a
+    branch of one point has no segment: ``-1``).
 
     The joined branch runs from the end of its downward half to the end of its upward half, and
     ``branch_message`` joins the halves' messages in that order (``"; "``); a branch born at a
@@ -274,8 +279,7 @@ def _branch_ends(rows: pd.DataFrame) -> list[tuple]:
     born = str(rows["origin"].iloc[0]).startswith("doubling at")
     halves = ["", *messages] if born else (messages + [""])[:2]
     last = len(om) - 1
-    return [(0 if last else -1, om[0], om[min(1, last)], halves[0], born),
-            (last - 1, om[-1], om[max(0, last - 1)], halves[-1], False)]
+    return [(0 if last else -1, om[0], halves[0], born), (last - 1, om[-1], halves[-1], False)]
 
 
 def doubling_parents(points: pd.DataFrame, branches: pd.DataFrame) -> dict:
@@ -326,7 +330,7 @@ def doubling_ends(branches: pd.DataFrame) -> dict:
     (or child) branch: the first point of a branch born at a doubling, and an end where it
     rejoined the shorter orbit ("period fell to ..."). An end for any other reason (the Omega
     range, a failed corrector, ``max_points``, a join) is no bifurcation and explains no jump."""
-    return {b: [end for _, end, _, message, at_birth in _branch_ends(rows)
+    return {b: [end for _, end, message, at_birth in _branch_ends(rows)
                 if at_birth or message.startswith("period fell")]
             for b, rows in branches.groupby("branch")}
 
