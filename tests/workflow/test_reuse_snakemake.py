@@ -33,8 +33,9 @@ def _jobs(stdout: str) -> dict[str, tuple[str, str]]:
 
 
 def _planned(workdir, *config):
-    result = run_snakemake(workdir, "all", dry_run=True, quiet=False, timeout=600,
-                           config=dict(item.split("=", 1) for item in ("resolution=ci", *config)))
+    from test_robustness_workflow import dry_run
+
+    result = dry_run(workdir, "all", config=("resolution=ci", *config))
     assert result.returncode == 0, result.stdout
     return _jobs(result.stdout)
 

@@ -188,7 +188,7 @@ class GearOrbitStudy:
         reason = self._end_reason(point, n, rejoin_distance, seen, birth)
         if reason is None:
             reason = self._traced_already(point, n, seen["traced"])
-        if reason is None and seen["traced"]:
+        if reason is None:
             seen["traced"][-1].append(point)
         return reason
 
@@ -396,9 +396,9 @@ class GearOrbitStudy:
         """The branch through the orbit ``(state, omega)`` of period ``n``, both directions; or,
         from a ready ``first`` point (a branch born at a doubling), along its tangent only."""
         traced = [[first]] if first is not None else []
-        cont = self.continuation(n, rejoin_distance, birth, traced)
         halves = {}
         if first is not None:
+            cont = self.continuation(n, rejoin_distance, birth, traced)
             halves[1.0] = cont.run(first)
         for sense in (-1.0, 1.0) if first is None else ():
             # each half with its own stopping state (the previous point, the largest distance)
