@@ -15,7 +15,7 @@ trap 'rm -rf "$WORK"' EXIT
 
 # What a clone holds that the build reads; not the checkout's venv, results or caches.
 mkdir "$WORK/copy"
-for part in pyproject.toml setup.py MANIFEST.in README.md src data workflow; do
+for part in pyproject.toml setup.py MANIFEST.in README.md LICENSE src data workflow; do
     cp -r "$ROOT/$part" "$WORK/copy/"
 done
 find "$WORK/copy" -name __pycache__ -prune -exec rm -rf {} + -o -name '*.egg-info' -prune -exec rm -rf {} +

@@ -2,22 +2,26 @@
 
 The full check -- a fresh virtual environment, ``pip install`` of a copy of the repository, and
 ``replicate point paper A 1.43`` from a directory holding only ``data/cases/`` -- is the CI stage
-``.ci/check_install.sh`` (it downloads or reuses the dependency wheels). Here, without a network:
-the build step that ships the data is run into a temporary directory and the package is imported
-from there, with the site machinery off so that the editable install of this checkout cannot be
-picked up instead.
+``.ci/check_install.sh`` (it downloads or reuses the dependency wheels). Here, without the
+dependencies: the wheel is built as ``pip install`` builds it (an isolated build from a copy of
+what that stage copies; pip fetches the build requirements, setuptools >= 77, from its index or
+cache), its metadata read, and the package imported from the unpacked wheel, with the site
+machinery off so that the editable install of this checkout cannot be picked up instead.
 """
 
 from __future__ import annotations
 
 import ast
+import email.parser
 import importlib.util
 import os
 import re
+import shutil
 import subprocess
 import sys
 import sysconfig
 import tomllib
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -161,19 +165,61 @@ def test_packaged_files_cover_what_the_package_reads():
         assert rel in manifest, f"MANIFEST.in does not ship {rel} in the sdist"
 
 
+def _build_inputs() -> list[str]:
+    """What a clone holds that the build reads: the parts ``.ci/check_install.sh`` copies."""
+    match = re.search(r"^for part in (.+); do$", (REPO / ".ci" / "check_install.sh").read_text(), re.M)
+    assert match, ".ci/check_install.sh: no `for part in ...; do` line naming what it copies"
+    return match.group(1).split()
+
+
 @pytest.fixture(scope="module")
-def built_package(tmp_path_factory) -> Path:
-    """The package as the wheel holds it: setup.py's build_py run into a temporary directory."""
-    if importlib.util.find_spec("setuptools") is None:  # Python >= 3.12 venvs come without it
-        pytest.skip("setuptools is not installed in this environment (pip install setuptools)")
-    lib = tmp_path_factory.mktemp("lib")
+def wheel(tmp_path_factory) -> Path:
+    """The wheel ``pip install`` builds (isolated, with the build requirements of pyproject.toml),
+    from a copy of what ``.ci/check_install.sh`` copies: no stale build/ of the checkout in it."""
+    copy = tmp_path_factory.mktemp("copy")
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
+    for part in _build_inputs():
+        source = REPO / part
+        if source.is_dir():
+            shutil.copytree(source, copy / part, ignore=ignore)
+        else:
+            shutil.copy2(source, copy / part)
+    out = tmp_path_factory.mktemp("wheel")
     result = subprocess.run(
-        [sys.executable, "setup.py", "-q", "build_py", "--build-lib", str(lib)],
-        cwd=REPO, capture_output=True, text=True, timeout=300,
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(out), str(copy)],
+        capture_output=True, text=True, timeout=600,
     )
     assert result.returncode == 0, result.stdout + result.stderr
-    # setup.py's build leaves build/ metadata; the wheel build would too (git-ignored)
+    (path,) = out.glob("replicate-*.whl")
+    return path
+
+
+@pytest.fixture(scope="module")
+def built_package(wheel, tmp_path_factory) -> Path:
+    """The package as the wheel holds it, unpacked (a pure-Python wheel is the import tree)."""
+    lib = tmp_path_factory.mktemp("lib")
+    with zipfile.ZipFile(wheel) as archive:
+        archive.extractall(lib)
     return lib
+
+
+def test_license_is_bsd_3_clause_of_the_maintainers():
+    text = (REPO / "LICENSE").read_text()
+    assert text.startswith("BSD 3-Clause License\n")
+    assert "Copyright (c) 2026, the gear-backlash-replication maintainers" in text
+    # the third clause, which MIT and BSD-2-Clause lack
+    assert "Neither the name of the copyright holder nor the names of its\n   contributors" in text
+    assert PYPROJECT["project"]["license"] == "BSD-3-Clause"
+
+
+def test_wheel_metadata_declares_the_license_and_ships_its_text(wheel):
+    with zipfile.ZipFile(wheel) as archive:
+        (info,) = [n for n in archive.namelist() if re.fullmatch(r"replicate-[^/]+\.dist-info/METADATA", n)]
+        metadata = email.parser.Parser().parsestr(archive.read(info).decode())
+        shipped = archive.read(info.replace("METADATA", "licenses/LICENSE")).decode()
+    assert metadata["License-Expression"] == "BSD-3-Clause"
+    assert metadata.get_all("License-File") == ["LICENSE"]
+    assert shipped == (REPO / "LICENSE").read_text()
 
 
 def _run_outside(lib: Path, cwd: Path, *args: str) -> subprocess.CompletedProcess:
