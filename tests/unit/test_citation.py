@@ -31,7 +31,8 @@ def citation() -> dict:
 
 def _errors(data) -> list[str]:
     validator = jsonschema.Draft7Validator(SCHEMA, format_checker=jsonschema.FormatChecker())
-    return [f"{'/'.join(map(str, e.absolute_path))}: {e.message}" for e in validator.iter_errors(data)]
+    return [f"{'/'.join(map(str, e.absolute_path))}: {e.message}"
+            for e in validator.iter_errors(data)]
 
 
 def test_vendored_schema_is_the_1_2_0_schema():

@@ -167,7 +167,8 @@ def test_packaged_files_cover_what_the_package_reads():
 
 def _build_inputs() -> list[str]:
     """What a clone holds that the build reads: the parts ``.ci/check_install.sh`` copies."""
-    match = re.search(r"^for part in (.+); do$", (REPO / ".ci" / "check_install.sh").read_text(), re.M)
+    script = (REPO / ".ci" / "check_install.sh").read_text()
+    match = re.search(r"^for part in (.+); do$", script, re.M)
     assert match, ".ci/check_install.sh: no `for part in ...; do` line naming what it copies"
     return match.group(1).split()
 
