@@ -1,4 +1,42 @@
 """Replication of 'Impact of Gear Backlash Function on the Dynamic Behavior of Helical Gear
-Transmission Systems': backlash fits, the 3-DOF helical-gear model, sweeps, Lyapunov exponents."""
+Transmission Systems': backlash fits, the 3-DOF helical-gear model, sweeps, Lyapunov exponents.
+
+The public Python API is ``__all__``, documented with an example each in ``docs/api.md``. Its
+names are imported from their modules on first use (module ``__getattr__``, PEP 562): importing
+them all here would load numba, scipy and pandas with every ``import replicate`` (the CLI's
+``--version``, the workflow's jobs) and tie this module into the import order of the others.
+"""
 
 __version__ = "0.1.0"
+
+#: public name -> the module that defines it
+_API = {
+    "load_case": "replicate.config",
+    "SweepResolution": "replicate.sweep",
+    "independent_point": "replicate.sweep",
+    "run_points": "replicate.sweep",
+    "OrbitStudySettings": "replicate.orbits.analysis",
+    "GearOrbitStudy": "replicate.orbits.analysis",
+    "summarize": "replicate.summary",
+    "load_claims": "replicate.claims",
+    "evaluate": "replicate.claims",
+    "read_table1": "replicate.backlash",
+    "FitSetup": "replicate.fit",
+    "fit_polynomial": "replicate.fit",
+}
+
+__all__ = list(_API)
+
+
+def __getattr__(name: str):
+    if name not in _API:
+        raise AttributeError(f"module 'replicate' has no attribute {name!r}")
+    from importlib import import_module
+
+    value = getattr(import_module(_API[name]), name)
+    globals()[name] = value  # later lookups skip this function
+    return value
+
+
+def __dir__():
+    return sorted([*globals(), *__all__])
