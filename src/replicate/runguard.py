@@ -8,10 +8,11 @@ in ``.snakemake/replicate_run.json`` when its jobs are about to start (the ``ons
 process only: not on a dry run, not in a cluster job) and removes the record when it ends; a run
 that finds the record of a live run refuses to start and names that run's process.
 
-A record whose process is gone (a SIGKILLed run) is stale and simply replaced. A process is the
-recorded one only if its start time matches too (process ids are reused). When the recorded
-run's process was its process group's leader (started from a shell), a job process left running
-in that group after its parent was killed also counts as alive. A record written on another
+A record whose process is gone (a SIGKILLed run) is stale and simply replaced, and so is a record
+naming another directory (it came along when the directory was copied while its run was alive).
+A process is the recorded one only if its start time matches too (process ids are reused).
+When the recorded run's process was its process group's leader (started from a shell), a job
+process left running in that group after its parent was killed also counts as alive. A record written on another
 host cannot be checked from here: the run refuses and says how to clear it.
 """
 
@@ -40,7 +41,11 @@ def _start_time(pid: int) -> float | None:
         return None
 
 
-def _this_run() -> dict:
+def _directory(workdir: str | Path) -> str:
+    return str(Path(workdir).resolve())
+
+
+def _this_run(workdir: str | Path) -> dict:
     pid = os.getpid()
     try:
         pgid = os.getpgid(pid)
@@ -52,6 +57,9 @@ def _this_run() -> dict:
         "start_time": _start_time(pid),
         "host": socket.gethostname(),
         "command": " ".join(sys.argv),
+        # a copy of the directory (made while the run was alive) carries the record along; the
+        # run it names works on the original, not on the copy
+        "directory": _directory(workdir),
     }
 
 
@@ -90,6 +98,9 @@ def live_run(workdir: str | Path = ".") -> tuple[dict, list[int]] | None:
         return None
     if not isinstance(record, dict) or record.get("pid") == os.getpid():
         return None
+    recorded_dir = record.get("directory")
+    if isinstance(recorded_dir, str) and recorded_dir != _directory(workdir):
+        return None  # the record was copied here with the directory: its run works elsewhere
     if record.get("host") != socket.gethostname():
         return record, []
     alive = _alive_processes(record)
@@ -127,7 +138,7 @@ def claim(workdir: str | Path = ".") -> None:
         raise RunAlive(_describe(*found, path))
     from replicate.io import write_json
 
-    write_json(path, _this_run())
+    write_json(path, _this_run(workdir))
 
 
 def release(workdir: str | Path = ".") -> None:

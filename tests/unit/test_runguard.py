@@ -69,3 +69,36 @@ def test_release_leaves_another_runs_record(tmp_path):
     path = _write(tmp_path, pid=os.getpid() + 1, host="h", start_time=1.0, command="x")
     runguard.release(tmp_path)
     assert path.exists()
+
+
+def test_record_copied_with_its_directory_does_not_block_the_copy(tmp_path):
+    """A directory copied while its run was alive carries that run's record; the copy is another
+    directory, so the live run does not block it (the original stays blocked)."""
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    original, copy = tmp_path / "original", tmp_path / "copy"
+    try:
+        record = dict(pid=sleeper.pid, pgid=None, start_time=runguard._start_time(sleeper.pid),
+                      host=socket.gethostname(), command="snakemake all",
+                      directory=str(original.resolve()))
+        _write(original, **record)
+        _write(copy, **record)
+        with pytest.raises(runguard.RunAlive):
+            runguard.claim(original)
+        runguard.claim(copy)
+        assert json.loads((copy / runguard.RECORD).read_text())["directory"] == str(copy.resolve())
+    finally:
+        sleeper.kill()
+        sleeper.wait()
+
+
+def test_record_without_a_directory_still_blocks(tmp_path):
+    """A record written before records named their directory is taken as this directory's."""
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        _write(tmp_path, pid=sleeper.pid, pgid=None, start_time=runguard._start_time(sleeper.pid),
+               host=socket.gethostname(), command="snakemake all")
+        with pytest.raises(runguard.RunAlive):
+            runguard.claim(tmp_path)
+    finally:
+        sleeper.kill()
+        sleeper.wait()
