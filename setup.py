@@ -1,7 +1,8 @@
 """Build hook: ship the files the package reads inside an installed (non-editable) package.
 
-They live where the workflow reads them -- ``data/published/``, ``workflow/schemas/``,
-``workflow/config.yaml`` -- and stay the one source: building a wheel copies them into
+They live where the workflow reads them -- ``data/published/``, ``data/cases/`` (the named cases),
+``workflow/schemas/``, ``workflow/config.yaml`` -- and stay the one source: building a wheel copies
+them into
 ``replicate/_data/`` with the same layout, which ``replicate.config.default_root`` uses when the
 package does not run from a checkout. An editable install reads the checkout itself. The sdist
 carries them too (``MANIFEST.in``), so a wheel built from it is complete.
@@ -16,7 +17,7 @@ from setuptools.command.build_py import build_py
 HERE = Path(__file__).resolve().parent
 #: Paths (relative to the repository) copied into the package; ``tests/workflow/test_packaging.py`` checks
 #: that every file the package opens by default is among them.
-PACKAGED = ("data/published", "workflow/schemas", "workflow/config.yaml")
+PACKAGED = ("data/published", "data/cases", "workflow/schemas", "workflow/config.yaml")
 
 
 class BuildPyWithData(build_py):

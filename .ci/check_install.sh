@@ -2,8 +2,8 @@
 # The package outside the checkout, as a user installs it (issue 12): a copy of the repository in
 # a temporary directory, a fresh virtual environment, `pip install -c constraints.txt <copy>`
 # (not editable: the package reads the data its build copied in), then
-# `replicate point paper A 1.43` from a directory holding only data/cases/paper.yaml, which must
-# give a chaotic point.
+# `replicate point paper A 1.43` from an empty directory (the paper case the package ships), which
+# must give a chaotic point.
 #
 #   bash .ci/check_install.sh    # CI_PYTHON=python3.11 to choose the interpreter
 set -euo pipefail
@@ -23,8 +23,8 @@ find "$WORK/copy" -name __pycache__ -prune -exec rm -rf {} + -o -name '*.egg-inf
 "$PYTHON" -m venv "$WORK/venv"
 "$WORK/venv/bin/pip" install --quiet -c "$ROOT/constraints.txt" "$WORK/copy"
 
-mkdir -p "$WORK/user/data/cases"
-cp "$ROOT/data/cases/paper.yaml" "$WORK/user/data/cases/"
+# From an empty directory: the package finds the paper case it ships (and says which file it read).
+mkdir "$WORK/user"
 cd "$WORK/user"
 NUMBA_CACHE_DIR="$WORK/numba-cache" MPLBACKEND=Agg \
     "$WORK/venv/bin/replicate" point paper A 1.43 --json >"$WORK/point.json"
@@ -34,5 +34,7 @@ import json, sys
 point = json.load(open(sys.argv[1]))
 assert point["motion_class"] == "chaotic", f"expected a chaotic point, got {point['motion_class']}"
 assert "site-packages" in __import__("replicate").__file__
-print("installed package outside the checkout: replicate point paper A 1.43 is chaotic")
+assert "site-packages" in point["case_file"], f"not the packaged case: {point['case_file']}"
+print("installed package, empty directory: replicate point paper A 1.43 reads the packaged case "
+      f"({point['case_file']}) and is chaotic")
 PY

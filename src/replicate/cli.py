@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -41,25 +42,40 @@ def _workflow_dir(cwd: Path) -> Path | None:
     return None
 
 
-def case_file(case: str, given: str | None, cwd: Path) -> Path:
-    """``--case-file`` if given, else ``data/cases/<case>.yaml`` in the working directory."""
-    if given:
-        path = Path(given)
-        path = path if path.is_absolute() else cwd / path
-        if not path.is_file():
-            raise CliError(f"--case-file {given}: file not found")
-        return path
-    path = cwd / "data" / "cases" / f"{case}.yaml"
+def given_file(option: str, given: str, cwd: Path) -> Path:
+    """The file an option names (relative to ``cwd``); :class:`CliError` naming the option if it
+    does not exist or is not a file."""
+    path = Path(given)
+    path = path if path.is_absolute() else cwd / path
+    if path.is_dir():
+        raise CliError(f"{option} {given}: is a directory, not a file")
     if not path.is_file():
-        cases_dir = cwd / "data" / "cases"
-        available = sorted(p.stem for p in cases_dir.glob("*.yaml")) if cases_dir.is_dir() else []
-        hint = (
-            f"the cases there are {', '.join(available)}"
-            if available
-            else "run from a directory holding data/cases/ (e.g. the workflow's), or give --case-file PATH"
-        )
-        raise CliError(f"case {case!r}: no case file {path}; {hint}")
+        raise CliError(f"{option} {given}: file not found")
     return path
+
+
+def case_file(case: str, given: str | None, cwd: Path) -> Path:
+    """``--case-file`` if given, else ``data/cases/<case>.yaml`` in the working directory, else
+    the case of that name shipped with the package (``data/cases/`` of the installed package's
+    data, or of the checkout for an editable install)."""
+    if given:
+        return given_file("--case-file", given, cwd)
+    path = cwd / "data" / "cases" / f"{case}.yaml"
+    if path.is_file():
+        return path
+    from replicate.config import workflow_root
+
+    shipped = workflow_root() / "data" / "cases" / f"{case}.yaml"
+    if shipped.is_file():
+        return shipped  # a case shipped with the package (or the checkout's): the output names it
+    dirs = [cwd / "data" / "cases", shipped.parent]
+    available = sorted({p.stem for d in dirs if d.is_dir() for p in d.glob("*.yaml")})
+    hint = (
+        f"the cases are {', '.join(available)}"
+        if available
+        else "run from a directory holding data/cases/ (e.g. the workflow's), or give --case-file PATH"
+    )
+    raise CliError(f"case {case!r}: no case file {path}, nor one shipped with the package; {hint}")
 
 
 def settings_file(given: str | None, cwd: Path) -> Path:
@@ -68,8 +84,7 @@ def settings_file(given: str | None, cwd: Path) -> Path:
     from replicate.config import workflow_root
 
     if given:
-        path = Path(given)
-        return path if path.is_absolute() else cwd / path
+        return given_file("--settings", given, cwd)
     local = cwd / "workflow" / "config.yaml"
     return local if local.is_file() else workflow_root() / "workflow" / "config.yaml"
 
@@ -99,6 +114,15 @@ def sweep_resolution(path: Path, name: str | None, root: Path | None):
 # replicate point
 
 
+def omega_range(root: Path | None) -> tuple[float, float]:
+    """The bounds a case's swept Omega may take (``sweep.omega.start`` in the case schema): one
+    point is bounded as the sweeps are."""
+    from replicate.config import load_schema
+
+    start = load_schema("case", root)["properties"]["sweep"]["properties"]["omega"]["properties"]["start"]
+    return float(start["minimum"]), float(start["maximum"])
+
+
 def _fmt_period(fields: dict) -> str:
     return str(fields["period"]) if fields["motion_class"] == "periodic" else "none"
 
@@ -108,6 +132,12 @@ def cmd_point(args, cwd: Path) -> int:
     from replicate import sweep
 
     root = _workflow_dir(cwd)
+    low, high = omega_range(root)
+    if not (math.isfinite(args.omega) and low <= args.omega <= high):
+        raise CliError(
+            f"omega: bad value {args.omega!r}: must be a number in [{low:g}, {high:g}] (the range a "
+            "case's sweep.omega may take, workflow/schemas/case.schema.yaml)"
+        )
     path = case_file(args.case, args.case_file, cwd)
     case = load_case(path, root=root, name=args.case)
     resolution, resolution_name = sweep_resolution(settings_file(args.settings, cwd), args.resolution, root)
@@ -117,8 +147,10 @@ def cmd_point(args, cwd: Path) -> int:
         raise CliError(str(exc)) from None
     fit_results = None
     if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
-        fit_results = Path(args.fit_results or f"results/{args.case}/tables/table1_fit_coefficients.csv")
-        fit_results = fit_results if fit_results.is_absolute() else cwd / fit_results
+        if args.fit_results:
+            fit_results = given_file("--fit-results", args.fit_results, cwd)
+        else:
+            fit_results = cwd / "results" / args.case / "tables" / "table1_fit_coefficients.csv"
         if not fit_results.is_file():
             raise CliError(
                 f"case {args.case!r} gives system {args.system} fitted polynomial coefficients and "
@@ -126,8 +158,6 @@ def cmd_point(args, cwd: Path) -> int:
                 f"exist; build it (snakemake results/{args.case}/tables/table1_fit_coefficients.csv) "
                 "or give --fit-results PATH"
             )
-    if not (math.isfinite(args.omega) and args.omega > 0):
-        raise CliError(f"omega must be a finite number > 0, got {args.omega!r}")
     fields = sweep.independent_point(case, args.system, args.omega, resolution, fit_results=fit_results)
     ok = fields["status"] == 0
     record = {
@@ -261,11 +291,8 @@ def _claims_of_case(results: Path, case: str, pinned_arg: str | None, cwd: Path)
     counts = {v: sum(x == v for x in verdicts.values()) for v in dict.fromkeys(verdicts.values())}
     print("  " + ", ".join(f"{v}: {n}" for v, n in counts.items()))
 
-    pin_path = Path(pinned_arg) if pinned_arg else default_pin(case, cwd)
-    pin_path = pin_path if pin_path.is_absolute() else cwd / pin_path
+    pin_path = given_file("--pinned", pinned_arg, cwd) if pinned_arg else default_pin(case, cwd)
     if not pin_path.is_file():
-        if pinned_arg:
-            raise CliError(f"--pinned {pinned_arg}: file not found")
         print(f"  no pinned verdicts for case {case!r} ({pin_path}); nothing compared")
         return EXIT_OK
     pin = load_pin(pin_path)
@@ -318,12 +345,10 @@ def cmd_check_report(args, cwd: Path) -> int:
             "needs Snakemake, which reads the workflow's targets: pip install -r requirements.txt "
             "(or the package's `workflow` extra)"
         ) from None
-    if not Path(args.report).is_file():
-        raise CliError(f"{args.report}: file not found (make it with snakemake --report {args.report})")
-    argv = [args.report, "--snakefile", args.snakefile]
-    if args.config:
-        argv += ["--config", *args.config]
-    return report_check.main(argv)
+    try:
+        return report_check.check(args.report, args.snakefile, args.config)
+    except report_check.ReportCheckError as exc:
+        raise CliError(str(exc)) from None
 
 
 # --------------------------------------------------------------------------------------------
@@ -402,6 +427,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         sys.stderr.close()
         return EXIT_OK
+    except OSError as exc:  # a full disk, a read-only directory: name the file, no traceback
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"replicate {args.command}: {where}{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_ERROR
+    except Exception as exc:  # a bug, not the input's fault: one line, the traceback on request
+        if os.environ.get("REPLICATE_TRACEBACK"):
+            raise
+        print(
+            f"replicate {args.command}: internal error {type(exc).__name__}: {exc} (a bug; "
+            "rerun with REPLICATE_TRACEBACK=1 for the traceback and report it)",
+            file=sys.stderr,
+        )
+        return EXIT_ERROR
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@ self-contained HTML file) embeds each result under its path; a target counts as 
 report holds it or its *twin*, the same path with another suffix of the same kind (a figure's
 ``.pdf`` next to its ``.png``; a table's ``.md``/``.json`` next to its ``.csv``/``.md``), since
 rules put one format of each figure and table into the report. Exit status 1 and a list of what is
-missing otherwise.
+missing otherwise; 2 (one line on stderr) if the check cannot be made: the report is missing or is
+no Snakemake report, a ``--config`` item is malformed or the workflow does not parse with it.
 """
 
 from __future__ import annotations
@@ -88,16 +89,72 @@ def checkpoint_targets(static: Sequence[str], root: Path) -> list[str]:
     return out
 
 
+class ReportCheckError(ValueError):
+    """The check could not be made (a bad argument, a file that is not a report, a workflow that
+    does not parse); the message is one line naming the argument or file."""
+
+
 def _parse_config(items: Sequence[str]) -> dict:
     import yaml
 
     out = {}
     for item in items:
-        if "=" not in item:
-            raise ValueError(f"`--config` must be KEY=VALUE, got {item!r}")
-        key, value = item.split("=", 1)
-        out[key] = yaml.safe_load(value)
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ReportCheckError(f"--config {item}: must be KEY=VALUE")
+        try:
+            out[key] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise ReportCheckError(f"--config {item}: the value is not valid YAML") from None
     return out
+
+
+def read_report(report: str | Path) -> set[str]:
+    """The results embedded in the HTML report at ``report``; :class:`ReportCheckError` if it is
+    missing, a directory, unreadable, or embeds no result (then it is no Snakemake report)."""
+    path = Path(report)
+    if path.is_dir():
+        raise ReportCheckError(f"{report}: is a directory, not a report file")
+    if not path.is_file():
+        raise ReportCheckError(f"{report}: file not found (make it with snakemake --report {report})")
+    try:
+        html = path.read_text(errors="replace")
+    except OSError as exc:
+        raise ReportCheckError(f"{report}: cannot be read ({exc.strerror})") from None
+    entries = report_entries(html)
+    if not entries:
+        raise ReportCheckError(
+            f"{report}: not a Snakemake report (it embeds no results; make one with "
+            f"snakemake --report {report})"
+        )
+    return entries
+
+
+def _targets(snakefile: str, config: dict) -> list[str]:
+    if not Path(snakefile).is_file():
+        raise ReportCheckError(f"--snakefile {snakefile}: file not found")
+    try:
+        return all_targets(snakefile, config)
+    except Exception as exc:  # Snakemake's parse errors (a bad --config value among them)
+        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+        first = lines[0] if lines else type(exc).__name__
+        raise ReportCheckError(f"the workflow {snakefile} does not parse with this --config: {first}") from None
+
+
+def check(report: str, snakefile: str = "Snakefile", config: Sequence[str] = ()) -> int:
+    """Print what the report at ``report`` lacks of rule ``all``; 0 if nothing, 1 otherwise.
+    :class:`ReportCheckError` if the check cannot be made."""
+    entries = read_report(report)
+    targets = _targets(snakefile, _parse_config(config))
+    missing = missing_targets(targets, entries)
+    print(f"{report}: {len(entries)} results embedded; rule all has {len(targets)} targets")
+    if missing:
+        print(f"{len(missing)} target(s) of `all` missing from the report (neither the file nor a twin):")
+        for target in missing:
+            print(f"  {target}")
+        return 1
+    print("every target of `all` is in the report")
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -106,18 +163,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--snakefile", default="Snakefile")
     parser.add_argument("--config", nargs="*", default=[], help="KEY=VALUE, as for snakemake")
     args = parser.parse_args(argv)
-    html = Path(args.report).read_text(errors="replace")
-    entries = report_entries(html)
-    targets = all_targets(args.snakefile, _parse_config(args.config))
-    missing = missing_targets(targets, entries)
-    print(f"{args.report}: {len(entries)} results embedded; rule all has {len(targets)} targets")
-    if missing:
-        print(f"{len(missing)} target(s) of `all` missing from the report (neither the file nor a twin):")
-        for target in missing:
-            print(f"  {target}")
-        return 1
-    print("every target of `all` is in the report")
-    return 0
+    try:
+        return check(args.report, args.snakefile, args.config)
+    except ReportCheckError as exc:
+        print(f"report check: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -291,8 +291,10 @@ properties:
         additionalProperties: false
         required: [start, stop]
         properties:
-          start: {type: number, exclusiveMinimum: 0, maximum: 100}
-          stop: {type: number, exclusiveMinimum: 0, maximum: 100}
+          # below 0.001 a recorded period holds more local extrema than the record keeps (Omega =
+          # 1e-4 fails with status 101 on System A); `replicate point` takes Omega in this range too
+          start: {type: number, minimum: 0.001, maximum: 100}
+          stop: {type: number, minimum: 0.001, maximum: 100}
         default: {start: 0.1, stop: 3.0}
       initial_state:
         description: >-
