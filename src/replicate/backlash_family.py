@@ -81,7 +81,9 @@ tabulated the knots, values and PCHIP slopes (``3 n_points`` numbers).
 from __future__ import annotations
 
 import csv
+import io
 import math
+import stat
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -111,6 +113,16 @@ BLOCK_DATA = 2
 
 #: Fewest points of a table (a cubic needs four to be more than its end slopes).
 MIN_TABLE_POINTS = 4
+#: Most points of a table, and the largest file read: a table is read at every parse of the
+#: workflow, and a measured mesh force needs hundreds of points, not millions.
+MAX_TABLE_POINTS = 10_000
+MAX_TABLE_BYTES = 1_000_000
+#: Largest |D| and |f| of a table: the mesh moves over a few half backlashes with forces of order
+#: one; a larger value is a unit error, and every point would fail.
+MAX_TABLE_MAGNITUDE = 1e6
+#: Characters of a file's content an error message quotes: enough to recognise a value, never
+#: a whole row (a table may be a file that was never meant to be shown).
+QUOTE_CHARS = 12
 #: sup |f - f_PL| / epsilon of the smoothed dead zone, R(1/2) = int_0^(1/2) S(u) du; the tests
 #: check it against an adaptive quadrature of S.
 SUP_ERROR_CONSTANT = 0.06888747413446361
@@ -558,11 +570,17 @@ def _check_table(knots, values, source: str, first_row: int):
     if knots.size < MIN_TABLE_POINTS:
         raise ValueError(f"{source}: a backlash table needs at least {MIN_TABLE_POINTS} points "
                          f"(rows), got {knots.size}")
+    if knots.size > MAX_TABLE_POINTS:
+        raise ValueError(f"{source}: a backlash table may have at most {MAX_TABLE_POINTS} points "
+                         f"(rows), got {knots.size}")
     for i, (d, f) in enumerate(zip(knots.tolist(), values.tolist())):
         for name, v in (("D", d), ("f", f)):
             if not math.isfinite(v):
                 raise ValueError(f"{source}: row {first_row + i}: {name} must be a finite "
                                  f"number, got {v!r}")
+            if abs(v) > MAX_TABLE_MAGNITUDE:
+                raise ValueError(f"{source}: row {first_row + i}: {name} must lie in "
+                                 f"[-{MAX_TABLE_MAGNITUDE:g}, {MAX_TABLE_MAGNITUDE:g}], got {v!r}")
         if i and not d > knots[i - 1]:
             raise ValueError(f"{source}: row {first_row + i}: D must be strictly increasing, "
                              f"got {d!r} after {float(knots[i - 1])!r}")
@@ -583,26 +601,69 @@ def read_table(path) -> tuple[np.ndarray, np.ndarray]:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"`table` must be an existing CSV file with columns D,f, got {path}")
-    with path.open(newline="") as handle:
-        reader = csv.reader(handle)
-        header = next(reader, None)
-        if header is None or [c.strip() for c in header] != list(TABLE_COLUMNS):
-            raise ValueError(f"{path}: row 1: the header must be 'D,f', got {header!r}")
-        knots, values = [], []
-        for line, row in enumerate(reader, start=2):
-            if not row or all(not c.strip() for c in row):
-                continue
-            if len(row) != 2:
-                raise ValueError(f"{path}: row {line}: expected 2 values (D, f), got {row!r}")
-            for name, text in zip(TABLE_COLUMNS, row):
-                try:
-                    float(text)
-                except ValueError:
-                    raise ValueError(f"{path}: row {line}: {name} must be a number, got "
-                                     f"{text!r}") from None
-            knots.append(float(row[0]))
-            values.append(float(row[1]))
+    size = path.stat().st_size
+    if size > MAX_TABLE_BYTES:
+        raise ValueError(f"{path}: a backlash table may be at most {MAX_TABLE_BYTES} bytes "
+                         f"(at most {MAX_TABLE_POINTS} rows), got {size}")
+    raw = path.read_bytes()
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raise ValueError(f"{path}: starts with a UTF-8 byte-order mark; save it as plain UTF-8 "
+                         "(without BOM), header line 'D,f'")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = None
+    if text is None or "\x00" in text:
+        raise ValueError(f"{path}: is not a text CSV file (binary content); a table is a UTF-8 "
+                         "CSV file with the header line 'D,f'")
+    reader = csv.reader(io.StringIO(text, newline=""))
+    header = next(reader, None)
+    if header is None or [c.strip() for c in header] != list(TABLE_COLUMNS):
+        found = "an empty file" if header is None else f"a line starting {_quote(','.join(header))}"
+        raise ValueError(f"{path}: row 1: the header must be 'D,f', got {found}")
+    knots, values = [], []
+    for line, row in enumerate(reader, start=2):
+        if not row or all(not c.strip() for c in row):
+            continue
+        if len(row) != 2:
+            raise ValueError(f"{path}: row {line}: expected 2 values (D, f), got {len(row)}")
+        for name, cell in zip(TABLE_COLUMNS, row):
+            try:
+                float(cell)
+            except ValueError:
+                raise ValueError(f"{path}: row {line}: {name} must be a number, got "
+                                 f"{_quote(cell)}") from None
+        knots.append(float(row[0]))
+        values.append(float(row[1]))
     return _check_table(knots, values, str(path), first_row=2)
+
+
+def _quote(text: str) -> str:
+    """``text`` quoted for an error message, cut to :data:`QUOTE_CHARS` characters."""
+    cut = text[:QUOTE_CHARS]
+    return repr(cut) + ("..." if len(text) > QUOTE_CHARS else "")
+
+
+def case_table_path(table: str, root) -> Path:
+    """The file a case's ``table:`` names, checked before anything of it is read: a path relative
+    to the workflow directory ``root`` (default the working directory) that, links resolved, is a
+    regular file inside it. ValueError otherwise, quoting nothing of the file."""
+    base = Path(root if root is not None else ".").resolve()
+    given = Path(table)
+    if given.is_absolute():
+        raise ValueError(f"`table` must be a path relative to the workflow directory {base}, got "
+                         f"the absolute path {table}")
+    resolved = (base / given).resolve()
+    if not resolved.is_relative_to(base):
+        raise ValueError(f"`table` must name a file inside the workflow directory {base} (links "
+                         f"resolved), got {table}, which leads outside it")
+    if not resolved.exists():
+        raise ValueError(f"`table` must be an existing CSV file with columns D,f, got {table} "
+                         f"(no such file in {base})")
+    if not stat.S_ISREG(resolved.stat().st_mode):
+        raise ValueError(f"`table` must be a regular file (a CSV file with columns D,f), got "
+                         f"{table}, which is a directory or a special file")
+    return resolved
 
 
 # --------------------------------------------------------------------------------------------
@@ -635,7 +696,8 @@ def from_mapping(mapping: Mapping, *, b: float, root=None, fit_results=None) -> 
     ``smoothed_dead_zone`` ``epsilon`` (and ``b``); ``polynomial`` ``coefficients``: a list
     (powers 1, 3, 5, ...; used as given), ``published`` or ``fitted`` (then ``order``, and
     ``fit_results`` as for :func:`replicate.backlash.polynomial_coefficients`); ``tabulated``
-    ``table``: a CSV path (relative to ``root``, default the working directory).
+    ``table``: a CSV path relative to ``root`` (default the working directory), a regular file
+    inside it (:func:`case_table_path`).
     """
     if not isinstance(mapping, Mapping) or "kind" not in mapping:
         raise ValueError(f"a backlash entry must be a mapping with a `kind`, got {mapping!r}")
@@ -645,10 +707,7 @@ def from_mapping(mapping: Mapping, *, b: float, root=None, fit_results=None) -> 
         if set(params) != {"table"}:
             raise ValueError(f"backlash kind 'tabulated' takes exactly the parameter 'table' "
                              f"(a CSV file with columns D,f), got {sorted(params)}")
-        path = Path(params["table"])
-        if root is not None and not path.is_absolute():
-            path = Path(root) / path
-        return Tabulated.from_csv(path)
+        return Tabulated.from_csv(case_table_path(params["table"], root))
     if kind == "polynomial" and isinstance(params.get("coefficients"), str):
         source = params.pop("coefficients")
         order = params.pop("order", None)

@@ -224,9 +224,9 @@ def test_tabulated_reads_a_csv_table(tmp_path):
     ("D,f\n0,0\n1,1\n2,0.5\n3,3\n", ["row 4", "non-decreasing", "0.5 after 1.0"]),
     ("D,f\n0,0\n1,nan\n2,2\n3,3\n", ["row 3", "f must be a finite number", "nan"]),
     ("D,f\n0,0\n1,1\n2,x\n3,3\n", ["row 4", "f must be a number", "'x'"]),
-    ("D,f\n0,0\n1,1,1\n2,2\n3,3\n", ["row 3", "expected 2 values"]),
-    ("x,y\n0,0\n1,1\n2,2\n3,3\n", ["row 1", "header must be 'D,f'", "['x', 'y']"]),
-    ("", ["row 1", "header must be 'D,f'", "None"]),
+    ("D,f\n0,0\n1,1,1\n2,2\n3,3\n", ["row 3", "expected 2 values (D, f), got 3"]),
+    ("x,y\n0,0\n1,1\n2,2\n3,3\n", ["row 1", "header must be 'D,f'", "starting 'x,y'"]),
+    ("", ["row 1", "header must be 'D,f'", "an empty file"]),
 ])
 def test_bad_tables_are_rejected_naming_file_row_and_value(tmp_path, text, parts):
     path = tmp_path / "table.csv"

@@ -129,17 +129,19 @@ def test_bad_systems_are_rejected(tmp_path, write_yaml, systems_case, mutate, ke
     ("D,f\n0,0\n1,1\n2,2\n", "needs at least 4 points (rows), got 3"),
     ("D,f\n0,0\n1,1\n2,0.5\n3,3\n", "row 4: f must be non-decreasing"),
 ], ids=["too-short", "not-monotone"])
-def test_a_bad_table_is_rejected_naming_the_case_key_and_the_row(tmp_path, write_yaml,
+def test_a_bad_table_is_rejected_naming_the_case_key_and_the_row(workflow_copy, write_yaml,
                                                                  systems_case, rows, allowed):
-    table = tmp_path / "mesh.csv"
+    table = workflow_copy / "data" / "tables" / "mesh.csv"
+    table.parent.mkdir(parents=True)
     table.write_text(rows)
     systems_case["systems"].append({"name": "T", "label": "measured",
-                                    "backlash": {"kind": "tabulated", "table": str(table)}})
-    path = write_yaml(tmp_path / "bad.yaml", systems_case)
+                                    "backlash": {"kind": "tabulated",
+                                                 "table": "data/tables/mesh.csv"}})
+    path = write_yaml(workflow_copy / "data" / "cases" / "bad.yaml", systems_case)
     with pytest.raises(ConfigError) as excinfo:
-        load_case(path)
+        load_case(path, root=workflow_copy)
     assert_names_everything(str(excinfo.value), str(path), "key `systems.2.backlash.table`",
-                            f"bad value '{table}'", allowed)
+                            "bad value 'data/tables/mesh.csv'", allowed)
 
 
 def test_a_claim_naming_a_system_the_case_lacks_is_a_problem(tmp_path, write_yaml, systems_case):

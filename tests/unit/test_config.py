@@ -381,7 +381,7 @@ BAD_CASES = [
     ),
     pytest.param(
         lambda d: set_key(d, "sweep.omega", {"start": 0.0, "stop": 3.0}),
-        "sweep.omega.start", "0.0", "must be > 0",
+        "sweep.omega.start", "0.0", "must be >= 0.001",
         id="non-positive-frequency",
     ),
     pytest.param(

@@ -39,7 +39,10 @@ $defs:
               description: "`published` (the paper's 7th-order function), `fitted` (this workflow's fit of `order`), or the coefficients of x, x^3, x^5, ..."
               oneOf:
                 - enum: [published, fitted]
-                - {type: array, minItems: 1, maxItems: 10, items: {type: number}}
+                # |c| <= 1e6: the force is of order 1 where the mesh moves (|D| of a few b); larger
+                # coefficients make every point fail, so they are refused at parse time
+                - {type: array, minItems: 1, maxItems: 10,
+                   items: {type: number, minimum: -1.0e+6, maximum: 1.0e+6}}
               default: published
             order:
               description: odd polynomial order, used when coefficients is `fitted`
@@ -70,7 +73,10 @@ $defs:
           properties:
             kind: {const: tabulated}
             table:
-              description: CSV file with columns D,f (a monotone table, >= 4 rows), relative to the workflow directory
+              description: >-
+                CSV file with columns D,f (a monotone table, 4 to 10000 rows, |D| and |f| <= 1e6),
+                a regular file inside the workflow directory (relative to it; links are followed
+                and must stay inside)
               type: string
               minLength: 1
   reasoned_number:
