@@ -27,6 +27,10 @@ VALUE_DECIMALS = 12
 #: the tolerance (relative to the step) within which the range's stop or the case's own value
 #: counts as a grid value
 ON_GRID = 1e-9
+#: Most rows of one axis, counted before any value is made: a row is several jobs, and Snakemake
+#: plans every job of every row at each parse (the full maps have 26 rows; a step of 1e-7 would
+#: ask for millions and hang the parse)
+MAX_AXIS_ROWS = 200
 
 
 class MapSettingsError(ValueError):
@@ -161,7 +165,14 @@ def axis_values(axis: Axis, case_value: float | None = None, where: str = "maps.
             f"key `{where}.stop` must be > {where}.start ({axis.start!r}): the range is empty or "
             f"inverted, got {axis.stop!r}"
         )
-    count = int(math.floor((axis.stop - axis.start) / axis.step + ON_GRID)) + 1
+    intervals = (axis.stop - axis.start) / axis.step
+    if intervals >= MAX_AXIS_ROWS:  # counted, not built: also bounds a huge stop or tiny step
+        raise MapSettingsError(
+            f"key `{where}.step` has bad value {axis.step!r}: the range {axis.start!r}..{axis.stop!r} "
+            f"would have {math.floor(intervals) + 1:.0f} rows, more than the {MAX_AXIS_ROWS} an axis "
+            f"may have; use a step >= {(axis.stop - axis.start) / (MAX_AXIS_ROWS - 1):.3g}"
+        )
+    count = int(math.floor(intervals + ON_GRID)) + 1
     values = [round(axis.start + k * axis.step, VALUE_DECIMALS) for k in range(count)]
     period = PERIODIC.get(axis.parameter)
     if period is not None:
