@@ -197,12 +197,48 @@ def read_csv(path: str | Path, columns=(), **kwargs):
 #: the decompressor.
 _PARQUET_WRITE = {"write_page_checksum": True}
 _PARQUET_READ = {"page_checksum_verification": True}
+#: The footer (schema, column names and types, pandas' metadata) has no checksum of its own: the
+#: writer records a SHA-256 of the table's decoded content (:func:`content_digest`) under this
+#: key of the file's key-value metadata, and the reader recomputes it, so that any change of the
+#: file that changes what it reads back -- a renamed column, another type -- is refused.
+CONTENT_DIGEST_KEY = b"replicate.content_sha256"
+
+
+def content_digest(table) -> str:
+    """SHA-256 of a pyarrow table's content: its schema (names, types, pandas' metadata) and its
+    values, serialised as an Arrow IPC stream; the recorded digest itself is left out."""
+    import hashlib
+
+    import pyarrow as pa
+
+    meta = {k: v for k, v in (table.schema.metadata or {}).items() if k != CONTENT_DIGEST_KEY}
+    table = table.replace_schema_metadata(meta).combine_chunks()
+    sink = pa.BufferOutputStream()
+    with pa.ipc.new_stream(sink, table.schema) as writer:
+        writer.write_table(table)
+    return hashlib.sha256(sink.getvalue()).hexdigest()
 
 
 def write_parquet(path: str | Path, frame) -> None:
+    """Write a pandas DataFrame as parquet (pages checksummed), with the digest of its content in
+    the file's metadata (:data:`CONTENT_DIGEST_KEY`): the digest is that of the table as a reader
+    decodes it, so the file is written, read back, and written again with the digest."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     path = Path(path)
+    table = pa.Table.from_pandas(frame, preserve_index=False)
     with atomic_path(path) as tmp:
-        frame.to_parquet(tmp, index=False, **_PARQUET_WRITE)
+        pq.write_table(table, tmp, **_PARQUET_WRITE)
+        try:
+            digest = content_digest(pq.read_table(tmp, **_PARQUET_READ))
+        except Exception as exc:  # noqa: BLE001 (whatever a cut file raises)
+            raise OSError(
+                f"{path}: the file just written reads back as no whole parquet file "
+                f"({type(exc).__name__}); it was not put in place (a full disk?)"
+            ) from None
+        meta = {**(table.schema.metadata or {}), CONTENT_DIGEST_KEY: digest.encode()}
+        pq.write_table(table.replace_schema_metadata(meta), tmp, **_PARQUET_WRITE)
 
         def check(t):
             back = read_parquet(t)
@@ -216,10 +252,12 @@ def write_parquet(path: str | Path, frame) -> None:
 
 
 def read_parquet(path: str | Path, **kwargs):
-    """Read a whole parquet file (every page decoded and its checksum verified);
-    :class:`DamagedFile` if it is truncated, bit-flipped or not parquet."""
+    """Read a whole parquet file written by :func:`write_parquet` (every page decoded and its
+    checksum verified, the content's digest recomputed and compared with the recorded one);
+    :class:`DamagedFile` if it is truncated, bit-flipped anywhere, not parquet, or carries no
+    digest (written by an older version of this package: rebuild it)."""
     import pandas as pd
-    import pyarrow as pa
+    import pyarrow.parquet as pq
 
     path = Path(path)
     if not path.is_file():
@@ -233,9 +271,23 @@ def read_parquet(path: str | Path, **kwargs):
     if size < 12 or head != PARQUET_MAGIC or tail != PARQUET_MAGIC:
         raise damaged(path, "parquet", "it does not begin and end with the parquet marker PAR1: "
                       "truncated, or not parquet")
+    # A damaged footer fails in many ways (Thrift, JSON, Unicode, key and type errors from the
+    # pandas metadata); each is a damaged file, named, never a bare exception.
+    try:
+        table = pq.read_table(path, **_PARQUET_READ)
+        recorded = (table.schema.metadata or {}).get(CONTENT_DIGEST_KEY)
+        digest = content_digest(table) if recorded is not None else None
+    except Exception as exc:  # noqa: BLE001 (see above)
+        raise damaged(path, "parquet", f"{type(exc).__name__}: {exc}") from None
+    if recorded is None:
+        raise damaged(path, "parquet", "it carries no content digest: written by an older "
+                      "version of this workflow, or its footer is damaged")
+    if recorded != digest.encode():
+        raise damaged(path, "parquet", "its content does not match the digest recorded when it "
+                      "was written")
     try:
         return pd.read_parquet(path, engine="pyarrow", **_PARQUET_READ, **kwargs)
-    except (OSError, pa.ArrowException) as exc:
+    except Exception as exc:  # noqa: BLE001 (a file whose digest matched: not expected)
         raise damaged(path, "parquet", f"{type(exc).__name__}: {exc}") from None
 
 

@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from replicate import sweep
+from replicate import io, sweep
 from replicate.config import load_case
 from replicate.ode import IntegratorOptions
 from replicate.reference_systems import forced_linear_oscillator
@@ -314,7 +314,7 @@ def test_gather_fills_left_fit_domain_for_system_b_only(tmp_path, repo_root):
             rec = sweep.failed_record(s, "failed", np.zeros(6)) if s else point_fields(0.5 + i, d)
             records.append({**base, **rec})
         path = tmp_path / f"{system}.parquet"
-        sweep.records_frame(records).to_parquet(path)
+        io.write_parquet(path, sweep.records_frame(records))
         return path
 
     # the case's b is 1, so B = 3: 3.5 leaves, 3.0 (on the edge) and 2.9 do not, a failed point never

@@ -122,7 +122,9 @@ def test_writer_that_does_not_read_back_leaves_the_old_file_in_place(tmp_path, m
     # cut the temporary file as soon as it is written: wrap the low-level write calls
     cut_done = []
     real_write_text = Path.write_text
-    real_to_parquet, real_to_csv = pd.DataFrame.to_parquet, pd.DataFrame.to_csv
+    import pyarrow.parquet as pq
+
+    real_write_table, real_to_csv = pq.write_table, pd.DataFrame.to_csv
 
     def cut(p):
         p = Path(p)
@@ -135,8 +137,8 @@ def test_writer_that_does_not_read_back_leaves_the_old_file_in_place(tmp_path, m
             cut(self)
         return result
 
-    def to_parquet(self, p, *args, **kwargs):
-        real_to_parquet(self, p, *args, **kwargs)
+    def write_table(table, p, *args, **kwargs):
+        real_write_table(table, p, *args, **kwargs)
         cut(p)
 
     def to_csv(self, p, *args, **kwargs):
@@ -144,7 +146,7 @@ def test_writer_that_does_not_read_back_leaves_the_old_file_in_place(tmp_path, m
         cut(p)
 
     monkeypatch.setattr(Path, "write_text", write_text)
-    monkeypatch.setattr(pd.DataFrame, "to_parquet", to_parquet)
+    monkeypatch.setattr(pq, "write_table", write_table)
     monkeypatch.setattr(pd.DataFrame, "to_csv", to_csv)
     with pytest.raises(OSError, match="reads back") as info:
         writers[kind]()
@@ -268,3 +270,47 @@ def test_copy_for_case_refuses_an_output_of_a_third_case(tmp_path):
     (tmp_path / "t.txt").write_text("x")
     with pytest.raises(ValueError, match="must be a .parquet, .csv or .json"):
         io.copy_for_case(tmp_path / "t.txt", tmp_path / "u.txt", "paper", "decomp")
+
+
+def test_any_bit_flip_in_the_footer_is_refused_or_reads_back_the_same(tmp_path):
+    """The footer (schema, pandas' metadata, the recorded digest) has no checksum of its own:
+    every single-bit flip in the last 2 kB is refused as a damaged file naming it, or reads back
+    exactly the table written -- never a renamed column, another type, or a bare exception."""
+    path = _results(tmp_path) / "sweep_A.parquet"
+    io.write_parquet(path, _frame())
+    data = path.read_bytes()
+    original = io.read_parquet(path)
+    refused = 0
+    offsets = range(max(len(data) - 2048, 0), len(data))
+    for offset in offsets:
+        for bit in (0x01, 0x20):
+            flipped = bytearray(data)
+            flipped[offset] ^= bit
+            path.write_bytes(bytes(flipped))
+            try:
+                back = io.read_parquet(path)
+            except io.DamagedFile as exc:
+                assert str(exc).startswith(f"{path}: not a whole parquet file")
+                refused += 1
+            else:
+                pd.testing.assert_frame_equal(back, original, check_exact=True)
+    assert refused > len(offsets)
+
+
+def test_a_parquet_file_without_a_digest_is_refused(tmp_path):
+    path = _results(tmp_path) / "old.parquet"
+    path.parent.mkdir(parents=True)
+    _frame().to_parquet(path, index=False)
+    with pytest.raises(io.DamagedFile, match="carries no content digest"):
+        io.read_parquet(path)
+
+
+def test_the_digest_is_that_of_the_content_only():
+    import pyarrow as pa
+
+    table = pa.Table.from_pandas(_frame(), preserve_index=False)
+    tagged = table.replace_schema_metadata({**table.schema.metadata,
+                                            io.CONTENT_DIGEST_KEY: b"anything"})
+    assert io.content_digest(tagged) == io.content_digest(table)
+    renamed = table.rename_columns(["omega", "largest_lyapunov", "maxima_x6"])
+    assert io.content_digest(renamed) != io.content_digest(table)

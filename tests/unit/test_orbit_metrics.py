@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import pandas as pd
 
+from replicate import io
 from replicate.orbits.metrics import (NOT_RIDDEN, RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD,
                                       fold_rides, hysteresis_loops, orbit_metrics, stable_sheets)
 from replicate.summary import cell_widths
@@ -139,7 +140,7 @@ def test_validation_report_fails_on_each_unmet_check(tmp_path):
                                      ("B", bad, "1.0,1.01,up,0,1,\n", 0.9)):
         (cont / f"validation_{system}.json").write_text(json.dumps(val))
         (cont / f"sweep_jumps_{system}.csv").write_text(columns + jumps)
-        _s_curve().to_parquet(cont / f"branches_{system}.parquet")
+        io.write_parquet(cont / f"branches_{system}.parquet", _s_curve())
         _fold_points().to_csv(tables / f"bifurcation_points_{system}.csv", index=False)
         omegas = [o for o in (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.15) if o <= last]
         _sweep_on("up", omegas, [min(2, int(o > 0.8) + int(o > 1.0)) for o in omegas]).to_csv(

@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 from synthetic_points import points
 
+from replicate import io
 from replicate import summary as S
 
 GRID = np.round(np.linspace(0.0, 1.0, 11), 12)  # cells: 0.05, 0.1 x 9, 0.05
@@ -220,7 +221,7 @@ def test_cross_disagreement_and_wide_table_round_trip(tmp_path):
 
 def test_write_summary_files(tmp_path):
     frame = points(GRID, ["p1"] * 5 + ["ch"] * 6)
-    frame.to_parquet(tmp_path / "a.parquet")
+    io.write_parquet(tmp_path / "a.parquet", frame)
     S.write_summary(
         [tmp_path / "a.parquet"], tmp_path / "s.csv", tmp_path / "s.md", tmp_path / "s.json", S.SummarySettings.from_mapping({}, b=1.0), "t"
     )

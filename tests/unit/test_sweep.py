@@ -8,7 +8,7 @@ import pytest
 import yaml
 from scipy.integrate import solve_ivp
 
-from replicate import sweep
+from replicate import io, sweep
 from replicate.config import load_case
 from replicate.ode import METHOD_NAMES, IntegratorOptions
 from replicate.model import relative_displacement
@@ -110,7 +110,7 @@ def test_failed_record_stores_nulls_not_placeholder_numbers(tmp_path):
     assert numeric.columns[numeric.isna().any()].tolist() == missing
     assert not frame.iloc[0][missing].isna().any()
     path = tmp_path / "t.parquet"
-    frame.to_parquet(path)
+    io.write_parquet(path, frame)
     stored = pq.read_table(path)
     assert {c: stored.column(c).null_count for c in missing} == dict.fromkeys(missing, 1)
     back = sweep.read_sweep(path)
@@ -132,7 +132,7 @@ def test_gather_sorts_and_rejects_repeats():
 
 def test_read_sweep_rejects_a_foreign_table(tmp_path):
     path = tmp_path / "x.parquet"
-    pd.DataFrame({"omega": [1.0]}).to_parquet(path)
+    io.write_parquet(path, pd.DataFrame({"omega": [1.0]}))
     with pytest.raises(ValueError, match="not a sweep table"):
         sweep.read_sweep(path)
 
