@@ -44,7 +44,10 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     if hold:
         signal.signal(signal.SIGTERM, lambda signum, frame: held.append(signum))
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+        except OSError as exc:
+            raise _write_error(path, exc) from None
         os.close(fd)
         tmp = Path(tmp)
         try:
@@ -54,6 +57,9 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
             os.umask(umask)
             os.chmod(tmp, 0o666 & ~umask)
             os.replace(tmp, path)
+        except OSError as exc:
+            # a full disk or a quota names the temporary (or nothing); say which output failed
+            raise (exc if exc.errno is None else _write_error(path, exc)) from None
         finally:
             if tmp.exists():
                 tmp.unlink()
@@ -62,6 +68,11 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
             if held:
                 os.kill(os.getpid(), signal.SIGTERM)
+
+
+def _write_error(path: Path, exc: OSError) -> OSError:
+    """``exc`` (a failed write) as an error naming the output ``path``, its errno kept."""
+    return OSError(exc.errno, f"{path}: could not be written: {exc.strerror or exc}")
 
 
 class DamagedFile(ValueError):

@@ -314,3 +314,24 @@ def test_the_digest_is_that_of_the_content_only():
     assert io.content_digest(tagged) == io.content_digest(table)
     renamed = table.rename_columns(["omega", "largest_lyapunov", "maxima_x6"])
     assert io.content_digest(renamed) != io.content_digest(table)
+
+
+@pytest.mark.parametrize("where", ["write", "mkstemp"])
+def test_a_full_disk_names_the_output(tmp_path, monkeypatch, where):
+    """ENOSPC raised while the temporary is made or written becomes an error naming the output
+    (not the hidden temporary, not nothing), with its errno; no temporary is left behind."""
+    import errno
+    import tempfile
+
+    path = _results(tmp_path) / "claims_report.json"
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", full) if where == "write" else monkeypatch.setattr(
+        tempfile, "mkstemp", full)
+    with pytest.raises(OSError) as info:
+        io.write_json(path, {"a": 1})
+    assert info.value.errno == errno.ENOSPC
+    assert str(info.value).endswith(f"{path}: could not be written: No space left on device")
+    assert list(path.parent.iterdir()) == []
