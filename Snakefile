@@ -3,7 +3,7 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version
 
-from replicate.config import load_yaml
+from replicate.settings.strict_yaml import load_yaml
 
 min_version("9.0")
 

@@ -2,7 +2,7 @@
 
 They live where the workflow reads them -- ``data/published/``, ``workflow/schemas/``,
 ``workflow/config.yaml`` -- and stay the one source: building a wheel copies them into
-``replicate/_data/`` with the same layout, which ``replicate.config.default_root`` uses when the
+``replicate/_data/`` with the same layout, which ``replicate.settings.paths.default_root`` uses when the
 package does not run from a checkout. An editable install reads the checkout itself. The sdist
 carries them too (``MANIFEST.in``), so a wheel built from it is complete.
 """

@@ -39,7 +39,7 @@ from bench_integrators import machine_info  # noqa: E402  (benchmarks/ is the sc
 from replicate import backlash_family as bf
 from replicate import model, sweep
 from replicate.backlash import system_coefficients
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate._numba import jit
 from replicate.model import I_BACKLASH, _field, _jacobian, _mesh_field, _mesh_jacobian, _phase
 from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from replicate import model
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.ode import integrate_periods
 from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
 from replicate.orbits.basins import basins

@@ -50,7 +50,7 @@ def export_base(rev: str) -> tuple[str, Path]:
         subprocess.run(["tar", "-x", "-C", str(target)], input=archive, check=True)
         for path in (target / "src" / "replicate").rglob("*.py"):
             path.write_text(re.sub(r"\breplicate(?=[. ])", "replicate_base", path.read_text()))
-        # an installed package's data layout (replicate.config.default_root)
+        # an installed package's data layout (replicate.settings.paths.default_root)
         (target / "src" / "replicate" / "_data").mkdir()
         for name in ("workflow", "data"):
             (target / "src" / "replicate" / "_data" / name).symlink_to(target / name)

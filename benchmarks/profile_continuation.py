@@ -52,7 +52,7 @@ STAGES = [
 
 
 def _job(workdir: Path, case: str, system: str, resolution: str, out: Path):
-    from replicate.config import load_workflow_config
+    from replicate.study.load import load_workflow_config
     from replicate.orbits.analysis import OrbitStudySettings, run_case_study
     from replicate.sweep import SweepResolution
 

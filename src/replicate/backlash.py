@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from replicate._numba import jit
-from replicate.config import workflow_root
+from replicate.settings.paths import workflow_root
 
 ORDERS = (3, 5, 7, 9)
 

@@ -29,7 +29,10 @@ from typing import Any, Mapping, Sequence
 import pandas as pd
 
 from replicate import io
-from replicate.config import ConfigError, load_schema, load_yaml, validate, workflow_root
+from replicate.settings.errors import ConfigError
+from replicate.settings.paths import workflow_root
+from replicate.settings.schema import load_schema, validate
+from replicate.settings.strict_yaml import load_yaml
 from replicate.summary import CONTINUATION, CROSS, METRICS, lookup, metric_scope, read_summary
 
 log = logging.getLogger("replicate")
@@ -63,7 +66,7 @@ class ClaimSet:
 def load_claims(path: str | Path | None = None, root: str | Path | None = None) -> ClaimSet:
     """Read and validate ``data/published/claims.yaml`` (default path under ``root``).
 
-    Raises :class:`~replicate.config.ConfigError` listing every problem, each naming the claim:
+    Raises :class:`~replicate.settings.errors.ConfigError` listing every problem, each naming the claim:
     a comparison without ``left``, ``op`` or ``right``, a metric the summary does not report, a
     (system, branch, metric) the summary cannot produce (:data:`replicate.summary.METRIC_SCOPES`),
     a repeated id; then the schema. The workflow runs this when it is parsed, before any job.

@@ -50,7 +50,7 @@ from typing import Mapping
 
 import numpy as np
 
-from replicate.config import case_defaults, known_settings
+from replicate.settings.defaults import case_defaults, known_settings
 
 #: The motion classes, in the order figures and tables list them.
 MOTION_CLASSES = ("periodic", "quasi-periodic", "chaotic", "unresolved", "failed")

@@ -7,7 +7,7 @@
 Paths are resolved against the working directory, as Snakemake does: the case file is
 ``data/cases/<case>.yaml`` there (or ``--case-file``), the built results are under ``results/``.
 The schemas, the published data and the resolutions come from the working directory when
-it is a copy of the workflow, else from the installed package (:func:`replicate.config.workflow_root`).
+it is a copy of the workflow, else from the installed package (:func:`replicate.settings.paths.workflow_root`).
 
 Exit status: 0 success; 1 the answer is "no" (a point failed, pinned verdicts changed, the report
 lacks targets); 2 the question could not be answered (bad arguments, missing or invalid files).
@@ -65,7 +65,7 @@ def case_file(case: str, given: str | None, cwd: Path) -> Path:
 def settings_file(given: str | None, cwd: Path) -> Path:
     """``--settings`` if given, else ``workflow/config.yaml`` of the working directory, else the
     packaged copy of the workflow settings."""
-    from replicate.config import workflow_root
+    from replicate.settings.paths import workflow_root
 
     if given:
         path = Path(given)
@@ -77,10 +77,11 @@ def settings_file(given: str | None, cwd: Path) -> Path:
 def sweep_resolution(path: Path, name: str | None, root: Path | None):
     """The sweep settings of resolution ``name`` (default: the one the settings select) of the
     workflow settings file ``path``, validated and resolved as the workflow does
-    (:func:`replicate.config.resolve_settings`); and the name. Deprecation notes (old key names)
+    (:func:`replicate.study.load.resolve_settings`); and the name. Deprecation notes (old key names)
     go to stderr.
     """
-    from replicate.config import load_yaml, resolve_settings
+    from replicate.settings.strict_yaml import load_yaml
+    from replicate.study.load import resolve_settings
     from replicate.sweep import SweepResolution
 
     data, notes = resolve_settings(load_yaml(path), path, root)
@@ -104,7 +105,7 @@ def _fmt_period(fields: dict) -> str:
 
 
 def cmd_point(args, cwd: Path) -> int:
-    from replicate.config import load_case
+    from replicate.case_loading import load_case
     from replicate import sweep
 
     root = _workflow_dir(cwd)
@@ -196,7 +197,7 @@ def load_pin(path: Path) -> dict:
     Omega points per sweep of the run the verdicts were read from, ``resolution``: the name of
     its resolution; the old name ``profile`` is read with a deprecation message)."""
     from replicate.claims import VERDICTS
-    from replicate.config import load_yaml
+    from replicate.settings.strict_yaml import load_yaml
 
     data = load_yaml(path)
     verdicts = data.get("verdicts") if isinstance(data, dict) else None
@@ -391,7 +392,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from replicate.config import ConfigError
+    from replicate.settings.errors import ConfigError
 
     args = parser().parse_args(argv)
     try:

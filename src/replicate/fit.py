@@ -44,6 +44,7 @@ from replicate.backlash import (
     odd_powers,
     read_table1,
 )
+from replicate.io import damaged, read_json
 
 METHODS = ("discrete", "continuous")
 
@@ -106,6 +107,14 @@ class FitSetup:
             f"discrete least squares on {self.n_points} uniform points "
             f"(spacing {self.spacing:g}) in [-{self.half_width:g}, {self.half_width:g}]"
         )
+
+
+def recovered_setup(fit_setup_path) -> FitSetup:
+    """The best set-up recorded by the fit set-up search (``fit_setup.json``)."""
+    record = read_json(fit_setup_path)
+    if not isinstance(record, dict) or "best" not in record:
+        raise damaged(fit_setup_path, "fit set-up", "it has no `best` record")
+    return FitSetup.from_dict(record["best"])
 
 
 def symmetric_grid(half_width: float, n_intervals: int) -> np.ndarray:

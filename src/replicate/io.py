@@ -21,6 +21,8 @@ import threading
 from pathlib import Path
 from typing import Any, Iterator
 
+from replicate.settings.paths import rebuild_hint
+
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
@@ -67,20 +69,6 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
 class DamagedFile(ValueError):
     """A file that is not whole (truncated, bit-flipped, not of its format); the message names it
     and says how to rebuild it."""
-
-
-def rebuild_hint(path: str | Path) -> str:
-    """How to replace a damaged file: rebuild it if it is an intermediate, else restore it."""
-    path = Path(path)
-    # Every intermediate lives under results/; anything else is an input of the workflow.
-    if "results" in path.parts:
-        return (
-            "it is an output of this workflow, damaged after it was written (writes are "
-            "atomic and verified: e.g. a full disk, an aborted copy or an edit); rebuild it and "
-            f"what depends on it with `snakemake <targets> --forcerun {path}`, or delete it and "
-            "rerun"
-        )
-    return "it is an input of the workflow: restore it (e.g. `git checkout -- <file>`)"
 
 
 def damaged(path: str | Path, kind: str, reason: str) -> DamagedFile:

@@ -18,7 +18,7 @@ the four axial Lyapunov exponents, the constant divergence), are in ``docs/model
 
 All compiled kernels take the flat float64 parameter vector ``p`` laid out by the ``I_*``
 constants below (the one source of truth for the layout); ``pack_parameters`` builds it from a
-validated :class:`~replicate.config.Case`. System B's odd-polynomial coefficients
+validated :class:`~replicate.settings.case.Case`. System B's odd-polynomial coefficients
 ``alpha_1, alpha_3, ...`` sit at the end of ``p``, from ``I_POLY`` on, and their number at
 ``I_N_POLY``, so one vector carries everything a kernel needs and any polynomial order works.
 

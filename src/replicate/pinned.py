@@ -40,7 +40,7 @@ from typing import Mapping
 import yaml
 
 from replicate import io
-from replicate.config import workflow_root
+from replicate.settings.paths import workflow_root
 from replicate.summary import lookup, read_summary
 
 PIN = Path("tests") / "data" / "claims" / "ci_verdicts.yaml"

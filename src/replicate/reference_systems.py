@@ -36,7 +36,7 @@ import yaml
 
 from replicate._numba import jit
 from replicate.backlash import piecewise_linear, piecewise_linear_derivative
-from replicate.config import workflow_root
+from replicate.settings.paths import workflow_root
 from replicate.ode import VectorField
 
 LORENZ_PARAMETERS = ("sigma", "rho", "beta")

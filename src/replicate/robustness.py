@@ -28,8 +28,9 @@ import pandas as pd
 import yaml
 
 from replicate import io
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, UNDECIDED, VERDICTS
+from replicate.settings.variant_names import variant_number as _number
 
 #: case-name infix of derived robustness cases
 SEPARATOR = "/robustness/"
@@ -77,10 +78,6 @@ class Variant:
         if self.order is not None:
             parts.append(f"System B with the fitted order-{self.order} polynomial")
         return ", ".join(parts)
-
-
-def _number(value: float) -> str:
-    return f"{float(value):g}"
 
 
 def variants(case, subset: str = "all") -> list[Variant]:
@@ -187,8 +184,8 @@ def variant_case_data(case, variant: Variant) -> dict:
 
 
 def variant_case(case, variant: Variant, path: str | Path, root: str | Path | None = None):
-    """The :class:`~replicate.config.Case` of a variant (its file is ``path``, written by a rule;
-    ``root`` is the workflow directory, as for :func:`~replicate.config.load_case`)."""
+    """The :class:`~replicate.settings.case.Case` of a variant (its file is ``path``, written by a rule;
+    ``root`` is the workflow directory, as for :func:`~replicate.case_loading.load_case`)."""
     return load_case(
         path, root=root, data=variant_case_data(case, variant), name=variant_case_name(case.name, variant.name)
     )

@@ -68,8 +68,8 @@ import numpy as np
 import pandas as pd
 
 from replicate import io
-from replicate.config import case_defaults, known_settings
-from replicate.orbits.metrics import ORBIT_METRICS, orbit_metrics
+from replicate.settings.defaults import case_defaults, known_settings
+from replicate.orbits.metrics import ORBIT_METRICS, orbit_metrics, runs
 
 log = logging.getLogger("replicate")
 
@@ -291,21 +291,6 @@ def cell_widths(omega: np.ndarray) -> np.ndarray:
     mid = 0.5 * (omega[1:] + omega[:-1])
     edges = np.concatenate([[omega[0]], mid, [omega[-1]]])
     return np.diff(edges)
-
-
-def runs(mask: Sequence[bool]) -> list[tuple[int, int]]:
-    """Maximal runs of True as inclusive index pairs ``(first, last)``."""
-    mask = np.asarray(mask, dtype=bool)
-    out, start = [], None
-    for i, m in enumerate(mask):
-        if m and start is None:
-            start = i
-        elif not m and start is not None:
-            out.append((start, i - 1))
-            start = None
-    if start is not None:
-        out.append((start, len(mask) - 1))
-    return out
 
 
 def summary_class(motion_class: str, period: int) -> str:

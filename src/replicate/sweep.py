@@ -54,7 +54,9 @@ import numpy as np
 import pandas as pd
 
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
-from replicate.config import case_from_spec, known_settings, load_case, settings_defaults
+from replicate.case_loading import load_case
+from replicate.settings.case import case_from_spec
+from replicate.settings.defaults import known_settings, settings_defaults
 from replicate.ode import (
     METHOD_NAMES,
     STATUS_MESSAGES,
@@ -64,6 +66,7 @@ from replicate.ode import (
     integrate_periods,
 )
 from replicate.io import read_parquet, write_parquet
+from replicate.fit import recovered_setup
 from replicate.lyapunov import lyapunov_spectrum, tangent_map
 from replicate.model import (
     CONTACT_LOSS_SIGNS,
@@ -87,7 +90,6 @@ from replicate.model import (
     with_omega,
 )
 from replicate.model import observables as model_observables
-from replicate.tables import recovered_setup
 
 log = logging.getLogger("replicate")
 
@@ -215,7 +217,7 @@ class SweepResolution:
     @classmethod
     def from_mapping(cls, settings: Mapping | None, root=None) -> "SweepResolution":
         """The resolution ``settings`` sets, every other field at the schema's default (of the
-        workflow directory ``root``; default: :func:`replicate.config.workflow_root`)."""
+        workflow directory ``root``; default: :func:`replicate.settings.paths.workflow_root`)."""
         settings = {**settings_defaults("sweep_resolution", root),
                     **known_settings(cls, settings, "sweep resolution")}
         settings["modes"] = tuple(settings["modes"])
@@ -771,7 +773,7 @@ def _lyapunov(field, y, t0, n_periods, blocks, options) -> dict:
 def load_sweep_case(source, case_name: str | None = None, root=None):
     """The case a job runs: from ``source``, its resolved case spec (a mapping its rule declares
     in ``params``: :func:`job_settings` or :func:`case_spec` with ``case_file``;
-    :func:`replicate.config.case_from_spec`), or else a case file, validated. ``case_name``
+    :func:`replicate.settings.case.case_from_spec`), or else a case file, validated. ``case_name``
     overrides the file stem, e.g. for derived cases."""
     if isinstance(source, Mapping):
         return case_from_spec(source, case_name)
@@ -978,7 +980,7 @@ def case_spec(case, system: str, sections: Sequence[str] = ()) -> dict:
     """What a job of ``(case, system)`` other than a sweep reads of the case (Snakemake
     ``params``; :func:`load_sweep_case` builds the case from it): the file it came from, the
     model parameters, the ``sweep:`` settings, the system's entry (its backlash function; a
-    one-item ``systems`` list), and ``sections`` of :data:`replicate.config.SPEC_SECTIONS`
+    one-item ``systems`` list), and ``sections`` of :data:`replicate.settings.case.SPEC_SECTIONS`
     (e.g. ``basins``)."""
     settings = case.as_dict()
     out = {

@@ -2,7 +2,7 @@
 with the fit quality per order) and Table 2 (the non-dimensional parameters of a case).
 
 Every published number is read from ``data/published/`` (through :mod:`replicate.backlash` and
-:mod:`replicate.config`); every value used comes from the validated case.
+:mod:`replicate.settings.published`); every value used comes from the validated case.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from replicate.backlash import (
     read_table1,
 )
 from replicate.fit import FitSetup, fit_polynomial, max_deviation, rms_deviation, slope_at_origin
-from replicate.io import damaged, read_csv, read_json, write_csv, write_text
+from replicate.io import read_csv, write_csv, write_text
 
 #: Relative change of a deviation measure (order n -> n + 2) below which we call it stabilised.
 #: Our threshold, not the paper's: the paper says only that "the deviation stabilizes for
@@ -59,14 +59,6 @@ def markdown_table(frame: pd.DataFrame, float_format: str = ".6g") -> str:
 # --------------------------------------------------------------------------------------------
 # Table 1
 # --------------------------------------------------------------------------------------------
-
-
-def recovered_setup(fit_setup_path) -> FitSetup:
-    """The best set-up recorded by the fit set-up search (``fit_setup.json``)."""
-    record = read_json(fit_setup_path)
-    if not isinstance(record, dict) or "best" not in record:
-        raise damaged(fit_setup_path, "fit set-up", "it has no `best` record")
-    return FitSetup.from_dict(record["best"])
 
 
 def fitted_orders(setup: FitSetup, orders, b: float) -> dict[int, list[float]]:

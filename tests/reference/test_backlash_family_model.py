@@ -24,7 +24,7 @@ from helpers import CI_SWEEP_SETTINGS
 from replicate import backlash_family as bf
 from replicate import model, sweep
 from replicate.backlash import system_coefficients
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.ode import IntegratorOptions, integrate_periods
 
 CASE_FILE = "data/cases/paper.yaml"

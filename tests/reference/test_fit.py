@@ -16,7 +16,7 @@ import pytest
 from scipy.integrate import quad
 
 from replicate.backlash import f_pl, odd_polynomial_values, read_table1
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.fit import (
     FitSetup,
     candidate_setups,

@@ -22,7 +22,7 @@ import pytest
 
 from replicate import model
 from replicate.backlash import read_adopted_polynomial
-from replicate.config import load_case
+from replicate.case_loading import load_case
 
 CASE_FILE = "data/cases/paper.yaml"
 

@@ -32,7 +32,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from replicate import lyapunov, model, ode
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from test_model import (
     DimensionalGear,
     adopted_coefficients,

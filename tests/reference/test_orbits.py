@@ -25,7 +25,7 @@ import pytest
 
 from replicate import model
 from replicate._numba import jit
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.lyapunov import tangent_map
 from replicate.orbits.analysis import (

@@ -42,7 +42,7 @@ import numpy as np
 import pytest
 
 from replicate import sweep
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from test_model import adopted_coefficients
 from test_model_validation import reference_trajectory
 

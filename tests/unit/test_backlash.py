@@ -27,7 +27,7 @@ from replicate.backlash import (
     scale_to_backlash,
     system_coefficients,
 )
-from replicate.config import load_case
+from replicate.case_loading import load_case
 
 RNG = np.random.default_rng(20240611)
 

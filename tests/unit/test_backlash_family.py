@@ -25,7 +25,7 @@ from replicate.backlash import (
     piecewise_linear_derivative,
     system_coefficients,
 )
-from replicate.config import load_case
+from replicate.case_loading import load_case
 
 #: the adopted 7th-order polynomial (data/published/adopted_polynomial.csv), as a fixed example
 ADOPTED = (-0.2012, 0.3695, -0.0538, 0.0027)

@@ -18,7 +18,8 @@ from replicate.backlash import (
     coefficient_array,
 )
 from replicate.claims import case_system_problems, load_claims
-from replicate.config import ConfigError, load_case
+from replicate.case_loading import load_case
+from replicate.settings.errors import ConfigError
 
 from helpers import assert_names_everything
 
@@ -165,7 +166,7 @@ def test_a_case_extends_another_and_a_null_removes_a_key(tmp_path, write_yaml, p
     assert case.parameters["e_a"] == 0.2
     # the merged case is whole: a derived case written from it needs no base file
     assert "extends" not in case.settings
-    from replicate.config import extended_files
+    from replicate.settings.case import extended_files
 
     assert extended_files(tmp_path / "child.yaml") == [tmp_path / "base.yaml"]
     assert case.parameters["phi"] == paper_case_data["unstated"]["phi"]["value"]

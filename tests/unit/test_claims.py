@@ -7,7 +7,8 @@ import pytest
 import yaml
 
 from replicate import claims as C
-from replicate.config import ConfigError, REPO_ROOT
+from replicate.settings.errors import ConfigError
+from replicate.settings.paths import REPO_ROOT
 from replicate.summary import METRICS
 
 from helpers import claims_with, first_comparison
@@ -354,7 +355,7 @@ def test_report_files(tmp_path):
 def _case_with_robustness(tmp_path, robustness, nulls=False):
     """The paper case with these robustness settings; without the default null variants unless
     ``nulls`` (tests/unit/test_null_variants.py covers those)."""
-    from replicate.config import load_case
+    from replicate.case_loading import load_case
 
     data = yaml.safe_load((REPO_ROOT / "data" / "cases" / "paper.yaml").read_text())
     if not nulls:
@@ -391,7 +392,7 @@ def test_variant_case_is_a_valid_case_with_one_change(tmp_path):
     case = _case_with_robustness(tmp_path, {"parameters": {"e_a": [0.3]}, "orders": [3]})
     path = tmp_path / "results" / "paper" / "robustness" / "variants" / "e_a=0.3.yaml"
     R.write_variant_case(case, "e_a=0.3", path)
-    from replicate.config import load_case
+    from replicate.case_loading import load_case
 
     derived = load_case(path, root=REPO_ROOT)
     changed = {k for k in case.parameters if case.parameters[k] != derived.parameters[k]}

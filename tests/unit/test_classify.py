@@ -127,7 +127,7 @@ def test_thresholds_validate_and_load_from_mapping():
 
 def _engine_point(repo_root, system, omega, e_a):
     from replicate import sweep
-    from replicate.config import load_case
+    from replicate.case_loading import load_case
 
     data = load_case(repo_root / "data/cases/paper.yaml").as_dict()
     data["unstated"]["e_a"]["value"] = e_a

@@ -1,6 +1,6 @@
 """Bad input is rejected before anything runs, with a message a user can act on.
 
-Every malformed case file or workflow setting must raise :class:`replicate.config.ConfigError`
+Every malformed case file or workflow setting must raise :class:`replicate.settings.errors.ConfigError`
 (a ``ValueError``) whose message names the FILE, the KEY, the BAD VALUE and WHAT IS ALLOWED. They go
 straight through ``load_case`` / ``load_workflow_config`` (fast); tests/workflow/
 test_config_snakemake.py drives ``snakemake`` in a temporary copy of the workflow and checks that
@@ -15,7 +15,9 @@ import math
 import pytest
 import yaml
 
-from replicate.config import ConfigError, load_case, load_workflow_config
+from replicate.case_loading import load_case
+from replicate.settings.errors import ConfigError
+from replicate.study.load import load_workflow_config
 from replicate.classify import ClassificationThresholds
 from replicate.summary import SummarySettings
 from replicate.sweep import SweepResolution

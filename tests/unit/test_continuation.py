@@ -33,7 +33,7 @@ import pandas as pd
 import pytest
 
 from replicate import sweep
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.ode import IntegratorOptions
 from replicate.reference_systems import forced_linear_oscillator
 from replicate.summary import SummarySettings, lookup, summarize

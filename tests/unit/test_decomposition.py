@@ -90,7 +90,7 @@ PINNED = PAPER_RUN_DATA.parent / "decomposition"
 
 
 def _pinned():
-    from replicate.config import load_case
+    from replicate.case_loading import load_case
     from replicate.summary import read_summary
     from conftest import REPO
 

@@ -70,7 +70,7 @@ def test_amplitude_spectrum_of_a_cosine_and_its_subharmonic():
 
 
 def test_window_matches_scipy_dop853():
-    from replicate.config import load_case
+    from replicate.case_loading import load_case
     from replicate.model import gear_model, rest_state
 
     case = load_case("data/cases/paper.yaml")

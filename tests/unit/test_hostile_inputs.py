@@ -10,14 +10,11 @@ import time
 import pytest
 import yaml
 
-from replicate.config import (
-    ConfigError,
-    MAX_YAML_VALUES,
-    available_cases,
-    load_case,
-    load_workflow_config,
-    load_yaml,
-)
+from replicate.case_loading import load_case
+from replicate.settings.case import available_cases
+from replicate.settings.errors import ConfigError
+from replicate.settings.strict_yaml import MAX_YAML_VALUES, load_yaml
+from replicate.study.load import load_workflow_config
 
 from helpers import alias_bomb, set_key
 

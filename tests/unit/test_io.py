@@ -168,7 +168,8 @@ def test_round_trip_of_every_writer(tmp_path):
 
 def test_damaged_generated_case_file_names_the_rebuild(tmp_path):
     """A robustness variant's case file is an intermediate too (results/.../variants/*.yaml)."""
-    from replicate.config import ConfigError, load_yaml
+    from replicate.settings.errors import ConfigError
+    from replicate.settings.strict_yaml import load_yaml
 
     path = _results(tmp_path) / "robustness" / "variants" / "e_a=0.14.yaml"
     io.write_text(path, "description: x\nunstated: {beta_deg: {value: 15.0\n")

@@ -18,7 +18,7 @@ import pytest
 
 from conftest import REPO, TINY_SWEEP_RESOLUTION
 from replicate import sweep
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.io import read_json
 
 SCRIPTS = REPO / "workflow" / "scripts"

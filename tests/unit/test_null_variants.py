@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from replicate import robustness
-from replicate.config import load_case
+from replicate.case_loading import load_case
 
 
 @pytest.fixture

@@ -11,7 +11,7 @@ import yaml
 
 from replicate import pinned as P
 from replicate.claims import VERDICTS
-from replicate.config import load_workflow_config
+from replicate.study.load import load_workflow_config
 from conftest import REPO
 
 

@@ -8,6 +8,7 @@ import pytest
 from synthetic_points import points
 
 from replicate import summary as S
+from replicate.orbits.metrics import runs
 
 GRID = np.round(np.linspace(0.0, 1.0, 11), 12)  # cells: 0.05, 0.1 x 9, 0.05
 
@@ -26,9 +27,9 @@ def test_cell_widths_tile_the_range():
 
 
 def test_runs():
-    assert S.runs([0, 1, 1, 0, 1]) == [(1, 2), (4, 4)]
-    assert S.runs([]) == []
-    assert S.runs([1, 1]) == [(0, 1)]
+    assert runs([0, 1, 1, 0, 1]) == [(1, 2), (4, 4)]
+    assert runs([]) == []
+    assert runs([1, 1]) == [(0, 1)]
 
 
 def test_class_fractions_and_intervals():

@@ -9,7 +9,7 @@ import yaml
 from scipy.integrate import solve_ivp
 
 from replicate import sweep
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.ode import METHOD_NAMES, IntegratorOptions
 from replicate.model import relative_displacement
 

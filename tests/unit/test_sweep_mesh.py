@@ -21,7 +21,7 @@ import yaml
 from helpers import CI_SWEEP_SETTINGS
 
 from replicate import sweep
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.lyapunov import lyapunov_spectrum
 from replicate.model import (I_COT_BETA, I_E0, I_MU_G, I_MU_P, I_XI33, mesh_field_from,
                              rest_mesh_state, rest_state)

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from replicate.backlash import f_pl, odd_polynomial_values
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.fit import FitSetup
 from replicate.tables import (
     add_stabilisation,

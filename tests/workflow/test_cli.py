@@ -74,7 +74,8 @@ def test_point_of_the_paper_case_is_chaotic_at_1_43(tmp_path):
 
 def test_point_json_matches_the_sweep_code(tmp_path):
     from replicate import sweep
-    from replicate.config import load_case, load_workflow_config
+    from replicate.case_loading import load_case
+    from replicate.study.load import load_workflow_config
 
     result = run("point", "paper", "B", "2.5", "--resolution", "ci", "--json", cwd=REPO)
     assert result.returncode == 0, result.stderr

@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from replicate.config import MAX_YAML_VALUES
+from replicate.settings.strict_yaml import MAX_YAML_VALUES
 
 from helpers import alias_bomb
 

@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from replicate.claims import FAILS, HOLDS, NOT_EVALUABLE, load_claims, write_report
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.maps import conflicts
 from replicate.maps.grid import Axis, MapSettings, MapSettingsError, axis_values, row_name, value_name
 from replicate.maps.output import write_map_tables

@@ -23,7 +23,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from replicate import config
+from replicate.settings import paths
+from replicate.settings.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[2]
 PYPROJECT = tomllib.loads((REPO / "pyproject.toml").read_text())
@@ -142,15 +143,15 @@ def test_constraints_check_names_what_is_missing(tmp_path):
 
 
 def test_checkout_is_the_default_root():
-    assert config.is_checkout(config.REPO_ROOT)
-    assert config.workflow_root() == REPO
+    assert paths.is_checkout(paths.REPO_ROOT)
+    assert paths.workflow_root() == REPO
 
 
 def test_no_checkout_and_no_packaged_data_stops_with_a_clear_message(tmp_path, monkeypatch):
-    monkeypatch.setattr(config, "REPO_ROOT", tmp_path / "not-a-checkout")
-    monkeypatch.setattr(config, "PACKAGED_ROOT", tmp_path / "no-data")
-    with pytest.raises(config.ConfigError, match="neither a checkout of the repository nor an installed package"):
-        config.workflow_root()
+    monkeypatch.setattr(paths, "REPO_ROOT", tmp_path / "not-a-checkout")
+    monkeypatch.setattr(paths, "PACKAGED_ROOT", tmp_path / "no-data")
+    with pytest.raises(ConfigError, match="neither a checkout of the repository nor an installed package"):
+        paths.workflow_root()
 
 
 def test_packaged_files_cover_what_the_package_reads():
@@ -188,11 +189,12 @@ def _run_outside(lib: Path, cwd: Path, *args: str) -> subprocess.CompletedProces
 
 def test_built_package_finds_its_data_outside_the_checkout(built_package, tmp_path):
     probe = _run_outside(built_package, tmp_path, "-c", (
-        "import replicate.config as c, replicate.claims as k, replicate.backlash as b, "
+        "import replicate.settings.paths as c, replicate.settings.schema as s, "
+        "replicate.settings.published as p, replicate.claims as k, replicate.backlash as b, "
         "replicate.reference_systems as r\n"
         "print(c.__file__); print(c.workflow_root())\n"
         "k.load_claims(); b.read_table1(); b.read_adopted_polynomial(); r.published_reference('lorenz')\n"
-        "c.load_schema('case'); c.load_schema('config'); c.load_published_parameters()\n"
+        "s.load_schema('case'); s.load_schema('config'); p.load_published_parameters()\n"
     ))
     assert probe.returncode == 0, probe.stderr
     module, root = probe.stdout.split()

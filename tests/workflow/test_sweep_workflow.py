@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from conftest import TINY_SWEEP_RESOLUTION, run_snakemake
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.figures import bifurcation, lle
 from replicate.ode import STATUS_STATE_BOUND
 from replicate.sweep import axial_level, read_sweep

@@ -11,14 +11,12 @@ from snakemake.logging import logger
 from snakemake.utils import validate
 
 from replicate.claims import case_system_problems, load_claims
-from replicate.config import (
-    DEPRECATED_KEYS,
-    ConfigError,
-    extended_files as extended_case_files,
-    load_case,
-    load_workflow_config,
-    load_yaml,
-)
+from replicate.case_loading import load_case
+from replicate.settings.case import extended_files as extended_case_files
+from replicate.settings.errors import ConfigError
+from replicate.settings.strict_yaml import load_yaml
+from replicate.settings.workflow import DEPRECATED_KEYS
+from replicate.study.load import load_workflow_config
 from replicate.io import read_csv
 from replicate.orbits.analysis import OrbitStudySettings, basin_figure_paths
 from replicate.sweep import SweepResolution

@@ -88,7 +88,7 @@ def get_map_row_inputs(wildcards):
         "setup": f"results/{wildcards.case}/fit/fit_setup.json",
     }
     # what each system's function is built from, as for its sweeps (a case with maps has the
-    # paper's systems A and B; replicate.config checks it)
+    # paper's systems A and B; replicate.case_loading checks it)
     for system in CASES[wildcards.case].system_names:
         inputs.update(get_sweep_inputs(_with_system(wildcards, system)))
     return inputs

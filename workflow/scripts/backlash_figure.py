@@ -1,6 +1,6 @@
 """Figure: f_PL, the four fits, their deviations and the case's System B function."""
 
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.figures.backlash_functions import make_backlash_figure
 from replicate.io import setup_logging
 

@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.io import setup_logging
 from replicate.maps.grid import Axis
 from replicate.maps.row import run_row

@@ -1,6 +1,6 @@
 """Gather the claims reports of the case and its robustness variants into one table."""
 
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.io import setup_logging
 from replicate.robustness import write_robustness_table
 

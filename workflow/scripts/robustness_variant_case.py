@@ -1,6 +1,6 @@
 """Write the case file of one robustness variant."""
 
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.io import setup_logging
 from replicate.robustness import write_variant_case
 

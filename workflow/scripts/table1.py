@@ -1,7 +1,8 @@
 """Fit all orders with the recovered set-up; write Table 1 and the fit quality per order."""
 
 from replicate.io import setup_logging
-from replicate.tables import recovered_setup, write_fit_quality, write_table1
+from replicate.fit import recovered_setup
+from replicate.tables import write_fit_quality, write_table1
 
 log = setup_logging(snakemake.log[0])
 setup = recovered_setup(snakemake.input.setup)

@@ -1,6 +1,6 @@
 """Table 2: every non-dimensional parameter of the case, published and unstated."""
 
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.io import setup_logging
 from replicate.tables import write_table2
 

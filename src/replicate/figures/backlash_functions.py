@@ -25,7 +25,7 @@ from replicate.backlash import (  # noqa: E402
     system_coefficients,
 )
 from replicate.io import save_figure  # noqa: E402
-from replicate.tables import recovered_setup  # noqa: E402
+from replicate.fit import recovered_setup  # noqa: E402
 from replicate.figures._sweep_style import COLUMN_WIDTH  # noqa: E402
 from replicate.figures._sweep_style import STYLE as JOURNAL_STYLE  # noqa: E402
 

@@ -30,7 +30,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES  # noqa: E402
-from replicate.summary import runs, cell_widths  # noqa: E402
+from replicate.orbits.metrics import runs  # noqa: E402
+from replicate.summary import cell_widths  # noqa: E402
 
 #: key of a point chosen on the command line (``replicate point --figure``), not from a sweep
 POINT_KEY = "point"

@@ -61,7 +61,9 @@ class MapSettings:
     def from_mapping(cls, data: Mapping, key: str = "maps", root=None) -> "MapSettings":
         """From a ``maps`` block (``key`` names it in errors): every key it does not give, and
         every axis key an axis does not give, at the schema's default."""
-        from replicate.config import load_schema, settings_defaults, workflow_root
+        from replicate.settings.defaults import settings_defaults
+        from replicate.settings.paths import workflow_root
+        from replicate.settings.schema import load_schema
 
         data = {**settings_defaults("maps", root), **dict(data)}
         axis_schema = load_schema("config", workflow_root(root))["$defs"]["map_axis"]["properties"]

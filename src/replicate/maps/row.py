@@ -86,7 +86,7 @@ def row_paths(row_dir: str | Path) -> dict[str, Path]:
 
 def run_row(case, axis: Axis, value: float, resolution: SweepResolution, omega_points: int,
             orbit_settings, row_dir, *, fit_setup=None, fit_results=None, root=None) -> dict:
-    """Compute one map row of ``case`` (a :class:`~replicate.config.Case`) at ``axis.parameter``
+    """Compute one map row of ``case`` (a :class:`~replicate.settings.case.Case`) at ``axis.parameter``
     = ``value`` and write it under ``row_dir``; returns the row's record (``row.json``)."""
     started = time.process_time()
     name = row_name(case.name, axis.parameter, value)

@@ -85,10 +85,10 @@ class OrbitStudySettings:
     @classmethod
     def from_mapping(cls, settings: Mapping | None, root=None) -> "OrbitStudySettings":
         """The continuation ``settings`` given, every other field at the schema's default (of the
-        workflow directory ``root``; default: :func:`replicate.config.workflow_root`); raises
-        :class:`~replicate.config.ConfigError` naming each unknown key, or each bad value and
+        workflow directory ``root``; default: :func:`replicate.settings.paths.workflow_root`); raises
+        :class:`~replicate.settings.errors.ConfigError` naming each unknown key, or each bad value and
         what the schema allows."""
-        from replicate.config import check_settings, known_settings, settings_defaults
+        from replicate.settings.defaults import check_settings, known_settings, settings_defaults
 
         label = "continuation settings"
         settings = {**settings_defaults("continuation", root),
@@ -928,7 +928,7 @@ def coexistence_omegas(branches: pd.DataFrame, omega_grid: np.ndarray, count: in
     """Up to ``count`` frequencies where stable periodic orbits coexist: the middle of the
     widest run of grid points with two or more stable sheets, then of the next widest run."""
     from replicate.orbits.metrics import stable_sheets
-    from replicate.summary import runs as index_runs
+    from replicate.orbits.metrics import runs as index_runs
 
     sheets = stable_sheets(branches, omega_grid)
     runs = sorted(index_runs(sheets >= 2), key=lambda r: (omega_grid[r[0]] - omega_grid[r[1]], r[0]))

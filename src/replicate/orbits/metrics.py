@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 import re
+from typing import Sequence
 
 import numpy as np
 import pandas as pd
@@ -83,6 +84,21 @@ _JOINED = re.compile(r"joined branch (\d+) at Omega")
 
 RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD = "left at the fold", "left early", "past the fold"
 NOT_RIDDEN = "not ridden"
+
+
+def runs(mask: Sequence[bool]) -> list[tuple[int, int]]:
+    """Maximal runs of True as inclusive index pairs ``(first, last)``."""
+    mask = np.asarray(mask, dtype=bool)
+    out, start = [], None
+    for i, m in enumerate(mask):
+        if m and start is None:
+            start = i
+        elif not m and start is not None:
+            out.append((start, i - 1))
+            start = None
+    if start is not None:
+        out.append((start, len(mask) - 1))
+    return out
 
 
 def _stable_sheet(omega: np.ndarray, stable: np.ndarray, fold_omega: float,
@@ -363,9 +379,7 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
     chaotic_at = np.isin(np.round(omega, 12), np.round(nonperiodic["omega"].to_numpy(), 12))
     count = stable_sheets(branches, omega, points) + chaotic_at.astype(np.int64)
     mask = count >= 2
-    from replicate.summary import runs as index_runs  # summary imports this module
-
-    runs = index_runs(mask)
+    spans = runs(mask)
     width = float(np.sum(widths[mask]))
     span = float(omega[-1] - omega[0])
     step = span / max(1, omega.size - 1)
@@ -390,7 +404,7 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
         "orbit_attractor_grazing_front": int((attractor_grazing["flank"] == "+b").sum()),
         "orbit_attractor_grazing_back": int((attractor_grazing["flank"] == "-b").sum()),
         "orbit_border_collisions": int((kinds == BORDER_COLLISION).sum()),
-        "orbit_coexistence_intervals": len(runs),
+        "orbit_coexistence_intervals": len(spans),
         "orbit_coexistence_width": width,
         "orbit_fraction_coexistence": width / span if span > 0 else math.nan,
         # a period the sweep misread next to a doubling is a sweep error, not counted

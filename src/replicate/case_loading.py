@@ -1,0 +1,154 @@
+"""Loading a study case: its file validated (:mod:`replicate.settings.case`), then the rules of
+its ``systems``, ``studies`` and ``decomposition`` that need the physics to state (each backlash
+function built, the rest state where a function is the polynomial), once, into a frozen
+:class:`~replicate.settings.case.Case`.
+
+It sits on top of the physics layer, not in :mod:`replicate.study`, because the analysis job
+entry points (sweeps, orbits, maps, robustness variants) load their case files themselves.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from types import MappingProxyType
+from typing import Mapping
+
+from replicate import backlash_family
+from replicate.model import polynomial_rest_displacement
+from replicate.settings.case import (
+    RESERVED_SYSTEM_NAMES,
+    Case,
+    case_problems,
+    case_systems,
+    extended_case,
+)
+from replicate.settings.defaults import fill_defaults
+from replicate.settings.errors import raise_problems
+from replicate.settings.frozen import freeze, thaw
+from replicate.settings.paths import workflow_root
+from replicate.settings.published import load_published_parameters
+from replicate.settings.schema import load_schema, short_repr, validate
+from replicate.settings.strict_yaml import load_yaml
+
+
+def _system_checks(data: Mapping, path: Path, parameters: Mapping, root: Path) -> list[str]:
+    """Rules of the `systems`, `studies` and `decomposition` keys that a JSON Schema cannot
+    state: names once, a system's `b` the case's, each function buildable (a table readable and
+    monotone, corners that do not overlap), the decomposition naming the case's systems."""
+    b = parameters["b"]
+    leaves = []
+    systems = case_systems(data)
+    names = [entry["name"] for entry in systems]
+    folded = [name.lower() for name in names]
+    for i, entry in enumerate(systems):
+        where = f"systems.{i}"
+        if entry["name"] in RESERVED_SYSTEM_NAMES:
+            leaves.append(
+                f"{path}: key `{where}.name` has bad value {entry['name']!r}: the summary and "
+                f"its tables use that name themselves; not one of {', '.join(RESERVED_SYSTEM_NAMES)}"
+            )
+        if folded.index(folded[i]) != i:
+            leaves.append(
+                f"{path}: key `{where}.name` has bad value {entry['name']!r}: that name is "
+                f"already systems.{folded.index(folded[i])}'s (names that differ only in case "
+                "would share their result files on a case-insensitive file system); each "
+                "system needs its own"
+            )
+        function = dict(entry["backlash"])
+        if "b" in function and not math.isclose(function["b"], b, rel_tol=0, abs_tol=1e-12):
+            leaves.append(
+                f"{path}: key `{where}.backlash.b` has bad value {function['b']!r}: it must be "
+                f"the case's half backlash b = {b!r} (the model's event surfaces are D = -/+ b)"
+            )
+            continue
+        if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
+            continue  # this workflow's fit: built by its job (checked by the fit and Table 1)
+        try:
+            built = backlash_family.from_mapping(function, b=b, root=root)
+        except ValueError as exc:
+            # the key the kind's check is about: its table file, its corner width
+            sub = {"tabulated": "table", "smoothed_dead_zone": "epsilon"}.get(function["kind"])
+            key, value = (f"{where}.backlash.{sub}", function[sub]) if sub else (
+                f"{where}.backlash", function)
+            leaves.append(f"{path}: key `{key}` has bad value {short_repr(value)}: {exc}")
+            continue
+        edge = getattr(built, "linear_beyond", 0.0)
+        if edge:
+            # the rest state (the sweeps' start) must lie where the function is the polynomial
+            try:
+                d_star = polynomial_rest_displacement(built.coefficients, parameters)
+            except ValueError as exc:
+                d_star, why = None, str(exc)
+            if d_star is None or abs(d_star) >= edge:
+                why = why if d_star is None else (
+                    f"the loaded rest displacement D* = {d_star:.6g} lies beyond it, where the "
+                    "function is no longer the polynomial")
+                leaves.append(f"{path}: key `{where}.backlash.linear_beyond` has bad value "
+                              f"{edge!r}: {why}; it must be > |D*|")
+    studies = data.get("studies", {})
+    for study, what in (("robustness", "the robustness study's variant jobs"),
+                        ("maps", "the two-parameter maps' row jobs")):
+        if studies.get(study, True) and names != ["A", "B"]:
+            leaves.append(
+                f"{path}: key `studies.{study}` has bad value True: {what} are written for the "
+                f"paper's two systems A and B, and this case has {', '.join(names)}; set "
+                f"`studies.{study}: false`"
+            )
+    decomposition = data.get("decomposition")
+    if decomposition:
+        refs = [("decomposition.reference", decomposition["reference"]),
+                ("decomposition.target", decomposition["target"])]
+        for j, factor in enumerate(decomposition["factors"]):
+            refs += [(f"decomposition.factors[{j}].from", factor["from"]),
+                     (f"decomposition.factors[{j}].to", factor["to"])]
+        for key, value in refs:
+            if value not in names:
+                leaves.append(f"{path}: key `{key}` has bad value {value!r}: must be one of the "
+                              f"case's systems ({', '.join(names)})")
+        factor_names = [f["name"] for f in decomposition["factors"]]
+        for name in sorted({n for n in factor_names if factor_names.count(n) > 1}):
+            leaves.append(f"{path}: key `decomposition.factors` names the factor {name!r} twice")
+    return leaves
+
+
+def load_case(
+    path: str | Path,
+    root: str | Path | None = None,
+    *,
+    data: Mapping | None = None,
+    name: str | None = None,
+) -> Case:
+    """Load, validate and freeze the case file at ``path``.
+
+    ``root`` is the workflow directory whose schemas and published data apply (default: this
+    checkout). Raises :class:`ConfigError` listing every problem of the file. ``data`` (the
+    file's content, already read) and ``name`` (default: the file stem) serve derived cases such
+    as the robustness variants, whose file is written by a rule from the same data.
+    """
+    path = Path(path)
+    data = load_yaml(path) if data is None else thaw(data)
+    data = extended_case(data, path)
+    schema = load_schema("case", root)
+    validate(data, schema, path, what="study case")
+    if "systems" in data and "backlash" in data:
+        raise_problems("study case", [
+            f"{path}: key `backlash` has bad value {short_repr(data['backlash'])}: a case with "
+            "a `systems` list gives each system's function there, not under `backlash`"
+        ])
+    data = fill_defaults(data, schema)
+    if "systems" in data:
+        del data["backlash"]  # the schema's default for the paper's System B: not this case's
+    raise_problems("study case", case_problems(data, path))
+    published = load_published_parameters(root)
+    parameters = {name: p.value for name, p in published.items()}
+    parameters.update({k: float(v) for k, v in data["published_overrides"].items()})
+    parameters.update({k: float(v["value"]) for k, v in data["unstated"].items()})
+    raise_problems("study case", _system_checks(data, path, parameters, workflow_root(root)))
+    return Case(
+        name=path.stem if name is None else name,
+        path=path,
+        parameters=MappingProxyType(parameters),
+        settings=freeze(data),
+        published=MappingProxyType(published),
+    )

@@ -1,0 +1,1 @@
+"""The composition point: what builds a run from the settings and the layers below."""
