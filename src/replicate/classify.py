@@ -151,9 +151,3 @@ def classify_motion(
         return "periodic", period
     return classify_lyapunov(lle, lle_err, thresholds), 0
 
-
-def motion_label(motion_class: str, period: int) -> str:
-    """Human label: ``period-5`` for a periodic class, the class name otherwise."""
-    if motion_class not in MOTION_CLASSES:
-        raise ValueError(f"`motion_class` must be one of {MOTION_CLASSES}, got {motion_class!r}")
-    return f"period-{int(period)}" if motion_class == "periodic" else motion_class

@@ -441,13 +441,6 @@ def probe_neighbourhood(
     }
 
 
-def search_case_fit_setup(case, root=None, n_runner_ups: int = 10) -> dict:
-    """:func:`search_fit_settings` of ``case``: the search space ``case.settings['fit']``, the
-    paper's normalised backlash (the published ``b``)."""
-    return search_fit_settings(case.settings["fit"], case.published["b"].value, case.name,
-                               root=root, n_runner_ups=n_runner_ups)
-
-
 def search_fit_settings(fit: Mapping, b: float, name: str, root=None,
                         n_runner_ups: int = 10) -> dict:
     """:func:`search_fit_setup` over the search space ``fit`` (a case's ``fit:`` settings),

@@ -31,7 +31,6 @@ fields (``FAMILY_FIELDS``); docs/model.md, section 7.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from pathlib import Path
 from typing import Mapping
@@ -556,16 +555,6 @@ def with_omega(p: np.ndarray, omega: float) -> np.ndarray:
     return q
 
 
-def unpack_parameters(p: np.ndarray) -> dict[str, float]:
-    """The named scalar entries of ``p`` (plus ``coefficients``, and ``backlash``, the block of
-    the general layout), for records and messages."""
-    out = {name: float(p[i]) for i, name in enumerate(PARAMETER_NAMES)}
-    out["coefficients"] = [float(c) for c in p[I_POLY : I_POLY + int(p[I_N_POLY])]]
-    if has_backlash_block(p):
-        out["backlash"] = [float(v) for v in p[I_BACKLASH:]]
-    return out
-
-
 def pack_backlash_parameters(case, omega: float, backlash: BacklashFunction) -> np.ndarray:
     """The parameter vector of ``case`` at ``omega`` in the general layout: the scalars of
     :func:`pack_parameters` (``n_poly = 0``), then ``backlash.block()`` from ``I_BACKLASH``."""
@@ -740,12 +729,6 @@ def backlash_model(case, backlash: BacklashFunction, omega: float) -> VectorFiel
     )
 
 
-def mesh_backlash_model(case, backlash: BacklashFunction, omega: float) -> VectorField:
-    """The reduced mesh equation ``z = (D, D')`` of :func:`backlash_model` (the same parameter
-    vector; the two event functions ``D -/+ b`` as for :func:`mesh_model`)."""
-    return mesh_field_from(backlash_model(case, backlash, omega))
-
-
 def mesh_field_from(full: VectorField) -> VectorField:
     """The mesh equation with the parameter vector (and so the system) of a 6-state field."""
     if has_backlash_block(full.params):
@@ -853,42 +836,6 @@ def relative_displacement(t, y, p: np.ndarray) -> np.ndarray | float:
 def contact_loss(t, y, p: np.ndarray):
     """Whether the teeth are separated, ``|D| < b`` (inside the backlash), at ``(t, y)``."""
     return np.abs(relative_displacement(t, y, p)) < p[I_B]
-
-
-def outside_fit_domain(t, y, p: np.ndarray, half_width: float):
-    """Whether ``|D| > B``: System B's polynomial is evaluated outside its fit domain."""
-    if not half_width > 0:
-        raise ValueError(f"`half_width` must be > 0, got {half_width!r}")
-    return np.abs(relative_displacement(t, y, p)) > half_width
-
-
-def fit_half_width(fit_setup, b: float = 1.0) -> float:
-    """Half-width ``B`` of System B's fit domain ``[-B, B]``, in units of the state.
-
-    ``fit_setup``: the fit set-up result (path of ``results/<case>/fit/fit_setup.json`` or its
-    loaded mapping; its ``best.half_width`` is B in units of the half backlash) or a number
-    (already B in units of b). ``b``: the case's half backlash.
-    """
-    if isinstance(fit_setup, (int, float)) and not isinstance(fit_setup, bool):
-        value = float(fit_setup)
-    else:
-        data = fit_setup
-        if isinstance(fit_setup, (str, Path)):
-            path = Path(fit_setup)
-            if not path.is_file():
-                raise ValueError(f"`fit_setup` must be an existing fit_setup.json, got {path}")
-            from replicate.io import read_json
-
-            data = read_json(path)
-        if not isinstance(data, Mapping) or "half_width" not in data.get("best", {}):
-            raise ValueError(
-                "`fit_setup` must be a number, a fit_setup.json path or its mapping with "
-                f"best.half_width, got {fit_setup!r}"
-            )
-        value = float(data["best"]["half_width"])
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"`fit_setup` half-width must be a finite number > 0, got {value!r}")
-    return value * float(b)
 
 
 def divergence(p: np.ndarray) -> float:

@@ -72,8 +72,8 @@ def test_piecewise_linear_trajectory_is_system_as_bitwise(case, omega):
     full_a, full_g = _trajectory(a, y0), _trajectory(g, y0)
     assert full_a[4] > 0  # the trajectory crosses the kinks
     assert full_g == full_a
-    mesh_a, mesh_g = model.mesh_field_from(a), model.mesh_backlash_model(case, bf.PiecewiseLinear(),
-                                                                         omega)
+    mesh_a, mesh_g = model.mesh_field_from(a), model.mesh_field_from(
+        model.backlash_model(case, bf.PiecewiseLinear(), omega))
     z0 = model.rest_mesh_state(a.params, "A")
     assert model.rest_mesh_state(g.params, None).tolist() == z0.tolist()
     assert _trajectory(mesh_g, z0) == _trajectory(mesh_a, z0)

@@ -28,7 +28,7 @@ from replicate.fit import (
     half_width_grid,
     max_deviation,
     rms_deviation,
-    search_case_fit_setup,
+    search_fit_settings,
     symmetric_grid,
 )
 
@@ -47,7 +47,8 @@ def _rounds_like_printed(value: float, text: str) -> bool:
 @pytest.fixture(scope="module")
 def paper_search(repo_root):
     case = load_case(repo_root / "data" / "cases" / "paper.yaml", root=repo_root)
-    return search_case_fit_setup(case, root=repo_root)
+    return search_fit_settings(case.settings["fit"], case.published["b"].value, case.name,
+                               root=repo_root)
 
 
 # ---------------------------------------------------------------------------- closed forms

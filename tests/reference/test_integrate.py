@@ -132,15 +132,6 @@ class _Codegen:
         return ("test",)
 
 
-def test_integrate_module_re_exports_the_engine():
-    # backwards compatibility: code written against replicate.integrate keeps importing
-    import replicate.integrate as old_name
-    import replicate.ode as ode
-
-    for name in ode.__all__:
-        assert getattr(old_name, name) is getattr(ode, name), name
-
-
 @jit
 def _sign_of_first_state(t, y, p, g):
     g[0] = y[0]

@@ -11,7 +11,6 @@ and every scaling) as well as the compiled code.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from types import MappingProxyType
 
@@ -267,15 +266,20 @@ def test_system_b_has_no_events(case):
     assert field.n_events == 0
 
 
+def _coefficients(p) -> list[float]:
+    """System B's polynomial coefficients, read from the parameter vector's layout."""
+    return p[model.I_POLY : model.I_POLY + int(p[model.I_N_POLY])].tolist()
+
+
 def test_parameter_vector_layout(case, repo_root):
     p = model.gear_model(case, "B", 2.5).params
-    named = model.unpack_parameters(p)
+    named = {name: float(p[i]) for i, name in enumerate(model.PARAMETER_NAMES)}
     assert named["omega"] == 2.5
     for name in ("xi11", "xi22", "xi33", "k11", "k22", "k33", "k", "f_m", "b", "mu_p", "mu_g",
                  "e_0", "e_a", "f_a", "omega_a_ratio", "phi", "f_z"):
         assert named[name] == case.parameters[name], name
     assert named["cot_beta"] == pytest.approx(1 / math.tan(math.radians(15.0)), rel=1e-15)
-    assert named["coefficients"] == adopted_coefficients(repo_root)
+    assert _coefficients(p) == adopted_coefficients(repo_root)
     assert p.size == model.I_POLY + 4 and p[model.I_N_POLY] == 4
     pa = model.gear_model(case, "A", 2.5).params
     assert pa.size == model.I_POLY and pa[model.I_N_POLY] == 0
@@ -320,7 +324,7 @@ def test_fitted_coefficients_need_fit_results(case):
     with pytest.raises(ValueError, match="`fit_results` is required"):
         model.gear_model(fitted_case, "B", 1.0)
     field = model.gear_model(fitted_case, "B", 1.0, fit_results={5: np.array([1.0, 2.0, 3.0])})
-    assert model.unpack_parameters(field.params)["coefficients"] == [1.0, 2.0, 3.0]
+    assert _coefficients(field.params) == [1.0, 2.0, 3.0]
 
 
 def test_mesh_period_and_with_omega(case):
@@ -333,15 +337,12 @@ def test_mesh_period_and_with_omega(case):
         model.mesh_period(-2)
 
 
-def test_contact_loss_and_fit_domain(case):
+def test_contact_loss(case):
     p = model.gear_model(case, "A", 1.0).params
     e = case.parameters["e_0"] + case.parameters["e_a"]
     ys = np.zeros((4, 6))
     ys[:, 4] = np.array([0.5, 1.5, -0.99, 3.2]) + e  # D at tau = 0
     assert model.contact_loss(0.0, ys, p).tolist() == [True, False, True, False]
-    assert model.outside_fit_domain(0.0, ys, p, 3.0).tolist() == [False, False, False, True]
-    with pytest.raises(ValueError, match="`half_width` must be > 0"):
-        model.outside_fit_domain(0.0, ys, p, 0.0)
 
 
 @pytest.mark.parametrize("system", ["A", "B"])
@@ -351,7 +352,7 @@ def test_rest_state_is_an_equilibrium(case, system):
     field = model.gear_model(quiet, system, 1.0)
     y = model.rest_state(field.params, system)
     backlash = pl_reference(1.0) if system == "A" else poly_reference(
-        model.unpack_parameters(field.params)["coefficients"])
+        _coefficients(field.params))
     ref = DimensionalGear(quiet.parameters, 1.0, backlash)
     np.testing.assert_allclose(ref.nondimensional_rhs(0.3, y), 0.0, atol=1e-13)
     d = model.relative_displacement(0.0, y, field.params)
@@ -367,22 +368,6 @@ def test_axial_exponents(case):
         eig += list(np.linalg.eigvals(np.array([[0, 1], [-kk, -2 * xi]])).real)
     np.testing.assert_allclose(model.axial_exponents(p), sorted(eig, reverse=True), rtol=1e-12)
     np.testing.assert_allclose(model.axial_exponents(p), expected, rtol=1e-12)
-
-
-def test_fit_half_width(tmp_path):
-    setup = {"best": {"method": "discrete", "half_width": 3.0, "spacing": 0.01}}
-    path = tmp_path / "fit_setup.json"
-    path.write_text(json.dumps(setup))
-    assert model.fit_half_width(setup) == 3.0
-    assert model.fit_half_width(path) == 3.0
-    assert model.fit_half_width(str(path), b=0.5) == 1.5  # B is in units of the half backlash
-    assert model.fit_half_width(2.5) == 2.5
-    with pytest.raises(ValueError, match="`fit_setup` must be an existing fit_setup.json"):
-        model.fit_half_width(tmp_path / "missing.json")
-    with pytest.raises(ValueError, match="best.half_width"):
-        model.fit_half_width({"best": {}})
-    with pytest.raises(ValueError, match="half-width must be a finite number > 0, got -1.0"):
-        model.fit_half_width(-1.0)
 
 
 @pytest.mark.parametrize("xi_scale", [1.0, 30.0, "critical"])

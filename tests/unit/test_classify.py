@@ -8,7 +8,6 @@ from replicate.classify import (
     classify_lyapunov,
     classify_motion,
     detect_period,
-    motion_label,
 )
 
 RNG = np.random.default_rng(12345)
@@ -90,13 +89,6 @@ def test_classify_motion_combines_period_exponent_and_failure():
     assert classify_motion(circle, 1.0, lle=0.0005, lle_err=1e-3) == ("quasi-periodic", 0)
     assert classify_motion(circle, 1.0, lle=0.08, lle_err=1e-3) == ("chaotic", 0)
     assert classify_motion(seq, 2.0, lle=-0.02, lle_err=1e-4, failed=True) == ("failed", 0)
-
-
-def test_labels():
-    assert motion_label("periodic", 5) == "period-5"
-    assert motion_label("chaotic", 0) == "chaotic"
-    with pytest.raises(ValueError, match="`motion_class` must be one of"):
-        motion_label("strange", 0)
 
 
 @pytest.mark.parametrize(

@@ -40,7 +40,6 @@ LAYERS = {
     "runguard": 0,
     "ode.": 1,
     "_numba": 1,
-    "integrate": 1,
     "model": 2,
     "backlash": 2,
     "backlash_family": 2,

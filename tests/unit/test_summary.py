@@ -26,6 +26,11 @@ def test_cell_widths_tile_the_range():
     assert np.allclose(S.cell_widths([0.0, 0.1, 0.5]), [0.05, 0.25, 0.2])
 
 
+def test_class_label():
+    assert S.class_label("periodic", 5) == "period-5"
+    assert S.class_label("chaotic", 0) == "chaotic"
+
+
 def test_runs():
     assert runs([0, 1, 1, 0, 1]) == [(1, 2), (4, 4)]
     assert runs([]) == []
