@@ -169,7 +169,8 @@ def cmd_point(args, cwd: Path) -> int:
 def _point_figure(case, args, fields, resolution, fit_results, cwd: Path) -> str:
     import matplotlib.pyplot as plt
 
-    from replicate.figures.diagnostics import POINT_KEY, DiagnosticPoint, point_figure
+    from replicate.figures.diagnostic_keys import POINT_KEY
+    from replicate.figures.diagnostics import DiagnosticPoint, point_figure
     from replicate.io import save_figure
 
     out = Path(args.figure)

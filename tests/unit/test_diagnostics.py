@@ -11,6 +11,7 @@ from scipy.integrate import solve_ivp
 from synthetic_points import points
 
 from replicate.figures import diagnostics as D
+from replicate.figures.diagnostic_keys import figure_keys
 
 matplotlib.use("Agg")
 
@@ -51,7 +52,7 @@ def test_absent_class_gives_a_reason_and_continuation_is_used_without_independen
 
 
 def test_figure_keys():
-    assert D.figure_keys([0.5, 1.25]) == ["period1", "period_n", "quasi_periodic", "chaotic", "omega0.5", "omega1.25"]
+    assert figure_keys([0.5, 1.25]) == ["period1", "period_n", "quasi_periodic", "chaotic", "omega0.5", "omega1.25"]
 
 
 def test_amplitude_spectrum_of_a_cosine_and_its_subharmonic():

@@ -27,7 +27,7 @@ from replicate.sweep import job_settings as sweep_job_settings
 from replicate.sweep import part_paths as sweep_part_paths
 from replicate.sweep import resolution_text as sweep_resolution_text
 from replicate import robustness as robustness_design
-from replicate.figures.diagnostics import figure_keys as diagnostics_figure_keys
+from replicate.figures.diagnostic_keys import figure_keys as diagnostics_figure_keys
 from replicate.summary import SummarySettings
 
 WORKFLOW_ROOT = Path(workflow.basedir)

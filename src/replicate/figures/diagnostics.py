@@ -30,13 +30,10 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES  # noqa: E402
+from replicate.figures.diagnostic_keys import AUTO_KINDS, POINT_KEY, omega_key  # noqa: E402
 from replicate.orbits.metrics import runs  # noqa: E402
 from replicate.summary import cell_widths  # noqa: E402
 
-#: key of a point chosen on the command line (``replicate point --figure``), not from a sweep
-POINT_KEY = "point"
-#: automatically picked kinds of point, in figure order; file names use these keys
-AUTO_KINDS = ("period1", "period_n", "quasi_periodic", "chaotic")
 KIND_TITLES = {
     "period1": "period-1",
     "period_n": "widest period-n window",
@@ -44,16 +41,6 @@ KIND_TITLES = {
     "chaotic": "chaotic",
     POINT_KEY: "one point, independent start",
 }
-
-
-def omega_key(omega: float) -> str:
-    """File-name key of a case-listed frequency, e.g. ``omega1.25``."""
-    return f"omega{float(omega):g}"
-
-
-def figure_keys(listed_omegas) -> list[str]:
-    """Every diagnostics figure key of a case: the four automatic kinds, then the listed Omega."""
-    return [*AUTO_KINDS, *(omega_key(w) for w in listed_omegas)]
 
 
 @dataclass(frozen=True)
