@@ -122,9 +122,10 @@ def load_case(
     """Load, validate and freeze the case file at ``path``.
 
     ``root`` is the workflow directory whose schemas and published data apply (default: this
-    checkout). Raises :class:`ConfigError` listing every problem of the file. ``data`` (the
-    file's content, already read) and ``name`` (default: the file stem) serve derived cases such
-    as the robustness variants, whose file is written by a rule from the same data.
+    checkout). Raises :class:`~replicate.settings.errors.ConfigError` listing every problem of the
+    file. ``data`` (the file's content, already read) and ``name`` (default: the file stem) serve
+    derived cases such as the robustness variants, whose file is written by a rule from the same
+    data.
     """
     path = Path(path)
     data = load_yaml(path) if data is None else thaw(data)
