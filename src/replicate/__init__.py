@@ -11,7 +11,7 @@ __version__ = "0.1.0"
 
 #: public name -> the module that defines it
 _API = {
-    "load_case": "replicate.config",
+    "load_case": "replicate.case_loading",
     "SweepResolution": "replicate.sweep",
     "independent_point": "replicate.sweep",
     "run_points": "replicate.sweep",

@@ -44,6 +44,7 @@ from replicate.backlash import (
     odd_powers,
     read_table1,
 )
+from replicate.io import damaged, read_json
 
 METHODS = ("discrete", "continuous")
 
@@ -106,6 +107,14 @@ class FitSetup:
             f"discrete least squares on {self.n_points} uniform points "
             f"(spacing {self.spacing:g}) in [-{self.half_width:g}, {self.half_width:g}]"
         )
+
+
+def recovered_setup(fit_setup_path) -> FitSetup:
+    """The best set-up recorded by the fit set-up search (``fit_setup.json``)."""
+    record = read_json(fit_setup_path)
+    if not isinstance(record, dict) or "best" not in record:
+        raise damaged(fit_setup_path, "fit set-up", "it has no `best` record")
+    return FitSetup.from_dict(record["best"])
 
 
 def symmetric_grid(half_width: float, n_intervals: int) -> np.ndarray:
@@ -430,13 +439,6 @@ def probe_neighbourhood(
         "any_other_reproduces_all_digits": any(e["reproduces_all_digits"] for e in others),
         "lowest_other_score": min(e["score"] for e in others),
     }
-
-
-def search_case_fit_setup(case, root=None, n_runner_ups: int = 10) -> dict:
-    """:func:`search_fit_settings` of ``case``: the search space ``case.settings['fit']``, the
-    paper's normalised backlash (the published ``b``)."""
-    return search_fit_settings(case.settings["fit"], case.published["b"].value, case.name,
-                               root=root, n_runner_ups=n_runner_ups)
 
 
 def search_fit_settings(fit: Mapping, b: float, name: str, root=None,

@@ -24,7 +24,7 @@ from helpers import CI_SWEEP_SETTINGS
 from replicate import backlash_family as bf
 from replicate import model, sweep
 from replicate.backlash import system_coefficients
-from replicate.config import load_case
+from replicate.case_loading import load_case
 from replicate.ode import IntegratorOptions, integrate_periods
 
 CASE_FILE = "data/cases/paper.yaml"
@@ -72,8 +72,8 @@ def test_piecewise_linear_trajectory_is_system_as_bitwise(case, omega):
     full_a, full_g = _trajectory(a, y0), _trajectory(g, y0)
     assert full_a[4] > 0  # the trajectory crosses the kinks
     assert full_g == full_a
-    mesh_a, mesh_g = model.mesh_field_from(a), model.mesh_backlash_model(case, bf.PiecewiseLinear(),
-                                                                         omega)
+    mesh_a, mesh_g = model.mesh_field_from(a), model.mesh_field_from(
+        model.backlash_model(case, bf.PiecewiseLinear(), omega))
     z0 = model.rest_mesh_state(a.params, "A")
     assert model.rest_mesh_state(g.params, None).tolist() == z0.tolist()
     assert _trajectory(mesh_g, z0) == _trajectory(mesh_a, z0)

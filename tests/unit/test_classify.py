@@ -8,7 +8,6 @@ from replicate.classify import (
     classify_lyapunov,
     classify_motion,
     detect_period,
-    motion_label,
 )
 
 RNG = np.random.default_rng(12345)
@@ -92,13 +91,6 @@ def test_classify_motion_combines_period_exponent_and_failure():
     assert classify_motion(seq, 2.0, lle=-0.02, lle_err=1e-4, failed=True) == ("failed", 0)
 
 
-def test_labels():
-    assert motion_label("periodic", 5) == "period-5"
-    assert motion_label("chaotic", 0) == "chaotic"
-    with pytest.raises(ValueError, match="`motion_class` must be one of"):
-        motion_label("strange", 0)
-
-
 @pytest.mark.parametrize(
     "kwargs, message",
     [
@@ -127,7 +119,7 @@ def test_thresholds_validate_and_load_from_mapping():
 
 def _engine_point(repo_root, system, omega, e_a):
     from replicate import sweep
-    from replicate.config import load_case
+    from replicate.case_loading import load_case
 
     data = load_case(repo_root / "data/cases/paper.yaml").as_dict()
     data["unstated"]["e_a"]["value"] = e_a

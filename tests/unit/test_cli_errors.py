@@ -8,7 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from replicate import cli, config
+from replicate import cli
+from replicate.settings.paths import workflow_root
+from replicate.settings.schema import load_schema
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -30,7 +32,7 @@ def test_point_omega_outside_the_sweep_range_is_refused(omega, capsys, monkeypat
 
 
 def test_point_omega_range_is_the_case_schema_s():
-    start = config.load_schema("case")["properties"]["sweep"]["properties"]["omega"]["properties"]["start"]
+    start = load_schema("case")["properties"]["sweep"]["properties"]["omega"]["properties"]["start"]
     assert cli.omega_range(None) == (start["minimum"], start["maximum"]) == (0.001, 100)
 
 
@@ -55,7 +57,7 @@ def test_pinned_directory_is_named_as_such(tmp_path, capsys, monkeypatch):
 def test_case_file_prefers_the_local_case_then_the_shipped_one(tmp_path):
     """A local data/cases/<name>.yaml overrides the case of that name shipped with the package;
     without one, the shipped case is used (here the checkout's, as in an editable install)."""
-    shipped = config.workflow_root() / "data" / "cases" / "paper.yaml"
+    shipped = workflow_root() / "data" / "cases" / "paper.yaml"
     assert cli.case_file("paper", None, tmp_path) == shipped
     local = tmp_path / "data" / "cases" / "paper.yaml"
     local.parent.mkdir(parents=True)

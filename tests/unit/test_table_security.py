@@ -10,7 +10,8 @@ import stat
 import pytest
 
 from replicate import backlash_family as bf
-from replicate.config import ConfigError, load_case
+from replicate.case_loading import load_case
+from replicate.settings.errors import ConfigError
 
 SECRET = "TOKEN=s3cr3t-do-not-print"
 TABLE = "D,f\n-2,-1\n-1,0\n1,0\n2,1\n"

@@ -11,14 +11,12 @@ from snakemake.logging import logger
 from snakemake.utils import validate
 
 from replicate.claims import case_system_problems, load_claims
-from replicate.config import (
-    DEPRECATED_KEYS,
-    ConfigError,
-    extended_files as extended_case_files,
-    load_case,
-    load_workflow_config,
-    load_yaml,
-)
+from replicate.case_loading import load_case
+from replicate.settings.case import extended_files as extended_case_files
+from replicate.settings.errors import ConfigError
+from replicate.settings.strict_yaml import load_yaml
+from replicate.settings.workflow import DEPRECATED_KEYS
+from replicate.study.load import load_workflow_config
 from replicate.io import read_csv
 from replicate.orbits.analysis import OrbitStudySettings, basin_figure_paths
 from replicate.sweep import SweepResolution
@@ -29,7 +27,7 @@ from replicate.sweep import job_settings as sweep_job_settings
 from replicate.sweep import part_paths as sweep_part_paths
 from replicate.sweep import resolution_text as sweep_resolution_text
 from replicate import robustness as robustness_design
-from replicate.figures.diagnostics import figure_keys as diagnostics_figure_keys
+from replicate.figures.diagnostic_keys import figure_keys as diagnostics_figure_keys
 from replicate.summary import SummarySettings
 
 WORKFLOW_ROOT = Path(workflow.basedir)
