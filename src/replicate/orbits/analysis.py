@@ -42,7 +42,7 @@ from replicate.orbits.continuation import (
     Continuation,
     ContinuationSettings,
 )
-from replicate.orbits.floquet import complex_pair_modulus, gear_multipliers, multipliers
+from replicate.orbits.floquet import complex_pair_modulus, gear_multipliers, is_stable, multipliers
 from replicate.orbits.shooting import ShootingSettings, find_periodic_orbit, minimal_period
 
 log = logging.getLogger(__name__)
@@ -373,7 +373,7 @@ class GearOrbitStudy:
             "multipliers_re": mu.real.tolist(),
             "multipliers_im": mu.imag.tolist(),
             "mesh_multiplier_max": float(np.max(np.abs(mesh_mu))),
-            "stable": bool(np.max(np.abs(mu)) < 1.0),
+            "stable": is_stable(mu),
             "left_fit_domain": bool(self.half_width is not None and
                                     max(abs(props["d_max"]), abs(props["d_min"])) > self.half_width),
             # det M of the mesh monodromy times the axial product, against exp(div n T): the
@@ -542,7 +542,7 @@ class GearOrbitStudy:
                         dist == best.distance and bi == best.branch and guess_gap < best_guess_gap):
                     mu = gear_multipliers(self.p0, orbit.monodromy, n * field_.period)
                     rho = float(np.max(np.abs(multipliers(orbit.monodromy))))
-                    best = BranchHit(bi, bool(np.max(np.abs(mu)) < 1.0), dist, k, rho,
+                    best = BranchHit(bi, is_stable(mu), dist, k, rho,
                                      points[int(np.argmin(gaps))].copy())
                     best_guess_gap = guess_gap
         return best
@@ -962,7 +962,7 @@ def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -
             if not orbit.ok or np.max(np.abs(orbit.state - guess)) > reach:
                 continue
             mu = gear_multipliers(study.p0, orbit.monodromy, n * field_.period)
-            if np.max(np.abs(mu)) >= 1.0:
+            if not is_stable(mu):
                 continue
             points = _iterates(field_, orbit.state, n, study.settings.options)
             if not _of_minimal_period(points):

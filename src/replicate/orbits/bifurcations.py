@@ -38,6 +38,7 @@ from replicate.orbits.floquet import (
     complex_pair_modulus,
     doubling_test,
     fold_test,
+    is_stable,
     multipliers,
 )
 
@@ -73,7 +74,7 @@ class BifurcationPoint:
 
 
 def _stable(point: BranchPoint, extra_modulus: float) -> bool:
-    return bool(max(np.max(np.abs(multipliers(point.monodromy))), extra_modulus) < 1.0)
+    return is_stable(np.append(multipliers(point.monodromy), extra_modulus))
 
 
 def _critical(mu, target):
@@ -146,9 +147,10 @@ def detect(branch: Branch, continuation: Continuation,
             lo, hi, ok = locator.bisect(a, b, key_here)
             found.append(_point(kind_here, lo, hi, ok, i, branch.n, target, extra_modulus))
         ma, mb = (complex_pair_modulus(multipliers(p.monodromy)) for p in (a, b))
-        if math.isfinite(ma) and math.isfinite(mb) and (ma < 1.0) != (mb < 1.0):
+        # the pair's own crossing of the unit circle: the stability rule applied to it alone
+        if math.isfinite(ma) and math.isfinite(mb) and is_stable(ma) != is_stable(mb):
             lo, hi, ok = locator.bisect(
-                a, b, lambda p: complex_pair_modulus(multipliers(p.monodromy)) < 1.0)
+                a, b, lambda p: is_stable(complex_pair_modulus(multipliers(p.monodromy))))
             found.append(_point(NEIMARK_SACKER, lo, hi, ok, i, branch.n, None, extra_modulus))
         if crossings is not None:
             ca, cb = crossings(a), crossings(b)

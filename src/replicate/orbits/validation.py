@@ -21,6 +21,7 @@ import sys
 from pathlib import Path
 
 from replicate.io import read_csv, read_json, read_parquet
+from replicate.orbits.floquet import is_stable
 from replicate.orbits.metrics import RIDE_AT_FOLD, NOT_RIDDEN, fold_rides
 
 
@@ -97,7 +98,7 @@ def check(case_dir, systems=None, min_fraction: float = 0.99) -> list[str]:
                      f"rest within cond(M) times the shooting's rtol; largest error "
                      f"{val['liouville_error_max']})")
         cmax, bound = val["complex_pair_modulus_max"], val["complex_pair_modulus_bound"]
-        ns_ok = cmax is None or cmax < 1.0
+        ns_ok = cmax is None or is_stable(cmax)
         lines.append(f"{'ok' if ns_ok else 'FAIL'} {system}: largest complex-pair modulus "
                      f"{cmax} (bound exp(-xi33 n T) = {bound})")
     return lines
