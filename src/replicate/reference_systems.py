@@ -18,6 +18,19 @@ gear model, so the tests and benchmarks exercise the very code paths the sweeps 
   through the gap and half periods ``pi`` in contact, so crossing times, maxima and the time
   spent inside the gap are known in closed form; damped and forced, it is chaotic in places
   (Kahraman & Singh, J. Sound Vib. 142, 49-75, 1990).
+* :func:`floquet_normal_form`: a linear, periodically forced planar system built so that its
+  monodromy matrix and Lyapunov exponents are known exactly and move with the forcing frequency
+  as chosen: ``z = R(nu t) w``, ``w' = diag(l1, l2) w``, i.e. ``z' = (nu J + R(nu t) diag(l1, l2)
+  R(nu t)^T) z + (F cos(Omega t), 0)`` with ``l1 = g (Omega - Omega_c)``, ``l2 = l1 + d`` and
+  ``nu = w0 + k Omega / 2``. Over one forcing period ``T = 2 pi / Omega`` the monodromy is
+  ``R(nu T) diag(exp(l1 T), exp(l2 T))`` (:func:`floquet_normal_form_monodromy`): with ``d = 0``
+  a complex pair ``exp(l1 T +/- i nu T)`` that crosses the unit circle at ``Omega_c`` (a
+  Neimark-Sacker point of the forced system; the gear model's complex pair cannot reach it), with
+  ``w0 = 0``, ``k = 1`` the real pair ``-exp(l1 T)``, ``-exp(l2 T)`` whose first crosses -1 at
+  ``Omega_c`` (a period doubling). Its Lyapunov exponents are ``l1`` and ``l2`` exactly: from
+  ``t0 = 0`` each QR interval's tangent matrix has orthogonal columns of lengths
+  ``exp(l_i Delta)``, so a renormalisation time that is off by a fraction shifts each estimate by
+  that fraction of a known value.
 
 Parameter vectors are laid out by the ``*_PARAMETERS`` tuples. The published parameters and
 largest exponents of Lorenz, Rossler and Ueda live in
@@ -44,6 +57,8 @@ ROSSLER_PARAMETERS = ("a", "b", "c")
 UEDA_PARAMETERS = ("damping", "forcing")
 LINEAR_OSCILLATOR_PARAMETERS = ("zeta", "forcing", "omega")
 GEAR_OSCILLATOR_PARAMETERS = ("zeta", "f_m", "f_a", "omega", "b")
+FLOQUET_NORMAL_FORM_PARAMETERS = ("growth", "omega_c", "detuning", "rotation", "half_turns",
+                                  "forcing", "omega")
 
 
 # --------------------------------------------------------------------------------------------
@@ -206,6 +221,75 @@ def gear_oscillator(zeta: float, f_m: float, f_a: float, omega: float, b: float)
                        observables=gear_oscillator_observables, n_observables=1, n_state=2,
                        params=np.array([zeta, f_m, f_a, omega, b]), period=period,
                        name="gear_oscillator", state_names=("x", "v"))
+
+
+# --------------------------------------------------------------------------------------------
+# a forced linear system with chosen Floquet multipliers
+
+
+@jit
+def _normal_form_rates(p):
+    """``(l1, l2, nu)`` of :func:`floquet_normal_form` at its ``omega = p[6]``."""
+    l1 = p[0] * (p[6] - p[1])
+    return l1, l1 + p[2], p[3] + 0.5 * p[4] * p[6]
+
+
+@jit
+def floquet_normal_form_jac(t, y, p, jac):
+    l1, l2, nu = _normal_form_rates(p)
+    s, c = math.sin(nu * t), math.cos(nu * t)
+    d = l2 - l1
+    jac[0, 0] = l1 + d * s * s
+    jac[0, 1] = -nu - d * s * c
+    jac[1, 0] = nu - d * s * c
+    jac[1, 1] = l1 + d * c * c
+
+
+@jit
+def floquet_normal_form_rhs(t, y, p, dydt):
+    l1, l2, nu = _normal_form_rates(p)
+    s, c = math.sin(nu * t), math.cos(nu * t)
+    d = l2 - l1
+    dydt[0] = (l1 + d * s * s) * y[0] + (-nu - d * s * c) * y[1] + p[5] * math.cos(p[6] * t)
+    dydt[1] = (nu - d * s * c) * y[0] + (l1 + d * c * c) * y[1]
+
+
+def floquet_normal_form(growth: float, omega_c: float, detuning: float, rotation: float,
+                        half_turns: int, forcing: float, omega: float) -> VectorField:
+    """``z' = (nu J + R(nu t) diag(l1, l2) R(nu t)^T) z + (F cos(Omega t), 0)``, ``l1 = growth
+    (Omega - omega_c)``, ``l2 = l1 + detuning``, ``nu = rotation + half_turns Omega / 2`` (period
+    ``2 pi / Omega``). The coefficients have that period for ``detuning = 0`` (they are
+    constant) or ``rotation = 0`` with an integer ``half_turns``, and only then."""
+    if isinstance(half_turns, bool) or int(half_turns) != half_turns:
+        raise ValueError(f"`half_turns` must be an integer, got {half_turns!r}")
+    if detuning != 0.0 and rotation != 0.0:
+        raise ValueError(f"`rotation` must be 0 when `detuning` is not (the field would not have "
+                         f"the forcing period), got rotation {rotation!r}, detuning {detuning!r}")
+    if not omega > 0:
+        raise ValueError(f"`omega` must be > 0, got {omega!r}")
+    return VectorField(rhs=floquet_normal_form_rhs, jac=floquet_normal_form_jac, n_state=2,
+                       params=np.array([growth, omega_c, detuning, rotation, half_turns, forcing,
+                                        omega], dtype=np.float64),
+                       period=2.0 * math.pi / omega, name="floquet_normal_form",
+                       state_names=("x", "y"))
+
+
+def floquet_normal_form_exponents(growth: float, omega_c: float, detuning: float,
+                                  omega: float) -> tuple[float, float]:
+    """The exact Lyapunov exponents ``(l1, l2)`` of :func:`floquet_normal_form`."""
+    l1 = growth * (omega - omega_c)
+    return l1, l1 + detuning
+
+
+def floquet_normal_form_monodromy(growth: float, omega_c: float, detuning: float,
+                                  rotation: float, half_turns: int, omega: float) -> np.ndarray:
+    """The exact monodromy ``R(nu T) diag(exp(l1 T), exp(l2 T))`` of :func:`floquet_normal_form`
+    over one forcing period from ``t0 = 0``."""
+    period = 2.0 * math.pi / omega
+    l1, l2 = floquet_normal_form_exponents(growth, omega_c, detuning, omega)
+    angle = (rotation + 0.5 * half_turns * omega) * period
+    turn = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+    return turn @ np.diag([math.exp(l1 * period), math.exp(l2 * period)])
 
 
 # --------------------------------------------------------------------------------------------
