@@ -20,6 +20,11 @@
   rises. For the parameters below (xi33 = 0.02, gamma = 0.05, e_a = 0.1) the band is
   [1.0672, 1.1438] with an upper-branch amplitude 2.85 at Omega_R (gamma A^2 = 0.41: the
   neglected third harmonic moves the band edges by well under the grid spacing 0.02).
+* **The S-shaped branch of that resonance**, traced by the gear analysis
+  (:class:`~replicate.orbits.analysis.GearOrbitStudy`): its middle sheet unstable and its outer
+  sheets stable (each point's sheet from its amplitude against the harmonic balance's three
+  roots), its two folds at the band edges with the sides (stable, unstable) and (unstable,
+  stable) in branch order.
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ import pytest
 from replicate import sweep
 from replicate.config import load_case
 from replicate.ode import IntegratorOptions
+from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
 from replicate.reference_systems import forced_linear_oscillator
 from replicate.summary import SummarySettings, lookup, summarize
 
@@ -155,27 +161,37 @@ XI33, GAMMA, E_A = 0.02, 0.05, 0.1
 DUFFING_GRID = (0.8, 1.6, 41)  # spacing 0.02
 
 
+def harmonic_balance_amplitudes(w, xi=XI33, gamma=GAMMA, e_a=E_A, k33=1.0):
+    """The first-harmonic amplitudes A at Omega = ``w``, ascending (one or three)."""
+    a, c = k33 - w**2, 0.75 * k33 * gamma
+    roots = np.roots([c**2, 2 * a * c, a**2 + (2 * xi * w) ** 2, -(e_a * w**2) ** 2])
+    return np.sort([math.sqrt(r.real) for r in roots if abs(r.imag) < 1e-9 and r.real > 0])
+
+
 def harmonic_balance_band(xi, gamma, e_a, k33=1.0):
     """[Omega_L, Omega_R]: where the first-harmonic balance has three positive roots A^2."""
-
-    def n_roots(w):
-        a, c = k33 - w**2, 0.75 * k33 * gamma
-        roots = np.roots([c**2, 2 * a * c, a**2 + (2 * xi * w) ** 2, -(e_a * w**2) ** 2])
-        return sum(1 for r in roots if abs(r.imag) < 1e-9 and r.real > 0)
-
     ws = np.linspace(0.5, 3.0, 25001)
-    band = ws[[n_roots(w) == 3 for w in ws]]
+    band = ws[[harmonic_balance_amplitudes(w, xi, gamma, e_a, k33).size == 3 for w in ws]]
     return float(band.min()), float(band.max())
 
 
-@pytest.fixture(scope="module")
-def duffing_sweeps(repo_root):
+def duffing_case(repo_root):
+    """The paper's case turned into the Duffing oscillator above (System B with the polynomial
+    ``DUFFING_FIT``), on the Omega range ``DUFFING_GRID``."""
     data = load_case(repo_root / CASE_FILE).as_dict()
     data["published_overrides"] = {"k": 0.0, "f_m": 0.0, "xi33": XI33}
     data["unstated"]["e_a"]["value"] = E_A
     data["backlash"]["system_b"] = {"coefficients": "fitted", "order": 3}
     data["sweep"]["omega"] = {"start": DUFFING_GRID[0], "stop": DUFFING_GRID[1]}
-    case = load_case(repo_root / CASE_FILE, data=data, name="duffing")
+    return load_case(repo_root / CASE_FILE, data=data, name="duffing")
+
+
+DUFFING_FIT = {3: [1.0, GAMMA]}  # f(D) = D + gamma D^3
+
+
+@pytest.fixture(scope="module")
+def duffing_sweeps(repo_root):
+    case = duffing_case(repo_root)
     # decay time 1/xi33 = 50: 600 time units of transient leave exp(-12) of the previous branch
     res = sweep.SweepResolution.from_mapping(dict(
         points=DUFFING_GRID[2], chunks=1, modes=("continuation",), transient_periods=10,
@@ -184,7 +200,7 @@ def duffing_sweeps(repo_root):
         record_time=1.0, lyapunov_periods=4, lyapunov_min_time=100.0, lyapunov_periodic_time=50.0,
         lyapunov_periodic_blocks=3, lyapunov_blocks=3, rtol=1e-9, atol=1e-11,
     ))
-    fit = {3: [1.0, GAMMA]}  # f(D) = D + gamma D^3
+    fit = DUFFING_FIT
     n = res.points
     up = sweep.run_points(case, "B", range(n), res, mode="continuation", direction="up", fit_results=fit)
     down = sweep.run_points(case, "B", range(n)[::-1], res, mode="continuation", direction="down",
@@ -242,6 +258,75 @@ def test_summary_counts_the_two_jumps_and_the_coexistence_band(duffing_sweeps):
     (jump_up,) = summary.details["B"]["up"]["jumps_at_omega"]
     (jump_down,) = summary.details["B"]["down"]["jumps_at_omega"]
     assert abs(jump_up - high) <= h and abs(jump_down - low) <= h
+
+
+# ---------------------------------------------------------------- the S-shaped branch of the resonance
+
+
+@pytest.fixture(scope="module")
+def duffing_branch(repo_root):
+    """The gear analysis (:class:`GearOrbitStudy`, the code path of the workflow's continuation
+    job) of the Duffing case: one period-1 branch from the low-Omega orbit, through both folds."""
+    settings = OrbitStudySettings.from_mapping(dict(max_period=1, max_branches=1, ds=0.05,
+                                                    max_omega_step=0.02))
+    study = GearOrbitStudy(duffing_case(repo_root), "B", settings, omega_range=(0.9, 1.3),
+                           fit_results=DUFFING_FIT)
+    study.run(None)
+    return study.branch_table(), study.bifurcation_table()
+
+
+def harmonic_balance_sheet(omega: float, amplitude: float) -> int | None:
+    """Which root of the harmonic balance ``amplitude`` is at ``omega``: 0 (lower), 1 (middle),
+    2 (upper) inside the band, 0 outside it; None where that is not clear (the amplitude within
+    2 % of no root, or less than three times nearer its nearest root than the next: beside a
+    fold, where the neglected third harmonic moves the sheets)."""
+    roots = harmonic_balance_amplitudes(omega)
+    gaps = np.abs(roots - amplitude)
+    order = np.argsort(gaps)
+    if gaps[order[0]] > 0.02 * amplitude:
+        return None
+    if roots.size == 1:
+        return 0
+    if gaps[order[0]] > gaps[order[1]] / 3.0:
+        return None
+    return int(order[0])
+
+
+def test_the_middle_sheet_of_the_resonance_is_unstable_the_outer_ones_stable(duffing_branch):
+    """The middle root of the harmonic balance is a saddle, the outer roots are stable (the
+    classical stability of the forced Duffing oscillator's response curve; Nayfeh & Mook,
+    *Nonlinear Oscillations* 1979, section 4.1.6): each branch point's ``stable`` flag against the
+    sheet its amplitude puts it on."""
+    branches, _ = duffing_branch
+    assert set(branches["branch"]) == {0}
+    sheets = [harmonic_balance_sheet(r.omega, r.d_max) for r in branches.itertuples()]
+    counted = {k: sum(s == k for s in sheets) for k in (0, 1, 2)}
+    assert min(counted.values()) >= 5, counted  # every sheet is traced, not only one
+    for row, sheet in zip(branches.itertuples(), sheets):
+        if sheet is not None:
+            assert row.stable == (sheet != 1), (row.point, row.omega, row.d_max, sheet, row.stable)
+    # in branch order: the single sheet below the band, on into the band on the upper sheet,
+    # back on the middle one, forward on the lower one and out of the band
+    runs = [s for k, s in enumerate(c for c in sheets if c is not None)
+            if k == 0 or s != [c for c in sheets if c is not None][k - 1]]
+    assert runs == [0, 2, 1, 0], runs
+
+
+def test_the_folds_of_the_resonance_are_at_the_band_edges_with_their_sides(duffing_branch):
+    """Two folds where the harmonic balance puts the band edges (the third harmonic moves them
+    by a few 1e-3), each with the sides the branch order gives: up to Omega_R on the stable
+    upper sheet and back on the unstable middle one, then from it at Omega_L onto the stable
+    lower sheet."""
+    _, points = duffing_branch
+    low, high = harmonic_balance_band(XI33, GAMMA, E_A)
+    folds = points[points["kind"] == "fold"]
+    assert len(folds) == 2, points[["kind", "omega"]]
+    top, bottom = folds.itertuples()
+    assert abs(top.omega - high) < 5e-3 and abs(bottom.omega - low) < 5e-3, (top.omega, bottom.omega)
+    assert (top.stable_before, top.stable_after) == (True, False)
+    assert (bottom.stable_before, bottom.stable_after) == (False, True)
+    # the critical multiplier of a fold is +1
+    assert abs(top.multiplier_re - 1.0) < 1e-3 and abs(bottom.multiplier_re - 1.0) < 1e-3
 
 
 # ---------------------------------------------------------------- sweep._lyapunov
