@@ -1,7 +1,8 @@
 """Lyapunov exponents from the generic code against numbers obtained independently of it:
 published largest exponents (Lorenz, Rossler, Ueda; data/published), exact results (Liouville's
 formula, the zero exponent of an autonomous flow, a damped linear oscillator's -zeta, the
-closed-form tangent map across a kink of the dead-zone oscillator), numpy's QR, and the two-trajectory estimate
+closed-form tangent map across a kink of the dead-zone oscillator, a forced linear system with
+two distinct exponents known exactly), numpy's QR, and the two-trajectory estimate
 as a cross-check of the variational one on smooth and kinked systems.
 
 Tolerances. A finite-time exponent fluctuates around its limit; the code's own standard error
@@ -27,6 +28,8 @@ from replicate.lyapunov import (
     tangent_map,
 )
 from replicate.reference_systems import (
+    floquet_normal_form,
+    floquet_normal_form_exponents,
     forced_linear_oscillator,
     gear_oscillator,
     published_reference,
@@ -140,6 +143,35 @@ def test_damped_linear_oscillator_exponents_are_minus_zeta():
     np.testing.assert_allclose(spectrum.exponents, [-zeta, -zeta], atol=1e-4)
     assert abs(pair.value + zeta) < 1e-4
     assert spectrum.exponents.sum() == pytest.approx(-2 * zeta, abs=1e-8)
+
+
+#: the forced linear system whose exponents are l1 = growth (Omega - omega_c) = -0.08 and
+#: l2 = l1 + detuning = -0.78 exactly (reference_systems.floquet_normal_form)
+EXACT = dict(growth=0.2, omega_c=1.5, detuning=-0.7, rotation=0.0, half_turns=1)
+
+
+@pytest.mark.parametrize("interval", [None, 0.77], ids=["period", "other"])
+def test_exponents_of_a_system_with_exact_exponents(interval):
+    """Two distinct exponents known exactly, in a frame that turns half a circle per forcing
+    period: each QR interval from t0 = 0 multiplies the columns by exp(l_i Delta), so the
+    estimates equal l_i to the integration error, at any averaging length and any interval. A
+    renormalisation time off by a fraction ``f`` moves each by ``f |l_i|`` (0.1 %: 8e-5 and
+    8e-4), far outside the 1e-7 allowed; unlike the spectrum's sum against the mean divergence
+    (Liouville), which such an error leaves intact, this sees it."""
+    omega = 1.1
+    field = floquet_normal_form(**EXACT, forcing=0.3, omega=omega)
+    exact = floquet_normal_form_exponents(EXACT["growth"], EXACT["omega_c"], EXACT["detuning"],
+                                          omega)
+    kwargs = dict(interval=interval, n_intervals=60, n_blocks=6, options=OPTIONS)
+    spectrum = lyapunov_spectrum(field, [0.1, 0.2], **kwargs)
+    pair = largest_lyapunov_two_trajectory(field, [0.1, 0.2], n_align=40, **kwargs)
+    assert spectrum.ok and pair.ok
+    np.testing.assert_allclose(spectrum.exponents, exact, rtol=1e-7, atol=0)
+    np.testing.assert_allclose(spectrum.block_exponents, np.tile(exact, (6, 1)), rtol=1e-7, atol=0)
+    assert spectrum.time == pytest.approx(60 * (interval or field.period), rel=1e-15)
+    # the separation has turned into the most expanding direction within the 40 alignment
+    # intervals (the other component shrinks by exp(-0.7 Delta) per interval: 1e-9 at least)
+    assert pair.value == pytest.approx(exact[0], rel=1e-7, abs=0)
 
 
 @pytest.mark.parametrize("method", ["dopri5", "dop853"])
