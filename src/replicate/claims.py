@@ -167,6 +167,23 @@ def _terms(predicate):
 # --------------------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class Comparison:
+    """One evaluated comparison ``left op bound`` (``bound = factor * right + offset``): the
+    numbers a verdict rests on. ``holds``: the comparison itself, whatever the margin;
+    ``margin``: the half-width of its undecided band (0: none)."""
+
+    left: float
+    op: str
+    bound: float
+    margin: float
+    holds: bool
+
+    @property
+    def within_margin(self) -> bool:
+        return self.margin > 0.0 and abs(self.left - self.bound) <= self.margin
+
+
 @dataclass
 class BranchResult:
     branch: str
@@ -174,6 +191,8 @@ class BranchResult:
     checks: list[str] = field(default_factory=list)
     numbers: dict[str, float] = field(default_factory=dict)
     reason: str = ""
+    #: the comparisons evaluated, in the predicate's order (one missing a number is not here)
+    comparisons: list[Comparison] = field(default_factory=list)
 
 
 @dataclass
@@ -243,11 +262,12 @@ def margin_width(margin: Mapping[str, Any] | None, left: float, bound: float) ->
                float(margin.get("relative", 0.0)) * max(abs(left), abs(bound)))
 
 
-def _evaluate(predicate, branch, table, checks, numbers):
+def _evaluate(predicate, branch, table, checks, numbers, comparisons):
     """True, False, WITHIN_MARGIN, or None when a number is missing."""
     if "all" in predicate or "any" in predicate:
         combinator = "all" if "all" in predicate else "any"
-        parts = [_evaluate(p, branch, table, checks, numbers) for p in predicate[combinator]]
+        parts = [_evaluate(p, branch, table, checks, numbers, comparisons)
+                 for p in predicate[combinator]]
         return _combine(parts, combinator)
     left, ltext = _term_value(predicate["left"], branch, table, numbers)
     right, rtext = _term_value(predicate["right"], branch, table, numbers)
@@ -265,7 +285,9 @@ def _evaluate(predicate, branch, table, checks, numbers):
         return None
     ok = bool(_OPS[predicate["op"]](left, bound))
     width = margin_width(predicate.get("margin"), left, bound)
-    if width > 0.0 and abs(left - bound) <= width:
+    comparison = Comparison(left, predicate["op"], bound, width, ok)
+    comparisons.append(comparison)
+    if comparison.within_margin:
         checks.append(f"{ltext} {predicate['op']} {rhs}: {'true' if ok else 'false'}, but within "
                       f"the margin {width:.4g} of the null variants' noise: undecided")
         return WITHIN_MARGIN
@@ -320,7 +342,8 @@ def evaluate_claim(claim: Claim, table: pd.DataFrame, max_unclassified_fraction:
     systems = _systems(claim.predicate)
     for branch in claim.branches:
         res = BranchResult(branch, NOT_EVALUABLE)
-        value = _evaluate(claim.predicate, branch, table, res.checks, res.numbers)
+        value = _evaluate(claim.predicate, branch, table, res.checks, res.numbers,
+                          res.comparisons)
         poor = _unclassified(table, systems, branch, max_unclassified_fraction)
         if poor:
             res.reason = poor

@@ -119,10 +119,47 @@ def test_margin_makes_a_comparison_within_the_noise_undecided(a, b, expected):
     t = table([("A", "independent", "chaotic_intervals", a), ("B", "independent", "chaotic_intervals", b)])
     r = C.evaluate_claim(claim(FEWER), t, 0.25)
     assert r.verdict == expected
+    # the numbers the verdict rests on: B's count against A's, the band max(1, 0.1 max(a, b)),
+    # and the comparison's own truth (b < a), which the margin must not hide
+    (comparison,) = r.branches[0].comparisons
+    assert (comparison.left, comparison.op, comparison.bound) == (b, "<", a)
+    assert comparison.margin == max(1.0, 0.1 * max(a, b))
+    assert comparison.holds is (b < a)
+    assert comparison.within_margin is (expected == C.UNDECIDED)
     if expected == C.UNDECIDED:
         assert "within the margin" in r.branches[0].checks[0] and "margin" in r.reason
     else:
         assert "beyond the margin" in r.branches[0].checks[0]
+
+
+#: the truth of ``left op 3`` for left = 2.5, 3, 3.5, written out
+TRUTH = {"<": (True, False, False), "<=": (True, True, False),
+         ">": (False, False, True), ">=": (False, True, True)}
+
+
+@pytest.mark.parametrize("op", sorted(TRUTH))
+def test_a_comparison_within_its_margin_is_undecided_but_keeps_its_truth(op):
+    """Inside the margin every operator gives UNDECIDED, so the verdict cannot tell ``<`` from
+    ``>``: the comparison record and the check's text must (an operator turned around there
+    would otherwise pass every verdict test)."""
+    pred = {"left": {"system": "B", "metric": "chaotic_intervals"}, "op": op,
+            "right": {"value": 3}, "margin": {"absolute": 1, "reason": "measured noise"}}
+    for left, truth in zip((2.5, 3.0, 3.5), TRUTH[op]):
+        t = table([("B", "independent", "chaotic_intervals", left)])
+        r = C.evaluate_claim(claim(pred), t, 0.25)
+        assert r.verdict == C.UNDECIDED
+        (comparison,) = r.branches[0].comparisons
+        assert (comparison.left, comparison.op, comparison.bound, comparison.margin) == \
+            (left, op, 3.0, 1.0)
+        assert comparison.holds is truth and comparison.within_margin, (left, comparison)
+        assert f"{op} 3: {'true' if truth else 'false'}, but within the margin 1" in \
+            r.branches[0].checks[0], r.branches[0].checks[0]
+    # outside the margin the same truth decides
+    for left, truth in zip((1.5, 3.0, 4.5), TRUTH[op]):
+        if left == 3.0:
+            continue
+        t = table([("B", "independent", "chaotic_intervals", left)])
+        assert C.evaluate_claim(claim(pred), t, 0.25).verdict == (C.HOLDS if truth else C.FAILS)
 
 
 def test_a_comparison_without_margin_is_decided_at_any_distance():
