@@ -29,6 +29,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import replace
@@ -168,6 +169,7 @@ def harmonic_balance_amplitudes(w, xi=XI33, gamma=GAMMA, e_a=E_A, k33=1.0):
     return np.sort([math.sqrt(r.real) for r in roots if abs(r.imag) < 1e-9 and r.real > 0])
 
 
+@functools.lru_cache(maxsize=None)
 def harmonic_balance_band(xi, gamma, e_a, k33=1.0):
     """[Omega_L, Omega_R]: where the first-harmonic balance has three positive roots A^2."""
     ws = np.linspace(0.5, 3.0, 25001)
