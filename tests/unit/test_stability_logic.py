@@ -70,15 +70,20 @@ def test_monodromy_of_the_constructed_system_is_the_closed_form(shape):
         assert is_stable(multipliers(point.monodromy)) == (point.omega < OMEGA_C)
 
 
-def test_a_complex_pair_through_the_unit_circle_is_a_neimark_sacker_point():
-    cont = continuation(TORUS)
+def only_bifurcation(shape, kind):
+    """The one bifurcation point of the branch continued from Omega = 0.9 past 1.1, of ``kind``,
+    located at Omega_c."""
+    cont = continuation(shape)
     branch = cont.run(cont.start(np.zeros(2), 0.9, 1.0))
     assert branch.points[-1].omega > 1.1, branch.message
     found = detect(branch, cont)
-    assert [bp.kind for bp in found] == [NEIMARK_SACKER], [(bp.kind, bp.omega) for bp in found]
-    (ns,) = found
-    assert ns.located
-    assert abs(ns.omega - OMEGA_C) < 1e-6, ns.omega
+    assert [bp.kind for bp in found] == [kind], [(bp.kind, bp.omega) for bp in found]
+    assert found[0].located and abs(found[0].omega - OMEGA_C) < 1e-6, found[0].omega
+    return found[0]
+
+
+def test_a_complex_pair_through_the_unit_circle_is_a_neimark_sacker_point():
+    ns = only_bifurcation(TORUS, NEIMARK_SACKER)
     # the critical pair exp(+/- i rotation T_c) on the unit circle
     angle = ROTATION * 2.0 * math.pi / OMEGA_C
     assert abs(abs(ns.multiplier) - 1.0) < 1e-6, ns.multiplier
@@ -113,14 +118,7 @@ def test_the_neimark_sacker_test_is_the_unit_circle_itself(name):
 @pytest.mark.parametrize("growth, sides", [(GROWTH, (True, False)), (-GROWTH, (False, True))],
                          ids=["losing", "gaining"])
 def test_a_multiplier_through_minus_one_is_a_doubling_with_its_sides(growth, sides):
-    shape = {**DOUBLING, "growth": growth}
-    cont = continuation(shape)
-    branch = cont.run(cont.start(np.zeros(2), 0.9, 1.0))
-    assert branch.points[-1].omega > 1.1, branch.message
-    found = detect(branch, cont)
-    assert [bp.kind for bp in found] == [PERIOD_DOUBLING], [(bp.kind, bp.omega) for bp in found]
-    (pd_,) = found
-    assert pd_.located and abs(pd_.omega - OMEGA_C) < 1e-6, pd_.omega
+    pd_ = only_bifurcation({**DOUBLING, "growth": growth}, PERIOD_DOUBLING)
     assert abs(pd_.multiplier - (-1.0)) < 1e-6, pd_.multiplier
     # g > 0: -exp(l1 T) inside the circle below Omega_c, so stable before, unstable after (the
     # branch runs up in Omega); g < 0 the other way round
