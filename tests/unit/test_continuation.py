@@ -40,8 +40,8 @@ import pytest
 
 from replicate import sweep
 from replicate.config import load_case
-from replicate.ode import IntegratorOptions
-from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
+from replicate.ode import IntegratorOptions, integrate_periods
+from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings, attractors_at
 from replicate.reference_systems import forced_linear_oscillator
 from replicate.summary import SummarySettings, lookup, summarize
 
@@ -274,7 +274,7 @@ def duffing_branch(repo_root):
     study = GearOrbitStudy(duffing_case(repo_root), "B", settings, omega_range=(0.9, 1.3),
                            fit_results=DUFFING_FIT)
     study.run(None)
-    return study.branch_table(), study.bifurcation_table()
+    return study.branch_table(), study.bifurcation_table(), study
 
 
 def harmonic_balance_sheet(omega: float, amplitude: float) -> int | None:
@@ -299,7 +299,7 @@ def test_the_middle_sheet_of_the_resonance_is_unstable_the_outer_ones_stable(duf
     classical stability of the forced Duffing oscillator's response curve; Nayfeh & Mook,
     *Nonlinear Oscillations* 1979, section 4.1.6): each branch point's ``stable`` flag against the
     sheet its amplitude puts it on."""
-    branches, _ = duffing_branch
+    branches, _, _ = duffing_branch
     assert set(branches["branch"]) == {0}
     sheets = [harmonic_balance_sheet(r.omega, r.d_max) for r in branches.itertuples()]
     counted = {k: sum(s == k for s in sheets) for k in (0, 1, 2)}
@@ -319,7 +319,7 @@ def test_the_folds_of_the_resonance_are_at_the_band_edges_with_their_sides(duffi
     by a few 1e-3), each with the sides the branch order gives: up to Omega_R on the stable
     upper sheet and back on the unstable middle one, then from it at Omega_L onto the stable
     lower sheet."""
-    _, points = duffing_branch
+    _, points, _ = duffing_branch
     low, high = harmonic_balance_band(XI33, GAMMA, E_A)
     folds = points[points["kind"] == "fold"]
     assert len(folds) == 2, points[["kind", "omega"]]
@@ -329,6 +329,21 @@ def test_the_folds_of_the_resonance_are_at_the_band_edges_with_their_sides(duffi
     assert (bottom.stable_before, bottom.stable_after) == (False, True)
     # the critical multiplier of a fold is +1
     assert abs(top.multiplier_re - 1.0) < 1e-3 and abs(bottom.multiplier_re - 1.0) < 1e-3
+
+
+@pytest.mark.parametrize("omega", [1.0, 1.1, 1.2])
+def test_the_attractors_at_an_omega_are_the_outer_sheets(duffing_branch, omega):
+    """Inside the band two stable orbits coexist, the harmonic balance's lower and upper roots;
+    the middle one is traced but is no attractor. Outside it, the one root."""
+    branches, _, study = duffing_branch
+    roots = harmonic_balance_amplitudes(omega)
+    expected = roots if roots.size == 1 else roots[[0, 2]]
+    amplitudes = sorted(
+        integrate_periods(study.mesh_field(omega), a["points"][0], n_record=1,
+                          extremum_component=0, options=study.settings.options).component_max
+        for a in attractors_at(study, branches, omega))
+    assert len(amplitudes) == expected.size, (omega, amplitudes, roots)
+    np.testing.assert_allclose(amplitudes, expected, rtol=0.02)
 
 
 # ---------------------------------------------------------------- sweep._lyapunov
