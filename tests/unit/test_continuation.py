@@ -346,6 +346,22 @@ def test_the_attractors_at_an_omega_are_the_outer_sheets(duffing_branch, omega):
     np.testing.assert_allclose(amplitudes, expected, rtol=0.02)
 
 
+def test_a_sweep_sample_on_a_sheet_is_placed_there_with_its_stability(duffing_branch):
+    """The membership's placement (:meth:`GearOrbitStudy.on_branch`) of an orbit on each sheet
+    inside the band: stable on the outer sheets, unstable on the middle one."""
+    branches, _, study = duffing_branch
+    seen = set()
+    for row in branches.itertuples():
+        sheet = harmonic_balance_sheet(row.omega, row.d_max)
+        if sheet is None or harmonic_balance_amplitudes(row.omega).size != 3:
+            continue
+        hit = study.on_branch(np.array([row.d, row.d_rate]), row.omega, 1)
+        assert hit is not None and hit.distance < 1e-6, (row.omega, hit)
+        assert hit.stable == (sheet != 1), (row.point, row.omega, sheet, hit)
+        seen.add(sheet)
+    assert seen == {0, 1, 2}
+
+
 # ---------------------------------------------------------------- sweep._lyapunov
 
 
