@@ -262,7 +262,7 @@ def test_summary_counts_the_two_jumps_and_the_coexistence_band(duffing_sweeps):
     assert abs(jump_up - high) <= h and abs(jump_down - low) <= h
 
 
-# ---------------------------------------------------------------- the S-shaped branch of the resonance
+# ---------------------------------------------------------------- the resonance's S-shaped branch
 
 
 @pytest.fixture(scope="module")
@@ -324,7 +324,8 @@ def test_the_folds_of_the_resonance_are_at_the_band_edges_with_their_sides(duffi
     folds = points[points["kind"] == "fold"]
     assert len(folds) == 2, points[["kind", "omega"]]
     top, bottom = folds.itertuples()
-    assert abs(top.omega - high) < 5e-3 and abs(bottom.omega - low) < 5e-3, (top.omega, bottom.omega)
+    assert abs(top.omega - high) < 5e-3, (top.omega, high)
+    assert abs(bottom.omega - low) < 5e-3, (bottom.omega, low)
     assert (top.stable_before, top.stable_after) == (True, False)
     assert (bottom.stable_before, bottom.stable_after) == (False, True)
     # the critical multiplier of a fold is +1

@@ -9,7 +9,8 @@ the gear model's damped planar mesh map cannot have), with ``half_turns = 1`` a 
 from these formulas: where the crossing is, the critical multiplier, and which side is stable
 (inside the unit circle for ``Omega < Omega_c`` when ``g > 0``). The branches are continued and
 their bifurcations detected by the same code the gear analysis runs
-(:class:`~replicate.orbits.continuation.Continuation`, :func:`~replicate.orbits.bifurcations.detect`).
+(:class:`~replicate.orbits.continuation.Continuation`,
+:func:`~replicate.orbits.bifurcations.detect`).
 The S-shaped branch of a hardening resonance, through the gear analysis itself, is in
 ``test_continuation.py``.
 """
