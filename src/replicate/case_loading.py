@@ -109,6 +109,16 @@ def _system_checks(data: Mapping, path: Path, parameters: Mapping, root: Path) -
         factor_names = [f["name"] for f in decomposition["factors"]]
         for name in sorted({n for n in factor_names if factor_names.count(n) > 1}):
             leaves.append(f"{path}: key `decomposition.factors` names the factor {name!r} twice")
+        # the decomposition table has a column per system and per factor beside its fixed ones:
+        # one namespace, so a factor named like either would overwrite that column
+        for j, name in enumerate(factor_names):
+            if name in RESERVED_SYSTEM_NAMES or name in names:
+                what = "a system of the case" if name in names else "a fixed column of the table"
+                leaves.append(
+                    f"{path}: key `decomposition.factors[{j}].name` has bad value {name!r}: it is "
+                    f"{what}, and decomposition.csv holds one column per system and per factor "
+                    f"beside its own ({', '.join(RESERVED_SYSTEM_NAMES)}); choose another name"
+                )
     return leaves
 
 

@@ -109,6 +109,18 @@ BAD = [
         "factors": [{"name": "f", "label": "f", "from": "A", "to": "B"}]}),
                  "decomposition.target", "'Q'", "must be one of the case's systems",
                  id="decomposition-of-a-missing-system"),
+    pytest.param(lambda data: data.update(decomposition={
+        "reference": "A", "target": "B",
+        "factors": [{"name": "total", "label": "f", "from": "A", "to": "B"}]}),
+                 "decomposition.factors[0].name", "'total'", "a fixed column of the table",
+                 id="factor-named-total"),
+    pytest.param(lambda data: (data["systems"].append(
+        {"name": "soft", "label": "x", "backlash": {"kind": "piecewise_linear", "k": 0.5}}),
+        data.update(studies={"robustness": False, "maps": False}, decomposition={
+            "reference": "A", "target": "B",
+            "factors": [{"name": "soft", "label": "f", "from": "A", "to": "soft"}]})),
+                 "decomposition.factors[0].name", "'soft'", "a system of the case",
+                 id="factor-named-like-a-system"),
 ]
 
 
@@ -177,6 +189,22 @@ def test_a_case_extends_another_and_a_null_removes_a_key(tmp_path, write_yaml, p
         _load(tmp_path, write_yaml, {**child, "extends": "nowhere"}, "orphan")
     with pytest.raises(ConfigError, match="it extends itself"):
         _load(tmp_path, write_yaml, {**child, "extends": "loop"}, "loop")
+    write_yaml(tmp_path / "ping.yaml", {**child, "extends": "pong"})
+    with pytest.raises(ConfigError, match="closes a cycle of `extends`: pong -> ping -> pong"):
+        _load(tmp_path, write_yaml, {**child, "extends": "ping"}, "pong")
+
+
+def test_an_extends_chain_is_bounded(tmp_path, write_yaml, paper_case_data):
+    """A chain longer than MAX_EXTENDS_DEPTH files is refused by name (1200 files exhausted the
+    recursion before), and one of that length is read."""
+    from replicate.settings.case import MAX_EXTENDS_DEPTH
+
+    write_yaml(tmp_path / "c0.yaml", paper_case_data)
+    for k in range(1, MAX_EXTENDS_DEPTH + 1):
+        write_yaml(tmp_path / f"c{k}.yaml", {"extends": f"c{k - 1}"})
+    assert load_case(tmp_path / f"c{MAX_EXTENDS_DEPTH - 1}.yaml").parameters
+    with pytest.raises(ConfigError, match=f"at most {MAX_EXTENDS_DEPTH} files"):
+        load_case(tmp_path / f"c{MAX_EXTENDS_DEPTH}.yaml")
 
 
 # --- the decomposition case's numbers ---------------------------------------------------------

@@ -196,6 +196,12 @@ RESERVED_SYSTEM_NAMES = ("AB", "A_vs_B", "branch", "metric", "unit", "descriptio
 
 
 
+#: Most files of one `extends` chain (the case and the cases it extends): a case builds on the
+#: paper case and perhaps one more; a chain of hundreds is a mistake (and would exhaust the
+#: recursion).
+MAX_EXTENDS_DEPTH = 16
+
+
 def extended_case(data: Any, path: Path, seen: tuple[Path, ...] = ()) -> Any:
     """A case file with ``extends: <case>`` on top of that case's file (in the same directory):
     mappings merge key by key, any other value replaces, and a key set to null is removed (e.g.
@@ -210,8 +216,19 @@ def extended_case(data: Any, path: Path, seen: tuple[Path, ...] = ()) -> Any:
                           f"{short_repr(base_name)}: must be the name of a case file in "
                           f"{path.parent} (letters, digits, _ and -)")
     base_path = path.parent / f"{base_name}.yaml"
-    if base_path in (path, *seen) or not base_path.is_file():
-        why = "it extends itself" if base_path in (path, *seen) else f"{base_path} does not exist"
+    chain = (*seen, path)
+    why = None
+    if base_path == path:
+        why = "it extends itself"
+    elif base_path in chain:
+        cycle = chain[chain.index(base_path):] + (base_path,)
+        why = "it closes a cycle of `extends`: " + " -> ".join(p.stem for p in cycle)
+    elif not base_path.is_file():
+        why = f"{base_path} does not exist"
+    elif len(chain) >= MAX_EXTENDS_DEPTH:
+        why = (f"an `extends` chain may hold at most {MAX_EXTENDS_DEPTH} files, and "
+               f"{chain[0].name} extends through more")
+    if why:
         raise ConfigError(f"invalid study case (1 problem):\n  {path}: key `extends` has bad value "
                           f"{base_name!r}: {why}")
     base = extended_case(load_yaml(base_path), base_path, (*seen, path))
@@ -234,7 +251,7 @@ def extended_files(path: str | Path) -> list[Path]:
         if not isinstance(base, str) or not re.fullmatch(r"[A-Za-z0-9_-]+", base):
             break
         path = path.parent / f"{base}.yaml"
-        if path in out:
+        if path in out or len(out) >= MAX_EXTENDS_DEPTH:
             break
         out.append(path)
     return out
