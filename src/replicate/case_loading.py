@@ -15,7 +15,7 @@ from types import MappingProxyType
 from typing import Mapping
 
 from replicate import backlash_family
-from replicate.model import polynomial_rest_displacement
+from replicate.model import polynomial_rest_displacement, static_rest_displacement
 from replicate.settings.case import (
     RESERVED_SYSTEM_NAMES,
     Case,
@@ -86,6 +86,15 @@ def _system_checks(data: Mapping, path: Path, parameters: Mapping, root: Path) -
                     "function is no longer the polynomial")
                 leaves.append(f"{path}: key `{where}.backlash.linear_beyond` has bad value "
                               f"{edge!r}: {why}; it must be > |D*|")
+            continue
+        # every sweep and orbit starts from the loaded static equilibrium: a function without
+        # one (a flat table, a polynomial of negative slope) could not run a single point
+        try:
+            static_rest_displacement(built, parameters)
+        except ValueError as exc:
+            leaves.append(f"{path}: key `{where}.backlash` has bad value {short_repr(function)}: "
+                          f"{exc}; a system needs a loaded static equilibrium k33 f(D*) = f_m "
+                          "(its sweeps start there)")
     studies = data.get("studies", {})
     for study, what in (("robustness", "the robustness study's variant jobs"),
                         ("maps", "the two-parameter maps' row jobs")):

@@ -904,9 +904,7 @@ def rest_displacement(p: np.ndarray, system: str) -> float:
 def polynomial_rest_displacement(coefficients, parameters: Mapping) -> float:
     """``D*`` of a polynomial function with a case's ``parameters`` (names as in
     ``case.parameters``): what :func:`rest_displacement` gives for it, before any vector."""
-    load = parameters["f_m"] / parameters["k33"]
-    d_a = parameters["b"] * np.sign(load) + load
-    return float(_polynomial_rest(np.asarray(coefficients, dtype=float), load, d_a))
+    return float(_polynomial_rest(np.asarray(coefficients, dtype=float), *_load_and_start(parameters)))
 
 
 def _polynomial_rest(coefficients, load: float, d_a: float) -> float:
@@ -917,8 +915,23 @@ def _polynomial_rest(coefficients, load: float, d_a: float) -> float:
     slope = np.polynomial.Polynomial(poly).deriv()
     real = [r.real for r in roots if abs(r.imag) < 1e-9 and slope(r.real) > 0]
     if not real:
-        raise ValueError(f"`p` has no stable static equilibrium for f_m / k33 = {load!r}")
+        raise ValueError(f"the polynomial has no static equilibrium of positive slope, "
+                         f"f(D*) = f_m / k33 = {load!r} with f'(D*) > 0")
     return min(real, key=lambda r: abs(r - d_a))
+
+
+def static_rest_displacement(backlash: BacklashFunction, parameters: Mapping) -> float:
+    """``D*`` of ``backlash`` with a case's ``parameters`` (names as in ``case.parameters``):
+    what :func:`rest_displacement` gives for it, before any vector; ValueError naming why there is
+    none (the function never reaches the load, or no root has positive slope)."""
+    return float(_rest_displacement_of(backlash, *_load_and_start(parameters)))
+
+
+def _load_and_start(parameters: Mapping) -> tuple[float, float]:
+    """``f_m / k33`` and System A's ``D*`` (where the search for ``D*`` starts) of a case's
+    ``parameters``."""
+    load = parameters["f_m"] / parameters["k33"]
+    return load, parameters["b"] * np.sign(load) + load
 
 
 def _rest_displacement_of(backlash: BacklashFunction, load: float, d_a: float) -> float:

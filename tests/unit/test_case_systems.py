@@ -324,3 +324,26 @@ def test_a_case_without_a_polynomial_has_no_order_variants(tmp_path, write_yaml,
     paper = _load(tmp_path, write_yaml, {**systems_case, "systems": PAPER_SYSTEMS}, "paper_like")
     # the published polynomial: each fitted order is a variant (7 included: fitted, not printed)
     assert [v.order for v in variants(paper) if v.order is not None] == [3, 5, 7, 9]
+
+
+@pytest.mark.parametrize(
+    "backlash, allowed",
+    [
+        ({"kind": "polynomial", "coefficients": [-1.0]}, "no static equilibrium of positive slope"),
+        ({"kind": "polynomial", "coefficients": [0.0, 0.0]}, "no static equilibrium of positive slope"),
+        ({"kind": "tabulated", "table": "data/tables/flat.csv"}, "never reaches f_m / k33"),
+    ],
+    ids=["negative-slope", "zero", "flat-table"],
+)
+def test_a_system_without_a_static_equilibrium_is_refused_at_parse_time(
+        workflow_copy, write_yaml, systems_case, backlash, allowed):
+    """Every sweep starts from the loaded rest state: a function that has none is refused when
+    the case is loaded, naming the system's key, not in the first sweep job."""
+    (workflow_copy / "data" / "tables").mkdir()
+    (workflow_copy / "data" / "tables" / "flat.csv").write_text("D,f\n-2,0\n-1,0\n1,0\n2,0\n")
+    systems_case["systems"].append({"name": "X", "label": "x", "backlash": backlash})
+    path = write_yaml(workflow_copy / "data" / "cases" / "bad.yaml", systems_case)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path, root=workflow_copy)
+    assert_names_everything(str(excinfo.value), str(path), "key `systems.2.backlash`", allowed,
+                            "loaded static equilibrium")
