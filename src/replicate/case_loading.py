@@ -131,6 +131,28 @@ def _system_checks(data: Mapping, path: Path, parameters: Mapping, root: Path) -
     return leaves
 
 
+def _as_written_problems(data: Mapping, path: Path) -> list[str]:
+    """Rules about what the case file (with the files it extends) gives, before the schema's
+    defaults fill it in."""
+    leaves = []
+    if "systems" in data and "backlash" in data:
+        leaves.append(
+            f"{path}: key `backlash` has bad value {short_repr(data['backlash'])}: a case with "
+            "a `systems` list gives each system's function there, not under `backlash` (one "
+            "inherited through `extends` is dropped with `backlash: null`)"
+        )
+    for i, entry in enumerate(data.get("systems", ())):
+        function = entry.get("backlash", {})
+        if (function.get("kind") == "polynomial" and "order" in function
+                and not isinstance(function.get("coefficients", "published"), str)):
+            leaves.append(
+                f"{path}: key `systems.{i}.backlash.order` has bad value {function['order']!r}: "
+                "`order` chooses the fit of `coefficients: fitted`; listed coefficients give "
+                "their order themselves, so remove it"
+            )
+    return leaves
+
+
 def load_case(
     path: str | Path,
     root: str | Path | None = None,
@@ -151,20 +173,19 @@ def load_case(
     data = extended_case(data, path)
     schema = load_schema("case", root)
     validate(data, schema, path, what="study case")
-    if "systems" in data and "backlash" in data:
-        raise_problems("study case", [
-            f"{path}: key `backlash` has bad value {short_repr(data['backlash'])}: a case with "
-            "a `systems` list gives each system's function there, not under `backlash`"
-        ])
+    # every problem past the schema is reported at once: what only the file as written shows
+    # (before the defaults fill it), the cross-checks, and the rules that build the physics
+    leaves = _as_written_problems(data, path)
     data = fill_defaults(data, schema)
     if "systems" in data:
-        del data["backlash"]  # the schema's default for the paper's System B: not this case's
-    raise_problems("study case", case_problems(data, path))
+        data.pop("backlash", None)  # the schema's default for the paper's System B: not this case's
+    leaves += case_problems(data, path)
     published = load_published_parameters(root)
     parameters = {name: p.value for name, p in published.items()}
     parameters.update({k: float(v) for k, v in data["published_overrides"].items()})
     parameters.update({k: float(v["value"]) for k, v in data["unstated"].items()})
-    raise_problems("study case", _system_checks(data, path, parameters, workflow_root(root)))
+    leaves += _system_checks(data, path, parameters, workflow_root(root))
+    raise_problems("study case", leaves)
     return Case(
         name=path.stem if name is None else name,
         path=path,

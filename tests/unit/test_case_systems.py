@@ -99,8 +99,13 @@ BAD = [
     pytest.param(_with({"name": "2X", "label": "x", "backlash": {"kind": "piecewise_linear"}}),
                  "systems.2.name", "'2X'", "must match the pattern", id="bad-name"),
     pytest.param(lambda data: data.update(backlash={"system_b": {"coefficients": "fitted"}}),
-                 "backlash", "{'system_b'", "gives each system's function there",
+                 "backlash", "{'system_b'", "dropped with `backlash: null`",
                  id="backlash-beside-systems"),
+    pytest.param(_with({"name": "P", "label": "p",
+                        "backlash": {"kind": "polynomial", "coefficients": [1.0, 0.1],
+                                     "order": 9}}),
+                 "systems.2.backlash.order", "9", "listed coefficients give their order",
+                 id="order-of-listed-coefficients"),
     pytest.param(lambda data: data.update(studies={"maps": False}),
                  "studies.robustness", "True", "set `studies.robustness: false`",
                  id="robustness-with-other-systems"),
@@ -347,3 +352,17 @@ def test_a_system_without_a_static_equilibrium_is_refused_at_parse_time(
         load_case(path, root=workflow_copy)
     assert_names_everything(str(excinfo.value), str(path), "key `systems.2.backlash`", allowed,
                             "loaded static equilibrium")
+
+
+def test_problems_of_every_stage_are_reported_at_once(tmp_path, write_yaml, systems_case):
+    """A cross-check problem (the sweep range) and a physics problem (a function without a rest
+    state) of one file come in one error, not one per run."""
+    systems_case["sweep"] = {"omega": {"start": 2.0, "stop": 1.0}}
+    systems_case["systems"].append({"name": "X", "label": "x",
+                                    "backlash": {"kind": "polynomial", "coefficients": [-1.0]}})
+    path = write_yaml(tmp_path / "bad.yaml", systems_case)
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(path)
+    message = str(excinfo.value)
+    assert message.startswith("invalid study case (2 problems)")
+    assert_names_everything(message, "key `sweep.omega.stop`", "key `systems.2.backlash`")
