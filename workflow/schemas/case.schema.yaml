@@ -63,9 +63,11 @@ $defs:
             kind: {const: smoothed_dead_zone}
             b: {type: number, exclusiveMinimum: 0}
             epsilon:
-              description: width of each rounded corner (0 < epsilon <= 2 b)
+              description: width of each rounded corner (1e-6 <= epsilon <= 2 b)
               type: number
-              exclusiveMinimum: 0
+              # a narrower corner is a kink to the integrator (its steps would shrink to the corner
+              # width); use kind piecewise_linear for sharp corners
+              minimum: 1.0e-6
       - if: {properties: {kind: {const: tabulated}}}
         then:
           additionalProperties: false
