@@ -84,7 +84,7 @@ BAD = [
                  "systems.2.backlash.k", "-0.5", "must be > 0", id="negative-stiffness"),
     pytest.param(_with({"name": "X", "label": "x",
                         "backlash": {"kind": "smoothed_dead_zone", "epsilon": 0.0}}),
-                 "systems.2.backlash.epsilon", "0.0", "must be > 0", id="epsilon-zero"),
+                 "systems.2.backlash.epsilon", "0.0", "must be >= 1e-06", id="epsilon-zero"),
     pytest.param(_with({"name": "X", "label": "x",
                         "backlash": {"kind": "smoothed_dead_zone", "epsilon": 2.5}}),
                  "systems.2.backlash.epsilon", "2.5", "must be <= 2 b = 2.0",
