@@ -22,6 +22,7 @@ from replicate.settings.case import (
     case_problems,
     case_systems,
     extended_case,
+    extended_sources,
 )
 from replicate.settings.defaults import fill_defaults
 from replicate.settings.errors import raise_problems
@@ -169,10 +170,14 @@ def load_case(
     data.
     """
     path = Path(path)
-    data = load_yaml(path) if data is None else thaw(data)
+    given = data is None
+    data = load_yaml(path) if given else thaw(data)
+    extends = isinstance(data, dict) and "extends" in data
     data = extended_case(data, path)
     schema = load_schema("case", root)
-    validate(data, schema, path, what="study case")
+    # a key the case inherits through `extends` is blamed on the file that gives it
+    sources = extended_sources(path) if extends and given else None
+    validate(data, schema, path, sources=sources, what="study case")
     # every problem past the schema is reported at once: what only the file as written shows
     # (before the defaults fill it), the cross-checks, and the rules that build the physics
     leaves = _as_written_problems(data, path)

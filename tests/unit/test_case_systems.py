@@ -370,3 +370,19 @@ def test_problems_of_every_stage_are_reported_at_once(tmp_path, write_yaml, syst
     message = str(excinfo.value)
     assert message.startswith("invalid study case (2 problems)")
     assert_names_everything(message, "key `sweep.omega.stop`", "key `systems.2.backlash`")
+
+
+def test_a_problem_of_an_extended_case_is_blamed_on_its_file(tmp_path, write_yaml,
+                                                             paper_case_data):
+    """A bad value the child inherits is the parent file's to fix; one the child gives is the
+    child's."""
+    base = copy.deepcopy(paper_case_data)
+    base["sweep"] = {"omega": {"start": 0.0001, "stop": 3.0}}
+    write_yaml(tmp_path / "base.yaml", base)
+    child = write_yaml(tmp_path / "child.yaml", {"extends": "base", "fit": {"spacings": [-1.0]}})
+    with pytest.raises(ConfigError) as excinfo:
+        load_case(child)
+    message = str(excinfo.value)
+    assert (f"{tmp_path / 'base.yaml'} (extended by child.yaml): key `sweep.omega.start` has bad "
+            "value 0.0001") in message
+    assert f"{child}: key `fit.spacings.0` has bad value -1.0" in message

@@ -240,6 +240,40 @@ def extended_case(data: Any, path: Path, seen: tuple[Path, ...] = ()) -> Any:
     return drop_nulls(merged)
 
 
+def extended_sources(path: str | Path) -> dict[str, str]:
+    """Where each key of a case that ``extends`` others came from, for error messages: the
+    dotted key (a mapping's leaf, or a whole list, since a list replaces) -> the file of the
+    chain nearest ``path`` that gives it, for the keys ``path`` itself does not give."""
+    path = Path(path)
+    chain = [path, *extended_files(path)]
+    sources: dict[str, str] = {}
+    for depth, file in enumerate(chain):
+        data = load_yaml(file)
+        if not isinstance(data, dict):
+            break
+        for key in _leaf_keys({k: v for k, v in data.items() if k != "extends"}):
+            if depth and key not in sources and not _given_above(key, sources):
+                sources[key] = f"{file} (extended by {path.name})"
+            sources.setdefault(key, "")
+    return {k: v for k, v in sources.items() if v}
+
+
+def _leaf_keys(data: Mapping, prefix: str = ""):
+    for key, value in data.items():
+        dotted = f"{prefix}{key}"
+        if isinstance(value, Mapping) and value:
+            yield from _leaf_keys(value, dotted + ".")
+        else:
+            yield dotted
+
+
+def _given_above(key: str, sources: Mapping[str, str]) -> bool:
+    """Whether a file nearer the case gave a prefix of ``key`` as a whole value (then the key of
+    a farther file was replaced, not merged)."""
+    parts = key.split(".")
+    return any(".".join(parts[:n]) in sources for n in range(1, len(parts)))
+
+
 def extended_files(path: str | Path) -> list[Path]:
     """The case files ``path`` extends, nearest first (what a job reading the case also reads;
     empty for a case without ``extends``). The case is validated elsewhere: a broken chain ends
