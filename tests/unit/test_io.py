@@ -57,11 +57,20 @@ def test_bit_flip_inside_a_parquet_page_is_refused(tmp_path):
         start = min(o for o in (column.dictionary_page_offset, column.data_page_offset) if o)
         offsets += range(start, start + column.total_compressed_size)
     assert len(offsets) > 100
+    refused = _refused_flips(path, data, [(offset, 0x01) for offset in offsets])
+    assert refused > len(offsets) // 2
+
+
+def _refused_flips(path: Path, data: bytes, flips) -> int:
+    """How many of the bit ``flips`` ``(offset, mask)`` of the parquet file ``data``, each alone,
+    make ``io.read_parquet`` refuse ``path`` by name; every other flip must read back exactly the
+    table written."""
+    path.write_bytes(data)
     original = io.read_parquet(path)
     refused = 0
-    for offset in offsets:
+    for offset, mask in flips:
         flipped = bytearray(data)
-        flipped[offset] ^= 0x01
+        flipped[offset] ^= mask
         path.write_bytes(bytes(flipped))
         try:
             back = io.read_parquet(path)
@@ -69,8 +78,8 @@ def test_bit_flip_inside_a_parquet_page_is_refused(tmp_path):
             assert str(exc).startswith(f"{path}: not a whole parquet file")
             refused += 1
         else:
-            pd.testing.assert_frame_equal(back, original)
-    assert refused > len(offsets) // 2
+            pd.testing.assert_frame_equal(back, original, check_exact=True)
+    return refused
 
 
 def test_truncated_json_is_refused(tmp_path):
@@ -280,21 +289,8 @@ def test_any_bit_flip_in_the_footer_is_refused_or_reads_back_the_same(tmp_path):
     path = _results(tmp_path) / "sweep_A.parquet"
     io.write_parquet(path, _frame())
     data = path.read_bytes()
-    original = io.read_parquet(path)
-    refused = 0
     offsets = range(max(len(data) - 2048, 0), len(data))
-    for offset in offsets:
-        for bit in (0x01, 0x20):
-            flipped = bytearray(data)
-            flipped[offset] ^= bit
-            path.write_bytes(bytes(flipped))
-            try:
-                back = io.read_parquet(path)
-            except io.DamagedFile as exc:
-                assert str(exc).startswith(f"{path}: not a whole parquet file")
-                refused += 1
-            else:
-                pd.testing.assert_frame_equal(back, original, check_exact=True)
+    refused = _refused_flips(path, data, [(o, bit) for o in offsets for bit in (0x01, 0x20)])
     assert refused > len(offsets)
 
 
