@@ -29,6 +29,11 @@ per Snakemake rule, its jobs and the wall and CPU seconds of their ``benchmark:`
 rules come from the run's own output (each job's ``rule``, ``log`` and ``benchmark`` lines), and
 ``--time`` adds the whole run's wall and CPU seconds from GNU time's report; ``--compare OTHER``
 compares every file of its ``results/`` with another run's (bytes, else pandas frame equality).
+
+``--stages DIR`` times nothing either: it reads the per-job ``benchmark:`` files of a finished run
+in ``DIR`` (``benchmarks/results/rules/`` below it) and prints the per-stage table of issue 24
+(stage, jobs, wall and CPU seconds, a floor estimate with its basis, the ratio to it; see
+:func:`stage_table`); ``--out FILE`` also writes it as JSON.
 """
 
 from __future__ import annotations
@@ -172,6 +177,109 @@ def summarise(work: Path, run_output: Path, time_report: Path | None) -> dict:
     return record
 
 
+#: Stage of a ``benchmark:`` file, from its path below ``benchmarks/results/rules/<case>/``
+#: (first match wins; the rules are workflow/rules/*.smk).
+STAGES = (
+    ("robustness variants", re.compile(r"^robustness/")),
+    ("case sweeps", re.compile(r"^sweep/")),
+    ("continuation", re.compile(r"^continuation_")),
+    ("basins", re.compile(r"^basins_")),
+    ("maps", re.compile(r"^maps/")),
+    ("diagnostics", re.compile(r"^figures/diagnostics_")),
+    ("fit set-up", re.compile(r"^fit_setup")),
+)
+#: Process CPU of a job that imports the package, loads its kernels from numba's cache and
+#: computes two points, measured per process through Snakemake (issue 24): no job costs less.
+JOB_FLOOR_SECONDS = 1.03
+
+
+def stage_of(relative: str) -> str:
+    for stage, pattern in STAGES:
+        if pattern.search(relative):
+            return stage
+    return "other"
+
+
+def read_benchmark(tsv: Path) -> dict | None:
+    header, *rows = tsv.read_text().splitlines()
+    if not rows:
+        return None
+    values = dict(zip(header.split("\t"), rows[-1].split("\t")))
+    return {"wall_seconds": float(values.get("s", 0) or 0),
+            "cpu_seconds": float(values.get("cpu_time", 0) or 0)}
+
+
+def stage_table(work: Path) -> list[dict]:
+    """Per stage of the run in ``work``: its jobs, the summed wall seconds of their
+    ``benchmark:`` files (a job as a process, start-up included: with a core per job, as at
+    ``-c2`` on two cores, its process CPU) and Snakemake's sampled ``cpu_time`` (a lower bound:
+    the sampling misses the last part of a job and all of a short one), a floor estimate and
+    the ratio of the wall seconds to it.
+
+    The floor is what the stage could not do without: ``jobs x JOB_FLOOR_SECONDS`` (start-up
+    and the kernels of a job; fewer jobs, issue 24 lever 7, would lower it) plus its work
+    (wall minus that start-up) scaled by the share that the measured levers of issue 24 keep:
+    a robustness null variant keeps its X5 work only (12 %), the smooth systems' basin panels
+    (B, E) 0.40 and C's 0.70 (events off, DOP853); everything else 1.0 (no lever measured).
+    The floor is an estimate of *today's* work at its floor, not a target.
+    """
+    root = work / "benchmarks" / "results" / "rules"
+    rows = {}
+    for tsv in sorted(root.rglob("*.tsv")) if root.is_dir() else ():
+        case, *rest = tsv.relative_to(root).with_suffix("").parts
+        relative = "/".join(rest)
+        values = read_benchmark(tsv)
+        if values is None:
+            continue
+        stage = stage_of(relative)
+        row = rows.setdefault(stage, {"stage": stage, "jobs": 0, "wall_seconds": 0.0,
+                                      "cpu_seconds": 0.0, "floor_seconds": 0.0})
+        row["jobs"] += 1
+        row["wall_seconds"] += values["wall_seconds"]
+        row["cpu_seconds"] += values["cpu_seconds"]
+        work_s = max(0.0, values["wall_seconds"] - JOB_FLOOR_SECONDS)
+        row["floor_seconds"] += JOB_FLOOR_SECONDS + work_s * _kept_share(case, relative)
+    bases = {
+        "robustness variants": "jobs x 1.03 s + work; a null variant's work x 0.12 (its X5)",
+        "basins": "jobs x 1.03 s + work; B, E x 0.40, C x 0.70 (no events, DOP853)",
+    }
+    out = []
+    for row in sorted(rows.values(), key=lambda r: -r["wall_seconds"]):
+        floor = row["floor_seconds"]
+        out.append({**{k: round(v, 1) if isinstance(v, float) else v for k, v in row.items()},
+                    "floor_basis": bases.get(row["stage"], "jobs x 1.03 s + work x 1.0"),
+                    "ratio": round(row["wall_seconds"] / floor, 2) if floor else None})
+    total = {k: round(sum(r[k] for r in out), 1)
+             for k in ("wall_seconds", "cpu_seconds", "floor_seconds")}
+    out.append({"stage": "all benchmarked jobs", "jobs": sum(r["jobs"] for r in out), **total,
+                "floor_basis": "sum of the stages",
+                "ratio": round(total["wall_seconds"] / total["floor_seconds"], 2)
+                if total["floor_seconds"] else None})
+    return out
+
+
+def _kept_share(case: str, relative: str) -> float:
+    """The share of a job's work the measured levers keep (see :func:`stage_table`)."""
+    variant = re.match(r"^robustness/([^/]+)/", relative)
+    if variant:
+        name = variant.group(1).split("=")[0]
+        return 0.12 if name in ("beta_deg", "mu_p", "mu_g", "e_0") else 1.0
+    basin = re.match(r"^basins_(\w+)$", relative)
+    if basin:
+        return {"B": 0.40, "E": 0.40, "C": 0.70}.get(basin.group(1), 1.0)
+    return 1.0
+
+
+def markdown_stages(rows: list[dict]) -> str:
+    lines = ["| stage | jobs | wall s (benchmark) | CPU s (sampled) | floor s | floor basis | ratio |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['stage']} | {r['jobs']} | {r['wall_seconds']:.1f} | "
+                     f"{r['cpu_seconds']:.1f} | {r['floor_seconds']:.1f} | {r['floor_basis']} | "
+                     f"{r['ratio']} |")
+    return "\n".join(lines)
+
+
 def compare_results(work: Path, other: Path) -> dict:
     """Every file under ``results/`` of two runs: the same bytes, or (parquet and CSV tables)
     equal as pandas frames although the bytes differ, or different, or in one run only."""
@@ -230,7 +338,20 @@ def main(argv=None) -> int:
     parser.add_argument("--time", type=Path, help="with --summarise: its /usr/bin/time -v report")
     parser.add_argument("--compare", type=Path, metavar="OTHER",
                         help="with --summarise: compare every file of results/ with run OTHER's")
+    parser.add_argument("--stages", type=Path, metavar="DIR",
+                        help="time nothing: the per-stage table of the finished run in DIR")
+    parser.add_argument("--out", type=Path, help="with --stages: write the table as JSON here")
     args = parser.parse_args(argv)
+    if args.stages:
+        rows = stage_table(args.stages)
+        print(markdown_stages(rows))
+        if args.out:
+            record = {"workdir": str(args.stages), "machine": machine_info(),
+                      "load_average": [round(x, 2) for x in os.getloadavg()],
+                      "date": dt.datetime.now().isoformat(timespec="seconds"), "stages": rows}
+            args.out.parent.mkdir(parents=True, exist_ok=True)
+            args.out.write_text(json.dumps(record, indent=2) + "\n")
+        return 0
     if args.summarise:
         if args.run_output is None:
             parser.error("--summarise needs --run-output")
