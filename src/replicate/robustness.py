@@ -66,6 +66,13 @@ class Variant:
             return False
         return all(k in NULL_PARAMETERS for k in self.unstated)
 
+    @property
+    def reuses_mesh(self) -> bool:
+        """A null variant of changed parameters (not of tolerances): on the mesh path its mesh
+        equation is the reference's, so are its mesh results, bit for bit (the workflow takes
+        them from the reference and checks one such variant run from scratch against it)."""
+        return self.is_null and bool(self.unstated) and self.tolerance_factor is None
+
     def describe(self, case) -> str:
         if self.name == REFERENCE:
             return "the case's own values"

@@ -44,6 +44,7 @@ sequential job per direction). The table schema is in ``docs/sweep_schema.md``.
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 import time
@@ -63,7 +64,7 @@ from replicate.ode import (
     VectorField,
     integrate_periods,
 )
-from replicate.io import read_parquet, write_parquet
+from replicate.io import read_parquet, write_parquet, write_text
 from replicate.lyapunov import lyapunov_spectrum, tangent_map
 from replicate.model import (
     CONTACT_LOSS_SIGNS,
@@ -558,7 +559,8 @@ def ok_record(x5, d, maxima, final_state, spectrum, largest, largest_err, max_ab
 
 def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
                         resolution: SweepResolution, thresholds: ClassificationThresholds, *,
-                        mesh_initial_state=None) -> dict:
+                        mesh_initial_state=None, outcome: Mapping | None = None,
+                        outcomes: list | None = None) -> dict:
     """The fields of :func:`simulate_point_full`, computed on the reduced mesh equation.
 
     The gear model's mesh coordinate obeys a closed 1-DOF equation and the axial coordinates a
@@ -592,7 +594,30 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
     the full path, which then decides the point's status. What is not on this path's D, class
     and exponents: the helix angle, the mass ratios and ``e_0`` (bitwise, given the same
     ``mesh_initial_state``).
+
+    ``outcome``: the point's :func:`mesh_outcome`, computed before for a field with the same mesh
+    equation (a null robustness variant takes its reference's): only X5 and what depends on the
+    axial coordinates are then computed. ``outcomes``: a list the point's outcome is appended to.
     """
+    y0 = np.asarray(initial_state, dtype=np.float64)
+    if outcome is None:
+        outcome = mesh_outcome(field, y0, n_transient, resolution, thresholds,
+                               mesh_initial_state=mesh_initial_state)
+    if outcomes is not None:
+        outcomes.append(outcome)
+    if outcome["fallback"]:
+        return simulate_point_full(field, y0, n_transient, resolution, thresholds)
+    return _mesh_point_fields(field, y0, n_transient, resolution, thresholds, outcome)
+
+
+def mesh_outcome(field: VectorField, initial_state, n_transient: int,
+                 resolution: SweepResolution, thresholds: ClassificationThresholds, *,
+                 mesh_initial_state=None) -> dict:
+    """What :func:`simulate_point_mesh` computes on the 2-state mesh equation alone, as plain
+    numbers (JSON round-trips them exactly): D's samples and extremes, the contact-loss
+    fraction, the end ``(D, D')`` and its time, D's period and the mesh exponents; or
+    ``fallback`` when the mesh integration failed (the point is then computed on the full
+    path). None of it depends on the helix angle, the mass ratios or ``e_0``."""
     y0 = np.asarray(initial_state, dtype=np.float64)
     p = field.params
     omega = float(p[I_OMEGA])
@@ -609,22 +634,45 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
                              max_extrema=MAX_MAXIMA_PER_PERIOD * n_record,
                              inside_signs=CONTACT_LOSS_SIGNS, options=options)
     if _record_failure(traj, _piecewise(field)):
-        return simulate_point_full(field, y0, n_transient, resolution, thresholds)
+        return {"fallback": True}
     d_samples = traj.poincare[:, 0]
     max_abs_d = float(max(np.max(np.abs(d_samples)), abs(traj.component_max),
                           abs(traj.component_min)))
     min_d = float(min(np.min(d_samples), traj.component_min))
     z_end, t_end = traj.final_state, traj.t_final
-    axial = axial_exponents(p)
-
-    def period_of(amplitude):
-        return detect_period(d_samples, amplitude, thresholds.max_period, thresholds.period_rtol,
-                             thresholds.tiny)
-
     # the class and period are D's alone: an amplitude with X5 in it (as on the full path) would
     # let the helix angle and the mass ratios, which scale X5, move a period test at its margin
-    amplitude = max_abs_d
-    n_period = period_of(amplitude)
+    n_period = detect_period(d_samples, max_abs_d, thresholds.max_period, thresholds.period_rtol,
+                             thresholds.tiny)
+    if n_period:
+        lyap = _monodromy_exponents(mesh, z_end, t_end, n_period, options)
+    else:
+        blocks = resolution.lyapunov_blocks
+        n_lyap = transient_periods(omega, resolution.lyapunov_periods, resolution.lyapunov_min_time)
+        lyap = _lyapunov(mesh, z_end, t_end, n_lyap, blocks, options)
+    lyap = {"status": int(lyap["status"]), "message": str(lyap["message"]),
+            **{k: lyap[k] for k in ("spectrum", "largest", "largest_err") if k in lyap}}
+    return {"fallback": False, "d_samples": [float(v) for v in d_samples],
+            "max_abs_d": max_abs_d, "min_d": min_d,
+            "inside_fraction": float(traj.inside_fraction),
+            "z_end": [float(v) for v in z_end], "t_end": float(t_end),
+            "n_period": int(n_period), "lyapunov": lyap}
+
+
+def _mesh_point_fields(field: VectorField, y0: np.ndarray, n_transient: int,
+                       resolution: SweepResolution, thresholds: ClassificationThresholds,
+                       outcome: Mapping) -> dict:
+    """The row's fields of a point from its :func:`mesh_outcome`: X5 (the axial coordinates),
+    the axial exponents and the class."""
+    p = field.params
+    omega = float(p[I_OMEGA])
+    options = integrator_options(resolution)
+    n_record = record_periods(omega, resolution)
+    d_samples = np.asarray(outcome["d_samples"], dtype=np.float64)
+    max_abs_d, min_d = outcome["max_abs_d"], outcome["min_d"]
+    z_end = np.asarray(outcome["z_end"], dtype=np.float64)
+    t_end, n_period, lyap = outcome["t_end"], outcome["n_period"], outcome["lyapunov"]
+    axial = axial_exponents(p)
     if n_period:
         orbit = _periodic_x5(field, z_end, t_end, n_period, n_record, options)
         if "status" in orbit:
@@ -643,12 +691,6 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
             return failed_record(*failure, y0)
         orbit = {"x5": record.poincare[:, 4], "maxima": record.maxima_values,
                  "final_state": full_state(t_end, z_end, record.final_state[:4], p)}
-    if n_period:
-        lyap = _monodromy_exponents(mesh, z_end, t_end, n_period, options)
-    else:
-        blocks = resolution.lyapunov_blocks
-        n_lyap = transient_periods(omega, resolution.lyapunov_periods, resolution.lyapunov_min_time)
-        lyap = _lyapunov(mesh, z_end, t_end, n_lyap, blocks, options)
     if lyap["status"] != 0:
         return failed_record(lyap["status"], f"lyapunov: {lyap['message']}", y0)
     spectrum = np.sort(np.concatenate([lyap["spectrum"], axial]))[::-1]
@@ -656,10 +698,10 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
     mesh_largest = max(lyap["spectrum"])
     largest, largest_err = ((mesh_largest, lyap["largest_err"]) if mesh_largest >= axial[0]
                             else (float(axial[0]), 0.0))
-    motion_class, period_n = classify_motion(d_samples, amplitude, largest, largest_err,
+    motion_class, period_n = classify_motion(d_samples, max_abs_d, largest, largest_err,
                                              thresholds)
     return {**ok_record(orbit["x5"], d_samples, orbit["maxima"], orbit["final_state"], spectrum,
-                        largest, largest_err, max_abs_d, min_d, traj.inside_fraction,
+                        largest, largest_err, max_abs_d, min_d, outcome["inside_fraction"],
                         motion_class, period_n),
             "mesh_final_state": [float(v) for v in z_end]}
 
@@ -813,6 +855,8 @@ def run_points(
     direction: str = "none",
     fit_results=None,
     label: str = "",
+    mesh_outcomes: list | None = None,
+    mesh_replay: Mapping | None = None,
 ) -> pd.DataFrame:
     """Simulate the grid points ``indices`` (in that order) and return their rows.
 
@@ -820,6 +864,13 @@ def run_points(
     ``continuation``: each point from the previous point's final state (the first from the
     initial state with the full transient), with ``continuation_transient_periods``; after a
     failed point the next starts from the last successful final state.
+
+    On the mesh path, ``mesh_outcomes`` (a list) receives each point's
+    :func:`mesh_outcome` with its ``point_index`` and ``status``; ``mesh_replay`` (such records
+    of a case with the same mesh equation, by point index: a null robustness variant's
+    reference) supplies them instead of integrating the mesh equation again. A continuation
+    whose point succeeds where the replayed one failed, or fails where it succeeded, hands a
+    different start to the next point: from there on the mesh equation is integrated again.
     """
     case.system(system)  # ValueError naming the case's systems
     if mode not in MODES:
@@ -845,7 +896,17 @@ def run_points(
         n_tr = point_transient_periods(omega, resolution, handed_over)
         y0, z0 = (state, state_mesh) if handed_over else (start, start_mesh)
         if resolution.equations == "mesh":
-            fields_ = simulate_point(field, y0, n_tr, resolution, thresholds, mesh_initial_state=z0)
+            replayed = mesh_replay.get(int(index)) if mesh_replay is not None else None
+            own = [] if mesh_outcomes is not None else None
+            fields_ = simulate_point_mesh(field, y0, n_tr, resolution, thresholds,
+                                          mesh_initial_state=z0, outcomes=own,
+                                          outcome=replayed)
+            if own is not None:
+                mesh_outcomes.append({"point_index": int(index), "status": fields_["status"],
+                                      **own[0]})
+            if (replayed is not None and mode == "continuation"
+                    and (replayed["status"] == 0) != (fields_["status"] == 0)):
+                mesh_replay = None
         else:
             fields_ = simulate_point(field, y0, n_tr, resolution, thresholds)
         if fields_["status"] == 0:
@@ -890,37 +951,63 @@ def mesh_start(case, field: VectorField, system: str) -> np.ndarray:
 
 
 def run_independent_chunk(
-    case, system, chunk, resolution, output, *, fit_results=None, case_name=None, root=None
+    case, system, chunk, resolution, output, *, fit_results=None, case_name=None, root=None,
+    mesh_output=None, mesh_replay=None,
 ) -> pd.DataFrame:
     """Independent-mode rows of chunk ``chunk`` (of ``resolution.chunks``), written to ``output``.
 
-    ``case``: the job's case spec or a case file (:func:`load_sweep_case`)."""
+    ``case``: the job's case spec or a case file (:func:`load_sweep_case`). On the mesh path,
+    ``mesh_output`` (a JSON file) receives the points' mesh outcomes, and ``mesh_replay`` (such
+    a file of a case with the same mesh equation) supplies them (:func:`run_points`)."""
     case = load_sweep_case(case, case_name, root)
     resolution = _resolution(resolution)
     lo, hi = chunk_bounds(resolution.points, resolution.chunks, int(chunk))
     log.info("%s %s independent: chunk %d of %d, points [%d, %d)", case.name, system, chunk,
              resolution.chunks, lo, hi)
+    outcomes = [] if mesh_output is not None else None
     frame = run_points(case, system, range(lo, hi), resolution, fit_results=fit_results,
-                       label=f"{case.name} {system} independent chunk {chunk}")
+                       label=f"{case.name} {system} independent chunk {chunk}",
+                       mesh_outcomes=outcomes, mesh_replay=_read_outcomes(mesh_replay))
     write_parquet(output, frame)
+    _write_outcomes(mesh_output, outcomes)
     return frame
 
 
 def run_continuation(
-    case, system, direction, resolution, output, *, fit_results=None, case_name=None, root=None
+    case, system, direction, resolution, output, *, fit_results=None, case_name=None, root=None,
+    mesh_output=None, mesh_replay=None,
 ) -> pd.DataFrame:
     """One continuation sweep (``up``: increasing Omega, ``down``), written to ``output``;
-    ``case`` as for :func:`run_independent_chunk`."""
+    ``case``, ``mesh_output`` and ``mesh_replay`` as for :func:`run_independent_chunk`."""
     case = load_sweep_case(case, case_name, root)
     resolution = _resolution(resolution)
     indices = range(resolution.points)
     if direction == "down":
         indices = indices[::-1]
+    outcomes = [] if mesh_output is not None else None
     frame = run_points(case, system, list(indices), resolution, mode="continuation",
-                       direction=direction, fit_results=fit_results)
+                       direction=direction, fit_results=fit_results, mesh_outcomes=outcomes,
+                       mesh_replay=_read_outcomes(mesh_replay))
     frame = sort_frame(frame)
     write_parquet(output, frame)
+    _write_outcomes(mesh_output, outcomes)
     return frame
+
+
+def _write_outcomes(path, outcomes) -> None:
+    # json's float repr round-trips every double exactly (NaN and inf included, which
+    # io.write_json refuses): the replayed outcomes are bitwise the recorded ones
+    if path is not None:
+        write_text(path, json.dumps({"mesh_outcomes": outcomes or []}) + "\n")
+
+
+def _read_outcomes(path) -> dict | None:
+    """The mesh outcomes of a ``mesh_output`` file by point index (``None``: no file)."""
+    if path is None:
+        return None
+    with open(path, encoding="utf-8") as handle:
+        records = json.load(handle)["mesh_outcomes"]
+    return {int(r["point_index"]): r for r in records}
 
 
 def fit_half_width(case, fit_setup) -> float:

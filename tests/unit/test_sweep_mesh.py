@@ -147,6 +147,33 @@ def test_null_parameters_leave_the_mesh_results_bitwise_unchanged(case):
         assert base["poincare_x5"] != other["poincare_x5"]
 
 
+def test_a_null_variant_taking_the_references_mesh_outcome_equals_it_run_from_scratch(case):
+    """The reuse of the robustness study (replicate.variant_job): a null variant's point computed
+    from its reference's mesh outcome, after the JSON round trip the workflow's files make, is
+    the point the variant computes from scratch, every field bit for bit (its X5 is its own:
+    it differs from the reference's)."""
+    import json
+
+    res = replace(RESOLUTION, equations="mesh")
+    thresholds = sweep.ClassificationThresholds.from_mapping({})
+    for system, omega in (("A", 0.878523), ("A", 1.11), ("A", 1.5), ("B", 2.0)):
+        field = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
+        q = field.params.copy()
+        q[I_COT_BETA], q[I_MU_P], q[I_E0] = 1.0 / math.tan(math.radians(25.0)), 0.4, 0.3
+        variant = replace(field, params=q)
+        outcomes = []
+        reference = sweep.simulate_point_mesh(
+            field, rest_state(field.params, system), 60, res, thresholds,
+            mesh_initial_state=rest_mesh_state(field.params, system), outcomes=outcomes)
+        recorded = json.loads(json.dumps(outcomes[0]))
+        scratch = sweep.simulate_point_mesh(variant, rest_state(q, system), 60, res, thresholds,
+                                            mesh_initial_state=rest_mesh_state(q, system))
+        reused = sweep.simulate_point_mesh(variant, rest_state(q, system), 60, res, thresholds,
+                                           outcome=recorded)
+        assert reused == scratch, (system, omega)
+        assert reused["poincare_x5"] != reference["poincare_x5"]
+
+
 def test_equations_setting_is_validated_and_its_default_is_the_schemas(repo_root):
     with pytest.raises(ValueError, match=r"`equations` must be one of \('full', 'mesh'\), got 'x'"):
         sweep.SweepResolution.from_mapping(dict(equations="x"))

@@ -506,6 +506,22 @@ def _alternation(names):
 VARIANTS_AB_PATTERN = _alternation(_VARIANTS_SWEEPING_A)
 VARIANTS_B_PATTERN = _alternation(set(VARIANTS) - _VARIANTS_SWEEPING_A)
 
+#: Null variants whose mesh results are their reference's (robustness.Variant.reuses_mesh, on
+#: the mesh path): their jobs take the reference's mesh outcomes and traced branches and
+#: compute only the axial coordinates. With `robustness.null_check`, the first of each case is
+#: run from scratch instead, and rule robustness_null_check verifies it against that reuse.
+_MESH_PATH = _sweep_resolution(variant=True).equations == "mesh"
+NULL_CHECKED = {}
+REUSING_VARIANTS = {}
+for _name, (_base, _variant) in VARIANTS.items():
+    if _MESH_PATH and _variant.reuses_mesh:
+        if ROBUSTNESS["null_check"] and _base not in NULL_CHECKED:
+            NULL_CHECKED[_base] = _name
+        else:
+            REUSING_VARIANTS[_name] = robustness_design.variant_case_name(
+                _base, robustness_design.REFERENCE
+            )
+
 
 # One job per robustness variant (robustness_variant in robustness.smk) runs the steps the
 # per-step rules run for a case (sweep chunks, continuation sweeps, gather, bifurcation analysis
@@ -544,6 +560,7 @@ def variant_job_files(systems):
         }
         logs[f"sweep_{system}"] = f"logs/{{case}}/sweep/sweep_{system}.log"
         logs[f"continuation_{system}"] = f"logs/{{case}}/continuation/{system}.log"
+        outputs |= variant_mesh_files("{case}", system)
     outputs |= {
         "summary_csv": "results/{case}/tables/comparison_summary.csv",
         "summary_md": "results/{case}/tables/comparison_summary.md",
@@ -555,6 +572,25 @@ def variant_job_files(systems):
     logs["summary"] = "logs/{case}/tables/comparison_summary.log"
     logs["report"] = "logs/{case}/claims_report.log"
     return outputs, logs
+
+
+def variant_mesh_files(case, system):
+    """A variant job's mesh outcomes per sweep part (``mesh_<part>_<system>``) and traced
+    branches (``traced_<system>``), which a null variant reusing them reads (on the mesh path;
+    none otherwise)."""
+    if not _MESH_PATH:
+        return {}
+    files = {
+        f"mesh_{Path(path).stem}_{system}": path.removesuffix(".parquet") + "_mesh.json"
+        for path in sweep_part_paths(case, system, _sweep_resolution(variant=True))
+    }
+    files[f"traced_{system}"] = f"results/{case}/continuation/traced_{system}.pickle"
+    return files
+
+
+def get_variant_reference(wildcards):
+    """The reference variant whose mesh results the variant takes ("": none, it integrates)."""
+    return REUSING_VARIANTS.get(wildcards.case, "")
 
 
 def get_variant_job_inputs(wildcards):
@@ -573,7 +609,48 @@ def get_variant_job_inputs(wildcards):
     for system in set(case_systems(wildcards.case)) - set(own):
         for key in ("sweep", "points", "branches", "membership"):
             inputs[f"{key}_{system}"] = summary[f"{key}_{system}"]
+    reference = get_variant_reference(wildcards)
+    for system in own if reference else ():
+        for key, path in variant_mesh_files(reference, system).items():
+            inputs[f"reference_{key}"] = path
     return inputs
+
+
+def _null_checked(wildcards):
+    """The wildcards of the null variant rule robustness_null_check verifies for a case."""
+    return SimpleNamespace(case=NULL_CHECKED[wildcards.case])
+
+
+def get_null_check_inputs(wildcards):
+    """The checked null variant's tables (``checked_<name>``) and what its job read, and the
+    reference variant's tables and mesh results (``reference_<name>``)."""
+    checked = _null_checked(wildcards)
+    reference = robustness_design.variant_case_name(
+        wildcards.case, robustness_design.REFERENCE
+    )
+    systems = variant_systems(checked.case)
+    outputs = variant_job_files(systems)[0]
+    inputs = get_variant_job_inputs(checked)
+    for key, path in outputs.items():
+        if any(key.endswith(f"_{system}") for system in systems):
+            inputs[f"checked_{key}"] = str(path).format(case=checked.case)
+            inputs[f"reference_{key}"] = str(path).format(case=reference)
+    return inputs
+
+
+def get_null_check_jobs(wildcards):
+    """Per system the checked variant sweeps, what its job passes to run_variant_system."""
+    checked = _null_checked(wildcards)
+    return {
+        system: {
+            "settings": get_sweep_settings(_with_system(checked, system)),
+            "case_file": get_case_file(checked),
+            "orbit_case": get_orbit_case(_with_system(checked, system)),
+            "continuation": get_continuation_settings(checked),
+            "sweep_resolution": get_sweep_resolution_dict(checked),
+        }
+        for system in variant_systems(checked.case)
+    }
 
 
 def get_variant_sweep_settings(wildcards):
@@ -653,7 +730,10 @@ def get_diagnostics_targets(case):
 def get_robustness_targets(case):
     if not _variant_names(case):
         return []
-    return [
+    checks = (
+        [f"results/{case}/robustness/null_check.json"] if case in NULL_CHECKED else []
+    )
+    return checks + [
         f"results/{case}/tables/claims_robustness.csv",
         f"results/{case}/tables/claims_robustness.md",
         f"results/{case}/figures/claims_robustness.png",

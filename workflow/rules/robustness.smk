@@ -62,6 +62,27 @@ use rule robustness_variant as robustness_variant_system_b with:
         case=VARIANTS_B_PATTERN,
 
 
+# The reuse of the reference's mesh results by the null variants (replicate.variant_job), held
+# against the general path: the first null variant of the case runs from scratch, and this job
+# checks its mesh columns against the reference's and reruns it with the reference's mesh results
+# (a failure stops the workflow; setting `robustness.null_check`).
+rule robustness_null_check:
+    input:
+        unpack(get_null_check_inputs),
+    output:
+        "results/{case}/robustness/null_check.json",
+    log:
+        "logs/{case}/robustness/null_check.log",
+    benchmark:
+        "benchmarks/results/rules/{case}/robustness_null_check.tsv"
+    wildcard_constraints:
+        case=BASE_CASE_PATTERN,
+    params:
+        jobs=get_null_check_jobs,
+    script:
+        "../scripts/robustness_null_check.py"
+
+
 rule robustness_table:
     input:
         unpack(get_robustness_reports),

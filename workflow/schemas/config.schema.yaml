@@ -120,6 +120,14 @@ $defs:
         description: "`all` listed values, or only the `first` value of each parameter and the first order"
         enum: [all, first]
         default: all
+      null_check:
+        description: >-
+          on the mesh path, null variants (helix angle, mass ratios, e_0) take the reference
+          variant's mesh results and compute only the axial coordinates; with this on, the first
+          of them is run from scratch instead and rule robustness_null_check verifies that it
+          reproduces the reference's mesh results bit for bit and the reuse its every table
+        type: boolean
+        default: true
       continuation:
         description: >-
           overrides of the resolution's continuation settings for the variants; any key of

@@ -19,7 +19,9 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import pickle
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Mapping, NamedTuple
 
 import numpy as np
@@ -554,16 +556,43 @@ class GearOrbitStudy:
         periods each sweep point had to settle, for the slow-transient test of the membership;
         without it only the located bifurcations mark slow transients.
         """
+        self.trace_from_rest()
+        self.place(sweep, sweep_resolution)
+
+    def traced(self) -> bytes:
+        """The traced branches and what tracing them cached, all of the mesh equation alone,
+        pickled (for :meth:`take_traced`)."""
+        return pickle.dumps({"branches": self.branches, "doublings": self._doublings,
+                             "orbit_cache": self._orbit_cache}, protocol=pickle.HIGHEST_PROTOCOL)
+
+    def take_traced(self, traced: bytes) -> None:
+        """Take the branches :meth:`traced` gave for a study of the same mesh equation (a null
+        robustness variant's reference) instead of tracing them (:meth:`trace_from_rest`): they
+        are the same bit for bit; the tables' 6-state columns are this study's (:meth:`record`)."""
+        state = pickle.loads(traced)
+        self.branches = state["branches"]
+        self._doublings = state["doublings"]
+        self._orbit_cache = state["orbit_cache"]
+
+    def trace_from_rest(self) -> None:
+        """Trace the low-Omega period-1 orbit's branch and, from it, the doublings' branches."""
         s = self.settings
         queue = []
         lo = self.omega_range[0]
         field_ = self.mesh_field(lo)
-        z_rest = model.mesh_state(0.0, model.rest_state(self.p0, self.system), self.p0)
+        # (D, D') from the mesh quantities alone, as the sweeps start: through the 6-state rest
+        # state it would carry the rounding of X5 - c X1 + c X3 (e_0, the helix angle, the mass
+        # ratios), and the null variants' branches would differ from the reference's by it
+        z_rest = model.rest_mesh_state(self.p0, self.system)
         traj = integrate_periods(field_, z_rest, n_transient=s.seed_transient, n_record=1,
                                  options=s.options)
         if traj.ok:
             queue.append((traj.final_state, lo, 1, "low-Omega period-1 orbit", None, 0.0, None))
         self._drain(queue)
+
+    def place(self, sweep: pd.DataFrame | None, sweep_resolution=None) -> None:
+        """Place every periodic point of ``sweep`` on the traced branches (:meth:`run`)."""
+        s = self.settings
         self.membership = []
         if sweep is None:
             return
@@ -877,12 +906,15 @@ def validation_summary(study: GearOrbitStudy, branches: pd.DataFrame,
 def run_case_study(case_file, system: str, sweep_path, settings, branches_out, points_out,
                    membership_out, validation_out, jumps_out=None, *, fit_setup=None,
                    case_name=None, root=None, fit_results=None,
-                   sweep_resolution=None) -> GearOrbitStudy:
+                   sweep_resolution=None, traced_out=None, traced_in=None) -> GearOrbitStudy:
     """The workflow job: analyse one system of a case and write its tables atomically.
 
     ``sweep_resolution``: the mapping of the sweeps' resolution (for the membership's
-    slow-transient test, see :meth:`GearOrbitStudy.run`)."""
-    from replicate.io import write_csv, write_json, write_parquet
+    slow-transient test, see :meth:`GearOrbitStudy.run`). ``traced_out``: a file receiving the
+    traced branches (:meth:`GearOrbitStudy.traced`, pickled: an intermediate between two jobs
+    of one run); ``traced_in``: such a file of a study of the same mesh equation, whose
+    branches are taken instead of tracing them again."""
+    from replicate.io import atomic_path, write_csv, write_json, write_parquet
     from replicate.sweep import SweepResolution, fit_half_width, load_sweep_case, read_sweep
 
     case = load_sweep_case(case_file, case_name, root)
@@ -894,7 +926,14 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
                            fit_half_width=half_width, fit_results=fit_results, root=root)
     sweep = read_sweep(sweep_path)
     resolution = None if sweep_resolution is None else SweepResolution.from_mapping(sweep_resolution)
-    study.run(sweep, resolution)
+    if traced_in is None:
+        study.trace_from_rest()
+    else:
+        study.take_traced(Path(traced_in).read_bytes())
+    if traced_out is not None:
+        with atomic_path(traced_out) as tmp:
+            tmp.write_bytes(study.traced())
+    study.place(sweep, resolution)
     branches = study.branch_table()
     membership = pd.DataFrame(study.membership, columns=MEMBERSHIP_COLUMNS)
     write_parquet(branches_out, branches)
