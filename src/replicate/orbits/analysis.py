@@ -1034,7 +1034,8 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
     import json
 
     from replicate.io import write_csv, write_parquet
-    from replicate.orbits.basins import basins
+    from replicate.backlash_family import Polynomial
+    from replicate.orbits.basins import OPTIONS, SMOOTH_OPTIONS, basins
     from replicate.sweep import load_sweep_case, read_sweep
 
     case = load_sweep_case(case_file, case_name, root)
@@ -1050,6 +1051,12 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
     grid_omega = np.unique(read_sweep(sweep_path)["omega"].to_numpy())
     omegas = sorted(set(coexistence_omegas(branches, grid_omega)) | {float(o) for o in listed})
     rows, panels = [], []
+    # events are located only where they are kinks of the field (System A's kind); DOP853 where
+    # it measured faster at the basins' rtol 1e-8 (bench_basins.py): the polynomial functions
+    # (B, E: 0.40-0.43x the time with the events off); the smoothed dead zone (C) gains more
+    # with DOPRI5 kept (0.77-0.79x, DOP853 0.90-0.93x)
+    kinks = model.events_are_kinks(study.p0)
+    options = SMOOTH_OPTIONS if isinstance(model.backlash_of(study.p0), Polynomial) else OPTIONS
     for om in omegas:
         attractors = attractors_at(study, branches, om)
         pts = np.vstack([a["points"] for a in attractors]) if attractors else np.zeros((0, 2))
@@ -1059,7 +1066,8 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
         d_values = np.linspace(d_lo, d_hi, grid)
         r_values = np.linspace(-r_lim, r_lim, grid)
         labels = basins(study.mesh_field(om), d_values, r_values,
-                        [a["points"] for a in attractors], max_periods=max_periods)
+                        [a["points"] for a in attractors], max_periods=max_periods,
+                        options=options, locate_events=kinks)
         total = labels.size
         for i, a in enumerate(attractors):
             rows.append({"case": case.name, "system": system, "omega": om, "attractor": i,

@@ -1,8 +1,10 @@
 """Basins of attraction on the stroboscopic section of a periodically forced planar field.
 
 Each cell of a grid of initial conditions ``(D, D')`` at ``t = t0`` is integrated, one forcing
-period at a time, by the project's adaptive integrator (event location included, so System A's
-kinks are landed on exactly as everywhere else), until its Poincare point comes within ``tol``
+period at a time, by the project's adaptive integrator (event location included where the field
+has kinks on its event surfaces, so System A's kinks are landed on exactly as everywhere else; a
+smooth field's events mark only contact loss, which a basin does not record, and are not
+located), until its Poincare point comes within ``tol``
 (relative, max norm) of a point of one of the known attractors on two consecutive periods; the
 cell then takes that attractor's label. A cell that has not settled after ``max_periods``
 periods is labelled :data:`OTHER` (a chaotic or quasi-periodic attractor, or one not in the
@@ -39,6 +41,13 @@ from replicate.ode import (
 
 OTHER = -1
 FAILED = -2
+#: The basins' integrator: tight tolerances (a cell's distance to an attractor is tested at 1e-4).
+OPTIONS = IntegratorOptions(rtol=1e-8, atol=1e-10, state_bound=1e3, max_steps=10**6)
+#: The same with DOP853, for a polynomial field (its events not located): at rtol 1e-8 it takes
+#: fewer evaluations than DOPRI5 (benchmarks/README.md: bench_integrators.py, bench_basins.py,
+#: where every label of the smooth panels is unchanged).
+SMOOTH_OPTIONS = IntegratorOptions(rtol=1e-8, atol=1e-10, state_bound=1e3, max_steps=10**6,
+                                   method="dop853")
 
 
 def _basin_kernel(functions, n_events, p, cells, t0, period, min_periods, max_periods, targets,
@@ -102,11 +111,13 @@ basin_kernel = compiled(_basin_kernel, _BASIN_SIGNATURE, (__file__, *CORE_FILES)
 
 def basins(field: VectorField, d_values, rate_values, attractors, *, t0: float = 0.0,
            min_periods: int = 3, max_periods: int = 300, tol: float = 1e-4,
-           options: IntegratorOptions | None = None) -> np.ndarray:
+           options: IntegratorOptions | None = None, locate_events: bool = True) -> np.ndarray:
     """Labels (len(rate_values) x len(d_values)) of the grid ``D x D'``.
 
     ``attractors``: a list of arrays (n_i x 2), the points of each attractor on the section.
-    Label ``i`` = ``attractors[i]``; :data:`OTHER`, :data:`FAILED` otherwise.
+    Label ``i`` = ``attractors[i]``; :data:`OTHER`, :data:`FAILED` otherwise. ``options``: by
+    default :data:`OPTIONS`. ``locate_events``: locate the field's events (needed where they
+    are kinks of the field; nothing is recorded from them).
     """
     if field.n_state != 2:
         raise ValueError(f"`field` must be planar (n_state = 2), got n_state = {field.n_state}")
@@ -131,8 +142,9 @@ def basins(field: VectorField, d_values, rate_values, attractors, *, t0: float =
         labels = np.zeros(0, dtype=np.int64)
     out = np.zeros(cells.shape[0], dtype=np.int64)
     periods = np.zeros(cells.shape[0], dtype=np.int64)
-    opts = options or IntegratorOptions(rtol=1e-8, atol=1e-10, state_bound=1e3, max_steps=10**6)
-    basin_kernel()(function_values(field), field.n_events, field.params, cells, float(t0),
+    opts = options or OPTIONS
+    n_events = field.n_events if locate_events else 0
+    basin_kernel()(function_values(field), n_events, field.params, cells, float(t0),
                    float(field.period), int(min_periods), int(max_periods), targets, labels,
                    float(tol), opts.as_array(), out, periods)
     return out.reshape(grid_d.shape)
