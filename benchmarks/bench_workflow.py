@@ -180,7 +180,7 @@ def summarise(work: Path, run_output: Path, time_report: Path | None) -> dict:
 #: Stage of a ``benchmark:`` file, from its path below ``benchmarks/results/rules/<case>/``
 #: (first match wins; the rules are workflow/rules/*.smk).
 STAGES = (
-    ("robustness variants", re.compile(r"^robustness/")),
+    ("robustness variants", re.compile(r"^robustness[/_]")),
     ("case sweeps", re.compile(r"^sweep/")),
     ("continuation", re.compile(r"^continuation_")),
     ("basins", re.compile(r"^basins_")),
@@ -209,7 +209,11 @@ def read_benchmark(tsv: Path) -> dict | None:
             "cpu_seconds": float(values.get("cpu_time", 0) or 0)}
 
 
-def stage_table(work: Path) -> list[dict]:
+#: The levers of issue 24 whose measured shares the floor applies (:func:`stage_table`).
+LEVERS = ("null_reuse", "basins")
+
+
+def stage_table(work: Path, levers_in: tuple[str, ...] = ()) -> list[dict]:
     """Per stage of the run in ``work``: its jobs, the summed wall seconds of their
     ``benchmark:`` files (a job as a process, start-up included: with a core per job, as at
     ``-c2`` on two cores, its process CPU) and Snakemake's sampled ``cpu_time`` (a lower bound:
@@ -219,9 +223,11 @@ def stage_table(work: Path) -> list[dict]:
     The floor is what the stage could not do without: ``jobs x JOB_FLOOR_SECONDS`` (start-up
     and the kernels of a job; fewer jobs, issue 24 lever 7, would lower it) plus its work
     (wall minus that start-up) scaled by the share that the measured levers of issue 24 keep:
-    a robustness null variant keeps its X5 work only (12 %), the smooth systems' basin panels
-    (B, E) 0.40 and C's 0.70 (events off, DOP853); everything else 1.0 (no lever measured).
-    The floor is an estimate of *today's* work at its floor, not a target.
+    a robustness null variant keeps its X5 work only (12 %, issue 24), the smooth systems'
+    basin panels B 0.40, E 0.45 (events off, DOP853) and C 0.78 (events off; measured by
+    bench_basins.py at the ci resolution); everything else 1.0 (no lever measured).
+    The floor is an estimate of *today's* work at its floor, not a target. ``levers_in``: the
+    levers (:data:`LEVERS`) the run has in already, whose work is not scaled again.
     """
     root = work / "benchmarks" / "results" / "rules"
     rows = {}
@@ -238,10 +244,12 @@ def stage_table(work: Path) -> list[dict]:
         row["wall_seconds"] += values["wall_seconds"]
         row["cpu_seconds"] += values["cpu_seconds"]
         work_s = max(0.0, values["wall_seconds"] - JOB_FLOOR_SECONDS)
-        row["floor_seconds"] += JOB_FLOOR_SECONDS + work_s * _kept_share(case, relative)
+        row["floor_seconds"] += JOB_FLOOR_SECONDS + work_s * _kept_share(relative, levers_in)
     bases = {
-        "robustness variants": "jobs x 1.03 s + work; a null variant's work x 0.12 (its X5)",
-        "basins": "jobs x 1.03 s + work; B, E x 0.40, C x 0.70 (no events, DOP853)",
+        "robustness variants": "jobs x 1.03 s + work; a null variant's work x 0.12 (its X5)"
+        + (" [in the run: x 1]" if "null_reuse" in levers_in else ""),
+        "basins": "jobs x 1.03 s + work; B x 0.40, E x 0.45 (events off, DOP853), C x 0.78 "
+        "(events off; bench_basins_ci.json)" + (" [in the run: x 1]" if "basins" in levers_in else ""),
     }
     out = []
     for row in sorted(rows.values(), key=lambda r: -r["wall_seconds"]):
@@ -258,15 +266,15 @@ def stage_table(work: Path) -> list[dict]:
     return out
 
 
-def _kept_share(case: str, relative: str) -> float:
+def _kept_share(relative: str, levers_in: tuple[str, ...]) -> float:
     """The share of a job's work the measured levers keep (see :func:`stage_table`)."""
     variant = re.match(r"^robustness/([^/]+)/", relative)
-    if variant:
+    if variant and "null_reuse" not in levers_in:
         name = variant.group(1).split("=")[0]
         return 0.12 if name in ("beta_deg", "mu_p", "mu_g", "e_0") else 1.0
     basin = re.match(r"^basins_(\w+)$", relative)
-    if basin:
-        return {"B": 0.40, "E": 0.40, "C": 0.70}.get(basin.group(1), 1.0)
+    if basin and "basins" not in levers_in:
+        return {"B": 0.40, "E": 0.45, "C": 0.78}.get(basin.group(1), 1.0)
     return 1.0
 
 
@@ -341,12 +349,15 @@ def main(argv=None) -> int:
     parser.add_argument("--stages", type=Path, metavar="DIR",
                         help="time nothing: the per-stage table of the finished run in DIR")
     parser.add_argument("--out", type=Path, help="with --stages: write the table as JSON here")
+    parser.add_argument("--levers-in", nargs="*", default=[], choices=LEVERS,
+                        help="with --stages: the levers the run has in (not applied again)")
     args = parser.parse_args(argv)
     if args.stages:
-        rows = stage_table(args.stages)
+        rows = stage_table(args.stages, tuple(args.levers_in))
         print(markdown_stages(rows))
         if args.out:
-            record = {"workdir": str(args.stages), "machine": machine_info(),
+            record = {"workdir": str(args.stages), "levers_in": args.levers_in,
+                      "machine": machine_info(),
                       "load_average": [round(x, 2) for x in os.getloadavg()],
                       "date": dt.datetime.now().isoformat(timespec="seconds"), "stages": rows}
             args.out.parent.mkdir(parents=True, exist_ok=True)
