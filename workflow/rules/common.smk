@@ -508,19 +508,21 @@ VARIANTS_B_PATTERN = _alternation(set(VARIANTS) - _VARIANTS_SWEEPING_A)
 
 #: Null variants whose mesh results are their reference's (robustness.Variant.reuses_mesh, on
 #: the mesh path): their jobs take the reference's mesh outcomes and traced branches and
-#: compute only the axial coordinates. With `robustness.null_check`, the first of each case is
-#: run from scratch instead, and rule robustness_null_check verifies it against that reuse.
+#: compute only the axial coordinates. With `robustness.null_check`, the last of each case (an
+#: `e_0` variant by default: the one whose branches once differed through the continuation's
+#: seed) is run from scratch instead, and rule robustness_null_check verifies it.
 _MESH_PATH = _sweep_resolution(variant=True).equations == "mesh"
 NULL_CHECKED = {}
 REUSING_VARIANTS = {}
 for _name, (_base, _variant) in VARIANTS.items():
     if _MESH_PATH and _variant.reuses_mesh:
-        if ROBUSTNESS["null_check"] and _base not in NULL_CHECKED:
+        REUSING_VARIANTS[_name] = robustness_design.variant_case_name(
+            _base, robustness_design.REFERENCE
+        )
+        if ROBUSTNESS["null_check"]:
             NULL_CHECKED[_base] = _name
-        else:
-            REUSING_VARIANTS[_name] = robustness_design.variant_case_name(
-                _base, robustness_design.REFERENCE
-            )
+for _name in NULL_CHECKED.values():
+    del REUSING_VARIANTS[_name]
 
 
 # One job per robustness variant (robustness_variant in robustness.smk) runs the steps the

@@ -123,7 +123,7 @@ $defs:
       null_check:
         description: >-
           on the mesh path, null variants (helix angle, mass ratios, e_0) take the reference
-          variant's mesh results and compute only the axial coordinates; with this on, the first
+          variant's mesh results and compute only the axial coordinates; with this on, the last
           of them is run from scratch instead and rule robustness_null_check verifies that it
           reproduces the reference's mesh results bit for bit and the reuse its every table
         type: boolean
