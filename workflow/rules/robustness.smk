@@ -77,6 +77,10 @@ rule robustness_null_check:
         "benchmarks/results/rules/{case}/robustness_null_check.tsv"
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
+    # the axial part of one variant's steps, at the robustness resolution
+    resources:
+        runtime=lambda wildcards, attempt: 30 * attempt,
+        mem_mb=2000,
     params:
         jobs=get_null_check_jobs,
     script:
