@@ -897,7 +897,8 @@ def run_points(
         handed_over = mode == "continuation" and k > 0
         n_tr = point_transient_periods(omega, resolution, handed_over)
         y0, z0 = (state, state_mesh) if handed_over else (start, start_mesh)
-        if resolution.equations == "mesh":
+        if resolution.equations == "mesh" and (mesh_replay is not None
+                                               or mesh_outcomes is not None):
             replayed = mesh_replay.get(int(index)) if mesh_replay is not None else None
             own = [] if mesh_outcomes is not None else None
             fields_ = simulate_point_mesh(field, y0, n_tr, resolution, thresholds,
@@ -910,7 +911,8 @@ def run_points(
                     and (replayed["status"] == 0) != (fields_["status"] == 0)):
                 mesh_replay = None
         else:
-            fields_ = simulate_point(field, y0, n_tr, resolution, thresholds)
+            fields_ = simulate_point(field, y0, n_tr, resolution, thresholds,
+                                     mesh_initial_state=z0)
         if fields_["status"] == 0:
             state = np.asarray(fields_["final_state"])
             state_mesh = fields_.get("mesh_final_state")
