@@ -124,6 +124,15 @@ class DimensionalGear:
         q = np.array([y[0], y[2], y[4]]) * self.b_c
         return self.mesh_deflection(t, q, np.zeros(3))[0] / self.b_c
 
+    def mesh_state(self, tau, y):
+        """(D, dD/dtau) of the non-dimensional state ``y``: the initial state of the 1-DOF mesh
+        equation (``test_model_validation.mesh_oscillator_trajectory``)."""
+        t = tau / self.omega_n
+        q = np.array([y[0], y[2], y[4]]) * self.b_c
+        qd = np.array([y[1], y[3], y[5]]) * self.b_c * self.omega_n
+        delta, delta_dot = self.mesh_deflection(t, q, qd)
+        return np.array([delta / self.b_c, delta_dot / (self.b_c * self.omega_n)])
+
 
 def pl_reference(b):
     return lambda d: d - b if d > b else (d + b if d < -b else 0.0)

@@ -132,8 +132,11 @@ def reference_trajectory(params, omega, system, y0, t_samples, coefficients=None
                            coefficients, y0, t_samples, tol)
 
 
-def mesh_oscillator_trajectory(params, omega, system, d0, t_samples, coefficients=None):
-    """The closed 1-DOF equation for D (docs/model.md section 5), written on its own."""
+def mesh_oscillator_trajectory(params, omega, system, d0, t_samples, coefficients=None, tol=1e-12):
+    """The closed 1-DOF equation for D (docs/model.md section 5), written on its own; ``d0`` =
+    (D, dD/dtau) at tau = 0. Held against the full 6-state model (and so, through
+    ``test_model``, against the paper's dimensional equations) by
+    ``test_relative_displacement_obeys_mesh_oscillator``."""
     pr = params
 
     def make_rhs(force):
@@ -145,7 +148,7 @@ def mesh_oscillator_trajectory(params, omega, system, d0, t_samples, coefficient
         return rhs
 
     return solve_reference(make_rhs, lambda tau, z: z[0], system, pr["b"], coefficients, d0,
-                           t_samples)
+                           t_samples, tol)
 
 
 # --------------------------------------------------------------------------------------------

@@ -2,25 +2,34 @@
 point of which is checked against an independent reference before the baseline is compared.
 
 **Independent** (recomputed on every run, without the project's vector field, integrator,
-Lyapunov code or classifier): for *every* point, the paper's dimensional equations
-(``DimensionalGear`` of ``test_model.py``; System A integrated branch by branch between the kinks,
-``test_model_validation.solve_reference``) are integrated with scipy's DOP853 at rtol = atol =
-1e-10 from the same initial state over the same transient and record. Shared with the sweep, as
-inputs: the initial state (the case's loaded rest state, ``model.rest_state``) and the numbers of
-transient and recorded periods (``sweep.transient_periods``, ``sweep.record_periods``). From that
-reference trajectory alone come
+Lyapunov code or classifier): for *every* point, the mesh equation, the closed 1-DOF equation of
+the relative displacement D (docs/model.md section 5, written on its own in
+``test_model_validation.mesh_oscillator_trajectory``; System A integrated branch by branch
+between the kinks, ``test_model_validation.solve_reference``), is integrated with scipy's DOP853
+at rtol = atol = 1e-10 from the same initial state over the same transient and record. D of the
+full 6-state model obeys that equation: ``test_relative_displacement_obeys_mesh_oscillator`` holds
+the project's 6-state trajectories against it (to 1e-8), and ``test_model`` the 6-state field
+against the paper's dimensional equations, so the reference is the dimensional equations' D
+without their cost (the 6-state reference, one 3x3 solve per right-hand side, took 18 s of CPU
+per system against 0.6 s for the sweep; this one about a quarter of it). Shared with the sweep,
+as inputs: the initial state (the case's loaded rest state, ``model.rest_state``, turned into
+(D, D') by the reference's own ``DimensionalGear.mesh_state``) and the numbers of transient and
+recorded periods (``sweep.transient_periods``, ``sweep.record_periods``). From that reference
+trajectory alone come
 
 * the **class and period** of the point: period p, the smallest p <= record/2 with
   ``max |D_{i+p} - D_i| <= 1e-3 max |D|`` over the recorded stroboscopic samples of D (the
   classifier's definition, implemented here on its own); otherwise ``chaotic`` when a
-  two-trajectory estimate of the largest exponent on the reference (perturbation 1e-7,
-  renormalised every mesh period over the sweep's Lyapunov window) exceeds ``CHAOS_LEVEL`` = 0.02,
+  two-trajectory estimate of the largest exponent on the reference (perturbation 1e-7 in (D, D'),
+  renormalised every mesh period over the sweep's Lyapunov window) exceeds ``CHAOS_LEVEL`` = 0.02
+  (the 6-state system's largest exponent is the larger of the mesh equation's and the axial
+  ones, which are negative, ``model.axial_exponents``: above zero the two are the same number),
   and neither (the sweep must say ``unresolved`` or ``quasi-periodic``) when it is <= 0.005.
   Between those the reference cannot decide, and accepts either neighbouring class: samples that
   repeat only to between 1e-3 and 1e-2 of max |D| (an orbit still converging near a bifurcation:
   periodic with that period, or unresolved), or an exponent in (0.005, 0.02] (chaotic or
   unresolved). At most ``MAX_UNDECIDED`` points per system may be undecided; observed: System A
-  point 7 (Omega = 0.865, reference exponent 0.020, sweep unresolved with 0.010 +/- 0.010) and
+  point 7 (Omega = 0.865, reference exponent 0.015, sweep unresolved with 0.010 +/- 0.010) and
   point 9 (Omega = 0.970, samples repeat after 8 periods to 3.2e-3 of max |D|, sweep period-8,
   whose tolerance is relative to the larger dense-output amplitude), System B none;
 * for the periodic points, every recorded sample of D (``poincare_d``) to 1e-6 (1e-5 for an
@@ -44,7 +53,7 @@ import pytest
 from replicate import sweep
 from replicate.config import load_case
 from test_model import adopted_coefficients
-from test_model_validation import reference_trajectory
+from test_model_validation import mesh_oscillator_trajectory
 
 POINTS = 24
 RESOLUTION = sweep.SweepResolution.from_mapping(dict(
@@ -69,8 +78,14 @@ ZERO_BAND = 0.005
 SAMPLE_ATOL = 1e-6
 NEAR_SAMPLE_ATOL = 1e-5
 #: Points the reference cannot decide (near a period, or an exponent in (ZERO_BAND, CHAOS_LEVEL]),
-#: at most this many per system; observed: System A points 7 and 9, System B none.
-MAX_UNDECIDED = 2
+#: at most this many per system; observed: System A points 7 and 9, System B none. One more than
+#: observed, because which side of a band edge a point falls on moves with rounding-level changes
+#: of the reference: point 7's exponent was 0.0198, a hair under CHAOS_LEVEL, with the 6-state
+#: reference and is 0.015 with the mesh equation (the same D, integrated otherwise), so a point
+#: now just outside a band may enter it. No more: an undecided point is held only to one of two
+#: classes, and more than 3 of the 24 (an eighth) so held would be a drift of the sweep or of the
+#: reference towards the band edges, which this test exists to see.
+MAX_UNDECIDED = 3
 
 
 @pytest.fixture(scope="module")
@@ -107,9 +122,14 @@ def reference_point(case, system, omega, coefficients):
     times = period * np.arange(n_tr + 1, n_tr + n_rec + 1)
     y0 = sweep.initial_state(case, field, system)  # the case's rest state (data/cases/paper.yaml)
     params = case.parameters
-    states, _ = reference_trajectory(params, omega, system, y0, times, coefficients, REFERENCE_TOL)
-    gear = DimensionalGear(params, omega, pl_reference(params["b"]))
-    d = np.array([gear.relative_displacement(t, y) for t, y in zip(times, states)])
+    z0 = DimensionalGear(params, omega, pl_reference(params["b"])).mesh_state(0.0, y0)
+
+    def trajectory(z, t_samples):
+        return mesh_oscillator_trajectory(params, omega, system, z, t_samples, coefficients,
+                                          REFERENCE_TOL)[0]
+
+    states = trajectory(z0, times)
+    d = states[:, 0]
     p = reference_period(d, n_rec // 2, PERIOD_RTOL)
     if p:
         return d, {("periodic", p)}, f"period-{p}"
@@ -117,14 +137,15 @@ def reference_point(case, system, omega, coefficients):
     if near:
         return d, {("periodic", near), ("unresolved", None)}, f"near period-{near} (undecided)"
     # two-trajectory largest exponent over the sweep's Lyapunov window, renormalised every period
+    # (the clock restarts at 0 each period: the forcing is T-periodic, see small_case)
     n_lyap = sweep.transient_periods(omega, RESOLUTION.lyapunov_periods, RESOLUTION.lyapunov_min_time)
     d0 = 1e-7
     a = states[-1]
-    b = a + d0 * np.ones(6) / math.sqrt(6.0)
+    b = a + d0 * np.ones(2) / math.sqrt(2.0)
     total = 0.0
     for _ in range(n_lyap):
-        (a,), _ = reference_trajectory(params, omega, system, a, np.array([period]), coefficients, REFERENCE_TOL)
-        (b,), _ = reference_trajectory(params, omega, system, b, np.array([period]), coefficients, REFERENCE_TOL)
+        (a,) = trajectory(a, np.array([period]))
+        (b,) = trajectory(b, np.array([period]))
         dist = float(np.linalg.norm(b - a))
         total += math.log(dist / d0)
         b = a + (b - a) * (d0 / dist)
@@ -137,7 +158,14 @@ def reference_point(case, system, omega, coefficients):
 
 
 #: (system, point) of the mesh-path check where a chaotic transient may or may not have ended
-#: by the record (see test_small_mesh_sweep_against_the_reference)
+#: by the record (see test_small_mesh_sweep_against_the_reference). Exactly the observed point, no
+#: headroom: the exemption accepts only ``unresolved`` there, and a second point whose transient
+#: outlasts the 600 time units would be a change in the dynamics or the transient setting to look
+#: at, not rounding. It is rounding-sensitive on the reference's side too: a 6-state reference
+#: with its mass matrix inverted once (instead of solved per call) ended the transient within the
+#: record, period-5, where the 6-state and the mesh references stay chaotic (exponents 0.070 and
+#: 0.078). The baseline test needs no such exemption: it pins every point's class, so a flip
+#: there fails it whatever the reference says.
 TRANSIENT_CHAOS = {("A", 13)}
 #: reference points already computed in this session, by (system, Omega): both paths' tests
 #: check against the same reference
@@ -210,15 +238,16 @@ def test_small_mesh_sweep_against_the_reference(small_case, repo_root, system):
 
     Two settings differ from the baseline's, for reasons seen in a first run at the baseline's
     own: the Lyapunov window is the profiles' 1200 time units, not 300 (at 300 System A's point
-    13, chaotic by the reference with exponent 0.031, came out unresolved: a 1-2 sigma event at
-    that window's standard error of about 0.01, which the full path happens to escape), and the
+    13, chaotic by the reference of that time with exponent 0.031, came out unresolved: a 1-2
+    sigma event at that window's standard error of about 0.01, which the full path happens to
+    escape), and the
     tolerances are rtol 1e-10, atol 1e-12 (at 1e-8 the D samples of point 9, an orbit still
     converging next to a period-8 window, differed from the reference by 2.2e-5, beyond the
     1e-5 allowed; the full path's differed by less). Transient and record are the baseline's, so
     the reference is the same.
 
     System A's point 13 (Omega = 1.178) is transient chaos after the baseline's short transient
-    (600 time units): the reference, chaotic over its window (exponent 0.031), has not left it
+    (600 time units): the reference, chaotic over its window (exponent 0.078 now), has not left it
     yet; the mesh path reaches a periodic attractor within the record (its mesh exponent is
     below the axial level, no period <= 16 in 32 samples: unresolved), and so does the full path
     at these tolerances (unresolved, exponent -0.004 +/- 0.016; chaotic only at rtol 1e-8).
