@@ -1,5 +1,11 @@
-"""Shared fixtures: the repository's files, case data to mutate, and a temporary copy of the
-workflow in which tests may run ``snakemake`` without touching the checkout."""
+"""Shared fixtures: the repository's files, case data to mutate, the pinned paper run's summary,
+and a temporary copy of the workflow in which tests may run ``snakemake`` without touching the
+checkout.
+
+Every test is marked with its layer, the directory it is in (:data:`LAYERS`): ``unit``,
+``reference`` or ``workflow``. The default run (``pytest``, pyproject's ``addopts``) deselects
+``workflow``; ``pytest -m workflow`` runs that layer alone (a later ``-m`` replaces the default's).
+"""
 
 from __future__ import annotations
 
@@ -31,6 +37,56 @@ def paper_orbit_tables() -> dict:
         }
         for system in ("A", "B")
     }
+
+#: The test layers, each a directory of tests/ and the mark its tests carry (pyproject's markers).
+LAYERS = ("unit", "reference", "workflow")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark every test with its layer, from its directory: one place, so a new test file cannot
+    forget it (the workflow layer's snakemake runs were missed by a per-test mark before)."""
+    tests = Path(__file__).resolve().parent
+    for item in items:
+        try:
+            layer = Path(item.fspath).resolve().relative_to(tests).parts[0]
+        except ValueError:
+            continue
+        if layer in LAYERS:
+            item.add_marker(getattr(pytest.mark, layer))
+
+
+@pytest.fixture(scope="session")
+def paper_pin() -> dict:
+    """The pinned paper run's verdicts, summary settings and provenance
+    (``tests/data/claims/paper_verdicts.yaml``); shared, so a test must not change it."""
+    return yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
+
+
+@pytest.fixture(scope="session")
+def paper_points():
+    """The pinned paper run's slim sweep tables (``paper_sweep_slim.parquet``); shared."""
+    import pandas as pd
+
+    return pd.read_parquet(PAPER_RUN_DATA / "paper_sweep_slim.parquet")
+
+
+@pytest.fixture(scope="session")
+def paper_summary(paper_pin, paper_points):
+    """The pinned paper run's summary (``summarize`` of its sweep tables and bifurcation
+    analysis, with the pin's summary settings), computed once per session; shared."""
+    from replicate.summary import SummarySettings, summarize
+
+    return summarize(paper_points, SummarySettings(**paper_pin["summary_settings"]),
+                     paper_orbit_tables())
+
+
+@pytest.fixture(scope="session")
+def paper_claims(paper_summary) -> list:
+    """The claims judged on :func:`paper_summary`, as dicts (``ClaimResult.as_dict``)."""
+    from replicate.claims import evaluate, load_claims
+
+    return [r.as_dict() for r in evaluate(load_claims(), paper_summary.table)]
+
 
 #: The paper's text, relative to the repository root: CI clones the repository into a folder
 #: beside a copy of ``shared/``, and the development checkouts sit beside it too. Not part of the

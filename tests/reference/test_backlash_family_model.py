@@ -123,7 +123,6 @@ def test_a_function_with_another_half_backlash_than_the_case_is_rejected(case):
 # smoothed dead zone -> System A
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("omega", [0.5, 1.0, 1.11, 1.5, 2.0])
 def test_smoothed_dead_zone_converges_to_system_a(case, omega):
     """epsilon = 1e-3 (sup |f - f_PL| = 6.9e-5): the class and period of System A's point,

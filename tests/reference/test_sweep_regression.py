@@ -195,7 +195,6 @@ def check_against_reference(case, system, frame, coefficients):
     return problems, undecided
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("system", ["A", "B"])
 def test_small_sweep_baseline(small_case, repo_root, system, num_regression, data_regression):
     frame = sweep.run_points(small_case, system, range(POINTS), RESOLUTION)
@@ -230,7 +229,6 @@ def test_small_sweep_baseline(small_case, repo_root, system, num_regression, dat
     assert (chaotic["largest_lyapunov"] > 0.01).all()
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("system", ["A", "B"])
 def test_small_mesh_sweep_against_the_reference(small_case, repo_root, system):
     """The reduced mesh path (``equations: mesh``) on the same grid, against the same

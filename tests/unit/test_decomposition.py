@@ -8,7 +8,6 @@ import math
 
 import pandas as pd
 import pytest
-import yaml
 
 from conftest import PAPER_RUN_DATA, paper_orbit_tables
 from replicate.claims import load_claims
@@ -68,20 +67,21 @@ def test_an_unknown_metric_is_refused_by_name():
                                         "metrics": [{"metric": "period_one", "branch": "independent"}]})
 
 
-def test_b_in_its_own_place_gives_the_pinned_paper_verdicts():
-    pin = yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
-    points = pd.read_parquet(PAPER_RUN_DATA / "paper_sweep_slim.parquet")
-    settings = SummarySettings(**pin["summary_settings"])
+def test_b_in_its_own_place_gives_the_paper_runs_verdicts(paper_pin, paper_points, paper_claims):
+    """Substituting B for itself judges the paper run's own two systems: the verdicts of the
+    claims judged directly on its summary (which are the pinned ones: test_claims_regression)."""
+    settings = SummarySettings(**paper_pin["summary_settings"])
     orbits = paper_orbit_tables()
-    frame = substitute_verdicts(points, orbits, settings, "A", ["B"], load_claims())
-    assert dict(zip(frame["claim"], frame["B"])) == pin["verdicts"]
+    frame = substitute_verdicts(paper_points, orbits, settings, "A", ["B"], load_claims())
+    judged = {c["id"]: c["verdict"] for c in paper_claims}
+    assert dict(zip(frame["claim"], frame["B"])) == judged
     # and A in B's place (a control): the claims "B has fewer ... than A" are judged on two
     # equal systems, so they do not hold, while A's own claims keep their verdicts
-    same = substitute_verdicts(points, orbits, settings, "A", ["A"], load_claims())
+    same = substitute_verdicts(paper_points, orbits, settings, "A", ["A"], load_claims())
     verdicts = dict(zip(same["claim"], same["A"]))
     assert verdicts["B_fewer_jumps"] == "DOES NOT HOLD"
     assert verdicts["B_fewer_narrower_chaos"] == "DOES NOT HOLD"
-    assert verdicts["A_numerous_jumps"] == pin["verdicts"]["A_numerous_jumps"]
+    assert verdicts["A_numerous_jumps"] == judged["A_numerous_jumps"]
 
 
 # --- the pinned paper-resolution run (tests/data/decomposition/README.md) ----------------------
@@ -99,15 +99,13 @@ def _pinned():
     return spec, read_summary(PINNED / "comparison_summary.csv")
 
 
-def test_the_pinned_run_reproduces_the_pinned_paper_run_in_a_and_b():
+def test_the_pinned_run_reproduces_the_pinned_paper_run_in_a_and_b(paper_summary):
     """The decomposition case's A and B are the paper's systems: the two pinned runs agree on
     every number of A, B and A-vs-B. (Both fixtures now come from one run, whose decomposition
     took A and B from the paper case by the reuse of identical systems; the earlier fixture was
     a separate run, tests/data/decomposition/README.md.)"""
-    from test_readme_results import fixture_table
-
     _, table = _pinned()
-    paper = fixture_table()
+    paper = paper_summary.table
     merged = paper.merge(table, on=["system", "branch", "metric"], suffixes=("_paper", "_case"))
     merged = merged[merged["system"].isin(["A", "B", "AB"])]
     assert len(merged) > 300
@@ -116,14 +114,13 @@ def test_the_pinned_run_reproduces_the_pinned_paper_run_in_a_and_b():
     assert same.all(), merged[~same]
 
 
-def test_the_pinned_verdicts_with_b_in_its_place_are_the_pinned_paper_runs():
-    """The substitute verdicts' B column is a judgement of the paper's own two systems: a
-    separate run of the paper case gave the same 23 verdicts."""
+def test_the_pinned_verdicts_with_b_in_its_place_are_the_pinned_paper_runs(paper_claims):
+    """The substitute verdicts' B column is a judgement of the paper's own two systems: the
+    decomposition fixture's run gave the paper fixture's verdicts."""
     from replicate.io import read_csv
 
-    pin = yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
     claims = read_csv(PINNED / "decomposition_claims.csv")
-    assert dict(zip(claims["claim"], claims["B"])) == pin["verdicts"]
+    assert dict(zip(claims["claim"], claims["B"])) == {c["id"]: c["verdict"] for c in paper_claims}
 
 
 def test_the_pinned_tables_are_what_the_code_makes_of_the_pinned_summary():

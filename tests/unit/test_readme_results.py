@@ -8,38 +8,31 @@ paper run, or, from the fixture alone, the command the failure message prints.
 
 from __future__ import annotations
 
-import functools
-
 import pandas as pd
 import pytest
-import yaml
 
-from conftest import PAPER_RUN_DATA, REPO, paper_orbit_tables
+from conftest import REPO
 from replicate import readme_results as R
-from replicate.claims import VERDICTS, evaluate, load_claims
-from replicate.summary import SummarySettings, lookup, summarize
+from replicate.claims import VERDICTS
+from replicate.summary import lookup
 
 
-@functools.lru_cache(maxsize=1)
-def fixture_table() -> pd.DataFrame:
+@pytest.fixture(scope="module")
+def fixture_table(paper_summary) -> pd.DataFrame:
     """The pinned paper run's summary: its slim sweep tables and bifurcation analysis."""
-    pin = yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
-    points = pd.read_parquet(PAPER_RUN_DATA / "paper_sweep_slim.parquet")
-    return summarize(points, SummarySettings(**pin["summary_settings"]), paper_orbit_tables()).table
+    return paper_summary.table
 
 
-def fixture_block() -> str:
+@pytest.fixture(scope="module")
+def fixture_block(paper_claims, fixture_table) -> str:
     """The block as the pinned paper run gives it: the claims judged on its summary (as rules
-    comparison_summary, claims_report and readme_results do)."""
-    pin = yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
-    table = fixture_table()
-    claims = [r.as_dict() for r in evaluate(load_claims(), table)]
-    assert {c["id"]: c["verdict"] for c in claims} == pin["verdicts"]  # the pinned run
-    return R.render(claims, table, "paper")
+    comparison_summary, claims_report and readme_results do; that these are the pinned verdicts
+    is test_claims_regression's)."""
+    return R.render(paper_claims, fixture_table, "paper")
 
 
-def test_committed_readme_holds_the_block_of_the_pinned_paper_run(tmp_path):
-    block = fixture_block()
+def test_committed_readme_holds_the_block_of_the_pinned_paper_run(tmp_path, fixture_block):
+    block = fixture_block
     readme = (REPO / "README.md").read_text(encoding="utf-8")
     if R.extract(readme) != block:
         out = tmp_path / "readme_results.md"
@@ -50,12 +43,10 @@ def test_committed_readme_holds_the_block_of_the_pinned_paper_run(tmp_path):
         )
 
 
-def test_block_numbers_come_from_the_summary():
+def test_block_numbers_come_from_the_summary(paper_claims, fixture_table, fixture_block):
     """Spot checks of the rendering against the summary, computed here independently."""
-    pin = yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
-    table = fixture_table()
-    block = fixture_block()
-    verdicts = list(pin["verdicts"].values())
+    table, block = fixture_table, fixture_block
+    verdicts = [c["verdict"] for c in paper_claims]
     assert block.startswith(f"{verdicts.count('HOLDS')} of the {len(verdicts)} claims we extracted hold, "
                             f"{verdicts.count('DOES NOT HOLD')} do not, "
                             f"{verdicts.count('UNDECIDED')} are undecided (within the numerical "
@@ -101,14 +92,11 @@ def test_check_command_fails_on_a_stale_readme(tmp_path, capsys):
 # -- docs/claims.md: the named blocks of the same generator -------------------------------------
 
 
-def fixture_claims():
-    return [r.as_dict() for r in evaluate(load_claims(), fixture_table())]
-
-
-def test_committed_claims_doc_holds_the_blocks_of_the_pinned_paper_run(tmp_path):
+def test_committed_claims_doc_holds_the_blocks_of_the_pinned_paper_run(tmp_path, paper_claims,
+                                                                       fixture_table):
     """docs/claims.md quoted verdicts and fold/grazing counts by hand (29 folds, 31 against 29
     grazing points) after the fixture had moved to 31, 33 and 19, 13: now they are generated."""
-    generated = R.render_claims_doc(fixture_claims(), fixture_table(), "paper")
+    generated = R.render_claims_doc(paper_claims, fixture_table, "paper")
     doc = (REPO / "docs" / "claims.md").read_text(encoding="utf-8")
     stale = [name for name, block in R.named_blocks(generated).items()
              if R.extract(doc, "docs/claims.md", name) != block]
@@ -122,18 +110,18 @@ def test_committed_claims_doc_holds_the_blocks_of_the_pinned_paper_run(tmp_path)
         )
 
 
-def test_claims_doc_numbers_come_from_the_summary():
-    pin = yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
-    table = fixture_table()
-    block = R.named_blocks(R.render_claims_doc(fixture_claims(), table, "paper"))["claims-verdicts"]
-    verdicts = list(pin["verdicts"].values())
+def test_claims_doc_numbers_come_from_the_summary(paper_claims, fixture_table):
+    table = fixture_table
+    block = R.named_blocks(R.render_claims_doc(paper_claims, table, "paper"))["claims-verdicts"]
+    judged = {c["id"]: c["verdict"] for c in paper_claims}
+    verdicts = list(judged.values())
     assert block.startswith(f"{len(verdicts)} claims, `paper` case, 2000 Omega points")
     # every verdict counted, in the order of the verdict list (a count of 0 too)
     assert ", ".join(f"{v}: {verdicts.count(v)}" for v in VERDICTS) in block
     rows = {line.split("|")[2].strip(): line for line in block.splitlines() if line.startswith("| ")}
-    # every pinned claim once, with its pinned verdict
+    # every claim once, with its verdict
     assert {k.strip("`"): v.split("|")[1].strip() for k, v in rows.items()
-            if k.startswith("`")} == pin["verdicts"]
+            if k.startswith("`")} == judged
     folds = {s: int(lookup(table, s, "orbits", "orbit_stable_folds")) for s in ("A", "B")}
     assert (f"B.orbit_stable_folds[orbits] = {folds['B']} <= 0.5 * "
             f"(A.orbit_stable_folds[orbits] = {folds['A']})") in rows["`B_fewer_jumps`"]

@@ -8,7 +8,6 @@ from conftest import PAPER_RUN_DATA
 from helpers import claims_with, first_comparison
 
 
-@pytest.mark.workflow
 def test_snakemake_rejects_bad_claims_before_any_job_and_keeps_the_old_report(
     workflow_copy, snakemake
 ):
@@ -35,7 +34,6 @@ def test_snakemake_rejects_bad_claims_before_any_job_and_keeps_the_old_report(
     assert not (workflow_copy / "logs").exists()
 
 
-@pytest.mark.workflow
 def test_failed_claims_report_job_keeps_the_previous_report(workflow_copy, snakemake):
     """The claims_report job replaces its report only with a whole new one: when it fails (here
     its summary table is damaged), Snakemake restores the previous report (outputs flagged

@@ -58,7 +58,6 @@ def _planned_jobs(stdout: str) -> list[tuple[str, str, dict[str, str]]]:
     return jobs
 
 
-@pytest.mark.workflow
 def test_full_maps_through_the_slurm_profile_are_one_cluster_job_per_row(workflow_copy):
     shutil.copytree(REPO / "profiles", workflow_copy / "profiles")
     result = subprocess.run(

@@ -25,7 +25,6 @@ def assert_stopped_before_any_job(result, workflow_dir, *parts: str) -> None:
     assert "Traceback (most recent call last)" not in output, output
 
 
-@pytest.mark.workflow
 def test_snakemake_rejects_bad_case_file(workflow_copy, paper_case_data, write_yaml, snakemake):
     set_key(paper_case_data, "unstated.beta_deg.value", 95)
     set_key(paper_case_data, "published_overrides.xi33", -0.05)
@@ -41,7 +40,6 @@ def test_snakemake_rejects_bad_case_file(workflow_copy, paper_case_data, write_y
     )
 
 
-@pytest.mark.workflow
 def test_snakemake_rejects_bad_resolution_on_command_line(workflow_copy, snakemake):
     result = snakemake(workflow_copy, "all", config={"resolution": "fast"})
     assert_stopped_before_any_job(
@@ -52,7 +50,6 @@ def test_snakemake_rejects_bad_resolution_on_command_line(workflow_copy, snakema
     )
 
 
-@pytest.mark.workflow
 def test_snakemake_reads_the_deprecated_profile_key_with_a_message(workflow_copy, snakemake):
     """`--config profile=ci` (the old name) still selects the ci resolution, for one release."""
     # a dry run that lists its jobs (the fixture's runs are quiet about them)
@@ -71,7 +68,6 @@ def test_snakemake_reads_the_deprecated_profile_key_with_a_message(workflow_copy
     assert "chunk_4.parquet" not in result.stdout
 
 
-@pytest.mark.workflow
 def test_snakemake_rejects_case_without_file(workflow_copy, snakemake):
     result = snakemake(workflow_copy, dry_run=True, config={"cases": "[paper,ghost]"})
     assert_stopped_before_any_job(
@@ -84,7 +80,6 @@ def test_snakemake_rejects_case_without_file(workflow_copy, snakemake):
     )
 
 
-@pytest.mark.workflow
 def test_snakemake_rejects_bad_case_among_good_ones(workflow_copy, paper_case_data, write_yaml,
                                                     snakemake):
     set_key(paper_case_data, "backlash.system_b.coefficients", "measured")
@@ -99,7 +94,6 @@ def test_snakemake_rejects_bad_case_among_good_ones(workflow_copy, paper_case_da
     )
 
 
-@pytest.mark.workflow
 def test_snakemake_rejects_broken_workflow_config(workflow_copy, snakemake):
     config_file = workflow_copy / "workflow" / "config.yaml"
     config_file.write_text("cases: [paper\nresolution: ci\n")
@@ -109,14 +103,12 @@ def test_snakemake_rejects_broken_workflow_config(workflow_copy, snakemake):
     )
 
 
-@pytest.mark.workflow
 def test_snakemake_accepts_the_unmodified_copy(workflow_copy, snakemake):
     """Control for the rejections above: the same copy, unmodified, plans its jobs."""
     result = snakemake(workflow_copy, dry_run=True, config={"resolution": "ci"})
     assert result.returncode == 0, result.stdout
 
 
-@pytest.mark.workflow
 def test_snakemake_rejects_a_case_lacking_a_system_its_claims_name(workflow_copy, paper_case_data,
                                                                    write_yaml, snakemake):
     """The claims compare systems A and B: a case that judges them (`studies.claims`, on by

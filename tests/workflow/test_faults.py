@@ -37,7 +37,6 @@ import yaml
 
 from conftest import REPO, TINY_SWEEP_RESOLUTION, WORKFLOW_PARTS, run_snakemake
 
-pytestmark = pytest.mark.workflow
 
 CHUNKS = 6
 #: 2 points per chunk, each chunk ~1 s of work after start-up, so a kill lands between chunks.

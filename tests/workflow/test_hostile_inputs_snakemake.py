@@ -25,14 +25,12 @@ def _refused(result, *parts: str) -> str:
     return output
 
 
-@pytest.mark.workflow
 def test_snakemake_blames_a_misspelt_command_line_key_on_the_command_line(workflow_copy, snakemake):
     result = snakemake(workflow_copy, dry_run=True, config={"resolutoin": "paper"})
     output = _refused(result, "--config resolutoin=paper: unknown key(s) `resolutoin`")
     assert "config.yaml: unknown" not in output
 
 
-@pytest.mark.workflow
 def test_snakemake_blames_configfile_and_lists_every_problem(workflow_copy, snakemake, write_yaml):
     extra = write_yaml(
         workflow_copy / "mine.yaml",
@@ -50,7 +48,6 @@ def test_snakemake_blames_configfile_and_lists_every_problem(workflow_copy, snak
     assert "workflow/config.yaml: key" not in output
 
 
-@pytest.mark.workflow
 def test_snakemake_refuses_a_key_given_twice_in_a_configfile(workflow_copy, snakemake):
     extra = workflow_copy / "twice.yaml"
     extra.write_text("resolution: ci\nresolution: paper\n")
@@ -58,7 +55,6 @@ def test_snakemake_refuses_a_key_given_twice_in_a_configfile(workflow_copy, snak
     _refused(result, f"--configfile {extra}: YAML error (line 2, column 1): key 'resolution' is given twice")
 
 
-@pytest.mark.workflow
 def test_snakemake_refuses_hostile_case_files_before_any_job(workflow_copy, snakemake):
     cases = workflow_copy / "data" / "cases"
     (cases / "bomb.yaml").write_text("description: x\n" + alias_bomb())
@@ -79,7 +75,6 @@ def test_snakemake_refuses_hostile_case_files_before_any_job(workflow_copy, snak
     assert "folder" not in output
 
 
-@pytest.mark.workflow
 def test_snakemake_refuses_a_300_character_case_name(workflow_copy, snakemake):
     result = snakemake(workflow_copy, dry_run=True, config={"cases": f"[{'a' * 300}]"})
     _refused(result, "key `cases.0` has bad value", "must have at most 64 characters")

@@ -33,7 +33,6 @@ def _params_changed(workdir: Path, *targets: str) -> list[str]:
     return sorted(row[0] for row in rows if row[4] == "params changed")
 
 
-@pytest.mark.workflow
 def test_a_setting_only_one_rule_uses_reruns_only_that_rule(workflow_copy, write_yaml):
     config_path = workflow_copy / "workflow" / "config.yaml"
     config = yaml.safe_load(config_path.read_text())

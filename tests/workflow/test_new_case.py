@@ -31,7 +31,6 @@ def tree_digest(root) -> dict[str, str]:
     }
 
 
-@pytest.mark.workflow
 def test_new_case_is_only_a_file(workflow_copy, repo_root, paper_case_data, write_yaml, snakemake):
     rules_before = tree_digest(workflow_copy / "workflow")
     snakefile_before = (workflow_copy / "Snakefile").read_bytes()
@@ -89,7 +88,6 @@ def test_new_case_is_only_a_file(workflow_copy, repo_root, paper_case_data, writ
             assert table.loc[name, "value_used"] == entry["value"], name
 
 
-@pytest.mark.workflow
 def test_a_new_system_is_only_a_case_entry(workflow_copy, paper_case_data, write_yaml, snakemake):
     """A case with a system of its own (here a measured-looking mesh force: a table, softer
     than A's contact) builds its sweep and figures through the same rules, with no rule edited;

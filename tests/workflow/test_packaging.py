@@ -200,7 +200,6 @@ def test_built_package_finds_its_data_outside_the_checkout(built_package, tmp_pa
     assert Path(root) == built_package / "replicate" / "_data"
 
 
-@pytest.mark.slow
 def test_built_package_runs_a_point_from_a_directory_holding_data_cases(built_package, tmp_path):
     (tmp_path / "data" / "cases").mkdir(parents=True)
     (tmp_path / "data" / "cases" / "paper.yaml").write_text((REPO / "data" / "cases" / "paper.yaml").read_text())

@@ -40,7 +40,6 @@ def _planned(workdir, *config):
     return _jobs(result.stdout)
 
 
-@pytest.mark.workflow
 def test_the_decomposition_takes_the_paper_cases_a_and_b(workflow_copy):
     jobs = _planned(workflow_copy)
     for system in "AB":
@@ -70,7 +69,6 @@ def test_the_decomposition_takes_the_paper_cases_a_and_b(workflow_copy):
         assert "results/paper/" not in inputs
 
 
-@pytest.mark.workflow
 def test_a_parameter_that_differs_ends_the_reuse(workflow_copy, write_yaml):
     # the helix angle does not enter the mesh dynamics, but it enters what the sweep jobs compute
     path = workflow_copy / "data" / "cases" / "decomposition.yaml"
@@ -92,7 +90,6 @@ TARGETS = [f"results/decomposition/{p}" for s in "AB" for p in (
     f"continuation/basins_{s}.parquet", f"tables/basins_{s}.csv")]
 
 
-@pytest.mark.workflow
 def test_the_taken_outputs_equal_the_decomposition_cases_own(workflow_copy, write_yaml):
     path = workflow_copy / "workflow" / "config.yaml"
     config = yaml.safe_load(path.read_text())

@@ -30,7 +30,6 @@ def planned_outputs(stdout: str) -> set[str]:
     }
 
 
-@pytest.mark.workflow
 def test_variants_are_derived_cases_in_one_job_each(workflow_copy):
     result = dry_run(workflow_copy, "all", config=["resolution=ci"])
     assert result.returncode == 0, result.stdout
@@ -75,7 +74,6 @@ def test_variants_are_derived_cases_in_one_job_each(workflow_copy):
     assert not any(p.startswith("results/decomposition/robustness") for p in out)
 
 
-@pytest.mark.workflow
 def test_robustness_can_be_switched_off_and_bad_overrides_are_rejected(workflow_copy, workflow_config_data, write_yaml):
     config = workflow_config_data
     config["resolutions"]["ci"]["robustness"]["enabled"] = False
@@ -166,7 +164,6 @@ def tiny_run(tmp_path_factory, repo_root):
     return workdir, result.stdout
 
 
-@pytest.mark.workflow
 def test_a_variant_is_one_job_writing_what_the_per_step_rules_write(tiny_run):
     workdir, _ = tiny_run
     for base, systems in ((REFERENCE, "AB"), (PHI, "AB"), (ORDER, "B")):
@@ -186,7 +183,6 @@ def test_a_variant_is_one_job_writing_what_the_per_step_rules_write(tiny_run):
     assert benchmarks == ["order=3", "phi=1.5708", "reference"]
 
 
-@pytest.mark.workflow
 def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_run):
     """At equal settings the reference variant is the case itself: its one job and the case's
     per-step jobs give the same tables (pandas equality, the rows' `case` column aside), the same
@@ -216,7 +212,6 @@ def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_r
         assert (workdir / REFERENCE / name).read_bytes() == case_bytes
 
 
-@pytest.mark.workflow
 def test_a_changed_input_reruns_only_the_variants_that_read_it(tiny_run):
     """The reference's System A is an input of the order variant only: rewritten (other bytes,
     the same table), it reruns that variant's job alone, which writes the same bytes again. A

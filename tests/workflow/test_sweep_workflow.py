@@ -21,7 +21,6 @@ from replicate.figures import bifurcation, lle
 from replicate.ode import STATUS_STATE_BOUND
 from replicate.sweep import axial_level, read_sweep
 
-pytestmark = pytest.mark.workflow
 
 TINY = {
     **TINY_SWEEP_RESOLUTION,

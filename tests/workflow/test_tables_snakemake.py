@@ -7,7 +7,6 @@ import re
 
 import pytest
 
-@pytest.mark.workflow
 def test_check_rule_fails_the_workflow_on_a_wrong_digit(workflow_copy, snakemake):
     """Change one printed digit of Table 1 in a copy of the workflow: the search still finds the
     set-up, but the check rule must stop the workflow and name the coefficient."""
