@@ -219,20 +219,31 @@ def test_chaotic_trajectory_matches_solve_ivp(validation_case, repo_root, system
 LINEAR = dict(k=0.0, f_m=3.0, e_a=0.1, e_0=0.1, f_a=0.2, omega_a_ratio=0.5, f_z=0.05)
 
 
-def harmonic_solution(params, omega, gear):
-    """Steady state of the dimensional equations with f(delta) = delta - b (in contact).
-
-    M q'' + C q' + K q = r0 + Re(r_m e^{i w_m t}) + Re(r_a e^{i w_a t}) with q = (z_p, z_g, x),
-    C = diag(c_pz, c_gz, 0) + c_m s L^T, K = diag(k_pz, k_gz, 0) + k_avg s L^T, where
-    L = (-1/tan b, 1/tan b, 1) maps q to the mesh deflection and s = (1, -1, 1) is the sign of
-    the mesh force in each equation. Returns y(tau) in the model's non-dimensional state.
-    """
+def linear_contact_matrices(gear):
+    """(M, C, K) of the dimensional equations in contact with constant stiffness (f(delta) =
+    delta - b, k = 0): ``M q'' + C q' + K q = forcing`` for q = (z_p, z_g, x), where
+    C = diag(c_pz, c_gz, 0) + c_m s L^T and K = diag(k_pz, k_gz, 0) + k_avg s L^T, with
+    L = (-1/tan b, 1/tan b, 1) mapping q to the mesh deflection and s = (1, -1, 1) the sign of
+    the mesh force in each equation."""
     g = gear
     L = np.array([-1 / g.tan_b, 1 / g.tan_b, 1.0])
     s = np.array([1.0, -1.0, 1.0])
     M = np.array([[g.m_p, 0, 0], [0, g.m_g, 0], [-g.m_e / g.tan_b, g.m_e / g.tan_b, g.m_e]])
     C = np.diag([g.c_pz, g.c_gz, 0.0]) + g.c_m * np.outer(s, L)
     K = np.diag([g.k_pz, g.k_gz, 0.0]) + g.k_avg * np.outer(s, L)
+    return M, C, K
+
+
+def harmonic_solution(params, omega, gear):
+    """Steady state of the dimensional equations with f(delta) = delta - b (in contact).
+
+    M q'' + C q' + K q = r0 + Re(r_m e^{i w_m t}) + Re(r_a e^{i w_a t}) with q = (z_p, z_g, x)
+    and (M, C, K) of :func:`linear_contact_matrices`. Returns y(tau) in the model's
+    non-dimensional state.
+    """
+    g = gear
+    s = np.array([1.0, -1.0, 1.0])
+    M, C, K = linear_contact_matrices(g)
     q0 = np.linalg.solve(K, np.array([-g.F_z, g.F_z, g.F_m]) + s * g.k_avg * (g.e0 + g.b_half))
     terms = []
     for w, r in ((g.omega_m, s * (g.k_avg + 1j * g.omega_m * g.c_m) * g.ea),

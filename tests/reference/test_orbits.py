@@ -2,7 +2,8 @@
 independent reference:
 
 * the linear regime (System A never leaving contact, constant stiffness): orbit and all six
-  multipliers against the closed-form forced response and ``exp(lambda_i T)``;
+  multipliers against the closed-form forced response and ``exp(lambda_i T)``, the lambda_i the
+  eigenvalues of the paper's dimensional equations in contact (numpy, built here);
 * the structure shortcut (2 mesh + 4 closed-form axial multipliers) against the 6x6 monodromy of
   the general 6-state path, on nonlinear orbits of both systems;
 * Liouville: the product of the six multipliers against ``exp(div n T)`` on continued points;
@@ -40,6 +41,8 @@ from replicate.orbits.bifurcations import FOLD, detect
 from replicate.orbits.continuation import Branch, BranchPoint, Continuation, ContinuationSettings
 from replicate.orbits.floquet import gear_multipliers, multipliers
 from replicate.orbits.shooting import ORBIT_CONVERGED, ShootingSettings, find_periodic_orbit
+from test_model import DimensionalGear, pl_reference
+from test_model_validation import linear_contact_matrices
 
 
 #: The numerics of the tests on oscillators other than the gear model (Duffing, the linear
@@ -84,6 +87,19 @@ def _linear_response(p, omega):
     return np.array([d0 + amp.real, (1j * omega * amp).real])
 
 
+def _linear_contact_exponents(parameters) -> np.ndarray:
+    """The six eigenvalues, per unit of non-dimensional time, of the paper's dimensional
+    equations in contact with constant stiffness (``test_model_validation.linear_contact_matrices``,
+    built from ``test_model.DimensionalGear``): numpy's eigenvalues of the first-order system,
+    nothing of ``replicate.model``'s closed forms (the axial pairs included)."""
+    gear = DimensionalGear(parameters, 1.0, pl_reference(parameters["b"]))
+    mass, damping, stiffness = linear_contact_matrices(gear)
+    inverse = np.linalg.inv(mass)
+    first_order = np.block([[np.zeros((3, 3)), np.eye(3)],
+                            [-inverse @ stiffness, -inverse @ damping]])
+    return np.linalg.eigvals(first_order) / gear.omega_n
+
+
 def test_linear_regime_orbit_and_multipliers_match_closed_form(case):
     full = model.gear_model(case, "A", 0.5)
     p = full.params.copy()
@@ -97,18 +113,19 @@ def test_linear_regime_orbit_and_multipliers_match_closed_form(case):
     first = cont.start(_linear_response(p, 0.4), 0.4, +1.0)
     branch = cont.run(first)
     assert len(branch.points) > 5
+    exponents = _linear_contact_exponents(dict(case.parameters, k=0.0))
+    # the mesh pair among them is the 1-DOF oscillator's D'' + 2 xi D' + k33 D = ..., in closed form
     xi, k33 = p[model.I_XI33], p[model.I_K33]
+    lam = -xi + 1j * math.sqrt(k33 - xi**2)
+    assert min(abs(exponents - lam)) < 1e-12 and min(abs(exponents - lam.conjugate())) < 1e-12
     for point in branch.points:
         if point.omega > 0.8:
             continue
         exact = _linear_response(p, point.omega)
         np.testing.assert_allclose(point.state, exact, rtol=0, atol=1e-8)
         period = model.mesh_period(point.omega)
-        lam = -xi + 1j * math.sqrt(k33 - xi**2)
-        expected = np.concatenate([np.exp(np.array([lam, lam.conjugate()]) * period),
-                                   np.exp(model.axial_eigenvalues(p) * period)])
         got = gear_multipliers(p, point.monodromy, period)
-        _assert_same_multipliers(got, expected, 1e-8)
+        _assert_same_multipliers(got, np.exp(exponents * period), 1e-8)
 
 
 # -- structure: reduced path against the general 6-state path -----------------------------------

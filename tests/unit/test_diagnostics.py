@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from scipy.integrate import solve_ivp
+from conftest import REPO
 from synthetic_points import points
 
 from replicate.figures import diagnostics as D
@@ -73,7 +74,7 @@ def test_window_matches_scipy_dop853():
     from replicate.config import load_case
     from replicate.model import gear_model, rest_state
 
-    case = load_case("data/cases/paper.yaml")
+    case = load_case(REPO / "data" / "cases" / "paper.yaml")
     omega = 1.3
     field_ = gear_model(case, "B", omega)
     y0 = rest_state(field_.params, "B")
