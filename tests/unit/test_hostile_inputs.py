@@ -5,7 +5,6 @@ is allowed -- or, for valid YAML the loader used to refuse (merge keys), accepte
 from __future__ import annotations
 
 import os
-import time
 
 import pytest
 import yaml
@@ -26,13 +25,28 @@ from helpers import alias_bomb, set_key
 # the YAML loader
 
 
-def test_alias_bomb_is_refused_at_once(tmp_path):
+def test_alias_bomb_is_refused_before_any_value_is_built(tmp_path, monkeypatch, repo_root):
+    """The bound is on work, not time: the refusal comes before a single value of the document
+    is constructed (the composed node graph shares each anchored node, so composing it and
+    counting its expanded size, one visit per node, are linear in the text)."""
+    from replicate import config
+
+    built = []
+    construct = config._StrictLoader.construct_object
+
+    def counting(self, node, deep=False):
+        built.append(node)
+        return construct(self, node, deep=deep)
+
+    monkeypatch.setattr(config._StrictLoader, "construct_object", counting)
+    load_case(repo_root / "data" / "cases" / "paper.yaml")
+    assert len(built) > 100  # the count sees the loader's work on a real case file
+    built.clear()
     path = tmp_path / "bomb.yaml"
     path.write_text("description: x\n" + alias_bomb())
-    start = time.monotonic()
     with pytest.raises(ConfigError) as info:
         load_case(path)
-    assert time.monotonic() - start < 5
+    assert built == []
     message = str(info.value)
     assert message.startswith(f"{path}: YAML error")
     assert f"more than {MAX_YAML_VALUES} values" in message and "aliases" in message

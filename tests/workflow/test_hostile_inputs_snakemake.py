@@ -3,10 +3,6 @@ them: each is refused while the workflow is parsed, before any job."""
 
 from __future__ import annotations
 
-import time
-
-import pytest
-
 from replicate.config import MAX_YAML_VALUES
 
 from helpers import alias_bomb
@@ -60,9 +56,9 @@ def test_snakemake_refuses_hostile_case_files_before_any_job(workflow_copy, snak
     (cases / "bomb.yaml").write_text("description: x\n" + alias_bomb())
     (cases / "utf16.yaml").write_bytes((cases / "paper.yaml").read_text().encode("utf-16"))
     (cases / "folder.yaml").mkdir()
-    start = time.monotonic()
-    result = snakemake(workflow_copy, "all", config={"cases": "[bomb,utf16,paper]"})
-    assert time.monotonic() - start < 120
+    # `all`, not a dry run: the refusal must come before any job (no results/ below). The timeout
+    # is a hang guard (an expanded bomb would never finish), not a measure of speed.
+    result = snakemake(workflow_copy, "all", config={"cases": "[bomb,utf16,paper]"}, timeout=600)
     _refused(
         result,
         f"{cases / 'bomb.yaml'}: YAML error",
