@@ -2,10 +2,13 @@
 
 The full check -- a fresh virtual environment, ``pip install`` of a copy of the repository, and
 ``replicate point paper A 1.43`` from a directory holding only ``data/cases/`` -- is the CI stage
-``.ci/check_install.sh`` (it downloads or reuses the dependency wheels). Here, without a network:
-the build step that ships the data is run into a temporary directory and the package is imported
-from there, with the site machinery off so that the editable install of this checkout cannot be
-picked up instead.
+``.ci/check_install.sh`` (it downloads or reuses the dependency wheels), and only there: a run of
+the point from the built package here repeated it (and compiled every kernel cold, the built
+package's files being new to numba's cache). Here, without a network: the build step that ships
+the data is run into a temporary directory and the package's data are read from there, with the
+site machinery off so that the editable install of this checkout cannot be picked up instead.
+The completeness of constraints.txt is the CI stage ``constraints complete``
+(``.ci/check_constraints.py`` in the fresh environment); here only its failure messages.
 """
 
 from __future__ import annotations
@@ -21,7 +24,6 @@ import tomllib
 from pathlib import Path
 
 import pytest
-import yaml
 
 from replicate import config
 
@@ -105,17 +107,6 @@ def test_py_typed_exists():
     assert (REPO / "src" / "replicate" / "py.typed").is_file()
 
 
-def test_constraints_are_applied_and_complete_for_requirements():
-    """The CI stage checks every installed distribution of the fresh venv; here (any venv) the
-    dependency closure of requirements.txt, which a developer's extra tools do not disturb."""
-    assert re.search(r"^-c constraints\.txt$", (REPO / "requirements.txt").read_text(), re.M)
-    result = subprocess.run(
-        [sys.executable, str(REPO / ".ci" / "check_constraints.py"), "--closure"],
-        capture_output=True, text=True, timeout=120,
-    )
-    assert result.returncode == 0, result.stdout + result.stderr
-
-
 def test_constraints_check_names_what_is_missing(tmp_path):
     constraints = (REPO / "constraints.txt").read_text()
     dropped = tmp_path / "constraints.txt"
@@ -165,7 +156,8 @@ def test_packaged_files_cover_what_the_package_reads():
 def built_package(tmp_path_factory) -> Path:
     """The package as the wheel holds it: setup.py's build_py run into a temporary directory."""
     if importlib.util.find_spec("setuptools") is None:  # Python >= 3.12 venvs come without it
-        pytest.skip("setuptools is not installed in this environment (pip install setuptools)")
+        pytest.fail("setuptools is not installed in this environment; requirements.txt pins it "
+                    "(pip install -r requirements.txt)")
     lib = tmp_path_factory.mktemp("lib")
     result = subprocess.run(
         [sys.executable, "setup.py", "-q", "build_py", "--build-lib", str(lib)],
@@ -198,19 +190,6 @@ def test_built_package_finds_its_data_outside_the_checkout(built_package, tmp_pa
     module, root = probe.stdout.split()
     assert module.startswith(str(built_package))
     assert Path(root) == built_package / "replicate" / "_data"
-
-
-def test_built_package_runs_a_point_from_a_directory_holding_data_cases(built_package, tmp_path):
-    (tmp_path / "data" / "cases").mkdir(parents=True)
-    (tmp_path / "data" / "cases" / "paper.yaml").write_text((REPO / "data" / "cases" / "paper.yaml").read_text())
-    result = _run_outside(built_package, tmp_path, "-m", "replicate.cli", "point", "paper", "A", "1.43", "--json")
-    assert result.returncode == 0, result.stderr
-    import json
-
-    point = json.loads(result.stdout)
-    assert point["motion_class"] == "chaotic"
-    assert point["resolution"] == "paper"  # the packaged workflow settings select it
-    assert yaml.safe_load((REPO / "workflow" / "config.yaml").read_text())["resolution"] == "paper"
 
 
 #: an absolute path into a development machine's work or home directories
