@@ -10,13 +10,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pandas as pd
 import pytest
 import yaml
 
-from conftest import paper_orbit_tables
 from replicate.claims import write_report
-from replicate.summary import SummarySettings, summarize, wide_table
+from replicate.summary import wide_table
 from replicate import io
 
 REPO = Path(__file__).resolve().parents[2]
@@ -122,14 +120,11 @@ def test_point_rejects_bad_arguments_with_a_message(tmp_path):
 
 
 @pytest.fixture
-def built_case(tmp_path) -> Path:
+def built_case(tmp_path, paper_summary) -> Path:
     """A working directory holding results/paper/ as the workflow writes it, from the pinned slim
     sweep fixture: the comparative summary and the claims report."""
-    pin = yaml.safe_load((CLAIMS_DATA / "paper_verdicts.yaml").read_text())
-    points = pd.read_parquet(CLAIMS_DATA / "paper_sweep_slim.parquet")
-    summary = summarize(points, SummarySettings(**pin["summary_settings"]), paper_orbit_tables())
     csv = tmp_path / "results" / "paper" / "tables" / "comparison_summary.csv"
-    io.write_csv(csv, wide_table(summary.table))
+    io.write_csv(csv, wide_table(paper_summary.table))
     write_report(csv, tmp_path / "results" / "paper" / "claims_report.md",
                  tmp_path / "results" / "paper" / "claims_report.json", "claims")
     return tmp_path
