@@ -2,7 +2,6 @@
 claims_report job keeps the previous report."""
 
 import pandas as pd
-import pytest
 
 from conftest import PAPER_RUN_DATA
 from helpers import claims_with, first_comparison

@@ -6,8 +6,6 @@ from __future__ import annotations
 import subprocess
 import sys
 
-import pytest
-
 from helpers import assert_names_everything, set_key
 
 # ---------------------------------------------------------------------------------------------

@@ -12,7 +12,6 @@ import copy
 import hashlib
 
 import pandas as pd
-import pytest
 import yaml
 
 NEW_CASE = "steep_helix"

@@ -11,7 +11,6 @@ import re
 import shutil
 
 import pandas as pd
-import pytest
 import yaml
 
 from conftest import TINY_SWEEP_RESOLUTION, run_snakemake

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import re
 
-import pytest
 
 def test_check_rule_fails_the_workflow_on_a_wrong_digit(workflow_copy, snakemake):
     """Change one printed digit of Table 1 in a copy of the workflow: the search still finds the
