@@ -134,11 +134,9 @@ def workflow_config_data() -> dict:
         return copy.deepcopy(yaml.safe_load(handle))
 
 
-@pytest.fixture
-def workflow_copy(tmp_path: Path) -> Path:
-    """A copy of the workflow (Snakefile, workflow/, data/) in a temporary directory."""
-    dest = tmp_path / "wf"
-    dest.mkdir()
+def copy_workflow(dest: Path) -> Path:
+    """Copy the workflow (:data:`WORKFLOW_PARTS`) to the new directory ``dest``; ``dest``."""
+    dest.mkdir(parents=True)
     ignore = shutil.ignore_patterns("__pycache__", ".snakemake", "*.pyc")
     for part in WORKFLOW_PARTS:
         src = REPO / part
@@ -147,6 +145,12 @@ def workflow_copy(tmp_path: Path) -> Path:
         else:
             shutil.copy2(src, dest / part)
     return dest
+
+
+@pytest.fixture
+def workflow_copy(tmp_path: Path) -> Path:
+    """A copy of the workflow (Snakefile, workflow/, data/) in a temporary directory."""
+    return copy_workflow(tmp_path / "wf")
 
 
 def run_snakemake(
@@ -219,3 +223,56 @@ TINY_SWEEP_RESOLUTION = {
     "rtol": 1e-7,
     "atol": 1e-9,
 }
+
+
+#: The tiny build (:func:`tiny_build`): System A's independent sweep of the paper case in
+#: ``TINY_BUILD_CHUNKS`` chunks of 2 points (each chunk ~1 s of work after start-up, so that
+#: test_faults' kill lands between chunks), its bifurcation figure, the fit set-up and Table 1.
+TINY_BUILD_CHUNKS = 6
+TINY_BUILD_SWEEP = {
+    **TINY_SWEEP_RESOLUTION,
+    "points": 2 * TINY_BUILD_CHUNKS,
+    "chunks": TINY_BUILD_CHUNKS,
+    "modes": ["independent"],
+    "transient_min_time": 200.0,
+}
+TINY_BUILD_TARGETS = (
+    "results/paper/sweep/sweep_A.parquet",
+    "results/paper/figures/bifurcation_A.png",
+    "results/paper/fit/fit_setup.json",
+    "results/paper/tables/table1_fit_coefficients.csv",
+)
+
+
+def tiny_workflow_copy(dest: Path) -> Path:
+    """A copy of the workflow at ``dest`` set up for the tiny build: resolution ``ci`` with the
+    sweep :data:`TINY_BUILD_SWEEP`, the paper case only (parsing one case is quicker), no
+    robustness study. Nothing built."""
+    copy_workflow(dest)
+    path = dest / "workflow" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    config["resolution"] = "ci"
+    config["cases"] = ["paper"]
+    config["resolutions"]["ci"]["sweep"] = dict(TINY_BUILD_SWEEP)
+    config["resolutions"]["ci"]["robustness"] = {"enabled": False}
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    return dest
+
+
+@pytest.fixture(scope="session")
+def tiny_build(tmp_path_factory) -> Path:
+    """The tiny build (:data:`TINY_BUILD_TARGETS` of :func:`tiny_workflow_copy`), made once per
+    session with ``snakemake -c2``. Shared: a test that changes or reruns anything works on a
+    copy (:func:`tiny_build_copy`); it may read this one (the clean run's bytes)."""
+    workdir = tiny_workflow_copy(tmp_path_factory.mktemp("tiny_build") / "wf")
+    result = run_snakemake(workdir, *TINY_BUILD_TARGETS, extra=("--cores", "2"))
+    assert result.returncode == 0, result.stdout
+    return workdir
+
+
+@pytest.fixture
+def tiny_build_copy(tiny_build, tmp_path) -> Path:
+    """A copy of :func:`tiny_build` (results, logs and Snakemake's records: nothing to do)."""
+    dest = tmp_path / "wf"
+    shutil.copytree(tiny_build, dest, symlinks=True)
+    return dest

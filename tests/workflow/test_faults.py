@@ -1,4 +1,6 @@
-"""Faults, in a temporary copy of the workflow at a tiny resolution (issue 6, "Faults").
+"""Faults, in a temporary copy of the workflow at a tiny resolution (issue 6, "Faults"): the
+session's tiny build (``conftest.tiny_build``) is the clean run, copied by the tests that start
+from a complete run.
 
 * interruption: ``snakemake -c2`` SIGKILLed (the whole process group) in the middle of the
   independent sweep; the rerun completes, does not redo the chunks that had finished, and writes
@@ -35,46 +37,18 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import REPO, TINY_SWEEP_RESOLUTION, WORKFLOW_PARTS, run_snakemake
+from conftest import (
+    TINY_BUILD_CHUNKS as CHUNKS,
+    TINY_BUILD_TARGETS as TARGETS,
+    run_snakemake,
+    tiny_workflow_copy as make_copy,
+)
 
-
-CHUNKS = 6
-#: 2 points per chunk, each chunk ~1 s of work after start-up, so a kill lands between chunks.
-TINY = {
-    **TINY_SWEEP_RESOLUTION,
-    "points": 2 * CHUNKS,
-    "chunks": CHUNKS,
-    "modes": ["independent"],
-    "transient_min_time": 200.0,
-}
-SWEEP = "results/paper/sweep/sweep_A.parquet"
-FIGURE = "results/paper/figures/bifurcation_A.png"
-FIT = "results/paper/fit/fit_setup.json"
-TABLE1 = "results/paper/tables/table1_fit_coefficients.csv"
-TARGETS = (SWEEP, FIGURE, FIT, TABLE1)
+SWEEP, FIGURE, FIT, TABLE1 = TARGETS
 CHUNK_DIR = "results/paper/sweep/A/independent"
 CHUNK_FILES = [f"{CHUNK_DIR}/chunk_{k}.parquet" for k in range(CHUNKS)]
 #: Compared byte for byte with the clean run.
 COMPARED = (SWEEP, FIGURE, "results/paper/figures/bifurcation_A.pdf", *CHUNK_FILES, FIT, TABLE1)
-
-
-def make_copy(dest: Path) -> Path:
-    dest.mkdir(parents=True)
-    ignore = shutil.ignore_patterns("__pycache__", ".snakemake", "*.pyc")
-    for part in WORKFLOW_PARTS:
-        src = REPO / part
-        if src.is_dir():
-            shutil.copytree(src, dest / part, ignore=ignore)
-        else:
-            shutil.copy2(src, dest / part)
-    path = dest / "workflow" / "config.yaml"
-    config = yaml.safe_load(path.read_text())
-    config["resolution"] = "ci"
-    config["cases"] = ["paper"]  # the faults are the paper case's; parsing one case is quicker
-    config["resolutions"]["ci"]["sweep"] = dict(TINY)
-    config["resolutions"]["ci"]["robustness"] = {"enabled": False}
-    path.write_text(yaml.safe_dump(config, sort_keys=False))
-    return dest
 
 
 def build(workdir: Path, *extra: str) -> subprocess.CompletedProcess:
@@ -107,10 +81,9 @@ def marked_incomplete(workdir: Path, name: str) -> bool:
 
 
 @pytest.fixture(scope="module")
-def clean_run(tmp_path_factory) -> Path:
-    workdir = make_copy(tmp_path_factory.mktemp("clean") / "wf")
-    build(workdir)
-    return workdir
+def clean_run(tiny_build) -> Path:
+    """The clean, uninterrupted run: the session's tiny build (conftest), read only."""
+    return tiny_build
 
 
 def assert_same_bytes(workdir: Path, reference: Path) -> None:

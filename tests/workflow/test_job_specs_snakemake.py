@@ -10,7 +10,7 @@ from pathlib import Path
 
 import yaml
 
-from conftest import TINY_SWEEP_RESOLUTION, run_snakemake
+from conftest import run_snakemake
 from replicate.io import read_json
 
 # --------------------------------------------------------------------------------------------
@@ -32,14 +32,9 @@ def _params_changed(workdir: Path, *targets: str) -> list[str]:
     return sorted(row[0] for row in rows if row[4] == "params changed")
 
 
-def test_a_setting_only_one_rule_uses_reruns_only_that_rule(workflow_copy, write_yaml):
-    config_path = workflow_copy / "workflow" / "config.yaml"
-    config = yaml.safe_load(config_path.read_text())
-    config["resolution"] = "ci"
-    config["resolutions"]["ci"]["sweep"] = {**TINY_SWEEP_RESOLUTION, "points": 4, "chunks": 1}
-    write_yaml(config_path, config)
-    built = run_snakemake(workflow_copy, FIT_JOB, CHUNK_JOB)
-    assert built.returncode == 0, built.stdout
+def test_a_setting_only_one_rule_uses_reruns_only_that_rule(tiny_build_copy, write_yaml):
+    """From a copy of the session's tiny build, which holds both jobs' outputs."""
+    workflow_copy = tiny_build_copy
     before = read_json(workflow_copy / FIT_JOB)
     chunk_bytes = (workflow_copy / CHUNK_JOB).read_bytes()
     assert _params_changed(workflow_copy, FIT_JOB, CHUNK_JOB) == []
