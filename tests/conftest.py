@@ -48,7 +48,7 @@ def pytest_collection_modifyitems(config, items):
     tests = Path(__file__).resolve().parent
     for item in items:
         try:
-            layer = Path(item.fspath).resolve().relative_to(tests).parts[0]
+            layer = Path(item.path).resolve().relative_to(tests).parts[0]
         except ValueError:
             continue
         if layer in LAYERS:
