@@ -134,22 +134,13 @@ def planned_jobs(stdout: str) -> list[tuple[str, str]]:
 
 
 @pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory, repo_root):
+def tiny_run(tmp_path_factory):
     """The case and three variants (the reference, an order and a parameter variant) built."""
-    import shutil
-
     import yaml
 
-    from conftest import TINY_SWEEP_RESOLUTION, WORKFLOW_PARTS, run_snakemake
+    from conftest import TINY_SWEEP_RESOLUTION, copy_workflow, run_snakemake
 
-    workdir = tmp_path_factory.mktemp("robustness") / "wf"
-    workdir.mkdir()
-    for part in WORKFLOW_PARTS:
-        src = repo_root / part
-        if src.is_dir():
-            shutil.copytree(src, workdir / part, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, workdir / part)
+    workdir = copy_workflow(tmp_path_factory.mktemp("robustness") / "wf")
     path = workdir / "workflow" / "config.yaml"
     config = yaml.safe_load(path.read_text())
     config["resolution"] = "ci"

@@ -9,13 +9,11 @@
   for byte), whose content ``test_sweep_figures.py`` checks.
 """
 
-import shutil
-
 import numpy as np
 import pytest
 import yaml
 
-from conftest import TINY_SWEEP_RESOLUTION, run_snakemake
+from conftest import TINY_SWEEP_RESOLUTION, copy_workflow, run_snakemake
 from replicate.config import load_case
 from replicate.figures import bifurcation, lle
 from replicate.ode import STATUS_STATE_BOUND
@@ -51,18 +49,11 @@ def build(workdir, cores, *targets):
 
 
 @pytest.fixture(scope="module")
-def three_runs(tmp_path_factory, repo_root):
+def three_runs(tmp_path_factory):
     """(chunks 2, -c1) and (chunks 3, -c2), each from an empty results/."""
     runs = {}
     for label, chunks, cores in (("2/c1", 2, 1), ("3/c2", 3, 2)):
-        dest = tmp_path_factory.mktemp("wf") / "wf"
-        dest.mkdir()
-        for part in ("Snakefile", "workflow", "data"):
-            src = repo_root / part
-            if src.is_dir():
-                shutil.copytree(src, dest / part, ignore=shutil.ignore_patterns("__pycache__"))
-            else:
-                shutil.copy2(src, dest / part)
+        dest = copy_workflow(tmp_path_factory.mktemp("wf") / "wf")
         configure(dest, chunks=chunks)
         build(dest, cores, *OUTPUTS)
         runs[label] = dest
