@@ -29,7 +29,8 @@ from replicate.summary import lookup
 def test_pinned_verdicts_of_the_paper_case(paper_pin, paper_summary, paper_claims):
     assert {c["id"]: c["verdict"] for c in paper_claims} == paper_pin["verdicts"]
     # the fixture is the run the pin describes
-    assert lookup(paper_summary.table, "A", "independent", "n_points") == paper_pin["provenance"]["points"]
+    points = lookup(paper_summary.table, "A", "independent", "n_points")
+    assert points == paper_pin["provenance"]["points"]
 
 
 def test_the_summary_counts_each_regime_as_the_sweep_tables_do(paper_points, paper_summary):
@@ -43,7 +44,8 @@ def test_the_summary_counts_each_regime_as_the_sweep_tables_do(paper_points, pap
         branch = branch_of[(mode, direction)]
         periodic = rows["motion_class"] == "periodic"
         expected[(system, branch, "points_period1")] = int((periodic & (rows["period"] == 1)).sum())
-        expected[(system, branch, "points_chaotic")] = int((rows["motion_class"] == "chaotic").sum())
+        expected[(system, branch, "points_chaotic")] = int(
+            (rows["motion_class"] == "chaotic").sum())
         expected[(system, branch, "points_quasi_periodic")] = int(
             (rows["motion_class"] == "quasi-periodic").sum())
     assert len(expected) == 2 * 3 * 3

@@ -11,8 +11,8 @@ full 6-state model obeys that equation: ``test_relative_displacement_obeys_mesh_
 the project's 6-state trajectories against it (to 1e-8), and ``test_model`` the 6-state field
 against the paper's dimensional equations, so the reference is the dimensional equations' D
 without their cost (with the 6-state reference, one 3x3 solve per right-hand side in Python,
-this file took 33 CPU seconds, nearly all in the reference; with this one 12). Shared with the sweep,
-as inputs: the initial state (the case's loaded rest state, ``model.rest_state``, turned into
+this file took 33 CPU seconds, nearly all in the reference; with this one 12). Shared with the
+sweep, as inputs: the initial state (the case's loaded rest state, ``model.rest_state``, turned into
 (D, D') by the reference's own ``DimensionalGear.mesh_state``) and the numbers of transient and
 recorded periods (``sweep.transient_periods``, ``sweep.record_periods``). From that reference
 trajectory alone come
