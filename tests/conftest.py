@@ -1,5 +1,11 @@
-"""Shared fixtures: the repository's files, case data to mutate, and a temporary copy of the
-workflow in which tests may run ``snakemake`` without touching the checkout."""
+"""Shared fixtures: the repository's files, case data to mutate, the pinned paper run's summary,
+and a temporary copy of the workflow in which tests may run ``snakemake`` without touching the
+checkout.
+
+Every test is marked with its layer, the directory it is in (:data:`LAYERS`): ``unit``,
+``reference`` or ``workflow``. The default run (``pytest``, pyproject's ``addopts``) deselects
+``workflow``; ``pytest -m workflow`` runs that layer alone (a later ``-m`` replaces the default's).
+"""
 
 from __future__ import annotations
 
@@ -31,6 +37,56 @@ def paper_orbit_tables() -> dict:
         }
         for system in ("A", "B")
     }
+
+#: The test layers, each a directory of tests/ and the mark its tests carry (pyproject's markers).
+LAYERS = ("unit", "reference", "workflow")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark every test with its layer, from its directory: one place, so a new test file cannot
+    forget it (the workflow layer's snakemake runs were missed by a per-test mark before)."""
+    tests = Path(__file__).resolve().parent
+    for item in items:
+        try:
+            layer = Path(item.path).resolve().relative_to(tests).parts[0]
+        except ValueError:
+            continue
+        if layer in LAYERS:
+            item.add_marker(getattr(pytest.mark, layer))
+
+
+@pytest.fixture(scope="session")
+def paper_pin() -> dict:
+    """The pinned paper run's verdicts, summary settings and provenance
+    (``tests/data/claims/paper_verdicts.yaml``); shared, so a test must not change it."""
+    return yaml.safe_load((PAPER_RUN_DATA / "paper_verdicts.yaml").read_text())
+
+
+@pytest.fixture(scope="session")
+def paper_points():
+    """The pinned paper run's slim sweep tables (``paper_sweep_slim.parquet``); shared."""
+    import pandas as pd
+
+    return pd.read_parquet(PAPER_RUN_DATA / "paper_sweep_slim.parquet")
+
+
+@pytest.fixture(scope="session")
+def paper_summary(paper_pin, paper_points):
+    """The pinned paper run's summary (``summarize`` of its sweep tables and bifurcation
+    analysis, with the pin's summary settings), computed once per session; shared."""
+    from replicate.summary import SummarySettings, summarize
+
+    return summarize(paper_points, SummarySettings(**paper_pin["summary_settings"]),
+                     paper_orbit_tables())
+
+
+@pytest.fixture(scope="session")
+def paper_claims(paper_summary) -> list:
+    """The claims judged on :func:`paper_summary`, as dicts (``ClaimResult.as_dict``)."""
+    from replicate.claims import evaluate, load_claims
+
+    return [r.as_dict() for r in evaluate(load_claims(), paper_summary.table)]
+
 
 #: The paper's text, relative to the repository root: CI clones the repository into a folder
 #: beside a copy of ``shared/``, and the development checkouts sit beside it too. Not part of the
@@ -78,11 +134,9 @@ def workflow_config_data() -> dict:
         return copy.deepcopy(yaml.safe_load(handle))
 
 
-@pytest.fixture
-def workflow_copy(tmp_path: Path) -> Path:
-    """A copy of the workflow (Snakefile, workflow/, data/) in a temporary directory."""
-    dest = tmp_path / "wf"
-    dest.mkdir()
+def copy_workflow(dest: Path) -> Path:
+    """Copy the workflow (:data:`WORKFLOW_PARTS`) to the new directory ``dest``; ``dest``."""
+    dest.mkdir(parents=True)
     ignore = shutil.ignore_patterns("__pycache__", ".snakemake", "*.pyc")
     for part in WORKFLOW_PARTS:
         src = REPO / part
@@ -91,6 +145,12 @@ def workflow_copy(tmp_path: Path) -> Path:
         else:
             shutil.copy2(src, dest / part)
     return dest
+
+
+@pytest.fixture
+def workflow_copy(tmp_path: Path) -> Path:
+    """A copy of the workflow (Snakefile, workflow/, data/) in a temporary directory."""
+    return copy_workflow(tmp_path / "wf")
 
 
 def run_snakemake(
@@ -163,3 +223,56 @@ TINY_SWEEP_RESOLUTION = {
     "rtol": 1e-7,
     "atol": 1e-9,
 }
+
+
+#: The tiny build (:func:`tiny_build`): System A's independent sweep of the paper case in
+#: ``TINY_BUILD_CHUNKS`` chunks of 2 points (each chunk ~1 s of work after start-up, so that
+#: test_faults' kill lands between chunks), its bifurcation figure, the fit set-up and Table 1.
+TINY_BUILD_CHUNKS = 6
+TINY_BUILD_SWEEP = {
+    **TINY_SWEEP_RESOLUTION,
+    "points": 2 * TINY_BUILD_CHUNKS,
+    "chunks": TINY_BUILD_CHUNKS,
+    "modes": ["independent"],
+    "transient_min_time": 200.0,
+}
+TINY_BUILD_TARGETS = (
+    "results/paper/sweep/sweep_A.parquet",
+    "results/paper/figures/bifurcation_A.png",
+    "results/paper/fit/fit_setup.json",
+    "results/paper/tables/table1_fit_coefficients.csv",
+)
+
+
+def tiny_workflow_copy(dest: Path) -> Path:
+    """A copy of the workflow at ``dest`` set up for the tiny build: resolution ``ci`` with the
+    sweep :data:`TINY_BUILD_SWEEP`, the paper case only (parsing one case is quicker), no
+    robustness study. Nothing built."""
+    copy_workflow(dest)
+    path = dest / "workflow" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    config["resolution"] = "ci"
+    config["cases"] = ["paper"]
+    config["resolutions"]["ci"]["sweep"] = dict(TINY_BUILD_SWEEP)
+    config["resolutions"]["ci"]["robustness"] = {"enabled": False}
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    return dest
+
+
+@pytest.fixture(scope="session")
+def tiny_build(tmp_path_factory) -> Path:
+    """The tiny build (:data:`TINY_BUILD_TARGETS` of :func:`tiny_workflow_copy`), made once per
+    session with ``snakemake -c2``. Shared: a test that changes or reruns anything works on a
+    copy (:func:`tiny_build_copy`); it may read this one (the clean run's bytes)."""
+    workdir = tiny_workflow_copy(tmp_path_factory.mktemp("tiny_build") / "wf")
+    result = run_snakemake(workdir, *TINY_BUILD_TARGETS, extra=("--cores", "2"))
+    assert result.returncode == 0, result.stdout
+    return workdir
+
+
+@pytest.fixture
+def tiny_build_copy(tiny_build, tmp_path) -> Path:
+    """A copy of :func:`tiny_build` (results, logs and Snakemake's records: nothing to do)."""
+    dest = tmp_path / "wf"
+    shutil.copytree(tiny_build, dest, symlinks=True)
+    return dest

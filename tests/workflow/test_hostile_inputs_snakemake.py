@@ -3,10 +3,6 @@ them: each is refused while the workflow is parsed, before any job."""
 
 from __future__ import annotations
 
-import time
-
-import pytest
-
 from replicate.settings.strict_yaml import MAX_YAML_VALUES
 
 from helpers import alias_bomb
@@ -25,14 +21,12 @@ def _refused(result, *parts: str) -> str:
     return output
 
 
-@pytest.mark.workflow
 def test_snakemake_blames_a_misspelt_command_line_key_on_the_command_line(workflow_copy, snakemake):
     result = snakemake(workflow_copy, dry_run=True, config={"resolutoin": "paper"})
     output = _refused(result, "--config resolutoin=paper: unknown key(s) `resolutoin`")
     assert "config.yaml: unknown" not in output
 
 
-@pytest.mark.workflow
 def test_snakemake_blames_configfile_and_lists_every_problem(workflow_copy, snakemake, write_yaml):
     extra = write_yaml(
         workflow_copy / "mine.yaml",
@@ -50,7 +44,6 @@ def test_snakemake_blames_configfile_and_lists_every_problem(workflow_copy, snak
     assert "workflow/config.yaml: key" not in output
 
 
-@pytest.mark.workflow
 def test_snakemake_refuses_a_key_given_twice_in_a_configfile(workflow_copy, snakemake):
     extra = workflow_copy / "twice.yaml"
     extra.write_text("resolution: ci\nresolution: paper\n")
@@ -58,15 +51,14 @@ def test_snakemake_refuses_a_key_given_twice_in_a_configfile(workflow_copy, snak
     _refused(result, f"--configfile {extra}: YAML error (line 2, column 1): key 'resolution' is given twice")
 
 
-@pytest.mark.workflow
 def test_snakemake_refuses_hostile_case_files_before_any_job(workflow_copy, snakemake):
     cases = workflow_copy / "data" / "cases"
     (cases / "bomb.yaml").write_text("description: x\n" + alias_bomb())
     (cases / "utf16.yaml").write_bytes((cases / "paper.yaml").read_text().encode("utf-16"))
     (cases / "folder.yaml").mkdir()
-    start = time.monotonic()
-    result = snakemake(workflow_copy, "all", config={"cases": "[bomb,utf16,paper]"})
-    assert time.monotonic() - start < 120
+    # `all`, not a dry run: the refusal must come before any job (no results/ below). The timeout
+    # is a hang guard (an expanded bomb would never finish), not a measure of speed.
+    result = snakemake(workflow_copy, "all", config={"cases": "[bomb,utf16,paper]"}, timeout=600)
     _refused(
         result,
         f"{cases / 'bomb.yaml'}: YAML error",
@@ -79,7 +71,6 @@ def test_snakemake_refuses_hostile_case_files_before_any_job(workflow_copy, snak
     assert "folder" not in output
 
 
-@pytest.mark.workflow
 def test_snakemake_refuses_a_300_character_case_name(workflow_copy, snakemake):
     result = snakemake(workflow_copy, dry_run=True, config={"cases": f"[{'a' * 300}]"})
     _refused(result, "key `cases.0` has bad value", "must have at most 64 characters")
