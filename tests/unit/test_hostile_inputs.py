@@ -26,16 +26,16 @@ def test_alias_bomb_is_refused_before_any_value_is_built(tmp_path, monkeypatch, 
     """The bound is on work, not time: the refusal comes before a single value of the document
     is constructed (the composed node graph shares each anchored node, so composing it and
     counting its expanded size, one visit per node, are linear in the text)."""
-    from replicate import config
+    from replicate.settings import strict_yaml
 
     built = []
-    construct = config._StrictLoader.construct_object
+    construct = strict_yaml._StrictLoader.construct_object
 
     def counting(self, node, deep=False):
         built.append(node)
         return construct(self, node, deep=deep)
 
-    monkeypatch.setattr(config._StrictLoader, "construct_object", counting)
+    monkeypatch.setattr(strict_yaml._StrictLoader, "construct_object", counting)
     load_case(repo_root / "data" / "cases" / "paper.yaml")
     assert len(built) > 100  # the count sees the loader's work on a real case file
     built.clear()
