@@ -75,3 +75,15 @@ def test_snakemake_refuses_a_300_character_case_name(workflow_copy, snakemake):
     result = snakemake(workflow_copy, dry_run=True, config={"cases": f"[{'a' * 300}]"})
     _refused(result, "key `cases.0` has bad value", "must have at most 64 characters")
     assert "File name too long" not in result.stdout
+
+
+def test_snakemake_blames_a_bad_maps_setting_on_its_configfile(workflow_copy, snakemake, write_yaml):
+    """A maps axis too fine to plan (counted, not built) given in a --configfile is that file's
+    to fix, not workflow/config.yaml's."""
+    extra = write_yaml(workflow_copy / "maps.yaml",
+                       {"resolutions": {"ci": {"maps": {"axes": {"e_a": {"step": 1e-7}}}}}})
+    result = snakemake(workflow_copy, dry_run=True, config={"resolution": "ci"},
+                       extra=("--configfile", str(extra)))
+    output = _refused(result, f"--configfile {extra}: key `resolutions.ci.maps.axes.e_a.step` "
+                      "has bad value 1e-07")
+    assert "workflow/config.yaml: key" not in output

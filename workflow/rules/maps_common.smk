@@ -2,29 +2,24 @@
 # the resolution's `maps` settings checked against every case before any job, and the `get_*`
 # functions of the map rules.
 from replicate.maps.grid import MapSettings, MapSettingsError, axis_values, value_name
+from replicate.settings.workflow import value_source
 
 MAPS_KEY = f"resolutions.{RESOLUTION}.maps"
 
 
-def _source(key):
-    """Where the setting at dotted ``key`` came from (the longest prefix given on the command
-    line, else the workflow's config file)."""
-    parts = key.split(".")
-    for n in range(len(parts), 0, -1):
-        if ".".join(parts[:n]) in _SOURCES:
-            return _SOURCES[".".join(parts[:n])]
-    return "workflow/config.yaml"
-
-
 def _load_map_settings():
-    """The resolution's map settings, checked against every case, before any job."""
+    """The resolution's map settings, checked against every case, before any job; a problem is
+    blamed on where its key was given (a --configfile, --config, else workflow/config.yaml)."""
     try:
         settings = MapSettings.from_mapping(SETTINGS.get("maps", {}), MAPS_KEY)
         for _case in CASES.values():
             if _case.settings["studies"]["maps"]:
                 settings.check_case(_case, MAPS_KEY)
     except MapSettingsError as exc:
-        raise WorkflowError(f"{_source(MAPS_KEY)}: {exc}\nNothing was run.") from None
+        named = re.search(r"key `([^`]+)`", str(exc))
+        where = value_source(_SOURCES, named.group(1) if named else MAPS_KEY,
+                             "workflow/config.yaml")
+        raise WorkflowError(f"{where}: {exc}\nNothing was run.") from None
     return settings
 
 
