@@ -9,7 +9,8 @@ MAPS_KEY = f"resolutions.{RESOLUTION}.maps"
 
 def _load_map_settings():
     """The resolution's map settings, checked against every case, before any job; a problem is
-    blamed on where its key was given (a --configfile, --config, else workflow/config.yaml)."""
+    blamed on where its key was given (a --configfile, --config, else workflow/config.yaml).
+    """
     try:
         settings = MapSettings.from_mapping(SETTINGS.get("maps", {}), MAPS_KEY)
         for _case in CASES.values():
@@ -17,8 +18,9 @@ def _load_map_settings():
                 settings.check_case(_case, MAPS_KEY)
     except MapSettingsError as exc:
         named = re.search(r"key `([^`]+)`", str(exc))
-        where = value_source(_SOURCES, named.group(1) if named else MAPS_KEY,
-                             "workflow/config.yaml")
+        where = value_source(
+            _SOURCES, named.group(1) if named else MAPS_KEY, "workflow/config.yaml"
+        )
         raise WorkflowError(f"{where}: {exc}\nNothing was run.") from None
     return settings
 
