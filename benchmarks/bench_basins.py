@@ -1,7 +1,7 @@
 """Benchmark: the basin panels of a finished run, recomputed with the integrator settings before
 and after the change of issue 24 (lever 3), in one process, every label checked.
 
-    python benchmarks/bench_basins.py --run /work/main [--max-periods 150] [--repeats 2]
+    python benchmarks/bench_basins.py --run <checkout with a ci run> [--max-periods 150] [--repeats 2]
 
 For every panel of ``<run>/results/<case>/continuation/basins_<system>.parquet`` (its Omega,
 grid axes and attractors are in the table, so the inputs are the run's own) the panel is

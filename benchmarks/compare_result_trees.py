@@ -1,6 +1,6 @@
 """Compare two result trees file by file: is a refactoring's output byte for byte the same?
 
-    python benchmarks/compare_result_trees.py /work/main/results results
+    python benchmarks/compare_result_trees.py <before>/results results
 
 Every file present in either tree is compared byte for byte. A parquet file that differs is
 compared again as a table (its columns and rows) and as its key-value metadata, so that the

@@ -1,4 +1,4 @@
-"""The package's layers (docs: /work/shared/design/architecture.md, issue 23): each module imports
+"""The package's layers (docs/architecture.md, issue 23): each module imports
 only modules of its own layer or below, and no import cycle exists, lazy imports (inside
 functions) included, which Python never refuses. Every module must be placed in :data:`LAYERS`:
 a new module not listed fails here until it is given its layer.

@@ -87,8 +87,8 @@ def test_point_json_matches_the_sweep_code(tmp_path):
 
 
 def test_point_finds_the_case_in_the_working_directory(tmp_path):
-    """Case files resolve against the working directory, not the checkout: a case only there works,
-    and a missing one is named with the directory searched."""
+    """Case files resolve against the working directory first: a case only there works, and a
+    missing one is named with the directory searched and the cases there and shipped."""
     data = yaml.safe_load((REPO / "data" / "cases" / "paper.yaml").read_text())
     data["unstated"]["e_a"]["value"] = 0.0  # no excitation: the loaded rest state, period-1
     (tmp_path / "data" / "cases").mkdir(parents=True)
@@ -97,10 +97,12 @@ def test_point_finds_the_case_in_the_working_directory(tmp_path):
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout)["motion_class"] == "periodic"
 
-    missing = run("point", "paper", "A", "1.43", cwd=tmp_path)
+    # a name neither there nor shipped with the package (whose paper case a directory without
+    # its own paper.yaml gets: tests/unit/test_cli_errors.py, .ci/check_install.sh)
+    missing = run("point", "nope", "A", "1.43", cwd=tmp_path)
     assert missing.returncode == 2
-    assert str(tmp_path / "data" / "cases" / "paper.yaml") in missing.stderr
-    assert "the cases there are quiet" in missing.stderr
+    assert str(tmp_path / "data" / "cases" / "nope.yaml") in missing.stderr
+    assert "the cases are decomposition, paper, quiet" in missing.stderr
 
     given = run("point", "other", "A", "1.43", "--resolution", "ci", "--json",
                 "--case-file", str(tmp_path / "data" / "cases" / "quiet.yaml"), cwd=tmp_path / "data")
@@ -111,7 +113,7 @@ def test_point_rejects_bad_arguments_with_a_message(tmp_path):
     bad_system = run("point", "paper", "C", "1.0", cwd=REPO)
     assert bad_system.returncode == 2 and "must be one of the systems of case 'paper' (A, B), got 'C'" in bad_system.stderr
     bad_omega = run("point", "paper", "A", "-1", cwd=REPO)
-    assert bad_omega.returncode == 2 and "omega must be a finite number > 0" in bad_omega.stderr
+    assert bad_omega.returncode == 2 and "omega: bad value -1.0: must be a number in [0.001, 100]" in bad_omega.stderr
     bad_resolution = run("point", "paper", "A", "1.0", "--resolution", "fast", cwd=REPO)
     assert bad_resolution.returncode == 2 and "has no resolution 'fast'" in bad_resolution.stderr
 

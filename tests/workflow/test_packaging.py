@@ -152,7 +152,8 @@ def test_no_checkout_and_no_packaged_data_stops_with_a_clear_message(tmp_path, m
 
 def test_packaged_files_cover_what_the_package_reads():
     packaged = _setup_module()
-    assert set(packaged) == {"data/published", "workflow/schemas", "workflow/config.yaml"}
+    assert set(packaged) == {"data/published", "data/cases", "workflow/schemas",
+                             "workflow/config.yaml"}
     manifest = (REPO / "MANIFEST.in").read_text()
     for rel in packaged:
         assert rel in manifest, f"MANIFEST.in does not ship {rel} in the sdist"
@@ -238,6 +239,7 @@ def test_built_package_finds_its_data_outside_the_checkout(built_package, tmp_pa
         "print(c.__file__); print(c.workflow_root())\n"
         "k.load_claims(); b.read_table1(); b.read_adopted_polynomial(); r.published_reference('lorenz')\n"
         "s.load_schema('case'); s.load_schema('config'); p.load_published_parameters()\n"
+        "assert (c.workflow_root() / 'data' / 'cases' / 'paper.yaml').is_file()\n"
     ))
     assert probe.returncode == 0, probe.stderr
     module, root = probe.stdout.split()
