@@ -132,6 +132,28 @@ def _system_checks(data: Mapping, path: Path, parameters: Mapping, root: Path) -
     return leaves
 
 
+def fitted_system_problems(check: Mapping, fit_results) -> list[str]:
+    """The rest-state rule of :func:`load_case` for the systems whose polynomial is this
+    workflow's fit, which the case's loading cannot build: checked by the first job that knows
+    the fit (``table1_check``), before any sweep of them. ``check``: ``case_file``, ``systems``
+    {name: {``key``: the case file's key of its function, ``backlash``: the function}},
+    ``parameters`` (``f_m``, ``k33``, ``b``); ``fit_results``: the fit table (or {order:
+    coefficients})."""
+    leaves = []
+    parameters = check["parameters"]
+    for name, system in check["systems"].items():
+        function = dict(system["backlash"])
+        try:
+            built = backlash_family.from_mapping(function, b=parameters["b"],
+                                                 fit_results=fit_results)
+            static_rest_displacement(built, parameters)
+        except ValueError as exc:
+            leaves.append(f"{check['case_file']}: key `{system['key']}` (system {name}, the fit of "
+                          f"order {function.get('order')}): {exc}; a system needs a loaded static "
+                          "equilibrium k33 f(D*) = f_m (its sweeps start there)")
+    return leaves
+
+
 def _as_written_problems(data: Mapping, path: Path) -> list[str]:
     """Rules about what the case file (with the files it extends) gives, before the schema's
     defaults fill it in."""

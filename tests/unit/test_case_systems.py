@@ -386,3 +386,26 @@ def test_a_problem_of_an_extended_case_is_blamed_on_its_file(tmp_path, write_yam
     assert (f"{tmp_path / 'base.yaml'} (extended by child.yaml): key `sweep.omega.start` has bad "
             "value 0.0001") in message
     assert f"{child}: key `fit.spacings.0` has bad value -1.0" in message
+
+
+def test_a_fitted_system_without_a_rest_state_is_refused_by_the_fit_check(repo_root):
+    """The rule the case's loading cannot apply to a fitted polynomial (no fit yet), applied with
+    the fit: linear_beyond below the rest displacement (about 1.1 b here) is refused, naming the
+    case file and key; a fit whose function has its rest state passes."""
+    from replicate.case_loading import fitted_system_problems
+
+    fit = {7: coefficient_array(read_adopted_polynomial(repo_root))}
+    parameters = {"f_m": 0.1, "k33": 1.0, "b": 1.0}
+
+    def check(linear_beyond):
+        backlash = {"kind": "polynomial", "coefficients": "fitted", "order": 7}
+        if linear_beyond:
+            backlash["linear_beyond"] = linear_beyond
+        return fitted_system_problems(
+            {"case_file": "data/cases/x.yaml", "parameters": parameters,
+             "systems": {"E": {"key": "systems.4.backlash", "backlash": backlash}}}, fit)
+
+    assert check(None) == [] and check(3.0) == []
+    (problem,) = check(0.5)
+    assert_names_everything(problem, "data/cases/x.yaml: key `systems.4.backlash`", "system E",
+                            "order 7", "linear_beyond", "loaded static equilibrium")

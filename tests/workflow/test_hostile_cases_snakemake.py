@@ -8,6 +8,7 @@ from __future__ import annotations
 import copy
 
 import pytest
+import yaml
 
 SECRET = "TOKEN=s3cr3t-do-not-print"
 
@@ -68,3 +69,27 @@ def test_a_system_without_a_rest_state_is_refused(workflow_copy, snakemake, writ
         {"name": "P", "label": "p", "backlash": {"kind": "polynomial", "coefficients": [-1.0]}}])
     output = _plan(snakemake, workflow_copy, write_yaml, case)
     assert "key `systems.1.backlash`" in output and "loaded static equilibrium" in output
+
+
+def test_a_fitted_system_without_a_rest_state_stops_before_its_sweeps(workflow_copy, snakemake,
+                                                                      write_yaml, paper_case_data):
+    """The parse cannot build a fitted polynomial; the first job that knows the fit
+    (table1_check) refuses it, naming the case file and key, and no sweep of it runs."""
+    from conftest import TINY_SWEEP_RESOLUTION
+
+    case = _case(paper_case_data, [
+        {"name": "A", "label": "a", "backlash": {"kind": "piecewise_linear"}},
+        {"name": "E", "label": "e", "backlash": {"kind": "polynomial", "coefficients": "fitted",
+                                                  "order": 7, "linear_beyond": 0.5}}])
+    path = write_yaml(workflow_copy / "data" / "cases" / "hostile.yaml", case)
+    config = yaml.safe_load((workflow_copy / "workflow" / "config.yaml").read_text())
+    config["resolutions"]["ci"]["sweep"] = {**TINY_SWEEP_RESOLUTION, "points": 4, "chunks": 1,
+                                            "modes": ["independent"]}
+    write_yaml(workflow_copy / "workflow" / "config.yaml", config)
+    result = snakemake(workflow_copy, "results/hostile/sweep/sweep_E.parquet",
+                       config={"cases": "[hostile]", "resolution": "ci"}, timeout=600)
+    assert result.returncode != 0, result.stdout
+    log = (workflow_copy / "logs" / "hostile" / "table1_check.log").read_text()
+    assert f"{path}: key `systems.1.backlash` (system E, the fit of order 7)" in log, log
+    assert "linear_beyond" in log
+    assert not list((workflow_copy / "results" / "hostile").glob("sweep/E/**/*.parquet"))

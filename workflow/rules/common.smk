@@ -191,6 +191,26 @@ def get_fit_settings(wildcards):
     return {"fit": case.as_dict()["fit"], "b": case.published["b"].value}
 
 
+def get_fitted_systems(wildcards):
+    """The systems of a case built from this workflow's fit, for the rest-state check of rule
+    table1_check (replicate.case_loading.fitted_system_problems): their functions and the load
+    that fixes the rest state, and the keys to name; params, not the case file, so that an edit
+    elsewhere in the case reruns neither the check nor the sweeps waiting for it."""
+    case = get_case(wildcards)
+    listed = "systems" in case.as_dict()
+    fitted = {}
+    for i, name in enumerate(case.system_names):
+        function = case.system(name)["backlash"]
+        if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
+            key = f"systems.{i}.backlash" if listed else "backlash.system_b"
+            fitted[name] = {"key": key, "backlash": dict(function)}
+    return {
+        "case_file": str(case.path),
+        "systems": fitted,
+        "parameters": {k: case.parameters[k] for k in ("f_m", "k33", "b")},
+    }
+
+
 def _fit_case(case):
     """Whose fit results a case uses: a robustness variant shares its base case's fit (the
     variant changes no fit setting)."""
@@ -252,6 +272,8 @@ def get_sweep_inputs(wildcards):
     if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
         fit = _fit_case(wildcards.case)
         inputs["fit_results"] = f"results/{fit}/tables/table1_fit_coefficients.csv"
+        # the fit's check, which refuses a fitted function without a rest state
+        inputs["fit_checked"] = f"results/{fit}/tables/table1_check.ok"
     elif (
         function["kind"] == "polynomial" and function.get("coefficients") == "published"
     ):

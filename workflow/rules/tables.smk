@@ -39,6 +39,8 @@ rule table1_check:
         ),
     log:
         "logs/{case}/table1_check.log",
+    params:
+        fitted=get_fitted_systems,
     script:
         "../scripts/table1_check.py"
 
