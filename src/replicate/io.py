@@ -115,6 +115,42 @@ def write_text(path: str | Path, text: str) -> None:
         _verified(tmp, path, check)
 
 
+#: The first line of a file written by :func:`write_checked_bytes`: the SHA-256 of the rest.
+_DIGEST_PREFIX = b"sha256:"
+
+
+def write_checked_bytes(path: str | Path, payload: bytes) -> None:
+    """Write an opaque intermediate (e.g. a pickle passed between two jobs of one run) headed by
+    the SHA-256 of ``payload``, which :func:`read_checked_bytes` verifies."""
+    import hashlib
+
+    path = Path(path)
+    data = _DIGEST_PREFIX + hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+
+        def check(t):
+            if read_checked_bytes(t) != payload:
+                raise damaged(t, "checked", "it reads back different from what was written")
+
+        _verified(tmp, path, check)
+
+
+def read_checked_bytes(path: str | Path) -> bytes:
+    """The payload of a file written by :func:`write_checked_bytes`; :class:`DamagedFile` if its
+    digest line is missing or does not match (truncated, bit-flipped)."""
+    import hashlib
+
+    path = Path(path)
+    head, sep, payload = path.read_bytes().partition(b"\n")
+    if not sep or not head.startswith(_DIGEST_PREFIX):
+        raise damaged(path, "checked", "it does not begin with its sha256 line")
+    if hashlib.sha256(payload).hexdigest().encode() != head[len(_DIGEST_PREFIX):]:
+        raise damaged(path, "checked", "its content does not match the sha256 recorded when it "
+                      "was written")
+    return payload
+
+
 def _jsonable(data: Any) -> str:
     return json.dumps(data, indent=2, sort_keys=True, allow_nan=False) + "\n"
 

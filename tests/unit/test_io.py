@@ -332,3 +332,22 @@ def test_a_full_disk_names_the_output(tmp_path, monkeypatch, where):
     assert info.value.errno == errno.ENOSPC
     assert str(info.value).endswith(f"{path}: could not be written: No space left on device")
     assert list(path.parent.iterdir()) == []
+
+
+def test_a_checked_intermediate_is_refused_when_damaged(tmp_path):
+    """The traced branches a null variant takes (a pickle) carry their SHA-256: any single-bit
+    flip or a cut is a DamagedFile naming the file, never an unpickling error."""
+    path = _results(tmp_path) / "continuation" / "traced_A.pickle"
+    payload = bytes(range(256)) * 4
+    io.write_checked_bytes(path, payload)
+    assert io.read_checked_bytes(path) == payload
+    data = path.read_bytes()
+    for offset in range(0, len(data), 7):
+        flipped = bytearray(data)
+        flipped[offset] ^= 0x04
+        path.write_bytes(bytes(flipped))
+        with pytest.raises(io.DamagedFile, match="not a whole checked file"):
+            io.read_checked_bytes(path)
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.raises(io.DamagedFile):
+        io.read_checked_bytes(path)

@@ -914,7 +914,8 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     traced branches (:meth:`GearOrbitStudy.traced`, pickled: an intermediate between two jobs
     of one run); ``traced_in``: such a file of a study of the same mesh equation, whose
     branches are taken instead of tracing them again."""
-    from replicate.io import atomic_path, write_csv, write_json, write_parquet
+    from replicate.io import (read_checked_bytes, write_checked_bytes, write_csv, write_json,
+                              write_parquet)
     from replicate.sweep import SweepResolution, fit_half_width, load_sweep_case, read_sweep
 
     case = load_sweep_case(case_file, case_name, root)
@@ -929,10 +930,9 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     if traced_in is None:
         study.trace_from_rest()
     else:
-        study.take_traced(Path(traced_in).read_bytes())
+        study.take_traced(read_checked_bytes(traced_in))
     if traced_out is not None:
-        with atomic_path(traced_out) as tmp:
-            tmp.write_bytes(study.traced())
+        write_checked_bytes(traced_out, study.traced())
     study.place(sweep, resolution)
     branches = study.branch_table()
     membership = pd.DataFrame(study.membership, columns=MEMBERSHIP_COLUMNS)
