@@ -70,7 +70,12 @@ rule robustness_null_check:
     input:
         unpack(get_null_check_inputs),
     output:
-        "results/{case}/robustness/null_check.json",
+        report(
+            "results/{case}/robustness/null_check.json",
+            caption="../report/null_check.rst",
+            category="Claims",
+            subcategory="Robustness",
+        ),
     log:
         "logs/{case}/robustness/null_check.log",
     benchmark:
