@@ -93,3 +93,62 @@ def test_a_fitted_system_without_a_rest_state_stops_before_its_sweeps(workflow_c
     assert f"{path}: key `systems.1.backlash` (system E, the fit of order 7)" in log, log
     assert "linear_beyond" in log
     assert not list((workflow_copy / "results" / "hostile").glob("sweep/E/**/*.parquet"))
+
+
+def _two_systems(paper_case_data, second):
+    return _case(paper_case_data, [
+        {"name": "A", "label": "a", "backlash": {"kind": "piecewise_linear"}},
+        {"name": "X", "label": "x", "backlash": second}])
+
+
+@pytest.mark.parametrize(
+    "second, expected",
+    [
+        ({"kind": "smoothed_dead_zone", "epsilon": 1e-300},
+         "key `systems.1.backlash.epsilon` has bad value 1e-300: must be >= 1e-06"),
+        ({"kind": "polynomial", "coefficients": [1.0, 0.1], "order": 9},
+         "key `systems.1.backlash.order` has bad value 9"),
+        ({"kind": "polynomial", "coefficients": [1.0, 1e300]},
+         "key `systems.1.backlash.coefficients.1` has bad value 1e+300: must be <= 1000000"),
+        ({"kind": "tabulated", "table": "data/tables/bom.csv"}, "byte-order mark"),
+    ],
+    ids=["epsilon-1e-300", "order-with-listed-coefficients", "huge-coefficient", "bom-table"],
+)
+def test_a_bad_backlash_function_is_refused_by_name(second, expected, workflow_copy, snakemake,
+                                                    write_yaml, paper_case_data):
+    (workflow_copy / "data" / "tables").mkdir()
+    (workflow_copy / "data" / "tables" / "bom.csv").write_bytes(
+        b"\xef\xbb\xbfD,f\n-2,-1\n-1,0\n1,0\n2,1\n")
+    output = _plan(snakemake, workflow_copy, write_yaml, _two_systems(paper_case_data, second))
+    assert expected in output, output
+
+
+def test_extends_problems_are_named_where_they_are(workflow_copy, snakemake, write_yaml,
+                                                  paper_case_data):
+    """A two-file cycle is named as a cycle; a bad value a case inherits is blamed on the file
+    that gives it; a chain past the bound is refused (1200 files exhausted the recursion)."""
+    cases = workflow_copy / "data" / "cases"
+    write_yaml(cases / "ping.yaml", {"extends": "pong"})
+    write_yaml(cases / "pong.yaml", {"extends": "ping"})
+    result = snakemake(workflow_copy, "all", dry_run=True,
+                       config={"cases": "[ping]", "resolution": "ci"}, timeout=300)
+    assert result.returncode != 0 and "closes a cycle of `extends`: ping -> pong -> ping" in \
+        result.stdout, result.stdout
+
+    base = copy.deepcopy(paper_case_data)
+    base["sweep"] = {"omega": {"start": 0.0001, "stop": 3.0}}
+    write_yaml(cases / "base.yaml", base)
+    write_yaml(cases / "child.yaml", {"extends": "base"})
+    result = snakemake(workflow_copy, "all", dry_run=True,
+                       config={"cases": "[child]", "resolution": "ci"}, timeout=300)
+    assert result.returncode != 0
+    assert (f"{cases / 'base.yaml'} (extended by child.yaml): key `sweep.omega.start`"
+            in result.stdout), result.stdout
+
+    for k in range(1, 20):
+        write_yaml(cases / f"c{k}.yaml", {"extends": f"c{k - 1}" if k > 1 else "paper"})
+    result = snakemake(workflow_copy, "all", dry_run=True,
+                       config={"cases": "[c19]", "resolution": "ci"}, timeout=300)
+    assert result.returncode != 0 and "an `extends` chain may hold at most 16 files" in \
+        result.stdout, result.stdout
+    assert "RecursionError" not in result.stdout
