@@ -201,7 +201,10 @@ def get_fitted_systems(wildcards):
     fitted = {}
     for i, name in enumerate(case.system_names):
         function = case.system(name)["backlash"]
-        if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
+        if (
+            function["kind"] == "polynomial"
+            and function.get("coefficients") == "fitted"
+        ):
             key = f"systems.{i}.backlash" if listed else "backlash.system_b"
             fitted[name] = {"key": key, "backlash": dict(function)}
     return {
