@@ -4,7 +4,9 @@ the schema allows, so that a user can fix the file without reading the schema.""
 
 from __future__ import annotations
 
+import copy
 import difflib
+import functools
 import math
 from pathlib import Path
 from typing import Any, Mapping
@@ -21,8 +23,23 @@ MAX_INTEGER = 2**53
 
 
 def load_schema(name: str, root: str | Path | None = None) -> dict:
-    """The JSON Schema ``workflow/schemas/<name>.schema.yaml`` as a dict."""
-    return load_yaml(workflow_root(root) / "workflow" / "schemas" / f"{name}.schema.yaml")
+    """The JSON Schema ``workflow/schemas/<name>.schema.yaml`` as a dict (a fresh copy: callers
+    may change it).
+
+    A workflow parse reads the schemas twenty-odd times (each case, each variant, each settings
+    block) and the YAML parser is most of its time; a file is parsed once per process and read
+    again only when its modification time or size changes."""
+    path = workflow_root(root) / "workflow" / "schemas" / f"{name}.schema.yaml"
+    try:
+        stat = path.stat()
+    except OSError:
+        return load_yaml(path)  # its own error, naming the file
+    return copy.deepcopy(_parsed_schema(str(path), stat.st_mtime_ns, stat.st_size))
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed_schema(path: str, mtime_ns: int, size: int) -> dict:
+    return load_yaml(path)
 
 
 def _key_path(parts) -> str:
