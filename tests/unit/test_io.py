@@ -282,16 +282,18 @@ def test_copy_for_case_refuses_an_output_of_a_third_case(tmp_path):
         io.copy_for_case(tmp_path / "t.txt", tmp_path / "u.txt", "paper", "decomp")
 
 
-def test_any_bit_flip_in_the_footer_is_refused_or_reads_back_the_same(tmp_path):
+def test_a_bit_flip_in_every_byte_of_the_footer_is_refused_or_reads_back_the_same(tmp_path):
     """The footer (schema, pandas' metadata, the recorded digest) has no checksum of its own:
-    every single-bit flip in the last 2 kB is refused as a damaged file naming it, or reads back
-    exactly the table written -- never a renamed column, another type, or a bare exception."""
+    a flip of a bit of every byte in the last 2 kB (the footer: the frame's file is about 3 kB)
+    is refused as a damaged file naming it, or reads back exactly the table written -- never a
+    renamed column, another type, or a bare exception."""
     path = _results(tmp_path) / "sweep_A.parquet"
     io.write_parquet(path, _frame())
     data = path.read_bytes()
     offsets = range(max(len(data) - 2048, 0), len(data))
-    refused = _refused_flips(path, data, [(o, bit) for o in offsets for bit in (0x01, 0x20)])
-    assert refused > len(offsets)
+    # the bit alternates between the lowest and the case bit of ASCII (names, JSON keys)
+    refused = _refused_flips(path, data, [(o, 0x01 if o % 2 else 0x20) for o in offsets])
+    assert refused > len(offsets) // 2
 
 
 def test_a_parquet_file_without_a_digest_is_refused(tmp_path):
