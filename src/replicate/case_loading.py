@@ -23,6 +23,7 @@ from replicate.settings.case import (
     case_systems,
     extended_case,
     extended_sources,
+    is_fitted,
 )
 from replicate.settings.defaults import fill_defaults
 from replicate.settings.errors import raise_problems
@@ -63,7 +64,7 @@ def _system_checks(data: Mapping, path: Path, parameters: Mapping, root: Path) -
                 f"the case's half backlash b = {b!r} (the model's event surfaces are D = -/+ b)"
             )
             continue
-        if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
+        if is_fitted(function):
             continue  # this workflow's fit: built by its job (checked by the fit and Table 1)
         try:
             built = backlash_family.from_mapping(function, b=b, root=root)

@@ -129,8 +129,9 @@ def _fmt_period(fields: dict) -> str:
 
 
 def cmd_point(args, cwd: Path) -> int:
-    from replicate.case_loading import load_case
     from replicate import sweep
+    from replicate.case_loading import load_case
+    from replicate.settings.case import is_fitted
 
     root = _workflow_dir(cwd)
     low, high = omega_range(root)
@@ -147,7 +148,7 @@ def cmd_point(args, cwd: Path) -> int:
     except ValueError as exc:
         raise CliError(str(exc)) from None
     fit_results = None
-    if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
+    if is_fitted(function):
         if args.fit_results:
             fit_results = given_file("--fit-results", args.fit_results, cwd)
         else:

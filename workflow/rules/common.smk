@@ -13,6 +13,7 @@ from snakemake.utils import validate
 from replicate.claims import case_system_problems, load_claims
 from replicate.case_loading import load_case
 from replicate.settings.case import extended_files as extended_case_files
+from replicate.settings.case import is_fitted
 from replicate.settings.errors import ConfigError
 from replicate.settings.strict_yaml import load_yaml
 from replicate.settings.workflow import DEPRECATED_KEYS
@@ -201,10 +202,7 @@ def get_fitted_systems(wildcards):
     fitted = {}
     for i, name in enumerate(case.system_names):
         function = case.system(name)["backlash"]
-        if (
-            function["kind"] == "polynomial"
-            and function.get("coefficients") == "fitted"
-        ):
+        if is_fitted(function):
             key = f"systems.{i}.backlash" if listed else "backlash.system_b"
             fitted[name] = {"key": key, "backlash": dict(function)}
     return {
@@ -272,7 +270,7 @@ def get_sweep_inputs(wildcards):
     a piecewise-linear or smoothed function reads no file."""
     inputs = _variant_file_input(wildcards)
     function = get_case(wildcards).system(wildcards.system)["backlash"]
-    if function["kind"] == "polynomial" and function.get("coefficients") == "fitted":
+    if is_fitted(function):
         fit = _fit_case(wildcards.case)
         inputs["fit_results"] = f"results/{fit}/tables/table1_fit_coefficients.csv"
         # the fit's check, which refuses a fitted function without a rest state

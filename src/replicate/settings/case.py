@@ -94,6 +94,12 @@ PAPER_SYSTEM_LABELS = {
 }
 
 
+def is_fitted(function: Mapping) -> bool:
+    """Whether a system's backlash ``function`` (a case file's entry) is this workflow's fit,
+    which only a job that has the fit can build."""
+    return function["kind"] == "polynomial" and function.get("coefficients") == "fitted"
+
+
 def case_systems(settings: Mapping) -> tuple[dict, ...]:
     """The systems of a case's ``settings``: its ``systems`` list, else the paper's two, A
     (``piecewise_linear``, contact stiffness 1) and B (the ``polynomial`` of
