@@ -4,6 +4,7 @@ schema cannot state), once, when the workflow or the command line loads them."""
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Mapping
 
@@ -47,12 +48,7 @@ def resolve_settings(
     return _settings.resolve_settings(data, path, root, sources, _resolution_checks)
 
 
-def load_workflow_config(
-    data: Mapping | None = None,
-    path: str | Path | None = None,
-    root: str | Path | None = None,
-    sources: Mapping[str, str] | None = None,
-    notes: list | None = None,
-) -> dict:
-    """:func:`replicate.settings.workflow.load_workflow_config` with each resolution checked."""
-    return _settings.load_workflow_config(data, path, root, sources, notes, _resolution_checks)
+#: :func:`replicate.settings.workflow.load_workflow_config` (same arguments) with each
+#: resolution's sweep and continuation settings checked.
+load_workflow_config = functools.partial(_settings.load_workflow_config,
+                                         resolution_problems=_resolution_checks)
