@@ -60,7 +60,9 @@ def main(argv=None) -> int:
     from replicate import robustness
     from replicate.case_loading import load_case
     from replicate.orbits.analysis import OrbitStudySettings
-    from replicate.sweep import SweepResolution, case_spec, job_settings, part_paths
+    from replicate.study.layout import sweep_parts
+    from replicate.study.plan import case_spec, job_settings
+    from replicate.sweep import SweepResolution
     from replicate.variant_job import run_variant_system
 
     settings = resolution_settings(args.resolution)
@@ -83,7 +85,7 @@ def main(argv=None) -> int:
             robustness.write_variant_case(base, name, case_file)
             case = robustness.variant_case(base, variant, case_file, root=tmp)
             outputs = {}
-            for path in part_paths(f"{label}", system, resolution):
+            for path in sweep_parts(label, system, resolution.modes, resolution.chunks):
                 stem = f"{Path(path).stem}_{system}"
                 outputs[stem] = path
                 outputs[f"mesh_{stem}"] = path.removesuffix(".parquet") + "_mesh.json"

@@ -23,6 +23,8 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
+from replicate.study import layout
+
 EXIT_OK, EXIT_NO, EXIT_ERROR = 0, 1, 2
 
 
@@ -152,12 +154,12 @@ def cmd_point(args, cwd: Path) -> int:
         if args.fit_results:
             fit_results = given_file("--fit-results", args.fit_results, cwd)
         else:
-            fit_results = cwd / "results" / args.case / "tables" / "table1_fit_coefficients.csv"
+            fit_results = cwd / layout.result("table1_csv", args.case)
         if not fit_results.is_file():
             raise CliError(
                 f"case {args.case!r} gives system {args.system} fitted polynomial coefficients and "
                 f"{fit_results} does not "
-                f"exist; build it (snakemake results/{args.case}/tables/table1_fit_coefficients.csv) "
+                f"exist; build it (snakemake {layout.result('table1_csv', args.case)}) "
                 "or give --fit-results PATH"
             )
     fields = sweep.independent_point(case, args.system, args.omega, resolution, fit_results=fit_results)
@@ -279,7 +281,7 @@ def _claims_of_case(results: Path, case: str, pinned_arg: str | None, cwd: Path)
     if not report.is_file():
         raise CliError(
             f"case {case!r}: no claims report {report}; build it first "
-            f"(snakemake results/{case}/claims_report.json)"
+            f"(snakemake {layout.result('report_json', case)})"
         )
     try:
         claims = json.loads(report.read_text())["claims"]
@@ -304,7 +306,7 @@ def _claims_of_case(results: Path, case: str, pinned_arg: str | None, cwd: Path)
     if pin_points is not None and run_points is not None and run_points != pin_points:
         raise CliError(
             f"{pin_path} pins a run with {pin_points:g} Omega points per sweep "
-            f"(resolution {pin['provenance'].get('resolution', '?')!r}); results/{case} has "
+            f"(resolution {pin['provenance'].get('resolution', '?')!r}); {layout.case_dir(case)} has "
             f"{run_points:g}: not comparable; give --pinned with a pin of this resolution"
         )
     changed = compare_verdicts(verdicts, pin["verdicts"])

@@ -70,7 +70,7 @@ def checkpoint_targets(static: Sequence[str], root: Path) -> list[str]:
     function ``get_basin_figures``): one basin figure per frequency of each basin table, named by
     the same function as in the workflow. A missing table is itself a missing target."""
     from replicate.io import read_csv
-    from replicate.orbits.analysis import basin_figure_paths
+    from replicate.study.layout import basin_figures
 
     out = []
     for target in static:
@@ -83,7 +83,7 @@ def checkpoint_targets(static: Sequence[str], root: Path) -> list[str]:
         for system in systems or ("A", "B"):
             table = root / "results" / case / "tables" / f"basins_{system}.csv"
             if table.exists():
-                out += basin_figure_paths(case, system, read_csv(table))
+                out += basin_figures(case, system, read_csv(table))
             else:
                 out.append(str(table.relative_to(root)))
     return out

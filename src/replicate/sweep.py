@@ -814,7 +814,7 @@ def _lyapunov(field, y, t0, n_periods, blocks, options) -> dict:
 
 def load_sweep_case(source, case_name: str | None = None, root=None):
     """The case a job runs: from ``source``, its resolved case spec (a mapping its rule declares
-    in ``params``: :func:`job_settings` or :func:`case_spec` with ``case_file``;
+    in ``params``: :func:`replicate.study.plan.job_settings` or ``case_spec`` with ``case_file``;
     :func:`replicate.settings.case.case_from_spec`), or else a case file, validated. ``case_name``
     overrides the file stem, e.g. for derived cases."""
     if isinstance(source, Mapping):
@@ -1047,54 +1047,6 @@ def _resolution(resolution) -> SweepResolution:
     if isinstance(resolution, SweepResolution):
         return resolution
     return SweepResolution.from_mapping(resolution)
-
-
-def job_settings(case, system: str, resolution) -> dict:
-    """Everything a sweep job of ``(case, system)`` depends on (Snakemake ``params``).
-
-    Snakemake reruns a job when its params change; listing exactly these (and not the case file
-    as an input) means that editing e.g. the fit search space reruns no sweep, while changing a
-    model parameter, the polynomial or the resolution reruns the sweeps it affects. The job builds
-    its case from these alone (with its rule's ``case_file``, :func:`load_sweep_case`).
-    """
-    spec = case_spec(case, system)
-    # the key order of these params is part of what Snakemake compares to decide on a rerun
-    out = {key: spec[key] for key in ("system", "parameters", "sweep")}
-    out["resolution"] = _resolution(resolution).as_dict()
-    out["systems"] = spec["systems"]
-    return out
-
-
-def case_spec(case, system: str, sections: Sequence[str] = ()) -> dict:
-    """What a job of ``(case, system)`` other than a sweep reads of the case (Snakemake
-    ``params``; :func:`load_sweep_case` builds the case from it): the file it came from, the
-    model parameters, the ``sweep:`` settings, the system's entry (its backlash function; a
-    one-item ``systems`` list), and ``sections`` of :data:`replicate.settings.case.SPEC_SECTIONS`
-    (e.g. ``basins``)."""
-    settings = case.as_dict()
-    out = {
-        "case_file": str(case.path),
-        "system": system,
-        "parameters": {k: float(case.parameters[k]) for k in sorted(case.parameters)},
-        "sweep": settings["sweep"],
-        # the function only: a system's label or reason is prose, rerunning nothing
-        "systems": [{"name": system, "backlash": case.system(system)["backlash"]}],
-    }
-    for section in sections:
-        out[section] = settings[section]
-    return out
-
-
-def part_paths(case_name: str, system: str, resolution) -> list[str]:
-    """The files ``sweep_gather`` reads for one system (chunks, then continuation up, down)."""
-    resolution = _resolution(resolution)
-    base = f"results/{case_name}/sweep/{system}"
-    paths = []
-    if "independent" in resolution.modes:
-        paths += [f"{base}/independent/chunk_{k}.parquet" for k in range(resolution.chunks)]
-    if "continuation" in resolution.modes:
-        paths += [f"{base}/continuation_{d}.parquet" for d in ("up", "down")]
-    return paths
 
 
 def resolution_text(name: str, resolution) -> str:

@@ -1,5 +1,5 @@
-"""A robustness variant's steps for one system (rule robustness_variant), from scratch or taking
-its reference variant's mesh results, and the check that the two agree (rule
+"""The reuse of a reference variant's mesh results by a robustness variant's steps
+(:func:`replicate.study.pipeline.run_variant_system`), and the check that the two agree (rule
 robustness_null_check).
 
 A null variant (:attr:`replicate.robustness.Variant.reuses_mesh`: the helix angle, the mass
@@ -22,13 +22,11 @@ import filecmp
 import logging
 import tempfile
 from pathlib import Path
-from typing import Mapping
+from typing import Callable, Mapping
 
 import numpy as np
 
-from replicate.io import read_parquet, setup_logging
-from replicate.orbits.analysis import run_case_study
-from replicate.sweep import gather_sweep, run_continuation, run_independent_chunk
+from replicate.io import read_parquet
 
 log = logging.getLogger("replicate")
 
@@ -43,68 +41,18 @@ MESH_BRANCH_COLUMNS = ("branch", "period", "origin", "branch_status", "point", "
                        "mesh_multiplier_max", "stable")
 
 
-def run_variant_system(system: str, settings: Mapping, *, case_file, orbit_case, continuation,
-                       sweep_resolution, outputs: Mapping, logs: Mapping | None = None,
-                       fit_results=None, fit_setup=None, reference: Mapping | None = None) -> None:
-    """Sweep one system of a variant (independent chunks, continuation up and down), gather it
-    and run its orbit study, writing ``outputs`` (names as ``variant_job_files`` of
-    workflow/rules/common.smk: ``chunk_0_A``, ``sweep_A``, ``branches_A``, ..., and the mesh
-    files ``mesh_<part>_A``, ``traced_A`` where the mesh path writes them); ``logs``: a log file
-    per step, by the same names. ``reference``: the reference variant's mesh files, by the same
-    names, to take instead of integrating the mesh equation (a null variant)."""
-    reference = reference or {}
-    case = {**settings, "case_file": case_file}
-    resolution = settings["resolution"]
-
-    def step(name):
-        if logs is not None:
-            setup_logging(logs[name])
-
-    parts = []
-    runs = []
-    if "independent" in resolution["modes"]:
-        runs += [(f"chunk_{k}_{system}", run_independent_chunk, k)
-                 for k in range(resolution["chunks"])]
-    if "continuation" in resolution["modes"]:
-        runs += [(f"continuation_{d}_{system}", run_continuation, d) for d in ("up", "down")]
-    for name, run, which in runs:
-        step(name)
-        run(case, system, which, resolution, outputs[name], root=".", fit_results=fit_results,
-            mesh_output=outputs.get(f"mesh_{name}"), mesh_replay=reference.get(f"mesh_{name}"))
-        parts.append(outputs[name])
-    step(f"sweep_{system}")
-    gather_sweep(case, system, parts, resolution, outputs[f"sweep_{system}"], root=".",
-                 fit_setup=fit_setup)
-    step(f"continuation_{system}")
-    run_case_study(
-        orbit_case,
-        system,
-        outputs[f"sweep_{system}"],
-        continuation,
-        outputs[f"branches_{system}"],
-        outputs[f"points_{system}"],
-        outputs[f"membership_{system}"],
-        outputs[f"validation_{system}"],
-        outputs[f"jumps_{system}"],
-        fit_setup=fit_setup,
-        fit_results=fit_results,
-        root=".",
-        sweep_resolution=sweep_resolution,
-        traced_out=outputs.get(f"traced_{system}"),
-        traced_in=reference.get(f"traced_{system}"),
-    )
-
-
 def check_null_variant(systems, jobs: Mapping[str, Mapping], checked: Mapping,
-                       reference_tables: Mapping, reference_mesh: Mapping) -> dict:
+                       reference_tables: Mapping, reference_mesh: Mapping, *,
+                       run: Callable) -> dict:
     """Verify a null variant run from scratch (``checked``: its job's output files) against its
     reference variant: (1) its mesh columns (:data:`MESH_SWEEP_COLUMNS`,
     :data:`MESH_BRANCH_COLUMNS`, the whole bifurcation-point table but its case name) equal the
     reference's (``reference_tables``: ``sweep_A``, ``branches_A``, ``points_A``) bit for bit;
     (2) rerunning it with the reference's mesh results (``reference_mesh``: ``mesh_<part>_A``,
     ``traced_A``), as a reusing null variant's job does, writes every one of its tables byte
-    for byte. ``jobs``: per system the keyword arguments of :func:`run_variant_system` but the
-    outputs. Returns the findings; raises ``AssertionError`` naming every difference."""
+    for byte. ``run``: a variant's job for one system
+    (:func:`replicate.study.pipeline.run_variant_system`); ``jobs``: per system its keyword
+    arguments but the outputs. Returns the findings; raises ``AssertionError`` naming every difference."""
     import pandas as pd
 
     problems = []
@@ -132,7 +80,7 @@ def check_null_variant(systems, jobs: Mapping[str, Mapping], checked: Mapping,
                      and not k.startswith(("mesh_", "traced_"))]
             outputs = {k: str(Path(tmp) / Path(checked[k]).name.replace(".", f"_{k}.", 1))
                        for k in names}
-            run_variant_system(system, **jobs[system], outputs=outputs,
+            run(system, **jobs[system], outputs=outputs,
                                reference={k: v for k, v in reference_mesh.items()
                                           if k.endswith(f"_{system}")})
             differ = [k for k in names if not filecmp.cmp(outputs[k], checked[k], shallow=False)]

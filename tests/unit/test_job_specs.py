@@ -18,6 +18,7 @@ import pytest
 
 from conftest import REPO, TINY_SWEEP_RESOLUTION
 from replicate import sweep
+from replicate.study import plan
 from replicate.case_loading import load_case
 from replicate.io import read_json
 
@@ -105,7 +106,7 @@ def test_sweep_chunk_simulates_the_declared_parameters_not_the_case_files(workdi
     job = Job(
         output=[str(out)],
         params={"case_file": "data/cases/paper.yaml",
-                "settings": sweep.job_settings(declared, "A", resolution)},
+                "settings": plan.job_settings(declared, "A", resolution)},
         wildcards={"case": "paper", "system": "A", "chunk": "0"},
         log=[str(workdir / "logs" / "chunk.log")],
     )
@@ -125,7 +126,7 @@ def test_a_spec_case_holds_only_the_declared_sections():
     """A job's case (built from its params) has no setting its rule did not declare: reading one
     fails instead of silently coming from somewhere else."""
     case = load_case(REPO / "data" / "cases" / "paper.yaml")
-    spec = sweep.case_spec(case, "B", sections=("basins",))
+    spec = plan.case_spec(case, "B", sections=("basins",))
     built = sweep.load_sweep_case(spec)
     assert built.name == "paper" and dict(built.parameters) == dict(case.parameters)
     assert set(built.settings) == {"sweep", "systems", "basins"}

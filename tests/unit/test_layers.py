@@ -55,7 +55,7 @@ LAYERS = {
     "claims": 4,
     "decomposition": 4,
     "robustness": 4,
-    "variant_job": 4,  # a robustness variant's job: its steps, and the null variants' reuse
+    "variant_job": 4,  # the null variants' reuse of the mesh results and its check
     "maps.": 4,
     "tables": 4,
     "pinned": 4,

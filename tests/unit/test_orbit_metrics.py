@@ -165,7 +165,8 @@ def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
     import json
 
     from replicate.figures.basins import plot_basins
-    from replicate.orbits.analysis import GRID_COLUMNS, basin_figure_paths, basin_panel
+    from replicate.orbits.analysis import GRID_COLUMNS, basin_panel
+    from replicate.study.layout import basin_figures
 
     labels = np.array([[0, 0, 1], [1, -1, -2]])
     grids = pd.DataFrame([{"omega": 1.23456, "rows": 2, "cols": 3,
@@ -185,7 +186,7 @@ def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert legend == ["period 1 (branch 3): 33%", "period 2 (branch 7): 33%", "chaotic/other: 17%"]
     assert "1.2346" in ax.get_title()
-    assert basin_figure_paths("paper", "A", table) == [
+    assert basin_figures("paper", "A", table) == [
         "results/paper/figures/basins_A_omega1.2346.png", "results/paper/figures/basins_A_omega1.2346.pdf"]
 
 

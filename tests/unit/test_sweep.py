@@ -9,6 +9,7 @@ import yaml
 from scipy.integrate import solve_ivp
 
 from replicate import io, sweep
+from replicate.study import plan
 from replicate.case_loading import load_case
 from replicate.ode import METHOD_NAMES, IntegratorOptions
 from replicate.model import relative_displacement
@@ -139,8 +140,8 @@ def test_read_sweep_rejects_a_foreign_table(tmp_path):
 
 def test_job_settings_follow_only_what_the_sweep_depends_on(case):
     res = sweep.SweepResolution.from_mapping(dict(points=10))
-    a = sweep.job_settings(case, "A", res)
-    b = sweep.job_settings(case, "B", res)
+    a = plan.job_settings(case, "A", res)
+    b = plan.job_settings(case, "B", res)
     # each job carries its own system's function only: A's sweeps do not rerun when B's changes
     assert [e["name"] for e in a["systems"]] == ["A"] and [e["name"] for e in b["systems"]] == ["B"]
     assert a["systems"][0]["backlash"] == {"kind": "piecewise_linear", "k": 1.0}

@@ -21,7 +21,7 @@ from replicate.case_loading import load_case
 from replicate.maps import conflicts
 from replicate.maps.grid import Axis, MapSettings, MapSettingsError, axis_values, row_name, value_name
 from replicate.maps.output import write_map_tables
-from replicate.maps.row import run_row
+from replicate.study.pipeline import run_map_row as run_row
 from replicate.maps.verdicts import no_orbits_reason, verdict_table, wide
 from replicate.summary import METRICS, metric_scope, wide_table
 from replicate.sweep import SweepResolution, run_points
@@ -159,7 +159,7 @@ def test_a_map_row_equals_the_derived_case_swept_directly(tmp_path, repo_root, p
     out = tmp_path / "out"
     table, verdicts, _ = write_map_tables(
         "e_a", [row_dir / "row.json"], [row_dir / "claims_report.json"],
-        repo_root / "data" / "published" / "claims.yaml", 0.28, out / "map.parquet",
+        [{s: row_dir / "sweep" / f"sweep_{s}.parquet" for s in ("A", "B")}], repo_root / "data" / "published" / "claims.yaml", 0.28, out / "map.parquet",
         out / "claims.csv", out / "answer.md", out / "answer.json", root=repo_root)
     row_a = pd.read_parquet(row_dir / "sweep" / "sweep_A.parquet")
     key = ["mode", "direction", "point_index"]

@@ -6,15 +6,15 @@ rule comparison_summary:
         unpack(get_summary_inputs),
     output:
         csv=report(
-            "results/{case}/tables/comparison_summary.csv",
+            layout.result("summary_csv"),
             caption="../report/comparison_summary.rst",
             category="Claims",
             subcategory="Comparative summary: {case}",
         ),
-        md="results/{case}/tables/comparison_summary.md",
-        json="results/{case}/tables/comparison_summary.json",
+        md=layout.result("summary_md"),
+        json=layout.result("summary_json"),
     log:
-        "logs/{case}/tables/comparison_summary.log",
+        layout.log("summary"),
     # the study cases; a robustness variant's summary and report are steps of its job
     # (robustness_variant)
     wildcard_constraints:
@@ -28,7 +28,7 @@ rule comparison_summary:
 
 rule claims_report:
     input:
-        summary="results/{case}/tables/comparison_summary.csv",
+        summary=layout.result("summary_csv"),
         claims="data/published/claims.yaml",
         schema="workflow/schemas/claims.schema.yaml",
     # update(): Snakemake keeps the previous report while the job runs (it is replaced by the
@@ -37,15 +37,15 @@ rule claims_report:
     output:
         md=update(
             report(
-                "results/{case}/claims_report.md",
+                layout.result("report_md"),
                 caption="../report/claims_report.rst",
                 category="Claims",
                 subcategory="Verdicts: {case}",
             )
         ),
-        json=update("results/{case}/claims_report.json"),
+        json=update(layout.result("report_json")),
     log:
-        "logs/{case}/claims_report.log",
+        layout.log("report"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     script:
@@ -54,22 +54,22 @@ rule claims_report:
 
 rule readme_results:
     input:
-        summary="results/{case}/tables/comparison_summary.csv",
-        report="results/{case}/claims_report.json",
+        summary=layout.result("summary_csv"),
+        report=layout.result("report_json"),
     output:
         readme=report(
-            "results/{case}/readme_results.md",
+            layout.result("readme_results"),
             caption="../report/readme_results.rst",
             category="Claims",
             subcategory="Verdicts: {case}",
         ),
         doc=report(
-            "results/{case}/claims_doc_results.md",
+            layout.result("claims_doc_results"),
             caption="../report/claims_doc_results.rst",
             category="Claims",
             subcategory="Verdicts: {case}",
         ),
     log:
-        "logs/{case}/readme_results.log",
+        layout.log("readme_results"),
     script:
         "../scripts/readme_results.py"

@@ -8,29 +8,29 @@ rule continuation:
         unpack(get_continuation_inputs),
     output:
         branches=report(
-            "results/{case}/continuation/branches_{system}.parquet",
+            layout.result("branches"),
             caption="../report/continuation_branches.rst",
             category="Bifurcation analysis",
             subcategory="System {system}",
         ),
         points=report(
-            "results/{case}/tables/bifurcation_points_{system}.csv",
+            layout.result("points"),
             caption="../report/bifurcation_points.rst",
             category="Bifurcation analysis",
             subcategory="System {system}",
         ),
-        membership="results/{case}/continuation/membership_{system}.csv",
+        membership=layout.result("membership"),
         validation=report(
-            "results/{case}/continuation/validation_{system}.json",
+            layout.result("validation"),
             caption="../report/continuation_validation.rst",
             category="Bifurcation analysis",
             subcategory="System {system}",
         ),
-        jumps="results/{case}/continuation/sweep_jumps_{system}.csv",
+        jumps=layout.result("jumps"),
     log:
-        "logs/{case}/continuation/{system}.log",
+        layout.log("continuation"),
     benchmark:
-        "benchmarks/results/rules/{case}/continuation_{system}.tsv"
+        layout.benchmark("continuation")
     # the study cases; a robustness variant's analysis is a step of its job (robustness_variant)
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
@@ -49,19 +49,19 @@ rule continuation:
 
 rule figure_continuation:
     input:
-        sweep="results/{case}/sweep/sweep_{system}.parquet",
-        branches="results/{case}/continuation/branches_{system}.parquet",
-        points="results/{case}/tables/bifurcation_points_{system}.csv",
+        sweep=layout.result("sweep"),
+        branches=layout.result("branches"),
+        points=layout.result("points"),
     output:
         png=report(
-            "results/{case}/figures/continuation_{system}.png",
+            layout.figure("continuation_{system}", ext="png"),
             caption="../report/continuation.rst",
             category="Bifurcation analysis",
             subcategory="System {system}",
         ),
-        pdf="results/{case}/figures/continuation_{system}.pdf",
+        pdf=layout.figure("continuation_{system}", ext="pdf"),
     log:
-        "logs/{case}/figures/continuation_{system}.log",
+        layout.figure_log("continuation_{system}"),
     wildcard_constraints:
         system=SYSTEM_PATTERN,
     script:
@@ -75,12 +75,12 @@ checkpoint basins:
         unpack(get_basin_inputs),
     output:
         # the grids first: the checkpoint's first output is what Snakemake checks for it
-        grids="results/{case}/continuation/basins_{system}.parquet",
-        table="results/{case}/tables/basins_{system}.csv",
+        grids=layout.result("basin_grids"),
+        table=layout.result("basin_table"),
     log:
-        "logs/{case}/continuation/basins_{system}.log",
+        layout.log("basins"),
     benchmark:
-        "benchmarks/results/rules/{case}/basins_{system}.tsv"
+        layout.benchmark("basins")
     wildcard_constraints:
         system=SYSTEM_PATTERN,
     resources:
@@ -96,18 +96,18 @@ checkpoint basins:
 
 rule figure_basins:
     input:
-        table="results/{case}/tables/basins_{system}.csv",
-        grids="results/{case}/continuation/basins_{system}.parquet",
+        table=layout.result("basin_table"),
+        grids=layout.result("basin_grids"),
     output:
         png=report(
-            "results/{case}/figures/basins_{system}_omega{omega}.png",
+            layout.figure("basins_{system}_omega{omega}", ext="png"),
             caption="../report/basins.rst",
             category="Bifurcation analysis",
             subcategory="System {system}",
         ),
-        pdf="results/{case}/figures/basins_{system}_omega{omega}.pdf",
+        pdf=layout.figure("basins_{system}_omega{omega}", ext="pdf"),
     log:
-        "logs/{case}/figures/basins_{system}_omega{omega}.log",
+        layout.figure_log("basins_{system}_omega{omega}"),
     wildcard_constraints:
         system=SYSTEM_PATTERN,
         omega=r"\d+\.\d{4}",
@@ -117,18 +117,14 @@ rule figure_basins:
 
 rule basins_table:
     input:
-        lambda wildcards: expand(
-            "results/{case}/tables/basins_{system}.csv",
-            case=wildcards.case,
-            system=case_systems(wildcards.case),
-        ),
+        get_basin_tables,
     output:
         report(
-            "results/{case}/tables/basins.csv",
+            layout.result("basins"),
             caption="../report/basins_table.rst",
             category="Bifurcation analysis",
         ),
     log:
-        "logs/{case}/tables/basins.log",
+        layout.log("basins_table"),
     script:
         "../scripts/basins_table.py"

@@ -8,29 +8,29 @@ rule decomposition:
         unpack(get_decomposition_inputs),
     output:
         csv=report(
-            "results/{case}/tables/decomposition.csv",
+            layout.result("decomposition_csv"),
             caption="../report/decomposition_table.rst",
             category="Decomposition",
         ),
         claims=report(
-            "results/{case}/tables/decomposition_claims.csv",
+            layout.result("decomposition_claims"),
             caption="../report/decomposition_claims.rst",
             category="Decomposition",
         ),
-        md="results/{case}/tables/decomposition.md",
+        md=layout.result("decomposition_md"),
         readme=report(
-            "results/{case}/readme_decomposition.md",
+            layout.result("readme_decomposition"),
             caption="../report/readme_decomposition.rst",
             category="Decomposition",
         ),
         png=report(
-            "results/{case}/figures/decomposition.png",
+            layout.figure("decomposition", ext="png"),
             caption="../report/decomposition.rst",
             category="Decomposition",
         ),
-        pdf="results/{case}/figures/decomposition.pdf",
+        pdf=layout.figure("decomposition", ext="pdf"),
     log:
-        "logs/{case}/decomposition.log",
+        layout.log("decomposition"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     params:

@@ -6,16 +6,16 @@ rule diagnostics_figure:
         unpack(get_diagnostics_inputs),
     output:
         png=report(
-            "results/{case}/figures/diagnostics_{system}_{key}.png",
+            layout.figure("diagnostics_{system}_{key}", ext="png"),
             caption="../report/diagnostics.rst",
             category="Diagnostics",
             subcategory="System {system}",
         ),
-        pdf="results/{case}/figures/diagnostics_{system}_{key}.pdf",
+        pdf=layout.figure("diagnostics_{system}_{key}", ext="pdf"),
     log:
-        "logs/{case}/figures/diagnostics_{system}_{key}.log",
+        layout.figure_log("diagnostics_{system}_{key}"),
     benchmark:
-        "benchmarks/results/rules/{case}/figures/diagnostics_{system}_{key}.tsv"
+        layout.benchmark("diagnostics")
     wildcard_constraints:
         system=SYSTEM_PATTERN,
         key=r"period1|period_n|quasi_periodic|chaotic|omega[0-9.e+-]+",

@@ -3,17 +3,17 @@
 
 rule figure_bifurcation:
     input:
-        "results/{case}/sweep/sweep_{system}.parquet",
+        layout.result("sweep"),
     output:
         png=report(
-            "results/{case}/figures/bifurcation_{system}.png",
+            layout.figure("bifurcation_{system}", ext="png"),
             caption="../report/bifurcation.rst",
             category="Frequency sweeps",
             subcategory="System {system}",
         ),
-        pdf="results/{case}/figures/bifurcation_{system}.pdf",
+        pdf=layout.figure("bifurcation_{system}", ext="pdf"),
     log:
-        "logs/{case}/figures/bifurcation_{system}.log",
+        layout.figure_log("bifurcation_{system}"),
     wildcard_constraints:
         system=SYSTEM_PATTERN,
     params:
@@ -24,17 +24,17 @@ rule figure_bifurcation:
 
 rule figure_lle:
     input:
-        "results/{case}/sweep/sweep_{system}.parquet",
+        layout.result("sweep"),
     output:
         png=report(
-            "results/{case}/figures/lle_{system}.png",
+            layout.figure("lle_{system}", ext="png"),
             caption="../report/lle.rst",
             category="Frequency sweeps",
             subcategory="System {system}",
         ),
-        pdf="results/{case}/figures/lle_{system}.pdf",
+        pdf=layout.figure("lle_{system}", ext="pdf"),
     log:
-        "logs/{case}/figures/lle_{system}.log",
+        layout.figure_log("lle_{system}"),
     wildcard_constraints:
         system=SYSTEM_PATTERN,
     params:
@@ -46,18 +46,18 @@ rule figure_lle:
 
 rule figure_comparison:
     input:
-        a="results/{case}/sweep/sweep_A.parquet",
-        b="results/{case}/sweep/sweep_B.parquet",
+        a=layout.result("sweep", system="A"),
+        b=layout.result("sweep", system="B"),
     output:
         png=report(
-            "results/{case}/figures/comparison_AB.png",
+            layout.figure("comparison_AB", ext="png"),
             caption="../report/comparison_AB.rst",
             category="Frequency sweeps",
             subcategory="Systems A and B",
         ),
-        pdf="results/{case}/figures/comparison_AB.pdf",
+        pdf=layout.figure("comparison_AB", ext="pdf"),
     log:
-        "logs/{case}/figures/comparison_AB.log",
+        layout.figure_log("comparison_AB"),
     params:
         resolution=get_sweep_resolution_text,
         axial_level=get_axial_level,

@@ -6,14 +6,14 @@ rule fit_setup:
         table1="data/published/table1_coefficients.csv",
     output:
         setup=report(
-            "results/{case}/fit/fit_setup.json",
+            layout.result("fit_setup"),
             caption="../report/fit_setup.rst",
             category="Table 1: polynomial fits",
         ),
     log:
-        "logs/{case}/fit_setup.log",
+        layout.log("fit_setup"),
     benchmark:
-        "benchmarks/results/rules/{case}/fit_setup.tsv"
+        layout.benchmark("fit_setup")
     resources:
         runtime=lambda wildcards, attempt: 15 * attempt,
     params:
@@ -28,16 +28,16 @@ rule backlash_figure:
         extended=get_extended_case_files,
         parameters="data/published/parameters.yaml",
         adopted="data/published/adopted_polynomial.csv",
-        setup="results/{case}/fit/fit_setup.json",
-        table1="results/{case}/tables/table1_fit_coefficients.csv",
+        setup=layout.result("fit_setup"),
+        table1=layout.result("table1_csv"),
     output:
         png=report(
-            "results/{case}/figures/backlash_functions.png",
+            layout.result("backlash_png"),
             caption="../report/backlash_functions.rst",
             category="Backlash functions",
         ),
-        pdf="results/{case}/figures/backlash_functions.pdf",
+        pdf=layout.result("backlash_pdf"),
     log:
-        "logs/{case}/backlash_figure.log",
+        layout.log("backlash_figure"),
     script:
         "../scripts/backlash_figure.py"

@@ -5,23 +5,23 @@
 # then per axis the map table, the verdict table with the answer, and the figures.
 rule maps:
     input:
-        [t for case in MAP_CASES for t in get_maps_targets(case)],
+        PLAN.all_map_targets(),
 
 
 rule map_row:
     input:
         unpack(get_map_row_inputs),
     output:
-        case="results/{case}/maps/{parameter}={value}/case.yaml",
-        sweep_a="results/{case}/maps/{parameter}={value}/sweep/sweep_A.parquet",
-        sweep_b="results/{case}/maps/{parameter}={value}/sweep/sweep_B.parquet",
-        summary="results/{case}/maps/{parameter}={value}/tables/comparison_summary.csv",
-        report="results/{case}/maps/{parameter}={value}/claims_report.json",
-        row="results/{case}/maps/{parameter}={value}/row.json",
+        case=layout.result("map_row_case"),
+        sweep_a=layout.map_row_file("sweep", system="A"),
+        sweep_b=layout.map_row_file("sweep", system="B"),
+        summary=layout.map_row_file("summary_csv"),
+        report=layout.map_row_file("report_json"),
+        row=layout.result("map_row"),
     log:
-        "logs/{case}/maps/{parameter}={value}.log",
+        layout.log("map_row"),
     benchmark:
-        "benchmarks/results/rules/{case}/maps/{parameter}={value}.tsv"
+        layout.benchmark("map_row")
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
         parameter=MAP_PARAMETERS,
@@ -40,82 +40,76 @@ rule map_table:
         unpack(get_map_rows),
     output:
         table=report(
-            "results/{case}/maps/map_{parameter}.parquet",
+            layout.result("map_table"),
             caption="../report/maps_table.rst",
             category="Maps",
             subcategory="{parameter}",
         ),
         csv=report(
-            "results/{case}/tables/claims_vs_{parameter}.csv",
+            layout.result("map_claims_csv"),
             caption="../report/maps_claims_table.rst",
             category="Maps",
             subcategory="{parameter}",
         ),
         md=report(
-            "results/{case}/claims_vs_{parameter}.md",
+            layout.result("map_claims_md"),
             caption="../report/maps_claims_answer.rst",
             category="Maps",
             subcategory="{parameter}",
         ),
-        json="results/{case}/claims_vs_{parameter}.json",
+        json=layout.result("map_claims_json"),
     log:
-        "logs/{case}/maps/map_{parameter}.log",
+        layout.log("map_table"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
         parameter=MAP_PARAMETERS,
     params:
-        case_value=lambda wildcards: CASES[wildcards.case].parameters[
-            wildcards.parameter
-        ],
+        case_value=get_map_case_value,
     script:
         "../scripts/maps_table.py"
 
 
 rule map_figure:
     input:
-        "results/{case}/maps/map_{parameter}.parquet",
+        layout.result("map_table"),
     output:
         png=report(
-            "results/{case}/figures/map_{system}_omega_{parameter}.png",
+            layout.figure("map_{system}_omega_{parameter}", ext="png"),
             caption="../report/maps_figure.rst",
             category="Maps",
             subcategory="{parameter}",
         ),
-        pdf="results/{case}/figures/map_{system}_omega_{parameter}.pdf",
+        pdf=layout.figure("map_{system}_omega_{parameter}", ext="pdf"),
     log:
-        "logs/{case}/figures/map_{system}_omega_{parameter}.log",
+        layout.figure_log("map_{system}_omega_{parameter}"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
         parameter=MAP_PARAMETERS,
         system=SYSTEM_PATTERN,
     params:
-        case_value=lambda wildcards: CASES[wildcards.case].parameters[
-            wildcards.parameter
-        ],
-        axial_level=lambda wildcards: sweep_axial_level(CASES[wildcards.case]),
+        case_value=get_map_case_value,
+        axial_level=get_axial_level,
     script:
         "../scripts/maps_figure.py"
 
 
 rule map_claims_figure:
     input:
-        "results/{case}/tables/claims_vs_{parameter}.csv",
+        layout.result("map_claims_csv"),
     output:
         png=report(
-            "results/{case}/figures/claims_vs_{parameter}.png",
+            layout.figure("claims_vs_{parameter}", ext="png"),
             caption="../report/maps_claims_figure.rst",
             category="Maps",
             subcategory="{parameter}",
         ),
-        pdf="results/{case}/figures/claims_vs_{parameter}.pdf",
+        pdf=layout.figure("claims_vs_{parameter}", ext="pdf"),
     log:
-        "logs/{case}/figures/claims_vs_{parameter}.log",
+        layout.figure_log("claims_vs_{parameter}"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
         parameter=MAP_PARAMETERS,
     params:
-        case_value=lambda wildcards: CASES[wildcards.case].parameters[
-            wildcards.parameter
-        ],
+        case_value=get_map_case_value,
     script:
         "../scripts/maps_claims_figure.py"

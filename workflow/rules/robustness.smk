@@ -10,9 +10,9 @@ rule robustness_variant_case:
         case="data/cases/{case}.yaml",
         extended=get_extended_case_files,
     output:
-        "results/{case}/robustness/variants/{variant}.yaml",
+        layout.result("variant_case"),
     log:
-        "logs/{case}/robustness/variants/{variant}.log",
+        layout.log("variant_case"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
         variant=r"[^/]+",
@@ -29,11 +29,11 @@ rule robustness_variant:
     input:
         unpack(get_variant_job_inputs),
     output:
-        **variant_job_files(("A", "B"))[0],
+        **variant_job_outputs(("A", "B")),
     log:
-        **variant_job_files(("A", "B"))[1],
+        **variant_job_logs(("A", "B")),
     benchmark:
-        "benchmarks/results/rules/{case}/robustness_variant.tsv"
+        layout.benchmark("robustness_variant")
     wildcard_constraints:
         case=VARIANTS_AB_PATTERN,
     # the sum of its steps' rules' limits would be hours; at the paper's robustness resolution a
@@ -55,9 +55,9 @@ rule robustness_variant:
 
 use rule robustness_variant as robustness_variant_system_b with:
     output:
-        **variant_job_files(("B",))[0],
+        **variant_job_outputs(("B",)),
     log:
-        **variant_job_files(("B",))[1],
+        **variant_job_logs(("B",)),
     wildcard_constraints:
         case=VARIANTS_B_PATTERN,
 
@@ -71,15 +71,15 @@ rule robustness_null_check:
         unpack(get_null_check_inputs),
     output:
         report(
-            "results/{case}/robustness/null_check.json",
+            layout.result("null_check"),
             caption="../report/null_check.rst",
             category="Claims",
             subcategory="Robustness",
         ),
     log:
-        "logs/{case}/robustness/null_check.log",
+        layout.log("null_check"),
     benchmark:
-        "benchmarks/results/rules/{case}/robustness_null_check.tsv"
+        layout.benchmark("null_check")
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     # the axial part of one variant's steps, at the robustness resolution
@@ -97,14 +97,14 @@ rule robustness_table:
         unpack(get_robustness_reports),
     output:
         csv=report(
-            "results/{case}/tables/claims_robustness.csv",
+            layout.result("robustness_csv"),
             caption="../report/claims_robustness_table.rst",
             category="Claims",
             subcategory="Robustness",
         ),
-        md="results/{case}/tables/claims_robustness.md",
+        md=layout.result("robustness_md"),
     log:
-        "logs/{case}/tables/claims_robustness.log",
+        layout.log("robustness_table"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     params:
@@ -115,17 +115,17 @@ rule robustness_table:
 
 rule claims_robustness_figure:
     input:
-        "results/{case}/tables/claims_robustness.csv",
+        layout.result("robustness_csv"),
     output:
         png=report(
-            "results/{case}/figures/claims_robustness.png",
+            layout.figure("claims_robustness", ext="png"),
             caption="../report/claims_robustness.rst",
             category="Claims",
             subcategory="Robustness",
         ),
-        pdf="results/{case}/figures/claims_robustness.pdf",
+        pdf=layout.figure("claims_robustness", ext="pdf"),
     log:
-        "logs/{case}/figures/claims_robustness.log",
+        layout.figure_log("claims_robustness"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     script:

@@ -10,11 +10,11 @@ rule sweep_independent_chunk:
     input:
         unpack(get_sweep_inputs),
     output:
-        "results/{case}/sweep/{system}/independent/chunk_{chunk}.parquet",
+        layout.result("sweep_chunk"),
     log:
-        "logs/{case}/sweep/{system}/independent/chunk_{chunk}.log",
+        layout.log("sweep_chunk"),
     benchmark:
-        "benchmarks/results/rules/{case}/sweep/{system}/independent/chunk_{chunk}.tsv"
+        layout.benchmark("sweep_chunk")
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
         system=SYSTEM_PATTERN,
@@ -35,11 +35,11 @@ rule sweep_continuation:
     input:
         unpack(get_sweep_inputs),
     output:
-        "results/{case}/sweep/{system}/continuation_{direction}.parquet",
+        layout.result("sweep_continuation"),
     log:
-        "logs/{case}/sweep/{system}/continuation_{direction}.log",
+        layout.log("sweep_continuation"),
     benchmark:
-        "benchmarks/results/rules/{case}/sweep/{system}/continuation_{direction}.tsv"
+        layout.benchmark("sweep_continuation")
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
         system=SYSTEM_PATTERN,
@@ -59,12 +59,12 @@ rule sweep_gather:
         unpack(get_sweep_gather_inputs),
     output:
         table=report(
-            "results/{case}/sweep/sweep_{system}.parquet",
+            layout.result("sweep"),
             caption="../report/sweep_table.rst",
             category="Sweep tables",
         ),
     log:
-        "logs/{case}/sweep/sweep_{system}.log",
+        layout.log("sweep"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
         system=SYSTEM_PATTERN,

@@ -6,22 +6,22 @@ rule table1:
         parameters="data/published/parameters.yaml",
         table1="data/published/table1_coefficients.csv",
         adopted="data/published/adopted_polynomial.csv",
-        setup="results/{case}/fit/fit_setup.json",
+        setup=layout.result("fit_setup"),
     output:
         csv=report(
-            "results/{case}/tables/table1_fit_coefficients.csv",
+            layout.result("table1_csv"),
             caption="../report/table1_fit_coefficients.rst",
             category="Table 1: polynomial fits",
         ),
-        md="results/{case}/tables/table1_fit_coefficients.md",
+        md=layout.result("table1_md"),
         quality_csv=report(
-            "results/{case}/tables/table1_fit_quality.csv",
+            layout.result("fit_quality_csv"),
             caption="../report/table1_fit_quality.rst",
             category="Table 1: polynomial fits",
         ),
-        quality_md="results/{case}/tables/table1_fit_quality.md",
+        quality_md=layout.result("fit_quality_md"),
     log:
-        "logs/{case}/table1.log",
+        layout.log("table1"),
     params:
         fit=get_fit_settings,
     script:
@@ -30,15 +30,15 @@ rule table1:
 
 rule table1_check:
     input:
-        table="results/{case}/tables/table1_fit_coefficients.csv",
+        table=layout.result("table1_csv"),
     output:
         ok=report(
-            "results/{case}/tables/table1_check.ok",
+            layout.result("table1_check"),
             caption="../report/table1_check.rst",
             category="Table 1: polynomial fits",
         ),
     log:
-        "logs/{case}/table1_check.log",
+        layout.log("table1_check"),
     params:
         fitted=get_fitted_systems,
     script:
@@ -52,12 +52,12 @@ rule table2:
         parameters="data/published/parameters.yaml",
     output:
         csv=report(
-            "results/{case}/tables/table2_parameters.csv",
+            layout.result("table2_csv"),
             caption="../report/table2_parameters.rst",
             category="Table 2: parameters",
         ),
-        md="results/{case}/tables/table2_parameters.md",
+        md=layout.result("table2_md"),
     log:
-        "logs/{case}/table2.log",
+        layout.log("table2"),
     script:
         "../scripts/table2.py"

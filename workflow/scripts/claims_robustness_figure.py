@@ -1,7 +1,5 @@
 """Figure: claims against robustness parameter sets, coloured by verdict."""
 
-from replicate.figures.claims_robustness import make
-from replicate.io import setup_logging
+from replicate.study.jobs import claims_robustness_figure
 
-setup_logging(snakemake.log[0])
-make(snakemake.input[0], snakemake.output.png, snakemake.output.pdf, snakemake.wildcards.case)
+claims_robustness_figure(snakemake)

@@ -1,8 +1,5 @@
 """Figure: bifurcation diagram of one system."""
 
-from replicate.figures.bifurcation import make
-from replicate.io import setup_logging
+from replicate.study.jobs import figure_bifurcation
 
-log = setup_logging(snakemake.log[0])
-make(snakemake.input[0], snakemake.output.png, snakemake.output.pdf, snakemake.wildcards.system)
-log.info("wrote %s (%s)", snakemake.output.png, snakemake.params.resolution)
+figure_bifurcation(snakemake)

@@ -1,8 +1,5 @@
 """Figure: the claims' verdicts along a map's parameter."""
 
-from replicate.figures.claims_map import plot_claims_map
-from replicate.io import read_csv, save_figure, setup_logging
+from replicate.study.jobs import map_claims_figure
 
-setup_logging(snakemake.log[0])
-fig = plot_claims_map(read_csv(snakemake.input[0]), snakemake.params.case_value)
-save_figure(fig, snakemake.output.png, snakemake.output.pdf)
+map_claims_figure(snakemake)

@@ -6,12 +6,11 @@ from __future__ import annotations
 import json
 import logging
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 from replicate import io
 from replicate.claims import load_claims
 from replicate.maps.conflicts import answer, markdown
-from replicate.maps.row import row_paths
 from replicate.maps.table import map_table
 from replicate.maps.verdicts import verdict_table, wide
 
@@ -19,18 +18,18 @@ log = logging.getLogger("replicate")
 
 
 def write_map_tables(parameter: str, row_files: Sequence[str], report_files: Sequence[str],
-                     claims_path, case_value: float, table_out, csv_out, md_out, json_out, *,
-                     case_name: str = "", root=None):
-    """``row_files``: each row's ``row.json``; ``report_files``: its ``claims_report.json``."""
-    if len(row_files) != len(report_files):
-        raise ValueError(f"`row_files` ({len(row_files)}) and `report_files` "
-                         f"({len(report_files)}) must list the same rows")
+                     sweep_files: Sequence[Mapping[str, str]], claims_path, case_value: float,
+                     table_out, csv_out, md_out, json_out, *, case_name: str = "", root=None):
+    """``row_files``: each row's ``row.json``; ``report_files``: its ``claims_report.json``;
+    ``sweep_files``: its sweep tables by system."""
+    if not len(row_files) == len(report_files) == len(sweep_files):
+        raise ValueError(f"`row_files` ({len(row_files)}), `report_files` ({len(report_files)}) "
+                         f"and `sweep_files` ({len(sweep_files)}) must list the same rows")
     records = [json.loads(Path(p).read_text(encoding="utf-8")) for p in row_files]
     for path, rec in zip(row_files, records):
         if rec["parameter"] != parameter:
             raise ValueError(f"{path}: a row of the {rec['parameter']!r} map, not of {parameter!r}")
-    sweeps = [(rec["value"], {s: row_paths(Path(p).parent)[f"sweep_{s}"] for s in ("A", "B")})
-              for p, rec in zip(row_files, records)]
+    sweeps = [(rec["value"], dict(files)) for files, rec in zip(sweep_files, records)]
     table = map_table(parameter, sweeps)
     io.write_parquet(table_out, table)
     reports = [json.loads(Path(p).read_text(encoding="utf-8")) for p in report_files]

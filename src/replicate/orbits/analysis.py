@@ -1013,20 +1013,6 @@ def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -
     return found
 
 
-def basin_figure_stem(system: str, omega: float) -> str:
-    """``basins_<system>_omega<value>``: the file name (without suffix) of one basin figure;
-    the workflow, the figure script and the report check all name them through this."""
-    return f"basins_{system}_omega{omega:.4f}"
-
-
-def basin_figure_paths(case: str, system: str, table) -> list[str]:
-    """The basin figures (png and pdf) of ``case``/``system`` for the frequencies of its basin
-    table (``tables/basins_<system>.csv``)."""
-    omegas = sorted(set(float(o) for o in table["omega"]))
-    return [f"results/{case}/figures/{basin_figure_stem(system, o)}.{ext}"
-            for o in omegas for ext in ("png", "pdf")]
-
-
 def run_case_basins(case_file, system: str, branches_path, sweep_path, settings, table_out,
                     grids_out, *, listed=(), case_name=None, root=None, fit_results=None):
     """The workflow job: basins of one system at its coexistence frequencies (and ``listed``);

@@ -124,7 +124,7 @@ SPEC_SECTIONS = ("sweep", "basins", "diagnostics")
 
 def case_from_spec(spec: Mapping, name: str | None = None) -> Case:
     """The case a workflow job runs, built from its resolved case spec alone (what its rule
-    declares in ``params``: ``replicate.sweep.job_settings`` or ``case_spec``), not from the case
+    declares in ``params``: ``replicate.study.plan.job_settings`` or ``case_spec``), not from the case
     file, so that what reruns the job and what it computes are the same thing.
 
     ``spec``: ``case_file`` (where the settings came from: names the case, locates its workflow

@@ -10,7 +10,11 @@ from typing import Mapping
 
 from replicate.orbits.analysis import OrbitStudySettings
 from replicate.settings import workflow as _settings
-from replicate.settings.workflow import value_source
+from replicate.settings.errors import ConfigError
+from replicate.settings.workflow import DEPRECATED_KEYS, value_source
+
+__all__ = ["ConfigError", "DEPRECATED_KEYS", "command_line_sources", "load_run",
+           "load_workflow_config", "resolve_settings"]
 from replicate.sweep import SweepResolution
 
 
@@ -52,3 +56,67 @@ def resolve_settings(
 #: resolution's sweep and continuation settings checked.
 load_workflow_config = functools.partial(_settings.load_workflow_config,
                                          resolution_problems=_resolution_checks)
+
+
+def _leaf_keys(data, prefix=()):
+    """Dotted paths of every leaf of a nested mapping (a mapping's own path if it is empty)."""
+    if isinstance(data, Mapping) and data:
+        for key, value in data.items():
+            yield from _leaf_keys(value, prefix + (str(key),))
+    elif prefix:
+        yield ".".join(prefix)
+
+
+def command_line_sources(configfiles, config: Mapping) -> dict[str, str]:
+    """Settings given on the command line, mapped (by dotted key) to where they came from
+    (``configfiles``: each ``--configfile``; ``config``: the ``--config`` items). Each
+    --configfile is read again with the workflow's own YAML loader, which refuses what
+    Snakemake's takes silently (a key given twice, an alias bomb), naming the file; raises
+    :class:`~replicate.settings.errors.ConfigError` listing every such file."""
+    from replicate.settings.strict_yaml import load_yaml
+
+    sources, problems = {}, []
+    for path in configfiles:
+        try:
+            data = load_yaml(path)
+        except ConfigError as exc:
+            problems.append(f"--configfile {exc}")
+            continue
+        for key in _leaf_keys(data):
+            sources[key] = f"--configfile {path}"
+    for key, value in config.items():
+        for sub in _leaf_keys({key: value}):
+            sources[sub] = f"--config {key}={value}"
+        sources[str(key)] = f"--config {key}={value}"
+    if problems:
+        raise ConfigError("\n".join(problems))
+    return sources
+
+
+def load_run(config: Mapping, root: Path, sources: Mapping[str, str], notes: list):
+    """Validate everything a run reads, once, before any job: the workflow settings (resolved:
+    each resolution with its `extends` chain applied and every default filled in), every case
+    of ``cases`` (``data/cases/<name>.yaml``), the claims and the systems they name against each
+    case that judges them. Returns ``(settings, cases)``; ``notes`` receives the deprecation
+    notes; raises one :class:`~replicate.settings.errors.ConfigError` listing every problem."""
+    from replicate.case_loading import load_case
+    from replicate.claims import case_system_problems, load_claims
+
+    settings = load_workflow_config(config, root=root, sources=sources, notes=notes)
+    cases, problems = {}, []
+    for name in settings["cases"]:
+        try:
+            cases[name] = load_case(Path(root) / "data" / "cases" / f"{name}.yaml", root=root)
+        except ConfigError as exc:
+            problems.append(str(exc))
+    try:
+        claims = load_claims(root=root)
+    except ConfigError as exc:
+        problems.append(str(exc))
+    else:
+        for case in cases.values():
+            if case.settings["studies"]["claims"]:
+                problems += case_system_problems(claims, case)
+    if problems:
+        raise ConfigError("\n".join(problems))
+    return settings, cases
