@@ -55,7 +55,12 @@ def main(argv=None) -> int:
     from replicate import model
     from replicate.case_loading import load_case
     from replicate.backlash_family import Polynomial
-    from replicate.orbits.basins import OPTIONS, SMOOTH_OPTIONS, basins
+    from replicate.orbits.basins import basin_options, basins
+    from replicate.settings.defaults import settings_defaults
+
+    tolerances = settings_defaults("basins", REPO)
+    OPTIONS = basin_options(tolerances["rtol"], tolerances["atol"])
+    SMOOTH_OPTIONS = basin_options(tolerances["rtol"], tolerances["atol"], "dop853")
 
     load_start = os.getloadavg()
     fields, results = {}, []

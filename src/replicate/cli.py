@@ -97,9 +97,16 @@ def sweep_resolution(path: Path, name: str | None, root: Path | None):
     (:func:`replicate.study.load.resolve_settings`); and the name. Deprecation notes (old key names)
     go to stderr.
     """
+    from replicate.sweep import SweepResolution
+
+    block, name = resolution_block(path, name, root)
+    return SweepResolution.from_mapping(block["sweep"], root=root), name
+
+
+def resolution_block(path: Path, name: str | None, root: Path | None) -> tuple[dict, str]:
+    """The resolved settings of resolution ``name`` (as :func:`sweep_resolution`) and the name."""
     from replicate.settings.strict_yaml import load_yaml
     from replicate.study.load import resolve_settings
-    from replicate.sweep import SweepResolution
 
     data, notes = resolve_settings(load_yaml(path), path, root)
     for note in notes:
@@ -110,7 +117,7 @@ def sweep_resolution(path: Path, name: str | None, root: Path | None):
             f"--resolution {name}: {path} has no resolution {name!r}; its resolutions are "
             f"{', '.join(data['resolutions'])}"
         )
-    return SweepResolution.from_mapping(data["resolutions"][name]["sweep"], root=root), name
+    return data["resolutions"][name], name
 
 
 # --------------------------------------------------------------------------------------------
@@ -144,7 +151,11 @@ def cmd_point(args, cwd: Path) -> int:
         )
     path = case_file(args.case, args.case_file, cwd)
     case = load_case(path, root=root, name=args.case)
-    resolution, resolution_name = sweep_resolution(settings_file(args.settings, cwd), args.resolution, root)
+    from replicate.sweep import SweepResolution
+
+    block, resolution_name = resolution_block(settings_file(args.settings, cwd), args.resolution,
+                                              root)
+    resolution = SweepResolution.from_mapping(block["sweep"], root=root)
     try:
         function = case.system(args.system)["backlash"]
     except ValueError as exc:
@@ -179,7 +190,10 @@ def cmd_point(args, cwd: Path) -> int:
         "status_message": fields["status_message"],
     }
     if args.figure:
-        record["figure"] = _point_figure(case, args, fields, resolution, fit_results, cwd)
+        from replicate.figures.diagnostic_keys import window_integrator
+
+        integrator = window_integrator(resolution, block["diagnostics"])
+        record["figure"] = _point_figure(case, args, fields, integrator, fit_results, cwd)
     if args.json:
         print(json.dumps(record, indent=2))
     else:
@@ -199,7 +213,7 @@ def cmd_point(args, cwd: Path) -> int:
     return EXIT_OK if ok else EXIT_NO
 
 
-def _point_figure(case, args, fields, resolution, fit_results, cwd: Path) -> str:
+def _point_figure(case, args, fields, integrator, fit_results, cwd: Path) -> str:
     import matplotlib.pyplot as plt
 
     from replicate.figures.diagnostic_keys import POINT_KEY
@@ -211,7 +225,7 @@ def _point_figure(case, args, fields, resolution, fit_results, cwd: Path) -> str
     if out.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise CliError(f"--figure {args.figure}: the name must end in .png, .pdf or .svg")
     point = DiagnosticPoint(POINT_KEY, args.system, float(args.omega))
-    fig, point, _ = point_figure(case, point, fields, resolution, fit_results=fit_results)
+    fig, point, _ = point_figure(case, point, fields, integrator, fit_results=fit_results)
     save_figure(fig, out)
     plt.close(fig)
     return str(out)

@@ -6,6 +6,12 @@ later run could mistake for a finished one. Readers of intermediates (:func:`rea
 :func:`read_json`, :func:`read_csv`) check that the file is whole and raise :class:`DamagedFile`
 naming it and how to rebuild it (docs/validation.md). Nothing here deletes a file it did not
 just write.
+
+Provenance: a job first declares what produced its tables (:func:`set_provenance`: the
+resolution, the integrator settings, the package version and commit); every table it then writes
+carries that record, a parquet file in its key-value metadata (:data:`PROVENANCE_KEY`), a CSV
+file in a JSON sidecar (:func:`provenance_file`), and every figure a small note of the
+resolution. The record holds no time, so a rerun of the same commit writes the same bytes.
 """
 
 from __future__ import annotations
@@ -151,6 +157,28 @@ def read_checked_bytes(path: str | Path) -> bytes:
     return payload
 
 
+#: The key of a parquet file's key-value metadata that holds its provenance (JSON).
+PROVENANCE_KEY = b"replicate.provenance"
+_provenance: dict | None = None
+
+
+def set_provenance(record: dict | None) -> None:
+    """Declare the provenance of the tables this process writes from now on (``None``: none)."""
+    global _provenance
+    _provenance = None if record is None else json.loads(json.dumps(record, allow_nan=False))
+
+
+def provenance() -> dict | None:
+    """The provenance declared by :func:`set_provenance` (a copy), or ``None``."""
+    return None if _provenance is None else json.loads(json.dumps(_provenance))
+
+
+def provenance_file(path: str | Path) -> Path:
+    """The JSON sidecar holding the provenance of CSV table ``path``: ``<path>.provenance.json``."""
+    path = Path(path)
+    return path.with_name(path.name + ".provenance.json")
+
+
 def _jsonable(data: Any) -> str:
     return json.dumps(data, indent=2, sort_keys=True, allow_nan=False) + "\n"
 
@@ -198,6 +226,8 @@ def write_csv(path: str | Path, frame) -> None:
                 )
 
         _verified(tmp, path, check)
+    if _provenance is not None:
+        write_json(provenance_file(path), _provenance)
 
 
 def read_csv(path: str | Path, columns=(), **kwargs):
@@ -263,6 +293,10 @@ def write_parquet(path: str | Path, frame) -> None:
 
     path = Path(path)
     table = pa.Table.from_pandas(frame, preserve_index=False)
+    if _provenance is not None:
+        meta = {**(table.schema.metadata or {}),
+                PROVENANCE_KEY: json.dumps(_provenance, sort_keys=True).encode()}
+        table = table.replace_schema_metadata(meta)
     with atomic_path(path) as tmp:
         pq.write_table(table, tmp, **_PARQUET_WRITE)
         try:
@@ -382,7 +416,12 @@ def take_reused_outputs(job) -> bool:
 
 
 def save_figure(fig, *paths: str | Path) -> None:
-    """Save a matplotlib figure to each path (format from the suffix), atomically, reproducibly."""
+    """Save a matplotlib figure to each path (format from the suffix), atomically, reproducibly;
+    with a small note of the resolution in its lower right corner when a job declared its
+    provenance (:func:`set_provenance`)."""
+    if _provenance is not None and _provenance.get("resolution"):
+        fig.text(0.995, 0.005, f"resolution {_provenance['resolution']}", ha="right",
+                 va="bottom", fontsize=5, color="0.5")
     for path in paths:
         path = Path(path)
         metadata = {"CreationDate": None} if path.suffix == ".pdf" else {"Software": None}

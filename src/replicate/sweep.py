@@ -57,9 +57,8 @@ import pandas as pd
 from replicate.classify import ClassificationThresholds, classify_motion, detect_period
 from replicate.case_loading import load_case
 from replicate.settings.case import case_from_spec
-from replicate.settings.defaults import known_settings, settings_defaults
+from replicate.settings.defaults import check_settings, known_settings, settings_defaults
 from replicate.ode import (
-    METHOD_NAMES,
     STATUS_MESSAGES,
     STATUS_NONFINITE,
     IntegratorOptions,
@@ -180,47 +179,25 @@ class SweepResolution:
     method: str
 
     def __post_init__(self):
-        if self.equations not in EQUATIONS:
-            raise ValueError(f"`equations` must be one of {EQUATIONS}, got {self.equations!r}")
-        for name in ("points", "chunks", "record_periods", "record_min_periods", "lyapunov_periods"):
-            _check_int(name, getattr(self, name), 1)
-        for name in ("lyapunov_blocks", "lyapunov_periodic_blocks"):
-            _check_int(name, getattr(self, name), 3)
-        _check_int("transient_periods", self.transient_periods, 0)
-        _check_int("continuation_transient_periods", self.continuation_transient_periods, 0)
-        if self.points < 2:
-            raise ValueError(f"`points` must be >= 2, got {self.points!r}")
-        if self.record_periods < 2:
-            raise ValueError(f"`record_periods` must be >= 2, got {self.record_periods!r}")
+        # the range of each field is the schema's alone (from_mapping checks it); what it cannot
+        # state is how two fields relate
         if self.record_min_periods > self.record_periods:
             raise ValueError(
                 f"`record_min_periods` must be <= record_periods ({self.record_periods}), "
                 f"got {self.record_min_periods!r}"
             )
-        for name in ("transient_min_time", "continuation_transient_min_time", "record_time",
-                     "lyapunov_min_time",
-                     "lyapunov_periodic_time"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"`{name}` must be a finite number >= 0, got {value!r}")
-        for name in ("rtol", "atol"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and 0 < value <= 1e-3):
-                raise ValueError(f"`{name}` must be in (0, 1e-3], got {value!r}")
-        if not (math.isfinite(self.state_bound) and self.state_bound > 0):
-            raise ValueError(f"`state_bound` must be a finite number > 0, got {self.state_bound!r}")
-        if self.method not in METHOD_NAMES:
-            raise ValueError(f"`method` must be one of {METHOD_NAMES}, got {self.method!r}")
-        bad = [m for m in self.modes if m not in MODES]
-        if bad or not self.modes:
-            raise ValueError(f"`modes` must be a non-empty subset of {MODES}, got {self.modes!r}")
 
     @classmethod
     def from_mapping(cls, settings: Mapping | None, root=None) -> "SweepResolution":
         """The resolution ``settings`` sets, every other field at the schema's default (of the
-        workflow directory ``root``; default: :func:`replicate.settings.paths.workflow_root`)."""
+        workflow directory ``root``; default: :func:`replicate.settings.paths.workflow_root`),
+        checked against the schema (``$defs.sweep_resolution``): raises
+        :class:`~replicate.settings.errors.ConfigError` naming each bad value and what is allowed."""
+        label = "sweep resolution"
         settings = {**settings_defaults("sweep_resolution", root),
-                    **known_settings(cls, settings, "sweep resolution")}
+                    **known_settings(cls, settings, label)}
+        settings["modes"] = list(settings["modes"])
+        check_settings("sweep_resolution", settings, label, root)
         settings["modes"] = tuple(settings["modes"])
         return cls(**settings)
 

@@ -12,9 +12,13 @@ from replicate import model
 from replicate.case_loading import load_case
 from replicate.ode import integrate_periods
 from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
-from replicate.orbits.basins import OPTIONS, OTHER, SMOOTH_OPTIONS, basins
+from replicate.orbits.basins import OTHER, basin_options, basins
 from replicate.orbits.floquet import multipliers
 from replicate.orbits.shooting import find_periodic_orbit
+
+#: the workflow's basin tolerances (config schema, `basins`)
+OPTIONS = basin_options(1e-8, 1e-10)
+SMOOTH_OPTIONS = basin_options(1e-8, 1e-10, "dop853")
 
 
 @pytest.fixture(scope="module")

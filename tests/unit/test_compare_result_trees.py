@@ -72,3 +72,24 @@ def test_a_missing_figure_is_a_difference(tool, tmp_path):
     (second / "case" / "fig.png").unlink()
     result = tool.compare(first, second)
     assert result.only_in_first == ["case/fig.png"] and not result.ok
+
+
+def test_provenance_is_ignored_only_when_asked_and_nothing_else_is(tool, tmp_path, capsys):
+    first, second = _tree(tmp_path / "a"), _tree(tmp_path / "b")
+    _parquet(second / "case" / "points.parquet", [1.0, 2.0],
+             {b"resolution": b"ci", b"replicate.provenance": b'{"commit": "abc"}',
+              b"replicate.content_sha256": b"other"})
+    (second / "case" / "tables" / "a.csv.provenance.json").write_text('{"commit": "abc"}\n')
+    assert tool.main([str(first), str(second)]) == 1
+    out = capsys.readouterr().out
+    assert "case/points.parquet: key-value metadata (replicate.content_sha256, " \
+           "replicate.provenance)" in out
+    assert tool.main(["--ignore-provenance", str(first), str(second)]) == 0
+    out = capsys.readouterr().out
+    assert "2 equal but for their provenance (ignored):\n  case/points.parquet\n" \
+           "  case/tables/a.csv.provenance.json" in out
+    # the table's content and its other metadata still count
+    _parquet(second / "case" / "points.parquet", [1.0, 2.5],
+             {b"resolution": b"ci", b"replicate.provenance": b"{}"})
+    assert tool.main(["--ignore-provenance", str(first), str(second)]) == 1
+    assert "case/points.parquet: table content" in capsys.readouterr().out

@@ -79,7 +79,9 @@ def test_window_matches_scipy_dop853():
     omega = 1.3
     field_ = gear_model(case, "B", omega)
     y0 = rest_state(field_.params, "B")
-    traj, msg = D.simulate_window(case, "B", omega, y0, section_periods=5, samples_per_period=16, rtol=1e-11, atol=1e-13)
+    traj, msg = D.simulate_window(case, "B", omega, y0, section_periods=5, samples_per_period=16,
+                                 integrator={"rtol": 1e-11, "atol": 1e-13, "method": "dopri5",
+                                             "state_bound": 1e8})
     assert msg == "" and traj.x5.size == 5 * 16 and traj.section_x5.size == 5
 
     def rhs(t, y):

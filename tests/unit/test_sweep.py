@@ -53,15 +53,18 @@ def test_grid_is_linspace_of_the_case_range(case):
 def test_resolution_validation_names_the_key():
     with pytest.raises(ValueError, match="unknown key"):
         sweep.SweepResolution.from_mapping({"pionts": 10})
-    with pytest.raises(ValueError, match="`points` must be"):
+    # the ranges are the schema's (one bound per setting), its messages name key and value
+    with pytest.raises(ValueError, match="key `points` has bad value 1: must be >= 2"):
         sweep.SweepResolution.from_mapping(dict(points=1))
     with pytest.raises(ValueError, match="`record_min_periods` must be <= record_periods"):
         sweep.SweepResolution.from_mapping(dict(record_periods=16, record_min_periods=32))
-    with pytest.raises(ValueError, match="`modes` must be a non-empty subset"):
+    with pytest.raises(ValueError, match="key `modes.0` has bad value 'sideways': must be one of"):
         sweep.SweepResolution.from_mapping(dict(modes=("sideways",)))
-    with pytest.raises(ValueError, match=r"`method` must be one of \('dopri5', 'dop853'\), "
-                                         r"got 'rk45'"):
+    with pytest.raises(ValueError, match=r"key `method` has bad value 'rk45': must be one of "
+                                         r"'dopri5', 'dop853'"):
         sweep.SweepResolution.from_mapping(dict(method="rk45"))
+    with pytest.raises(ValueError, match=r"key `rtol` has bad value 0.01: must be <= 0.001"):
+        sweep.SweepResolution.from_mapping(dict(rtol=1e-2))
 
 
 def test_integrator_method_setting_defaults_to_the_engine_default(repo_root):

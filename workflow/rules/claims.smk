@@ -20,6 +20,7 @@ rule comparison_summary:
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     params:
+        provenance=get_provenance,
         settings=get_summary_settings,
         systems=get_case_systems,
     script:
@@ -48,6 +49,8 @@ rule claims_report:
         layout.log("report"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
+    params:
+        provenance=get_provenance,
     script:
         "../scripts/claims_report.py"
 
@@ -71,5 +74,7 @@ rule readme_results:
         ),
     log:
         layout.log("readme_results"),
+    params:
+        provenance=get_provenance,
     script:
         "../scripts/readme_results.py"

@@ -167,6 +167,10 @@ def get_continuation_inputs(wildcards):
     return _ancient_case(PLAN.continuation_inputs(wildcards.case, wildcards.system))
 
 
+def get_basin_integrator(wildcards):
+    return PLAN.basin_integrator()
+
+
 def get_basin_inputs(wildcards):
     if reused_from(wildcards):
         return get_reused_inputs(wildcards, rules.basins)
@@ -240,3 +244,13 @@ def get_robustness_settings(wildcards):
 
 def get_all_targets():
     return PLAN.all_targets()
+
+
+# What produced a job's tables (replicate.io.set_provenance; the job adds the package version
+# and the commit, so that a new commit reruns nothing).
+def get_provenance(wildcards):
+    return PLAN.provenance(wildcards.case)
+
+
+def get_null_check_provenance(wildcards):
+    return PLAN.provenance(PLAN.null_checked[wildcards.case])

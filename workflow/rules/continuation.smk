@@ -39,6 +39,7 @@ rule continuation:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
+        provenance=get_provenance,
         case=get_orbit_case,
         settings=get_continuation_settings,
         sweep_resolution=get_sweep_resolution_dict,
@@ -64,6 +65,8 @@ rule figure_continuation:
         layout.figure_log("continuation_{system}"),
     wildcard_constraints:
         system=SYSTEM_PATTERN,
+    params:
+        provenance=get_provenance,
     script:
         "../scripts/figure_continuation.py"
 
@@ -87,8 +90,10 @@ checkpoint basins:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
+        provenance=get_provenance,
         case=get_orbit_case,
         settings=get_continuation_settings,
+        integrator=get_basin_integrator,
         reused_from=reused_from,
     script:
         "../scripts/basins.py"
@@ -111,6 +116,8 @@ rule figure_basins:
     wildcard_constraints:
         system=SYSTEM_PATTERN,
         omega=r"\d+\.\d{4}",
+    params:
+        provenance=get_provenance,
     script:
         "../scripts/figure_basins.py"
 
@@ -126,5 +133,7 @@ rule basins_table:
         ),
     log:
         layout.log("basins_table"),
+    params:
+        provenance=get_provenance,
     script:
         "../scripts/basins_table.py"

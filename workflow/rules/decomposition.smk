@@ -34,6 +34,7 @@ rule decomposition:
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     params:
+        provenance=get_provenance,
         case=get_decomposition_params,
         summary=get_summary_settings,
         systems=get_case_systems,

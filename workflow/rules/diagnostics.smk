@@ -22,6 +22,7 @@ rule diagnostics_figure:
     resources:
         runtime=lambda wildcards, attempt: 15 * attempt,
     params:
+        provenance=get_provenance,
         settings=get_diagnostics_settings,
     script:
         "../scripts/diagnostics_figure.py"

@@ -17,6 +17,7 @@ rule figure_bifurcation:
     wildcard_constraints:
         system=SYSTEM_PATTERN,
     params:
+        provenance=get_provenance,
         resolution=get_sweep_resolution_text,
     script:
         "../scripts/figure_bifurcation.py"
@@ -38,6 +39,7 @@ rule figure_lle:
     wildcard_constraints:
         system=SYSTEM_PATTERN,
     params:
+        provenance=get_provenance,
         resolution=get_sweep_resolution_text,
         axial_level=get_axial_level,
     script:
@@ -59,6 +61,7 @@ rule figure_comparison:
     log:
         layout.figure_log("comparison_AB"),
     params:
+        provenance=get_provenance,
         resolution=get_sweep_resolution_text,
         axial_level=get_axial_level,
     script:

@@ -17,6 +17,7 @@ rule fit_setup:
     resources:
         runtime=lambda wildcards, attempt: 15 * attempt,
     params:
+        provenance=get_provenance,
         fit=get_fit_settings,
     script:
         "../scripts/fit_setup.py"
@@ -39,5 +40,7 @@ rule backlash_figure:
         pdf=layout.result("backlash_pdf"),
     log:
         layout.log("backlash_figure"),
+    params:
+        provenance=get_provenance,
     script:
         "../scripts/backlash_figure.py"

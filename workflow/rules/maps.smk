@@ -30,6 +30,7 @@ rule map_row:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
+        provenance=get_map_row_provenance,
         settings=get_map_row_params,
     script:
         "../scripts/maps_row.py"
@@ -64,6 +65,7 @@ rule map_table:
         case=BASE_CASE_PATTERN,
         parameter=MAP_PARAMETERS,
     params:
+        provenance=get_provenance,
         case_value=get_map_case_value,
     script:
         "../scripts/maps_table.py"
@@ -87,6 +89,7 @@ rule map_figure:
         parameter=MAP_PARAMETERS,
         system=SYSTEM_PATTERN,
     params:
+        provenance=get_provenance,
         case_value=get_map_case_value,
         axial_level=get_axial_level,
     script:
@@ -110,6 +113,7 @@ rule map_claims_figure:
         case=BASE_CASE_PATTERN,
         parameter=MAP_PARAMETERS,
     params:
+        provenance=get_provenance,
         case_value=get_map_case_value,
     script:
         "../scripts/maps_claims_figure.py"

@@ -24,3 +24,7 @@ def get_map_case_value(wildcards):
 
 def get_maps_targets(case):
     return PLAN.maps_targets(case)
+
+
+def get_map_row_provenance(wildcards):
+    return PLAN.provenance(wildcards.case, map_row=True)

@@ -17,6 +17,7 @@ rule robustness_variant_case:
         case=BASE_CASE_PATTERN,
         variant=r"[^/]+",
     params:
+        provenance=get_provenance,
         settings=get_variant_settings,
     script:
         "../scripts/robustness_variant_case.py"
@@ -42,6 +43,7 @@ rule robustness_variant:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
+        provenance=get_provenance,
         case_file=get_case_file,
         sweeps=get_variant_sweep_settings,
         orbit_cases=get_variant_orbit_cases,
@@ -87,6 +89,7 @@ rule robustness_null_check:
         runtime=lambda wildcards, attempt: 30 * attempt,
         mem_mb=2000,
     params:
+        provenance=get_null_check_provenance,
         jobs=get_null_check_jobs,
     script:
         "../scripts/robustness_null_check.py"
@@ -108,6 +111,7 @@ rule robustness_table:
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     params:
+        provenance=get_provenance,
         settings=get_robustness_settings,
     script:
         "../scripts/robustness_table.py"
@@ -128,5 +132,7 @@ rule claims_robustness_figure:
         layout.figure_log("claims_robustness"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
+    params:
+        provenance=get_provenance,
     script:
         "../scripts/claims_robustness_figure.py"

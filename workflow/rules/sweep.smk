@@ -25,6 +25,7 @@ rule sweep_independent_chunk:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=1000,
     params:
+        provenance=get_provenance,
         case_file=get_case_file,
         settings=get_sweep_settings,
     script:
@@ -48,6 +49,7 @@ rule sweep_continuation:
         runtime=lambda wildcards, attempt: 120 * attempt,
         mem_mb=1000,
     params:
+        provenance=get_provenance,
         case_file=get_case_file,
         settings=get_sweep_settings,
     script:
@@ -69,6 +71,7 @@ rule sweep_gather:
         case=BASE_CASE_PATTERN,
         system=SYSTEM_PATTERN,
     params:
+        provenance=get_provenance,
         case_file=get_case_file,
         settings=get_sweep_settings,
         reused_from=reused_from,

@@ -23,6 +23,7 @@ rule table1:
     log:
         layout.log("table1"),
     params:
+        provenance=get_provenance,
         fit=get_fit_settings,
     script:
         "../scripts/table1.py"
@@ -40,6 +41,7 @@ rule table1_check:
     log:
         layout.log("table1_check"),
     params:
+        provenance=get_provenance,
         fitted=get_fitted_systems,
     script:
         "../scripts/table1_check.py"
@@ -59,5 +61,7 @@ rule table2:
         md=layout.result("table2_md"),
     log:
         layout.log("table2"),
+    params:
+        provenance=get_provenance,
     script:
         "../scripts/table2.py"

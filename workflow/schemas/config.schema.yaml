@@ -55,6 +55,38 @@ $defs:
       continuation: {$ref: "#/$defs/continuation", default: {}}
       robustness: {$ref: "#/$defs/robustness", default: {}}
       maps: {$ref: "#/$defs/maps", default: {}}
+      basins: {$ref: "#/$defs/basins", default: {}}
+      diagnostics: {$ref: "#/$defs/diagnostics", default: {}}
+  basins:
+    description: >-
+      The integrator of the basins of attraction (src/replicate/orbits/basins.py): a cell's
+      distance to an attractor is tested at 1e-4, so tight tolerances. The Runge-Kutta pair is
+      chosen per field (DOP853 for a polynomial one, whose events are not located: fewer
+      evaluations at these tolerances, benchmarks/README.md, bench_basins.py; DOPRI5 otherwise).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      rtol: {type: number, minimum: 1.0e-13, maximum: 1.0e-3, default: 1.0e-8, description: relative tolerance of a basin cell's integration}
+      atol: {type: number, minimum: 1.0e-15, maximum: 1.0e-3, default: 1.0e-10, description: absolute tolerance of a basin cell's integration}
+  diagnostics:
+    description: >-
+      The integrator of the diagnostics windows (src/replicate/figures/diagnostics.py), which
+      continue a sweep point's attractor at the sweep's rtol and atol.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      method:
+        description: Runge-Kutta pair of the window's integration
+        enum: [dopri5, dop853]
+        default: dopri5
+      state_bound:
+        description: a state component beyond this ends the window as failed (divergence guard)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e+12
+        default: 1.0e+8
   continuation:
     type: object
     description: >-

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Mapping
 
 import matplotlib
 
@@ -229,14 +230,14 @@ def simulate_window(
     *,
     section_periods: int = 1000,
     samples_per_period: int = 64,
-    rtol: float,
-    atol: float,
+    integrator: Mapping,
     fit_results=None,
 ) -> tuple[Trajectory | None, str]:
     """Record ``section_periods`` mesh periods from ``initial_state`` at time 0.
 
-    ``rtol``, ``atol``: the integrator tolerances, those of the sweep resolution the point
-    comes from (no default here: the resolution's are in the workflow's config schema).
+    ``integrator``: ``rtol``, ``atol`` (those of the sweep resolution the point comes from),
+    ``method`` and ``state_bound`` (``resolutions.<r>.diagnostics``); no default here: they are
+    the workflow settings schema's.
 
     ``initial_state`` is a sweep point's ``final_state``: the state at the end of its record, a
     whole number of mesh periods after its start, so the forcing phase at time 0 is the same and
@@ -253,7 +254,9 @@ def simulate_window(
         n_transient=0,
         n_record=int(section_periods),
         samples_per_period=int(samples_per_period),
-        options=IntegratorOptions(rtol=rtol, atol=atol),
+        options=IntegratorOptions(rtol=float(integrator["rtol"]), atol=float(integrator["atol"]),
+                                  method=str(integrator["method"]),
+                                  state_bound=float(integrator["state_bound"])),
     )
     if not run.ok:
         return None, run.message
@@ -280,10 +283,11 @@ SECTION_PERIODS = 1000
 SAMPLES_PER_PERIOD = 64
 
 
-def point_figure(case, point: DiagnosticPoint, fields_, resolution, *, fit_results=None):
+def point_figure(case, point: DiagnosticPoint, fields_, integrator: Mapping, *, fit_results=None):
     """The diagnostics figure of ``point``, whose sweep fields are ``fields_`` (its sweep-table
     row, or :func:`replicate.sweep.independent_point`; None: the kind is absent). Records
-    :data:`SECTION_PERIODS` periods from the point's final state. Returns the figure, the point
+    :data:`SECTION_PERIODS` periods from the point's final state with ``integrator``
+    (:func:`simulate_window`). Returns the figure, the point
     (its ``reason`` says why the figure is empty, if it is) and the class information drawn."""
     trajectory, info = None, {}
     if fields_ is not None:
@@ -294,7 +298,7 @@ def point_figure(case, point: DiagnosticPoint, fields_, resolution, *, fit_resul
             trajectory, message = simulate_window(
                 case, point.system, point.omega, fields_["final_state"],
                 section_periods=SECTION_PERIODS, samples_per_period=SAMPLES_PER_PERIOD,
-                rtol=resolution.rtol, atol=resolution.atol, fit_results=fit_results,
+                integrator=integrator, fit_results=fit_results,
             )
             if trajectory is None:
                 point = DiagnosticPoint(point.key, point.system, point.omega, None,
@@ -308,12 +312,13 @@ def point_figure(case, point: DiagnosticPoint, fields_, resolution, *, fit_resul
     return fig, point, info
 
 
-def make(case, sweep_table, system, key, resolution, png, pdf, *, listed, fit_results=None,
-         case_name=None):
+def make(case, sweep_table, system, key, resolution, png, pdf, *, listed, integrator,
+         fit_results=None, case_name=None):
     """Pick the point ``key`` of ``system`` from its sweep table, record it, draw, save.
 
     ``case``: the job's case spec, or a case file (:func:`replicate.sweep.load_sweep_case`);
-    ``listed``: the case's extra diagnostics frequencies (its ``diagnostics:`` list)."""
+    ``listed``: the case's extra diagnostics frequencies (its ``diagnostics:`` list);
+    ``integrator``: the window's (:func:`simulate_window`)."""
     import logging
 
     from replicate import sweep
@@ -334,7 +339,7 @@ def make(case, sweep_table, system, key, resolution, png, pdf, *, listed, fit_re
         else:
             fields_ = sweep.independent_point(case, system, point.omega, resolution,
                                               fit_results=fit_results)
-    fig, point, info = point_figure(case, point, fields_, resolution, fit_results=fit_results)
+    fig, point, info = point_figure(case, point, fields_, integrator, fit_results=fit_results)
     log.info("diagnostics %s %s: Omega=%s %s", system, key, point.omega, info or point.reason)
     save_figure(fig, png, pdf)
     plt.close(fig)

@@ -1014,14 +1014,16 @@ def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -
 
 
 def run_case_basins(case_file, system: str, branches_path, sweep_path, settings, table_out,
-                    grids_out, *, listed=(), case_name=None, root=None, fit_results=None):
+                    grids_out, *, integrator, listed=(), case_name=None, root=None,
+                    fit_results=None):
     """The workflow job: basins of one system at its coexistence frequencies (and ``listed``);
-    the basin table and the label grids (one row per Omega, for the figures)."""
+    the basin table and the label grids (one row per Omega, for the figures). ``integrator``:
+    the basins' tolerances (``rtol``, ``atol``: ``resolutions.<r>.basins``)."""
     import json
 
     from replicate.io import write_csv, write_parquet
     from replicate.backlash_family import Polynomial
-    from replicate.orbits.basins import OPTIONS, SMOOTH_OPTIONS, basins
+    from replicate.orbits.basins import basin_options, basins
     from replicate.sweep import load_sweep_case, read_sweep
 
     case = load_sweep_case(case_file, case_name, root)
@@ -1042,7 +1044,9 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
     # (B, E: 0.40-0.43x the time with the events off); the smoothed dead zone (C) gains more
     # with DOPRI5 kept (0.77-0.79x, DOP853 0.90-0.93x)
     kinks = model.events_are_kinks(study.p0)
-    options = SMOOTH_OPTIONS if isinstance(model.backlash_of(study.p0), Polynomial) else OPTIONS
+    smooth = isinstance(model.backlash_of(study.p0), Polynomial)
+    options = basin_options(float(integrator["rtol"]), float(integrator["atol"]),
+                            "dop853" if smooth else "dopri5")
     for om in omegas:
         attractors = attractors_at(study, branches, om)
         pts = np.vstack([a["points"] for a in attractors]) if attractors else np.zeros((0, 2))

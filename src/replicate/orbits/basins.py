@@ -41,13 +41,20 @@ from replicate.ode import (
 
 OTHER = -1
 FAILED = -2
-#: The basins' integrator: tight tolerances (a cell's distance to an attractor is tested at 1e-4).
-OPTIONS = IntegratorOptions(rtol=1e-8, atol=1e-10, state_bound=1e3, max_steps=10**6)
-#: The same with DOP853, for a polynomial field (its events not located): at rtol 1e-8 it takes
-#: fewer evaluations than DOPRI5 (benchmarks/README.md: bench_integrators.py, bench_basins.py,
-#: where every label of the smooth panels is unchanged).
-SMOOTH_OPTIONS = IntegratorOptions(rtol=1e-8, atol=1e-10, state_bound=1e3, max_steps=10**6,
-                                   method="dop853")
+#: A basin cell's divergence guard and step cap: no cell that settles on an attractor of the
+#: mesh equation comes near them (a diverging cell is labelled failed, not integrated for minutes).
+BASIN_STATE_BOUND = 1e3
+BASIN_MAX_STEPS = 10**6
+
+
+def basin_options(rtol: float, atol: float, method: str = "dopri5") -> IntegratorOptions:
+    """The basins' integrator at the tolerances of ``resolutions.<r>.basins`` (workflow settings
+    schema: tight, a cell's distance to an attractor is tested at 1e-4); ``method`` DOP853 for a
+    polynomial field, whose events are not located: at rtol 1e-8 it takes fewer evaluations than
+    DOPRI5 (benchmarks/README.md: bench_integrators.py, bench_basins.py, where every label of the
+    smooth panels is unchanged)."""
+    return IntegratorOptions(rtol=rtol, atol=atol, state_bound=BASIN_STATE_BOUND,
+                             max_steps=BASIN_MAX_STEPS, method=method)
 
 
 def _basin_kernel(functions, n_events, p, cells, t0, period, min_periods, max_periods, targets,

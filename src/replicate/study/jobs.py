@@ -2,7 +2,8 @@
 the job's params and inputs, as its rule declares them (the case file is not read where the
 params carry the case), handed to the one function of the package that computes its outputs.
 
-Each takes Snakemake's ``snakemake`` object of the job (``job``) and opens the job's log first.
+Each takes Snakemake's ``snakemake`` object of the job (``job``) and starts with :func:`start`:
+the job's log opened and the provenance of its tables declared.
 """
 
 from __future__ import annotations
@@ -16,6 +17,35 @@ from replicate.study.plan import MAP_SYSTEMS
 log = logging.getLogger("replicate")
 
 
+def commit(root=".") -> str | None:
+    """The git commit of the checkout ``root`` (``None``: not a checkout, or no git)."""
+    import subprocess
+
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
+                             text=True, check=False)
+    except OSError:
+        return None
+    return out.stdout.strip() if out.returncode == 0 and out.stdout.strip() else None
+
+
+def declare_provenance(job) -> None:
+    """Declare the provenance of the tables the job writes (:func:`replicate.io.set_provenance`):
+    its params' ``provenance`` (the resolution, the integrator settings) with the package version
+    and the commit."""
+    from replicate import __version__
+
+    record = job.params.get("provenance")
+    io.set_provenance(None if record is None else
+                      {**record, "version": __version__, "commit": commit()})
+
+
+def start(job) -> None:
+    """Open the job's log and declare the provenance of its tables."""
+    io.setup_logging(job.log[0])
+    declare_provenance(job)
+
+
 def _spec(job) -> dict:
     """A sweep job's case, as the rule's params declare it."""
     return {**job.params.settings, "case_file": job.params.case_file}
@@ -27,7 +57,7 @@ def fit_setup(job) -> None:
     """Search the fit set-ups (method, B, h) for the one that reproduces the published Table 1."""
     from replicate.fit import FitSetup, search_fit_settings
 
-    io.setup_logging(job.log[0])
+    start(job)
     fit = job.params.fit
     record = search_fit_settings(fit["fit"], fit["b"], job.wildcards.case, root=".")
     io.write_json(job.output.setup, record)
@@ -44,7 +74,7 @@ def table1(job) -> None:
     from replicate.fit import recovered_setup
     from replicate.tables import write_fit_quality, write_table1
 
-    io.setup_logging(job.log[0])
+    start(job)
     setup = recovered_setup(job.input.setup)
     b = job.params.fit["b"]
     out = job.output
@@ -62,7 +92,7 @@ def table1_check(job) -> None:
     from replicate.settings.errors import raise_problems
     from replicate.tables import check_table1
 
-    io.setup_logging(job.log[0])
+    start(job)
     try:
         raise_problems("study case", fitted_system_problems(job.params.fitted, job.input.table))
         check_table1(job.input.table, job.output.ok)
@@ -77,7 +107,7 @@ def table2(job) -> None:
     from replicate.case_loading import load_case
     from replicate.tables import write_table2
 
-    io.setup_logging(job.log[0])
+    start(job)
     table = write_table2(load_case(job.input.case, root="."), job.output.csv, job.output.md)
     log.info("%d parameters written (%d published, %d unstated)", len(table),
              (table["group"] == "published").sum(), (table["group"] == "unstated").sum())
@@ -88,7 +118,7 @@ def backlash_figure(job) -> None:
     from replicate.case_loading import load_case
     from replicate.figures.backlash_functions import make_backlash_figure
 
-    io.setup_logging(job.log[0])
+    start(job)
     make_backlash_figure(load_case(job.input.case, root="."), job.input.setup, job.input.table1,
                          job.output.png, job.output.pdf)
     log.info("wrote %s and %s", job.output.png, job.output.pdf)
@@ -100,7 +130,7 @@ def sweep_independent_chunk(job) -> None:
     """One chunk of the independent-mode frequency sweep of one system."""
     from replicate.sweep import run_independent_chunk
 
-    io.setup_logging(job.log[0])
+    start(job)
     run_independent_chunk(_spec(job), job.wildcards.system, int(job.wildcards.chunk),
                           job.params.settings["resolution"], job.output[0], root=".",
                           fit_results=job.input.get("fit_results"))
@@ -110,7 +140,7 @@ def sweep_continuation(job) -> None:
     """One continuation sweep (up or down) of one system, sequential."""
     from replicate.sweep import run_continuation
 
-    io.setup_logging(job.log[0])
+    start(job)
     run_continuation(_spec(job), job.wildcards.system, job.wildcards.direction,
                      job.params.settings["resolution"], job.output[0], root=".",
                      fit_results=job.input.get("fit_results"))
@@ -120,7 +150,7 @@ def sweep_gather(job) -> None:
     """The chunks and continuation sweeps of one system gathered into its sweep table."""
     from replicate.sweep import gather_sweep
 
-    io.setup_logging(job.log[0])
+    start(job)
     # a system whose jobs compute what an earlier case's compute takes its outputs
     if not io.take_reused_outputs(job):
         gather_sweep(_spec(job), job.wildcards.system, list(job.input.parts),
@@ -132,7 +162,7 @@ def continuation(job) -> None:
     """Continue the periodic orbits of one system and locate their bifurcations."""
     from replicate.orbits.analysis import run_case_study
 
-    io.setup_logging(job.log[0])
+    start(job)
     if not io.take_reused_outputs(job):
         out = job.output
         run_case_study(job.params.case, job.wildcards.system, job.input.sweep,
@@ -146,18 +176,19 @@ def basins(job) -> None:
     """Basins of attraction of one system at its coexistence frequencies."""
     from replicate.orbits.analysis import run_case_basins
 
-    io.setup_logging(job.log[0])
+    start(job)
     if not io.take_reused_outputs(job):
         run_case_basins(job.params.case, job.wildcards.system, job.input.branches,
                         job.input.sweep, job.params.settings, job.output.table,
-                        job.output.grids, fit_results=job.input.get("fit_results"), root=".")
+                        job.output.grids, integrator=job.params.integrator,
+                        fit_results=job.input.get("fit_results"), root=".")
 
 
 def basins_table(job) -> None:
     """The basin fractions of every system in one table."""
     import pandas as pd
 
-    io.setup_logging(job.log[0])
+    start(job)
     io.write_csv(job.output[0], pd.concat([io.read_csv(p) for p in job.input], ignore_index=True))
 
 
@@ -172,7 +203,7 @@ def comparison_summary(job) -> None:
     from replicate.summary import SummarySettings, write_summary
 
     systems = job.params.systems
-    io.setup_logging(job.log[0])
+    start(job)
     write_summary([job.input[f"sweep_{s}"] for s in systems], job.output.csv, job.output.md,
                   job.output.json, SummarySettings(**job.params.settings),
                   f"Comparative summary, case `{job.wildcards.case}`",
@@ -183,7 +214,7 @@ def claims_report(job) -> None:
     """The paper's claims judged on the comparative summary."""
     from replicate.claims import write_report
 
-    io.setup_logging(job.log[0])
+    start(job)
     write_report(job.input.summary, job.output.md, job.output.json,
                  f"The paper's claims, case `{job.wildcards.case}`",
                  claims_path=job.input.claims)
@@ -193,7 +224,7 @@ def readme_results(job) -> None:
     """The README's results block of a case and the generated blocks of docs/claims.md."""
     from replicate.readme_results import write_block
 
-    io.setup_logging(job.log[0])
+    start(job)
     write_block(job.input.summary, job.input.report, job.output.readme, job.wildcards.case,
                 claims_doc=job.output.doc)
     log.info("wrote %s and %s", job.output.readme, job.output.doc)
@@ -206,7 +237,7 @@ def decomposition(job) -> None:
     from replicate.figures.decomposition import make_decomposition_figure
     from replicate.summary import SummarySettings
 
-    io.setup_logging(job.log[0])
+    start(job)
     params, inputs, output = job.params, job.input, job.output
     spec = DecompositionSpec.from_mapping(params.case["decomposition"])
     entries = {entry["name"]: entry for entry in params.case["systems"]}
@@ -231,7 +262,7 @@ def figure_bifurcation(job) -> None:
     """Figure: bifurcation diagram of one system."""
     from replicate.figures.bifurcation import make
 
-    io.setup_logging(job.log[0])
+    start(job)
     make(job.input[0], job.output.png, job.output.pdf, job.wildcards.system)
     log.info("wrote %s (%s)", job.output.png, job.params.resolution)
 
@@ -240,7 +271,7 @@ def figure_lle(job) -> None:
     """Figure: largest Lyapunov exponent of one system against Omega."""
     from replicate.figures.lle import make
 
-    io.setup_logging(job.log[0])
+    start(job)
     make(job.input[0], job.output.png, job.output.pdf, job.wildcards.system,
          axial_level=job.params.axial_level)
     log.info("wrote %s (%s)", job.output.png, job.params.resolution)
@@ -250,7 +281,7 @@ def figure_comparison(job) -> None:
     """Figure: Systems A and B on shared axes."""
     from replicate.figures.comparison import make
 
-    io.setup_logging(job.log[0])
+    start(job)
     make(job.input.a, job.input.b, job.output.png, job.output.pdf,
          axial_level=job.params.axial_level)
     log.info("wrote %s (%s)", job.output.png, job.params.resolution)
@@ -260,7 +291,7 @@ def figure_continuation(job) -> None:
     """Figure of the continued branches of one system over its sweeps."""
     from replicate.figures.continuation import make
 
-    io.setup_logging(job.log[0])
+    start(job)
     make(job.input.sweep, job.input.branches, job.input.points, job.output.png, job.output.pdf,
          job.wildcards.system)
 
@@ -271,7 +302,7 @@ def figure_basins(job) -> None:
     from replicate.orbits.analysis import basin_panel
     from replicate.study.layout import basin_figure_stem
 
-    io.setup_logging(job.log[0])
+    start(job)
     system = job.wildcards.system
     table = io.read_csv(job.input.table)
     grids = io.read_parquet(job.input.grids)
@@ -286,12 +317,12 @@ def diagnostics_figure(job) -> None:
     """Diagnostics figure of one system at one chosen point."""
     from replicate.figures.diagnostics import make
 
-    io.setup_logging(job.log[0])
+    start(job)
     settings = job.params.settings
     make({**settings["sweep"], "case_file": settings["case_file"]}, job.input.sweep,
          job.wildcards.system, job.wildcards.key, settings["resolution"], job.output.png,
-         job.output.pdf, listed=settings["listed"], fit_results=job.input.get("fit_results"),
-         case_name=job.wildcards.case)
+         job.output.pdf, listed=settings["listed"], integrator=settings["integrator"],
+         fit_results=job.input.get("fit_results"), case_name=job.wildcards.case)
 
 
 # ---------------------------------------------------------------- robustness
@@ -301,7 +332,7 @@ def robustness_variant_case(job) -> None:
     from replicate.case_loading import load_case
     from replicate.robustness import write_variant_case
 
-    io.setup_logging(job.log[0])
+    start(job)
     write_variant_case(load_case(job.input.case), job.wildcards.variant, job.output[0],
                        subset=job.params.settings["subset"])
 
@@ -311,6 +342,7 @@ def robustness_variant(job) -> None:
     system it sweeps, gathers and analyses, then summarises and judges. A null variant takes
     its reference's mesh results (reference_<name> inputs)."""
     output, logs, params = job.output, job.log, job.params
+    declare_provenance(job)
     reference = {k.removeprefix("reference_"): v for k, v in job.input.items()
                  if k.startswith("reference_")}
     for system, settings in params.sweeps.items():
@@ -345,7 +377,7 @@ def robustness_null_check(job) -> None:
     the reference's mesh results (replicate.variant_job.check_null_variant)."""
     from replicate.variant_job import check_null_variant
 
-    io.setup_logging(job.log[0])
+    start(job)
     inputs = dict(job.input.items())
 
     def named(prefix):
@@ -367,7 +399,7 @@ def robustness_table(job) -> None:
     from replicate.case_loading import load_case
     from replicate.robustness import write_robustness_table
 
-    io.setup_logging(job.log[0])
+    start(job)
     settings = job.params.settings
     write_robustness_table(list(job.input.reports), settings["labels"],
                            load_case(job.input.case), job.output.csv, job.output.md,
@@ -378,7 +410,7 @@ def claims_robustness_figure(job) -> None:
     """Figure: claims against robustness parameter sets, coloured by verdict."""
     from replicate.figures.claims_robustness import make
 
-    io.setup_logging(job.log[0])
+    start(job)
     make(job.input[0], job.output.png, job.output.pdf, job.wildcards.case)
 
 
@@ -392,7 +424,7 @@ def map_row(job) -> None:
     from replicate.maps.grid import Axis
     from replicate.sweep import SweepResolution
 
-    io.setup_logging(job.log[0])
+    start(job)
     settings = job.params.settings
     axis = {**settings["axis"], "modes": tuple(settings["axis"]["modes"])}
     pipeline.run_map_row(load_case(job.input.case, root="."), Axis(**axis), settings["value"],
@@ -406,7 +438,7 @@ def map_table(job) -> None:
     """The rows of one map gathered: the map table, the verdicts along the parameter, the answer."""
     from replicate.maps.output import write_map_tables
 
-    io.setup_logging(job.log[0])
+    start(job)
     sweeps = list(job.input.sweeps)
     n = len(MAP_SYSTEMS)
     sweep_files = [dict(zip(MAP_SYSTEMS, sweeps[i:i + n])) for i in range(0, len(sweeps), n)]
@@ -420,7 +452,7 @@ def map_figure(job) -> None:
     """Figure: class map and largest-Lyapunov-exponent map of one system."""
     from replicate.figures.maps import plot_map
 
-    io.setup_logging(job.log[0])
+    start(job)
     fig = plot_map(io.read_parquet(job.input[0]), job.wildcards.system, job.params.case_value,
                    axial_level=job.params.axial_level)
     io.save_figure(fig, job.output.png, job.output.pdf)
@@ -430,6 +462,6 @@ def map_claims_figure(job) -> None:
     """Figure: the claims' verdicts along a map's parameter."""
     from replicate.figures.claims_map import plot_claims_map
 
-    io.setup_logging(job.log[0])
+    start(job)
     io.save_figure(plot_claims_map(io.read_csv(job.input[0]), job.params.case_value),
                    job.output.png, job.output.pdf)

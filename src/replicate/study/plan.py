@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import functools
 import re
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 from typing import Mapping
 
@@ -205,34 +205,48 @@ class RunPlan:
 
     # ---------------------------------------------------------------- settings of a job
 
-    def _sweep_resolution(self, variant: bool) -> SweepResolution:
+    def _sweep_mapping(self, variant: bool) -> dict:
         settings = dict(self.block["sweep"])
         if variant:
             settings.update(self.robustness["sweep"])
-        return SweepResolution.from_mapping(settings, root=self.root)
+        return settings
 
-    def _tolerance_factor(self, name):
-        return self.variants[name][1].tolerance_factor if name in self.variants else None
+    def _sweep_resolution(self, variant: bool) -> SweepResolution:
+        return SweepResolution.from_mapping(self._sweep_mapping(variant), root=self.root)
 
-    def _scaled(self, settings, name):
-        """The tolerance null variant: rtol and atol times its factor."""
-        factor = self._tolerance_factor(name)
+    def _scaled(self, settings: dict, name) -> dict:
+        """The tolerance null variant's settings: rtol and atol times its factor (then checked
+        against the schema like any other)."""
+        factor = self.variants[name][1].tolerance_factor if name in self.variants else None
         if factor is None:
             return settings
-        return replace(settings, rtol=settings.rtol * factor, atol=settings.atol * factor)
+        return {**settings, "rtol": settings["rtol"] * factor, "atol": settings["atol"] * factor}
 
     @functools.cache
     def sweep(self, name: str | None = None) -> SweepResolution:
         """The sweep settings of case ``name`` (a variant's with the robustness overrides and
         the tolerance variant's scaling; ``None``: the study cases')."""
-        return self._scaled(self._sweep_resolution(name in self.variant_cases), name)
+        variant = name in self.variant_cases
+        settings = self._scaled(self._sweep_mapping(variant), name)
+        return SweepResolution.from_mapping(settings, root=self.root)
 
     @functools.cache
     def continuation(self, name: str) -> OrbitStudySettings:
         settings = dict(self.block["continuation"])
         if name in self.variant_cases:
             settings.update(self.robustness.get("continuation", {}))
-        return self._scaled(OrbitStudySettings.from_mapping(settings, self.root), name)
+        return OrbitStudySettings.from_mapping(self._scaled(settings, name), self.root)
+
+    def basin_integrator(self) -> dict:
+        """The basins' integrator tolerances (``resolutions.<r>.basins``)."""
+        return dict(self.block["basins"])
+
+    def diagnostics_integrator(self, name: str) -> dict:
+        """The diagnostics windows' integrator: the case's sweep tolerances, and the method and
+        divergence guard of ``resolutions.<r>.diagnostics``."""
+        from replicate.figures.diagnostic_keys import window_integrator
+
+        return window_integrator(self.sweep(name), self.block["diagnostics"])
 
     def continuation_dict(self, name: str) -> dict:
         return asdict(self.continuation(name))
@@ -242,6 +256,24 @@ class RunPlan:
 
     def summary_settings(self, name: str) -> dict:
         return asdict(SummarySettings.from_case(self.case(name)))
+
+    #: The sweep settings that say how a point is integrated (the others say how long).
+    SWEEP_INTEGRATOR = ("method", "rtol", "atol", "state_bound", "equations")
+
+    def provenance(self, name: str, map_row: bool = False) -> dict:
+        """What produced the tables of case ``name`` (its jobs' params; the job adds the
+        package version and the commit: :func:`replicate.study.jobs.start`): the resolution's
+        name and the integrator settings of its sweeps, its orbits (a map row's with the maps'
+        overrides) and its basins."""
+        sweep = self.sweep(name)
+        orbits = self.continuation(name)
+        if map_row:
+            orbits = OrbitStudySettings.from_mapping(
+                {**self.block["continuation"], **self.maps.continuation}, self.root)
+        return {"resolution": self.resolution,
+                "integrator": {"sweep": {k: getattr(sweep, k) for k in self.SWEEP_INTEGRATOR},
+                               "orbits": {"rtol": orbits.rtol, "atol": orbits.atol},
+                               "basins": self.basin_integrator()}}
 
     def sweep_settings(self, name: str, system: str) -> dict:
         return job_settings(self.case(name), system, self.sweep(name))
@@ -284,7 +316,8 @@ class RunPlan:
         case = self.case(name)
         return {"case_file": self.case_file(name), "resolution": self.sweep_dict(name),
                 "sweep": self.sweep_settings(name, system),
-                "listed": list(case.settings["diagnostics"])}
+                "listed": list(case.settings["diagnostics"]),
+                "integrator": self.diagnostics_integrator(name)}
 
     def decomposition_params(self, name: str) -> dict:
         case = self.case(name)
