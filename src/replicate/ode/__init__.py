@@ -49,8 +49,8 @@ Entry points
 Everything listed in ``__all__`` is the public API; other modules import only these names.
 """
 
-from replicate.ode.api import (FLT_LAST_STEP, FLT_T_FINAL, INT_SAMPLES, INT_STATUS, N_FLT_STATS,
-                               N_INT_STATS, Trajectory, integrate_kernel, integrate_periods)
+from replicate.ode.api import (Trajectory, integrate_kernel, integrate_periods,
+                               uses_two_state_path)
 from replicate.ode.augmented import (MODE_PAIR, MODE_STATE, MODE_VARIATIONAL, eval_events,
                                      eval_rhs, state_size)
 from replicate.ode.cache import CORE_FILES, DependencyAwareCache, compiled, engine_jit
@@ -63,12 +63,15 @@ from replicate.ode.contract import (EPS, EVENTS_TYPE, F8, FUNCTION_VALUES_TYPE, 
                                     check_state, field_functions, function_values, no_events,
                                     no_observables, require, status_message)
 from replicate.ode.dense import DOP853_DENSE, DOPRI_DENSE, dense_slope, dense_value
+from replicate.ode.output import (FLT_LAST_STEP, FLT_T_FINAL, INT_SAMPLES, INT_STATUS, N_FLT_STATS,
+                                  N_INT_STATS)
 from replicate.ode.options import (N_OPTIONS, OPT_ATOL, OPT_EVENT_TOL, OPT_FIRST_STEP,
                                    OPT_MAX_STEP, OPT_MAX_STEPS, OPT_METHOD, OPT_MIN_STEP,
                                    OPT_RTOL, OPT_STATE_BOUND, IntegratorOptions, check_options)
 from replicate.ode.recording import open_window
 from replicate.ode.rk4 import FixedStepTrajectory, integrate_rk4, rk4_kernel
 from replicate.ode.stepper import advance, refresh, start
+from replicate.ode.two_state import kernel_for as two_state_kernel
 from replicate.ode.tableau import (DOP853_A, DOP853_B, DOP853_C, DOP853_E3, DOP853_E5, DOPRI_A,
                                    DOPRI_B, DOPRI_C, DOPRI_E, METHOD_DOP853, METHOD_DOPRI5,
                                    METHOD_NAMES)
@@ -106,7 +109,8 @@ __all__ = [
     "DOP853_A", "DOP853_B", "DOP853_C", "DOP853_E5", "DOP853_E3", "DOP853_DENSE",
     "dense_value", "dense_slope",
     # entry points and kernels
-    "integrate_periods", "Trajectory", "integrate_kernel", "integrate_rk4",
+    "integrate_periods", "Trajectory", "integrate_kernel", "uses_two_state_path",
+    "two_state_kernel", "integrate_rk4",
     "FixedStepTrajectory", "rk4_kernel",
     "INT_STATUS", "INT_SAMPLES", "N_INT_STATS", "FLT_T_FINAL", "FLT_LAST_STEP", "N_FLT_STATS",
     # compilation and caching

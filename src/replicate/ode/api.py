@@ -5,12 +5,12 @@ region and an event log) and its result :class:`Trajectory`."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
 from replicate.ode.augmented import MODE_STATE
-from replicate.ode.cache import compiled, engine_jit
+from replicate.ode.cache import compiled
 from replicate.ode.contract import (
     F8,
     FUNCTION_VALUES_TYPE,
@@ -24,13 +24,17 @@ from replicate.ode.contract import (
     check_count,
     check_period,
     check_state,
+    field_functions,
     function_values,
     require,
     status_message,
 )
 from replicate.ode.options import IntegratorOptions, check_options
+from replicate.ode.output import FLT_T_FINAL, INT_SAMPLES, finish, float_size, int_size, unpack
 from replicate.ode.recording import open_window
 from replicate.ode.stepper import advance, start
+from replicate.ode.two_state import N_STATE as N_TWO_STATE
+from replicate.ode.two_state import kernel_for as two_state_kernel
 from replicate.ode.workspace import (
     CNT_EVENTS,
     CNT_EVENTS_UNCONVERGED,
@@ -39,45 +43,21 @@ from replicate.ode.workspace import (
     CNT_REJECTED,
     CNT_RHS,
     CNT_STEPS,
-    N_COUNTERS,
-    N_TOTALS,
     TOT_COMPONENT_MAX,
     TOT_COMPONENT_MIN,
     TOT_TIME_INSIDE,
     TOT_TIME_RECORDED,
-    current_time,
     new_recorder,
     new_workspace,
-    step_size,
 )
-
-# The kernel's statistics: the workspace counters (``CNT_*``) followed by these two, and the
-# recorder totals (``TOT_*``) followed by the end time and the last step size.
-INT_STATUS = N_COUNTERS
-INT_SAMPLES = N_COUNTERS + 1
-N_INT_STATS = N_COUNTERS + 2
-FLT_T_FINAL = N_TOTALS
-FLT_LAST_STEP = N_TOTALS + 1
-N_FLT_STATS = N_TOTALS + 2
-
-
-@engine_jit
-def _copy_prefix(source, target, count):
-    """The first ``count`` entries of ``source`` into ``target`` (as many as it holds)."""
-    for i in range(min(count, target.shape[0])):
-        target[i] = source[i]
-
 
 def _integrate_kernel(functions, n_events, n_observables, p, y0, t0, period,
                       samples_per_period, n_transient, n_record, options, component,
-                      inside_signs, out_samples, out_maxima_times, out_maxima_values,
-                      out_observable_max, out_observable_min, out_event_times, out_event_codes,
-                      out_state, out_int, out_float):
+                      inside_signs, out_samples, out_float, out_int, max_extrema, max_events):
     rhs, jac, events, observables = functions[0]
     n = y0.shape[0]
     ws = new_workspace(MODE_STATE, n, n_events)
-    rec = new_recorder(component, n_observables, out_maxima_times.shape[0], inside_signs,
-                       out_event_times.shape[0])
+    rec = new_recorder(component, n_observables, max_extrema, inside_signs, max_events)
     ws.y[:] = y0
     start(rhs, jac, events, p, options, ws, t0, period / samples_per_period)
     status = STATUS_SUCCESS
@@ -96,25 +76,12 @@ def _integrate_kernel(functions, n_events, n_observables, p, y0, t0, period,
             written += 1
         elif j == n_skip and n_record > 0:
             open_window(observables, p, ws, rec)
-    out_state[:] = ws.y
-    _copy_prefix(rec.maxima_times, out_maxima_times, ws.counters[CNT_MAXIMA])
-    _copy_prefix(rec.maxima_values, out_maxima_values, ws.counters[CNT_MAXIMA])
-    out_observable_max[:] = rec.observable_max
-    out_observable_min[:] = rec.observable_min
-    _copy_prefix(rec.event_times, out_event_times, ws.counters[CNT_LOGGED_EVENTS])
-    _copy_prefix(rec.event_codes, out_event_codes, ws.counters[CNT_LOGGED_EVENTS])
-    out_int[:N_COUNTERS] = ws.counters
-    out_int[INT_STATUS] = status
-    out_int[INT_SAMPLES] = written
-    out_float[:N_TOTALS] = rec.totals
-    out_float[FLT_T_FINAL] = current_time(ws)
-    out_float[FLT_LAST_STEP] = step_size(ws)
-    return status
+    return finish(ws, rec, status, written, out_float, out_int)
 
 
 _INTEGRATE_SIGNATURE = I8(
     FUNCTION_VALUES_TYPE, I8, I8, VECTOR, VECTOR, F8, F8, I8, I8, I8, VECTOR, I8, VECTOR, MATRIX,
-    VECTOR, VECTOR, VECTOR, VECTOR, VECTOR, INDEX_VECTOR, VECTOR, INDEX_VECTOR, VECTOR,
+    VECTOR, INDEX_VECTOR, I8, I8,
 )
 #: Getter of the compiled kernel behind :func:`integrate_periods` (its ``.stats`` report the
 #: on-disk cache's hits and misses).
@@ -167,15 +134,28 @@ class Trajectory(IntegrationResult):
         return self.n_maxima > self.maxima_times.size
 
 
+_NO_SIGNS = np.zeros(0)
+# Validated ``inside_signs`` by (n_events, the tuple given): a sweep passes the same tuple at
+# every call, and np.isin alone costs several microseconds.
+_SIGNS: dict = {}
+
+
 def _inside_signs(field_: VectorField, inside_signs) -> np.ndarray:
     if inside_signs is None:
-        return np.zeros(0)
+        return _NO_SIGNS
+    key = (field_.n_events, inside_signs) if isinstance(inside_signs, tuple) else None
+    try:
+        return _SIGNS[key]
+    except (KeyError, TypeError):
+        pass
     signs = np.ascontiguousarray(np.asarray(inside_signs, dtype=np.float64).reshape(-1))
     if signs.size != field_.n_events or not np.all(np.isin(signs, (-1.0, 0.0, 1.0))):
         raise ValueError(
             f"`inside_signs` must have n_events = {field_.n_events} entries in "
             f"{{-1, 0, 1}}, got {inside_signs!r}"
         )
+    if key is not None and len(_SIGNS) < 64:
+        _SIGNS[key] = signs
     return signs
 
 
@@ -189,6 +169,31 @@ def _extremum_component(field_: VectorField, extremum_component) -> int:
             f"got {extremum_component!r}"
         )
     return component
+
+
+# Packed options by the options object they came from (kept with it, so the id stays valid):
+# a sweep hands the same object to every call.
+_PACKED_OPTIONS: dict = {}
+
+
+def _packed_options(opts: IntegratorOptions) -> np.ndarray:
+    entry = _PACKED_OPTIONS.get(id(opts))
+    if entry is None or entry[0] is not opts:
+        if len(_PACKED_OPTIONS) >= 256:
+            _PACKED_OPTIONS.clear()
+        packed = opts.as_array()
+        entry = _PACKED_OPTIONS[id(opts)] = (opts, packed)
+    return entry[1]
+
+
+def uses_two_state_path(field_: VectorField, options: IntegratorOptions | None = None) -> bool:
+    """Whether :func:`integrate_periods` integrates ``field_`` with ``options`` on the
+    specialised 2-state kernel (:mod:`replicate.ode.two_state`: a 2-state field, DOPRI5)."""
+    return _two_state(field_.n_state, check_options(options))
+
+
+def _two_state(n_state: int, opts: IntegratorOptions) -> bool:
+    return n_state == N_TWO_STATE and opts.method == "dopri5"
 
 
 def integrate_periods(
@@ -205,6 +210,7 @@ def integrate_periods(
     inside_signs=None,
     max_events: int = 0,
     options: IntegratorOptions | None = None,
+    specialise: bool = True,
 ) -> Trajectory:
     """Integrate ``n_transient`` periods (discarded), then record ``n_record`` periods.
 
@@ -218,6 +224,9 @@ def integrate_periods(
     ``inside_signs``: one entry per event function, +1/-1 = "inside" requires that sign, 0 =
     ignored (System A, contact loss ``|D| < b``: ``(-1, +1)`` for ``g = (D - b, D + b)``).
     ``max_events``: how many located crossings of the window to log (times and codes).
+    A 2-state field with DOPRI5 is integrated by the kernel specialised for it
+    (:mod:`replicate.ode.two_state`, bitwise the same trajectory); ``specialise=False`` forces
+    the general kernel.
     Never raises on numerical failure: see ``Trajectory.status``/``message``.
     """
     opts = check_options(options)
@@ -230,57 +239,68 @@ def integrate_periods(
     max_extrema = check_count(max_extrema, "max_extrema", 0)
     max_events = check_count(max_events, "max_events", 0)
     require(t0, "t0", math.isfinite, "finite")
+    t0 = float(t0)
     y = check_state(field_, y0)
     n = field_.n_state
+    n_observables = field_.n_observables
     component = _extremum_component(field_, extremum_component)
     signs = _inside_signs(field_, inside_signs)
     samples = np.full((n_record * spp, n), np.nan)
-    maxima_times = np.full(max_extrema, np.nan)
-    maxima_values = np.full(max_extrema, np.nan)
-    obs_max = np.full(field_.n_observables, np.nan)
-    obs_min = np.full(field_.n_observables, np.nan)
-    event_times = np.full(max_events, np.nan)
-    event_codes = np.zeros(max_events, dtype=np.int64)
-    state = np.empty(n)
-    out_int = np.zeros(N_INT_STATS, dtype=np.int64)
-    out_float = np.zeros(N_FLT_STATS)
-    status = integrate_kernel()(
-        function_values(field_), field_.n_events,
-        field_.n_observables, field_.params, y, float(t0), period, spp, n_transient, n_record,
-        opts.as_array(), component, signs, samples, maxima_times, maxima_values, obs_max,
-        obs_min, event_times, event_codes, state, out_int, out_float,
-    )
+    out_float = np.empty(float_size(max_extrema, n_observables, max_events, n))
+    out_int = np.empty(int_size(max_events), dtype=np.int64)
+    arguments = (field_.n_events, n_observables, field_.params, y, t0, period, spp, n_transient,
+                 n_record, _packed_options(opts), component, signs, samples, out_float, out_int,
+                 max_extrema, max_events)
+    if specialise and _two_state(n, opts):
+        status = two_state_kernel(*field_functions(field_))(*arguments)
+    else:
+        status = integrate_kernel()(function_values(field_), *arguments)
+    (maxima_times, maxima_values, obs_max, obs_min, event_times, state, flt, event_codes,
+     stats) = unpack(out_float, out_int, max_extrema, n_observables, max_events)
     j = np.arange(n_transient * spp + 1, (n_transient + n_record) * spp + 1, dtype=np.float64)
-    n_max = int(out_int[CNT_MAXIMA])
-    kept = min(n_max, max_extrema)
-    n_logged = int(out_int[CNT_LOGGED_EVENTS])
-    recorded = out_float[TOT_TIME_RECORDED]
-    return Trajectory(
+    n_max = int(stats[CNT_MAXIMA])
+    n_logged = int(stats[CNT_LOGGED_EVENTS])
+    logged = min(n_logged, max_events)
+    recorded = flt[TOT_TIME_RECORDED]
+    t_final = float(flt[FLT_T_FINAL])
+    return _trajectory(
         status=int(status),
-        message=status_message(status, out_float[FLT_T_FINAL]),
-        t_final=float(out_float[FLT_T_FINAL]),
+        message=status_message(status, t_final),
+        t_final=t_final,
         final_state=state,
-        sample_times=float(t0) + (j * period) / spp,
+        sample_times=t0 + (j * period) / spp,
         samples=samples,
         samples_per_period=spp,
-        n_samples=int(out_int[INT_SAMPLES]),
-        maxima_times=maxima_times[:kept].copy(),
-        maxima_values=maxima_values[:kept].copy(),
+        n_samples=int(stats[INT_SAMPLES]),
+        maxima_times=maxima_times[: min(n_max, max_extrema)],
+        maxima_values=maxima_values[: min(n_max, max_extrema)],
         n_maxima=n_max,
-        component_max=float(out_float[TOT_COMPONENT_MAX]) if component >= 0 else math.nan,
-        component_min=float(out_float[TOT_COMPONENT_MIN]) if component >= 0 else math.nan,
+        component_max=float(flt[TOT_COMPONENT_MAX]) if component >= 0 else math.nan,
+        component_min=float(flt[TOT_COMPONENT_MIN]) if component >= 0 else math.nan,
         observable_max=obs_max,
         observable_min=obs_min,
         inside_fraction=(
-            float(out_float[TOT_TIME_INSIDE] / recorded)
-            if signs.size and recorded > 0 else math.nan
+            float(flt[TOT_TIME_INSIDE] / recorded) if signs.size and recorded > 0 else math.nan
         ),
-        n_steps=int(out_int[CNT_STEPS]),
-        n_rejected=int(out_int[CNT_REJECTED]),
-        n_rhs=int(out_int[CNT_RHS]),
-        n_events=int(out_int[CNT_EVENTS]),
-        n_events_unconverged=int(out_int[CNT_EVENTS_UNCONVERGED]),
-        event_times=event_times[: min(n_logged, max_events)].copy(),
-        event_codes=event_codes[: min(n_logged, max_events)].copy(),
+        n_steps=int(stats[CNT_STEPS]),
+        n_rejected=int(stats[CNT_REJECTED]),
+        n_rhs=int(stats[CNT_RHS]),
+        n_events=int(stats[CNT_EVENTS]),
+        n_events_unconverged=int(stats[CNT_EVENTS_UNCONVERGED]),
+        event_times=event_times[:logged],
+        event_codes=event_codes[:logged],
         n_logged_events=n_logged,
     )
+
+
+#: The fields :func:`_trajectory` must be given (all of them).
+TRAJECTORY_FIELDS = frozenset(f.name for f in fields(Trajectory))
+
+
+def _trajectory(**values) -> Trajectory:
+    """A :class:`Trajectory` of ``values`` (every field) without the frozen dataclass's
+    ``__init__``, which sets each of its 24 fields through ``object.__setattr__`` (a few
+    microseconds per call of :func:`integrate_periods`)."""
+    trajectory = object.__new__(Trajectory)
+    trajectory.__dict__.update(values)
+    return trajectory

@@ -1,0 +1,72 @@
+"""What a kernel of :func:`~replicate.ode.integrate_periods` hands back, packed into one float
+and one integer vector besides the samples (each array argument of a compiled kernel costs
+its call about half a microsecond of unboxing in Python; the views below cost less).
+
+Float vector, in this order: the kept maxima times and values (``max_extrema`` each), the
+observables' maxima and minima (``n_observables`` each), the logged event times
+(``max_events``), the final state (``n_state``), then the statistics (:data:`N_FLT_STATS`:
+the recorder totals ``TOT_*``, the end time, the last step size). Integer vector: the logged
+event codes (``max_events``), then the statistics (:data:`N_INT_STATS`: the workspace counters
+``CNT_*``, the status, the samples written).
+"""
+
+from __future__ import annotations
+
+from replicate.ode.cache import engine_jit
+from replicate.ode.workspace import N_COUNTERS, N_TOTALS, S_H, S_T
+
+INT_STATUS = N_COUNTERS
+INT_SAMPLES = N_COUNTERS + 1
+N_INT_STATS = N_COUNTERS + 2
+FLT_T_FINAL = N_TOTALS
+FLT_LAST_STEP = N_TOTALS + 1
+N_FLT_STATS = N_TOTALS + 2
+
+
+def float_size(max_extrema: int, n_observables: int, max_events: int, n_state: int) -> int:
+    """Length of the float vector."""
+    return 2 * max_extrema + 2 * n_observables + max_events + n_state + N_FLT_STATS
+
+
+def int_size(max_events: int) -> int:
+    """Length of the integer vector."""
+    return max_events + N_INT_STATS
+
+
+def unpack(out_float, out_int, max_extrema: int, n_observables: int, max_events: int):
+    """Views ``(maxima_times, maxima_values, observable_max, observable_min, event_times,
+    state, float_stats, event_codes, int_stats)`` of the two vectors."""
+    edges = [0]
+    for size in (max_extrema, max_extrema, n_observables, n_observables, max_events):
+        edges.append(edges[-1] + size)
+    parts = [out_float[a:b] for a, b in zip(edges[:-1], edges[1:])]
+    state = out_float[edges[-1] : out_float.shape[0] - N_FLT_STATS]
+    return (*parts, state, out_float[out_float.shape[0] - N_FLT_STATS :], out_int[:max_events],
+            out_int[max_events:])
+
+
+@engine_jit
+def _put(source, target, offset):
+    for i in range(source.shape[0]):
+        target[offset + i] = source[i]
+    return offset + source.shape[0]
+
+
+@engine_jit
+def finish(ws, rec, status, written, out_float, out_int):
+    """Pack the end of an integration (workspace ``ws``, recorder ``rec``) into the two
+    vectors; returns ``status``."""
+    at = _put(rec.maxima_times, out_float, 0)
+    at = _put(rec.maxima_values, out_float, at)
+    at = _put(rec.observable_max, out_float, at)
+    at = _put(rec.observable_min, out_float, at)
+    at = _put(rec.event_times, out_float, at)
+    at = _put(ws.y, out_float, at)
+    at = _put(rec.totals, out_float, at)
+    out_float[at + FLT_T_FINAL - N_TOTALS] = ws.scalars[S_T]
+    out_float[at + FLT_LAST_STEP - N_TOTALS] = ws.scalars[S_H]
+    at = _put(rec.event_codes, out_int, 0)
+    at = _put(ws.counters, out_int, at)
+    out_int[at + INT_STATUS - N_COUNTERS] = status
+    out_int[at + INT_SAMPLES - N_COUNTERS] = written
+    return status
