@@ -76,7 +76,8 @@ def _integrate_kernel(functions, n_events, n_observables, p, y0, t0, period,
             written += 1
         elif j == n_skip and n_record > 0:
             open_window(observables, p, ws, rec)
-    return finish(ws, rec, status, written, out_float, out_int)
+    return finish(ws, rec, status, t0, period, samples_per_period, n_skip, out_samples,
+                      written, out_float, out_int)
 
 
 _INTEGRATE_SIGNATURE = I8(
@@ -230,7 +231,9 @@ def integrate_periods(
     Never raises on numerical failure: see ``Trajectory.status``/``message``.
     """
     opts = check_options(options)
-    period = check_period(field_, period)
+    # the field's own period was checked when the field was made
+    period = field_.period if period is None and field_.period is not None else check_period(
+        field_, period)
     n_transient = check_count(n_transient, "n_transient", 0)
     n_record = check_count(n_record, "n_record", 0)
     spp = check_count(samples_per_period, "samples_per_period", 1)
@@ -238,15 +241,17 @@ def integrate_periods(
         max_extrema = min(100_000, 64 * (n_record + 1))
     max_extrema = check_count(max_extrema, "max_extrema", 0)
     max_events = check_count(max_events, "max_events", 0)
-    require(t0, "t0", math.isfinite, "finite")
-    t0 = float(t0)
+    if type(t0) is not float or not math.isfinite(t0):
+        require(t0, "t0", math.isfinite, "finite")
+        t0 = float(t0)
     y = check_state(field_, y0)
     n = field_.n_state
     n_observables = field_.n_observables
     component = _extremum_component(field_, extremum_component)
     signs = _inside_signs(field_, inside_signs)
-    samples = np.full((n_record * spp, n), np.nan)
-    out_float = np.empty(float_size(max_extrema, n_observables, max_events, n))
+    n_samples = n_record * spp
+    samples = np.empty((n_samples, n))
+    out_float = np.empty(float_size(n_samples, max_extrema, n_observables, max_events, n))
     out_int = np.empty(int_size(max_events), dtype=np.int64)
     arguments = (field_.n_events, n_observables, field_.params, y, t0, period, spp, n_transient,
                  n_record, _packed_options(opts), component, signs, samples, out_float, out_int,
@@ -255,52 +260,52 @@ def integrate_periods(
         status = two_state_kernel(*field_functions(field_))(*arguments)
     else:
         status = integrate_kernel()(function_values(field_), *arguments)
-    (maxima_times, maxima_values, obs_max, obs_min, event_times, state, flt, event_codes,
-     stats) = unpack(out_float, out_int, max_extrema, n_observables, max_events)
-    j = np.arange(n_transient * spp + 1, (n_transient + n_record) * spp + 1, dtype=np.float64)
-    n_max = int(stats[CNT_MAXIMA])
-    n_logged = int(stats[CNT_LOGGED_EVENTS])
+    ((sample_times, maxima_times, maxima_values, obs_max, obs_min, event_times, state,
+      event_codes), (flt, stats)) = unpack(out_float, out_int, n_samples, max_extrema,
+                                           n_observables, max_events)
+    n_max = stats[CNT_MAXIMA]
+    n_logged = stats[CNT_LOGGED_EVENTS]
     logged = min(n_logged, max_events)
     recorded = flt[TOT_TIME_RECORDED]
-    t_final = float(flt[FLT_T_FINAL])
-    return _trajectory(
-        status=int(status),
+    t_final = flt[FLT_T_FINAL]
+    return _trajectory(dict(
+        status=status,
         message=status_message(status, t_final),
         t_final=t_final,
         final_state=state,
-        sample_times=t0 + (j * period) / spp,
+        sample_times=sample_times,
         samples=samples,
         samples_per_period=spp,
-        n_samples=int(stats[INT_SAMPLES]),
+        n_samples=stats[INT_SAMPLES],
         maxima_times=maxima_times[: min(n_max, max_extrema)],
         maxima_values=maxima_values[: min(n_max, max_extrema)],
         n_maxima=n_max,
-        component_max=float(flt[TOT_COMPONENT_MAX]) if component >= 0 else math.nan,
-        component_min=float(flt[TOT_COMPONENT_MIN]) if component >= 0 else math.nan,
+        component_max=flt[TOT_COMPONENT_MAX] if component >= 0 else math.nan,
+        component_min=flt[TOT_COMPONENT_MIN] if component >= 0 else math.nan,
         observable_max=obs_max,
         observable_min=obs_min,
         inside_fraction=(
-            float(flt[TOT_TIME_INSIDE] / recorded) if signs.size and recorded > 0 else math.nan
+            flt[TOT_TIME_INSIDE] / recorded if signs.size and recorded > 0 else math.nan
         ),
-        n_steps=int(stats[CNT_STEPS]),
-        n_rejected=int(stats[CNT_REJECTED]),
-        n_rhs=int(stats[CNT_RHS]),
-        n_events=int(stats[CNT_EVENTS]),
-        n_events_unconverged=int(stats[CNT_EVENTS_UNCONVERGED]),
+        n_steps=stats[CNT_STEPS],
+        n_rejected=stats[CNT_REJECTED],
+        n_rhs=stats[CNT_RHS],
+        n_events=stats[CNT_EVENTS],
+        n_events_unconverged=stats[CNT_EVENTS_UNCONVERGED],
         event_times=event_times[:logged],
         event_codes=event_codes[:logged],
         n_logged_events=n_logged,
-    )
+    ))
 
 
 #: The fields :func:`_trajectory` must be given (all of them).
 TRAJECTORY_FIELDS = frozenset(f.name for f in fields(Trajectory))
 
 
-def _trajectory(**values) -> Trajectory:
-    """A :class:`Trajectory` of ``values`` (every field) without the frozen dataclass's
-    ``__init__``, which sets each of its 24 fields through ``object.__setattr__`` (a few
-    microseconds per call of :func:`integrate_periods`)."""
+def _trajectory(values: dict) -> Trajectory:
+    """A :class:`Trajectory` of ``values`` (every field: :data:`TRAJECTORY_FIELDS`) without the
+    frozen dataclass's ``__init__``, which sets each of its 24 fields through
+    ``object.__setattr__`` (a few microseconds per call of :func:`integrate_periods`)."""
     trajectory = object.__new__(Trajectory)
-    trajectory.__dict__.update(values)
+    object.__setattr__(trajectory, "__dict__", values)
     return trajectory

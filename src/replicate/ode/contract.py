@@ -155,6 +155,8 @@ def require(value, name, ok, allowed):
 
 def check_count(value, name, low):
     """``value`` as an ``int >= low``; ``ValueError`` naming ``name`` otherwise."""
+    if type(value) is int and value >= low:  # the common case first (called per integration)
+        return value
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
         raise ValueError(f"`{name}` must be an integer >= {low}, got {value!r}")
     return int(value)
@@ -248,8 +250,14 @@ def function_values(field_: VectorField):
     return values
 
 
+_FEW = 8
+
+
 def check_state(field_: VectorField, y0, name: str = "y0") -> np.ndarray:
     """``y0`` as a C-contiguous float64 copy of length ``n_state``; ``ValueError`` otherwise."""
+    if (type(y0) is np.ndarray and y0.dtype == np.float64 and y0.shape == (field_.n_state,)
+            and field_.n_state <= _FEW and all(map(math.isfinite, y0.tolist()))):
+        return y0.copy()  # the common case, without numpy's reductions on a tiny vector
     y = np.array(y0, dtype=np.float64, copy=True).reshape(-1) if np.ndim(y0) <= 1 else None
     if y is None or y.size != field_.n_state:
         raise ValueError(

@@ -2,15 +2,19 @@
 and one integer vector besides the samples (each array argument of a compiled kernel costs
 its call about half a microsecond of unboxing in Python; the views below cost less).
 
-Float vector, in this order: the kept maxima times and values (``max_extrema`` each), the
+Float vector, in this order: the sample times (``n_samples``: written by the kernel, which
+computes them anyway as its step targets), the kept maxima times and values (``max_extrema`` each), the
 observables' maxima and minima (``n_observables`` each), the logged event times
 (``max_events``), the final state (``n_state``), then the statistics (:data:`N_FLT_STATS`:
-the recorder totals ``TOT_*``, the end time, the last step size). Integer vector: the logged
+the recorder totals ``TOT_*``, the end time, the last step size). The samples' rows past the last one written are set to NaN here too
+(the Python side allocates them uninitialised). Integer vector: the logged
 event codes (``max_events``), then the statistics (:data:`N_INT_STATS`: the workspace counters
 ``CNT_*``, the status, the samples written).
 """
 
 from __future__ import annotations
+
+import math
 
 from replicate.ode.cache import engine_jit
 from replicate.ode.workspace import N_COUNTERS, N_TOTALS, S_H, S_T
@@ -23,9 +27,10 @@ FLT_LAST_STEP = N_TOTALS + 1
 N_FLT_STATS = N_TOTALS + 2
 
 
-def float_size(max_extrema: int, n_observables: int, max_events: int, n_state: int) -> int:
+def float_size(n_samples: int, max_extrema: int, n_observables: int, max_events: int,
+               n_state: int) -> int:
     """Length of the float vector."""
-    return 2 * max_extrema + 2 * n_observables + max_events + n_state + N_FLT_STATS
+    return n_samples + 2 * max_extrema + 2 * n_observables + max_events + n_state + N_FLT_STATS
 
 
 def int_size(max_events: int) -> int:
@@ -33,16 +38,21 @@ def int_size(max_events: int) -> int:
     return max_events + N_INT_STATS
 
 
-def unpack(out_float, out_int, max_extrema: int, n_observables: int, max_events: int):
-    """Views ``(maxima_times, maxima_values, observable_max, observable_min, event_times,
-    state, float_stats, event_codes, int_stats)`` of the two vectors."""
-    edges = [0]
-    for size in (max_extrema, max_extrema, n_observables, n_observables, max_events):
-        edges.append(edges[-1] + size)
-    parts = [out_float[a:b] for a, b in zip(edges[:-1], edges[1:])]
-    state = out_float[edges[-1] : out_float.shape[0] - N_FLT_STATS]
-    return (*parts, state, out_float[out_float.shape[0] - N_FLT_STATS :], out_int[:max_events],
-            out_int[max_events:])
+def unpack(out_float, out_int, n_samples: int, max_extrema: int, n_observables: int,
+           max_events: int):
+    """``(sample_times, maxima_times, maxima_values, observable_max, observable_min,
+    event_times, state, event_codes)`` (views of the two vectors) and the statistics as lists
+    ``(float_stats, int_stats)``."""
+    a = n_samples
+    b = a + max_extrema
+    c = b + max_extrema
+    d = c + n_observables
+    e = d + n_observables
+    f = e + max_events
+    g = out_float.shape[0] - N_FLT_STATS
+    return ((out_float[:a], out_float[a:b], out_float[b:c], out_float[c:d], out_float[d:e],
+             out_float[e:f], out_float[f:g], out_int[:max_events]),
+            (out_float[g:].tolist(), out_int[max_events:].tolist()))
 
 
 @engine_jit
@@ -53,10 +63,18 @@ def _put(source, target, offset):
 
 
 @engine_jit
-def finish(ws, rec, status, written, out_float, out_int):
-    """Pack the end of an integration (workspace ``ws``, recorder ``rec``) into the two
-    vectors; returns ``status``."""
-    at = _put(rec.maxima_times, out_float, 0)
+def finish(ws, rec, status, t0, period, samples_per_period, n_skip, out_samples, written,
+           out_float, out_int):
+    """Pack the end of an integration (workspace ``ws``, recorder ``rec``; ``written`` of the
+    ``out_samples`` rows, the first at the step target ``n_skip + 1``) into the two vectors;
+    returns ``status``."""
+    for row in range(written, out_samples.shape[0]):
+        for i in range(out_samples.shape[1]):
+            out_samples[row, i] = math.nan
+    n_samples = out_samples.shape[0]
+    for row in range(n_samples):  # the step targets' formula (kernels of api and two_state)
+        out_float[row] = t0 + ((n_skip + 1 + row) * period) / samples_per_period
+    at = _put(rec.maxima_times, out_float, n_samples)
     at = _put(rec.maxima_values, out_float, at)
     at = _put(rec.observable_max, out_float, at)
     at = _put(rec.observable_min, out_float, at)

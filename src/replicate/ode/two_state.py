@@ -39,7 +39,7 @@ from pathlib import Path
 
 from replicate._numba import jit
 from replicate.ode.augmented import MODE_STATE
-from replicate.ode.cache import CORE_FILES, DependencyAwareCache
+from replicate.ode.cache import CORE_FILES, DependencyAwareCache, engine_jit
 from replicate.ode.contract import EPS, STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_STATE_BOUND
 from replicate.ode.contract import STATUS_SUCCESS
 from replicate.ode.controller import LOG_ERR_FLOOR, next_step, rejected_step, step_towards
@@ -57,6 +57,11 @@ from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, S_ERR_OLD
                                      new_workspace)
 
 N_STATE = 2
+# The rare-path helpers of the general stepper, compiled into the step loop here (the same code:
+# each call of the non-inlined ones passes two dozen arrays, a reference-count pair each).
+_first_crossing = engine_jit(first_crossing.py_func, inline="always")
+_next_landing = engine_jit(next_landing.py_func, inline="always")
+_locate_extremum = engine_jit(locate_extremum.py_func, inline="always")
 #: The DOPRI5 stage times ``c_2 .. c_7``.
 _C2, _C3, _C4, _C5, _C6, _C7 = (float(c) for c in DOPRI_C[1:])
 _FSAL = 6  # DOPRI5's last stage: the derivative at the new point
@@ -160,7 +165,7 @@ def _make_kernel(rhs, jac, events, observables):
                     for i in range(n_ev):
                         crossing = crossing or (g_new[i] != 0.0 and sign(g_new[i]) != side[i])
                     if first < 0 and math.isfinite(err) and crossing:
-                        first, theta = first_crossing(
+                        first, theta = _first_crossing(
                             rhs, events, p, METHOD_DOPRI5, MODE_STATE, N_STATE, n_events, t,
                             h_trial, event_tol, y, y_new, k, dense, y_stage, x_buf, f_buf,
                             counters, g_old, g_new, g_probe, g_buf, side)
@@ -181,7 +186,7 @@ def _make_kernel(rhs, jac, events, observables):
                     if first >= 0:
                         h_next = h_next if rejected_last else max(h_next, h_trial)
                         landings += 1
-                        h_land = next_landing(
+                        h_land = _next_landing(
                             rhs, events, p, METHOD_DOPRI5, MODE_STATE, N_STATE, n_events, t,
                             h_cur, h_trial, first, time_tol, landings, y, y_new, k, dense,
                             y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe, g_buf,
@@ -204,7 +209,7 @@ def _make_kernel(rhs, jac, events, observables):
                     if component >= 0:
                         s0, s1 = k[0, component], k[_FSAL, component]
                         if (s0 > 0.0 and s1 <= 0.0) or (s0 < 0.0 and s1 >= 0.0):
-                            locate_extremum(rhs, p, METHOD_DOPRI5, MODE_STATE, N_STATE, t,
+                            _locate_extremum(rhs, p, METHOD_DOPRI5, MODE_STATE, N_STATE, t,
                                             h_cur, component, y, y_new, k, dense, y_stage,
                                             x_buf, f_buf, counters, maxima_times,
                                             maxima_values, totals)
@@ -245,7 +250,8 @@ def _make_kernel(rhs, jac, events, observables):
             elif j == n_skip and n_record > 0:
                 open_window(observables, p, ws, rec)
                 record = True
-        return finish(ws, rec, status, written, out_float, out_int)
+        return finish(ws, rec, status, t0, period, samples_per_period, n_skip, out_samples,
+                      written, out_float, out_int)
 
     return kernel
 
