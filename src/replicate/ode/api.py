@@ -257,7 +257,7 @@ def integrate_periods(
                  n_record, _packed_options(opts), component, signs, samples, out_float, out_int,
                  max_extrema, max_events)
     if specialise and _two_state(n, opts):
-        status = two_state_kernel(*field_functions(field_))(*arguments)
+        status = two_state_kernel(*field_functions(field_))(function_values(field_), *arguments)
     else:
         status = integrate_kernel()(function_values(field_), *arguments)
     ((sample_times, maxima_times, maxima_values, obs_max, obs_min, event_times, state,

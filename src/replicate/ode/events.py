@@ -38,7 +38,7 @@ def sign(x):
     return 0.0
 
 
-@engine_jit
+@engine_jit(inline="always")  # so that a kernel can hand it bound functions (two_state.py)
 def first_crossing(rhs, events, p, method, mode, n, n_events, t, h, event_tol, y, y_new, k,
                    dense, y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe, g_buf, side):
     """``(index, theta)`` of the earliest crossing inside the trial step ``[t, t + h]`` (``theta
@@ -65,7 +65,7 @@ def first_crossing(rhs, events, p, method, mode, n, n_events, t, h, event_tol, y
     return first, theta_first
 
 
-@engine_jit
+@engine_jit(inline="always")  # so that a kernel can hand it bound functions (two_state.py)
 def next_landing(rhs, events, p, method, mode, n, n_events, t, h, h_trial, index, time_tol,
                  landings, y, y_new, k, dense, y_stage, x_buf, f_buf, counters, g_old, g_new,
                  g_probe, g_buf, side):

@@ -1,15 +1,16 @@
 """What a kernel of :func:`~replicate.ode.integrate_periods` hands back, packed into one float
-and one integer vector besides the samples (each array argument of a compiled kernel costs
-its call about half a microsecond of unboxing in Python; the views below cost less).
+and one integer vector besides the samples: two allocations and a few views on the Python side
+of a call instead of a dozen arrays, each allocated, filled and converted to a Python number
+there (that side of a call cost 23 us before, more than a short integration).
 
-Float vector, in this order: the sample times (``n_samples``: written by the kernel, which
-computes them anyway as its step targets), the kept maxima times and values (``max_extrema`` each), the
-observables' maxima and minima (``n_observables`` each), the logged event times
-(``max_events``), the final state (``n_state``), then the statistics (:data:`N_FLT_STATS`:
-the recorder totals ``TOT_*``, the end time, the last step size). The samples' rows past the last one written are set to NaN here too
-(the Python side allocates them uninitialised). Integer vector: the logged
-event codes (``max_events``), then the statistics (:data:`N_INT_STATS`: the workspace counters
-``CNT_*``, the status, the samples written).
+Float vector, in this order: the sample times (``n_samples``; the kernel computes them anyway,
+as its step targets), the kept maxima times and values (``max_extrema`` each), the observables'
+maxima and minima (``n_observables`` each), the logged event times (``max_events``), the final
+state (``n_state``), then the statistics (:data:`N_FLT_STATS`: the recorder totals ``TOT_*``,
+the end time, the last step size). Integer vector: the logged event codes (``max_events``),
+then the statistics (:data:`N_INT_STATS`: the workspace counters ``CNT_*``, the status, the
+samples written). The samples' rows past the last one written are set to NaN by the kernel
+too (the Python side allocates them uninitialised).
 """
 
 from __future__ import annotations

@@ -55,7 +55,7 @@ def open_window(observables, p, ws, rec):
         _fold_observables(rec.observable_buffer, rec.observable_max, rec.observable_min)
 
 
-@engine_jit
+@engine_jit(inline="always")  # so that a kernel can hand it bound functions (two_state.py)
 def locate_extremum(rhs, p, method, mode, n, t, h, component, y, y_new, k, dense, y_stage,
                     x_buf, f_buf, counters, maxima_times, maxima_values, totals):
     """The extremum of ``component`` inside the accepted step ``[t, t + h]`` (call when the

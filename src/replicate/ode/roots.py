@@ -54,7 +54,7 @@ def _illinois_update(a, b, fa, fb, last, c, fc):
     return c, b, fc, fb, 1
 
 
-@engine_jit
+@engine_jit(inline="always")  # so that a kernel can hand it bound functions (two_state.py)
 def event_root(events, p, mode, n, n_events, method, t, h, index, fa, fb, tol_theta, dense,
                y_probe, g_probe, x_buf, g_buf):
     """Crossing in ``(0, 1]`` of event ``index`` given its values ``fa`` at 0 and ``fb`` at 1, of
@@ -91,7 +91,7 @@ def slope_root(method, dense, index, fa, fb, tol_theta):
     return 0.5 * (a + b)
 
 
-@engine_jit
+@engine_jit(inline="always")  # so that a kernel can hand it bound functions (two_state.py)
 def secant_beyond(events, p, mode, n, n_events, method, t, h, index, f1, tol_theta, dense,
                   y_probe, g_probe, x_buf, g_buf):
     """Crossing of event ``index`` just after the end of the step (``g(1) = f1`` not crossed

@@ -39,7 +39,7 @@ from pathlib import Path
 
 from replicate._numba import jit
 from replicate.ode.augmented import MODE_STATE
-from replicate.ode.cache import CORE_FILES, DependencyAwareCache, engine_jit
+from replicate.ode.cache import CORE_FILES, DependencyAwareCache
 from replicate.ode.contract import EPS, STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_STATE_BOUND
 from replicate.ode.contract import STATUS_SUCCESS
 from replicate.ode.controller import LOG_ERR_FLOOR, next_step, rejected_step, step_towards
@@ -57,24 +57,21 @@ from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, S_ERR_OLD
                                      new_workspace)
 
 N_STATE = 2
-# The rare-path helpers of the general stepper, compiled into the step loop here (the same code:
-# each call of the non-inlined ones passes two dozen arrays, a reference-count pair each).
-_first_crossing = engine_jit(first_crossing.py_func, inline="always")
-_next_landing = engine_jit(next_landing.py_func, inline="always")
-_locate_extremum = engine_jit(locate_extremum.py_func, inline="always")
 #: The DOPRI5 stage times ``c_2 .. c_7``.
 _C2, _C3, _C4, _C5, _C6, _C7 = (float(c) for c in DOPRI_C[1:])
 _FSAL = 6  # DOPRI5's last stage: the derivative at the new point
 
 
 def _make_kernel(rhs, jac, events, observables):
-    """The kernel of one field's functions (see :func:`kernel_for`); the arguments and the
-    output layout are those of :func:`replicate.ode.api._integrate_kernel` without its first
-    (the function values)."""
+    """The kernel of one field's functions (see :func:`kernel_for`); its arguments and output
+    layout are those of :func:`replicate.ode.api._integrate_kernel` (``functions``: the same
+    functions as values, :func:`~replicate.ode.contract.function_values`)."""
 
-    def kernel(n_events, n_observables, p, y0, t0, period, samples_per_period, n_transient,
-               n_record, options, component, inside_signs, out_samples, out_float, out_int,
+    def kernel(functions, n_events, n_observables, p, y0, t0, period, samples_per_period,
+               n_transient, n_record, options, component, inside_signs, out_samples, out_float, out_int,
                max_extrema, max_events):
+        # the same functions as values, for the rare paths (see the module docstring)
+        rhs_value, jac_value, events_value, observables_value = functions[0]
         ws = new_workspace(MODE_STATE, N_STATE, n_events)
         rec = new_recorder(component, n_observables, max_extrema, inside_signs, max_events)
         y, y_new, y_err, y_stage, f_out, k = ws.y, ws.y_new, ws.y_err, ws.y_stage, ws.f_out, ws.k
@@ -86,7 +83,8 @@ def _make_kernel(rhs, jac, events, observables):
         maxima_times, maxima_values = rec.maxima_times, rec.maxima_values
         y[0] = y0[0]
         y[1] = y0[1]
-        start(rhs, jac, events, p, options, ws, t0, period / samples_per_period)
+        start(rhs_value, jac_value, events_value, p, options, ws, t0,
+              period / samples_per_period)
         rtol, atol, min_step, max_step, max_steps, event_tol, bound = step_settings(options)
         n_ev = g_new.shape[0]
         n_inside = inside_signs.shape[0]
@@ -100,7 +98,7 @@ def _make_kernel(rhs, jac, events, observables):
         written = 0
         record = False
         if n_record > 0 and n_skip == 0:
-            open_window(observables, p, ws, rec)
+            open_window(observables_value, p, ws, rec)
             record = True
         for j in range(1, n_total + 1):
             t_target = t0 + (j * period) / samples_per_period
@@ -165,10 +163,10 @@ def _make_kernel(rhs, jac, events, observables):
                     for i in range(n_ev):
                         crossing = crossing or (g_new[i] != 0.0 and sign(g_new[i]) != side[i])
                     if first < 0 and math.isfinite(err) and crossing:
-                        first, theta = _first_crossing(
-                            rhs, events, p, METHOD_DOPRI5, MODE_STATE, N_STATE, n_events, t,
-                            h_trial, event_tol, y, y_new, k, dense, y_stage, x_buf, f_buf,
-                            counters, g_old, g_new, g_probe, g_buf, side)
+                        first, theta = first_crossing(
+                            rhs, events, p, METHOD_DOPRI5, MODE_STATE, N_STATE,
+                            n_events, t, h_trial, event_tol, y, y_new, k, dense, y_stage,
+                            x_buf, f_buf, counters, g_old, g_new, g_probe, g_buf, side)
                         if theta * h_trial <= time_tol:  # at the start point: switch side
                             cross(side, counters, event_times, event_codes, record, t, first)
                             h = h_planned
@@ -186,11 +184,11 @@ def _make_kernel(rhs, jac, events, observables):
                     if first >= 0:
                         h_next = h_next if rejected_last else max(h_next, h_trial)
                         landings += 1
-                        h_land = _next_landing(
-                            rhs, events, p, METHOD_DOPRI5, MODE_STATE, N_STATE, n_events, t,
-                            h_cur, h_trial, first, time_tol, landings, y, y_new, k, dense,
-                            y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe, g_buf,
-                            side)
+                        h_land = next_landing(
+                            rhs, events, p, METHOD_DOPRI5, MODE_STATE, N_STATE,
+                            n_events, t, h_cur, h_trial, first, time_tol, landings, y, y_new,
+                            k, dense, y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe,
+                            g_buf, side)
                         if h_land > 0.0:
                             h_cur = h_land
                             continue
@@ -209,7 +207,7 @@ def _make_kernel(rhs, jac, events, observables):
                     if component >= 0:
                         s0, s1 = k[0, component], k[_FSAL, component]
                         if (s0 > 0.0 and s1 <= 0.0) or (s0 < 0.0 and s1 >= 0.0):
-                            _locate_extremum(rhs, p, METHOD_DOPRI5, MODE_STATE, N_STATE, t,
+                            locate_extremum(rhs, p, METHOD_DOPRI5, MODE_STATE, N_STATE, t,
                                             h_cur, component, y, y_new, k, dense, y_stage,
                                             x_buf, f_buf, counters, maxima_times,
                                             maxima_values, totals)
@@ -248,7 +246,7 @@ def _make_kernel(rhs, jac, events, observables):
                 out_samples[written, 1] = y[1]
                 written += 1
             elif j == n_skip and n_record > 0:
-                open_window(observables, p, ws, rec)
+                open_window(observables_value, p, ws, rec)
                 record = True
         return finish(ws, rec, status, t0, period, samples_per_period, n_skip, out_samples,
                       written, out_float, out_int)
