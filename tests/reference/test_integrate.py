@@ -78,12 +78,19 @@ def ueda_py(params):
 _CACHE_PROBE = textwrap.dedent(
     """
     import json
-    from replicate.ode import integrate_kernel, integrate_periods
+    from replicate.ode import (field_functions, integrate_kernel, integrate_periods,
+                               two_state_kernel)
     from replicate.reference_systems import reference_system
-    tr = integrate_periods(reference_system("ueda"), [2.5, 0.0], n_record=2)
-    stats = integrate_kernel().stats
-    print(json.dumps({"ok": tr.ok, "hits": sum(stats.cache_hits.values()),
-                      "misses": sum(stats.cache_misses.values())}))
+    ueda = reference_system("ueda")
+    ok = all(integrate_periods(ueda, [2.5, 0.0], n_record=2, specialise=s).ok
+             for s in (False, True))
+    out = {"ok": ok}
+    # the general kernel, and the 2-state kernel of ueda's functions (ode.two_state)
+    for name, kernel in (("", integrate_kernel()),
+                         ("two_state_", two_state_kernel(*field_functions(ueda)))):
+        out[name + "hits"] = sum(kernel.stats.cache_hits.values())
+        out[name + "misses"] = sum(kernel.stats.cache_misses.values())
+    print(json.dumps(out))
     """
 )
 
@@ -95,7 +102,8 @@ def test_kernels_load_from_cache_in_a_new_process():
         out = subprocess.run([sys.executable, "-c", _CACHE_PROBE], capture_output=True,
                              text=True, check=True, env=dict(os.environ))
         runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
-    assert runs[1] == {"ok": True, "hits": 1, "misses": 0}, runs
+    assert runs[1] == {"ok": True, "hits": 1, "misses": 0, "two_state_hits": 1,
+                       "two_state_misses": 0}, runs
 
 
 def test_kernel_cache_is_keyed_on_every_file_of_the_engine(tmp_path):

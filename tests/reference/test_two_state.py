@@ -1,0 +1,131 @@
+"""The specialised 2-state kernel (``replicate.ode.two_state``) against the general one.
+
+``integrate_periods`` integrates a 2-state field with DOPRI5 on a kernel of its own (the field's
+functions bound at compile time, the step loop fused with the sampling and the recording);
+``specialise=False`` forces the general kernel. The two do the same arithmetic in the same
+order, so every field of their trajectories must be bitwise equal: samples, sample times, end
+state and time, located extrema, component range, observables, time inside the gap, the event
+log and every counter, on the mesh equations of System A (kinked: its events are kinks), B
+(smooth polynomial) and C (smoothed dead zone) over a sweep of Omega, and on failures (a step
+that falls below the smallest step, too many steps, a state-bound divergence). The general
+kernel is itself held to closed forms and scipy in ``test_integrate.py``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import fields, replace
+
+import numpy as np
+import pytest
+
+from replicate.case_loading import load_case
+from replicate.model import CONTACT_LOSS_SIGNS, mesh_model
+from replicate.ode import (STATUS_MAX_STEPS, STATUS_STATE_BOUND, STATUS_STEP_UNDERFLOW,
+                           IntegratorOptions, Trajectory, field_functions, integrate_periods,
+                           two_state_kernel, uses_two_state_path)
+from replicate.ode.api import TRAJECTORY_FIELDS
+
+#: the sweeps' tolerances (workflow/schemas/config.schema.yaml defaults)
+SWEEP = IntegratorOptions(rtol=1e-6, atol=1e-8, state_bound=1e6)
+OMEGAS = (0.3, 0.6, 0.9, 1.11, 1.3, 1.5, 1.8, 2.0, 2.5, 3.0)
+#: (case file, system): A and B of the paper case, C of the decomposition case
+SYSTEMS = [("paper", "A"), ("paper", "B"), ("decomposition", "C")]
+
+
+@pytest.fixture(scope="module")
+def cases(repo_root):
+    return {name: load_case(repo_root / "data" / "cases" / f"{name}.yaml")
+            for name in ("paper", "decomposition")}
+
+
+def differences(a: Trajectory, b: Trajectory) -> list:
+    """The fields in which ``a`` and ``b`` differ (arrays: shape, dtype or any bit; NaN equal to
+    NaN)."""
+    out = []
+    for f in fields(Trajectory):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if isinstance(x, np.ndarray):
+            if x.shape != y.shape or x.dtype != y.dtype or not np.array_equal(x, y,
+                                                                               equal_nan=True):
+                out.append(f.name)
+        elif type(x) is not type(y) or not (
+                x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))):
+            out.append(f.name)
+    return out
+
+
+def both(field_, z0, **kw):
+    fast = integrate_periods(field_, z0, specialise=True, **kw)
+    general = integrate_periods(field_, z0, specialise=False, **kw)
+    return fast, general
+
+
+def sweep_call(field_, z0, options=SWEEP, **kw):
+    """``integrate_periods`` as ``sweep.mesh_outcome`` calls it (events, extrema of D, the time
+    inside the gap), plus the event log."""
+    settings = dict(n_transient=150, n_record=20, extremum_component=0, max_extrema=16 * 20,
+                    inside_signs=CONTACT_LOSS_SIGNS, max_events=200, options=options)
+    return both(field_, z0, **{**settings, **kw})
+
+
+@pytest.mark.parametrize("case_name, system", SYSTEMS)
+def test_the_2_state_kernel_gives_the_general_kernels_trajectory_bitwise(cases, case_name,
+                                                                        system):
+    events_seen = 0
+    for omega in OMEGAS:
+        mesh = mesh_model(cases[case_name], system, omega)
+        assert uses_two_state_path(mesh, SWEEP)
+        fast, general = sweep_call(mesh, [0.1, 0.0])
+        assert fast.ok and general.ok, (omega, fast.message, general.message)
+        assert differences(fast, general) == [], omega
+        events_seen += fast.n_logged_events
+        assert fast.n_maxima > 0 and 0.0 <= fast.inside_fraction <= 1.0
+    assert events_seen > 0  # the comparison covers the event log
+
+
+def test_the_fast_path_is_the_one_taken(cases):
+    mesh = mesh_model(cases["paper"], "A", 1.5)
+    kernel = two_state_kernel(*field_functions(mesh))
+    before = len(kernel.signatures)
+    integrate_periods(mesh, [0.1, 0.0], n_record=1, options=SWEEP)
+    assert len(kernel.signatures) >= max(before, 1)
+    assert not uses_two_state_path(mesh, replace(SWEEP, method="dop853"))
+
+
+@pytest.mark.parametrize("case_name, system", SYSTEMS)
+def test_sampling_and_windows_agree_bitwise(cases, case_name, system):
+    mesh = mesh_model(cases[case_name], system, 1.3)
+    for kw in (dict(n_transient=0, n_record=5, samples_per_period=7, t0=3.25),
+               dict(n_transient=4, n_record=0),
+               dict(n_transient=3, n_record=4, samples_per_period=3, max_extrema=2),
+               dict(n_transient=2, n_record=3, inside_signs=(0.0, 1.0), max_events=3)):
+        fast, general = both(mesh, np.array([0.5, -0.2]), options=SWEEP, **kw)
+        assert fast.ok and differences(fast, general) == [], kw
+    # a truncated event log and maxima buffer are truncated alike
+    fast, general = both(mesh, [0.5, -0.2], n_record=10, extremum_component=0, max_extrema=2,
+                         inside_signs=CONTACT_LOSS_SIGNS, max_events=3, options=SWEEP)
+    assert fast.maxima_truncated and fast.n_logged_events > 3
+    assert differences(fast, general) == []
+
+
+@pytest.mark.parametrize("case_name, system", SYSTEMS)
+@pytest.mark.parametrize("failure, options", [
+    (STATUS_STEP_UNDERFLOW, replace(SWEEP, rtol=1e-12, atol=1e-14, min_step=0.05)),
+    (STATUS_MAX_STEPS, replace(SWEEP, max_steps=500)),
+    (STATUS_STATE_BOUND, replace(SWEEP, state_bound=0.8)),
+])
+def test_failures_agree_bitwise(cases, case_name, system, failure, options):
+    mesh = mesh_model(cases[case_name], system, 1.5)
+    fast, general = sweep_call(mesh, [0.1, 0.0], options=options)
+    assert fast.status == failure, fast.message
+    assert differences(fast, general) == []
+    assert fast.n_samples < 20 and np.isnan(fast.samples[-1]).all()
+
+
+def test_a_trajectory_is_built_with_every_field(cases):
+    mesh = mesh_model(cases["paper"], "B", 2.0)
+    for specialise in (True, False):
+        traj = integrate_periods(mesh, [0.1, 0.0], n_record=2, options=SWEEP,
+                                 specialise=specialise)
+        assert set(vars(traj)) == TRAJECTORY_FIELDS == {f.name for f in fields(Trajectory)}
