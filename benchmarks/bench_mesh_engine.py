@@ -1,7 +1,7 @@
 """The 2-state mesh equation on the engine against a plain numba DOPRI5 loop, per forcing period.
 
-Problem: the reduced mesh equation ``z = (D, D')`` of the paper case
-(``replicate.model.mesh_model``), Systems A (kinked), B (smooth polynomial) and C (smoothed dead
+Problem: the reduced mesh equation ``z = (D, D')`` of the paper case's parameters
+(``replicate.model.mesh_model``, ``data/cases/decomposition.yaml``), Systems A (kinked), B (smooth polynomial) and C (smoothed dead
 zone), at several Omega, from ``z = (0.1, 0)``, ``N_TRANSIENT`` periods then ``N_RECORD``
 recorded, DOPRI5 at the sweeps' tolerances (rtol 1e-6, atol 1e-8, state bound 1e6).
 
@@ -17,11 +17,10 @@ Runs, all in this process, each the smallest CPU time (``time.process_time``) of
   ``bare`` = the mesh field without events, extrema or time inside; ``instrumented`` = as the
   sweep's ``mesh_outcome`` calls it (events D = -/+ b, extrema of D on the dense output, the
   time inside the gap). The fast and general runs are checked bitwise equal.
-* Python cost per call: ``integrate_periods`` with ``n_record = 1`` on a field with zero
-  forcing from rest at ``z = 0`` (no step is then more than a few), minus the kernel's own time
-  for the same call measured from Python's side is not separable, so the number reported is the
-  whole call (``call``) and that of the kernel called directly with prepared arguments
-  (``kernel``); their difference is the Python wrapper.
+* Python cost per call: ``integrate_periods`` as ``mesh_outcome`` calls it but for one
+  recorded period (``call``), the kernel it calls, called directly with arguments prepared
+  once (``kernel``), and their difference (``python``: the wrapper's validation, allocation,
+  unpacking and the result; per call, on either path).
 
 Ratios are per forcing period against ``plain`` and against today's engine (``general``).
 Writes ``benchmarks/results/bench_mesh_engine.json`` (machine, load average at start and end).
@@ -45,7 +44,8 @@ import numpy as np
 from replicate._numba import jit
 from replicate.case_loading import load_case
 from replicate.io import write_json
-from replicate.model import CONTACT_LOSS_SIGNS, mesh_model, mesh_rhs_a, mesh_rhs_b
+from replicate.model import (CONTACT_LOSS_SIGNS, mesh_model, mesh_rhs_a, mesh_rhs_b,
+                             mesh_rhs_smoothed_dead_zone)
 from replicate.ode import (IntegratorOptions, Trajectory, VectorField, integrate_periods,
                            no_events)
 from replicate.ode.tableau import DOPRI_A, DOPRI_C, DOPRI_E
@@ -201,6 +201,11 @@ def measure(case, system, omega, repeats, n_transient, plain_loops):
     row["steps_bare"] = runs["fast", "bare"].n_steps
     row["steps_instrumented"] = runs["fast", "instrumented"].n_steps
     row["events_instrumented"] = runs["fast", "instrumented"].n_events
+    # field evaluations: the bare run's are the plain loop's (the same steps); what the
+    # instrumented run adds is the event landings' re-taken steps
+    row["rhs_bare"] = runs["fast", "bare"].n_rhs
+    row["rhs_instrumented"] = runs["fast", "instrumented"].n_rhs
+    row["rhs_instrumented_over_bare"] = row["rhs_instrumented"] / row["rhs_bare"]
     loop = plain_loops.get(mesh.rhs)
     if loop is not None:
         out = np.empty((n_periods, 2))
@@ -253,7 +258,7 @@ def _prepared(mesh, z0, specialise):
     from replicate.ode.contract import field_functions, function_values
 
     samples = np.full((1, 2), np.nan)
-    out_float = np.empty(output.float_size(16, mesh.n_observables, 0, 2))
+    out_float = np.empty(output.float_size(1, 16, mesh.n_observables, 0, 2))
     out_int = np.empty(output.int_size(0), dtype=np.int64)
     arguments = (mesh.n_events, mesh.n_observables, mesh.params, z0.copy(), 0.0, mesh.period,
                  1, 0, 1, OPTIONS.as_array(), 0, np.array(CONTACT_LOSS_SIGNS), samples,
@@ -268,11 +273,13 @@ def main():
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args()
-    case = load_case(REPO / "data" / "cases" / "paper.yaml")
+    # the decomposition case: the paper case's parameters, its A and B, and C
+    case = load_case(REPO / "data" / "cases" / "decomposition.yaml")
     load_start = os.getloadavg()
     n_transient = 200 if args.quick else N_TRANSIENT
     omegas = OMEGAS[::2] if args.quick else OMEGAS
-    plain_loops = {mesh_rhs_a: plain_loop(mesh_rhs_a), mesh_rhs_b: plain_loop(mesh_rhs_b)}
+    plain_loops = {rhs: plain_loop(rhs)
+                   for rhs in (mesh_rhs_a, mesh_rhs_b, mesh_rhs_smoothed_dead_zone)}
     rows = []
     for system in SYSTEMS:
         for omega in omegas:

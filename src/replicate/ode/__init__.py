@@ -27,6 +27,11 @@ Each part of the method is described in the module that implements it:
 ``stepper``              :func:`start`, :func:`advance` (the step loop of either pair),
                          :func:`refresh`
 ``api``                  :func:`integrate_periods` and its :class:`Trajectory`
+``two_state``            the DOPRI5 kernel of :func:`integrate_periods` specialised for one
+                         2-state field (its functions bound at compile time, the step loop
+                         fused with sampling and recording; bitwise the general kernel's
+                         trajectory): :func:`two_state_kernel`, :func:`uses_two_state_path`
+``output``               the packed output vectors of the kernels of :func:`integrate_periods`
 ``rk4``                  :func:`integrate_rk4`, fixed-step classical Runge-Kutta
 ``cache``                kernels compiled once for the contract signature and cached on disk,
                          keyed on every file of this package (:func:`compiled`,
@@ -36,7 +41,8 @@ Each part of the method is described in the module that implements it:
 Entry points
 ------------
 * :func:`integrate_periods` -- transient then recorded window, stroboscopic samples, extrema,
-  observables, time inside an event-defined region, event log: a :class:`Trajectory`.
+  observables, time inside an event-defined region, event log: a :class:`Trajectory`. A 2-state
+  field with DOPRI5 runs on its own specialised kernel (``specialise=False``: the general one).
 * :func:`integrate_rk4` -- fixed-step RK4: a :class:`FixedStepTrajectory`.
 * Low level, for other kernels (:mod:`replicate.lyapunov`): :func:`new_workspace`,
   :func:`new_recorder`, :func:`start`, :func:`advance` (to an exact time), :func:`refresh` (after
