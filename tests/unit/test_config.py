@@ -124,7 +124,7 @@ def test_an_empty_continuation_mapping_gets_the_schema_defaults(repo_root):
     # defaults), typed as the schema declares them
     assert defaults == {"max_period": 16, "max_branches": 60, "ds": 0.02, "ds_min": 1e-5,
                         "max_omega_step": 0.005, "max_points": 4000, "rtol": 1e-10,
-                        "atol": 1e-12, "tol": 1e-8, "membership_rtol": 1e-5,
+                        "atol": 1e-12, "method": "auto", "tol": 1e-8, "membership_rtol": 1e-5,
                         "seed_transient": 300, "basin_grid": 200, "basin_max_periods": 300,
                         "end_outside_fit_domain": False, "seed_from_sweeps": True}
     assert all(type(defaults[k]) is type(v) for k, v in dataclasses.asdict(built).items())
@@ -134,6 +134,30 @@ def test_an_empty_continuation_mapping_gets_the_schema_defaults(repo_root):
     branch = built.continuation_settings(0.1, 3.0)
     assert (branch.ds, branch.ds_min, branch.max_omega_step, branch.max_points, branch.tol) == \
         (0.02, 1e-5, 0.005, 4000, 1e-8)
+
+
+def test_continuation_method_auto_follows_the_backlash_function():
+    """``method: auto`` is DOP853 for a polynomial backlash function only (where it measured
+    faster at the shooting's tolerance), DOPRI5 for f_PL, the smoothed dead zone and any other
+    kind; an explicit method is never overridden; unbound, ``auto`` integrates with DOPRI5."""
+    from replicate import backlash_family as bf
+    from replicate.orbits.analysis import OrbitStudySettings
+
+    auto = OrbitStudySettings.from_mapping({})
+    assert auto.method == "auto" and auto.options.method == "dopri5"
+    functions = {"dop853": [bf.Polynomial(coefficients=(0.1, 0.2)),
+                            bf.Polynomial(coefficients=(0.1, 0.2), linear_beyond=3.0)],
+                 "dopri5": [bf.PiecewiseLinear(b=1.0), bf.PiecewiseLinear(b=1.0, k=0.5),
+                            bf.SmoothedDeadZone(epsilon=0.2)]}
+    for method, backlashes in functions.items():
+        for backlash in backlashes:
+            bound = auto.for_field(backlash)
+            assert (bound.method, bound.options.method, bound.shooting.options.method,
+                    bound.continuation_settings(0.1, 3.0).options.method) == (method,) * 4
+    for method in ("dopri5", "dop853"):
+        fixed = OrbitStudySettings.from_mapping({"method": method})
+        for backlash in functions["dop853"] + functions["dopri5"]:
+            assert fixed.for_field(backlash).options.method == method
 
 
 @pytest.mark.parametrize("given, expected", [

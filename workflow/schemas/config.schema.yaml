@@ -79,6 +79,15 @@ $defs:
       max_points: {type: integer, minimum: 10, maximum: 100000, default: 4000, description: points per branch}
       rtol: {type: number, minimum: 1.0e-14, maximum: 1.0e-6, default: 1.0e-10, description: integrator relative tolerance of the shooting}
       atol: {type: number, minimum: 1.0e-16, maximum: 1.0e-6, default: 1.0e-12, description: integrator absolute tolerance of the shooting}
+      method:
+        enum: [auto, dopri5, dop853]
+        default: auto
+        description: >-
+          Runge-Kutta pair of the shooting and continuation integrations: `auto` is DOP853 for a
+          polynomial backlash function (Systems B and E: at the shooting's rtol 1e-10 it takes
+          0.6x DOPRI5's time, the same branches) and DOPRI5 for every other kind (on f_PL's kinks
+          and the smoothed dead zone's steep corners DOP853 costs 1.1-1.2x; OrbitStudySettings.
+          for_field, benchmarks/README.md, bench_shooting_method.py)
       tol: {type: number, minimum: 1.0e-13, maximum: 1.0e-4, default: 1.0e-8, description: Newton convergence tolerance (shooting and continuation corrector)}
       membership_rtol:
         type: number

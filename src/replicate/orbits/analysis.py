@@ -59,7 +59,8 @@ class OrbitStudySettings:
     :meth:`from_mapping` fills in and checks. ``max_period``: longest period traced (in mesh
     periods); ``max_branches`` per system; ``ds``, ``ds_min``, ``max_omega_step``,
     ``max_points``: continuation step control; ``rtol``/``atol``: integrator tolerances of the
-    shooting; ``tol``: Newton convergence; ``membership_rtol``: a sweep point lies on a branch
+    shooting; ``method``: its Runge-Kutta pair (``auto``: chosen by the field's smoothness,
+    :meth:`for_field`); ``tol``: Newton convergence; ``membership_rtol``: a sweep point lies on a branch
     when its Poincare sample is this close (relative) to an iterate of the branch's orbit at its
     Omega; ``seed_transient``: periods of the low-Omega transient before the first Newton solve;
     ``basin_grid``, ``basin_max_periods``: the basin grids; ``end_outside_fit_domain``: end a
@@ -76,6 +77,7 @@ class OrbitStudySettings:
     max_points: int
     rtol: float
     atol: float
+    method: str
     tol: float
     membership_rtol: float
     seed_transient: int
@@ -98,12 +100,35 @@ class OrbitStudySettings:
         check_settings("continuation", settings, label, root)
         return cls(**settings)
 
+    def for_field(self, backlash) -> "OrbitStudySettings":
+        """These settings for a field with the backlash function ``backlash`` (a
+        :class:`replicate.backlash_family.BacklashFunction`): ``method`` ``auto`` becomes DOP853
+        for a polynomial (Systems B and E), DOPRI5 for every other kind; an explicit method is
+        kept.
+
+        Why (``benchmarks/bench_shooting_method.py``, the map with its monodromy at the
+        shooting's rtol 1e-10, median over Omega): DOP853 takes 0.59-0.63x DOPRI5's time on the
+        polynomials, whose derivatives stay moderate over the orbit; on f_PL (A, D) every kink
+        ends a step by event location and on the smoothed dead zone (C) the corner band's steep
+        higher derivatives keep the steps short, so there the 8th-order pair costs 1.1-1.2x
+        (it wins only at low Omega, where the orbit stays in contact). DOPRI5 is also the choice
+        for a kind not measured (the tabulated interpolant's curvature jumps at every knot)."""
+        from replicate.backlash_family import Polynomial
+
+        if self.method != "auto":
+            return self
+        return dataclasses.replace(
+            self, method="dop853" if isinstance(backlash, Polynomial) else "dopri5")
+
     @property
     def options(self) -> IntegratorOptions:
+        """The integrator's options; ``method`` ``auto`` not yet bound to a field
+        (:meth:`for_field`) is DOPRI5, right for every field."""
         # a state bound and a step cap keep a diverging Newton iterate from integrating for
         # minutes: no orbit of the mesh equation comes near them
         return IntegratorOptions(rtol=self.rtol, atol=self.atol, state_bound=STATE_BOUND,
-                                 max_steps=1_000_000)
+                                 max_steps=1_000_000,
+                                 method="dopri5" if self.method == "auto" else self.method)
 
     @property
     def shooting(self) -> ShootingSettings:
@@ -151,14 +176,15 @@ class GearOrbitStudy:
                  coefficients=None, fit_results=None, root=None):
         self.case = case
         self.system = system
-        self.settings = settings
         self.omega_range = (float(omega_range[0]), float(omega_range[1]))
         self.half_width = fit_half_width
         self.full0 = model.gear_model(case, system, self.omega_range[0], coefficients=coefficients,
                                       fit_results=fit_results, root=root)
         self.mesh0 = model.mesh_field_from(self.full0)
         self.p0 = self.full0.params
-        self.shooting = settings.shooting
+        # the integrator's method follows the backlash function (OrbitStudySettings.for_field)
+        self.settings = settings.for_field(model.backlash_of(self.p0))
+        self.shooting = self.settings.shooting
         self.branches: list[TracedBranch] = []
         self._orbit_cache: dict[tuple, dict] = {}
         self._doublings: list[tuple[int, float]] = []
