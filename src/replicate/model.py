@@ -500,6 +500,127 @@ def mesh_observables(t, z, p, out):
     out[OBS_D] = z[0]
 
 
+# --------------------------------------------------------------------------------------------
+# the mesh equation with the forcing frequency as a third state, Omega' = 0 (the continuation's
+# dG/dOmega from the variational equations: their third column is (dz/dOmega, 1), issue 24)
+#
+# At fixed t the mesh equation depends on Omega through its forcing alone:
+#   d/dOmega [F_m + e_a Omega^2 cos(Omega t) + F_a cos(r Omega t)]
+#       = e_a Omega (2 cos(Omega t) - Omega t sin(Omega t)) - F_a r t sin(r Omega t),
+#   d/dOmega [k33 (1 + k cos(Omega t + phi))] = -k33 k t sin(Omega t + phi),
+# so the Jacobian's column of Omega is (0, that forcing derivative - (stiffness derivative) f(D)).
+# The kinks D = -/+ b do not move with Omega and the field is continuous across them, so the
+# saltation matrix of the augmented field is the identity there as well (the jump of the field,
+# which every saltation term multiplies, is zero): the Omega column passes a kink unchanged.
+
+N_MESH_OMEGA_STATE = 3
+MESH_OMEGA_STATE_NAMES = ("D", "D'", "Omega")
+
+
+@jit
+def _mesh_omega_column(t, p, f, jac):
+    """The Omega column of the augmented Jacobian given the backlash force ``f = f(D)`` (the
+    2 x 2 mesh block is the kind's own Jacobian; the Omega row is zero)."""
+    omega = p[I_OMEGA]
+    wt = omega * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d_force = p[I_EA] * omega * (2.0 * cos_wt - wt * sin_wt)
+    if p[I_FA] != 0.0:
+        d_force -= p[I_FA] * p[I_OMEGA_A_RATIO] * t * math.sin(p[I_OMEGA_A_RATIO] * wt)
+    d_stiffness = -p[I_K33] * p[I_K] * t * (sin_wt * p[I_COS_PHI] + cos_wt * p[I_SIN_PHI])
+    jac[0, 2] = 0.0
+    jac[1, 2] = d_force - d_stiffness * f
+    jac[2, 0] = 0.0
+    jac[2, 1] = 0.0
+    jac[2, 2] = 0.0
+
+
+@jit
+def mesh_omega_rhs_a(t, z, p, dzdt):
+    mesh_rhs_a(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_a(t, z, p, jac):
+    mesh_jac_a(t, z, p, jac)
+    _mesh_omega_column(t, p, piecewise_linear(z[0], p[I_B]), jac)
+
+
+@jit
+def mesh_omega_rhs_b(t, z, p, dzdt):
+    mesh_rhs_b(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_b(t, z, p, jac):
+    mesh_jac_b(t, z, p, jac)
+    _mesh_omega_column(t, p, _polynomial_force(z[0], p), jac)
+
+
+@jit
+def mesh_omega_rhs_piecewise_linear(t, z, p, dzdt):
+    mesh_rhs_piecewise_linear(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_piecewise_linear(t, z, p, jac):
+    mesh_jac_piecewise_linear(t, z, p, jac)
+    _mesh_omega_column(t, p, piecewise_linear_value(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_omega_rhs_polynomial(t, z, p, dzdt):
+    mesh_rhs_polynomial(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_polynomial(t, z, p, jac):
+    mesh_jac_polynomial(t, z, p, jac)
+    _mesh_omega_column(t, p, polynomial_value(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_omega_rhs_smoothed_dead_zone(t, z, p, dzdt):
+    mesh_rhs_smoothed_dead_zone(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_smoothed_dead_zone(t, z, p, jac):
+    mesh_jac_smoothed_dead_zone(t, z, p, jac)
+    _mesh_omega_column(t, p, smoothed_dead_zone_value(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_omega_rhs_tabulated(t, z, p, dzdt):
+    mesh_rhs_tabulated(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_tabulated(t, z, p, jac):
+    mesh_jac_tabulated(t, z, p, jac)
+    _mesh_omega_column(t, p, tabulated_value(z[0], p, I_BACKLASH), jac)
+
+
+#: mesh rhs -> (rhs, jac) of the same field with Omega as its third state
+MESH_OMEGA_FIELDS = {
+    mesh_rhs_a: (mesh_omega_rhs_a, mesh_omega_jac_a),
+    mesh_rhs_b: (mesh_omega_rhs_b, mesh_omega_jac_b),
+    mesh_rhs_piecewise_linear: (mesh_omega_rhs_piecewise_linear,
+                                mesh_omega_jac_piecewise_linear),
+    mesh_rhs_polynomial: (mesh_omega_rhs_polynomial, mesh_omega_jac_polynomial),
+    mesh_rhs_smoothed_dead_zone: (mesh_omega_rhs_smoothed_dead_zone,
+                                  mesh_omega_jac_smoothed_dead_zone),
+    mesh_rhs_tabulated: (mesh_omega_rhs_tabulated, mesh_omega_jac_tabulated),
+}
+
+
 #: kind code -> (rhs, jac, mesh rhs, mesh jac) of the backlash family's compiled fields
 FAMILY_FIELDS = {
     KIND_PIECEWISE_LINEAR: (rhs_piecewise_linear, jac_piecewise_linear,
@@ -750,6 +871,19 @@ def mesh_field_from(full: VectorField) -> VectorField:
         name=f"{full.name}:mesh",
         state_names=MESH_STATE_NAMES,
     )
+
+
+def mesh_omega_field(mesh: VectorField) -> VectorField:
+    """The mesh equation ``mesh`` with the forcing frequency as a third state of rate 0,
+    ``(D, D', Omega)``: its variational equations carry ``d(D, D')/dOmega`` at fixed time in
+    their third column (the kernels read Omega from the parameter vector; the state only
+    carries the column). Same events (the kinks do not move with Omega), observables, period."""
+    if mesh.rhs not in MESH_OMEGA_FIELDS:
+        raise ValueError(f"`mesh` must be a mesh equation of this model (mesh_field_from), got "
+                         f"the field {mesh.name!r}")
+    rhs, jac = MESH_OMEGA_FIELDS[mesh.rhs]
+    return dataclasses.replace(mesh, rhs=rhs, jac=jac, n_state=N_MESH_OMEGA_STATE,
+                               name=f"{mesh.name}:omega", state_names=MESH_OMEGA_STATE_NAMES)
 
 
 def mesh_state(t: float, y, p: np.ndarray) -> np.ndarray:

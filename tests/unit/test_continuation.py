@@ -481,3 +481,41 @@ def test_a_branch_whose_corrector_converges_only_for_tiny_steps_ends_stalled():
     assert branch.status == "stalled"
     assert len(branch.points) == 31
     assert "largest multiplier modulus 5e+04" in branch.message
+
+
+@pytest.mark.parametrize("system", ["A", "B"])
+def test_omega_derivative_from_the_variational_equations_is_the_central_difference(case, system):
+    """The corrector's ``dG/dOmega`` from the third column of the variational equations of the
+    mesh equation with Omega as a state (``model.mesh_omega_field``, one integration) against
+    the central difference of two more maps (the general path), with ``G`` and ``M``, at stable
+    and unstable period-1 orbits and period-2 ones, in and out of contact: on System A the
+    orbits that cross the kinks D = -/+ b check that the Omega column passes them unchanged (the
+    saltation of a continuous field is the identity). The central difference itself is good to
+    about 1e-8 here (its step 1e-6, the maps' rtol 1e-10), so the tolerance is 1e-6."""
+    from replicate.orbits.continuation import Continuation
+    from replicate.orbits.shooting import find_periodic_orbit
+
+    study = GearOrbitStudy(case, system, OrbitStudySettings.from_mapping({}),
+                           omega_range=(0.1, 3.0))
+    cs = study.settings.continuation_settings(*study.omega_range)
+    crossed = 0
+    for omega, n in ((0.4, 1), (0.9, 1), (1.6, 1), (2.5, 1), (0.6, 2)):
+        field_ = study.mesh_field(omega)
+        start = integrate_periods(field_, np.array([1.5, 0.0]), n_transient=300, n_record=1,
+                                  options=study.settings.options).final_state
+        orbit = find_periodic_orbit(field_, start, n, settings=study.shooting)
+        assert orbit.ok
+        crossed += integrate_periods(field_, orbit.state, n_record=n,
+                                     options=study.settings.options).n_events > 0
+        # a point off the orbit too: the corrector linearises at its iterates, not only at orbits
+        for u in (orbit.state, orbit.state + np.array([0.01, -0.02])):
+            x = np.append(u, omega)
+            general = Continuation(study.mesh_field, n, cs).linearise(x)
+            column = Continuation(study.mesh_field, n, cs,
+                                  omega_field=study.mesh_omega_field).linearise(x)
+            g_fd, m_fd, d_fd = general
+            g, m, d = column
+            assert np.max(np.abs(g - g_fd)) <= 1e-9
+            assert np.max(np.abs(m - m_fd)) <= 1e-7 * np.max(np.abs(m_fd))
+            assert np.max(np.abs(d - d_fd)) <= 1e-6 * np.max(np.abs(d_fd)), (omega, n, d, d_fd)
+    assert crossed >= 4

@@ -181,6 +181,7 @@ class GearOrbitStudy:
         self.full0 = model.gear_model(case, system, self.omega_range[0], coefficients=coefficients,
                                       fit_results=fit_results, root=root)
         self.mesh0 = model.mesh_field_from(self.full0)
+        self.mesh_omega0 = model.mesh_omega_field(self.mesh0)
         self.p0 = self.full0.params
         # the integrator's method follows the backlash function (OrbitStudySettings.for_field)
         self.settings = settings.for_field(model.backlash_of(self.p0))
@@ -192,6 +193,12 @@ class GearOrbitStudy:
     # -- fields --------------------------------------------------------------------------------
     def mesh_field(self, omega: float) -> VectorField:
         return dataclasses.replace(self.mesh0, params=model.with_omega(self.p0, omega),
+                                   period=model.mesh_period(omega))
+
+    def mesh_omega_field(self, omega: float) -> VectorField:
+        """The mesh equation at ``omega`` with Omega as a third state (the continuation's
+        ``dG/dOmega`` from the variational equations, :func:`replicate.model.mesh_omega_field`)."""
+        return dataclasses.replace(self.mesh_omega0, params=model.with_omega(self.p0, omega),
                                    period=model.mesh_period(omega))
 
     def full_field(self, omega: float) -> VectorField:
@@ -207,7 +214,8 @@ class GearOrbitStudy:
         cs = self.settings.continuation_settings(*self.omega_range)
         seen = {"max": 0.0, "traced": traced if traced is not None else [[]]}
         return Continuation(self.mesh_field, n, cs,
-                            stop=lambda point: self._stop(point, n, rejoin_distance, seen, birth))
+                            stop=lambda point: self._stop(point, n, rejoin_distance, seen, birth),
+                            omega_field=self.mesh_omega_field)
 
     def _stop(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict,
               birth: float | None = None) -> str | None:

@@ -9,8 +9,10 @@ ch. 2; Seydel 2010, section 4.5). One step:
 1. **predictor**: ``x_p = x + ds t`` along the unit tangent ``t``, the null vector of
    ``DG = [M - I, dG/dOmega]`` oriented like the previous tangent;
 2. **corrector**: Newton's method on ``G(x) = 0``, ``t . (x - x_p) = 0`` with the bordered
-   Jacobian ``[[M - I, dG/dOmega], [t^T]]`` (``M`` from the variational equations,
-   ``dG/dOmega`` by a central difference);
+   Jacobian ``[[M - I, dG/dOmega], [t^T]]`` (``M`` from the variational equations;
+   ``dG/dOmega`` from them too where the field can carry Omega as a state of rate 0, its last
+   column, one integration per iterate (:func:`.shooting.stroboscopic_map_omega`), else by a
+   central difference, two more maps);
 3. **step control**: a failed corrector, or a new tangent turned by more than ``max_turn``,
    halves ``ds`` and retries; a quick convergence grows it; ``|Delta Omega|`` per step is
    capped so the branch is resolved on the scale of the sweeps' grid.
@@ -33,7 +35,7 @@ from typing import Callable
 import numpy as np
 
 from replicate.ode import IntegratorOptions, VectorField
-from replicate.orbits.shooting import check_period, stroboscopic_map
+from replicate.orbits.shooting import check_period, stroboscopic_map, stroboscopic_map_omega
 
 BRANCH_OK = "ok"
 #: what a ``stop`` callback returns to refuse a converged point (the corrector jumped onto
@@ -60,7 +62,8 @@ class ContinuationSettings:
     ``ds_min``-sized steps until ``max_points``); ``tol``: corrector
     convergence (max norm, relative to ``1 + |x|``); ``max_corrector`` Newton steps;
     ``max_turn``: largest angle (rad) between consecutive tangents; ``fd_step``: relative step of
-    the central difference in Omega; ``options`` of the integrator.
+    the central difference in Omega (where no ``omega_field`` is given); ``options`` of the
+    integrator.
     """
 
     omega_min: float
@@ -127,15 +130,21 @@ class Continuation:
     """Pseudo-arclength continuation of period-``n`` orbits of ``make_field(omega)``.
 
     ``make_field(omega)`` returns the :class:`VectorField` at that frequency (its ``period``
-    sets the map); ``stop(point)`` may return a message that ends the branch at that point
+    sets the map); ``omega_field(omega)``, if given, the same field with Omega as its last
+    state of rate 0 and period ``2 pi / Omega``, from whose variational equations
+    ``dG/dOmega`` is taken (else it is a central difference of ``make_field``'s maps, the
+    general path; the two are held together by tests/unit/test_continuation.py);
+    ``stop(point)`` may return a message that ends the branch at that point
     (a state bound, the fit domain of System B, ...), an :class:`EndBefore` message that ends
     it before that point, or :data:`REJECT_STEP` to refuse the point and retry a shorter step.
     """
 
     def __init__(self, make_field: Callable[[float], VectorField], n: int,
                  settings: ContinuationSettings, *, t0: float = 0.0,
-                 stop: Callable[[BranchPoint], str | None] | None = None):
+                 stop: Callable[[BranchPoint], str | None] | None = None,
+                 omega_field: Callable[[float], VectorField] | None = None):
         self.make_field = make_field
+        self.omega_field = omega_field
         self.n = check_period(n)
         self.settings = settings
         self.t0 = float(t0)
@@ -151,6 +160,13 @@ class Continuation:
         u, omega = x[:-1], float(x[-1])
         if not omega > 0:
             return None
+        if self.omega_field is not None:
+            ev = stroboscopic_map_omega(self.omega_field(omega), u, omega, self.n, t0=self.t0,
+                                        options=self.settings.options)
+            if ev.status != 0 or not (np.all(np.isfinite(ev.monodromy))
+                                      and np.all(np.isfinite(ev.omega_derivative))):
+                return None
+            return ev.image - u, ev.monodromy, ev.omega_derivative
         ev = self._image(u, omega, True)
         if ev.status != 0 or not np.all(np.isfinite(ev.monodromy)):
             return None

@@ -94,6 +94,50 @@ def stroboscopic_map(field: VectorField, u, n: int, *, t0: float = 0.0,
 
 
 @dataclass(frozen=True)
+class OmegaMapEvaluation:
+    """``P^n(u)``, ``M = dP^n/du`` and ``dP^n/dOmega`` at one Omega; ``status`` 0 = success."""
+
+    image: np.ndarray
+    monodromy: np.ndarray
+    omega_derivative: np.ndarray
+    status: int
+    message: str
+
+
+def stroboscopic_map_omega(field_omega: VectorField, u, omega: float, n: int, *,
+                           t0: float = 0.0,
+                           options: IntegratorOptions | None = None) -> OmegaMapEvaluation:
+    """``P^n(u)``, its Jacobian ``M`` and its derivative in the forcing frequency, from one
+    integration of the variational equations of ``field_omega``: a field whose last state is
+    ``Omega`` itself with rate 0 (e.g. :func:`replicate.model.mesh_omega_field`) and whose
+    period is the forcing period ``T = 2 pi / Omega``. The tangent matrix from the identity has
+    ``M`` in its state block and ``d phi(t; u, Omega)/dOmega`` at the fixed end time in its last
+    column; the end time ``t0 + n T`` moves with Omega too (``d(n T)/dOmega = -n T / Omega``),
+    which adds the field at the end point:
+    ``dP^n/dOmega = dphi/dOmega - (n T / Omega) f(t0 + n T, P^n(u))``.
+    One integration instead of the three of a central difference. Never raises on numerical
+    failure (``status``)."""
+    n = check_period(n)
+    u = np.asarray(u, dtype=np.float64)
+    m = u.size
+    if field_omega.n_state != m + 1:
+        raise ValueError(f"`field_omega` must have the {m} states of `u` and Omega, got "
+                         f"n_state = {field_omega.n_state}")
+    if field_omega.period is None:
+        raise ValueError(f"`field_omega` {field_omega.name!r} must have a forcing period")
+    duration = n * field_omega.period
+    tm = tangent_map(field_omega, np.append(u, float(omega)), duration=duration, t0=t0,
+                     options=options)
+    end = tm.final_state.copy()
+    rate = np.zeros(m + 1)
+    if tm.status == 0:
+        field_omega.rhs(t0 + duration, end, field_omega.params, rate)
+    column = tm.matrix[:m, m] - (duration / float(omega)) * rate[:m]
+    return OmegaMapEvaluation(end[:m], tm.matrix[:m, :m].copy(), column, tm.status,
+                              tm.message)
+
+
+@dataclass(frozen=True)
 class PeriodicOrbit:
     """A fixed point ``state`` of ``P^n`` (the orbit's point on the section ``t = t0``), its
     monodromy matrix, ``residual = max|P^n(u) - u|``, Newton iterations, status and message."""
