@@ -19,8 +19,10 @@ Two measurements, each a ratio of CPU times taken interleaved in this one proces
 
 Pairs: System A (``rhs_a``) vs ``piecewise_linear`` k = 1, System B (``rhs_b``) vs
 ``polynomial`` with B's coefficients, each per kind and dispatching (results bitwise equal,
-checked here again), and, for scale, the ``smoothed_dead_zone`` (epsilon = 0.05) against A and a
-306-point ``tabulated`` polynomial against B (per kind). Output: ``benchmarks/results/bench_backlash_family.json`` and a printed table.
+checked here again), and, for scale, the ``smoothed_dead_zone`` (epsilon = 0.05, and system C's
+0.2) against A and a 306-point ``tabulated`` polynomial against B (per kind). The smoothed dead
+zone also runs as it was before issue 24's lever 5 (``*_quadrature``: its ramp by the 48-node
+quadrature at every evaluation, the field built here) beside the shipped Chebyshev pieces. Output: ``benchmarks/results/bench_backlash_family.json`` and a printed table.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ from replicate import model, sweep
 from replicate.backlash import system_coefficients
 from replicate.case_loading import load_case
 from replicate._numba import jit
+from replicate.backlash import piecewise_linear
 from replicate.model import I_BACKLASH, _field, _jacobian, _mesh_field, _mesh_jacobian, _phase
 from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
 
@@ -71,6 +74,39 @@ def mesh_rhs_dispatch(t, z, p, dzdt):
 @jit
 def mesh_jac_dispatch(t, z, p, jac):
     _mesh_jacobian(t, p, bf.family_derivative(z[0], p, I_BACKLASH), jac)
+
+
+# the smoothed dead zone as it was evaluated before issue 24's lever 5: its ramp by the 48-node
+# quadrature at every evaluation inside a corner band (now the reference of the Chebyshev pieces)
+
+
+@jit
+def _sdz_quadrature_value(x, p, start):
+    i = start + bf.BLOCK_DATA
+    b, epsilon = p[i], p[i + 1]
+    a = abs(x)
+    if a >= b + 0.5 * epsilon:
+        return piecewise_linear(x, b)
+    if a <= b - 0.5 * epsilon:
+        return 0.0
+    v = epsilon * bf.smooth_ramp_quadrature((a - b + 0.5 * epsilon) / epsilon)
+    return v if x > 0.0 else -v
+
+
+@jit
+def rhs_sdz_quadrature(t, y, p, dydt):
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _field(t, y, p, cos_wt, sin_wt, _sdz_quadrature_value(d, p, I_BACKLASH), dydt)
+
+
+@jit
+def mesh_rhs_sdz_quadrature(t, z, p, dzdt):
+    _mesh_field(t, z, p, _sdz_quadrature_value(z[0], p, I_BACKLASH), dzdt)
+
+
+def with_quadrature(field):
+    """The smoothed dead zone's field with the ramp by quadrature (its slope is unchanged)."""
+    return replace(field, rhs=rhs_sdz_quadrature if field.n_state == 6 else mesh_rhs_sdz_quadrature)
 
 
 def dispatching(field):
@@ -129,6 +165,7 @@ def main(argv=None) -> int:
     poly = bf.Polynomial(coefficients=tuple(system_coefficients(case, "B")))
     knots = np.linspace(0.45, 3.5, 306)
     others = {"smoothed_dead_zone": bf.SmoothedDeadZone(epsilon=0.05),
+              "smoothed_dead_zone_0.2": bf.SmoothedDeadZone(epsilon=0.2),  # system C's
               "tabulated": bf.Tabulated(knots=knots, values=poly.evaluate(knots))}
     info = machine_info()
     report = {"machine": info, "steps_per_period": STEPS_PER_PERIOD, "periods_rk4": periods_rk4,
@@ -154,6 +191,9 @@ def main(argv=None) -> int:
             for name in ("piecewise_linear", "polynomial"):
                 chosen[name + "_dispatch"] = dispatching(chosen[name])
                 starts[name + "_dispatch"] = starts[name]
+            for name in ("smoothed_dead_zone", "smoothed_dead_zone_0.2"):
+                chosen[name + "_quadrature"] = with_quadrature(chosen[name])
+                starts[name + "_quadrature"] = starts[name]
             for method, make, periods in (("rk4", rk4_run, periods_rk4),
                                           ("dopri5", dopri_run, periods_dopri)):
                 runs = {k: make(f, starts[k], periods) for k, f in chosen.items()}
@@ -169,6 +209,19 @@ def main(argv=None) -> int:
                     "ratio_dispatch_polynomial_to_B": sec["polynomial_dispatch"] / sec["B"],
                     "ratio_smoothed_dead_zone_to_A": sec["smoothed_dead_zone"] / sec["A"],
                     "ratio_tabulated_to_B": sec["tabulated"] / sec["B"],
+                    "ratio_smoothed_dead_zone_quadrature_to_A":
+                        sec["smoothed_dead_zone_quadrature"] / sec["A"],
+                    "ratio_smoothed_dead_zone_0.2_to_A": sec["smoothed_dead_zone_0.2"] / sec["A"],
+                    "ratio_smoothed_dead_zone_0.2_quadrature_to_A":
+                        sec["smoothed_dead_zone_0.2_quadrature"] / sec["A"],
+                    "ratio_pieces_to_quadrature": {
+                        name: sec[name] / sec[name + "_quadrature"]
+                        for name in ("smoothed_dead_zone", "smoothed_dead_zone_0.2")},
+                    "pieces_minus_quadrature_final_state": {
+                        name: float(np.max(np.abs(np.subtract(
+                            out[name][:len(starts[name])],
+                            out[name + "_quadrature"][:len(starts[name])]))))
+                        for name in ("smoothed_dead_zone", "smoothed_dead_zone_0.2")},
                     "bitwise_piecewise_linear_A": out["piecewise_linear"] == out["A"],
                     "bitwise_polynomial_B": out["polynomial"] == out["B"],
                     "bitwise_dispatch": (out["piecewise_linear_dispatch"] == out["A"]
@@ -186,6 +239,10 @@ def main(argv=None) -> int:
                       f"poly/B {entry['ratio_dispatch_polynomial_to_B']:.3f} "
                       f"sdz/A {entry['ratio_smoothed_dead_zone_to_A']:.3f} "
                       f"tab/B {entry['ratio_tabulated_to_B']:.3f} "
+                      f"sdz quadrature/A {entry['ratio_smoothed_dead_zone_quadrature_to_A']:.3f} "
+                      f"sdz0.2/A {entry['ratio_smoothed_dead_zone_0.2_to_A']:.3f} "
+                      f"sdz0.2 quadrature/A "
+                      f"{entry['ratio_smoothed_dead_zone_0.2_quadrature_to_A']:.3f} "
                       f"bitwise {entry['bitwise_piecewise_linear_A']} "
                       f"{entry['bitwise_polynomial_B']} {entry['bitwise_dispatch']}", flush=True)
     info["load_average_at_end"] = list(os.getloadavg())

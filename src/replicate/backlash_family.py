@@ -41,10 +41,15 @@ everywhere, and ``S(u) + S(1 - u) = 1``. ``f(x) = sign(x) epsilon R(u)`` in the 
   stiffness. The compactly supported step changes
   f_PL only inside the two bands: separated teeth carry exactly no force, teeth in contact beyond
   the band have exactly the contact stiffness 1, so a comparison with System A isolates
-  smoothness alone (issue 15's decomposition). The price: ``R`` has no closed form; it is
-  evaluated by a fixed 48-node Gauss-Legendre rule on ``[0, u]`` for ``u <= 1/2`` and by the
-  symmetry ``R(u) = u - 1/2 + R(1 - u)`` above, accurate to 3e-16 against an adaptive reference
-  (tests/unit/test_backlash_family.py). The cost is paid only while ``D`` is inside a band.
+  smoothness alone (issue 15's decomposition). The price: ``R`` has no closed form. Its
+  reference is a fixed 48-node Gauss-Legendre rule on ``[0, u]`` for ``u <= 1/2`` and the
+  symmetry ``R(u) = u - 1/2 + R(1 - u)`` above (:func:`smooth_ramp_quadrature`), accurate to
+  3e-16 against an adaptive quadrature (tests/unit/test_backlash_family.py). The field
+  evaluates its piecewise Chebyshev interpolant instead (:func:`smooth_ramp`: 16 pieces of
+  degree 12 on ``[0, 1/2]``, within 1.5e-16 of the quadrature; the first piece, where
+  ``R < 3.3e-17`` is flat to all orders, keeps the quadrature, whose sum of monotone terms is
+  monotone and non-negative where an interpolant would oscillate about 0), which made C's
+  field about as cheap as A's inside a band (issue 24, lever 5; benchmarks/README.md).
 
   **Distance to f_PL.** ``f`` is convex on ``x >= 0`` (``f' = S`` non-decreasing), ``f >= 0``
   and ``f >= x - b`` (``f(b + eps/2) = eps/2`` and ``f' <= 1``), hence ``f >= f_PL``; ``f - f_PL``
@@ -152,19 +157,88 @@ def smooth_step(u):
 
 
 @jit
+def smooth_ramp_quadrature(u):
+    """R(u) by the 48-node Gauss-Legendre rule on ``[0, u]`` for ``u <= 1/2`` and the symmetry
+    above (what :func:`smooth_ramp` evaluated at every call before it was tabulated; now the
+    slow reference its Chebyshev pieces are built from and tested against)."""
+    if u <= 0.0:
+        return 0.0
+    if u >= 1.0:
+        return u - 0.5
+    if u > 0.5:
+        return u - 0.5 + smooth_ramp_quadrature(1.0 - u)
+    acc = 0.0
+    for j in range(_RAMP_NODES.shape[0]):
+        acc += _RAMP_WEIGHTS[j] * smooth_step(u * _RAMP_NODES[j])
+    return u * acc
+
+
+def _python_smooth_step(u: float) -> float:
+    """:func:`smooth_step` run by Python; its ``math.exp`` raises where the compiled one
+    overflows to inf, which gives S = 0 there (module docstring)."""
+    try:
+        return smooth_step.py_func(float(u))
+    except OverflowError:
+        return 0.0
+
+
+def _ramp_chebyshev_table(pieces: int, degree: int) -> np.ndarray:
+    """Chebyshev coefficients of R on each of ``pieces`` equal pieces of ``[0, 1/2]``: the
+    interpolant at the ``degree + 1`` Chebyshev points of the first kind (the discrete cosine
+    transform of its values, ``c_0`` halved for Clenshaw's sum; L. N. Trefethen,
+    *Approximation Theory and Approximation Practice* 2013, ch. 3), the values by the
+    quadrature of :func:`smooth_ramp_quadrature`, with ``smooth_step``'s own source run by
+    Python (``py_func``): calling a compiled kernel at import would cost every process that
+    imports this module numba's start-up (0.7 s), a few thousand Python calls cost ms."""
+    n = degree + 1
+    k = np.arange(n)
+    x = np.cos(np.pi * (k + 0.5) / n)
+    u = (0.5 / pieces) * (np.arange(pieces)[:, None] + 0.5 * (x[None, :] + 1.0))
+    step = np.vectorize(_python_smooth_step, otypes=[np.float64])
+    with np.errstate(over="ignore"):  # the FPU flag of the overflow math.exp raised on
+        values = u * (step(u[..., None] * _RAMP_NODES) @ _RAMP_WEIGHTS)
+    table = (2.0 / n) * values @ np.cos(np.pi * np.outer(k + 0.5, k) / n)
+    table[:, 0] *= 0.5
+    return table
+
+
+#: R on [0, 1/2] in equal pieces of this degree: 16 x 12 is within 4e-17 of the quadrature
+#: (8 x 12: 1e-14; 16 x 10: 2e-16), the rounding level of R <= 0.069. Built once per process
+#: at import (about 10 ms); the kernels that read it freeze it as a constant when they compile.
+RAMP_PIECES = 16
+RAMP_DEGREE = 12
+_RAMP_CHEBYSHEV = _ramp_chebyshev_table(RAMP_PIECES, RAMP_DEGREE)
+
+
+@jit
 def smooth_ramp(u):
     """R(u) = int_0^u S(s) ds: 0 for u <= 0, u - 1/2 for u >= 1 (R(1) = 1/2 by the symmetry
-    S(s) + S(1 - s) = 1, which also gives R(u) = u - 1/2 + R(1 - u))."""
+    S(s) + S(1 - s) = 1, which also gives R(u) = u - 1/2 + R(1 - u)).
+
+    On ``[0, 1/2]`` the piecewise Chebyshev interpolant of :func:`smooth_ramp_quadrature`
+    (:data:`RAMP_PIECES` pieces of degree :data:`RAMP_DEGREE`, Clenshaw's recurrence): about
+    40 flops instead of the quadrature's 48 exponentials, within 1e-16 of it over the band
+    (tests/unit/test_backlash_family.py)."""
     if u <= 0.0:
         return 0.0
     if u >= 1.0:
         return u - 0.5
     if u > 0.5:
         return u - 0.5 + smooth_ramp(1.0 - u)
-    acc = 0.0
-    for j in range(_RAMP_NODES.shape[0]):
-        acc += _RAMP_WEIGHTS[j] * smooth_step(u * _RAMP_NODES[j])
-    return u * acc
+    piece = min(int(u * (2.0 * RAMP_PIECES)), RAMP_PIECES - 1)
+    if piece == 0:
+        # R < 3.3e-17 and flat to all orders at 0: an interpolant would oscillate about it
+        # (by 4e-20: negative and not monotone), the quadrature is neither (module docstring)
+        return smooth_ramp_quadrature(u)
+    # the piece [piece, piece + 1] / (2 RAMP_PIECES) mapped onto [-1, 1]
+    x = 4.0 * RAMP_PIECES * u - (2 * piece + 1)
+    b1 = 0.0
+    b2 = 0.0
+    for j in range(RAMP_DEGREE, 0, -1):
+        b0 = 2.0 * x * b1 - b2 + _RAMP_CHEBYSHEV[piece, j]
+        b2 = b1
+        b1 = b0
+    return x * b1 - b2 + _RAMP_CHEBYSHEV[piece, 0]
 
 
 @jit

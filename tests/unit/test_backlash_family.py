@@ -150,6 +150,33 @@ def test_smooth_ramp_is_the_integral_of_the_step():
     assert half <= 0.25  # the elementary bound: S <= 1/2 on [0, 1/2]
 
 
+def test_smooth_ramp_pieces_against_the_quadrature_they_replace():
+    """The piecewise Chebyshev R (what the field evaluates) against the 48-node quadrature it
+    was built from (the slow reference, kept), on a dense grid of [0, 1] with every piece's
+    ends, and the smoothed dead zone's value over both corner bands with either; the slope
+    the Jacobian uses is S in closed form, untouched, and still the derivative of the value."""
+    edges = np.arange(bf.RAMP_PIECES + 1) / (2.0 * bf.RAMP_PIECES)
+    u = np.unique(np.concatenate([np.linspace(0.0, 1.0, 20001), edges, 1.0 - edges,
+                                  np.nextafter(edges, -1.0), np.nextafter(edges, 2.0)]))
+    pieces = np.array([bf.smooth_ramp(v) for v in u])
+    reference = np.array([bf.smooth_ramp_quadrature(v) for v in u])
+    assert np.max(np.abs(pieces - reference)) <= 1e-15
+    assert bf.smooth_ramp(0.0) == 0.0 and bf.smooth_ramp(1.0) == 0.5
+    for b, eps in ((1.0, 0.2), (0.5, 0.05), (1.0, 2.0)):
+        x = np.concatenate([np.linspace(b - eps / 2, b + eps / 2, 2001)])
+        x = np.concatenate([x, -x])
+        value = np.array([bf.smoothed_dead_zone(v, b, eps) for v in x])
+        ramp = np.sign(x) * eps * np.array([bf.smooth_ramp_quadrature((abs(v) - b + eps / 2) / eps)
+                                            for v in x])
+        assert np.max(np.abs(value - ramp)) <= 1e-15 * eps
+        inner = np.abs(np.abs(x) - b) < 0.45 * eps
+        h = 1e-6 * eps
+        slope = np.array([bf.smoothed_dead_zone_derivative(v, b, eps) for v in x[inner]])
+        diff = np.array([(bf.smoothed_dead_zone(v + h, b, eps) - bf.smoothed_dead_zone(v - h, b, eps))
+                         / (2 * h) for v in x[inner]])
+        np.testing.assert_allclose(diff, slope, rtol=0, atol=1e-8)
+
+
 def test_smoothed_dead_zone_is_exactly_f_pl_outside_its_corners_and_zero_inside():
     spec = bf.SmoothedDeadZone(b=1.0, epsilon=0.2)
     outside = np.concatenate([np.linspace(1.1, 4, 30), np.linspace(-4, -1.1, 30)])
