@@ -21,7 +21,9 @@ done
 find "$WORK/copy" -name __pycache__ -prune -exec rm -rf {} + -o -name '*.egg-info' -prune -exec rm -rf {} +
 
 "$PYTHON" -m venv "$WORK/venv"
-"$WORK/venv/bin/pip" install --quiet -c "$ROOT/constraints.txt" "$WORK/copy"
+# --no-compile: only the modules the point imports get their byte code (on import), not every
+# module of every distribution (half of pip's CPU time here); what is installed is the same.
+"$WORK/venv/bin/pip" install --quiet --no-compile -c "$ROOT/constraints.txt" "$WORK/copy"
 
 # From an empty directory: the package finds the paper case it ships (and says which file it read).
 mkdir "$WORK/user"

@@ -1,0 +1,52 @@
+"""Compile the package's numba kernels into the on-disk cache (NUMBA_CACHE_DIR) once, before the
+stages that use them start side by side: otherwise each of them (and each of the first parallel
+jobs of a workflow run) compiles the same kernel at the same time, and only one result is kept.
+
+The kernels are found, not listed: every getter that ``replicate.ode.cache.compiled`` returned
+to a module of the package (``<module>.<name> = compiled(...)``), in every module of the
+package. One process compiles them all: the engine functions that every kernel inlines are not
+cached on their own (``replicate.ode.cache.engine_jit``), so the first kernel compiled in a
+process pays for them (measured on a cold cache: the first kernel 39 CPU s, the five others
+24 s together) and a second process would pay again.
+
+    python .ci/warm_numba_cache.py
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import sys
+import time
+
+
+def kernel_getters() -> list[tuple[str, object]]:
+    """``(module.name, getter)`` of every kernel getter of the package, in a fixed order."""
+    import replicate
+
+    found = {}
+    for info in pkgutil.walk_packages(replicate.__path__, "replicate."):
+        if info.name.endswith("__main__"):
+            continue
+        module = importlib.import_module(info.name)
+        for name, value in vars(module).items():
+            wrapped = getattr(value, "__wrapped__", None)
+            if getattr(wrapped, "__qualname__", "") == "compiled.<locals>.get":
+                found.setdefault(id(value), (f"{info.name}.{name}", value))
+    return sorted(found.values(), key=lambda item: item[0])
+
+
+def main() -> int:
+    getters = kernel_getters()
+    if not getters:
+        print("no kernel getters found in the package (replicate.ode.cache.compiled)")
+        return 1
+    for name, get in getters:
+        start = time.process_time()
+        get()
+        print(f"{name}: {time.process_time() - start:.1f} CPU s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
