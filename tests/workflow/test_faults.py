@@ -152,20 +152,24 @@ def _change_e_a(workdir: Path) -> None:
     path.write_text(yaml.safe_dump(case, sort_keys=False))
 
 
-def test_model_parameter_change_reruns_the_sweep(clean_run, tmp_path):
-    workdir = tmp_path / "wf"
+@pytest.fixture(scope="module")
+def jobs_after_a_model_parameter_change(clean_run, tmp_path_factory) -> dict[str, int]:
+    """The jobs a dry run plans in a copy of the clean run after a change of e_a (one dry run
+    for the two tests below)."""
+    workdir = tmp_path_factory.mktemp("e_a") / "wf"
     shutil.copytree(clean_run, workdir, symlinks=True)
     _change_e_a(workdir)
-    jobs = planned_jobs(workdir)
+    return planned_jobs(workdir)
+
+
+def test_model_parameter_change_reruns_the_sweep(jobs_after_a_model_parameter_change):
+    jobs = jobs_after_a_model_parameter_change
     assert jobs.get("sweep_independent_chunk") == CHUNKS, jobs
     assert jobs.get("sweep_gather") == 1 and jobs.get("figure_bifurcation") == 1, jobs
 
 
-def test_model_parameter_change_does_not_rerun_the_fit(clean_run, tmp_path):
-    workdir = tmp_path / "wf"
-    shutil.copytree(clean_run, workdir, symlinks=True)
-    _change_e_a(workdir)
-    assert "fit_setup" not in planned_jobs(workdir)
+def test_model_parameter_change_does_not_rerun_the_fit(jobs_after_a_model_parameter_change):
+    assert "fit_setup" not in jobs_after_a_model_parameter_change
 
 
 def _run(workdir: Path, *extra: str) -> subprocess.CompletedProcess:
