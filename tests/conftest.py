@@ -189,6 +189,18 @@ def run_snakemake(
     )
 
 
+@pytest.fixture(scope="session")
+def ci_plan(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
+    """``snakemake all --dry-run --config resolution=ci`` of an unmodified copy of the workflow,
+    every job listed (not quiet): ``(the copy, the result)``. Planned once per session for the
+    tests that read what the unchanged ci plan holds (about 3 CPU s of Snakemake start-up, parse
+    and planning each); shared, so a test must not change the copy."""
+    workdir = copy_workflow(tmp_path_factory.mktemp("ci_plan") / "wf")
+    result = run_snakemake(workdir, "all", dry_run=True, quiet=False, timeout=600,
+                           config={"resolution": "ci"})
+    return workdir, result
+
+
 @pytest.fixture
 def snakemake():
     """The :func:`run_snakemake` helper, as a fixture."""

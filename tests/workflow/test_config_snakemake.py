@@ -101,10 +101,12 @@ def test_snakemake_rejects_broken_workflow_config(workflow_copy, snakemake):
     )
 
 
-def test_snakemake_accepts_the_unmodified_copy(workflow_copy, snakemake):
-    """Control for the rejections above: the same copy, unmodified, plans its jobs."""
-    result = snakemake(workflow_copy, dry_run=True, config={"resolution": "ci"})
+def test_snakemake_accepts_the_unmodified_copy(ci_plan):
+    """Control for the rejections above: a copy, unmodified, plans its jobs (the session's plan
+    of `all` at the ci resolution)."""
+    _, result = ci_plan
     assert result.returncode == 0, result.stdout
+    assert "Job stats:" in result.stdout, result.stdout
 
 
 def test_snakemake_rejects_a_case_lacking_a_system_its_claims_name(workflow_copy, paper_case_data,

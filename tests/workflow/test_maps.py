@@ -332,10 +332,10 @@ def test_claims_figure_draws_the_verdict_table():
 
 
 def test_all_plans_the_reduced_maps_one_job_per_row_and_they_can_be_switched_off(
-        workflow_copy, write_yaml, workflow_config_data):
+        ci_plan, workflow_copy, write_yaml, workflow_config_data):
     from test_robustness_workflow import dry_run
 
-    result = dry_run(workflow_copy, "all", config=["resolution=ci"])
+    _, result = ci_plan  # the unmodified copy's plan
     assert result.returncode == 0, result.stdout
     rows = set(re.findall(r"results/paper/maps/([a-z_]+=[-0-9.]+)/row\.json", result.stdout))
     # the ci maps: e_a 0.1, 0.35, 0.6 and the case's 0.28; phi 0 (the case's) and pi

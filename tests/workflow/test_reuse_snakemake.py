@@ -39,8 +39,10 @@ def _planned(workdir, *config):
     return _jobs(result.stdout)
 
 
-def test_the_decomposition_takes_the_paper_cases_a_and_b(workflow_copy):
-    jobs = _planned(workflow_copy)
+def test_the_decomposition_takes_the_paper_cases_a_and_b(ci_plan, workflow_copy):
+    _, result = ci_plan  # the unmodified copy's plan
+    assert result.returncode == 0, result.stdout
+    jobs = _jobs(result.stdout)
     for system in "AB":
         rule, inputs = jobs[f"results/decomposition/sweep/sweep_{system}.parquet"]
         assert (rule, inputs) == ("sweep_gather", f"results/paper/sweep/sweep_{system}.parquet")

@@ -30,8 +30,8 @@ def planned_outputs(stdout: str) -> set[str]:
     }
 
 
-def test_variants_are_derived_cases_in_one_job_each(workflow_copy):
-    result = dry_run(workflow_copy, "all", config=["resolution=ci"])
+def test_variants_are_derived_cases_in_one_job_each(ci_plan):
+    workflow_copy, result = ci_plan  # the unmodified copy's plan
     assert result.returncode == 0, result.stdout
     out = planned_outputs(result.stdout)
     # ci resolution: the first value of each parameter and the first order (case file `robustness:`)
