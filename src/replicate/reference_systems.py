@@ -18,6 +18,11 @@ gear model, so the tests and benchmarks exercise the very code paths the sweeps 
   through the gap and half periods ``pi`` in contact, so crossing times, maxima and the time
   spent inside the gap are known in closed form; damped and forced, it is chaotic in places
   (Kahraman & Singh, J. Sound Vib. 142, 49-75, 1990).
+* :func:`forced_duffing`: ``x'' + delta x' + x + gamma x^3 = F cos(Omega t)``, the hardening
+  Duffing oscillator. Its frequency response folds for ``F`` above a threshold; in
+  ``(Omega, F)`` the two fold curves meet at a cusp, which first-order harmonic balance
+  (``x = a cos(Omega t - theta)``) places in closed form (:func:`duffing_cusp_harmonic_balance`;
+  Nayfeh & Mook, *Nonlinear Oscillations* 1979, section 4.1).
 * :func:`floquet_normal_form`: a linear, periodically forced planar system built so that its
   monodromy matrix and Lyapunov exponents are known exactly and move with the forcing frequency
   as chosen: ``z = R(nu t) w``, ``w' = diag(l1, l2) w``, i.e. ``z' = (nu J + R(nu t) diag(l1, l2)
@@ -57,6 +62,7 @@ ROSSLER_PARAMETERS = ("a", "b", "c")
 UEDA_PARAMETERS = ("damping", "forcing")
 LINEAR_OSCILLATOR_PARAMETERS = ("zeta", "forcing", "omega")
 GEAR_OSCILLATOR_PARAMETERS = ("zeta", "f_m", "f_a", "omega", "b")
+DUFFING_PARAMETERS = ("delta", "gamma", "forcing", "omega")
 FLOQUET_NORMAL_FORM_PARAMETERS = ("growth", "omega_c", "detuning", "rotation", "half_turns",
                                   "forcing", "omega")
 
@@ -221,6 +227,44 @@ def gear_oscillator(zeta: float, f_m: float, f_a: float, omega: float, b: float)
                        observables=gear_oscillator_observables, n_observables=1, n_state=2,
                        params=np.array([zeta, f_m, f_a, omega, b]), period=period,
                        name="gear_oscillator", state_names=("x", "v"))
+
+
+# --------------------------------------------------------------------------------------------
+# forced Duffing oscillator (hardening)
+
+
+@jit
+def duffing_rhs(t, y, p, dydt):
+    dydt[0] = y[1]
+    dydt[1] = -p[0] * y[1] - y[0] - p[1] * y[0] ** 3 + p[2] * math.cos(p[3] * t)
+
+
+@jit
+def duffing_jac(t, y, p, jac):
+    jac[0, 0] = 0.0
+    jac[0, 1] = 1.0
+    jac[1, 0] = -1.0 - 3.0 * p[1] * y[0] * y[0]
+    jac[1, 1] = -p[0]
+
+
+def forced_duffing(delta: float, gamma: float, forcing: float, omega: float) -> VectorField:
+    """``x'' + delta x' + x + gamma x^3 = F cos(Omega t)`` (period ``2 pi / Omega``)."""
+    return VectorField(rhs=duffing_rhs, jac=duffing_jac, n_state=2,
+                       params=np.array([delta, gamma, forcing, omega]),
+                       period=2.0 * math.pi / omega, name="forced_duffing", state_names=("x", "v"))
+
+
+def duffing_cusp_harmonic_balance(delta: float, gamma: float) -> tuple[float, float]:
+    """``(Omega_c, F_c)``: the cusp of the fold curves of :func:`forced_duffing` by first-order
+    harmonic balance. With ``A = a^2``, ``s = 1 - Omega^2``, ``k = 3 gamma / 4`` the response
+    is ``A ((s + k A)^2 + delta^2 Omega^2) = F^2``; its folds at fixed ``F`` (``d/dA = 0``) are
+    the roots ``y = s + k A`` of ``3 y^2 - 2 s y + delta^2 Omega^2 = 0``, which coincide where
+    ``s^2 = 3 delta^2 Omega^2``: ``Omega_c^2 - sqrt(3) delta Omega_c - 1 = 0``, and there
+    ``A = -2 s / (3 k)``, ``F_c^2 = -8 s^3 / (27 k)``."""
+    omega_c = 0.5 * (math.sqrt(3.0) * delta + math.sqrt(3.0 * delta**2 + 4.0))
+    s = 1.0 - omega_c**2
+    k = 0.75 * gamma
+    return omega_c, math.sqrt(-8.0 * s**3 / (27.0 * k))
 
 
 # --------------------------------------------------------------------------------------------
