@@ -29,6 +29,7 @@ if not UNLOCK_ONLY:
     include: "workflow/rules/robustness.smk"
     include: "workflow/rules/maps_common.smk"
     include: "workflow/rules/maps.smk"
+    include: "workflow/rules/curves.smk"
     include: "workflow/rules/decomposition.smk"
 
     # One live run per directory, even after `snakemake --unlock` (replicate.runguard): a run
@@ -57,6 +58,7 @@ if not UNLOCK_ONLY:
         input:
             get_all_targets(),
             *get_basin_figure_functions(),
+            [t for case in CURVE_CASES for t in get_curves_targets(case)],
 
     # Light rules (small tables, figures, generated case files) run on the submitting host; only
     # the simulations (sweep chunks, continuation sweeps, diagnostics trajectories) become cluster
@@ -84,4 +86,6 @@ if not UNLOCK_ONLY:
         map_table,
         map_figure,
         map_claims_figure,
+        curves,
+        curves_figures,
         decomposition,

@@ -50,6 +50,8 @@ LAYERS = {
     "lyapunov": 3,
     "sweep": 3,
     "orbits.": 3,
+    "orbits.two_parameter": 3,
+    "orbits.gear_curves": 3,
     "orbits.validation": 4,  # a check of a built case's result files: not analysis (no file I/O)
     "summary": 4,
     "claims": 4,
@@ -57,10 +59,12 @@ LAYERS = {
     "robustness": 4,
     "variant_job": 4,  # a robustness variant's job: its steps, and the null variants' reuse
     "maps.": 4,
+    "maps.curves": 4,
     "tables": 4,
     "pinned": 4,
     "readme_results": 4,
     "figures.": 5,
+    "figures.curves": 5,
     "study.": 6,
     "cli": 6,
     "report_check": 6,

@@ -1,0 +1,234 @@
+"""The bifurcation curves of a case over its e_a map, their checks, and the claims' thresholds
+computed from them (the workflow job of ``workflow/rules/curves.smk``; docs/bifurcations.md,
+section "Bifurcation curves in (Omega, e_a)").
+
+For each system, :class:`replicate.orbits.gear_curves.GearCurveStudy` traces the curves from
+the located points of the case's own bifurcation table (at the case's ``e_a``) and of every map
+row's, then checks both directions against each map row.
+
+**Claim thresholds.** A claim whose verdict changes between two map rows changes somewhere
+between them; where the verdict rests on located bifurcations, the curves give that ``e_a``.
+``B_leaves_period1_later`` compares where each system first leaves period 1 going up in Omega;
+on the curves, that is the lowest located fold or doubling of the row's first period-1 branch
+(the low-Omega orbit, branch 0) that a stable orbit passes (``stable_before``): its curve gives
+``Omega_S(e_a)`` between the rows, and the threshold is the root of ``Omega_B - Omega_A``,
+bisected on exact crossings of the two curves. Its uncertainty is the bisection's bracket plus
+the curves' Omega error (the corrector's tolerance) over the slope of ``Omega_B - Omega_A``. The
+sweep-based verdict of the map rows (``claims_vs_e_a.csv``, the first non-period-1 run of the
+independent sweep) is compared with the curves' verdict at each row, and the threshold is
+reported as consistent when it lies between the rows where the map's verdict flips.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import numpy as np
+import pandas as pd
+
+from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
+from replicate.orbits.gear_curves import CURVE_OF_KIND, MATCH_TOLERANCE, GearCurveStudy
+from replicate.orbits.two_parameter import crossings_of
+
+log = logging.getLogger(__name__)
+
+SYSTEMS = ("A", "B")
+THRESHOLD_COLUMNS = ["claim", "e_a", "uncertainty", "e_a_below", "e_a_above", "verdict_below",
+                     "verdict_above", "map_verdict_below", "map_verdict_above", "consistent",
+                     "rests_on", "note"]
+#: bisection of a threshold in e_a stops at this bracket
+THRESHOLD_BRACKET = 1e-7
+
+
+def build_studies(case, settings, omega_range, e_a_range, half_widths, fit_results=None,
+                  root=None) -> dict[str, GearCurveStudy]:
+    settings = OrbitStudySettings.from_mapping(settings, root)
+    out = {}
+    for system in SYSTEMS:
+        study = GearOrbitStudy(case, system, settings, omega_range=omega_range,
+                               fit_half_width=half_widths.get(system), fit_results=fit_results,
+                               root=root)
+        out[system] = GearCurveStudy(study, e_a_range)
+    return out
+
+
+def trace_all(curves: GearCurveStudy, case_table: pd.DataFrame, case_e_a: float,
+              rows: dict[float, pd.DataFrame]) -> None:
+    """Curves from the case's table first, then every row's, then their codimension-two
+    points."""
+    curves.trace_from(case_table, case_e_a, "case")
+    for e_a, table in rows.items():
+        curves.trace_from(table, e_a, f"row e_a={e_a:g}")
+    curves.locate_codim2()
+
+
+def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame]) -> dict:
+    """The two checks on every map row, and their totals (the validation summary)."""
+    checks = [curves.check_row(table, e_a, f"e_a={e_a:g}") for e_a, table in rows.items()]
+    total = {k: sum(c[k] for c in checks) for k in
+             ("located_points", "located_on_curve", "curve_crossings", "crossings_located")}
+    by_kind = {}
+    for c in checks:
+        for o in c["off_curve"]:
+            by_kind[o["kind"]] = by_kind.get(o["kind"], 0) + 1
+    return {"match_tolerance": MATCH_TOLERANCE, **total,
+            "off_curve_by_kind": by_kind, "rows": checks}
+
+
+# -- claim thresholds -------------------------------------------------------------------------
+def departure(table: pd.DataFrame) -> pd.Series | None:
+    """The row's first departure from period 1 going up in Omega on the low-Omega branch: its
+    lowest located fold or doubling of period 1 on branch 0 that a stable orbit passes."""
+    t = table[(table["branch"] == 0) & (table["period"] == 1) & table["located"]
+              & table["kind"].isin(["fold", "period_doubling"]) & table["stable_before"]]
+    if not len(t):
+        return None
+    return t.sort_values("omega").iloc[0]
+
+
+def curve_of(curves: GearCurveStudy, point, e_a: float) -> int | None:
+    """The curve through a located point of the row ``e_a`` (within MATCH_TOLERANCE)."""
+    kind = CURVE_OF_KIND[point["kind"]]
+    best, gap = None, math.inf
+    for ci, (curve, _, _) in enumerate(curves.curves):
+        if curve.kind != kind or curve.n != int(point["period"]):
+            continue
+        for p in curves.crossings(ci, e_a):
+            if abs(p.omega - float(point["omega"])) < gap:
+                best, gap = ci, abs(p.omega - float(point["omega"]))
+    return best if gap <= MATCH_TOLERANCE else None
+
+
+def curve_omega(curves: GearCurveStudy, ci: int, e_a: float, near: float) -> float | None:
+    curve, cont, _ = curves.curves[ci]
+    hits = crossings_of(cont, curve, e_a)
+    if not hits:
+        return None
+    return min((p.omega for p in hits), key=lambda w: abs(w - near))
+
+
+def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdicts: dict) -> list:
+    """The e_a where ``B_leaves_period1_later`` changes (module docstring): one record per pair
+    of consecutive rows whose curve verdicts differ."""
+    values = sorted(rows)
+    info = {}
+    for v in values:
+        entry = {}
+        for s in SYSTEMS:
+            dep = departure(rows[v][s])
+            entry[s] = (None, None) if dep is None else (float(dep["omega"]),
+                                                         curve_of(studies[s], dep, v))
+        info[v] = entry
+    out = []
+    for lo, hi in zip(values, values[1:]):
+        (wa_lo, ca_lo), (wb_lo, cb_lo) = info[lo]["A"], info[lo]["B"]
+        (wa_hi, ca_hi), (wb_hi, cb_hi) = info[hi]["A"], info[hi]["B"]
+        if None in (wa_lo, wb_lo, wa_hi, wb_hi):
+            continue
+        below, above = wb_lo > wa_lo, wb_hi > wa_hi
+        if below == above:
+            continue
+        record = {"claim": "B_leaves_period1_later", "e_a_below": lo, "e_a_above": hi,
+                  "verdict_below": "HOLDS" if below else "DOES NOT HOLD",
+                  "verdict_above": "HOLDS" if above else "DOES NOT HOLD",
+                  "map_verdict_below": map_verdicts.get(lo, ""),
+                  "map_verdict_above": map_verdicts.get(hi, ""),
+                  "rests_on": "", "e_a": math.nan, "uncertainty": math.nan, "note": ""}
+        if ca_lo is None or ca_lo != ca_hi or cb_lo is None or cb_lo != cb_hi:
+            record["note"] = ("the first departure lies on other curves at the two rows (or on "
+                              "none): no single pair of curves to intersect")
+            out.append(record)
+            continue
+        record["rests_on"] = f"A curve {ca_lo}, B curve {cb_lo}"
+
+        def gap(e, wa=wa_lo, wb=wb_lo):
+            a = curve_omega(studies["A"], ca_lo, e, wa)
+            b = curve_omega(studies["B"], cb_lo, e, wb)
+            return None if a is None or b is None else b - a
+
+        a_, b_ = lo, hi
+        g_lo = wb_lo - wa_lo
+        ok = True
+        while b_ - a_ > THRESHOLD_BRACKET:
+            mid = 0.5 * (a_ + b_)
+            g = gap(mid)
+            if g is None:
+                ok = False
+                break
+            if (g > 0) == (g_lo > 0):
+                a_ = mid
+            else:
+                b_ = mid
+        if not ok:
+            record["note"] = "a curve has no crossing inside the bracket (it ends there)"
+            out.append(record)
+            continue
+        e = 0.5 * (a_ + b_)
+        slope = (wb_hi - wa_hi - g_lo) / (hi - lo)
+        tol = studies["A"].settings.tol * 2.0 * (1.0 + max(wa_lo, wb_lo))
+        record["e_a"] = e
+        record["uncertainty"] = 0.5 * (b_ - a_) + (tol / abs(slope) if slope else math.inf)
+        record["consistent"] = bool(record["map_verdict_below"] != record["map_verdict_above"])
+        out.append(record)
+    for r in out:
+        r.setdefault("consistent", False)
+    return out
+
+
+def curves_validation(studies: dict, checks: dict, cpu: dict) -> dict:
+    return {s: {"curves": len(studies[s].curves),
+                "curve_points": sum(len(c.points) for c, _, _ in studies[s].curves),
+                "codim2_points": len(studies[s].codim2),
+                "cpu_seconds": round(cpu[s], 1), **checks[s]} for s in SYSTEMS}
+
+
+def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
+                    row_tables: dict, map_verdicts: dict, half_widths: dict, outputs: dict, *,
+                    fit_results=None, root=None) -> dict:
+    """The workflow job: trace, check, threshold, and write every output atomically.
+
+    ``case_tables``/``row_tables[e_a]``: ``{system: bifurcation-table path}``; ``map_verdicts``:
+    ``{e_a: verdict}`` of ``B_leaves_period1_later`` on the map; ``outputs``: paths ``curves_A``,
+    ``curves_B`` (parquet), ``summary`` and ``codim2`` (CSV, both systems), ``thresholds``
+    (CSV), ``validation`` (JSON)."""
+    from replicate.io import read_csv, write_csv, write_json, write_parquet
+
+    studies = build_studies(case, settings, omega_range, e_a_range, half_widths, fit_results, root)
+    rows = {float(v): {s: read_csv(p[s]) for s in SYSTEMS} for v, p in row_tables.items()}
+    case_e_a = float(case.parameters["e_a"])
+    cpu, checks = {}, {}
+    for s in SYSTEMS:
+        started = time.process_time()
+        trace_all(studies[s], read_csv(case_tables[s]), case_e_a,
+                  {v: rows[v][s] for v in sorted(rows)})
+        checks[s] = check_all(studies[s], {v: rows[v][s] for v in sorted(rows)})
+        cpu[s] = time.process_time() - started
+        log.info("%s: %d curves in %.1f s CPU", s, len(studies[s].curves), cpu[s])
+    thresholds = pd.DataFrame(leaves_period1_threshold(studies, rows, map_verdicts),
+                              columns=THRESHOLD_COLUMNS)
+    for s in SYSTEMS:
+        write_parquet(outputs[f"curves_{s}"], studies[s].curve_table(case.name))
+    write_csv(outputs["summary"], pd.concat([studies[s].summary_table(case.name)
+                                             for s in SYSTEMS], ignore_index=True))
+    write_csv(outputs["codim2"], pd.concat([studies[s].codim2_table(case.name)
+                                            for s in SYSTEMS], ignore_index=True))
+    write_csv(outputs["thresholds"], thresholds)
+    summary = curves_validation(studies, checks, cpu)
+    write_json(outputs["validation"], _json_safe(summary))
+    return summary
+
+
+def _json_safe(value):
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return None if not math.isfinite(float(value)) else float(value)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
