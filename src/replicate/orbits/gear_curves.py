@@ -65,16 +65,19 @@ MATCH_TOLERANCE = 1e-6
 COVERED = 1e-4
 #: step control of the gear's curves: the map's box in a few hundred steps (every crossing of a
 #: row is corrected exactly, so the step only needs to resolve the curves' shape)
-CURVE_STEPS = {"ds": 0.03, "ds_max": 0.2, "max_parameter_step": (0.03, 0.015), "max_points": 250}
-#: samples per period of the dense orbit that locates the extremum a grazing starts from
+CURVE_STEPS = {"ds": 0.03, "ds_max": 0.2, "max_parameter_step": (0.05, 0.025), "max_points": 200}
+#: samples per period of the dense orbit that locates the extremum a grazing starts from, and of
+#: the one that measures an orbit's distance to tangency (a parabola through three samples of
+#: spacing h is exact to O(h^3) at an extremum)
 GRAZING_SAMPLES = 512
+TANGENCY_SAMPLES = 4096
 
 CURVE_COLUMNS = ["case", "system", "curve", "kind", "period", "flank", "point", "omega", "e_a",
                  "d", "d_rate", "t_grazing", "mesh_multiplier_max", "stable", "crossings_plus",
                  "crossings_minus", "d_max", "d_min", "left_fit_domain"]
 CURVE_SUMMARY_COLUMNS = ["case", "system", "curve", "kind", "period", "flank", "points",
                          "omega_min", "omega_max", "e_a_min", "e_a_max", "status", "message",
-                         "origin"]
+                         "first_end_tangency_gap", "last_end_tangency_gap", "origin"]
 CODIM2_COLUMNS = ["case", "system", "curve", "curve_kind", "period", "kind", "flank", "omega",
                   "e_a", "d", "d_rate", "located", "bracket"]
 
@@ -103,6 +106,7 @@ class GearCurveStudy:
         self.curves: list = []  # (Curve, continuation, origin)
         self.codim2: list[CodimTwoPoint] = []
         self._crossing_cache: dict = {}
+        self._properties: dict = {}
 
     # -- the family -----------------------------------------------------------------------------
     def make_field(self, omega: float, e_a: float):
@@ -114,7 +118,14 @@ class GearCurveStudy:
         return TwoParameterFamily(self.make_field, n, self.study.settings.options)
 
     def properties(self, omega, e_a, state, n) -> dict:
-        """Extremes of ``D``, crossings of ``D = +-b`` per ``n`` periods, and the stability."""
+        """Extremes of ``D`` and crossings of ``D = +-b`` per ``n`` periods (cached: the stop
+        rule, the codimension-two tests and the tables ask for the same points)."""
+        key = (n, float(omega), float(e_a), np.asarray(state, dtype=np.float64).tobytes())
+        if key not in self._properties:
+            self._properties[key] = self._properties_of(omega, e_a, state, n)
+        return self._properties[key]
+
+    def _properties_of(self, omega, e_a, state, n) -> dict:
         traj = integrate_periods(self.make_field(omega, e_a), state, n_record=n,
                                  extremum_component=0, max_events=64 * n + 64,
                                  options=self.study.settings.options)
@@ -277,6 +288,17 @@ class GearCurveStudy:
                 })
         return pd.DataFrame(rows, columns=CURVE_COLUMNS)
 
+    def end_gap(self, curve, point) -> float:
+        """How near a fold or doubling curve's end is to a grazing (:meth:`tangency_gap` to
+        ``+b`` or ``-b``, the smaller): System A's curves have a kink where they meet a grazing
+        curve, which ends the smooth continuation there (NaN for a grazing curve)."""
+        if curve.kind == GRAZING_CURVE:
+            return math.nan
+        gaps = [self.tangency_gap(point.omega, point.alpha, point.state, curve.n, level)
+                for level in (self.b, -self.b)]
+        gaps = [g for g in gaps if g is not None]
+        return min(gaps) if gaps else math.nan
+
     def summary_table(self, case_name: str) -> pd.DataFrame:
         rows = []
         for ci, (curve, _, origin) in enumerate(self.curves):
@@ -288,7 +310,10 @@ class GearCurveStudy:
                 "flank": "" if curve.kind != GRAZING_CURVE else ("+b" if curve.level > 0 else "-b"),
                 "points": len(curve.points), "omega_min": min(om), "omega_max": max(om),
                 "e_a_min": min(ea), "e_a_max": max(ea), "status": curve.status,
-                "message": curve.message, "origin": origin})
+                "message": curve.message,
+                "first_end_tangency_gap": self.end_gap(curve, curve.points[0]),
+                "last_end_tangency_gap": self.end_gap(curve, curve.points[-1]),
+                "origin": origin})
         return pd.DataFrame(rows, columns=CURVE_SUMMARY_COLUMNS)
 
     def codim2_table(self, case_name: str) -> pd.DataFrame:
@@ -303,6 +328,30 @@ class GearCurveStudy:
                          "located": c.located, "bracket": c.bracket})
         return pd.DataFrame(rows, columns=CODIM2_COLUMNS)
 
+    def tangency_gap(self, omega, e_a, state, n, level) -> float | None:
+        """``min |D_e - level|`` over the local extrema ``D_e`` of ``D`` on the orbit through
+        ``state`` (re-solved at ``(omega, e_a)``), each from a parabola through the three densest
+        samples around it: an independent measure of how near the orbit is to grazing, used to
+        tell which of a located grazing and a curve crossing is nearer the tangency."""
+        orbit = find_periodic_orbit(self.make_field(omega, e_a), state, n,
+                                    settings=self.study.shooting)
+        if not orbit.ok:
+            return None
+        traj = integrate_periods(self.make_field(omega, e_a), orbit.state, n_record=n,
+                                 samples_per_period=TANGENCY_SAMPLES,
+                                 options=self.study.settings.options)
+        if traj.status != 0:
+            return None
+        d = np.concatenate([[orbit.state[0]], traj.samples[:, 0]])
+        inner = np.nonzero((d[1:-1] - d[:-2]) * (d[2:] - d[1:-1]) <= 0)[0] + 1
+        if not inner.size:
+            return None
+        y0, y1, y2 = d[inner - 1], d[inner], d[inner + 1]
+        curvature = y0 - 2 * y1 + y2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            peak = np.where(curvature != 0, y1 - 0.125 * (y2 - y0) ** 2 / curvature, y1)
+        return float(np.min(np.abs(peak - level)))
+
     # -- checks against the one-parameter analysis ----------------------------------------------
     def row_crossings(self, e_a: float) -> list[dict]:
         out = []
@@ -310,8 +359,18 @@ class GearCurveStudy:
             flank = "" if curve.kind != GRAZING_CURVE else ("+b" if curve.level > 0 else "-b")
             for p in self.crossings(ci, e_a):
                 out.append({"curve": ci, "kind": curve.kind, "period": curve.n, "flank": flank,
-                            "omega": p.omega})
+                            "omega": p.omega, "state": p.state.copy()})
         return out
+
+    def _tangencies(self, a, crossings, e_a, same) -> dict:
+        """The distance to tangency of the orbit at a located grazing and at the nearest curve
+        crossing (:meth:`tangency_gap`)."""
+        c = min((c for c in crossings if same(a, c)), key=lambda c: abs(c["omega"] - a["omega"]))
+        level = flank_level(a["flank"], self.b)
+        return {"tangency_gap_located": self.tangency_gap(a["omega"], e_a, a["state"],
+                                                          a["period"], level),
+                "tangency_gap_curve": self.tangency_gap(c["omega"], e_a, c["state"],
+                                                        c["period"], level)}
 
     def check_row(self, located: pd.DataFrame, e_a: float, row: str) -> dict:
         """Both directions of the check on one bifurcation table at ``e_a``: each located point
@@ -326,7 +385,7 @@ class GearCurveStudy:
             flank = str(r.flank) if kind == GRAZING_CURVE and isinstance(r.flank, str) else ""
             points.append({"kind": kind, "period": int(r.period), "flank": flank,
                            "omega": float(r.omega), "located": bool(r.located),
-                           "source_kind": r.kind})
+                           "source_kind": r.kind, "state": np.array([r.d, r.d_rate])})
 
         def same(a, c):
             return a["kind"] == c["kind"] and a["period"] == c["period"] and a["flank"] == c["flank"]
@@ -336,7 +395,10 @@ class GearCurveStudy:
             gaps = [abs(a["omega"] - c["omega"]) for c in crossings if same(a, c)]
             gap = min(gaps) if gaps else math.inf
             if gap > MATCH_TOLERANCE:
-                off_curve.append({**a, "nearest_crossing": None if math.isinf(gap) else gap})
+                entry = {**a, "nearest_crossing": None if math.isinf(gap) else gap}
+                if a["kind"] == GRAZING_CURVE and not math.isinf(gap):
+                    entry.update(self._tangencies(a, crossings, e_a, same))
+                off_curve.append(entry)
         for c in crossings:
             gaps = [abs(a["omega"] - c["omega"]) for a in points if same(a, c)]
             gap = min(gaps) if gaps else math.inf

@@ -57,6 +57,12 @@ GRAZING_CURVE = "grazing"
 CURVE_KINDS = (FOLD_CURVE, DOUBLING_CURVE, GRAZING_CURVE)
 
 CURVE_OK = "ok"
+#: a curve point's Jacobian is recomputed by forward differences at least every this many points
+MAX_JACOBIAN_AGE = 4
+#: a curve ends (``stalled``) after this many consecutive steps shorter than ``10 ds_min``: the
+#: corrector converges only on such steps, typically at a kink of System A's curve where it meets
+#: a grazing
+STALL_STEPS = 30
 #: what a ``stop`` callback returns to end a curve before the point it was given
 REJECT_POINT = "reject"
 
@@ -123,6 +129,8 @@ class CurvePoint:
     monodromy: np.ndarray
     tangent: np.ndarray
     jacobian: np.ndarray
+    #: points since the Jacobian was last computed by forward differences (:meth:`_point`)
+    jacobian_age: int = 0
 
     @property
     def omega(self) -> float:
@@ -310,21 +318,31 @@ class CurveContinuation:
         self.settings = settings
         self.stop = stop
 
-    def _point(self, x, previous_tangent) -> CurvePoint | None:
-        res = self.system.residual(x)
-        if res is None:
-            return None
-        fx, mono = res
-        jac = self.system.jacobian(x, fx, mono, self.settings.fd_step)
-        if jac is None or not np.all(np.isfinite(jac)):
-            return None
-        return CurvePoint(x.copy(), mono, null_vector(jac, previous_tangent), jac)
+    def _point(self, x, fx, mono, previous_tangent, chord=None, age: int = 0):
+        """The curve point at the converged ``x`` (``fx``, ``mono``: its residual and monodromy,
+        from the corrector's last iteration). Its Jacobian is the chord's with the exact block
+        ``M - I`` of this point when the corrector converged quickly and the chord's is at most
+        :data:`MAX_JACOBIAN_AGE` points old (the parameter columns and the test function's row
+        change slowly along the curve, and only steer the predictor and the corrector, never the
+        converged point), else forward differences afresh."""
+        if chord is not None and age < MAX_JACOBIAN_AGE:
+            jac = chord.copy()
+            jac[: self.system.m, : self.system.m] = mono - np.eye(self.system.m)
+        else:
+            jac = self.system.jacobian(x, fx, mono, self.settings.fd_step)
+            age = 0
+            if jac is None or not np.all(np.isfinite(jac)):
+                return None
+        point = CurvePoint(x.copy(), mono, null_vector(jac, previous_tangent), jac)
+        point.jacobian_age = age
+        return point
 
-    def correct(self, x_pred, direction, jacobian, previous_tangent=None):
+    def correct(self, x_pred, direction, jacobian, previous_tangent=None,
+                age: int = MAX_JACOBIAN_AGE):
         """Chord Newton on ``F = 0``, ``direction . (x - x_pred) = 0`` with ``jacobian``, and
         once more with the Jacobian at ``x_pred`` if that fails (the chord's Jacobian may be a
         long step away); ``(point, iterations)`` or ``(None, iterations)``."""
-        point, iterations = self._chord(x_pred, direction, jacobian, previous_tangent)
+        point, iterations = self._chord(x_pred, direction, jacobian, previous_tangent, age)
         if point is not None:
             return point, iterations
         res = self.system.residual(np.asarray(x_pred, dtype=np.float64))
@@ -334,10 +352,10 @@ class CurveContinuation:
                                      self.settings.fd_step)
         if fresh is None or not np.all(np.isfinite(fresh)):
             return None, iterations
-        point, more = self._chord(x_pred, direction, fresh, previous_tangent)
+        point, more = self._chord(x_pred, direction, fresh, previous_tangent, 0)
         return point, iterations + more
 
-    def _chord(self, x_pred, direction, jacobian, previous_tangent):
+    def _chord(self, x_pred, direction, jacobian, previous_tangent, age=MAX_JACOBIAN_AGE):
         s = self.settings
         x = np.array(x_pred, dtype=np.float64)
         bordered = np.vstack([jacobian, direction])
@@ -349,15 +367,16 @@ class CurveContinuation:
             res = self.system.residual(x)
             if res is None:
                 return None, iteration
-            fx = res[0]
+            fx, mono = res
             dx = -lu @ np.append(fx, direction @ (x - x_pred))
             if not np.all(np.isfinite(dx)):
                 return None, iteration
             x = x + dx
             scale = 1.0 + np.max(np.abs(x))
             if np.max(np.abs(fx)) <= s.tol * scale and np.max(np.abs(dx)) <= s.tol * scale:
-                point = self._point(x, previous_tangent if previous_tangent is not None
-                                    else direction)
+                quick = iteration <= 4
+                point = self._point(x, fx, mono, previous_tangent if previous_tangent is not None
+                                    else direction, jacobian if quick else None, age + 1)
                 return point, iteration
         return None, s.max_corrector
 
@@ -403,14 +422,16 @@ class CurveContinuation:
         message)``, the points after ``first``."""
         s = self.settings
         w0, w1, a0, a1 = s.box
-        point = CurvePoint(first.x.copy(), first.monodromy, sense * first.tangent, first.jacobian)
+        point = CurvePoint(first.x.copy(), first.monodromy, sense * first.tangent, first.jacobian,
+                           first.jacobian_age)
         self.system.accept(point)
         points = []
         ds = s.ds
+        short = 0
         while len(points) < s.max_points:
             step = min(ds, self._step_cap(point.tangent))
             new, iterations = self.correct(point.x + step * point.tangent, point.tangent,
-                                           point.jacobian, point.tangent)
+                                           point.jacobian, point.tangent, point.jacobian_age)
             if new is not None and float(new.tangent @ point.tangent) < math.cos(s.max_turn):
                 new = None
             if new is None:
@@ -426,10 +447,16 @@ class CurveContinuation:
             self.system.accept(new)
             points.append(new)
             point = new
-            if iterations <= 3:
+            # the chord corrector converges linearly: four iterations are a quick convergence
+            if iterations <= 4:
                 ds = min(s.ds_max, 1.5 * step)
-            elif iterations >= 6:
+            elif iterations >= 7:
                 ds = max(s.ds_min, 0.5 * step)
+            short = short + 1 if step < 10.0 * s.ds_min else 0
+            if short >= STALL_STEPS:
+                return points, "stalled", (f"stalled: {short} steps shorter than "
+                                           f"{10 * s.ds_min:g} up to Omega = {new.omega:.9g}, "
+                                           f"alpha = {new.alpha:.9g}")
             if not (w0 <= new.omega <= w1 and a0 <= new.alpha <= a1):
                 return points, CURVE_OK, (f"left the box at Omega = {new.omega:.9g}, "
                                           f"alpha = {new.alpha:.9g}")
@@ -493,7 +520,7 @@ def bisect(continuation: CurveContinuation, a: CurvePoint, b: CurvePoint, key,
         if span < tol:
             return lo, hi, True
         s_mid = 0.5 * (s_lo + s_hi)
-        mid, _ = continuation.correct(a.x + s_mid * t, t, a.jacobian, t)
+        mid, _ = continuation.correct(a.x + s_mid * t, t, a.jacobian, t, age=0)
         if mid is None:
             return lo, hi, False
         if key(mid) == key_lo:
@@ -571,7 +598,7 @@ def crossings_of(continuation: CurveContinuation, curve: Curve, alpha: float) ->
         w = da / (da - db)
         guess = (1 - w) * a.x + w * b.x
         guess[m + 1] = alpha
-        point, _ = continuation.correct(guess, direction, a.jacobian, a.tangent)
+        point, _ = continuation.correct(guess, direction, a.jacobian, a.tangent, age=0)
         if point is not None:
             out.append(point)
     if pts and pts[-1].alpha == alpha:
