@@ -73,8 +73,19 @@ def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame]) -> dict:
     for c in checks:
         for o in c["off_curve"]:
             by_kind[o["kind"]] = by_kind.get(o["kind"], 0) + 1
+    grazings = [o for c in checks for o in c["off_curve"] if o.get("tangency_gap_curve") is not None
+                and o.get("tangency_gap_located") is not None]
     return {"match_tolerance": MATCH_TOLERANCE, **total,
-            "off_curve_by_kind": by_kind, "rows": checks}
+            "off_curve_by_kind": by_kind,
+            # a grazing off its curve: which of the two is the tangency (an orbit's extremum at the
+            # level), measured independently of both (GearCurveStudy.tangency_gap)
+            "off_curve_grazings_nearer_tangency_on_curve": sum(
+                o["tangency_gap_curve"] < o["tangency_gap_located"] for o in grazings),
+            "off_curve_grazings_tangency_gap_curve_max": max(
+                (o["tangency_gap_curve"] for o in grazings), default=None),
+            "off_curve_grazings_tangency_gap_located_min": min(
+                (o["tangency_gap_located"] for o in grazings), default=None),
+            "rows": checks}
 
 
 # -- claim thresholds -------------------------------------------------------------------------

@@ -63,6 +63,8 @@ MATCH_TOLERANCE = 1e-6
 #: a start point within this (in Omega) of a traced curve's crossing of its row, with a state
 #: as close, is that curve's (and is checked against it at MATCH_TOLERANCE afterwards)
 COVERED = 1e-4
+#: a fold or doubling curve ending this near tangency ends at a grazing (:meth:`_ends_at_grazing`)
+END_AT_GRAZING = 1e-3
 #: step control of the gear's curves: the map's box in a few hundred steps (every crossing of a
 #: row is corrected exactly, so the step only needs to resolve the curves' shape)
 CURVE_STEPS = {"ds": 0.03, "ds_max": 0.2, "max_parameter_step": (0.05, 0.025), "max_points": 200}
@@ -262,9 +264,32 @@ class GearCurveStudy:
                 for c in cusps(cont, curve):
                     c.kind = "cusp:"
                     found.append(c)
+            if curve.kind != GRAZING_CURVE:
+                found += self._ends_at_grazing(curve)
             for c in found:
                 c.curve = ci
             self.codim2 += found
+
+    def _ends_at_grazing(self, curve) -> list[CodimTwoPoint]:
+        """A fold or doubling curve's ends inside the box whose orbit is within
+        :data:`END_AT_GRAZING` of tangency: the continuation stopped at the kink where it meets a
+        grazing curve (System A), a codimension-two point located to the last step only."""
+        w0, w1, a0, a1 = self.settings.box
+        name = "fold_grazing" if curve.kind == FOLD_CURVE else "doubling_grazing"
+        out = []
+        for index, p in ((0, curve.points[0]), (len(curve.points) - 1, curve.points[-1])):
+            if not (w0 < p.omega < w1 and a0 < p.alpha < a1):
+                continue
+            gaps = {flank: self.tangency_gap(p.omega, p.alpha, p.state, curve.n,
+                                             flank_level(flank, self.b)) for flank in ("+b", "-b")}
+            gaps = {k: g for k, g in gaps.items() if g is not None}
+            if not gaps:
+                continue
+            flank = min(gaps, key=gaps.get)
+            if gaps[flank] < END_AT_GRAZING:
+                out.append(CodimTwoPoint(f"{name}:{flank}", p.omega, p.alpha, p.state.copy(),
+                                         index, located=False, bracket=math.nan))
+        return out
 
     # -- tables ---------------------------------------------------------------------------------
     def curve_table(self, case_name: str) -> pd.DataFrame:
