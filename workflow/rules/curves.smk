@@ -17,9 +17,9 @@ def get_curves_inputs(wildcards):
         "case_points": [
             f"results/{wildcards.case}/tables/bifurcation_points_{s}.csv" for s in "AB"
         ],
-        "row_points": [
-            f"{d}/tables/bifurcation_points_{s}.csv" for d in dirs.values() for s in "AB"
-        ],
+        # a row's bifurcation tables are written by its job before its row.json (map_row
+        # declares only what every axis's rows write; the tables exist on axes with orbits)
+        "rows": [f"{d}/row.json" for d in dirs.values()],
         "verdicts": f"results/{wildcards.case}/tables/claims_vs_{CURVE_PARAMETER}.csv",
         **get_map_row_inputs(wildcards),
     }

@@ -1,5 +1,7 @@
 """Bifurcation curves in (Omega, e_a) of both systems, their checks and the claims' thresholds."""
 
+from pathlib import Path
+
 from replicate.case_loading import load_case
 from replicate.io import read_csv, setup_logging
 from replicate.maps.curves import run_case_curves
@@ -19,9 +21,9 @@ run_case_curves(
     settings["orbit_settings"],
     (omega["start"], omega["stop"]),
     settings["e_a_range"],
-    {s: f"results/{case.name}/tables/bifurcation_points_{s}.csv" for s in "AB"},
+    dict(zip("AB", snakemake.input.case_points)),
     {
-        float(v): {s: f"{d}/tables/bifurcation_points_{s}.csv" for s in "AB"}
+        float(v): {s: str(Path(d) / "tables" / f"bifurcation_points_{s}.csv") for s in "AB"}
         for v, d in settings["rows"].items()
     },
     dict(zip(verdicts["value"].astype(float), verdicts["verdict"])),

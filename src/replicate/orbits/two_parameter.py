@@ -345,14 +345,10 @@ class CurveContinuation:
         point, iterations = self._chord(x_pred, direction, jacobian, previous_tangent, age)
         if point is not None:
             return point, iterations
-        res = self.system.residual(np.asarray(x_pred, dtype=np.float64))
-        if res is None:
+        lin = self._linearise(np.asarray(x_pred, dtype=np.float64))
+        if lin is None or not np.all(np.isfinite(lin[1])):
             return None, iterations
-        fresh = self.system.jacobian(np.asarray(x_pred, dtype=np.float64), res[0], res[1],
-                                     self.settings.fd_step)
-        if fresh is None or not np.all(np.isfinite(fresh)):
-            return None, iterations
-        point, more = self._chord(x_pred, direction, fresh, previous_tangent, 0)
+        point, more = self._chord(x_pred, direction, lin[1], previous_tangent, 0)
         return point, iterations + more
 
     def _chord(self, x_pred, direction, jacobian, previous_tangent, age=MAX_JACOBIAN_AGE):
@@ -386,30 +382,27 @@ class CurveContinuation:
         x = np.array(x0, dtype=np.float64)
         direction = np.zeros(x.size)
         direction[fixed] = 1.0
-        res = self.system.residual(x)
-        if res is None:
-            return None
-        jac = self.system.jacobian(x, res[0], res[1], self.settings.fd_step)
-        if jac is None:
-            return None
+        lin = self._linearise(x)
         for _ in range(3):  # Newton with a fresh Jacobian: the guess may be a bracket away
+            if lin is None:
+                return None
+            fx, jac = lin
             point, _ = self.correct(x, direction, jac)
             if point is not None:
                 self.system.accept(point)
                 return point
-            res = self.system.residual(x)
-            if res is None:
-                return None
-            step = np.linalg.lstsq(np.vstack([jac, direction]),
-                                   -np.append(res[0], 0.0), rcond=None)[0]
-            x = x + step
-            res = self.system.residual(x)
-            if res is None:
-                return None
-            jac = self.system.jacobian(x, res[0], res[1], self.settings.fd_step)
-            if jac is None:
-                return None
+            x = x + np.linalg.lstsq(np.vstack([jac, direction]), -np.append(fx, 0.0),
+                                    rcond=None)[0]
+            lin = self._linearise(x)
         return None
+
+    def _linearise(self, x):
+        """``(F(x), DF(x))``, or ``None`` on a numerical failure."""
+        res = self.system.residual(x)
+        if res is None:
+            return None
+        jac = self.system.jacobian(x, res[0], res[1], self.settings.fd_step)
+        return None if jac is None else (res[0], jac)
 
     def _step_cap(self, tangent) -> float:
         m = self.system.m
@@ -510,7 +503,9 @@ class CodimTwoPoint:
 def bisect(continuation: CurveContinuation, a: CurvePoint, b: CurvePoint, key,
            tol: float = 1e-8, max_bisections: int = 50):
     """``(lo, hi, located)``: corrected curve points on either side of a change of
-    ``key(point)`` between ``a`` and ``b``, bisected in arclength along ``a``'s tangent."""
+    ``key(point)`` between ``a`` and ``b``, bisected in arclength along ``a``'s tangent (the
+    two-parameter form of :class:`replicate.orbits.bifurcations.Locator`: the bracket is
+    measured in both parameters)."""
     t = a.tangent
     s_lo, s_hi = 0.0, float(t @ (b.x - a.x))
     lo, hi = a, b
@@ -550,13 +545,15 @@ def locate_changes(continuation: CurveContinuation, curve: Curve, tests: dict,
             ka, kb = key(a), key(b)
             if ka is None or kb is None or ka == kb:
                 continue
-            lo, hi, ok = bisect(continuation, a, b, key, tol)
-            found.append(CodimTwoPoint(name, 0.5 * (lo.omega + hi.omega),
-                                       0.5 * (lo.alpha + hi.alpha), 0.5 * (lo.state + hi.state),
-                                       i, located=ok,
-                                       bracket=max(abs(hi.omega - lo.omega),
-                                                   abs(hi.alpha - lo.alpha))))
+            found.append(_between(name, i, *bisect(continuation, a, b, key, tol)))
     return found
+
+
+def _between(name: str, index: int, lo: CurvePoint, hi: CurvePoint, ok: bool) -> CodimTwoPoint:
+    """The codimension-two point ``name`` in the middle of a bisection's bracket ``lo``-``hi``."""
+    return CodimTwoPoint(name, 0.5 * (lo.omega + hi.omega), 0.5 * (lo.alpha + hi.alpha),
+                         0.5 * (lo.state + hi.state), index, located=ok,
+                         bracket=max(abs(hi.omega - lo.omega), abs(hi.alpha - lo.alpha)))
 
 
 def cusps(continuation: CurveContinuation, curve: Curve, tol: float = 1e-8) -> list[CodimTwoPoint]:
@@ -569,12 +566,9 @@ def cusps(continuation: CurveContinuation, curve: Curve, tol: float = 1e-8) -> l
         da = parameter_direction(a)
         if float(da @ parameter_direction(b)) >= 0:
             continue
-        lo, hi, ok = bisect(continuation, a, b,
-                            lambda p, da=da: bool(float(parameter_direction(p) @ da) > 0), tol)
-        found.append(CodimTwoPoint("cusp", 0.5 * (lo.omega + hi.omega),
-                                   0.5 * (lo.alpha + hi.alpha), 0.5 * (lo.state + hi.state), i,
-                                   located=ok, bracket=max(abs(hi.omega - lo.omega),
-                                                           abs(hi.alpha - lo.alpha))))
+        found.append(_between("cusp", i, *bisect(
+            continuation, a, b, lambda p, da=da: bool(float(parameter_direction(p) @ da) > 0),
+            tol)))
     return found
 
 
