@@ -1,0 +1,51 @@
+"""The pieces of the bifurcation curves that need no integration (replicate.maps.curves,
+replicate.orbits.gear_curves, replicate.orbits.two_parameter)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from replicate.maps.curves import departure
+from replicate.orbits.gear_curves import flank_level
+from replicate.orbits.two_parameter import CurveSettings, null_vector
+
+
+def _table(rows):
+    return pd.DataFrame(rows, columns=["kind", "omega", "period", "branch", "located",
+                                       "stable_before"])
+
+
+def test_departure_is_the_lowest_stability_loss_of_the_low_omega_period1_branch():
+    table = _table([
+        ("grazing", 0.40, 1, 0, True, True),           # not a loss of period 1
+        ("fold", 0.45, 1, 0, True, False),             # an unstable orbit's fold
+        ("period_doubling", 0.50, 2, 1, True, True),   # another period
+        ("period_doubling", 0.55, 1, 3, True, True),   # another branch
+        ("period_doubling", 0.70, 1, 0, True, True),
+        ("fold", 0.60, 1, 0, True, True),
+    ])
+    assert departure(table)["omega"] == 0.60
+
+
+def test_no_departure_when_the_branch_never_loses_stability():
+    assert departure(_table([("grazing", 0.4, 1, 0, True, True)])) is None
+
+
+def test_flank_level_names_the_boundary_and_refuses_anything_else():
+    assert flank_level("+b", 2.0) == 2.0 and flank_level("-b", 2.0) == -2.0
+    with pytest.raises(ValueError, match="flank"):
+        flank_level("b", 1.0)
+
+
+def test_null_vector_is_the_unit_kernel_oriented_like_the_previous_tangent():
+    jac = np.array([[1.0, 0.0, -1.0], [0.0, 2.0, -2.0]])  # kernel along (1, 1, 1)
+    t = null_vector(jac, previous=np.array([-1.0, 0.0, 0.0]))
+    assert np.allclose(t, -np.ones(3) / np.sqrt(3))
+
+
+@pytest.mark.parametrize("box", [(0.0, 1.0, 0.0, 1.0), (1.0, 0.5, 0.0, 1.0), (0.1, 1.0, 1.0, 1.0)])
+def test_a_bad_box_is_refused_naming_it(box):
+    with pytest.raises(ValueError, match="box"):
+        CurveSettings(box=box)
