@@ -36,6 +36,10 @@ run_case_curves(
         "thresholds": snakemake.output.thresholds,
         "validation": snakemake.output.validation,
     },
+    row_branches={
+        float(v): {s: str(Path(d) / "continuation" / f"branches_{s}.parquet") for s in "AB"}
+        for v, d in settings["rows"].items()
+    },
     fit_results=snakemake.input.get("fit_results"),
     root=".",
 )

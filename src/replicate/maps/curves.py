@@ -64,11 +64,14 @@ def trace_all(curves: GearCurveStudy, case_table: pd.DataFrame, case_e_a: float,
     curves.locate_codim2()
 
 
-def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame]) -> dict:
+def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame],
+              branches: dict[float, pd.DataFrame]) -> dict:
     """The two checks on every map row, and their totals (the validation summary)."""
-    checks = [curves.check_row(table, e_a, f"e_a={e_a:g}") for e_a, table in rows.items()]
+    checks = [curves.check_row(table, e_a, f"e_a={e_a:g}", branches.get(e_a))
+              for e_a, table in rows.items()]
     total = {k: sum(c[k] for c in checks) for k in
-             ("located_points", "located_on_curve", "curve_crossings", "crossings_located")}
+             ("located_points", "located_on_curve", "curve_crossings", "crossings_located",
+              "crossings_not_located_on_traced_branch")}
     by_kind = {}
     for c in checks:
         for o in c["off_curve"]:
@@ -197,24 +200,29 @@ def curves_validation(studies: dict, checks: dict, cpu: dict) -> dict:
 
 def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
                     row_tables: dict, map_verdicts: dict, half_widths: dict, outputs: dict, *,
-                    fit_results=None, root=None) -> dict:
+                    row_branches: dict | None = None, fit_results=None, root=None) -> dict:
     """The workflow job: trace, check, threshold, and write every output atomically.
 
-    ``case_tables``/``row_tables[e_a]``: ``{system: bifurcation-table path}``; ``map_verdicts``:
+    ``case_tables``/``row_tables[e_a]``: ``{system: bifurcation-table path}``;
+    ``row_branches[e_a]``: ``{system: branch-table path}`` (which crossings a row could have
+    located: those on a branch it traced); ``map_verdicts``:
     ``{e_a: verdict}`` of ``B_leaves_period1_later`` on the map; ``outputs``: paths ``curves_A``,
     ``curves_B`` (parquet), ``summary`` and ``codim2`` (CSV, both systems), ``thresholds``
     (CSV), ``validation`` (JSON)."""
-    from replicate.io import read_csv, write_csv, write_json, write_parquet
+    from replicate.io import read_csv, read_parquet, write_csv, write_json, write_parquet
 
     studies = build_studies(case, settings, omega_range, e_a_range, half_widths, fit_results, root)
     rows = {float(v): {s: read_csv(p[s]) for s in SYSTEMS} for v, p in row_tables.items()}
     case_e_a = float(case.parameters["e_a"])
     cpu, checks = {}, {}
+    row_branches = {float(v): p for v, p in (row_branches or {}).items()}
     for s in SYSTEMS:
         started = time.process_time()
         trace_all(studies[s], read_csv(case_tables[s]), case_e_a,
                   {v: rows[v][s] for v in sorted(rows)})
-        checks[s] = check_all(studies[s], {v: rows[v][s] for v in sorted(rows)})
+        checks[s] = check_all(studies[s], {v: rows[v][s] for v in sorted(rows)},
+                              {v: read_parquet(row_branches[v][s]) for v in sorted(rows)
+                               if v in row_branches})
         cpu[s] = time.process_time() - started
         log.info("%s: %d curves in %.1f s CPU", s, len(studies[s].curves), cpu[s])
     thresholds = pd.DataFrame(leaves_period1_threshold(studies, rows, map_verdicts),

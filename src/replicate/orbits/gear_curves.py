@@ -63,6 +63,9 @@ MATCH_TOLERANCE = 1e-6
 #: a start point within this (in Omega) of a traced curve's crossing of its row, with a state
 #: as close, is that curve's (and is checked against it at MATCH_TOLERANCE afterwards)
 COVERED = 1e-4
+#: a curve crossing's orbit within this (relative, max norm) of a row's branch, interpolated
+#: linearly between its points (at most one map continuation step apart), is on that branch
+ON_BRANCH = 2e-2
 #: a fold or doubling curve ending this near tangency ends at a grazing (:meth:`_ends_at_grazing`)
 END_AT_GRAZING = 1e-3
 #: step control of the gear's curves: the map's box in a few hundred steps (every crossing of a
@@ -397,7 +400,30 @@ class GearCurveStudy:
                 "tangency_gap_curve": self.tangency_gap(c["omega"], e_a, c["state"],
                                                         c["period"], level)}
 
-    def check_row(self, located: pd.DataFrame, e_a: float, row: str) -> dict:
+    def on_traced_branch(self, branches: pd.DataFrame, crossing: dict, e_a: float) -> bool:
+        """Whether the orbit of a curve crossing lies on a branch the row traced: a segment of
+        a branch of its period bracketing its Omega whose interpolated section state is within
+        :data:`ON_BRANCH` (relative) of an iterate of the crossing's orbit."""
+        n, omega = crossing["period"], crossing["omega"]
+        u = np.asarray(crossing["state"], dtype=np.float64)
+        iterates = [u]
+        if n > 1:
+            traj = integrate_periods(self.make_field(omega, e_a), u, n_record=n - 1,
+                                     options=self.study.settings.options)
+            iterates += list(traj.poincare[: n - 1])
+        scale = ON_BRANCH * (1.0 + float(np.max(np.abs(u))))
+        for _, b in branches[branches["period"] == n].groupby("branch"):
+            w = b["omega"].to_numpy()
+            z = b[["d", "d_rate"]].to_numpy()
+            for k in np.nonzero((w[:-1] - omega) * (w[1:] - omega) <= 0)[0]:
+                f = 0.0 if w[k + 1] == w[k] else (omega - w[k]) / (w[k + 1] - w[k])
+                guess = (1 - f) * z[k] + f * z[k + 1]
+                if any(np.max(np.abs(guess - it)) <= scale for it in iterates):
+                    return True
+        return False
+
+    def check_row(self, located: pd.DataFrame, e_a: float, row: str,
+                  branches: pd.DataFrame | None = None) -> dict:
         """Both directions of the check on one bifurcation table at ``e_a``: each located point
         of a curve's kind and period on a curve within :data:`MATCH_TOLERANCE` in Omega, and
         each crossing of the row by a curve a located point of the table."""
@@ -428,9 +454,14 @@ class GearCurveStudy:
             gaps = [abs(a["omega"] - c["omega"]) for a in points if same(a, c)]
             gap = min(gaps) if gaps else math.inf
             if gap > MATCH_TOLERANCE:
-                unmatched.append({**c, "nearest_located": None if math.isinf(gap) else gap})
+                entry = {**c, "nearest_located": None if math.isinf(gap) else gap}
+                if branches is not None:
+                    entry["on_traced_branch"] = self.on_traced_branch(branches, c, e_a)
+                unmatched.append(entry)
         return {"row": row, "e_a": float(e_a), "located_points": len(points),
                 "located_on_curve": len(points) - len(off_curve), "off_curve": off_curve,
                 "curve_crossings": len(crossings),
                 "crossings_located": len(crossings) - len(unmatched),
+                "crossings_not_located_on_traced_branch": sum(
+                    bool(u.get("on_traced_branch")) for u in unmatched),
                 "crossings_not_located": unmatched}

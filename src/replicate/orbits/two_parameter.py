@@ -352,27 +352,38 @@ class CurveContinuation:
         return point, iterations + more
 
     def _chord(self, x_pred, direction, jacobian, previous_tangent, age=MAX_JACOBIAN_AGE):
+        """Newton's method with ``jacobian`` updated by Broyden's rank-one rule after each
+        iteration (its ``(G, u)`` block set to the exact ``M - I`` of the iterate): superlinear
+        where the plain chord method converges only linearly with a Jacobian a step away
+        (Dennis & Schnabel, *Numerical Methods for Unconstrained Optimization* 1983, ch. 8)."""
         s = self.settings
+        m = self.system.m
         x = np.array(x_pred, dtype=np.float64)
-        bordered = np.vstack([jacobian, direction])
-        try:
-            lu = np.linalg.inv(bordered)
-        except np.linalg.LinAlgError:
-            return None, 0
+        jac = np.array(jacobian, dtype=np.float64)
+        previous = None
         for iteration in range(1, s.max_corrector + 1):
             res = self.system.residual(x)
             if res is None:
                 return None, iteration
             fx, mono = res
-            dx = -lu @ np.append(fx, direction @ (x - x_pred))
+            if previous is not None:
+                step, f_before = previous
+                jac += np.outer(fx - f_before - jac @ step, step) / float(step @ step)
+            jac[:m, :m] = mono - np.eye(m)
+            try:
+                dx = -np.linalg.solve(np.vstack([jac, direction]),
+                                      np.append(fx, direction @ (x - x_pred)))
+            except np.linalg.LinAlgError:
+                return None, iteration
             if not np.all(np.isfinite(dx)):
                 return None, iteration
             x = x + dx
+            previous = (dx, fx)
             scale = 1.0 + np.max(np.abs(x))
             if np.max(np.abs(fx)) <= s.tol * scale and np.max(np.abs(dx)) <= s.tol * scale:
                 quick = iteration <= 4
                 point = self._point(x, fx, mono, previous_tangent if previous_tangent is not None
-                                    else direction, jacobian if quick else None, age + 1)
+                                    else direction, jac if quick else None, age + 1)
                 return point, iteration
         return None, s.max_corrector
 
