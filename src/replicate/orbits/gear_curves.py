@@ -70,12 +70,12 @@ ON_BRANCH = 2e-2
 END_AT_GRAZING = 1e-3
 #: step control of the gear's curves: the map's box in a few hundred steps (every crossing of a
 #: row is corrected exactly, so the step only needs to resolve the curves' shape)
-CURVE_STEPS = {"ds": 0.03, "ds_max": 0.2, "max_parameter_step": (0.05, 0.025), "max_points": 200}
+CURVE_STEPS = {"ds": 0.03, "ds_max": 0.3, "max_parameter_step": (0.08, 0.04), "max_points": 200}
 #: samples per period of the dense orbit that locates the extremum a grazing starts from, and of
 #: the one that measures an orbit's distance to tangency (a parabola through three samples of
 #: spacing h is exact to O(h^3) at an extremum)
 GRAZING_SAMPLES = 512
-TANGENCY_SAMPLES = 4096
+TANGENCY_SAMPLES = 2048
 
 CURVE_COLUMNS = ["case", "system", "curve", "kind", "period", "flank", "point", "omega", "e_a",
                  "d", "d_rate", "t_grazing", "mesh_multiplier_max", "stable", "crossings_plus",
