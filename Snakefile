@@ -29,6 +29,7 @@ if not UNLOCK_ONLY:
     include: "workflow/rules/robustness.smk"
     include: "workflow/rules/maps_common.smk"
     include: "workflow/rules/maps.smk"
+    include: "workflow/rules/curves_common.smk"
     include: "workflow/rules/curves.smk"
     include: "workflow/rules/decomposition.smk"
 
