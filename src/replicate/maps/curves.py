@@ -8,15 +8,18 @@ row's, then checks both directions against each map row.
 
 **Claim thresholds.** A claim whose verdict changes between two map rows changes somewhere
 between them; where the verdict rests on located bifurcations, the curves give that ``e_a``.
-``B_leaves_period1_later`` compares where each system first leaves period 1 going up in Omega;
-on the curves, that is the lowest located fold or doubling of the row's first period-1 branch
-(the low-Omega orbit, branch 0) that a stable orbit passes (``stable_before``): its curve gives
-``Omega_S(e_a)`` between the rows, and the threshold is the root of ``Omega_B - Omega_A``,
-bisected on exact crossings of the two curves. Its uncertainty is the bisection's bracket plus
-the curves' Omega error (the corrector's tolerance) over the slope of ``Omega_B - Omega_A``. The
-sweep-based verdict of the map rows (``claims_vs_e_a.csv``, the first non-period-1 run of the
-independent sweep) is compared with the curves' verdict at each row, and the threshold is
-reported as consistent when it lies between the rows where the map's verdict flips.
+``B_leaves_period1_later`` compares where each system first leaves period 1 going up in Omega.
+On a row that is the lowest located fold or doubling of the row's first period-1 branch (the
+low-Omega orbit, branch 0) that a stable orbit passes, and the top of the Omega range if there
+is none (censored, as the sweep metric is). Between two rows, ``Omega_S(e_a)`` is the lowest
+crossing of the line ``e_a`` by the curves of the two rows' departures of ``S`` (the top of the
+range where none crosses it), and the threshold is where ``Omega_B - Omega_A`` changes sign,
+bisected to :data:`THRESHOLD_BRACKET`: either two curves cross there (uncertainty: the bracket
+plus the curves' Omega error, the corrector's tolerance, over the slope of the difference) or a
+departure appears or vanishes (a curve turns in ``e_a`` or leaves the range; uncertainty: the
+bracket). The map's own verdict is judged on the independent sweep's first non-period-1 run
+(``claims_vs_e_a.csv``); a threshold is ``consistent`` when the curves' verdicts on both rows are
+the map's.
 """
 
 from __future__ import annotations
@@ -115,33 +118,33 @@ def curve_of(curves: GearCurveStudy, point, e_a: float) -> int | None:
     return best if gap <= MATCH_TOLERANCE else None
 
 
-def curve_omega(curves: GearCurveStudy, ci: int, e_a: float, near: float) -> float | None:
-    curve, cont, _ = curves.curves[ci]
-    hits = crossings_of(cont, curve, e_a)
-    if not hits:
-        return None
-    return min((p.omega for p in hits), key=lambda w: abs(w - near))
+def departure_omega(curves: GearCurveStudy, candidates, e_a: float, omega_max: float):
+    """``Omega_S(e_a)``: the lowest crossing of the line ``e_a`` by the candidate curves (the
+    departure curves of the two rows), ``omega_max`` (never left, censored as the sweep metric
+    is) where none crosses it."""
+    hits = [p.omega for ci in candidates
+            for p in crossings_of(curves.curves[ci][1], curves.curves[ci][0], e_a)]
+    return min(hits) if hits else omega_max
 
 
-def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdicts: dict) -> list:
+def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdicts: dict,
+                             omega_max: float) -> list:
     """The e_a where ``B_leaves_period1_later`` changes (module docstring): one record per pair
-    of consecutive rows whose curve verdicts differ."""
+    of consecutive rows whose curve verdicts differ, bisected on the sign of ``Omega_B -
+    Omega_A``, each the lowest crossing of its system's departure curves at the two rows."""
     values = sorted(rows)
     info = {}
     for v in values:
         entry = {}
         for s in SYSTEMS:
             dep = departure(rows[v][s])
-            entry[s] = (None, None) if dep is None else (float(dep["omega"]),
-                                                         curve_of(studies[s], dep, v))
+            entry[s] = (omega_max, None) if dep is None else (float(dep["omega"]),
+                                                              curve_of(studies[s], dep, v))
         info[v] = entry
     out = []
     for lo, hi in zip(values, values[1:]):
-        (wa_lo, ca_lo), (wb_lo, cb_lo) = info[lo]["A"], info[lo]["B"]
-        (wa_hi, ca_hi), (wb_hi, cb_hi) = info[hi]["A"], info[hi]["B"]
-        if None in (wa_lo, wb_lo, wa_hi, wb_hi):
-            continue
-        below, above = wb_lo > wa_lo, wb_hi > wa_hi
+        below = info[lo]["B"][0] > info[lo]["A"][0]
+        above = info[hi]["B"][0] > info[hi]["A"][0]
         if below == above:
             continue
         record = {"claim": "B_leaves_period1_later", "e_a_below": lo, "e_a_above": hi,
@@ -149,45 +152,46 @@ def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdict
                   "verdict_above": "HOLDS" if above else "DOES NOT HOLD",
                   "map_verdict_below": map_verdicts.get(lo, ""),
                   "map_verdict_above": map_verdicts.get(hi, ""),
-                  "rests_on": "", "e_a": math.nan, "uncertainty": math.nan, "note": ""}
-        if ca_lo is None or ca_lo != ca_hi or cb_lo is None or cb_lo != cb_hi:
-            record["note"] = ("the first departure lies on other curves at the two rows (or on "
-                              "none): no single pair of curves to intersect")
+                  "rests_on": "", "e_a": math.nan, "uncertainty": math.nan, "note": "",
+                  "consistent": False}
+        candidates = {s: sorted({c for c in (info[lo][s][1], info[hi][s][1]) if c is not None})
+                      for s in SYSTEMS}
+        missing = [s for s in SYSTEMS for v in (lo, hi)
+                   if info[v][s][0] < omega_max and info[v][s][1] is None]
+        if missing:
+            record["note"] = (f"the first departure of {', '.join(sorted(set(missing)))} lies on "
+                              "no traced curve at a row")
             out.append(record)
             continue
-        record["rests_on"] = f"A curve {ca_lo}, B curve {cb_lo}"
+        record["rests_on"] = "; ".join(f"{s} curves {candidates[s]}" for s in SYSTEMS)
 
-        def gap(e, wa=wa_lo, wb=wb_lo):
-            a = curve_omega(studies["A"], ca_lo, e, wa)
-            b = curve_omega(studies["B"], cb_lo, e, wb)
-            return None if a is None or b is None else b - a
+        def gap(e):
+            return (departure_omega(studies["B"], candidates["B"], e, omega_max)
+                    - departure_omega(studies["A"], candidates["A"], e, omega_max))
 
-        a_, b_ = lo, hi
-        g_lo = wb_lo - wa_lo
-        ok = True
+        a_, b_, g_a, g_b = lo, hi, gap(lo), gap(hi)
         while b_ - a_ > THRESHOLD_BRACKET:
             mid = 0.5 * (a_ + b_)
             g = gap(mid)
-            if g is None:
-                ok = False
-                break
-            if (g > 0) == (g_lo > 0):
-                a_ = mid
+            if (g > 0) == (g_a > 0):
+                a_, g_a = mid, g
             else:
-                b_ = mid
-        if not ok:
-            record["note"] = "a curve has no crossing inside the bracket (it ends there)"
-            out.append(record)
-            continue
-        e = 0.5 * (a_ + b_)
-        slope = (wb_hi - wa_hi - g_lo) / (hi - lo)
-        tol = studies["A"].settings.tol * 2.0 * (1.0 + max(wa_lo, wb_lo))
-        record["e_a"] = e
-        record["uncertainty"] = 0.5 * (b_ - a_) + (tol / abs(slope) if slope else math.inf)
-        record["consistent"] = bool(record["map_verdict_below"] != record["map_verdict_above"])
+                b_, g_b = mid, g
+        record["e_a"] = 0.5 * (a_ + b_)
+        tol = studies["A"].settings.tol * 2.0 * (1.0 + omega_max)
+        if abs(g_a) < 0.1 and abs(g_b) < 0.1:
+            # the two curves cross: their Omega error over the slope of the difference
+            slope = abs(g_b - g_a) / (b_ - a_)
+            record["uncertainty"] = 0.5 * (b_ - a_) + tol / max(slope, 1e-300)
+            record["note"] = "A's and B's departure curves cross"
+        else:
+            # a departure appears or disappears (a curve turns in e_a or leaves the Omega range)
+            record["uncertainty"] = 0.5 * (b_ - a_)
+            record["note"] = ("a departure appears or vanishes there (its curve turns in e_a or "
+                              f"leaves the Omega range): the gap jumps from {g_a:.4g} to {g_b:.4g}")
+        record["consistent"] = bool(record["map_verdict_below"] == record["verdict_below"]
+                                    and record["map_verdict_above"] == record["verdict_above"])
         out.append(record)
-    for r in out:
-        r.setdefault("consistent", False)
     return out
 
 
@@ -225,7 +229,8 @@ def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
                                if v in row_branches})
         cpu[s] = time.process_time() - started
         log.info("%s: %d curves in %.1f s CPU", s, len(studies[s].curves), cpu[s])
-    thresholds = pd.DataFrame(leaves_period1_threshold(studies, rows, map_verdicts),
+    thresholds = pd.DataFrame(leaves_period1_threshold(studies, rows, map_verdicts,
+                                                       float(omega_range[1])),
                               columns=THRESHOLD_COLUMNS)
     for s in SYSTEMS:
         write_parquet(outputs[f"curves_{s}"], studies[s].curve_table(case.name))
