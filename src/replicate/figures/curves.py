@@ -59,8 +59,10 @@ def plot_map_with_curves(table: pd.DataFrame, curves: pd.DataFrame, codim2: pd.D
         draw_curves(ax, curves, codim2)
         ax.set_xlim(*limits[0])
         ax.set_ylim(*limits[1])
-    fig.legend(handles=legend_handles(), loc="upper right", ncol=4, fontsize="x-small",
-               bbox_to_anchor=(1.0, 1.0), frameon=False)
+    # above the panels' titles: the class legend of plot_map holds the bottom
+    fig.subplots_adjust(top=0.74)
+    fig.legend(handles=legend_handles(), loc="upper center", ncol=7, fontsize="x-small",
+               bbox_to_anchor=(0.5, 1.0), frameon=False)
     return fig
 
 
