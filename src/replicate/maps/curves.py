@@ -81,6 +81,14 @@ def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame],
             by_kind[o["kind"]] = by_kind.get(o["kind"], 0) + 1
     grazings = [o for c in checks for o in c["off_curve"] if o.get("tangency_gap_curve") is not None
                 and o.get("tangency_gap_located") is not None]
+    explained = {(c["e_a"], round(o["omega"], 4)) for c in checks for o in c["off_curve"]
+                 if o.get("tangency_gap_curve") is not None
+                 and o.get("tangency_gap_located") is not None
+                 and o["tangency_gap_curve"] < o["tangency_gap_located"]}
+    unlocated = [(c["e_a"], u) for c in checks for u in c["crossings_not_located"]]
+    partner = [u for e, u in unlocated if u["kind"] == "grazing" and u["nearest_located"] is not None
+               and u["nearest_located"] < 1e-3
+               and any(k[0] == e and abs(k[1] - u["omega"]) < 2e-3 for k in explained)]
     return {"match_tolerance": MATCH_TOLERANCE, **total,
             "off_curve_by_kind": by_kind,
             # a grazing off its curve: which of the two is the tangency (an orbit's extremum at the
@@ -91,6 +99,12 @@ def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame],
                 (o["tangency_gap_curve"] for o in grazings), default=None),
             "off_curve_grazings_tangency_gap_located_min": min(
                 (o["tangency_gap_located"] for o in grazings), default=None),
+            "off_curve_folds_doublings": sum(v for k, v in by_kind.items() if k != "grazing"),
+            "crossings_not_located_grazing_partner": len(partner),
+            "crossings_not_located_untraced": sum(
+                1 for _, u in unlocated if u not in partner and not u.get("on_traced_branch")),
+            "crossings_not_located_unexplained": sum(
+                1 for _, u in unlocated if u not in partner and u.get("on_traced_branch")),
             "rows": checks}
 
 
