@@ -23,9 +23,9 @@ pseudo-arclength method of :mod:`.continuation` on ``x`` (predictor along the nu
 ``DF``, Newton corrector on ``F = 0``, ``t . (x - x_p) = 0``, step control by the corrector's
 success and the tangent's turn, and a cap on each parameter's step). ``DF`` is the exact
 ``M - I`` in its ``(G, u)`` block and forward differences elsewhere (the second derivatives of
-the flow that ``dg/dx`` needs are not integrated); the corrector is a chord Newton method with
-the Jacobian of the last curve point, which is then recomputed at each accepted point for the
-next tangent.
+the flow that ``dg/dx`` needs are not integrated); the corrector starts from the Jacobian of the
+last curve point and updates it by Broyden's rule, and the forward differences are recomputed
+at least every :data:`MAX_JACOBIAN_AGE` points.
 
 Codimension-two points are sign changes of test functions between consecutive curve points,
 located by bisection in arclength on corrected curve points (as :mod:`.bifurcations` does on a
