@@ -331,8 +331,8 @@ class CurveContinuation:
         else:
             jac = self.system.jacobian(x, fx, mono, self.settings.fd_step)
             age = 0
-            if jac is None or not np.all(np.isfinite(jac)):
-                return None
+        if jac is None or not np.all(np.isfinite(jac)):
+            return None
         point = CurvePoint(x.copy(), mono, null_vector(jac, previous_tangent), jac)
         point.jacobian_age = age
         return point
@@ -398,6 +398,8 @@ class CurveContinuation:
             if lin is None:
                 return None
             fx, jac = lin
+            if not (np.all(np.isfinite(fx)) and np.all(np.isfinite(jac))):
+                return None
             point, _ = self.correct(x, direction, jac)
             if point is not None:
                 self.system.accept(point)
