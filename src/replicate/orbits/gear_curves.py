@@ -70,7 +70,8 @@ ON_BRANCH = 2e-2
 END_AT_GRAZING = 1e-3
 #: step control of the gear's curves: the map's box in a few hundred steps (every crossing of a
 #: row is corrected exactly, so the step only needs to resolve the curves' shape)
-CURVE_STEPS = {"ds": 0.03, "ds_max": 0.3, "max_parameter_step": (0.08, 0.04), "max_points": 200}
+CURVE_STEPS = {"ds": 0.03, "ds_min": 1e-4, "ds_max": 0.3, "max_parameter_step": (0.08, 0.04),
+               "max_points": 200}
 #: samples per period of the dense orbit that locates the extremum a grazing starts from, and of
 #: the one that measures an orbit's distance to tangency (a parabola through three samples of
 #: spacing h is exact to O(h^3) at an extremum)

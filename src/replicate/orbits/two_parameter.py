@@ -62,7 +62,7 @@ MAX_JACOBIAN_AGE = 4
 #: a curve ends (``stalled``) after this many consecutive steps shorter than ``10 ds_min``: the
 #: corrector converges only on such steps, typically at a kink of System A's curve where it meets
 #: a grazing
-STALL_STEPS = 30
+STALL_STEPS = 15
 #: what a ``stop`` callback returns to end a curve before the point it was given
 REJECT_POINT = "reject"
 
