@@ -184,6 +184,14 @@ def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdict
                     - departure_omega(studies["A"], candidates["A"], e, omega_max))
 
         a_, b_, g_a, g_b = lo, hi, gap(lo), gap(hi)
+        if (g_a > 0) != below or (g_b > 0) != above:
+            # the lowest crossing of a candidate curve is not the row's departure (it crosses
+            # the row below it, on an orbit that is not the stable low-Omega one)
+            record["note"] = (f"on the curves the departures' order at the rows is not the rows' "
+                              f"own (Omega_B - Omega_A {g_a:.4g} at {lo:g}, {g_b:.4g} at {hi:g}): "
+                              "a candidate curve crosses a row below its departure, on another orbit")
+            out.append(record)
+            continue
         while b_ - a_ > THRESHOLD_BRACKET:
             mid = 0.5 * (a_ + b_)
             g = gap(mid)
