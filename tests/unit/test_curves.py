@@ -49,3 +49,36 @@ def test_null_vector_is_the_unit_kernel_oriented_like_the_previous_tangent():
 def test_a_bad_box_is_refused_naming_it(box):
     with pytest.raises(ValueError, match="box"):
         CurveSettings(box=box)
+
+
+def _curve_validation(off_fd=0, nearer=2, unexplained=0):
+    return {"match_tolerance": 1e-6, "located_points": 10, "located_on_curve": 8 - off_fd,
+            "curve_crossings": 11, "crossings_located": 8, "off_curve_by_kind": {"grazing": 2},
+            "off_curve_grazings_nearer_tangency_on_curve": nearer,
+            "off_curve_grazings_tangency_gap_curve_max": 1e-10,
+            "off_curve_grazings_tangency_gap_located_min": 1e-7,
+            "off_curve_folds_doublings": off_fd, "crossings_not_located_grazing_partner": 2,
+            "crossings_not_located_untraced": 1 - unexplained,
+            "crossings_not_located_unexplained": unexplained}
+
+
+@pytest.mark.parametrize("given, missed", [({}, []), ({"off_fd": 1}, [0]), ({"nearer": 1}, [1]),
+                                           ({"unexplained": 1}, [2])])
+def test_the_validation_reports_each_unmet_curve_check_as_a_miss(tmp_path, given, missed):
+    import json
+
+    from replicate.orbits.validation import MISS, curve_lines
+
+    (tmp_path / "curves").mkdir()
+    (tmp_path / "curves" / "validation.json").write_text(
+        json.dumps({"A": _curve_validation(**given)}))
+    lines = curve_lines(tmp_path)
+    assert len(lines) == 3
+    assert [i for i, line in enumerate(lines) if line.startswith(MISS)] == missed
+    assert all(line.startswith(("ok", MISS)) for line in lines)
+
+
+def test_no_curve_lines_without_curves(tmp_path):
+    from replicate.orbits.validation import curve_lines
+
+    assert curve_lines(tmp_path) == []
