@@ -54,7 +54,13 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from replicate.classify import ClassificationThresholds, classify_motion, detect_period
+from replicate.adaptive_transient import TRANSIENT_MODES, adaptive_transient, window_periods
+from replicate.classify import (
+    ClassificationThresholds,
+    classify_lyapunov,
+    classify_motion,
+    detect_period,
+)
 from replicate.case_loading import load_case
 from replicate.settings.case import case_from_spec
 from replicate.settings.defaults import known_settings, settings_defaults
@@ -165,6 +171,11 @@ class SweepResolution:
     transient_min_time: float
     continuation_transient_periods: int
     continuation_transient_min_time: float
+    transient: str
+    transient_window_periods: int
+    transient_window_time: float
+    transient_stop_rtol: float
+    transient_cap_time: float
     record_periods: int
     record_min_periods: int
     record_time: float
@@ -182,6 +193,12 @@ class SweepResolution:
     def __post_init__(self):
         if self.equations not in EQUATIONS:
             raise ValueError(f"`equations` must be one of {EQUATIONS}, got {self.equations!r}")
+        if self.transient not in TRANSIENT_MODES:
+            raise ValueError(f"`transient` must be one of {TRANSIENT_MODES}, got {self.transient!r}")
+        _check_int("transient_window_periods", self.transient_window_periods, 2)
+        if not (math.isfinite(self.transient_stop_rtol) and 0 < self.transient_stop_rtol <= 1e-3):
+            raise ValueError(f"`transient_stop_rtol` must be in (0, 1e-3], got "
+                             f"{self.transient_stop_rtol!r}")
         for name in ("points", "chunks", "record_periods", "record_min_periods", "lyapunov_periods"):
             _check_int(name, getattr(self, name), 1)
         for name in ("lyapunov_blocks", "lyapunov_periodic_blocks"):
@@ -198,7 +215,7 @@ class SweepResolution:
                 f"got {self.record_min_periods!r}"
             )
         for name in ("transient_min_time", "continuation_transient_min_time", "record_time",
-                     "lyapunov_min_time",
+                     "lyapunov_min_time", "transient_window_time", "transient_cap_time",
                      "lyapunov_periodic_time"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
@@ -454,12 +471,13 @@ def integrator_options(resolution: SweepResolution) -> IntegratorOptions:
     )
 
 
-def _record_failure(traj, events_are_kinks: bool) -> tuple[int, str] | None:
+def _record_failure(traj, events_are_kinks: bool, maxima: bool = True) -> tuple[int, str] | None:
     """The status and message of a recorded trajectory that cannot give a row, or None;
-    ``events_are_kinks``: the field is discontinuous on its event surfaces (System A)."""
+    ``events_are_kinks``: the field is discontinuous on its event surfaces (System A);
+    ``maxima``: the trajectory's local maxima are kept (a full buffer is then a failure)."""
     if not traj.ok:
         return traj.status, f"transient/record: {traj.message}"
-    if traj.maxima_truncated:
+    if maxima and traj.maxima_truncated:
         return (STATUS_MAXIMA_TRUNCATED,
                 f"{SWEEP_STATUS_MESSAGES[STATUS_MAXIMA_TRUNCATED]} ({traj.n_maxima} found, "
                 f"{traj.maxima_values.size} kept = {MAX_MAXIMA_PER_PERIOD} per recorded period)")
@@ -617,22 +635,103 @@ def mesh_outcome(field: VectorField, initial_state, n_transient: int,
                  mesh_initial_state=None) -> dict:
     """What :func:`simulate_point_mesh` computes on the 2-state mesh equation alone, as plain
     numbers (JSON round-trips them exactly): D's samples and extremes, the contact-loss
-    fraction, the end ``(D, D')`` and its time, D's period and the mesh exponents; or
-    ``fallback`` when the mesh integration failed (the point is then computed on the full
-    path). None of it depends on the helix angle, the mass ratios or ``e_0``."""
+    fraction, the end ``(D, D')`` and its time, D's period, the mesh exponents and the periods
+    of transient before the record; or ``fallback`` when the mesh integration failed (the
+    point is then computed on the full path). None of it depends on the helix angle, the mass
+    ratios or ``e_0``.
+
+    The transient is ``n_transient`` periods (``resolution.transient`` ``fixed``), or, when
+    ``adaptive``, ended as soon as D's section has settled
+    (:mod:`replicate.adaptive_transient`); a point that has not settled within ``n_transient``
+    periods runs today's fixed transient (its results are then bitwise the fixed path's), and
+    one still unresolved after it goes on up to ``transient_cap_time`` before its final record.
+    """
     y0 = np.asarray(initial_state, dtype=np.float64)
-    p = field.params
-    omega = float(p[I_OMEGA])
-    period = field.period
-    options = integrator_options(resolution)
     mesh = mesh_field_from(field)
-    z0 = (mesh_state(0.0, y0, p) if mesh_initial_state is None
+    z0 = (mesh_state(0.0, y0, field.params) if mesh_initial_state is None
           else np.asarray(mesh_initial_state, dtype=np.float64))
+    # a transient shorter than two windows cannot end early (the test needs two)
+    if resolution.transient == "fixed" or n_transient < 2 * _window(mesh, resolution):
+        return _mesh_record(mesh, z0, 0.0, n_transient, 0, field, resolution, thresholds)
+    settled = _settle(mesh, z0, 0.0, n_transient, field, resolution, thresholds)
+    outcome = None
+    if settled.ok and settled.period:
+        # a whole number of orbit periods short of the full transient, so that the record (its
+        # samples' order, the state a continuation hands over) has the full transient's phase
+        align = (n_transient - settled.periods) % settled.period
+        outcome = _mesh_record(mesh, settled.z, settled.t, align, settled.periods, field,
+                               resolution, thresholds)
+        if outcome["fallback"]:
+            outcome = None
+    if outcome is None:
+        outcome = _mesh_record(mesh, z0, 0.0, n_transient, 0, field, resolution, thresholds)
+    return _extended_if_unresolved(mesh, outcome, field, resolution, thresholds)
+
+
+def _settle(mesh, z, t, max_periods, field, resolution, thresholds, full_periods=None):
+    """:func:`adaptive_transient.adaptive_transient` with the point's settings."""
+    return adaptive_transient(
+        mesh, z, t, max_periods=max_periods,
+        window=_window(mesh, resolution),
+        max_period=thresholds.max_period, stop_rtol=resolution.transient_stop_rtol,
+        period_rtol=thresholds.period_rtol,
+        full_periods=max_periods if full_periods is None else full_periods,
+        options=integrator_options(resolution), tiny=thresholds.tiny,
+        # a window keeps no maxima (only D's extremes, for the amplitude)
+        failed=lambda traj: _record_failure(traj, _piecewise(field), maxima=False))
+
+
+def _window(mesh, resolution) -> int:
+    return window_periods(mesh.period, resolution.transient_window_periods,
+                          resolution.transient_window_time)
+
+
+def _mesh_unresolved(outcome: Mapping, thresholds: ClassificationThresholds) -> bool:
+    """The mesh outcome has no period and its mesh exponent decides no class: ``unresolved``
+    whatever the axial level (read from D alone, so that the extension cannot depend on the
+    parameters a null variant changes)."""
+    lyap = outcome.get("lyapunov", {})
+    return (not outcome["fallback"] and not outcome["n_period"] and lyap.get("status") == 0
+            and classify_lyapunov(lyap["largest"], lyap["largest_err"], thresholds)
+            == "unresolved")
+
+
+def _extended_if_unresolved(mesh, outcome, field, resolution, thresholds) -> dict:
+    """An unresolved ``outcome`` recomputed after a transient extended from the end of its
+    record up to ``transient_cap_time`` (ended early once D's section settles); ``outcome``
+    itself when it is resolved, there is no time left, or the extension fails."""
+    if not _mesh_unresolved(outcome, thresholds):
+        return outcome
+    cap = transient_periods(float(field.params[I_OMEGA]), 0, resolution.transient_cap_time)
+    elapsed = outcome["transient_periods"] + record_periods(float(field.params[I_OMEGA]),
+                                                            resolution)
+    if cap <= elapsed:
+        return outcome
+    z_end = np.asarray(outcome["z_end"], dtype=np.float64)
+    settled = _settle(mesh, z_end, outcome["t_end"], cap - elapsed, field, resolution,
+                      thresholds)
+    if not settled.ok:
+        return outcome
+    align = (cap - elapsed - settled.periods) % settled.period if settled.period else 0
+    extended = _mesh_record(mesh, settled.z, settled.t, align, elapsed + settled.periods, field,
+                            resolution, thresholds)
+    if extended["fallback"]:
+        return outcome
+    # a continuation goes on from the end of the full-length record, as without the extension:
+    # extending one point's transient changes that point and no other
+    return {**extended, "handover_z": outcome["z_end"]}
+
+
+def _mesh_record(mesh, z, t0, n_transient, periods_before, field, resolution, thresholds):
+    """The mesh outcome of a record after ``n_transient`` periods (integrated here) from
+    ``(t0, z)``, ``periods_before`` periods into the point's transient."""
+    omega = float(field.params[I_OMEGA])
+    options = integrator_options(resolution)
     n_record = record_periods(omega, resolution)
     # D's extremes are located on the dense output (extremum_component 0), so they are exact;
     # the full path takes them at step ends and samples, which can miss them by |D''| h^2 / 8
-    traj = integrate_periods(mesh, z0, n_transient=n_transient, n_record=n_record,
-                             period=period, extremum_component=0,
+    traj = integrate_periods(mesh, z, n_transient=n_transient, n_record=n_record,
+                             period=mesh.period, t0=t0, extremum_component=0,
                              max_extrema=MAX_MAXIMA_PER_PERIOD * n_record,
                              inside_signs=CONTACT_LOSS_SIGNS, options=options)
     if _record_failure(traj, _piecewise(field)):
@@ -658,9 +757,8 @@ def mesh_outcome(field: VectorField, initial_state, n_transient: int,
             "max_abs_d": max_abs_d, "min_d": min_d,
             "inside_fraction": float(traj.inside_fraction),
             "z_end": [float(v) for v in z_end], "t_end": float(t_end),
-            "n_period": int(n_period), "lyapunov": lyap}
-
-
+            "n_period": int(n_period), "lyapunov": lyap,
+            "transient_periods": int(periods_before + n_transient)}
 def _mesh_point_fields(field: VectorField, y0: np.ndarray, n_transient: int,
                        resolution: SweepResolution, thresholds: ClassificationThresholds,
                        outcome: Mapping) -> dict:
@@ -680,6 +778,9 @@ def _mesh_point_fields(field: VectorField, y0: np.ndarray, n_transient: int,
         if "status" in orbit:
             return failed_record(orbit["status"], orbit["message"], y0)
     else:
+        # the transient the mesh outcome had (an unresolved point's may be extended), or
+        # n_transient for an outcome recorded before the adaptive transient
+        n_transient = outcome.get("transient_periods", n_transient)
         record = _record_x5(field, y0, n_transient, n_record, options)
         failure = _record_failure(record, _piecewise(field))
         if failure:
@@ -705,7 +806,7 @@ def _mesh_point_fields(field: VectorField, y0: np.ndarray, n_transient: int,
     return {**ok_record(orbit["x5"], d_samples, orbit["maxima"], orbit["final_state"], spectrum,
                         largest, largest_err, max_abs_d, min_d, outcome["inside_fraction"],
                         motion_class, period_n),
-            "mesh_final_state": [float(v) for v in z_end]}
+            "mesh_final_state": [float(v) for v in outcome.get("handover_z", z_end)]}
 
 
 def _periodic_x5(field, z_end, t_end, n, n_record, options) -> dict:
@@ -1160,4 +1261,9 @@ def check_sweep_settings(case, resolution) -> None:
         omega_grid(omega["start"], omega["stop"], resolution.points)
     except ValueError as exc:
         raise ValueError(f"key `sweep.{str(exc).strip('`').split('`')[0]}`: {exc}") from None
-    ClassificationThresholds.from_mapping(settings["classification"])
+    thresholds = ClassificationThresholds.from_mapping(settings["classification"])
+    if resolution.transient_stop_rtol >= thresholds.period_rtol:
+        raise ValueError(
+            f"key `transient_stop_rtol`: the adaptive transient's stop tolerance "
+            f"({resolution.transient_stop_rtol!r}) must be below the case's "
+            f"`sweep.classification.period_rtol` ({thresholds.period_rtol!r})")

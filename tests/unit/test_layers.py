@@ -47,6 +47,7 @@ LAYERS = {
     "reference_systems": 2,
     "case_loading": 2,
     "classify": 3,
+    "adaptive_transient": 3,
     "lyapunov": 3,
     "sweep": 3,
     "orbits.": 3,

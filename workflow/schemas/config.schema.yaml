@@ -191,6 +191,59 @@ $defs:
         minimum: 0
         maximum: 1.0e+6
         default: 300.0
+      # The adaptive transient (src/replicate/adaptive_transient.py) ends a mesh-path point's
+      # transient once D's section has provably settled: periodic points settle after a median of
+      # about 100 of the 2000 time units (benchmarks/results/bench_adaptive_transient.json), and
+      # points still unresolved after the full length get more time instead, up to a cap.
+      transient:
+        description: >-
+          how the transient of a mesh-path point is run: adaptive (in windows, ended once D's
+          stroboscopic samples have settled, see transient_stop_rtol; a point that has not
+          settled runs the full length, and one still unresolved after it up to
+          transient_cap_time) or fixed (always the full length: the general path, bitwise the
+          results before the adaptive transient). The full path (equations full) is always fixed
+        enum: [adaptive, fixed]
+        default: adaptive
+      transient_window_periods:
+        # 8: periods up to 8 can settle in two windows of 8 periods (the longer ones, rare and
+        # slow next to the cascade, run the full length), at a window short enough (50 time
+        # units at Omega = 1) not to overshoot the median settling time of 100 by much
+        description: fewest mesh periods of one window of the adaptive transient (the longest period that can end a transient early)
+        type: integer
+        minimum: 2
+        maximum: 4096
+        default: 8
+      transient_window_time:
+        # 50 time units: half the median settling time; at high Omega (short periods) the window
+        # is set by time, so the test's cost per time unit does not grow with Omega
+        description: fewest time units tau of one window of the adaptive transient
+        type: number
+        minimum: 0
+        maximum: 1.0e+6
+        default: 50.0
+      transient_stop_rtol:
+        # 1e-5: a hundredth of the classifier's period_rtol (1e-3), so a settled section is far
+        # inside the tolerance it is classified at, and ten times the integrator's rtol (1e-6), of
+        # which order the samples' own errors are (a stricter test would never stop)
+        description: >-
+          the adaptive transient ends once D's samples repeat with a period n, and no longer drift
+          window to window, to this fraction of max |D| (must be below the case's period_rtol)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e-3
+        default: 1.0e-5
+      transient_cap_time:
+        # 8000 = 4 x transient_min_time: the points still unresolved after the full transient
+        # (about 0.5 % of the paper sweeps) are those slowest to settle next to a bifurcation;
+        # four times the time costs a few per cent of a sweep and resolves most of them
+        description: >-
+          adaptive transient: the total time tau a point still unresolved after the full
+          transient and record may run before its final record (below the full transient: no
+          extension)
+        type: number
+        minimum: 0
+        maximum: 1.0e+6
+        default: 8000.0
       record_periods:
         description: most mesh periods recorded (Poincare samples, maxima); >= 2 * max_period to detect max_period
         type: integer
