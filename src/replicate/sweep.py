@@ -11,7 +11,10 @@ phases start and end on the stroboscopic section:
    ``max(continuation_transient_periods, ceil(continuation_transient_min_time / T))`` (the other
    continuation points, which start on the neighbouring attractor). A minimum *time* rather than
    a number of periods, because the slowest decay of the model is the axial one, exp(-xi11 tau),
-   whatever Omega is;
+   whatever Omega is. On the mesh path the transient is by default **adaptive**
+   (``transient: adaptive``, :mod:`replicate.adaptive_transient`): it ends as soon as D's
+   stroboscopic samples have provably settled on a period, runs the full length otherwise, and
+   for a point still unresolved after it goes on up to ``transient_cap_time``;
 2. **record**: ``ceil(record_time / T)`` periods clipped to [record_min_periods, record_periods]
    (see :func:`record_periods`): the stroboscopic samples of X5 and of the relative mesh
    displacement D, the local maxima of X5 (dense output), max |D| (samples and step ends) and the
@@ -1210,6 +1213,10 @@ def resolution_text(name: str, resolution) -> str:
         f"(periodic points: {r.lyapunov_periodic_time:g} in {r.lyapunov_periodic_blocks}); "
         f"{r.method.upper()} rtol {r.rtol:g}, atol {r.atol:g}"
         + ("; on the reduced mesh equation" if r.equations == "mesh" else "")
+        + (f"; transient ended once D's samples settle to {r.transient_stop_rtol:g} (windows of "
+           f"max({r.transient_window_periods} T, {r.transient_window_time:g})), unresolved "
+           f"points extended to {r.transient_cap_time:g}"
+           if r.equations == "mesh" and r.transient == "adaptive" else "")
     )
 
 

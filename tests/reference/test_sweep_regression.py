@@ -250,12 +250,16 @@ def test_small_mesh_sweep_against_the_reference(small_case, repo_root, system):
     below the axial level, no period <= 16 in 32 samples: unresolved), and so does the full path
     at these tolerances (unresolved, exponent -0.004 +/- 0.016; chaotic only at rtol 1e-8).
     Where the transient ends depends on the integration, so there ``unresolved`` is accepted
-    beside the reference's class (``TRANSIENT_CHAOS``); every other point is held as above."""
+    beside the reference's class (``TRANSIENT_CHAOS``); every other point is held as above.
+
+    The transient is the fixed one (``transient: fixed``), because the reference is integrated
+    over that same transient; the adaptive transient is held against the fixed one and against
+    closed-form answers in ``tests/unit/test_adaptive_transient.py``."""
     from dataclasses import replace
 
     frame = sweep.run_points(small_case, system, range(POINTS),
                              replace(RESOLUTION, equations="mesh", lyapunov_min_time=1200.0,
-                                     rtol=1e-10, atol=1e-12))
+                                     rtol=1e-10, atol=1e-12, transient="fixed"))
     assert (frame["status"] == 0).all()
     problems, undecided = check_against_reference(small_case, system, frame,
                                                   adopted_coefficients(repo_root))
