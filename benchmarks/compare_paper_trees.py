@@ -128,14 +128,21 @@ def compare_sweeps(ref_root, new_root, terms, monodromy_atol):
     return unresolved
 
 
+def paired_files(ref_root, new_root, pattern, term):
+    """(path relative to the trees, reference file, new file) of every reference file matching
+    ``pattern`` that the new tree has too; the others are noted on ``term``."""
+    for path in sorted(ref_root.glob(pattern)):
+        rel = path.relative_to(ref_root)
+        if (new_root / rel).exists():
+            yield rel, path, new_root / rel
+        else:
+            term.notes.append(f"{rel}: not in the new tree")
+
+
 def compare_bifurcations(ref_root, new_root, terms, branch_step):
     fd, gr = terms["folds"], terms["grazings"]
-    for path in sorted(ref_root.glob("**/tables/bifurcation_points_*.csv")):
-        rel = path.relative_to(ref_root)
-        other = new_root / rel
-        if not other.exists():
-            fd.notes.append(f"{rel}: not in the new tree")
-            continue
+    for rel, path, other in paired_files(ref_root, new_root,
+                                         "**/tables/bifurcation_points_*.csv", fd):
         a, b = pd.read_csv(path), pd.read_csv(other)
         for (kind, period), rows in a.groupby(["kind", "period"]):
             term, atol = (gr, branch_step) if kind == "grazing" else (fd, DOUBLING_ATOL)
@@ -157,12 +164,8 @@ def compare_bifurcations(ref_root, new_root, terms, branch_step):
 
 def compare_basins(ref_root, new_root, terms, smooth):
     term = terms["basins"]
-    for path in sorted(ref_root.glob("**/continuation/basins_*.parquet")):
-        rel = path.relative_to(ref_root)
-        other = new_root / rel
-        if not other.exists():
-            term.notes.append(f"{rel}: not in the new tree")
-            continue
+    for rel, path, other in paired_files(ref_root, new_root,
+                                         "**/continuation/basins_*.parquet", term):
         system = path.stem.removeprefix("basins_")
         a, b = pd.read_parquet(path), pd.read_parquet(other)
         b_by_omega = {round(float(o), 9): row for o, row in zip(b["omega"], b.itertuples())}
@@ -199,12 +202,7 @@ def verdicts(report: dict) -> dict[str, str]:
 
 def compare_verdicts(ref_root, new_root, terms):
     term = terms["verdicts"]
-    for path in sorted(ref_root.glob("**/claims_report.json")):
-        rel = path.relative_to(ref_root)
-        other = new_root / rel
-        if not other.exists():
-            term.notes.append(f"{rel}: not in the new tree")
-            continue
+    for rel, path, other in paired_files(ref_root, new_root, "**/claims_report.json", term):
         a = verdicts(json.loads(path.read_text()))
         b = verdicts(json.loads(other.read_text()))
         term.compared += len(a)
