@@ -23,6 +23,13 @@ with nothing to compare says so: a sweep-stage run has no bifurcation tables):
   systems (``--smooth``), each attractor's fraction within 0.5 percentage points elsewhere.
 * ``verdicts``: every claim's (and claim branch's) verdict of every ``claims_report.json`` equal.
 
+``--noise TREE``: a noise tree of the reference (``benchmarks/noise_tree.py``: the reference path
+after a null change of the integrator's rtol). Where a sweep is sensitive (a continuation through
+chaos and tori hands each point the previous one's end state, so any change upstream, rounding
+included, can move a point onto another attractor), the reference path moves too: a point whose
+class or exponent the noise tree also moves is noted, not counted, and the noise tree's own
+counts are shown in column ``noise``.
+
 Prints one row per term (compared, violations, worst) and the details of every violation; exits
 1 on any violation, 0 otherwise.
 """
@@ -71,12 +78,28 @@ class Term:
         self.compared = 0
         self.worst = 0.0
         self.violations: list[str] = []
+        #: the sweep point of each violation (None: not a point's)
+        self.keys: list = []
         self.notes: list[str] = []
+        self.noise: int | None = None
+
+    def violate(self, text: str, key=None) -> None:
+        self.violations.append(text)
+        self.keys.append(key)
+
+    def excuse(self, noisy: set) -> None:
+        """Move the violations at the points in ``noisy`` (where the noise tree differs from
+        the reference on this term too) to the notes."""
+        kept = [(v, k) for v, k in zip(self.violations, self.keys) if k is None or k not in noisy]
+        self.notes += [f"as in the noise tree: {v}" for v, k in zip(self.violations, self.keys)
+                       if k is not None and k in noisy]
+        self.violations, self.keys = [v for v, _ in kept], [k for _, k in kept]
 
     def row(self) -> str:
         state = "n/a" if not self.compared else ("FAIL" if self.violations else "ok")
-        return (f"{self.name:<22} {self.bound:<34} {self.compared:>8} {len(self.violations):>6} "
-                f"{self.worst:>11.3g}  {state}")
+        noise = "" if self.noise is None else f" {self.noise:>6}"
+        return (f"{self.name:<22} {self.bound:<34} {self.compared:>8} {len(self.violations):>6}"
+                f"{noise} {self.worst:>11.3g}  {state}")
 
 
 def compare_sweeps(ref_root, new_root, terms, monodromy_atol):
@@ -94,13 +117,13 @@ def compare_sweeps(ref_root, new_root, terms, monodromy_atol):
                            int((b["motion_class"] == "unresolved").sum()), len(a), len(b))
         pts.compared += len(a)
         if not a.index.equals(b.index):
-            pts.violations.append(f"{'/'.join(key)}: points differ ({len(a)} vs {len(b)})")
+            pts.violate(f"{'/'.join(key)}: points differ ({len(a)} vs {len(b)})")
             common = a.index.intersection(b.index)
             a, b = a.loc[common], b.loc[common]
         omega_gap = np.abs(a["omega"].to_numpy() - b["omega"].to_numpy())
         pts.worst = max(pts.worst, float(omega_gap.max(initial=0.0)))
         if np.any(omega_gap > 0):
-            pts.violations.append(f"{'/'.join(key)}: Omega grids differ by {omega_gap.max():.3g}")
+            pts.violate(f"{'/'.join(key)}: Omega grids differ by {omega_gap.max():.3g}")
         cls.compared += len(a)
         changed = (a["motion_class"] != b["motion_class"]) | (a["period"] != b["period"])
         for idx in a.index[changed.to_numpy()]:
@@ -111,7 +134,7 @@ def compare_sweeps(ref_root, new_root, terms, monodromy_atol):
             if a.at[idx, "motion_class"] == "unresolved":
                 cls.notes.append("resolved: " + text)
             else:
-                cls.violations.append(text)
+                cls.violate(text, (key, idx))
         same = ~changed & (a["status"] == 0) & (b["status"] == 0)
         la, lb = a.loc[same, "largest_lyapunov"], b.loc[same, "largest_lyapunov"]
         ea, eb = a.loc[same, "largest_lyapunov_err"], b.loc[same, "largest_lyapunov_err"]
@@ -123,8 +146,8 @@ def compare_sweeps(ref_root, new_root, terms, monodromy_atol):
             lle.worst = max(lle.worst, float(np.max(gap / bound)))
         for j in np.flatnonzero(gap > bound):
             idx = la.index[j]
-            lle.violations.append(f"{'/'.join(key)} {idx[2]}/{idx[3]} point {idx[4]}: "
-                                  f"{la.iloc[j]:.6g} vs {lb.iloc[j]:.6g} (bound {bound[j]:.3g})")
+            lle.violate(f"{'/'.join(key)} {idx[2]}/{idx[3]} point {idx[4]}: "
+                        f"{la.iloc[j]:.6g} vs {lb.iloc[j]:.6g} (bound {bound[j]:.3g})", (key, idx))
     return unresolved
 
 
@@ -150,16 +173,16 @@ def compare_bifurcations(ref_root, new_root, terms, branch_step):
             oa, ob = np.sort(rows["omega"].to_numpy()), np.sort(partner["omega"].to_numpy())
             term.compared += len(oa)
             if len(oa) != len(ob):
-                term.violations.append(f"{rel} {kind} period {period}: {len(oa)} vs {len(ob)}")
+                term.violate(f"{rel} {kind} period {period}: {len(oa)} vs {len(ob)}")
                 continue
             gap = np.abs(oa - ob)
             if gap.size:
                 term.worst = max(term.worst, float(gap.max()))
             for x, y in zip(oa[gap > atol], ob[gap > atol]):
-                term.violations.append(f"{rel} {kind} period {period}: {x:.10f} vs {y:.10f}")
+                term.violate(f"{rel} {kind} period {period}: {x:.10f} vs {y:.10f}")
         extra = set(map(tuple, b[["kind", "period"]].values)) - set(map(tuple, a[["kind", "period"]].values))
         for kind, period in sorted(extra):
-            (gr if kind == "grazing" else fd).violations.append(f"{rel}: new {kind} period {period}")
+            (gr if kind == "grazing" else fd).violate(f"{rel}: new {kind} period {period}")
 
 
 def compare_basins(ref_root, new_root, terms, smooth):
@@ -172,7 +195,7 @@ def compare_basins(ref_root, new_root, terms, smooth):
         for row in a.itertuples():
             partner = b_by_omega.get(round(float(row.omega), 9))
             if partner is None:
-                term.violations.append(f"{rel}: no panel at Omega {row.omega:.6f} in the new tree")
+                term.violate(f"{rel}: no panel at Omega {row.omega:.6f} in the new tree")
                 continue
             la, lb = np.asarray(row.labels), np.asarray(partner.labels)
             term.compared += 1
@@ -180,13 +203,13 @@ def compare_basins(ref_root, new_root, terms, smooth):
                 differ = int(np.sum(la != lb)) if la.shape == lb.shape else la.size
                 term.worst = max(term.worst, float(differ))
                 if differ:
-                    term.violations.append(f"{rel} Omega {row.omega:.6f}: {differ} labels differ")
+                    term.violate(f"{rel} Omega {row.omega:.6f}: {differ} labels differ")
             else:
                 codes = np.union1d(la, lb)
                 gaps = [abs(np.mean(la == c) - np.mean(lb == c)) * 100 for c in codes]
                 term.worst = max(term.worst, max(gaps))
                 if max(gaps) > 0.5:
-                    term.violations.append(f"{rel} Omega {row.omega:.6f}: a fraction moves by "
+                    term.violate(f"{rel} Omega {row.omega:.6f}: a fraction moves by "
                                            f"{max(gaps):.2f} points")
 
 
@@ -208,7 +231,7 @@ def compare_verdicts(ref_root, new_root, terms):
         term.compared += len(a)
         for name in sorted(set(a) | set(b)):
             if a.get(name) != b.get(name):
-                term.violations.append(f"{rel}: {name[:80]}: {a.get(name)} -> {b.get(name)}")
+                term.violate(f"{rel}: {name[:80]}: {a.get(name)} -> {b.get(name)}")
 
 
 def main(argv=None) -> int:
@@ -221,6 +244,10 @@ def main(argv=None) -> int:
     parser.add_argument("--smooth", nargs="*", default=["B", "C", "E"],
                         help="systems with a smooth field, whose basin labels must be identical")
     parser.add_argument("--json", type=Path, help="also write the table and details here")
+    parser.add_argument("--noise", type=Path,
+                        help="a noise tree of the reference (benchmarks/noise_tree.py: the "
+                        "reference path after a null change): a sweep point's change that the "
+                        "noise tree shows too is noted, not a violation; its counts are shown")
     parser.add_argument("--details", type=int, default=30, help="details printed per term")
     args = parser.parse_args(argv)
     terms = {
@@ -233,10 +260,17 @@ def main(argv=None) -> int:
         "verdicts": Term("verdicts", "identical"),
     }
     unresolved = compare_sweeps(args.reference, args.new, terms, args.monodromy_atol)
+    if args.noise:
+        noise_terms = {k: Term(t.name, t.bound) for k, t in terms.items()}
+        compare_sweeps(args.reference, args.noise, noise_terms, args.monodromy_atol)
+        for name in ("class", "lle"):
+            terms[name].noise = len(noise_terms[name].violations)
+            terms[name].excuse({k for k in noise_terms[name].keys if k is not None})
     compare_bifurcations(args.reference, args.new, terms, args.branch_step)
     compare_basins(args.reference, args.new, terms, set(args.smooth))
     compare_verdicts(args.reference, args.new, terms)
-    print(f"{'term':<22} {'bound':<34} {'compared':>8} {'viol.':>6} {'worst':>11}  state")
+    noise = f" {'noise':>6}" if args.noise else ""
+    print(f"{'term':<22} {'bound':<34} {'compared':>8} {'viol.':>6}{noise} {'worst':>11}  state")
     for term in terms.values():
         print(term.row())
     print("\nunresolved points (reference -> new) per sweep table:")
