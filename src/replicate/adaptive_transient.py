@@ -16,10 +16,14 @@ as the classifier's):
 
 1. **the samples repeat with period n to eps over both windows**:
    ``max_i |s_{i+n} - s_i| <= eps`` for i = 0 .. 2W-n-1;
-2. **they no longer drift from one window to the next**: ``max_i |s_i - s_{i-L}| <= eps`` at the
-   lag ``L = n floor(W / n)`` (a whole number of orbit periods, about one window). Test 1 bounds the
-   change per n periods only; near a bifurcation, where a Floquet multiplier mu of the orbit is
-   close to +1, the samples creep by eps per orbit period and test 2 sees it;
+2. **where they are does not move by eps before the full length**: the drift over about one
+   window, ``d = max_i |s_i - s_{i-L}|`` at the lag ``L = n floor(W / n)`` (a whole number of
+   orbit periods), extrapolated linearly over the ``windows_left`` windows still to go to the
+   full transient, ``max(windows_left, 1) d <= eps``. Test 1 bounds the change per n periods
+   only; next to a bifurcation, where a Floquet multiplier of the orbit is close to +1, the
+   samples creep by less than eps per orbit period for hundreds of periods, and the record
+   would sit where the full transient's does not (a geometric decay is slower than the linear
+   extrapolation, so the bound holds for it);
 3. **no shorter lag m < n can change the classifier's answer before the full length**: the
    classifier reports the smallest m whose residual ``r_m = max_i |s_{i+m} - s_i|`` is within
    its tolerance ``tol = period_rtol * amplitude``. Near a period doubling (mu close to -1) an
@@ -108,7 +112,7 @@ def _settled_period(s, w, max_period, eps, tol, windows_left):
         if _lag_residual(s, 0, 2 * w, n) > eps:
             continue
         # n is the smallest strict repeat: it settles the point or nothing does
-        if _lag_residual(s, 0, 2 * w, n * (w // n)) > eps:
+        if max(windows_left, 1) * _lag_residual(s, 0, 2 * w, n * (w // n)) > eps:
             return 0
         for m in range(1, n):
             previous = _lag_residual(s, 0, w, m)

@@ -52,6 +52,13 @@ def test_a_creeping_section_does_not_stop():
     assert settled_period(s, 1.0, 64, STOP_RTOL, PERIOD_RTOL, windows_left=1) == 0
 
 
+def test_a_drift_below_eps_per_window_stops_only_if_it_stays_below_eps_to_the_full_length():
+    # moves by eps / 10 per window of 8: 10 windows more would move it by eps
+    s = 1.0 + STOP_RTOL / 80 * np.arange(16)
+    assert settled_period(s, 1.0, 64, STOP_RTOL, PERIOD_RTOL, windows_left=5) == 1
+    assert settled_period(s, 1.0, 64, STOP_RTOL, PERIOD_RTOL, windows_left=20) == 0
+
+
 def test_convergence_through_a_multiplier_near_minus_one_stops_only_where_the_class_holds():
     """s_i = 1 + a mu^i with mu = -0.9999: after 2 periods it repeats to a (1 - mu^2) =
     2e-4 a, after 1 to 2 a. Period 2 is the classifier's answer after k more periods as long as
@@ -59,13 +66,13 @@ def test_convergence_through_a_multiplier_near_minus_one_stops_only_where_the_cl
     mu, a, w = -0.9999, 0.01, 8
     s = 1.0 + a * mu ** np.arange(2 * w)
     assert np.max(np.abs(s[2:] - s[:-2])) < STOP_RTOL  # a strict period-2 repeat ...
-    for windows_left in (10, 100, 1000, 3000, 10000):
+    for windows_left in (1, 10, 100, 1000, 3000, 10000):
         later = 2 * a * abs(mu) ** (2 * w + windows_left * w)  # r_1 at the full length
         n = settled_period(s, 1.0, 64, STOP_RTOL, PERIOD_RTOL, windows_left)
         if n:
             assert n == 2 and later > PERIOD_RTOL, windows_left
-    # ... which settles with few windows left, and not with many
-    assert settled_period(s, 1.0, 64, STOP_RTOL, PERIOD_RTOL, 10) == 2
+    # ... which settles with one window left, and not with many
+    assert settled_period(s, 1.0, 64, STOP_RTOL, PERIOD_RTOL, 1) == 2
     assert settled_period(s, 1.0, 64, STOP_RTOL, PERIOD_RTOL, 10000) == 0
 
 
