@@ -179,6 +179,7 @@ class SweepResolution:
     transient_window_time: float
     transient_stop_rtol: float
     transient_cap_time: float
+    transient_stop_continuation: bool
     record_periods: int
     record_min_periods: int
     record_time: float
@@ -199,6 +200,9 @@ class SweepResolution:
         if self.transient not in TRANSIENT_MODES:
             raise ValueError(f"`transient` must be one of {TRANSIENT_MODES}, got {self.transient!r}")
         _check_int("transient_window_periods", self.transient_window_periods, 2)
+        if not isinstance(self.transient_stop_continuation, bool):
+            raise ValueError(f"`transient_stop_continuation` must be true or false, got "
+                             f"{self.transient_stop_continuation!r}")
         if not (math.isfinite(self.transient_stop_rtol) and 0 < self.transient_stop_rtol <= 1e-3):
             raise ValueError(f"`transient_stop_rtol` must be in (0, 1e-3], got "
                              f"{self.transient_stop_rtol!r}")
@@ -456,13 +460,16 @@ def simulate_point(
     thresholds: ClassificationThresholds,
     *,
     mesh_initial_state=None,
+    continuation: bool = False,
 ) -> dict:
     """The per-point fields of one point's row, on the path ``resolution.equations`` selects:
     :func:`simulate_point_full` (the general 6-state path) or :func:`simulate_point_mesh`
-    (``mesh_initial_state``: its ``(D, D')`` start, by default that of ``initial_state``)."""
+    (``mesh_initial_state``: its ``(D, D')`` start, by default that of ``initial_state``;
+    ``continuation``: the point is one of a continuation sweep)."""
     if resolution.equations == "mesh":
         return simulate_point_mesh(field, initial_state, n_transient, resolution, thresholds,
-                                   mesh_initial_state=mesh_initial_state)
+                                   mesh_initial_state=mesh_initial_state,
+                                   continuation=continuation)
     return simulate_point_full(field, initial_state, n_transient, resolution, thresholds)
 
 
@@ -583,7 +590,7 @@ def ok_record(x5, d, maxima, final_state, spectrum, largest, largest_err, max_ab
 def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
                         resolution: SweepResolution, thresholds: ClassificationThresholds, *,
                         mesh_initial_state=None, outcome: Mapping | None = None,
-                        outcomes: list | None = None) -> dict:
+                        outcomes: list | None = None, continuation: bool = False) -> dict:
     """The fields of :func:`simulate_point_full`, computed on the reduced mesh equation.
 
     The gear model's mesh coordinate obeys a closed 1-DOF equation and the axial coordinates a
@@ -625,7 +632,7 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
     y0 = np.asarray(initial_state, dtype=np.float64)
     if outcome is None:
         outcome = mesh_outcome(field, y0, n_transient, resolution, thresholds,
-                               mesh_initial_state=mesh_initial_state)
+                               mesh_initial_state=mesh_initial_state, continuation=continuation)
     if outcomes is not None:
         outcomes.append(outcome)
     if outcome["fallback"]:
@@ -635,7 +642,7 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
 
 def mesh_outcome(field: VectorField, initial_state, n_transient: int,
                  resolution: SweepResolution, thresholds: ClassificationThresholds, *,
-                 mesh_initial_state=None) -> dict:
+                 mesh_initial_state=None, continuation: bool = False) -> dict:
     """What :func:`simulate_point_mesh` computes on the 2-state mesh equation alone, as plain
     numbers (JSON round-trips them exactly): D's samples and extremes, the contact-loss
     fraction, the end ``(D, D')`` and its time, D's period, the mesh exponents and the periods
@@ -648,17 +655,22 @@ def mesh_outcome(field: VectorField, initial_state, n_transient: int,
     (:mod:`replicate.adaptive_transient`); a point that has not settled within ``n_transient``
     periods runs today's fixed transient (its results are then bitwise the fixed path's), and
     one still unresolved after it goes on up to ``transient_cap_time`` before its final record.
+    The transient of a point of a ``continuation`` sweep ends early only with
+    ``transient_stop_continuation`` (see its reason in the config schema); its extension is
+    the same.
     """
     y0 = np.asarray(initial_state, dtype=np.float64)
     mesh = mesh_field_from(field)
     z0 = (mesh_state(0.0, y0, field.params) if mesh_initial_state is None
           else np.asarray(mesh_initial_state, dtype=np.float64))
-    # a transient shorter than two windows cannot end early (the test needs two)
-    if resolution.transient == "fixed" or n_transient < 2 * _window(mesh, resolution):
+    if resolution.transient == "fixed":
         return _mesh_record(mesh, z0, 0.0, n_transient, 0, field, resolution, thresholds)
-    settled = _settle(mesh, z0, 0.0, n_transient, field, resolution, thresholds)
+    # a transient shorter than two windows cannot end early (the test needs two)
+    early = ((not continuation or resolution.transient_stop_continuation)
+             and n_transient >= 2 * _window(mesh, resolution))
+    settled = _settle(mesh, z0, 0.0, n_transient, field, resolution, thresholds) if early else None
     outcome = None
-    if settled.ok and settled.period:
+    if settled is not None and settled.ok and settled.period:
         # a whole number of orbit periods short of the full transient, so that the record (its
         # samples' order, the state a continuation hands over) has the full transient's phase
         align = (n_transient - settled.periods) % settled.period
@@ -1007,7 +1019,7 @@ def run_points(
             own = [] if mesh_outcomes is not None else None
             fields_ = simulate_point_mesh(field, y0, n_tr, resolution, thresholds,
                                           mesh_initial_state=z0, outcomes=own,
-                                          outcome=replayed)
+                                          outcome=replayed, continuation=mode == "continuation")
             if own is not None:
                 mesh_outcomes.append({"point_index": int(index), "status": fields_["status"],
                                       **own[0]})
@@ -1016,7 +1028,8 @@ def run_points(
                 mesh_replay = None
         else:
             fields_ = simulate_point(field, y0, n_tr, resolution, thresholds,
-                                     mesh_initial_state=z0)
+                                     mesh_initial_state=z0,
+                                     continuation=mode == "continuation")
         if fields_["status"] == 0:
             state = np.asarray(fields_["final_state"])
             state_mesh = fields_.get("mesh_final_state")

@@ -244,6 +244,21 @@ $defs:
         minimum: 0
         maximum: 1.0e+6
         default: 8000.0
+      transient_stop_continuation:
+        # false: a continuation point starts on the previous point's attractor and its transient
+        # is only continuation_transient_min_time (300) long, so an early stop saves little (A up,
+        # 200 points: 1.44 s with it against 1.35-1.40 s without, bench_adaptive_transient.py), while
+        # the state it hands on differs from the full transient's at the stop tolerance's level,
+        # which moves the next points where the continuation itself has not converged (E near
+        # Omega = 1.15, a period-6 orbit whose 6-period residual is 7e-4 of the 1e-3 tolerance after
+        # 300 time units: 10 of 60 points flipped between period 6 and 12). Without it a
+        # continuation sweep is bitwise the fixed transient's, except the unresolved points it
+        # extends (each hands on the state of its full-length record, not of its extension)
+        description: >-
+          adaptive transient: also end the transients of a continuation sweep's points early (off:
+          only the extension of its unresolved points applies to them)
+        type: boolean
+        default: false
       record_periods:
         description: most mesh periods recorded (Poincare samples, maxima); >= 2 * max_period to detect max_period
         type: integer
