@@ -13,7 +13,8 @@ against answers known without it.
 * On System A and B points covering period 1, 2, 5 and chaos: the adaptive and the fixed
   transient give the same class and period; the period-2 point's record lies on the orbit that
   shooting (Newton on the stroboscopic map) finds, and ``fixed`` is the path as it was (the
-  point of a transient too short to adapt is bitwise the fixed one).
+  point of a transient too short to adapt is bitwise the fixed one); a continuation sweep is
+  the fixed one bit for bit but for the unresolved points it extends.
 """
 
 from __future__ import annotations
@@ -193,17 +194,20 @@ def test_the_period_two_record_lies_on_the_orbit_shooting_finds(case, both):
 
 
 def test_a_point_whose_transient_cannot_adapt_is_the_fixed_point_bitwise(case):
-    """A transient shorter than two windows runs the fixed path; so does ``transient: fixed``,
-    whatever the windows."""
-    field_ = sweep._at_omega(sweep.sweep_field(case, "A", 1.0), 1.11)
-    window = window_periods(field_.period, RESOLUTION.transient_window_periods,
-                            RESOLUTION.transient_window_time)
+    """A transient shorter than two windows runs the fixed path: a point it resolves is the
+    fixed point bit for bit (an unresolved one would be extended)."""
     thresholds = sweep.ClassificationThresholds.from_mapping({})
-    y0 = sweep.initial_state(case, field_, "A")
-    z0 = sweep.mesh_start(case, field_, "A")
-    short = [sweep.simulate_point(field_, y0, 2 * window - 1, replace(RESOLUTION, transient=m),
-                                  thresholds, mesh_initial_state=z0) for m in ("fixed", "adaptive")]
-    assert short[0] == short[1]
+    for system, omega in (("A", 0.5), ("B", 2.0)):
+        field_ = sweep._at_omega(sweep.sweep_field(case, system, 1.0), omega)
+        window = window_periods(field_.period, RESOLUTION.transient_window_periods,
+                                RESOLUTION.transient_window_time)
+        y0 = sweep.initial_state(case, field_, system)
+        z0 = sweep.mesh_start(case, field_, system)
+        short = [sweep.simulate_point(field_, y0, 2 * window - 1,
+                                      replace(RESOLUTION, transient=m), thresholds,
+                                      mesh_initial_state=z0) for m in ("fixed", "adaptive")]
+        assert short[0]["motion_class"] == "periodic", (system, omega)
+        assert short[0] == short[1], (system, omega)
 
 
 def test_transient_settings_are_validated_and_their_defaults_are_the_schemas(repo_root, case):
@@ -215,12 +219,30 @@ def test_transient_settings_are_validated_and_their_defaults_are_the_schemas(rep
         sweep.SweepResolution.from_mapping(dict(transient_stop_rtol=0.0))
     with pytest.raises(ValueError, match="`transient_window_periods` must be an integer >= 2"):
         sweep.SweepResolution.from_mapping(dict(transient_window_periods=1))
+    with pytest.raises(ValueError, match="`transient_stop_continuation` must be true or false"):
+        sweep.SweepResolution.from_mapping(dict(transient_stop_continuation="no"))
     with pytest.raises(ValueError, match="key `transient_stop_rtol`.*period_rtol"):
         sweep.check_sweep_settings(case, dict(transient_stop_rtol=1e-3))
     schema = yaml.safe_load((repo_root / "workflow/schemas/config.schema.yaml").read_text())
     properties = schema["$defs"]["sweep_resolution"]["properties"]
     resolution = sweep.SweepResolution.from_mapping({})
     for key in ("transient", "transient_window_periods", "transient_window_time",
-                "transient_stop_rtol", "transient_cap_time"):
+                "transient_stop_rtol", "transient_cap_time", "transient_stop_continuation"):
         assert getattr(resolution, key) == properties[key]["default"], key
     assert resolution.transient == "adaptive"
+
+
+def test_a_continuation_sweep_is_the_fixed_ones_but_for_its_extended_unresolved_points(case):
+    """transient_stop_continuation off (the default): a continuation sweep's transients end no
+    earlier, and an extended point hands on the state of its full-length record, so every
+    point the fixed transient resolves is bitwise the fixed sweep's."""
+    resolution = replace(RESOLUTION, points=40)
+    rows = {mode: sweep.run_points(case, "A", list(range(40)), replace(resolution, transient=mode),
+                                   mode="continuation", direction="up")
+            for mode in ("fixed", "adaptive")}
+    fixed, adaptive = rows["fixed"], rows["adaptive"]
+    resolved = fixed["motion_class"] != "unresolved"
+    for column in ("poincare_d", "motion_class", "period", "largest_lyapunov", "max_abs_d",
+                   "contact_loss_fraction"):
+        assert fixed.loc[resolved, column].tolist() == adaptive.loc[resolved, column].tolist()
+    assert (adaptive["motion_class"] == "unresolved").sum() <= (~resolved).sum()
