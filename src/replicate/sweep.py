@@ -11,7 +11,10 @@ phases start and end on the stroboscopic section:
    ``max(continuation_transient_periods, ceil(continuation_transient_min_time / T))`` (the other
    continuation points, which start on the neighbouring attractor). A minimum *time* rather than
    a number of periods, because the slowest decay of the model is the axial one, exp(-xi11 tau),
-   whatever Omega is;
+   whatever Omega is. On the mesh path the transient is by default **adaptive**
+   (``transient: adaptive``, :mod:`replicate.adaptive_transient`): it ends as soon as D's
+   stroboscopic samples have provably settled on a period, runs the full length otherwise, and
+   for a point still unresolved after it goes on up to ``transient_cap_time``;
 2. **record**: ``ceil(record_time / T)`` periods clipped to [record_min_periods, record_periods]
    (see :func:`record_periods`): the stroboscopic samples of X5 and of the relative mesh
    displacement D, the local maxima of X5 (dense output), max |D| (samples and step ends) and the
@@ -54,7 +57,13 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from replicate.classify import ClassificationThresholds, classify_motion, detect_period
+from replicate.adaptive_transient import TRANSIENT_MODES, adaptive_transient, window_periods
+from replicate.classify import (
+    ClassificationThresholds,
+    classify_lyapunov,
+    classify_motion,
+    detect_period,
+)
 from replicate.case_loading import load_case
 from replicate.settings.case import case_from_spec
 from replicate.settings.defaults import check_settings, known_settings, settings_defaults
@@ -164,6 +173,12 @@ class SweepResolution:
     transient_min_time: float
     continuation_transient_periods: int
     continuation_transient_min_time: float
+    transient: str
+    transient_window_periods: int
+    transient_window_time: float
+    transient_stop_rtol: float
+    transient_cap_time: float
+    transient_stop_continuation: bool
     record_periods: int
     record_min_periods: int
     record_time: float
@@ -413,13 +428,16 @@ def simulate_point(
     thresholds: ClassificationThresholds,
     *,
     mesh_initial_state=None,
+    continuation: bool = False,
 ) -> dict:
     """The per-point fields of one point's row, on the path ``resolution.equations`` selects:
     :func:`simulate_point_full` (the general 6-state path) or :func:`simulate_point_mesh`
-    (``mesh_initial_state``: its ``(D, D')`` start, by default that of ``initial_state``)."""
+    (``mesh_initial_state``: its ``(D, D')`` start, by default that of ``initial_state``;
+    ``continuation``: the point is one of a continuation sweep)."""
     if resolution.equations == "mesh":
         return simulate_point_mesh(field, initial_state, n_transient, resolution, thresholds,
-                                   mesh_initial_state=mesh_initial_state)
+                                   mesh_initial_state=mesh_initial_state,
+                                   continuation=continuation)
     return simulate_point_full(field, initial_state, n_transient, resolution, thresholds)
 
 
@@ -431,12 +449,13 @@ def integrator_options(resolution: SweepResolution) -> IntegratorOptions:
     )
 
 
-def _record_failure(traj, events_are_kinks: bool) -> tuple[int, str] | None:
+def _record_failure(traj, events_are_kinks: bool, maxima: bool = True) -> tuple[int, str] | None:
     """The status and message of a recorded trajectory that cannot give a row, or None;
-    ``events_are_kinks``: the field is discontinuous on its event surfaces (System A)."""
+    ``events_are_kinks``: the field is discontinuous on its event surfaces (System A);
+    ``maxima``: the trajectory's local maxima are kept (a full buffer is then a failure)."""
     if not traj.ok:
         return traj.status, f"transient/record: {traj.message}"
-    if traj.maxima_truncated:
+    if maxima and traj.maxima_truncated:
         return (STATUS_MAXIMA_TRUNCATED,
                 f"{SWEEP_STATUS_MESSAGES[STATUS_MAXIMA_TRUNCATED]} ({traj.n_maxima} found, "
                 f"{traj.maxima_values.size} kept = {MAX_MAXIMA_PER_PERIOD} per recorded period)")
@@ -539,7 +558,7 @@ def ok_record(x5, d, maxima, final_state, spectrum, largest, largest_err, max_ab
 def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
                         resolution: SweepResolution, thresholds: ClassificationThresholds, *,
                         mesh_initial_state=None, outcome: Mapping | None = None,
-                        outcomes: list | None = None) -> dict:
+                        outcomes: list | None = None, continuation: bool = False) -> dict:
     """The fields of :func:`simulate_point_full`, computed on the reduced mesh equation.
 
     The gear model's mesh coordinate obeys a closed 1-DOF equation and the axial coordinates a
@@ -581,7 +600,7 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
     y0 = np.asarray(initial_state, dtype=np.float64)
     if outcome is None:
         outcome = mesh_outcome(field, y0, n_transient, resolution, thresholds,
-                               mesh_initial_state=mesh_initial_state)
+                               mesh_initial_state=mesh_initial_state, continuation=continuation)
     if outcomes is not None:
         outcomes.append(outcome)
     if outcome["fallback"]:
@@ -591,25 +610,111 @@ def simulate_point_mesh(field: VectorField, initial_state, n_transient: int,
 
 def mesh_outcome(field: VectorField, initial_state, n_transient: int,
                  resolution: SweepResolution, thresholds: ClassificationThresholds, *,
-                 mesh_initial_state=None) -> dict:
+                 mesh_initial_state=None, continuation: bool = False) -> dict:
     """What :func:`simulate_point_mesh` computes on the 2-state mesh equation alone, as plain
     numbers (JSON round-trips them exactly): D's samples and extremes, the contact-loss
-    fraction, the end ``(D, D')`` and its time, D's period and the mesh exponents; or
-    ``fallback`` when the mesh integration failed (the point is then computed on the full
-    path). None of it depends on the helix angle, the mass ratios or ``e_0``."""
+    fraction, the end ``(D, D')`` and its time, D's period, the mesh exponents and the periods
+    of transient before the record; or ``fallback`` when the mesh integration failed (the
+    point is then computed on the full path). None of it depends on the helix angle, the mass
+    ratios or ``e_0``.
+
+    The transient is ``n_transient`` periods (``resolution.transient`` ``fixed``), or, when
+    ``adaptive``, ended as soon as D's section has settled
+    (:mod:`replicate.adaptive_transient`); a point that has not settled within ``n_transient``
+    periods runs today's fixed transient (its results are then bitwise the fixed path's), and
+    one still unresolved after it goes on up to ``transient_cap_time`` before its final record.
+    The transient of a point of a ``continuation`` sweep ends early only with
+    ``transient_stop_continuation`` (see its reason in the config schema); its extension is
+    the same.
+    """
     y0 = np.asarray(initial_state, dtype=np.float64)
-    p = field.params
-    omega = float(p[I_OMEGA])
-    period = field.period
-    options = integrator_options(resolution)
     mesh = mesh_field_from(field)
-    z0 = (mesh_state(0.0, y0, p) if mesh_initial_state is None
+    z0 = (mesh_state(0.0, y0, field.params) if mesh_initial_state is None
           else np.asarray(mesh_initial_state, dtype=np.float64))
+    if resolution.transient == "fixed":
+        return _mesh_record(mesh, z0, 0.0, n_transient, 0, field, resolution, thresholds)
+    # a transient shorter than two windows cannot end early (the test needs two)
+    early = ((not continuation or resolution.transient_stop_continuation)
+             and n_transient >= 2 * _window(mesh, resolution))
+    settled = _settle(mesh, z0, 0.0, n_transient, field, resolution, thresholds) if early else None
+    outcome = None
+    if settled is not None and settled.ok and settled.period:
+        # a whole number of orbit periods short of the full transient, so that the record (its
+        # samples' order, the state a continuation hands over) has the full transient's phase
+        align = (n_transient - settled.periods) % settled.period
+        outcome = _mesh_record(mesh, settled.z, settled.t, align, settled.periods, field,
+                               resolution, thresholds)
+        if outcome["fallback"]:
+            outcome = None
+    if outcome is None:
+        outcome = _mesh_record(mesh, z0, 0.0, n_transient, 0, field, resolution, thresholds)
+    return _extended_if_unresolved(mesh, outcome, field, resolution, thresholds)
+
+
+def _settle(mesh, z, t, max_periods, field, resolution, thresholds, full_periods=None):
+    """:func:`adaptive_transient.adaptive_transient` with the point's settings."""
+    return adaptive_transient(
+        mesh, z, t, max_periods=max_periods,
+        window=_window(mesh, resolution),
+        max_period=thresholds.max_period, stop_rtol=resolution.transient_stop_rtol,
+        period_rtol=thresholds.period_rtol,
+        full_periods=max_periods if full_periods is None else full_periods,
+        options=integrator_options(resolution), tiny=thresholds.tiny,
+        # a window keeps no maxima (only D's extremes, for the amplitude)
+        failed=lambda traj: _record_failure(traj, _piecewise(field), maxima=False))
+
+
+def _window(mesh, resolution) -> int:
+    return window_periods(mesh.period, resolution.transient_window_periods,
+                          resolution.transient_window_time)
+
+
+def _mesh_unresolved(outcome: Mapping, thresholds: ClassificationThresholds) -> bool:
+    """The mesh outcome has no period and its mesh exponent decides no class: ``unresolved``
+    whatever the axial level (read from D alone, so that the extension cannot depend on the
+    parameters a null variant changes)."""
+    lyap = outcome.get("lyapunov", {})
+    return (not outcome["fallback"] and not outcome["n_period"] and lyap.get("status") == 0
+            and classify_lyapunov(lyap["largest"], lyap["largest_err"], thresholds)
+            == "unresolved")
+
+
+def _extended_if_unresolved(mesh, outcome, field, resolution, thresholds) -> dict:
+    """An unresolved ``outcome`` recomputed after a transient extended from the end of its
+    record up to ``transient_cap_time`` (ended early once D's section settles); ``outcome``
+    itself when it is resolved, there is no time left, or the extension fails."""
+    if not _mesh_unresolved(outcome, thresholds):
+        return outcome
+    cap = transient_periods(float(field.params[I_OMEGA]), 0, resolution.transient_cap_time)
+    elapsed = outcome["transient_periods"] + record_periods(float(field.params[I_OMEGA]),
+                                                            resolution)
+    if cap <= elapsed:
+        return outcome
+    z_end = np.asarray(outcome["z_end"], dtype=np.float64)
+    settled = _settle(mesh, z_end, outcome["t_end"], cap - elapsed, field, resolution,
+                      thresholds)
+    if not settled.ok:
+        return outcome
+    align = (cap - elapsed - settled.periods) % settled.period if settled.period else 0
+    extended = _mesh_record(mesh, settled.z, settled.t, align, elapsed + settled.periods, field,
+                            resolution, thresholds)
+    if extended["fallback"]:
+        return outcome
+    # a continuation goes on from the end of the full-length record, as without the extension:
+    # extending one point's transient changes that point and no other
+    return {**extended, "handover_z": outcome["z_end"]}
+
+
+def _mesh_record(mesh, z, t0, n_transient, periods_before, field, resolution, thresholds):
+    """The mesh outcome of a record after ``n_transient`` periods (integrated here) from
+    ``(t0, z)``, ``periods_before`` periods into the point's transient."""
+    omega = float(field.params[I_OMEGA])
+    options = integrator_options(resolution)
     n_record = record_periods(omega, resolution)
     # D's extremes are located on the dense output (extremum_component 0), so they are exact;
     # the full path takes them at step ends and samples, which can miss them by |D''| h^2 / 8
-    traj = integrate_periods(mesh, z0, n_transient=n_transient, n_record=n_record,
-                             period=period, extremum_component=0,
+    traj = integrate_periods(mesh, z, n_transient=n_transient, n_record=n_record,
+                             period=mesh.period, t0=t0, extremum_component=0,
                              max_extrema=MAX_MAXIMA_PER_PERIOD * n_record,
                              inside_signs=CONTACT_LOSS_SIGNS, options=options)
     if _record_failure(traj, _piecewise(field)):
@@ -635,9 +740,8 @@ def mesh_outcome(field: VectorField, initial_state, n_transient: int,
             "max_abs_d": max_abs_d, "min_d": min_d,
             "inside_fraction": float(traj.inside_fraction),
             "z_end": [float(v) for v in z_end], "t_end": float(t_end),
-            "n_period": int(n_period), "lyapunov": lyap}
-
-
+            "n_period": int(n_period), "lyapunov": lyap,
+            "transient_periods": int(periods_before + n_transient)}
 def _mesh_point_fields(field: VectorField, y0: np.ndarray, n_transient: int,
                        resolution: SweepResolution, thresholds: ClassificationThresholds,
                        outcome: Mapping) -> dict:
@@ -657,6 +761,9 @@ def _mesh_point_fields(field: VectorField, y0: np.ndarray, n_transient: int,
         if "status" in orbit:
             return failed_record(orbit["status"], orbit["message"], y0)
     else:
+        # the transient the mesh outcome had (an unresolved point's may be extended), or
+        # n_transient for an outcome recorded before the adaptive transient
+        n_transient = outcome.get("transient_periods", n_transient)
         record = _record_x5(field, y0, n_transient, n_record, options)
         failure = _record_failure(record, _piecewise(field))
         if failure:
@@ -682,7 +789,7 @@ def _mesh_point_fields(field: VectorField, y0: np.ndarray, n_transient: int,
     return {**ok_record(orbit["x5"], d_samples, orbit["maxima"], orbit["final_state"], spectrum,
                         largest, largest_err, max_abs_d, min_d, outcome["inside_fraction"],
                         motion_class, period_n),
-            "mesh_final_state": [float(v) for v in z_end]}
+            "mesh_final_state": [float(v) for v in outcome.get("handover_z", z_end)]}
 
 
 def _periodic_x5(field, z_end, t_end, n, n_record, options) -> dict:
@@ -880,7 +987,7 @@ def run_points(
             own = [] if mesh_outcomes is not None else None
             fields_ = simulate_point_mesh(field, y0, n_tr, resolution, thresholds,
                                           mesh_initial_state=z0, outcomes=own,
-                                          outcome=replayed)
+                                          outcome=replayed, continuation=mode == "continuation")
             if own is not None:
                 mesh_outcomes.append({"point_index": int(index), "status": fields_["status"],
                                       **own[0]})
@@ -889,7 +996,8 @@ def run_points(
                 mesh_replay = None
         else:
             fields_ = simulate_point(field, y0, n_tr, resolution, thresholds,
-                                     mesh_initial_state=z0)
+                                     mesh_initial_state=z0,
+                                     continuation=mode == "continuation")
         if fields_["status"] == 0:
             state = np.asarray(fields_["final_state"])
             state_mesh = fields_.get("mesh_final_state")
@@ -1038,6 +1146,10 @@ def resolution_text(name: str, resolution) -> str:
         f"(periodic points: {r.lyapunov_periodic_time:g} in {r.lyapunov_periodic_blocks}); "
         f"{r.method.upper()} rtol {r.rtol:g}, atol {r.atol:g}"
         + ("; on the reduced mesh equation" if r.equations == "mesh" else "")
+        + (f"; transient ended once D's samples settle to {r.transient_stop_rtol:g} (windows of "
+           f"max({r.transient_window_periods} T, {r.transient_window_time:g})), unresolved "
+           f"points extended to {r.transient_cap_time:g}"
+           if r.equations == "mesh" and r.transient == "adaptive" else "")
     )
 
 
@@ -1089,4 +1201,9 @@ def check_sweep_settings(case, resolution) -> None:
         omega_grid(omega["start"], omega["stop"], resolution.points)
     except ValueError as exc:
         raise ValueError(f"key `sweep.{str(exc).strip('`').split('`')[0]}`: {exc}") from None
-    ClassificationThresholds.from_mapping(settings["classification"])
+    thresholds = ClassificationThresholds.from_mapping(settings["classification"])
+    if resolution.transient_stop_rtol >= thresholds.period_rtol:
+        raise ValueError(
+            f"key `transient_stop_rtol`: the adaptive transient's stop tolerance "
+            f"({resolution.transient_stop_rtol!r}) must be below the case's "
+            f"`sweep.classification.period_rtol` ({thresholds.period_rtol!r})")
