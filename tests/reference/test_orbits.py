@@ -548,6 +548,19 @@ def test_a_doubled_branch_ends_at_the_next_doubling_even_when_a_step_crosses_its
     assert omegas[0] == pytest.approx(doublings[0], abs=1e-3)
     assert doublings[1] - 0.04 <= omegas[-1] <= doublings[1] + 1e-6
     assert all(b >= a for a, b in zip(omegas, omegas[1:]))
+    # the end names the doubling where the period-1 orbit's multiplier reaches -1, located on
+    # that orbit itself: the parent branch's located doubling, with the end in its last step
+    assert _located_doubling(bubble.message) == pytest.approx(doublings[1], abs=1e-6)
+    assert doublings[1] - settings.max_omega_step <= omegas[-1] <= doublings[1]
+
+
+def _located_doubling(message: str) -> float:
+    """The Omega of the doubling a branch-end message names (``located at Omega = ...``)."""
+    import re
+
+    found = re.search(r"located at Omega = ([0-9.]+)", message)
+    assert found, message
+    return float(found.group(1))
 
 
 def test_cached_orbit_properties_are_those_of_the_point_itself(case):
@@ -628,6 +641,11 @@ def test_a_branch_ends_where_it_runs_onto_its_own_orbit_shifted(case):
     assert orbit.ok
     tb = study.trace(orbit.state, omega, 12, "test")
     assert "ran onto its own orbit shifted by 6 periods" in tb.branch.message
+    # the vertex is the period-6 orbit's doubling, located on that orbit next to the end
+    own = [m for m in tb.branch.message.split("; ") if m.startswith("ran onto")][0]
+    vertex = _located_doubling(own)
+    assert "period-6 orbit" in own and 0.830 < vertex < 0.8326
+    assert min(p.omega for p in tb.branch.points) - vertex <= settings.max_omega_step
     located = [(bp.kind, bp.omega) for bp in tb.bifurcations]
     for kind, at in (("fold", 0.866575), ("period_doubling", 0.865995),
                      ("period_doubling", 0.833179)):

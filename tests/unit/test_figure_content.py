@@ -130,6 +130,10 @@ def test_continuation_figure_draws_stability_as_line_style(close_figures):
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels == ["sweeps", "period 1, stable", "period 1, unstable", "period 2, unstable",
                       "fold", "period doubling"]
+    # each stable sheet named at its highest X5 (branch 0's two, numbered without D extremes;
+    # the unstable branch 1 has none)
+    names = [(t.get_text(), t.xy) for t in ax.texts]
+    assert names == [("P1 b0 s1", (omegas[1], 2.1)), ("P1 b0 s2", (omegas[4], 2.4))]
 
 
 def test_continuation_figure_marks_bifurcations_on_their_branch(close_figures):

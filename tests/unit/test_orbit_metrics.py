@@ -160,8 +160,9 @@ def test_validation_report_fails_on_each_unmet_check(tmp_path):
 
 def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
     """The basin grids round-trip through their table (one row per Omega), the figure's image
-    is that grid (codes shifted by 2: failed, other, then the attractors) and its legend the
-    table's fractions; the file name carries Omega to 4 decimals."""
+    is that grid (codes shifted by 2: failed, other, then the attractors) and its legend names
+    each attractor by its stable sheet with its largest |D| and the table's fraction; the file
+    name carries Omega to 4 decimals."""
     import json
 
     from replicate.figures.basins import plot_basins
@@ -171,9 +172,11 @@ def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
     grids = pd.DataFrame([{"omega": 1.23456, "rows": 2, "cols": 3,
                            "labels": labels.ravel().tolist(), "d": [0.0, 1.0, 2.0],
                            "rate": [-1.0, 1.0],
-                           "attractors": json.dumps([{"branch": 3, "period": 1, "points": [[0.5, 0.1]]},
-                                                     {"branch": 7, "period": 2,
-                                                      "points": [[1.5, -0.5], [0.2, 0.4]]}])}],
+                           "attractors": json.dumps([
+                               {"branch": 0, "period": 1, "sheet": "P1 b0 upper",
+                                "abs_d_max": 2.094, "points": [[0.5, 0.1]]},
+                               {"branch": 0, "period": 1, "sheet": "P1 b0 lower",
+                                "abs_d_max": 1.316, "points": [[1.5, -0.5]]}])}],
                          columns=GRID_COLUMNS)
     table = pd.DataFrame({"omega": 1.23456, "attractor": [0, 1, -1, -2],
                           "fraction": [2 / 6, 2 / 6, 1 / 6, 1 / 6]})
@@ -183,44 +186,83 @@ def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
     ax = fig.axes[0]
     assert np.asarray(ax.images[0].get_array()).tolist() == (labels + 2).tolist()
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert legend == ["period 1 (branch 3): 33%", "period 2 (branch 7): 33%", "chaotic/other: 17%"]
+    # two stable sheets of one branch, told apart by their names and their largest |D|
+    assert legend == ["P1 b0 upper, max|D| 2.09: 33%", "P1 b0 lower, max|D| 1.32: 33%",
+                      "chaotic/other: 17%"]
     assert "1.2346" in ax.get_title()
     assert basin_figure_paths("paper", "A", table) == [
         "results/paper/figures/basins_A_omega1.2346.png", "results/paper/figures/basins_A_omega1.2346.pdf"]
 
 
-def test_a_sweep_jump_is_explained_by_a_branch_end_only_where_that_end_is_a_doubling():
-    """Up-sweep jumps 0 -> 1 at 1.00 -> 1.01 and 1 -> 2 at 1.50 -> 1.51, with no located point
-    near either: branch 1 was born at a doubling at 1.005 (its first point), which explains the
-    first; branch 2's end at 1.505 is a failed corrector, not a bifurcation, which explains
-    nothing. Branch 1's upper end, where it rejoined the shorter orbit, is a doubling too."""
-    from replicate.orbits.metrics import doubling_ends, sweep_jumps
-
+def _doubling_case():
+    """Branch 0 (period 1) stable up to its doubling at 1.005 (located in its segment 1), branch 1
+    (period 2) born there and ending at 1.505 on a failed corrector, branch 2 (period 3) from
+    1.505 on."""
     branches = pd.concat([
-        _branch(0, [0.5, 1.0, 1.5, 2.0], [True] * 4),
-        _branch(1, [1.005, 1.2, 1.45], [True] * 3, period=2, origin="doubling at 1.005000",
-                message="period fell to 1 at Omega = 1.45 (rejoined the period-1 branch at a doubling)"),
-        _branch(2, [1.505, 1.8], [True] * 2, period=3, origin="sweep point up #30",
-                message="corrector failed with ds < 1e-05 after Omega = 1.505; left [0.1, 3] at Omega = 3"),
+        _branch(0, [0.5, 1.0, 1.01, 2.0], [True, True, False, False]),
+        _branch(1, [1.005, 1.2, 1.505], [True] * 3, period=2, origin="doubling at 1.005000",
+                message="corrector failed with ds < 1e-05 after Omega = 1.505"),
+        _branch(2, [1.505, 1.8], [True] * 2, period=3, origin="sweep point up #30"),
     ])
-    ends = doubling_ends(branches)
-    assert ends == {0: [], 1: [1.005, 1.45], 2: []}
-    membership = pd.DataFrame({
-        "mode": "continuation", "direction": "up", "point_index": [0, 1, 2, 3],
-        "omega": [1.0, 1.01, 1.50, 1.51], "branch": [0, 1, 1, 2], "segment": [0, 0, 1, 0]})
-    points = pd.DataFrame(columns=["kind", "omega", "branch"])
-    n, explained, listed = sweep_jumps(membership, points, branches, grid_step=0.01)
-    assert (n, explained) == (2, 1)
-    assert [j["explained_by"] for j in listed] == ["doubling_at_branch_end", ""]
+    points = pd.DataFrame({"kind": ["period_doubling"], "omega": [1.005], "period": [1],
+                           "branch": [0], "flank": [""], "stable_before": [True],
+                           "stable_after": [False], "segment": [1]})
+    return branches, points
+
+
+def _steps(direction, omegas, branches, segments, **extra):
+    index = [int(round((o - 0.5) / 0.01)) for o in omegas]
+    return pd.DataFrame({"mode": "continuation", "direction": direction, "point_index": index,
+                         "omega": omegas, "branch": branches, "segment": segments, **extra})
+
+
+def test_a_jump_is_explained_by_the_end_of_the_sheet_it_leaves():
+    """Up: P1 -> P2 across branch 0's doubling (the left sheet ends there: explained), P2 -> P3
+    where branch 1 ends on a failed corrector (no bifurcation: listed unexplained, with that
+    end). Down: P3 -> P2 (branch 2's first end is the Omega range: unexplained) and P2 -> P1,
+    where the left sheet is born at the doubling (explained); branch 0's sheet does not end
+    between 1.00 and 1.01 on the way down, so the landed sheet's doubling is not what explains
+    the up jump."""
+    from replicate.orbits.metrics import sweep_jumps
+
+    branches, points = _doubling_case()
+    up = _steps("up", [1.0, 1.01, 1.50, 1.51], [0, 1, 1, 2], [0, 0, 1, 0])
+    down = _steps("down", [1.51, 1.50, 1.01, 1.0], [2, 1, 1, 0], [0, 1, 0, 0])
+    n, explained, listed = sweep_jumps(pd.concat([up, down]), points, branches, grid_step=0.01)
+    assert (n, explained) == (4, 2)
+    table = pd.DataFrame(listed)
+    assert table[["direction", "sheet_from", "sheet_to", "explained_by"]].values.tolist() == [
+        ["up", "P1 b0", "P2 b1", "period_doubling"], ["up", "P2 b1", "P3 b2", ""],
+        ["down", "P3 b2", "P2 b1", ""], ["down", "P2 b1", "P1 b0", "branch end"]]
+    assert table["end_omega"].tolist()[0] == 1.005 and table["bridged"].eq(0).all()
+    assert "corrector failed" in table["left_sheet_end"].iloc[1]
+    assert "born at the doubling at 1.005000" in table["left_sheet_end"].iloc[3]
+
+
+def test_a_jump_across_unresolved_points_is_listed_with_how_many_it_bridged():
+    """The up sweep is on branch 0 at 1.00, then off every branch (1.01: not periodic, absent
+    from the membership; 1.02: on no branch; 1.025: misread, its orbit of a shorter period than
+    the sweep read), and on branch 1 at 1.03: one jump, bridging three points, explained by the
+    doubling that ends branch 0's sheet. Steps that only leave a sheet for an unresolved point
+    and return to it are no jump."""
+    from replicate.orbits.metrics import sweep_jumps
+
+    branches, points = _doubling_case()
+    up = _steps("up", [1.0, 1.02, 1.025, 1.03, 1.2, 1.3], [0, -1, 0, 1, -1, 1],
+                [0, -1, 1, 0, -1, 1], misread_period=[0, 0, 1, 0, 0, 0])
+    up["point_index"] = [50, 52, 53, 54, 70, 80]
+    n, explained, listed = sweep_jumps(up, points, branches, grid_step=0.01)
+    assert (n, explained) == (1, 1)
+    assert (listed[0]["omega_from"], listed[0]["omega_to"], listed[0]["bridged"]) == (1.0, 1.03, 3)
+    assert listed[0]["explained_by"] == "period_doubling"
 
 
 def test_a_step_across_a_join_is_no_jump_and_the_joined_piece_is_one_attractor():
     """Branch 1 was traced down from a sweep point where branch 0 (the same orbit family) had
     ended early at 1.30, and ended on branch 0's orbit at 1.295 (``joined branch 0``), the first
-    point of its joined half. A sweep stepping from one to the other along that segment
-    follows one curve of orbits; the same pair of branches far from it (1.00 -> 1.01) is a jump
-    (unexplained: nothing is located there). Where both branches cover the orbit (1.295-1.30)
-    it is one stable orbit, not two."""
+    point of its joined half. Their stable sheets are one attractor: a sweep stepping from one
+    to the other follows one orbit, and where both branches cover it (1.295-1.30) it is one
+    stable orbit, not two."""
     from replicate.orbits.metrics import branch_joins, sweep_jumps
 
     branches = pd.concat([
@@ -235,38 +277,57 @@ def test_a_step_across_a_join_is_no_jump_and_the_joined_piece_is_one_attractor()
         "mode": "continuation", "direction": "up", "point_index": [0, 1],
         "omega": [1.30, 1.31], "branch": [0, 1], "segment": [1, 0]})
     assert sweep_jumps(across, points, branches, grid_step=0.01)[:2] == (0, 0)
-    elsewhere = across.assign(omega=[1.0, 1.01])
-    assert sweep_jumps(elsewhere, points, branches, grid_step=0.01)[:2] == (1, 0)
     grid = np.array([0.9, 1.297, 1.4, 2.5])
     assert stable_sheets(branches, grid).tolist() == [1, 1, 1, 0]
 
 
-@pytest.mark.parametrize("misread, span_omega, period, jumps", [
-    (6, 1.1880, 12, 0),   # misread on the parent, inside the child's span: the sweep was on it
-    (0, 1.1880, 12, 1),   # placed on the parent as a period-12 orbit of its own: a jump
-    (6, 1.1840, 12, 1),   # the misread point lies below the child's birth: a jump
-    (6, 1.1880, 6, 1),    # the sweep read the parent's period: a jump
+def test_a_join_segment_is_clipped_by_the_joined_piece_of_the_other_branch_only():
+    """Branch 0 rises to a fold at 1.25, turns back to 1.1 and rises again to 1.8 (a second,
+    distinct orbit over 1.1-1.8); branch 1 joined it at 1.25 coming down from 1.5. Its join
+    segment 1.25-1.5 repeats only the orbit of branch 0's first rise (up to 1.25), so it counts
+    over 1.25-1.5 beside the second rise: two stable orbits at 1.4. Clipped by branch 0's whole
+    span (0.5-1.8) it counted nowhere."""
+    branches = pd.concat([
+        _branch(0, [0.5, 1.0, 1.25, 1.1, 1.8], [True] * 5),
+        _branch(1, [1.25, 1.5, 2.0], [True] * 3, origin="sweep point up #80",
+                message="joined branch 0 at Omega = 1.25 (the same period-1 orbit); "
+                        "left [0.1, 3] at Omega = 3"),
+    ])
+    grid = np.array([0.9, 1.4, 1.9])
+    assert stable_sheets(branches, grid).tolist() == [1, 2, 1]
+
+
+@pytest.mark.parametrize("misread, explained, bridged", [
+    (6, 1, 1),  # misread on the parent: unresolved, bridged; the sweep went P6 -> P12
+    # placed on the parent as an orbit of its own: the sweep left the parent's sheet 2.4 grid
+    # steps past the end of its stable part, beyond the two the explanation allows
+    (0, 0, 0),
 ])
-def test_a_misread_point_next_to_a_doubling_and_the_child_born_there_are_no_jump(
-        misread, span_omega, period, jumps):
-    """System B's up sweep at the paper resolution: the sample at 1.1880 reads period 12, Newton
-    from it falls onto the period-6 parent (branch 0) past its doubling at 1.184416 (listed as
-    misread with period 6), the next at 1.1895 is on the child born there (branch 1). Only the
-    combination of all four conditions clears the step."""
+def test_a_misread_point_next_to_a_doubling_is_bridged(misread, explained, bridged):
+    """System B's up sweep at the paper resolution: on the period-6 parent (branch 0) at 1.1866,
+    the sample at 1.1880 reads period 12 and Newton from it falls onto the parent past its
+    doubling at 1.184416 (misread, period 6), the next at 1.1895 is on the child born there
+    (branch 1). The misread point is no resolved point: the one jump P6 -> P12 bridges it and
+    is explained by the doubling that ends the parent's stable sheet."""
     from replicate.orbits.metrics import sweep_jumps
 
     branches = pd.concat([
         _branch(0, [1.09, 1.2, 1.30], [True, False, True], period=6),
         _branch(1, [1.184417, 1.2, 1.227], [True] * 3, period=12, origin="doubling at 1.184416",
-                message="period fell to 6 at Omega = 1.227 (rejoined the period-6 branch at a doubling)"),
+                message="period fell to 6 at Omega = 1.227 (rejoined the period-6 orbit at its "
+                        "doubling, located at Omega = 1.2271 +- 1e-07)"),
     ])
-    points = pd.DataFrame({"kind": ["period_doubling"], "omega": [1.1844161], "branch": [0],
-                           "period": [6]})
+    points = pd.DataFrame({"kind": ["period_doubling", "period_doubling"],
+                           "omega": [1.1844161, 1.2271], "branch": [0, 0], "period": [6, 6],
+                           "stable_before": [True, False], "stable_after": [False, True],
+                           "segment": [0, 1]})
     membership = pd.DataFrame({
-        "mode": "continuation", "direction": "up", "point_index": [0, 1],
-        "omega": [span_omega, 1.1895], "period": [period, 12], "branch": [0, 1],
-        "segment": [0, 0], "misread_period": [misread, 0]})
-    assert sweep_jumps(membership, points, branches, grid_step=0.00145)[0] == jumps
+        "mode": "continuation", "direction": "up", "point_index": [0, 1, 2],
+        "omega": [1.1866, 1.1880, 1.1895], "period": [6, 12, 12], "branch": [0, 0, 1],
+        "segment": [0, 0, 0], "misread_period": [0, misread, 0]})
+    n, _, listed = sweep_jumps(membership, points, branches, grid_step=0.00145)
+    assert (n, sum(bool(j["explained_by"]) for j in listed)) == (1, explained)
+    assert listed[-1]["bridged"] == bridged and listed[-1]["sheet_to"] == "P12 b1"
 
 
 def test_join_segments_at_either_end_of_a_branch_and_of_a_branch_born_at_a_doubling():

@@ -3,7 +3,10 @@
 One panel per Omega: each cell of the grid of initial conditions coloured by the stable periodic
 orbit it settles on (Okabe-Ito colours, in the order of the basin table), grey for cells that
 settle on none of them within the period limit (a chaotic or quasi-periodic attractor, or one
-not traced), black for failed integrations; the orbits' points on the section as crosses.
+not traced), black for failed integrations; the orbits' points on the section as crosses. The
+legend names each orbit by its stable sheet (``P1 b0 upper``: period, branch and, where the
+branch has several stable sheets, which), as the continuation figure and the sweep-jump list
+do, with its largest ``|D|``: two coexisting sheets of one branch are told apart.
 """
 
 from __future__ import annotations
@@ -19,6 +22,13 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES  # noqa: E402
 
 COLOURS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#F0E442"]
+
+
+def attractor_label(attractor: dict, fraction: float) -> str:
+    """``P1 b0 upper, max|D| 1.32: 41%``: the stable sheet's name (the one the continuation
+    figure and the sweep-jump list use, :mod:`replicate.orbits.sheets`), the orbit's largest
+    ``|D|`` at this Omega, and the share of the grid's cells settling on it."""
+    return f"{attractor['sheet']}, max|D| {attractor['abs_d_max']:.2f}: {fraction:.0%}"
 
 
 def plot_basins(panels, system: str, table):
@@ -37,8 +47,7 @@ def plot_basins(panels, system: str, table):
             for i, a in enumerate(panel["attractors"]):
                 frac = float(part.loc[part["attractor"] == i, "fraction"].iloc[0])
                 ax.plot(a["points"][:, 0], a["points"][:, 1], "x", color="k", ms=5, mew=1.2)
-                ax.plot([], [], "s", color=colours[i + 2],
-                        label=f"period {a['period']} (branch {a['branch']}): {frac:.0%}")
+                ax.plot([], [], "s", color=colours[i + 2], label=attractor_label(a, frac))
             other = float(part.loc[part["attractor"] == -1, "fraction"].iloc[0])
             ax.plot([], [], "s", color="0.8", label=f"chaotic/other: {other:.0%}")
             ax.set_title(f"$\\Omega$ = {panel['omega']:.4f}")

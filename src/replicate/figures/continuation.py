@@ -4,7 +4,9 @@
 largest X5 on the orbit: solid where the orbit is stable, dashed where it is unstable;
 bifurcation points marked by kind. (b) the largest modulus of the two mesh multipliers along each
 branch (the four axial multipliers are always inside the unit circle), with the unit circle as a
-line: a branch is stable below it. Colours tell the period.
+line: a branch is stable below it. Colours tell the period; each stable sheet carries its name
+(``P1 b0 upper``: period, branch and, where the branch has several, which sheet), the name the
+basin legends and the sweep-jump list use.
 """
 
 from __future__ import annotations
@@ -73,6 +75,7 @@ def plot_continuation(sweep: pd.DataFrame, branches: pd.DataFrame, points: pd.Da
                         lw=0.8, label=label)
                 ax_mu.plot(x[i : j + 1], rows["mesh_multiplier_max"].to_numpy()[i : j + 1],
                            style, color=colour, lw=0.8)
+        _name_sheets(ax, branches, points)
         for kind, (marker, label) in KIND_MARKERS.items():
             sel = points[points["kind"] == kind] if len(points) else points
             if not len(sel):
@@ -93,6 +96,21 @@ def plot_continuation(sweep: pd.DataFrame, branches: pd.DataFrame, points: pd.Da
         fig.suptitle(f"{SYSTEM_NAMES[system]}: continued orbits", y=0.995)
         fig.subplots_adjust(left=0.17, right=0.98, top=0.93, bottom=0.1)
     return fig
+
+
+def _name_sheets(ax, branches: pd.DataFrame, points: pd.DataFrame) -> None:
+    """Each stable sheet's name (:mod:`replicate.orbits.sheets`, ``P1 b0 upper``: the names of
+    the basin legends and the sweep-jump list) at its highest X5."""
+    from replicate.orbits.sheets import all_sheets
+
+    for branch_id, sheets in all_sheets(branches, points).items():
+        rows = branches[branches["branch"] == branch_id].sort_values("point")
+        x, y = rows["omega"].to_numpy(), rows["x5_max"].to_numpy()
+        for sheet in sheets:
+            k = sheet.first + int(np.argmax(y[sheet.first:sheet.last + 1]))
+            ax.annotate(sheet.name, (x[k], y[k]), xytext=(0, 1.5), textcoords="offset points",
+                        ha="center", va="bottom", fontsize=3.5,
+                        color=_period_colour(sheet.period), zorder=6)
 
 
 def _x5_at(branches: pd.DataFrame, branch_id: int, omega: float) -> float:

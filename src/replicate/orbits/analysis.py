@@ -172,30 +172,33 @@ class GearOrbitStudy:
         return dataclasses.replace(self.full0, params=model.with_omega(self.p0, omega),
                                    period=model.mesh_period(omega))
 
-    def continuation(self, n: int, rejoin_distance: float = 0.0,
-                     birth: float | None = None, traced: list | None = None) -> Continuation:
+    def continuation(self, n: int, birth: float | None = None, traced: list | None = None) -> Continuation:
         """The continuation of period-``n`` orbits with this study's stopping rules.
         ``traced``: the point lists of the branch being traced (its halves so far; the last one
         grows with every accepted point), against which a new point is checked for an orbit
         traced already (:meth:`_traced_already`)."""
         cs = self.settings.continuation_settings(*self.omega_range)
-        seen = {"max": 0.0, "traced": traced if traced is not None else [[]]}
+        seen = {"traced": traced if traced is not None else [[]]}
         return Continuation(self.mesh_field, n, cs,
-                            stop=lambda point: self._stop(point, n, rejoin_distance, seen, birth))
+                            stop=lambda point: self._stop(point, n, seen, birth))
 
-    def _stop(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict,
-              birth: float | None = None) -> str | None:
+    def _stop(self, point: BranchPoint, n: int, seen: dict, birth: float | None = None) -> str | None:
         """Why the branch ends at ``point`` (a message), :data:`REJECT_STEP`, or ``None``.
         ``birth``: the Omega of the doubling the branch was born at, if it was."""
-        reason = self._end_reason(point, n, rejoin_distance, seen, birth)
+        reason = self._end_reason(point, n, seen, birth)
         if reason is None:
             reason = self._traced_already(point, n, seen["traced"])
+        elif reason is not REJECT_STEP and not isinstance(reason, EndBefore):
+            # a point kept as the end for another reason may also lie on another branch's
+            # orbit: the join is recorded first (branch_joins reads it from the message's start)
+            joined = self._traced_already(point, n, seen["traced"])
+            if joined is not None and not isinstance(joined, EndBefore):
+                reason = f"{joined}, and {reason}"
         if reason is None:
             seen["traced"][-1].append(point)
         return reason
 
-    def _end_reason(self, point: BranchPoint, n: int, rejoin_distance: float, seen: dict,
-                    birth: float | None = None) -> str | None:
+    def _end_reason(self, point: BranchPoint, n: int, seen: dict, birth: float | None = None) -> str | None:
         """The state bound, the fit domain and the return to a shorter orbit (:meth:`_stop`)."""
         if np.max(np.abs(point.state)) > STATE_BOUND:
             return f"state bound {STATE_BOUND:g} exceeded at Omega = {point.omega:.9g}"
@@ -205,9 +208,12 @@ class GearOrbitStudy:
                 return (f"left the fit domain |D| <= {self.half_width:g} of the polynomial at "
                         f"Omega = {point.omega:.9g}")
         # A period-n branch born at a doubling meets a period-n/q orbit again at a doubling
-        # (a branch point of P^n); past it the continuation would follow the shorter orbit or
-        # the same orbit shifted by n/q periods. It ends once its distance to the shorter orbit
-        # falls below the distance its first point had from the doubling.
+        # (a branch point of P^n), the vertex of the doubled branch; past it the continuation
+        # would follow the shorter orbit or the same orbit shifted by n/q periods. It ends
+        # there, where the shorter orbit's multiplier reaches -1: the doubling is located on the
+        # shorter orbit itself (:meth:`_shorter_doubling`) and named in the message. A dip of the
+        # distance to the shorter orbit alone ends nothing (it ended branches 0.01 and more
+        # before their vertex, where the orbit went on).
         field_ = self.mesh_field(point.omega)
         scale = 1.0 + np.max(np.abs(point.state))
         for q in _prime_factors(n):
@@ -217,31 +223,75 @@ class GearOrbitStudy:
                 continue
             # a step across the vertex of the doubling lands on the other half of the doubled
             # branch, the same orbit shifted by n/q periods: clearly nearer the previous point's
-            # shifted image than the previous point itself (a coarse step may never come near the
-            # vertex, so the distance test below would miss it and retrace the branch)
+            # shifted image than the previous point itself
             last = seen.get(q)
             if last is not None and np.max(np.abs(point.state - last[1])) < \
                     0.5 * np.max(np.abs(point.state - last[0])):
+                located = self._shorter_doubling(last[0], last[2], n // q, last[3])
                 return EndBefore(f"period fell to {n // q} at Omega = {last[2]:.9g} (passed the "
-                                 f"vertex of a doubling of the period-{n // q} branch)")
+                                 f"vertex of a doubling of the period-{n // q} orbit"
+                                 f"{_located_text(located)})")
             distance = np.max(np.abs(image.final_state - point.state)) / scale
             # the corrected point *is* the shorter orbit: either the branch has arrived at a
             # doubling of it (the two curves of fixed points of P^n cross there), or the
             # corrector jumped onto the parent branch, which runs close by next to a doubling;
-            # arrival only at a located doubling other than the one the branch was born at
+            # arrival only at a doubling located there other than the one the branch was born at
             if distance <= SAME_ORBIT_EXACT:
-                if not self._at_doubling(point.omega, n // q, birth):
+                located = self._shorter_doubling(point.state, point.omega, n // q, 0.0)
+                if located is None or (birth is not None and abs(located[0] - birth) <= 1e-6):
                     return REJECT_STEP
                 return (f"period fell to {n // q} at Omega = {point.omega:.9g} (rejoined the "
-                        f"period-{n // q} branch at a doubling)")
-            seen["max"] = max(seen["max"], distance)
-            seen[q] = (point.state, image.final_state, point.omega)
-            # near the doubling the distance shrinks like sqrt(|Omega - Omega*|); a step may
-            # pass the vertex without coming closer than a few per cent of the branch's spread
-            if distance < max(rejoin_distance, REJOIN_FRACTION * seen["max"]):
-                return (f"period fell to {n // q} at Omega = {point.omega:.9g} (rejoined the "
-                        f"period-{n // q} branch at a doubling)")
+                        f"period-{n // q} orbit at its doubling{_located_text(located)})")
+            sense = 0.0 if last is None else math.copysign(1.0, point.omega - last[2])
+            seen[q] = (point.state, image.final_state, point.omega, sense)
         return None
+
+    def _shorter_doubling(self, state, omega: float, m: int,
+                          sense: float) -> tuple[float, float] | None:
+        """``(Omega*, bracket)``: the doubling of the period-``m`` orbit next to ``state`` (a
+        point of a doubled branch near its vertex) at ``omega``: the period-``m`` orbit is
+        corrected by Newton's method from ``state`` and followed in Omega (fixed-Omega Newton)
+        up to two ``max_omega_step`` in the sense ``sense`` (both senses where it is 0) until
+        ``det(M + I)`` of its monodromy changes sign, then bisected to :data:`DOUBLING_OMEGA_TOL`.
+        None where there is no such orbit or no sign change within reach."""
+        from replicate.orbits.floquet import doubling_test
+
+        start = find_periodic_orbit(self.mesh_field(omega), np.asarray(state), m,
+                                    settings=self.shooting)
+        if not start.ok:
+            return None
+        reach = 2.0 * self.settings.max_omega_step
+        steps = 16
+        for direction in ((sense,) if sense else (1.0, -1.0)):
+            lo, lo_orbit = omega, start
+            g_lo = doubling_test(start.monodromy)
+            for k in range(1, steps + 1):
+                hi = omega + direction * reach * k / steps
+                orbit = find_periodic_orbit(self.mesh_field(hi), lo_orbit.state, m,
+                                            settings=self.shooting)
+                if not orbit.ok:
+                    break
+                if np.sign(doubling_test(orbit.monodromy)) != np.sign(g_lo):
+                    return self._bisect_doubling(lo, lo_orbit, hi, m, g_lo)
+                lo, lo_orbit = hi, orbit
+        return None
+
+    def _bisect_doubling(self, lo: float, lo_orbit, hi: float, m: int, g_lo: float):
+        """Bisection in Omega of a sign change of ``det(M + I)`` of the period-``m`` orbit
+        between ``lo`` (its orbit ``lo_orbit``, test value ``g_lo``) and ``hi``."""
+        from replicate.orbits.floquet import doubling_test
+
+        while abs(hi - lo) > DOUBLING_OMEGA_TOL:
+            mid = 0.5 * (lo + hi)
+            orbit = find_periodic_orbit(self.mesh_field(mid), lo_orbit.state, m,
+                                        settings=self.shooting)
+            if not orbit.ok:
+                break
+            if np.sign(doubling_test(orbit.monodromy)) == np.sign(g_lo):
+                lo, lo_orbit = mid, orbit
+            else:
+                hi = mid
+        return 0.5 * (lo + hi), abs(hi - lo)
 
     def _traced_already(self, point: BranchPoint, n: int, own: list) -> str | None:
         """Why the branch being traced ends at ``point``: its orbit is one traced already,
@@ -297,17 +347,13 @@ class GearOrbitStudy:
                 # kept: the step from the last point to it is the piece of the curve between
                 # the two branches (orbit_metrics counts it once, stable_sheets)
                 return f"joined branch {bi} at Omega = {omega:.9g} (the same period-{n} orbit)"
+            m = math.gcd(n, j + 1)
+            before = own[-1][-1] if own and own[-1] else point
+            located = self._shorter_doubling(before.state, before.omega, m, 0.0)
             return EndBefore(f"ran onto its own orbit shifted by {j + 1} periods at Omega = "
-                             f"{omega:.9g} (the vertex of a doubled branch)")
+                             f"{omega:.9g} (the vertex of a doubled branch: a doubling of the "
+                             f"period-{m} orbit{_located_text(located)})")
         return None
-
-    def _at_doubling(self, omega: float, m: int, birth: float | None) -> bool:
-        """A located doubling of a period-``m`` orbit lies within two Omega steps of ``omega``
-        (not counting the one at ``birth``)."""
-        reach = 2.0 * self.settings.max_omega_step
-        return any(bp.kind == PERIOD_DOUBLING and bp.n == m and abs(bp.omega - omega) <= reach
-                   and (birth is None or abs(bp.omega - birth) > 1e-9)
-                   for tb in self.branches for bp in tb.bifurcations)
 
     # -- orbit properties ---------------------------------------------------------------------
     def orbit_properties(self, point: BranchPoint, n: int) -> dict:
@@ -394,17 +440,17 @@ class GearOrbitStudy:
     # -- tracing ------------------------------------------------------------------------------
     def trace(self, state, omega: float, n: int, origin: str, *,
               first: BranchPoint | None = None,
-              rejoin_distance: float = 0.0, birth: float | None = None) -> TracedBranch | None:
+              birth: float | None = None) -> TracedBranch | None:
         """The branch through the orbit ``(state, omega)`` of period ``n``, both directions; or,
         from a ready ``first`` point (a branch born at a doubling), along its tangent only."""
         traced = [[first]] if first is not None else []
         halves = {}
         if first is not None:
-            cont = self.continuation(n, rejoin_distance, birth, traced)
+            cont = self.continuation(n, birth, traced)
             halves[1.0] = cont.run(first)
         for sense in (-1.0, 1.0) if first is None else ():
             # each half with its own stopping state (the previous point, the largest distance)
-            cont = self.continuation(n, rejoin_distance, birth, traced)
+            cont = self.continuation(n, birth, traced)
             start = cont.start(state, omega, sense)
             if start is None:
                 return None
@@ -451,12 +497,8 @@ class GearOrbitStudy:
                 log.info("%s %s: no period-%d orbit found at the doubling at %.6f",
                          self.case.name, self.system, 2 * n, bp.omega)
                 continue
-            image = integrate_periods(self.mesh_field(start.omega), start.state, n_record=n,
-                                      options=self.settings.options)
-            distance = float(np.max(np.abs(image.final_state - start.state)) /
-                             (1.0 + np.max(np.abs(start.state))))
             queue.append((start.state, start.omega, 2 * n, f"doubling at {bp.omega:.6f}",
-                          start, 0.5 * distance, bp.omega))
+                          start, bp.omega))
 
     def _attached(self, n: int, omega: float, ends_only: bool = False) -> bool:
         """A period-``n`` branch already starts or ends (rejoins) at the doubling at ``omega``."""
@@ -526,8 +568,10 @@ class GearOrbitStudy:
                     orbit, points = own, own_points
                 else:
                     iterates = _iterates(field_, guess, n, options)
-                    # a cheap filter only: the decision is made on the corrected orbit below
-                    if np.min(np.max(np.abs(iterates - z), axis=1)) > PREFILTER * scale:
+                    # a cheap filter only: the decision is made on the corrected orbit below;
+                    # a failed integration of the guess (NaN rows) filters nothing out
+                    if np.isfinite(iterates).all() and \
+                            np.min(np.max(np.abs(iterates - z), axis=1)) > PREFILTER * scale:
                         continue
                     orbit = find_periodic_orbit(field_, guess, n, settings=self.shooting)
                     if not orbit.ok or np.max(np.abs(orbit.state - guess)) > reach:
@@ -587,7 +631,7 @@ class GearOrbitStudy:
         traj = integrate_periods(field_, z_rest, n_transient=s.seed_transient, n_record=1,
                                  options=s.options)
         if traj.ok:
-            queue.append((traj.final_state, lo, 1, "low-Omega period-1 orbit", None, 0.0, None))
+            queue.append((traj.final_state, lo, 1, "low-Omega period-1 orbit", None, None))
         self._drain(queue)
 
     def place(self, sweep: pd.DataFrame | None, sweep_resolution=None) -> None:
@@ -616,7 +660,7 @@ class GearOrbitStudy:
                 m = minimal_period(self.mesh_field(omega), orbit, options=s.options)
                 self._drain([(orbit.state, omega, m,
                               f"sweep point {row.mode}/{row.direction} #{row.point_index}",
-                              None, 0.0, None)])
+                              None, None)])
                 hit = self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_LOOSE)
         # a sweep that has not settled next to a doubling can read a period-m orbit as
         # period n = k m (its samples alternate, slowly decaying): the orbit's minimal period
@@ -699,12 +743,18 @@ class GearOrbitStudy:
         return float(np.max(deviation) / (1.0 + np.max(np.abs(z))))
 
     def _bifurcation_omegas(self, index: int) -> list[float]:
-        """Located bifurcations of branch ``index``, and its ends where it rejoined the shorter
-        orbit at a doubling (located on the parent branch)."""
+        """Located bifurcations of branch ``index``, and those of its ends that lie at a
+        doubling (its birth, a return to the shorter orbit: located on that orbit)."""
+        from replicate.orbits.sheets import branch_end, end_messages
+
         tb = self.branches[index]
         out = [bp.omega for bp in tb.bifurcations]
-        if "period fell" in tb.branch.message:
-            out += [tb.branch.points[0].omega, tb.branch.points[-1].omega]
+        first, last = end_messages(tb.branch.message, tb.origin)
+        for point, message, at_birth in ((tb.branch.points[0], first, tb.origin.startswith("doubling at")),
+                                         (tb.branch.points[-1], last, False)):
+            end = branch_end(message, tb.origin, point.omega, at_birth)
+            if end.explains:
+                out.append(point.omega)
         return out
 
     @staticmethod
@@ -714,15 +764,14 @@ class GearOrbitStudy:
 
     def _drain(self, queue):
         while queue and len(self.branches) < self.settings.max_branches:
-            state, omega, n, origin, first, rejoin, doubling = queue.pop(0)
+            state, omega, n, origin, first, doubling = queue.pop(0)
             if doubling is not None and self._attached(n, doubling, ends_only=True):
                 continue
             z = np.asarray(state)
             # covered only if a traced orbit is this very orbit (both are Newton-converged)
             if self.branches and self._same_orbit(self.on_branch(z, omega, n), SAME_ORBIT_EXACT):
                 continue
-            tb = self.trace(z, omega, n, origin, first=first, rejoin_distance=rejoin,
-                            birth=doubling)
+            tb = self.trace(z, omega, n, origin, first=first, birth=doubling)
             if tb is not None:
                 self.trace_doublings(tb, queue)
 
@@ -749,7 +798,8 @@ class GearOrbitStudy:
                              "multiplier_abs": abs(bp.multiplier), "flank": bp.flank,
                              "stable_before": bp.stable_before, "stable_after": bp.stable_after,
                              "located": bp.located, "bracket": bp.bracket,
-                             "d": float(bp.state[0]), "d_rate": float(bp.state[1])})
+                             "d": float(bp.state[0]), "d_rate": float(bp.state[1]),
+                             "segment": bp.index})
         return pd.DataFrame(rows, columns=BIFURCATION_COLUMNS)
 
     def complex_pair_max(self) -> float:
@@ -767,9 +817,8 @@ SAME_ORBIT_LOOSE = 1e-3
 #: A sweep point is compared with a branch's corrected orbit only if the interpolated branch state
 #: is within this relative distance of it (a coarse branch step interpolates poorly near a peak).
 PREFILTER = 0.5
-#: A doubled branch ends (has rejoined the shorter orbit at a doubling) when its distance to the
-#: shorter orbit falls below this fraction of the largest distance seen on the branch.
-REJOIN_FRACTION = 0.05
+#: A doubling of the shorter orbit where a doubled branch ends is located to this (in Omega).
+DOUBLING_OMEGA_TOL = 1e-7
 #: n-periods of the sweep integrator's samples from which its spread about an orbit is taken
 #: (:meth:`GearOrbitStudy.sweep_integrator_spread`).
 SPREAD_ITERATIONS = 64
@@ -788,6 +837,13 @@ def settling_periods(mode: str, omega: float, resolution) -> int:
             + record_periods(omega, resolution))
 
 
+def _located_text(located: tuple[float, float] | None) -> str:
+    """The located doubling in a branch-end message (``", located at Omega = ..."``)."""
+    if located is None:
+        return ", not located within two max_omega_step"
+    return f", located at Omega = {located[0]:.9g} +- {located[1]:.1g}"
+
+
 def _prime_factors(n: int) -> list[int]:
     out, q = [], 2
     while q * q <= n:
@@ -803,7 +859,7 @@ def _prime_factors(n: int) -> list[int]:
 
 BIFURCATION_COLUMNS = ["case", "system", "kind", "omega", "period", "branch", "multiplier_re",
                        "multiplier_im", "multiplier_abs", "flank", "stable_before",
-                       "stable_after", "located", "bracket", "d", "d_rate"]
+                       "stable_after", "located", "bracket", "d", "d_rate", "segment"]
 
 
 def _of_minimal_period(points: np.ndarray) -> bool:
@@ -941,7 +997,7 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     write_csv(points_out, points)
     write_csv(membership_out, membership)
     if jumps_out is not None:
-        from replicate.orbits.metrics import sweep_jumps
+        from replicate.orbits.metrics import JUMP_COLUMNS, sweep_jumps
 
         grid = np.unique(sweep["omega"].to_numpy())
         step = float(grid[-1] - grid[0]) / max(1, grid.size - 1)
@@ -953,7 +1009,6 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     return study
 
 
-JUMP_COLUMNS = ["omega_from", "omega_to", "direction", "branch_from", "branch_to", "explained_by"]
 MEMBERSHIP_COLUMNS = ["mode", "direction", "point_index", "omega", "period", "branch", "segment",
                       "stable", "within_rtol", "within_sweep_integrator", "near_bifurcation",
                       "slow_transient", "misread_period", "on_stable_branch", "distance",
@@ -984,7 +1039,10 @@ def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -
     segment's (Newton from an unstable sheet may reach a stable orbit of another branch), and
     only one of minimal period ``n`` (next to a doubling, Newton on a period-2m segment may reach
     the period-m orbit, which is that orbit's, not this branch's)."""
+    from replicate.orbits.sheets import all_sheets
+
     field_ = study.mesh_field(omega)
+    sheets = all_sheets(branches)
     found = []
     for branch_id, rows in branches.groupby("branch", sort=True):
         rows = rows.sort_values("point")
@@ -1009,8 +1067,24 @@ def attractors_at(study: GearOrbitStudy, branches: pd.DataFrame, omega: float) -
             scale = 1e-6 * (1.0 + np.max(np.abs(points)))
             if any(np.min(np.max(np.abs(a["points"] - points[0]), axis=1)) < scale for a in found):
                 continue
-            found.append({"branch": int(branch_id), "period": n, "points": points})
+            extremes = integrate_periods(field_, orbit.state, n_record=n, extremum_component=0,
+                                         options=study.settings.options)
+            found.append({"branch": int(branch_id), "period": n, "points": points,
+                          "segment": k, "sheet": attractor_name(sheets, int(branch_id), n, k),
+                          "abs_d_max": float(max(abs(extremes.component_max),
+                                                 abs(extremes.component_min)))})
     return found
+
+
+def attractor_name(sheets: dict, branch: int, period: int, segment: int) -> str:
+    """The name of the stable sheet holding ``segment`` of ``branch``
+    (:mod:`replicate.orbits.sheets`: ``P1 b0 upper``), the name the basin legends, the
+    continuation figure and the sweep-jump list share; a stable stretch between two unstable
+    branch points (shorter than one continuation step) is named by its segment."""
+    from replicate.orbits.sheets import sheet_at
+
+    sheet = sheet_at(sheets, branch, segment)
+    return sheet.name if sheet is not None else f"P{period} b{branch} segment {segment}"
 
 
 def basin_figure_stem(system: str, omega: float) -> str:
@@ -1072,18 +1146,22 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
         for i, a in enumerate(attractors):
             rows.append({"case": case.name, "system": system, "omega": om, "attractor": i,
                          "kind": f"period-{a['period']}", "branch": a["branch"],
+                         "sheet": a["sheet"], "abs_d_max": a["abs_d_max"],
                          "d": float(a["points"][0, 0]), "d_rate": float(a["points"][0, 1]),
                          "cells": int(np.sum(labels == i)),
                          "fraction": float(np.sum(labels == i) / total)})
         for code, kind in ((-1, "chaotic/other"), (-2, "failed")):
             rows.append({"case": case.name, "system": system, "omega": om, "attractor": code,
-                         "kind": kind, "branch": -1, "d": math.nan, "d_rate": math.nan,
+                         "kind": kind, "branch": -1, "sheet": kind, "abs_d_max": math.nan,
+                         "d": math.nan, "d_rate": math.nan,
                          "cells": int(np.sum(labels == code)),
                          "fraction": float(np.sum(labels == code) / total)})
         panels.append({"omega": om, "rows": int(labels.shape[0]), "cols": int(labels.shape[1]),
                        "labels": labels.ravel().tolist(), "d": d_values.tolist(),
                        "rate": r_values.tolist(),
                        "attractors": json.dumps([{"branch": a["branch"], "period": a["period"],
+                                                  "sheet": a["sheet"],
+                                                  "abs_d_max": a["abs_d_max"],
                                                   "points": a["points"].tolist()}
                                                  for a in attractors])})
         log.info("%s %s: basins at Omega = %.6f, %d attractors, %d x %d cells", case.name,
@@ -1110,5 +1188,5 @@ def basin_panel(grids: pd.DataFrame, omega: float) -> dict:
 GRID_COLUMNS = ["omega", "rows", "cols", "labels", "d", "rate", "attractors"]
 
 
-BASIN_COLUMNS = ["case", "system", "omega", "attractor", "kind", "branch", "d", "d_rate", "cells",
-                 "fraction"]
+BASIN_COLUMNS = ["case", "system", "omega", "attractor", "kind", "branch", "sheet", "abs_d_max",
+                 "d", "d_rate", "cells", "fraction"]

@@ -39,7 +39,6 @@ branch points (``branches_<system>.parquet``), the membership of the sweeps' per
 from __future__ import annotations
 
 import math
-import re
 from typing import Sequence
 
 import numpy as np
@@ -51,6 +50,14 @@ from replicate.orbits.bifurcations import (
     GRAZING,
     NEIMARK_SACKER,
     PERIOD_DOUBLING,
+)
+from replicate.orbits.sheets import (
+    JOINED,
+    Sheet,
+    all_sheets,
+    attractor_ids,
+    end_messages,
+    sheet_at,
 )
 
 #: metric name -> (description, unit), in the form of ``replicate.summary.METRICS``
@@ -79,8 +86,6 @@ ORBIT_METRICS: dict[str, tuple[str, str]] = {
         "of those, the sweep left the sheet within two grid steps of the located fold", "count"),
 }
 
-#: the message of a branch that ended on another branch's orbit (GearOrbitStudy._traced_already)
-_JOINED = re.compile(r"joined branch (\d+) at Omega")
 
 RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD = "left at the fold", "left early", "past the fold"
 NOT_RIDDEN = "not ridden"
@@ -178,22 +183,23 @@ def stable_sheets(branches: pd.DataFrame, omega: np.ndarray,
     segment that brackets it. A segment with one stable and one unstable end is stable from its
     stable end up to the located bifurcation point inside it (from ``points``), if any. The
     segment along which a branch joined another (:func:`branch_joins`) counts only outside the
-    other branch's Omega span, which holds that orbit already."""
+    piece of the other branch that holds the joined orbit (:func:`_join_cover`)."""
     count = np.zeros(omega.size, dtype=np.int64)
     changes = {}
     if points is not None and len(points):
         mixed = points[points["stable_before"] != points["stable_after"]]
         changes = {b: rows["omega"].to_numpy() for b, rows in mixed.groupby("branch")}
     joins = branch_joins(branches)
-    spans = _branch_spans(branches)
-    for branch_id, rows in branches.groupby("branch", sort=False):
-        rows = rows.sort_values("point")
+    by_branch = {b: rows.sort_values("point") for b, rows in branches.groupby("branch", sort=False)}
+    for branch_id, rows in by_branch.items():
         om = rows["omega"].to_numpy()
         st = rows["stable"].to_numpy()
         located = changes.get(branch_id, np.zeros(0))
         joined = {}
         for segment, other in joins.get(branch_id, ()):
-            joined.setdefault(segment, []).append(other)
+            # the join point is the end of the segment that lies on the other branch's orbit
+            end = om[0] if segment == 0 and _joined_at_start(rows, other) else om[-1]
+            joined.setdefault(segment, []).append(_join_cover(by_branch.get(other), end))
         for k in range(len(om) - 1):
             lo, hi = sorted((om[k], om[k + 1]))
             if not (st[k] or st[k + 1]):
@@ -206,8 +212,7 @@ def stable_sheets(branches: pd.DataFrame, omega: np.ndarray,
                 cut = inside[np.argmin(np.abs(inside - stable_end))]
                 lo, hi = sorted((stable_end, cut))
             pieces = [(lo, hi)]
-            for other in joined.get(k, ()):
-                a, b = spans[other]
+            for a, b in joined.get(k, ()):
                 pieces = [piece for lo_, hi_ in pieces
                           for piece in ((lo_, min(hi_, a)), (max(lo_, b), hi_))]
             # half-open so that a grid point on a shared end is counted once per sheet
@@ -217,56 +222,30 @@ def stable_sheets(branches: pd.DataFrame, omega: np.ndarray,
     return count
 
 
-def _branch_spans(branches: pd.DataFrame) -> dict:
-    """``{branch: (lowest, highest Omega of its points)}``."""
-    return {b: (rows["omega"].min(), rows["omega"].max()) for b, rows in branches.groupby("branch")}
+def _join_cover(rows: pd.DataFrame | None, omega: float) -> tuple[float, float]:
+    """The Omega span of the piece of a branch (its rows, in arclength order) that holds its
+    orbit at ``omega``: its segment nearest ``omega`` and the segments on from it in both
+    directions while Omega keeps its sense (up to the next fold). A branch folded elsewhere
+    covers other Omega with other orbits, which its whole span would wrongly include."""
+    if rows is None or len(rows) < 2:
+        return (math.inf, -math.inf) if rows is None or not len(rows) else \
+            (float(rows["omega"].iloc[0]), float(rows["omega"].iloc[0]))
+    om = rows["omega"].to_numpy()
+    lo_, hi_ = np.minimum(om[:-1], om[1:]), np.maximum(om[:-1], om[1:])
+    k = int(np.argmin(np.maximum(lo_ - omega, 0.0) + np.maximum(omega - hi_, 0.0)))
+    sense = np.sign(np.diff(om))
+    first = last = k
+    while first > 0 and sense[first - 1] == sense[k]:
+        first -= 1
+    while last < sense.size - 1 and sense[last + 1] == sense[k]:
+        last += 1
+    return float(om[first:last + 2].min()), float(om[first:last + 2].max())
 
 
-def _segment_spans(branches: pd.DataFrame) -> dict:
-    """``{branch: [(lo, hi) of each segment's Omega]}``."""
-    out = {}
-    for b, rows in branches.groupby("branch"):
-        om = rows.sort_values("point")["omega"].to_numpy()
-        out[b] = [tuple(sorted((om[k], om[k + 1]))) for k in range(len(om) - 1)]
-    return out
-
-
-def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.DataFrame,
-                grid_step: float, window: int = 2) -> tuple[int, int, list[dict]]:
-    """Jumps of the up/down sweeps between periodic attractors, and how many a located
-    bifurcation point explains (see the module docstring)."""
-    folds_by_branch = {b: rows for b, rows in points[points["kind"] == FOLD].groupby("branch")}
-    ends = doubling_ends(branches)
-    joins = branch_joins(branches)
-    parents = doubling_parents(points, branches)
-    spans = _branch_spans(branches)
-    segments = _segment_spans(branches)
-    reach = grid_step * window
-    listed = []
-    for direction in ("up", "down"):
-        rows = membership[(membership["mode"] == "continuation")
-                          & (membership["direction"] == direction)].sort_values("point_index")
-        if direction == "down":
-            rows = rows.iloc[::-1]
-        prev = None
-        for row in rows.itertuples(index=False):
-            if prev is not None and abs(row.point_index - prev.point_index) == 1 \
-                    and row.branch >= 0 and prev.branch >= 0:
-                jump = row.branch != prev.branch and not (
-                    _across_join(prev, row, joins, segments, reach)
-                    or _misread_child(prev, row, parents, spans))
-                if row.branch == prev.branch:
-                    lo, hi = sorted((prev.segment, row.segment))
-                    folds = folds_by_branch.get(row.branch)
-                    jump = folds is not None and bool(
-                        ((folds["omega"] >= min(prev.omega, row.omega) - grid_step)
-                         & (folds["omega"] <= max(prev.omega, row.omega) + grid_step)).any()
-                        and hi - lo > 2)
-                if jump:
-                    listed.append(_explain(prev, row, points, ends, reach))
-            prev = row
-    explained = sum(1 for j in listed if j["explained_by"])
-    return len(listed), explained, listed
+def _joined_at_start(rows: pd.DataFrame, other: int) -> bool:
+    first = end_messages(rows["branch_message"].iloc[0], rows["origin"].iloc[0])[0]
+    joined = JOINED.match(first)
+    return bool(joined) and int(joined.group(1)) == other
 
 
 def branch_joins(branches: pd.DataFrame) -> dict:
@@ -275,94 +254,84 @@ def branch_joins(branches: pd.DataFrame) -> dict:
     the two branches are one curve of orbits, joined along that segment."""
     out = {}
     for b, rows in branches.groupby("branch"):
-        for segment, _, message, _ in _branch_ends(rows):
-            joined = _JOINED.match(message)
+        rows = rows.sort_values("point")
+        last = len(rows) - 1
+        messages = end_messages(rows["branch_message"].iloc[0], rows["origin"].iloc[0])
+        for segment, message in zip((0 if last else -1, last - 1), messages):
+            joined = JOINED.match(message)
             if joined:
                 out.setdefault(b, []).append((segment, int(joined.group(1))))
     return out
 
 
-def _branch_ends(rows: pd.DataFrame) -> list[tuple]:
-    """``(segment, end Omega, message, at_birth)`` of a branch's first and last points (a
-    branch of one point has no segment: ``-1``).
-
-    The joined branch runs from the end of its downward half to the end of its upward half, and
-    ``branch_message`` joins the halves' messages in that order (``"; "``); a branch born at a
-    doubling has one half, from its birth (its first point) along the switching tangent."""
-    rows = rows.sort_values("point")
-    om = rows["omega"].to_numpy()
-    messages = str(rows["branch_message"].iloc[0]).split("; ")
-    born = str(rows["origin"].iloc[0]).startswith("doubling at")
-    halves = ["", *messages] if born else (messages + [""])[:2]
-    last = len(om) - 1
-    return [(0 if last else -1, om[0], halves[0], born), (last - 1, om[-1], halves[-1], False)]
-
-
-def doubling_parents(points: pd.DataFrame, branches: pd.DataFrame) -> dict:
-    """``{child: {parent, ...}}``: the branches on which the doubling a branch was born at
-    (its origin ``doubling at <Omega>``, to 6 decimals) is located."""
-    doublings = points[points["kind"] == PERIOD_DOUBLING] if len(points) else points
-    out = {}
-    for b, rows in branches.groupby("branch"):
-        origin = str(rows["origin"].iloc[0])
-        if not origin.startswith("doubling at "):
-            continue
-        at = float(origin.removeprefix("doubling at "))
-        near = doublings[(doublings["omega"] - at).abs() <= 5.1e-7]
-        out[b] = {int(p) for p in near["branch"] if p != b}
-    return out
-
-
-def _across_join(a, b, joins, spans, reach) -> bool:
-    """The sweep steps from one branch to the other across the segment along which one joined
-    the other: within ``reach`` of it in Omega, and the point on the joining branch on that
-    segment or the next (not on another sheet of that branch folded back near the join)."""
-    for on_j, j, k in ((a, a.branch, b.branch), (b, b.branch, a.branch)):
-        for segment, other in joins.get(j, ()):
-            if other != k or abs(int(on_j.segment) - segment) > 1:
+def sweep_jumps(membership: pd.DataFrame, points: pd.DataFrame, branches: pd.DataFrame,
+                grid_step: float, window: int = 2) -> tuple[int, int, list[dict]]:
+    """Jumps of the up/down sweeps between periodic attractors, how many the end of the sheet
+    they leave explains, and the list (see the module docstring, *sweep jumps*; the columns are
+    :data:`JUMP_COLUMNS`)."""
+    sheets = all_sheets(branches, points)
+    ids = attractor_ids(sheets)
+    reach = grid_step * window
+    listed = []
+    for direction in ("up", "down"):
+        rows = membership[(membership["mode"] == "continuation")
+                          & (membership["direction"] == direction)].sort_values("point_index")
+        if direction == "down":
+            rows = rows.iloc[::-1]
+        prev = prev_sheet = None
+        for row in rows.itertuples(index=False):
+            sheet = _resolved_sheet(row, sheets)
+            if sheet is None:
                 continue
-            lo, hi = spans[j][segment]
-            if min(a.omega, b.omega) - reach <= hi and lo <= max(a.omega, b.omega) + reach:
-                return True
-    return False
+            if prev_sheet is not None and \
+                    ids[(sheet.branch, sheet.first)] != ids[(prev_sheet.branch, prev_sheet.first)]:
+                listed.append(_explain(prev, prev_sheet, row, sheet, sheets, ids, reach))
+            prev, prev_sheet = row, sheet
+    explained = sum(1 for j in listed if j["explained_by"])
+    return len(listed), explained, listed
 
 
-def _misread_child(a, b, parents, spans) -> bool:
-    """One point's period-``n`` sample was placed on the period-``n/k`` parent as misread
-    (Newton from it converged to the parent, which the child orbit lies next to past the
-    doubling), the other lies on the child born at a doubling of that parent, the sweep read the
-    child's period at both, and the misread point lies where the child exists: the sweep was on
-    the child all along, and did not jump."""
-    for m, c in ((a, b), (b, a)):
-        lo, hi = spans.get(c.branch, (math.inf, -math.inf))
-        if getattr(m, "misread_period", 0) and m.period == c.period \
-                and m.branch in parents.get(c.branch, ()) and lo <= m.omega <= hi:
-            return True
-    return False
+#: the columns of ``sweep_jumps_<system>.csv`` (one row per jump, :func:`sweep_jumps`)
+JUMP_COLUMNS = ["direction", "omega_from", "omega_to", "bridged", "branch_from", "sheet_from",
+                "branch_to", "sheet_to", "explained_by", "end_omega", "left_sheet_end"]
 
 
-def doubling_ends(branches: pd.DataFrame) -> dict:
-    """Per branch, the Omega of its ends that lie at a period doubling located on its parent
-    (or child) branch: the first point of a branch born at a doubling, and an end where it
-    rejoined the shorter orbit ("period fell to ..."). An end for any other reason (the Omega
-    range, a failed corrector, ``max_points``, a join) is no bifurcation and explains no jump."""
-    return {b: [end for _, end, message, at_birth in _branch_ends(rows)
-                if at_birth or message.startswith("period fell")]
-            for b, rows in branches.groupby("branch")}
+def _resolved_sheet(row, sheets) -> Sheet | None:
+    """The stable sheet a sweep point lies on, or None: not on a traced branch, misread (its
+    orbit has a shorter period than the sweep read: the sweep has not settled), or on a segment
+    with two unstable ends."""
+    if row.branch < 0 or getattr(row, "misread_period", 0):
+        return None
+    return sheet_at(sheets, int(row.branch), int(row.segment))
 
 
-def _explain(a, b, points, ends, reach):
+def _explain(a, left: Sheet, b, landed: Sheet, sheets, ids, reach) -> dict:
+    """The jump from ``a`` on sheet ``left`` to ``b`` on ``landed``: explained by the end of the
+    left attractor (its sheets, a join excluded) that lies between the two points (within
+    ``reach``) and takes the attractor away; of several, the one nearest ``a``."""
+    attractor = ids[(left.branch, left.first)]
+    ends = [e for ss in sheets.values() for s in ss if ids[(s.branch, s.first)] == attractor
+            for e in s.ends if e.joined < 0]
     lo, hi = min(a.omega, b.omega) - reach, max(a.omega, b.omega) + reach
-    near = points[(points["branch"].isin([a.branch, b.branch]))
-                  & (points["omega"] >= lo) & (points["omega"] <= hi)
-                  & points["kind"].isin([FOLD, PERIOD_DOUBLING, GRAZING, BORDER_COLLISION])]
-    kinds = sorted(set(near["kind"]))
-    for br in (a.branch, b.branch):
-        if any(lo <= e <= hi for e in ends.get(br, ())):
-            kinds.append("doubling_at_branch_end")
-    return {"omega_from": a.omega, "omega_to": b.omega, "direction": a.direction,
-            "branch_from": int(a.branch), "branch_to": int(b.branch),
-            "explained_by": ",".join(kinds)}
+    between = sorted((e for e in ends if lo <= e.omega <= hi),
+                     key=lambda e: (not e.explains, abs(e.omega - a.omega)))
+    up = b.omega > a.omega
+    if between:
+        end = between[0]
+        described = end.reason
+    else:
+        ahead = [e for e in ends if (e.omega > a.omega) == up]
+        end = min(ahead, key=lambda e: abs(e.omega - a.omega)) if ahead else None
+        described = "no end between the points" + (
+            f"; the next end in the sweep direction: {end.reason}" if end else "")
+    explains = bool(between) and end.explains
+    return {"direction": a.direction, "omega_from": a.omega, "omega_to": b.omega,
+            "bridged": abs(int(b.point_index) - int(a.point_index)) - 1,
+            "branch_from": int(a.branch), "sheet_from": left.name,
+            "branch_to": int(b.branch), "sheet_to": landed.name,
+            "explained_by": end.kind if explains else "",
+            "end_omega": end.omega if between else math.nan,
+            "left_sheet_end": described}
 
 
 def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.DataFrame,
