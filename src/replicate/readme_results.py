@@ -136,7 +136,10 @@ def render(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
         f"{_count(lookup(table, s, 'orbits', 'orbit_sweep_jumps'))}"
         for s in ("A", "B")
     ]
+    bridged = [_count(lookup(table, s, "orbits", "orbit_sweep_jumps_bridged")) for s in ("A", "B")]
     lines.append(f"| up/down sweep jumps explained by a located bifurcation | {jumps[0]} | {jumps[1]} |")
+    lines.append(f"| of those jumps, across unresolved sweep points (bridged) | {bridged[0]} | "
+                 f"{bridged[1]} |")
     lines.append("")
     for verdict in VERDICTS:
         if counts[verdict]:

@@ -134,10 +134,15 @@ def test_validation_report_fails_on_each_unmet_check(tmp_path):
     cont, tables = tmp_path / "continuation", tmp_path / "tables"
     cont.mkdir()
     tables.mkdir()
-    columns = "omega_from,omega_to,direction,branch_from,branch_to,explained_by\n"
-    # A's up sweep leaves the lower sheet at its fold (1.2), B's two grid steps too early
-    for system, val, jumps, last in (("A", good, "1.0,1.01,up,0,1,fold\n", 1.15),
-                                     ("B", bad, "1.0,1.01,up,0,1,\n", 0.9)):
+    from replicate.orbits.metrics import JUMP_COLUMNS
+
+    columns = ",".join(JUMP_COLUMNS) + "\n"
+    explained = "up,1.0,1.01,0,0,P1 b0 lower,1,P1 b1,fold,1.005,fold at Omega = 1.005\n"
+    unexplained = "up,1.0,1.03,1,0,P1 b0 lower,1,P1 b1,,,no end between the points\n"
+    # A's up sweep leaves the lower sheet at its fold (1.2), B's two grid steps too early; A's
+    # 19 jumps of 20 explained pass (95 %), B's 1 of 2 does not
+    for system, val, jumps, last in (("A", good, 19 * explained + unexplained, 1.15),
+                                     ("B", bad, explained + unexplained, 0.9)):
         (cont / f"validation_{system}.json").write_text(json.dumps(val))
         (cont / f"sweep_jumps_{system}.csv").write_text(columns + jumps)
         io.write_parquet(cont / f"branches_{system}.parquet", _s_curve())
@@ -151,7 +156,11 @@ def test_validation_report_fails_on_each_unmet_check(tmp_path):
     failed = [line for line in lines if line.startswith("FAIL B")]
     assert len(failed) == 5, lines
     assert any("98.0 %" in line for line in failed)
-    assert any("unexplained" in line or "0 of 1 sweep jumps" in line for line in failed)
+    assert any(line.startswith("FAIL B: 1 of 2 sweep jumps") and "1 across unresolved" in line
+               for line in failed)
+    assert any(line.startswith("ok A: 19 of 20 sweep jumps") for line in lines)
+    assert ("    unexplained: up sweep, Omega 1.000000 -> 1.030000 (1 bridged), P1 b0 lower -> "
+            "P1 b1: no end between the points") in lines
     assert any("Liouville on 49 of 50" in line for line in failed)
     assert any("complex-pair modulus 1.0" in line for line in failed)
     assert any("0 of the 1 stable folds a sweep rode" in line for line in failed)

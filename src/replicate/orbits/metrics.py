@@ -19,15 +19,17 @@ branch points (``branches_<system>.parquet``), the membership of the sweeps' per
   non-periodic attractor if some sweep found chaotic or quasi-periodic motion there. The
   coexistence width is the total grid cell width (``summary.cell_widths``) where that count is
   at least 2.
-* **sweep jumps explained**: consecutive points of an up or down sweep, both periodic and on a
-  traced branch, whose orbits are not joined along a branch without a fold between them (a jump
-  of the sweep); *explained* when a located fold, doubling, grazing/border collision lies within
-  ``window`` grid steps on one of the two branches, or one of the branches ends there. Two
-  steps are no jump: across the point where one branch ran onto the other's orbit (they are one
-  curve of orbits, :func:`branch_joins`), and between a sample the membership placed on the
-  parent of a doubling as misread (Newton from it fell onto the parent, next to which the child
-  runs) and the child born there, when the sweep read the child's period at both and the
-  misread point lies within the child's Omega span (:func:`_misread_child`).
+* **sweep jumps**: an up or down sweep changes attractor between two consecutive *resolved*
+  points (on a traced branch, on a stable sheet of it, not misread: :mod:`.sheets`), whatever
+  lies between them: points not periodic, on no branch or misread (the sweep had not settled)
+  are *bridged*, and the list says how many. Two sheets joined along a branch join (one curve
+  of orbits traced as two branches, :func:`branch_joins`) or round an isola's closing point
+  are one attractor: no jump. Each jump names the sheet it left and the one it landed on; it is
+  *explained* when an end of the left attractor that takes it away (a located fold, doubling,
+  border collision, a birth at a doubling, a doubled branch's return to its shorter orbit at
+  that orbit's located doubling) lies between the two points, within ``window`` grid steps. A
+  jump whose left sheet ends otherwise (the Omega range, a failed corrector) or not between
+  the points is listed unexplained, with the left sheet's end, never dropped.
 * **ridden fold** (:func:`fold_rides`): a stable fold whose stable sheet (the run of stable
   branch points ending at the fold) carries points of the sweep that approaches it (the up
   sweep for a sheet below the fold's Omega, the down sweep for one above). The sweep must leave
@@ -80,6 +82,8 @@ ORBIT_METRICS: dict[str, tuple[str, str]] = {
         "fraction of the sweeps' periodic points lying on a stable traced branch", "fraction"),
     "orbit_sweep_jumps": ("jumps of the up/down sweeps between two periodic attractors", "count"),
     "orbit_sweep_jumps_explained": ("of those, explained by a located bifurcation", "count"),
+    "orbit_sweep_jumps_bridged": (
+        "of those, across one or more unresolved sweep points (bridged)", "count"),
     "orbit_stable_folds_ridden": (
         "stable folds whose stable sheet the approaching up or down sweep rode", "count"),
     "orbit_ridden_folds_left_at_fold": (
@@ -383,6 +387,7 @@ def orbit_metrics(points: pd.DataFrame, branches: pd.DataFrame, membership: pd.D
         if len(membership) else math.nan,
         "orbit_sweep_jumps": n_jumps,
         "orbit_sweep_jumps_explained": n_explained,
+        "orbit_sweep_jumps_bridged": sum(1 for j in listed if j["bridged"] > 0),
         "orbit_stable_folds_ridden": int((rides != NOT_RIDDEN).sum()),
         "orbit_ridden_folds_left_at_fold": int((rides == RIDE_AT_FOLD).sum()),
     }

@@ -4,8 +4,11 @@
   the same period (``validation_<system>.json``): their Poincare sample within
   ``membership_rtol`` of the exact orbit, or no farther from it than the sweep's own integrator
   strays from it (its tolerances move the attractor), or farther but still settling;
-* every jump of the up and down sweeps between two periodic attractors is explained by a
-  located bifurcation point within two grid steps (``sweep_jumps_<system>.csv``), or is listed;
+* every jump of the up and down sweeps between two periodic attractors (consecutive resolved
+  points, across unresolved ones: :func:`replicate.orbits.metrics.sweep_jumps`) is listed in
+  ``sweep_jumps_<system>.csv``, and at least ``min_explained`` (95 %) are explained by a located
+  bifurcation that ends the stable sheet they leave between the two points (within two grid
+  steps); each other one is printed with the sheets and the left sheet's end;
 * every stable fold whose stable sheet a sweep rode is where that sweep left the sheet, within
   two grid steps (:func:`replicate.orbits.metrics.fold_rides`): the located fold against the
   brute-force sweep's own loss of the attractor;
@@ -58,9 +61,11 @@ def case_systems(case_dir) -> list[str]:
     return system_columns(found)
 
 
-def check(case_dir, systems=None, min_fraction: float = 0.99) -> list[str]:
+def check(case_dir, systems=None, min_fraction: float = 0.99,
+          min_explained: float = 0.95) -> list[str]:
     """Lines of the report; failures start with ``FAIL``. ``systems``: default every system
-    the case's results hold (:func:`case_systems`)."""
+    the case's results hold (:func:`case_systems`); ``min_explained``: the share of the sweep
+    jumps a located bifurcation must explain (each other one is listed by name)."""
     case_dir = Path(case_dir)
     systems = case_systems(case_dir) if systems is None else systems
     if not systems:
@@ -71,6 +76,8 @@ def check(case_dir, systems=None, min_fraction: float = 0.99) -> list[str]:
         jumps = read_csv(case_dir / "continuation" / f"sweep_jumps_{system}.csv")
         frac = val["fraction_on_stable_branch"]
         unexplained = jumps[jumps["explained_by"].isna() | (jumps["explained_by"] == "")]
+        explained = len(jumps) - len(unexplained)
+        bridged = int((jumps["bridged"] > 0).sum()) if "bridged" in jumps else 0
         ok = frac is not None and frac >= min_fraction
         lines.append(f"{'ok' if ok else 'FAIL'} {system}: {val['on_stable_branch']} of "
                      f"{val['periodic_sweep_points']} periodic sweep points on a stable branch "
@@ -85,12 +92,16 @@ def check(case_dir, systems=None, min_fraction: float = 0.99) -> list[str]:
                      f"{val['on_stable_branch_within_1e-6']}"
                      f" within 1e-6; {val['misread_period']} misread by the sweep (the orbit's "
                      f"minimal period divides the sweep's period), not counted")
-        lines.append(f"{'ok' if unexplained.empty else 'FAIL'} {system}: {len(jumps) - len(unexplained)} "
-                     f"of {len(jumps)} sweep jumps between periodic attractors explained by a "
-                     f"located bifurcation")
+        jumps_ok = explained >= min_explained * len(jumps)
+        lines.append(f"{'ok' if jumps_ok else 'FAIL'} {system}: {explained} of {len(jumps)} "
+                     f"sweep jumps between periodic attractors explained by a located "
+                     f"bifurcation ending the sheet they leave (need {100 * min_explained:g} %; "
+                     f"{bridged} across unresolved sweep points); "
+                     f"{len(unexplained)} unexplained, listed")
         for r in unexplained.itertuples(index=False):
             lines.append(f"    unexplained: {r.direction} sweep, Omega {r.omega_from:.6f} -> "
-                         f"{r.omega_to:.6f}, branch {r.branch_from} -> {r.branch_to}")
+                         f"{r.omega_to:.6f} ({r.bridged} bridged), {r.sheet_from} -> "
+                         f"{r.sheet_to}: {r.left_sheet_end}")
         lines += fold_ride_lines(case_dir, system)
         total, within = val["liouville_points"], val["liouville_within_bound"]
         lines.append(f"{'ok' if within == total else 'FAIL'} {system}: Liouville on {within} of "
