@@ -650,3 +650,26 @@ def test_a_branch_ends_where_it_runs_onto_its_own_orbit_shifted(case):
     for kind, at in (("fold", 0.866575), ("period_doubling", 0.865995),
                      ("period_doubling", 0.833179)):
         assert sum(1 for k, o in located if k == kind and abs(o - at) < 1e-5) == 1, located
+
+
+@pytest.mark.parametrize("origin, message, expected", [
+    # born at a doubling, ended at the next: both ends lie at a doubling
+    ("doubling at 0.500000", "period fell to 1 at Omega = 0.7 (passed the vertex of a doubling "
+     "of the period-1 orbit, located at Omega = 0.7001 +- 1e-07)", [0.5, 0.7]),
+    # traced both ways from a sweep point, only its upper half fell to the shorter period: the
+    # lower end (the Omega range) is none (both were added before)
+    ("sweep point up #3", "left [0.1, 3] at Omega = 0.5; period fell to 1 at Omega = 0.7 "
+     "(rejoined the period-1 orbit at its doubling, located at Omega = 0.7 +- 1e-07)", [0.7]),
+    ("sweep point up #3", "joined branch 0 at Omega = 0.5 (the same period-2 orbit); left "
+     "[0.1, 3] at Omega = 0.7", []),
+])
+def test_only_the_ends_at_a_doubling_count_as_bifurcations_of_a_branch(case, origin, message,
+                                                                       expected):
+    """The membership's slow-transient test reads a branch's located bifurcations and those of
+    its ends that lie at a doubling (``_bifurcation_omegas``), end by end."""
+    study = GearOrbitStudy(case, "A", OrbitStudySettings.from_mapping({}), omega_range=(0.1, 3.0))
+    points = [BranchPoint(o, np.zeros(2), np.eye(2), np.zeros(3), 0) for o in (0.5, 0.6, 0.7)]
+    branch = Branch(2, points)
+    branch.message = message
+    study.branches = [TracedBranch(branch, origin)]
+    assert study._bifurcation_omegas(0) == expected
