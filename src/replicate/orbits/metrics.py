@@ -317,9 +317,12 @@ def _explain(a, left: Sheet, b, landed: Sheet, sheets, ids, reach) -> dict:
     ends = [e for ss in sheets.values() for s in ss if ids[(s.branch, s.first)] == attractor
             for e in s.ends if e.joined < 0]
     lo, hi = min(a.omega, b.omega) - reach, max(a.omega, b.omega) + reach
-    between = sorted((e for e in ends if lo <= e.omega <= hi),
-                     key=lambda e: (not e.explains, abs(e.omega - a.omega)))
     up = b.omega > a.omega
+    # an end the sweep runs into (at or past ``a`` in its direction) before one behind it (a
+    # sweep point that lagged past its sheet's end), each the nearest first
+    between = sorted((e for e in ends if lo <= e.omega <= hi),
+                     key=lambda e: (not e.explains, (e.omega < a.omega) == up,
+                                    abs(e.omega - a.omega)))
     if between:
         end = between[0]
         described = end.reason
