@@ -187,11 +187,11 @@ class GearOrbitStudy:
         ``birth``: the Omega of the doubling the branch was born at, if it was."""
         reason = self._end_reason(point, n, seen, birth)
         if reason is None:
-            reason = self._traced_already(point, n, seen["traced"])
+            reason = self._traced_already(point, n, seen["traced"], birth)
         elif reason is not REJECT_STEP and not isinstance(reason, EndBefore):
             # a point kept as the end for another reason may also lie on another branch's
             # orbit: the join is recorded first (branch_joins reads it from the message's start)
-            joined = self._traced_already(point, n, seen["traced"])
+            joined = self._traced_already(point, n, seen["traced"], birth)
             if joined is not None and not isinstance(joined, EndBefore):
                 reason = f"{joined}, and {reason}"
         if reason is None:
@@ -293,7 +293,8 @@ class GearOrbitStudy:
                 hi = mid
         return 0.5 * (lo + hi), abs(hi - lo)
 
-    def _traced_already(self, point: BranchPoint, n: int, own: list) -> str | None:
+    def _traced_already(self, point: BranchPoint, n: int, own: list,
+                        birth: float | None = None) -> str | None:
         """Why the branch being traced ends at ``point``: its orbit is one traced already,
         on another branch of period ``n`` (the branch has run onto it: it was seeded where that
         branch had ended early, or from a sweep point the other covers only elsewhere), or on
@@ -350,9 +351,15 @@ class GearOrbitStudy:
             m = math.gcd(n, j + 1)
             before = own[-1][-1] if own and own[-1] else point
             located = self._shorter_doubling(before.state, before.omega, m, 0.0)
+            text = _located_text(located)
+            if located is None and birth is not None and \
+                    abs(birth - omega) <= 2.0 * self.settings.max_omega_step:
+                # round the bubble and back to the vertex it was born at (far from the point,
+                # the shorter orbit is no Newton start): the birth doubling, located on the parent
+                text = f", located at Omega = {birth:.9g} (its birth, on the parent branch)"
             return EndBefore(f"ran onto its own orbit shifted by {j + 1} periods at Omega = "
                              f"{omega:.9g} (the vertex of a doubled branch: a doubling of the "
-                             f"period-{m} orbit{_located_text(located)})")
+                             f"period-{m} orbit{text})")
         return None
 
     # -- orbit properties ---------------------------------------------------------------------
