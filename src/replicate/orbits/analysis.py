@@ -272,25 +272,30 @@ class GearOrbitStudy:
                 if not orbit.ok:
                     break
                 if np.sign(doubling_test(orbit.monodromy)) != np.sign(g_lo):
-                    return self._bisect_doubling(lo, lo_orbit, hi, m, g_lo)
+                    return self._bisect_doubling(lo, lo_orbit, hi, orbit, m, g_lo)
                 lo, lo_orbit = hi, orbit
         return None
 
-    def _bisect_doubling(self, lo: float, lo_orbit, hi: float, m: int, g_lo: float):
+    def _bisect_doubling(self, lo: float, lo_orbit, hi: float, hi_orbit, m: int, g_lo: float):
         """Bisection in Omega of a sign change of ``det(M + I)`` of the period-``m`` orbit
-        between ``lo`` (its orbit ``lo_orbit``, test value ``g_lo``) and ``hi``."""
+        between ``lo`` (its orbit ``lo_orbit``, test value ``g_lo``) and ``hi`` (``hi_orbit``):
+        each midpoint's orbit by Newton's method from the nearer side's, else from the other's;
+        None where neither converges before the bracket reaches :data:`DOUBLING_OMEGA_TOL`."""
         from replicate.orbits.floquet import doubling_test
 
         while abs(hi - lo) > DOUBLING_OMEGA_TOL:
             mid = 0.5 * (lo + hi)
-            orbit = find_periodic_orbit(self.mesh_field(mid), lo_orbit.state, m,
-                                        settings=self.shooting)
-            if not orbit.ok:
-                break
+            for start in (lo_orbit, hi_orbit):
+                orbit = find_periodic_orbit(self.mesh_field(mid), start.state, m,
+                                            settings=self.shooting)
+                if orbit.ok:
+                    break
+            else:
+                return None
             if np.sign(doubling_test(orbit.monodromy)) == np.sign(g_lo):
                 lo, lo_orbit = mid, orbit
             else:
-                hi = mid
+                hi, hi_orbit = mid, orbit
         return 0.5 * (lo + hi), abs(hi - lo)
 
     def _traced_already(self, point: BranchPoint, n: int, own: list,
