@@ -41,6 +41,8 @@ from replicate.orbits.bifurcations import (
 
 #: the message of a branch half that ended on another branch's orbit (GearOrbitStudy._traced_already)
 JOINED = re.compile(r"joined branch (\d+) at Omega")
+#: the doubling a doubled branch's end names (GearOrbitStudy._end_reason, _traced_already)
+LOCATED = re.compile(r"located at Omega = ([0-9.]+)")
 #: located kinds at which a sheet can end (a stability change on the branch)
 ENDING_KINDS = (FOLD, PERIOD_DOUBLING, BORDER_COLLISION, GRAZING, BRANCH_POINT)
 #: the kind of the end of a sheet where its isola closes (no end: the sheet goes on round it)
@@ -102,7 +104,11 @@ def branch_end(message: str, origin: str, omega: float, at_birth: bool) -> Sheet
     # located there explains nothing)
     vertex = (message.startswith("period fell") or message.startswith("ran onto its own orbit")) \
         and "not located" not in message
-    return SheetEnd(omega, "branch end", message or "end of the branch", vertex)
+    located = LOCATED.search(message) if vertex else None
+    # the attractor ends at the vertex itself, which a step passing it may leave up to a step
+    # beyond the branch's last point
+    at = float(located.group(1)) if located else omega
+    return SheetEnd(at, "branch end", message or "end of the branch", vertex)
 
 
 def end_reason(kind: str, omega: float, stable_before: bool, stable_after: bool) -> SheetEnd:
