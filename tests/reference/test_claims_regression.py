@@ -22,6 +22,8 @@ is at the ``ci`` resolution); the verdicts of that ``ci`` run are pinned on thei
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from conftest import paper_orbit_tables
 from replicate.summary import lookup
 
@@ -70,3 +72,62 @@ def test_every_fold_a_sweep_rides_in_the_paper_run_is_where_the_sweep_leaves_it(
         ridden = rides[rides["ride"] != NOT_RIDDEN]
         assert len(ridden) >= 4, (system, rides)
         assert (ridden["ride"] == RIDE_AT_FOLD).all(), ridden
+
+
+def test_every_branch_end_at_a_doubling_is_the_located_doubling_of_the_shorter_orbit():
+    """The pinned paper run's doubled branches end at their vertex only: each end "period fell"
+    or "ran onto its own orbit" names the doubling of the shorter orbit located there (on that
+    orbit, by fixed-Omega bisection of ``det(M + I)``), within two ``max_omega_step`` (0.005) of
+    the branch's last point; where a traced branch holds the shorter orbit, the doubling its own
+    continuation located (bisection in arclength, another computation) is the same to 1e-6."""
+    import re
+
+    from replicate.orbits.sheets import end_messages
+
+    reach = 2 * 0.005
+    for system, tables in paper_orbit_tables().items():
+        branches, points = tables["branches"], tables["points"]
+        doublings = points[points["kind"] == "period_doubling"]
+        checked = agreed = 0
+        for b, rows in branches.groupby("branch"):
+            rows = rows.sort_values("point")
+            ends = zip(end_messages(rows["branch_message"].iloc[0], rows["origin"].iloc[0]),
+                       (rows["omega"].iloc[0], rows["omega"].iloc[-1]))
+            for message, omega in ends:
+                if not (message.startswith("period fell") or message.startswith("ran onto")):
+                    continue
+                located = re.search(r"period-(\d+) orbit[^;]*?located at Omega = ([0-9.]+)", message)
+                assert located, (system, b, message)
+                m, at = int(located.group(1)), float(located.group(2))
+                assert abs(at - omega) <= reach, (system, b, message)
+                bracket = re.search(r"located at Omega = [0-9.]+ \+- ([0-9.e-]+)", message)
+                assert bracket is None or float(bracket.group(1)) <= 1e-6, (system, b, message)
+                # the same doubling located on a traced branch: equal to far better than the
+                # 1e-4 that tells it from another orbit's (a shorter orbit no traced branch
+                # holds has none: System A's period-3 orbit at 1.900)
+                gap = (doublings.loc[doublings["period"] == m, "omega"] - at).abs()
+                if (gap < 1e-4).any():
+                    assert gap.min() <= 1e-6, (system, b, message, gap.min())
+                    agreed += 1
+                checked += 1
+        assert checked >= 10 and agreed >= 0.8 * checked, (system, checked, agreed)
+
+
+def test_every_sweep_jump_of_the_paper_run_is_listed_and_nearly_all_explained(paper_points):
+    """Every jump of the up and down sweeps of the pinned paper run, across unresolved points
+    too, is listed, and at least 95 % are explained by a located bifurcation ending the sheet
+    they leave (the unexplained ones are named in docs/bifurcations.md)."""
+    from replicate.orbits.metrics import sweep_jumps
+
+    grid = sorted(set(paper_points["omega"]))
+    step = (grid[-1] - grid[0]) / (len(grid) - 1)
+    docs = (Path(__file__).resolve().parents[2] / "docs" / "bifurcations.md").read_text()
+    for system, tables in paper_orbit_tables().items():
+        n, explained, listed = sweep_jumps(tables["membership"], tables["points"],
+                                           tables["branches"], step)
+        assert n >= 10 and explained >= 0.95 * n, (system, n, explained)
+        for jump in listed:
+            if not jump["explained_by"]:
+                named = (f"{system} {jump['direction']} {jump['omega_from']:.4f} -> "
+                         f"{jump['omega_to']:.4f}")
+                assert named in docs, named

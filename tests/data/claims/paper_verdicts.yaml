@@ -46,8 +46,20 @@
 # 15 -> 12, coexistence share 0.305 -> 0.270 in 20 intervals, sweep jumps 6 -> 4, all explained),
 # and the complex-pair maxima by 1e-10 (another machine than the earlier fixture's). Every verdict
 # is unchanged; the `checked` notes below are this run's numbers where they moved.
+# Orbit tables regenerated (issue 26) from a paper-resolution run of the continuation at
+# `provenance.orbits_commit` on the sweeps of main e9f6f3e (classes, periods and min_d of A's
+# 6000 points equal to this fixture's, checked): a doubled branch ends only at its vertex, at the
+# shorter orbit's doubling located on that orbit (no longer where its distance to the shorter orbit
+# dipped below 5 % of its largest), so branches run on where they had stopped early (A's period-16
+# branch from 1.572673 is now a closed curve of 1741 points, before cut at 1.3179; B 35 -> 29
+# branches, no branch re-seeded where another had stopped); the membership is unchanged for the
+# points it places. Orbit numbers moved: stable folds A 28 -> 37, B 33 -> 35; doublings A 53 -> 69,
+# B 68 -> 72; hysteresis loops A 11 -> 17, B 16 -> 17; attractor grazing B 12 -> 13; coexistence
+# share A 0.114 -> 0.117, B 0.270 -> 0.272; sweep jumps (now between consecutive resolved points,
+# across unresolved ones) A 44 (all explained, 33 bridged), B 20 (19 explained, 18 bridged; the
+# one unexplained is named in docs/bifurcations.md). Every verdict is unchanged.
 provenance:
-  orbits_commit: 1cb1ce6
+  orbits_commit: 895452e            # A traced at f7aebbd: the same tables (its located doublings needed no fallback)
   membership_commit: 1cb1ce6
   sweep_commit: 38d2a5c
   resolution: paper
