@@ -47,8 +47,8 @@
 # and the complex-pair maxima by 1e-10 (another machine than the earlier fixture's). Every verdict
 # is unchanged; the `checked` notes below are this run's numbers where they moved.
 # Orbit tables regenerated (issue 26) from a paper-resolution run of the continuation at
-# `provenance.orbits_commit` on the sweeps of main e9f6f3e (classes, periods and min_d of A's
-# 6000 points equal to this fixture's, checked): a doubled branch ends only at its vertex, at the
+# `provenance.orbits_commit` on the sweeps of main e9f6f3e (classes, periods and min_d of all
+# 12000 points equal to this fixture's, checked): a doubled branch ends only at its vertex, at the
 # shorter orbit's doubling located on that orbit (no longer where its distance to the shorter orbit
 # dipped below 5 % of its largest), so branches run on where they had stopped early (A's period-16
 # branch from 1.572673 is now a closed curve of 1741 points, before cut at 1.3179; B 35 -> 29
