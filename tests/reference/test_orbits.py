@@ -548,6 +548,19 @@ def test_a_doubled_branch_ends_at_the_next_doubling_even_when_a_step_crosses_its
     assert omegas[0] == pytest.approx(doublings[0], abs=1e-3)
     assert doublings[1] - 0.04 <= omegas[-1] <= doublings[1] + 1e-6
     assert all(b >= a for a, b in zip(omegas, omegas[1:]))
+    # the end names the doubling where the period-1 orbit's multiplier reaches -1, located on
+    # that orbit itself: the parent branch's located doubling, with the end in its last step
+    assert _located_doubling(bubble.message) == pytest.approx(doublings[1], abs=1e-6)
+    assert doublings[1] - settings.max_omega_step <= omegas[-1] <= doublings[1]
+
+
+def _located_doubling(message: str) -> float:
+    """The Omega of the doubling a branch-end message names (``located at Omega = ...``)."""
+    import re
+
+    found = re.search(r"located at Omega = ([0-9.]+)", message)
+    assert found, message
+    return float(found.group(1))
 
 
 def test_cached_orbit_properties_are_those_of_the_point_itself(case):
@@ -628,7 +641,35 @@ def test_a_branch_ends_where_it_runs_onto_its_own_orbit_shifted(case):
     assert orbit.ok
     tb = study.trace(orbit.state, omega, 12, "test")
     assert "ran onto its own orbit shifted by 6 periods" in tb.branch.message
+    # the vertex is the period-6 orbit's doubling, located on that orbit next to the end
+    own = [m for m in tb.branch.message.split("; ") if m.startswith("ran onto")][0]
+    vertex = _located_doubling(own)
+    assert "period-6 orbit" in own and 0.830 < vertex < 0.8326
+    assert min(p.omega for p in tb.branch.points) - vertex <= settings.max_omega_step
     located = [(bp.kind, bp.omega) for bp in tb.bifurcations]
     for kind, at in (("fold", 0.866575), ("period_doubling", 0.865995),
                      ("period_doubling", 0.833179)):
         assert sum(1 for k, o in located if k == kind and abs(o - at) < 1e-5) == 1, located
+
+
+@pytest.mark.parametrize("origin, message, expected", [
+    # born at a doubling, ended at the next: both ends lie at a doubling
+    ("doubling at 0.500000", "period fell to 1 at Omega = 0.7 (passed the vertex of a doubling "
+     "of the period-1 orbit, located at Omega = 0.7001 +- 1e-07)", [0.5, 0.7]),
+    # traced both ways from a sweep point, only its upper half fell to the shorter period: the
+    # lower end (the Omega range) is none (both were added before)
+    ("sweep point up #3", "left [0.1, 3] at Omega = 0.5; period fell to 1 at Omega = 0.7 "
+     "(rejoined the period-1 orbit at its doubling, located at Omega = 0.7 +- 1e-07)", [0.7]),
+    ("sweep point up #3", "joined branch 0 at Omega = 0.5 (the same period-2 orbit); left "
+     "[0.1, 3] at Omega = 0.7", []),
+])
+def test_only_the_ends_at_a_doubling_count_as_bifurcations_of_a_branch(case, origin, message,
+                                                                       expected):
+    """The membership's slow-transient test reads a branch's located bifurcations and those of
+    its ends that lie at a doubling (``_bifurcation_omegas``), end by end."""
+    study = GearOrbitStudy(case, "A", OrbitStudySettings.from_mapping({}), omega_range=(0.1, 3.0))
+    points = [BranchPoint(o, np.zeros(2), np.eye(2), np.zeros(3), 0) for o in (0.5, 0.6, 0.7)]
+    branch = Branch(2, points)
+    branch.message = message
+    study.branches = [TracedBranch(branch, origin)]
+    assert study._bifurcation_omegas(0) == expected
