@@ -59,7 +59,7 @@ if not UNLOCK_ONLY:
         input:
             get_all_targets(),
             *get_basin_figure_functions(),
-            [t for case in CURVE_CASES for t in get_curves_targets(case)],
+            PLAN.all_curves_targets(),
 
     # Light rules (small tables, figures, generated case files) run on the submitting host; only
     # the simulations (sweep chunks, continuation sweeps, diagnostics trajectories) become cluster

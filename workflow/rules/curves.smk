@@ -5,41 +5,42 @@
 # and the figures over the maps.
 rule curves:
     input:
-        [t for case in CURVE_CASES for t in get_curves_targets(case)],
+        PLAN.all_curves_targets(),
 
 
 rule bifurcation_curves:
     input:
         unpack(get_curves_inputs),
     output:
-        curves_a="results/{case}/curves/curves_A.parquet",
-        curves_b="results/{case}/curves/curves_B.parquet",
+        curves_a=layout.result("curves", system="A"),
+        curves_b=layout.result("curves", system="B"),
         summary=report(
-            "results/{case}/tables/bifurcation_curves.csv",
+            layout.result("curves_table"),
             caption="../report/curves_table.rst",
             category="Bifurcation curves",
         ),
         codim2=report(
-            "results/{case}/tables/codim2_points.csv",
+            layout.result("codim2"),
             caption="../report/curves_codim2.rst",
             category="Bifurcation curves",
         ),
         thresholds=report(
-            "results/{case}/tables/claim_thresholds.csv",
+            layout.result("claim_thresholds"),
             caption="../report/curves_thresholds.rst",
             category="Bifurcation curves",
         ),
-        validation="results/{case}/curves/validation.json",
+        validation=layout.result("curves_validation"),
     log:
-        "logs/{case}/curves/bifurcation_curves.log",
+        layout.log("curves"),
     benchmark:
-        "benchmarks/results/rules/{case}/curves/bifurcation_curves.tsv"
+        layout.benchmark("curves")
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     resources:
         runtime=lambda wildcards, attempt: 60 * attempt,
         mem_mb=2000,
     params:
+        provenance=get_provenance,
         settings=get_curves_params,
     script:
         "../scripts/bifurcation_curves.py"
@@ -47,43 +48,44 @@ rule bifurcation_curves:
 
 rule curves_figures:
     input:
-        curves_a="results/{case}/curves/curves_A.parquet",
-        curves_b="results/{case}/curves/curves_B.parquet",
-        codim2="results/{case}/tables/codim2_points.csv",
-        thresholds="results/{case}/tables/claim_thresholds.csv",
-        map="results/{case}/maps/map_e_a.parquet",
-        verdicts="results/{case}/tables/claims_vs_e_a.csv",
+        curves_a=layout.result("curves", system="A"),
+        curves_b=layout.result("curves", system="B"),
+        codim2=layout.result("codim2"),
+        thresholds=layout.result("claim_thresholds"),
+        map=layout.result("map_table", parameter=PLAN.CURVE_PARAMETER),
+        verdicts=layout.result("map_claims_csv", parameter=PLAN.CURVE_PARAMETER),
     output:
         map_a_png=report(
-            "results/{case}/figures/map_A_omega_e_a_curves.png",
+            layout.figure("map_A_omega_e_a_curves", ext="png"),
             caption="../report/curves_map_figure.rst",
             category="Bifurcation curves",
         ),
-        map_a_pdf="results/{case}/figures/map_A_omega_e_a_curves.pdf",
+        map_a_pdf=layout.figure("map_A_omega_e_a_curves", ext="pdf"),
         map_b_png=report(
-            "results/{case}/figures/map_B_omega_e_a_curves.png",
+            layout.figure("map_B_omega_e_a_curves", ext="png"),
             caption="../report/curves_map_figure.rst",
             category="Bifurcation curves",
         ),
-        map_b_pdf="results/{case}/figures/map_B_omega_e_a_curves.pdf",
+        map_b_pdf=layout.figure("map_B_omega_e_a_curves", ext="pdf"),
         ab_png=report(
-            "results/{case}/figures/curves_A_B.png",
+            layout.figure("curves_A_B", ext="png"),
             caption="../report/curves_ab_figure.rst",
             category="Bifurcation curves",
         ),
-        ab_pdf="results/{case}/figures/curves_A_B.pdf",
+        ab_pdf=layout.figure("curves_A_B", ext="pdf"),
         strip_png=report(
-            "results/{case}/figures/claims_vs_e_a_thresholds.png",
+            layout.figure("claims_vs_e_a_thresholds", ext="png"),
             caption="../report/curves_strip_figure.rst",
             category="Bifurcation curves",
         ),
-        strip_pdf="results/{case}/figures/claims_vs_e_a_thresholds.pdf",
+        strip_pdf=layout.figure("claims_vs_e_a_thresholds", ext="pdf"),
     log:
-        "logs/{case}/figures/curves.log",
+        layout.figure_log("curves"),
     wildcard_constraints:
         case=BASE_CASE_PATTERN,
     params:
-        case_value=lambda wildcards: CASES[wildcards.case].parameters[CURVE_PARAMETER],
-        axial_level=lambda wildcards: sweep_axial_level(CASES[wildcards.case]),
+        provenance=get_provenance,
+        case_value=get_curves_case_value,
+        axial_level=get_curves_axial_level,
     script:
         "../scripts/curves_figures.py"

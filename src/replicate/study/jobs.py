@@ -465,3 +465,60 @@ def map_claims_figure(job) -> None:
     start(job)
     io.save_figure(plot_claims_map(io.read_csv(job.input[0]), job.params.case_value),
                    job.output.png, job.output.pdf)
+
+
+# ---------------------------------------------------------------- bifurcation curves
+
+def bifurcation_curves(job) -> None:
+    """The fold, doubling and grazing curves in (Omega, e_a) of both systems, their checks
+    against the map rows and the claims' thresholds (:func:`replicate.maps.curves.run_case_curves`)."""
+    from replicate.case_loading import load_case
+    from replicate.maps.curves import run_case_curves
+    from replicate.sweep import fit_half_width
+
+    start(job)
+    settings = job.params.settings
+    case = load_case(job.input.case, root=".")
+    omega = case.settings["sweep"]["omega"]
+    verdicts = io.read_csv(job.input.verdicts)
+    verdicts = verdicts[verdicts["claim"] == "B_leaves_period1_later"]
+    half_widths = {s: fit_half_width(case, job.input.setup) for s in case.fit_domain_systems}
+    by_value = lambda tables: {float(v): paths for v, paths in tables.items()}  # noqa: E731
+    out = job.output
+    run_case_curves(
+        case, settings["orbit_settings"], (omega["start"], omega["stop"]), settings["e_a_range"],
+        dict(zip(MAP_SYSTEMS, job.input.case_points)), by_value(settings["row_points"]),
+        dict(zip(verdicts["value"].astype(float), verdicts["verdict"])), half_widths,
+        {"curves_A": out.curves_a, "curves_B": out.curves_b, "summary": out.summary,
+         "codim2": out.codim2, "thresholds": out.thresholds, "validation": out.validation},
+        row_branches=by_value(settings["row_branches"]),
+        fit_results=job.input.get("fit_results"), root=".")
+
+
+def curves_figures(job) -> None:
+    """Figures: the curves over each system's map, A's and B's side by side, and the verdict
+    strip with the claims' thresholds."""
+    from replicate.figures.curves import (
+        plot_curves_side_by_side,
+        plot_map_with_curves,
+        plot_strip_with_thresholds,
+    )
+
+    start(job)
+    table = io.read_parquet(job.input.map)
+    curves = {"A": io.read_parquet(job.input.curves_a), "B": io.read_parquet(job.input.curves_b)}
+    codim2 = io.read_csv(job.input.codim2)
+    case_value = job.params.case_value
+    out = job.output
+    for system, png, pdf in (("A", out.map_a_png, out.map_a_pdf),
+                             ("B", out.map_b_png, out.map_b_pdf)):
+        fig = plot_map_with_curves(table, curves[system], codim2[codim2["system"] == system],
+                                   system, case_value, axial_level=job.params.axial_level)
+        io.save_figure(fig, png, pdf)
+    omega, values = table["omega"], table["value"]
+    box = (float(omega.min()), float(omega.max()), float(values.min()), float(values.max()))
+    io.save_figure(plot_curves_side_by_side(curves, codim2, case_value, box), out.ab_png,
+                   out.ab_pdf)
+    io.save_figure(plot_strip_with_thresholds(io.read_csv(job.input.verdicts),
+                                              io.read_csv(job.input.thresholds), case_value),
+                   out.strip_png, out.strip_pdf)

@@ -68,6 +68,12 @@ FILES = {
     "map_claims_csv": "tables/claims_vs_{parameter}.csv",
     "map_claims_md": "claims_vs_{parameter}.md",
     "map_claims_json": "claims_vs_{parameter}.json",
+    # the bifurcation curves in (Omega, e_a) of a case with an e_a map (docs/bifurcations.md)
+    "curves": "curves/curves_{system}.parquet",
+    "curves_table": "tables/bifurcation_curves.csv",
+    "codim2": "tables/codim2_points.csv",
+    "claim_thresholds": "tables/claim_thresholds.csv",
+    "curves_validation": "curves/validation.json",
     # the decomposition
     "decomposition_csv": "tables/decomposition.csv",
     "decomposition_claims": "tables/decomposition_claims.csv",
@@ -102,6 +108,7 @@ LOG_FILES = {
     "robustness_table": "tables/claims_robustness.log",
     "map_row": "maps/{parameter}={value}.log",
     "map_table": "maps/map_{parameter}.log",
+    "curves": "curves/bifurcation_curves.log",
     "decomposition": "decomposition.log",
 }
 
@@ -116,6 +123,7 @@ BENCHMARK_FILES = {
     "robustness_variant": "robustness_variant.tsv",
     "null_check": "robustness_null_check.tsv",
     "map_row": "maps/{parameter}={value}.tsv",
+    "curves": "curves/bifurcation_curves.tsv",
 }
 
 #: What every figure is written as.

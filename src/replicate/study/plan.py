@@ -631,6 +631,57 @@ class RunPlan:
                 "reports": [str(L.result_in(d, "report_json")) for d in dirs],
                 "claims": "data/published/claims.yaml"}
 
+    # ---------------------------------------------------------------- bifurcation curves
+
+    #: The map parameter the bifurcation curves are continued in (with Omega).
+    CURVE_PARAMETER = "e_a"
+
+    @property
+    def curve_cases(self) -> list[str]:
+        """The cases whose e_a map traces orbits: their curves start from the rows' points."""
+        if not any(axis.parameter == self.CURVE_PARAMETER and axis.orbits
+                   for axis in self.maps.axes):
+            return []
+        return list(self.map_cases)
+
+    def _curve_row_dirs(self, name: str) -> dict:
+        return {v: L.result("map_row_dir", name, parameter=self.CURVE_PARAMETER, value=v)
+                for v in self.map_values(name, self.CURVE_PARAMETER)}
+
+    def curves_inputs(self, name: str) -> dict:
+        """The case's located points of A and B, each e_a row's row.json (a row's bifurcation
+        tables are written by its job before it: map_row declares only what every axis's rows
+        write), the verdicts along e_a, and what the rows' systems are built from."""
+        return {"case_points": [L.result("points", name, system=s) for s in MAP_SYSTEMS],
+                "rows": [str(L.result_in(d, "row")) for d in self._curve_row_dirs(name).values()],
+                "verdicts": L.result("map_claims_csv", name, parameter=self.CURVE_PARAMETER),
+                **self.map_row_inputs(name)}
+
+    def curves_params(self, name: str) -> dict:
+        """The case, each row's located-point and branch tables by e_a, the map's e_a range and
+        the rows' orbit settings."""
+        axis = self.maps.axis(self.CURVE_PARAMETER)
+        orbits = {**self.block.get("continuation", {}), **self.maps.continuation}
+        rows = {v: d for v, d in self._curve_row_dirs(name).items()}
+        return {
+            "case": self.cases[name].as_dict(),
+            "row_points": {v: {s: str(L.result_in(d, "points", system=s)) for s in MAP_SYSTEMS}
+                           for v, d in rows.items()},
+            "row_branches": {v: {s: str(L.result_in(d, "branches", system=s))
+                                 for s in MAP_SYSTEMS} for v, d in rows.items()},
+            "e_a_range": [axis.start, axis.stop],
+            "orbit_settings": asdict(OrbitStudySettings.from_mapping(orbits, self.root)),
+        }
+
+    def curves_targets(self, name: str) -> list[str]:
+        return [*(L.result(kind, name) for kind in (
+            "claim_thresholds", "curves_table", "codim2", "curves_validation")),
+            *(path for stem in ("map_A_omega_e_a_curves", "map_B_omega_e_a_curves", "curves_A_B",
+                                "claims_vs_e_a_thresholds") for path in L.figures(stem, name))]
+
+    def all_curves_targets(self) -> list[str]:
+        return [t for name in self.curve_cases for t in self.curves_targets(name)]
+
     # ---------------------------------------------------------------- targets
 
     def claims_targets(self, name: str) -> list[str]:
