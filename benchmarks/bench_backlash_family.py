@@ -22,7 +22,8 @@ Pairs: System A (``rhs_a``) vs ``piecewise_linear`` k = 1, System B (``rhs_b``) 
 checked here again), and, for scale, the ``smoothed_dead_zone`` (epsilon = 0.05, and system C's
 0.2) against A and a 306-point ``tabulated`` polynomial against B (per kind). The smoothed dead
 zone also runs as it was before issue 24's lever 5 (``*_quadrature``: its ramp by the 48-node
-quadrature at every evaluation, the field built here) beside the shipped Chebyshev pieces. Output: ``benchmarks/results/bench_backlash_family.json`` and a printed table.
+quadrature at every evaluation, the field built here) beside the shipped Chebyshev pieces.
+Output: ``benchmarks/results/bench_backlash_family.json`` and a printed table.
 """
 
 from __future__ import annotations

@@ -166,14 +166,14 @@ def test_smooth_ramp_pieces_against_the_quadrature_they_replace():
         x = np.concatenate([np.linspace(b - eps / 2, b + eps / 2, 2001)])
         x = np.concatenate([x, -x])
         value = np.array([bf.smoothed_dead_zone(v, b, eps) for v in x])
-        ramp = np.sign(x) * eps * np.array([bf.smooth_ramp_quadrature((abs(v) - b + eps / 2) / eps)
-                                            for v in x])
+        ramp = np.sign(x) * eps * np.array(
+            [bf.smooth_ramp_quadrature((abs(v) - b + eps / 2) / eps) for v in x])
         assert np.max(np.abs(value - ramp)) <= 1e-15 * eps
         inner = np.abs(np.abs(x) - b) < 0.45 * eps
         h = 1e-6 * eps
         slope = np.array([bf.smoothed_dead_zone_derivative(v, b, eps) for v in x[inner]])
-        diff = np.array([(bf.smoothed_dead_zone(v + h, b, eps) - bf.smoothed_dead_zone(v - h, b, eps))
-                         / (2 * h) for v in x[inner]])
+        diff = np.array([(bf.smoothed_dead_zone(v + h, b, eps)
+                          - bf.smoothed_dead_zone(v - h, b, eps)) / (2 * h) for v in x[inner]])
         np.testing.assert_allclose(diff, slope, rtol=0, atol=1e-8)
 
 

@@ -59,11 +59,11 @@ class OrbitStudySettings:
     :meth:`from_mapping` fills in and checks. ``max_period``: longest period traced (in mesh
     periods); ``max_branches`` per system; ``ds``, ``ds_min``, ``max_omega_step``,
     ``max_points``: continuation step control; ``rtol``/``atol``: integrator tolerances of the
-    shooting; ``method``: its Runge-Kutta pair (``auto``: chosen by the field's smoothness,
-    :meth:`for_field`); ``tol``: Newton convergence; ``membership_rtol``: a sweep point lies on a branch
-    when its Poincare sample is this close (relative) to an iterate of the branch's orbit at its
-    Omega; ``seed_transient``: periods of the low-Omega transient before the first Newton solve;
-    ``basin_grid``, ``basin_max_periods``: the basin grids; ``end_outside_fit_domain``: end a
+    shooting; ``method``: its Runge-Kutta pair (``auto``: chosen by the backlash function,
+    :meth:`for_field`); ``tol``: Newton convergence; ``membership_rtol``: a sweep point lies on a
+    branch when its Poincare sample is this close (relative) to an iterate of the branch's orbit
+    at its Omega; ``seed_transient``: periods of the low-Omega transient before the first Newton
+    solve; ``basin_grid``, ``basin_max_periods``: the basin grids; ``end_outside_fit_domain``: end a
     System B branch (status ``stopped``) where its orbit leaves the polynomial's fit domain
     (every branch point records ``left_fit_domain`` either way); ``seed_from_sweeps``: also
     start branches from the sweeps' periodic attractors not yet on a branch.
