@@ -67,9 +67,11 @@ class Recorder:
     def __init__(self, fail_at=()):
         self.calls, self.mesh_starts, self.fail_at = [], [], set(fail_at)
 
-    def __call__(self, field, y0, n_transient, resolution, thresholds, mesh_initial_state=None):
+    def __call__(self, field, y0, n_transient, resolution, thresholds, mesh_initial_state=None,
+                 continuation=False):
         omega = float(field.params[0])
         self.calls.append((omega, np.array(y0, dtype=float), n_transient))
+        self.continuation = continuation
         self.mesh_starts.append(None if mesh_initial_state is None
                                 else np.array(mesh_initial_state, dtype=float))
         if any(math.isclose(omega, w) for w in self.fail_at):
