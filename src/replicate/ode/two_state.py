@@ -27,6 +27,17 @@ pickles with a per-process id, so the entry would never be found again (see
 :mod:`replicate.ode.contract`). The cells are keyed here instead by the bound functions' module
 and name and by a digest of every source file of the package that defines them (their code and
 whatever it calls or reads there), besides the engine's own files (:class:`_BoundCache`).
+A kernel that hands a bound dispatcher as an argument to a compiled function that is not
+inlined embeds the dispatcher's address (numba's first-class function support lowers it as a
+dynamic global), and numba then refuses to cache it. So the functions called once per
+integration (:func:`~replicate.ode.stepper.start`, :func:`~replicate.ode.recording.open_window`)
+get the field's functions as values (the kernel's first argument, as the general kernel's),
+and those called per event or extremum (event location, root solving, extremum location) are
+inlined (``inline="always"``) and get the bound ones. The disk cache is checked in
+``tests/reference/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``.
+
+Compilation: one kernel per set of model functions, 15-20 CPU s on a cold cache (measured on
+the mesh equation of System A), then loaded from disk in a fraction of a second.
 """
 
 from __future__ import annotations
