@@ -26,7 +26,7 @@ from replicate import model
 from replicate.case_loading import load_case
 from replicate.ode import integrate_periods
 from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
-from replicate.orbits.basins import basins
+from replicate.orbits.basins import basin_options, basins
 from replicate.orbits.shooting import find_periodic_orbit
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -77,7 +77,8 @@ def main():
     orbit = find_periodic_orbit(mesh, z, 1, settings=shooting)
     grid = 40
     t_basin, _ = cpu(lambda: basins(mesh, np.linspace(-2, 3, grid), np.linspace(-1.2, 1.2, grid),
-                                     [orbit.state.reshape(1, 2)], max_periods=300), repeat=1)
+                                     [orbit.state.reshape(1, 2)], max_periods=300,
+                                     options=basin_options(1e-8, 1e-10)), repeat=1)
     out["basins_A"] = {"omega": 0.5226, "cells": grid * grid, "cpu_s": t_basin,
                        "ms_per_cell": 1e3 * t_basin / grid**2}
     out["load_end"] = os.getloadavg()[0]

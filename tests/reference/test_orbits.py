@@ -317,7 +317,7 @@ def test_grazing_is_located_where_the_linear_response_first_touches_the_backlash
 def test_basins_of_the_two_coexisting_duffing_orbits():
     """Between the folds of the Duffing resonance a small and a large stable orbit coexist: each
     takes a share of the grid, and cells placed on an orbit's own point take its label."""
-    from replicate.orbits.basins import OTHER, basins
+    from replicate.orbits.basins import OTHER, basin_options, basins
 
     omega = 1.18  # between the folds at 1.152 and 1.213
     cont = Continuation(duffing, 1, _branch_settings(omega_min=0.8, omega_max=2.2,
@@ -333,11 +333,13 @@ def test_basins_of_the_two_coexisting_duffing_orbits():
             if orbit.ok and np.max(np.abs(mu)) < 1:
                 orbits.append(orbit.state.reshape(1, 2))
     assert len(orbits) == 2  # the lower and the upper stable sheet
-    labels = basins(duffing(omega), np.linspace(-3, 3, 21), np.linspace(-3, 3, 21), orbits)
+    labels = basins(duffing(omega), np.linspace(-3, 3, 21), np.linspace(-3, 3, 21), orbits,
+                    options=basin_options(1e-8, 1e-10))
     assert set(np.unique(labels)) <= {0, 1, OTHER}
     assert (labels == 0).sum() > 0 and (labels == 1).sum() > 0
     for i, orbit in enumerate(orbits):
-        own = basins(duffing(omega), orbit[:, 0], orbit[:, 1], orbits)
+        own = basins(duffing(omega), orbit[:, 0], orbit[:, 1], orbits,
+                     options=basin_options(1e-8, 1e-10))
         assert own.ravel().tolist() == [i]
 
 

@@ -118,12 +118,13 @@ basin_kernel = compiled(_basin_kernel, _BASIN_SIGNATURE, (__file__, *CORE_FILES)
 
 def basins(field: VectorField, d_values, rate_values, attractors, *, t0: float = 0.0,
            min_periods: int = 3, max_periods: int = 300, tol: float = 1e-4,
-           options: IntegratorOptions | None = None, locate_events: bool = True) -> np.ndarray:
+           options: IntegratorOptions, locate_events: bool = True) -> np.ndarray:
     """Labels (len(rate_values) x len(d_values)) of the grid ``D x D'``.
 
     ``attractors``: a list of arrays (n_i x 2), the points of each attractor on the section.
-    Label ``i`` = ``attractors[i]``; :data:`OTHER`, :data:`FAILED` otherwise. ``options``: by
-    default :data:`OPTIONS`. ``locate_events``: locate the field's events (needed where they
+    Label ``i`` = ``attractors[i]``; :data:`OTHER`, :data:`FAILED` otherwise. ``options``: the
+    integrator's (the workflow's from the resolution's ``basins`` settings,
+    :func:`basin_options`). ``locate_events``: locate the field's events (needed where they
     are kinks of the field; nothing is recorded from them).
     """
     if field.n_state != 2:
@@ -149,7 +150,7 @@ def basins(field: VectorField, d_values, rate_values, attractors, *, t0: float =
         labels = np.zeros(0, dtype=np.int64)
     out = np.zeros(cells.shape[0], dtype=np.int64)
     periods = np.zeros(cells.shape[0], dtype=np.int64)
-    opts = options or OPTIONS
+    opts = options
     n_events = field.n_events if locate_events else 0
     basin_kernel()(function_values(field), n_events, field.params, cells, float(t0),
                    float(field.period), int(min_periods), int(max_periods), targets, labels,
