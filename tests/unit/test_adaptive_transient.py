@@ -213,13 +213,13 @@ def test_a_point_whose_transient_cannot_adapt_is_the_fixed_point_bitwise(case):
 def test_transient_settings_are_validated_and_their_defaults_are_the_schemas(repo_root, case):
     import yaml
 
-    with pytest.raises(ValueError, match=r"`transient` must be one of \('adaptive', 'fixed'\)"):
+    with pytest.raises(ValueError, match=r"key `transient` has bad value 'short': must be one of 'adaptive', 'fixed'"):
         sweep.SweepResolution.from_mapping(dict(transient="short"))
-    with pytest.raises(ValueError, match="`transient_stop_rtol` must be in"):
+    with pytest.raises(ValueError, match="key `transient_stop_rtol` has bad value 0.0: must be > 0"):
         sweep.SweepResolution.from_mapping(dict(transient_stop_rtol=0.0))
-    with pytest.raises(ValueError, match="`transient_window_periods` must be an integer >= 2"):
+    with pytest.raises(ValueError, match="key `transient_window_periods` has bad value 1: must be >= 2"):
         sweep.SweepResolution.from_mapping(dict(transient_window_periods=1))
-    with pytest.raises(ValueError, match="`transient_stop_continuation` must be true or false"):
+    with pytest.raises(ValueError, match="key `transient_stop_continuation` has bad value 'no': must be true or false"):
         sweep.SweepResolution.from_mapping(dict(transient_stop_continuation="no"))
     with pytest.raises(ValueError, match="key `transient_stop_rtol`.*period_rtol"):
         sweep.check_sweep_settings(case, dict(transient_stop_rtol=1e-3))

@@ -175,7 +175,7 @@ def test_a_null_variant_taking_the_references_mesh_outcome_equals_it_run_from_sc
 
 
 def test_equations_setting_is_validated_and_its_default_is_the_schemas(repo_root):
-    with pytest.raises(ValueError, match=r"`equations` must be one of \('full', 'mesh'\), got 'x'"):
+    with pytest.raises(ValueError, match=r"key `equations` has bad value 'x': must be one of 'full', 'mesh'"):
         sweep.SweepResolution.from_mapping(dict(equations="x"))
     schema = yaml.safe_load((repo_root / "workflow/schemas/config.schema.yaml").read_text())
     setting = schema["$defs"]["sweep_resolution"]["properties"]["equations"]
