@@ -9,7 +9,7 @@ resolution: ci
 points: 200
 report: results/paper/claims_report.json
 made_at:
-  commit: d627bd900871c5ed846433da7935d3ff5ba98009
+  commit: ed9e4215a8b5f5813787793aa8b35b3ccd7d9037
   uncommitted: []
 verdicts:
   A_all_regimes: UNDECIDED
@@ -24,7 +24,7 @@ verdicts:
   B_leaves_period1_later: DOES NOT HOLD
   B_later_complex_onset: HOLDS
   B_narrower_complex_intervals: HOLDS
-  B_fewer_narrower_chaos: HOLDS
+  B_fewer_narrower_chaos: UNDECIDED
   B_milder_chaos: HOLDS
   B_fewer_jumps: DOES NOT HOLD
   B_fewer_grazing_changes: DOES NOT HOLD
@@ -70,3 +70,11 @@ history:
     ci run''s summaries'
   changed:
   - 'B_simpler_landscape: pinned HOLDS, now UNDECIDED'
+- date: 2026-12-24 13:10 UTC
+  commit: ed9e4215a8b5f5813787793aa8b35b3ccd7d9037
+  reason: 'adaptive transient (issue 24 lever 1): B''s independent point 44 (Omega 0.7412), unresolved
+    after the fixed 2000-unit transient, is extended up to transient_cap_time and then reads chaotic (LLE
+    0.0101): B has 2 chaotic intervals at ci resolution instead of 1, against A''s 4 with the null variants''
+    margin of 2, so B_fewer_narrower_chaos is within the noise: UNDECIDED'
+  changed:
+  - 'B_fewer_narrower_chaos: pinned HOLDS, now UNDECIDED'
