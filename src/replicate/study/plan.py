@@ -638,8 +638,9 @@ class RunPlan:
 
     @property
     def curve_cases(self) -> list[str]:
-        """The cases whose e_a map traces orbits: their curves start from the rows' points."""
-        if not any(axis.parameter == self.CURVE_PARAMETER and axis.orbits
+        """The cases whose e_a map traces orbits: their curves start from the rows' points
+        (none when the resolution's maps are switched off)."""
+        if not self.maps.enabled or not any(axis.parameter == self.CURVE_PARAMETER and axis.orbits
                    for axis in self.maps.axes):
             return []
         return list(self.map_cases)
