@@ -9,6 +9,10 @@ cached on their own (``replicate.ode.cache.engine_jit``), so the first kernel co
 process pays for them (measured on a cold cache: the first kernel 39 CPU s, the five others
 24 s together) and a second process would pay again.
 
+The 2-state kernel of the mesh equation (``replicate.ode.two_state``) is compiled per set of
+model functions, one per backlash kind, on its first call: it is warmed by integrating one
+period of each named case's systems (``data/cases/*.yaml``), about 10 CPU s per kind.
+
     python .ci/warm_numba_cache.py
 """
 
@@ -36,6 +40,37 @@ def kernel_getters() -> list[tuple[str, object]]:
     return sorted(found.values(), key=lambda item: item[0])
 
 
+def warm_mesh_kernels() -> None:
+    """One period of the mesh equation of every system of every named case: compiles the 2-state
+    kernel of each backlash kind the workflow integrates. A case whose field cannot be built
+    here is named and skipped (the workflow's own jobs then compile its kernel)."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from replicate import model, sweep
+    from replicate.case_loading import load_case
+    from replicate.ode import integrate_periods
+
+    done = set()
+    for path in sorted(Path("data/cases").glob("*.yaml")):
+        case = load_case(path)
+        for system in case.system_names:
+            start = time.process_time()
+            try:
+                mesh = model.mesh_field_from(sweep.sweep_field(case, system, 1.0))
+            except Exception as exc:  # noqa: BLE001 - a warm-up only: say it and go on
+                print(f"{path.stem} {system}: not warmed ({type(exc).__name__}: {exc})")
+                continue
+            if (mesh.rhs, mesh.jac) in done:
+                continue
+            done.add((mesh.rhs, mesh.jac))
+            integrate_periods(mesh, np.array([0.1, 0.0]), n_record=1, extremum_component=0,
+                              max_extrema=16, inside_signs=model.CONTACT_LOSS_SIGNS)
+            print(f"2-state kernel of {path.stem} {system}: "
+                  f"{time.process_time() - start:.1f} CPU s", flush=True)
+
+
 def main() -> int:
     getters = kernel_getters()
     if not getters:
@@ -45,6 +80,7 @@ def main() -> int:
         start = time.process_time()
         get()
         print(f"{name}: {time.process_time() - start:.1f} CPU s", flush=True)
+    warm_mesh_kernels()
     return 0
 
 
