@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import json
 
 import pandas as pd
 import yaml
@@ -62,8 +63,16 @@ def test_new_case_is_only_a_file(workflow_copy, repo_root, paper_case_data, writ
     new_case = load_case(workflow_copy / "data" / "cases" / f"{NEW_CASE}.yaml", root=workflow_copy)
     fit = workflow_copy / "results" / NEW_CASE
     remade = workflow_copy / "remade"
-    make_backlash_figure(new_case, fit / "fit" / "fit_setup.json", fit / "tables" / "table1_fit_coefficients.csv",
-                         remade / "b.png", remade / "b.pdf")
+    # with the provenance the job declared (the figure carries a note of its resolution)
+    from replicate import io
+
+    coefficients = fit / "tables" / "table1_fit_coefficients.csv"
+    io.set_provenance(json.loads(io.provenance_file(coefficients).read_text()))
+    try:
+        make_backlash_figure(new_case, fit / "fit" / "fit_setup.json", coefficients,
+                             remade / "b.png", remade / "b.pdf")
+    finally:
+        io.set_provenance(None)
     assert (workflow_copy / figure).read_bytes() == (remade / "b.png").read_bytes()
 
     table = pd.read_csv(workflow_copy / table2).set_index("name")
