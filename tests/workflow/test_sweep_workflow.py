@@ -9,6 +9,8 @@
   for byte), whose content ``test_sweep_figures.py`` checks.
 """
 
+import json
+
 import numpy as np
 import pytest
 import yaml
@@ -107,9 +109,19 @@ def test_failed_points_are_recorded_and_figures_complete(workflow_copy):
     # test_sweep_figures checks of their artists holds for these files): failed points included.
     case = load_case(case_path, root=workflow_copy)
     remade = workflow_copy / "remade"
-    bifurcation.make(workflow_copy / targets[0], remade / "bif.png", remade / "bif.pdf", "A")
-    lle.make(workflow_copy / targets[0], remade / "lle.png", remade / "lle.pdf", "A",
-             axial_level=axial_level(case))
+    # with the provenance the sweep's jobs declared (each figure notes its resolution)
+    import pyarrow.parquet as pq
+
+    from replicate import io
+
+    metadata = pq.read_schema(workflow_copy / targets[0]).metadata
+    io.set_provenance(json.loads(metadata[io.PROVENANCE_KEY]))
+    try:
+        bifurcation.make(workflow_copy / targets[0], remade / "bif.png", remade / "bif.pdf", "A")
+        lle.make(workflow_copy / targets[0], remade / "lle.png", remade / "lle.pdf", "A",
+                 axial_level=axial_level(case))
+    finally:
+        io.set_provenance(None)
     assert (workflow_copy / targets[1]).read_bytes() == (remade / "bif.png").read_bytes()
     assert (workflow_copy / targets[2]).read_bytes() == (remade / "lle.png").read_bytes()
     log = (workflow_copy / "logs/paper/sweep/A/independent/chunk_0.log").read_text()
