@@ -29,7 +29,11 @@ rule bifurcation_curves:
             caption="../report/curves_thresholds.rst",
             category="Bifurcation curves",
         ),
-        validation=layout.result("curves_validation"),
+        validation=report(
+            layout.result("curves_validation"),
+            caption="../report/curves_validation.rst",
+            category="Bifurcation curves",
+        ),
     log:
         layout.log("curves"),
     benchmark:
