@@ -20,6 +20,8 @@ for part in pyproject.toml setup.py MANIFEST.in README.md LICENSE src data workf
 done
 find "$WORK/copy" -name __pycache__ -prune -exec rm -rf {} + -o -name '*.egg-info' -prune -exec rm -rf {} +
 
+# Byte code written on first import (see .ci/run: the CI machine sets PYTHONDONTWRITEBYTECODE).
+unset PYTHONDONTWRITEBYTECODE
 "$PYTHON" -m venv "$WORK/venv"
 # --no-compile: only the modules the point imports get their byte code (on import), not every
 # module of every distribution (half of pip's CPU time here); what is installed is the same.

@@ -3,6 +3,7 @@ large, not UTF-8, not valid YAML, gives a key twice or expands to an alias bomb.
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,13 @@ MAX_YAML_VALUES = 100_000
 
 #: Largest size in bytes of a settings file (the shipped ones are a few kB).
 MAX_YAML_BYTES = 1_000_000
+
+#: Documents already parsed, by their text: planning a workflow run reads the same few case,
+#: schema and data files once per job it plans (50 parses of 8 files in one `snakemake -n all`,
+#: half of its planning time). Keyed by the text, not the path, so that a changed file is parsed
+#: again; callers get a deep copy and may change it.
+_PARSED: dict[str, Any] = {}
+_PARSED_MAX = 256
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -123,6 +131,8 @@ def load_yaml(path: str | Path) -> Any:
             f"{path}: not UTF-8 text (byte {exc.start} is 0x{raw[exc.start]:02x}){hint}; the file "
             f"must be YAML text in UTF-8{_remedy(path)}"
         ) from None
+    if text in _PARSED:
+        return copy.deepcopy(_PARSED[text])
     try:
         data = yaml.load(text, Loader=_StrictLoader)
     except ValueError as exc:  # an integer of thousands of digits (Python's conversion limit)
@@ -141,5 +151,9 @@ def load_yaml(path: str | Path) -> Any:
         else:
             kind, rule = "YAML syntax error", "; the file must be valid YAML"
         raise ConfigError(f"{path}: {kind}{where}: {problem}{rule}{_remedy(path)}{snippet}") from None
-    return {} if data is None else data
+    data = {} if data is None else data
+    if len(_PARSED) >= _PARSED_MAX:
+        _PARSED.clear()
+    _PARSED[text] = data
+    return copy.deepcopy(data)
 
