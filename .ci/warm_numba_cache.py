@@ -11,15 +11,18 @@ process pays for them (measured on a cold cache: the first kernel 39 CPU s, the 
 
 The 2-state kernel of the mesh equation (``replicate.ode.two_state``) is compiled per set of
 model functions, one per backlash kind, on its first call: it is warmed by integrating one
-period of each named case's systems (``data/cases/*.yaml``), about 10 CPU s per kind.
+period of each named case's systems (``data/cases/*.yaml``), about 10 CPU s per kind. It shares
+no kernel with the getters, so a second process compiles it beside them.
 
-    python .ci/warm_numba_cache.py
+    python .ci/warm_numba_cache.py          # both parts, side by side
+    python .ci/warm_numba_cache.py --mesh   # the 2-state kernels only
 """
 
 from __future__ import annotations
 
 import importlib
 import pkgutil
+import subprocess
 import sys
 import time
 
@@ -71,18 +74,30 @@ def warm_mesh_kernels() -> None:
                   f"{time.process_time() - start:.1f} CPU s", flush=True)
 
 
-def main() -> int:
+def main(argv: list[str]) -> int:
+    if argv == ["--mesh"]:
+        warm_mesh_kernels()
+        return 0
+    if argv:
+        print(f"usage: python .ci/warm_numba_cache.py (got {' '.join(argv)!r})")
+        return 2
+    # The two parts share no kernel: the 2-state kernels in a second process, beside the getters
+    # (about 45 and 50 CPU s: the stage takes half the wall time on two cores).
+    mesh = subprocess.Popen([sys.executable, __file__, "--mesh"])
     getters = kernel_getters()
     if not getters:
+        mesh.wait()
         print("no kernel getters found in the package (replicate.ode.cache.compiled)")
         return 1
     for name, get in getters:
         start = time.process_time()
         get()
         print(f"{name}: {time.process_time() - start:.1f} CPU s", flush=True)
-    warm_mesh_kernels()
+    if mesh.wait() != 0:
+        print(f"the 2-state kernels' warm-up failed (exit {mesh.returncode})")
+        return 1
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

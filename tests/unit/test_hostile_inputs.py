@@ -36,6 +36,7 @@ def test_alias_bomb_is_refused_before_any_value_is_built(tmp_path, monkeypatch, 
         return construct(self, node, deep=deep)
 
     monkeypatch.setattr(strict_yaml._StrictLoader, "construct_object", counting)
+    monkeypatch.setattr(strict_yaml, "_PARSED", {})  # parsed here, not taken from the cache
     load_case(repo_root / "data" / "cases" / "paper.yaml")
     assert len(built) > 100  # the count sees the loader's work on a real case file
     built.clear()
@@ -47,6 +48,18 @@ def test_alias_bomb_is_refused_before_any_value_is_built(tmp_path, monkeypatch, 
     message = str(info.value)
     assert message.startswith(f"{path}: YAML error")
     assert f"more than {MAX_YAML_VALUES} values" in message and "aliases" in message
+
+
+def test_a_parsed_document_is_reused_only_for_the_same_text_and_handed_out_as_a_copy(tmp_path):
+    """The parse cache (planning reads the same files once per job): a changed file is parsed
+    again, and a caller that changes what it got does not change what the next caller gets."""
+    path = tmp_path / "settings.yaml"
+    path.write_text("a: {b: [1, 2]}\n")
+    first = load_yaml(path)
+    first["a"]["b"].append(3)
+    assert load_yaml(path) == {"a": {"b": [1, 2]}}
+    path.write_text("a: {b: [4]}\n")
+    assert load_yaml(path) == {"a": {"b": [4]}}
 
 
 def test_recursive_alias_is_refused(tmp_path):
