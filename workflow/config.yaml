@@ -27,7 +27,9 @@ resolutions:
   ci:
     extends: paper
     description: "Reduced resolution for continuous integration"
-    sweep: {points: 200, chunks: 4}
+    # two chunks: one per core (more only add jobs, each ~1.3 CPU s of start-up; the result is
+    # the same for any chunking, docs/sweep_schema.md)
+    sweep: {points: 200, chunks: 2}
     # periods up to 4 and a coarser branch step keep the CI run short
     continuation: {max_period: 4, max_branches: 12, max_omega_step: 0.02, basin_grid: 24,
                    basin_max_periods: 150}

@@ -66,10 +66,10 @@ def test_import_replicate_loads_none_of_the_api_modules():
 
 def test_page_names_the_resolutions_of_the_workflow_settings():
     """What the page says of ``SweepResolution.from_mapping``: ``{}`` is the ``paper`` resolution's
-    sweep, ``{"points": 200, "chunks": 4}`` the ``ci`` one (as ``replicate point`` reads them)."""
+    sweep, ``{"points": 200, "chunks": 2}`` the ``ci`` one (as ``replicate point`` reads them)."""
     from replicate.cli import sweep_resolution
 
     settings = REPO / "workflow" / "config.yaml"
-    for name, given in (("paper", {}), ("ci", {"points": 200, "chunks": 4})):
+    for name, given in (("paper", {}), ("ci", {"points": 200, "chunks": 2})):
         resolution, _ = sweep_resolution(settings, name, None)
         assert resolution == replicate.SweepResolution.from_mapping(given)

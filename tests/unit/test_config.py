@@ -238,7 +238,7 @@ def test_a_new_resolution_can_extend_ci(workflow_config_data, repo_root):
     workflow_config_data["resolution"] = "quick"
     settings = load_workflow_config(data=workflow_config_data, root=repo_root)
     quick = settings["resolutions"]["quick"]
-    assert quick["sweep"]["points"] == 20 and quick["sweep"]["chunks"] == 4
+    assert quick["sweep"]["points"] == 20 and quick["sweep"]["chunks"] == 2
     assert quick["continuation"]["max_period"] == 4
 
 

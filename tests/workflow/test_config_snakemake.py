@@ -61,9 +61,9 @@ def test_snakemake_reads_the_deprecated_profile_key_with_a_message(workflow_copy
         result.stdout,
         "--config profile=ci: key `profile` is deprecated",
         "call it `resolution` (on the command line: --config resolution=ci)",
-        "chunk_3.parquet",  # ci: 4 chunks; paper: 8
+        "chunk_1.parquet",  # ci: 2 chunks; paper: 8
     )
-    assert "chunk_4.parquet" not in result.stdout
+    assert "chunk_2.parquet" not in result.stdout
 
 
 def test_snakemake_rejects_case_without_file(workflow_copy, snakemake):
