@@ -2,7 +2,7 @@
 sampled ``benchmark:`` columns, which miss most of a job shorter than their sampling interval).
 
     python benchmarks/bench_job_cpu.py --resolution ci            # `all` at the ci resolution
-    python benchmarks/bench_job_cpu.py --resolution paper --target paper
+    python benchmarks/bench_job_cpu.py --resolution paper --keep /tmp/run   # keep the run
 
 The workflow (Snakefile, workflow/, data/) is copied to a temporary directory and run there with
 ``snakemake -c2 <target>`` from an empty ``results/``, with ``benchmarks/job_cpu`` on
@@ -56,11 +56,15 @@ def main(argv=None) -> int:
     parser.add_argument("--target", default="all")
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--out", type=Path)
+    parser.add_argument("--keep", type=Path, metavar="DIR",
+                        help="run in DIR (a new directory) and keep it, results and logs included")
     args = parser.parse_args(argv)
+    if args.keep is not None and args.keep.exists():
+        parser.error(f"--keep {args.keep}: exists; give a new directory")
     out = args.out or REPO / "benchmarks" / "results" / f"job_cpu_{args.resolution}.json"
     with tempfile.TemporaryDirectory(prefix="bench_job_cpu_") as tmp:
-        work = Path(tmp) / "wf"
-        work.mkdir()
+        work = args.keep.resolve() if args.keep is not None else Path(tmp) / "wf"
+        work.mkdir(parents=True)
         copy_workflow(work)
         log = Path(tmp) / "jobs.jsonl"
         env = dict(os.environ, JOB_CPU_LOG=str(log), MPLBACKEND="Agg",
