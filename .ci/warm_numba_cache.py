@@ -48,8 +48,9 @@ def warm_mesh_kernels() -> None:
 
     import numpy as np
 
-    from replicate import model, sweep
-    from replicate.case_loading import load_case
+    from replicate.physics import model
+    from replicate.analysis import sweep
+    from replicate.physics.case_loading import load_case
     from replicate.ode import integrate_periods
 
     done = set()

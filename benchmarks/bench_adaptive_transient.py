@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from bench_integrators import machine_info  # noqa: E402  (benchmarks/ is the script's path)
-from replicate import sweep
+from replicate.analysis import sweep
 
 REPO = Path(__file__).resolve().parents[1]
 SWEEPS = [("paper", "A"), ("paper", "B"), ("decomposition", "C"), ("decomposition", "D"),

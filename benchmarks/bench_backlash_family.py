@@ -39,13 +39,14 @@ from pathlib import Path
 import numpy as np
 
 from bench_integrators import machine_info  # noqa: E402  (benchmarks/ is the script's path)
-from replicate import backlash_family as bf
-from replicate import model, sweep
-from replicate.backlash import system_coefficients
-from replicate.case_loading import load_case
+from replicate.physics import backlash_family as bf
+from replicate.physics import model
+from replicate.analysis import sweep
+from replicate.physics.backlash import system_coefficients
+from replicate.physics.case_loading import load_case
 from replicate._numba import jit
-from replicate.backlash import piecewise_linear
-from replicate.model import I_BACKLASH, _field, _jacobian, _mesh_field, _mesh_jacobian, _phase
+from replicate.physics.backlash import piecewise_linear
+from replicate.physics.model import I_BACKLASH, _field, _jacobian, _mesh_field, _mesh_jacobian, _phase
 from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
 
 REPO = Path(__file__).resolve().parents[1]

@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from replicate import model
-from replicate.case_loading import load_case
+from replicate.physics import model
+from replicate.physics.case_loading import load_case
 from replicate.ode import integrate_periods
-from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings
-from replicate.orbits.basins import basin_options, basins
-from replicate.orbits.shooting import find_periodic_orbit
+from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
+from replicate.analysis.orbits.basins import basin_options, basins
+from replicate.analysis.orbits.shooting import find_periodic_orbit
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -53,7 +53,7 @@ def main():
         z = integrate_periods(mesh, np.array([1.5, 0.0]), n_transient=300, n_record=1).final_state
         orbit = find_periodic_orbit(mesh, z, 1, settings=shooting)
         study = GearOrbitStudy(case, system, defaults, omega_range=(0.1, 3.0))
-        from replicate.orbits.continuation import BranchPoint
+        from replicate.analysis.orbits.continuation import BranchPoint
 
         y6 = study.axial_periodic_state(BranchPoint(omega, orbit.state, orbit.monodromy,
                                                     np.zeros(3), 0), 1)

@@ -51,10 +51,10 @@ import scipy
 from scipy.integrate import solve_ivp
 
 from replicate._numba import jit
-from replicate.case_loading import load_case
+from replicate.physics.case_loading import load_case
 from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
 from replicate.io import write_json
-from replicate.model import PARAMETER_INDEX, gear_model, rest_state, rhs_b
+from replicate.physics.model import PARAMETER_INDEX, gear_model, rest_state, rhs_b
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -304,7 +304,7 @@ C_VARIANTS = {"rk4_c": (), "rk4_c_separate_sin_cos": ("-fno-builtin-sin", "-fno-
 def build_c_rk4(flags=()):
     """Compile the C RK4 loop with gcc -O2 (no fast-math) and ``flags``; None if no
     compiler."""
-    import replicate.model as model
+    import replicate.physics.model as model
 
     defines = [f"-D{name}={getattr(model, name)}" for name in dir(model)
                if name.startswith("I_") and isinstance(getattr(model, name), int)]
@@ -449,7 +449,7 @@ def main(argv=None):
     has_nbl, nbl_status = numbalsoda_status()
     result = {"machine": info, "numbalsoda": nbl_status,
               "problem": {"case": "paper", "omega": OMEGA, "n_periods": N_PERIODS,
-                          "initial_state": "replicate.model.rest_state",
+                          "initial_state": "replicate.physics.model.rest_state",
                           "error": "max |sample - reference| over the 6 states at the period "
                                    "multiples", "targets": list(TARGETS)},
               "systems": {}}

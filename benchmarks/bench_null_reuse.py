@@ -1,5 +1,5 @@
 """Benchmark: one null robustness variant's steps for one system, from scratch and taking the
-reference variant's mesh results (replicate.variant_job), in one process.
+reference variant's mesh results (replicate.results.variant_job), in one process.
 
     python benchmarks/bench_null_reuse.py [--resolution paper] [--variant mu_p=0.15] [--system A]
 
@@ -57,13 +57,13 @@ def main(argv=None) -> int:
     parser.add_argument("--system", default="A")
     args = parser.parse_args(argv)
 
-    from replicate import robustness
-    from replicate.case_loading import load_case
-    from replicate.orbits.analysis import OrbitStudySettings
+    from replicate.results import robustness
+    from replicate.physics.case_loading import load_case
+    from replicate.analysis.orbits.tracing import OrbitStudySettings
     from replicate.study.layout import sweep_parts
     from replicate.study.plan import case_spec, job_settings
-    from replicate.sweep import SweepResolution
-    from replicate.variant_job import run_variant_system
+    from replicate.analysis.sweep import SweepResolution
+    from replicate.results.variant_job import run_variant_system
 
     settings = resolution_settings(args.resolution)
     resolution = SweepResolution.from_mapping({**settings["sweep"], **settings["robustness"]["sweep"]},

@@ -37,8 +37,8 @@ from pathlib import Path
 import yaml
 
 from bench_integrators import machine_info  # noqa: E402  (benchmarks/ is the script's path)
-from replicate import sweep
-from replicate.classify import ClassificationThresholds
+from replicate.analysis import sweep
+from replicate.analysis.classify import ClassificationThresholds
 
 REPO = Path(__file__).resolve().parents[1]
 

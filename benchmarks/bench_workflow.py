@@ -17,7 +17,7 @@ process, start-up included: ``startup_seconds`` = benchmark wall minus log span 
 spends before its first and after its last log line (Python, pandas, numba, the case), the share
 fewer, longer jobs would save. ``--sweep key=value`` overrides one key of the resolution's sweep
 resolution in the copy (e.g. ``equations=mesh``); the file name then carries it. With ``--keep``,
-the copy's verdicts can be compared with the pin: ``python -m replicate.pinned --report
+the copy's verdicts can be compared with the pin: ``python -m replicate.results.pinned --report
 <copy>/results/paper/claims_report.json --summary <copy>/results/paper/tables/comparison_summary.csv``.
 
 Wall times depend on whatever else runs on the machine: the script records the load average at

@@ -8,7 +8,7 @@ This script computes, in a fresh process for each source tree, a fixed set of ou
   inside the backlash, the observable D, the located maxima of X5, the event log) with a
   transient and two samples per period, and the bare smooth field of System B (no events);
 * ``integrate_rk4`` on System B;
-* whole sweep points (``replicate.sweep.independent_point``, the schema's default resolution,
+* whole sweep points (``replicate.analysis.sweep.independent_point``, the schema's default resolution,
   the general 6-state path and the mesh path, both methods): classes, periods, Lyapunov
   exponents, X5 statistics;
 
@@ -52,8 +52,8 @@ def _flatten(prefix, value, out):
 
 
 def compute() -> dict:
-    from replicate import sweep
-    from replicate.model import CONTACT_LOSS_SIGNS, gear_model, rest_state
+    from replicate.analysis import sweep
+    from replicate.physics.model import CONTACT_LOSS_SIGNS, gear_model, rest_state
     from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
 
     case = sweep.load_sweep_case(REPO / "data" / "cases" / "paper.yaml")

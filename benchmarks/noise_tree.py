@@ -14,7 +14,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from replicate import sweep
+from replicate.analysis import sweep
 from replicate.io import write_parquet
 
 REPO = Path(__file__).resolve().parents[1]

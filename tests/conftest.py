@@ -74,7 +74,7 @@ def paper_points():
 def paper_summary(paper_pin, paper_points):
     """The pinned paper run's summary (``summarize`` of its sweep tables and bifurcation
     analysis, with the pin's summary settings), computed once per session; shared."""
-    from replicate.summary import SummarySettings, summarize
+    from replicate.results.summary import SummarySettings, summarize
 
     return summarize(paper_points, SummarySettings(**paper_pin["summary_settings"]),
                      paper_orbit_tables())
@@ -83,7 +83,7 @@ def paper_summary(paper_pin, paper_points):
 @pytest.fixture(scope="session")
 def paper_claims(paper_summary) -> list:
     """The claims judged on :func:`paper_summary`, as dicts (``ClaimResult.as_dict``)."""
-    from replicate.claims import evaluate, load_claims
+    from replicate.results.claims import evaluate, load_claims
 
     return [r.as_dict() for r in evaluate(load_claims(), paper_summary.table)]
 

@@ -10,7 +10,7 @@ resolutions:
     # the sweep lengths and tolerances are the schema's defaults, chosen by a convergence check
     # (docs/calibration.md, section 3)
     sweep: {}
-    # bifurcation analysis (src/replicate/orbits/analysis.py): the defaults of
+    # bifurcation analysis (src/replicate/analysis/orbits/tracing.py): the defaults of
     # workflow/schemas/config.schema.yaml ($defs/continuation)
     continuation: {}
     # robustness study of the claims (case key `robustness:`): its variants at a reduced resolution;

@@ -1,10 +1,10 @@
 # The paper's qualitative claims about System A (piecewise-linear backlash) and System B
 # (7th-order polynomial backlash), each restated in our words (not the paper's sentences) with the
 # section it comes from, and turned into a predicate over the comparative summary table
-# (results/<case>/tables/comparison_summary.csv; metric definitions in replicate.summary).
+# (results/<case>/tables/comparison_summary.csv; metric definitions in replicate.results.summary).
 #
 # Predicate grammar (validated by workflow/schemas/claims.schema.yaml, evaluated by
-# replicate.claims):
+# replicate.results.claims):
 #   a comparison   {left: TERM, op: "<"|"<="|">"|">=", right: TERM, factor: f, offset: c}
 #                  holds when  left  op  factor * right + c   (factor 1, offset 0 by default);
 #   TERM           {system: A|B|AB, metric: <name>, branch: <branch>}  or  {value: <number>};
@@ -13,7 +13,7 @@
 # `quantifier` says whether the predicate must hold on `any` or on `all` of the listed branches
 # (independent, up, down: the three sweeps; continuation: metrics of up and down together;
 # orbits: the bifurcation analysis, continued periodic orbits with their Floquet multipliers,
-# definitions in replicate.orbits.metrics). Claims about jumps, coexistence, grazing and the Hopf
+# definitions in replicate.analysis.orbits.metrics). Claims about jumps, coexistence, grazing and the Hopf
 # route are judged on `orbits`: located bifurcations do not move with the numerical noise of a
 # brute-force sweep; the sweep heuristics stay in the summary table as a cross-check.
 # Verdicts: HOLDS, DOES NOT HOLD, or NOT EVALUABLE (a number is missing, too much of a system's

@@ -11,18 +11,18 @@ __version__ = "0.1.0"
 
 #: public name -> the module that defines it
 _API = {
-    "load_case": "replicate.case_loading",
-    "SweepResolution": "replicate.sweep",
-    "independent_point": "replicate.sweep",
-    "run_points": "replicate.sweep",
-    "OrbitStudySettings": "replicate.orbits.analysis",
-    "GearOrbitStudy": "replicate.orbits.analysis",
-    "summarize": "replicate.summary",
-    "load_claims": "replicate.claims",
-    "evaluate": "replicate.claims",
-    "read_table1": "replicate.backlash",
-    "FitSetup": "replicate.fit",
-    "fit_polynomial": "replicate.fit",
+    "load_case": "replicate.physics.case_loading",
+    "SweepResolution": "replicate.analysis.sweep",
+    "independent_point": "replicate.analysis.sweep",
+    "run_points": "replicate.analysis.sweep",
+    "OrbitStudySettings": "replicate.analysis.orbits.tracing",
+    "GearOrbitStudy": "replicate.analysis.orbits.tracing",
+    "summarize": "replicate.results.summary",
+    "load_claims": "replicate.results.claims",
+    "evaluate": "replicate.results.claims",
+    "read_table1": "replicate.physics.backlash",
+    "FitSetup": "replicate.physics.fit",
+    "fit_polynomial": "replicate.physics.fit",
 }
 
 __all__ = list(_API)

@@ -97,7 +97,7 @@ def sweep_resolution(path: Path, name: str | None, root: Path | None):
     (:func:`replicate.study.load.resolve_settings`); and the name. Deprecation notes (old key names)
     go to stderr.
     """
-    from replicate.sweep import SweepResolution
+    from replicate.analysis.sweep import SweepResolution
 
     block, name = resolution_block(path, name, root)
     return SweepResolution.from_mapping(block["sweep"], root=root), name
@@ -138,8 +138,8 @@ def _fmt_period(fields: dict) -> str:
 
 
 def cmd_point(args, cwd: Path) -> int:
-    from replicate import sweep
-    from replicate.case_loading import load_case
+    from replicate.analysis import sweep
+    from replicate.physics.case_loading import load_case
     from replicate.settings.case import is_fitted
 
     root = _workflow_dir(cwd)
@@ -151,7 +151,7 @@ def cmd_point(args, cwd: Path) -> int:
         )
     path = case_file(args.case, args.case_file, cwd)
     case = load_case(path, root=root, name=args.case)
-    from replicate.sweep import SweepResolution
+    from replicate.analysis.sweep import SweepResolution
 
     block, resolution_name = resolution_block(settings_file(args.settings, cwd), args.resolution,
                                               root)
@@ -244,7 +244,7 @@ def load_pin(path: Path) -> dict:
     """A pin file: ``verdicts`` {claim id: verdict} and optional ``provenance`` (``points``:
     Omega points per sweep of the run the verdicts were read from, ``resolution``: the name of
     its resolution; the old name ``profile`` is read with a deprecation message)."""
-    from replicate.claims import VERDICTS
+    from replicate.results.claims import VERDICTS
     from replicate.settings.strict_yaml import load_yaml
 
     data = load_yaml(path)
@@ -260,7 +260,7 @@ def load_pin(path: Path) -> dict:
         )
     provenance = data.get("provenance") or {}
     if isinstance(provenance, dict):
-        from replicate.pinned import PinError, with_resolution_key
+        from replicate.results.pinned import PinError, with_resolution_key
 
         try:
             provenance = with_resolution_key(provenance, f"{path}: `provenance`")
@@ -271,7 +271,7 @@ def load_pin(path: Path) -> dict:
 
 def _run_points(results: Path, case: str) -> float | None:
     """Omega points per sweep of the built case (from its comparative summary), if known."""
-    from replicate.summary import lookup, read_summary
+    from replicate.results.summary import lookup, read_summary
 
     csv = results / case / "tables" / "comparison_summary.csv"
     if not csv.is_file():

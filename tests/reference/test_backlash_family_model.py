@@ -21,10 +21,11 @@ import numpy as np
 import pytest
 from helpers import CI_SWEEP_SETTINGS
 
-from replicate import backlash_family as bf
-from replicate import model, sweep
-from replicate.backlash import system_coefficients
-from replicate.case_loading import load_case
+from replicate.physics import backlash_family as bf
+from replicate.physics import model
+from replicate.analysis import sweep
+from replicate.physics.backlash import system_coefficients
+from replicate.physics.case_loading import load_case
 from replicate.ode import IntegratorOptions, integrate_periods
 
 CASE_FILE = "data/cases/paper.yaml"
@@ -115,7 +116,7 @@ def test_a_function_with_another_half_backlash_than_the_case_is_rejected(case):
         model.backlash_model(case, bf.PiecewiseLinear(b=0.5), 1.0)
     for part in ("piecewise_linear", "`b` = 0.5", "parameters.b = 1.0"):
         assert part in str(info.value)
-    with pytest.raises(ValueError, match="replicate.backlash_family spec"):
+    with pytest.raises(ValueError, match="replicate.physics.backlash_family spec"):
         model.backlash_model(case, "piecewise_linear", 1.0)
 
 

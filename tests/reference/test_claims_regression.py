@@ -1,6 +1,6 @@
 """The paper case's claim verdicts, pinned.
 
-``tests/data/claims/paper_sweep_slim.parquet`` is a slim copy (``replicate.summary.slim_points``:
+``tests/data/claims/paper_sweep_slim.parquet`` is a slim copy (``replicate.results.summary.slim_points``:
 the columns the summary reads, the maxima cut to their envelope) of the paper case's
 ``paper``-resolution sweep tables, and ``paper_bifurcation_points_<system>.csv``,
 ``paper_membership_<system>.csv`` and ``paper_branches_slim_<system>.parquet`` the tables of its
@@ -17,7 +17,7 @@ A new ``paper``-resolution run is compared with the pin where it exists, after i
 doing that here skipped in every CI run (CI's pytest has no ``results/``, and its workflow stage
 is at the ``ci`` resolution); the verdicts of that ``ci`` run are pinned on their own
 (``ci_verdicts.yaml``) and compared by ``.ci/run`` after its workflow stage
-(``python -m replicate.pinned``, tests in ``test_pinned.py``).
+(``python -m replicate.results.pinned``, tests in ``test_pinned.py``).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from conftest import paper_orbit_tables
-from replicate.summary import lookup
+from replicate.results.summary import lookup
 
 
 def test_pinned_verdicts_of_the_paper_case(paper_pin, paper_summary, paper_claims):
@@ -63,7 +63,7 @@ def test_every_fold_a_sweep_rides_in_the_paper_run_is_where_the_sweep_leaves_it(
     pinned paper run, each up or down sweep that rode a stable sheet into its fold left the
     sheet within two grid steps of the fold (none earlier, none beyond). Folds no sweep rode
     are where the sweeps sat on another attractor."""
-    from replicate.orbits.metrics import NOT_RIDDEN, RIDE_AT_FOLD, fold_rides
+    from replicate.analysis.orbits.metrics import NOT_RIDDEN, RIDE_AT_FOLD, fold_rides
 
     grid = sorted(set(paper_points["omega"]))
     step = (grid[-1] - grid[0]) / (len(grid) - 1)
@@ -82,7 +82,7 @@ def test_every_branch_end_at_a_doubling_is_the_located_doubling_of_the_shorter_o
     continuation located (bisection in arclength, another computation) is the same to 1e-6."""
     import re
 
-    from replicate.orbits.sheets import end_messages
+    from replicate.analysis.orbits.sheets import end_messages
 
     reach = 2 * 0.005
     for system, tables in paper_orbit_tables().items():
@@ -117,7 +117,7 @@ def test_every_sweep_jump_of_the_paper_run_is_listed_and_nearly_all_explained(pa
     """Every jump of the up and down sweeps of the pinned paper run, across unresolved points
     too, is listed, and at least 95 % are explained by a located bifurcation ending the sheet
     they leave (the unexplained ones are named in docs/bifurcations.md)."""
-    from replicate.orbits.metrics import sweep_jumps
+    from replicate.analysis.orbits.metrics import sweep_jumps
 
     grid = sorted(set(paper_points["omega"]))
     step = (grid[-1] - grid[0]) / (len(grid) - 1)

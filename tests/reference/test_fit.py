@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from replicate.backlash import f_pl, odd_polynomial_values, read_table1
-from replicate.case_loading import load_case
-from replicate.fit import (
+from replicate.physics.backlash import f_pl, odd_polynomial_values, read_table1
+from replicate.physics.case_loading import load_case
+from replicate.physics.fit import (
     FitSetup,
     candidate_setups,
     continuous_gram,
@@ -39,7 +39,7 @@ def _published_rows(repo_root):
 
 
 def _rounds_like_printed(value: float, text: str) -> bool:
-    """Independent of replicate.backlash: round to the last printed digit of ``text``."""
+    """Independent of replicate.physics.backlash: round to the last printed digit of ``text``."""
     unit = Decimal(1).scaleb(Decimal(text).as_tuple().exponent)
     return Decimal(repr(value)).quantize(unit, rounding=ROUND_HALF_UP) == Decimal(text)
 

@@ -29,7 +29,7 @@ from replicate.ode import (
     integrate_periods,
     integrate_rk4,
 )
-from replicate.reference_systems import (
+from replicate.physics.reference_systems import (
     forced_linear_oscillator,
     gear_oscillator,
     linear_oscillator_response,
@@ -80,7 +80,7 @@ _CACHE_PROBE = textwrap.dedent(
     import json
     from replicate.ode import (field_functions, integrate_kernel, integrate_periods,
                                two_state_kernel)
-    from replicate.reference_systems import reference_system
+    from replicate.physics.reference_systems import reference_system
     ueda = reference_system("ueda")
     ok = all(integrate_periods(ueda, [2.5, 0.0], n_record=2, specialise=s).ok
              for s in (False, True))
@@ -169,7 +169,7 @@ _ALLOCATION_PROBE = textwrap.dedent(
     import json
     from numba.core.runtime import rtsys
     from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
-    from replicate.reference_systems import reference_system
+    from replicate.physics.reference_systems import reference_system
     field = reference_system("ueda")
 
     def allocations(run):

@@ -21,13 +21,13 @@ import pytest
 
 from replicate._numba import jit
 from replicate.ode import STATUS_STATE_BOUND, IntegratorOptions, VectorField
-from replicate.lyapunov import (
+from replicate.analysis.lyapunov import (
     largest_lyapunov_two_trajectory,
     lyapunov_spectrum,
     orthonormalise,
     tangent_map,
 )
-from replicate.reference_systems import (
+from replicate.physics.reference_systems import (
     floquet_normal_form,
     floquet_normal_form_exponents,
     forced_linear_oscillator,

@@ -19,9 +19,9 @@ import re
 import numpy as np
 import pytest
 
-from replicate import model
-from replicate.backlash import read_adopted_polynomial
-from replicate.case_loading import load_case
+from replicate.physics import model
+from replicate.physics.backlash import read_adopted_polynomial
+from replicate.physics.case_loading import load_case
 
 CASE_FILE = "data/cases/paper.yaml"
 

@@ -1,6 +1,6 @@
 """The gear model through the project's integrator and Lyapunov code, against independent means.
 
-References, none of them built from ``replicate.model``'s kernels:
+References, none of them built from ``replicate.physics.model``'s kernels:
 
 * ``scipy.integrate.solve_ivp`` (DOP853, rtol = atol = 1e-12) on the paper's dimensional
   equations (``DimensionalGear`` of ``test_model.py``: mass matrix solved with numpy); for
@@ -31,8 +31,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from replicate import lyapunov, model, ode
-from replicate.case_loading import load_case
+from replicate.analysis import lyapunov
+from replicate.physics import model
+from replicate import ode
+from replicate.physics.case_loading import load_case
 from test_model import (
     DimensionalGear,
     adopted_coefficients,

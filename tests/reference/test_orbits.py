@@ -1,4 +1,4 @@
-"""Periodic orbits, continuation and bifurcations (src/replicate/orbits/), each against an
+"""Periodic orbits, continuation and bifurcations (src/replicate/analysis/orbits/), each against an
 independent reference:
 
 * the linear regime (System A never leaving contact, constant stiffness): orbit and all six
@@ -24,12 +24,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from replicate import model
+from replicate.physics import model
 from replicate._numba import jit
-from replicate.case_loading import load_case
+from replicate.physics.case_loading import load_case
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
-from replicate.lyapunov import tangent_map
-from replicate.orbits.analysis import (
+from replicate.analysis.lyapunov import tangent_map
+from replicate.analysis.orbits.tracing import (
     BranchHit,
     GearOrbitStudy,
     OrbitStudySettings,
@@ -37,10 +37,10 @@ from replicate.orbits.analysis import (
     attractors_at,
     settling_periods,
 )
-from replicate.orbits.bifurcations import FOLD, detect
-from replicate.orbits.continuation import Branch, BranchPoint, Continuation, ContinuationSettings
-from replicate.orbits.floquet import gear_multipliers, multipliers
-from replicate.orbits.shooting import ORBIT_CONVERGED, ShootingSettings, find_periodic_orbit
+from replicate.analysis.orbits.bifurcations import FOLD, detect
+from replicate.analysis.orbits.continuation import Branch, BranchPoint, Continuation, ContinuationSettings
+from replicate.analysis.orbits.floquet import gear_multipliers, multipliers
+from replicate.analysis.orbits.shooting import ORBIT_CONVERGED, ShootingSettings, find_periodic_orbit
 from test_model import DimensionalGear, pl_reference
 from test_model_validation import linear_contact_matrices
 
@@ -91,7 +91,7 @@ def _linear_contact_exponents(parameters) -> np.ndarray:
     """The six eigenvalues, per unit of non-dimensional time, of the paper's dimensional
     equations in contact with constant stiffness (``test_model_validation.linear_contact_matrices``,
     built from ``test_model.DimensionalGear``): numpy's eigenvalues of the first-order system,
-    nothing of ``replicate.model``'s closed forms (the axial pairs included)."""
+    nothing of ``replicate.physics.model``'s closed forms (the axial pairs included)."""
     gear = DimensionalGear(parameters, 1.0, pl_reference(parameters["b"]))
     mass, damping, stiffness = linear_contact_matrices(gear)
     inverse = np.linalg.inv(mass)
@@ -138,7 +138,7 @@ def test_mesh_and_axial_multipliers_equal_the_six_state_monodromy(case, system, 
     guess = integrate_periods(mesh, np.array([1.5, 0.0]), n_transient=300, n_record=1).final_state
     orbit = find_periodic_orbit(mesh, guess, 1, settings=study.shooting)
     assert orbit.status == ORBIT_CONVERGED
-    from replicate.orbits.continuation import BranchPoint
+    from replicate.analysis.orbits.continuation import BranchPoint
 
     point = BranchPoint(omega, orbit.state, orbit.monodromy, np.zeros(3), 0)
     y6 = study.axial_periodic_state(point, 1)
@@ -317,7 +317,7 @@ def test_grazing_is_located_where_the_linear_response_first_touches_the_backlash
 def test_basins_of_the_two_coexisting_duffing_orbits():
     """Between the folds of the Duffing resonance a small and a large stable orbit coexist: each
     takes a share of the grid, and cells placed on an orbit's own point take its label."""
-    from replicate.orbits.basins import OTHER, basin_options, basins
+    from replicate.analysis.orbits.basins import OTHER, basin_options, basins
 
     omega = 1.18  # between the folds at 1.152 and 1.213
     cont = Continuation(duffing, 1, _branch_settings(omega_min=0.8, omega_max=2.2,
@@ -423,7 +423,7 @@ def _membership(case, hits, rows, sweep_resolution):
     """The membership rows of ``GearOrbitStudy.run`` for sweep ``rows``, with the branches
     replaced by ``hits[n]`` (what ``on_branch`` returns for period ``n``): the decision logic
     alone, no tracing."""
-    from replicate.sweep import SweepResolution
+    from replicate.analysis.sweep import SweepResolution
 
     study = GearOrbitStudy(case, "B", OrbitStudySettings.from_mapping({"seed_from_sweeps": False,
                                                                   "seed_transient": 1}),
@@ -444,7 +444,7 @@ def test_slow_transients_count_on_the_branch_only_when_the_multiplier_explains_t
     (0.97) leaves that much of a unit deviation after the sweep's settling time, 0.97^(periods/6),
     and not if it is 0.5; a period-12 reading of that orbit is a misread period whose residual is
     taken over 6-period iterations; without the sweep's resolution nothing is a slow transient."""
-    from replicate.sweep import SweepResolution
+    from replicate.analysis.sweep import SweepResolution
 
     resolution = {"transient_periods": 20, "transient_min_time": 2000.0,
                   "continuation_transient_periods": 20, "continuation_transient_min_time": 300.0}
@@ -473,7 +473,7 @@ def test_a_sweep_sample_offset_by_the_sweeps_integrator_lies_on_the_branch():
     more than membership_rtol; it is the sweep integrator's error (1000 times smaller at rtol
     1e-8), and the sweep's integrator started on the exact orbit strays as far from it (the
     spread): a point of the branch. A sample three times as far is not."""
-    import replicate.sweep as sweep
+    import replicate.analysis.sweep as sweep
 
     root = Path(__file__).resolve().parents[2]
     case = sweep.load_sweep_case(root / "data" / "cases" / "decomposition.yaml")
@@ -574,7 +574,7 @@ def test_cached_orbit_properties_are_those_of_the_point_itself(case):
     reuses an id is up to its allocator (a first version of this test waited for it and failed
     when it did not happen), so the same id is made certain here: one object whose orbit is
     replaced in place between the two calls."""
-    from replicate.orbits.continuation import BranchPoint
+    from replicate.analysis.orbits.continuation import BranchPoint
 
     study = GearOrbitStudy(case, "A", OrbitStudySettings.from_mapping({}), omega_range=(0.3, 1.2))
     field_ = study.mesh_field(0.8)

@@ -50,8 +50,8 @@ import math
 import numpy as np
 import pytest
 
-from replicate import sweep
-from replicate.case_loading import load_case
+from replicate.analysis import sweep
+from replicate.physics.case_loading import load_case
 from test_model import adopted_coefficients
 from test_model_validation import mesh_oscillator_trajectory
 

@@ -19,8 +19,8 @@ from dataclasses import fields, replace
 import numpy as np
 import pytest
 
-from replicate.case_loading import load_case
-from replicate.model import CONTACT_LOSS_SIGNS, mesh_model
+from replicate.physics.case_loading import load_case
+from replicate.physics.model import CONTACT_LOSS_SIGNS, mesh_model
 from replicate.ode import (STATUS_MAX_STEPS, STATUS_STATE_BOUND, STATUS_STEP_UNDERFLOW,
                            IntegratorOptions, Trajectory, field_functions, integrate_periods,
                            two_state_kernel, uses_two_state_path)

@@ -1,4 +1,4 @@
-"""The adaptive transient (``replicate.adaptive_transient``, ``sweep_resolution.transient``)
+"""The adaptive transient (``replicate.analysis.adaptive_transient``, ``sweep_resolution.transient``)
 against answers known without it.
 
 * The stop test on sequences whose behaviour is written down: a settled period-2 section stops
@@ -6,7 +6,7 @@ against answers known without it.
   a multiplier near -1 (where it repeats after 2 periods long before it does after 1) and an
   irregular one do not stop, unless, for the converging one, it stays period-2 at the classifier's
   tolerance until the full length (the geometric decay, computed here in closed form).
-* On reference fields with closed-form answers (``replicate.reference_systems``): the forced
+* On reference fields with closed-form answers (``replicate.physics.reference_systems``): the forced
   linear oscillator stops at period 1 on its closed-form steady state, long before the full
   length; the linear system with a Floquet multiplier -0.998 converges to its unique period-1
   orbit with a period-2 repeat far ahead of the period-1 one, and must not stop at period 2.
@@ -26,14 +26,14 @@ import numpy as np
 import pytest
 from helpers import CI_SWEEP_SETTINGS
 
-from replicate import sweep
-from replicate.adaptive_transient import adaptive_transient, settled_period, window_periods
-from replicate.case_loading import load_case
-from replicate.classify import detect_period
-from replicate.model import mesh_field_from
+from replicate.analysis import sweep
+from replicate.analysis.adaptive_transient import adaptive_transient, settled_period, window_periods
+from replicate.physics.case_loading import load_case
+from replicate.analysis.classify import detect_period
+from replicate.physics.model import mesh_field_from
 from replicate.ode import IntegratorOptions, integrate_periods
-from replicate.orbits.shooting import ShootingSettings, find_periodic_orbit
-from replicate.reference_systems import (floquet_normal_form, forced_linear_oscillator,
+from replicate.analysis.orbits.shooting import ShootingSettings, find_periodic_orbit
+from replicate.physics.reference_systems import (floquet_normal_form, forced_linear_oscillator,
                                          linear_oscillator_response)
 
 STOP_RTOL, PERIOD_RTOL = 1e-5, 1e-3

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from numpy.polynomial import polynomial as P
 
-from replicate.backlash import (
+from replicate.physics.backlash import (
     PrintedNumber,
     coefficient_array,
     f_pl,
@@ -27,7 +27,7 @@ from replicate.backlash import (
     scale_to_backlash,
     system_coefficients,
 )
-from replicate.case_loading import load_case
+from replicate.physics.case_loading import load_case
 
 RNG = np.random.default_rng(20240611)
 

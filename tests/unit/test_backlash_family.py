@@ -1,4 +1,4 @@
-"""The backlash family (``replicate.backlash_family``): each kind's compiled value and slope
+"""The backlash family (``replicate.physics.backlash_family``): each kind's compiled value and slope
 against independent references -- central finite differences of the value, f_PL's definition,
 scipy's adaptive quadrature of the smooth step, scipy's PCHIP -- and its validation messages.
 
@@ -17,15 +17,15 @@ import pytest
 from scipy.integrate import quad
 from scipy.interpolate import PchipInterpolator
 
-from replicate import backlash_family as bf
-from replicate.backlash import (
+from replicate.physics import backlash_family as bf
+from replicate.physics.backlash import (
     odd_polynomial,
     odd_polynomial_derivative,
     piecewise_linear,
     piecewise_linear_derivative,
     system_coefficients,
 )
-from replicate.case_loading import load_case
+from replicate.physics.case_loading import load_case
 
 #: the adopted 7th-order polynomial (data/published/adopted_polynomial.csv), as a fixed example
 ADOPTED = (-0.2012, 0.3695, -0.0538, 0.0027)

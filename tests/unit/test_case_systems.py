@@ -10,15 +10,15 @@ import math
 import numpy as np
 import pytest
 
-from replicate import backlash_family, model
-from replicate.backlash import (
+from replicate.physics import backlash_family, model
+from replicate.physics.backlash import (
     odd_polynomial_derivative_values,
     odd_polynomial_values,
     read_adopted_polynomial,
     coefficient_array,
 )
-from replicate.claims import case_system_problems, load_claims
-from replicate.case_loading import load_case
+from replicate.results.claims import case_system_problems, load_claims
+from replicate.physics.case_loading import load_case
 from replicate.settings.errors import ConfigError
 
 from helpers import assert_names_everything
@@ -324,7 +324,7 @@ def test_names_that_differ_only_in_case_are_refused(tmp_path, write_yaml, system
 
 
 def test_a_case_without_a_polynomial_has_no_order_variants(tmp_path, write_yaml, systems_case):
-    from replicate.robustness import variants
+    from replicate.results.robustness import variants
 
     systems_case["systems"][1]["backlash"] = {"kind": "smoothed_dead_zone", "epsilon": 0.2}
     case = _load(tmp_path, write_yaml, systems_case)
@@ -392,7 +392,7 @@ def test_a_fitted_system_without_a_rest_state_is_refused_by_the_fit_check(repo_r
     """The rule the case's loading cannot apply to a fitted polynomial (no fit yet), applied with
     the fit: linear_beyond below the rest displacement (about 1.1 b here) is refused, naming the
     case file and key; a fit whose function has its rest state passes."""
-    from replicate.case_loading import fitted_system_problems
+    from replicate.physics.case_loading import fitted_system_problems
 
     fit = {7: coefficient_array(read_adopted_polynomial(repo_root))}
     parameters = {"f_m": 0.1, "k33": 1.0, "b": 1.0}

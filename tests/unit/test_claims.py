@@ -6,10 +6,10 @@ import pandas as pd
 import pytest
 import yaml
 
-from replicate import claims as C
+from replicate.results import claims as C
 from replicate.settings.errors import ConfigError
 from replicate.settings.paths import REPO_ROOT
-from replicate.summary import METRICS
+from replicate.results.summary import METRICS
 
 from helpers import claims_with, first_comparison
 
@@ -392,7 +392,7 @@ def test_report_files(tmp_path):
 def _case_with_robustness(tmp_path, robustness, nulls=False):
     """The paper case with these robustness settings; without the default null variants unless
     ``nulls`` (tests/unit/test_null_variants.py covers those)."""
-    from replicate.case_loading import load_case
+    from replicate.physics.case_loading import load_case
 
     data = yaml.safe_load((REPO_ROOT / "data" / "cases" / "paper.yaml").read_text())
     if not nulls:
@@ -405,7 +405,7 @@ def _case_with_robustness(tmp_path, robustness, nulls=False):
 
 
 def test_variants_one_at_a_time_and_full(tmp_path):
-    from replicate import robustness as R
+    from replicate.results import robustness as R
 
     own = yaml.safe_load((REPO_ROOT / "data" / "cases" / "paper.yaml").read_text())["unstated"]["e_a"]["value"]
     low, high = own / 2, own * 2
@@ -424,12 +424,12 @@ def test_variants_one_at_a_time_and_full(tmp_path):
 
 
 def test_variant_case_is_a_valid_case_with_one_change(tmp_path):
-    from replicate import robustness as R
+    from replicate.results import robustness as R
 
     case = _case_with_robustness(tmp_path, {"parameters": {"e_a": [0.3]}, "orders": [3]})
     path = tmp_path / "results" / "paper" / "robustness" / "variants" / "e_a=0.3.yaml"
     R.write_variant_case(case, "e_a=0.3", path)
-    from replicate.case_loading import load_case
+    from replicate.physics.case_loading import load_case
 
     derived = load_case(path, root=REPO_ROOT)
     changed = {k for k in case.parameters if case.parameters[k] != derived.parameters[k]}
@@ -449,7 +449,7 @@ def test_variant_case_is_a_valid_case_with_one_change(tmp_path):
 
 
 def test_robustness_classes():
-    from replicate import robustness as R
+    from replicate.results import robustness as R
 
     def report(verdicts):
         return {"claims": [{"id": k, "verdict": v, "branches": [], "reason": ""} for k, v in verdicts.items()]}

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from replicate.classify import (
+from replicate.analysis.classify import (
     ClassificationThresholds,
     classify_lyapunov,
     classify_motion,
@@ -118,8 +118,8 @@ def test_thresholds_validate_and_load_from_mapping():
 
 
 def _engine_point(repo_root, system, omega, e_a):
-    from replicate import sweep
-    from replicate.case_loading import load_case
+    from replicate.analysis import sweep
+    from replicate.physics.case_loading import load_case
 
     data = load_case(repo_root / "data/cases/paper.yaml").as_dict()
     data["unstated"]["e_a"]["value"] = e_a
@@ -147,7 +147,7 @@ def test_engine_period_two_agrees_with_scipy(repo_root):
     (rtol 1e-12) shows D repeating after 2 periods and not after 1; the classifier says period 2."""
     from scipy.integrate import solve_ivp
 
-    from replicate.model import relative_displacement
+    from replicate.physics.model import relative_displacement
 
     field, y0, n_tr, rec = _engine_point(repo_root, "B", 1.4, e_a=0.28)
     p, dydt = field.params, np.empty(6)
@@ -166,7 +166,7 @@ def test_engine_period_two_agrees_with_scipy(repo_root):
 def test_engine_chaotic_point_agrees_with_two_trajectory_estimate(repo_root):
     """System A at Omega = 1.4 (its chaotic band): the two-trajectory estimate of the largest
     exponent, which uses no Jacobian, is clearly positive; the classifier says chaotic."""
-    from replicate.lyapunov import largest_lyapunov_two_trajectory
+    from replicate.analysis.lyapunov import largest_lyapunov_two_trajectory
 
     field, _, _, rec = _engine_point(repo_root, "A", 1.4, e_a=0.28)
     two = largest_lyapunov_two_trajectory(field, rec["final_state"], n_intervals=150, n_blocks=5)

@@ -21,7 +21,7 @@
   [1.0672, 1.1438] with an upper-branch amplitude 2.85 at Omega_R (gamma A^2 = 0.41: the
   neglected third harmonic moves the band edges by well under the grid spacing 0.02).
 * **The S-shaped branch of that resonance**, traced by the gear analysis
-  (:class:`~replicate.orbits.analysis.GearOrbitStudy`): its middle sheet unstable and its outer
+  (:class:`~replicate.analysis.orbits.tracing.GearOrbitStudy`): its middle sheet unstable and its outer
   sheets stable (each point's sheet from its amplitude against the harmonic balance's three
   roots), its two folds at the band edges with the sides (stable, unstable) and (unstable,
   stable) in branch order.
@@ -38,12 +38,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from replicate import io, sweep
-from replicate.case_loading import load_case
+from replicate import io
+from replicate.analysis import sweep
+from replicate.physics.case_loading import load_case
 from replicate.ode import IntegratorOptions, integrate_periods
-from replicate.orbits.analysis import GearOrbitStudy, OrbitStudySettings, attractors_at
-from replicate.reference_systems import forced_linear_oscillator
-from replicate.summary import SummarySettings, lookup, summarize
+from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings, attractors_at
+from replicate.physics.reference_systems import forced_linear_oscillator
+from replicate.results.summary import SummarySettings, lookup, summarize
 
 CASE_FILE = "data/cases/paper.yaml"
 TINY = sweep.SweepResolution.from_mapping(dict(
@@ -459,7 +460,7 @@ def test_a_branch_whose_corrector_converges_only_for_tiny_steps_ends_stalled():
     import numpy as np
 
     from replicate.ode import IntegratorOptions, VectorField
-    from replicate.orbits.continuation import (
+    from replicate.analysis.orbits.continuation import (
         BranchPoint, Continuation, ContinuationSettings)
 
     settings = ContinuationSettings(omega_min=0.5, omega_max=2.0, ds=0.02, ds_min=1e-5,
@@ -494,8 +495,8 @@ def test_omega_derivative_from_the_variational_equations_is_the_central_differen
     orbits that cross the kinks D = -/+ b check that the Omega column passes them unchanged (the
     saltation of a continuous field is the identity). The central difference itself is good to
     about 1e-8 here (its step 1e-6, the maps' rtol 1e-10), so the tolerance is 1e-6."""
-    from replicate.orbits.continuation import Continuation
-    from replicate.orbits.shooting import find_periodic_orbit
+    from replicate.analysis.orbits.continuation import Continuation
+    from replicate.analysis.orbits.shooting import find_periodic_orbit
 
     study = GearOrbitStudy(case, system, OrbitStudySettings.from_mapping({}),
                            omega_range=(0.1, 3.0))

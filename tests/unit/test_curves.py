@@ -1,5 +1,5 @@
-"""The pieces of the bifurcation curves that need no integration (replicate.maps.curves,
-replicate.orbits.gear_curves, replicate.orbits.two_parameter)."""
+"""The pieces of the bifurcation curves that need no integration (replicate.results.maps.curves,
+replicate.analysis.orbits.gear_curves, replicate.analysis.orbits.two_parameter)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from replicate.maps.curves import departure
-from replicate.orbits.gear_curves import flank_level
-from replicate.orbits.two_parameter import CurveSettings, null_vector
+from replicate.results.maps.curves import departure
+from replicate.analysis.orbits.gear_curves import flank_level
+from replicate.analysis.orbits.two_parameter import CurveSettings, null_vector
 
 
 def _table(rows):
@@ -67,7 +67,7 @@ def _curve_validation(off_fd=0, nearer=2, unexplained=0):
 def test_the_validation_reports_each_unmet_curve_check_as_a_miss(tmp_path, given, missed):
     import json
 
-    from replicate.orbits.validation import MISS, curve_lines
+    from replicate.results.orbit_validation import MISS, curve_lines
 
     (tmp_path / "curves").mkdir()
     (tmp_path / "curves" / "validation.json").write_text(
@@ -79,6 +79,6 @@ def test_the_validation_reports_each_unmet_curve_check_as_a_miss(tmp_path, given
 
 
 def test_no_curve_lines_without_curves(tmp_path):
-    from replicate.orbits.validation import curve_lines
+    from replicate.results.orbit_validation import curve_lines
 
     assert curve_lines(tmp_path) == []

@@ -1,4 +1,4 @@
-"""The decomposition of a metric's change into factors (replicate.decomposition): its arithmetic
+"""The decomposition of a metric's change into factors (replicate.results.decomposition): its arithmetic
 on a table whose numbers are chosen here, nulls where a system lacks a number, and the claims
 judged with a system in B's place, which for B itself must be the pinned paper run's verdicts."""
 
@@ -10,10 +10,10 @@ import pandas as pd
 import pytest
 
 from conftest import PAPER_RUN_DATA, paper_orbit_tables
-from replicate.claims import load_claims
-from replicate.decomposition import RESIDUAL, TOTAL, DecompositionSpec, decompose, markdown
-from replicate.decomposition import substitute_verdicts
-from replicate.summary import SummarySettings
+from replicate.results.claims import load_claims
+from replicate.results.decomposition import RESIDUAL, TOTAL, DecompositionSpec, decompose, markdown
+from replicate.results.decomposition import substitute_verdicts
+from replicate.results.summary import SummarySettings
 
 SPEC = DecompositionSpec.from_mapping({
     "reference": "A", "target": "B",
@@ -90,8 +90,8 @@ PINNED = PAPER_RUN_DATA.parent / "decomposition"
 
 
 def _pinned():
-    from replicate.case_loading import load_case
-    from replicate.summary import read_summary
+    from replicate.physics.case_loading import load_case
+    from replicate.results.summary import read_summary
     from conftest import REPO
 
     case = load_case(REPO / "data" / "cases" / "decomposition.yaml")
@@ -136,8 +136,8 @@ def test_the_pinned_tables_are_what_the_code_makes_of_the_pinned_summary():
 
 def test_the_readme_holds_the_block_of_the_pinned_run(tmp_path):
     from conftest import REPO
-    from replicate import readme_results as R
-    from replicate.decomposition import README_BLOCK, readme_block
+    from replicate.results import readme_results as R
+    from replicate.results.decomposition import README_BLOCK, readme_block
     from replicate.io import read_csv
 
     spec, table = _pinned()
@@ -149,4 +149,4 @@ def test_the_readme_holds_the_block_of_the_pinned_run(tmp_path):
         out = tmp_path / "readme_decomposition.md"
         out.write_text(f"{begin}\n{block}{end}\n", encoding="utf-8")
         pytest.fail("README.md's decomposition block is not what the pinned run gives; the block "
-                    f"is in {out}: python -m replicate.readme_results update README.md {out}")
+                    f"is in {out}: python -m replicate.results.readme_results update README.md {out}")

@@ -72,8 +72,8 @@ def test_amplitude_spectrum_of_a_cosine_and_its_subharmonic():
 
 
 def test_window_matches_scipy_dop853():
-    from replicate.case_loading import load_case
-    from replicate.model import gear_model, rest_state
+    from replicate.physics.case_loading import load_case
+    from replicate.physics.model import gear_model, rest_state
 
     case = load_case(REPO / "data" / "cases" / "paper.yaml")
     omega = 1.3

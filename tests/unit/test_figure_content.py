@@ -16,7 +16,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
-from replicate.backlash import coefficient_array, read_adopted_polynomial, read_table1  # noqa: E402
+from replicate.physics.backlash import coefficient_array, read_adopted_polynomial, read_table1  # noqa: E402
 
 
 def _dead_zone(x, b):
@@ -156,8 +156,8 @@ def test_continuation_figure_marks_bifurcations_on_their_branch(close_figures):
 
 
 def test_decomposition_figure_draws_each_number_of_the_table(close_figures):
-    from replicate.backlash_family import PiecewiseLinear, SmoothedDeadZone
-    from replicate.decomposition import DecompositionSpec
+    from replicate.physics.backlash_family import PiecewiseLinear, SmoothedDeadZone
+    from replicate.results.decomposition import DecompositionSpec
     from replicate.figures.decomposition import plot_decomposition
 
     spec = DecompositionSpec.from_mapping({

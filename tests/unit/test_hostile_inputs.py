@@ -9,7 +9,7 @@ import os
 import pytest
 import yaml
 
-from replicate.case_loading import load_case
+from replicate.physics.case_loading import load_case
 from replicate.settings.case import available_cases
 from replicate.settings.errors import ConfigError
 from replicate.settings.strict_yaml import MAX_YAML_VALUES, load_yaml

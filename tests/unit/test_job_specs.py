@@ -17,9 +17,9 @@ from pathlib import Path
 import pytest
 
 from conftest import REPO, TINY_SWEEP_RESOLUTION
-from replicate import sweep
+from replicate.analysis import sweep
 from replicate.study import plan
-from replicate.case_loading import load_case
+from replicate.physics.case_loading import load_case
 from replicate.io import read_json
 
 SCRIPTS = REPO / "workflow" / "scripts"

@@ -18,7 +18,7 @@ LAYOUT = ROOT / "src" / "replicate" / "study" / "layout.py"
 PATH = re.compile(r"(?<![\w.])(results|logs)/[^\s`'\"()]*\{")
 #: Text written into a result (a Markdown table's caption naming its file) by the results layer,
 #: which cannot import the layout (layer 6): left to pass in from the jobs (issue 23, still open).
-KNOWN = {"src/replicate/decomposition.py", "src/replicate/readme_results.py"}
+KNOWN = {"src/replicate/results/decomposition.py", "src/replicate/results/readme_results.py"}
 
 
 def _python_strings(path: Path):

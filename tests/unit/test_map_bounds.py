@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from replicate.maps.grid import MAX_AXIS_ROWS, Axis, MapSettingsError, axis_values
+from replicate.results.maps.grid import MAX_AXIS_ROWS, Axis, MapSettingsError, axis_values
 
 
 def _axis(start, stop, step):

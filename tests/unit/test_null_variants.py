@@ -1,13 +1,13 @@
 """Null variants of the robustness study: which variants are null, and the check that their
-verdicts equal the reference's (replicate.robustness.check_null_variants)."""
+verdicts equal the reference's (replicate.results.robustness.check_null_variants)."""
 
 from __future__ import annotations
 
 import pandas as pd
 import pytest
 
-from replicate import robustness
-from replicate.case_loading import load_case
+from replicate.results import robustness
+from replicate.physics.case_loading import load_case
 
 
 @pytest.fixture

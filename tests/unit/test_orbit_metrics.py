@@ -1,4 +1,4 @@
-"""Summary metrics of the bifurcation analysis (replicate.orbits.metrics) on constructed tables
+"""Summary metrics of the bifurcation analysis (replicate.analysis.orbits.metrics) on constructed tables
 with known answers."""
 
 from __future__ import annotations
@@ -8,9 +8,9 @@ import pytest
 import pandas as pd
 
 from replicate import io
-from replicate.orbits.metrics import (NOT_RIDDEN, RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD,
+from replicate.analysis.orbits.metrics import (NOT_RIDDEN, RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD,
                                       fold_rides, hysteresis_loops, orbit_metrics, stable_sheets)
-from replicate.summary import cell_widths
+from replicate.results.summary import cell_widths
 
 
 def _branch(branch, omegas, stable, period=1, origin="low-Omega period-1 orbit",
@@ -38,7 +38,7 @@ def _fold_points():
 
 def _sweep_on(direction, omegas, segments, branch=0, step=0.1):
     """Membership rows of a continuation sweep on a grid of step ``step`` from 0.5."""
-    from replicate.orbits.analysis import MEMBERSHIP_COLUMNS
+    from replicate.analysis.orbits.tracing import MEMBERSHIP_COLUMNS
 
     rows = pd.DataFrame(columns=MEMBERSHIP_COLUMNS)
     rows["omega"] = omegas
@@ -90,7 +90,7 @@ def test_coexistence_width_is_the_bistable_interval_plus_chaos_over_a_stable_orb
     omega = np.linspace(0.5, 2.0, 16)  # cells 0.1 wide
     sweep = pd.DataFrame({"omega": omega, "status": 0, "motion_class": "periodic"})
     sweep.loc[sweep["omega"].round(6) == 1.9, "motion_class"] = "chaotic"
-    from replicate.orbits.analysis import MEMBERSHIP_COLUMNS
+    from replicate.analysis.orbits.tracing import MEMBERSHIP_COLUMNS
 
     membership = pd.DataFrame(columns=MEMBERSHIP_COLUMNS)
     m = orbit_metrics(_fold_points(), _s_curve(), membership, sweep, omega, cell_widths(omega))
@@ -104,7 +104,7 @@ def test_coexistence_width_is_the_bistable_interval_plus_chaos_over_a_stable_orb
 
 def test_liouville_check_allows_only_what_the_conditioning_of_the_monodromy_explains():
     """1e-8 outright; beyond it only up to cond(M) times the shooting's rtol."""
-    from replicate.orbits.analysis import liouville_check
+    from replicate.analysis.orbits.tracing import liouville_check
 
     table = pd.DataFrame({"liouville_error": [1e-10, 5e-6, 5e-6],
                           "liouville_condition": [10.0, 1e5, 1e3]})
@@ -114,12 +114,12 @@ def test_liouville_check_allows_only_what_the_conditioning_of_the_monodromy_expl
 
 
 def test_validation_report_fails_on_each_unmet_check(tmp_path):
-    """`python -m replicate.orbits.validation`: ok lines for a passing system, FAIL lines naming
+    """`python -m replicate.results.orbit_validation`: ok lines for a passing system, FAIL lines naming
     the membership fraction, an unexplained jump, the Liouville count and a complex pair on the
     unit circle."""
     import json
 
-    from replicate.orbits.validation import check
+    from replicate.results.orbit_validation import check
 
     good = {"fraction_on_stable_branch": 0.995, "on_stable_branch": 199,
             "periodic_sweep_points": 200, "on_stable_branch_within_rtol": 190,
@@ -134,7 +134,7 @@ def test_validation_report_fails_on_each_unmet_check(tmp_path):
     cont, tables = tmp_path / "continuation", tmp_path / "tables"
     cont.mkdir()
     tables.mkdir()
-    from replicate.orbits.metrics import JUMP_COLUMNS
+    from replicate.analysis.orbits.metrics import JUMP_COLUMNS
 
     columns = ",".join(JUMP_COLUMNS) + "\n"
     explained = "up,1.0,1.01,0,0,P1 b0 lower,1,P1 b1,fold,1.005,fold at Omega = 1.005\n"
@@ -175,7 +175,7 @@ def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
     import json
 
     from replicate.figures.basins import plot_basins
-    from replicate.orbits.analysis import GRID_COLUMNS, basin_panel
+    from replicate.analysis.orbits.tracing import GRID_COLUMNS, basin_panel
     from replicate.study.layout import basin_figures
 
     labels = np.array([[0, 0, 1], [1, -1, -2]])
@@ -233,7 +233,7 @@ def test_a_jump_is_explained_by_the_end_of_the_sheet_it_leaves():
     where the left sheet is born at the doubling (explained); branch 0's sheet does not end
     between 1.00 and 1.01 on the way down, so the landed sheet's doubling is not what explains
     the up jump."""
-    from replicate.orbits.metrics import sweep_jumps
+    from replicate.analysis.orbits.metrics import sweep_jumps
 
     branches, points = _doubling_case()
     up = _steps("up", [1.0, 1.01, 1.50, 1.51], [0, 1, 1, 2], [0, 0, 1, 0])
@@ -255,7 +255,7 @@ def test_a_jump_across_unresolved_points_is_listed_with_how_many_it_bridged():
     the sweep read), and on branch 1 at 1.03: one jump, bridging three points, explained by the
     doubling that ends branch 0's sheet. Steps that only leave a sheet for an unresolved point
     and return to it are no jump."""
-    from replicate.orbits.metrics import sweep_jumps
+    from replicate.analysis.orbits.metrics import sweep_jumps
 
     branches, points = _doubling_case()
     up = _steps("up", [1.0, 1.02, 1.025, 1.03, 1.2, 1.3], [0, -1, 0, 1, -1, 1],
@@ -273,7 +273,7 @@ def test_a_step_across_a_join_is_no_jump_and_the_joined_piece_is_one_attractor()
     point of its joined half. Their stable sheets are one attractor: a sweep stepping from one
     to the other follows one orbit, and where both branches cover it (1.295-1.30) it is one
     stable orbit, not two."""
-    from replicate.orbits.metrics import branch_joins, sweep_jumps
+    from replicate.analysis.orbits.metrics import branch_joins, sweep_jumps
 
     branches = pd.concat([
         _branch(0, [0.5, 1.0, 1.30], [True] * 3),
@@ -319,7 +319,7 @@ def test_a_misread_point_next_to_a_doubling_is_bridged(misread, explained, bridg
     doubling at 1.184416 (misread, period 6), the next at 1.1895 is on the child born there
     (branch 1). The misread point is no resolved point: the one jump P6 -> P12 bridges it and
     is explained by the doubling that ends the parent's stable sheet."""
-    from replicate.orbits.metrics import sweep_jumps
+    from replicate.analysis.orbits.metrics import sweep_jumps
 
     branches = pd.concat([
         _branch(0, [1.09, 1.2, 1.30], [True, False, True], period=6),
@@ -346,7 +346,7 @@ def test_join_segments_at_either_end_of_a_branch_and_of_a_branch_born_at_a_doubl
     at a doubling has only the upward half. Branch 1 joined branch 0 at both ends (traced from a
     sweep point between two pieces of one curve): it is one stable orbit with them, counted once,
     and only over the gaps its join segments fill."""
-    from replicate.orbits.metrics import branch_joins
+    from replicate.analysis.orbits.metrics import branch_joins
 
     branches = pd.concat([
         _branch(0, [0.5, 0.8, 1.0], [True] * 3),
@@ -371,7 +371,7 @@ def test_a_step_near_a_join_onto_another_sheet_of_the_joining_branch_is_a_jump()
     """Branch 1 joined branch 0 at 1.295 (its segment 0), and folds back near there (its points
     2-3 return to 1.29): a sweep step from branch 0 to branch 1's folded-back segment 2 lies
     within reach of the join in Omega but not along it."""
-    from replicate.orbits.metrics import sweep_jumps
+    from replicate.analysis.orbits.metrics import sweep_jumps
 
     branches = pd.concat([
         _branch(0, [0.5, 1.0, 1.30], [True] * 3),

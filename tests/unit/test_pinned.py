@@ -1,4 +1,4 @@
-"""The check of the ``ci``-resolution verdicts against their pin (``replicate.pinned``), on constructed
+"""The check of the ``ci``-resolution verdicts against their pin (``replicate.results.pinned``), on constructed
 reports; the real comparison runs in ``.ci/run`` after the workflow stage."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from replicate import pinned as P
-from replicate.claims import VERDICTS
+from replicate.results import pinned as P
+from replicate.results.claims import VERDICTS
 from replicate.study.load import load_workflow_config
 from conftest import REPO
 

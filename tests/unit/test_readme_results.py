@@ -1,8 +1,8 @@
-"""The README's results numbers are generated (replicate.readme_results), and the committed README
+"""The README's results numbers are generated (replicate.results.readme_results), and the committed README
 holds what the pinned paper run (tests/data/claims/) produces.
 
 After a re-pin of the paper fixture, or a change of the generator, regenerate the block:
-``python -m replicate.readme_results update README.md results/paper/readme_results.md`` from a
+``python -m replicate.results.readme_results update README.md results/paper/readme_results.md`` from a
 paper run, or, from the fixture alone, the command the failure message prints.
 """
 
@@ -12,9 +12,9 @@ import pandas as pd
 import pytest
 
 from conftest import REPO
-from replicate import readme_results as R
-from replicate.claims import VERDICTS
-from replicate.summary import lookup
+from replicate.results import readme_results as R
+from replicate.results.claims import VERDICTS
+from replicate.results.summary import lookup
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,7 @@ def test_committed_readme_holds_the_block_of_the_pinned_paper_run(tmp_path, fixt
         out.write_text(block)
         pytest.fail(
             "README.md's generated results block differs from what the pinned paper run gives; "
-            f"the block is in {out}: python -m replicate.readme_results update README.md {out}"
+            f"the block is in {out}: python -m replicate.results.readme_results update README.md {out}"
         )
 
 
@@ -105,7 +105,7 @@ def test_committed_claims_doc_holds_the_blocks_of_the_pinned_paper_run(tmp_path,
         out.write_text(generated)
         pytest.fail(
             f"docs/claims.md's generated block(s) {stale} differ from what the pinned paper run "
-            f"gives; the blocks are in {out}: python -m replicate.readme_results update "
+            f"gives; the blocks are in {out}: python -m replicate.results.readme_results update "
             f"docs/claims.md {out}"
         )
 

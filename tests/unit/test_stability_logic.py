@@ -1,5 +1,5 @@
 """Stability and bifurcation logic by behaviour, on a forced linear system whose Floquet
-multipliers are known in closed form (:func:`replicate.reference_systems.floquet_normal_form`).
+multipliers are known in closed form (:func:`replicate.physics.reference_systems.floquet_normal_form`).
 
 Over one forcing period ``T = 2 pi / Omega`` its monodromy is ``R(nu T) diag(exp(l1 T),
 exp(l2 T))`` with ``l1 = g (Omega - Omega_c)``: with ``detuning = 0`` a complex pair of modulus
@@ -9,8 +9,8 @@ the gear model's damped planar mesh map cannot have), with ``half_turns = 1`` a 
 from these formulas: where the crossing is, the critical multiplier, and which side is stable
 (inside the unit circle for ``Omega < Omega_c`` when ``g > 0``). The branches are continued and
 their bifurcations detected by the same code the gear analysis runs
-(:class:`~replicate.orbits.continuation.Continuation`,
-:func:`~replicate.orbits.bifurcations.detect`).
+(:class:`~replicate.analysis.orbits.continuation.Continuation`,
+:func:`~replicate.analysis.orbits.bifurcations.detect`).
 The S-shaped branch of a hardening resonance, through the gear analysis itself, is in
 ``test_continuation.py``.
 """
@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 
 from replicate.ode import IntegratorOptions
-from replicate.orbits.bifurcations import NEIMARK_SACKER, PERIOD_DOUBLING, detect
-from replicate.orbits.continuation import Branch, Continuation, ContinuationSettings
-from replicate.orbits.floquet import is_stable, multipliers
-from replicate.reference_systems import floquet_normal_form, floquet_normal_form_monodromy
+from replicate.analysis.orbits.bifurcations import NEIMARK_SACKER, PERIOD_DOUBLING, detect
+from replicate.analysis.orbits.continuation import Branch, Continuation, ContinuationSettings
+from replicate.analysis.orbits.floquet import is_stable, multipliers
+from replicate.physics.reference_systems import floquet_normal_form, floquet_normal_form_monodromy
 
 OPTIONS = IntegratorOptions(rtol=1e-11, atol=1e-13)
 OMEGA_C, GROWTH, ROTATION, FORCING = 1.0, 0.1, 0.3, 0.5

@@ -8,11 +8,12 @@ import pytest
 import yaml
 from scipy.integrate import solve_ivp
 
-from replicate import io, sweep
+from replicate import io
+from replicate.analysis import sweep
 from replicate.study import plan
-from replicate.case_loading import load_case
+from replicate.physics.case_loading import load_case
 from replicate.ode import METHOD_NAMES, IntegratorOptions
-from replicate.model import relative_displacement
+from replicate.physics.model import relative_displacement
 
 CASE_FILE = "data/cases/paper.yaml"
 
@@ -273,7 +274,7 @@ def test_unconverged_event_landings_leave_a_system_b_point_as_it_is(case, monkey
 def test_sweep_status_codes_are_failures_for_the_summary():
     """The summary counts a sweep-level failure (not an engine code) as a failed point: on a
     grid of 10 equal cells with the two failed points inside, 2 of 10 cell widths (0.2)."""
-    from replicate import summary
+    from replicate.results import summary
 
     rows = []
     for i in range(10):

@@ -7,8 +7,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from replicate import sweep
-from replicate.classify import classify_motion
+from replicate.analysis import sweep
+from replicate.analysis.classify import classify_motion
 from replicate.figures import bifurcation, comparison, lle
 from replicate.figures._sweep_style import CATEGORY_INDEX, COLUMN_WIDTH, SYSTEM_NAMES, category, select
 from replicate.io import write_parquet
@@ -224,7 +224,7 @@ def test_figures_are_byte_reproducible(tables):
 
 def test_failed_points_are_missing_in_the_lle_figure_and_the_summary(tables):
     """A failed point's exponent is null: no line, band or maximum is drawn or computed from it."""
-    from replicate.summary import lookup, summarize
+    from replicate.results.summary import lookup, summarize
 
     frame = sweep.read_sweep(tables[1]["A"])
     failed = frame["status"] != 0

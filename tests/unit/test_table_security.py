@@ -9,8 +9,8 @@ import stat
 
 import pytest
 
-from replicate import backlash_family as bf
-from replicate.case_loading import load_case
+from replicate.physics import backlash_family as bf
+from replicate.physics.case_loading import load_case
 from replicate.settings.errors import ConfigError
 
 SECRET = "TOKEN=s3cr3t-do-not-print"

@@ -9,10 +9,10 @@ import pandas as pd
 import pytest
 import yaml
 
-from replicate.backlash import f_pl, odd_polynomial_values
-from replicate.case_loading import load_case
-from replicate.fit import FitSetup
-from replicate.tables import (
+from replicate.physics.backlash import f_pl, odd_polynomial_values
+from replicate.physics.case_loading import load_case
+from replicate.physics.fit import FitSetup
+from replicate.results.tables import (
     add_stabilisation,
     Table1Mismatch,
     build_fit_quality,

@@ -40,7 +40,7 @@ def test_failed_claims_report_job_keeps_the_previous_report(workflow_copy, snake
     import os
 
     from replicate import io
-    from replicate.summary import SummarySettings, summarize, wide_table
+    from replicate.results.summary import SummarySettings, summarize, wide_table
 
     points = pd.read_parquet(PAPER_RUN_DATA / "paper_sweep_slim.parquet")
     summary = workflow_copy / "results" / "paper" / "tables" / "comparison_summary.csv"

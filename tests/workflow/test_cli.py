@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from replicate.claims import write_report
-from replicate.summary import wide_table
+from replicate.results.claims import write_report
+from replicate.results.summary import wide_table
 from replicate import io
 
 REPO = Path(__file__).resolve().parents[2]
@@ -71,8 +71,8 @@ def test_point_of_the_paper_case_is_chaotic_at_1_43(tmp_path):
 
 
 def test_point_json_matches_the_sweep_code(tmp_path):
-    from replicate import sweep
-    from replicate.case_loading import load_case
+    from replicate.analysis import sweep
+    from replicate.physics.case_loading import load_case
     from replicate.study.load import load_workflow_config
 
     result = run("point", "paper", "B", "2.5", "--resolution", "ci", "--json", cwd=REPO)

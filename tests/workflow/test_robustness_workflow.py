@@ -35,8 +35,8 @@ def test_variants_are_derived_cases_in_one_job_each(ci_plan):
     assert result.returncode == 0, result.stdout
     out = planned_outputs(result.stdout)
     # ci resolution: the first value of each parameter and the first order (case file `robustness:`)
-    from replicate.case_loading import load_case
-    from replicate.robustness import variants as robustness_variants
+    from replicate.physics.case_loading import load_case
+    from replicate.results.robustness import variants as robustness_variants
 
     grid = robustness_variants(load_case(workflow_copy / "data" / "cases" / "paper.yaml"), "first")
     variants = [v.name for v in grid]

@@ -1,4 +1,4 @@
-# Bifurcation analysis (src/replicate/orbits/): periodic orbits continued in Omega with their
+# Bifurcation analysis (src/replicate/analysis/orbits/): periodic orbits continued in Omega with their
 # Floquet multipliers, seeded from the low-Omega period-1 orbit and from every periodic
 # attractor of the sweeps; bifurcation points located; the figure over the sweeps.
 

@@ -1,6 +1,6 @@
 # The decomposition of a case that has a `decomposition:` block (data/cases/decomposition.yaml):
 # the change of each summary metric from its reference to its target system, split into factors
-# (replicate.decomposition), and the paper's claims with each system in the place of B.
+# (replicate.results.decomposition), and the paper's claims with each system in the place of B.
 
 
 rule decomposition:

@@ -1,7 +1,7 @@
 # Two-parameter maps (docs/maps.md): per case, motion class and largest Lyapunov exponent over
 # Omega x each axis of the resolution's `maps` settings, and the claim verdicts along it. One job
 # per row (one parameter value: a derived case run through the ordinary sweep, orbit, summary
-# and claims functions, replicate.maps.row), each cached under results/<case>/maps/<p>=<v>/;
+# and claims functions, replicate.results.maps.row), each cached under results/<case>/maps/<p>=<v>/;
 # then per axis the map table, the verdict table with the answer, and the figures.
 rule maps:
     input:

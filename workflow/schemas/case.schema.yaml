@@ -10,7 +10,7 @@ required: [description, unstated]
 $defs:
   backlash_function:
     description: >-
-      A backlash function of the family (src/replicate/backlash_family.py), by `kind`; `b`, where
+      A backlash function of the family (src/replicate/physics/backlash_family.py), by `kind`; `b`, where
       a kind takes it, defaults to the case's half backlash (and must equal it: the model's event
       surfaces are D = -/+ b).
     type: object
@@ -172,7 +172,7 @@ properties:
   systems:
     description: >-
       The systems the case compares, each a name, a label and a backlash function of the family
-      (src/replicate/backlash_family.py). Without this key the case has the paper's two systems:
+      (src/replicate/physics/backlash_family.py). Without this key the case has the paper's two systems:
       A (piecewise-linear, contact stiffness 1) and B (the polynomial of `backlash.system_b`);
       a case with `systems` gives no `backlash`. Claims name systems (A, B); a case whose claims
       are evaluated (`studies.claims`) must have every system they name.
@@ -239,7 +239,7 @@ properties:
             to: {type: string}
       metrics:
         description: >-
-          the summary metrics to attribute (replicate.summary METRICS, replicate.orbits.metrics),
+          the summary metrics to attribute (replicate.results.summary METRICS, replicate.analysis.orbits.metrics),
           each on one branch of the summary
         type: array
         minItems: 1
@@ -307,13 +307,13 @@ properties:
       initial_state:
         description: >-
           state every independent point and the first continuation point start from: `rest` (the
-          loaded static equilibrium of the system, replicate.model.rest_state) or X1..X6
+          loaded static equilibrium of the system, replicate.physics.model.rest_state) or X1..X6
         oneOf:
           - {const: rest}
           - {type: array, minItems: 6, maxItems: 6, items: {type: number, minimum: -1.0e+6, maximum: 1.0e+6}}
         default: rest
       classification:
-        description: thresholds of the motion classifier (src/replicate/classify.py)
+        description: thresholds of the motion classifier (src/replicate/analysis/classify.py)
         type: object
         additionalProperties: false
         default: {}
@@ -324,7 +324,7 @@ properties:
           sigma_factor: {type: number, exclusiveMinimum: 0, maximum: 100, default: 2.0}
   summary:
     description: >-
-      Thresholds of the comparative summary's definitions (src/replicate/summary.py: jumps,
+      Thresholds of the comparative summary's definitions (src/replicate/results/summary.py: jumps,
       runs, contact loss, grazing); all ours, the paper defines none.
     type: object
     additionalProperties: false

@@ -59,7 +59,7 @@ $defs:
       diagnostics: {$ref: "#/$defs/diagnostics", default: {}}
   basins:
     description: >-
-      The integrator of the basins of attraction (src/replicate/orbits/basins.py): a cell's
+      The integrator of the basins of attraction (src/replicate/analysis/orbits/basins.py): a cell's
       distance to an attractor is tested at 1e-4, so tight tolerances. The Runge-Kutta pair is
       chosen per field (DOP853 for a polynomial one, whose events are not located: fewer
       evaluations at these tolerances, benchmarks/README.md, bench_basins.py; DOPRI5 otherwise).
@@ -90,7 +90,7 @@ $defs:
   continuation:
     type: object
     description: >-
-      Bifurcation analysis (src/replicate/orbits/analysis.py, OrbitStudySettings, which has no
+      Bifurcation analysis (src/replicate/analysis/orbits/tracing.py, OrbitStudySettings, which has no
       defaults of its own): periodic orbits continued in Omega, seeded from the sweeps
     additionalProperties: false
     default: {}
@@ -232,7 +232,7 @@ $defs:
         minimum: 0
         maximum: 1.0e+6
         default: 300.0
-      # The adaptive transient (src/replicate/adaptive_transient.py) ends a mesh-path point's
+      # The adaptive transient (src/replicate/analysis/adaptive_transient.py) ends a mesh-path point's
       # transient once D's section has provably settled: periodic points settle after a median of
       # about 100 of the 2000 time units (benchmarks/results/bench_adaptive_transient.json), and
       # points still unresolved after the full length get more time instead, up to a cap.
@@ -370,7 +370,7 @@ $defs:
         description: >-
           how a point is integrated: mesh (the default: the reduced (D, D') equation with the
           closed-form axial exponents and the axial periodic steady state;
-          replicate.sweep.simulate_point_mesh) or full (the general 6-state path, for a model
+          replicate.analysis.sweep.simulate_point_mesh) or full (the general 6-state path, for a model
           whose mesh equation does not close). They agree within their error bars
           (tests/unit/test_sweep_mesh.py), not bitwise. The mesh path is the default because the
           parameters that do not enter the mesh equation (helix angle, mass ratios, e_0) then
@@ -387,7 +387,7 @@ $defs:
         default: dopri5
   maps:
     description: >-
-      Two-parameter maps (docs/maps.md, src/replicate/maps/): per case, motion class, largest
+      Two-parameter maps (docs/maps.md, src/replicate/results/maps/): per case, motion class, largest
       Lyapunov exponent and claim verdicts over Omega x each axis (an unstated parameter). Each
       row (one parameter value) is the case with that value, run at the resolution's sweep lengths
       and tolerances on `omega_points` points. The defaults are the reduced maps that `all`

@@ -1,4 +1,4 @@
-"""Decomposition table and figure of a case (rule decomposition): replicate.decomposition."""
+"""Decomposition table and figure of a case (rule decomposition): replicate.results.decomposition."""
 
 from replicate.study.jobs import decomposition
 

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from replicate.backlash import (  # noqa: E402
+from replicate.physics.backlash import (  # noqa: E402
     f_pl,
     odd_polynomial_derivative_values,
     odd_polynomial_values,
@@ -25,7 +25,7 @@ from replicate.backlash import (  # noqa: E402
     system_coefficients,
 )
 from replicate.io import save_figure  # noqa: E402
-from replicate.fit import recovered_setup  # noqa: E402
+from replicate.physics.fit import recovered_setup  # noqa: E402
 from replicate.figures._sweep_style import COLUMN_WIDTH  # noqa: E402
 from replicate.figures._sweep_style import STYLE as JOURNAL_STYLE  # noqa: E402
 

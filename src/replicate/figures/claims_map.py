@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
-from replicate.claims import NOT_EVALUABLE, VERDICTS  # noqa: E402
+from replicate.results.claims import NOT_EVALUABLE, VERDICTS  # noqa: E402
 from replicate.figures._sweep_style import STYLE  # noqa: E402
 from replicate.figures.claims_robustness import VERDICT_COLOURS, draw_verdict_grid  # noqa: E402
 from replicate.figures.maps import PARAMETER_LABELS  # noqa: E402
@@ -21,7 +21,7 @@ from replicate.figures.maps import PARAMETER_LABELS  # noqa: E402
 
 def verdict_grid(table: pd.DataFrame):
     """(claims, values, codes): ``codes[i, j]`` the index in
-    :data:`replicate.claims.VERDICTS` of claim i's verdict
+    :data:`replicate.results.claims.VERDICTS` of claim i's verdict
     at value j."""
     claims = list(dict.fromkeys(table["claim"]))
     values = sorted(set(table["value"]))
@@ -32,7 +32,7 @@ def verdict_grid(table: pd.DataFrame):
 
 
 def plot_claims_map(table: pd.DataFrame, case_value: float):
-    """The figure of a verdict table (:func:`replicate.maps.verdicts.verdict_table`)."""
+    """The figure of a verdict table (:func:`replicate.results.maps.verdicts.verdict_table`)."""
     parameter = str(table["parameter"].iloc[0])
     claims, values, codes = verdict_grid(table)
     with plt.rc_context(STYLE):

@@ -30,7 +30,7 @@ from replicate.figures._sweep_style import (  # noqa: E402
 )
 from replicate.figures.lle import draw_lle, reference_lines  # noqa: E402
 from replicate.io import save_figure  # noqa: E402
-from replicate.sweep import read_sweep  # noqa: E402
+from replicate.analysis.sweep import read_sweep  # noqa: E402
 
 
 def plot_comparison(

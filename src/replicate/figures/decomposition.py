@@ -1,6 +1,6 @@
 """Figure ``results/<case>/figures/decomposition.(png|pdf)``: the backlash functions of the
 case's systems, and for each summary metric the change from the reference to the target system
-split into its factors (:mod:`replicate.decomposition`)."""
+split into its factors (:mod:`replicate.results.decomposition`)."""
 
 from __future__ import annotations
 
@@ -15,10 +15,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from replicate.decomposition import RESIDUAL, TOTAL, DecompositionSpec  # noqa: E402
+from replicate.results.decomposition import RESIDUAL, TOTAL, DecompositionSpec  # noqa: E402
 from replicate.figures._sweep_style import STYLE  # noqa: E402
 from replicate.io import save_figure  # noqa: E402
-from replicate.summary import METRICS  # noqa: E402
+from replicate.results.summary import METRICS  # noqa: E402
 
 #: Paul Tol's "bright" qualitative scheme (colour-blind safe): one colour per system, in order
 SYSTEM_PALETTE = ("#EE6677", "#4477AA", "#228833", "#CCBB44", "#AA3377", "#66CCEE", "#BBBBBB")
@@ -30,8 +30,8 @@ FACTOR_PALETTE = ("#332288", "#117733", "#DDCC77", "#CC6677", "#88CCEE", "#88225
 
 def plot_decomposition(frame: pd.DataFrame, spec: DecompositionSpec,
                        functions: Mapping[str, object], labels: Mapping[str, str], b: float):
-    """``frame``: :func:`replicate.decomposition.decompose`; ``functions``: per system its
-    :class:`~replicate.backlash_family.BacklashFunction` (for panel (a)); ``b`` the half
+    """``frame``: :func:`replicate.results.decomposition.decompose`; ``functions``: per system its
+    :class:`~replicate.physics.backlash_family.BacklashFunction` (for panel (a)); ``b`` the half
     backlash."""
     n = len(frame)
     cols = 3

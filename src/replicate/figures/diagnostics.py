@@ -12,7 +12,7 @@ motion). Title: Omega, class, period, largest exponent.
 
 The points are picked from the sweep classification by :func:`pick_points`: for each class
 present, period-1, the widest window of one period n >= 2, quasi-periodic and chaotic, the centre
-point of its widest interval (intervals as in :mod:`replicate.summary`), preferring the
+point of its widest interval (intervals as in :mod:`replicate.results.summary`), preferring the
 independent sweep; plus the frequencies listed under the case's ``diagnostics:`` key.
 """
 
@@ -32,8 +32,8 @@ import pandas as pd  # noqa: E402
 
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES  # noqa: E402
 from replicate.figures.diagnostic_keys import AUTO_KINDS, POINT_KEY, omega_key  # noqa: E402
-from replicate.orbits.metrics import runs  # noqa: E402
-from replicate.summary import cell_widths  # noqa: E402
+from replicate.analysis.orbits.metrics import runs  # noqa: E402
+from replicate.results.summary import cell_widths  # noqa: E402
 
 KIND_TITLES = {
     "period1": "period-1",
@@ -245,7 +245,7 @@ def simulate_window(
     and '' or, on numerical failure, None and the integrator's message.
     """
     from replicate.ode import IntegratorOptions, integrate_periods
-    from replicate.model import gear_model
+    from replicate.physics.model import gear_model
 
     field_ = gear_model(case, system, omega, fit_results=fit_results)
     run = integrate_periods(
@@ -285,7 +285,7 @@ SAMPLES_PER_PERIOD = 64
 
 def point_figure(case, point: DiagnosticPoint, fields_, integrator: Mapping, *, fit_results=None):
     """The diagnostics figure of ``point``, whose sweep fields are ``fields_`` (its sweep-table
-    row, or :func:`replicate.sweep.independent_point`; None: the kind is absent). Records
+    row, or :func:`replicate.analysis.sweep.independent_point`; None: the kind is absent). Records
     :data:`SECTION_PERIODS` periods from the point's final state with ``integrator``
     (:func:`simulate_window`). Returns the figure, the point
     (its ``reason`` says why the figure is empty, if it is) and the class information drawn."""
@@ -316,12 +316,12 @@ def make(case, sweep_table, system, key, resolution, png, pdf, *, listed, integr
          fit_results=None, case_name=None):
     """Pick the point ``key`` of ``system`` from its sweep table, record it, draw, save.
 
-    ``case``: the job's case spec, or a case file (:func:`replicate.sweep.load_sweep_case`);
+    ``case``: the job's case spec, or a case file (:func:`replicate.analysis.sweep.load_sweep_case`);
     ``listed``: the case's extra diagnostics frequencies (its ``diagnostics:`` list);
     ``integrator``: the window's (:func:`simulate_window`)."""
     import logging
 
-    from replicate import sweep
+    from replicate.analysis import sweep
     from replicate.io import save_figure
 
     log = logging.getLogger("replicate")

@@ -31,7 +31,7 @@ from replicate.figures._sweep_style import (  # noqa: E402
     select,
 )
 from replicate.io import save_figure  # noqa: E402
-from replicate.sweep import read_sweep  # noqa: E402
+from replicate.analysis.sweep import read_sweep  # noqa: E402
 
 BAND_SIGMAS = 2.0
 

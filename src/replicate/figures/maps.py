@@ -29,7 +29,7 @@ from replicate.figures._sweep_style import (  # noqa: E402
     category,
     class_legend,
 )
-from replicate.maps.table import grid  # noqa: E402
+from replicate.results.maps.table import grid  # noqa: E402
 
 LLE_CMAP = "cividis"
 PARAMETER_LABELS = {"e_a": r"$e_a$", "phi": r"$\varphi$", "f_a": r"$f_a$"}
@@ -61,7 +61,7 @@ def _mark_case(ax, case_value: float) -> None:
 
 
 def plot_map(table: pd.DataFrame, system: str, case_value: float, axial_level: float | None = None):
-    """The figure of ``system`` from a map table (:func:`replicate.maps.table.map_table`)."""
+    """The figure of ``system`` from a map table (:func:`replicate.results.maps.table.map_table`)."""
     parameter = str(table["parameter"].iloc[0])
     omega, values, cls = grid(table, system, "motion_class")
     _, _, per = grid(table, system, "period")

@@ -44,7 +44,7 @@ Entry points
   observables, time inside an event-defined region, event log: a :class:`Trajectory`. A 2-state
   field with DOPRI5 runs on its own specialised kernel (``specialise=False``: the general one).
 * :func:`integrate_rk4` -- fixed-step RK4: a :class:`FixedStepTrajectory`.
-* Low level, for other kernels (:mod:`replicate.lyapunov`): :func:`new_workspace`,
+* Low level, for other kernels (:mod:`replicate.analysis.lyapunov`): :func:`new_workspace`,
   :func:`new_recorder`, :func:`start`, :func:`advance` (to an exact time), :func:`refresh` (after
   changing the state in place), :func:`open_window`, :func:`current_time`,
   :func:`continue_from`; modes ``MODE_STATE``, ``MODE_VARIATIONAL`` (state + tangent matrix +

@@ -10,7 +10,7 @@ numba itself checks only the timestamp of the file that defines a kernel, but a 
 code includes every engine function it calls (the stepper, controller, events, ... in the other
 files of this package) and depends on the flags in ``replicate/_numba.py``. The cache here is
 therefore also keyed on a digest of the contents of all of those files (:data:`CORE_FILES`); a
-kernel defined elsewhere (:mod:`replicate.lyapunov`) adds its own file to them.
+kernel defined elsewhere (:mod:`replicate.analysis.lyapunov`) adds its own file to them.
 """
 
 from __future__ import annotations

@@ -7,6 +7,6 @@ it against a JSON Schema, with messages naming file, key, bad value and what is 
 :mod:`.published` (the paper's parameter table), :mod:`.case` (a study case, as far as the
 schema and its own keys can check it), :mod:`.workflow` (the workflow settings and their
 resolutions) and :mod:`.variant_names`. Cross-checks that need domain objects are composed
-above the domain: :mod:`replicate.case_loading` (a case's backlash functions) and
+above the domain: :mod:`replicate.physics.case_loading` (a case's backlash functions) and
 :mod:`replicate.study.load` (a resolution's sweep and continuation settings).
 """

@@ -1,7 +1,7 @@
 """A study case as far as its own file can tell: the frozen :class:`Case`, its systems, the
 resolved case spec a job receives, the ``extends`` chain of a case file, and the rules between
 its keys that a JSON Schema cannot state. (The checks that build a case's backlash functions,
-and :func:`~replicate.case_loading.load_case`, are composed above the physics.)"""
+and :func:`~replicate.physics.case_loading.load_case`, are composed above the physics.)"""
 
 from __future__ import annotations
 

@@ -55,7 +55,7 @@ def _spec(job) -> dict:
 
 def fit_setup(job) -> None:
     """Search the fit set-ups (method, B, h) for the one that reproduces the published Table 1."""
-    from replicate.fit import FitSetup, search_fit_settings
+    from replicate.physics.fit import FitSetup, search_fit_settings
 
     start(job)
     fit = job.params.fit
@@ -71,8 +71,8 @@ def fit_setup(job) -> None:
 
 def table1(job) -> None:
     """Fit all orders with the recovered set-up; Table 1 and the fit quality per order."""
-    from replicate.fit import recovered_setup
-    from replicate.tables import write_fit_quality, write_table1
+    from replicate.physics.fit import recovered_setup
+    from replicate.results.tables import write_fit_quality, write_table1
 
     start(job)
     setup = recovered_setup(job.input.setup)
@@ -88,9 +88,9 @@ def table1(job) -> None:
 def table1_check(job) -> None:
     """Fail if a fitted coefficient does not round to the printed digits, or if a system built
     from the fit has no loaded static equilibrium; the fitted systems' sweeps wait for this."""
-    from replicate.case_loading import fitted_system_problems
+    from replicate.physics.case_loading import fitted_system_problems
     from replicate.settings.errors import raise_problems
-    from replicate.tables import check_table1
+    from replicate.results.tables import check_table1
 
     start(job)
     try:
@@ -104,8 +104,8 @@ def table1_check(job) -> None:
 
 def table2(job) -> None:
     """Table 2: every non-dimensional parameter of the case, published and unstated."""
-    from replicate.case_loading import load_case
-    from replicate.tables import write_table2
+    from replicate.physics.case_loading import load_case
+    from replicate.results.tables import write_table2
 
     start(job)
     table = write_table2(load_case(job.input.case, root="."), job.output.csv, job.output.md)
@@ -115,7 +115,7 @@ def table2(job) -> None:
 
 def backlash_figure(job) -> None:
     """Figure: f_PL, the four fits, their deviations and the case's System B function."""
-    from replicate.case_loading import load_case
+    from replicate.physics.case_loading import load_case
     from replicate.figures.backlash_functions import make_backlash_figure
 
     start(job)
@@ -128,7 +128,7 @@ def backlash_figure(job) -> None:
 
 def sweep_independent_chunk(job) -> None:
     """One chunk of the independent-mode frequency sweep of one system."""
-    from replicate.sweep import run_independent_chunk
+    from replicate.analysis.sweep import run_independent_chunk
 
     start(job)
     run_independent_chunk(_spec(job), job.wildcards.system, int(job.wildcards.chunk),
@@ -138,7 +138,7 @@ def sweep_independent_chunk(job) -> None:
 
 def sweep_continuation(job) -> None:
     """One continuation sweep (up or down) of one system, sequential."""
-    from replicate.sweep import run_continuation
+    from replicate.analysis.sweep import run_continuation
 
     start(job)
     run_continuation(_spec(job), job.wildcards.system, job.wildcards.direction,
@@ -148,7 +148,7 @@ def sweep_continuation(job) -> None:
 
 def sweep_gather(job) -> None:
     """The chunks and continuation sweeps of one system gathered into its sweep table."""
-    from replicate.sweep import gather_sweep
+    from replicate.analysis.sweep import gather_sweep
 
     start(job)
     # a system whose jobs compute what an earlier case's compute takes its outputs
@@ -160,7 +160,7 @@ def sweep_gather(job) -> None:
 
 def continuation(job) -> None:
     """Continue the periodic orbits of one system and locate their bifurcations."""
-    from replicate.orbits.analysis import run_case_study
+    from replicate.analysis.orbits.tracing import run_case_study
 
     start(job)
     if not io.take_reused_outputs(job):
@@ -174,7 +174,7 @@ def continuation(job) -> None:
 
 def basins(job) -> None:
     """Basins of attraction of one system at its coexistence frequencies."""
-    from replicate.orbits.analysis import run_case_basins
+    from replicate.analysis.orbits.tracing import run_case_basins
 
     start(job)
     if not io.take_reused_outputs(job):
@@ -200,7 +200,7 @@ def _orbit_inputs(job, systems):
 
 def comparison_summary(job) -> None:
     """Comparative summary of the sweeps and bifurcation analyses of a case's systems."""
-    from replicate.summary import SummarySettings, write_summary
+    from replicate.results.summary import SummarySettings, write_summary
 
     systems = job.params.systems
     start(job)
@@ -212,7 +212,7 @@ def comparison_summary(job) -> None:
 
 def claims_report(job) -> None:
     """The paper's claims judged on the comparative summary."""
-    from replicate.claims import write_report
+    from replicate.results.claims import write_report
 
     start(job)
     write_report(job.input.summary, job.output.md, job.output.json,
@@ -222,7 +222,7 @@ def claims_report(job) -> None:
 
 def readme_results(job) -> None:
     """The README's results block of a case and the generated blocks of docs/claims.md."""
-    from replicate.readme_results import write_block
+    from replicate.results.readme_results import write_block
 
     start(job)
     write_block(job.input.summary, job.input.report, job.output.readme, job.wildcards.case,
@@ -231,11 +231,11 @@ def readme_results(job) -> None:
 
 
 def decomposition(job) -> None:
-    """Decomposition table and figure of a case (replicate.decomposition)."""
-    from replicate import backlash_family
-    from replicate.decomposition import DecompositionSpec, write_decomposition
+    """Decomposition table and figure of a case (replicate.results.decomposition)."""
+    from replicate.physics import backlash_family
+    from replicate.results.decomposition import DecompositionSpec, write_decomposition
     from replicate.figures.decomposition import make_decomposition_figure
-    from replicate.summary import SummarySettings
+    from replicate.results.summary import SummarySettings
 
     start(job)
     params, inputs, output = job.params, job.input, job.output
@@ -299,7 +299,7 @@ def figure_continuation(job) -> None:
 def figure_basins(job) -> None:
     """Figure: the basins of attraction of one system at one coexistence frequency."""
     from replicate.figures.basins import plot_basins
-    from replicate.orbits.analysis import basin_panel
+    from replicate.analysis.orbits.tracing import basin_panel
     from replicate.study.layout import basin_figure_stem
 
     start(job)
@@ -329,8 +329,8 @@ def diagnostics_figure(job) -> None:
 
 def robustness_variant_case(job) -> None:
     """The case file of one robustness variant."""
-    from replicate.case_loading import load_case
-    from replicate.robustness import write_variant_case
+    from replicate.physics.case_loading import load_case
+    from replicate.results.robustness import write_variant_case
 
     start(job)
     write_variant_case(load_case(job.input.case), job.wildcards.variant, job.output[0],
@@ -367,15 +367,15 @@ def robustness_variant(job) -> None:
 
 
 def _summary_settings(mapping):
-    from replicate.summary import SummarySettings
+    from replicate.results.summary import SummarySettings
 
     return SummarySettings(**mapping)
 
 
 def robustness_null_check(job) -> None:
     """The null variant run from scratch against its reference variant and against the reuse of
-    the reference's mesh results (replicate.variant_job.check_null_variant)."""
-    from replicate.variant_job import check_null_variant
+    the reference's mesh results (replicate.results.variant_job.check_null_variant)."""
+    from replicate.results.variant_job import check_null_variant
 
     start(job)
     inputs = dict(job.input.items())
@@ -396,8 +396,8 @@ def robustness_null_check(job) -> None:
 
 def robustness_table(job) -> None:
     """The claims reports of the case and its robustness variants in one table."""
-    from replicate.case_loading import load_case
-    from replicate.robustness import write_robustness_table
+    from replicate.physics.case_loading import load_case
+    from replicate.results.robustness import write_robustness_table
 
     start(job)
     settings = job.params.settings
@@ -420,9 +420,9 @@ def map_row(job) -> None:
     """One row of a two-parameter map: the case at one parameter value, swept, analysed, judged."""
     from pathlib import Path
 
-    from replicate.case_loading import load_case
-    from replicate.maps.grid import Axis
-    from replicate.sweep import SweepResolution
+    from replicate.physics.case_loading import load_case
+    from replicate.results.maps.grid import Axis
+    from replicate.analysis.sweep import SweepResolution
 
     start(job)
     settings = job.params.settings
@@ -436,7 +436,7 @@ def map_row(job) -> None:
 
 def map_table(job) -> None:
     """The rows of one map gathered: the map table, the verdicts along the parameter, the answer."""
-    from replicate.maps.output import write_map_tables
+    from replicate.results.maps.output import write_map_tables
 
     start(job)
     sweeps = list(job.input.sweeps)
@@ -471,10 +471,10 @@ def map_claims_figure(job) -> None:
 
 def bifurcation_curves(job) -> None:
     """The fold, doubling and grazing curves in (Omega, e_a) of both systems, their checks
-    against the map rows and the claims' thresholds (:func:`replicate.maps.curves.run_case_curves`)."""
-    from replicate.case_loading import load_case
-    from replicate.maps.curves import run_case_curves
-    from replicate.sweep import fit_half_width
+    against the map rows and the claims' thresholds (:func:`replicate.results.maps.curves.run_case_curves`)."""
+    from replicate.physics.case_loading import load_case
+    from replicate.results.maps.curves import run_case_curves
+    from replicate.analysis.sweep import fit_half_width
 
     start(job)
     settings = job.params.settings

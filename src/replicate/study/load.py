@@ -8,20 +8,20 @@ import functools
 from pathlib import Path
 from typing import Mapping
 
-from replicate.orbits.analysis import OrbitStudySettings
+from replicate.analysis.orbits.tracing import OrbitStudySettings
 from replicate.settings import workflow as _settings
 from replicate.settings.errors import ConfigError
 from replicate.settings.workflow import DEPRECATED_KEYS, value_source
 
 __all__ = ["ConfigError", "DEPRECATED_KEYS", "command_line_sources", "load_run",
            "load_workflow_config", "resolve_settings"]
-from replicate.sweep import SweepResolution
+from replicate.analysis.sweep import SweepResolution
 
 
 def _resolution_checks(chain: list, block: Mapping, path: Path, sources: Mapping) -> list[str]:
     """What the schema cannot check of one resolved resolution (with its robustness overrides):
-    its sweep settings (:class:`replicate.sweep.SweepResolution`) and continuation settings
-    (:class:`replicate.orbits.analysis.OrbitStudySettings`) as the jobs will build them."""
+    its sweep settings (:class:`replicate.analysis.sweep.SweepResolution`) and continuation settings
+    (:class:`replicate.analysis.orbits.tracing.OrbitStudySettings`) as the jobs will build them."""
     name, robustness = chain[0], block["robustness"]
     inherited = f" (with what it inherits from {', '.join(chain[1:])})" if chain[1:] else ""
     checks = [
@@ -99,8 +99,8 @@ def load_run(config: Mapping, root: Path, sources: Mapping[str, str], notes: lis
     of ``cases`` (``data/cases/<name>.yaml``), the claims and the systems they name against each
     case that judges them. Returns ``(settings, cases)``; ``notes`` receives the deprecation
     notes; raises one :class:`~replicate.settings.errors.ConfigError` listing every problem."""
-    from replicate.case_loading import load_case
-    from replicate.claims import case_system_problems, load_claims
+    from replicate.physics.case_loading import load_case
+    from replicate.results.claims import case_system_problems, load_claims
 
     settings = load_workflow_config(config, root=root, sources=sources, notes=notes)
     cases, problems = {}, []

@@ -1,8 +1,8 @@
-# Claim verdicts of the paper case at the `ci` resolution, pinned (replicate.pinned).
-# Checked by .ci/run after its workflow stage: `python -m replicate.pinned` fails, naming each
+# Claim verdicts of the paper case at the `ci` resolution, pinned (replicate.results.pinned).
+# Checked by .ci/run after its workflow stage: `python -m replicate.results.pinned` fails, naming each
 # claim whose verdict differs from this file. Not edited by hand; after an intended change re-pin:
 #   snakemake -c2 all --config resolution=ci
-#   python -m replicate.pinned --repin --reason "why the verdicts changed"
+#   python -m replicate.results.pinned --repin --reason "why the verdicts changed"
 # `made_at` is the commit the pinned run was made from (`uncommitted` lists files that differed
 # from it); `history` keeps every re-pin with its reason and the claims it changed.
 resolution: ci

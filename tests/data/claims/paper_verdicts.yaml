@@ -67,7 +67,7 @@ provenance:
   commit: aca09a0
   previous_commit: 807781d8748f35d66e26695b2cda49a1c6df03ed
   e_a: 0.28
-  fixture: paper_sweep_slim.parquet # replicate.summary.slim_points of results/paper/sweep/sweep_{A,B}.parquet
+  fixture: paper_sweep_slim.parquet # replicate.results.summary.slim_points of results/paper/sweep/sweep_{A,B}.parquet
 summary_settings:                   # the case file's `summary:` defaults at the time
   jump_threshold: 0.2
   jump_isolation: 3.0

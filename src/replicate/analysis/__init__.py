@@ -1,0 +1,1 @@
+"""What is computed on the model: classification, Lyapunov exponents, sweeps, orbits."""

@@ -1,0 +1,1 @@
+"""The gear model: parameter layout, compiled fields, backlash functions, the fit."""

@@ -1,0 +1,1106 @@
+"""The non-dimensional 3-DOF helical-gear model: parameter vector, vector field, Jacobian, events.
+
+States ``y = (X1, X2, X3, X4, X5, X6)`` = axial pinion displacement and velocity, axial gear
+displacement and velocity, relative torsional displacement and velocity, all over the half
+backlash ``b_c``; time ``tau = omega_n t``. With ``c = 1/tan(beta)``,
+
+    E  = e_0 + e_a cos(Omega tau),          E' = -e_a Omega sin(Omega tau)
+    D  = X5 - c X1 + c X3 - E,              D' = X6 - c X2 + c X4 - E'
+    P  = 2 xi33 D' + k33 (1 + k cos(Omega tau + phi)) f(D)
+    F  = f_m + f_a cos(omega_a_ratio Omega tau)
+    X2' = -2 xi11 X2 - k11 X1 - mu_p (P + f_z)
+    X4' = -2 xi22 X4 - k22 X3 + mu_g (P + f_z)
+    X6' = c X2' - c X4' + F - P
+
+with ``f = f_PL`` (System A) or an odd polynomial (System B). The derivation from the paper's
+three equations of motion, and the structural properties (the closed 1-DOF equation for ``D``,
+the four axial Lyapunov exponents, the constant divergence), are in ``docs/model.md``.
+
+All compiled kernels take the flat float64 parameter vector ``p`` laid out by the ``I_*``
+constants below (the one source of truth for the layout); ``pack_parameters`` builds it from a
+validated :class:`~replicate.settings.case.Case`. System B's odd-polynomial coefficients
+``alpha_1, alpha_3, ...`` sit at the end of ``p``, from ``I_POLY`` on, and their number at
+``I_N_POLY``, so one vector carries everything a kernel needs and any polynomial order works.
+
+Any function of the backlash family (``replicate.physics.backlash_family``: piecewise-linear with a
+contact stiffness, polynomial, smoothed dead zone, table) runs through :func:`backlash_model`:
+its block follows the scalars (``I_BACKLASH``, ``n_poly = 0``) and each kind has its own compiled
+fields (``FAMILY_FIELDS``); docs/model.md, section 7.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from replicate._numba import jit
+from replicate.physics.backlash import (
+    odd_polynomial,
+    odd_polynomial_derivative,
+    piecewise_linear,
+    piecewise_linear_derivative,
+    _root_of_case,
+    system_coefficients,
+)
+from replicate.physics.backlash_family import (
+    BLOCK_KIND,
+    KIND_PIECEWISE_LINEAR,
+    KIND_POLYNOMIAL,
+    KIND_SMOOTHED_DEAD_ZONE,
+    KIND_TABULATED,
+    BacklashFunction,
+    PiecewiseLinear,
+    Polynomial,
+    family_events,
+    from_block,
+    from_mapping as backlash_from_mapping,
+    piecewise_linear_slope,
+    piecewise_linear_value,
+    polynomial_slope,
+    polynomial_value,
+    smoothed_dead_zone_slope,
+    smoothed_dead_zone_value,
+    tabulated_slope,
+    tabulated_value,
+)
+from replicate.ode import VectorField, no_events
+
+#: Names of the scalar entries of the parameter vector, in order. Case-file names where they
+#: exist; ``omega`` is the excitation frequency Omega, ``cot_beta`` = 1/tan(beta) (what enters
+#: the equations), ``cos_phi``/``sin_phi`` derived from ``phi``, ``n_poly`` the number of
+#: odd-polynomial coefficients that follow. Build it with ``pack_parameters`` only.
+PARAMETER_NAMES = (
+    "omega",
+    "xi11",
+    "xi22",
+    "xi33",
+    "k11",
+    "k22",
+    "k33",
+    "k",
+    "mu_p",
+    "mu_g",
+    "cot_beta",
+    "b",
+    "e_0",
+    "e_a",
+    "f_m",
+    "f_a",
+    "omega_a_ratio",
+    "phi",
+    "f_z",
+    "cos_phi",
+    "sin_phi",
+    "n_poly",
+)
+I_OMEGA = 0
+I_XI11 = 1
+I_XI22 = 2
+I_XI33 = 3
+I_K11 = 4
+I_K22 = 5
+I_K33 = 6
+I_K = 7
+I_MU_P = 8
+I_MU_G = 9
+I_COT_BETA = 10
+I_B = 11
+I_E0 = 12
+I_EA = 13
+I_FM = 14
+I_FA = 15
+I_OMEGA_A_RATIO = 16
+I_PHI = 17
+I_FZ = 18
+#: cos(phi) and sin(phi), derived from ``phi`` by ``pack_parameters``: the kernels expand
+#: cos(Omega t + phi) so that one cos/sin pair of Omega t serves every term of the field.
+I_COS_PHI = 19
+I_SIN_PHI = 20
+I_N_POLY = 21
+#: Index of alpha_1; alpha_(2j+1) is at ``I_POLY + j``.
+I_POLY = 22
+#: The general layout of :func:`backlash_model` (any function of ``replicate.physics.backlash_family``):
+#: ``n_poly = 0`` and, from ``I_BACKLASH`` on, the function's block ``[kind code, n, data]``.
+#: System A's vector ends at ``I_POLY`` and System B's after its coefficients, so a vector has
+#: the general layout iff it is longer than ``I_POLY + n_poly`` (:func:`has_backlash_block`).
+I_BACKLASH = I_POLY
+
+N_STATE = 6
+STATE_NAMES = ("X1", "X2", "X3", "X4", "X5", "X6")
+#: Observables reported by the integrator (running max/min over the recorded window):
+#: ``OBS_D`` = the relative mesh displacement D.
+OBS_D = 0
+N_OBSERVABLES = 1
+#: System A's kink surfaces D = b and D = -b.
+N_EVENTS_A = 2
+#: ``inside_signs`` for ``integrate_periods``: inside the backlash when D - b < 0 and D + b > 0.
+CONTACT_LOSS_SIGNS = (-1.0, 1.0)
+
+#: Name -> index in the parameter vector.
+PARAMETER_INDEX = {name: i for i, name in enumerate(PARAMETER_NAMES)}
+# The indices are literal module constants because numba freezes globals at compile time; this
+# ties them to the names at import.
+assert [I_OMEGA, I_XI11, I_XI22, I_XI33, I_K11, I_K22, I_K33, I_K, I_MU_P, I_MU_G, I_COT_BETA,
+        I_B, I_E0, I_EA, I_FM, I_FA, I_OMEGA_A_RATIO, I_PHI, I_FZ, I_COS_PHI, I_SIN_PHI,
+        I_N_POLY] == list(range(22))
+assert I_POLY == len(PARAMETER_NAMES)
+
+
+# --------------------------------------------------------------------------------------------
+# compiled kernels
+
+
+@jit
+def relative_displacement_kernel(t, y, p):
+    """Relative mesh displacement ``D = X5 - X1/tan(beta) + X3/tan(beta) - E(t)``."""
+    return _displacement(y, p, math.cos(p[I_OMEGA] * t))
+
+
+@jit
+def _displacement(y, p, cos_wt):
+    cot = p[I_COT_BETA]
+    return y[4] - cot * y[0] + cot * y[2] - (p[I_E0] + p[I_EA] * cos_wt)
+
+
+@jit
+def _stiffness(p, cos_wt, sin_wt):
+    """k33 (1 + k cos(Omega t + phi)), expanded with the stored cos(phi), sin(phi)."""
+    return p[I_K33] * (1.0 + p[I_K] * (cos_wt * p[I_COS_PHI] - sin_wt * p[I_SIN_PHI]))
+
+
+@jit
+def _field(t, y, p, cos_wt, sin_wt, f, dydt):
+    """Fill ``dydt`` given cos/sin of Omega t and the backlash force ``f = f(D)``."""
+    omega = p[I_OMEGA]
+    cot = p[I_COT_BETA]
+    e_rate = -p[I_EA] * omega * sin_wt
+    d_rate = y[5] - cot * y[1] + cot * y[3] - e_rate
+    mesh = 2.0 * p[I_XI33] * d_rate + _stiffness(p, cos_wt, sin_wt) * f
+    force = p[I_FM]
+    if p[I_FA] != 0.0:  # skip a cos when the force fluctuation is off (the paper case)
+        force += p[I_FA] * math.cos(p[I_OMEGA_A_RATIO] * omega * t)
+    a_pinion = -2.0 * p[I_XI11] * y[1] - p[I_K11] * y[0] - p[I_MU_P] * (mesh + p[I_FZ])
+    a_gear = -2.0 * p[I_XI22] * y[3] - p[I_K22] * y[2] + p[I_MU_G] * (mesh + p[I_FZ])
+    dydt[0] = y[1]
+    dydt[1] = a_pinion
+    dydt[2] = y[3]
+    dydt[3] = a_gear
+    dydt[4] = y[5]
+    dydt[5] = cot * a_pinion - cot * a_gear + force - mesh
+
+
+@jit
+def _jacobian(p, cos_wt, sin_wt, slope, jac):
+    """Fill the 6x6 ``jac`` given cos/sin of Omega t and the backlash slope ``f'(D)``."""
+    cot = p[I_COT_BETA]
+    xi33 = p[I_XI33]
+    ks = _stiffness(p, cos_wt, sin_wt) * slope
+    # gradient of the mesh force P with respect to (X1, ..., X6)
+    g0 = -cot * ks
+    g1 = -2.0 * xi33 * cot
+    g2 = cot * ks
+    g3 = 2.0 * xi33 * cot
+    g4 = ks
+    g5 = 2.0 * xi33
+    mu_p = p[I_MU_P]
+    mu_g = p[I_MU_G]
+    for i in range(6):
+        for j in range(6):
+            jac[i, j] = 0.0
+    jac[0, 1] = 1.0
+    jac[2, 3] = 1.0
+    jac[4, 5] = 1.0
+    jac[1, 0] = -p[I_K11] - mu_p * g0
+    jac[1, 1] = -2.0 * p[I_XI11] - mu_p * g1
+    jac[1, 2] = -mu_p * g2
+    jac[1, 3] = -mu_p * g3
+    jac[1, 4] = -mu_p * g4
+    jac[1, 5] = -mu_p * g5
+    jac[3, 0] = mu_g * g0
+    jac[3, 1] = mu_g * g1
+    jac[3, 2] = -p[I_K22] + mu_g * g2
+    jac[3, 3] = -2.0 * p[I_XI22] + mu_g * g3
+    jac[3, 4] = mu_g * g4
+    jac[3, 5] = mu_g * g5
+    jac[5, 0] = cot * jac[1, 0] - cot * jac[3, 0] - g0
+    jac[5, 1] = cot * jac[1, 1] - cot * jac[3, 1] - g1
+    jac[5, 2] = cot * jac[1, 2] - cot * jac[3, 2] - g2
+    jac[5, 3] = cot * jac[1, 3] - cot * jac[3, 3] - g3
+    jac[5, 4] = cot * jac[1, 4] - cot * jac[3, 4] - g4
+    jac[5, 5] = cot * jac[1, 5] - cot * jac[3, 5] - g5
+
+
+@jit
+def _polynomial_force(d, p):
+    n = int(p[I_N_POLY])
+    return odd_polynomial(d, p[I_POLY : I_POLY + n])
+
+
+@jit
+def _polynomial_slope(d, p):
+    n = int(p[I_N_POLY])
+    return odd_polynomial_derivative(d, p[I_POLY : I_POLY + n])
+
+
+@jit
+def rhs_a(t, y, p, dydt):
+    """Vector field of System A (piecewise-linear backlash ``f_PL`` with half backlash ``b``)."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d = _displacement(y, p, cos_wt)
+    _field(t, y, p, cos_wt, sin_wt, piecewise_linear(d, p[I_B]), dydt)
+
+
+@jit
+def jac_a(t, y, p, jac):
+    """Jacobian of System A; on a kink ``|D| = b`` it takes the slope ``f_PL`` gives there."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    d = _displacement(y, p, cos_wt)
+    _jacobian(p, cos_wt, math.sin(wt), piecewise_linear_derivative(d, p[I_B]), jac)
+
+
+@jit
+def events_a(t, y, p, g):
+    """System A's kink surfaces: ``g[0] = D - b``, ``g[1] = D + b`` change sign on a crossing."""
+    d = relative_displacement_kernel(t, y, p)
+    g[0] = d - p[I_B]
+    g[1] = d + p[I_B]
+
+
+@jit
+def rhs_b(t, y, p, dydt):
+    """Vector field of System B (odd polynomial, coefficients from ``p[I_POLY:]``)."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d = _displacement(y, p, cos_wt)
+    _field(t, y, p, cos_wt, sin_wt, _polynomial_force(d, p), dydt)
+
+
+@jit
+def jac_b(t, y, p, jac):
+    """Jacobian of System B."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    d = _displacement(y, p, cos_wt)
+    _jacobian(p, cos_wt, math.sin(wt), _polynomial_slope(d, p), jac)
+
+
+@jit
+def events_b(t, y, p, g):
+    """System B's field is smooth: no event functions (``n_events = 0``)."""
+    return
+
+
+# The fields of the backlash family (backlash_model): one compiled field per kind, each calling
+# its kind's kernels on the block at p[I_BACKLASH:]. Not one field that dispatches on the kind
+# code: that costs 2.0-2.9 times System A's or B's field per evaluation, 1.3-1.4 times per sweep
+# integration (benchmarks/bench_backlash_family.py), where a field per kind costs what A and B
+# cost. ``piecewise_linear`` with k = 1 is System A bitwise, ``polynomial`` System B.
+
+
+@jit
+def _phase(t, y, p):
+    """cos and sin of Omega t and D at (t, y): what every kind's field needs first."""
+    wt = p[I_OMEGA] * t
+    cos_wt = math.cos(wt)
+    return cos_wt, math.sin(wt), _displacement(y, p, cos_wt)
+
+
+@jit
+def rhs_piecewise_linear(t, y, p, dydt):
+    """Vector field with a ``piecewise_linear`` block (half backlash b, contact stiffness k) at ``p[I_BACKLASH:]``."""
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _field(t, y, p, cos_wt, sin_wt, piecewise_linear_value(d, p, I_BACKLASH), dydt)
+
+
+@jit
+def jac_piecewise_linear(t, y, p, jac):
+    """Jacobian of :func:`rhs_piecewise_linear`."""
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _jacobian(p, cos_wt, sin_wt, piecewise_linear_slope(d, p, I_BACKLASH), jac)
+
+
+@jit
+def events_piecewise_linear(t, y, p, g):
+    """The kinks of a ``piecewise_linear`` block, ``g = (D - b, D + b)`` as :func:`events_a`."""
+    family_events(relative_displacement_kernel(t, y, p), p, I_BACKLASH, g)
+
+
+@jit
+def rhs_polynomial(t, y, p, dydt):
+    """Vector field with a ``polynomial`` block (odd polynomial) at ``p[I_BACKLASH:]``."""
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _field(t, y, p, cos_wt, sin_wt, polynomial_value(d, p, I_BACKLASH), dydt)
+
+
+@jit
+def jac_polynomial(t, y, p, jac):
+    """Jacobian of :func:`rhs_polynomial`."""
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _jacobian(p, cos_wt, sin_wt, polynomial_slope(d, p, I_BACKLASH), jac)
+
+
+@jit
+def rhs_smoothed_dead_zone(t, y, p, dydt):
+    """Vector field with a ``smoothed_dead_zone`` block (f_PL with C-infinity corners) at ``p[I_BACKLASH:]``."""
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _field(t, y, p, cos_wt, sin_wt, smoothed_dead_zone_value(d, p, I_BACKLASH), dydt)
+
+
+@jit
+def jac_smoothed_dead_zone(t, y, p, jac):
+    """Jacobian of :func:`rhs_smoothed_dead_zone`."""
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _jacobian(p, cos_wt, sin_wt, smoothed_dead_zone_slope(d, p, I_BACKLASH), jac)
+
+
+@jit
+def rhs_tabulated(t, y, p, dydt):
+    """Vector field with a ``tabulated`` block (monotone cubic Hermite table) at ``p[I_BACKLASH:]``."""
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _field(t, y, p, cos_wt, sin_wt, tabulated_value(d, p, I_BACKLASH), dydt)
+
+
+@jit
+def jac_tabulated(t, y, p, jac):
+    """Jacobian of :func:`rhs_tabulated`."""
+    cos_wt, sin_wt, d = _phase(t, y, p)
+    _jacobian(p, cos_wt, sin_wt, tabulated_slope(d, p, I_BACKLASH), jac)
+
+
+@jit
+def observables(t, y, p, out):
+    """Observables for the integrator's recorder: ``out[OBS_D] = D`` (contact loss when
+    ``|D| < b``; System B outside its fit domain when ``|D| > B``)."""
+    out[OBS_D] = relative_displacement_kernel(t, y, p)
+
+
+@jit
+def _relative_displacement_series(t, y, p, out):
+    for i in range(t.shape[0]):
+        out[i] = relative_displacement_kernel(t[i], y[i], p)
+
+
+# --------------------------------------------------------------------------------------------
+# the reduced mesh equation (docs/model.md, section "A closed equation for D")
+#
+# D'' = X6' - c X2' + c X4' - E'' = F(tau) - P + e_a Omega^2 cos(Omega tau), with
+# P = 2 xi33 D' + s(tau) f(D): the mesh coordinate obeys a closed, periodically forced 1-DOF
+# equation in which neither the helix angle nor the mass ratios nor e_0 appear. State
+# ``z = (D, D')``; the kernels read the same parameter vector ``p`` as the 6-state field.
+
+N_MESH_STATE = 2
+MESH_STATE_NAMES = ("D", "D'")
+
+
+@jit
+def _mesh_field(t, z, p, f, dzdt):
+    """Fill ``dzdt`` of the mesh equation given the backlash force ``f = f(D)``."""
+    omega = p[I_OMEGA]
+    wt = omega * t
+    cos_wt = math.cos(wt)
+    force = p[I_FM] + p[I_EA] * omega * omega * cos_wt
+    if p[I_FA] != 0.0:
+        force += p[I_FA] * math.cos(p[I_OMEGA_A_RATIO] * wt)
+    dzdt[0] = z[1]
+    dzdt[1] = force - 2.0 * p[I_XI33] * z[1] - _stiffness(p, cos_wt, math.sin(wt)) * f
+
+
+@jit
+def _mesh_jacobian(t, p, slope, jac):
+    wt = p[I_OMEGA] * t
+    jac[0, 0] = 0.0
+    jac[0, 1] = 1.0
+    jac[1, 0] = -_stiffness(p, math.cos(wt), math.sin(wt)) * slope
+    jac[1, 1] = -2.0 * p[I_XI33]
+
+
+@jit
+def mesh_rhs_a(t, z, p, dzdt):
+    """Mesh equation of System A (piecewise-linear backlash)."""
+    _mesh_field(t, z, p, piecewise_linear(z[0], p[I_B]), dzdt)
+
+
+@jit
+def mesh_jac_a(t, z, p, jac):
+    """Jacobian of System A's mesh equation (dead-zone slope 0 on ``|D| = b``)."""
+    _mesh_jacobian(t, p, piecewise_linear_derivative(z[0], p[I_B]), jac)
+
+
+@jit
+def mesh_rhs_b(t, z, p, dzdt):
+    """Mesh equation of System B (odd polynomial)."""
+    _mesh_field(t, z, p, _polynomial_force(z[0], p), dzdt)
+
+
+@jit
+def mesh_jac_b(t, z, p, jac):
+    """Jacobian of System B's mesh equation."""
+    _mesh_jacobian(t, p, _polynomial_slope(z[0], p), jac)
+
+
+@jit
+def mesh_rhs_piecewise_linear(t, z, p, dzdt):
+    _mesh_field(t, z, p, piecewise_linear_value(z[0], p, I_BACKLASH), dzdt)
+
+
+@jit
+def mesh_jac_piecewise_linear(t, z, p, jac):
+    _mesh_jacobian(t, p, piecewise_linear_slope(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_rhs_polynomial(t, z, p, dzdt):
+    _mesh_field(t, z, p, polynomial_value(z[0], p, I_BACKLASH), dzdt)
+
+
+@jit
+def mesh_jac_polynomial(t, z, p, jac):
+    _mesh_jacobian(t, p, polynomial_slope(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_rhs_smoothed_dead_zone(t, z, p, dzdt):
+    _mesh_field(t, z, p, smoothed_dead_zone_value(z[0], p, I_BACKLASH), dzdt)
+
+
+@jit
+def mesh_jac_smoothed_dead_zone(t, z, p, jac):
+    _mesh_jacobian(t, p, smoothed_dead_zone_slope(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_rhs_tabulated(t, z, p, dzdt):
+    _mesh_field(t, z, p, tabulated_value(z[0], p, I_BACKLASH), dzdt)
+
+
+@jit
+def mesh_jac_tabulated(t, z, p, jac):
+    _mesh_jacobian(t, p, tabulated_slope(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_events(t, z, p, g):
+    """The contact boundaries ``D = b`` and ``D = -b``: System A's kinks; for System B (smooth)
+    they only mark where contact is lost, so crossings can be counted (grazing detection)."""
+    g[0] = z[0] - p[I_B]
+    g[1] = z[0] + p[I_B]
+
+
+@jit
+def mesh_observables(t, z, p, out):
+    """``out[OBS_D] = D``, as for the 6-state field."""
+    out[OBS_D] = z[0]
+
+
+# --------------------------------------------------------------------------------------------
+# the mesh equation with the forcing frequency as a third state, Omega' = 0 (the continuation's
+# dG/dOmega from the variational equations: their third column is (dz/dOmega, 1), issue 24)
+#
+# At fixed t the mesh equation depends on Omega through its forcing alone:
+#   d/dOmega [F_m + e_a Omega^2 cos(Omega t) + F_a cos(r Omega t)]
+#       = e_a Omega (2 cos(Omega t) - Omega t sin(Omega t)) - F_a r t sin(r Omega t),
+#   d/dOmega [k33 (1 + k cos(Omega t + phi))] = -k33 k t sin(Omega t + phi),
+# so the Jacobian's column of Omega is (0, that forcing derivative - (stiffness derivative) f(D)).
+# The kinks D = -/+ b do not move with Omega and the field is continuous across them, so the
+# saltation matrix of the augmented field is the identity there as well (the jump of the field,
+# which every saltation term multiplies, is zero): the Omega column passes a kink unchanged.
+
+N_MESH_OMEGA_STATE = 3
+MESH_OMEGA_STATE_NAMES = ("D", "D'", "Omega")
+
+
+@jit
+def _mesh_omega_column(t, p, f, jac):
+    """The Omega column of the augmented Jacobian given the backlash force ``f = f(D)`` (the
+    2 x 2 mesh block is the kind's own Jacobian; the Omega row is zero)."""
+    omega = p[I_OMEGA]
+    wt = omega * t
+    cos_wt = math.cos(wt)
+    sin_wt = math.sin(wt)
+    d_force = p[I_EA] * omega * (2.0 * cos_wt - wt * sin_wt)
+    if p[I_FA] != 0.0:
+        d_force -= p[I_FA] * p[I_OMEGA_A_RATIO] * t * math.sin(p[I_OMEGA_A_RATIO] * wt)
+    d_stiffness = -p[I_K33] * p[I_K] * t * (sin_wt * p[I_COS_PHI] + cos_wt * p[I_SIN_PHI])
+    jac[0, 2] = 0.0
+    jac[1, 2] = d_force - d_stiffness * f
+    jac[2, 0] = 0.0
+    jac[2, 1] = 0.0
+    jac[2, 2] = 0.0
+
+
+@jit
+def mesh_omega_rhs_a(t, z, p, dzdt):
+    mesh_rhs_a(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_a(t, z, p, jac):
+    mesh_jac_a(t, z, p, jac)
+    _mesh_omega_column(t, p, piecewise_linear(z[0], p[I_B]), jac)
+
+
+@jit
+def mesh_omega_rhs_b(t, z, p, dzdt):
+    mesh_rhs_b(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_b(t, z, p, jac):
+    mesh_jac_b(t, z, p, jac)
+    _mesh_omega_column(t, p, _polynomial_force(z[0], p), jac)
+
+
+@jit
+def mesh_omega_rhs_piecewise_linear(t, z, p, dzdt):
+    mesh_rhs_piecewise_linear(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_piecewise_linear(t, z, p, jac):
+    mesh_jac_piecewise_linear(t, z, p, jac)
+    _mesh_omega_column(t, p, piecewise_linear_value(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_omega_rhs_polynomial(t, z, p, dzdt):
+    mesh_rhs_polynomial(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_polynomial(t, z, p, jac):
+    mesh_jac_polynomial(t, z, p, jac)
+    _mesh_omega_column(t, p, polynomial_value(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_omega_rhs_smoothed_dead_zone(t, z, p, dzdt):
+    mesh_rhs_smoothed_dead_zone(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_smoothed_dead_zone(t, z, p, jac):
+    mesh_jac_smoothed_dead_zone(t, z, p, jac)
+    _mesh_omega_column(t, p, smoothed_dead_zone_value(z[0], p, I_BACKLASH), jac)
+
+
+@jit
+def mesh_omega_rhs_tabulated(t, z, p, dzdt):
+    mesh_rhs_tabulated(t, z, p, dzdt)
+    dzdt[2] = 0.0
+
+
+@jit
+def mesh_omega_jac_tabulated(t, z, p, jac):
+    mesh_jac_tabulated(t, z, p, jac)
+    _mesh_omega_column(t, p, tabulated_value(z[0], p, I_BACKLASH), jac)
+
+
+#: mesh rhs -> (rhs, jac) of the same field with Omega as its third state
+MESH_OMEGA_FIELDS = {
+    mesh_rhs_a: (mesh_omega_rhs_a, mesh_omega_jac_a),
+    mesh_rhs_b: (mesh_omega_rhs_b, mesh_omega_jac_b),
+    mesh_rhs_piecewise_linear: (mesh_omega_rhs_piecewise_linear,
+                                mesh_omega_jac_piecewise_linear),
+    mesh_rhs_polynomial: (mesh_omega_rhs_polynomial, mesh_omega_jac_polynomial),
+    mesh_rhs_smoothed_dead_zone: (mesh_omega_rhs_smoothed_dead_zone,
+                                  mesh_omega_jac_smoothed_dead_zone),
+    mesh_rhs_tabulated: (mesh_omega_rhs_tabulated, mesh_omega_jac_tabulated),
+}
+
+
+#: kind code -> (rhs, jac, mesh rhs, mesh jac) of the backlash family's compiled fields
+FAMILY_FIELDS = {
+    KIND_PIECEWISE_LINEAR: (rhs_piecewise_linear, jac_piecewise_linear,
+                            mesh_rhs_piecewise_linear, mesh_jac_piecewise_linear),
+    KIND_POLYNOMIAL: (rhs_polynomial, jac_polynomial, mesh_rhs_polynomial, mesh_jac_polynomial),
+    KIND_SMOOTHED_DEAD_ZONE: (rhs_smoothed_dead_zone, jac_smoothed_dead_zone,
+                              mesh_rhs_smoothed_dead_zone, mesh_jac_smoothed_dead_zone),
+    KIND_TABULATED: (rhs_tabulated, jac_tabulated, mesh_rhs_tabulated, mesh_jac_tabulated),
+}
+
+
+# --------------------------------------------------------------------------------------------
+# parameter vector
+
+
+def pack_parameters(
+    case, omega: float, coefficients: np.ndarray | None = None
+) -> np.ndarray:
+    """The flat float64 parameter vector of ``case`` at excitation frequency ``omega``.
+
+    ``coefficients`` are odd-polynomial coefficients ``alpha_1, alpha_3, ...`` (System B) or
+    ``None`` (System A: ``n_poly = 0``). Layout: ``PARAMETER_NAMES``, then the coefficients.
+    """
+    omega = _check_omega(omega)
+    params = case.parameters
+    values = dict(params)
+    values["omega"] = omega
+    values["cot_beta"] = 1.0 / math.tan(math.radians(params["beta_deg"]))
+    values["cos_phi"] = math.cos(params["phi"])
+    values["sin_phi"] = math.sin(params["phi"])
+    coefficients = (
+        np.zeros(0) if coefficients is None else np.asarray(coefficients, dtype=np.float64)
+    )
+    if coefficients.ndim != 1 or not np.all(np.isfinite(coefficients)):
+        raise ValueError(
+            f"`coefficients` must be a 1-D array of finite numbers, got {coefficients!r}"
+        )
+    values["n_poly"] = float(coefficients.size)
+    missing = [name for name in PARAMETER_NAMES if name not in values]
+    if missing:
+        raise ValueError(f"`case` lacks model parameter(s) {missing}; allowed case: {case!r}")
+    p = np.empty(I_POLY + coefficients.size, dtype=np.float64)
+    for i, name in enumerate(PARAMETER_NAMES):
+        p[i] = float(values[name])
+    p[I_POLY:] = coefficients
+    return p
+
+
+def with_omega(p: np.ndarray, omega: float) -> np.ndarray:
+    """A copy of the parameter vector ``p`` at another excitation frequency."""
+    q = np.array(p, dtype=np.float64, copy=True)
+    q[I_OMEGA] = _check_omega(omega)
+    return q
+
+
+def pack_backlash_parameters(case, omega: float, backlash: BacklashFunction) -> np.ndarray:
+    """The parameter vector of ``case`` at ``omega`` in the general layout: the scalars of
+    :func:`pack_parameters` (``n_poly = 0``), then ``backlash.block()`` from ``I_BACKLASH``."""
+    if not isinstance(backlash, BacklashFunction):
+        raise ValueError(
+            "`backlash` must be a replicate.physics.backlash_family spec (PiecewiseLinear, Polynomial, "
+            f"SmoothedDeadZone, Tabulated), got {backlash!r}"
+        )
+    b_case = float(case.parameters["b"])
+    b_own = getattr(backlash, "b", b_case)
+    if b_own != b_case:
+        # the contact-loss events, contact_loss and the mesh events read the case's b (p[I_B])
+        raise ValueError(
+            f"the {backlash.kind} backlash function's half backlash `b` = {b_own!r} must equal "
+            f"case {case.name!r}'s parameters.b = {b_case!r}"
+        )
+    return np.concatenate((pack_parameters(case, omega), backlash.block()))
+
+
+def has_backlash_block(p: np.ndarray) -> bool:
+    """Whether ``p`` has the general layout (a backlash block after the scalars)."""
+    return p.size > I_POLY + int(p[I_N_POLY])
+
+
+def backlash_of(p: np.ndarray) -> BacklashFunction:
+    """The backlash function of a parameter vector of any layout: System A's f_PL, System B's
+    polynomial, or the block of the general layout."""
+    if has_backlash_block(p):
+        return from_block(p[I_BACKLASH:])
+    n = int(p[I_N_POLY])
+    if n == 0:
+        return PiecewiseLinear(b=p[I_B])
+    return Polynomial(coefficients=tuple(p[I_POLY : I_POLY + n]))
+
+
+def events_are_kinks(p: np.ndarray) -> bool:
+    """Whether the field of ``p`` has kinks on ``D = -/+ b`` (System A, piecewise_linear), so an
+    event landing that gives up has stepped the field across a kink. For the smooth functions
+    the events ``D = -/+ b`` only mark contact loss."""
+    if has_backlash_block(p):
+        return int(p[I_BACKLASH + BLOCK_KIND]) == KIND_PIECEWISE_LINEAR
+    return int(p[I_N_POLY]) == 0
+
+
+def _check_omega(omega) -> float:
+    try:
+        value = float(omega)
+    except (TypeError, ValueError):
+        raise ValueError(f"`omega` must be a number > 0, got {omega!r}") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"`omega` must be a finite number > 0, got {omega!r}")
+    return value
+
+
+# --------------------------------------------------------------------------------------------
+# the model object
+
+
+def gear_model(
+    case,
+    system: str,
+    omega: float,
+    *,
+    coefficients: np.ndarray | None = None,
+    fit_results=None,
+    root: str | Path | None = None,
+) -> VectorField:
+    """The helical-gear vector field of ``case`` for its system ``system`` at ``omega``.
+
+    Returns a :class:`~replicate.ode.VectorField` with ``period = 2 pi / omega``, one
+    observable (``D``, index ``OBS_D``) and the parameter vector ``params``. The system's
+    backlash function (``case.system(system)``) selects the layout: the paper's System A
+    (``piecewise_linear`` with contact stiffness 1: ``f_PL`` and two event functions ``D -/+ b``;
+    for the contact-loss fraction pass ``inside_signs=CONTACT_LOSS_SIGNS`` to the integrator)
+    and a ``polynomial`` everywhere (System B's layout: published, fitted or listed
+    coefficients, unless ``coefficients`` are given) have fields of their own; every other
+    function of the family runs on :func:`backlash_model` (the general layout). ``fit_results``
+    (path of ``table1_fit_coefficients.csv`` or {order: coefficients}) is required for a fitted
+    polynomial; ``root`` is the workflow directory holding ``data/published`` and the tables.
+    """
+    omega = _check_omega(omega)
+    function = case.system(system)["backlash"]
+    if root is None:
+        root = _root_of_case(case)
+    if _is_system_a(function):
+        if coefficients is not None:
+            raise ValueError(
+                f"`coefficients` must be None for system {system!r} (piecewise-linear), "
+                f"got {coefficients!r}"
+            )
+        p = pack_parameters(case, omega)
+        rhs, jac, events, n_events = rhs_a, jac_a, events_a, N_EVENTS_A
+    elif function["kind"] == "polynomial" and not function.get("linear_beyond"):
+        if coefficients is None:
+            coefficients = system_coefficients(case, system, fit_results=fit_results, root=root)
+        p = pack_parameters(case, omega, coefficients)
+        rhs, jac, events, n_events = rhs_b, jac_b, events_b, 0
+    else:
+        if coefficients is not None:
+            raise ValueError(f"`coefficients` must be None for system {system!r} "
+                             f"({function['kind']}), got {coefficients!r}")
+        backlash = backlash_from_mapping(function, b=case.parameters["b"], root=root,
+                                         fit_results=fit_results)
+        return dataclasses.replace(backlash_model(case, backlash, omega),
+                                   name=f"{case.name}:{system}")
+    return VectorField(
+        rhs=rhs,
+        jac=jac,
+        events=events,
+        n_events=n_events,
+        observables=observables,
+        n_observables=N_OBSERVABLES,
+        n_state=N_STATE,
+        params=p,
+        period=mesh_period(omega),
+        name=f"{case.name}:{system}",
+        state_names=STATE_NAMES,
+    )
+
+
+def _is_system_a(function: Mapping) -> bool:
+    """Whether a backlash entry is the paper's System A (f_PL of the case's b, stiffness 1), which
+    has a field of its own (the general layout gives the same trajectories bitwise, at the cost
+    of a second compiled field)."""
+    return function["kind"] == "piecewise_linear" and float(function.get("k", 1.0)) == 1.0
+
+
+def mesh_model(
+    case,
+    system: str,
+    omega: float,
+    *,
+    coefficients: np.ndarray | None = None,
+    fit_results=None,
+    root: str | Path | None = None,
+) -> VectorField:
+    """The reduced mesh equation ``z = (D, D')`` of ``case`` for ``system`` at ``omega``.
+
+    Same arguments as :func:`gear_model` and the same parameter vector. Both systems carry the
+    two event functions ``D -/+ b`` (System A's kinks; for System B crossing markers only).
+    """
+    full = gear_model(case, system, omega, coefficients=coefficients, fit_results=fit_results,
+                      root=root)
+    return mesh_field_from(full)
+
+
+def backlash_model(case, backlash: BacklashFunction, omega: float) -> VectorField:
+    """The helical-gear vector field of ``case`` at ``omega`` with any backlash function of
+    ``replicate.physics.backlash_family`` (the general layout, :func:`pack_backlash_parameters`).
+
+    The compiled field is that of the function's kind (``FAMILY_FIELDS``: ``rhs_<kind>``,
+    ``jac_<kind>``); its event functions are the function's declared kinks (``backlash.kinks``:
+    ``D - b``, ``D + b`` for piecewise_linear, :func:`events_piecewise_linear`; none otherwise).
+    ``PiecewiseLinear(b, k=1)`` gives System A's trajectories bitwise (tests/reference/
+    test_backlash_family_model.py). A kind with its own ``b`` must have the case's ``b``.
+    """
+    omega = _check_omega(omega)
+    p = pack_backlash_parameters(case, omega, backlash)
+    rhs, jac = FAMILY_FIELDS[backlash.code][:2]
+    return VectorField(
+        rhs=rhs,
+        jac=jac,
+        events=events_piecewise_linear if backlash.kinks else no_events,
+        n_events=len(backlash.kinks),
+        observables=observables,
+        n_observables=N_OBSERVABLES,
+        n_state=N_STATE,
+        params=p,
+        period=mesh_period(omega),
+        name=f"{case.name}:{backlash.kind}",
+        state_names=STATE_NAMES,
+    )
+
+
+def mesh_field_from(full: VectorField) -> VectorField:
+    """The mesh equation with the parameter vector (and so the system) of a 6-state field."""
+    if has_backlash_block(full.params):
+        rhs, jac = FAMILY_FIELDS[int(full.params[I_BACKLASH])][2:]
+    elif int(full.params[I_N_POLY]) == 0:
+        rhs, jac = mesh_rhs_a, mesh_jac_a
+    else:
+        rhs, jac = mesh_rhs_b, mesh_jac_b
+    return VectorField(
+        rhs=rhs,
+        jac=jac,
+        events=mesh_events,
+        n_events=N_EVENTS_A,
+        observables=mesh_observables,
+        n_observables=N_OBSERVABLES,
+        n_state=N_MESH_STATE,
+        params=full.params,
+        period=full.period,
+        name=f"{full.name}:mesh",
+        state_names=MESH_STATE_NAMES,
+    )
+
+
+def mesh_omega_field(mesh: VectorField) -> VectorField:
+    """The mesh equation ``mesh`` with the forcing frequency as a third state of rate 0,
+    ``(D, D', Omega)``: its variational equations carry ``d(D, D')/dOmega`` at fixed time in
+    their third column (the kernels read Omega from the parameter vector; the state only
+    carries the column). Same events (the kinks do not move with Omega), observables, period."""
+    if mesh.rhs not in MESH_OMEGA_FIELDS:
+        raise ValueError(f"`mesh` must be a mesh equation of this model (mesh_field_from), got "
+                         f"the field {mesh.name!r}")
+    rhs, jac = MESH_OMEGA_FIELDS[mesh.rhs]
+    return dataclasses.replace(mesh, rhs=rhs, jac=jac, n_state=N_MESH_OMEGA_STATE,
+                               name=f"{mesh.name}:omega", state_names=MESH_OMEGA_STATE_NAMES)
+
+
+def mesh_state(t: float, y, p: np.ndarray) -> np.ndarray:
+    """``(D, D')`` of the 6-state ``y`` at time ``t``."""
+    y = np.asarray(y, dtype=np.float64)
+    cot = p[I_COT_BETA]
+    omega = p[I_OMEGA]
+    e_rate = -p[I_EA] * omega * math.sin(omega * t)
+    d = float(relative_displacement_kernel(float(t), y, p))
+    return np.array([d, y[5] - cot * y[1] + cot * y[3] - e_rate])
+
+
+def full_state(t: float, z, axial, p: np.ndarray) -> np.ndarray:
+    """The 6-state with mesh state ``z = (D, D')`` and axial state ``axial = (X1..X4)`` at ``t``."""
+    x1, x2, x3, x4 = (float(v) for v in axial)
+    cot = p[I_COT_BETA]
+    omega = p[I_OMEGA]
+    e = p[I_E0] + p[I_EA] * math.cos(omega * t)
+    e_rate = -p[I_EA] * omega * math.sin(omega * t)
+    return np.array([x1, x2, x3, x4, z[0] + cot * x1 - cot * x3 + e,
+                     z[1] + cot * x2 - cot * x4 + e_rate])
+
+
+def axial_matrix(p: np.ndarray) -> np.ndarray:
+    """The constant 4x4 matrix ``A`` of the homogeneous axial system ``a' = A a`` (a = X1..X4):
+    the mesh force drives it but does not depend on it, so it carries the four axial Floquet
+    multipliers ``eig(expm(A n T))`` of every periodic orbit."""
+    a = np.zeros((4, 4))
+    a[0, 1] = a[2, 3] = 1.0
+    a[1, 0], a[1, 1] = -p[I_K11], -2.0 * p[I_XI11]
+    a[3, 2], a[3, 3] = -p[I_K22], -2.0 * p[I_XI22]
+    return a
+
+
+def axial_eigenvalues(p: np.ndarray) -> np.ndarray:
+    """The four eigenvalues of :func:`axial_matrix` in closed form, ``-xi +/- sqrt(xi^2 - k)``
+    per axial mode (complex when underdamped)."""
+    out = []
+    for xi, stiff in ((p[I_XI11], p[I_K11]), (p[I_XI22], p[I_K22])):
+        root = np.sqrt(complex(xi * xi - stiff))
+        out += [-xi + root, -xi - root]
+    return np.array(out, dtype=np.complex128)
+
+
+def axial_transition(p: np.ndarray, t: float) -> np.ndarray:
+    """``expm(A t)`` of :func:`axial_matrix`, per axial mode in closed form: the block
+    ``[[0, 1], [-k, -2 xi]]`` has the eigenvectors ``(1, lambda)``, so its exponential is
+    ``V diag(exp(lambda t)) V^-1`` with ``V = [[1, 1], [lambda_1, lambda_2]]``. A critically
+    damped mode (``lambda_1 = lambda_2``, not diagonalisable) takes scipy's ``expm``. About 100
+    times cheaper than ``expm`` of the 4x4 matrix, which the continuation needs at every point."""
+    lam = axial_eigenvalues(p)
+    out = np.zeros((4, 4))
+    for block in (0, 1):
+        l1, l2 = lam[2 * block], lam[2 * block + 1]
+        if abs(l1 - l2) <= 1e-8 * max(1.0, abs(l1)):
+            from scipy.linalg import expm
+
+            i = 2 * block
+            out[i:i + 2, i:i + 2] = expm(axial_matrix(p)[i:i + 2, i:i + 2] * t)
+            continue
+        e1, e2 = np.exp(l1 * t), np.exp(l2 * t)
+        # V diag(e) V^-1 with V^-1 = [[l2, -1], [-l1, 1]] / (l2 - l1)
+        phi = np.array([[l2 * e1 - l1 * e2, e2 - e1],
+                        [l1 * l2 * (e1 - e2), l2 * e2 - l1 * e1]]) / (l2 - l1)
+        out[2 * block:2 * block + 2, 2 * block:2 * block + 2] = phi.real
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# derived quantities the sweeps need
+
+
+def relative_displacement(t, y, p: np.ndarray) -> np.ndarray | float:
+    """``D`` at time(s) ``t`` and state(s) ``y`` (shape (6,) or (n, 6))."""
+    y = np.asarray(y, dtype=np.float64)
+    if y.ndim == 1:
+        return float(relative_displacement_kernel(float(t), y, p))
+    t = np.broadcast_to(np.asarray(t, dtype=np.float64), (y.shape[0],)).copy()
+    out = np.empty(y.shape[0])
+    _relative_displacement_series(t, np.ascontiguousarray(y), p, out)
+    return out
+
+
+def contact_loss(t, y, p: np.ndarray):
+    """Whether the teeth are separated, ``|D| < b`` (inside the backlash), at ``(t, y)``."""
+    return np.abs(relative_displacement(t, y, p)) < p[I_B]
+
+
+def divergence(p: np.ndarray) -> float:
+    """Divergence of the vector field, constant: ``-2 (xi11 + xi22 + xi33)`` (docs/model.md)."""
+    return -2.0 * (float(p[I_XI11]) + float(p[I_XI22]) + float(p[I_XI33]))
+
+
+def axial_exponents(p: np.ndarray) -> np.ndarray:
+    """The four Lyapunov exponents of the linear axial block (real parts of its eigenvalues).
+
+    ``-xi, -xi`` per axial mode when underdamped (``k_ii > xi_ii**2``), otherwise
+    ``-xi +/- sqrt(xi**2 - k_ii)``. Sorted in descending order.
+    """
+    return np.sort(axial_eigenvalues(p).real)[::-1].copy()
+
+
+def mesh_period(omega: float) -> float:
+    """Period ``2 pi / Omega`` of the mesh excitation (non-dimensional time)."""
+    return 2.0 * math.pi / _check_omega(omega)
+
+
+def rest_state(p: np.ndarray, system: str) -> np.ndarray:
+    """The loaded static equilibrium without excitation (``E = e_0``, ``k = 0``, ``f_a = 0``).
+
+    Statics: ``k33 f(D*) = f_m``, ``k11 X1 = -mu_p (f_m + f_z)``, ``k22 X3 = mu_g (f_m + f_z)``,
+    ``X5 = D* + e_0 + c X1 - c X3``. System A: ``D* = b + f_m/k33`` (``-b + ...`` if
+    ``f_m < 0``, ``0`` if ``f_m = 0``). System B: the root of ``f_h(D) = f_m/k33`` on the
+    branch of positive slope nearest System A's ``D*``. A convenient initial condition in
+    contact.
+    """
+    d_star = rest_displacement(p, system)
+    cot = p[I_COT_BETA]
+    x1 = -p[I_MU_P] * (p[I_FM] + p[I_FZ]) / p[I_K11]
+    x3 = p[I_MU_G] * (p[I_FM] + p[I_FZ]) / p[I_K22]
+    return np.array([x1, 0.0, x3, 0.0, d_star + p[I_E0] + cot * x1 - cot * x3, 0.0])
+
+
+def rest_mesh_state(p: np.ndarray, system: str) -> np.ndarray:
+    """``(D, D')`` of :func:`rest_state` at ``t = 0``, from the mesh quantities alone:
+    ``(D* - e_a, 0)`` (``E(0) = e_0 + e_a``, ``E'(0) = 0``). Computed directly rather than through
+    :func:`mesh_state` so that it does not carry the rounding of ``X5 - c X1 + c X3``, which
+    depends on the helix angle and the mass ratios although ``D`` does not."""
+    return np.array([rest_displacement(p, system) - p[I_EA], 0.0])
+
+
+def rest_displacement(p: np.ndarray, system: str) -> float:
+    """``D*`` of the loaded static equilibrium, ``k33 f(D*) = f_m`` (see :func:`rest_state`).
+
+    A vector of the general layout (:func:`backlash_model`) carries its backlash function, and
+    ``system`` is then not read: piecewise_linear ``D* = b sign(f_m) + f_m / (k33 k)``
+    (System A's for ``k = 1``); polynomial as System B; the smoothed dead zone System A's ``D*``
+    when that lies beyond the corner band, else the root of ``f(D) = f_m / k33`` in it; a table
+    the root of ``f(D) = f_m / k33`` (``f`` is non-decreasing) nearest System A's ``D*``.
+    """
+    load = p[I_FM] / p[I_K33]
+    d_a = p[I_B] * np.sign(load) + load
+    if has_backlash_block(p):
+        d_star = _rest_displacement_of(backlash_of(p), load, d_a)
+    elif int(p[I_N_POLY]) == 0:  # System A's layout (no polynomial)
+        d_star = d_a
+    else:
+        d_star = _polynomial_rest(p[I_POLY : I_POLY + int(p[I_N_POLY])], load, d_a)
+    return float(d_star)
+
+
+def polynomial_rest_displacement(coefficients, parameters: Mapping) -> float:
+    """``D*`` of a polynomial function with a case's ``parameters`` (names as in
+    ``case.parameters``): what :func:`rest_displacement` gives for it, before any vector."""
+    return float(_polynomial_rest(np.asarray(coefficients, dtype=float), *_load_and_start(parameters)))
+
+
+def _polynomial_rest(coefficients, load: float, d_a: float) -> float:
+    """The root of ``f_h(D) = load`` with positive slope nearest ``d_a``."""
+    poly = np.zeros(2 * len(coefficients) + 1)
+    poly[1::2] = coefficients
+    roots = np.polynomial.Polynomial(poly - np.eye(1, poly.size)[0] * load).roots()
+    slope = np.polynomial.Polynomial(poly).deriv()
+    real = [r.real for r in roots if abs(r.imag) < 1e-9 and slope(r.real) > 0]
+    if not real:
+        raise ValueError(f"the polynomial has no static equilibrium of positive slope, "
+                         f"f(D*) = f_m / k33 = {load!r} with f'(D*) > 0")
+    return min(real, key=lambda r: abs(r - d_a))
+
+
+def static_rest_displacement(backlash: BacklashFunction, parameters: Mapping) -> float:
+    """``D*`` of ``backlash`` with a case's ``parameters`` (names as in ``case.parameters``):
+    what :func:`rest_displacement` gives for it, before any vector; ValueError naming why there is
+    none (the function never reaches the load, or no root has positive slope)."""
+    return float(_rest_displacement_of(backlash, *_load_and_start(parameters)))
+
+
+def _load_and_start(parameters: Mapping) -> tuple[float, float]:
+    """``f_m / k33`` and System A's ``D*`` (where the search for ``D*`` starts) of a case's
+    ``parameters``."""
+    load = parameters["f_m"] / parameters["k33"]
+    return load, parameters["b"] * np.sign(load) + load
+
+
+def _rest_displacement_of(backlash: BacklashFunction, load: float, d_a: float) -> float:
+    if isinstance(backlash, Polynomial):
+        d_star = _polynomial_rest(np.array(backlash.coefficients), load, d_a)
+        if 0.0 < backlash.linear_beyond < abs(d_star):
+            raise ValueError(
+                f"the rest displacement D* = {d_star!r} of the polynomial lies beyond its "
+                f"`linear_beyond` = {backlash.linear_beyond!r}, where the function is no longer "
+                "the polynomial: choose linear_beyond > |D*|"
+            )
+        return d_star
+    if isinstance(backlash, PiecewiseLinear):
+        return backlash.b * np.sign(load) + load / backlash.k
+    if abs(load) >= 0.5 * getattr(backlash, "epsilon", math.inf):
+        return d_a  # the smoothed dead zone is f_PL beyond its corner band
+    return _monotone_root(backlash, load, d_a)
+
+
+def _monotone_root(backlash: BacklashFunction, load: float, start: float) -> float:
+    """A root of ``f(D) = load`` for a non-decreasing ``f``, bracketed outward from ``start``."""
+    from scipy.optimize import brentq
+
+    def residual(d):
+        return float(backlash.evaluate(np.array([d]))[0]) - load
+
+    if residual(start) == 0.0:
+        return start
+    width = 1.0
+    for _ in range(60):
+        lo, hi = start - width, start + width
+        if residual(lo) <= 0.0 <= residual(hi):
+            return brentq(residual, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+        width *= 2.0
+    raise ValueError(
+        f"the {backlash.kind} backlash function never reaches f_m / k33 = {load!r}: no static "
+        "equilibrium (a table whose end slope is 0 is bounded)"
+    )

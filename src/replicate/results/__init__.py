@@ -1,0 +1,1 @@
+"""What the study reports: summary metrics, claims, decomposition, robustness, maps."""

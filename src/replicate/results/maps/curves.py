@@ -1,0 +1,282 @@
+"""The bifurcation curves of a case over its e_a map, their checks, and the claims' thresholds
+computed from them (the workflow job of ``workflow/rules/curves.smk``; docs/bifurcations.md,
+section "Bifurcation curves in (Omega, e_a)").
+
+For each system, :class:`replicate.analysis.orbits.gear_curves.GearCurveStudy` traces the curves from
+the located points of the case's own bifurcation table (at the case's ``e_a``) and of every map
+row's, then checks both directions against each map row.
+
+**Claim thresholds.** A claim whose verdict changes between two map rows changes somewhere
+between them; where the verdict rests on located bifurcations, the curves give that ``e_a``.
+``B_leaves_period1_later`` compares where each system first leaves period 1 going up in Omega.
+On a row that is the lowest located fold or doubling of the row's first period-1 branch (the
+low-Omega orbit, branch 0) that a stable orbit passes, and the top of the Omega range if there
+is none (censored, as the sweep metric is). Between two rows, ``Omega_S(e_a)`` is the lowest
+crossing of the line ``e_a`` by the curves of the two rows' departures of ``S`` (the top of the
+range where none crosses it), and the threshold is where ``Omega_B - Omega_A`` changes sign,
+bisected to :data:`THRESHOLD_BRACKET`: either two curves cross there (uncertainty: the bracket
+plus the curves' Omega error, the corrector's tolerance, over the slope of the difference) or a
+departure appears or vanishes (a curve turns in ``e_a`` or leaves the range; uncertainty: the
+bracket). The map's own verdict is judged on the independent sweep's first non-period-1 run
+(``claims_vs_e_a.csv``); a threshold is ``consistent`` when the curves' verdicts on both rows are
+the map's.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import numpy as np
+import pandas as pd
+
+from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
+from replicate.analysis.orbits.gear_curves import CURVE_OF_KIND, MATCH_TOLERANCE, GearCurveStudy
+from replicate.analysis.orbits.two_parameter import crossings_of
+
+log = logging.getLogger(__name__)
+
+SYSTEMS = ("A", "B")
+THRESHOLD_COLUMNS = ["claim", "e_a", "uncertainty", "e_a_below", "e_a_above", "verdict_below",
+                     "verdict_above", "map_verdict_below", "map_verdict_above", "consistent",
+                     "rests_on", "note"]
+#: bisection of a threshold in e_a stops at this bracket
+THRESHOLD_BRACKET = 1e-7
+
+
+def build_studies(case, settings, omega_range, e_a_range, half_widths, fit_results=None,
+                  root=None) -> dict[str, GearCurveStudy]:
+    settings = OrbitStudySettings.from_mapping(settings, root)
+    out = {}
+    for system in SYSTEMS:
+        study = GearOrbitStudy(case, system, settings, omega_range=omega_range,
+                               fit_half_width=half_widths.get(system), fit_results=fit_results,
+                               root=root)
+        out[system] = GearCurveStudy(study, e_a_range)
+    return out
+
+
+def trace_all(curves: GearCurveStudy, case_table: pd.DataFrame, case_e_a: float,
+              rows: dict[float, pd.DataFrame]) -> None:
+    """Curves from the case's table first, then every row's, then their codimension-two
+    points."""
+    curves.trace_from(case_table, case_e_a, "case")
+    for e_a, table in rows.items():
+        curves.trace_from(table, e_a, f"row e_a={e_a:g}")
+    curves.locate_codim2()
+
+
+def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame],
+              branches: dict[float, pd.DataFrame]) -> dict:
+    """The two checks on every map row, and their totals (the validation summary)."""
+    checks = [curves.check_row(table, e_a, f"e_a={e_a:g}", branches.get(e_a))
+              for e_a, table in rows.items()]
+    total = {k: sum(c[k] for c in checks) for k in
+             ("located_points", "located_on_curve", "curve_crossings", "crossings_located",
+              "crossings_not_located_on_traced_branch")}
+    by_kind = {}
+    for c in checks:
+        for o in c["off_curve"]:
+            by_kind[o["kind"]] = by_kind.get(o["kind"], 0) + 1
+    grazings = [o for c in checks for o in c["off_curve"] if o.get("tangency_gap_curve") is not None
+                and o.get("tangency_gap_located") is not None]
+    explained = {(c["e_a"], round(o["omega"], 4)) for c in checks for o in c["off_curve"]
+                 if o.get("tangency_gap_curve") is not None
+                 and o.get("tangency_gap_located") is not None
+                 and o["tangency_gap_curve"] < o["tangency_gap_located"]}
+    unlocated = [(c["e_a"], u) for c in checks for u in c["crossings_not_located"]]
+    partner = [u for e, u in unlocated if u["kind"] == "grazing" and u["nearest_located"] is not None
+               and u["nearest_located"] < 1e-3
+               and any(k[0] == e and abs(k[1] - u["omega"]) < 2e-3 for k in explained)]
+    return {"match_tolerance": MATCH_TOLERANCE, **total,
+            "off_curve_by_kind": by_kind,
+            # a grazing off its curve: which of the two is the tangency (an orbit's extremum at the
+            # level), measured independently of both (GearCurveStudy.tangency_gap)
+            "off_curve_grazings_nearer_tangency_on_curve": sum(
+                o["tangency_gap_curve"] < o["tangency_gap_located"] for o in grazings),
+            "off_curve_grazings_tangency_gap_curve_max": max(
+                (o["tangency_gap_curve"] for o in grazings), default=None),
+            "off_curve_grazings_tangency_gap_located_min": min(
+                (o["tangency_gap_located"] for o in grazings), default=None),
+            "off_curve_folds_doublings": sum(v for k, v in by_kind.items() if k != "grazing"),
+            "crossings_not_located_grazing_partner": len(partner),
+            "crossings_not_located_untraced": sum(
+                1 for _, u in unlocated if u not in partner and not u.get("on_traced_branch")),
+            "crossings_not_located_unexplained": sum(
+                1 for _, u in unlocated if u not in partner and u.get("on_traced_branch")),
+            "rows": checks}
+
+
+# -- claim thresholds -------------------------------------------------------------------------
+def departure(table: pd.DataFrame) -> pd.Series | None:
+    """The row's first departure from period 1 going up in Omega on the low-Omega branch: its
+    lowest located fold or doubling of period 1 on branch 0 that a stable orbit passes."""
+    t = table[(table["branch"] == 0) & (table["period"] == 1) & table["located"]
+              & table["kind"].isin(["fold", "period_doubling"]) & table["stable_before"]]
+    if not len(t):
+        return None
+    return t.sort_values("omega").iloc[0]
+
+
+def curve_of(curves: GearCurveStudy, point, e_a: float) -> int | None:
+    """The curve through a located point of the row ``e_a`` (within MATCH_TOLERANCE)."""
+    kind = CURVE_OF_KIND[point["kind"]]
+    best, gap = None, math.inf
+    for ci, (curve, _, _) in enumerate(curves.curves):
+        if curve.kind != kind or curve.n != int(point["period"]):
+            continue
+        for p in curves.crossings(ci, e_a):
+            if abs(p.omega - float(point["omega"])) < gap:
+                best, gap = ci, abs(p.omega - float(point["omega"]))
+    return best if gap <= MATCH_TOLERANCE else None
+
+
+def departure_omega(curves: GearCurveStudy, candidates, e_a: float, omega_max: float):
+    """``Omega_S(e_a)``: the lowest crossing of the line ``e_a`` by the candidate curves (the
+    departure curves of the two rows), ``omega_max`` (never left, censored as the sweep metric
+    is) where none crosses it."""
+    hits = [p.omega for ci in candidates
+            for p in crossings_of(curves.curves[ci][1], curves.curves[ci][0], e_a)]
+    return min(hits) if hits else omega_max
+
+
+def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdicts: dict,
+                             omega_max: float) -> list:
+    """The e_a where ``B_leaves_period1_later`` changes (module docstring): one record per pair
+    of consecutive rows whose curve verdicts differ, bisected on the sign of ``Omega_B -
+    Omega_A``, each the lowest crossing of its system's departure curves at the two rows."""
+    values = sorted(rows)
+    info = {}
+    for v in values:
+        entry = {}
+        for s in SYSTEMS:
+            dep = departure(rows[v][s])
+            entry[s] = (omega_max, None) if dep is None else (float(dep["omega"]),
+                                                              curve_of(studies[s], dep, v))
+        info[v] = entry
+    out = []
+    for lo, hi in zip(values, values[1:]):
+        below = info[lo]["B"][0] > info[lo]["A"][0]
+        above = info[hi]["B"][0] > info[hi]["A"][0]
+        if below == above:
+            continue
+        record = {"claim": "B_leaves_period1_later", "e_a_below": lo, "e_a_above": hi,
+                  "verdict_below": "HOLDS" if below else "DOES NOT HOLD",
+                  "verdict_above": "HOLDS" if above else "DOES NOT HOLD",
+                  "map_verdict_below": map_verdicts.get(lo, ""),
+                  "map_verdict_above": map_verdicts.get(hi, ""),
+                  "rests_on": "", "e_a": math.nan, "uncertainty": math.nan, "note": "",
+                  "consistent": False}
+        candidates = {s: sorted({c for c in (info[lo][s][1], info[hi][s][1]) if c is not None})
+                      for s in SYSTEMS}
+        missing = [s for s in SYSTEMS for v in (lo, hi)
+                   if info[v][s][0] < omega_max and info[v][s][1] is None]
+        if missing:
+            record["note"] = (f"the first departure of {', '.join(sorted(set(missing)))} lies on "
+                              "no traced curve at a row")
+            out.append(record)
+            continue
+        record["rests_on"] = "; ".join(f"{s} curves {candidates[s]}" for s in SYSTEMS)
+
+        def gap(e):
+            return (departure_omega(studies["B"], candidates["B"], e, omega_max)
+                    - departure_omega(studies["A"], candidates["A"], e, omega_max))
+
+        a_, b_, g_a, g_b = lo, hi, gap(lo), gap(hi)
+        if (g_a > 0) != below or (g_b > 0) != above:
+            # the lowest crossing of a candidate curve is not the row's departure (it crosses
+            # the row below it, on an orbit that is not the stable low-Omega one)
+            record["note"] = (f"on the curves the departures' order at the rows is not the rows' "
+                              f"own (Omega_B - Omega_A {g_a:.4g} at {lo:g}, {g_b:.4g} at {hi:g}): "
+                              "a candidate curve crosses a row below its departure, on another orbit")
+            out.append(record)
+            continue
+        while b_ - a_ > THRESHOLD_BRACKET:
+            mid = 0.5 * (a_ + b_)
+            g = gap(mid)
+            if (g > 0) == (g_a > 0):
+                a_, g_a = mid, g
+            else:
+                b_, g_b = mid, g
+        record["e_a"] = 0.5 * (a_ + b_)
+        tol = studies["A"].settings.tol * 2.0 * (1.0 + omega_max)
+        if abs(g_a) < 0.1 and abs(g_b) < 0.1:
+            # the two curves cross: their Omega error over the slope of the difference
+            slope = abs(g_b - g_a) / (b_ - a_)
+            record["uncertainty"] = 0.5 * (b_ - a_) + tol / max(slope, 1e-300)
+            record["note"] = "A's and B's departure curves cross"
+        else:
+            # a departure appears or disappears (a curve turns in e_a or leaves the Omega range)
+            record["uncertainty"] = 0.5 * (b_ - a_)
+            record["note"] = ("a departure appears or vanishes there (its curve turns in e_a or "
+                              f"leaves the Omega range): the gap jumps from {g_a:.4g} to {g_b:.4g}")
+        record["consistent"] = bool(record["map_verdict_below"] == record["verdict_below"]
+                                    and record["map_verdict_above"] == record["verdict_above"])
+        out.append(record)
+    return out
+
+
+def curves_validation(studies: dict, checks: dict, cpu: dict) -> dict:
+    return {s: {"curves": len(studies[s].curves),
+                "curve_points": sum(len(c.points) for c, _, _ in studies[s].curves),
+                "codim2_points": len(studies[s].codim2),
+                "cpu_seconds": round(cpu[s], 1), **checks[s]} for s in SYSTEMS}
+
+
+def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
+                    row_tables: dict, map_verdicts: dict, half_widths: dict, outputs: dict, *,
+                    row_branches: dict | None = None, fit_results=None, root=None) -> dict:
+    """The workflow job: trace, check, threshold, and write every output atomically.
+
+    ``case_tables``/``row_tables[e_a]``: ``{system: bifurcation-table path}``;
+    ``row_branches[e_a]``: ``{system: branch-table path}`` (which crossings a row could have
+    located: those on a branch it traced); ``map_verdicts``:
+    ``{e_a: verdict}`` of ``B_leaves_period1_later`` on the map; ``outputs``: paths ``curves_A``,
+    ``curves_B`` (parquet), ``summary`` and ``codim2`` (CSV, both systems), ``thresholds``
+    (CSV), ``validation`` (JSON)."""
+    from replicate.io import read_csv, read_parquet, write_csv, write_json, write_parquet
+
+    studies = build_studies(case, settings, omega_range, e_a_range, half_widths, fit_results, root)
+    rows = {float(v): {s: read_csv(p[s]) for s in SYSTEMS} for v, p in row_tables.items()}
+    case_e_a = float(case.parameters["e_a"])
+    cpu, checks = {}, {}
+    row_branches = {float(v): p for v, p in (row_branches or {}).items()}
+    for s in SYSTEMS:
+        started = time.process_time()
+        trace_all(studies[s], read_csv(case_tables[s]), case_e_a,
+                  {v: rows[v][s] for v in sorted(rows)})
+        checks[s] = check_all(studies[s], {v: rows[v][s] for v in sorted(rows)},
+                              {v: read_parquet(row_branches[v][s]) for v in sorted(rows)
+                               if v in row_branches})
+        cpu[s] = time.process_time() - started
+        log.info("%s: %d curves in %.1f s CPU", s, len(studies[s].curves), cpu[s])
+    thresholds = pd.DataFrame(leaves_period1_threshold(studies, rows, map_verdicts,
+                                                       float(omega_range[1])),
+                              columns=THRESHOLD_COLUMNS)
+    for s in SYSTEMS:
+        write_parquet(outputs[f"curves_{s}"], studies[s].curve_table(case.name))
+    write_csv(outputs["summary"], pd.concat([studies[s].summary_table(case.name)
+                                             for s in SYSTEMS], ignore_index=True))
+    write_csv(outputs["codim2"], pd.concat([studies[s].codim2_table(case.name)
+                                            for s in SYSTEMS], ignore_index=True))
+    write_csv(outputs["thresholds"], thresholds)
+    summary = curves_validation(studies, checks, cpu)
+    write_json(outputs["validation"], _json_safe(summary))
+    return summary
+
+
+def _json_safe(value):
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return [_json_safe(v) for v in value.tolist()]
+    if isinstance(value, (np.floating, float)):
+        return None if not math.isfinite(float(value)) else float(value)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
