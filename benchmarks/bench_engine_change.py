@@ -58,11 +58,20 @@ def export_base(rev: str) -> tuple[str, Path]:
     return commit, target / "src"
 
 
+def _module(pkg: str, new: str, old: str):
+    """``pkg.<new>``, or ``pkg.<old>`` in a revision from before the layer packages (issue 23),
+    where the flat modules were ``replicate.sweep`` and the like."""
+    try:
+        return importlib.import_module(f"{pkg}.{new}")
+    except ModuleNotFoundError:
+        return importlib.import_module(f"{pkg}.{old}")
+
+
 def calls(pkg: str) -> dict:
-    sweep = importlib.import_module(pkg + ".sweep")
-    model = importlib.import_module(pkg + ".model")
+    sweep = _module(pkg, "analysis.sweep", "sweep")
+    model = _module(pkg, "physics.model", "model")
     ode = importlib.import_module(pkg + ".ode")
-    lyapunov = importlib.import_module(pkg + ".lyapunov")
+    lyapunov = _module(pkg, "analysis.lyapunov", "lyapunov")
     case = sweep.load_sweep_case(REPO / "data" / "cases" / "paper.yaml")
     out = {}
     for system in ("A", "B"):

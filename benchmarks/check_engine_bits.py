@@ -51,10 +51,24 @@ def _flatten(prefix, value, out):
         out[f"{prefix}/{name}"] = item
 
 
+def _module(new: str, old: str):
+    """The module ``replicate.<new>``, or ``replicate.<old>`` in a reference tree from before
+    the layer packages (issue 23), where the flat modules were ``replicate.sweep`` and the like."""
+    import importlib
+
+    try:
+        return importlib.import_module(f"replicate.{new}")
+    except ModuleNotFoundError:
+        return importlib.import_module(f"replicate.{old}")
+
+
 def compute() -> dict:
-    from replicate.analysis import sweep
-    from replicate.physics.model import CONTACT_LOSS_SIGNS, gear_model, rest_state
     from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
+
+    sweep = _module("analysis.sweep", "sweep")
+    model = _module("physics.model", "model")
+    CONTACT_LOSS_SIGNS, gear_model, rest_state = (
+        model.CONTACT_LOSS_SIGNS, model.gear_model, model.rest_state)
 
     case = sweep.load_sweep_case(REPO / "data" / "cases" / "paper.yaml")
     out = {}

@@ -35,15 +35,15 @@ REPO = Path(__file__).resolve().parents[1]
 
 #: (label, file suffix, function name) of the stages and kernels reported.
 STAGES = [
-    ("whole job", "orbits/analysis.py", "run_case_study"),
-    ("branch tracing (seeded from the sweeps included)", "orbits/analysis.py", "trace"),
+    ("whole job", "orbits/tracing.py", "run_case_study"),
+    ("branch tracing (seeded from the sweeps included)", "orbits/tracing.py", "trace"),
     ("  corrector steps (Newton with the monodromy)", "orbits/continuation.py", "correct"),
     ("  bifurcation location by bisection", "orbits/bifurcations.py", "bisect"),
-    ("  is the new point's orbit traced already (joins, shifted orbits)", "orbits/analysis.py",
+    ("  is the new point's orbit traced already (joins, shifted orbits)", "orbits/tracing.py",
      "_traced_already"),
-    ("membership of the sweep points: Newton from each sample", "orbits/analysis.py", "on_branch"),
-    ("membership: the sweep integrator's spread", "orbits/analysis.py", "sweep_integrator_spread"),
-    ("branch table (X5 maxima, D extremes of every point)", "orbits/analysis.py", "branch_table"),
+    ("membership of the sweep points: Newton from each sample", "orbits/tracing.py", "on_branch"),
+    ("membership: the sweep integrator's spread", "orbits/tracing.py", "sweep_integrator_spread"),
+    ("branch table (X5 maxima, D extremes of every point)", "orbits/tracing.py", "branch_table"),
     ("stroboscopic map, all calls", "orbits/shooting.py", "stroboscopic_map"),
     ("  with its monodromy (variational equations)", "lyapunov.py", "tangent_map"),
     ("  n-fold map without (integrate_periods)", "ode/api.py", "integrate_periods"),

@@ -3,20 +3,20 @@ only modules of its own layer or below, and no import cycle exists, lazy imports
 functions) included, which Python never refuses. Every module must be placed in :data:`LAYERS`:
 a new module not listed fails here until it is given its layer.
 
-Today's flat modules are placed where their idea belongs (the packages of the target layout,
-``physics/``, ``analysis/``, ``results/``, do not exist yet):
+The layers, from the bottom (a module may import its own layer and those below):
 - 0 foundation: ``settings/`` (strict YAML, schemas, defaults, paths; it imports nothing of the
   package outside itself, checked apart), ``io`` (atomic, verified table and JSON files) and
   ``runguard`` (one run per result tree): leaves every layer uses.
 - 1 engine: ``ode/`` and ``_numba`` (the compile flags, which the engine's kernels use too).
-- 2 physics: the model, the backlash functions and their family, the fit, the reference systems,
-  and ``case_loading`` (a case file validated with each backlash function built: the physics's
-  check of a case, needed by the analysis jobs that still load their case files themselves).
-- 3 analysis: classification, Lyapunov, sweeps, the orbit package.
-- 4 results: summary, claims, decomposition, robustness variants, maps, tables, pinned
-  verdicts, the README's results, and ``orbits.validation`` (a check that reads a built case's
+- 2 ``physics/``: the model, the backlash functions and their family, the fit, the reference
+  systems, and ``case_loading`` (a case file validated with each backlash function built: the
+  physics's check of a case, needed by the analysis jobs that still load their case files
+  themselves).
+- 3 ``analysis/``: classification, Lyapunov, sweeps, the adaptive transient, the orbit package.
+- 4 ``results/``: summary, claims, decomposition, robustness variants, maps, tables, pinned
+  verdicts, the README's results, and ``orbit_validation`` (a check that reads a built case's
   result files, which the analysis layer does not do; it uses the summary's system order).
-- 5 figures.
+- 5 ``figures/``.
 - 6 composition: ``study/`` (the workflow settings with each resolution checked), the command
   line, ``report_check`` (whether a built report holds every target figure) and the package's
   own ``__init__`` (a public API may name any layer).
@@ -40,32 +40,10 @@ LAYERS = {
     "runguard": 0,
     "ode.": 1,
     "_numba": 1,
-    "model": 2,
-    "backlash": 2,
-    "backlash_family": 2,
-    "fit": 2,
-    "reference_systems": 2,
-    "case_loading": 2,
-    "classify": 3,
-    "adaptive_transient": 3,
-    "lyapunov": 3,
-    "sweep": 3,
-    "orbits.": 3,
-    "orbits.two_parameter": 3,
-    "orbits.gear_curves": 3,
-    "orbits.validation": 4,  # a check of a built case's result files: not analysis (no file I/O)
-    "summary": 4,
-    "claims": 4,
-    "decomposition": 4,
-    "robustness": 4,
-    "variant_job": 4,  # the null variants' reuse of the mesh results and its check
-    "maps.": 4,
-    "maps.curves": 4,
-    "tables": 4,
-    "pinned": 4,
-    "readme_results": 4,
+    "physics.": 2,
+    "analysis.": 3,
+    "results.": 4,
     "figures.": 5,
-    "figures.curves": 5,
     "study.": 6,
     "cli": 6,
     "report_check": 6,

@@ -1,8 +1,8 @@
 """The run's plan (replicate.study.plan.RunPlan), built from the repository's own settings at the
 `ci` resolution: every setting a job takes is the one the settings give, composed once, with the
 tolerance null variant scaled there; the basins and diagnostics take theirs from it at the values
-they had as literals before the plan passed them (orbits/basins.py: rtol 1e-8, atol 1e-10; the
-diagnostics window: the integrator's defaults DOPRI5 and state bound 1e8)."""
+they had as literals before the plan passed them (analysis/orbits/basins.py: rtol 1e-8, atol
+1e-10; the diagnostics window: the integrator's defaults DOPRI5 and state bound 1e8)."""
 
 from __future__ import annotations
 
