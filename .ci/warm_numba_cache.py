@@ -48,10 +48,10 @@ def warm_mesh_kernels() -> None:
 
     import numpy as np
 
-    from replicate.physics import model
     from replicate.analysis import sweep
-    from replicate.physics.case_loading import load_case
     from replicate.ode import integrate_periods
+    from replicate.physics import model
+    from replicate.physics.case_loading import load_case
 
     done = set()
     for path in sorted(Path("data/cases").glob("*.yaml")):

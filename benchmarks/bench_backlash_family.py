@@ -39,15 +39,16 @@ from pathlib import Path
 import numpy as np
 
 from bench_integrators import machine_info  # noqa: E402  (benchmarks/ is the script's path)
+from replicate._numba import jit
+from replicate.analysis import sweep
+from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
 from replicate.physics import backlash_family as bf
 from replicate.physics import model
-from replicate.analysis import sweep
 from replicate.physics.backlash import system_coefficients
-from replicate.physics.case_loading import load_case
-from replicate._numba import jit
 from replicate.physics.backlash import piecewise_linear
-from replicate.physics.model import I_BACKLASH, _field, _jacobian, _mesh_field, _mesh_jacobian, _phase
-from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
+from replicate.physics.case_loading import load_case
+from replicate.physics.model import (I_BACKLASH, _field, _jacobian, _mesh_field, _mesh_jacobian,
+                                     _phase)
 
 REPO = Path(__file__).resolve().parents[1]
 STEPS_PER_PERIOD = 200

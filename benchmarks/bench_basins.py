@@ -7,9 +7,9 @@ For every panel of ``<run>/results/<case>/continuation/basins_<system>.parquet``
 grid axes and attractors are in the table, so the inputs are the run's own) the panel is
 labelled twice per repeat, interleaved: **before** = DOPRI5 with the field's events located
 (what ``run_case_basins`` did for every system), **after** = what it does now
-(``replicate.analysis.orbits.run_case_basins``: on a field without kinks on its event surfaces the events
-are not located, and a polynomial field is integrated with DOP853), and the two alternatives for
-a field without kinks: events off with DOPRI5 (``no_events_dopri5``) or with DOP853
+(``replicate.analysis.orbits.run_case_basins``: on a field without kinks on its event surfaces the
+events are not located, and a polynomial field is integrated with DOP853), and the two alternatives
+for a field without kinks: events off with DOPRI5 (``no_events_dopri5``) or with DOP853
 (``no_events_dop853``). The CPU seconds (``time.process_time``, the smallest over the
 repeats) and the ratio after / before are printed per panel, and each set of labels is compared
 with the run's, cell by cell. ``--max-periods`` must be the run's ``basin_max_periods`` (150 at
@@ -52,10 +52,10 @@ def main(argv=None) -> int:
     parser.add_argument("--name", default="ci")
     args = parser.parse_args(argv)
 
-    from replicate.physics import model
-    from replicate.physics.case_loading import load_case
-    from replicate.physics.backlash_family import Polynomial
     from replicate.analysis.orbits.basins import basin_options, basins
+    from replicate.physics import model
+    from replicate.physics.backlash_family import Polynomial
+    from replicate.physics.case_loading import load_case
     from replicate.settings.defaults import settings_defaults
 
     tolerances = settings_defaults("basins", REPO)

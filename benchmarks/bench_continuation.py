@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from replicate.physics import model
-from replicate.physics.case_loading import load_case
-from replicate.ode import integrate_periods
-from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
 from replicate.analysis.orbits.basins import basin_options, basins
 from replicate.analysis.orbits.shooting import find_periodic_orbit
+from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
+from replicate.ode import integrate_periods
+from replicate.physics import model
+from replicate.physics.case_loading import load_case
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -51,9 +51,9 @@ import scipy
 from scipy.integrate import solve_ivp
 
 from replicate._numba import jit
-from replicate.physics.case_loading import load_case
-from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
 from replicate.io import write_json
+from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
+from replicate.physics.case_loading import load_case
 from replicate.physics.model import PARAMETER_INDEX, gear_model, rest_state, rhs_b
 
 HERE = Path(__file__).resolve().parent

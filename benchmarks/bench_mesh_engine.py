@@ -1,9 +1,10 @@
 """The 2-state mesh equation on the engine against a plain numba DOPRI5 loop, per forcing period.
 
 Problem: the reduced mesh equation ``z = (D, D')`` of the paper case's parameters
-(``replicate.physics.model.mesh_model``, ``data/cases/decomposition.yaml``), Systems A (kinked), B (smooth polynomial) and C (smoothed dead
-zone), at several Omega, from ``z = (0.1, 0)``, ``N_TRANSIENT`` periods then ``N_RECORD``
-recorded, DOPRI5 at the sweeps' tolerances (rtol 1e-6, atol 1e-8, state bound 1e6).
+(``replicate.physics.model.mesh_model``, ``data/cases/decomposition.yaml``), Systems A (kinked), B
+(smooth polynomial) and C (smoothed dead zone), at several Omega, from ``z = (0.1, 0)``,
+``N_TRANSIENT`` periods then ``N_RECORD`` recorded, DOPRI5 at the sweeps' tolerances (rtol 1e-6,
+atol 1e-8, state bound 1e6).
 
 Runs, all in this process, each the smallest CPU time (``time.process_time``) of ``--repeats``:
 
@@ -42,13 +43,13 @@ from pathlib import Path
 import numpy as np
 
 from replicate._numba import jit
-from replicate.physics.case_loading import load_case
 from replicate.io import write_json
-from replicate.physics.model import (CONTACT_LOSS_SIGNS, mesh_model, mesh_rhs_a, mesh_rhs_b,
-                             mesh_rhs_smoothed_dead_zone)
 from replicate.ode import (IntegratorOptions, Trajectory, VectorField, integrate_periods,
                            no_events)
 from replicate.ode.tableau import DOPRI_A, DOPRI_C, DOPRI_E
+from replicate.physics.case_loading import load_case
+from replicate.physics.model import (CONTACT_LOSS_SIGNS, mesh_model, mesh_rhs_a, mesh_rhs_b,
+                                     mesh_rhs_smoothed_dead_zone)
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent

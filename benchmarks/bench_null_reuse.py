@@ -57,13 +57,13 @@ def main(argv=None) -> int:
     parser.add_argument("--system", default="A")
     args = parser.parse_args(argv)
 
-    from replicate.results import robustness
-    from replicate.physics.case_loading import load_case
     from replicate.analysis.orbits.tracing import OrbitStudySettings
+    from replicate.analysis.sweep import SweepResolution
+    from replicate.physics.case_loading import load_case
+    from replicate.results import robustness
+    from replicate.results.variant_job import run_variant_system
     from replicate.study.layout import sweep_parts
     from replicate.study.plan import case_spec, job_settings
-    from replicate.analysis.sweep import SweepResolution
-    from replicate.results.variant_job import run_variant_system
 
     settings = resolution_settings(args.resolution)
     resolution = SweepResolution.from_mapping({**settings["sweep"], **settings["robustness"]["sweep"]},

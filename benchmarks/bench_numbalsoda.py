@@ -42,10 +42,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_integrators import (N_PERIODS, OMEGA, REPO, TARGETS, machine_info,  # noqa: E402
                                time_at_error)
 
-from replicate.physics.case_loading import load_case  # noqa: E402
 from replicate.io import write_json  # noqa: E402
-from replicate.physics.model import gear_model, rest_state  # noqa: E402
 from replicate.ode import IntegratorOptions, integrate_periods  # noqa: E402
+from replicate.physics.case_loading import load_case  # noqa: E402
+from replicate.physics.model import gear_model, rest_state  # noqa: E402
 
 NUMBALSODA = "numbalsoda_dop853"
 #: Slots after the field's parameters used by the counting cfunc: calls, time of the last call,

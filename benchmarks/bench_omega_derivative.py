@@ -42,11 +42,11 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
 
-    from replicate.physics.case_loading import load_case
-    from replicate.ode import integrate_periods
-    from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
     from replicate.analysis.orbits.continuation import Continuation
     from replicate.analysis.orbits.shooting import find_periodic_orbit
+    from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
+    from replicate.ode import integrate_periods
+    from replicate.physics.case_loading import load_case
 
     case = load_case(REPO / "data" / "cases" / "decomposition.yaml")
     settings = OrbitStudySettings.from_mapping({})

@@ -48,11 +48,11 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
 
+    from replicate.analysis.orbits.shooting import find_periodic_orbit, stroboscopic_map
+    from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
+    from replicate.ode import integrate_periods
     from replicate.physics import model
     from replicate.physics.case_loading import load_case
-    from replicate.ode import integrate_periods
-    from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
-    from replicate.analysis.orbits.shooting import find_periodic_orbit, stroboscopic_map
 
     case = load_case(REPO / "data" / "cases" / "decomposition.yaml")
     settings = OrbitStudySettings.from_mapping({})

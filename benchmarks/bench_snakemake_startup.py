@@ -52,9 +52,10 @@ def main() -> int:
 
     py = sys.executable
     sm = [py, "-m", "snakemake"]
-    imports = ("import replicate.results.claims, replicate.physics.case_loading, replicate.study.load, "
-               "replicate.analysis.orbits.tracing, replicate.analysis.sweep, replicate.results.robustness, "
-               "replicate.figures.diagnostic_keys, replicate.results.summary, replicate.results.maps.grid")
+    imports = ("import replicate.results.claims, replicate.physics.case_loading, "
+               "replicate.study.load, replicate.analysis.orbits.tracing, replicate.analysis.sweep, "
+               "replicate.results.robustness, replicate.figures.diagnostic_keys, "
+               "replicate.results.summary, replicate.results.maps.grid")
     load = [os.getloadavg()]
     with tempfile.TemporaryDirectory() as tmp:
         wf = copy_workflow(Path(tmp) / "wf")

@@ -8,8 +8,8 @@ This script computes, in a fresh process for each source tree, a fixed set of ou
   inside the backlash, the observable D, the located maxima of X5, the event log) with a
   transient and two samples per period, and the bare smooth field of System B (no events);
 * ``integrate_rk4`` on System B;
-* whole sweep points (``replicate.analysis.sweep.independent_point``, the schema's default resolution,
-  the general 6-state path and the mesh path, both methods): classes, periods, Lyapunov
+* whole sweep points (``replicate.analysis.sweep.independent_point``, the schema's default
+  resolution, the general 6-state path and the mesh path, both methods): classes, periods, Lyapunov
   exponents, X5 statistics;
 
 and compares every array and number byte for byte (NaN equal to NaN).

@@ -5,12 +5,12 @@
 ``<workdir>`` is a workflow directory whose ``results/<case>/sweep/sweep_<system>.parquet`` (and,
 for System B, ``results/<case>/fit/fit_setup.json``) are built, e.g. a clone after
 ``snakemake -c2 results/paper/sweep/sweep_A.parquet``. The job's own function
-(``replicate.analysis.orbits.tracing.run_case_study``) runs there once without and once under cProfile,
-with the resolution's continuation settings; its outputs go to a temporary directory. Printed
-and written to ``benchmarks/results/profile_continuation_<case>_<system>.json``: the CPU seconds
-of the plain run, and for the profiled one the cumulative share of the run's time of each stage
-(branch tracing, the bifurcation location by bisection, the membership of the sweep points, the
-branch table) and of the kernels under them (the stroboscopic map with and without its
+(``replicate.analysis.orbits.tracing.run_case_study``) runs there once without and once under
+cProfile, with the resolution's continuation settings; its outputs go to a temporary directory.
+Printed and written to ``benchmarks/results/profile_continuation_<case>_<system>.json``: the CPU
+seconds of the plain run, and for the profiled one the cumulative share of the run's time of each
+stage (branch tracing, the bifurcation location by bisection, the membership of the sweep points,
+the branch table) and of the kernels under them (the stroboscopic map with and without its
 monodromy), with call counts. Shares, not seconds, compare across machines and loads.
 """
 
@@ -52,9 +52,9 @@ STAGES = [
 
 
 def _job(workdir: Path, case: str, system: str, resolution: str, out: Path):
-    from replicate.study.load import load_workflow_config
     from replicate.analysis.orbits.tracing import OrbitStudySettings, run_case_study
     from replicate.analysis.sweep import SweepResolution
+    from replicate.study.load import load_workflow_config
 
     settings = load_workflow_config(root=workdir)["resolutions"][resolution]
     sweep_resolution = SweepResolution.from_mapping(settings["sweep"], root=workdir).as_dict()

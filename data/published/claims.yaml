@@ -13,9 +13,9 @@
 # `quantifier` says whether the predicate must hold on `any` or on `all` of the listed branches
 # (independent, up, down: the three sweeps; continuation: metrics of up and down together;
 # orbits: the bifurcation analysis, continued periodic orbits with their Floquet multipliers,
-# definitions in replicate.analysis.orbits.metrics). Claims about jumps, coexistence, grazing and the Hopf
-# route are judged on `orbits`: located bifurcations do not move with the numerical noise of a
-# brute-force sweep; the sweep heuristics stay in the summary table as a cross-check.
+# definitions in replicate.analysis.orbits.metrics). Claims about jumps, coexistence, grazing and
+# the Hopf route are judged on `orbits`: located bifurcations do not move with the numerical noise
+# of a brute-force sweep; the sweep heuristics stay in the summary table as a cross-check.
 # Verdicts: HOLDS, DOES NOT HOLD, or NOT EVALUABLE (a number is missing, too much of a system's
 # sweep is unresolved or failed, or the claim has no predicate and says why under `not_evaluable`).
 # Every threshold below is OURS, not the paper's: the paper gives none. `tolerance` says how we

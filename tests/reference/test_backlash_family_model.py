@@ -21,12 +21,12 @@ import numpy as np
 import pytest
 from helpers import CI_SWEEP_SETTINGS
 
+from replicate.analysis import sweep
+from replicate.ode import IntegratorOptions, integrate_periods
 from replicate.physics import backlash_family as bf
 from replicate.physics import model
-from replicate.analysis import sweep
 from replicate.physics.backlash import system_coefficients
 from replicate.physics.case_loading import load_case
-from replicate.ode import IntegratorOptions, integrate_periods
 
 CASE_FILE = "data/cases/paper.yaml"
 #: the ci profile's lengths and tolerances, written out (tests/helpers.py)

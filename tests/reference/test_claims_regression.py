@@ -1,9 +1,10 @@
 """The paper case's claim verdicts, pinned.
 
-``tests/data/claims/paper_sweep_slim.parquet`` is a slim copy (``replicate.results.summary.slim_points``:
-the columns the summary reads, the maxima cut to their envelope) of the paper case's
-``paper``-resolution sweep tables, and ``paper_bifurcation_points_<system>.csv``,
-``paper_membership_<system>.csv`` and ``paper_branches_slim_<system>.parquet`` the tables of its
+``tests/data/claims/paper_sweep_slim.parquet`` is a slim copy
+(``replicate.results.summary.slim_points``: the columns the summary reads, the maxima cut to their
+envelope) of the paper case's ``paper``-resolution sweep tables, and
+``paper_bifurcation_points_<system>.csv``, ``paper_membership_<system>.csv`` and
+``paper_branches_slim_<system>.parquet`` the tables of its
 bifurcation analysis (the branches cut to the columns the orbit metrics read); ``paper_verdicts.yaml`` holds the verdicts, recorded after the
 numbers and figures behind each were read and checked by hand (see its ``checked`` notes), with
 the provenance of the run. A change to the summary, the predicates or ``claims.yaml`` that flips

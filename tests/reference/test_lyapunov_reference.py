@@ -20,13 +20,13 @@ import numpy as np
 import pytest
 
 from replicate._numba import jit
-from replicate.ode import STATUS_STATE_BOUND, IntegratorOptions, VectorField
 from replicate.analysis.lyapunov import (
     largest_lyapunov_two_trajectory,
     lyapunov_spectrum,
     orthonormalise,
     tangent_map,
 )
+from replicate.ode import STATUS_STATE_BOUND, IntegratorOptions, VectorField
 from replicate.physics.reference_systems import (
     floquet_normal_form,
     floquet_normal_form_exponents,

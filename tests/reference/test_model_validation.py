@@ -31,9 +31,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from replicate import ode
 from replicate.analysis import lyapunov
 from replicate.physics import model
-from replicate import ode
 from replicate.physics.case_loading import load_case
 from test_model import (
     DimensionalGear,

@@ -24,11 +24,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from replicate.physics import model
 from replicate._numba import jit
-from replicate.physics.case_loading import load_case
-from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.analysis.lyapunov import tangent_map
+from replicate.analysis.orbits.bifurcations import FOLD, detect
+from replicate.analysis.orbits.continuation import (Branch, BranchPoint, Continuation,
+                                                    ContinuationSettings)
+from replicate.analysis.orbits.floquet import gear_multipliers, multipliers
+from replicate.analysis.orbits.shooting import (ORBIT_CONVERGED, ShootingSettings,
+                                                find_periodic_orbit)
 from replicate.analysis.orbits.tracing import (
     BranchHit,
     GearOrbitStudy,
@@ -37,10 +40,9 @@ from replicate.analysis.orbits.tracing import (
     attractors_at,
     settling_periods,
 )
-from replicate.analysis.orbits.bifurcations import FOLD, detect
-from replicate.analysis.orbits.continuation import Branch, BranchPoint, Continuation, ContinuationSettings
-from replicate.analysis.orbits.floquet import gear_multipliers, multipliers
-from replicate.analysis.orbits.shooting import ORBIT_CONVERGED, ShootingSettings, find_periodic_orbit
+from replicate.ode import IntegratorOptions, VectorField, integrate_periods
+from replicate.physics import model
+from replicate.physics.case_loading import load_case
 from test_model import DimensionalGear, pl_reference
 from test_model_validation import linear_contact_matrices
 

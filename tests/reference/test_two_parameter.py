@@ -1,11 +1,11 @@
-"""Bifurcation curves in two parameters (src/replicate/analysis/orbits/two_parameter.py), each against an
-independent reference:
+"""Bifurcation curves in two parameters (src/replicate/analysis/orbits/two_parameter.py), each
+against an independent reference:
 
 * the hardening Duffing oscillator ``x'' + delta x' + x + gamma x^3 = F cos(Omega t)``: its fold
   curve in (Omega, F), traced from a fold the one-parameter continuation located, turns at a
   cusp which first-order harmonic balance places in closed form
-  (:func:`replicate.physics.reference_systems.duffing_cusp_harmonic_balance`); harmonic balance's error
-  shrinks with the damping (the cusp's amplitude, so its nonlinearity, scales with ``delta``),
+  (:func:`replicate.physics.reference_systems.duffing_cusp_harmonic_balance`); harmonic balance's
+  error shrinks with the damping (the cusp's amplitude, so its nonlinearity, scales with ``delta``),
   and the one-parameter continuation finds no fold just below the located cusp's F and two just
   above it;
 * the fold curve crosses the line F of the one-parameter run at both of its located folds;
@@ -21,7 +21,6 @@ import math
 import numpy as np
 import pytest
 
-from replicate.ode import IntegratorOptions
 from replicate.analysis.orbits.bifurcations import FOLD, detect
 from replicate.analysis.orbits.continuation import Continuation, ContinuationSettings
 from replicate.analysis.orbits.shooting import ShootingSettings, find_periodic_orbit
@@ -34,6 +33,7 @@ from replicate.analysis.orbits.two_parameter import (
     crossings_of,
     cusps,
 )
+from replicate.ode import IntegratorOptions
 from replicate.physics.reference_systems import (
     duffing_cusp_harmonic_balance,
     forced_duffing,

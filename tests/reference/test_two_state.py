@@ -19,12 +19,12 @@ from dataclasses import fields, replace
 import numpy as np
 import pytest
 
-from replicate.physics.case_loading import load_case
-from replicate.physics.model import CONTACT_LOSS_SIGNS, mesh_model
 from replicate.ode import (STATUS_MAX_STEPS, STATUS_STATE_BOUND, STATUS_STEP_UNDERFLOW,
                            IntegratorOptions, Trajectory, field_functions, integrate_periods,
                            two_state_kernel, uses_two_state_path)
 from replicate.ode.api import TRAJECTORY_FIELDS
+from replicate.physics.case_loading import load_case
+from replicate.physics.model import CONTACT_LOSS_SIGNS, mesh_model
 
 #: the sweeps' tolerances (workflow/schemas/config.schema.yaml defaults)
 SWEEP = IntegratorOptions(rtol=1e-6, atol=1e-8, state_bound=1e6)

@@ -1,5 +1,5 @@
-"""The adaptive transient (``replicate.analysis.adaptive_transient``, ``sweep_resolution.transient``)
-against answers known without it.
+"""The adaptive transient (``replicate.analysis.adaptive_transient``,
+``sweep_resolution.transient``) against answers known without it.
 
 * The stop test on sequences whose behaviour is written down: a settled period-2 section stops
   at 2; a section creeping by half the tolerance per period, one converging to period 1 through
@@ -28,13 +28,13 @@ from helpers import CI_SWEEP_SETTINGS
 
 from replicate.analysis import sweep
 from replicate.analysis.adaptive_transient import adaptive_transient, settled_period, window_periods
-from replicate.physics.case_loading import load_case
 from replicate.analysis.classify import detect_period
-from replicate.physics.model import mesh_field_from
-from replicate.ode import IntegratorOptions, integrate_periods
 from replicate.analysis.orbits.shooting import ShootingSettings, find_periodic_orbit
+from replicate.ode import IntegratorOptions, integrate_periods
+from replicate.physics.case_loading import load_case
+from replicate.physics.model import mesh_field_from
 from replicate.physics.reference_systems import (floquet_normal_form, forced_linear_oscillator,
-                                         linear_oscillator_response)
+                                                 linear_oscillator_response)
 
 STOP_RTOL, PERIOD_RTOL = 1e-5, 1e-3
 OPTIONS = IntegratorOptions(rtol=1e-9, atol=1e-11)

@@ -1,5 +1,5 @@
-"""The basins' integration of a smooth field (replicate.analysis.orbits.run_case_basins): without its
-events D = -/+ b (which only mark contact loss there, and from which a basin records nothing)
+"""The basins' integration of a smooth field (replicate.analysis.orbits.run_case_basins): without
+its events D = -/+ b (which only mark contact loss there, and from which a basin records nothing)
 and with DOP853, against the general path (events located, DOPRI5): the same label in every
 cell. The reference is the general path's own result, not a recorded one."""
 
@@ -8,13 +8,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from replicate.physics import model
-from replicate.physics.case_loading import load_case
-from replicate.ode import integrate_periods
-from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
 from replicate.analysis.orbits.basins import OTHER, basin_options, basins
 from replicate.analysis.orbits.floquet import multipliers
 from replicate.analysis.orbits.shooting import find_periodic_orbit
+from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
+from replicate.ode import integrate_periods
+from replicate.physics import model
+from replicate.physics.case_loading import load_case
 
 #: the workflow's basin tolerances (config schema, `basins`)
 OPTIONS = basin_options(1e-8, 1e-10)

@@ -17,8 +17,8 @@ from replicate.physics.backlash import (
     read_adopted_polynomial,
     coefficient_array,
 )
-from replicate.results.claims import case_system_problems, load_claims
 from replicate.physics.case_loading import load_case
+from replicate.results.claims import case_system_problems, load_claims
 from replicate.settings.errors import ConfigError
 
 from helpers import assert_names_everything

@@ -7,9 +7,9 @@ import pytest
 import yaml
 
 from replicate.results import claims as C
+from replicate.results.summary import METRICS
 from replicate.settings.errors import ConfigError
 from replicate.settings.paths import REPO_ROOT
-from replicate.results.summary import METRICS
 
 from helpers import claims_with, first_comparison
 

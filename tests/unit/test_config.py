@@ -15,12 +15,12 @@ import math
 import pytest
 import yaml
 
+from replicate.analysis.classify import ClassificationThresholds
+from replicate.analysis.sweep import SweepResolution
 from replicate.physics.case_loading import load_case
+from replicate.results.summary import SummarySettings
 from replicate.settings.errors import ConfigError
 from replicate.study.load import load_workflow_config
-from replicate.analysis.classify import ClassificationThresholds
-from replicate.results.summary import SummarySettings
-from replicate.analysis.sweep import SweepResolution
 
 from helpers import assert_names_everything, drop_key, set_key
 
@@ -97,9 +97,9 @@ def test_continuation_settings_have_no_defaults_of_their_own():
     solvers it builds had their own, different ones (Newton tol 1e-9 against 1e-8, ds_min 1e-7
     against 1e-5): now only the schema gives them. The solvers keep defaults only for the
     constants of the method, which are no workflow setting."""
-    from replicate.analysis.orbits.tracing import OrbitStudySettings
     from replicate.analysis.orbits.continuation import ContinuationSettings
     from replicate.analysis.orbits.shooting import ShootingSettings
+    from replicate.analysis.orbits.tracing import OrbitStudySettings
 
     def with_defaults(cls):
         return {f.name for f in dataclasses.fields(cls)
@@ -140,8 +140,8 @@ def test_continuation_method_auto_follows_the_backlash_function():
     """``method: auto`` is DOP853 for a polynomial backlash function only (where it measured
     faster at the shooting's tolerance), DOPRI5 for f_PL, the smoothed dead zone and any other
     kind; an explicit method is never overridden; unbound, ``auto`` integrates with DOPRI5."""
-    from replicate.physics import backlash_family as bf
     from replicate.analysis.orbits.tracing import OrbitStudySettings
+    from replicate.physics import backlash_family as bf
 
     auto = OrbitStudySettings.from_mapping({})
     assert auto.method == "auto" and auto.options.method == "dopri5"

@@ -21,8 +21,8 @@
   [1.0672, 1.1438] with an upper-branch amplitude 2.85 at Omega_R (gamma A^2 = 0.41: the
   neglected third harmonic moves the band edges by well under the grid spacing 0.02).
 * **The S-shaped branch of that resonance**, traced by the gear analysis
-  (:class:`~replicate.analysis.orbits.tracing.GearOrbitStudy`): its middle sheet unstable and its outer
-  sheets stable (each point's sheet from its amplitude against the harmonic balance's three
+  (:class:`~replicate.analysis.orbits.tracing.GearOrbitStudy`): its middle sheet unstable and its
+  outer sheets stable (each point's sheet from its amplitude against the harmonic balance's three
   roots), its two folds at the band edges with the sides (stable, unstable) and (unstable,
   stable) in branch order.
 """
@@ -40,9 +40,9 @@ import pytest
 
 from replicate import io
 from replicate.analysis import sweep
-from replicate.physics.case_loading import load_case
-from replicate.ode import IntegratorOptions, integrate_periods
 from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings, attractors_at
+from replicate.ode import IntegratorOptions, integrate_periods
+from replicate.physics.case_loading import load_case
 from replicate.physics.reference_systems import forced_linear_oscillator
 from replicate.results.summary import SummarySettings, lookup, summarize
 
@@ -459,9 +459,9 @@ def test_a_branch_whose_corrector_converges_only_for_tiny_steps_ends_stalled():
     step longer than 2e-5."""
     import numpy as np
 
-    from replicate.ode import IntegratorOptions, VectorField
     from replicate.analysis.orbits.continuation import (
         BranchPoint, Continuation, ContinuationSettings)
+    from replicate.ode import IntegratorOptions, VectorField
 
     settings = ContinuationSettings(omega_min=0.5, omega_max=2.0, ds=0.02, ds_min=1e-5,
                                     max_omega_step=0.005, stall_steps=30, max_points=500,

@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from replicate.results.maps.curves import departure
 from replicate.analysis.orbits.gear_curves import flank_level
 from replicate.analysis.orbits.two_parameter import CurveSettings, null_vector
+from replicate.results.maps.curves import departure
 
 
 def _table(rows):

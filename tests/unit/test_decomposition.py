@@ -1,6 +1,7 @@
-"""The decomposition of a metric's change into factors (replicate.results.decomposition): its arithmetic
-on a table whose numbers are chosen here, nulls where a system lacks a number, and the claims
-judged with a system in B's place, which for B itself must be the pinned paper run's verdicts."""
+"""The decomposition of a metric's change into factors (replicate.results.decomposition): its
+arithmetic on a table whose numbers are chosen here, nulls where a system lacks a number, and the
+claims judged with a system in B's place, which for B itself must be the pinned paper run's
+verdicts."""
 
 from __future__ import annotations
 
@@ -136,9 +137,9 @@ def test_the_pinned_tables_are_what_the_code_makes_of_the_pinned_summary():
 
 def test_the_readme_holds_the_block_of_the_pinned_run(tmp_path):
     from conftest import REPO
+    from replicate.io import read_csv
     from replicate.results import readme_results as R
     from replicate.results.decomposition import README_BLOCK, readme_block
-    from replicate.io import read_csv
 
     spec, table = _pinned()
     block = readme_block(decompose(table, spec), read_csv(PINNED / "decomposition_claims.csv"),
@@ -149,4 +150,5 @@ def test_the_readme_holds_the_block_of_the_pinned_run(tmp_path):
         out = tmp_path / "readme_decomposition.md"
         out.write_text(f"{begin}\n{block}{end}\n", encoding="utf-8")
         pytest.fail("README.md's decomposition block is not what the pinned run gives; the block "
-                    f"is in {out}: python -m replicate.results.readme_results update README.md {out}")
+                    f"is in {out}: python -m replicate.results.readme_results update README.md "
+                    f"{out}")

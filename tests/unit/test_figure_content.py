@@ -156,9 +156,9 @@ def test_continuation_figure_marks_bifurcations_on_their_branch(close_figures):
 
 
 def test_decomposition_figure_draws_each_number_of_the_table(close_figures):
+    from replicate.figures.decomposition import plot_decomposition
     from replicate.physics.backlash_family import PiecewiseLinear, SmoothedDeadZone
     from replicate.results.decomposition import DecompositionSpec
-    from replicate.figures.decomposition import plot_decomposition
 
     spec = DecompositionSpec.from_mapping({
         "reference": "A", "target": "B",

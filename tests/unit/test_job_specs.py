@@ -18,9 +18,9 @@ import pytest
 
 from conftest import REPO, TINY_SWEEP_RESOLUTION
 from replicate.analysis import sweep
-from replicate.study import plan
-from replicate.physics.case_loading import load_case
 from replicate.io import read_json
+from replicate.physics.case_loading import load_case
+from replicate.study import plan
 
 SCRIPTS = REPO / "workflow" / "scripts"
 

@@ -6,8 +6,8 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from replicate.results import robustness
 from replicate.physics.case_loading import load_case
+from replicate.results import robustness
 
 
 @pytest.fixture

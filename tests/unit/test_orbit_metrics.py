@@ -1,5 +1,5 @@
-"""Summary metrics of the bifurcation analysis (replicate.analysis.orbits.metrics) on constructed tables
-with known answers."""
+"""Summary metrics of the bifurcation analysis (replicate.analysis.orbits.metrics) on constructed
+tables with known answers."""
 
 from __future__ import annotations
 
@@ -8,8 +8,9 @@ import pytest
 import pandas as pd
 
 from replicate import io
-from replicate.analysis.orbits.metrics import (NOT_RIDDEN, RIDE_AT_FOLD, RIDE_LEFT_EARLY, RIDE_PAST_FOLD,
-                                      fold_rides, hysteresis_loops, orbit_metrics, stable_sheets)
+from replicate.analysis.orbits.metrics import (NOT_RIDDEN, RIDE_AT_FOLD, RIDE_LEFT_EARLY,
+                                               RIDE_PAST_FOLD, fold_rides, hysteresis_loops,
+                                               orbit_metrics, stable_sheets)
 from replicate.results.summary import cell_widths
 
 
@@ -114,9 +115,9 @@ def test_liouville_check_allows_only_what_the_conditioning_of_the_monodromy_expl
 
 
 def test_validation_report_fails_on_each_unmet_check(tmp_path):
-    """`python -m replicate.results.orbit_validation`: ok lines for a passing system, FAIL lines naming
-    the membership fraction, an unexplained jump, the Liouville count and a complex pair on the
-    unit circle."""
+    """`python -m replicate.results.orbit_validation`: ok lines for a passing system, FAIL lines
+    naming the membership fraction, an unexplained jump, the Liouville count and a complex pair on
+    the unit circle."""
     import json
 
     from replicate.results.orbit_validation import check
@@ -174,8 +175,8 @@ def test_basin_figure_shows_the_stored_grid_and_names_it_by_its_frequency():
     name carries Omega to 4 decimals."""
     import json
 
-    from replicate.figures.basins import plot_basins
     from replicate.analysis.orbits.tracing import GRID_COLUMNS, basin_panel
+    from replicate.figures.basins import plot_basins
     from replicate.study.layout import basin_figures
 
     labels = np.array([[0, 0, 1], [1, -1, -2]])

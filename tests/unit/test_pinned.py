@@ -1,5 +1,5 @@
-"""The check of the ``ci``-resolution verdicts against their pin (``replicate.results.pinned``), on constructed
-reports; the real comparison runs in ``.ci/run`` after the workflow stage."""
+"""The check of the ``ci``-resolution verdicts against their pin (``replicate.results.pinned``), on
+constructed reports; the real comparison runs in ``.ci/run`` after the workflow stage."""
 
 from __future__ import annotations
 

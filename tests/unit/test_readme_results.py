@@ -1,9 +1,9 @@
-"""The README's results numbers are generated (replicate.results.readme_results), and the committed README
-holds what the pinned paper run (tests/data/claims/) produces.
+"""The README's results numbers are generated (replicate.results.readme_results), and the committed
+README holds what the pinned paper run (tests/data/claims/) produces.
 
 After a re-pin of the paper fixture, or a change of the generator, regenerate the block:
-``python -m replicate.results.readme_results update README.md results/paper/readme_results.md`` from a
-paper run, or, from the fixture alone, the command the failure message prints.
+``python -m replicate.results.readme_results update README.md results/paper/readme_results.md`` from
+a paper run, or, from the fixture alone, the command the failure message prints.
 """
 
 from __future__ import annotations
@@ -39,7 +39,8 @@ def test_committed_readme_holds_the_block_of_the_pinned_paper_run(tmp_path, fixt
         out.write_text(block)
         pytest.fail(
             "README.md's generated results block differs from what the pinned paper run gives; "
-            f"the block is in {out}: python -m replicate.results.readme_results update README.md {out}"
+            f"the block is in {out}: python -m replicate.results.readme_results update "
+            f"README.md {out}"
         )
 
 

@@ -1,5 +1,6 @@
 """Stability and bifurcation logic by behaviour, on a forced linear system whose Floquet
-multipliers are known in closed form (:func:`replicate.physics.reference_systems.floquet_normal_form`).
+multipliers are known in closed form
+(:func:`replicate.physics.reference_systems.floquet_normal_form`).
 
 Over one forcing period ``T = 2 pi / Omega`` its monodromy is ``R(nu T) diag(exp(l1 T),
 exp(l2 T))`` with ``l1 = g (Omega - Omega_c)``: with ``detuning = 0`` a complex pair of modulus
@@ -22,10 +23,10 @@ import math
 import numpy as np
 import pytest
 
-from replicate.ode import IntegratorOptions
 from replicate.analysis.orbits.bifurcations import NEIMARK_SACKER, PERIOD_DOUBLING, detect
 from replicate.analysis.orbits.continuation import Branch, Continuation, ContinuationSettings
 from replicate.analysis.orbits.floquet import is_stable, multipliers
+from replicate.ode import IntegratorOptions
 from replicate.physics.reference_systems import floquet_normal_form, floquet_normal_form_monodromy
 
 OPTIONS = IntegratorOptions(rtol=1e-11, atol=1e-13)

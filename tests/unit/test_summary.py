@@ -8,8 +8,8 @@ import pytest
 from synthetic_points import points
 
 from replicate import io
-from replicate.results import summary as S
 from replicate.analysis.orbits.metrics import runs
+from replicate.results import summary as S
 
 GRID = np.round(np.linspace(0.0, 1.0, 11), 12)  # cells: 0.05, 0.1 x 9, 0.05
 

@@ -10,10 +10,10 @@ from scipy.integrate import solve_ivp
 
 from replicate import io
 from replicate.analysis import sweep
-from replicate.study import plan
-from replicate.physics.case_loading import load_case
 from replicate.ode import METHOD_NAMES, IntegratorOptions
+from replicate.physics.case_loading import load_case
 from replicate.physics.model import relative_displacement
+from replicate.study import plan
 
 CASE_FILE = "data/cases/paper.yaml"
 

@@ -21,10 +21,10 @@ import yaml
 from helpers import CI_SWEEP_SETTINGS
 
 from replicate.analysis import sweep
-from replicate.physics.case_loading import load_case
 from replicate.analysis.lyapunov import lyapunov_spectrum
+from replicate.physics.case_loading import load_case
 from replicate.physics.model import (I_COT_BETA, I_E0, I_MU_G, I_MU_P, I_XI33, mesh_field_from,
-                             rest_mesh_state, rest_state)
+                                     rest_mesh_state, rest_state)
 
 CASE_FILE = "data/cases/paper.yaml"
 #: the ci profile's lengths and tolerances, written out (tests/helpers.py)
@@ -148,9 +148,9 @@ def test_null_parameters_leave_the_mesh_results_bitwise_unchanged(case):
 
 
 def test_a_null_variant_taking_the_references_mesh_outcome_equals_it_run_from_scratch(case):
-    """The reuse of the robustness study (replicate.results.variant_job): a null variant's point computed
-    from its reference's mesh outcome, after the JSON round trip the workflow's files make, is
-    the point the variant computes from scratch, every field bit for bit (its X5 is its own:
+    """The reuse of the robustness study (replicate.results.variant_job): a null variant's point
+    computed from its reference's mesh outcome, after the JSON round trip the workflow's files make,
+    is the point the variant computes from scratch, every field bit for bit (its X5 is its own:
     it differs from the reference's)."""
     import json
 

@@ -13,9 +13,9 @@ from pathlib import Path
 import pytest
 import yaml
 
+from replicate import io
 from replicate.results.claims import write_report
 from replicate.results.summary import wide_table
-from replicate import io
 
 REPO = Path(__file__).resolve().parents[2]
 CLAIMS_DATA = REPO / "tests" / "data" / "claims"

@@ -1,5 +1,5 @@
-"""Two-parameter maps (replicate.results.maps): the parameter grid and its checks, a map row against the
-derived case run through the sweep functions directly, the verdicts along the parameter on
+"""Two-parameter maps (replicate.results.maps): the parameter grid and its checks, a map row against
+the derived case run through the sweep functions directly, the verdicts along the parameter on
 constructed summaries, the smallest conflicting claim sets on constructed verdict tables, and
 the figures' drawn data against the tables."""
 
@@ -16,15 +16,16 @@ import pandas as pd
 import pytest
 import yaml
 
-from replicate.results.claims import FAILS, HOLDS, NOT_EVALUABLE, load_claims, write_report
+from replicate.analysis.sweep import SweepResolution, run_points
 from replicate.physics.case_loading import load_case
+from replicate.results.claims import FAILS, HOLDS, NOT_EVALUABLE, load_claims, write_report
 from replicate.results.maps import conflicts
-from replicate.results.maps.grid import Axis, MapSettings, MapSettingsError, axis_values, row_name, value_name
+from replicate.results.maps.grid import (Axis, MapSettings, MapSettingsError, axis_values, row_name,
+                                         value_name)
 from replicate.results.maps.output import write_map_tables
-from replicate.study.pipeline import run_map_row as run_row
 from replicate.results.maps.verdicts import no_orbits_reason, verdict_table, wide
 from replicate.results.summary import METRICS, metric_scope, wide_table
-from replicate.analysis.sweep import SweepResolution, run_points
+from replicate.study.pipeline import run_map_row as run_row
 
 from conftest import TINY_SWEEP_RESOLUTION
 
@@ -316,8 +317,8 @@ def test_map_figure_draws_the_table():
 
 
 def test_claims_figure_draws_the_verdict_table():
-    from replicate.results.claims import VERDICTS as ORDER
     from replicate.figures.claims_map import plot_claims_map
+    from replicate.results.claims import VERDICTS as ORDER
 
     verdicts = _verdicts({"a": [H, F, N, H], "b": [F, F, H, N]})
     table = pd.DataFrame(

@@ -57,8 +57,8 @@ def test_new_case_is_only_a_file(workflow_copy, repo_root, paper_case_data, writ
 
     # The figure is the package's figure of the new case's own fit outputs, byte for byte (its
     # content is checked in test_backlash.py), and so it shows the new case's System B function.
-    from replicate.physics.case_loading import load_case
     from replicate.figures.backlash_functions import make_backlash_figure
+    from replicate.physics.case_loading import load_case
 
     new_case = load_case(workflow_copy / "data" / "cases" / f"{NEW_CASE}.yaml", root=workflow_copy)
     fit = workflow_copy / "results" / NEW_CASE
@@ -104,9 +104,10 @@ def test_a_new_system_is_only_a_case_entry(workflow_copy, paper_case_data, write
     import numpy as np
 
     from conftest import TINY_SWEEP_RESOLUTION
+    from replicate.analysis.sweep import (SweepResolution, field_point, read_sweep,
+                                          sweep_backlash_field)
     from replicate.physics import backlash_family
     from replicate.physics.case_loading import load_case
-    from replicate.analysis.sweep import SweepResolution, field_point, read_sweep, sweep_backlash_field
 
     snakefile_before = (workflow_copy / "Snakefile").read_bytes()
     knots = np.linspace(-6.0, 6.0, 25)

@@ -234,8 +234,8 @@ def _run_outside(lib: Path, cwd: Path, *args: str) -> subprocess.CompletedProces
 def test_built_package_finds_its_data_outside_the_checkout(built_package, tmp_path):
     probe = _run_outside(built_package, tmp_path, "-c", (
         "import replicate.settings.paths as c, replicate.settings.schema as s, "
-        "replicate.settings.published as p, replicate.results.claims as k, replicate.physics.backlash as b, "
-        "replicate.physics.reference_systems as r\n"
+        "replicate.settings.published as p, replicate.results.claims as k, "
+        "replicate.physics.backlash as b, replicate.physics.reference_systems as r\n"
         "print(c.__file__); print(c.workflow_root())\n"
         "k.load_claims(); b.read_table1(); b.read_adopted_polynomial(); r.published_reference('lorenz')\n"
         "s.load_schema('case'); s.load_schema('config'); p.load_published_parameters()\n"

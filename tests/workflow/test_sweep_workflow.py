@@ -16,10 +16,10 @@ import pytest
 import yaml
 
 from conftest import TINY_SWEEP_RESOLUTION, copy_workflow, run_snakemake
-from replicate.physics.case_loading import load_case
+from replicate.analysis.sweep import axial_level, read_sweep
 from replicate.figures import bifurcation, lle
 from replicate.ode import STATUS_STATE_BOUND
-from replicate.analysis.sweep import axial_level, read_sweep
+from replicate.physics.case_loading import load_case
 
 
 TINY = {

@@ -1,5 +1,5 @@
-# Bifurcation analysis (src/replicate/analysis/orbits/): periodic orbits continued in Omega with their
-# Floquet multipliers, seeded from the low-Omega period-1 orbit and from every periodic
+# Bifurcation analysis (src/replicate/analysis/orbits/): periodic orbits continued in Omega with
+# their Floquet multipliers, seeded from the low-Omega period-1 orbit and from every periodic
 # attractor of the sweeps; bifurcation points located; the figure over the sweeps.
 
 

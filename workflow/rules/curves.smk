@@ -1,8 +1,8 @@
 # Bifurcation curves in (Omega, e_a) (docs/bifurcations.md, "Bifurcation curves in (Omega,
 # e_a)"): per case with an e_a map, the fold, doubling and grazing curves of the period-1 and
 # period-2 orbits of both systems, started from the located points of the case's analysis and of
-# every map row (replicate.results.maps.curves), their checks against the rows, the claims' thresholds,
-# and the figures over the maps.
+# every map row (replicate.results.maps.curves), their checks against the rows, the claims'
+# thresholds, and the figures over the maps.
 rule curves:
     input:
         PLAN.all_curves_targets(),

@@ -64,8 +64,8 @@ use rule robustness_variant as robustness_variant_system_b with:
         case=VARIANTS_B_PATTERN,
 
 
-# The reuse of the reference's mesh results by the null variants (replicate.results.variant_job), held
-# against the general path: the last null variant of the case runs from scratch, and this job
+# The reuse of the reference's mesh results by the null variants (replicate.results.variant_job),
+# held against the general path: the last null variant of the case runs from scratch, and this job
 # checks its mesh columns against the reference's and reruns it with the reference's mesh results
 # (a failure stops the workflow; setting `robustness.null_check`).
 rule robustness_null_check:

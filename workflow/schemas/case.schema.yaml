@@ -10,9 +10,9 @@ required: [description, unstated]
 $defs:
   backlash_function:
     description: >-
-      A backlash function of the family (src/replicate/physics/backlash_family.py), by `kind`; `b`, where
-      a kind takes it, defaults to the case's half backlash (and must equal it: the model's event
-      surfaces are D = -/+ b).
+      A backlash function of the family (src/replicate/physics/backlash_family.py), by `kind`; `b`,
+      where a kind takes it, defaults to the case's half backlash (and must equal it: the model's
+      event surfaces are D = -/+ b).
     type: object
     required: [kind]
     properties:
@@ -172,10 +172,10 @@ properties:
   systems:
     description: >-
       The systems the case compares, each a name, a label and a backlash function of the family
-      (src/replicate/physics/backlash_family.py). Without this key the case has the paper's two systems:
-      A (piecewise-linear, contact stiffness 1) and B (the polynomial of `backlash.system_b`);
-      a case with `systems` gives no `backlash`. Claims name systems (A, B); a case whose claims
-      are evaluated (`studies.claims`) must have every system they name.
+      (src/replicate/physics/backlash_family.py). Without this key the case has the paper's two
+      systems: A (piecewise-linear, contact stiffness 1) and B (the polynomial of
+      `backlash.system_b`); a case with `systems` gives no `backlash`. Claims name systems (A, B); a
+      case whose claims are evaluated (`studies.claims`) must have every system they name.
     type: array
     minItems: 1
     maxItems: 12
@@ -239,8 +239,8 @@ properties:
             to: {type: string}
       metrics:
         description: >-
-          the summary metrics to attribute (replicate.results.summary METRICS, replicate.analysis.orbits.metrics),
-          each on one branch of the summary
+          the summary metrics to attribute (replicate.results.summary METRICS,
+          replicate.analysis.orbits.metrics), each on one branch of the summary
         type: array
         minItems: 1
         items:

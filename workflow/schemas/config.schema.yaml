@@ -90,8 +90,8 @@ $defs:
   continuation:
     type: object
     description: >-
-      Bifurcation analysis (src/replicate/analysis/orbits/tracing.py, OrbitStudySettings, which has no
-      defaults of its own): periodic orbits continued in Omega, seeded from the sweeps
+      Bifurcation analysis (src/replicate/analysis/orbits/tracing.py, OrbitStudySettings, which has
+      no defaults of its own): periodic orbits continued in Omega, seeded from the sweeps
     additionalProperties: false
     default: {}
     properties:
@@ -232,10 +232,11 @@ $defs:
         minimum: 0
         maximum: 1.0e+6
         default: 300.0
-      # The adaptive transient (src/replicate/analysis/adaptive_transient.py) ends a mesh-path point's
-      # transient once D's section has provably settled: periodic points settle after a median of
-      # about 100 of the 2000 time units (benchmarks/results/bench_adaptive_transient.json), and
-      # points still unresolved after the full length get more time instead, up to a cap.
+      # The adaptive transient (src/replicate/analysis/adaptive_transient.py) ends a mesh-path
+      # point's transient once D's section has provably settled: periodic points settle after a
+      # median of about 100 of the 2000 time units
+      # (benchmarks/results/bench_adaptive_transient.json), and points still unresolved after the
+      # full length get more time instead, up to a cap.
       transient:
         description: >-
           how the transient of a mesh-path point is run: adaptive (in windows, ended once D's
@@ -370,8 +371,8 @@ $defs:
         description: >-
           how a point is integrated: mesh (the default: the reduced (D, D') equation with the
           closed-form axial exponents and the axial periodic steady state;
-          replicate.analysis.sweep.simulate_point_mesh) or full (the general 6-state path, for a model
-          whose mesh equation does not close). They agree within their error bars
+          replicate.analysis.sweep.simulate_point_mesh) or full (the general 6-state path, for a
+          model whose mesh equation does not close). They agree within their error bars
           (tests/unit/test_sweep_mesh.py), not bitwise. The mesh path is the default because the
           parameters that do not enter the mesh equation (helix angle, mass ratios, e_0) then
           leave every mesh result bitwise unchanged, so a null variant can only differ through
@@ -387,10 +388,10 @@ $defs:
         default: dopri5
   maps:
     description: >-
-      Two-parameter maps (docs/maps.md, src/replicate/results/maps/): per case, motion class, largest
-      Lyapunov exponent and claim verdicts over Omega x each axis (an unstated parameter). Each
-      row (one parameter value) is the case with that value, run at the resolution's sweep lengths
-      and tolerances on `omega_points` points. The defaults are the reduced maps that `all`
+      Two-parameter maps (docs/maps.md, src/replicate/results/maps/): per case, motion class,
+      largest Lyapunov exponent and claim verdicts over Omega x each axis (an unstated parameter).
+      Each row (one parameter value) is the case with that value, run at the resolution's sweep
+      lengths and tolerances on `omega_points` points. The defaults are the reduced maps that `all`
       builds; workflow/maps_full.yaml sets the full resolution (docs/maps.md).
     type: object
     additionalProperties: false

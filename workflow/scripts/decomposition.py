@@ -1,4 +1,5 @@
-"""Decomposition table and figure of a case (rule decomposition): replicate.results.decomposition."""
+"""Decomposition table and figure of a case (rule decomposition):
+replicate.results.decomposition."""
 
 from replicate.study.jobs import decomposition
 

@@ -34,8 +34,8 @@ as the classifier's):
    ``tol`` it is on, by more than eps.
 
 When the test passes, the transient ends there and the record that follows is integrated and
-classified exactly as after a full transient (:mod:`replicate.analysis.classify`). The test reads D's
-samples alone, so what does not enter the mesh equation (helix angle, mass ratios, e_0) cannot
+classified exactly as after a full transient (:mod:`replicate.analysis.classify`). The test reads
+D's samples alone, so what does not enter the mesh equation (helix angle, mass ratios, e_0) cannot
 move where a transient ends. A point that does not pass within the full length is not
 shortened: the caller then runs today's fixed transient.
 

@@ -2,9 +2,9 @@
 
 For each Omega of the grid ``numpy.linspace(start, stop, points)`` a point is simulated in three
 phases with the engine (:func:`replicate.ode.integrate_periods`,
-:func:`replicate.analysis.lyapunov.lyapunov_spectrum`, the model of :func:`replicate.physics.model.gear_model`);
-``T = 2 pi / Omega`` is the mesh period and every length is a whole number of periods, so all
-phases start and end on the stroboscopic section:
+:func:`replicate.analysis.lyapunov.lyapunov_spectrum`, the model of
+:func:`replicate.physics.model.gear_model`); ``T = 2 pi / Omega`` is the mesh period and every
+length is a whole number of periods, so all phases start and end on the stroboscopic section:
 
 1. **transient**, discarded: ``max(transient_periods, ceil(transient_min_time / T))`` periods
    (independent mode, and the first point of a continuation sweep), or
@@ -57,16 +57,16 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from replicate.analysis.adaptive_transient import TRANSIENT_MODES, adaptive_transient, window_periods
+from replicate.analysis.adaptive_transient import (TRANSIENT_MODES, adaptive_transient,
+                                                   window_periods)
 from replicate.analysis.classify import (
     ClassificationThresholds,
     classify_lyapunov,
     classify_motion,
     detect_period,
 )
-from replicate.physics.case_loading import load_case
-from replicate.settings.case import case_from_spec
-from replicate.settings.defaults import check_settings, known_settings, settings_defaults
+from replicate.analysis.lyapunov import lyapunov_spectrum, tangent_map
+from replicate.io import read_parquet, write_parquet, write_text
 from replicate.ode import (
     STATUS_MESSAGES,
     STATUS_NONFINITE,
@@ -74,9 +74,8 @@ from replicate.ode import (
     VectorField,
     integrate_periods,
 )
-from replicate.io import read_parquet, write_parquet, write_text
+from replicate.physics.case_loading import load_case
 from replicate.physics.fit import recovered_setup
-from replicate.analysis.lyapunov import lyapunov_spectrum, tangent_map
 from replicate.physics.model import (
     CONTACT_LOSS_SIGNS,
     I_OMEGA,
@@ -99,6 +98,8 @@ from replicate.physics.model import (
     with_omega,
 )
 from replicate.physics.model import observables as model_observables
+from replicate.settings.case import case_from_spec
+from replicate.settings.defaults import check_settings, known_settings, settings_defaults
 
 log = logging.getLogger("replicate")
 
@@ -620,10 +621,10 @@ def mesh_outcome(field: VectorField, initial_state, n_transient: int,
 
     The transient is ``n_transient`` periods (``resolution.transient`` ``fixed``), or, when
     ``adaptive``, ended as soon as D's section has settled
-    (:mod:`replicate.analysis.adaptive_transient`); a point that has not settled within ``n_transient``
-    periods runs today's fixed transient (its results are then bitwise the fixed path's), and
-    one still unresolved after it goes on up to ``transient_cap_time`` before its final record.
-    The transient of a point of a ``continuation`` sweep ends early only with
+    (:mod:`replicate.analysis.adaptive_transient`); a point that has not settled within
+    ``n_transient`` periods runs today's fixed transient (its results are then bitwise the fixed
+    path's), and one still unresolved after it goes on up to ``transient_cap_time`` before its final
+    record. The transient of a point of a ``continuation`` sweep ends early only with
     ``transient_stop_continuation`` (see its reason in the config schema); its extension is
     the same.
     """

@@ -17,6 +17,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from replicate.figures._sweep_style import COLUMN_WIDTH  # noqa: E402
+from replicate.figures._sweep_style import STYLE as JOURNAL_STYLE  # noqa: E402
+from replicate.io import save_figure  # noqa: E402
 from replicate.physics.backlash import (  # noqa: E402
     f_pl,
     odd_polynomial_derivative_values,
@@ -24,10 +27,7 @@ from replicate.physics.backlash import (  # noqa: E402
     read_fitted_coefficients,
     system_coefficients,
 )
-from replicate.io import save_figure  # noqa: E402
 from replicate.physics.fit import recovered_setup  # noqa: E402
-from replicate.figures._sweep_style import COLUMN_WIDTH  # noqa: E402
-from replicate.figures._sweep_style import STYLE as JOURNAL_STYLE  # noqa: E402
 
 # the shared journal-column style, with a slightly larger legend and thicker lines for the four fits
 STYLE = {**JOURNAL_STYLE, "legend.fontsize": 7, "lines.linewidth": 1.0}

@@ -26,8 +26,8 @@ COLOURS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#F
 
 def attractor_label(attractor: dict, fraction: float) -> str:
     """``P1 b0 upper, max|D| 1.32: 41%``: the stable sheet's name (the one the continuation
-    figure and the sweep-jump list use, :mod:`replicate.analysis.orbits.sheets`), the orbit's largest
-    ``|D|`` at this Omega, and the share of the grid's cells settling on it."""
+    figure and the sweep-jump list use, :mod:`replicate.analysis.orbits.sheets`), the orbit's
+    largest ``|D|`` at this Omega, and the share of the grid's cells settling on it."""
     return f"{attractor['sheet']}, max|D| {attractor['abs_d_max']:.2f}: {fraction:.0%}"
 
 

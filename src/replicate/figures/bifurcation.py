@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from replicate.analysis.sweep import read_sweep  # noqa: E402
 from replicate.figures._sweep_style import (  # noqa: E402
     DIRECTION_COLOURS,
     DIRECTION_LABELS,
@@ -32,7 +33,6 @@ from replicate.figures._sweep_style import (  # noqa: E402
     select,
 )
 from replicate.io import save_figure  # noqa: E402
-from replicate.analysis.sweep import read_sweep  # noqa: E402
 
 
 #: legend enlargement of the maxima dots (drawn at s=0.15 in the panels)

@@ -13,10 +13,10 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
-from replicate.results.claims import NOT_EVALUABLE, VERDICTS  # noqa: E402
 from replicate.figures._sweep_style import STYLE  # noqa: E402
 from replicate.figures.claims_robustness import VERDICT_COLOURS, draw_verdict_grid  # noqa: E402
 from replicate.figures.maps import PARAMETER_LABELS  # noqa: E402
+from replicate.results.claims import NOT_EVALUABLE, VERDICTS  # noqa: E402
 
 
 def verdict_grid(table: pd.DataFrame):

@@ -20,8 +20,8 @@ import pandas as pd  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from replicate.results.claims import FAILS, HOLDS, NOT_EVALUABLE, UNDECIDED, VERDICTS  # noqa: E402
 from replicate.figures._sweep_style import STYLE  # noqa: E402
+from replicate.results.claims import FAILS, HOLDS, NOT_EVALUABLE, UNDECIDED, VERDICTS  # noqa: E402
 from replicate.results.robustness import robustness_classes  # noqa: E402
 
 #: blue / orange (Okabe-Ito), Tol's indigo for UNDECIDED, light grey: apart for colour-blind

@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from replicate.analysis.sweep import read_sweep  # noqa: E402
 from replicate.figures._sweep_style import (  # noqa: E402
     STYLE,
     SYSTEM_COLOURS,
@@ -30,7 +31,6 @@ from replicate.figures._sweep_style import (  # noqa: E402
 )
 from replicate.figures.lle import draw_lle, reference_lines  # noqa: E402
 from replicate.io import save_figure  # noqa: E402
-from replicate.analysis.sweep import read_sweep  # noqa: E402
 
 
 def plot_comparison(

@@ -19,9 +19,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from replicate.analysis.sweep import read_sweep  # noqa: E402
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES, new_figure, panel_label  # noqa: E402
 from replicate.io import read_csv, read_parquet, save_figure  # noqa: E402
-from replicate.analysis.sweep import read_sweep  # noqa: E402
 
 #: Okabe-Ito colours by period (colour-blind safe), cycling for longer periods.
 PERIOD_COLOURS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#F0E442"]
@@ -99,8 +99,8 @@ def plot_continuation(sweep: pd.DataFrame, branches: pd.DataFrame, points: pd.Da
 
 
 def _name_sheets(ax, branches: pd.DataFrame, points: pd.DataFrame) -> None:
-    """Each stable sheet's name (:mod:`replicate.analysis.orbits.sheets`, ``P1 b0 upper``: the names of
-    the basin legends and the sweep-jump list) at its highest X5."""
+    """Each stable sheet's name (:mod:`replicate.analysis.orbits.sheets`, ``P1 b0 upper``: the names
+    of the basin legends and the sweep-jump list) at its highest X5."""
     from replicate.analysis.orbits.sheets import all_sheets
 
     for branch_id, sheets in all_sheets(branches, points).items():

@@ -15,9 +15,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from replicate.results.decomposition import RESIDUAL, TOTAL, DecompositionSpec  # noqa: E402
 from replicate.figures._sweep_style import STYLE  # noqa: E402
 from replicate.io import save_figure  # noqa: E402
+from replicate.results.decomposition import RESIDUAL, TOTAL, DecompositionSpec  # noqa: E402
 from replicate.results.summary import METRICS  # noqa: E402
 
 #: Paul Tol's "bright" qualitative scheme (colour-blind safe): one colour per system, in order

@@ -30,9 +30,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from replicate.analysis.orbits.metrics import runs  # noqa: E402
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES  # noqa: E402
 from replicate.figures.diagnostic_keys import AUTO_KINDS, POINT_KEY, omega_key  # noqa: E402
-from replicate.analysis.orbits.metrics import runs  # noqa: E402
 from replicate.results.summary import cell_widths  # noqa: E402
 
 KIND_TITLES = {
@@ -316,9 +316,10 @@ def make(case, sweep_table, system, key, resolution, png, pdf, *, listed, integr
          fit_results=None, case_name=None):
     """Pick the point ``key`` of ``system`` from its sweep table, record it, draw, save.
 
-    ``case``: the job's case spec, or a case file (:func:`replicate.analysis.sweep.load_sweep_case`);
-    ``listed``: the case's extra diagnostics frequencies (its ``diagnostics:`` list);
-    ``integrator``: the window's (:func:`simulate_window`)."""
+    ``case``: the job's case spec, or a case file
+    (:func:`replicate.analysis.sweep.load_sweep_case`); ``listed``: the case's extra diagnostics
+    frequencies (its ``diagnostics:`` list); ``integrator``: the window's
+    (:func:`simulate_window`)."""
     import logging
 
     from replicate.analysis import sweep

@@ -17,6 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from replicate.analysis.sweep import read_sweep  # noqa: E402
 from replicate.figures._sweep_style import (  # noqa: E402
     DIRECTION_COLOURS,
     DIRECTION_LABELS,
@@ -31,7 +32,6 @@ from replicate.figures._sweep_style import (  # noqa: E402
     select,
 )
 from replicate.io import save_figure  # noqa: E402
-from replicate.analysis.sweep import read_sweep  # noqa: E402
 
 BAND_SIGMAS = 2.0
 

@@ -61,7 +61,8 @@ def _mark_case(ax, case_value: float) -> None:
 
 
 def plot_map(table: pd.DataFrame, system: str, case_value: float, axial_level: float | None = None):
-    """The figure of ``system`` from a map table (:func:`replicate.results.maps.table.map_table`)."""
+    """The figure of ``system`` from a map table
+    (:func:`replicate.results.maps.table.map_table`)."""
     parameter = str(table["parameter"].iloc[0])
     omega, values, cls = grid(table, system, "motion_class")
     _, _, per = grid(table, system, "period")

@@ -69,18 +69,18 @@ from replicate.ode.contract import (EPS, EVENTS_TYPE, F8, FUNCTION_VALUES_TYPE, 
                                     check_state, field_functions, function_values, no_events,
                                     no_observables, require, status_message)
 from replicate.ode.dense import DOP853_DENSE, DOPRI_DENSE, dense_slope, dense_value
-from replicate.ode.output import (FLT_LAST_STEP, FLT_T_FINAL, INT_SAMPLES, INT_STATUS, N_FLT_STATS,
-                                  N_INT_STATS)
 from replicate.ode.options import (N_OPTIONS, OPT_ATOL, OPT_EVENT_TOL, OPT_FIRST_STEP,
                                    OPT_MAX_STEP, OPT_MAX_STEPS, OPT_METHOD, OPT_MIN_STEP,
                                    OPT_RTOL, OPT_STATE_BOUND, IntegratorOptions, check_options)
+from replicate.ode.output import (FLT_LAST_STEP, FLT_T_FINAL, INT_SAMPLES, INT_STATUS, N_FLT_STATS,
+                                  N_INT_STATS)
 from replicate.ode.recording import open_window
 from replicate.ode.rk4 import FixedStepTrajectory, integrate_rk4, rk4_kernel
 from replicate.ode.stepper import advance, refresh, start
-from replicate.ode.two_state import kernel_for as two_state_kernel
 from replicate.ode.tableau import (DOP853_A, DOP853_B, DOP853_C, DOP853_E3, DOP853_E5, DOPRI_A,
                                    DOPRI_B, DOPRI_C, DOPRI_E, METHOD_DOP853, METHOD_DOPRI5,
                                    METHOD_NAMES)
+from replicate.ode.two_state import kernel_for as two_state_kernel
 from replicate.ode.workspace import (CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOGGED_EVENTS,
                                      CNT_MAXIMA, CNT_REJECTED, CNT_RHS, CNT_STEPS, N_COUNTERS,
                                      N_SCALARS, N_TOTALS, TOT_COMPONENT_MAX, TOT_COMPONENT_MIN,

@@ -16,8 +16,8 @@ A model is three (optionally four) numba-compiled functions on flat float64 arra
 All arrays are C-contiguous; the functions return nothing, must not allocate (they run inside the
 step loop) and must not raise. Decorate them with ``replicate._numba.jit`` (plain ``@jit`` is
 enough: the kernels compile the contract signature on first use). They are bundled with their
-sizes and parameter vector in a :class:`VectorField`; the integrator and :mod:`replicate.analysis.lyapunov`
-take that object, so a new model needs no change in the engine.
+sizes and parameter vector in a :class:`VectorField`; the integrator and
+:mod:`replicate.analysis.lyapunov` take that object, so a new model needs no change in the engine.
 
 Why the functions are passed as first-class function pointers
 ------------------------------------------------------------

@@ -316,7 +316,8 @@ def tabulated_derivative(x, table):
 
 # Each kind's value and slope read from a block at ``p[start:]``: what the model's compiled
 # fields of that kind call (replicate.physics.model: one field per kind, see the module docstring of
-# replicate.physics.model for why not one field that dispatches), and what family_value dispatches to.
+# replicate.physics.model for why not one field that dispatches), and what family_value dispatches
+# to.
 
 
 @jit
@@ -769,9 +770,9 @@ def from_mapping(mapping: Mapping, *, b: float, root=None, fit_results=None) -> 
     scale of a published or fitted polynomial. Per kind: ``piecewise_linear`` ``k`` (and ``b``);
     ``smoothed_dead_zone`` ``epsilon`` (and ``b``); ``polynomial`` ``coefficients``: a list
     (powers 1, 3, 5, ...; used as given), ``published`` or ``fitted`` (then ``order``, and
-    ``fit_results`` as for :func:`replicate.physics.backlash.polynomial_coefficients`); ``tabulated``
-    ``table``: a CSV path relative to ``root`` (default the working directory), a regular file
-    inside it (:func:`case_table_path`).
+    ``fit_results`` as for :func:`replicate.physics.backlash.polynomial_coefficients`);
+    ``tabulated`` ``table``: a CSV path relative to ``root`` (default the working directory), a
+    regular file inside it (:func:`case_table_path`).
     """
     if not isinstance(mapping, Mapping) or "kind" not in mapping:
         raise ValueError(f"a backlash entry must be a mapping with a `kind`, got {mapping!r}")

@@ -36,6 +36,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from replicate.io import damaged, read_json
 from replicate.physics.backlash import (
     PrintedNumber,
     f_pl,
@@ -44,7 +45,6 @@ from replicate.physics.backlash import (
     odd_powers,
     read_table1,
 )
-from replicate.io import damaged, read_json
 
 METHODS = ("discrete", "continuous")
 

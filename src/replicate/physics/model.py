@@ -38,6 +38,7 @@ from typing import Mapping
 import numpy as np
 
 from replicate._numba import jit
+from replicate.ode import VectorField, no_events
 from replicate.physics.backlash import (
     odd_polynomial,
     odd_polynomial_derivative,
@@ -67,7 +68,6 @@ from replicate.physics.backlash_family import (
     tabulated_slope,
     tabulated_value,
 )
-from replicate.ode import VectorField, no_events
 
 #: Names of the scalar entries of the parameter vector, in order. Case-file names where they
 #: exist; ``omega`` is the excitation frequency Omega, ``cot_beta`` = 1/tan(beta) (what enters
@@ -123,10 +123,11 @@ I_SIN_PHI = 20
 I_N_POLY = 21
 #: Index of alpha_1; alpha_(2j+1) is at ``I_POLY + j``.
 I_POLY = 22
-#: The general layout of :func:`backlash_model` (any function of ``replicate.physics.backlash_family``):
-#: ``n_poly = 0`` and, from ``I_BACKLASH`` on, the function's block ``[kind code, n, data]``.
-#: System A's vector ends at ``I_POLY`` and System B's after its coefficients, so a vector has
-#: the general layout iff it is longer than ``I_POLY + n_poly`` (:func:`has_backlash_block`).
+#: The general layout of :func:`backlash_model` (any function of
+#: ``replicate.physics.backlash_family``): ``n_poly = 0`` and, from ``I_BACKLASH`` on, the
+#: function's block ``[kind code, n, data]``. System A's vector ends at ``I_POLY`` and System B's
+#: after its coefficients, so a vector has the general layout iff it is longer than
+#: ``I_POLY + n_poly`` (:func:`has_backlash_block`).
 I_BACKLASH = I_POLY
 
 N_STATE = 6
@@ -681,8 +682,8 @@ def pack_backlash_parameters(case, omega: float, backlash: BacklashFunction) -> 
     :func:`pack_parameters` (``n_poly = 0``), then ``backlash.block()`` from ``I_BACKLASH``."""
     if not isinstance(backlash, BacklashFunction):
         raise ValueError(
-            "`backlash` must be a replicate.physics.backlash_family spec (PiecewiseLinear, Polynomial, "
-            f"SmoothedDeadZone, Tabulated), got {backlash!r}"
+            "`backlash` must be a replicate.physics.backlash_family spec (PiecewiseLinear, "
+            f"Polynomial, SmoothedDeadZone, Tabulated), got {backlash!r}"
         )
     b_case = float(case.parameters["b"])
     b_own = getattr(backlash, "b", b_case)

@@ -53,9 +53,9 @@ import numpy as np
 import yaml
 
 from replicate._numba import jit
+from replicate.ode import VectorField
 from replicate.physics.backlash import piecewise_linear, piecewise_linear_derivative
 from replicate.settings.paths import workflow_root
-from replicate.ode import VectorField
 
 LORENZ_PARAMETERS = ("sigma", "rho", "beta")
 ROSSLER_PARAMETERS = ("a", "b", "c")

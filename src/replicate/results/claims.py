@@ -29,11 +29,12 @@ from typing import Any, Mapping, Sequence
 import pandas as pd
 
 from replicate import io
+from replicate.results.summary import (CONTINUATION, CROSS, METRICS, lookup, metric_scope,
+                                       read_summary)
 from replicate.settings.errors import ConfigError
 from replicate.settings.paths import workflow_root
 from replicate.settings.schema import load_schema, validate
 from replicate.settings.strict_yaml import load_yaml
-from replicate.results.summary import CONTINUATION, CROSS, METRICS, lookup, metric_scope, read_summary
 
 log = logging.getLogger("replicate")
 
@@ -68,8 +69,9 @@ def load_claims(path: str | Path | None = None, root: str | Path | None = None) 
 
     Raises :class:`~replicate.settings.errors.ConfigError` listing every problem, each naming the claim:
     a comparison without ``left``, ``op`` or ``right``, a metric the summary does not report, a
-    (system, branch, metric) the summary cannot produce (:data:`replicate.results.summary.METRIC_SCOPES`),
-    a repeated id; then the schema. The workflow runs this when it is parsed, before any job.
+    (system, branch, metric) the summary cannot produce
+    (:data:`replicate.results.summary.METRIC_SCOPES`), a repeated id; then the schema. The workflow
+    runs this when it is parsed, before any job.
     """
     path = Path(path) if path else workflow_root(root) / "data" / "published" / "claims.yaml"
     data = load_yaml(path)
@@ -338,7 +340,8 @@ def _unclassified(table, systems, branch, limit) -> str:
 
 
 def evaluate_claim(claim: Claim, table: pd.DataFrame, max_unclassified_fraction: float) -> ClaimResult:
-    """Verdict of one claim on a summary long table (:func:`replicate.results.summary.read_summary`)."""
+    """Verdict of one claim on a summary long table
+    (:func:`replicate.results.summary.read_summary`)."""
     if claim.predicate is None:
         return ClaimResult(claim, NOT_EVALUABLE, [], reason=claim.not_evaluable)
     results = []

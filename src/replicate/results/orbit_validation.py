@@ -5,17 +5,17 @@
   ``membership_rtol`` of the exact orbit, or no farther from it than the sweep's own integrator
   strays from it (its tolerances move the attractor), or farther but still settling;
 * every jump of the up and down sweeps between two periodic attractors (consecutive resolved
-  points, across unresolved ones: :func:`replicate.analysis.orbits.metrics.sweep_jumps`) is listed in
-  ``sweep_jumps_<system>.csv``, and at least ``min_explained`` (95 %) are explained by a located
+  points, across unresolved ones: :func:`replicate.analysis.orbits.metrics.sweep_jumps`) is listed
+  in ``sweep_jumps_<system>.csv``, and at least ``min_explained`` (95 %) are explained by a located
   bifurcation that ends the stable sheet they leave between the two points (within two grid
   steps); each other one is printed with the sheets and the left sheet's end;
 * every stable fold whose stable sheet a sweep rode is where that sweep left the sheet, within
-  two grid steps (:func:`replicate.analysis.orbits.metrics.fold_rides`): the located fold against the
-  brute-force sweep's own loss of the attractor;
+  two grid steps (:func:`replicate.analysis.orbits.metrics.fold_rides`): the located fold against
+  the brute-force sweep's own loss of the attractor;
 * no complex pair of mesh multipliers reaches the unit circle.
 
-``python -m replicate.results.orbit_validation results/<case>`` prints one line per system and exits 1
-when a check fails.
+``python -m replicate.results.orbit_validation results/<case>`` prints one line per system and
+exits 1 when a check fails.
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from replicate.io import read_csv, read_json, read_parquet
 from replicate.analysis.orbits.floquet import is_stable
 from replicate.analysis.orbits.metrics import RIDE_AT_FOLD, NOT_RIDDEN, fold_rides
+from replicate.io import read_csv, read_json, read_parquet
 
 
 def _grid_step(membership) -> float:

@@ -40,8 +40,8 @@ from typing import Mapping
 import yaml
 
 from replicate import io
-from replicate.settings.paths import workflow_root
 from replicate.results.summary import lookup, read_summary
+from replicate.settings.paths import workflow_root
 
 PIN = Path("tests") / "data" / "claims" / "ci_verdicts.yaml"
 REPORT = Path("results") / "paper" / "claims_report.json"

@@ -239,7 +239,8 @@ def named_blocks(generated: str) -> dict[str | None, str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m replicate.results.readme_results", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m replicate.results.readme_results",
+                                     description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("action", choices=("update", "check"))
     parser.add_argument("readme", type=Path, help="README.md or docs/claims.md")
@@ -253,7 +254,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             stale = [n for n, b in blocks.items() if extract(text, str(args.readme), n) != b]
             if stale:
                 print(f"{args.readme}: the generated results block differs from {args.block}; run "
-                      f"`python -m replicate.results.readme_results update {args.readme} {args.block}`")
+                      "`python -m replicate.results.readme_results update "
+                      f"{args.readme} {args.block}`")
                 return 1
             print(f"{args.readme}: the generated results block equals {args.block}")
             return 0

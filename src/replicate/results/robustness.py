@@ -192,7 +192,8 @@ def variant_case_data(case, variant: Variant) -> dict:
 
 def variant_case(case, variant: Variant, path: str | Path, root: str | Path | None = None):
     """The :class:`~replicate.settings.case.Case` of a variant (its file is ``path``, written by a rule;
-    ``root`` is the workflow directory, as for :func:`~replicate.physics.case_loading.load_case`)."""
+    ``root`` is the workflow directory, as for
+    :func:`~replicate.physics.case_loading.load_case`)."""
     return load_case(
         path, root=root, data=variant_case_data(case, variant), name=variant_case_name(case.name, variant.name)
     )
@@ -328,13 +329,14 @@ def check_null_variants(csv_path) -> list[str]:
 
 
 def main(argv=None) -> int:
-    """``python -m replicate.results.robustness CSV``: exit 1 when a null variant changed a verdict."""
+    """``python -m replicate.results.robustness CSV``: exit 1 when a null variant changed a
+    verdict."""
     import sys
 
     args = list(sys.argv[1:] if argv is None else argv)
     if len(args) != 1:
-        print("usage: python -m replicate.results.robustness results/<case>/tables/claims_robustness.csv",
-              file=sys.stderr)
+        print("usage: python -m replicate.results.robustness "
+              "results/<case>/tables/claims_robustness.csv", file=sys.stderr)
         return 2
     problems = check_null_variants(args[0])
     for line in problems:

@@ -68,8 +68,8 @@ import numpy as np
 import pandas as pd
 
 from replicate import io
-from replicate.settings.defaults import case_defaults, known_settings
 from replicate.analysis.orbits.metrics import ORBIT_METRICS, orbit_metrics, runs
+from replicate.settings.defaults import case_defaults, known_settings
 
 log = logging.getLogger("replicate")
 
@@ -185,7 +185,8 @@ METRICS: dict[str, tuple[str, str]] = {
         "fraction of the common Omega range where A and B have different motion classes",
         "fraction",
     ),
-    # the bifurcation analysis (pseudo-branch ``orbits``; definitions in replicate.analysis.orbits.metrics)
+    # the bifurcation analysis (pseudo-branch ``orbits``; definitions in
+    # replicate.analysis.orbits.metrics)
     **ORBIT_METRICS,
 }
 
@@ -663,7 +664,8 @@ def summarize(points: pd.DataFrame, settings: SummarySettings | None = None,
     """Summary metrics of every (system, branch) in ``points`` (module docstring for definitions).
 
     ``orbits``: per system, the bifurcation analysis tables ``points``, ``branches`` and
-    ``membership`` (:mod:`replicate.analysis.orbits.tracing`); their metrics form the branch ``orbits``.
+    ``membership`` (:mod:`replicate.analysis.orbits.tracing`); their metrics form the branch
+    ``orbits``.
     """
     # without settings: the case schema's thresholds, b = 1 (the paper's normalised backlash)
     settings = settings or SummarySettings.from_mapping({}, b=1.0)

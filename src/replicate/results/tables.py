@@ -1,8 +1,8 @@
 """The paper's two tables, rebuilt: Table 1 (fit coefficients, checked against the printed digits,
 with the fit quality per order) and Table 2 (the non-dimensional parameters of a case).
 
-Every published number is read from ``data/published/`` (through :mod:`replicate.physics.backlash` and
-:mod:`replicate.settings.published`); every value used comes from the validated case.
+Every published number is read from ``data/published/`` (through :mod:`replicate.physics.backlash`
+and :mod:`replicate.settings.published`); every value used comes from the validated case.
 """
 
 from __future__ import annotations
@@ -12,13 +12,14 @@ from pathlib import Path
 
 import pandas as pd
 
+from replicate.io import read_csv, write_csv, write_text
 from replicate.physics.backlash import (
     coefficient_array,
     read_adopted_polynomial,
     read_table1,
 )
-from replicate.physics.fit import FitSetup, fit_polynomial, max_deviation, rms_deviation, slope_at_origin
-from replicate.io import read_csv, write_csv, write_text
+from replicate.physics.fit import (FitSetup, fit_polynomial, max_deviation, rms_deviation,
+                                   slope_at_origin)
 
 #: Relative change of a deviation measure (order n -> n + 2) below which we call it stabilised.
 #: Our threshold, not the paper's: the paper says only that "the deviation stabilizes for

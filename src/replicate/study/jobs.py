@@ -89,8 +89,8 @@ def table1_check(job) -> None:
     """Fail if a fitted coefficient does not round to the printed digits, or if a system built
     from the fit has no loaded static equilibrium; the fitted systems' sweeps wait for this."""
     from replicate.physics.case_loading import fitted_system_problems
-    from replicate.settings.errors import raise_problems
     from replicate.results.tables import check_table1
+    from replicate.settings.errors import raise_problems
 
     start(job)
     try:
@@ -115,8 +115,8 @@ def table2(job) -> None:
 
 def backlash_figure(job) -> None:
     """Figure: f_PL, the four fits, their deviations and the case's System B function."""
-    from replicate.physics.case_loading import load_case
     from replicate.figures.backlash_functions import make_backlash_figure
+    from replicate.physics.case_loading import load_case
 
     start(job)
     make_backlash_figure(load_case(job.input.case, root="."), job.input.setup, job.input.table1,
@@ -232,9 +232,9 @@ def readme_results(job) -> None:
 
 def decomposition(job) -> None:
     """Decomposition table and figure of a case (replicate.results.decomposition)."""
+    from replicate.figures.decomposition import make_decomposition_figure
     from replicate.physics import backlash_family
     from replicate.results.decomposition import DecompositionSpec, write_decomposition
-    from replicate.figures.decomposition import make_decomposition_figure
     from replicate.results.summary import SummarySettings
 
     start(job)
@@ -298,8 +298,8 @@ def figure_continuation(job) -> None:
 
 def figure_basins(job) -> None:
     """Figure: the basins of attraction of one system at one coexistence frequency."""
-    from replicate.figures.basins import plot_basins
     from replicate.analysis.orbits.tracing import basin_panel
+    from replicate.figures.basins import plot_basins
     from replicate.study.layout import basin_figure_stem
 
     start(job)
@@ -420,9 +420,9 @@ def map_row(job) -> None:
     """One row of a two-parameter map: the case at one parameter value, swept, analysed, judged."""
     from pathlib import Path
 
+    from replicate.analysis.sweep import SweepResolution
     from replicate.physics.case_loading import load_case
     from replicate.results.maps.grid import Axis
-    from replicate.analysis.sweep import SweepResolution
 
     start(job)
     settings = job.params.settings
@@ -471,10 +471,11 @@ def map_claims_figure(job) -> None:
 
 def bifurcation_curves(job) -> None:
     """The fold, doubling and grazing curves in (Omega, e_a) of both systems, their checks
-    against the map rows and the claims' thresholds (:func:`replicate.results.maps.curves.run_case_curves`)."""
+    against the map rows and the claims' thresholds
+    (:func:`replicate.results.maps.curves.run_case_curves`)."""
+    from replicate.analysis.sweep import fit_half_width
     from replicate.physics.case_loading import load_case
     from replicate.results.maps.curves import run_case_curves
-    from replicate.analysis.sweep import fit_half_width
 
     start(job)
     settings = job.params.settings

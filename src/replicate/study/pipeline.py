@@ -23,15 +23,15 @@ from typing import Callable, Mapping, Sequence
 import yaml
 
 from replicate import io
+from replicate.analysis.orbits.tracing import OrbitStudySettings, run_case_study
+from replicate.analysis.sweep import (SweepResolution, gather_sweep, load_sweep_case,
+                                      run_continuation, run_independent_chunk)
 from replicate.results.claims import write_report
 from replicate.results.maps.grid import Axis, directions, row_name
 from replicate.results.maps.row import row_case_data, row_resolution
-from replicate.analysis.orbits.tracing import OrbitStudySettings, run_case_study
+from replicate.results.summary import SummarySettings, write_summary
 from replicate.study import layout
 from replicate.study.plan import MAP_SYSTEMS
-from replicate.results.summary import SummarySettings, write_summary
-from replicate.analysis.sweep import (SweepResolution, gather_sweep, load_sweep_case, run_continuation,
-                             run_independent_chunk)
 
 log = logging.getLogger("replicate")
 

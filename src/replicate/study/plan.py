@@ -2,11 +2,13 @@
 built once from the complete (defaults-filled) workflow settings and the loaded cases.
 
 :class:`RunPlan` holds the selected resolution's settings as the jobs take them
-(:class:`~replicate.analysis.sweep.SweepResolution`, :class:`~replicate.analysis.orbits.tracing.OrbitStudySettings`,
-:class:`~replicate.results.summary.SummarySettings`, :class:`~replicate.results.maps.grid.MapSettings`), with the
-robustness overrides of a variant and the tolerance null variant's scaling applied here, and
-answers for each job its inputs (paths of :mod:`replicate.study.layout`) and its params. The
-workflow's input and params functions (``workflow/rules/common.smk``) are one-line calls into it.
+(:class:`~replicate.analysis.sweep.SweepResolution`,
+:class:`~replicate.analysis.orbits.tracing.OrbitStudySettings`,
+:class:`~replicate.results.summary.SummarySettings`,
+:class:`~replicate.results.maps.grid.MapSettings`), with the robustness overrides of a variant and
+the tolerance null variant's scaling applied here, and answers for each job its inputs (paths of
+:mod:`replicate.study.layout`) and its params. The workflow's input and params functions
+(``workflow/rules/common.smk``) are one-line calls into it.
 """
 
 from __future__ import annotations
@@ -17,16 +19,16 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Mapping
 
-from replicate.results import robustness as design
-from replicate.figures.diagnostic_keys import figure_keys as diagnostics_figure_keys
-from replicate.results.maps.grid import MapSettings, MapSettingsError, axis_values, value_name
 from replicate.analysis.orbits.tracing import OrbitStudySettings
+from replicate.analysis.sweep import SweepResolution, check_sweep_settings
+from replicate.figures.diagnostic_keys import figure_keys as diagnostics_figure_keys
+from replicate.results import robustness as design
+from replicate.results.maps.grid import MapSettings, MapSettingsError, axis_values, value_name
+from replicate.results.summary import SummarySettings
 from replicate.settings.case import extended_files, is_fitted
 from replicate.settings.errors import ConfigError
 from replicate.settings.workflow import value_source
 from replicate.study import layout as L
-from replicate.results.summary import SummarySettings
-from replicate.analysis.sweep import SweepResolution, check_sweep_settings
 
 #: The rules whose jobs a reused system does not run (the sweep parts, their gathering, the
 #: bifurcation analysis, the basins): the identity of a system's jobs is read from their params.
@@ -47,7 +49,8 @@ def job_settings(case, system: str, resolution) -> dict:
     Snakemake reruns a job when its params change; listing exactly these (and not the case file
     as an input) means that editing e.g. the fit search space reruns no sweep, while changing a
     model parameter, the polynomial or the resolution reruns the sweeps it affects. The job builds
-    its case from these alone (with its rule's ``case_file``, :func:`replicate.analysis.sweep.load_sweep_case`).
+    its case from these alone (with its rule's ``case_file``,
+    :func:`replicate.analysis.sweep.load_sweep_case`).
     """
     spec = case_spec(case, system)
     if not isinstance(resolution, SweepResolution):
@@ -61,8 +64,8 @@ def job_settings(case, system: str, resolution) -> dict:
 
 def case_spec(case, system: str, sections=()) -> dict:
     """What a job of ``(case, system)`` other than a sweep reads of the case (Snakemake
-    ``params``; :func:`replicate.analysis.sweep.load_sweep_case` builds the case from it): the file it came
-    from, the model parameters, the ``sweep:`` settings, the system's entry (its backlash
+    ``params``; :func:`replicate.analysis.sweep.load_sweep_case` builds the case from it): the file
+    it came from, the model parameters, the ``sweep:`` settings, the system's entry (its backlash
     function; a one-item ``systems`` list), and ``sections`` of
     :data:`replicate.settings.case.SPEC_SECTIONS` (e.g. ``basins``)."""
     settings = case.as_dict()

@@ -33,7 +33,6 @@ from typing import Callable
 import numpy as np
 
 from replicate.analysis.orbits.continuation import Branch, BranchPoint, Continuation
-from replicate.analysis.orbits.shooting import stroboscopic_map
 from replicate.analysis.orbits.floquet import (
     complex_pair_modulus,
     doubling_test,
@@ -41,6 +40,7 @@ from replicate.analysis.orbits.floquet import (
     is_stable,
     multipliers,
 )
+from replicate.analysis.orbits.shooting import stroboscopic_map
 
 FOLD = "fold"
 BRANCH_POINT = "branch_point"

@@ -34,8 +34,9 @@ from typing import Callable
 
 import numpy as np
 
+from replicate.analysis.orbits.shooting import (check_period, stroboscopic_map,
+                                                stroboscopic_map_omega)
 from replicate.ode import IntegratorOptions, VectorField
-from replicate.analysis.orbits.shooting import check_period, stroboscopic_map, stroboscopic_map_omega
 
 BRANCH_OK = "ok"
 #: what a ``stop`` callback returns to refuse a converged point (the corrector jumped onto

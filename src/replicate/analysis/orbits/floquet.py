@@ -13,8 +13,8 @@ The gear model's structure (docs/model.md): the mesh coordinate obeys a closed 1
 and the axial coordinates a linear, damped, constant-coefficient system driven by the mesh
 force. The 6x6 monodromy matrix is therefore block triangular: its multipliers are the two of
 the mesh equation's 2x2 monodromy, plus ``exp(lambda_i n T)`` for the four eigenvalues
-``lambda_i`` of the axial matrix (:func:`replicate.physics.model.axial_eigenvalues`), which are inside
-the unit circle for any positive damping. Tests hold this against the 6x6 monodromy of the
+``lambda_i`` of the axial matrix (:func:`replicate.physics.model.axial_eigenvalues`), which are
+inside the unit circle for any positive damping. Tests hold this against the 6x6 monodromy of the
 general path.
 """
 

@@ -31,11 +31,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from replicate.physics import model
-from replicate.ode import integrate_periods
-from replicate.analysis.orbits.tracing import GearOrbitStudy, STATE_BOUND
 from replicate.analysis.orbits.floquet import gear_multipliers, is_stable
 from replicate.analysis.orbits.shooting import find_periodic_orbit
+from replicate.analysis.orbits.tracing import GearOrbitStudy, STATE_BOUND
 from replicate.analysis.orbits.two_parameter import (
     DOUBLING_CURVE,
     FOLD_CURVE,
@@ -51,10 +49,12 @@ from replicate.analysis.orbits.two_parameter import (
     cusps,
     locate_changes,
 )
+from replicate.ode import integrate_periods
+from replicate.physics import model
 
 log = logging.getLogger(__name__)
 
-#: the one-parameter analysis' kinds (replicate.analysis.orbits.bifurcations) -> the curve they lie on
+#: the one-parameter analysis' kinds (replicate.analysis.orbits.bifurcations) -> their curve
 CURVE_OF_KIND = {"fold": FOLD_CURVE, "period_doubling": DOUBLING_CURVE, "grazing": GRAZING_CURVE,
                  "border_collision": GRAZING_CURVE}
 #: a located point and a curve crossing of the same row are the same bifurcation within this
@@ -97,8 +97,8 @@ def flank_level(flank: str, b: float) -> float:
 class GearCurveStudy:
     """Bifurcation curves of one system of a case in (Omega, e_a) (module docstring).
 
-    ``study``: the case's :class:`~replicate.analysis.orbits.tracing.GearOrbitStudy` (its mesh field,
-    tolerances and fit domain); ``e_a_range`` the map axis's range; ``periods`` the orbit
+    ``study``: the case's :class:`~replicate.analysis.orbits.tracing.GearOrbitStudy` (its mesh
+    field, tolerances and fit domain); ``e_a_range`` the map axis's range; ``periods`` the orbit
     periods that get curves."""
 
     def __init__(self, study: GearOrbitStudy, e_a_range: tuple[float, float],

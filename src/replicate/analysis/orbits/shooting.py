@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.analysis.lyapunov import tangent_map
+from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 
 ORBIT_CONVERGED = 0
 ORBIT_NOT_CONVERGED = 1

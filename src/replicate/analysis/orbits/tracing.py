@@ -1,11 +1,11 @@
 """The bifurcation analysis of one case and system of the gear model.
 
-It works on the reduced mesh equation (:func:`replicate.physics.model.mesh_model`, state ``(D, D')``):
-the axial coordinates do not feed back, so the orbits, their mesh multipliers and every
-bifurcation are those of the 2-state equation, and the four axial multipliers are known in
-closed form (:func:`replicate.analysis.orbits.floquet.gear_multipliers`). The 6-state orbit, needed only
-for X5 (the paper's plotted coordinate), is the mesh orbit plus the periodic steady state of the
-linear axial system, ``a* = (I - expm(A n T))^-1 a(nT; a = 0)``.
+It works on the reduced mesh equation (:func:`replicate.physics.model.mesh_model`, state
+``(D, D')``): the axial coordinates do not feed back, so the orbits, their mesh multipliers and
+every bifurcation are those of the 2-state equation, and the four axial multipliers are known in
+closed form (:func:`replicate.analysis.orbits.floquet.gear_multipliers`). The 6-state orbit, needed
+only for X5 (the paper's plotted coordinate), is the mesh orbit plus the periodic steady state of
+the linear axial system, ``a* = (I - expm(A n T))^-1 a(nT; a = 0)``.
 
 Seeding (so that every periodic attractor the sweeps saw lies on a traced branch): the low-Omega
 period-1 orbit first, then every periodic sweep point (independent, up, down), in order; a point
@@ -27,8 +27,6 @@ from typing import Mapping, NamedTuple
 import numpy as np
 import pandas as pd
 
-from replicate.physics import model
-from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.analysis.orbits.bifurcations import (
     PERIOD_DOUBLING,
     BifurcationPoint,
@@ -44,8 +42,11 @@ from replicate.analysis.orbits.continuation import (
     Continuation,
     ContinuationSettings,
 )
-from replicate.analysis.orbits.floquet import complex_pair_modulus, gear_multipliers, is_stable, multipliers
+from replicate.analysis.orbits.floquet import (complex_pair_modulus, gear_multipliers, is_stable,
+                                               multipliers)
 from replicate.analysis.orbits.shooting import ShootingSettings, find_periodic_orbit, minimal_period
+from replicate.ode import IntegratorOptions, VectorField, integrate_periods
+from replicate.physics import model
 
 log = logging.getLogger(__name__)
 
@@ -102,9 +103,9 @@ class OrbitStudySettings:
 
     def for_field(self, backlash) -> "OrbitStudySettings":
         """These settings for a field with the backlash function ``backlash`` (a
-        :class:`replicate.physics.backlash_family.BacklashFunction`): ``method`` ``auto`` becomes DOP853
-        for a polynomial (Systems B and E), DOPRI5 for every other kind; an explicit method is
-        kept.
+        :class:`replicate.physics.backlash_family.BacklashFunction`): ``method`` ``auto`` becomes
+        DOP853 for a polynomial (Systems B and E), DOPRI5 for every other kind; an explicit method
+        is kept.
 
         Why (``benchmarks/bench_shooting_method.py``, the map with its monodromy at the
         shooting's rtol 1e-10, median over Omega): DOP853 takes 0.59-0.63x DOPRI5's time on the
@@ -197,7 +198,8 @@ class GearOrbitStudy:
 
     def mesh_omega_field(self, omega: float) -> VectorField:
         """The mesh equation at ``omega`` with Omega as a third state (the continuation's
-        ``dG/dOmega`` from the variational equations, :func:`replicate.physics.model.mesh_omega_field`)."""
+        ``dG/dOmega`` from the variational equations,
+        :func:`replicate.physics.model.mesh_omega_field`)."""
         return dataclasses.replace(self.mesh_omega0, params=model.with_omega(self.p0, omega),
                                    period=model.mesh_period(omega))
 
@@ -642,8 +644,8 @@ class GearOrbitStudy:
     def run(self, sweep: pd.DataFrame | None, sweep_resolution=None) -> None:
         """Trace the branches, then place every periodic point of ``sweep`` on them.
 
-        ``sweep_resolution`` (the sweeps' :class:`~replicate.analysis.sweep.SweepResolution`) gives the
-        periods each sweep point had to settle, for the slow-transient test of the membership;
+        ``sweep_resolution`` (the sweeps' :class:`~replicate.analysis.sweep.SweepResolution`) gives
+        the periods each sweep point had to settle, for the slow-transient test of the membership;
         without it only the located bifurcations mark slow transients.
         """
         self.trace_from_rest()
@@ -1016,9 +1018,10 @@ def run_case_study(case_file, system: str, sweep_path, settings, branches_out, p
     traced branches (:meth:`GearOrbitStudy.traced`, pickled: an intermediate between two jobs
     of one run); ``traced_in``: such a file of a study of the same mesh equation, whose
     branches are taken instead of tracing them again."""
+    from replicate.analysis.sweep import (SweepResolution, fit_half_width, load_sweep_case,
+                                          read_sweep)
     from replicate.io import (read_checked_bytes, write_checked_bytes, write_csv, write_json,
                               write_parquet)
-    from replicate.analysis.sweep import SweepResolution, fit_half_width, load_sweep_case, read_sweep
 
     case = load_sweep_case(case_file, case_name, root)
     settings = OrbitStudySettings.from_mapping(settings, root)
@@ -1141,10 +1144,10 @@ def run_case_basins(case_file, system: str, branches_path, sweep_path, settings,
     the basins' tolerances (``rtol``, ``atol``: ``resolutions.<r>.basins``)."""
     import json
 
-    from replicate.io import write_csv, write_parquet
-    from replicate.physics.backlash_family import Polynomial
     from replicate.analysis.orbits.basins import basin_options, basins
     from replicate.analysis.sweep import load_sweep_case, read_sweep
+    from replicate.io import write_csv, write_parquet
+    from replicate.physics.backlash_family import Polynomial
 
     case = load_sweep_case(case_file, case_name, root)
     settings = OrbitStudySettings.from_mapping(settings, root)

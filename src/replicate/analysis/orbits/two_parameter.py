@@ -48,8 +48,8 @@ from typing import Callable
 
 import numpy as np
 
-from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.analysis.orbits.shooting import check_period, stroboscopic_map
+from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 
 FOLD_CURVE = "fold"
 DOUBLING_CURVE = "period_doubling"

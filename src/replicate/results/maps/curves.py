@@ -2,8 +2,8 @@
 computed from them (the workflow job of ``workflow/rules/curves.smk``; docs/bifurcations.md,
 section "Bifurcation curves in (Omega, e_a)").
 
-For each system, :class:`replicate.analysis.orbits.gear_curves.GearCurveStudy` traces the curves from
-the located points of the case's own bifurcation table (at the case's ``e_a``) and of every map
+For each system, :class:`replicate.analysis.orbits.gear_curves.GearCurveStudy` traces the curves
+from the located points of the case's own bifurcation table (at the case's ``e_a``) and of every map
 row's, then checks both directions against each map row.
 
 **Claim thresholds.** A claim whose verdict changes between two map rows changes somewhere
@@ -31,8 +31,8 @@ import time
 import numpy as np
 import pandas as pd
 
-from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
 from replicate.analysis.orbits.gear_curves import CURVE_OF_KIND, MATCH_TOLERANCE, GearCurveStudy
+from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
 from replicate.analysis.orbits.two_parameter import crossings_of
 
 log = logging.getLogger(__name__)

@@ -5,7 +5,8 @@
 largest number of simulated points one row job may hold, the orbit-continuation overrides of the
 rows, and one *axis* per mapped parameter -- an unstated parameter of the case
 (``unstated:`` in the case file) with its range ``start, stop, step`` and the sweep modes of its
-rows. A row of the map is the case with that one parameter changed (:mod:`replicate.results.maps.row`).
+rows. A row of the map is the case with that one parameter changed
+(:mod:`replicate.results.maps.row`).
 """
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
 """The workflow job of one map: its rows gathered into the map table, the verdict table along the
-parameter, and the answer (:mod:`replicate.results.maps.conflicts`) as the claims report along it."""
+parameter, and the answer (:mod:`replicate.results.maps.conflicts`) as the claims report along
+it."""
 
 from __future__ import annotations
 

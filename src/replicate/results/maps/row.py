@@ -4,23 +4,24 @@ its sweep settings here), run through the steps of a case by
 
 A row *is* a derived case (named ``<case>/maps/<parameter>=<value>``, its case file written next
 to its results like a robustness variant's): its sweeps are
-:func:`replicate.analysis.sweep.run_independent_chunk` (one chunk holding every point: a chunk's points do
-not depend on the chunk count) and :func:`replicate.analysis.sweep.run_continuation`, gathered by
-:func:`replicate.analysis.sweep.gather_sweep`; its orbits (when the axis asks for them) are
-:func:`replicate.analysis.orbits.tracing.run_case_study`; its summary is
-:func:`replicate.results.summary.write_summary` and its verdicts :func:`replicate.results.claims.write_report`.
-There is no second code path: the row only runs these in one process instead of one Snakemake job
-each (a job per step would cost a process start, imports and the compiled-code cache load per
-step, which is most of a short row's time), and writes what they write under the row's directory.
+:func:`replicate.analysis.sweep.run_independent_chunk` (one chunk holding every point: a chunk's
+points do not depend on the chunk count) and :func:`replicate.analysis.sweep.run_continuation`,
+gathered by :func:`replicate.analysis.sweep.gather_sweep`; its orbits (when the axis asks for them)
+are :func:`replicate.analysis.orbits.tracing.run_case_study`; its summary is
+:func:`replicate.results.summary.write_summary` and its verdicts
+:func:`replicate.results.claims.write_report`. There is no second code path: the row only runs these
+in one process instead of one Snakemake job each (a job per step would cost a process start, imports
+and the compiled-code cache load per step, which is most of a short row's time), and writes what
+they write under the row's directory.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
 
+from replicate.analysis.sweep import SweepResolution
 from replicate.results.maps.grid import value_name
 from replicate.results.robustness import Variant, variant_case_data
-from replicate.analysis.sweep import SweepResolution
 
 
 def row_resolution(resolution: SweepResolution, omega_points: int, modes) -> SweepResolution:
