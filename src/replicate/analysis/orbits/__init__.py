@@ -12,9 +12,9 @@ One algorithm per module:
 * :mod:`.bifurcations`   -- detection and location of folds, period doublings, Neimark-Sacker
   points and grazing/border collisions along a branch, and branch switching at a doubling;
 * :mod:`.basins`         -- basins of attraction over a grid of initial conditions;
-* :mod:`.analysis`       -- the gear-model study of a case: seeding from the sweeps, all branches,
+* :mod:`.tracing`        -- the gear-model study of a case: seeding from the sweeps, all branches,
   the tables the workflow writes.
 
 Everything up to :mod:`.bifurcations` works for any :class:`~replicate.ode.VectorField`
-with a forcing period; only :mod:`.analysis` knows the gear model.
+with a forcing period; only :mod:`.tracing` knows the gear model.
 """

@@ -1,7 +1,7 @@
 """The bifurcation curves of the gear model's low-period orbits in (Omega, e_a), started from the
 points the one-parameter analysis located, and their checks against it.
 
-The family is the reduced mesh equation (:mod:`.analysis`: state ``(D, D')``) with the frequency
+The family is the reduced mesh equation (:mod:`.tracing`: state ``(D, D')``) with the frequency
 Omega and the transmission-error amplitude ``e_a`` free (``e_a`` enters only the forcing
 ``e_a Omega^2 cos(Omega t)``). Every fold, period doubling and grazing of period <= the curves'
 periods in a bifurcation table (the case's own analysis and each map row's, at that row's
