@@ -8,8 +8,8 @@ This script computes, in a fresh process for each source tree, a fixed set of ou
   inside the backlash, the observable D, the located maxima of X5, the event log) with a
   transient and two samples per period, and the bare smooth field of System B (no events);
 * ``integrate_rk4`` on System B;
-* whole sweep points (``replicate.sweep.independent_point``, the schema's default resolution,
-  the general 6-state path and the mesh path, both methods): classes, periods, Lyapunov
+* whole sweep points (``replicate.analysis.sweep.independent_point``, the schema's default
+  resolution, the general 6-state path and the mesh path, both methods): classes, periods, Lyapunov
   exponents, X5 statistics;
 
 and compares every array and number byte for byte (NaN equal to NaN).
@@ -51,10 +51,24 @@ def _flatten(prefix, value, out):
         out[f"{prefix}/{name}"] = item
 
 
+def _module(new: str, old: str):
+    """The module ``replicate.<new>``, or ``replicate.<old>`` in a reference tree from before
+    the layer packages (issue 23), where the flat modules were ``replicate.sweep`` and the like."""
+    import importlib
+
+    try:
+        return importlib.import_module(f"replicate.{new}")
+    except ModuleNotFoundError:
+        return importlib.import_module(f"replicate.{old}")
+
+
 def compute() -> dict:
-    from replicate import sweep
-    from replicate.model import CONTACT_LOSS_SIGNS, gear_model, rest_state
     from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
+
+    sweep = _module("analysis.sweep", "sweep")
+    model = _module("physics.model", "model")
+    CONTACT_LOSS_SIGNS, gear_model, rest_state = (
+        model.CONTACT_LOSS_SIGNS, model.gear_model, model.rest_state)
 
     case = sweep.load_sweep_case(REPO / "data" / "cases" / "paper.yaml")
     out = {}

@@ -5,12 +5,12 @@
 ``<workdir>`` is a workflow directory whose ``results/<case>/sweep/sweep_<system>.parquet`` (and,
 for System B, ``results/<case>/fit/fit_setup.json``) are built, e.g. a clone after
 ``snakemake -c2 results/paper/sweep/sweep_A.parquet``. The job's own function
-(``replicate.orbits.analysis.run_case_study``) runs there once without and once under cProfile,
-with the resolution's continuation settings; its outputs go to a temporary directory. Printed
-and written to ``benchmarks/results/profile_continuation_<case>_<system>.json``: the CPU seconds
-of the plain run, and for the profiled one the cumulative share of the run's time of each stage
-(branch tracing, the bifurcation location by bisection, the membership of the sweep points, the
-branch table) and of the kernels under them (the stroboscopic map with and without its
+(``replicate.analysis.orbits.tracing.run_case_study``) runs there once without and once under
+cProfile, with the resolution's continuation settings; its outputs go to a temporary directory.
+Printed and written to ``benchmarks/results/profile_continuation_<case>_<system>.json``: the CPU
+seconds of the plain run, and for the profiled one the cumulative share of the run's time of each
+stage (branch tracing, the bifurcation location by bisection, the membership of the sweep points,
+the branch table) and of the kernels under them (the stroboscopic map with and without its
 monodromy), with call counts. Shares, not seconds, compare across machines and loads.
 """
 
@@ -35,15 +35,15 @@ REPO = Path(__file__).resolve().parents[1]
 
 #: (label, file suffix, function name) of the stages and kernels reported.
 STAGES = [
-    ("whole job", "orbits/analysis.py", "run_case_study"),
-    ("branch tracing (seeded from the sweeps included)", "orbits/analysis.py", "trace"),
+    ("whole job", "orbits/tracing.py", "run_case_study"),
+    ("branch tracing (seeded from the sweeps included)", "orbits/tracing.py", "trace"),
     ("  corrector steps (Newton with the monodromy)", "orbits/continuation.py", "correct"),
     ("  bifurcation location by bisection", "orbits/bifurcations.py", "bisect"),
-    ("  is the new point's orbit traced already (joins, shifted orbits)", "orbits/analysis.py",
+    ("  is the new point's orbit traced already (joins, shifted orbits)", "orbits/tracing.py",
      "_traced_already"),
-    ("membership of the sweep points: Newton from each sample", "orbits/analysis.py", "on_branch"),
-    ("membership: the sweep integrator's spread", "orbits/analysis.py", "sweep_integrator_spread"),
-    ("branch table (X5 maxima, D extremes of every point)", "orbits/analysis.py", "branch_table"),
+    ("membership of the sweep points: Newton from each sample", "orbits/tracing.py", "on_branch"),
+    ("membership: the sweep integrator's spread", "orbits/tracing.py", "sweep_integrator_spread"),
+    ("branch table (X5 maxima, D extremes of every point)", "orbits/tracing.py", "branch_table"),
     ("stroboscopic map, all calls", "orbits/shooting.py", "stroboscopic_map"),
     ("  with its monodromy (variational equations)", "lyapunov.py", "tangent_map"),
     ("  n-fold map without (integrate_periods)", "ode/api.py", "integrate_periods"),
@@ -52,9 +52,9 @@ STAGES = [
 
 
 def _job(workdir: Path, case: str, system: str, resolution: str, out: Path):
+    from replicate.analysis.orbits.tracing import OrbitStudySettings, run_case_study
+    from replicate.analysis.sweep import SweepResolution
     from replicate.study.load import load_workflow_config
-    from replicate.orbits.analysis import OrbitStudySettings, run_case_study
-    from replicate.sweep import SweepResolution
 
     settings = load_workflow_config(root=workdir)["resolutions"][resolution]
     sweep_resolution = SweepResolution.from_mapping(settings["sweep"], root=workdir).as_dict()

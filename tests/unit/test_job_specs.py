@@ -17,10 +17,10 @@ from pathlib import Path
 import pytest
 
 from conftest import REPO, TINY_SWEEP_RESOLUTION
-from replicate import sweep
-from replicate.study import plan
-from replicate.case_loading import load_case
+from replicate.analysis import sweep
 from replicate.io import read_json
+from replicate.physics.case_loading import load_case
+from replicate.study import plan
 
 SCRIPTS = REPO / "workflow" / "scripts"
 
