@@ -217,15 +217,17 @@ def _point_figure(case, args, fields, integrator, fit_results, cwd: Path) -> str
     import matplotlib.pyplot as plt
 
     from replicate.figures.diagnostic_keys import POINT_KEY
-    from replicate.figures.diagnostics import DiagnosticPoint, point_figure
+    from replicate.figures.diagnostics import DiagnosticPoint
     from replicate.io import save_figure
+    from replicate.study.pipeline import diagnostics_point_figure
 
     out = Path(args.figure)
     out = out if out.is_absolute() else cwd / out
     if out.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise CliError(f"--figure {args.figure}: the name must end in .png, .pdf or .svg")
     point = DiagnosticPoint(POINT_KEY, args.system, float(args.omega))
-    fig, point, _ = point_figure(case, point, fields, integrator, fit_results=fit_results)
+    fig, point, _ = diagnostics_point_figure(case, point, fields, integrator,
+                                             fit_results=fit_results)
     save_figure(fig, out)
     plt.close(fig)
     return str(out)

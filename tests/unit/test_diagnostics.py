@@ -11,6 +11,7 @@ from scipy.integrate import solve_ivp
 from conftest import REPO
 from synthetic_points import points
 
+from replicate.analysis import diagnostics as W
 from replicate.figures import diagnostics as D
 from replicate.figures.diagnostic_keys import figure_keys
 
@@ -60,7 +61,7 @@ def test_amplitude_spectrum_of_a_cosine_and_its_subharmonic():
     spp, periods = 64, 256
     t = np.arange(spp * periods) / spp  # time in mesh periods
     x = 3.0 + 0.7 * np.cos(2 * np.pi * t) + 0.2 * np.cos(2 * np.pi * t / 2 + 0.3)
-    freq, amp = D.amplitude_spectrum(x, spp)
+    freq, amp = W.amplitude_spectrum(x, spp)
     k1 = int(np.argmin(np.abs(freq - 1.0)))
     kh = int(np.argmin(np.abs(freq - 0.5)))
     assert freq[k1] == pytest.approx(1.0) and freq[kh] == pytest.approx(0.5)
@@ -68,7 +69,7 @@ def test_amplitude_spectrum_of_a_cosine_and_its_subharmonic():
     assert amp[kh] == pytest.approx(0.2, rel=1e-9)
     assert amp[0] < 1e-12  # mean removed
     with pytest.raises(ValueError, match="`x` must have at least 4 samples, got 2"):
-        D.amplitude_spectrum([1.0, 2.0], 64)
+        W.amplitude_spectrum([1.0, 2.0], 64)
 
 
 def test_window_matches_scipy_dop853():
@@ -79,7 +80,7 @@ def test_window_matches_scipy_dop853():
     omega = 1.3
     field_ = gear_model(case, "B", omega)
     y0 = rest_state(field_.params, "B")
-    traj, msg = D.simulate_window(case, "B", omega, y0, section_periods=5, samples_per_period=16,
+    traj, msg = W.simulate_window(case, "B", omega, y0, section_periods=5, samples_per_period=16,
                                  integrator={"rtol": 1e-11, "atol": 1e-13, "method": "dopri5",
                                              "state_bound": 1e8})
     assert msg == "" and traj.x5.size == 5 * 16 and traj.section_x5.size == 5
@@ -103,7 +104,7 @@ def test_figure_has_four_panels_and_a_complete_title():
     phase = 2 * np.pi * np.arange(1, spp * periods + 1) / spp
     x5 = 1.2 + 0.3 * np.cos(phase) + 0.1 * np.cos(phase * (math.sqrt(5) - 1) / 2)
     x6 = np.gradient(x5, tau)
-    traj = D.Trajectory(tau, x5, x6, x5[spp - 1 :: spp], x6[spp - 1 :: spp], spp)
+    traj = W.Trajectory(tau, x5, x6, x5[spp - 1 :: spp], x6[spp - 1 :: spp], spp)
     point = D.DiagnosticPoint("quasi_periodic", "B", 1.5)
     fig = D.plot_diagnostics(traj, point, "quasi-periodic", 0, 0.0004, 0.0002)
     assert len(fig.axes) == 4

@@ -24,7 +24,7 @@ def figure_keys(listed_omegas) -> list[str]:
 
 
 def window_integrator(resolution, settings: Mapping) -> dict:
-    """The integrator of a diagnostics window (:func:`~replicate.figures.diagnostics.
+    """The integrator of a diagnostics window (:func:`~replicate.analysis.diagnostics.
     simulate_window`): the tolerances of the sweep ``resolution`` its point comes from, and the
     ``method`` and ``state_bound`` of ``settings`` (``resolutions.<r>.diagnostics``)."""
     return {"rtol": resolution.rtol, "atol": resolution.atol, "method": settings["method"],

@@ -8,7 +8,8 @@ T = 2 pi / Omega, with ``section_periods`` samples, enough to show a closed curv
 or a fractal cloud (chaotic); (d) amplitude spectrum of X5 (Hann-windowed FFT of the recorded
 window, mean removed) against frequency in units of the mesh frequency Omega, with the mesh
 frequency, its multiples and its fractions 1/2 .. 1/n marked (1/n shows up in a period-n
-motion). Title: Omega, class, period, largest exponent.
+motion). Title: Omega, class, period, largest exponent. The window drawn is recorded by
+:mod:`replicate.analysis.diagnostics` (this module draws tables and arrays only).
 
 The points are picked from the sweep classification by :func:`pick_points`: for each class
 present, period-1, the widest window of one period n >= 2, quasi-periodic and chaotic, the centre
@@ -20,7 +21,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Mapping
 
 import matplotlib
 
@@ -31,6 +31,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from replicate.analysis.orbits.metrics import runs  # noqa: E402
+from replicate.analysis.diagnostics import Trajectory, amplitude_spectrum  # noqa: E402
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES  # noqa: E402
 from replicate.figures.diagnostic_keys import AUTO_KINDS, POINT_KEY, omega_key  # noqa: E402
 from replicate.results.summary import cell_widths  # noqa: E402
@@ -107,35 +108,6 @@ def pick_points(frame: pd.DataFrame, system: str, listed_omegas=()) -> list[Diag
 
 # --------------------------------------------------------------------------------------------
 # the figure
-
-
-@dataclass(frozen=True)
-class Trajectory:
-    """A recorded steady-state window: uniform samples and the stroboscopic section."""
-
-    tau: np.ndarray
-    x5: np.ndarray
-    x6: np.ndarray
-    section_x5: np.ndarray
-    section_x6: np.ndarray
-    samples_per_period: int
-
-
-def amplitude_spectrum(x: np.ndarray, samples_per_period: int) -> tuple[np.ndarray, np.ndarray]:
-    """One-sided amplitude spectrum of ``x`` (Hann window, mean removed), frequencies in units of
-    the mesh frequency: a sample spacing of T / samples_per_period puts the mesh frequency at 1.
-
-    Amplitudes are scaled so that a pure cosine of amplitude a on an exact bin reads a.
-    """
-    x = np.asarray(x, dtype=float)
-    if x.size < 4:
-        raise ValueError(f"`x` must have at least 4 samples, got {x.size}")
-    # periodic Hann window: exact amplitude for a sinusoid on a bin (the symmetric one is not)
-    window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(x.size) / x.size)
-    spectrum = np.fft.rfft((x - x.mean()) * window)
-    amplitude = 2.0 * np.abs(spectrum) / window.sum()
-    freq = np.fft.rfftfreq(x.size, d=1.0 / samples_per_period)
-    return freq, amplitude
 
 
 def plot_diagnostics(
@@ -216,132 +188,3 @@ def plot_diagnostics(
         fig.suptitle(f"{name}, {what}\n$\\Omega$ = {point.omega:.5g}: {label} ({period_text}){lle}")
         fig.tight_layout(rect=(0, 0, 1, 0.93))
     return fig
-
-
-# --------------------------------------------------------------------------------------------
-# the trajectory behind a figure
-
-
-def simulate_window(
-    case,
-    system: str,
-    omega: float,
-    initial_state,
-    *,
-    section_periods: int = 1000,
-    samples_per_period: int = 64,
-    integrator: Mapping,
-    fit_results=None,
-) -> tuple[Trajectory | None, str]:
-    """Record ``section_periods`` mesh periods from ``initial_state`` at time 0.
-
-    ``integrator``: ``rtol``, ``atol`` (those of the sweep resolution the point comes from),
-    ``method`` and ``state_bound`` (``resolutions.<r>.diagnostics``); no default here: they are
-    the workflow settings schema's.
-
-    ``initial_state`` is a sweep point's ``final_state``: the state at the end of its record, a
-    whole number of mesh periods after its start, so the forcing phase at time 0 is the same and
-    the window continues that point's attractor with no further transient. Returns the trajectory
-    and '' or, on numerical failure, None and the integrator's message.
-    """
-    from replicate.ode import IntegratorOptions, integrate_periods
-    from replicate.physics.model import gear_model
-
-    field_ = gear_model(case, system, omega, fit_results=fit_results)
-    run = integrate_periods(
-        field_,
-        np.asarray(initial_state, dtype=float),
-        n_transient=0,
-        n_record=int(section_periods),
-        samples_per_period=int(samples_per_period),
-        options=IntegratorOptions(rtol=float(integrator["rtol"]), atol=float(integrator["atol"]),
-                                  method=str(integrator["method"]),
-                                  state_bound=float(integrator["state_bound"])),
-    )
-    if not run.ok:
-        return None, run.message
-    section = run.poincare
-    return (
-        Trajectory(
-            tau=run.sample_times,
-            x5=run.samples[:, 4],
-            x6=run.samples[:, 5],
-            section_x5=section[:, 4],
-            section_x6=section[:, 5],
-            samples_per_period=int(samples_per_period),
-        ),
-        "",
-    )
-
-
-# --------------------------------------------------------------------------------------------
-# the workflow step
-
-#: Poincare samples (mesh periods) per figure: a closed curve or a cloud needs hundreds of points
-SECTION_PERIODS = 1000
-#: samples per mesh period of the time history and the spectrum (Nyquist frequency 32 Omega)
-SAMPLES_PER_PERIOD = 64
-
-
-def point_figure(case, point: DiagnosticPoint, fields_, integrator: Mapping, *, fit_results=None):
-    """The diagnostics figure of ``point``, whose sweep fields are ``fields_`` (its sweep-table
-    row, or :func:`replicate.analysis.sweep.independent_point`; None: the kind is absent). Records
-    :data:`SECTION_PERIODS` periods from the point's final state with ``integrator``
-    (:func:`simulate_window`). Returns the figure, the point
-    (its ``reason`` says why the figure is empty, if it is) and the class information drawn."""
-    trajectory, info = None, {}
-    if fields_ is not None:
-        if fields_["status"] != 0:
-            point = DiagnosticPoint(point.key, point.system, point.omega, None,
-                                    f"integration failed: {fields_['status_message']}")
-        else:
-            trajectory, message = simulate_window(
-                case, point.system, point.omega, fields_["final_state"],
-                section_periods=SECTION_PERIODS, samples_per_period=SAMPLES_PER_PERIOD,
-                integrator=integrator, fit_results=fit_results,
-            )
-            if trajectory is None:
-                point = DiagnosticPoint(point.key, point.system, point.omega, None,
-                                        f"recording failed: {message}")
-            info = dict(
-                motion_class=fields_["motion_class"], period=int(fields_["period"]),
-                largest_lyapunov=float(fields_["largest_lyapunov"]),
-                largest_lyapunov_err=float(fields_["largest_lyapunov_err"]),
-            )
-    fig = plot_diagnostics(trajectory, point, **info) if trajectory is not None else plot_diagnostics(None, point)
-    return fig, point, info
-
-
-def make(case, sweep_table, system, key, resolution, png, pdf, *, listed, integrator,
-         fit_results=None, case_name=None):
-    """Pick the point ``key`` of ``system`` from its sweep table, record it, draw, save.
-
-    ``case``: the job's case spec, or a case file
-    (:func:`replicate.analysis.sweep.load_sweep_case`); ``listed``: the case's extra diagnostics
-    frequencies (its ``diagnostics:`` list); ``integrator``: the window's
-    (:func:`simulate_window`)."""
-    import logging
-
-    from replicate.analysis import sweep
-    from replicate.io import save_figure
-
-    log = logging.getLogger("replicate")
-    case = sweep.load_sweep_case(case, case_name)
-    resolution = sweep.SweepResolution.from_mapping(resolution)
-    listed = list(listed)
-    picks = {p.key: p for p in pick_points(sweep.read_sweep(sweep_table), system, listed)}
-    if key not in picks:
-        raise ValueError(f"`key` must be one of {', '.join(picks)}, got {key!r}")
-    point = picks[key]
-    fields_ = None
-    if point.row is not None:
-        if key in AUTO_KINDS:
-            fields_ = point.row.to_dict()
-        else:
-            fields_ = sweep.independent_point(case, system, point.omega, resolution,
-                                              fit_results=fit_results)
-    fig, point, info = point_figure(case, point, fields_, integrator, fit_results=fit_results)
-    log.info("diagnostics %s %s: Omega=%s %s", system, key, point.omega, info or point.reason)
-    save_figure(fig, png, pdf)
-    plt.close(fig)
-    return point, info

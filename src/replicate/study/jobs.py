@@ -315,11 +315,9 @@ def figure_basins(job) -> None:
 
 def diagnostics_figure(job) -> None:
     """Diagnostics figure of one system at one chosen point."""
-    from replicate.figures.diagnostics import make
-
     start(job)
     settings = job.params.settings
-    make({**settings["sweep"], "case_file": settings["case_file"]}, job.input.sweep,
+    pipeline.diagnostics_figure({**settings["sweep"], "case_file": settings["case_file"]}, job.input.sweep,
          job.wildcards.system, job.wildcards.key, settings["resolution"], job.output.png,
          job.output.pdf, listed=settings["listed"], integrator=settings["integrator"],
          fit_results=job.input.get("fit_results"), case_name=job.wildcards.case)

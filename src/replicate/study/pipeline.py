@@ -24,8 +24,9 @@ import yaml
 
 from replicate import io
 from replicate.analysis.orbits.tracing import OrbitStudySettings, run_case_study
-from replicate.analysis.sweep import (SweepResolution, gather_sweep, load_sweep_case,
-                                      run_continuation, run_independent_chunk)
+from replicate.analysis.sweep import (SweepResolution, gather_sweep, independent_point,
+                                      load_sweep_case, read_sweep, run_continuation,
+                                      run_independent_chunk)
 from replicate.results.claims import write_report
 from replicate.results.maps.grid import Axis, directions, row_name
 from replicate.results.maps.row import row_case_data, row_resolution
@@ -179,3 +180,74 @@ def run_map_row(case, axis: Axis, value: float, resolution: SweepResolution, ome
     io.write_json(paths["row"], record)
     log.info("%s: row done in %.1f s CPU", name, time.process_time() - started)
     return record
+
+
+# ---------------------------------------------------------------- diagnostics figures
+
+def diagnostics_point_figure(case, point, fields_, integrator: Mapping, *, fit_results=None):
+    """The diagnostics figure of ``point``, whose sweep fields are ``fields_`` (its sweep-table
+    row, or :func:`replicate.analysis.sweep.independent_point`; None: the kind is absent). Records
+    :data:`~replicate.analysis.diagnostics.SECTION_PERIODS` periods from the point's final state
+    with ``integrator`` (:func:`~replicate.analysis.diagnostics.simulate_window`). Returns the
+    figure, the point
+    (its ``reason`` says why the figure is empty, if it is) and the class information drawn."""
+    from replicate.analysis.diagnostics import SAMPLES_PER_PERIOD, SECTION_PERIODS, simulate_window
+    from replicate.figures.diagnostics import DiagnosticPoint, plot_diagnostics
+
+    trajectory, info = None, {}
+    if fields_ is not None:
+        if fields_["status"] != 0:
+            point = DiagnosticPoint(point.key, point.system, point.omega, None,
+                                    f"integration failed: {fields_['status_message']}")
+        else:
+            trajectory, message = simulate_window(
+                case, point.system, point.omega, fields_["final_state"],
+                section_periods=SECTION_PERIODS, samples_per_period=SAMPLES_PER_PERIOD,
+                integrator=integrator, fit_results=fit_results,
+            )
+            if trajectory is None:
+                point = DiagnosticPoint(point.key, point.system, point.omega, None,
+                                        f"recording failed: {message}")
+            info = dict(
+                motion_class=fields_["motion_class"], period=int(fields_["period"]),
+                largest_lyapunov=float(fields_["largest_lyapunov"]),
+                largest_lyapunov_err=float(fields_["largest_lyapunov_err"]),
+            )
+    fig = plot_diagnostics(trajectory, point, **info) if trajectory is not None else (
+        plot_diagnostics(None, point))
+    return fig, point, info
+
+
+def diagnostics_figure(case, sweep_table, system, key, resolution, png, pdf, *, listed, integrator,
+                       fit_results=None, case_name=None):
+    """Pick the point ``key`` of ``system`` from its sweep table, record it, draw, save.
+
+    ``case``: the job's case spec, or a case file
+    (:func:`replicate.analysis.sweep.load_sweep_case`); ``listed``: the case's extra diagnostics
+    frequencies (its ``diagnostics:`` list); ``integrator``: the window's
+    (:func:`~replicate.analysis.diagnostics.simulate_window`)."""
+    import matplotlib.pyplot as plt
+
+    from replicate.figures.diagnostic_keys import AUTO_KINDS
+    from replicate.figures.diagnostics import pick_points
+
+    case = load_sweep_case(case, case_name)
+    resolution = SweepResolution.from_mapping(resolution)
+    listed = list(listed)
+    picks = {p.key: p for p in pick_points(read_sweep(sweep_table), system, listed)}
+    if key not in picks:
+        raise ValueError(f"`key` must be one of {', '.join(picks)}, got {key!r}")
+    point = picks[key]
+    fields_ = None
+    if point.row is not None:
+        if key in AUTO_KINDS:
+            fields_ = point.row.to_dict()
+        else:
+            fields_ = independent_point(case, system, point.omega, resolution,
+                                        fit_results=fit_results)
+    fig, point, info = diagnostics_point_figure(case, point, fields_, integrator,
+                                                fit_results=fit_results)
+    log.info("diagnostics %s %s: Omega=%s %s", system, key, point.omega, info or point.reason)
+    io.save_figure(fig, png, pdf)
+    plt.close(fig)
+    return point, info
