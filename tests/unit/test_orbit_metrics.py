@@ -292,6 +292,42 @@ def test_a_step_across_a_join_is_no_jump_and_the_joined_piece_is_one_attractor()
     assert stable_sheets(branches, grid).tolist() == [1, 1, 1, 0]
 
 
+def test_a_join_beyond_a_branch_that_stopped_short_is_one_attractor():
+    """The paper run's System D, period 4: branch 0 is stable up to 1.0815, where its corrector
+    failed (a grazing: the crossings of D = +b go from 4 to 6 there); branch 1, traced down from
+    1.2, ended at 1.0821 on branch 0's orbit (``joined branch 0``), beyond branch 0's last
+    point. The two sheets are one attractor: the sweep steps from one to the other without a
+    jump, in both directions. A join whose nearest end of the joined branch is a bifurcation
+    is not bridged this way."""
+    from replicate.analysis.orbits.metrics import sweep_jumps
+
+    points = pd.DataFrame(columns=["kind", "omega", "branch"])
+    failed = "corrector failed with ds < 1e-05 after Omega = 1.0815"
+
+    def case(message0, stable0=(True, True, True)):
+        return pd.concat([
+            _branch(0, [1.05, 1.07, 1.0815], list(stable0), period=4,
+                    message=f"left [0.1, 3] at Omega = 0.1; {message0}"),
+            _branch(1, [1.0821, 1.1, 1.2], [True] * 3, period=4, origin="sweep point up #60",
+                    message="joined branch 0 at Omega = 1.0821 (the same period-4 orbit); "
+                            "left [0.1, 3] at Omega = 3"),
+        ])
+
+    up = _steps("up", [1.08, 1.09], [0, 1], [1, 0])
+    down = _steps("down", [1.09, 1.08], [1, 0], [0, 1])
+    steps = pd.concat([up, down])
+    assert sweep_jumps(steps, points, case(failed), grid_step=0.01)[:2] == (0, 0)
+    # branch 0's stable sheet ending at a located fold (1.08) is not a branch that stopped
+    # short: two attractors, and the up sweep's step from one to the other is a jump at the fold
+    fold = pd.DataFrame({"kind": ["fold"], "omega": [1.08], "period": [4], "branch": [0],
+                         "flank": [""], "stable_before": [True], "stable_after": [False],
+                         "segment": [1]})
+    steps = pd.concat([_steps("up", [1.075, 1.09], [0, 1], [1, 0]),
+                       _steps("down", [1.09, 1.075], [1, 0], [0, 1])])
+    n, _, listed = sweep_jumps(steps, fold, case(failed, (True, True, False)), grid_step=0.01)
+    assert n == 2 and [j["explained_by"] for j in listed] == ["fold", ""]
+
+
 def test_a_join_segment_is_clipped_by_the_joined_piece_of_the_other_branch_only():
     """Branch 0 rises to a fold at 1.25, turns back to 1.1 and rises again to 1.8 (a second,
     distinct orbit over 1.1-1.8); branch 1 joined it at 1.25 coming down from 1.5. Its join

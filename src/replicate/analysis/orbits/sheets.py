@@ -270,9 +270,28 @@ def sheet_at_omega(sheets: dict[int, list[Sheet]], branch: int, omega: float,
     return found[0] if found else None
 
 
+def _sheet_stopped_short(sheets: dict[int, list[Sheet]], branch: int, omega: float) -> Sheet | None:
+    """The sheet of ``branch`` whose end nearest ``omega`` is the branch's own end (a corrector
+    that failed, a stall: an end that explains nothing and joins nothing), when no sheet of the
+    branch spans ``omega``: the branch stopped short of where another branch found its orbit
+    again (e.g. at a grazing, where the corrector's Newton map has a kink), so the join goes on
+    from that end. None if the nearest end is a bifurcation or the branch has no sheet."""
+    best = None
+    for s in sheets.get(int(branch), ()):
+        for end in s.ends:
+            if best is None or abs(end.omega - omega) < abs(best[1].omega - omega):
+                best = (s, end)
+    if best is None:
+        return None
+    sheet, end = best
+    return sheet if end.kind == "branch end" and not end.explains and end.joined < 0 else None
+
+
 def attractor_ids(sheets: dict[int, list[Sheet]]) -> dict[tuple[int, int], int]:
     """``{(branch, first): id}``: sheets joined along a branch join (an end ``joined branch k``
-    whose Omega lies on a sheet of branch ``k``) share an id, every other sheet has its own."""
+    whose Omega lies on a sheet of branch ``k``, or beyond branch ``k``'s sheets where that
+    branch stopped short, :func:`_sheet_stopped_short`) share an id, every other sheet has its
+    own."""
     keys = [(s.branch, s.first) for ss in sheets.values() for s in ss]
     parent = {k: k for k in keys}
 
@@ -287,7 +306,9 @@ def attractor_ids(sheets: dict[int, list[Sheet]]) -> dict[tuple[int, int], int]:
             for end in s.ends:
                 if end.joined < 0:
                     continue
-                other = ss[0] if end.kind == CLOSED else sheet_at_omega(sheets, end.joined, end.omega)
+                other = ss[0] if end.kind == CLOSED else (
+                    sheet_at_omega(sheets, end.joined, end.omega)
+                    or _sheet_stopped_short(sheets, end.joined, end.omega))
                 if other is not None:
                     parent[find((s.branch, s.first))] = find((other.branch, other.first))
     roots = sorted({find(k) for k in keys})
