@@ -213,8 +213,8 @@ def diagnostics_point_figure(case, point, fields_, integrator: Mapping, *, fit_r
                 largest_lyapunov=float(fields_["largest_lyapunov"]),
                 largest_lyapunov_err=float(fields_["largest_lyapunov_err"]),
             )
-    fig = plot_diagnostics(trajectory, point, **info) if trajectory is not None else (
-        plot_diagnostics(None, point))
+    # an empty figure (no trajectory) draws no class information
+    fig = plot_diagnostics(trajectory, point, **(info if trajectory is not None else {}))
     return fig, point, info
 
 
