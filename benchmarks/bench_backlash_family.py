@@ -17,9 +17,11 @@ Two measurements, each a ratio of CPU times taken interleaved in this one proces
 * **per sweep integration**: DOPRI5 ``integrate_periods`` at the sweep's rtol 1e-6 with the
   sweep's instrumentation (events D = -/+ b, contact-loss time, extrema of X5), 400 periods.
 
-Pairs: System A (``rhs_a``) vs ``piecewise_linear`` k = 1, System B (``rhs_b``) vs
-``polynomial`` with B's coefficients, each per kind and dispatching (results bitwise equal,
-checked here again), and, for scale, the ``smoothed_dead_zone`` (epsilon = 0.05, and system C's
+Pairs: System A vs ``piecewise_linear`` k = 1, System B vs ``polynomial`` with B's
+coefficients, each per kind and dispatching (results bitwise equal, checked here again; since
+issue 23 System A and B *are* those per-kind fields, so the per-kind ratios are 1 by
+construction: the recorded results measured them against the paper's own fields ``rhs_a``,
+``rhs_b``, which they replaced), and, for scale, the ``smoothed_dead_zone`` (epsilon = 0.05, and system C's
 0.2) against A and a 306-point ``tabulated`` polynomial against B (per kind). The smoothed dead
 zone also runs as it was before issue 24's lever 5 (``*_quadrature``: its ramp by the 48-node
 quadrature at every evaluation, the field built here) beside the shipped Chebyshev pieces.

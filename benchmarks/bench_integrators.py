@@ -54,7 +54,8 @@ from replicate._numba import jit
 from replicate.io import write_json
 from replicate.ode import IntegratorOptions, integrate_periods, integrate_rk4
 from replicate.physics.case_loading import load_case
-from replicate.physics.model import PARAMETER_INDEX, gear_model, rest_state, rhs_b
+from replicate.physics.model import I_BACKLASH, PARAMETER_INDEX, gear_model, rest_state
+from replicate.physics.model import rhs_polynomial as rhs_b
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -72,7 +73,8 @@ TARGETS = (1e-5, 1e-7, 1e-9)
 def python_rhs(system: str, p: np.ndarray):
     """``f(t, y)`` in plain Python floats for solve_ivp."""
     q = {name: float(p[i]) for name, i in PARAMETER_INDEX.items()}
-    coeffs = [float(c) for c in p[len(PARAMETER_INDEX) : len(PARAMETER_INDEX) + int(q["n_poly"])]]
+    # System B's block [kind, n, edge (0), alpha_1, alpha_3, ...] (System A's is not read)
+    coeffs = [float(c) for c in p[I_BACKLASH + 3 : I_BACKLASH + 1 + int(p[I_BACKLASH + 1])]]
     omega, cot, b, phi = q["omega"], q["cot_beta"], q["b"], q["phi"]
 
     def backlash(d):
@@ -267,8 +269,9 @@ static void rhs(double t, const double *y, const double *p, double *dy) {
     double d = y[4] - cot * y[0] + cot * y[2] - (p[I_E0] + p[I_EA] * c);
     double dr = y[5] - cot * y[1] + cot * y[3] + p[I_EA] * p[I_OMEGA] * s;
     double x2 = d * d, acc = 0.0;
-    int n = (int)p[I_N_POLY];
-    for (int i = n - 1; i >= 0; --i) acc = acc * x2 + p[I_POLY + i];
+    /* the polynomial block: [kind, n, edge (0), alpha_1, alpha_3, ...] from I_BACKLASH */
+    int n = (int)p[I_BACKLASH + 1] - 1;
+    for (int i = n - 1; i >= 0; --i) acc = acc * x2 + p[I_BACKLASH + 3 + i];
     double stiff = p[I_K33] * (1.0 + p[I_K] * (c * p[I_COS_PHI] - s * p[I_SIN_PHI]));
     double mesh = 2.0 * p[I_XI33] * dr + stiff * d * acc;
     double force = p[I_FM];

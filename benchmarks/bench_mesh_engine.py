@@ -48,8 +48,8 @@ from replicate.ode import (IntegratorOptions, Trajectory, VectorField, integrate
                            no_events)
 from replicate.ode.tableau import DOPRI_A, DOPRI_C, DOPRI_E
 from replicate.physics.case_loading import load_case
-from replicate.physics.model import (CONTACT_LOSS_SIGNS, mesh_model, mesh_rhs_a, mesh_rhs_b,
-                                     mesh_rhs_smoothed_dead_zone)
+from replicate.physics.model import (CONTACT_LOSS_SIGNS, mesh_model, mesh_rhs_piecewise_linear,
+                                     mesh_rhs_polynomial, mesh_rhs_smoothed_dead_zone)
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -280,7 +280,8 @@ def main():
     n_transient = 200 if args.quick else N_TRANSIENT
     omegas = OMEGAS[::2] if args.quick else OMEGAS
     plain_loops = {rhs: plain_loop(rhs)
-                   for rhs in (mesh_rhs_a, mesh_rhs_b, mesh_rhs_smoothed_dead_zone)}
+                   for rhs in (mesh_rhs_piecewise_linear, mesh_rhs_polynomial,
+                               mesh_rhs_smoothed_dead_zone)}
     rows = []
     for system in SYSTEMS:
         for omega in omegas:

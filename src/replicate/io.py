@@ -9,9 +9,9 @@ just write.
 
 Provenance: a job first declares what produced its tables (:func:`set_provenance`: the
 resolution, the integrator settings, the package version and commit); every table it then writes
-carries that record, a parquet file in its key-value metadata (:data:`PROVENANCE_KEY`), a CSV
-file in a JSON sidecar (:func:`provenance_file`), and every figure a small note of the
-resolution. The record holds no time, so a rerun of the same commit writes the same bytes.
+carries that record, a parquet file in its key-value metadata (:data:`PROVENANCE_KEY`), a CSV,
+JSON or Markdown file in a JSON sidecar (:func:`provenance_file`), and every figure a small note
+of the resolution. The record holds no time, so a rerun of the same commit writes the same bytes.
 """
 
 from __future__ import annotations
@@ -110,6 +110,7 @@ def _verified(tmp: Path, path: Path, check) -> None:
 
 
 def write_text(path: str | Path, text: str) -> None:
+    """Write ``text``; a Markdown table (``.md``) gets the declared provenance's sidecar."""
     path = Path(path)
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
@@ -119,6 +120,8 @@ def write_text(path: str | Path, text: str) -> None:
                 raise damaged(t, "text", "its content differs from what was written")
 
         _verified(tmp, path, check)
+    if path.suffix == ".md":
+        _write_provenance_of(path)
 
 
 #: The first line of a file written by :func:`write_checked_bytes`: the SHA-256 of the rest.
@@ -174,9 +177,21 @@ def provenance() -> dict | None:
 
 
 def provenance_file(path: str | Path) -> Path:
-    """The JSON sidecar holding the provenance of CSV table ``path``: ``<path>.provenance.json``."""
+    """The JSON sidecar holding the provenance of table ``path`` (CSV, JSON, Markdown):
+    ``<path>.provenance.json``."""
     path = Path(path)
     return path.with_name(path.name + ".provenance.json")
+
+
+def is_provenance_file(path: str | Path) -> bool:
+    """Whether ``path`` is a provenance sidecar (:func:`provenance_file`), not a table."""
+    return Path(path).name.endswith(".provenance.json")
+
+
+def _write_provenance_of(path: Path) -> None:
+    """The sidecar of table ``path``, if this process declared a provenance."""
+    if _provenance is not None:
+        write_json(provenance_file(path), _provenance)
 
 
 def _jsonable(data: Any) -> str:
@@ -184,6 +199,7 @@ def _jsonable(data: Any) -> str:
 
 
 def write_json(path: str | Path, data: Any) -> None:
+    """Write ``data`` as JSON (sorted keys); with the declared provenance's sidecar."""
     path = Path(path)
     text = _jsonable(data)
     with atomic_path(path) as tmp:
@@ -194,6 +210,8 @@ def write_json(path: str | Path, data: Any) -> None:
                 raise damaged(t, "JSON", "it reads back different from what was written")
 
         _verified(tmp, path, check)
+    if not is_provenance_file(path):
+        _write_provenance_of(path)
 
 
 def read_json(path: str | Path) -> Any:
@@ -226,8 +244,7 @@ def write_csv(path: str | Path, frame) -> None:
                 )
 
         _verified(tmp, path, check)
-    if _provenance is not None:
-        write_json(provenance_file(path), _provenance)
+    _write_provenance_of(path)
 
 
 def read_csv(path: str | Path, columns=(), **kwargs):

@@ -1,15 +1,15 @@
-"""The gear model with any backlash function (``model.backlash_model``, issue 15) against the
-model's own Systems A and B, which these tests treat as the independent references:
+"""The gear model with any backlash function (``model.backlash_model``, issue 15):
 
-* ``piecewise_linear`` with contact stiffness 1 and ``polynomial`` with System B's coefficients
-  reproduce System A and System B **bitwise**: a trajectory of the 6-state and of the mesh
-  equation, and whole sweep points (class, period, exponents, max |D|, every other field), on
-  the full and on the mesh path. The general field computes ``1.0 * f_PL(D)``, which is
-  ``f_PL(D)`` exactly, and dispatches on a kind code it reads from the parameter vector; any
-  other difference (a reordered sum, an event in another order, another rest state) would show.
 * ``smoothed_dead_zone`` with a small corner width converges to System A on a grid of Omega.
 * ``tabulated`` from samples of the 7th-order polynomial reproduces System B's sweep points.
 * the general field's Jacobian against central differences of its right-hand side.
+
+Systems A and B had fields and a parameter layout of their own until issue 23; the family's
+``piecewise_linear`` (k = 1) and ``polynomial`` fields, which replaced them, were shown bitwise
+equal to them (trajectories of both equations, whole sweep points, the rest states) before the
+change, and the workflow's result trees byte for byte equal across it
+(``benchmarks/results/compare_result_trees_one_layout_ci.txt``); the paper's values of A and B
+are held by the regression baselines since.
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ import pytest
 from helpers import CI_SWEEP_SETTINGS
 
 from replicate.analysis import sweep
-from replicate.ode import IntegratorOptions, integrate_periods
 from replicate.physics import backlash_family as bf
 from replicate.physics import model
 from replicate.physics.backlash import system_coefficients
@@ -46,58 +45,6 @@ def polynomial(case):
 def general_point(case, backlash, omega, resolution):
     return sweep.field_point(case, sweep.sweep_backlash_field(case, backlash, omega), None,
                              resolution)
-
-
-# --------------------------------------------------------------------------------------------
-# bitwise: piecewise_linear (k = 1) is System A, polynomial is System B
-
-
-def _trajectory(field, y0):
-    traj = integrate_periods(field, y0, n_transient=30, n_record=20, extremum_component=0,
-                             inside_signs=model.CONTACT_LOSS_SIGNS,
-                             options=IntegratorOptions(rtol=1e-8, atol=1e-10))
-    assert traj.ok, traj.message
-    return (traj.poincare.tolist(), traj.final_state.tolist(), traj.maxima_values.tolist(),
-            traj.inside_fraction, traj.n_events, traj.observable_max.tolist(),
-            traj.observable_min.tolist())
-
-
-@pytest.mark.parametrize("omega", [1.11, 1.5])
-def test_piecewise_linear_trajectory_is_system_as_bitwise(case, omega):
-    """Period-5 and chaotic motion, with kink crossings every period (events landed on)."""
-    a = model.gear_model(case, "A", omega)
-    g = model.backlash_model(case, bf.PiecewiseLinear(b=1.0, k=1.0), omega)
-    assert g.n_events == a.n_events == 2
-    y0 = model.rest_state(a.params, "A")
-    assert model.rest_state(g.params, None).tolist() == y0.tolist()
-    full_a, full_g = _trajectory(a, y0), _trajectory(g, y0)
-    assert full_a[4] > 0  # the trajectory crosses the kinks
-    assert full_g == full_a
-    mesh_a, mesh_g = model.mesh_field_from(a), model.mesh_field_from(
-        model.backlash_model(case, bf.PiecewiseLinear(), omega))
-    z0 = model.rest_mesh_state(a.params, "A")
-    assert model.rest_mesh_state(g.params, None).tolist() == z0.tolist()
-    assert _trajectory(mesh_g, z0) == _trajectory(mesh_a, z0)
-
-
-@pytest.mark.parametrize("omega, equations", [(2.0, "full"), (1.11, "mesh"), (1.5, "mesh")])
-def test_piecewise_linear_sweep_point_is_system_as_bitwise(case, omega, equations):
-    """Every field of the point's row (class, period, spectrum, max |D|, samples, ...)."""
-    res = replace(RESOLUTION, equations=equations)
-    a = sweep.independent_point(case, "A", omega, res)
-    g = general_point(case, bf.PiecewiseLinear(), omega, res)
-    assert a["status"] == 0
-    assert g == a
-
-
-def test_polynomial_sweep_point_is_system_bs_bitwise(case, polynomial):
-    res = replace(RESOLUTION, equations="mesh")
-    b = sweep.independent_point(case, "B", 1.5, res)
-    assert b["status"] == 0 and b["period"] == 2
-    assert general_point(case, polynomial, 1.5, res) == b
-    assert model.rest_displacement(
-        model.backlash_model(case, polynomial, 1.5).params, None
-    ) == model.rest_displacement(model.gear_model(case, "B", 1.5).params, "B")
 
 
 def test_kink_events_decide_event_failures_by_kind(case, polynomial):

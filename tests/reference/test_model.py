@@ -19,6 +19,7 @@ import re
 import numpy as np
 import pytest
 
+from replicate.physics import backlash_family as bf
 from replicate.physics import model
 from replicate.physics.backlash import read_adopted_polynomial
 from replicate.physics.case_loading import load_case
@@ -275,9 +276,16 @@ def test_system_b_has_no_events(case):
     assert field.n_events == 0
 
 
+def _block(p) -> list[float]:
+    """The backlash block of a parameter vector, read from its layout."""
+    return p[model.I_BACKLASH:].tolist()
+
+
 def _coefficients(p) -> list[float]:
-    """System B's polynomial coefficients, read from the parameter vector's layout."""
-    return p[model.I_POLY : model.I_POLY + int(p[model.I_N_POLY])].tolist()
+    """A polynomial's coefficients, read from its block (after the kind, size and edge)."""
+    block = _block(p)
+    assert block[0] == bf.KIND_POLYNOMIAL and block[2] == 0.0
+    return block[3:]
 
 
 def test_parameter_vector_layout(case, repo_root):
@@ -288,10 +296,12 @@ def test_parameter_vector_layout(case, repo_root):
                  "e_0", "e_a", "f_a", "omega_a_ratio", "phi", "f_z"):
         assert named[name] == case.parameters[name], name
     assert named["cot_beta"] == pytest.approx(1 / math.tan(math.radians(15.0)), rel=1e-15)
-    assert _coefficients(p) == adopted_coefficients(repo_root)
-    assert p.size == model.I_POLY + 4 and p[model.I_N_POLY] == 4
+    assert model.I_BACKLASH == len(model.PARAMETER_NAMES)
+    # [kind code, n, data]: a polynomial's data are its edge (0: none), then its coefficients
+    assert _block(p) == [bf.KIND_POLYNOMIAL, 5.0, 0.0, *adopted_coefficients(repo_root)]
     pa = model.gear_model(case, "A", 2.5).params
-    assert pa.size == model.I_POLY and pa[model.I_N_POLY] == 0
+    # piecewise_linear: b, then the contact stiffness ratio (System A: 1)
+    assert _block(pa) == [bf.KIND_PIECEWISE_LINEAR, 2.0, case.parameters["b"], 1.0]
 
 
 def test_any_polynomial_order(case, repo_root):
@@ -320,9 +330,9 @@ def test_bad_system(case, system):
 
 
 def test_bad_coefficients(case):
-    with pytest.raises(ValueError, match="`coefficients` must be None for system 'A'"):
+    with pytest.raises(ValueError, match=r"`coefficients` must be None for system 'A' \(piecewise_linear\)"):
         model.gear_model(case, "A", 1.0, coefficients=np.array([1.0]))
-    with pytest.raises(ValueError, match="`coefficients` must be a 1-D array of finite"):
+    with pytest.raises(ValueError, match="`coefficients` must be a non-empty 1-D array of finite"):
         model.gear_model(case, "B", 1.0, coefficients=np.array([1.0, np.nan]))
 
 

@@ -143,7 +143,9 @@ def test_the_readme_holds_the_block_of_the_pinned_run(tmp_path):
 
     spec, table = _pinned()
     block = readme_block(decompose(table, spec), read_csv(PINNED / "decomposition_claims.csv"),
-                         spec, table, "decomposition")
+                         spec, table, "decomposition",
+                         {"markdown": "results/decomposition/tables/decomposition.md",
+                          "claims": "results/decomposition/tables/decomposition_claims.csv"})
     readme = (REPO / "README.md").read_text(encoding="utf-8")
     if R.extract(readme, "README.md", README_BLOCK) != block:
         begin, end = R.markers(README_BLOCK)

@@ -18,7 +18,6 @@ LAYOUT = ROOT / "src" / "replicate" / "study" / "layout.py"
 PATH = re.compile(r"(?<![\w.])(results|logs)/[^\s`'\"()]*\{")
 #: Text written into a result (a Markdown table's caption naming its file) by the results layer,
 #: which cannot import the layout (layer 6): left to pass in from the jobs (issue 23, still open).
-KNOWN = {"src/replicate/results/decomposition.py", "src/replicate/results/readme_results.py"}
 
 
 def _python_strings(path: Path):
@@ -68,7 +67,7 @@ def _sources():
 
 
 def test_no_results_or_logs_path_outside_the_layout():
-    problems = [p for p in layout_violations(_sources()) if p.split(":")[0] not in KNOWN]
+    problems = layout_violations(_sources())
     assert not problems, "a results/ or logs/ path outside replicate.study.layout:\n" + \
         "\n".join(problems)
 

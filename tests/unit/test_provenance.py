@@ -41,11 +41,30 @@ def test_csv_gets_a_sidecar_and_keeps_its_bytes(tmp_path, declared):
     assert io.provenance_file(tmp_path / "a.csv").name == "a.csv.provenance.json"
 
 
+def test_json_and_markdown_get_a_sidecar_and_keep_their_bytes(tmp_path, declared):
+    io.write_json(tmp_path / "a.json", {"x": 1})
+    io.write_text(tmp_path / "a.md", "| x |\n")
+    io.write_text(tmp_path / "a.yaml", "x: 1\n")  # not a table: no sidecar
+    assert (tmp_path / "a.json").read_text() == '{\n  "x": 1\n}\n'
+    assert (tmp_path / "a.md").read_text() == "| x |\n"
+    for name in ("a.json", "a.md"):
+        assert io.read_json(io.provenance_file(tmp_path / name)) == RECORD
+    # a sidecar has none of its own; the sidecars are told apart from the tables
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "a.json", "a.json.provenance.json", "a.md", "a.md.provenance.json", "a.yaml"]
+    assert io.is_provenance_file(tmp_path / "a.json.provenance.json")
+    assert not io.is_provenance_file(tmp_path / "a.json")
+
+
 def test_nothing_is_added_without_a_declared_record(tmp_path):
     io.set_provenance(None)
     io.write_csv(tmp_path / "a.csv", pd.DataFrame({"x": [1]}))
     io.write_parquet(tmp_path / "a.parquet", pd.DataFrame({"x": [1]}))
+    io.write_json(tmp_path / "a.json", {"x": 1})
+    io.write_text(tmp_path / "a.md", "x\n")
     assert not io.provenance_file(tmp_path / "a.csv").exists()
+    assert not io.provenance_file(tmp_path / "a.json").exists()
+    assert not io.provenance_file(tmp_path / "a.md").exists()
     assert io.PROVENANCE_KEY not in pq.read_schema(tmp_path / "a.parquet").metadata
 
 

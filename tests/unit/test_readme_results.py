@@ -28,7 +28,7 @@ def fixture_block(paper_claims, fixture_table) -> str:
     """The block as the pinned paper run gives it: the claims judged on its summary (as rules
     comparison_summary, claims_report and readme_results do; that these are the pinned verdicts
     is test_claims_regression's)."""
-    return R.render(paper_claims, fixture_table, "paper")
+    return R.render(paper_claims, fixture_table, "results/paper/claims_report.md")
 
 
 def test_committed_readme_holds_the_block_of_the_pinned_paper_run(tmp_path, fixture_block):
@@ -64,7 +64,7 @@ def test_block_numbers_come_from_the_summary(paper_claims, fixture_table, fixtur
 def test_a_missing_number_is_shown_missing_not_as_a_number():
     table = pd.DataFrame({"system": ["A"], "branch": ["independent"], "metric": ["n_points"],
                           "value": [10.0]})
-    block = R.render([{"id": "x", "verdict": "NOT EVALUABLE"}], table, "c")
+    block = R.render([{"id": "x", "verdict": "NOT EVALUABLE"}], table, "results/c/claims_report.md")
     row = next(line for line in block.splitlines() if line.startswith("| period-1 share"))
     assert row == "| period-1 share of the Omega range | n/a | n/a |"
 
@@ -97,7 +97,8 @@ def test_committed_claims_doc_holds_the_blocks_of_the_pinned_paper_run(tmp_path,
                                                                        fixture_table):
     """docs/claims.md quoted verdicts and fold/grazing counts by hand (29 folds, 31 against 29
     grazing points) after the fixture had moved to 31, 33 and 19, 13: now they are generated."""
-    generated = R.render_claims_doc(paper_claims, fixture_table, "paper")
+    generated = R.render_claims_doc(paper_claims, fixture_table, "paper",
+                                    "results/paper/claims_report.md")
     doc = (REPO / "docs" / "claims.md").read_text(encoding="utf-8")
     stale = [name for name, block in R.named_blocks(generated).items()
              if R.extract(doc, "docs/claims.md", name) != block]
@@ -113,7 +114,8 @@ def test_committed_claims_doc_holds_the_blocks_of_the_pinned_paper_run(tmp_path,
 
 def test_claims_doc_numbers_come_from_the_summary(paper_claims, fixture_table):
     table = fixture_table
-    block = R.named_blocks(R.render_claims_doc(paper_claims, table, "paper"))["claims-verdicts"]
+    doc = R.render_claims_doc(paper_claims, table, "paper", "results/paper/claims_report.md")
+    block = R.named_blocks(doc)["claims-verdicts"]
     judged = {c["id"]: c["verdict"] for c in paper_claims}
     verdicts = list(judged.values())
     assert block.startswith(f"{len(verdicts)} claims, `paper` case, 2000 Omega points")
@@ -148,4 +150,4 @@ def test_an_unknown_verdict_is_refused_not_dropped():
     table = pd.DataFrame({"system": ["A"], "branch": ["independent"], "metric": ["n_points"],
                           "value": [10.0]})
     with pytest.raises(ValueError, match="MAYBE"):
-        R.render_claims_verdicts([{"id": "x", "verdict": "MAYBE"}], table, "c")
+        R.render_claims_verdicts([{"id": "x", "verdict": "MAYBE"}], table, "c", "r.md")

@@ -87,9 +87,9 @@ from replicate.physics.model import (
     full_state,
     mesh_field_from,
     mesh_state,
-    pack_parameters,
+    pack_scalars,
     N_EVENTS_A,
-    events_a,
+    contact_events,
     gear_model,
     mesh_period,
     relative_displacement,
@@ -365,7 +365,7 @@ def check_complete(frame: pd.DataFrame, points: int, modes: Sequence[str]) -> No
 def sweep_field(case, system: str, omega: float, fit_results=None) -> VectorField:
     """The gear model of ``system`` at ``omega``, instrumented for the sweep.
 
-    Both systems get the kink surfaces ``D = -/+ b`` as event functions (``model.events_a``) and
+    Both systems get the kink surfaces ``D = -/+ b`` as event functions (``model.contact_events``) and
     ``D`` as an observable: for System A the events are the kinks the integrator must not step
     across; for System B (smooth) they only make the time inside the backlash exact.
     """
@@ -383,7 +383,7 @@ def instrumented_field(base: VectorField, omega: float) -> VectorField:
     """``base`` at ``omega`` with the sweep's instrumentation (:func:`sweep_field`)."""
     return replace(
         base,
-        events=events_a,
+        events=contact_events,
         n_events=N_EVENTS_A,
         observables=model_observables,
         n_observables=1,
@@ -1187,7 +1187,7 @@ class Progress:
 def axial_level(case) -> float:
     """The largest axial Lyapunov exponent (-xi for under-damped axial modes): a periodic motion's
     largest exponent sits here (``model.axial_exponents``); shown as a line in the LLE figures."""
-    return float(axial_exponents(pack_parameters(case, 1.0))[0])
+    return float(axial_exponents(pack_scalars(case, 1.0))[0])
 
 
 def check_sweep_settings(case, resolution) -> None:

@@ -414,7 +414,7 @@ def family_derivative(x, p, start):
 def family_events(x, p, start, g):
     """The kink functions of the block at ``p[start:]`` at argument x: ``g[j] = x - kink_j`` in
     the order of :attr:`BacklashFunction.kinks` (piecewise_linear: ``x - b``, ``x + b``, as
-    System A's ``events_a``); nothing for the kinds without kinks."""
+    ``model.contact_events``); nothing for the kinds without kinks."""
     if p[start + BLOCK_KIND] == KIND_PIECEWISE_LINEAR:
         b = p[start + BLOCK_DATA]
         g[0] = x - b
@@ -495,7 +495,7 @@ class PiecewiseLinear(BacklashFunction):
 
     @property
     def kinks(self) -> tuple[float, ...]:
-        # the order of events_a: g = (D - b, D + b)
+        # the order of model.contact_events: g = (D - b, D + b)
         return (self.b, -self.b)
 
     def data(self) -> np.ndarray:

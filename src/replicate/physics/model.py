@@ -16,16 +16,13 @@ with ``f = f_PL`` (System A) or an odd polynomial (System B). The derivation fro
 three equations of motion, and the structural properties (the closed 1-DOF equation for ``D``,
 the four axial Lyapunov exponents, the constant divergence), are in ``docs/model.md``.
 
-All compiled kernels take the flat float64 parameter vector ``p`` laid out by the ``I_*``
-constants below (the one source of truth for the layout); ``pack_parameters`` builds it from a
-validated :class:`~replicate.settings.case.Case`. System B's odd-polynomial coefficients
-``alpha_1, alpha_3, ...`` sit at the end of ``p``, from ``I_POLY`` on, and their number at
-``I_N_POLY``, so one vector carries everything a kernel needs and any polynomial order works.
-
-Any function of the backlash family (``replicate.physics.backlash_family``: piecewise-linear with a
-contact stiffness, polynomial, smoothed dead zone, table) runs through :func:`backlash_model`:
-its block follows the scalars (``I_BACKLASH``, ``n_poly = 0``) and each kind has its own compiled
-fields (``FAMILY_FIELDS``); docs/model.md, section 7.
+All compiled kernels take one flat float64 parameter vector ``p``: the scalars laid out by the
+``I_*`` constants below (the one source of truth for the layout), then, from ``I_BACKLASH`` on,
+the backlash function's block ``[kind code, n, data]`` (``replicate.physics.backlash_family``);
+``pack_parameters`` builds it from a validated :class:`~replicate.settings.case.Case` and a
+backlash function. One vector carries everything a kernel needs, for every function of the
+family: System A is ``piecewise_linear`` with contact stiffness 1, System B a ``polynomial``
+(any order); each kind has its own compiled fields (``FAMILY_FIELDS``); docs/model.md, section 7.
 """
 
 from __future__ import annotations
@@ -39,14 +36,7 @@ import numpy as np
 
 from replicate._numba import jit
 from replicate.ode import VectorField, no_events
-from replicate.physics.backlash import (
-    odd_polynomial,
-    odd_polynomial_derivative,
-    piecewise_linear,
-    piecewise_linear_derivative,
-    _root_of_case,
-    system_coefficients,
-)
+from replicate.physics.backlash import _root_of_case
 from replicate.physics.backlash_family import (
     BLOCK_KIND,
     KIND_PIECEWISE_LINEAR,
@@ -71,8 +61,8 @@ from replicate.physics.backlash_family import (
 
 #: Names of the scalar entries of the parameter vector, in order. Case-file names where they
 #: exist; ``omega`` is the excitation frequency Omega, ``cot_beta`` = 1/tan(beta) (what enters
-#: the equations), ``cos_phi``/``sin_phi`` derived from ``phi``, ``n_poly`` the number of
-#: odd-polynomial coefficients that follow. Build it with ``pack_parameters`` only.
+#: the equations), ``cos_phi``/``sin_phi`` derived from ``phi``; the backlash block follows.
+#: Build it with ``pack_parameters`` only.
 PARAMETER_NAMES = (
     "omega",
     "xi11",
@@ -95,7 +85,6 @@ PARAMETER_NAMES = (
     "f_z",
     "cos_phi",
     "sin_phi",
-    "n_poly",
 )
 I_OMEGA = 0
 I_XI11 = 1
@@ -120,15 +109,9 @@ I_FZ = 18
 #: cos(Omega t + phi) so that one cos/sin pair of Omega t serves every term of the field.
 I_COS_PHI = 19
 I_SIN_PHI = 20
-I_N_POLY = 21
-#: Index of alpha_1; alpha_(2j+1) is at ``I_POLY + j``.
-I_POLY = 22
-#: The general layout of :func:`backlash_model` (any function of
-#: ``replicate.physics.backlash_family``): ``n_poly = 0`` and, from ``I_BACKLASH`` on, the
-#: function's block ``[kind code, n, data]``. System A's vector ends at ``I_POLY`` and System B's
-#: after its coefficients, so a vector has the general layout iff it is longer than
-#: ``I_POLY + n_poly`` (:func:`has_backlash_block`).
-I_BACKLASH = I_POLY
+#: Where the backlash function's block ``[kind code, n, data]`` starts
+#: (``replicate.physics.backlash_family``).
+I_BACKLASH = 21
 
 N_STATE = 6
 STATE_NAMES = ("X1", "X2", "X3", "X4", "X5", "X6")
@@ -136,7 +119,8 @@ STATE_NAMES = ("X1", "X2", "X3", "X4", "X5", "X6")
 #: ``OBS_D`` = the relative mesh displacement D.
 OBS_D = 0
 N_OBSERVABLES = 1
-#: System A's kink surfaces D = b and D = -b.
+#: The contact boundaries D = b and D = -b (System A's kinks; for the smooth functions they
+#: only mark contact loss): the sweep's event functions (:func:`contact_events`).
 N_EVENTS_A = 2
 #: ``inside_signs`` for ``integrate_periods``: inside the backlash when D - b < 0 and D + b > 0.
 CONTACT_LOSS_SIGNS = (-1.0, 1.0)
@@ -146,9 +130,9 @@ PARAMETER_INDEX = {name: i for i, name in enumerate(PARAMETER_NAMES)}
 # The indices are literal module constants because numba freezes globals at compile time; this
 # ties them to the names at import.
 assert [I_OMEGA, I_XI11, I_XI22, I_XI33, I_K11, I_K22, I_K33, I_K, I_MU_P, I_MU_G, I_COT_BETA,
-        I_B, I_E0, I_EA, I_FM, I_FA, I_OMEGA_A_RATIO, I_PHI, I_FZ, I_COS_PHI, I_SIN_PHI,
-        I_N_POLY] == list(range(22))
-assert I_POLY == len(PARAMETER_NAMES)
+        I_B, I_E0, I_EA, I_FM, I_FA, I_OMEGA_A_RATIO, I_PHI, I_FZ, I_COS_PHI, I_SIN_PHI] == \
+    list(range(21))
+assert I_BACKLASH == len(PARAMETER_NAMES)
 
 
 # --------------------------------------------------------------------------------------------
@@ -236,74 +220,21 @@ def _jacobian(p, cos_wt, sin_wt, slope, jac):
 
 
 @jit
-def _polynomial_force(d, p):
-    n = int(p[I_N_POLY])
-    return odd_polynomial(d, p[I_POLY : I_POLY + n])
-
-
-@jit
-def _polynomial_slope(d, p):
-    n = int(p[I_N_POLY])
-    return odd_polynomial_derivative(d, p[I_POLY : I_POLY + n])
-
-
-@jit
-def rhs_a(t, y, p, dydt):
-    """Vector field of System A (piecewise-linear backlash ``f_PL`` with half backlash ``b``)."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    sin_wt = math.sin(wt)
-    d = _displacement(y, p, cos_wt)
-    _field(t, y, p, cos_wt, sin_wt, piecewise_linear(d, p[I_B]), dydt)
-
-
-@jit
-def jac_a(t, y, p, jac):
-    """Jacobian of System A; on a kink ``|D| = b`` it takes the slope ``f_PL`` gives there."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    d = _displacement(y, p, cos_wt)
-    _jacobian(p, cos_wt, math.sin(wt), piecewise_linear_derivative(d, p[I_B]), jac)
-
-
-@jit
-def events_a(t, y, p, g):
-    """System A's kink surfaces: ``g[0] = D - b``, ``g[1] = D + b`` change sign on a crossing."""
+def contact_events(t, y, p, g):
+    """The contact boundaries ``g[0] = D - b``, ``g[1] = D + b`` (``p[I_B]``) of the 6-state field,
+    whatever its backlash function: System A's kinks, which the integrator must not step across;
+    for the smooth functions they only make the time inside the backlash exact."""
     d = relative_displacement_kernel(t, y, p)
     g[0] = d - p[I_B]
     g[1] = d + p[I_B]
 
 
-@jit
-def rhs_b(t, y, p, dydt):
-    """Vector field of System B (odd polynomial, coefficients from ``p[I_POLY:]``)."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    sin_wt = math.sin(wt)
-    d = _displacement(y, p, cos_wt)
-    _field(t, y, p, cos_wt, sin_wt, _polynomial_force(d, p), dydt)
-
-
-@jit
-def jac_b(t, y, p, jac):
-    """Jacobian of System B."""
-    wt = p[I_OMEGA] * t
-    cos_wt = math.cos(wt)
-    d = _displacement(y, p, cos_wt)
-    _jacobian(p, cos_wt, math.sin(wt), _polynomial_slope(d, p), jac)
-
-
-@jit
-def events_b(t, y, p, g):
-    """System B's field is smooth: no event functions (``n_events = 0``)."""
-    return
-
-
-# The fields of the backlash family (backlash_model): one compiled field per kind, each calling
-# its kind's kernels on the block at p[I_BACKLASH:]. Not one field that dispatches on the kind
-# code: that costs 2.0-2.9 times System A's or B's field per evaluation, 1.3-1.4 times per sweep
-# integration (benchmarks/bench_backlash_family.py), where a field per kind costs what A and B
-# cost. ``piecewise_linear`` with k = 1 is System A bitwise, ``polynomial`` System B.
+# The fields of the backlash family: one compiled field per kind, each calling its kind's kernels
+# on the block at p[I_BACKLASH:]. Not one field that dispatches on the kind code: that cost
+# 2.0-2.9 times a kind's own field per evaluation, 1.3-1.4 times per sweep integration
+# (benchmarks/bench_backlash_family.py, measured against the paper's own System A and B fields,
+# which these replaced bitwise: ``piecewise_linear`` with k = 1 is System A, ``polynomial``
+# System B).
 
 
 @jit
@@ -330,7 +261,7 @@ def jac_piecewise_linear(t, y, p, jac):
 
 @jit
 def events_piecewise_linear(t, y, p, g):
-    """The kinks of a ``piecewise_linear`` block, ``g = (D - b, D + b)`` as :func:`events_a`."""
+    """The kinks of a ``piecewise_linear`` block, ``g = (D - b, D + b)`` as :func:`contact_events`."""
     family_events(relative_displacement_kernel(t, y, p), p, I_BACKLASH, g)
 
 
@@ -424,30 +355,6 @@ def _mesh_jacobian(t, p, slope, jac):
 
 
 @jit
-def mesh_rhs_a(t, z, p, dzdt):
-    """Mesh equation of System A (piecewise-linear backlash)."""
-    _mesh_field(t, z, p, piecewise_linear(z[0], p[I_B]), dzdt)
-
-
-@jit
-def mesh_jac_a(t, z, p, jac):
-    """Jacobian of System A's mesh equation (dead-zone slope 0 on ``|D| = b``)."""
-    _mesh_jacobian(t, p, piecewise_linear_derivative(z[0], p[I_B]), jac)
-
-
-@jit
-def mesh_rhs_b(t, z, p, dzdt):
-    """Mesh equation of System B (odd polynomial)."""
-    _mesh_field(t, z, p, _polynomial_force(z[0], p), dzdt)
-
-
-@jit
-def mesh_jac_b(t, z, p, jac):
-    """Jacobian of System B's mesh equation."""
-    _mesh_jacobian(t, p, _polynomial_slope(z[0], p), jac)
-
-
-@jit
 def mesh_rhs_piecewise_linear(t, z, p, dzdt):
     _mesh_field(t, z, p, piecewise_linear_value(z[0], p, I_BACKLASH), dzdt)
 
@@ -489,7 +396,7 @@ def mesh_jac_tabulated(t, z, p, jac):
 
 @jit
 def mesh_events(t, z, p, g):
-    """The contact boundaries ``D = b`` and ``D = -b``: System A's kinks; for System B (smooth)
+    """The contact boundaries ``D = b`` and ``D = -b``: System A's kinks; for the smooth functions
     they only mark where contact is lost, so crossings can be counted (grazing detection)."""
     g[0] = z[0] - p[I_B]
     g[1] = z[0] + p[I_B]
@@ -535,30 +442,6 @@ def _mesh_omega_column(t, p, f, jac):
     jac[2, 0] = 0.0
     jac[2, 1] = 0.0
     jac[2, 2] = 0.0
-
-
-@jit
-def mesh_omega_rhs_a(t, z, p, dzdt):
-    mesh_rhs_a(t, z, p, dzdt)
-    dzdt[2] = 0.0
-
-
-@jit
-def mesh_omega_jac_a(t, z, p, jac):
-    mesh_jac_a(t, z, p, jac)
-    _mesh_omega_column(t, p, piecewise_linear(z[0], p[I_B]), jac)
-
-
-@jit
-def mesh_omega_rhs_b(t, z, p, dzdt):
-    mesh_rhs_b(t, z, p, dzdt)
-    dzdt[2] = 0.0
-
-
-@jit
-def mesh_omega_jac_b(t, z, p, jac):
-    mesh_jac_b(t, z, p, jac)
-    _mesh_omega_column(t, p, _polynomial_force(z[0], p), jac)
 
 
 @jit
@@ -611,8 +494,6 @@ def mesh_omega_jac_tabulated(t, z, p, jac):
 
 #: mesh rhs -> (rhs, jac) of the same field with Omega as its third state
 MESH_OMEGA_FIELDS = {
-    mesh_rhs_a: (mesh_omega_rhs_a, mesh_omega_jac_a),
-    mesh_rhs_b: (mesh_omega_rhs_b, mesh_omega_jac_b),
     mesh_rhs_piecewise_linear: (mesh_omega_rhs_piecewise_linear,
                                 mesh_omega_jac_piecewise_linear),
     mesh_rhs_polynomial: (mesh_omega_rhs_polynomial, mesh_omega_jac_polynomial),
@@ -637,14 +518,10 @@ FAMILY_FIELDS = {
 # parameter vector
 
 
-def pack_parameters(
-    case, omega: float, coefficients: np.ndarray | None = None
-) -> np.ndarray:
-    """The flat float64 parameter vector of ``case`` at excitation frequency ``omega``.
-
-    ``coefficients`` are odd-polynomial coefficients ``alpha_1, alpha_3, ...`` (System B) or
-    ``None`` (System A: ``n_poly = 0``). Layout: ``PARAMETER_NAMES``, then the coefficients.
-    """
+def pack_scalars(case, omega: float) -> np.ndarray:
+    """The scalars of the parameter vector of ``case`` at excitation frequency ``omega``
+    (``PARAMETER_NAMES``; no backlash block: for what reads only the scalars, such as the axial
+    closed forms)."""
     omega = _check_omega(omega)
     params = case.parameters
     values = dict(params)
@@ -652,22 +529,10 @@ def pack_parameters(
     values["cot_beta"] = 1.0 / math.tan(math.radians(params["beta_deg"]))
     values["cos_phi"] = math.cos(params["phi"])
     values["sin_phi"] = math.sin(params["phi"])
-    coefficients = (
-        np.zeros(0) if coefficients is None else np.asarray(coefficients, dtype=np.float64)
-    )
-    if coefficients.ndim != 1 or not np.all(np.isfinite(coefficients)):
-        raise ValueError(
-            f"`coefficients` must be a 1-D array of finite numbers, got {coefficients!r}"
-        )
-    values["n_poly"] = float(coefficients.size)
     missing = [name for name in PARAMETER_NAMES if name not in values]
     if missing:
         raise ValueError(f"`case` lacks model parameter(s) {missing}; allowed case: {case!r}")
-    p = np.empty(I_POLY + coefficients.size, dtype=np.float64)
-    for i, name in enumerate(PARAMETER_NAMES):
-        p[i] = float(values[name])
-    p[I_POLY:] = coefficients
-    return p
+    return np.array([float(values[name]) for name in PARAMETER_NAMES], dtype=np.float64)
 
 
 def with_omega(p: np.ndarray, omega: float) -> np.ndarray:
@@ -677,9 +542,9 @@ def with_omega(p: np.ndarray, omega: float) -> np.ndarray:
     return q
 
 
-def pack_backlash_parameters(case, omega: float, backlash: BacklashFunction) -> np.ndarray:
-    """The parameter vector of ``case`` at ``omega`` in the general layout: the scalars of
-    :func:`pack_parameters` (``n_poly = 0``), then ``backlash.block()`` from ``I_BACKLASH``."""
+def pack_parameters(case, omega: float, backlash: BacklashFunction) -> np.ndarray:
+    """The parameter vector of ``case`` at ``omega`` with the backlash function ``backlash``: the
+    scalars (:func:`pack_scalars`), then ``backlash.block()`` from ``I_BACKLASH``."""
     if not isinstance(backlash, BacklashFunction):
         raise ValueError(
             "`backlash` must be a replicate.physics.backlash_family spec (PiecewiseLinear, "
@@ -693,32 +558,19 @@ def pack_backlash_parameters(case, omega: float, backlash: BacklashFunction) -> 
             f"the {backlash.kind} backlash function's half backlash `b` = {b_own!r} must equal "
             f"case {case.name!r}'s parameters.b = {b_case!r}"
         )
-    return np.concatenate((pack_parameters(case, omega), backlash.block()))
-
-
-def has_backlash_block(p: np.ndarray) -> bool:
-    """Whether ``p`` has the general layout (a backlash block after the scalars)."""
-    return p.size > I_POLY + int(p[I_N_POLY])
+    return np.concatenate((pack_scalars(case, omega), backlash.block()))
 
 
 def backlash_of(p: np.ndarray) -> BacklashFunction:
-    """The backlash function of a parameter vector of any layout: System A's f_PL, System B's
-    polynomial, or the block of the general layout."""
-    if has_backlash_block(p):
-        return from_block(p[I_BACKLASH:])
-    n = int(p[I_N_POLY])
-    if n == 0:
-        return PiecewiseLinear(b=p[I_B])
-    return Polynomial(coefficients=tuple(p[I_POLY : I_POLY + n]))
+    """The backlash function whose block the parameter vector ``p`` carries."""
+    return from_block(p[I_BACKLASH:])
 
 
 def events_are_kinks(p: np.ndarray) -> bool:
-    """Whether the field of ``p`` has kinks on ``D = -/+ b`` (System A, piecewise_linear), so an
+    """Whether the field of ``p`` has kinks on ``D = -/+ b`` (piecewise_linear, System A), so an
     event landing that gives up has stepped the field across a kink. For the smooth functions
     the events ``D = -/+ b`` only mark contact loss."""
-    if has_backlash_block(p):
-        return int(p[I_BACKLASH + BLOCK_KIND]) == KIND_PIECEWISE_LINEAR
-    return int(p[I_N_POLY]) == 0
+    return int(p[I_BACKLASH + BLOCK_KIND]) == KIND_PIECEWISE_LINEAR
 
 
 def _check_omega(omega) -> float:
@@ -747,61 +599,33 @@ def gear_model(
     """The helical-gear vector field of ``case`` for its system ``system`` at ``omega``.
 
     Returns a :class:`~replicate.ode.VectorField` with ``period = 2 pi / omega``, one
-    observable (``D``, index ``OBS_D``) and the parameter vector ``params``. The system's
-    backlash function (``case.system(system)``) selects the layout: the paper's System A
-    (``piecewise_linear`` with contact stiffness 1: ``f_PL`` and two event functions ``D -/+ b``;
-    for the contact-loss fraction pass ``inside_signs=CONTACT_LOSS_SIGNS`` to the integrator)
-    and a ``polynomial`` everywhere (System B's layout: published, fitted or listed
-    coefficients, unless ``coefficients`` are given) have fields of their own; every other
-    function of the family runs on :func:`backlash_model` (the general layout). ``fit_results``
-    (path of ``table1_fit_coefficients.csv`` or {order: coefficients}) is required for a fitted
+    observable (``D``, index ``OBS_D``) and the parameter vector ``params``: the field of the
+    system's backlash function (``case.system(system)``, :func:`backlash_model`); for System A
+    (``piecewise_linear``) its event functions are the kinks ``D -/+ b`` (for the contact-loss
+    fraction pass ``inside_signs=CONTACT_LOSS_SIGNS`` to the integrator). ``coefficients``
+    replace a ``polynomial``'s published, fitted or listed coefficients; ``fit_results`` (path of
+    ``table1_fit_coefficients.csv`` or {order: coefficients}) is required for a fitted
     polynomial; ``root`` is the workflow directory holding ``data/published`` and the tables.
     """
     omega = _check_omega(omega)
     function = case.system(system)["backlash"]
     if root is None:
         root = _root_of_case(case)
-    if _is_system_a(function):
-        if coefficients is not None:
-            raise ValueError(
-                f"`coefficients` must be None for system {system!r} (piecewise-linear), "
-                f"got {coefficients!r}"
-            )
-        p = pack_parameters(case, omega)
-        rhs, jac, events, n_events = rhs_a, jac_a, events_a, N_EVENTS_A
-    elif function["kind"] == "polynomial" and not function.get("linear_beyond"):
-        if coefficients is None:
-            coefficients = system_coefficients(case, system, fit_results=fit_results, root=root)
-        p = pack_parameters(case, omega, coefficients)
-        rhs, jac, events, n_events = rhs_b, jac_b, events_b, 0
-    else:
-        if coefficients is not None:
-            raise ValueError(f"`coefficients` must be None for system {system!r} "
-                             f"({function['kind']}), got {coefficients!r}")
+    if coefficients is None:
         backlash = backlash_from_mapping(function, b=case.parameters["b"], root=root,
                                          fit_results=fit_results)
-        return dataclasses.replace(backlash_model(case, backlash, omega),
-                                   name=f"{case.name}:{system}")
-    return VectorField(
-        rhs=rhs,
-        jac=jac,
-        events=events,
-        n_events=n_events,
-        observables=observables,
-        n_observables=N_OBSERVABLES,
-        n_state=N_STATE,
-        params=p,
-        period=mesh_period(omega),
-        name=f"{case.name}:{system}",
-        state_names=STATE_NAMES,
-    )
-
-
-def _is_system_a(function: Mapping) -> bool:
-    """Whether a backlash entry is the paper's System A (f_PL of the case's b, stiffness 1), which
-    has a field of its own (the general layout gives the same trajectories bitwise, at the cost
-    of a second compiled field)."""
-    return function["kind"] == "piecewise_linear" and float(function.get("k", 1.0)) == 1.0
+    elif function["kind"] == "polynomial":
+        values = np.asarray(coefficients, dtype=np.float64)
+        if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
+            raise ValueError(f"`coefficients` must be a non-empty 1-D array of finite numbers "
+                             f"(powers 1, 3, 5, ...), got {coefficients!r}")
+        backlash = Polynomial(coefficients=tuple(values),
+                              linear_beyond=function.get("linear_beyond", 0.0))
+    else:
+        raise ValueError(f"`coefficients` must be None for system {system!r} "
+                         f"({function['kind']}), got {coefficients!r}")
+    return dataclasses.replace(backlash_model(case, backlash, omega),
+                               name=f"{case.name}:{system}")
 
 
 def mesh_model(
@@ -825,16 +649,15 @@ def mesh_model(
 
 def backlash_model(case, backlash: BacklashFunction, omega: float) -> VectorField:
     """The helical-gear vector field of ``case`` at ``omega`` with any backlash function of
-    ``replicate.physics.backlash_family`` (the general layout, :func:`pack_backlash_parameters`).
+    ``replicate.physics.backlash_family`` (its parameter vector: :func:`pack_parameters`).
 
     The compiled field is that of the function's kind (``FAMILY_FIELDS``: ``rhs_<kind>``,
     ``jac_<kind>``); its event functions are the function's declared kinks (``backlash.kinks``:
     ``D - b``, ``D + b`` for piecewise_linear, :func:`events_piecewise_linear`; none otherwise).
-    ``PiecewiseLinear(b, k=1)`` gives System A's trajectories bitwise (tests/reference/
-    test_backlash_family_model.py). A kind with its own ``b`` must have the case's ``b``.
+    A kind with its own ``b`` must have the case's ``b``.
     """
     omega = _check_omega(omega)
-    p = pack_backlash_parameters(case, omega, backlash)
+    p = pack_parameters(case, omega, backlash)
     rhs, jac = FAMILY_FIELDS[backlash.code][:2]
     return VectorField(
         rhs=rhs,
@@ -853,12 +676,7 @@ def backlash_model(case, backlash: BacklashFunction, omega: float) -> VectorFiel
 
 def mesh_field_from(full: VectorField) -> VectorField:
     """The mesh equation with the parameter vector (and so the system) of a 6-state field."""
-    if has_backlash_block(full.params):
-        rhs, jac = FAMILY_FIELDS[int(full.params[I_BACKLASH])][2:]
-    elif int(full.params[I_N_POLY]) == 0:
-        rhs, jac = mesh_rhs_a, mesh_jac_a
-    else:
-        rhs, jac = mesh_rhs_b, mesh_jac_b
+    rhs, jac = FAMILY_FIELDS[int(full.params[I_BACKLASH + BLOCK_KIND])][2:]
     return VectorField(
         rhs=rhs,
         jac=jac,
@@ -1019,20 +837,15 @@ def rest_mesh_state(p: np.ndarray, system: str) -> np.ndarray:
 def rest_displacement(p: np.ndarray, system: str) -> float:
     """``D*`` of the loaded static equilibrium, ``k33 f(D*) = f_m`` (see :func:`rest_state`).
 
-    A vector of the general layout (:func:`backlash_model`) carries its backlash function, and
-    ``system`` is then not read: piecewise_linear ``D* = b sign(f_m) + f_m / (k33 k)``
+    The vector carries its backlash function, and ``system`` is not read: piecewise_linear
+    ``D* = b sign(f_m) + f_m / (k33 k)``
     (System A's for ``k = 1``); polynomial as System B; the smoothed dead zone System A's ``D*``
     when that lies beyond the corner band, else the root of ``f(D) = f_m / k33`` in it; a table
     the root of ``f(D) = f_m / k33`` (``f`` is non-decreasing) nearest System A's ``D*``.
     """
     load = p[I_FM] / p[I_K33]
     d_a = p[I_B] * np.sign(load) + load
-    if has_backlash_block(p):
-        d_star = _rest_displacement_of(backlash_of(p), load, d_a)
-    elif int(p[I_N_POLY]) == 0:  # System A's layout (no polynomial)
-        d_star = d_a
-    else:
-        d_star = _polynomial_rest(p[I_POLY : I_POLY + int(p[I_N_POLY])], load, d_a)
+    d_star = _rest_displacement_of(backlash_of(p), load, d_a)
     return float(d_star)
 
 

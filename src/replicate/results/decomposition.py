@@ -161,10 +161,11 @@ def markdown(frame: pd.DataFrame, spec: DecompositionSpec, verdicts: pd.DataFram
 
 
 def readme_block(frame: pd.DataFrame, verdicts: pd.DataFrame, spec: DecompositionSpec,
-                 table: pd.DataFrame, case: str) -> str:
+                 table: pd.DataFrame, case: str, files: Mapping[str, str]) -> str:
     """The README's block of the decomposition (its numbers all from the results): the table of
     changes, the largest factor of each metric, and the claims whose verdict changes when B is
-    replaced by another system."""
+    replaced by another system. ``files`` names the case's ``markdown`` and ``claims`` tables as
+    the block cites them (``replicate.study.layout``)."""
     n = lookup(table, spec.reference, "independent", "n_points")
     lo = lookup(table, spec.reference, "independent", "omega_min")
     hi = lookup(table, spec.reference, "independent", "omega_max")
@@ -173,7 +174,7 @@ def readme_block(frame: pd.DataFrame, verdicts: pd.DataFrame, spec: Decompositio
     lines = [
         f"Case `{case}`, {points} Omega points per sweep on [{lo:.4g}, {hi:.4g}]: each metric "
         f"for every system, its change {spec.reference} -> {spec.target} and the change each "
-        f"factor makes alone (`results/{case}/tables/decomposition.md`).",
+        f"factor makes alone (`{files['markdown']}`).",
         "",
         "| metric | " + " | ".join(spec.systems) + f" | {spec.target} - {spec.reference} | "
         + " | ".join(f"{f.name} ({f.result} - {f.source})" for f in spec.factors)
@@ -201,7 +202,7 @@ def readme_block(frame: pd.DataFrame, verdicts: pd.DataFrame, spec: Decompositio
     changed = verdicts[(verdicts[others].ne(verdicts[spec.target], axis=0)).any(axis=1)] \
         if others else verdicts.iloc[0:0]
     lines += ["", f"Claims whose verdict changes when another system takes {spec.target}'s place "
-              f"({len(changed)} of {len(verdicts)}; `results/{case}/tables/decomposition_claims.csv`):",
+              f"({len(changed)} of {len(verdicts)}; `{files['claims']}`):",
               ""]
     if len(changed):
         heads = [spec.target, *others]
@@ -216,9 +217,11 @@ def readme_block(frame: pd.DataFrame, verdicts: pd.DataFrame, spec: Decompositio
 def write_decomposition(spec: DecompositionSpec, summary_csv, sweeps: Mapping[str, str],
                         orbit_paths: Mapping[str, Mapping[str, str]], settings: SummarySettings,
                         labels: Mapping[str, str], claims_path, csv_path, verdicts_path, md_path,
-                        readme_path, case: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+                        readme_path, case: str, cited: Mapping[str, str]
+                        ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Decompose the case's summary, judge the substitutes, write the CSV tables, the Markdown
-    and the README block (between the markers of ``replicate.results.readme_results``)."""
+    and the README block (between the markers of ``replicate.results.readme_results``; ``cited``
+    as :func:`readme_block`'s ``files``)."""
     from replicate.results.readme_results import markers
     from replicate.results.summary import read_points
 
@@ -238,5 +241,5 @@ def write_decomposition(spec: DecompositionSpec, summary_csv, sweeps: Mapping[st
     io.write_csv(verdicts_path, verdicts)
     io.write_text(md_path, markdown(frame, spec, verdicts, labels, f"Decomposition, case `{case}`"))
     begin, end = markers(README_BLOCK)
-    io.write_text(readme_path, f"{begin}\n{readme_block(frame, verdicts, spec, table, case)}{end}\n")
+    io.write_text(readme_path, f"{begin}\n{readme_block(frame, verdicts, spec, table, case, cited)}{end}\n")
     return frame, verdicts

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from replicate.analysis.orbits.floquet import is_stable
 from replicate.analysis.orbits.metrics import RIDE_AT_FOLD, NOT_RIDDEN, fold_rides
-from replicate.io import read_csv, read_json, read_parquet
+from replicate.io import is_provenance_file, read_csv, read_json, read_parquet
 
 
 def _grid_step(membership) -> float:
@@ -57,7 +57,8 @@ def case_systems(case_dir) -> list[str]:
     from replicate.results.summary import system_columns
 
     found = [p.name[len("validation_"):-len(".json")]
-             for p in (Path(case_dir) / "continuation").glob("validation_*.json")]
+             for p in (Path(case_dir) / "continuation").glob("validation_*.json")
+             if not is_provenance_file(p)]
     return system_columns(found)
 
 

@@ -109,9 +109,10 @@ ROWS: tuple[tuple[str, str, str, Callable[[float], str]], ...] = (
 )
 
 
-def render(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
+def render(claims: Sequence[Mapping], table: pd.DataFrame, report: str) -> str:
     """The block's Markdown (without the markers): ``claims`` as in ``claims_report.json``
-    (``id``, ``verdict``), ``table`` the case's comparative summary (long form)."""
+    (``id``, ``verdict``), ``table`` the case's comparative summary (long form), ``report`` the
+    claims report's path as the block cites it (``replicate.study.layout``)."""
     counts = {v: [c["id"] for c in claims if c["verdict"] == v] for v in VERDICTS}
     other = [c["id"] for c in claims if c["verdict"] not in VERDICTS]
     if other:
@@ -122,7 +123,7 @@ def render(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
         f"{len(counts[HOLDS])} of the {len(claims)} claims we extracted hold, "
         f"{len(counts[FAILS])} do not, {len(counts[UNDECIDED])} are undecided (within the "
         f"numerical noise the null variants measure) and {len(counts[NOT_EVALUABLE])} cannot be "
-        f"judged from the model (`results/{case}/claims_report.md`; {_count(points)} Omega "
+        f"judged from the model (`{report}`; {_count(points)} Omega "
         f"points per sweep on [{_number(lo)}, {_number(hi)}]).",
         "",
         "| | System A | System B |",
@@ -148,7 +149,8 @@ def render(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def render_claims_verdicts(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
+def render_claims_verdicts(claims: Sequence[Mapping], table: pd.DataFrame, case: str,
+                           report: str) -> str:
     """docs/claims.md's block ``claims-verdicts``: the verdict counts and, per claim, its verdict
     with the numbers its predicate compared (or why it cannot be judged), verdicts in the order
     of :data:`replicate.results.claims.VERDICTS`."""
@@ -174,15 +176,16 @@ def render_claims_verdicts(claims: Sequence[Mapping], table: pd.DataFrame, case:
     )
     return (
         f"{len(claims)} claims, `{case}` case, {_count(points)} Omega points per sweep on "
-        f"[{_number(lo)}, {_number(hi)}]: {counts} (`results/{case}/claims_report.md`).\n\n"
+        f"[{_number(lo)}, {_number(hi)}]: {counts} (`{report}`).\n\n"
         + markdown_table(rows)
     )
 
 
-def render_claims_doc(claims: Sequence[Mapping], table: pd.DataFrame, case: str) -> str:
+def render_claims_doc(claims: Sequence[Mapping], table: pd.DataFrame, case: str,
+                      report: str) -> str:
     """The generated file of docs/claims.md: each block of :data:`CLAIMS_DOC_BLOCKS` between its
     marker lines."""
-    parts = {"claims-verdicts": render_claims_verdicts(claims, table, case)}
+    parts = {"claims-verdicts": render_claims_verdicts(claims, table, case, report)}
     out = []
     for name in CLAIMS_DOC_BLOCKS:
         begin, end = markers(name)
@@ -190,14 +193,16 @@ def render_claims_doc(claims: Sequence[Mapping], table: pd.DataFrame, case: str)
     return "\n".join(out)
 
 
-def write_block(summary_csv, report_json, output, case: str, claims_doc=None) -> str:
+def write_block(summary_csv, report_json, output, case: str, report: str,
+                claims_doc=None) -> str:
     """The workflow job: the README block of a built case, from its summary CSV and claims
-    report, and (to ``claims_doc``) the blocks of docs/claims.md."""
+    report, and (to ``claims_doc``) the blocks of docs/claims.md; ``report`` as for
+    :func:`render`."""
     claims, table = io.read_json(report_json)["claims"], read_summary(summary_csv)
-    block = render(claims, table, case)
+    block = render(claims, table, report)
     io.write_text(output, block)
     if claims_doc is not None:
-        io.write_text(claims_doc, render_claims_doc(claims, table, case))
+        io.write_text(claims_doc, render_claims_doc(claims, table, case, report))
     return block
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 
 from replicate import io
-from replicate.study import pipeline
+from replicate.study import layout, pipeline
 from replicate.study.plan import MAP_SYSTEMS
 
 log = logging.getLogger("replicate")
@@ -225,8 +225,9 @@ def readme_results(job) -> None:
     from replicate.results.readme_results import write_block
 
     start(job)
-    write_block(job.input.summary, job.input.report, job.output.readme, job.wildcards.case,
-                claims_doc=job.output.doc)
+    case = job.wildcards.case
+    write_block(job.input.summary, job.input.report, job.output.readme, case,
+                layout.result("report_md", case), claims_doc=job.output.doc)
     log.info("wrote %s and %s", job.output.readme, job.output.doc)
 
 
@@ -245,7 +246,9 @@ def decomposition(job) -> None:
     frame, _ = write_decomposition(
         spec, inputs.summary, {s: inputs[f"sweep_{s}"] for s in params.systems},
         _orbit_inputs(job, params.systems), SummarySettings(**params.summary), labels,
-        inputs.claims, output.csv, output.claims, output.md, output.readme, job.wildcards.case)
+        inputs.claims, output.csv, output.claims, output.md, output.readme, job.wildcards.case,
+        {"markdown": layout.result("decomposition_md", job.wildcards.case),
+         "claims": layout.result("decomposition_claims", job.wildcards.case)})
     functions = {
         name: backlash_family.from_mapping(entry["backlash"], b=params.case["b"], root=".",
                                            fit_results=inputs.get("fit_results"))
