@@ -16,6 +16,7 @@ from replicate.physics.backlash import (
     odd_polynomial_values,
     read_adopted_polynomial,
     coefficient_array,
+    system_coefficients,
 )
 from replicate.physics.case_loading import load_case
 from replicate.results.claims import case_system_problems, load_claims
@@ -294,7 +295,7 @@ def test_a_rest_state_beyond_the_linear_part_is_refused(tmp_path, write_yaml, sy
     assert_names_everything(str(excinfo.value), str(path), "key `systems.1.backlash.linear_beyond`",
                             "bad value 0.5", "D* = 1.01339 lies beyond it", "must be > |D*|")
     # and the engine refuses such a function itself, whoever builds it
-    fn = backlash_family.Polynomial(coefficients=tuple(model.system_coefficients(
+    fn = backlash_family.Polynomial(coefficients=tuple(system_coefficients(
         _load(tmp_path, write_yaml, {**systems_case, "systems": PAPER_SYSTEMS}, "ok"), "B")),
         linear_beyond=0.5)
     case = _load(tmp_path, write_yaml, {**systems_case, "systems": PAPER_SYSTEMS}, "ok")

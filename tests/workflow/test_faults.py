@@ -282,9 +282,13 @@ def test_second_run_is_refused_while_the_first_is_alive_even_after_unlock(clean_
         unlock = run_snakemake(workdir, *TARGETS, extra=("--unlock",))
         assert unlock.returncode == 0, unlock.stdout
         second = run_snakemake(workdir, *TARGETS, extra=("--cores", "2", "--rerun-incomplete"))
-        assert first.poll() is None, "the first run ended before the second was refused"
-        assert second.returncode != 0, second.stdout
-        assert "another run of this directory is still alive" in second.stdout, second.stdout
+        # The refusal, naming the first run's process, shows that it was alive when the second
+        # checked; it may well have finished since (asserting that it is still running here
+        # failed on a loaded machine, where the two Snakemake start-ups took longer than it).
+        ended = "" if first.poll() is None else "(the first run has ended since) "
+        assert second.returncode != 0, ended + second.stdout
+        assert "another run of this directory is still alive" in second.stdout, \
+            ended + second.stdout
         assert f"process {first.pid} " in second.stdout, second.stdout
         assert "Nothing was run" in second.stdout
         assert first.wait(timeout=600) == 0

@@ -42,7 +42,8 @@ Entry points
 ------------
 * :func:`integrate_periods` -- transient then recorded window, stroboscopic samples, extrema,
   observables, time inside an event-defined region, event log: a :class:`Trajectory`. A 2-state
-  field with DOPRI5 runs on its own specialised kernel (``specialise=False``: the general one).
+  field that asks for it (``VectorField.specialise``) runs with DOPRI5 on its own specialised
+  kernel (``specialise=`` of the call overrides the field's choice).
 * :func:`integrate_rk4` -- fixed-step RK4: a :class:`FixedStepTrajectory`.
 * Low level, for other kernels (:mod:`replicate.analysis.lyapunov`): :func:`new_workspace`,
   :func:`new_recorder`, :func:`start`, :func:`advance` (to an exact time), :func:`refresh` (after

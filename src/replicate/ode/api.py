@@ -189,8 +189,9 @@ def _packed_options(opts: IntegratorOptions) -> np.ndarray:
 
 def uses_two_state_path(field_: VectorField, options: IntegratorOptions | None = None) -> bool:
     """Whether :func:`integrate_periods` integrates ``field_`` with ``options`` on the
-    specialised 2-state kernel (:mod:`replicate.ode.two_state`: a 2-state field, DOPRI5)."""
-    return _two_state(field_.n_state, check_options(options))
+    specialised 2-state kernel (:mod:`replicate.ode.two_state`: a 2-state field that asks for
+    it, ``VectorField.specialise``, with DOPRI5)."""
+    return field_.specialise and _two_state(field_.n_state, check_options(options))
 
 
 def _two_state(n_state: int, opts: IntegratorOptions) -> bool:
@@ -211,7 +212,7 @@ def integrate_periods(
     inside_signs=None,
     max_events: int = 0,
     options: IntegratorOptions | None = None,
-    specialise: bool = True,
+    specialise: bool | None = None,
 ) -> Trajectory:
     """Integrate ``n_transient`` periods (discarded), then record ``n_record`` periods.
 
@@ -226,8 +227,8 @@ def integrate_periods(
     ignored (System A, contact loss ``|D| < b``: ``(-1, +1)`` for ``g = (D - b, D + b)``).
     ``max_events``: how many located crossings of the window to log (times and codes).
     A 2-state field with DOPRI5 is integrated by the kernel specialised for it
-    (:mod:`replicate.ode.two_state`, bitwise the same trajectory); ``specialise=False`` forces
-    the general kernel.
+    (:mod:`replicate.ode.two_state`, bitwise the same trajectory) if the field asks for one
+    (``VectorField.specialise``; ``specialise`` True or False overrides it).
     Never raises on numerical failure: see ``Trajectory.status``/``message``.
     """
     opts = check_options(options)
@@ -256,6 +257,8 @@ def integrate_periods(
     arguments = (field_.n_events, n_observables, field_.params, y, t0, period, spp, n_transient,
                  n_record, _packed_options(opts), component, signs, samples, out_float, out_int,
                  max_extrema, max_events)
+    if specialise is None:
+        specialise = field_.specialise
     if specialise and _two_state(n, opts):
         status = two_state_kernel(*field_functions(field_))(function_values(field_), *arguments)
     else:

@@ -172,6 +172,11 @@ class VectorField:
 
     ``params`` is the flat float64 parameter vector handed to every function; ``period`` the
     forcing period (``None`` for an autonomous field; then callers give the sampling interval).
+    ``specialise``: a 2-state field integrated with DOPRI5 gets a kernel of its own
+    (:mod:`replicate.ode.two_state`, bitwise the general kernel's trajectory, at 0.4-0.6x its
+    time): worth its 15-20 CPU s of compilation (once, then cached on disk) for a field that is
+    integrated many times, such as the model's mesh equations; not for a field integrated a few
+    times (the reference fields of the tests).
     """
 
     rhs: Any
@@ -185,6 +190,7 @@ class VectorField:
     period: float | None = None
     name: str = ""
     state_names: tuple = field(default=())
+    specialise: bool = False
 
     def __post_init__(self):
         for name in ("rhs", "jac", "events", "observables"):

@@ -689,6 +689,8 @@ def mesh_field_from(full: VectorField) -> VectorField:
         period=full.period,
         name=f"{full.name}:mesh",
         state_names=MESH_STATE_NAMES,
+        # integrated many times per job: its own 2-state kernel, one per backlash kind
+        specialise=True,
     )
 
 

@@ -9,8 +9,6 @@ import functools
 from pathlib import Path
 from typing import Any, Mapping
 
-import jsonschema
-
 from replicate.settings.errors import ConfigError
 from replicate.settings.paths import workflow_root
 from replicate.settings.schema import load_schema, short_repr, validate
@@ -36,9 +34,17 @@ def fill_defaults(data: Any, schema: Mapping, root: Mapping | None = None) -> An
             out[key] = fill_defaults(out[key], sub, root)
     # the branch of an `if`/`then` that applies (e.g. a backlash function's kind) has defaults too
     for part in schema.get("allOf", ()):
-        if "if" in part and "then" in part and jsonschema.Draft202012Validator(part["if"]).is_valid(out):
+        if "if" in part and "then" in part and _matches(part["if"], out):
             out = fill_defaults(out, part["then"], root)
     return out
+
+
+def _matches(schema: Mapping, data) -> bool:
+    # jsonschema on first use only: importing it costs every job ~0.1 s of its start-up, and
+    # most jobs never fill a default under an `if`
+    import jsonschema
+
+    return jsonschema.Draft202012Validator(schema).is_valid(data)
 
 
 def known_settings(cls, settings: Mapping | None, label: str) -> dict:

@@ -1,6 +1,9 @@
 """Validating settings against a JSON Schema: every problem, one line each, naming the file (or
 the command-line option a value came from), the key as a dotted path, the bad value and what
-the schema allows, so that a user can fix the file without reading the schema."""
+the schema allows, so that a user can fix the file without reading the schema.
+
+``jsonschema`` is imported on first use, not with this module: importing it costs ~0.1 s, and
+most workflow jobs read settings (this module's loaders) without validating anything."""
 
 from __future__ import annotations
 
@@ -10,8 +13,6 @@ import functools
 import math
 from pathlib import Path
 from typing import Any, Mapping
-
-import jsonschema
 
 from replicate.settings.errors import raise_problems
 from replicate.settings.paths import workflow_root
@@ -169,6 +170,8 @@ def problems(
             if where is not None:
                 return where
         return str(path)
+
+    import jsonschema  # on first use (module docstring)
 
     validator_cls = jsonschema.validators.validator_for(schema)
     validator = validator_cls(schema)
