@@ -193,7 +193,8 @@ def cmd_point(args, cwd: Path) -> int:
         from replicate.figures.diagnostic_keys import window_integrator
 
         integrator = window_integrator(resolution, block["diagnostics"])
-        record["figure"] = _point_figure(case, args, fields, integrator, fit_results, cwd)
+        record["figure"] = _point_figure(case, args, fields, integrator, fit_results, cwd,
+                                         resolution_name)
     if args.json:
         print(json.dumps(record, indent=2))
     else:
@@ -213,12 +214,13 @@ def cmd_point(args, cwd: Path) -> int:
     return EXIT_OK if ok else EXIT_NO
 
 
-def _point_figure(case, args, fields, integrator, fit_results, cwd: Path) -> str:
+def _point_figure(case, args, fields, integrator, fit_results, cwd: Path,
+                  resolution_name: str) -> str:
     import matplotlib.pyplot as plt
 
     from replicate.figures.diagnostic_keys import POINT_KEY
     from replicate.figures.diagnostics import DiagnosticPoint
-    from replicate.io import save_figure
+    from replicate.io import save_figure, set_provenance
     from replicate.study.pipeline import diagnostics_point_figure
 
     out = Path(args.figure)
@@ -228,7 +230,12 @@ def _point_figure(case, args, fields, integrator, fit_results, cwd: Path) -> str
     point = DiagnosticPoint(POINT_KEY, args.system, float(args.omega))
     fig, point, _ = diagnostics_point_figure(case, point, fields, integrator,
                                              fit_results=fit_results)
-    save_figure(fig, out)
+    # the note of the resolution that the workflow's figures carry (io.save_figure)
+    set_provenance({"resolution": resolution_name, "case_file": str(case.path)})
+    try:
+        save_figure(fig, out)
+    finally:
+        set_provenance(None)
     plt.close(fig)
     return str(out)
 

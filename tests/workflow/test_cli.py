@@ -68,6 +68,14 @@ def test_point_of_the_paper_case_is_chaotic_at_1_43(tmp_path):
     assert float(lines["max |D|"]) > 1.0
     assert lines["status"] == "0 (ok)"
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the note of the resolution in the lower right corner, as on the workflow's figures (grey
+    # text: ~320 pixels darker than 0.9 there; 7 without the note, the edge of a panel)
+    import matplotlib.image
+
+    pixels = matplotlib.image.imread(figure)
+    height, width = pixels.shape[:2]
+    corner = pixels[int(0.975 * height):, int(0.85 * width):, :3]
+    assert (corner.min(axis=2) < 0.9).sum() > 100, "no resolution note on the figure"
 
 
 def test_point_json_matches_the_sweep_code(tmp_path):
