@@ -19,7 +19,7 @@ rerun-incomplete: true
 retries: 1
 printshellcmds: true
 # Every rule gets these unless it declares its own `resources:` (the sweep rules, robustness_variant
-# and map_row do: runtime, mem_mb; fit_setup and diagnostics_figure: runtime) or is overridden below. cpus_per_task defaults to the rule's `threads`; runtime is in
+# and map_row do: runtime, mem_mb; fit_setup, diagnostics_figure and diagnostics_class_figures: runtime) or is overridden below. cpus_per_task defaults to the rule's `threads`; runtime is in
 # minutes, mem_mb in MB.
 default-resources:
   runtime: 15

@@ -15,7 +15,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[2]
 #: the rules whose jobs integrate the model
 HEAVY = ("sweep_independent_chunk", "sweep_continuation", "fit_setup", "diagnostics_figure",
-         "robustness_variant", "bifurcation_curves")
+         "diagnostics_class_figures", "robustness_variant", "bifurcation_curves")
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,47 @@
 # Diagnostics at chosen frequencies: time history, phase portrait, Poincare section, spectrum.
+# The points picked by class (period1, period_n, quasi_periodic, chaotic) are one job per
+# system: the four figures read the same sweep table and kernels, and a job's start-up (imports,
+# kernels loaded from numba's cache) is most of what one figure costs. The frequencies a case
+# lists are one job each.
+
+
+def class_figure(key, ext):
+    path = layout.figure(f"diagnostics_{{system}}_{key}", ext=ext)
+    if ext != "png":
+        return path
+    return report(
+        path,
+        caption="../report/diagnostics.rst",
+        category="Diagnostics",
+        subcategory="System {system}",
+    )
+
+
+rule diagnostics_class_figures:
+    input:
+        unpack(get_diagnostics_inputs),
+    output:
+        png_period1=class_figure("period1", "png"),
+        pdf_period1=class_figure("period1", "pdf"),
+        png_period_n=class_figure("period_n", "png"),
+        pdf_period_n=class_figure("period_n", "pdf"),
+        png_quasi_periodic=class_figure("quasi_periodic", "png"),
+        pdf_quasi_periodic=class_figure("quasi_periodic", "pdf"),
+        png_chaotic=class_figure("chaotic", "png"),
+        pdf_chaotic=class_figure("chaotic", "pdf"),
+    log:
+        layout.figure_log("diagnostics_{system}_classes"),
+    benchmark:
+        layout.benchmark("diagnostics_classes")
+    wildcard_constraints:
+        system=SYSTEM_PATTERN,
+    resources:
+        runtime=lambda wildcards, attempt: 30 * attempt,
+    params:
+        provenance=get_provenance,
+        settings=get_diagnostics_settings,
+    script:
+        "../scripts/diagnostics_class_figures.py"
 
 
 rule diagnostics_figure:
@@ -18,7 +61,7 @@ rule diagnostics_figure:
         layout.benchmark("diagnostics")
     wildcard_constraints:
         system=SYSTEM_PATTERN,
-        key=r"period1|period_n|quasi_periodic|chaotic|omega[0-9.e+-]+",
+        key=r"omega[0-9.e+-]+",
     resources:
         runtime=lambda wildcards, attempt: 15 * attempt,
     params:

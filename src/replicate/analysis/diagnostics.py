@@ -1,7 +1,7 @@
 """The steady-state window behind a diagnostics figure: a sweep point's attractor recorded over
 many mesh periods from the point's final state (uniform samples and the stroboscopic Poincare
 section), and the amplitude spectrum of its X5. Computation only: the figure is
-:mod:`replicate.figures.diagnostics`; :func:`replicate.study.pipeline.diagnostics_figure` joins
+:mod:`replicate.figures.diagnostics`; :func:`replicate.study.pipeline.diagnostics_figures` joins
 the two for a job.
 """
 

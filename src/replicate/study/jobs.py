@@ -317,13 +317,27 @@ def figure_basins(job) -> None:
 
 
 def diagnostics_figure(job) -> None:
-    """Diagnostics figure of one system at one chosen point."""
+    """Diagnostics figure of one system at a frequency the case lists."""
+    _diagnostics(job, {job.wildcards.key: (job.output.png, job.output.pdf)})
+
+
+def diagnostics_class_figures(job) -> None:
+    """The diagnostics figures of one system at the points picked by class (one job: the four
+    figures read one sweep table and load the kernels once)."""
+    from replicate.figures.diagnostic_keys import AUTO_KINDS
+
+    _diagnostics(job, {key: (job.output[f"png_{key}"], job.output[f"pdf_{key}"])
+                       for key in AUTO_KINDS})
+
+
+def _diagnostics(job, outputs) -> None:
     start(job)
     settings = job.params.settings
-    pipeline.diagnostics_figure({**settings["sweep"], "case_file": settings["case_file"]}, job.input.sweep,
-         job.wildcards.system, job.wildcards.key, settings["resolution"], job.output.png,
-         job.output.pdf, listed=settings["listed"], integrator=settings["integrator"],
-         fit_results=job.input.get("fit_results"), case_name=job.wildcards.case)
+    pipeline.diagnostics_figures(
+        {**settings["sweep"], "case_file": settings["case_file"]}, job.input.sweep,
+        job.wildcards.system, outputs, settings["resolution"], listed=settings["listed"],
+        integrator=settings["integrator"], fit_results=job.input.get("fit_results"),
+        case_name=job.wildcards.case)
 
 
 # ---------------------------------------------------------------- robustness

@@ -120,6 +120,7 @@ BENCHMARK_FILES = {
     "continuation": "continuation_{system}.tsv",
     "basins": "basins_{system}.tsv",
     "diagnostics": "figures/diagnostics_{system}_{key}.tsv",
+    "diagnostics_classes": "figures/diagnostics_{system}_classes.tsv",
     "robustness_variant": "robustness_variant.tsv",
     "null_check": "robustness_null_check.tsv",
     "map_row": "maps/{parameter}={value}.tsv",

@@ -218,9 +218,11 @@ def diagnostics_point_figure(case, point, fields_, integrator: Mapping, *, fit_r
     return fig, point, info
 
 
-def diagnostics_figure(case, sweep_table, system, key, resolution, png, pdf, *, listed, integrator,
-                       fit_results=None, case_name=None):
-    """Pick the point ``key`` of ``system`` from its sweep table, record it, draw, save.
+def diagnostics_figures(case, sweep_table, system, outputs, resolution, *, listed, integrator,
+                        fit_results=None, case_name=None):
+    """For each key of ``outputs`` ({key: (png, pdf)}): pick that point of ``system`` from its
+    sweep table, record it, draw, save; the case and the table read once. Returns {key: (point,
+    info)}.
 
     ``case``: the job's case spec, or a case file
     (:func:`replicate.analysis.sweep.load_sweep_case`); ``listed``: the case's extra diagnostics
@@ -233,21 +235,24 @@ def diagnostics_figure(case, sweep_table, system, key, resolution, png, pdf, *, 
 
     case = load_sweep_case(case, case_name)
     resolution = SweepResolution.from_mapping(resolution)
-    listed = list(listed)
-    picks = {p.key: p for p in pick_points(read_sweep(sweep_table), system, listed)}
-    if key not in picks:
-        raise ValueError(f"`key` must be one of {', '.join(picks)}, got {key!r}")
-    point = picks[key]
-    fields_ = None
-    if point.row is not None:
-        if key in AUTO_KINDS:
-            fields_ = point.row.to_dict()
-        else:
-            fields_ = independent_point(case, system, point.omega, resolution,
-                                        fit_results=fit_results)
-    fig, point, info = diagnostics_point_figure(case, point, fields_, integrator,
-                                                fit_results=fit_results)
-    log.info("diagnostics %s %s: Omega=%s %s", system, key, point.omega, info or point.reason)
-    io.save_figure(fig, png, pdf)
-    plt.close(fig)
-    return point, info
+    picks = {p.key: p for p in pick_points(read_sweep(sweep_table), system, list(listed))}
+    unknown = [key for key in outputs if key not in picks]
+    if unknown:
+        raise ValueError(f"`key` must be one of {', '.join(picks)}, got {', '.join(map(repr, unknown))}")
+    done = {}
+    for key, (png, pdf) in outputs.items():
+        point = picks[key]
+        fields_ = None
+        if point.row is not None:
+            if key in AUTO_KINDS:
+                fields_ = point.row.to_dict()
+            else:
+                fields_ = independent_point(case, system, point.omega, resolution,
+                                            fit_results=fit_results)
+        fig, point, info = diagnostics_point_figure(case, point, fields_, integrator,
+                                                    fit_results=fit_results)
+        log.info("diagnostics %s %s: Omega=%s %s", system, key, point.omega, info or point.reason)
+        io.save_figure(fig, png, pdf)
+        plt.close(fig)
+        done[key] = (point, info)
+    return done
