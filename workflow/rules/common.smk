@@ -134,6 +134,20 @@ def get_diagnostics_settings(wildcards):
     return PLAN.diagnostics_settings(wildcards.case, wildcards.system)
 
 
+def diagnostics_class_figure(key, ext):
+    """An output of diagnostics_class_figures (diagnostics.smk): the figure of the point
+    ``key`` in the format ``ext`` (the png in the report)."""
+    path = layout.figure(f"diagnostics_{{system}}_{key}", ext=ext)
+    if ext != "png":
+        return path
+    return report(
+        path,
+        caption="../report/diagnostics.rst",
+        category="Diagnostics",
+        subcategory="System {system}",
+    )
+
+
 def get_decomposition_inputs(wildcards):
     return _ancient_case(PLAN.decomposition_inputs(wildcards.case))
 

@@ -5,30 +5,18 @@
 # lists are one job each.
 
 
-def class_figure(key, ext):
-    path = layout.figure(f"diagnostics_{{system}}_{key}", ext=ext)
-    if ext != "png":
-        return path
-    return report(
-        path,
-        caption="../report/diagnostics.rst",
-        category="Diagnostics",
-        subcategory="System {system}",
-    )
-
-
 rule diagnostics_class_figures:
     input:
         unpack(get_diagnostics_inputs),
     output:
-        png_period1=class_figure("period1", "png"),
-        pdf_period1=class_figure("period1", "pdf"),
-        png_period_n=class_figure("period_n", "png"),
-        pdf_period_n=class_figure("period_n", "pdf"),
-        png_quasi_periodic=class_figure("quasi_periodic", "png"),
-        pdf_quasi_periodic=class_figure("quasi_periodic", "pdf"),
-        png_chaotic=class_figure("chaotic", "png"),
-        pdf_chaotic=class_figure("chaotic", "pdf"),
+        png_period1=diagnostics_class_figure("period1", "png"),
+        pdf_period1=diagnostics_class_figure("period1", "pdf"),
+        png_period_n=diagnostics_class_figure("period_n", "png"),
+        pdf_period_n=diagnostics_class_figure("period_n", "pdf"),
+        png_quasi_periodic=diagnostics_class_figure("quasi_periodic", "png"),
+        pdf_quasi_periodic=diagnostics_class_figure("quasi_periodic", "pdf"),
+        png_chaotic=diagnostics_class_figure("chaotic", "png"),
+        pdf_chaotic=diagnostics_class_figure("chaotic", "pdf"),
     log:
         layout.figure_log("diagnostics_{system}_classes"),
     benchmark:
