@@ -238,7 +238,8 @@ def diagnostics_figures(case, sweep_table, system, outputs, resolution, *, liste
     picks = {p.key: p for p in pick_points(read_sweep(sweep_table), system, list(listed))}
     unknown = [key for key in outputs if key not in picks]
     if unknown:
-        raise ValueError(f"`key` must be one of {', '.join(picks)}, got {', '.join(map(repr, unknown))}")
+        raise ValueError(f"the keys of `outputs` must be among {', '.join(picks)}, got "
+                         f"{', '.join(map(repr, unknown))}")
     done = {}
     for key, (png, pdf) in outputs.items():
         point = picks[key]
