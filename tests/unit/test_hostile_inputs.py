@@ -29,13 +29,12 @@ def test_alias_bomb_is_refused_before_any_value_is_built(tmp_path, monkeypatch, 
     from replicate.settings import strict_yaml
 
     built = []
-    construct = strict_yaml._StrictLoader.construct_object
+    for loader in (strict_yaml._StrictLoader, strict_yaml._FastStrictLoader):
+        def counting(self, node, deep=False, construct=loader.construct_object):
+            built.append(node)
+            return construct(self, node, deep=deep)
 
-    def counting(self, node, deep=False):
-        built.append(node)
-        return construct(self, node, deep=deep)
-
-    monkeypatch.setattr(strict_yaml._StrictLoader, "construct_object", counting)
+        monkeypatch.setattr(loader, "construct_object", counting)
     monkeypatch.setattr(strict_yaml, "_PARSED", {})  # parsed here, not taken from the cache
     load_case(repo_root / "data" / "cases" / "paper.yaml")
     assert len(built) > 100  # the count sees the loader's work on a real case file
@@ -60,6 +59,27 @@ def test_a_parsed_document_is_reused_only_for_the_same_text_and_handed_out_as_a_
     assert load_yaml(path) == {"a": {"b": [1, 2]}}
     path.write_text("a: {b: [4]}\n")
     assert load_yaml(path) == {"a": {"b": [4]}}
+
+
+@pytest.mark.skipif(not yaml.__with_libyaml__, reason="PyYAML built without libyaml")
+def test_libyaml_and_pure_python_parsers_read_every_shipped_file_alike(repo_root):
+    """The fast loader (libyaml's parser) and the pure-Python one give equal documents for every
+    YAML file the project ships, and a file that fails gives the pure-Python loader's error."""
+    from replicate.settings import strict_yaml
+
+    files = sorted(p for d in ("data", "workflow", "tests/data") for p in (repo_root / d).rglob("*.yaml"))
+    assert len(files) >= 10  # the cases, schemas, config, published data, pinned verdicts
+    for path in files:
+        text = path.read_text()
+        fast = yaml.load(text, Loader=strict_yaml._FastStrictLoader)
+        assert fast == yaml.load(text, Loader=strict_yaml._StrictLoader), path
+    assert strict_yaml._FastStrictLoader.__mro__[1] is yaml.CSafeLoader
+    for bad in ("a: [1, 2\n", "a: 1\na: 2\n", "a: b: c\n", "- x\ny: 1\n"):
+        with pytest.raises(yaml.YAMLError) as pure:
+            yaml.load(bad, Loader=strict_yaml._StrictLoader)
+        with pytest.raises(yaml.YAMLError) as chosen:
+            strict_yaml._parse(bad)
+        assert str(chosen.value) == str(pure.value), bad
 
 
 def test_recursive_alias_is_refused(tmp_path):

@@ -36,6 +36,17 @@ class _StrictLoader(yaml.SafeLoader):
         return super().construct_document(node)
 
 
+class _FastStrictLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """:class:`_StrictLoader` with libyaml's parser where PyYAML was built with it (6-8x faster
+    on the schemas: every job and every workflow plan reads them). Only a document that parses
+    is taken from it; a failure is parsed again by :class:`_StrictLoader`, so the error a user
+    reads is the same with or without libyaml."""
+
+    def construct_document(self, node):
+        _check_expanded_size(node)
+        return super().construct_document(node)
+
+
 def _check_expanded_size(root: yaml.Node) -> None:
     """Count the values of ``root`` as if every alias were expanded, without expanding it (each
     node's count is computed once); refuse a recursive alias, which no setting needs."""
@@ -95,7 +106,16 @@ def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bo
     return loader.construct_mapping(node, deep=deep)
 
 
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+for _loader in (_StrictLoader, _FastStrictLoader):
+    _loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def _parse(text: str) -> Any:
+    """The document of ``text`` (see :class:`_FastStrictLoader`)."""
+    try:
+        return yaml.load(text, Loader=_FastStrictLoader)
+    except (ValueError, yaml.YAMLError):
+        return yaml.load(text, Loader=_StrictLoader)
 
 
 def _remedy(path: Path) -> str:
@@ -134,7 +154,7 @@ def load_yaml(path: str | Path) -> Any:
     if text in _PARSED:
         return copy.deepcopy(_PARSED[text])
     try:
-        data = yaml.load(text, Loader=_StrictLoader)
+        data = _parse(text)
     except ValueError as exc:  # an integer of thousands of digits (Python's conversion limit)
         raise ConfigError(f"{path}: a value cannot be read: {exc}; fix the file") from None
     except yaml.YAMLError as exc:

@@ -11,8 +11,7 @@ from __future__ import annotations
 import logging
 
 from replicate import io
-from replicate.study import layout, pipeline
-from replicate.study.plan import MAP_SYSTEMS
+from replicate.study import layout
 
 log = logging.getLogger("replicate")
 
@@ -195,6 +194,8 @@ def basins_table(job) -> None:
 # ---------------------------------------------------------------- summary and claims
 
 def _orbit_inputs(job, systems):
+    from replicate.study import pipeline
+
     return pipeline.orbit_paths(systems, lambda name: job.input[name])
 
 
@@ -331,6 +332,8 @@ def diagnostics_class_figures(job) -> None:
 
 
 def _diagnostics(job, outputs) -> None:
+    from replicate.study import pipeline
+
     start(job)
     settings = job.params.settings
     pipeline.diagnostics_figures(
@@ -356,6 +359,8 @@ def robustness_variant(job) -> None:
     """Every step of one robustness variant in one process (replicate.study.pipeline): per
     system it sweeps, gathers and analyses, then summarises and judges. A null variant takes
     its reference's mesh results (reference_<name> inputs)."""
+    from replicate.study import pipeline
+
     output, logs, params = job.output, job.log, job.params
     declare_provenance(job)
     reference = {k.removeprefix("reference_"): v for k, v in job.input.items()
@@ -391,6 +396,7 @@ def robustness_null_check(job) -> None:
     """The null variant run from scratch against its reference variant and against the reuse of
     the reference's mesh results (replicate.results.variant_job.check_null_variant)."""
     from replicate.results.variant_job import check_null_variant
+    from replicate.study import pipeline
 
     start(job)
     inputs = dict(job.input.items())
@@ -438,6 +444,7 @@ def map_row(job) -> None:
     from replicate.analysis.sweep import SweepResolution
     from replicate.physics.case_loading import load_case
     from replicate.results.maps.grid import Axis
+    from replicate.study import pipeline
 
     start(job)
     settings = job.params.settings
@@ -452,6 +459,7 @@ def map_row(job) -> None:
 def map_table(job) -> None:
     """The rows of one map gathered: the map table, the verdicts along the parameter, the answer."""
     from replicate.results.maps.output import write_map_tables
+    from replicate.study.plan import MAP_SYSTEMS
 
     start(job)
     sweeps = list(job.input.sweeps)
@@ -491,6 +499,7 @@ def bifurcation_curves(job) -> None:
     from replicate.analysis.sweep import fit_half_width
     from replicate.physics.case_loading import load_case
     from replicate.results.maps.curves import run_case_curves
+    from replicate.study.plan import MAP_SYSTEMS
 
     start(job)
     settings = job.params.settings
