@@ -522,3 +522,52 @@ def test_omega_derivative_from_the_variational_equations_is_the_central_differen
             assert np.max(np.abs(m - m_fd)) <= 1e-7 * np.max(np.abs(m_fd))
             assert np.max(np.abs(d - d_fd)) <= 1e-6 * np.max(np.abs(d_fd)), (omega, n, d, d_fd)
     assert crossed >= 4
+
+
+def _curve_points(xs):
+    """Branch points at the rows of ``xs`` (state, Omega), tangents along the curve."""
+    from replicate.analysis.orbits.continuation import BranchPoint
+
+    tangents = np.gradient(xs, axis=0)
+    tangents /= np.linalg.norm(tangents, axis=1)[:, None]
+    return [BranchPoint(omega=float(x[-1]), state=x[:-1].copy(), monodromy=np.eye(2),
+                        tangent=t, corrector_iterations=2) for x, t in zip(xs, tangents)]
+
+
+def test_a_branch_that_runs_round_a_closed_curve_missing_its_first_point_ends_after_one_lap():
+    """A tail from the first point into a circle (a "rho"): the lap is seen when the branch is
+    back at the circle's first point (not at the tail's, which it never meets again); on a plain
+    circle through the first point the isola test (_closed) ends the branch, at the point where
+    the lap test would have."""
+    from replicate.analysis.orbits.continuation import (_LAP_MARGIN, Branch, _closed,
+                                                        _lapped)
+
+    angle = np.linspace(0.0, 2.0 * np.pi, 200, endpoint=False)
+    circle = np.c_[np.cos(angle), np.sin(angle), 1.2 + 0.1 * np.sin(angle)]
+    tail = np.c_[np.linspace(3.0, 1.03, 40), np.zeros(40), np.full(40, 1.2)]
+    rho = np.r_[tail, circle, circle[:5]]
+    points = _curve_points(rho)
+    found = []
+    for m in range(2, len(points) + 1):
+        branch = Branch(2, points[:m])
+        positions = np.array([p.x for p in branch.points])
+        lap = _lapped(branch, positions)
+        if lap is not None or _closed(branch):
+            found.append((m, lap, _closed(branch)))
+            break
+    assert found, "the lap was not seen"
+    m, lap, closed = found[0]
+    assert not closed and len(tail) <= lap <= len(tail) + 1  # back at the circle's start
+    assert m == len(tail) + len(circle) + 1  # at the first point of the second lap
+
+    points = _curve_points(np.r_[circle, circle[:3]])
+    for m in range(2, len(points) + 1):
+        branch = Branch(2, points[:m])
+        lap = _lapped(branch, np.array([p.x for p in branch.points]))
+        if _closed(branch):
+            assert lap == 0, (m, lap)  # both at the same point
+            break
+        assert lap is None, m
+    else:
+        raise AssertionError("the isola was not closed")
+    assert m == len(circle) + 1 and _LAP_MARGIN > 1

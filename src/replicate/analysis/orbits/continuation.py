@@ -238,6 +238,8 @@ class Continuation:
         """Follow the branch from ``first`` along its tangent until a stopping rule ends it."""
         s = self.settings
         branch = Branch(self.n, [first])
+        positions = np.empty((s.max_points + 1, first.x.size))  # every point's x, for _lapped
+        positions[0] = first.x
         point = first
         ds = s.ds
         short_steps = 0
@@ -265,6 +267,7 @@ class Continuation:
                     break
                 continue
             branch.points.append(new)
+            positions[len(branch.points) - 1] = new.x
             point = new
             short_steps = short_steps + 1 if step < 10.0 * s.ds_min else 0
             if short_steps >= s.stall_steps:
@@ -287,6 +290,12 @@ class Continuation:
             if _closed(branch):
                 branch.message = "closed on itself (an isola)"
                 break
+            lap = _lapped(branch, positions[:len(branch.points)])
+            if lap is not None:  # the curve is complete, as an isola's: the status stays ok
+                branch.message = (f"returned to its own point {lap} at Omega = {new.omega:.9g} "
+                                  "(it follows a closed curve that does not pass its first point; "
+                                  "further steps would only repeat that curve)")
+                break
         else:
             branch.status = "max_points"
             branch.message = f"{s.max_points} points reached at Omega = {point.omega:.9g}"
@@ -298,6 +307,37 @@ def _ended(what: str, point: BranchPoint) -> str:
     gives up there, usually: that multiplier amplifies the integration error of ``P^n``)."""
     rho = float(np.max(np.abs(np.linalg.eigvals(point.monodromy))))
     return f"{what} Omega = {point.omega:.9g} (largest multiplier modulus {rho:.3g})"
+
+
+#: the newest points of a branch, which :func:`_lapped` does not compare the newest with (its
+#: neighbours along the curve)
+_LAP_MARGIN = 20
+
+
+def _lapped(branch: Branch, positions: np.ndarray) -> int | None:
+    """The first earlier point of the branch, not among its last :data:`_LAP_MARGIN`, that the
+    newest point has come back to (within its last step, the tangents aligned), else None;
+    ``positions``: the points' ``x``, in order.
+
+    The isola test (:func:`_closed`, tried first) looks at the first point only. A branch can
+    run into a closed curve that misses its first point (A's period-10 branch 21 at the paper
+    resolution, entered after large corrector steps next to its seed), or pass its first point
+    at more than a step (A's period-16 branch 11, which starts at the vertex of a doubling):
+    it went round that curve up to ``max_points`` (branch 21: 6-7 times) or until it happened
+    to pass within a step (branch 11: 3 times), and every fold and doubling on the curve was
+    listed once per lap. Coming round the curve, the newest point is within its step of the
+    first point before it is of any later one, so where :func:`_closed` ends a branch this test
+    would have ended it at the same point."""
+    points = branch.points
+    if len(points) < 2 * _LAP_MARGIN:
+        return None
+    last = points[-1]
+    step = np.max(np.abs(last.x - points[-2].x))
+    gaps = np.max(np.abs(positions[:-_LAP_MARGIN] - last.x), axis=1)
+    for k in np.flatnonzero(gaps < step):
+        if float(last.tangent @ points[k].tangent) > 0.9:
+            return int(k)
+    return None
 
 
 def _closed(branch: Branch) -> bool:
