@@ -677,3 +677,29 @@ def test_only_the_ends_at_a_doubling_count_as_bifurcations_of_a_branch(case, ori
     branch.message = message
     study.branches = [TracedBranch(branch, origin)]
     assert study._bifurcation_omegas(0) == expected
+
+
+def test_a_grazing_beyond_a_branch_end_is_located_where_the_arclength_locator_finds_it(case):
+    """The grazing found beyond the end of a half (``_end_grazing``, fixed-Omega Newton, used
+    where a corrector failed) against the one located on the traced branch by arclength
+    bisection (``detect``): System A's period-1 lower sheet grazes D = +b near 0.4725 (the
+    paper run's branch 0). A point 0.002 below it, its tangent towards higher Omega, finds the
+    same grazing to 1e-6; pointed the other way, none (there is none below it on the branch)."""
+    settings = OrbitStudySettings.from_mapping({"seed_from_sweeps": False})
+    study = GearOrbitStudy(case, "A", settings, omega_range=(0.3, 0.5))
+    z0 = model.mesh_state(0.0, model.rest_state(study.p0, "A"), study.p0)
+    low = integrate_periods(study.mesh_field(0.3), z0, n_transient=300, n_record=1,
+                            options=settings.options).final_state
+    traced = study.trace(low, 0.3, 1, "the lower sheet")
+    grazings = [bp for bp in traced.bifurcations if bp.kind == "grazing" and bp.flank == "+b"]
+    assert len(grazings) == 1 and 0.46 < grazings[0].omega < 0.48
+    arclength = grazings[0].omega
+
+    below = arclength - 0.002
+    orbit = find_periodic_orbit(study.mesh_field(below), low, 1, settings=study.shooting)
+    assert orbit.ok
+    up = BranchPoint(below, orbit.state, orbit.monodromy, np.array([0.0, 0.0, 1.0]), 0)
+    omega, bracket, flank = study._end_grazing(up, 1)
+    assert flank == "+b" and bracket <= 1e-6 and abs(omega - arclength) < 1e-6
+    down = BranchPoint(below, orbit.state, orbit.monodromy, np.array([0.0, 0.0, -1.0]), 0)
+    assert study._end_grazing(down, 1) is None  # the branch has no other grazing below 0.4725

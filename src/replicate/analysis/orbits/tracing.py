@@ -334,6 +334,71 @@ class GearOrbitStudy:
                 hi, hi_orbit = mid, orbit
         return 0.5 * (lo + hi), abs(hi - lo)
 
+    def _end_grazing(self, point: BranchPoint, n: int) -> tuple[float, float, str] | None:
+        """``(Omega*, bracket, flank)``: a grazing of the period-``n`` orbit just beyond
+        ``point``, the last point of a half whose corrector failed (at a grazing the Newton map
+        of System A's orbit has a kink, and the predictor-corrector may not step across it).
+        The orbit is corrected at fixed Omega (Newton's method from the previous orbit) at
+        distances from the end that double from ``100 DOUBLING_OMEGA_TOL`` up to two
+        ``max_omega_step``, in the half's sense (its last tangent), until the number of
+        crossings of ``D = +b`` or ``D = -b`` per ``n`` periods changes, then bisected to
+        :data:`DOUBLING_OMEGA_TOL` (or as far as Newton's method converges next to the kink:
+        the bracket says how far). None where no count changes within reach."""
+        sense = math.copysign(1.0, point.tangent[-1])
+        crossings = self.crossings(n)
+        base = crossings(point)
+        reach = 2.0 * self.settings.max_omega_step
+        first = 100.0 * DOUBLING_OMEGA_TOL  # nearer, Newton's method mostly fails (the kink)
+        offsets = [first * 2.0 ** k for k in range(int(math.log2(reach / first)) + 1)] + [reach]
+        lo, lo_state = point.omega, point.state
+
+        def corrected(omega, state):
+            orbit = find_periodic_orbit(self.mesh_field(omega), state, n, settings=self.shooting)
+            if not orbit.ok:
+                return None, None
+            probe = BranchPoint(omega, orbit.state, orbit.monodromy, point.tangent, 0)
+            return orbit.state, crossings(probe)
+
+        # Newton's method fails next to the grazing (the kink), so a failure moves on to the
+        # next distance from the last orbit found
+        hi = None
+        for offset in offsets:
+            omega = point.omega + sense * offset
+            state, counts = corrected(omega, lo_state)
+            if state is None:
+                continue
+            changed = [i for i in (0, 1) if counts[i] != base[i]]
+            if changed:
+                hi, hi_state, which = omega, state, changed[0]
+                break
+            lo, lo_state = omega, state
+        if hi is None:
+            return None
+        while abs(hi - lo) > DOUBLING_OMEGA_TOL:
+            mid = 0.5 * (lo + hi)
+            state, counts = corrected(mid, lo_state)
+            if state is None:
+                state, counts = corrected(mid, hi_state)
+            if state is None:
+                break  # next to the kink: the bracket found so far
+            if counts[which] == base[which]:
+                lo, lo_state = mid, state
+            else:
+                hi, hi_state = mid, state
+        return 0.5 * (lo + hi), abs(hi - lo), ("+b", "-b")[which]
+
+    def _explain_corrector_failure(self, half: Branch, n: int) -> None:
+        """A half whose corrector failed gets the grazing found just beyond its end, if any
+        (:meth:`_end_grazing`), in its message."""
+        if half.status != "corrector_failed" or not half.points:
+            return
+        found = self._end_grazing(half.points[-1], n)
+        if found is None:
+            half.message += " (no grazing within two max_omega_step beyond it)"
+        else:
+            half.message += (f" (at a grazing of D = {found[2]}, located at Omega = "
+                             f"{found[0]:.9g} +- {found[1]:.1g} by fixed-Omega Newton beyond it)")
+
     def _traced_already(self, point: BranchPoint, n: int, own: list,
                         birth: float | None = None) -> str | None:
         """Why the branch being traced ends at ``point``: its orbit is one traced already,
@@ -496,6 +561,7 @@ class GearOrbitStudy:
         if first is not None:
             cont = self.continuation(n, birth, traced)
             halves[1.0] = cont.run(first)
+            self._explain_corrector_failure(halves[1.0], n)
         for sense in (-1.0, 1.0) if first is None else ():
             # each half with its own stopping state (the previous point, the largest distance)
             cont = self.continuation(n, birth, traced)
@@ -504,6 +570,7 @@ class GearOrbitStudy:
                 return None
             traced.append([start])
             halves[sense] = cont.run(start)
+            self._explain_corrector_failure(halves[sense], n)
             if halves[sense].message.startswith("closed"):
                 break  # an isola: one direction went all the way round
         down = halves.get(-1.0)
