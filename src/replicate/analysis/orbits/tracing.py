@@ -336,8 +336,9 @@ class GearOrbitStudy:
 
     def _end_grazing(self, point: BranchPoint, n: int) -> tuple[float, float, str] | None:
         """``(Omega*, bracket, flank)``: a grazing of the period-``n`` orbit just beyond
-        ``point``, the last point of a half whose corrector failed (at a grazing the Newton map
-        of System A's orbit has a kink, and the predictor-corrector may not step across it).
+        ``point``, the last point of a half whose corrector failed or stalled (at a grazing the
+        Newton map of System A's orbit has a kink, and the predictor-corrector may not step
+        across it).
         The orbit is corrected at fixed Omega (Newton's method from the previous orbit) at
         distances from the end that double from ``100 DOUBLING_OMEGA_TOL`` up to two
         ``max_omega_step``, in the half's sense (its last tangent), until the number of
@@ -387,17 +388,21 @@ class GearOrbitStudy:
                 hi, hi_state = mid, state
         return 0.5 * (lo + hi), abs(hi - lo), ("+b", "-b")[which]
 
-    def _explain_corrector_failure(self, half: Branch, n: int) -> None:
-        """A half whose corrector failed gets the grazing found just beyond its end, if any
-        (:meth:`_end_grazing`), in its message."""
-        if half.status != "corrector_failed" or not half.points:
+    def _explain_end(self, half: Branch, n: int) -> None:
+        """A half whose corrector failed or stalled gets the first grazing beyond its end
+        (:meth:`_end_grazing`) in its message, with its distance from the end, or that there is
+        none within reach. On System A a grazing next to the end is the kink the corrector
+        could not step across; on the smooth systems it is only the nearest located point."""
+        if half.status not in ("corrector_failed", "stalled") or not half.points:
             return
-        found = self._end_grazing(half.points[-1], n)
+        end = half.points[-1]
+        found = self._end_grazing(end, n)
         if found is None:
             half.message += " (no grazing within two max_omega_step beyond it)"
         else:
-            half.message += (f" (at a grazing of D = {found[2]}, located at Omega = "
-                             f"{found[0]:.9g} +- {found[1]:.1g} by fixed-Omega Newton beyond it)")
+            half.message += (f" (the first grazing beyond it: D = {found[2]} at Omega = "
+                             f"{found[0]:.9g} +- {found[1]:.1g}, {abs(found[0] - end.omega):.2g} "
+                             "from the end, by fixed-Omega Newton)")
 
     def _traced_already(self, point: BranchPoint, n: int, own: list,
                         birth: float | None = None) -> str | None:
@@ -561,7 +566,7 @@ class GearOrbitStudy:
         if first is not None:
             cont = self.continuation(n, birth, traced)
             halves[1.0] = cont.run(first)
-            self._explain_corrector_failure(halves[1.0], n)
+            self._explain_end(halves[1.0], n)
         for sense in (-1.0, 1.0) if first is None else ():
             # each half with its own stopping state (the previous point, the largest distance)
             cont = self.continuation(n, birth, traced)
@@ -570,7 +575,7 @@ class GearOrbitStudy:
                 return None
             traced.append([start])
             halves[sense] = cont.run(start)
-            self._explain_corrector_failure(halves[sense], n)
+            self._explain_end(halves[sense], n)
             if halves[sense].message.startswith("closed"):
                 break  # an isola: one direction went all the way round
         down = halves.get(-1.0)
