@@ -58,13 +58,31 @@
 # share A 0.114 -> 0.117, B 0.270 -> 0.272; sweep jumps (now between consecutive resolved points,
 # across unresolved ones) A 44 (all explained, 33 bridged), B 20 (19 explained, 18 bridged; the
 # one unexplained is named in docs/bifurcations.md). Every verdict is unchanged.
+# Re-pinned (issue 26, a branch that laps its curve) from one paper-resolution `all` of this
+# project's code on its 2-core machine, both cases from an empty results/, the continuation jobs
+# and everything downstream rerun at `provenance.orbits_commit`. The sweeps are those of the
+# current sweep code (the adaptive transient continued past the fixed length for an unresolved
+# point): bitwise equal to the last stop's paper run of the same sweep code; against the
+# earlier fixture 37 of the
+# 12000 points changed class or period (36 unresolved -> resolved, A 1.594247 independent period
+# 2 -> 6) and min_d moved at 3517. The orbit tables: A's period-16 branch 11 had gone round its
+# closed curve three times (1741 points; every fold, doubling and grazing on it listed three
+# times) and now ends after one lap (607 points, "returned to its own point 1"); the period-10
+# branch 21, which the earlier fixture ended on a failed corrector at 1.0862, runs on in the
+# current code into a closed curve that misses its first point (it had gone round it 6-7 times up
+# to 4000 points in the last stop's run) and ends after one lap (562 points); the corrector and
+# stall ends name the first grazing beyond them. Orbit numbers moved: stable folds A 37 -> 34,
+# B 35 -> 36; hysteresis loops A 17 -> 15; doublings A 69 -> 65, B 72 -> 76; coexistence share
+# A 0.117, B 0.273; sweep jumps A 49 (all explained, 33 bridged), B 20 (19 explained, 15
+# bridged). Every verdict is unchanged; the `checked` notes below are this run's numbers where
+# they moved.
 provenance:
-  orbits_commit: 895452e            # A traced at f7aebbd: the same tables (its located doublings needed no fallback)
-  membership_commit: 1cb1ce6
-  sweep_commit: 38d2a5c
+  orbits_commit: 14b71bc            # continuation and everything downstream
+  membership_commit: 14b71bc
+  sweep_commit: 56c635e             # the sweep code of main at the re-pin (unchanged since session 4)
   resolution: paper
   points: 2000                      # Omega points per sweep (independent, up, down; per system)
-  commit: aca09a0
+  commit: 14b71bc
   previous_commit: 807781d8748f35d66e26695b2cda49a1c6df03ed
   e_a: 0.28
   fixture: paper_sweep_slim.parquet # replicate.results.summary.slim_points of results/paper/sweep/sweep_{A,B}.parquet
@@ -102,13 +120,13 @@ verdicts:
   B_more_periodic: HOLDS
 checked:
   A_all_regimes: >-
-    period-1, chaotic (361 points) and periods up to 32 in every sweep, but quasi-periodic
-    motion only on 0-4 isolated points per sweep (0 independent, 2 up, 4 down here; 3, 2, 1 in
+    period-1, chaotic (362 points) and periods up to 32 in every sweep, but quasi-periodic
+    motion only on 0-4 isolated points per sweep (1 independent, 2 up, 4 down here; 3, 2, 1 in
     the 6-state run, 0, 1, 3 with the tolerances halved; in an earlier run the one examined,
     Omega = 1.017, was a slowly converging period-20 orbit rather than a torus): within the
     margin of 2, UNDECIDED.
   A_numerous_jumps: >-
-    judged on the continuation (issue 9): 28 folds with one stable side on A's 29 branches
+    judged on the continuation (issue 9): 34 folds with one stable side on A's 29 branches
     (tables/bifurcation_points_A.csv), e.g. the hysteresis loop of the period-1 resonance between
     the folds at 0.4583 and 0.6028 (figures/continuation_A.png); the sweep heuristic counts 15
     envelope jumps.
@@ -119,25 +137,25 @@ checked:
     the chaotic points next to it had laminar period-5 fractions of ~3 % of their Poincare
     samples, so no temporal intermittency either.
   A_wide_chaotic_bands: widest chaotic interval 0.277 in Omega (1.295-1.571), exponent up to 0.107.
-  B_larger_period1: period-1 over 0.794 of the range against 0.668.
-  B_period1_low_high: lowest third 0.794 against 0.655; highest third 1 for both.
+  B_larger_period1: period-1 over 0.795 of the range against 0.668.
+  B_period1_low_high: lowest third 0.797 against 0.655; highest third 1 for both.
   B_leaves_period1_later: >-
     B leaves period-1 at 0.527 (subharmonic period-2/3/6 window 0.53-0.75, visible in
     comparison_AB), A at 0.734. The polynomial's slope at the loaded operating point D* = 1.013
     is 0.54, against 1 for f_PL in contact, so B's torsional resonances sit lower.
   B_later_complex_onset: B's first chaotic run at 0.663 (inside that window), A's at 0.841.
-  B_narrower_complex_intervals: mean width 0.0032 against 0.053.
+  B_narrower_complex_intervals: mean width 0.0035 against 0.048.
   B_fewer_narrower_chaos: >-
     5 chaotic intervals (widest 0.007) against 10 (widest 0.277); 8 and 9 in the other two runs,
     beyond the margin of 2 in all three.
   B_milder_chaos: largest exponent 0.052 against 0.107.
   B_fewer_jumps: >-
-    judged on the continuation: 33 folds with one stable side in B against 28 in A (the limit is
-    14); B's 16 hysteresis loops against A's 11, many in the period-3/6 isolas at 0.51-0.80
+    judged on the continuation: 36 folds with one stable side in B against 34 in A (the limit is
+    17); B's 17 hysteresis loops against A's 15, many in the period-3/6 isolas at 0.51-0.80
     and 1.05-1.68 (figures/continuation_B.png). The sweep heuristic (6 against 15 envelope jumps)
     misses them because the sweeps stay on other attractors there.
   B_fewer_coexisting_attractors: >-
-    judged on the continuation: two or more attractors over 0.270 of the range in B against 0.114
+    judged on the continuation: two or more attractors over 0.273 of the range in B against 0.117
     in A (20 intervals against 14); B's period-3 isola (1.05-1.68) coexists with its period-1/2
     orbits, as the sweeps showed (up and down sweeps disagree over 0.229 against 0.097).
   B_hopf_route: >-
@@ -148,11 +166,11 @@ checked:
     orbit starting to lose contact at 0.4725, 0.5267, 0.5754; none is a border collision (no
     stability change at a grazing point).
   B_fewer_grazing_changes: >-
-    12 grazing points on stable branches of B (7 at +b, 5 at -b) against 15 in A: not fewer
+    13 grazing points on stable branches of B against 15 in A: not fewer
     (13 against 19 in the 6-state run, 17 against 17 with the tolerances halved).
   B_simpler_landscape: >-
-    47 class changes against 59 here, 48 against 52 in the 6-state run, 52 against 53 with the
+    42 class changes against 53 here, 48 against 52 in the 6-state run, 52 against 53 with the
     tolerances halved: B's lead (1-12) is within the noise between runs, UNDECIDED.
   AB_decisive_difference: classes differ over 0.393 of the common range.
-  A_more_chaos: chaotic over 0.180 of the range against 0.0055.
-  B_more_periodic: periodic over 0.992 against 0.817.
+  A_more_chaos: chaotic over 0.181 of the range against 0.0055.
+  B_more_periodic: periodic over 0.994 against 0.818.
