@@ -114,6 +114,43 @@ def test_every_branch_end_at_a_doubling_is_the_located_doubling_of_the_shorter_o
         assert checked >= 10 and agreed >= 0.8 * checked, (system, checked, agreed)
 
 
+def test_every_branch_end_on_a_failed_corrector_or_a_stall_names_a_located_grazing():
+    """The pinned paper run's branches that end on a failed corrector or a stall name the grazing
+    next to that end: the first one beyond it, located by fixed-Omega Newton within two
+    ``max_omega_step`` (0.005) with a bracket of at most one, or one on the last step, which the branch's own
+    bifurcation points locate there (System A's kinks stop the predictor-corrector; on B they are
+    only the nearest located point). Before, such ends carried only the numerical reason."""
+    import re
+
+    from replicate.analysis.orbits.sheets import end_messages
+
+    named = 0
+    for system, tables in paper_orbit_tables().items():
+        branches, points = tables["branches"], tables["points"]
+        grazings = points[points["kind"].isin(["grazing", "border_collision"])]
+        for b, rows in branches.groupby("branch"):
+            for message in end_messages(rows["branch_message"].iloc[0], rows["origin"].iloc[0]):
+                if not (message.startswith("corrector failed") or message.startswith("stalled")):
+                    continue
+                end = float(re.search(r"(?:after|up to) Omega = ([0-9.]+)", message).group(1))
+                beyond = re.search(r"first grazing beyond it: D = ([+-]b) at Omega = ([0-9.]+) "
+                                   r"\+- ([0-9.e-]+)", message)
+                last = re.search(r"on its last step, between Omega = ([0-9.]+) and ([0-9.]+)",
+                                 message)
+                assert beyond or last, (system, b, message)
+                if beyond:
+                    assert abs(float(beyond.group(2)) - end) <= 2 * 0.005, (system, b, message)
+                    # bisected to 1e-7 where Newton's method converges next to the kink; B's
+                    # period-16 branch 9 (multiplier 5e5) only to 1e-3
+                    assert float(beyond.group(3)) <= 0.005, (system, b, message)
+                else:
+                    lo, hi = sorted(float(v) for v in last.groups())
+                    on = grazings[(grazings["branch"] == b) & grazings["omega"].between(lo, hi)]
+                    assert len(on), (system, b, message)
+                named += 1
+    assert named >= 6  # A's 3 and B's 6 in the pinned run
+
+
 def test_every_sweep_jump_of_the_paper_run_is_listed_and_nearly_all_explained(paper_points):
     """Every jump of the up and down sweeps of the pinned paper run, across unresolved points
     too, is listed, and at least 95 % are explained by a located bifurcation ending the sheet

@@ -390,15 +390,26 @@ class GearOrbitStudy:
 
     def _explain_end(self, half: Branch, n: int) -> None:
         """A half whose corrector failed or stalled gets the first grazing beyond its end
-        (:meth:`_end_grazing`) in its message, with its distance from the end, or that there is
-        none within reach. On System A a grazing next to the end is the kink the corrector
-        could not step across; on the smooth systems it is only the nearest located point."""
+        (:meth:`_end_grazing`) in its message, with its distance from the end, else the grazing
+        on its last step, or that there is neither. On System A a grazing next to the end is the
+        kink the corrector could not step across; on the smooth systems it is only the nearest
+        located point."""
         if half.status not in ("corrector_failed", "stalled") or not half.points:
             return
         end = half.points[-1]
         found = self._end_grazing(end, n)
+        if found is None and len(half.points) >= 2:
+            # the grazing may lie on the last step itself (the branch's bifurcation points
+            # locate it there, in arclength)
+            crossings, before = self.crossings(n), half.points[-2]
+            changed = [i for i in (0, 1) if crossings(before)[i] != crossings(end)[i]]
+            if changed:
+                half.message += (f" (a grazing of D = {('+b', '-b')[changed[0]]} on its last step, "
+                                 f"between Omega = {before.omega:.9g} and {end.omega:.9g}, located "
+                                 "with the branch's bifurcation points)")
+                return
         if found is None:
-            half.message += " (no grazing within two max_omega_step beyond it)"
+            half.message += " (no grazing within two max_omega_step beyond it or on its last step)"
         else:
             half.message += (f" (the first grazing beyond it: D = {found[2]} at Omega = "
                              f"{found[0]:.9g} +- {found[1]:.1g}, {abs(found[0] - end.omega):.2g} "
