@@ -136,6 +136,24 @@ def test_continuation_figure_draws_stability_as_line_style(close_figures):
     assert names == [("P1 b0 s1", (omegas[1], 2.1)), ("P1 b0 s2", (omegas[4], 2.4))]
 
 
+def test_continuation_figure_names_no_two_sheets_on_top_of_each_other(close_figures):
+    """A second branch on the first one's points (its sheets' names would fall on theirs): each
+    position is named once, and a note counts the names left out."""
+    from replicate.figures.continuation import plot_continuation
+
+    sweep, branches, points = _continuation_inputs()
+    twin = branches[branches["branch"] == 0].assign(branch=2)
+    fig = plot_continuation(sweep, pd.concat([branches, twin], ignore_index=True), points, "A")
+    ax = fig.axes[0]
+    named = [t for t in ax.texts if t.get_text().startswith("P")]
+    assert sorted(t.get_text() for t in named) == ["P1 b0 s1", "P1 b0 s2"]
+    renderer = fig.canvas.get_renderer()
+    boxes = [t.get_window_extent(renderer) for t in named]
+    assert not boxes[0].overlaps(boxes[1])
+    notes = [t.get_text() for t in ax.texts if not t.get_text().startswith("P")]
+    assert len(notes) == 1 and notes[0].startswith("2 of 4 stable sheets named here")
+
+
 def test_continuation_figure_marks_bifurcations_on_their_branch(close_figures):
     from replicate.figures.continuation import plot_continuation
 

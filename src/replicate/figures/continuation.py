@@ -75,7 +75,6 @@ def plot_continuation(sweep: pd.DataFrame, branches: pd.DataFrame, points: pd.Da
                         lw=0.8, label=label)
                 ax_mu.plot(x[i : j + 1], rows["mesh_multiplier_max"].to_numpy()[i : j + 1],
                            style, color=colour, lw=0.8)
-        _name_sheets(ax, branches, points)
         for kind, (marker, label) in KIND_MARKERS.items():
             sel = points[points["kind"] == kind] if len(points) else points
             if not len(sel):
@@ -95,22 +94,41 @@ def plot_continuation(sweep: pd.DataFrame, branches: pd.DataFrame, points: pd.Da
         ax.legend(loc="upper right", fontsize=5, ncol=2, markerscale=1.5, framealpha=0.8)
         fig.suptitle(f"{SYSTEM_NAMES[system]}: continued orbits", y=0.995)
         fig.subplots_adjust(left=0.17, right=0.98, top=0.93, bottom=0.1)
+        _name_sheets(ax, branches, points)  # last: it places the names in the final layout
     return fig
 
 
 def _name_sheets(ax, branches: pd.DataFrame, points: pd.DataFrame) -> None:
     """Each stable sheet's name (:mod:`replicate.analysis.orbits.sheets`, ``P1 b0 upper``: the names
-    of the basin legends and the sweep-jump list) at its highest X5."""
+    of the basin legends and the sweep-jump list) at its highest X5, where it does not overlap a
+    name placed already: the sheets spanning the widest Omega range first. Between 0.6 and 1.4
+    the period-n sheets lie closer than their names are wide; the names left out are counted in
+    a note on the panel (every sheet is named in the sweep-jump list and the basin legends)."""
     from replicate.analysis.orbits.sheets import all_sheets
 
+    labels = []
     for branch_id, sheets in all_sheets(branches, points).items():
         rows = branches[branches["branch"] == branch_id].sort_values("point")
         x, y = rows["omega"].to_numpy(), rows["x5_max"].to_numpy()
         for sheet in sheets:
             k = sheet.first + int(np.argmax(y[sheet.first:sheet.last + 1]))
-            ax.annotate(sheet.name, (x[k], y[k]), xytext=(0, 1.5), textcoords="offset points",
-                        ha="center", va="bottom", fontsize=3.5,
-                        color=_period_colour(sheet.period), zorder=6)
+            span = float(np.ptp(x[sheet.first:sheet.last + 1]))
+            labels.append((-span, sheet.name, x[k], y[k], _period_colour(sheet.period)))
+    renderer = ax.figure.canvas.get_renderer()
+    placed, left_out = [], 0
+    for _, name, xk, yk, colour in sorted(labels, key=lambda item: (item[0], item[1])):
+        text = ax.annotate(name, (xk, yk), xytext=(0, 1.5), textcoords="offset points",
+                           ha="center", va="bottom", fontsize=3.5, color=colour, zorder=6)
+        box = text.get_window_extent(renderer).expanded(1.05, 1.2)
+        if any(box.overlaps(other) for other in placed):
+            text.remove()
+            left_out += 1
+        else:
+            placed.append(box)
+    if left_out:
+        ax.text(0.01, 0.01, f"{len(placed)} of {len(labels)} stable sheets named here (the others "
+                "too close to a named one; all in the sweep-jump list and the basin legends)",
+                transform=ax.transAxes, fontsize=3.5, color="0.3", ha="left", va="bottom")
 
 
 def _x5_at(branches: pd.DataFrame, branch_id: int, omega: float) -> float:
