@@ -73,7 +73,7 @@ def test_libyaml_and_pure_python_parsers_read_every_shipped_file_alike(repo_root
         text = path.read_text()
         fast = yaml.load(text, Loader=strict_yaml._FastStrictLoader)
         assert fast == yaml.load(text, Loader=strict_yaml._StrictLoader), path
-    assert strict_yaml._FastStrictLoader.__mro__[1] is yaml.CSafeLoader
+    assert yaml.CSafeLoader in strict_yaml._FastStrictLoader.__mro__
     for bad in ("a: [1, 2\n", "a: 1\na: 2\n", "a: b: c\n", "- x\ny: 1\n"):
         with pytest.raises(yaml.YAMLError) as pure:
             yaml.load(bad, Loader=strict_yaml._StrictLoader)

@@ -27,24 +27,26 @@ _PARSED: dict[str, Any] = {}
 _PARSED_MAX = 256
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last silently)
-    and a document that expands to more than :data:`MAX_YAML_VALUES` values."""
+class _Strict:
+    """What both loaders add to PyYAML's: a document that expands to more than
+    :data:`MAX_YAML_VALUES` values is refused before any value is built (the key given twice
+    is refused by :func:`_construct_mapping`, registered on both below)."""
 
     def construct_document(self, node):
         _check_expanded_size(node)
         return super().construct_document(node)
 
 
-class _FastStrictLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+class _StrictLoader(_Strict, yaml.SafeLoader):
+    """SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last silently)
+    and a document that expands to more than :data:`MAX_YAML_VALUES` values."""
+
+
+class _FastStrictLoader(_Strict, getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """:class:`_StrictLoader` with libyaml's parser where PyYAML was built with it (6-8x faster
     on the schemas: every job and every workflow plan reads them). Only a document that parses
     is taken from it; a failure is parsed again by :class:`_StrictLoader`, so the error a user
     reads is the same with or without libyaml."""
-
-    def construct_document(self, node):
-        _check_expanded_size(node)
-        return super().construct_document(node)
 
 
 def _check_expanded_size(root: yaml.Node) -> None:
