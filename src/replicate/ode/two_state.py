@@ -25,8 +25,8 @@ in floating point, so the fused loop does the same round trip at every sample ti
 Caching: numba keys a closure's cache entry on the pickled closure cells, and a dispatcher
 pickles with a per-process id, so the entry would never be found again (see
 :mod:`replicate.ode.contract`). The cells are keyed here instead by the bound functions' module
-and name and by a digest of every source file of the package that defines them (their code and
-whatever it calls or reads there), besides the engine's own files (:class:`_BoundCache`).
+and name and by a digest of every source file of the (sub)package that defines them (their code
+and whatever it calls or reads there), besides the engine's own files (:class:`_BoundCache`).
 A kernel that hands a bound dispatcher as an argument to a compiled function that is not
 inlined embeds the dispatcher's address (numba's first-class function support lowers it as a
 dynamic global), and numba then refuses to cache it. So the functions called once per
@@ -265,21 +265,33 @@ def _make_kernel(rhs, jac, events, observables):
     return kernel
 
 
-def _stable_cells(functions) -> tuple:
-    """What identifies the bound functions across processes: module and name of each, and a
-    digest of every source file of the (top-level) package that defines it."""
+def _cell_sources(functions) -> tuple[list[str], list[str]]:
+    """The bound functions' ``module.qualname`` and the source files :func:`_stable_cells`
+    digests for them."""
     names, paths = [], set()
     for func in functions:
         py_func = func.py_func
         names.append(f"{py_func.__module__}.{py_func.__qualname__}")
-        top = sys.modules[py_func.__module__.split(".")[0]]
-        root = Path(getattr(top, "__file__", None) or py_func.__code__.co_filename).resolve()
-        if root.name == "__init__.py":
-            paths.update(str(p) for p in root.parent.rglob("*.py"))
+        package = py_func.__module__.rpartition(".")[0]
+        init = getattr(sys.modules.get(package), "__file__", None) if package else None
+        if init is not None:
+            paths.update(str(p) for p in Path(init).resolve().parent.rglob("*.py"))
         else:
-            paths.add(str(root))
+            paths.add(str(Path(py_func.__code__.co_filename).resolve()))
+    return names, sorted(paths)
+
+
+def _stable_cells(functions) -> tuple:
+    """What identifies the bound functions across processes: module and name of each, and a
+    digest of every source file of the package that defines it (for ``replicate.physics.model``,
+    every file of ``replicate.physics``: what a model function calls or reads is there, or in
+    the engine files and flags the kernel's cache digests anyway; ``tests/unit/
+    test_numba_cache_keys.py`` checks that the physics package imports nothing else of
+    ``replicate``). Narrower than the whole top-level package, so an edit of the analysis or the
+    workflow code does not recompile every 2-state kernel (10-20 CPU s each)."""
+    names, paths = _cell_sources(functions)
     digest = hashlib.sha256()
-    for path in sorted(paths):
+    for path in paths:
         digest.update(path.encode())
         digest.update(Path(path).read_bytes())
     return tuple(names), digest.hexdigest()
