@@ -30,6 +30,7 @@ from replicate.analysis.orbits.bifurcations import FOLD, detect
 from replicate.analysis.orbits.continuation import (Branch, BranchPoint, Continuation,
                                                     ContinuationSettings)
 from replicate.analysis.orbits.floquet import gear_multipliers, multipliers
+from replicate.analysis.orbits.grazing import locate_grazing, nearest_extremum
 from replicate.analysis.orbits.shooting import (ORBIT_CONVERGED, ShootingSettings,
                                                 find_periodic_orbit)
 from replicate.analysis.orbits.tracing import (
@@ -280,7 +281,8 @@ def test_state_bound_ends_the_branch_with_a_status(case):
 def test_grazing_is_located_where_the_linear_response_first_touches_the_backlash(case):
     """System A with constant stiffness is linear while in contact: D = D* + Re(A e^(i Omega t)),
     D* = b + f_m/k33. Its minimum touches D = +b when |A(Omega)| = f_m/k33; below that frequency
-    the orbit never crosses the boundary, above it crosses twice per period."""
+    the orbit never crosses the boundary, above it crosses twice per period. The crossing count
+    brackets it to 1e-6; the tangency condition (``.grazing``) locates it to 1e-9."""
     from scipy.optimize import brentq
 
     full = model.gear_model(case, "A", 0.5)
@@ -311,6 +313,23 @@ def test_grazing_is_located_where_the_linear_response_first_touches_the_backlash
     assert grazing[0].flank == "+b"
     assert grazing[0].located
     assert abs(grazing[0].omega - exact) < 1e-6
+
+    # the count brackets the grazing late (measured: 8.7e-7 above `exact` with a bracket of
+    # 7.5e-8, a crossing pair inside one step is not seen); on the tangency condition it is exact
+    b = p[model.I_B]
+
+    def tangency(point, flank):
+        return locate_grazing(make, 1, b if flank == "+b" else -b, point.state, point.omega,
+                              cont.settings.options)
+
+    on_tangency = [bp for bp in detect(branch, cont, crossings, tangency=tangency)
+                   if bp.kind in ("grazing", "border_collision")]
+    assert len(on_tangency) == 1 and on_tangency[0].located
+    assert abs(on_tangency[0].omega - exact) < 1e-9
+    assert np.max(np.abs(on_tangency[0].state - _linear_response(p, exact))) < 1e-8
+    lowest = nearest_extremum(make(exact), _linear_response(p, exact), 1, b,
+                              cont.settings.options)
+    assert lowest.sign == -1 and abs(lowest.value - b) < 1e-10
 
 
 # -- basins --------------------------------------------------------------------------------------

@@ -19,6 +19,8 @@ trial is a true orbit of the branch (Seydel 2010, section 5.1; Kuznetsov 2004, s
   branch may lose or gain stability at the grazing point itself without any multiplier passing
   smoothly through the unit circle. Such points are reported with ``kind = "border_collision"``
   (stability differs on the two sides of the located grazing), the others as ``"grazing"``.
+  The count brackets a grazing late (a pair of crossings inside one integrator step is not
+  seen), so the bracket is then refined on the tangency condition itself (:mod:`.grazing`).
 
 Location stops when the bracket is shorter than ``omega_tol`` in Omega (default 1e-7, so the
 located Omega is good to better than 1e-6).
@@ -40,6 +42,7 @@ from replicate.analysis.orbits.floquet import (
     is_stable,
     multipliers,
 )
+from replicate.analysis.orbits.grazing import LocatedGrazing
 from replicate.analysis.orbits.shooting import stroboscopic_map
 
 FOLD = "fold"
@@ -113,12 +116,18 @@ class Locator:
 
 def detect(branch: Branch, continuation: Continuation,
            crossings: Callable[[BranchPoint], tuple] | None = None,
-           extra_modulus: float = 0.0, omega_tol: float = 1e-7) -> list[BifurcationPoint]:
+           extra_modulus: float = 0.0, omega_tol: float = 1e-7,
+           tangency: Callable[[BranchPoint, str], LocatedGrazing | None] | None = None,
+           ) -> list[BifurcationPoint]:
     """All bifurcation points between consecutive points of ``branch``.
 
     ``crossings(point)`` returns the number of crossings of each contact boundary per period
     (``(n_plus, n_minus)``), for grazing; ``extra_modulus`` is the largest modulus of the
     multipliers not in ``point.monodromy`` (the gear model's axial ones), for stability.
+    ``tangency(point, flank)``: the grazing of ``flank`` located on the tangency condition from
+    a point of the bracket the crossing count gave (:func:`.grazing.locate_grazing`); where it
+    returns one, the grazing is that point (the count brackets it late: module docstring of
+    :mod:`.grazing`), else the count's bracket.
     """
     locator = Locator(continuation, omega_tol)
     found = []
@@ -162,6 +171,10 @@ def detect(branch: Branch, continuation: Continuation,
                 kind_here = BORDER_COLLISION if stable_lo != stable_hi else GRAZING
                 bp = _point(kind_here, lo, hi, ok, i, branch.n, None, extra_modulus)
                 bp.flank = flank
+                exact = tangency(hi, flank) if tangency is not None else None
+                if exact is not None:
+                    bp.omega, bp.state = exact.omega, exact.state
+                    bp.bracket, bp.located = exact.omega_step, True
                 found.append(bp)
     found.sort(key=lambda bp: (bp.index, bp.omega))
     return found

@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from replicate.analysis.orbits.floquet import gear_multipliers, is_stable
+from replicate.analysis.orbits.grazing import nearest_extremum
 from replicate.analysis.orbits.shooting import find_periodic_orbit
 from replicate.analysis.orbits.tracing import GearOrbitStudy, STATE_BOUND
 from replicate.analysis.orbits.two_parameter import (
@@ -72,11 +73,6 @@ END_AT_GRAZING = 1e-3
 #: row is corrected exactly, so the step only needs to resolve the curves' shape)
 CURVE_STEPS = {"ds": 0.03, "ds_min": 1e-4, "ds_max": 0.3, "max_parameter_step": (0.08, 0.04),
                "max_points": 200}
-#: samples per period of the dense orbit that locates the extremum a grazing starts from, and of
-#: the one that measures an orbit's distance to tangency (a parabola through three samples of
-#: spacing h is exact to O(h^3) at an extremum)
-GRAZING_SAMPLES = 512
-TANGENCY_SAMPLES = 2048
 
 CURVE_COLUMNS = ["case", "system", "curve", "kind", "period", "flank", "point", "omega", "e_a",
                  "d", "d_rate", "t_grazing", "mesh_multiplier_max", "stable", "crossings_plus",
@@ -147,23 +143,9 @@ class GearCurveStudy:
     # -- start points ---------------------------------------------------------------------------
     def grazing_time(self, omega, e_a, state, n, level) -> float | None:
         """The time of the local extremum of ``D`` on the orbit nearest ``level``."""
-        field_ = self.make_field(omega, e_a)
-        traj = integrate_periods(field_, state, n_record=n, samples_per_period=GRAZING_SAMPLES,
-                                 options=self.study.settings.options)
-        if traj.status != 0:
-            return None
-        z = np.vstack([np.asarray(state, dtype=np.float64), traj.samples])
-        times = np.concatenate([[0.0], traj.sample_times])
-        rate = z[:, 1]
-        turns = np.nonzero(np.sign(rate[:-1]) != np.sign(rate[1:]))[0]
-        if not turns.size:
-            return None
-        w = rate[turns] / (rate[turns] - rate[turns + 1])
-        t_turn = times[turns] + w * (times[turns + 1] - times[turns])
-        d_turn = z[turns, 0] + w * (z[turns + 1, 0] - z[turns, 0])
-        k = int(np.argmin(np.abs(d_turn - level)))
-        t = float(t_turn[k])
-        return t if t > 0 else t + n * field_.period
+        extremum = nearest_extremum(self.make_field(omega, e_a), state, n, level,
+                                    self.study.settings.options)
+        return None if extremum is None else extremum.t
 
     def system_for(self, kind: str, n: int, omega, e_a, state, flank: str = ""):
         """The augmented system of ``kind`` at a located point and its first guess ``x``."""
@@ -359,27 +341,15 @@ class GearCurveStudy:
 
     def tangency_gap(self, omega, e_a, state, n, level) -> float | None:
         """``min |D_e - level|`` over the local extrema ``D_e`` of ``D`` on the orbit through
-        ``state`` (re-solved at ``(omega, e_a)``), each from a parabola through the three densest
-        samples around it: an independent measure of how near the orbit is to grazing, used to
-        tell which of a located grazing and a curve crossing is nearer the tangency."""
+        ``state`` (re-solved at ``(omega, e_a)``; :func:`.grazing.nearest_extremum`): a measure of
+        how near the orbit is to grazing, used to tell which of a located grazing and a curve crossing is nearer the tangency."""
         orbit = find_periodic_orbit(self.make_field(omega, e_a), state, n,
                                     settings=self.study.shooting)
         if not orbit.ok:
             return None
-        traj = integrate_periods(self.make_field(omega, e_a), orbit.state, n_record=n,
-                                 samples_per_period=TANGENCY_SAMPLES,
-                                 options=self.study.settings.options)
-        if traj.status != 0:
-            return None
-        d = np.concatenate([[orbit.state[0]], traj.samples[:, 0]])
-        inner = np.nonzero((d[1:-1] - d[:-2]) * (d[2:] - d[1:-1]) <= 0)[0] + 1
-        if not inner.size:
-            return None
-        y0, y1, y2 = d[inner - 1], d[inner], d[inner + 1]
-        curvature = y0 - 2 * y1 + y2
-        with np.errstate(divide="ignore", invalid="ignore"):
-            peak = np.where(curvature != 0, y1 - 0.125 * (y2 - y0) ** 2 / curvature, y1)
-        return float(np.min(np.abs(peak - level)))
+        extremum = nearest_extremum(self.make_field(omega, e_a), orbit.state, n, level,
+                                    self.study.settings.options)
+        return None if extremum is None else abs(extremum.value - level)
 
     # -- checks against the one-parameter analysis ----------------------------------------------
     def row_crossings(self, e_a: float) -> list[dict]:

@@ -44,6 +44,7 @@ from replicate.analysis.orbits.continuation import (
 )
 from replicate.analysis.orbits.floquet import (complex_pair_modulus, gear_multipliers, is_stable,
                                                multipliers)
+from replicate.analysis.orbits.grazing import LocatedGrazing, locate_grazing
 from replicate.analysis.orbits.shooting import ShootingSettings, find_periodic_orbit, minimal_period
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.physics import model
@@ -511,6 +512,16 @@ class GearOrbitStudy:
     def crossings(self, n: int):
         return lambda point: self.orbit_properties(point, n)["crossings"]
 
+    def tangency(self, n: int, cont: Continuation):
+        """The grazing of ``D = +b`` or ``-b`` (``flank``) by the period-``n`` orbit, located on
+        the tangency condition from a branch point next to it (:func:`.grazing.locate_grazing`)."""
+        b = float(self.p0[model.I_B])
+
+        def locate(point: BranchPoint, flank: str) -> LocatedGrazing | None:
+            return locate_grazing(self.mesh_field, n, b if flank == "+b" else -b, point.state,
+                                  point.omega, self.settings.options, t0=cont.t0)
+        return locate
+
     def axial_periodic_state(self, point: BranchPoint, n: int) -> np.ndarray:
         """The 6-state of the orbit on the section: mesh state plus the axial steady state."""
         full = self.full_field(point.omega)
@@ -604,7 +615,7 @@ class GearOrbitStudy:
         branch.status = bad[0].status if bad else "ok"
         branch.message = "; ".join(h.message for h in done if h.message)
         tb = TracedBranch(branch, origin)
-        tb.bifurcations = detect(branch, cont, self.crossings(n))
+        tb.bifurcations = detect(branch, cont, self.crossings(n), tangency=self.tangency(n, cont))
         self.branches.append(tb)
         for bp in tb.bifurcations:
             bp.branch_index = len(self.branches) - 1

@@ -1,0 +1,134 @@
+"""A grazing of a periodic orbit located on the tangency condition, at fixed parameters.
+
+A grazing is where a local extremum of ``D`` on the orbit touches a level ``D = L`` (a contact
+boundary, ``L = +b`` or ``-b``). Counting the orbit's crossings of ``L`` brackets it, but only
+where the count changes, and an integrator that detects crossings by a sign change between the
+ends of a step misses a pair of crossings inside one step: the count changes late, when the
+extremum has gone past ``L`` by about ``D'' h^2 / 8`` (``h`` the step), 1e-7 to 1e-3 in ``D``
+on the gear's fields. So the bracket that the count gives is refined on the condition itself:
+Newton's method on the square system in ``(u, Omega, t_g)``
+
+    P^n(u) - u = 0,   D(t_g) - L = 0,   D'(t_g) = 0
+
+(the orbit condition plus the tangency condition; di Bernardo, Budd, Champneys & Kowalczyk,
+*Piecewise-smooth Dynamical Systems*, Springer 2008, ch. 7.3) with the second parameter of the
+two-parameter curves held fixed: the same residual as
+:class:`replicate.analysis.orbits.two_parameter.GrazingCurve`, whose curves then pass through the
+located point. On System A the flow is once differentiable at a grazing (the field is continuous,
+its Jacobian jumps), so Newton's method converges there.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from replicate.analysis.orbits.two_parameter import GrazingCurve, TwoParameterFamily
+from replicate.ode import IntegratorOptions, VectorField, integrate_periods
+
+#: samples per forcing period from which an orbit's extrema are picked (a parabola through the
+#: three samples around each gives its value to about 1e-10 in ``D`` on the gear's orbits)
+EXTREMUM_SAMPLES = 2048
+
+
+@dataclass(frozen=True)
+class Extremum:
+    """A local extremum of component ``D`` on an orbit: its time ``t`` (from the section), its
+    value, and ``+1`` for a maximum, ``-1`` for a minimum."""
+
+    t: float
+    value: float
+    sign: int
+
+    def signed_gap(self, level: float) -> float:
+        """``> 0`` where the extremum lies across ``level`` (a maximum above, a minimum below:
+        the orbit crosses ``level`` twice next to it), ``< 0`` where it stays on its side."""
+        return self.sign * (self.value - level)
+
+
+def nearest_extremum(field_: VectorField, state, n: int, level: float,
+                     options: IntegratorOptions, t0: float = 0.0,
+                     component: int = 0) -> Extremum | None:
+    """The local extremum of ``D`` (``component``) nearest ``level`` on ``n`` periods from
+    ``state``, from :data:`EXTREMUM_SAMPLES` samples per period (``None`` if the integration
+    fails or ``D`` has no interior extremum)."""
+    traj = integrate_periods(field_, np.asarray(state, dtype=np.float64), n_record=n,
+                             samples_per_period=EXTREMUM_SAMPLES, t0=t0, options=options)
+    if traj.status != 0:
+        return None
+    # d[k] at t0 + k dt (k = 0 .. n S); the orbit is periodic, so the sample before t0 is the
+    # one before its end, and an extremum at the section is found too
+    d = np.concatenate([[float(traj.samples[-2, component]), float(state[component])],
+                        traj.samples[:, component]])
+    inner = np.nonzero((d[1:-1] - d[:-2]) * (d[2:] - d[1:-1]) <= 0)[0] + 1
+    if not inner.size:
+        return None
+    y0, y1, y2 = d[inner - 1], d[inner], d[inner + 1]
+    curvature = y0 - 2.0 * y1 + y2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shift = np.where(curvature != 0, 0.5 * (y0 - y2) / curvature, 0.0)
+    peak = y1 - 0.25 * (y0 - y2) * shift
+    best = int(np.argmin(np.abs(peak - level)))
+    dt = field_.period / EXTREMUM_SAMPLES
+    t = (inner[best] - 1 + shift[best]) * dt
+    if t <= 0.0:
+        t += n * field_.period
+    return Extremum(t=float(t), value=float(peak[best]), sign=-1 if curvature[best] > 0 else 1)
+
+
+@dataclass
+class LocatedGrazing:
+    """The solution of the tangency system: the orbit's ``state`` on the section at ``omega``,
+    the time ``t_grazing`` of the touching extremum, and the last Newton step in Omega."""
+
+    omega: float
+    state: np.ndarray
+    t_grazing: float
+    omega_step: float
+
+
+def locate_grazing(make_field: Callable[[float], VectorField], n: int, level: float,
+                   state, omega: float, options: IntegratorOptions, *, t0: float = 0.0,
+                   tol: float = 1e-11, max_newton: int = 12, fd_step: float = 1e-6,
+                   max_omega_shift: float = 0.05) -> LocatedGrazing | None:
+    """The grazing of ``D = level`` by the period-``n`` orbit of ``make_field(Omega)`` through
+    ``(state, omega)`` near it (a point of the bracket that the crossing count gave): Newton's
+    method on ``(u, Omega, t_g)`` (module docstring), started from the extremum nearest
+    ``level`` (:func:`nearest_extremum`). ``None`` if it does not converge to ``tol`` (max norm
+    of the residual) within ``max_newton`` steps or moves Omega by more than
+    ``max_omega_shift``."""
+    if not (math.isfinite(level) and omega > 0):
+        raise ValueError(f"`level` must be finite and `omega` > 0, got {level!r}, {omega!r}")
+    u = np.asarray(state, dtype=np.float64)
+    extremum = nearest_extremum(make_field(omega), u, n, level, options, t0=t0)
+    if extremum is None:
+        return None
+    family = TwoParameterFamily(lambda w, _alpha: make_field(w), n, options, t0=t0)
+    system = GrazingCurve(family, u.size, level)
+    m = u.size
+    free = [j for j in range(m + 3) if j != m + 1]  # alpha (index m + 1) stays fixed
+    x = np.concatenate([u, [omega, 0.0, t0 + extremum.t]])
+    step = math.inf
+    for _ in range(max_newton):
+        res = system.residual(x)
+        if res is None:
+            return None
+        fx, mono = res
+        if np.max(np.abs(fx)) < tol:
+            return LocatedGrazing(omega=float(x[m]), state=x[:m].copy(),
+                                  t_grazing=float(x[m + 2]), omega_step=abs(step))
+        jac = system.jacobian(x, fx, mono, fd_step)
+        if jac is None:
+            return None
+        try:
+            dx = np.linalg.solve(jac[:, free], -fx)
+        except np.linalg.LinAlgError:
+            return None
+        x[free] += dx
+        step = float(dx[m])
+        if not (abs(x[m] - omega) <= max_omega_shift and np.all(np.isfinite(x))):
+            return None
+    return None
