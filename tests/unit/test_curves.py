@@ -82,3 +82,25 @@ def test_no_curve_lines_without_curves(tmp_path):
     from replicate.results.orbit_validation import curve_lines
 
     assert curve_lines(tmp_path) == []
+
+
+def test_a_point_its_row_did_not_locate_is_listed_not_checked():
+    """A fold the row detected but did not locate (``located`` False: its bisection stopped
+    short) has no located Omega to check against a curve: it is listed apart, while a located
+    one off every curve is a miss."""
+    import pandas as pd
+
+    from replicate.analysis.orbits.gear_curves import GearCurveStudy
+
+    study = object.__new__(GearCurveStudy)
+    study.periods = (1, 2)
+    study.row_crossings = lambda e_a: [{"curve": 0, "kind": "fold", "period": 1, "flank": "",
+                                        "omega": 0.5, "state": np.zeros(2)}]
+    table = pd.DataFrame({"kind": ["fold", "fold", "fold"], "period": [1, 1, 1],
+                          "flank": [np.nan] * 3, "omega": [0.5 + 1e-8, 0.7, 0.9],
+                          "located": [True, False, True], "d": [1.0] * 3, "d_rate": [0.0] * 3})
+    check = study.check_row(table, 0.3, "e_a=0.3")
+    assert check["located_points"] == 2 and check["located_on_curve"] == 1
+    assert [o["omega"] for o in check["off_curve"]] == [0.9]
+    assert [d["omega"] for d in check["detected_not_located"]] == [0.7]
+    assert check["crossings_located"] == 1

@@ -141,7 +141,9 @@ def curve_lines(case_dir) -> list[str]:
             f"{'ok' if v['off_curve_folds_doublings'] == 0 else MISS} {system} curves: "
             f"{v['located_on_curve']} of {v['located_points']} located folds, doublings and "
             f"grazings of the map rows on a curve within {tol:g} in Omega; "
-            f"{v['off_curve_folds_doublings']} folds or doublings off every curve")
+            f"{v['off_curve_folds_doublings']} folds or doublings off every curve"
+            + (f"; {v['detected_not_located']} detected but not located by their row, listed, "
+               f"not counted" if v.get("detected_not_located") else ""))
         nearer = v["off_curve_grazings_nearer_tangency_on_curve"]
         lines.append(
             f"{'ok' if nearer == grazing_off else MISS} {system} curves: of {grazing_off} "

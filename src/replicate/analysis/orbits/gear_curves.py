@@ -397,7 +397,8 @@ class GearCurveStudy:
                   branches: pd.DataFrame | None = None) -> dict:
         """Both directions of the check on one bifurcation table at ``e_a``: each located point
         of a curve's kind and period on a curve within :data:`MATCH_TOLERANCE` in Omega, and
-        each crossing of the row by a curve a located point of the table."""
+        each crossing of the row by a curve a located point of the table (or one the row
+        detected without locating it). Points detected but not located are listed apart."""
         crossings = self.row_crossings(e_a)
         points = []
         for r in located.itertuples(index=False):
@@ -412,8 +413,13 @@ class GearCurveStudy:
         def same(a, c):
             return a["kind"] == c["kind"] and a["period"] == c["period"] and a["flank"] == c["flank"]
 
+        # a point the row detected but did not locate (its bisection stopped short of omega_tol,
+        # often a turn of the tangent after a corrector jump, with the stability unchanged) is
+        # listed, not checked: its Omega is not a located one
+        not_located = [{k: v for k, v in a.items() if k != "state"} for a in points
+                       if not a["located"]]
         off_curve, unmatched = [], []
-        for a in points:
+        for a in (a for a in points if a["located"]):
             gaps = [abs(a["omega"] - c["omega"]) for c in crossings if same(a, c)]
             gap = min(gaps) if gaps else math.inf
             if gap > MATCH_TOLERANCE:
@@ -429,8 +435,10 @@ class GearCurveStudy:
                 if branches is not None:
                     entry["on_traced_branch"] = self.on_traced_branch(branches, c, e_a)
                 unmatched.append(entry)
-        return {"row": row, "e_a": float(e_a), "located_points": len(points),
-                "located_on_curve": len(points) - len(off_curve), "off_curve": off_curve,
+        located_points = len(points) - len(not_located)
+        return {"row": row, "e_a": float(e_a), "located_points": located_points,
+                "located_on_curve": located_points - len(off_curve), "off_curve": off_curve,
+                "detected_not_located": not_located,
                 "curve_crossings": len(crossings),
                 "crossings_located": len(crossings) - len(unmatched),
                 "crossings_not_located_on_traced_branch": sum(

@@ -120,7 +120,7 @@ def locate_grazing(make_field: Callable[[float], VectorField], n: int, level: fl
         if np.max(np.abs(fx)) < tol:
             return LocatedGrazing(omega=float(x[m]), state=x[:m].copy(),
                                   t_grazing=float(x[m + 2]), omega_step=abs(step))
-        jac = system.jacobian(x, fx, mono, fd_step)
+        jac = system.jacobian(x, fx, mono, fd_step, columns=free)
         if jac is None:
             return None
         try:

@@ -200,10 +200,11 @@ class AugmentedSystem:
             return None
         return np.concatenate([image - x[: self.m], extra]), mono
 
-    def jacobian(self, x, fx, monodromy, fd_step: float) -> np.ndarray | None:
-        """``DF(x)`` by forward differences, with its exact ``(G, u)`` block ``M - I``."""
-        jac = np.empty((fx.size, x.size))
-        for j in range(x.size):
+    def jacobian(self, x, fx, monodromy, fd_step: float, columns=None) -> np.ndarray | None:
+        """``DF(x)`` by forward differences, with its exact ``(G, u)`` block ``M - I``; only the
+        ``columns`` given (default all; the others are NaN)."""
+        jac = np.full((fx.size, x.size), np.nan)
+        for j in (range(x.size) if columns is None else columns):
             h = fd_step * max(1.0, abs(x[j]))
             xp = x.copy()
             xp[j] += h

@@ -75,6 +75,7 @@ def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame],
     total = {k: sum(c[k] for c in checks) for k in
              ("located_points", "located_on_curve", "curve_crossings", "crossings_located",
               "crossings_not_located_on_traced_branch")}
+    total["detected_not_located"] = sum(len(c["detected_not_located"]) for c in checks)
     by_kind = {}
     for c in checks:
         for o in c["off_curve"]:
