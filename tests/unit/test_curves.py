@@ -14,23 +14,46 @@ from replicate.results.maps.curves import departure
 
 def _table(rows):
     return pd.DataFrame(rows, columns=["kind", "omega", "period", "branch", "located",
-                                       "stable_before"])
+                                       "stable_before", "stable_after"])
 
 
-def test_departure_is_the_lowest_stability_loss_of_the_low_omega_period1_branch():
-    table = _table([
-        ("grazing", 0.40, 1, 0, True, True),           # not a loss of period 1
-        ("fold", 0.45, 1, 0, True, False),             # an unstable orbit's fold
-        ("period_doubling", 0.50, 2, 1, True, True),   # another period
-        ("period_doubling", 0.55, 1, 3, True, True),   # another branch
-        ("period_doubling", 0.70, 1, 0, True, True),
-        ("fold", 0.60, 1, 0, True, True),
-    ])
-    assert departure(table)["omega"] == 0.60
+def _membership(points):
+    """Independent sweep points ``(omega, period, branch)``, each on a stable branch unless its
+    branch is -1."""
+    return pd.DataFrame([{"mode": "independent", "omega": w, "period": n, "branch": b,
+                          "on_stable_branch": b >= 0} for w, n, b in points])
 
 
-def test_no_departure_when_the_branch_never_loses_stability():
-    assert departure(_table([("grazing", 0.4, 1, 0, True, True)])) is None
+#: the low-Omega branch 0 folds at 0.45 (the sweep rides it onto its upper sheet, still period
+#: 1) and doubles at 0.62; a period-2 orbit of branch 1 coexists
+TABLE = _table([
+    ("fold", 0.45, 1, 0, True, True, False),
+    ("fold", 0.40, 1, 0, True, False, True),
+    ("grazing", 0.50, 1, 0, True, True, True),            # no change of stability
+    ("period_doubling", 0.55, 1, 3, True, True, False),   # another branch
+    ("period_doubling", 0.62, 1, 0, True, True, False),
+    ("period_doubling", 0.66, 1, 0, True, True, False),
+])
+SWEEP = _membership([(0.3, 1, 0), (0.5, 1, 0), (0.6, 1, 0), (0.64, 2, 1), (0.7, 2, 1)])
+
+
+def test_the_departure_is_the_bifurcation_ending_the_sheet_the_sweep_leaves():
+    """Not the fold at 0.45 that the sweep rides (an earlier rule took it): the doubling between
+    the sweep's last period-1 point, 0.6, and its first non-period-1 one, 0.64."""
+    omega, point, why = departure(TABLE, SWEEP, 0.64, 3.0)
+    assert omega == 0.62 and point["kind"] == "period_doubling" and why == ""
+
+
+def test_a_departure_without_a_bifurcation_of_its_sheet_is_named_not_placed():
+    """A change of basin of the sweep's start: its sheet (branch 0) is stable up to 0.62, but
+    the sweep lands on branch 1's period-2 orbit at 0.58."""
+    sweep = _membership([(0.3, 1, 0), (0.5, 1, 0), (0.58, 2, 1), (0.64, 2, 1)])
+    omega, point, why = departure(TABLE, sweep, 0.58, 3.0)
+    assert point is None and omega == 0.58 and "0.5 and the departure 0.58" in why
+
+
+def test_a_sweep_that_never_leaves_period1_is_censored_at_the_top_of_the_range():
+    assert departure(TABLE, SWEEP, 3.0, 3.0) == (3.0, None, "never leaves period 1")
 
 
 def test_flank_level_names_the_boundary_and_refuses_anything_else():
@@ -104,3 +127,21 @@ def test_a_point_its_row_did_not_locate_is_listed_not_checked():
     assert [o["omega"] for o in check["off_curve"]] == [0.9]
     assert [d["omega"] for d in check["detected_not_located"]] == [0.7]
     assert check["crossings_located"] == 1
+
+
+def test_a_change_between_rows_that_no_curve_places_is_bracketed_by_the_rows():
+    """Where the departures are changes of basin (no bifurcation of the sheet, so on no curve),
+    the threshold record says so and carries the rows' bracket as its uncertainty; its verdicts
+    are the map's."""
+    from replicate.results.maps.curves import leaves_period1_threshold
+
+    empty = _table([])
+    rows = {0.1: {"A": empty, "B": empty}, 0.2: {"A": empty, "B": empty}}
+    members = {v: {s: _membership([(0.3, 1, 0)]) for s in "AB"} for v in rows}
+    lost = {0.1: {"A": 0.5, "B": 0.6}, 0.2: {"A": 0.5, "B": 0.4}}
+    [record] = leaves_period1_threshold({}, rows, {0.1: "HOLDS", 0.2: "DOES NOT HOLD"}, 3.0,
+                                        members, lost)
+    assert (record["verdict_below"], record["verdict_above"]) == ("HOLDS", "DOES NOT HOLD")
+    assert record["consistent"] and record["rests_on"] == "map rows"
+    assert record["e_a"] == pytest.approx(0.15) and record["uncertainty"] == pytest.approx(0.05)
+    assert record["note"].startswith("bracketed by the rows only")

@@ -517,6 +517,8 @@ def bifurcation_curves(job) -> None:
         {"curves_A": out.curves_a, "curves_B": out.curves_b, "summary": out.summary,
          "codim2": out.codim2, "thresholds": out.thresholds, "validation": out.validation},
         row_branches=by_value(settings["row_branches"]),
+        row_memberships=by_value(settings["row_memberships"]),
+        row_summaries=by_value(settings["row_summaries"]),
         fit_results=job.input.get("fit_results"), root=".")
 
 

@@ -662,8 +662,8 @@ class RunPlan:
                 **self.map_row_inputs(name)}
 
     def curves_params(self, name: str) -> dict:
-        """The case, each row's located-point and branch tables by e_a, the map's e_a range and
-        the rows' orbit settings."""
+        """The case, each row's located-point, branch and membership tables and its comparison
+        summary by e_a, the map's e_a range and the rows' orbit settings."""
         axis = self.maps.axis(self.CURVE_PARAMETER)
         orbits = {**self.block.get("continuation", {}), **self.maps.continuation}
         rows = {v: d for v, d in self._curve_row_dirs(name).items()}
@@ -673,6 +673,9 @@ class RunPlan:
                            for v, d in rows.items()},
             "row_branches": {v: {s: str(L.result_in(d, "branches", system=s))
                                  for s in MAP_SYSTEMS} for v, d in rows.items()},
+            "row_memberships": {v: {s: str(L.result_in(d, "membership", system=s))
+                                    for s in MAP_SYSTEMS} for v, d in rows.items()},
+            "row_summaries": {v: str(L.result_in(d, "summary_csv")) for v, d in rows.items()},
             "e_a_range": [axis.start, axis.stop],
             "orbit_settings": asdict(OrbitStudySettings.from_mapping(orbits, self.root)),
         }

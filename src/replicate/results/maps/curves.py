@@ -9,17 +9,18 @@ row's, then checks both directions against each map row.
 **Claim thresholds.** A claim whose verdict changes between two map rows changes somewhere
 between them; where the verdict rests on located bifurcations, the curves give that ``e_a``.
 ``B_leaves_period1_later`` compares where each system first leaves period 1 going up in Omega.
-On a row that is the lowest located fold or doubling of the row's first period-1 branch (the
-low-Omega orbit, branch 0) that a stable orbit passes, and the top of the Omega range if there
-is none (censored, as the sweep metric is). Between two rows, ``Omega_S(e_a)`` is the lowest
+On a row that is the bifurcation ending the stable period-1 sheet that the row's independent
+sweep leaves (:func:`departure`), and the top of the Omega range if the sweep never leaves
+period 1 (censored, as the sweep metric is). Between two rows, ``Omega_S(e_a)`` is the lowest
 crossing of the line ``e_a`` by the curves of the two rows' departures of ``S`` (the top of the
 range where none crosses it), and the threshold is where ``Omega_B - Omega_A`` changes sign,
 bisected to :data:`THRESHOLD_BRACKET`: either two curves cross there (uncertainty: the bracket
 plus the curves' Omega error, the corrector's tolerance, over the slope of the difference) or a
 departure appears or vanishes (a curve turns in ``e_a`` or leaves the range; uncertainty: the
-bracket). The map's own verdict is judged on the independent sweep's first non-period-1 run
-(``claims_vs_e_a.csv``); a threshold is ``consistent`` when the curves' verdicts on both rows are
-the map's.
+bracket). A departure that is no bifurcation (a change of basin of the sweep's start) lies on no
+curve: the rows alone bracket the change (midpoint, half the spacing). The map's own verdict is
+judged on the independent sweep's first non-period-1 run (``claims_vs_e_a.csv``); a threshold is
+``consistent`` when the curves' verdicts on both rows are the map's.
 """
 
 from __future__ import annotations
@@ -110,14 +111,53 @@ def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame],
 
 
 # -- claim thresholds -------------------------------------------------------------------------
-def departure(table: pd.DataFrame) -> pd.Series | None:
-    """The row's first departure from period 1 going up in Omega on the low-Omega branch: its
-    lowest located fold or doubling of period 1 on branch 0 that a stable orbit passes."""
-    t = table[(table["branch"] == 0) & (table["period"] == 1) & table["located"]
-              & table["kind"].isin(["fold", "period_doubling"]) & table["stable_before"]]
+#: the kinds of bifurcation that can end a stable period-1 sheet
+_ENDS_OF_A_SHEET = ("fold", "period_doubling", "neimark_sacker", "border_collision")
+
+
+def departure(table: pd.DataFrame, membership: pd.DataFrame, lost: float,
+              omega_max: float) -> tuple[float, pd.Series | None, str]:
+    """Where the row's independent sweep first leaves period 1 going up in Omega, as a located
+    bifurcation: ``(Omega, point, why)``. ``lost`` is the sweep's own metric (the start of its
+    first run of non-period-1 points, ``omega_max`` if none). The departure is the bifurcation
+    that ends the stable period-1 sheet the sweep is on just before ``lost`` (the last periodic
+    point below it on a stable branch, ``membership``): the lowest fold, doubling,
+    Neimark-Sacker point or border collision of that branch at which stability changes, between
+    that point and ``lost``. A fold that the sweep rides onto another period-1 sheet is no
+    departure (an earlier rule took the low-Omega branch's first fold, which the sweep passes
+    on the upper sheet of the resonance: its verdicts on the rows were not the map's). Censored
+    (``omega_max``, no point) where the sweep never leaves period 1; no point, with the reason,
+    where no located bifurcation explains its departure (a change of basin of the sweep's fixed
+    start)."""
+    if not lost < omega_max:
+        return omega_max, None, "never leaves period 1"
+    m = membership[(membership["mode"] == "independent") & (membership["omega"] < lost)
+                   & (membership["period"] == 1) & membership["on_stable_branch"].astype(bool)]
+    if not len(m):
+        return lost, None, f"no period-1 sweep point on a traced stable branch below {lost:.6g}"
+    last = m.sort_values("omega").iloc[-1]
+    w0, branch = float(last["omega"]), int(last["branch"])
+    t = table[(table["branch"] == branch) & (table["period"] == 1) & table["located"]
+              & table["kind"].isin(_ENDS_OF_A_SHEET)
+              & (table["stable_before"] != table["stable_after"])
+              & (table["omega"] >= w0) & (table["omega"] <= lost)]
     if not len(t):
-        return None
-    return t.sort_values("omega").iloc[0]
+        return lost, None, (f"no located bifurcation of branch {branch} between its last sweep "
+                            f"point {w0:.6g} and the departure {lost:.6g}: a change of basin of the "
+                            "sweep's start, or a bifurcation the row did not locate")
+    point = t.sort_values("omega").iloc[0]
+    return float(point["omega"]), point, ""
+
+
+def first_period1_lost(summary: pd.DataFrame) -> dict[str, float]:
+    """``{system: first_omega_period1_lost}`` of a comparison summary's independent sweep (the
+    metric the claim compares)."""
+    row = summary[(summary["branch"] == "independent")
+                  & (summary["metric"] == "first_omega_period1_lost")]
+    if len(row) != 1:
+        raise ValueError(f"a comparison summary without one independent "
+                         f"first_omega_period1_lost row (found {len(row)})")
+    return {s: float(row.iloc[0][s]) for s in SYSTEMS}
 
 
 def curve_of(curves: GearCurveStudy, point, e_a: float) -> int | None:
@@ -143,18 +183,22 @@ def departure_omega(curves: GearCurveStudy, candidates, e_a: float, omega_max: f
 
 
 def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdicts: dict,
-                             omega_max: float) -> list:
+                             omega_max: float, memberships: dict[float, dict],
+                             lost: dict[float, dict]) -> list:
     """The e_a where ``B_leaves_period1_later`` changes (module docstring): one record per pair
     of consecutive rows whose curve verdicts differ, bisected on the sign of ``Omega_B -
-    Omega_A``, each the lowest crossing of its system's departure curves at the two rows."""
+    Omega_A``, each the lowest crossing of its system's departure curves at the two rows.
+    ``memberships[e_a][system]``: the row's membership table; ``lost[e_a][system]``: its
+    sweep's first Omega of a non-period-1 run (:func:`departure`)."""
     values = sorted(rows)
-    info = {}
+    info, why = {}, {}
     for v in values:
         entry = {}
         for s in SYSTEMS:
-            dep = departure(rows[v][s])
-            entry[s] = (omega_max, None) if dep is None else (float(dep["omega"]),
-                                                              curve_of(studies[s], dep, v))
+            omega, point, reason = departure(rows[v][s], memberships[v][s], lost[v][s], omega_max)
+            entry[s] = (omega, None if point is None else curve_of(studies[s], point, v))
+            if reason and point is None and omega < omega_max:
+                why[(v, s)] = reason
         info[v] = entry
     out = []
     for lo, hi in zip(values, values[1:]):
@@ -169,13 +213,21 @@ def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdict
                   "map_verdict_above": map_verdicts.get(hi, ""),
                   "rests_on": "", "e_a": math.nan, "uncertainty": math.nan, "note": "",
                   "consistent": False}
+        record["consistent"] = bool(record["map_verdict_below"] == record["verdict_below"]
+                                    and record["map_verdict_above"] == record["verdict_above"])
         candidates = {s: sorted({c for c in (info[lo][s][1], info[hi][s][1]) if c is not None})
                       for s in SYSTEMS}
-        missing = [s for s in SYSTEMS for v in (lo, hi)
+        missing = [(s, v) for s in SYSTEMS for v in (lo, hi)
                    if info[v][s][0] < omega_max and info[v][s][1] is None]
         if missing:
-            record["note"] = (f"the first departure of {', '.join(sorted(set(missing)))} lies on "
-                              "no traced curve at a row")
+            # a departure that is no bifurcation (the sweep's fixed start changes basin while its
+            # sheet is still stable) is not on any curve: the rows alone bracket the change
+            record["rests_on"] = "map rows"
+            record["e_a"] = 0.5 * (lo + hi)
+            record["uncertainty"] = 0.5 * (hi - lo)
+            record["note"] = "bracketed by the rows only: " + "; ".join(
+                f"{s} at {v:g}: " + why.get((v, s), "its departure lies on no traced curve")
+                for s, v in missing)
             out.append(record)
             continue
         record["rests_on"] = "; ".join(f"{s} curves {candidates[s]}" for s in SYSTEMS)
@@ -212,8 +264,6 @@ def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdict
             record["uncertainty"] = 0.5 * (b_ - a_)
             record["note"] = ("a departure appears or vanishes there (its curve turns in e_a or "
                               f"leaves the Omega range): the gap jumps from {g_a:.4g} to {g_b:.4g}")
-        record["consistent"] = bool(record["map_verdict_below"] == record["verdict_below"]
-                                    and record["map_verdict_above"] == record["verdict_above"])
         out.append(record)
     return out
 
@@ -227,12 +277,15 @@ def curves_validation(studies: dict, checks: dict, cpu: dict) -> dict:
 
 def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
                     row_tables: dict, map_verdicts: dict, half_widths: dict, outputs: dict, *,
-                    row_branches: dict | None = None, fit_results=None, root=None) -> dict:
+                    row_branches: dict | None = None, row_memberships: dict | None = None,
+                    row_summaries: dict | None = None, fit_results=None, root=None) -> dict:
     """The workflow job: trace, check, threshold, and write every output atomically.
 
     ``case_tables``/``row_tables[e_a]``: ``{system: bifurcation-table path}``;
     ``row_branches[e_a]``: ``{system: branch-table path}`` (which crossings a row could have
-    located: those on a branch it traced); ``map_verdicts``:
+    located: those on a branch it traced); ``row_memberships[e_a]``: ``{system: membership
+    path}`` and ``row_summaries[e_a]``: the row's comparison summary (where its sweeps leave
+    period 1: :func:`departure`); ``map_verdicts``:
     ``{e_a: verdict}`` of ``B_leaves_period1_later`` on the map; ``outputs``: paths ``curves_A``,
     ``curves_B`` (parquet), ``summary`` and ``codim2`` (CSV, both systems), ``thresholds``
     (CSV), ``validation`` (JSON)."""
@@ -252,8 +305,11 @@ def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
                                if v in row_branches})
         cpu[s] = time.process_time() - started
         log.info("%s: %d curves in %.1f s CPU", s, len(studies[s].curves), cpu[s])
+    memberships = {float(v): {s: read_csv(p[s]) for s in SYSTEMS}
+                   for v, p in (row_memberships or {}).items()}
+    lost = {float(v): first_period1_lost(read_csv(p)) for v, p in (row_summaries or {}).items()}
     thresholds = pd.DataFrame(leaves_period1_threshold(studies, rows, map_verdicts,
-                                                       float(omega_range[1])),
+                                                       float(omega_range[1]), memberships, lost),
                               columns=THRESHOLD_COLUMNS)
     for s in SYSTEMS:
         write_parquet(outputs[f"curves_{s}"], studies[s].curve_table(case.name))
