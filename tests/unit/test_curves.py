@@ -145,3 +145,18 @@ def test_a_change_between_rows_that_no_curve_places_is_bracketed_by_the_rows():
     assert record["consistent"] and record["rests_on"] == "map rows"
     assert record["e_a"] == pytest.approx(0.15) and record["uncertainty"] == pytest.approx(0.05)
     assert record["note"].startswith("bracketed by the rows only")
+
+
+def test_every_other_claim_that_changes_along_e_a_gets_the_rows_bracket():
+    from replicate.results.maps.curves import row_bracketed_changes
+
+    verdicts = pd.DataFrame({
+        "claim": ["X"] * 3 + ["Y"] * 3 + ["B_leaves_period1_later"] * 3,
+        "value": [0.1, 0.2, 0.4] * 3,
+        "verdict": ["HOLDS", "HOLDS", "UNDECIDED", "HOLDS", "HOLDS", "HOLDS",
+                    "HOLDS", "DOES NOT HOLD", "HOLDS"]})
+    [record] = row_bracketed_changes(verdicts)  # Y never changes; the curves do the last one
+    assert record["claim"] == "X" and record["rests_on"] == "map rows"
+    assert (record["e_a_below"], record["e_a_above"]) == (0.2, 0.4)
+    assert record["e_a"] == pytest.approx(0.3) and record["uncertainty"] == pytest.approx(0.1)
+    assert (record["verdict_below"], record["verdict_above"]) == ("HOLDS", "UNDECIDED")

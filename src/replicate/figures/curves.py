@@ -88,13 +88,14 @@ def plot_curves_side_by_side(curves: dict, codim2: pd.DataFrame, case_value: flo
 
 def plot_strip_with_thresholds(verdicts: pd.DataFrame, thresholds: pd.DataFrame,
                                case_value: float):
-    """The map's verdict strip (:func:`plot_claims_map`) with each computed threshold drawn at
-    its e_a (interpolated between the strip's columns) across its claim's row."""
+    """The map's verdict strip (:func:`plot_claims_map`) with each threshold the curves computed
+    drawn at its e_a (interpolated between the strip's columns) across its claim's row."""
     fig = plot_claims_map(verdicts, case_value)
     ax = fig.axes[0]
     claims, values, _ = verdict_grid(verdicts)
     for r in thresholds.itertuples(index=False):
-        if r.claim not in claims or not np.isfinite(r.e_a):
+        # a change the rows alone bracket is the strip's own change of colour: not drawn again
+        if r.claim not in claims or not np.isfinite(r.e_a) or r.rests_on == "map rows":
             continue
         x = float(np.interp(r.e_a, values, np.arange(len(values))))
         y = claims.index(r.claim)

@@ -505,8 +505,8 @@ def bifurcation_curves(job) -> None:
     settings = job.params.settings
     case = load_case(job.input.case, root=".")
     omega = case.settings["sweep"]["omega"]
-    verdicts = io.read_csv(job.input.verdicts)
-    verdicts = verdicts[verdicts["claim"] == "B_leaves_period1_later"]
+    all_verdicts = io.read_csv(job.input.verdicts)
+    verdicts = all_verdicts[all_verdicts["claim"] == "B_leaves_period1_later"]
     half_widths = {s: fit_half_width(case, job.input.setup) for s in case.fit_domain_systems}
     by_value = lambda tables: {float(v): paths for v, paths in tables.items()}  # noqa: E731
     out = job.output
@@ -518,7 +518,7 @@ def bifurcation_curves(job) -> None:
          "codim2": out.codim2, "thresholds": out.thresholds, "validation": out.validation},
         row_branches=by_value(settings["row_branches"]),
         row_memberships=by_value(settings["row_memberships"]),
-        row_summaries=by_value(settings["row_summaries"]),
+        row_summaries=by_value(settings["row_summaries"]), all_verdicts=all_verdicts,
         fit_results=job.input.get("fit_results"), root=".")
 
 

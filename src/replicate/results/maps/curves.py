@@ -268,6 +268,33 @@ def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdict
     return out
 
 
+#: the claims whose thresholds the curves compute (the others are bracketed by the map's rows)
+CURVE_CLAIMS = ("B_leaves_period1_later",)
+
+
+def row_bracketed_changes(verdicts: pd.DataFrame) -> list:
+    """A record for each change of verdict between consecutive map rows of every claim the
+    curves do not compute (:data:`CURVE_CLAIMS`): its verdicts rest on sweep statistics (counts,
+    fractions, intervals of classes) that no bifurcation curve gives, so the rows alone bracket
+    the change (midpoint, half the spacing). ``verdicts``: the map's ``claim``, ``value``,
+    ``verdict`` columns (``claims_vs_e_a.csv``)."""
+    out = []
+    for claim, group in verdicts[~verdicts["claim"].isin(CURVE_CLAIMS)].groupby("claim", sort=True):
+        by_value = dict(zip(group["value"].astype(float), group["verdict"]))
+        values = sorted(by_value)
+        for lo, hi in zip(values, values[1:]):
+            if by_value[lo] == by_value[hi]:
+                continue
+            out.append({"claim": claim, "e_a": 0.5 * (lo + hi), "uncertainty": 0.5 * (hi - lo),
+                        "e_a_below": lo, "e_a_above": hi, "verdict_below": by_value[lo],
+                        "verdict_above": by_value[hi], "map_verdict_below": by_value[lo],
+                        "map_verdict_above": by_value[hi], "consistent": True,
+                        "rests_on": "map rows",
+                        "note": "bracketed by the rows only: the verdict rests on sweep "
+                                "statistics that no bifurcation curve gives"})
+    return out
+
+
 def curves_validation(studies: dict, checks: dict, cpu: dict) -> dict:
     return {s: {"curves": len(studies[s].curves),
                 "curve_points": sum(len(c.points) for c, _, _ in studies[s].curves),
@@ -278,14 +305,17 @@ def curves_validation(studies: dict, checks: dict, cpu: dict) -> dict:
 def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
                     row_tables: dict, map_verdicts: dict, half_widths: dict, outputs: dict, *,
                     row_branches: dict | None = None, row_memberships: dict | None = None,
-                    row_summaries: dict | None = None, fit_results=None, root=None) -> dict:
+                    row_summaries: dict | None = None, all_verdicts: pd.DataFrame | None = None,
+                    fit_results=None, root=None) -> dict:
     """The workflow job: trace, check, threshold, and write every output atomically.
 
     ``case_tables``/``row_tables[e_a]``: ``{system: bifurcation-table path}``;
     ``row_branches[e_a]``: ``{system: branch-table path}`` (which crossings a row could have
     located: those on a branch it traced); ``row_memberships[e_a]``: ``{system: membership
     path}`` and ``row_summaries[e_a]``: the row's comparison summary (where its sweeps leave
-    period 1: :func:`departure`); ``map_verdicts``:
+    period 1: :func:`departure`); ``all_verdicts``: every claim's verdicts along e_a (the
+    changes of the claims the curves do not compute: :func:`row_bracketed_changes`);
+    ``map_verdicts``:
     ``{e_a: verdict}`` of ``B_leaves_period1_later`` on the map; ``outputs``: paths ``curves_A``,
     ``curves_B`` (parquet), ``summary`` and ``codim2`` (CSV, both systems), ``thresholds``
     (CSV), ``validation`` (JSON)."""
@@ -308,9 +338,11 @@ def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
     memberships = {float(v): {s: read_csv(p[s]) for s in SYSTEMS}
                    for v, p in (row_memberships or {}).items()}
     lost = {float(v): first_period1_lost(read_csv(p)) for v, p in (row_summaries or {}).items()}
-    thresholds = pd.DataFrame(leaves_period1_threshold(studies, rows, map_verdicts,
-                                                       float(omega_range[1]), memberships, lost),
-                              columns=THRESHOLD_COLUMNS)
+    records = leaves_period1_threshold(studies, rows, map_verdicts, float(omega_range[1]),
+                                       memberships, lost)
+    if all_verdicts is not None:
+        records += row_bracketed_changes(all_verdicts)
+    thresholds = pd.DataFrame(records, columns=THRESHOLD_COLUMNS)
     for s in SYSTEMS:
         write_parquet(outputs[f"curves_{s}"], studies[s].curve_table(case.name))
     write_csv(outputs["summary"], pd.concat([studies[s].summary_table(case.name)
