@@ -66,7 +66,9 @@ from replicate.analysis.classify import (
     detect_period,
 )
 from replicate.analysis.lyapunov import lyapunov_spectrum, tangent_map
-from replicate.io import read_parquet, write_parquet, write_text
+from replicate.analysis.sweep_table import (COLUMNS, DIRECTIONS, LIST_COLUMNS, MODES,
+                                            check_complete, read_sweep)
+from replicate.io import write_parquet, write_text
 from replicate.ode import (
     STATUS_MESSAGES,
     STATUS_NONFINITE,
@@ -103,39 +105,12 @@ from replicate.settings.defaults import check_settings, known_settings, settings
 
 log = logging.getLogger("replicate")
 
-MODES = ("independent", "continuation")
 #: How a point is integrated: ``full`` = the general 6-state path; ``mesh`` = the reduced mesh
 #: equation, for models whose mesh coordinate decouples (the gear model), see
 #: :func:`simulate_point_mesh`.
 EQUATIONS = ("full", "mesh")
-DIRECTIONS = ("none", "up", "down")
 N_STATE = 6
 
-#: Columns of a sweep table, in order, with their pandas dtypes ("object" = list or string).
-COLUMNS = {
-    "case": "object",
-    "system": "object",
-    "mode": "object",
-    "direction": "object",
-    "point_index": "int64",
-    "omega": "float64",
-    "status": "int64",
-    "status_message": "object",
-    "poincare_x5": "object",
-    "poincare_d": "object",
-    "maxima_x5": "object",
-    "final_state": "object",
-    "lyapunov_spectrum": "object",
-    "largest_lyapunov": "float64",
-    "largest_lyapunov_err": "float64",
-    "max_abs_d": "float64",
-    "min_d": "float64",
-    "contact_loss_fraction": "float64",
-    "left_fit_domain": "bool",
-    "motion_class": "object",
-    "period": "int64",
-}
-LIST_COLUMNS = ("poincare_x5", "poincare_d", "maxima_x5", "final_state", "lyapunov_spectrum")
 #: Sweep-level failures of a point whose integration itself succeeded, beside the engine's
 #: ``STATUS_*`` codes (0-4): the record's local-maxima buffer overflowed (``maxima_x5`` would be
 #: an arbitrary prefix of the maxima), or, for System A, an event landing gave up (a step ended
@@ -325,37 +300,6 @@ def gather(frames: Iterable[pd.DataFrame]) -> pd.DataFrame:
             f"/{first['point_index']}"
         )
     return frame
-
-
-def read_sweep(path) -> pd.DataFrame:
-    """Read a sweep table, checking that it has the documented columns (no silent partial read)."""
-    frame = read_parquet(path)
-    if "min_d" not in frame.columns and "max_abs_d" in frame.columns:
-        # tables written before min_d was recorded: the back flank is then unknown (null)
-        log.warning("%s: no min_d column (a table from before it was recorded); taken as null",
-                    path)
-        frame["min_d"] = math.nan
-    missing = [c for c in COLUMNS if c not in frame.columns]
-    if missing:
-        raise ValueError(f"{path}: not a sweep table, missing column(s) {missing}")
-    for name in LIST_COLUMNS:
-        frame[name] = [list(v) for v in frame[name]]
-    return frame[list(COLUMNS)]
-
-
-def check_complete(frame: pd.DataFrame, points: int, modes: Sequence[str]) -> None:
-    """Raise ``ValueError`` unless ``frame`` holds every grid point of every mode/direction."""
-    expected = []
-    if "independent" in modes:
-        expected.append(("independent", "none"))
-    if "continuation" in modes:
-        expected += [("continuation", "up"), ("continuation", "down")]
-    for mode, direction in expected:
-        rows = frame[(frame["mode"] == mode) & (frame["direction"] == direction)]
-        if sorted(rows["point_index"]) != list(range(points)):
-            raise ValueError(
-                f"sweep table is incomplete: {mode}/{direction} has {len(rows)} of {points} points"
-            )
 
 
 # --------------------------------------------------------------------------------------------

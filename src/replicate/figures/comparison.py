@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from replicate.analysis.sweep import read_sweep  # noqa: E402
+from replicate.analysis.sweep_table import read_sweep  # noqa: E402
 from replicate.figures._sweep_style import (  # noqa: E402
     STYLE,
     SYSTEM_COLOURS,

@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from replicate.analysis.sweep import read_sweep  # noqa: E402
+from replicate.analysis.sweep_table import read_sweep  # noqa: E402
 from replicate.figures._sweep_style import STYLE, SYSTEM_NAMES, new_figure, panel_label  # noqa: E402
 from replicate.io import read_csv, read_parquet, save_figure  # noqa: E402
 

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from replicate.analysis.sweep import read_sweep  # noqa: E402
+from replicate.analysis.sweep_table import read_sweep  # noqa: E402
 from replicate.figures._sweep_style import (  # noqa: E402
     DIRECTION_COLOURS,
     DIRECTION_LABELS,

@@ -28,7 +28,6 @@ import pandas as pd
 import yaml
 
 from replicate import io
-from replicate.physics.case_loading import load_case
 from replicate.results.claims import FAILS, HOLDS, NOT_EVALUABLE, UNDECIDED, VERDICTS
 from replicate.settings.variant_names import variant_number as _number
 
@@ -194,6 +193,10 @@ def variant_case(case, variant: Variant, path: str | Path, root: str | Path | No
     """The :class:`~replicate.settings.case.Case` of a variant (its file is ``path``, written by a rule;
     ``root`` is the workflow directory, as for
     :func:`~replicate.physics.case_loading.load_case`)."""
+    # imported here: the model (and numba) is not needed by the jobs that only read the
+    # robustness tables (its figure, its table, the claims map)
+    from replicate.physics.case_loading import load_case
+
     return load_case(
         path, root=root, data=variant_case_data(case, variant), name=variant_case_name(case.name, variant.name)
     )

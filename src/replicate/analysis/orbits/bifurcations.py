@@ -43,15 +43,17 @@ from replicate.analysis.orbits.floquet import (
     multipliers,
 )
 from replicate.analysis.orbits.grazing import LocatedGrazing
+from replicate.analysis.orbits.kinds import (  # noqa: F401 - re-exported: the kinds' old home
+    BORDER_COLLISION,
+    BRANCH_POINT,
+    FOLD,
+    GRAZING,
+    KINDS,
+    NEIMARK_SACKER,
+    PERIOD_DOUBLING,
+)
 from replicate.analysis.orbits.shooting import stroboscopic_map
 
-FOLD = "fold"
-BRANCH_POINT = "branch_point"
-PERIOD_DOUBLING = "period_doubling"
-NEIMARK_SACKER = "neimark_sacker"
-GRAZING = "grazing"
-BORDER_COLLISION = "border_collision"
-KINDS = (FOLD, BRANCH_POINT, PERIOD_DOUBLING, NEIMARK_SACKER, GRAZING, BORDER_COLLISION)
 
 
 @dataclass

@@ -46,7 +46,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from replicate.analysis.orbits.bifurcations import (
+from replicate.analysis.orbits.kinds import (
     BORDER_COLLISION,
     FOLD,
     GRAZING,

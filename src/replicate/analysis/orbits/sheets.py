@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from replicate.analysis.orbits.bifurcations import (
+from replicate.analysis.orbits.kinds import (
     BORDER_COLLISION,
     BRANCH_POINT,
     FOLD,

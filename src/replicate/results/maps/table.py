@@ -13,7 +13,7 @@ from typing import Iterable, Mapping
 import numpy as np
 import pandas as pd
 
-from replicate.analysis.sweep import read_sweep
+from replicate.analysis.sweep_table import read_sweep
 
 COLUMNS = ("parameter", "value", "system", "mode", "direction", "point_index", "omega", "status",
            "motion_class", "period", "largest_lyapunov", "largest_lyapunov_err")
