@@ -9,51 +9,61 @@ import pytest
 
 from replicate.analysis.orbits.gear_curves import flank_level
 from replicate.analysis.orbits.two_parameter import CurveSettings, null_vector
-from replicate.results.maps.curves import departure
+from replicate.results.maps.curves import departure, first_period1_lost
 
 
 def _table(rows):
     return pd.DataFrame(rows, columns=["kind", "omega", "period", "branch", "located",
-                                       "stable_before", "stable_after"])
+                                       "stable_before", "stable_after", "segment"])
 
 
 def _membership(points):
-    """Independent sweep points ``(omega, period, branch)``, each on a stable branch unless its
-    branch is -1."""
+    """Independent sweep points ``(omega, period, branch, segment)``, each on a stable branch
+    unless its branch is -1."""
     return pd.DataFrame([{"mode": "independent", "omega": w, "period": n, "branch": b,
-                          "on_stable_branch": b >= 0} for w, n, b in points])
+                          "segment": k, "on_stable_branch": b >= 0} for w, n, b, k in points])
 
 
-#: the low-Omega branch 0 folds at 0.45 (the sweep rides it onto its upper sheet, still period
-#: 1) and doubles at 0.62; a period-2 orbit of branch 1 coexists
+#: an S-shaped period-1 branch 0 (points in arclength order): its lower sheet folds at 0.61, the
+#: middle sheet back down to a fold at 0.41, the upper sheet doubles at 0.62
+BRANCHES = pd.DataFrame({"branch": 0, "period": 1, "point": range(9),
+                         "omega": [0.30, 0.40, 0.58, 0.55, 0.42, 0.43, 0.50, 0.60, 0.65],
+                         "stable": [True, True, True, False, False, True, True, True, False]})
 TABLE = _table([
-    ("fold", 0.45, 1, 0, True, True, False),
-    ("fold", 0.40, 1, 0, True, False, True),
-    ("grazing", 0.50, 1, 0, True, True, True),            # no change of stability
-    ("period_doubling", 0.55, 1, 3, True, True, False),   # another branch
-    ("period_doubling", 0.62, 1, 0, True, True, False),
-    ("period_doubling", 0.66, 1, 0, True, True, False),
+    ("fold", 0.61, 1, 0, True, True, False, 2),
+    ("fold", 0.41, 1, 0, True, False, True, 4),
+    ("grazing", 0.52, 1, 0, True, True, True, 6),            # no change of stability
+    ("period_doubling", 0.62, 1, 0, True, True, False, 7),
 ])
-SWEEP = _membership([(0.3, 1, 0), (0.5, 1, 0), (0.6, 1, 0), (0.64, 2, 1), (0.7, 2, 1)])
 
 
-def test_the_departure_is_the_bifurcation_ending_the_sheet_the_sweep_leaves():
-    """Not the fold at 0.45 that the sweep rides (an earlier rule took it): the doubling between
-    the sweep's last period-1 point, 0.6, and its first non-period-1 one, 0.64."""
-    omega, point, why = departure(TABLE, SWEEP, 0.64, 3.0)
+def test_the_departure_is_the_end_of_the_sheet_the_sweep_leaves():
+    """The sweep rode the fold at 0.41 onto the upper sheet and leaves period 1 at 0.64: its
+    departure is that sheet's doubling at 0.62, not the lower sheet's fold at 0.61, though both
+    lie between its last period-1 point (0.60) and 0.64 (an earlier rule took the lowest)."""
+    sweep = _membership([(0.35, 1, 0, 0), (0.5, 1, 0, 6), (0.6, 1, 0, 7), (0.64, 2, -1, -1)])
+    omega, point, why = departure(TABLE, BRANCHES, sweep, 0.64, 3.0)
     assert omega == 0.62 and point["kind"] == "period_doubling" and why == ""
 
 
-def test_a_departure_without_a_bifurcation_of_its_sheet_is_named_not_placed():
-    """A change of basin of the sweep's start: its sheet (branch 0) is stable up to 0.62, but
-    the sweep lands on branch 1's period-2 orbit at 0.58."""
-    sweep = _membership([(0.3, 1, 0), (0.5, 1, 0), (0.58, 2, 1), (0.64, 2, 1)])
-    omega, point, why = departure(TABLE, sweep, 0.58, 3.0)
-    assert point is None and omega == 0.58 and "0.5 and the departure 0.58" in why
+def test_a_departure_before_its_sheet_ends_is_a_change_of_basin_named_not_placed():
+    """The sweep lands on another orbit at 0.58 while its sheet is stable up to 0.62."""
+    sweep = _membership([(0.35, 1, 0, 0), (0.5, 1, 0, 6), (0.58, 2, -1, -1)])
+    omega, point, why = departure(TABLE, BRANCHES, sweep, 0.58, 3.0)
+    assert point is None and omega == 0.58 and "change of basin" in why and "0.62" in why
 
 
 def test_a_sweep_that_never_leaves_period1_is_censored_at_the_top_of_the_range():
-    assert departure(TABLE, SWEEP, 3.0, 3.0) == (3.0, None, "never leaves period 1")
+    sweep = _membership([(0.35, 1, 0, 0)])
+    assert departure(TABLE, BRANCHES, sweep, None, 3.0) == (3.0, None, "never leaves period 1")
+
+
+def test_never_leaving_period1_is_read_from_the_flag_not_from_the_top_of_the_range():
+    """A run starting at the last grid point has the metric at the top of the range too."""
+    summary = pd.DataFrame({"branch": "independent",
+                            "metric": ["first_omega_period1_lost", "period1_never_lost"],
+                            "A": [3.0, 0], "B": [3.0, 1]})
+    assert first_period1_lost(summary) == {"A": 3.0, "B": None}
 
 
 def test_flank_level_names_the_boundary_and_refuses_anything_else():
@@ -130,21 +140,26 @@ def test_a_point_its_row_did_not_locate_is_listed_not_checked():
 
 
 def test_a_change_between_rows_that_no_curve_places_is_bracketed_by_the_rows():
-    """Where the departures are changes of basin (no bifurcation of the sheet, so on no curve),
-    the threshold record says so and carries the rows' bracket as its uncertainty; its verdicts
-    are the map's."""
+    """Where the departures are on no stable sheet a row traced (so on no curve), the threshold
+    record says so and carries the rows' bracket as its uncertainty; and a change of the map's
+    verdict where the departures keep their order gets the rows' bracket too."""
     from replicate.results.maps.curves import leaves_period1_threshold
 
-    empty = _table([])
-    rows = {0.1: {"A": empty, "B": empty}, 0.2: {"A": empty, "B": empty}}
-    members = {v: {s: _membership([(0.3, 1, 0)]) for s in "AB"} for v in rows}
-    lost = {0.1: {"A": 0.5, "B": 0.6}, 0.2: {"A": 0.5, "B": 0.4}}
-    [record] = leaves_period1_threshold({}, rows, {0.1: "HOLDS", 0.2: "DOES NOT HOLD"}, 3.0,
-                                        members, lost)
-    assert (record["verdict_below"], record["verdict_above"]) == ("HOLDS", "DOES NOT HOLD")
-    assert record["consistent"] and record["rests_on"] == "map rows"
-    assert record["e_a"] == pytest.approx(0.15) and record["uncertainty"] == pytest.approx(0.05)
-    assert record["note"].startswith("bracketed by the rows only")
+    values = (0.1, 0.2, 0.3)
+    rows = {v: {"A": _table([]), "B": _table([])} for v in values}
+    branches = {v: {s: BRANCHES.iloc[:0] for s in "AB"} for v in values}
+    members = {v: {s: _membership([(0.3, 1, 0, 0)]) for s in "AB"} for v in values}
+    lost = {0.1: {"A": 0.5, "B": 0.6}, 0.2: {"A": 0.5, "B": 0.4}, 0.3: {"A": 0.5, "B": 0.45}}
+    verdicts = {0.1: "HOLDS", 0.2: "DOES NOT HOLD", 0.3: "UNDECIDED"}
+    first, second = leaves_period1_threshold({}, rows, verdicts, 3.0, branches, members, lost)
+    assert (first["verdict_below"], first["verdict_above"]) == ("HOLDS", "DOES NOT HOLD")
+    assert first["consistent"] and first["rests_on"] == "map rows"
+    assert first["e_a"] == pytest.approx(0.15) and first["uncertainty"] == pytest.approx(0.05)
+    assert first["note"].startswith("bracketed by the rows only") and "no stable sheet" in first["note"]
+    assert (second["e_a_below"], second["e_a_above"]) == (0.2, 0.3)
+    assert (second["map_verdict_below"], second["map_verdict_above"]) == ("DOES NOT HOLD",
+                                                                           "UNDECIDED")
+    assert second["consistent"] is None and "keep their order" in second["note"]
 
 
 def test_every_other_claim_that_changes_along_e_a_gets_the_rows_bracket():
@@ -159,4 +174,5 @@ def test_every_other_claim_that_changes_along_e_a_gets_the_rows_bracket():
     assert record["claim"] == "X" and record["rests_on"] == "map rows"
     assert (record["e_a_below"], record["e_a_above"]) == (0.2, 0.4)
     assert record["e_a"] == pytest.approx(0.3) and record["uncertainty"] == pytest.approx(0.1)
-    assert (record["verdict_below"], record["verdict_above"]) == ("HOLDS", "UNDECIDED")
+    assert (record["map_verdict_below"], record["map_verdict_above"]) == ("HOLDS", "UNDECIDED")
+    assert record["verdict_below"] == "" and record["consistent"] is None  # no curve verdict

@@ -25,9 +25,14 @@ ALLOWED = ("replicate.physics", "replicate.ode", "replicate._numba")
 
 
 def _replicate_imports(path: Path) -> set[str]:
+    """The ``replicate`` modules ``path`` imports, relative imports resolved."""
+    package = ".".join(("replicate", *path.resolve().parent.relative_to(PACKAGE).parts))
     found = set()
     for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+        if isinstance(node, ast.ImportFrom) and node.level > 0:
+            base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
+            names = [f"{base}.{node.module}" if node.module else base]
+        elif isinstance(node, ast.ImportFrom) and node.module:
             names = [node.module]
         elif isinstance(node, ast.Import):
             names = [alias.name for alias in node.names]
@@ -45,7 +50,7 @@ def _module_file(name: str) -> Path:
 def test_what_physics_imports_from_elsewhere_in_the_package_has_no_compiled_code():
     """A model function can only call compiled code, so a Python helper imported from another
     part of the package (a path, a settings reader) cannot change a kernel."""
-    for path in sorted((PACKAGE / "physics").glob("*.py")):
+    for path in sorted((PACKAGE / "physics").rglob("*.py")):
         for name in _replicate_imports(path):
             if name.startswith(ALLOWED):
                 continue
@@ -60,7 +65,7 @@ def test_a_mesh_kernel_is_keyed_by_the_physics_files_only(repo_root):
     mesh = model.mesh_field_from(model.gear_model(case, "A", 1.0))
     names, paths = two_state._cell_sources((mesh.rhs, mesh.jac, mesh.events, mesh.observables))
     assert all(name.startswith(("replicate.physics.", "replicate.ode.")) for name in names), names
-    physics = {str(p) for p in (PACKAGE / "physics").glob("*.py")}
-    engine = {str(p) for p in (PACKAGE / "ode").glob("*.py")}
+    physics = {str(p) for p in (PACKAGE / "physics").rglob("*.py")}
+    engine = {str(p) for p in (PACKAGE / "ode").rglob("*.py")}
     assert physics <= set(paths) <= physics | engine
     assert not any("/analysis/" in p or "/results/" in p for p in paths)

@@ -194,7 +194,7 @@ def variant_case(case, variant: Variant, path: str | Path, root: str | Path | No
     ``root`` is the workflow directory, as for
     :func:`~replicate.physics.case_loading.load_case`)."""
     # imported here: the model (and numba) is not needed by the jobs that only read the
-    # robustness tables (its figure, its table, the claims map)
+    # robustness tables (its figure and the claims map; its table job loads the case itself)
     from replicate.physics.case_loading import load_case
 
     return load_case(

@@ -43,11 +43,6 @@ class Extremum:
     value: float
     sign: int
 
-    def signed_gap(self, level: float) -> float:
-        """``> 0`` where the extremum lies across ``level`` (a maximum above, a minimum below:
-        the orbit crosses ``level`` twice next to it), ``< 0`` where it stays on its side."""
-        return self.sign * (self.value - level)
-
 
 def nearest_extremum(field_: VectorField, state, n: int, level: float,
                      options: IntegratorOptions, t0: float = 0.0,
@@ -59,8 +54,9 @@ def nearest_extremum(field_: VectorField, state, n: int, level: float,
                              samples_per_period=EXTREMUM_SAMPLES, t0=t0, options=options)
     if traj.status != 0:
         return None
-    # d[k] at t0 + k dt (k = 0 .. n S); the orbit is periodic, so the sample before t0 is the
-    # one before its end, and an extremum at the section is found too
+    # d[k] at t0 + (k - 1) dt (k = 0 .. n S + 1; the samples are at t0 + j dt, j = 1 .. n S):
+    # the orbit is periodic, so d[0], the sample before t0, is the one before its end, and an
+    # extremum at the section is found too
     d = np.concatenate([[float(traj.samples[-2, component]), float(state[component])],
                         traj.samples[:, component]])
     inner = np.nonzero((d[1:-1] - d[:-2]) * (d[2:] - d[1:-1]) <= 0)[0] + 1
@@ -82,7 +78,9 @@ def nearest_extremum(field_: VectorField, state, n: int, level: float,
 @dataclass
 class LocatedGrazing:
     """The solution of the tangency system: the orbit's ``state`` on the section at ``omega``,
-    the time ``t_grazing`` of the touching extremum, and the last Newton step in Omega."""
+    the time ``t_grazing`` of the touching extremum, and the last Newton step in Omega (the
+    ``bracket`` of the bifurcation table's grazing rows located this way: with quadratic
+    convergence the error after it is far smaller)."""
 
     omega: float
     state: np.ndarray
@@ -111,7 +109,7 @@ def locate_grazing(make_field: Callable[[float], VectorField], n: int, level: fl
     m = u.size
     free = [j for j in range(m + 3) if j != m + 1]  # alpha (index m + 1) stays fixed
     x = np.concatenate([u, [omega, 0.0, t0 + extremum.t]])
-    step = math.inf
+    step = 0.0  # (converged before any step: the start was the grazing)
     for _ in range(max_newton):
         res = system.residual(x)
         if res is None:

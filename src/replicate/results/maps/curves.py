@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from replicate.analysis.orbits.gear_curves import CURVE_OF_KIND, MATCH_TOLERANCE, GearCurveStudy
+from replicate.analysis.orbits.sheets import ENDING_KINDS, all_sheets, sheet_at
 from replicate.analysis.orbits.tracing import GearOrbitStudy, OrbitStudySettings
 from replicate.analysis.orbits.two_parameter import crossings_of
 
@@ -111,25 +112,21 @@ def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame],
 
 
 # -- claim thresholds -------------------------------------------------------------------------
-#: the kinds of bifurcation that can end a stable period-1 sheet
-_ENDS_OF_A_SHEET = ("fold", "period_doubling", "neimark_sacker", "border_collision")
-
-
-def departure(table: pd.DataFrame, membership: pd.DataFrame, lost: float,
-              omega_max: float) -> tuple[float, pd.Series | None, str]:
+def departure(table: pd.DataFrame, branches: pd.DataFrame, membership: pd.DataFrame,
+              lost: float | None, omega_max: float) -> tuple[float, pd.Series | None, str]:
     """Where the row's independent sweep first leaves period 1 going up in Omega, as a located
     bifurcation: ``(Omega, point, why)``. ``lost`` is the sweep's own metric (the start of its
-    first run of non-period-1 points, ``omega_max`` if none). The departure is the bifurcation
-    that ends the stable period-1 sheet the sweep is on just before ``lost`` (the last periodic
-    point below it on a stable branch, ``membership``): the lowest fold, doubling,
-    Neimark-Sacker point or border collision of that branch at which stability changes, between
-    that point and ``lost``. A fold that the sweep rides onto another period-1 sheet is no
-    departure (an earlier rule took the low-Omega branch's first fold, which the sweep passes
-    on the upper sheet of the resonance: its verdicts on the rows were not the map's). Censored
+    first run of non-period-1 points; ``None`` if it never leaves period 1). The departure is
+    the end, going up in Omega, of the stable period-1 sheet (:mod:`.sheets`) that the sweep is
+    on just before ``lost`` (the last periodic point below it on a stable branch, by its
+    ``membership`` branch and segment), if that end is a located bifurcation between that point
+    and ``lost``. A fold that the sweep rides onto another period-1 sheet is no departure (an
+    earlier rule took the low-Omega branch's first fold, which the sweep passes on the upper
+    sheet of the resonance: its verdicts on the rows were not the map's). Censored
     (``omega_max``, no point) where the sweep never leaves period 1; no point, with the reason,
-    where no located bifurcation explains its departure (a change of basin of the sweep's fixed
-    start)."""
-    if not lost < omega_max:
+    where its sheet does not end between (a change of basin of the sweep's fixed start) or ends
+    at no located bifurcation."""
+    if lost is None:
         return omega_max, None, "never leaves period 1"
     m = membership[(membership["mode"] == "independent") & (membership["omega"] < lost)
                    & (membership["period"] == 1) & membership["on_stable_branch"].astype(bool)]
@@ -137,27 +134,35 @@ def departure(table: pd.DataFrame, membership: pd.DataFrame, lost: float,
         return lost, None, f"no period-1 sweep point on a traced stable branch below {lost:.6g}"
     last = m.sort_values("omega").iloc[-1]
     w0, branch = float(last["omega"]), int(last["branch"])
-    t = table[(table["branch"] == branch) & (table["period"] == 1) & table["located"]
-              & table["kind"].isin(_ENDS_OF_A_SHEET)
-              & (table["stable_before"] != table["stable_after"])
-              & (table["omega"] >= w0) & (table["omega"] <= lost)]
+    sheet = sheet_at(all_sheets(branches, table), branch, int(last["segment"]))
+    if sheet is None:
+        return lost, None, f"the sweep point at {w0:.6g} lies on no stable sheet of branch {branch}"
+    end = max(sheet.ends, key=lambda e: e.omega)
+    if not end.omega <= lost:
+        return lost, None, (f"its sheet (branch {branch}) is stable from the sweep's last "
+                            f"period-1 point {w0:.6g} past the departure {lost:.6g}, to "
+                            f"{end.omega:.6g}: a change of basin of the sweep's start")
+    t = table[(table["branch"] == branch) & table["located"] & (table["kind"] == end.kind)
+              & (table["omega"] == end.omega)] if end.kind in ENDING_KINDS else table.iloc[:0]
     if not len(t):
-        return lost, None, (f"no located bifurcation of branch {branch} between its last sweep "
-                            f"point {w0:.6g} and the departure {lost:.6g}: a change of basin of the "
-                            "sweep's start, or a bifurcation the row did not locate")
-    point = t.sort_values("omega").iloc[0]
-    return float(point["omega"]), point, ""
+        return lost, None, (f"its sheet (branch {branch}) ends at {end.omega:.6g} at no located "
+                            f"bifurcation ({end.reason})")
+    return end.omega, t.iloc[0], ""
 
 
-def first_period1_lost(summary: pd.DataFrame) -> dict[str, float]:
-    """``{system: first_omega_period1_lost}`` of a comparison summary's independent sweep (the
-    metric the claim compares)."""
-    row = summary[(summary["branch"] == "independent")
-                  & (summary["metric"] == "first_omega_period1_lost")]
-    if len(row) != 1:
-        raise ValueError(f"a comparison summary without one independent "
-                         f"first_omega_period1_lost row (found {len(row)})")
-    return {s: float(row.iloc[0][s]) for s in SYSTEMS}
+def first_period1_lost(summary: pd.DataFrame) -> dict[str, float | None]:
+    """``{system: Omega}`` where the comparison summary's independent sweep first leaves period 1
+    (its ``first_omega_period1_lost``; ``None`` where ``period1_never_lost``: the metric is then
+    the top of the range, which a run starting at the last grid point also gives)."""
+    def value(metric):
+        row = summary[(summary["branch"] == "independent") & (summary["metric"] == metric)]
+        if len(row) != 1:
+            raise ValueError(f"a comparison summary without one independent {metric} row "
+                             f"(found {len(row)})")
+        return row.iloc[0]
+
+    lost, never = value("first_omega_period1_lost"), value("period1_never_lost")
+    return {s: None if float(never[s]) == 1 else float(lost[s]) for s in SYSTEMS}
 
 
 def curve_of(curves: GearCurveStudy, point, e_a: float) -> int | None:
@@ -182,20 +187,31 @@ def departure_omega(curves: GearCurveStudy, candidates, e_a: float, omega_max: f
     return min(hits) if hits else omega_max
 
 
+def _row_bracket(claim: str, lo: float, hi: float, below: str, above: str, note: str) -> dict:
+    """A change of ``claim``'s verdict between the rows ``lo`` and ``hi`` that no curve places:
+    the rows' midpoint, half their spacing as its uncertainty, no curve verdict."""
+    return {"claim": claim, "e_a": 0.5 * (lo + hi), "uncertainty": 0.5 * (hi - lo),
+            "e_a_below": lo, "e_a_above": hi, "verdict_below": "", "verdict_above": "",
+            "map_verdict_below": below, "map_verdict_above": above, "consistent": None,
+            "rests_on": "map rows", "note": "bracketed by the rows only: " + note}
+
+
 def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdicts: dict,
-                             omega_max: float, memberships: dict[float, dict],
-                             lost: dict[float, dict]) -> list:
+                             omega_max: float, branches: dict[float, dict],
+                             memberships: dict[float, dict], lost: dict[float, dict]) -> list:
     """The e_a where ``B_leaves_period1_later`` changes (module docstring): one record per pair
     of consecutive rows whose curve verdicts differ, bisected on the sign of ``Omega_B -
-    Omega_A``, each the lowest crossing of its system's departure curves at the two rows.
-    ``memberships[e_a][system]``: the row's membership table; ``lost[e_a][system]``: its
-    sweep's first Omega of a non-period-1 run (:func:`departure`)."""
+    Omega_A``, each the lowest crossing of its system's departure curves at the two rows; and
+    one, bracketed by the rows, where only the map's verdict changes.
+    ``branches``/``memberships[e_a][system]``: the row's branch and membership tables;
+    ``lost[e_a][system]``: where its sweep first leaves period 1 (:func:`departure`)."""
     values = sorted(rows)
     info, why = {}, {}
     for v in values:
         entry = {}
         for s in SYSTEMS:
-            omega, point, reason = departure(rows[v][s], memberships[v][s], lost[v][s], omega_max)
+            omega, point, reason = departure(rows[v][s], branches[v][s], memberships[v][s],
+                                             lost[v][s], omega_max)
             entry[s] = (omega, None if point is None else curve_of(studies[s], point, v))
             if reason and point is None and omega < omega_max:
                 why[(v, s)] = reason
@@ -205,6 +221,14 @@ def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdict
         below = info[lo]["B"][0] > info[lo]["A"][0]
         above = info[hi]["B"][0] > info[hi]["A"][0]
         if below == above:
+            m_lo, m_hi = map_verdicts.get(lo, ""), map_verdicts.get(hi, "")
+            if m_lo != m_hi:
+                out.append(_row_bracket(
+                    "B_leaves_period1_later", lo, hi, m_lo, m_hi,
+                    "the departures keep their order on the rows (Omega_B - Omega_A "
+                    f"{info[lo]['B'][0] - info[lo]['A'][0]:.4g} at {lo:g}, "
+                    f"{info[hi]['B'][0] - info[hi]['A'][0]:.4g} at {hi:g}); the map's verdict "
+                    "changes on its grid"))
             continue
         record = {"claim": "B_leaves_period1_later", "e_a_below": lo, "e_a_above": hi,
                   "verdict_below": "HOLDS" if below else "DOES NOT HOLD",
@@ -222,13 +246,13 @@ def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdict
         if missing:
             # a departure that is no bifurcation (the sweep's fixed start changes basin while its
             # sheet is still stable) is not on any curve: the rows alone bracket the change
-            record["rests_on"] = "map rows"
-            record["e_a"] = 0.5 * (lo + hi)
-            record["uncertainty"] = 0.5 * (hi - lo)
-            record["note"] = "bracketed by the rows only: " + "; ".join(
-                f"{s} at {v:g}: " + why.get((v, s), "its departure lies on no traced curve")
-                for s, v in missing)
-            out.append(record)
+            out.append({**_row_bracket(
+                record["claim"], lo, hi, record["map_verdict_below"],
+                record["map_verdict_above"], "; ".join(
+                    f"{s} at {v:g}: " + why.get((v, s), "its departure lies on no traced curve")
+                    for s, v in missing)),
+                "verdict_below": record["verdict_below"], "verdict_above": record["verdict_above"],
+                "consistent": record["consistent"]})
             continue
         record["rests_on"] = "; ".join(f"{s} curves {candidates[s]}" for s in SYSTEMS)
 
@@ -285,13 +309,9 @@ def row_bracketed_changes(verdicts: pd.DataFrame) -> list:
         for lo, hi in zip(values, values[1:]):
             if by_value[lo] == by_value[hi]:
                 continue
-            out.append({"claim": claim, "e_a": 0.5 * (lo + hi), "uncertainty": 0.5 * (hi - lo),
-                        "e_a_below": lo, "e_a_above": hi, "verdict_below": by_value[lo],
-                        "verdict_above": by_value[hi], "map_verdict_below": by_value[lo],
-                        "map_verdict_above": by_value[hi], "consistent": True,
-                        "rests_on": "map rows",
-                        "note": "bracketed by the rows only: the verdict rests on sweep "
-                                "statistics that no bifurcation curve gives"})
+            out.append(_row_bracket(claim, lo, hi, by_value[lo], by_value[hi],
+                                    "the verdict rests on sweep statistics that no bifurcation "
+                                    "curve gives"))
     return out
 
 
@@ -304,9 +324,9 @@ def curves_validation(studies: dict, checks: dict, cpu: dict) -> dict:
 
 def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
                     row_tables: dict, map_verdicts: dict, half_widths: dict, outputs: dict, *,
-                    row_branches: dict | None = None, row_memberships: dict | None = None,
-                    row_summaries: dict | None = None, all_verdicts: pd.DataFrame | None = None,
-                    fit_results=None, root=None) -> dict:
+                    row_branches: dict, row_memberships: dict, row_summaries: dict,
+                    all_verdicts: pd.DataFrame | None = None, fit_results=None,
+                    root=None) -> dict:
     """The workflow job: trace, check, threshold, and write every output atomically.
 
     ``case_tables``/``row_tables[e_a]``: ``{system: bifurcation-table path}``;
@@ -325,21 +345,21 @@ def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
     rows = {float(v): {s: read_csv(p[s]) for s in SYSTEMS} for v, p in row_tables.items()}
     case_e_a = float(case.parameters["e_a"])
     cpu, checks = {}, {}
-    row_branches = {float(v): p for v, p in (row_branches or {}).items()}
+    branches = {float(v): {s: read_parquet(p[s]) for s in SYSTEMS}
+                for v, p in row_branches.items()}
     for s in SYSTEMS:
         started = time.process_time()
         trace_all(studies[s], read_csv(case_tables[s]), case_e_a,
                   {v: rows[v][s] for v in sorted(rows)})
         checks[s] = check_all(studies[s], {v: rows[v][s] for v in sorted(rows)},
-                              {v: read_parquet(row_branches[v][s]) for v in sorted(rows)
-                               if v in row_branches})
+                              {v: branches[v][s] for v in sorted(rows) if v in branches})
         cpu[s] = time.process_time() - started
         log.info("%s: %d curves in %.1f s CPU", s, len(studies[s].curves), cpu[s])
     memberships = {float(v): {s: read_csv(p[s]) for s in SYSTEMS}
-                   for v, p in (row_memberships or {}).items()}
-    lost = {float(v): first_period1_lost(read_csv(p)) for v, p in (row_summaries or {}).items()}
+                   for v, p in row_memberships.items()}
+    lost = {float(v): first_period1_lost(read_csv(p)) for v, p in row_summaries.items()}
     records = leaves_period1_threshold(studies, rows, map_verdicts, float(omega_range[1]),
-                                       memberships, lost)
+                                       branches, memberships, lost)
     if all_verdicts is not None:
         records += row_bracketed_changes(all_verdicts)
     thresholds = pd.DataFrame(records, columns=THRESHOLD_COLUMNS)
