@@ -61,6 +61,17 @@ PROBES = {
 }
 
 
+def _tree_name(src: Path) -> str:
+    """The reference tree by its commit (a path of this machine would mean nothing elsewhere)."""
+    run = subprocess.run(["git", "-C", str(src), "rev-parse", "--short", "HEAD"],
+                         capture_output=True, text=True)
+    dirty = subprocess.run(["git", "-C", str(src), "status", "--porcelain", "--", "."],
+                           capture_output=True, text=True).stdout.strip()
+    if run.returncode != 0:
+        return f"a source tree named {src.name!r} (not a git checkout)"
+    return f"src of commit {run.stdout.strip()}" + (" with uncommitted changes" if dirty else "")
+
+
 def children_cpu() -> float:
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return usage.ru_utime + usage.ru_stime
@@ -100,7 +111,8 @@ def main(argv=None) -> int:
         print(f"{name:36s} this {row['this_cpu_s']:.3f} s  reference {row['reference_cpu_s']:.3f} s"
               f"  ratio {row['ratio']:.2f}", flush=True)
     record = {"what": __doc__.split("\n\n")[0], "machine": machine_info(),
-              "reference_src": str(args.reference_src), "repeat": args.repeat, "probes": rows}
+              "reference_src": _tree_name(args.reference_src), "repeat": args.repeat,
+              "probes": rows}
     args.out.write_text(json.dumps(record, indent=1) + "\n")
     print(f"-> {args.out}")
     return 0
