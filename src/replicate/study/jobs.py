@@ -505,20 +505,18 @@ def bifurcation_curves(job) -> None:
     settings = job.params.settings
     case = load_case(job.input.case, root=".")
     omega = case.settings["sweep"]["omega"]
-    all_verdicts = io.read_csv(job.input.verdicts)
-    verdicts = all_verdicts[all_verdicts["claim"] == "B_leaves_period1_later"]
     half_widths = {s: fit_half_width(case, job.input.setup) for s in case.fit_domain_systems}
     by_value = lambda tables: {float(v): paths for v, paths in tables.items()}  # noqa: E731
     out = job.output
     run_case_curves(
         case, settings["orbit_settings"], (omega["start"], omega["stop"]), settings["e_a_range"],
         dict(zip(MAP_SYSTEMS, job.input.case_points)), by_value(settings["row_points"]),
-        dict(zip(verdicts["value"].astype(float), verdicts["verdict"])), half_widths,
+        io.read_csv(job.input.verdicts), half_widths,
         {"curves_A": out.curves_a, "curves_B": out.curves_b, "summary": out.summary,
          "codim2": out.codim2, "thresholds": out.thresholds, "validation": out.validation},
         row_branches=by_value(settings["row_branches"]),
         row_memberships=by_value(settings["row_memberships"]),
-        row_summaries=by_value(settings["row_summaries"]), all_verdicts=all_verdicts,
+        row_summaries=by_value(settings["row_summaries"]),
         fit_results=job.input.get("fit_results"), root=".")
 
 

@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from replicate.analysis.orbits.floquet import gear_multipliers, is_stable
-from replicate.analysis.orbits.grazing import nearest_extremum
+from replicate.analysis.orbits.grazing import flank_level, nearest_extremum
 from replicate.analysis.orbits.shooting import find_periodic_orbit
 from replicate.analysis.orbits.tracing import GearOrbitStudy, STATE_BOUND
 from replicate.analysis.orbits.two_parameter import (
@@ -82,12 +82,6 @@ CURVE_SUMMARY_COLUMNS = ["case", "system", "curve", "kind", "period", "flank", "
                          "first_end_tangency_gap", "last_end_tangency_gap", "origin"]
 CODIM2_COLUMNS = ["case", "system", "curve", "curve_kind", "period", "kind", "flank", "omega",
                   "e_a", "d", "d_rate", "located", "bracket"]
-
-
-def flank_level(flank: str, b: float) -> float:
-    if flank not in ("+b", "-b"):
-        raise ValueError(f"a grazing's `flank` must be '+b' or '-b', got {flank!r}")
-    return b if flank == "+b" else -b
 
 
 class GearCurveStudy:
@@ -342,7 +336,8 @@ class GearCurveStudy:
     def tangency_gap(self, omega, e_a, state, n, level) -> float | None:
         """``min |D_e - level|`` over the local extrema ``D_e`` of ``D`` on the orbit through
         ``state`` (re-solved at ``(omega, e_a)``; :func:`.grazing.nearest_extremum`): a measure of
-        how near the orbit is to grazing, used to tell which of a located grazing and a curve crossing is nearer the tangency."""
+        how near the orbit is to grazing, used to tell which of a located grazing and a curve
+        crossing is nearer the tangency."""
         orbit = find_periodic_orbit(self.make_field(omega, e_a), state, n,
                                     settings=self.study.shooting)
         if not orbit.ok:

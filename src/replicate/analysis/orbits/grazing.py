@@ -34,6 +34,13 @@ from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 EXTREMUM_SAMPLES = 2048
 
 
+def flank_level(flank: str, b: float) -> float:
+    """The level of a grazing's ``flank``: ``+b`` or ``-b`` of the backlash ``b``."""
+    if flank not in ("+b", "-b"):
+        raise ValueError(f"a grazing's `flank` must be '+b' or '-b', got {flank!r}")
+    return b if flank == "+b" else -b
+
+
 @dataclass(frozen=True)
 class Extremum:
     """A local extremum of component ``D`` on an orbit: its time ``t`` (from the section), its

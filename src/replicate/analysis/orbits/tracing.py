@@ -44,7 +44,7 @@ from replicate.analysis.orbits.continuation import (
 )
 from replicate.analysis.orbits.floquet import (complex_pair_modulus, gear_multipliers, is_stable,
                                                multipliers)
-from replicate.analysis.orbits.grazing import LocatedGrazing, locate_grazing
+from replicate.analysis.orbits.grazing import LocatedGrazing, flank_level, locate_grazing
 from replicate.analysis.orbits.shooting import ShootingSettings, find_periodic_orbit, minimal_period
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.physics import model
@@ -518,7 +518,7 @@ class GearOrbitStudy:
         b = float(self.p0[model.I_B])
 
         def locate(point: BranchPoint, flank: str) -> LocatedGrazing | None:
-            return locate_grazing(self.mesh_field, n, b if flank == "+b" else -b, point.state,
+            return locate_grazing(self.mesh_field, n, flank_level(flank, b), point.state,
                                   point.omega, self.settings.options, t0=cont.t0)
         return locate
 

@@ -45,6 +45,9 @@ THRESHOLD_COLUMNS = ["claim", "e_a", "uncertainty", "e_a_below", "e_a_above", "v
                      "rests_on", "note"]
 #: bisection of a threshold in e_a stops at this bracket
 THRESHOLD_BRACKET = 1e-7
+LEAVES_PERIOD1 = "B_leaves_period1_later"
+#: the claims whose thresholds the curves compute (the others are bracketed by the map's rows)
+CURVE_CLAIMS = (LEAVES_PERIOD1,)
 
 
 def build_studies(case, settings, omega_range, e_a_range, half_widths, fit_results=None,
@@ -224,19 +227,18 @@ def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdict
             m_lo, m_hi = map_verdicts.get(lo, ""), map_verdicts.get(hi, "")
             if m_lo != m_hi:
                 out.append(_row_bracket(
-                    "B_leaves_period1_later", lo, hi, m_lo, m_hi,
+                    LEAVES_PERIOD1, lo, hi, m_lo, m_hi,
                     "the departures keep their order on the rows (Omega_B - Omega_A "
                     f"{info[lo]['B'][0] - info[lo]['A'][0]:.4g} at {lo:g}, "
                     f"{info[hi]['B'][0] - info[hi]['A'][0]:.4g} at {hi:g}); the map's verdict "
                     "changes on its grid"))
             continue
-        record = {"claim": "B_leaves_period1_later", "e_a_below": lo, "e_a_above": hi,
+        record = {"claim": LEAVES_PERIOD1, "e_a_below": lo, "e_a_above": hi,
                   "verdict_below": "HOLDS" if below else "DOES NOT HOLD",
                   "verdict_above": "HOLDS" if above else "DOES NOT HOLD",
                   "map_verdict_below": map_verdicts.get(lo, ""),
                   "map_verdict_above": map_verdicts.get(hi, ""),
-                  "rests_on": "", "e_a": math.nan, "uncertainty": math.nan, "note": "",
-                  "consistent": False}
+                  "rests_on": "", "e_a": math.nan, "uncertainty": math.nan, "note": ""}
         record["consistent"] = bool(record["map_verdict_below"] == record["verdict_below"]
                                     and record["map_verdict_above"] == record["verdict_above"])
         candidates = {s: sorted({c for c in (info[lo][s][1], info[hi][s][1]) if c is not None})
@@ -292,8 +294,6 @@ def leaves_period1_threshold(studies: dict, rows: dict[float, dict], map_verdict
     return out
 
 
-#: the claims whose thresholds the curves compute (the others are bracketed by the map's rows)
-CURVE_CLAIMS = ("B_leaves_period1_later",)
 
 
 def row_bracketed_changes(verdicts: pd.DataFrame) -> list:
@@ -323,20 +323,17 @@ def curves_validation(studies: dict, checks: dict, cpu: dict) -> dict:
 
 
 def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
-                    row_tables: dict, map_verdicts: dict, half_widths: dict, outputs: dict, *,
-                    row_branches: dict, row_memberships: dict, row_summaries: dict,
-                    all_verdicts: pd.DataFrame | None = None, fit_results=None,
-                    root=None) -> dict:
+                    row_tables: dict, map_verdicts: pd.DataFrame, half_widths: dict,
+                    outputs: dict, *, row_branches: dict, row_memberships: dict,
+                    row_summaries: dict, fit_results=None, root=None) -> dict:
     """The workflow job: trace, check, threshold, and write every output atomically.
 
     ``case_tables``/``row_tables[e_a]``: ``{system: bifurcation-table path}``;
     ``row_branches[e_a]``: ``{system: branch-table path}`` (which crossings a row could have
     located: those on a branch it traced); ``row_memberships[e_a]``: ``{system: membership
     path}`` and ``row_summaries[e_a]``: the row's comparison summary (where its sweeps leave
-    period 1: :func:`departure`); ``all_verdicts``: every claim's verdicts along e_a (the
-    changes of the claims the curves do not compute: :func:`row_bracketed_changes`);
-    ``map_verdicts``:
-    ``{e_a: verdict}`` of ``B_leaves_period1_later`` on the map; ``outputs``: paths ``curves_A``,
+    period 1: :func:`departure`); ``map_verdicts``: every claim's verdicts along e_a on the map
+    (``claim``, ``value``, ``verdict``: ``claims_vs_e_a.csv``); ``outputs``: paths ``curves_A``,
     ``curves_B`` (parquet), ``summary`` and ``codim2`` (CSV, both systems), ``thresholds``
     (CSV), ``validation`` (JSON)."""
     from replicate.io import read_csv, read_parquet, write_csv, write_json, write_parquet
@@ -358,10 +355,11 @@ def run_case_curves(case, settings, omega_range, e_a_range, case_tables: dict,
     memberships = {float(v): {s: read_csv(p[s]) for s in SYSTEMS}
                    for v, p in row_memberships.items()}
     lost = {float(v): first_period1_lost(read_csv(p)) for v, p in row_summaries.items()}
-    records = leaves_period1_threshold(studies, rows, map_verdicts, float(omega_range[1]),
-                                       branches, memberships, lost)
-    if all_verdicts is not None:
-        records += row_bracketed_changes(all_verdicts)
+    leaves = map_verdicts[map_verdicts["claim"] == LEAVES_PERIOD1]
+    records = leaves_period1_threshold(
+        studies, rows, dict(zip(leaves["value"].astype(float), leaves["verdict"])),
+        float(omega_range[1]), branches, memberships, lost)
+    records += row_bracketed_changes(map_verdicts)
     thresholds = pd.DataFrame(records, columns=THRESHOLD_COLUMNS)
     for s in SYSTEMS:
         write_parquet(outputs[f"curves_{s}"], studies[s].curve_table(case.name))
