@@ -262,7 +262,7 @@ def _prepared(mesh, z0, specialise):
     out_float = np.empty(output.float_size(1, 16, mesh.n_observables, 0, 2))
     out_int = np.empty(output.int_size(0), dtype=np.int64)
     arguments = (mesh.n_events, mesh.n_observables, mesh.params, z0.copy(), 0.0, mesh.period,
-                 1, 0, 1, OPTIONS.as_array(), 0, np.array(CONTACT_LOSS_SIGNS), samples,
+                 1, 0, 1, OPTIONS.as_array(), 0, 0, np.array(CONTACT_LOSS_SIGNS), samples,
                  out_float, out_int, 16, 0)
     if specialise:
         return api.two_state_kernel(*field_functions(mesh)), arguments

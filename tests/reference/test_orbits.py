@@ -30,7 +30,7 @@ from replicate.analysis.orbits.bifurcations import FOLD, detect
 from replicate.analysis.orbits.continuation import (Branch, BranchPoint, Continuation,
                                                     ContinuationSettings)
 from replicate.analysis.orbits.floquet import gear_multipliers, multipliers
-from replicate.analysis.orbits.grazing import locate_grazing, nearest_extremum
+from replicate.analysis.orbits.grazing import locate_grazing, nearest_extremum, orbit_extrema
 from replicate.analysis.orbits.shooting import (ORBIT_CONVERGED, ShootingSettings,
                                                 find_periodic_orbit)
 from replicate.analysis.orbits.tracing import (
@@ -318,9 +318,9 @@ def test_grazing_is_located_where_the_linear_response_first_touches_the_backlash
     # 7.5e-8, a crossing pair inside one step is not seen); on the tangency condition it is exact
     b = p[model.I_B]
 
-    def tangency(point, flank):
+    def tangency(point, flank, t_start=None):
         return locate_grazing(make, 1, b if flank == "+b" else -b, point.state, point.omega,
-                              cont.settings.options)
+                              cont.settings.options, t_start=t_start)
 
     on_tangency = [bp for bp in detect(branch, cont, crossings, tangency=tangency)
                    if bp.kind in ("grazing", "border_collision")]
@@ -330,6 +330,16 @@ def test_grazing_is_located_where_the_linear_response_first_touches_the_backlash
     lowest = nearest_extremum(make(exact), _linear_response(p, exact), 1, b,
                               cont.settings.options)
     assert lowest.sign == -1 and abs(lowest.value - b) < 1e-10
+
+    # from the orbits' extrema (the minimum changes side of D = +b), started at its time
+    def extrema(point):
+        return orbit_extrema(make(point.omega), point.state, 1, cont.settings.options)[1]
+
+    by_extremum = [bp for bp in detect(branch, cont, crossings, tangency=tangency,
+                                       extrema=extrema, levels={"+b": b, "-b": -b})
+                   if bp.kind in ("grazing", "border_collision")]
+    assert len(by_extremum) == 1 and by_extremum[0].flank == "+b"
+    assert abs(by_extremum[0].omega - exact) < 1e-9
 
 
 # -- basins --------------------------------------------------------------------------------------

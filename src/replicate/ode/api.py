@@ -53,11 +53,13 @@ from replicate.ode.workspace import (
 
 def _integrate_kernel(functions, n_events, n_observables, p, y0, t0, period,
                       samples_per_period, n_transient, n_record, options, component,
-                      inside_signs, out_samples, out_float, out_int, max_extrema, max_events):
+                      log_minima, inside_signs, out_samples, out_float, out_int, max_extrema,
+                      max_events):
     rhs, jac, events, observables = functions[0]
     n = y0.shape[0]
     ws = new_workspace(MODE_STATE, n, n_events)
-    rec = new_recorder(component, n_observables, max_extrema, inside_signs, max_events)
+    rec = new_recorder(component, n_observables, max_extrema, inside_signs, max_events,
+                       log_minima)
     ws.y[:] = y0
     start(rhs, jac, events, p, options, ws, t0, period / samples_per_period)
     status = STATUS_SUCCESS
@@ -81,7 +83,7 @@ def _integrate_kernel(functions, n_events, n_observables, p, y0, t0, period,
 
 
 _INTEGRATE_SIGNATURE = I8(
-    FUNCTION_VALUES_TYPE, I8, I8, VECTOR, VECTOR, F8, F8, I8, I8, I8, VECTOR, I8, VECTOR, MATRIX,
+    FUNCTION_VALUES_TYPE, I8, I8, VECTOR, VECTOR, F8, F8, I8, I8, I8, VECTOR, I8, I8, VECTOR, MATRIX,
     VECTOR, INDEX_VECTOR, I8, I8,
 )
 #: Getter of the compiled kernel behind :func:`integrate_periods` (its ``.stats`` report the
@@ -96,7 +98,8 @@ class Trajectory(IntegrationResult):
     ``samples[j]`` is the state at ``sample_times[j]`` (only the first ``n_samples`` rows are
     valid when ``status != 0``; the rest are NaN). ``poincare`` takes every
     ``samples_per_period``-th sample (the stroboscopic Poincare points at the period multiples).
-    ``maxima_times/values``: local maxima of the chosen component in the recorded window (at most
+    ``maxima_times/values``: local maxima (with ``log_minima``, every local extremum) of the chosen
+    component in the recorded window (at most
     ``max_extrema`` kept, ``n_maxima`` found). ``component_max/min``: its extreme values over the
     window (located maxima and minima, window ends). ``observable_max/min``: running extremes of
     the model's observables at the step end points of the window. ``inside_fraction``: fraction
@@ -209,6 +212,7 @@ def integrate_periods(
     t0: float = 0.0,
     extremum_component: int | None = None,
     max_extrema: int | None = None,
+    log_minima: bool = False,
     inside_signs=None,
     max_events: int = 0,
     options: IntegratorOptions | None = None,
@@ -222,7 +226,9 @@ def integrate_periods(
     an autonomous field: it is then just the sampling interval times ``samples_per_period``).
     ``extremum_component``: the state index whose local maxima are located (dense output);
     ``max_extrema`` of them are kept (default ``64 (n_record + 1)``, at most 100000; more found
-    are counted in ``n_maxima``).
+    are counted in ``n_maxima``). ``log_minima``: the component's local minima are logged too, in
+    time order among its maxima (``maxima_times``/``maxima_values`` then hold every local
+    extremum, ``n_maxima`` their number; a maximum is one above its neighbours).
     ``inside_signs``: one entry per event function, +1/-1 = "inside" requires that sign, 0 =
     ignored (System A, contact loss ``|D| < b``: ``(-1, +1)`` for ``g = (D - b, D + b)``).
     ``max_events``: how many located crossings of the window to log (times and codes).
@@ -249,14 +255,16 @@ def integrate_periods(
     n = field_.n_state
     n_observables = field_.n_observables
     component = _extremum_component(field_, extremum_component)
+    if log_minima and component < 0:
+        raise ValueError("`log_minima` needs an `extremum_component`, got None")
     signs = _inside_signs(field_, inside_signs)
     n_samples = n_record * spp
     samples = np.empty((n_samples, n))
     out_float = np.empty(float_size(n_samples, max_extrema, n_observables, max_events, n))
     out_int = np.empty(int_size(max_events), dtype=np.int64)
     arguments = (field_.n_events, n_observables, field_.params, y, t0, period, spp, n_transient,
-                 n_record, _packed_options(opts), component, signs, samples, out_float, out_int,
-                 max_extrema, max_events)
+                 n_record, _packed_options(opts), component, int(bool(log_minima)), signs, samples,
+                 out_float, out_int, max_extrema, max_events)
     if specialise is None:
         specialise = field_.specialise
     if specialise and _two_state(n, opts):

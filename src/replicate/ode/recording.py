@@ -57,11 +57,11 @@ def open_window(observables, p, ws, rec):
 
 @engine_jit(inline="always")  # so that a kernel can hand it bound functions (two_state.py)
 def locate_extremum(rhs, p, method, mode, n, t, h, component, y, y_new, k, dense, y_stage,
-                    x_buf, f_buf, counters, maxima_times, maxima_values, totals):
+                    x_buf, f_buf, counters, maxima_times, maxima_values, totals, log_minima):
     """The extremum of ``component`` inside the accepted step ``[t, t + h]`` (call when the
     component's slope changes sign between the step's ends): a maximum is logged in
-    ``maxima_times``/``maxima_values``, both kinds fold into the component's range in
-    ``totals``. The arguments are the workspace's and the recorder's sizes and arrays (see
+    ``maxima_times``/``maxima_values`` (a minimum too if ``log_minima``), both kinds fold into
+    the component's range in ``totals``. The arguments are the workspace's and the recorder's sizes and arrays (see
     :func:`replicate.ode.dense.prepare_dense`)."""
     slope0 = k[0, component]
     prepare_dense(rhs, p, method, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf, f_buf,
@@ -69,12 +69,13 @@ def locate_extremum(rhs, p, method, mode, n, t, h, component, y, y_new, k, dense
     theta = slope_root(method, dense, component, h * slope0,
                        h * k[STAGE_ROWS[method] - 1, component], EXTREMUM_TOL)
     value = dense_value(method, dense, theta, component)
-    if slope0 > 0.0:
+    if slope0 > 0.0 or log_minima:
         count = counters[CNT_MAXIMA]
         if count < maxima_times.shape[0]:
             maxima_times[count] = t + theta * h
             maxima_values[count] = value
         counters[CNT_MAXIMA] = count + 1
+    if slope0 > 0.0:
         totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], value)
     else:
         totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], value)

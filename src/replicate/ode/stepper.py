@@ -60,8 +60,8 @@ from replicate.ode.recording import locate_extremum
 from replicate.ode.tableau import (STAGE_ROWS, local_error, stage_argument, stage_time,
                                    store_stage)
 from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, INFO_METHOD, S_ERR_OLD,
-                                     S_H, S_REJECTED, S_T, SET_COMPONENT, SET_RECORDING,
-                                     TOT_COMPONENT_MAX, TOT_COMPONENT_MIN, TOT_TIME_INSIDE,
+                                     S_H, S_REJECTED, S_T, SET_COMPONENT, SET_LOG_MINIMA,
+                                     SET_RECORDING, TOT_COMPONENT_MAX, TOT_COMPONENT_MIN, TOT_TIME_INSIDE,
                                      TOT_TIME_RECORDED, sizes)
 
 
@@ -124,6 +124,7 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     (mode, n, n_events), method = sizes(info), info[INFO_METHOD]
     fsal = STAGE_ROWS[method] - 1  # stages 1 ... fsal; the last is the derivative at the new point
     record, component = rec.settings[SET_RECORDING] != 0, rec.settings[SET_COMPONENT]
+    log_minima = rec.settings[SET_LOG_MINIMA]
     rtol, atol, min_step, max_step, max_steps, event_tol, bound = step_settings(options)
     size, parts, core = y.shape[0], trajectories(mode), core_size(mode, n)
     t, h = scalars[S_T], scalars[S_H]
@@ -220,7 +221,7 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
                 if (s0 > 0.0 and s1 <= 0.0) or (s0 < 0.0 and s1 >= 0.0):
                     locate_extremum(rhs, p, method, mode, n, t, h_cur, component, y, y_new, k,
                                     dense, y_stage, x_buf, f_buf, counters, maxima_times,
-                                    maxima_values, totals)
+                                    maxima_values, totals, log_minima)
                 totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX], y_new[component])
                 totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN], y_new[component])
             if obs_values.shape[0] > 0:

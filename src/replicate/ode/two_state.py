@@ -79,12 +79,13 @@ def _make_kernel(rhs, jac, events, observables):
     functions as values, :func:`~replicate.ode.contract.function_values`)."""
 
     def kernel(functions, n_events, n_observables, p, y0, t0, period, samples_per_period,
-               n_transient, n_record, options, component, inside_signs, out_samples, out_float, out_int,
-               max_extrema, max_events):
+               n_transient, n_record, options, component, log_minima, inside_signs, out_samples,
+               out_float, out_int, max_extrema, max_events):
         # the same functions as values, for the rare paths (see the module docstring)
         rhs_value, jac_value, events_value, observables_value = functions[0]
         ws = new_workspace(MODE_STATE, N_STATE, n_events)
-        rec = new_recorder(component, n_observables, max_extrema, inside_signs, max_events)
+        rec = new_recorder(component, n_observables, max_extrema, inside_signs, max_events,
+                           log_minima)
         y, y_new, y_err, y_stage, f_out, k = ws.y, ws.y_new, ws.y_err, ws.y_stage, ws.f_out, ws.k
         g_old, g_new, g_buf, side, counters = ws.g_old, ws.g_new, ws.g_buf, ws.side, ws.counters
         g_probe, x_buf, f_buf, scalars, dense = ws.g_probe, ws.x_buf, ws.f_buf, ws.scalars, ws.dense
@@ -221,7 +222,7 @@ def _make_kernel(rhs, jac, events, observables):
                             locate_extremum(rhs, p, METHOD_DOPRI5, MODE_STATE, N_STATE, t,
                                             h_cur, component, y, y_new, k, dense, y_stage,
                                             x_buf, f_buf, counters, maxima_times,
-                                            maxima_values, totals)
+                                            maxima_values, totals, log_minima)
                         totals[TOT_COMPONENT_MAX] = max(totals[TOT_COMPONENT_MAX],
                                                         y_new[component])
                         totals[TOT_COMPONENT_MIN] = min(totals[TOT_COMPONENT_MIN],

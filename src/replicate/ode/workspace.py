@@ -68,6 +68,7 @@ N_INFO = 4
 # ``settings`` and ``totals`` of a recorder.
 SET_COMPONENT = 0
 SET_RECORDING = 1
+SET_LOG_MINIMA = 2  # 1: the component's local minima are logged too, among its maxima
 TOT_TIME_INSIDE = 0
 TOT_TIME_RECORDED = 1
 TOT_COMPONENT_MAX = 2
@@ -94,12 +95,15 @@ def new_workspace(mode, n, n_events):
 
 
 @engine_jit
-def new_recorder(component, n_observables, max_extrema, inside_signs, max_events):
+def new_recorder(component, n_observables, max_extrema, inside_signs, max_events,
+                 log_minima=0):
     """Buffers of what is recorded inside a window (extrema, observables, time inside, event
     log: crossing times and codes ``+(k + 1)`` for event ``k`` crossed upwards, ``-(k + 1)``
-    downwards)."""
-    settings = np.zeros(2, dtype=np.int64)
+    downwards). ``log_minima`` 1: the component's local minima are logged with its maxima, in
+    time order (``maxima_times``/``maxima_values`` then hold every local extremum)."""
+    settings = np.zeros(3, dtype=np.int64)
     settings[SET_COMPONENT] = component
+    settings[SET_LOG_MINIMA] = log_minima
     rec = Recorder(
         settings, inside_signs, np.full(max_extrema, np.nan), np.full(max_extrema, np.nan),
         np.full(n_observables, -np.inf), np.full(n_observables, np.inf), np.zeros(n_observables),

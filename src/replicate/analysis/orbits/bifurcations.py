@@ -42,7 +42,7 @@ from replicate.analysis.orbits.floquet import (
     is_stable,
     multipliers,
 )
-from replicate.analysis.orbits.grazing import LocatedGrazing
+from replicate.analysis.orbits.grazing import LocatedGrazing, OrbitExtrema
 from replicate.analysis.orbits.kinds import (  # noqa: F401 - re-exported: the kinds' old home
     BORDER_COLLISION,
     BRANCH_POINT,
@@ -119,67 +119,190 @@ class Locator:
 def detect(branch: Branch, continuation: Continuation,
            crossings: Callable[[BranchPoint], tuple] | None = None,
            extra_modulus: float = 0.0, omega_tol: float = 1e-7,
-           tangency: Callable[[BranchPoint, str], LocatedGrazing | None] | None = None,
-           ) -> list[BifurcationPoint]:
+           tangency: Callable[..., LocatedGrazing | None] | None = None,
+           extrema: Callable[[BranchPoint], OrbitExtrema | None] | None = None,
+           levels: dict[str, float] | None = None) -> list[BifurcationPoint]:
     """All bifurcation points between consecutive points of ``branch``.
 
     ``crossings(point)`` returns the number of crossings of each contact boundary per period
     (``(n_plus, n_minus)``), for grazing; ``extra_modulus`` is the largest modulus of the
     multipliers not in ``point.monodromy`` (the gear model's axial ones), for stability.
-    ``tangency(point, flank)``: the grazing of ``flank`` located on the tangency condition from
-    a point of the bracket the crossing count gave (:func:`.grazing.locate_grazing`); where it
-    returns one, the grazing is that point (the count brackets it late: module docstring of
-    :mod:`.grazing`), else the count's bracket.
+    ``tangency(point, flank, t_start)``: the grazing of ``flank`` located on the tangency
+    condition from a point of the bracket (:func:`.grazing.locate_grazing`, from the extremum
+    at time ``t_start``, or, if None, the one nearest the level); where it returns one, the
+    grazing is that point (the count brackets it late: module docstring of :mod:`.grazing`),
+    else the bracket.
+    ``extrema(point)`` (with ``levels``, the level of each flank): the orbit's extrema. A
+    grazing is then an extremum that changes side of a level between two points, each one
+    located, where the crossing count sees only the net change (two extrema crossing the level
+    the opposite ways inside one step leave it unchanged).
+    After the changes between two points are located, the stretches between the points that
+    located them are tested again: two changes of one test inside a step (a doubling, a
+    grazing, and back through -1) cancel at the step's ends but not at the grazing's.
     """
-    locator = Locator(continuation, omega_tol)
+    scan = _Scan(continuation, branch.n, crossings, extra_modulus, omega_tol, tangency, extrema,
+                 levels)
     found = []
     pts = branch.points
-
-    def sign(v):
-        return bool(v > 0)
-
-    tests = (
-        (PERIOD_DOUBLING, lambda p: sign(doubling_test(p.monodromy)), -1.0),
-        (FOLD, lambda p: (sign(fold_test(p.monodromy)), sign(p.tangent[-1])), 1.0),
-    )
     for i in range(len(pts) - 1):
-        a, b = pts[i], pts[i + 1]
-        for kind, key, target in tests:
-            if key(a) == key(b):
+        found.extend(scan.between(pts[i], pts[i + 1], i))
+    found.sort(key=lambda bp: (bp.index, bp.omega))
+    return found
+
+
+def _sign(v) -> bool:
+    return bool(v > 0)
+
+
+def _doubling_key(p: BranchPoint):
+    return _sign(doubling_test(p.monodromy))
+
+
+def _fold_key(p: BranchPoint):
+    return _sign(fold_test(p.monodromy)), _sign(p.tangent[-1])
+
+
+def _pair_key(p: BranchPoint):
+    return is_stable(complex_pair_modulus(multipliers(p.monodromy)))
+
+
+class _Scan:
+    """The tests of :func:`detect` between two points of a branch, and their location."""
+
+    #: how many times the stretches between located points are tested again
+    MAX_DEPTH = 3
+
+    def __init__(self, continuation, n, crossings, extra_modulus, omega_tol, tangency, extrema,
+                 levels):
+        self.locator, self.n = Locator(continuation, omega_tol), n
+        self.crossings, self.extra_modulus, self.omega_tol = crossings, extra_modulus, omega_tol
+        self.tangency, self.extrema = tangency, extrema
+        self.levels = levels or {}
+        if extrema is not None and not self.levels:
+            raise ValueError("`extrema` needs the `levels` of the flanks, got none")
+
+    def between(self, a: BranchPoint, b: BranchPoint, index: int, depth: int = 0):
+        """The located points between ``a`` and ``b``, and those the stretches between the
+        points that located them hold (to :attr:`MAX_DEPTH`; the grazings are complete at the
+        first level where the extrema are given, and the stretches are tested for the
+        multipliers' changes only)."""
+        located = self._changes(a, b, index, top=depth == 0)
+        found = [bp for bp, _, _ in located]
+        if depth >= self.MAX_DEPTH or not located:
+            return found
+        t = a.tangent
+        brackets = {(id(lo), id(hi)) for _, lo, hi in located}
+        nodes = [a, b] + [q for _, lo, hi in located for q in (lo, hi)]
+        nodes.sort(key=lambda q: float(t @ (q.x - a.x)))
+        for p, q in zip(nodes[:-1], nodes[1:]):
+            if p is q or (id(p), id(q)) in brackets or float(t @ (q.x - p.x)) <= 0.0:
                 continue
-            if kind == FOLD:
-                turned = sign(a.tangent[-1]) != sign(b.tangent[-1])
-                kind_here = FOLD if turned else BRANCH_POINT
-                key_here = (lambda p: sign(fold_test(p.monodromy))) if \
-                    sign(fold_test(a.monodromy)) != sign(fold_test(b.monodromy)) else \
-                    (lambda p: sign(p.tangent[-1]))
+            for bp in self.between(p, q, index, depth + 1):
+                if not any(_same_point(bp, old, 10.0 * self.omega_tol) for old in found):
+                    found.append(bp)
+        return found
+
+    def _changes(self, a, b, index, top):
+        """``(point, lo, hi)`` of each test that changes between ``a`` and ``b`` (the grazings
+        only if ``top``)."""
+        out = []
+        n = self.n
+        if _doubling_key(a) != _doubling_key(b):
+            lo, hi, ok = self.locator.bisect(a, b, _doubling_key)
+            out.append((self._point(PERIOD_DOUBLING, lo, hi, ok, index, n, -1.0), lo, hi))
+        if _fold_key(a) != _fold_key(b):
+            turned = _sign(a.tangent[-1]) != _sign(b.tangent[-1])
+            kind = FOLD if turned else BRANCH_POINT
+            if _sign(fold_test(a.monodromy)) != _sign(fold_test(b.monodromy)):
+                key = lambda p: _sign(fold_test(p.monodromy))  # noqa: E731
             else:
-                kind_here, key_here = kind, key
-            lo, hi, ok = locator.bisect(a, b, key_here)
-            found.append(_point(kind_here, lo, hi, ok, i, branch.n, target, extra_modulus))
+                key = lambda p: _sign(p.tangent[-1])  # noqa: E731
+            lo, hi, ok = self.locator.bisect(a, b, key)
+            out.append((self._point(kind, lo, hi, ok, index, n, 1.0), lo, hi))
         ma, mb = (complex_pair_modulus(multipliers(p.monodromy)) for p in (a, b))
         # the pair's own crossing of the unit circle: the stability rule applied to it alone
         if math.isfinite(ma) and math.isfinite(mb) and is_stable(ma) != is_stable(mb):
-            lo, hi, ok = locator.bisect(
-                a, b, lambda p: is_stable(complex_pair_modulus(multipliers(p.monodromy))))
-            found.append(_point(NEIMARK_SACKER, lo, hi, ok, i, branch.n, None, extra_modulus))
-        if crossings is not None:
-            ca, cb = crossings(a), crossings(b)
-            for k, flank in enumerate(("+b", "-b")):
-                if ca[k] == cb[k]:
-                    continue
-                lo, hi, ok = locator.bisect(a, b, lambda p, k=k: crossings(p)[k])
-                stable_lo, stable_hi = _stable(lo, extra_modulus), _stable(hi, extra_modulus)
-                kind_here = BORDER_COLLISION if stable_lo != stable_hi else GRAZING
-                bp = _point(kind_here, lo, hi, ok, i, branch.n, None, extra_modulus)
-                bp.flank = flank
-                exact = tangency(hi, flank) if tangency is not None else None
-                if exact is not None:
-                    bp.omega, bp.state = exact.omega, exact.state
-                    bp.bracket, bp.located = exact.omega_step, True
-                found.append(bp)
-    found.sort(key=lambda bp: (bp.index, bp.omega))
-    return found
+            lo, hi, ok = self.locator.bisect(a, b, _pair_key)
+            out.append((self._point(NEIMARK_SACKER, lo, hi, ok, index, n, None), lo, hi))
+        if top:
+            out.extend(self._grazings(a, b, index))
+        return out
+
+    def _grazings(self, a, b, index, depth=0):
+        out = []
+        ea = eb = None
+        if self.extrema is not None:
+            ea, eb = self.extrema(a), self.extrema(b)
+        pairing = ea.matched(eb) if ea is not None and eb is not None else None
+        if pairing is not None:
+            for flank, level in self.levels.items():
+                for j in np.nonzero((ea.values > level) != (eb.values[pairing] > level))[0]:
+                    out.append(self._extremum_grazing(a, b, index, flank, level, ea, int(j)))
+            return [x for x in out if x is not None]
+        if ea is not None and eb is not None and depth < self.MAX_DEPTH:
+            # a pair of extrema is born or dies between a and b (where D has an inflection
+            # with a horizontal tangent): on either side of it the extrema pair up again
+            lo, hi, _ = self.locator.bisect(a, b, lambda p: self._extremum_count(p))
+            if lo is not a or hi is not b:
+                out = self._grazings(a, lo, index, depth + 1) + self._grazings(hi, b, index,
+                                                                                depth + 1)
+                return out + self._count_grazings(lo, hi, index)
+        return self._count_grazings(a, b, index)
+
+    def _extremum_count(self, p):
+        e = self.extrema(p)
+        return -1 if e is None else e.values.size
+
+    def _count_grazings(self, a, b, index):
+        out = []
+        if self.crossings is None:
+            return out
+        ca, cb = self.crossings(a), self.crossings(b)
+        for k, flank in enumerate(("+b", "-b")):
+            if ca[k] == cb[k]:
+                continue
+            lo, hi, ok = self.locator.bisect(a, b, lambda p, k=k: self.crossings(p)[k])
+            out.append((self._grazing(lo, hi, ok, index, flank, None), lo, hi))
+        return out
+
+    def _extremum_grazing(self, a, b, index, flank, level, ea, j):
+        """The grazing of extremum ``j`` of ``a``'s orbit, which is on the other side of
+        ``level`` at ``b``: bisection on the side of the extremum nearest its time."""
+        t_j, maximum = float(ea.times[j]), bool(ea.is_maximum[j])
+
+        def side(p):
+            e = self.extrema(p)
+            k = None if e is None else e.nearest(t_j, maximum)
+            return None if k is None else bool(e.values[k] > level)
+
+        if side(b) == side(a):  # the nearest extremum in time is not the matched one
+            return None
+        lo, hi, ok = self.locator.bisect(a, b, side)
+        e = self.extrema(hi)
+        k = None if e is None else e.nearest(t_j, maximum)
+        t_start = None if k is None else float(e.times[k])
+        return self._grazing(lo, hi, ok, index, flank, t_start), lo, hi
+
+    def _grazing(self, lo, hi, ok, index, flank, t_start):
+        stable_lo = _stable(lo, self.extra_modulus)
+        stable_hi = _stable(hi, self.extra_modulus)
+        kind = BORDER_COLLISION if stable_lo != stable_hi else GRAZING
+        bp = self._point(kind, lo, hi, ok, index, self.n, None)
+        bp.flank = flank
+        exact = None
+        if self.tangency is not None:
+            exact = self.tangency(hi, flank, t_start)
+        if exact is not None:
+            bp.omega, bp.state = exact.omega, exact.state
+            bp.bracket, bp.located = exact.omega_step, True
+        return bp
+
+    def _point(self, kind, lo, hi, ok, index, n, target):
+        return _point(kind, lo, hi, ok, index, n, target, self.extra_modulus)
+
+
+def _same_point(a: BifurcationPoint, b: BifurcationPoint, omega_tol: float) -> bool:
+    return a.kind == b.kind and a.flank == b.flank and abs(a.omega - b.omega) <= omega_tol
 
 
 def _point(kind, lo, hi, ok, index, n, target, extra_modulus) -> BifurcationPoint:

@@ -32,7 +32,8 @@ import numpy as np
 import pandas as pd
 
 from replicate.analysis.orbits.floquet import gear_multipliers, is_stable
-from replicate.analysis.orbits.grazing import flank_level, nearest_extremum
+from replicate.analysis.orbits.grazing import (crossing_counts, flank_level, nearest_extremum,
+                                              orbit_extrema)
 from replicate.analysis.orbits.shooting import find_periodic_orbit
 from replicate.analysis.orbits.tracing import GearOrbitStudy, STATE_BOUND
 from replicate.analysis.orbits.two_parameter import (
@@ -122,13 +123,11 @@ class GearCurveStudy:
         return self._properties[key]
 
     def _properties_of(self, omega, e_a, state, n) -> dict:
-        traj = integrate_periods(self.make_field(omega, e_a), state, n_record=n,
-                                 extremum_component=0, max_events=64 * n + 64,
-                                 options=self.study.settings.options)
-        codes = traj.event_codes
+        traj, extrema, _ = orbit_extrema(self.make_field(omega, e_a), state, n,
+                                         self.study.settings.options)
         return {"status": traj.status, "d_max": float(traj.component_max),
                 "d_min": float(traj.component_min),
-                "crossings": (int(np.sum(np.abs(codes) == 1)), int(np.sum(np.abs(codes) == 2)))}
+                "crossings": crossing_counts(traj, extrema, self.b)}
 
     def outside_fit_domain(self, props) -> bool:
         hw = self.study.half_width

@@ -34,6 +34,86 @@ from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 EXTREMUM_SAMPLES = 2048
 
 
+@dataclass(frozen=True)
+class OrbitExtrema:
+    """Every local extremum of ``D`` on ``n`` periods of a periodic orbit, in time order:
+    ``times`` (absolute, in ``[t0, t0 + span]``), ``values``, ``span = n T``. On a smooth ``D``
+    maxima and minima alternate, so an extremum is a maximum where it lies above the one
+    before it (cyclically: the orbit is periodic)."""
+
+    times: np.ndarray
+    values: np.ndarray
+    span: float
+
+    @property
+    def is_maximum(self) -> np.ndarray:
+        return self.values > np.roll(self.values, 1)
+
+    def crossings(self, level: float) -> int:
+        """The orbit's crossings of ``D = level`` over its span: ``D`` is monotone between two
+        consecutive extrema, so it crosses the level once between each pair on opposite sides
+        of it (exact, where an event count misses a pair of crossings inside one step)."""
+        above = self.values > level
+        return int(np.sum(above != np.roll(above, -1)))
+
+    def matched(self, other: "OrbitExtrema") -> np.ndarray | None:
+        """For each extremum of this orbit, the index of the same extremum on ``other`` (a
+        nearby orbit of the branch): the cyclic shift that pairs maxima with maxima and moves
+        the times least; ``None`` where the orbits have different numbers of extrema (a pair
+        was born or died between them)."""
+        m = self.values.size
+        if other.values.size != m or m < 2:
+            return None
+        best, best_cost = None, math.inf
+        for shift in range(m):
+            index = (np.arange(m) + shift) % m
+            if np.any(other.is_maximum[index] != self.is_maximum):
+                continue
+            dt = (other.times[index] - self.times + 0.5 * self.span) % self.span - 0.5 * self.span
+            cost = float(np.sum(np.abs(dt)))
+            if cost < best_cost:
+                best, best_cost = index, cost
+        return best
+
+    def nearest(self, t: float, maximum: bool) -> int | None:
+        """The index of the extremum of the kind ``maximum`` nearest the time ``t`` (cyclic)."""
+        same = np.nonzero(self.is_maximum == maximum)[0]
+        if not same.size:
+            return None
+        dt = (self.times[same] - t + 0.5 * self.span) % self.span - 0.5 * self.span
+        return int(same[np.argmin(np.abs(dt))])
+
+
+def orbit_extrema(field_: VectorField, state, n: int, options: IntegratorOptions,
+                  t0: float = 0.0):
+    """``(traj, extrema, maxima)``: the trajectory of ``n`` periods from ``state`` with every
+    local extremum of ``D`` located on the dense output (and its event log), those extrema
+    (``None`` if the integration failed, the buffer was too short or they do not alternate)
+    and the values of the maxima among them."""
+    limit = 64 * n + 64
+    traj = integrate_periods(field_, np.asarray(state, dtype=np.float64), n_record=n, t0=t0,
+                             extremum_component=0, max_extrema=limit, log_minima=True,
+                             max_events=limit, options=options)
+    times, values = traj.maxima_times, traj.maxima_values
+    # a maximum lies above both neighbours (whether or not the extrema alternate)
+    maxima = values[(values > np.roll(values, 1)) & (values > np.roll(values, -1))]
+    if traj.status != 0 or traj.n_maxima > limit or values.size < 2 or values.size % 2:
+        return traj, None, maxima
+    extrema = OrbitExtrema(times=times, values=values, span=n * field_.period)
+    if np.any(extrema.is_maximum == np.roll(extrema.is_maximum, 1)):
+        return traj, None, maxima
+    return traj, extrema, maxima
+
+
+def crossing_counts(traj, extrema: OrbitExtrema | None, b: float) -> tuple[int, int]:
+    """Crossings of ``D = +b`` and ``D = -b`` over the orbit's span: from its extrema
+    (:meth:`OrbitExtrema.crossings`), else (no extrema) from the event log of ``traj``."""
+    if extrema is not None:
+        return extrema.crossings(b), extrema.crossings(-b)
+    codes = traj.event_codes
+    return int(np.sum(np.abs(codes) == 1)), int(np.sum(np.abs(codes) == 2))
+
+
 def flank_level(flank: str, b: float) -> float:
     """The level of a grazing's ``flank``: ``+b`` or ``-b`` of the backlash ``b``."""
     if flank not in ("+b", "-b"):
@@ -98,24 +178,28 @@ class LocatedGrazing:
 def locate_grazing(make_field: Callable[[float], VectorField], n: int, level: float,
                    state, omega: float, options: IntegratorOptions, *, t0: float = 0.0,
                    tol: float = 1e-11, max_newton: int = 12, fd_step: float = 1e-6,
-                   max_omega_shift: float = 0.05) -> LocatedGrazing | None:
+                   max_omega_shift: float = 0.05, t_start: float | None = None
+                   ) -> LocatedGrazing | None:
     """The grazing of ``D = level`` by the period-``n`` orbit of ``make_field(Omega)`` through
     ``(state, omega)`` near it (a point of the bracket that the crossing count gave): Newton's
     method on ``(u, Omega, t_g)`` (module docstring), started from the extremum nearest
-    ``level`` (:func:`nearest_extremum`). ``None`` if it does not converge to ``tol`` (max norm
+    ``level`` (:func:`nearest_extremum`), or from the extremum at the (absolute) time ``t_start``:
+    where two extrema near the level may graze it, the one that does. ``None`` if it does not converge to ``tol`` (max norm
     of the residual) within ``max_newton`` steps or moves Omega by more than
     ``max_omega_shift``."""
     if not (math.isfinite(level) and omega > 0):
         raise ValueError(f"`level` must be finite and `omega` > 0, got {level!r}, {omega!r}")
     u = np.asarray(state, dtype=np.float64)
-    extremum = nearest_extremum(make_field(omega), u, n, level, options, t0=t0)
-    if extremum is None:
-        return None
+    if t_start is None:
+        extremum = nearest_extremum(make_field(omega), u, n, level, options, t0=t0)
+        if extremum is None:
+            return None
+        t_start = t0 + extremum.t
     family = TwoParameterFamily(lambda w, _alpha: make_field(w), n, options, t0=t0)
     system = GrazingCurve(family, u.size, level)
     m = u.size
     free = [j for j in range(m + 3) if j != m + 1]  # alpha (index m + 1) stays fixed
-    x = np.concatenate([u, [omega, 0.0, t0 + extremum.t]])
+    x = np.concatenate([u, [omega, 0.0, t_start]])
     step = 0.0  # (converged before any step: the start was the grazing)
     for _ in range(max_newton):
         res = system.residual(x)

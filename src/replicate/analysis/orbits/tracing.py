@@ -44,7 +44,8 @@ from replicate.analysis.orbits.continuation import (
 )
 from replicate.analysis.orbits.floquet import (complex_pair_modulus, gear_multipliers, is_stable,
                                                multipliers)
-from replicate.analysis.orbits.grazing import LocatedGrazing, flank_level, locate_grazing
+from replicate.analysis.orbits.grazing import (LocatedGrazing, crossing_counts, flank_level,
+                                              locate_grazing, orbit_extrema)
 from replicate.analysis.orbits.shooting import ShootingSettings, find_periodic_orbit, minimal_period
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.physics import model
@@ -495,16 +496,15 @@ class GearOrbitStudy:
         key = (n, float(point.omega), point.state.tobytes())
         if key in self._orbit_cache:
             return self._orbit_cache[key]
-        field_ = self.mesh_field(point.omega)
-        traj = integrate_periods(field_, point.state, n_record=n, extremum_component=0,
-                                 max_events=64 * n + 64, options=self.settings.options)
-        codes = traj.event_codes
+        traj, extrema, maxima = orbit_extrema(self.mesh_field(point.omega), point.state, n,
+                                              self.settings.options)
         out = {
             "status": traj.status,
             "d_max": traj.component_max,
             "d_min": traj.component_min,
-            "d_maxima": traj.maxima_values.tolist(),
-            "crossings": (int(np.sum(np.abs(codes) == 1)), int(np.sum(np.abs(codes) == 2))),
+            "d_maxima": maxima.tolist(),
+            "extrema": extrema,
+            "crossings": crossing_counts(traj, extrema, float(self.p0[model.I_B])),
         }
         self._orbit_cache[key] = out
         return out
@@ -517,10 +517,19 @@ class GearOrbitStudy:
         the tangency condition from a branch point next to it (:func:`.grazing.locate_grazing`)."""
         b = float(self.p0[model.I_B])
 
-        def locate(point: BranchPoint, flank: str) -> LocatedGrazing | None:
+        def locate(point: BranchPoint, flank: str, t_start: float | None = None
+                   ) -> LocatedGrazing | None:
             return locate_grazing(self.mesh_field, n, flank_level(flank, b), point.state,
-                                  point.omega, self.settings.options, t0=cont.t0)
+                                  point.omega, self.settings.options, t0=cont.t0,
+                                  t_start=t_start)
         return locate
+
+    def extrema(self, n: int):
+        return lambda point: self.orbit_properties(point, n)["extrema"]
+
+    def flank_levels(self) -> dict[str, float]:
+        b = float(self.p0[model.I_B])
+        return {"+b": flank_level("+b", b), "-b": flank_level("-b", b)}
 
     def axial_periodic_state(self, point: BranchPoint, n: int) -> np.ndarray:
         """The 6-state of the orbit on the section: mesh state plus the axial steady state."""
@@ -615,7 +624,8 @@ class GearOrbitStudy:
         branch.status = bad[0].status if bad else "ok"
         branch.message = "; ".join(h.message for h in done if h.message)
         tb = TracedBranch(branch, origin)
-        tb.bifurcations = detect(branch, cont, self.crossings(n), tangency=self.tangency(n, cont))
+        tb.bifurcations = detect(branch, cont, self.crossings(n), tangency=self.tangency(n, cont),
+                                 extrema=self.extrema(n), levels=self.flank_levels())
         self.branches.append(tb)
         for bp in tb.bifurcations:
             bp.branch_index = len(self.branches) - 1
