@@ -342,6 +342,62 @@ def test_grazing_is_located_where_the_linear_response_first_touches_the_backlash
     assert abs(by_extremum[0].omega - exact) < 1e-9
 
 
+def test_a_shallow_excursion_the_events_miss_is_seen_by_the_extrema(case):
+    """System B of the paper case at e_a = 0.25 (a row of the map along e_a): near Omega = 0.38
+    a local minimum of D dips below D = +b and, near 0.39, the maximum before it falls below too,
+    so D crosses +b four times per period between the two grazings and twice outside them. The
+    three orbits are the row's branch points there (paper resolution); at the middle one the
+    maximum is 6e-5 above +b, the smooth field's long DOP853 steps pass over that excursion and
+    the event count is 2, as at the points outside the pair: a count from events locates
+    neither grazing. The extrema (their sides of the level) locate
+    both. The check counts the crossings from 4096 samples per period (neither the events nor
+    the logged extrema)."""
+    from types import MappingProxyType
+
+    from replicate.analysis.orbits.bifurcations import BORDER_COLLISION, GRAZING
+    from replicate.analysis.orbits.shooting import find_periodic_orbit
+
+    row = dataclasses.replace(case, parameters=MappingProxyType({**case.parameters,
+                                                                 "e_a": 0.25}))
+    study = GearOrbitStudy(row, "B", OrbitStudySettings.from_mapping({}), omega_range=(0.36, 0.41))
+    b = float(study.p0[model.I_B])
+    cont = study.continuation(1)
+    state = integrate_periods(study.mesh_field(0.375), np.array([1.5, 0.0]), n_transient=300,
+                              n_record=1).final_state
+    points = []
+    for omega in (0.375101, 0.389632, 0.406825):
+        points.append(cont.start(state if not points else points[-1].state, omega, 1.0))
+        assert points[-1] is not None
+    branch = Branch(1, points)
+
+    def sampled_crossings(omega, state):
+        orbit = find_periodic_orbit(study.mesh_field(omega), state, 1, settings=study.shooting)
+        assert orbit.ok
+        d = integrate_periods(study.mesh_field(omega), orbit.state, n_record=1,
+                              samples_per_period=4096, options=study.settings.options
+                              ).samples[:, 0]
+        above = d > b
+        return int(np.sum(above != np.roll(above, 1)))
+
+    def event_crossings(point):
+        traj = integrate_periods(study.mesh_field(point.omega), point.state, n_record=1,
+                                 max_events=64, options=study.settings.options)
+        return int(np.sum(np.abs(traj.event_codes) == 1)), int(np.sum(np.abs(traj.event_codes) == 2))
+
+    assert [event_crossings(p)[0] for p in points] == [2, 2, 2]
+    assert [sampled_crossings(p.omega, p.state) for p in points] == [2, 4, 2]
+    grazing = (GRAZING, BORDER_COLLISION)
+    assert [bp for bp in detect(branch, cont, event_crossings) if bp.kind in grazing] == []
+    pair = [bp for bp in detect(branch, cont, study.crossings(1), tangency=study.tangency(1, cont),
+                                extrema=study.extrema(1), levels=study.flank_levels())
+            if bp.kind in grazing]
+    assert [bp.flank for bp in pair] == ["+b", "+b"], [(bp.kind, bp.omega) for bp in pair]
+    assert all(bp.located for bp in pair) and pair[0].omega < 0.389632 < pair[1].omega
+    for bp, outside in zip(pair, (-2e-3, 2e-3)):
+        assert sampled_crossings(bp.omega + outside, bp.state) == 2
+        assert sampled_crossings(bp.omega - 0.5 * outside, bp.state) == 4
+
+
 # -- basins --------------------------------------------------------------------------------------
 
 

@@ -129,3 +129,38 @@ def test_a_trajectory_is_built_with_every_field(cases):
         traj = integrate_periods(mesh, [0.1, 0.0], n_record=2, options=SWEEP,
                                  specialise=specialise)
         assert set(vars(traj)) == TRAJECTORY_FIELDS == {f.name for f in fields(Trajectory)}
+
+
+@pytest.mark.parametrize("case_name, system", SYSTEMS)
+def test_logged_minima_are_the_dense_samples_minima_and_change_nothing_else(cases, case_name,
+                                                                           system):
+    """``log_minima`` logs every local extremum of D, in time order: the maxima are the ones
+    logged without it (bitwise), the run is otherwise the same (samples, events, range), on both
+    kernels alike; and each minimum equals the lowest of 4096 samples per period around it,
+    refined by a parabola (independent of the dense output's root solving)."""
+    spp = 4096
+    for omega in (0.6, 1.3, 2.0):
+        mesh = mesh_model(cases[case_name], system, omega)
+        z0 = integrate_periods(mesh, [0.1, 0.0], n_transient=150, n_record=1,
+                               options=SWEEP).final_state
+        plain = sweep_call(mesh, z0, n_transient=0, n_record=3, samples_per_period=spp)
+        logged = sweep_call(mesh, z0, n_transient=0, n_record=3, samples_per_period=spp,
+                            log_minima=True)
+        assert differences(*logged) == []
+        fast, general = plain[0], logged[0]
+        changed = [name for name in differences(fast, general)
+                   if name not in ("maxima_times", "maxima_values", "n_maxima")]
+        assert changed == [], (omega, changed)
+        values = general.maxima_values
+        # the maxima are logged as before, at the same times; the others are the minima
+        is_max = np.isin(general.maxima_times, fast.maxima_times)
+        assert np.array_equal(values[is_max], fast.maxima_values), omega
+        assert is_max.sum() == fast.maxima_values.size and (~is_max).sum() > 0, omega
+        d = np.concatenate([[z0[0]], general.samples[:, 0]])
+        for t, v in zip(general.maxima_times[~is_max], values[~is_max]):
+            j = int(round(t / (mesh.period / spp)))
+            y0, y1, y2 = d[max(j - 1, 0)], d[j], d[min(j + 1, d.size - 1)]
+            curvature = y0 - 2.0 * y1 + y2
+            assert curvature > 0, (omega, t)  # a minimum
+            refined = y1 - (y0 - y2) ** 2 / (8.0 * curvature)
+            assert abs(v - refined) < 1e-7, (omega, t, v, refined)

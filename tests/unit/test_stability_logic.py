@@ -125,3 +125,38 @@ def test_a_multiplier_through_minus_one_is_a_doubling_with_its_sides(growth, sid
     # g > 0: -exp(l1 T) inside the circle below Omega_c, so stable before, unstable after (the
     # branch runs up in Omega); g < 0 the other way round
     assert (pd_.stable_before, pd_.stable_after) == sides
+
+
+#: where the multiplier -exp(l1 T) of the constructed doubling passes through -1 twice: l1 =
+#: GROWTH q(Omega) with q = (Omega - 0.97)(1.03 - Omega), outside the circle between them
+TWICE = (0.97, 1.03)
+
+
+def twice_through_minus_one(omega):
+    q = (omega - TWICE[0]) * (TWICE[1] - omega)
+    return floquet_normal_form(**{**DOUBLING, "omega_c": omega - q}, forcing=FORCING,
+                               omega=omega)
+
+
+def test_two_doublings_inside_one_step_are_found_between_the_points_that_locate_a_grazing():
+    """-1 crossed twice between two branch points leaves det(M + I) with one sign at both, so
+    the step shows no doubling; a grazing located between them (here a contact count that
+    changes at Omega = 1, standing in for an orbit's) splits the step, and on either part the
+    sign differs: both doublings are found, where the closed form puts them."""
+    settings = ContinuationSettings(omega_min=0.9, omega_max=1.1, ds=0.02, ds_min=1e-5,
+                                    max_omega_step=0.01, max_points=200, tol=1e-10,
+                                    options=OPTIONS)
+    cont = Continuation(twice_through_minus_one, 1, settings)
+    points = [cont.start(np.zeros(2), omega, 1.0) for omega in (0.95, 1.05)]
+    assert all(p is not None for p in points)
+    branch = Branch(1, points)
+
+    def crossings(point):
+        return (2 if point.omega > 1.0 else 0), 0
+
+    assert [bp.kind for bp in detect(branch, cont)] == []
+    found = detect(branch, cont, crossings)
+    doublings = sorted(bp.omega for bp in found if bp.kind == PERIOD_DOUBLING)
+    assert len(doublings) == 2, [(bp.kind, bp.omega) for bp in found]
+    np.testing.assert_allclose(doublings, TWICE, atol=1e-6)
+    assert [bp.kind for bp in found if bp.kind != PERIOD_DOUBLING] == ["grazing"]
