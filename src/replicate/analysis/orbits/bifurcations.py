@@ -166,6 +166,11 @@ def _pair_key(p: BranchPoint):
     return is_stable(complex_pair_modulus(multipliers(p.monodromy)))
 
 
+#: at a bracket of a grazing (to ``omega_tol``) the extremum is this near its level, or the
+#: change of side was another extremum's, not a grazing
+GRAZING_GAP = 1e-4
+
+
 class _Scan:
     """The tests of :func:`detect` between two points of a branch, and their location."""
 
@@ -278,8 +283,15 @@ class _Scan:
         if side(b) == side(a):  # the nearest extremum in time is not the matched one
             return None
         lo, hi, ok = self.locator.bisect(a, b, side)
-        e = self.extrema(hi)
-        k = None if e is None else e.nearest(t_j, maximum)
+        gaps = []
+        for p in (lo, hi):
+            e = self.extrema(p)
+            k = None if e is None else e.nearest(t_j, maximum)
+            gaps.append(math.inf if k is None else abs(float(e.values[k]) - level))
+        if ok and max(gaps) > GRAZING_GAP:
+            # the side changed because the nearest extremum in time became another one, not
+            # because one reached the level: no grazing
+            return None
         t_start = None if k is None else float(e.times[k])
         return self._grazing(lo, hi, ok, index, flank, t_start), lo, hi
 

@@ -62,6 +62,10 @@ CURVE_OF_KIND = {"fold": FOLD_CURVE, "period_doubling": DOUBLING_CURVE, "grazing
 #: a located point and a curve crossing of the same row are the same bifurcation within this
 #: (in Omega; the one-parameter location brackets to 1e-7, the curve crossing is exact)
 MATCH_TOLERANCE = 1e-6
+#: a located fold or doubling whose critical multiplier is further than this from +1 or -1
+#: jumped across it, at a grazing (System A's Jacobian jumps there), instead of passing through:
+#: a border collision, which lies on the grazing curve, not on a fold or doubling curve
+NON_SMOOTH_MULTIPLIER = 1e-2
 #: a start point within this (in Omega) of a traced curve's crossing of its row, with a state
 #: as close, is that curve's (and is checked against it at MATCH_TOLERANCE afterwards)
 COVERED = 1e-4
@@ -400,23 +404,33 @@ class GearCurveStudy:
             if kind is None or int(r.period) not in self.periods:
                 continue
             flank = str(r.flank) if kind == GRAZING_CURVE and isinstance(r.flank, str) else ""
+            target = {FOLD_CURVE: 1.0, DOUBLING_CURVE: -1.0}.get(kind)
+            multiplier = complex(getattr(r, "multiplier_re", math.nan),
+                                 getattr(r, "multiplier_im", 0.0))
+            jumped = target is not None and abs(multiplier - target) > NON_SMOOTH_MULTIPLIER
             points.append({"kind": kind, "period": int(r.period), "flank": flank,
                            "omega": float(r.omega), "located": bool(r.located),
-                           "source_kind": r.kind, "state": np.array([r.d, r.d_rate])})
+                           "source_kind": r.kind, "state": np.array([r.d, r.d_rate]),
+                           "at_grazing": jumped})
 
         def same(a, c):
-            return a["kind"] == c["kind"] and a["period"] == c["period"] and a["flank"] == c["flank"]
+            if a["period"] != c["period"]:
+                return False
+            if a.get("at_grazing") and c["kind"] == GRAZING_CURVE:
+                return True  # a fold or doubling at a kink is a point of the grazing curve
+            return a["kind"] == c["kind"] and a["flank"] == c["flank"]
 
         # a point the row detected but did not locate (its bisection stopped short of omega_tol,
         # often a turn of the tangent after a corrector jump, with the stability unchanged) is
         # listed, not checked: its Omega is not a located one
         not_located = [{k: v for k, v in a.items() if k != "state"} for a in points
                        if not a["located"]]
-        off_curve, unmatched = [], []
+        off_curve, unmatched, off = [], [], set()
         for a in (a for a in points if a["located"]):
             gaps = [abs(a["omega"] - c["omega"]) for c in crossings if same(a, c)]
             gap = min(gaps) if gaps else math.inf
             if gap > MATCH_TOLERANCE:
+                off.add(id(a))
                 entry = {**a, "nearest_crossing": None if math.isinf(gap) else gap}
                 if a["kind"] == GRAZING_CURVE and not math.isinf(gap):
                     entry.update(self._tangencies(a, crossings, e_a, same))
@@ -430,8 +444,11 @@ class GearCurveStudy:
                     entry["on_traced_branch"] = self.on_traced_branch(branches, c, e_a)
                 unmatched.append(entry)
         located_points = len(points) - len(not_located)
+        at_grazing = [{k: v for k, v in a.items() if k != "state"} for a in points
+                      if a["located"] and a["at_grazing"] and id(a) not in off]
         return {"row": row, "e_a": float(e_a), "located_points": located_points,
                 "located_on_curve": located_points - len(off_curve), "off_curve": off_curve,
+                "at_grazing": at_grazing,
                 "detected_not_located": not_located,
                 "curve_crossings": len(crossings),
                 "crossings_located": len(crossings) - len(unmatched),

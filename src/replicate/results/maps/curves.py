@@ -81,6 +81,8 @@ def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame],
              ("located_points", "located_on_curve", "curve_crossings", "crossings_located",
               "crossings_not_located_on_traced_branch")}
     total["detected_not_located"] = sum(len(c["detected_not_located"]) for c in checks)
+    # folds and doublings whose multiplier jumps across +-1 at a grazing, matched on a grazing curve
+    total["folds_doublings_at_grazings"] = sum(len(c["at_grazing"]) for c in checks)
     by_kind = {}
     for c in checks:
         for o in c["off_curve"]:
