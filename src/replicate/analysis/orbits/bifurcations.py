@@ -121,7 +121,9 @@ def detect(branch: Branch, continuation: Continuation,
            extra_modulus: float = 0.0, omega_tol: float = 1e-7,
            tangency: Callable[..., LocatedGrazing | None] | None = None,
            extrema: Callable[[BranchPoint], OrbitExtrema | None] | None = None,
-           levels: dict[str, float] | None = None) -> list[BifurcationPoint]:
+           levels: dict[str, float] | None = None,
+           refine: Callable[[BranchPoint, float], object] | None = None
+           ) -> list[BifurcationPoint]:
     """All bifurcation points between consecutive points of ``branch``.
 
     ``crossings(point)`` returns the number of crossings of each contact boundary per period
@@ -136,12 +138,17 @@ def detect(branch: Branch, continuation: Continuation,
     grazing is then an extremum that changes side of a level between two points, each one
     located, where the crossing count sees only the net change (two extrema crossing the level
     the opposite ways inside one step leave it unchanged).
+    ``refine(point, target)``: a fold (``target = +1``) or doubling (``-1``) solved on its
+    defining system from a point of its bracket
+    (:func:`.two_parameter.locate_multiplier_point`), taken where the bisection's critical
+    multiplier is further than :data:`NON_SMOOTH_MULTIPLIER` from the target and the solution
+    is near (the bisection's corrector can jump between the two sheets next to a sharp fold).
     After the changes between two points are located, the stretches between the points that
     located them are tested again: two changes of one test inside a step (a doubling, a
     grazing, and back through -1) cancel at the step's ends but not at the grazing's.
     """
     scan = _Scan(continuation, branch.n, crossings, extra_modulus, omega_tol, tangency, extrema,
-                 levels)
+                 levels, refine)
     found = []
     pts = branch.points
     for i in range(len(pts) - 1):
@@ -166,6 +173,12 @@ def _pair_key(p: BranchPoint):
     return is_stable(complex_pair_modulus(multipliers(p.monodromy)))
 
 
+#: a located fold or doubling whose critical multiplier is further than this from +1 or -1
+#: did not see it pass through: the multiplier jumped across (System A at a grazing, where its
+#: Jacobian jumps: a border collision) or the bisection's corrector changed sheet
+NON_SMOOTH_MULTIPLIER = 1e-2
+#: a fold or doubling solved on its defining system is taken within this of the bisection's
+REFINE_REACH = 1e-4
 #: at a bracket of a grazing (to ``omega_tol``) the extremum is this near its level, or the
 #: change of side was another extremum's, not a grazing
 GRAZING_GAP = 1e-4
@@ -178,8 +191,8 @@ class _Scan:
     MAX_DEPTH = 3
 
     def __init__(self, continuation, n, crossings, extra_modulus, omega_tol, tangency, extrema,
-                 levels):
-        self.locator, self.n = Locator(continuation, omega_tol), n
+                 levels, refine=None):
+        self.locator, self.n, self.refine = Locator(continuation, omega_tol), n, refine
         self.crossings, self.extra_modulus, self.omega_tol = crossings, extra_modulus, omega_tol
         self.tangency, self.extrema = tangency, extrema
         self.levels = levels or {}
@@ -214,7 +227,8 @@ class _Scan:
         n = self.n
         if _doubling_key(a) != _doubling_key(b):
             lo, hi, ok = self.locator.bisect(a, b, _doubling_key)
-            out.append((self._point(PERIOD_DOUBLING, lo, hi, ok, index, n, -1.0), lo, hi))
+            out.append((self._refined(self._point(PERIOD_DOUBLING, lo, hi, ok, index, n, -1.0),
+                                      hi, -1.0), lo, hi))
         if _fold_key(a) != _fold_key(b):
             turned = _sign(a.tangent[-1]) != _sign(b.tangent[-1])
             kind = FOLD if turned else BRANCH_POINT
@@ -223,7 +237,8 @@ class _Scan:
             else:
                 key = lambda p: _sign(p.tangent[-1])  # noqa: E731
             lo, hi, ok = self.locator.bisect(a, b, key)
-            out.append((self._point(kind, lo, hi, ok, index, n, 1.0), lo, hi))
+            bp = self._point(kind, lo, hi, ok, index, n, 1.0)
+            out.append((self._refined(bp, hi, 1.0) if kind == FOLD else bp, lo, hi))
         ma, mb = (complex_pair_modulus(multipliers(p.monodromy)) for p in (a, b))
         # the pair's own crossing of the unit circle: the stability rule applied to it alone
         if math.isfinite(ma) and math.isfinite(mb) and is_stable(ma) != is_stable(mb):
@@ -311,6 +326,20 @@ class _Scan:
 
     def _point(self, kind, lo, hi, ok, index, n, target):
         return _point(kind, lo, hi, ok, index, n, target, self.extra_modulus)
+
+    def _refined(self, bp: BifurcationPoint, hi: BranchPoint, target: float) -> BifurcationPoint:
+        """``bp`` solved on its defining system where its multiplier says the bisection
+        missed it (:func:`detect`'s ``refine``)."""
+        if (self.refine is None or not bp.located
+                or abs(bp.multiplier - target) <= NON_SMOOTH_MULTIPLIER):
+            return bp
+        exact = self.refine(hi, target)
+        if exact is None or abs(exact.omega - bp.omega) > REFINE_REACH:
+            return bp
+        bp.omega, bp.state = exact.omega, exact.state
+        bp.multiplier = _critical(multipliers(exact.monodromy), target)
+        bp.bracket = exact.omega_step
+        return bp
 
 
 def _same_point(a: BifurcationPoint, b: BifurcationPoint, omega_tol: float) -> bool:

@@ -31,6 +31,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from replicate.analysis.orbits.bifurcations import NON_SMOOTH_MULTIPLIER
 from replicate.analysis.orbits.floquet import gear_multipliers, is_stable
 from replicate.analysis.orbits.grazing import (crossing_counts, flank_level, nearest_extremum,
                                               orbit_extrema)
@@ -62,10 +63,6 @@ CURVE_OF_KIND = {"fold": FOLD_CURVE, "period_doubling": DOUBLING_CURVE, "grazing
 #: a located point and a curve crossing of the same row are the same bifurcation within this
 #: (in Omega; the one-parameter location brackets to 1e-7, the curve crossing is exact)
 MATCH_TOLERANCE = 1e-6
-#: a located fold or doubling whose critical multiplier is further than this from +1 or -1
-#: jumped across it, at a grazing (System A's Jacobian jumps there), instead of passing through:
-#: a border collision, which lies on the grazing curve, not on a fold or doubling curve
-NON_SMOOTH_MULTIPLIER = 1e-2
 #: a start point within this (in Omega) of a traced curve's crossing of its row, with a state
 #: as close, is that curve's (and is checked against it at MATCH_TOLERANCE afterwards)
 COVERED = 1e-4
@@ -407,6 +404,8 @@ class GearCurveStudy:
             target = {FOLD_CURVE: 1.0, DOUBLING_CURVE: -1.0}.get(kind)
             multiplier = complex(getattr(r, "multiplier_re", math.nan),
                                  getattr(r, "multiplier_im", 0.0))
+            # its multiplier jumped across +-1, at a grazing (NON_SMOOTH_MULTIPLIER): a border
+            # collision, which lies on the grazing curve, not on a fold or doubling curve
             jumped = target is not None and abs(multiplier - target) > NON_SMOOTH_MULTIPLIER
             points.append({"kind": kind, "period": int(r.period), "flank": flank,
                            "omega": float(r.omega), "located": bool(r.located),

@@ -183,10 +183,10 @@ def locate_grazing(make_field: Callable[[float], VectorField], n: int, level: fl
     """The grazing of ``D = level`` by the period-``n`` orbit of ``make_field(Omega)`` through
     ``(state, omega)`` near it (a point of the bracket that the crossing count gave): Newton's
     method on ``(u, Omega, t_g)`` (module docstring), started from the extremum nearest
-    ``level`` (:func:`nearest_extremum`), or from the extremum at the (absolute) time ``t_start``:
-    where two extrema near the level may graze it, the one that does. ``None`` if it does not converge to ``tol`` (max norm
-    of the residual) within ``max_newton`` steps or moves Omega by more than
-    ``max_omega_shift``."""
+    ``level`` (:func:`nearest_extremum`), or from the extremum at the (absolute) time
+    ``t_start``: where two extrema near the level may graze it, the one that does. ``None`` if
+    it does not converge to ``tol`` (max norm of the residual) within ``max_newton`` steps or
+    moves Omega by more than ``max_omega_shift``."""
     if not (math.isfinite(level) and omega > 0):
         raise ValueError(f"`level` must be finite and `omega` > 0, got {level!r}, {omega!r}")
     u = np.asarray(state, dtype=np.float64)
@@ -198,26 +198,11 @@ def locate_grazing(make_field: Callable[[float], VectorField], n: int, level: fl
     family = TwoParameterFamily(lambda w, _alpha: make_field(w), n, options, t0=t0)
     system = GrazingCurve(family, u.size, level)
     m = u.size
-    free = [j for j in range(m + 3) if j != m + 1]  # alpha (index m + 1) stays fixed
-    x = np.concatenate([u, [omega, 0.0, t_start]])
-    step = 0.0  # (converged before any step: the start was the grazing)
-    for _ in range(max_newton):
-        res = system.residual(x)
-        if res is None:
-            return None
-        fx, mono = res
-        if np.max(np.abs(fx)) < tol:
-            return LocatedGrazing(omega=float(x[m]), state=x[:m].copy(),
-                                  t_grazing=float(x[m + 2]), omega_step=abs(step))
-        jac = system.jacobian(x, fx, mono, fd_step, columns=free)
-        if jac is None:
-            return None
-        try:
-            dx = np.linalg.solve(jac[:, free], -fx)
-        except np.linalg.LinAlgError:
-            return None
-        x[free] += dx
-        step = float(dx[m])
-        if not (abs(x[m] - omega) <= max_omega_shift and np.all(np.isfinite(x))):
-            return None
-    return None
+    solved = system.solve_at_fixed_alpha(np.concatenate([u, [omega, 0.0, t_start]]), tol=tol,
+                                         max_newton=max_newton, fd_step=fd_step,
+                                         max_omega_shift=max_omega_shift)
+    if solved is None:
+        return None
+    x, step, _ = solved
+    return LocatedGrazing(omega=float(x[m]), state=x[:m].copy(), t_grazing=float(x[m + 2]),
+                          omega_step=step)

@@ -47,6 +47,7 @@ from replicate.analysis.orbits.floquet import (complex_pair_modulus, gear_multip
 from replicate.analysis.orbits.grazing import (LocatedGrazing, crossing_counts, flank_level,
                                               locate_grazing, orbit_extrema)
 from replicate.analysis.orbits.shooting import ShootingSettings, find_periodic_orbit, minimal_period
+from replicate.analysis.orbits.two_parameter import locate_multiplier_point
 from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 from replicate.physics import model
 
@@ -524,6 +525,15 @@ class GearOrbitStudy:
                                   t_start=t_start)
         return locate
 
+    def multiplier_point(self, n: int, cont: Continuation):
+        """The fold (``target = +1``) or doubling (``-1``) of the period-``n`` orbit solved on
+        its defining system from a branch point next to it
+        (:func:`.two_parameter.locate_multiplier_point`)."""
+        def locate(point: BranchPoint, target: float):
+            return locate_multiplier_point(self.mesh_field, n, target, point.state, point.omega,
+                                           point.monodromy, self.settings.options, t0=cont.t0)
+        return locate
+
     def extrema(self, n: int):
         return lambda point: self.orbit_properties(point, n)["extrema"]
 
@@ -625,7 +635,8 @@ class GearOrbitStudy:
         branch.message = "; ".join(h.message for h in done if h.message)
         tb = TracedBranch(branch, origin)
         tb.bifurcations = detect(branch, cont, self.crossings(n), tangency=self.tangency(n, cont),
-                                 extrema=self.extrema(n), levels=self.flank_levels())
+                                 extrema=self.extrema(n), levels=self.flank_levels(),
+                                 refine=self.multiplier_point(n, cont))
         self.branches.append(tb)
         for bp in tb.bifurcations:
             bp.branch_index = len(self.branches) - 1

@@ -218,6 +218,36 @@ class AugmentedSystem:
     def accept(self, point: CurvePoint) -> None:
         """Update what the conditions hold fixed during a step (the bordering vectors)."""
 
+    def solve_at_fixed_alpha(self, x, *, tol: float, max_newton: int, fd_step: float,
+                             max_omega_shift: float):
+        """Newton's method on ``F = 0`` in every unknown but alpha (held at ``x``'s): the
+        codimension-one point on the line of fixed alpha through which its curve passes.
+        ``(x, last Omega step, M)`` once the max norm of ``F`` is below ``tol``; ``None`` if it
+        is not within ``max_newton`` steps, or Omega moves by more than ``max_omega_shift``."""
+        x = np.array(x, dtype=np.float64)
+        omega0 = float(x[self.m])
+        free = [j for j in range(x.size) if j != self.m + 1]
+        step = 0.0  # (converged before any step: the start was the point)
+        for _ in range(max_newton):
+            res = self.residual(x)
+            if res is None:
+                return None
+            fx, mono = res
+            if np.max(np.abs(fx)) < tol:
+                return x, abs(step), mono
+            jac = self.jacobian(x, fx, mono, fd_step, columns=free)
+            if jac is None:
+                return None
+            try:
+                dx = np.linalg.solve(jac[:, free], -fx)
+            except np.linalg.LinAlgError:
+                return None
+            x[free] += dx
+            step = float(dx[self.m])
+            if not (abs(x[self.m] - omega0) <= max_omega_shift and np.all(np.isfinite(x))):
+                return None
+        return None
+
 
 class MultiplierCurve(AugmentedSystem):
     """Fold (``sign = +1``) or period doubling (``sign = -1``): ``G = 0`` and the bordered test
@@ -260,6 +290,40 @@ class MultiplierCurve(AugmentedSystem):
 
     def accept(self, point: CurvePoint) -> None:
         self._border(point.monodromy)
+
+
+@dataclass
+class LocatedMultiplierPoint:
+    """A fold or doubling solved at fixed alpha (:func:`locate_multiplier_point`): the orbit's
+    ``state`` on the section at ``omega``, its ``monodromy``, and the last Newton step in
+    Omega."""
+
+    omega: float
+    state: np.ndarray
+    monodromy: np.ndarray
+    omega_step: float
+
+
+def locate_multiplier_point(make_field: Callable[[float], VectorField], n: int, sign: float,
+                            state, omega: float, monodromy, options: IntegratorOptions, *,
+                            t0: float = 0.0, tol: float = 1e-10, max_newton: int = 12,
+                            fd_step: float = 1e-6, max_omega_shift: float = 1e-4
+                            ) -> LocatedMultiplierPoint | None:
+    """The fold (``sign = +1``) or doubling (``-1``) of the period-``n`` orbit of
+    ``make_field(Omega)`` near ``(state, omega)``: Newton's method on the orbit condition and
+    the bordered test of ``M - sign I`` (:class:`MultiplierCurve`, bordered at ``monodromy``)
+    in ``(u, Omega)``, the curves' system with alpha held. ``None`` if it does not converge."""
+    u = np.asarray(state, dtype=np.float64)
+    family = TwoParameterFamily(lambda w, _alpha: make_field(w), n, options, t0=t0)
+    system = MultiplierCurve(family, u.size, sign, np.asarray(monodromy, dtype=np.float64))
+    solved = system.solve_at_fixed_alpha(np.append(u, [omega, 0.0]), tol=tol,
+                                         max_newton=max_newton, fd_step=fd_step,
+                                         max_omega_shift=max_omega_shift)
+    if solved is None:
+        return None
+    x, step, mono = solved
+    return LocatedMultiplierPoint(omega=float(x[u.size]), state=x[: u.size].copy(),
+                                  monodromy=mono, omega_step=step)
 
 
 class GrazingCurve(AugmentedSystem):
