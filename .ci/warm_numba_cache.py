@@ -11,7 +11,8 @@ process pays for them (measured on a cold cache: the first kernel 39 CPU s, the 
 
 The 2-state kernel of the mesh equation (``replicate.ode.two_state``) is compiled per set of
 model functions, one per backlash kind, on its first call: it is warmed by integrating one
-period of each named case's systems (``data/cases/*.yaml``), about 10 CPU s per kind. It shares
+period of each named case's systems (``data/cases/*.yaml``) and of a tabulated mesh force (the
+kind no named case uses), about 10 CPU s per kind. It shares
 no kernel with the getters, so a second process compiles it beside them.
 
     python .ci/warm_numba_cache.py          # both parts, side by side
@@ -24,7 +25,9 @@ import importlib
 import pkgutil
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 
 def kernel_getters() -> list[tuple[str, object]]:
@@ -47,18 +50,54 @@ def warm_mesh_kernels() -> None:
     """One period of the mesh equation of every system of every named case: compiles the 2-state
     kernel of each backlash kind the workflow integrates. A case whose field cannot be built
     here is named and skipped (the workflow's own jobs then compile its kernel)."""
-    from pathlib import Path
+    from replicate.physics.case_loading import load_case
 
+    done = set()
+    with tempfile.TemporaryDirectory() as scratch:
+        cases = [(path, load_case(path)) for path in sorted(Path("data/cases").glob("*.yaml"))]
+        cases.append(_tabulated_case(Path(scratch)))
+        _warm(cases, done)
+
+
+def _tabulated_case(scratch):
+    """The paper case with one system whose mesh force is a table (the backlash kind a user's
+    measured force takes, which no named case uses: the new-case tests and any such case would
+    compile its kernel in their first job)."""
+    import numpy as np
+    import yaml
+
+    from replicate.physics import backlash_family
+    from replicate.physics.case_loading import load_case
+
+    knots = np.linspace(-6.0, 6.0, 25)
+    force = backlash_family.PiecewiseLinear(b=1.0, k=0.8).evaluate(knots)
+    import shutil
+
+    # a root of its own (the table must lie inside it), with what the loader reads there
+    shutil.copytree("workflow/schemas", scratch / "workflow" / "schemas")
+    shutil.copytree("data/published", scratch / "data" / "published")
+    (scratch / "data" / "tables").mkdir(parents=True)
+    (scratch / "data" / "cases").mkdir(parents=True)
+    (scratch / "data" / "tables" / "force.csv").write_text(
+        "D,f\n" + "".join(f"{float(d)!r},{float(f)!r}\n" for d, f in zip(knots, force)))
+    data = yaml.safe_load(Path("data/cases/paper.yaml").read_text())
+    data.pop("backlash", None)
+    data["systems"] = [{"name": "T", "label": "tabulated mesh force",
+                        "backlash": {"kind": "tabulated", "table": "data/tables/force.csv"}}]
+    data["studies"] = {"claims": False, "maps": False, "robustness": False}
+    path = scratch / "data" / "cases" / "tabulated.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path, load_case(path, root=scratch)
+
+
+def _warm(cases, done) -> None:
     import numpy as np
 
     from replicate.analysis import sweep
     from replicate.ode import integrate_periods
     from replicate.physics import model
-    from replicate.physics.case_loading import load_case
 
-    done = set()
-    for path in sorted(Path("data/cases").glob("*.yaml")):
-        case = load_case(path)
+    for path, case in cases:
         for system in case.system_names:
             start = time.process_time()
             try:

@@ -240,7 +240,7 @@ TINY_SWEEP_RESOLUTION = {
 #: The tiny build (:func:`tiny_build`): System A's independent sweep of the paper case in
 #: ``TINY_BUILD_CHUNKS`` chunks of 2 points (each chunk ~1 s of work after start-up, so that
 #: test_faults' kill lands between chunks), its bifurcation figure, the fit set-up and Table 1.
-TINY_BUILD_CHUNKS = 6
+TINY_BUILD_CHUNKS = 4
 TINY_BUILD_SWEEP = {
     **TINY_SWEEP_RESOLUTION,
     "points": 2 * TINY_BUILD_CHUNKS,

@@ -96,7 +96,8 @@ def test_robustness_can_be_switched_off_and_bad_overrides_are_rejected(workflow_
 #: reference variant (the case's own parameters) is the case run through the per-step rules
 TINY_SWEEP = {"points": 6, "chunks": 2, "modes": ["independent", "continuation"],
               "transient_min_time": 60.0, "continuation_transient_min_time": 60.0}
-TINY_ORBITS = {"max_period": 2, "max_branches": 2, "seed_from_sweeps": False}
+TINY_ORBITS = {"max_period": 2, "max_branches": 2, "seed_from_sweeps": False,
+               "max_omega_step": 0.02}
 REFERENCE = "results/paper/robustness/reference"
 ORDER = "results/paper/robustness/order=3"
 PHI = "results/paper/robustness/phi=1.5708"
