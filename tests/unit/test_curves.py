@@ -84,19 +84,20 @@ def test_a_bad_box_is_refused_naming_it(box):
         CurveSettings(box=box)
 
 
-def _curve_validation(off_fd=0, nearer=2, unexplained=0):
+def _curve_validation(off_fd=0, nearer=2, unexplained=0, untraced=0):
     return {"match_tolerance": 1e-6, "located_points": 10, "located_on_curve": 8 - off_fd,
             "curve_crossings": 11, "crossings_located": 8, "off_curve_by_kind": {"grazing": 2},
             "off_curve_grazings_nearer_tangency_on_curve": nearer,
             "off_curve_grazings_tangency_gap_curve_max": 1e-10,
             "off_curve_grazings_tangency_gap_located_min": 1e-7,
             "off_curve_folds_doublings": off_fd, "crossings_not_located_grazing_partner": 2,
-            "crossings_not_located_untraced": 1 - unexplained,
+            "crossings_located_locally": 1 - unexplained - untraced,
+            "crossings_not_located_untraced": untraced,
             "crossings_not_located_unexplained": unexplained}
 
 
 @pytest.mark.parametrize("given, missed", [({}, []), ({"off_fd": 1}, [0]), ({"nearer": 1}, [1]),
-                                           ({"unexplained": 1}, [2])])
+                                           ({"unexplained": 1}, [2]), ({"untraced": 1}, [2])])
 def test_the_validation_reports_each_unmet_curve_check_as_a_miss(tmp_path, given, missed):
     import json
 

@@ -126,8 +126,9 @@ def curve_lines(case_dir) -> list[str]:
     them: each located fold and doubling of period <= 2 on a curve within the tolerance; each
     located grazing too, or farther from tangency than the curve's crossing of its row (the
     one-parameter location counts boundary crossings, which the integrator sees only past a
-    step); each curve crossing of a row a located point, or the partner of such a grazing, or on
-    an orbit the row did not trace. A miss is reported as ``MISS``, not ``FAIL``: it does not
+    step); each curve crossing of a row a located point, or the partner of such a grazing, or,
+    on an orbit the row did not trace, a point the row's analysis locates on a branch of that
+    orbit traced from it (:meth:`~replicate.analysis.orbits.gear_curves.GearCurveStudy.located_locally`). A miss is reported as ``MISS``, not ``FAIL``: it does not
     fail the check (yet: System A's curves stop at the kinks where they meet a grazing, and a
     point at such a kink may not correct onto its curve)."""
     path = Path(case_dir) / "curves" / "validation.json"
@@ -152,12 +153,14 @@ def curve_lines(case_dir) -> list[str]:
             f"{v['off_curve_grazings_tangency_gap_curve_max']}, smallest at a located grazing "
             f"{v['off_curve_grazings_tangency_gap_located_min']})")
         unexplained = v["crossings_not_located_unexplained"]
+        untraced = v["crossings_not_located_untraced"]
         lines.append(
-            f"{'ok' if unexplained == 0 else MISS} {system} curves: {v['crossings_located']} "
-            f"of {v['curve_crossings']} curve crossings of the rows are located points; of the "
-            f"rest {v['crossings_not_located_grazing_partner']} are those grazings' crossings, "
-            f"{v['crossings_not_located_untraced']} on orbits the row did not trace, "
-            f"{unexplained} on a traced branch but not located")
+            f"{'ok' if unexplained == 0 and untraced == 0 else MISS} {system} curves: "
+            f"{v['crossings_located']} of {v['curve_crossings']} curve crossings of the rows are "
+            f"located points; of the rest {v['crossings_not_located_grazing_partner']} are those "
+            f"grazings' crossings, {v.get('crossings_located_locally', 0)} on orbits the row did "
+            f"not trace are located by the row's analysis of that orbit, {untraced} on such "
+            f"orbits are not, {unexplained} on a traced branch are not located")
     return lines
 
 

@@ -31,7 +31,8 @@ import math
 import numpy as np
 import pandas as pd
 
-from replicate.analysis.orbits.bifurcations import NON_SMOOTH_MULTIPLIER
+from replicate.analysis.orbits.bifurcations import NON_SMOOTH_MULTIPLIER, detect
+from replicate.analysis.orbits.continuation import Continuation
 from replicate.analysis.orbits.floquet import gear_multipliers, is_stable
 from replicate.analysis.orbits.grazing import (crossing_counts, flank_level, nearest_extremum,
                                               orbit_extrema)
@@ -69,6 +70,9 @@ COVERED = 1e-4
 #: a curve crossing's orbit within this (relative, max norm) of a row's branch, interpolated
 #: linearly between its points (at most one map continuation step apart), is on that branch
 ON_BRANCH = 2e-2
+#: a crossing on an orbit its row did not trace is checked by the row's one-parameter analysis
+#: of that orbit on a branch traced over this much of Omega either side of it
+LOCAL_WINDOW = 0.01
 #: a fold or doubling curve ending this near tangency ends at a grazing (:meth:`_ends_at_grazing`)
 END_AT_GRAZING = 1e-3
 #: step control of the gear's curves: the map's box in a few hundred steps (every crossing of a
@@ -105,6 +109,7 @@ class GearCurveStudy:
         self.codim2: list[CodimTwoPoint] = []
         self._crossing_cache: dict = {}
         self._properties: dict = {}
+        self._row_studies: dict[float, GearOrbitStudy] = {}
 
     # -- the family -----------------------------------------------------------------------------
     def make_field(self, omega: float, e_a: float):
@@ -347,6 +352,34 @@ class GearCurveStudy:
         return None if extremum is None else abs(extremum.value - level)
 
     # -- checks against the one-parameter analysis ----------------------------------------------
+    def located_locally(self, crossing: dict, e_a: float) -> list[dict]:
+        """The points the row's one-parameter analysis (:func:`.bifurcations.detect`, the
+        study's tests and locators at ``e_a``) locates on a branch of the crossing's orbit traced
+        from it over :data:`LOCAL_WINDOW` either side in Omega: for a crossing on an orbit the
+        row did not trace (the rows trace the low-Omega branch and its doublings). Started below
+        the crossing going up, else (a fold that opens upwards) above it going down."""
+        row = self._row_studies.get(e_a)
+        if row is None:
+            row = self._row_studies[e_a] = self.study.with_e_a(e_a)
+        n, omega, state = crossing["period"], float(crossing["omega"]), crossing["state"]
+        lo, hi = row.omega_range
+        settings = row.settings.continuation_settings(max(lo, omega - LOCAL_WINDOW),
+                                                      min(hi, omega + LOCAL_WINDOW))
+        cont = Continuation(row.mesh_field, n, settings, omega_field=row.mesh_omega_field)
+        found = []
+        for start, sense in ((omega - 0.5 * LOCAL_WINDOW, 1.0), (omega + 0.5 * LOCAL_WINDOW, -1.0)):
+            first = cont.start(state, start, sense)
+            if first is None:
+                continue
+            branch = cont.run(first)
+            found = [_as_checked(bp) for bp in detect(
+                branch, cont, row.crossings(n), tangency=row.tangency(n, cont),
+                extrema=row.extrema(n), levels=row.flank_levels(),
+                refine=row.multiplier_point(n, cont)) if bp.kind in CURVE_OF_KIND]
+            if found:
+                return found
+        return found
+
     def row_crossings(self, e_a: float) -> list[dict]:
         out = []
         for ci, (curve, _, _) in enumerate(self.curves):
@@ -397,27 +430,13 @@ class GearCurveStudy:
         crossings = self.row_crossings(e_a)
         points = []
         for r in located.itertuples(index=False):
-            kind = CURVE_OF_KIND.get(r.kind)
-            if kind is None or int(r.period) not in self.periods:
+            if CURVE_OF_KIND.get(r.kind) is None or int(r.period) not in self.periods:
                 continue
-            flank = str(r.flank) if kind == GRAZING_CURVE and isinstance(r.flank, str) else ""
-            target = {FOLD_CURVE: 1.0, DOUBLING_CURVE: -1.0}.get(kind)
-            multiplier = complex(getattr(r, "multiplier_re", math.nan),
-                                 getattr(r, "multiplier_im", 0.0))
-            # its multiplier jumped across +-1, at a grazing (NON_SMOOTH_MULTIPLIER): a border
-            # collision, which lies on the grazing curve, not on a fold or doubling curve
-            jumped = target is not None and abs(multiplier - target) > NON_SMOOTH_MULTIPLIER
-            points.append({"kind": kind, "period": int(r.period), "flank": flank,
-                           "omega": float(r.omega), "located": bool(r.located),
-                           "source_kind": r.kind, "state": np.array([r.d, r.d_rate]),
-                           "at_grazing": jumped})
-
-        def same(a, c):
-            if a["period"] != c["period"]:
-                return False
-            if a.get("at_grazing") and c["kind"] == GRAZING_CURVE:
-                return True  # a fold or doubling at a kink is a point of the grazing curve
-            return a["kind"] == c["kind"] and a["flank"] == c["flank"]
+            points.append(_checked(r.kind, int(r.period), r.flank, float(r.omega),
+                                   bool(r.located), complex(getattr(r, "multiplier_re", math.nan),
+                                                            getattr(r, "multiplier_im", 0.0)),
+                                   np.array([r.d, r.d_rate])))
+        same = _same
 
         # a point the row detected but did not locate (its bisection stopped short of omega_tol,
         # often a turn of the tangent after a corrector jump, with the stability unchanged) is
@@ -441,6 +460,10 @@ class GearCurveStudy:
                 entry = {**c, "nearest_located": None if math.isinf(gap) else gap}
                 if branches is not None:
                     entry["on_traced_branch"] = self.on_traced_branch(branches, c, e_a)
+                if not entry.get("on_traced_branch"):
+                    local = [abs(a["omega"] - c["omega"]) for a in self.located_locally(c, e_a)
+                             if a["located"] and same(a, c)]
+                    entry["located_locally"] = bool(local) and min(local) <= MATCH_TOLERANCE
                 unmatched.append(entry)
         located_points = len(points) - len(not_located)
         at_grazing = [{k: v for k, v in a.items() if k != "state"} for a in points
@@ -453,4 +476,33 @@ class GearCurveStudy:
                 "crossings_located": len(crossings) - len(unmatched),
                 "crossings_not_located_on_traced_branch": sum(
                     bool(u.get("on_traced_branch")) for u in unmatched),
+                "crossings_located_locally": sum(
+                    bool(u.get("located_locally")) for u in unmatched),
                 "crossings_not_located": unmatched}
+
+
+def _checked(kind: str, period: int, flank, omega: float, located: bool, multiplier: complex,
+             state) -> dict:
+    """A located point as the row check compares it with the curves' crossings. A fold or
+    doubling whose multiplier jumped across +-1 (further than NON_SMOOTH_MULTIPLIER from it, at a
+    grazing) is a border collision, which lies on the grazing curve, not on a fold or doubling
+    curve (``at_grazing``)."""
+    curve_kind = CURVE_OF_KIND[kind]
+    target = {FOLD_CURVE: 1.0, DOUBLING_CURVE: -1.0}.get(curve_kind)
+    return {"kind": curve_kind, "period": period,
+            "flank": str(flank) if curve_kind == GRAZING_CURVE and isinstance(flank, str) else "",
+            "omega": omega, "located": located, "source_kind": kind, "state": state,
+            "at_grazing": target is not None and abs(multiplier - target) > NON_SMOOTH_MULTIPLIER}
+
+
+def _as_checked(bp) -> dict:
+    return _checked(bp.kind, bp.n, bp.flank, bp.omega, bp.located, bp.multiplier, bp.state)
+
+
+def _same(a: dict, c: dict) -> bool:
+    """Whether located point ``a`` and curve crossing ``c`` are of one kind and period."""
+    if a["period"] != c["period"]:
+        return False
+    if a.get("at_grazing") and c["kind"] == GRAZING_CURVE:
+        return True  # a fold or doubling at a kink is a point of the grazing curve
+    return a["kind"] == c["kind"] and a["flank"] == c["flank"]

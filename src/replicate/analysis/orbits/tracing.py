@@ -16,6 +16,7 @@ doubling on a branch starts the doubled branch (up to ``max_period``).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import logging
 import math
@@ -193,6 +194,15 @@ class GearOrbitStudy:
         self.branches: list[TracedBranch] = []
         self._orbit_cache: dict[tuple, dict] = {}
         self._doublings: list[tuple[int, float]] = []
+
+    def with_e_a(self, e_a: float) -> "GearOrbitStudy":
+        """This study at another transmission-error amplitude (the maps' axis; it enters only
+        the forcing, ``p[I_EA]``): the same fields and settings, no branches traced yet."""
+        other = copy.copy(self)
+        other.p0 = self.p0.copy()
+        other.p0[model.I_EA] = float(e_a)
+        other.branches, other._orbit_cache, other._doublings = [], {}, []
+        return other
 
     # -- fields --------------------------------------------------------------------------------
     def mesh_field(self, omega: float) -> VectorField:

@@ -109,8 +109,13 @@ def check_all(curves: GearCurveStudy, rows: dict[float, pd.DataFrame],
                 (o["tangency_gap_located"] for o in grazings), default=None),
             "off_curve_folds_doublings": sum(v for k, v in by_kind.items() if k != "grazing"),
             "crossings_not_located_grazing_partner": len(partner),
+            # on an orbit the row did not trace: located there by the row's own analysis of
+            # that orbit (GearCurveStudy.located_locally), or not
+            "crossings_located_locally": sum(
+                1 for _, u in unlocated if u not in partner and u.get("located_locally")),
             "crossings_not_located_untraced": sum(
-                1 for _, u in unlocated if u not in partner and not u.get("on_traced_branch")),
+                1 for _, u in unlocated if u not in partner and not u.get("on_traced_branch")
+                and not u.get("located_locally")),
             "crossings_not_located_unexplained": sum(
                 1 for _, u in unlocated if u not in partner and u.get("on_traced_branch")),
             "rows": checks}
