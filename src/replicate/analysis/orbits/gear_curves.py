@@ -27,6 +27,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -36,7 +37,7 @@ from replicate.analysis.orbits.continuation import Continuation
 from replicate.analysis.orbits.floquet import gear_multipliers, is_stable
 from replicate.analysis.orbits.grazing import (crossing_counts, flank_level, nearest_extremum,
                                               orbit_extrema)
-from replicate.analysis.orbits.shooting import find_periodic_orbit
+from replicate.analysis.orbits.shooting import find_periodic_orbit, minimal_period
 from replicate.analysis.orbits.tracing import GearOrbitStudy, STATE_BOUND
 from replicate.analysis.orbits.two_parameter import (
     DOUBLING_CURVE,
@@ -64,9 +65,11 @@ CURVE_OF_KIND = {"fold": FOLD_CURVE, "period_doubling": DOUBLING_CURVE, "grazing
 #: a located point and a curve crossing of the same row are the same bifurcation within this
 #: (in Omega; the one-parameter location brackets to 1e-7, the curve crossing is exact)
 MATCH_TOLERANCE = 1e-6
-#: a start point within this (in Omega) of a traced curve's crossing of its row, with a state
-#: as close, is that curve's (and is checked against it at MATCH_TOLERANCE afterwards)
-COVERED = 1e-4
+#: a start point within this (in Omega) of a traced curve's crossing of its row is that curve's:
+#: the check's own tolerance, since the rows locate every kind on its defining condition to far
+#: better (a wider one, 1e-4, took a second grazing 1.5e-5 from another, of another extremum of
+#: the same orbit, for the first one's curve, which then left it off every curve)
+COVERED = MATCH_TOLERANCE
 #: a curve crossing's orbit within this (relative, max norm) of a row's branch, interpolated
 #: linearly between its points (at most one map continuation step apart), is on that branch
 ON_BRANCH = 2e-2
@@ -381,11 +384,16 @@ class GearCurveStudy:
         return found
 
     def row_crossings(self, e_a: float) -> list[dict]:
+        """Every curve's crossings of the row ``e_a``, each with the minimal period of its orbit
+        (a period-2 curve that ran onto the period-1 orbit, traversed twice, crosses as it)."""
         out = []
         for ci, (curve, _, _) in enumerate(self.curves):
             flank = "" if curve.kind != GRAZING_CURVE else ("+b" if curve.level > 0 else "-b")
             for p in self.crossings(ci, e_a):
-                out.append({"curve": ci, "kind": curve.kind, "period": curve.n, "flank": flank,
+                period = curve.n if curve.n == 1 else minimal_period(
+                    self.make_field(p.omega, e_a), _Orbit(curve.n, p.state),
+                    options=self.study.settings.options)
+                out.append({"curve": ci, "kind": curve.kind, "period": period, "flank": flank,
                             "omega": p.omega, "state": p.state.copy()})
         return out
 
@@ -506,3 +514,10 @@ def _same(a: dict, c: dict) -> bool:
     if a.get("at_grazing") and c["kind"] == GRAZING_CURVE:
         return True  # a fold or doubling at a kink is a point of the grazing curve
     return a["kind"] == c["kind"] and a["flank"] == c["flank"]
+
+
+class _Orbit(NamedTuple):
+    """An orbit as :func:`.shooting.minimal_period` reads it."""
+
+    n: int
+    state: np.ndarray
