@@ -33,11 +33,12 @@ import numpy as np
 import pandas as pd
 
 from replicate.analysis.orbits.bifurcations import NON_SMOOTH_MULTIPLIER, detect
-from replicate.analysis.orbits.continuation import Continuation
+from replicate.analysis.orbits.continuation import Branch, Continuation
 from replicate.analysis.orbits.floquet import gear_multipliers, is_stable
 from replicate.analysis.orbits.grazing import (crossing_counts, flank_level, nearest_extremum,
                                               orbit_extrema)
-from replicate.analysis.orbits.shooting import find_periodic_orbit, minimal_period
+from replicate.analysis.orbits.shooting import (find_periodic_orbit, minimal_period,
+                                                stroboscopic_map)
 from replicate.analysis.orbits.tracing import GearOrbitStudy, STATE_BOUND
 from replicate.analysis.orbits.two_parameter import (
     DOUBLING_CURVE,
@@ -75,7 +76,7 @@ COVERED = MATCH_TOLERANCE
 ON_BRANCH = 2e-2
 #: a crossing on an orbit its row did not trace is checked by the row's one-parameter analysis
 #: of that orbit on a branch traced over this much of Omega either side of it
-LOCAL_WINDOW = 0.01
+LOCAL_WINDOW = 0.003
 #: a fold or doubling curve ending this near tangency ends at a grazing (:meth:`_ends_at_grazing`)
 END_AT_GRAZING = 1e-3
 #: step control of the gear's curves: the map's box in a few hundred steps (every crossing of a
@@ -359,8 +360,7 @@ class GearCurveStudy:
         """The points the row's one-parameter analysis (:func:`.bifurcations.detect`, the
         study's tests and locators at ``e_a``) locates on a branch of the crossing's orbit traced
         from it over :data:`LOCAL_WINDOW` either side in Omega: for a crossing on an orbit the
-        row did not trace (the rows trace the low-Omega branch and its doublings). Started below
-        the crossing going up, else (a fold that opens upwards) above it going down."""
+        row did not trace (the rows trace the low-Omega branch and its doublings)."""
         row = self._row_studies.get(e_a)
         if row is None:
             row = self._row_studies[e_a] = self.study.with_e_a(e_a)
@@ -369,19 +369,31 @@ class GearCurveStudy:
         settings = row.settings.continuation_settings(max(lo, omega - LOCAL_WINDOW),
                                                       min(hi, omega + LOCAL_WINDOW))
         cont = Continuation(row.mesh_field, n, settings, omega_field=row.mesh_omega_field)
-        found = []
-        for start, sense in ((omega - 0.5 * LOCAL_WINDOW, 1.0), (omega + 0.5 * LOCAL_WINDOW, -1.0)):
-            first = cont.start(state, start, sense)
-            if first is None:
-                continue
-            branch = cont.run(first)
-            found = [_as_checked(bp) for bp in detect(
-                branch, cont, row.crossings(n), tangency=row.tangency(n, cont),
-                extrema=row.extrema(n), levels=row.flank_levels(),
-                refine=row.multiplier_point(n, cont)) if bp.kind in CURVE_OF_KIND]
-            if found:
-                return found
-        return found
+        # the branch through the crossing itself, both ways from it: corrected there on the
+        # hyperplane of fixed Omega, or, at a fold (where M - I is singular and no orbit lies on
+        # one side), on the one normal to the fold's null vector (v, 0)
+        x = np.append(np.asarray(state, dtype=np.float64), omega)
+        direction = np.zeros(x.size)
+        direction[-1] = 1.0
+        if crossing["kind"] == FOLD_CURVE:
+            ev = stroboscopic_map(row.mesh_field(omega), state, n, options=row.settings.options)
+            if ev.status == 0:
+                null = np.linalg.svd(ev.monodromy - np.eye(x.size - 1))[2][-1]
+                direction = np.append(null, 0.0)
+        first, _ = cont.correct(x, direction)
+        if first is None:
+            return []
+        halves = []
+        for sense in (1.0, -1.0):
+            start = dataclasses.replace(first, tangent=sense * first.tangent)
+            halves.append(cont.run(start).points)
+        # one branch in arclength order: the second half reversed, its tangents turned with it
+        back = [dataclasses.replace(p, tangent=-p.tangent) for p in reversed(halves[1][1:])]
+        branch = Branch(n, back + halves[0])
+        return [_as_checked(bp) for bp in detect(
+            branch, cont, row.crossings(n), tangency=row.tangency(n, cont),
+            extrema=row.extrema(n), levels=row.flank_levels(),
+            refine=row.multiplier_point(n, cont)) if bp.kind in CURVE_OF_KIND]
 
     def row_crossings(self, e_a: float) -> list[dict]:
         """Every curve's crossings of the row ``e_a``, each with the minimal period of its orbit
