@@ -382,7 +382,8 @@ def test_a_shallow_excursion_the_events_miss_is_seen_by_the_extrema(case):
     def event_crossings(point):
         traj = integrate_periods(study.mesh_field(point.omega), point.state, n_record=1,
                                  max_events=64, options=study.settings.options)
-        return int(np.sum(np.abs(traj.event_codes) == 1)), int(np.sum(np.abs(traj.event_codes) == 2))
+        codes = np.abs(traj.event_codes)
+        return int(np.sum(codes == 1)), int(np.sum(codes == 2))
 
     assert [event_crossings(p)[0] for p in points] == [2, 2, 2]
     assert [sampled_crossings(p.omega, p.state) for p in points] == [2, 4, 2]

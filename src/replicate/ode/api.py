@@ -83,8 +83,8 @@ def _integrate_kernel(functions, n_events, n_observables, p, y0, t0, period,
 
 
 _INTEGRATE_SIGNATURE = I8(
-    FUNCTION_VALUES_TYPE, I8, I8, VECTOR, VECTOR, F8, F8, I8, I8, I8, VECTOR, I8, I8, VECTOR, MATRIX,
-    VECTOR, INDEX_VECTOR, I8, I8,
+    FUNCTION_VALUES_TYPE, I8, I8, VECTOR, VECTOR, F8, F8, I8, I8, I8, VECTOR, I8, I8, VECTOR,
+    MATRIX, VECTOR, INDEX_VECTOR, I8, I8,
 )
 #: Getter of the compiled kernel behind :func:`integrate_periods` (its ``.stats`` report the
 #: on-disk cache's hits and misses).

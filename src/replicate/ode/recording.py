@@ -61,8 +61,8 @@ def locate_extremum(rhs, p, method, mode, n, t, h, component, y, y_new, k, dense
     """The extremum of ``component`` inside the accepted step ``[t, t + h]`` (call when the
     component's slope changes sign between the step's ends): a maximum is logged in
     ``maxima_times``/``maxima_values`` (a minimum too if ``log_minima``), both kinds fold into
-    the component's range in ``totals``. The arguments are the workspace's and the recorder's sizes and arrays (see
-    :func:`replicate.ode.dense.prepare_dense`)."""
+    the component's range in ``totals``. The arguments are the workspace's and the recorder's
+    sizes and arrays (see :func:`replicate.ode.dense.prepare_dense`)."""
     slope0 = k[0, component]
     prepare_dense(rhs, p, method, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf, f_buf,
                   counters)

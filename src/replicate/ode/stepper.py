@@ -61,8 +61,8 @@ from replicate.ode.tableau import (STAGE_ROWS, local_error, stage_argument, stag
                                    store_stage)
 from replicate.ode.workspace import (CNT_REJECTED, CNT_RHS, CNT_STEPS, INFO_METHOD, S_ERR_OLD,
                                      S_H, S_REJECTED, S_T, SET_COMPONENT, SET_LOG_MINIMA,
-                                     SET_RECORDING, TOT_COMPONENT_MAX, TOT_COMPONENT_MIN, TOT_TIME_INSIDE,
-                                     TOT_TIME_RECORDED, sizes)
+                                     SET_RECORDING, TOT_COMPONENT_MAX, TOT_COMPONENT_MIN,
+                                     TOT_TIME_INSIDE, TOT_TIME_RECORDED, sizes)
 
 
 @engine_jit(inline="always")

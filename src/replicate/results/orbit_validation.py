@@ -128,9 +128,9 @@ def curve_lines(case_dir) -> list[str]:
     one-parameter location counts boundary crossings, which the integrator sees only past a
     step); each curve crossing of a row a located point, or the partner of such a grazing, or,
     on an orbit the row did not trace, a point the row's analysis locates on a branch of that
-    orbit traced from it (:meth:`~replicate.analysis.orbits.gear_curves.GearCurveStudy.located_locally`). A miss is reported as ``MISS``, not ``FAIL``: it does not
-    fail the check (yet: System A's curves stop at the kinks where they meet a grazing, and a
-    point at such a kink may not correct onto its curve)."""
+    orbit traced from it (``GearCurveStudy.located_locally`` of
+    :mod:`replicate.analysis.orbits.gear_curves`). A miss is reported as ``MISS``, not ``FAIL``:
+    it does not fail the check (System A's curves stop at the kinks where they meet a grazing)."""
     path = Path(case_dir) / "curves" / "validation.json"
     if not path.exists():
         return []
