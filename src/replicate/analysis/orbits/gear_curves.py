@@ -74,6 +74,8 @@ COVERED = MATCH_TOLERANCE
 #: a curve crossing's orbit within this (relative, max norm) of a row's branch, interpolated
 #: linearly between its points (at most one map continuation step apart), is on that branch
 ON_BRANCH = 2e-2
+#: a located point's orbit polished at fixed parameters is still that orbit within this (relative)
+SAME_ORBIT = 1e-4
 #: a crossing on an orbit its row did not trace is checked by the row's one-parameter analysis
 #: of that orbit on a branch traced over this much of Omega either side of it
 LOCAL_WINDOW = 0.003
@@ -151,12 +153,21 @@ class GearCurveStudy:
         return None if extremum is None else extremum.t
 
     def system_for(self, kind: str, n: int, omega, e_a, state, flank: str = ""):
-        """The augmented system of ``kind`` at a located point and its first guess ``x``."""
-        orbit = find_periodic_orbit(self.make_field(omega, e_a), state, n,
-                                    settings=self.study.shooting)
-        if not orbit.ok:
-            return None, None
-        u = orbit.state
+        """The augmented system of ``kind`` at a located point and its first guess ``x``: the
+        located orbit, polished by Newton's method at fixed ``(omega, e_a)`` where that stays on
+        it (at a fold its Jacobian is singular, and it may converge to another orbit: the
+        located state, good to the row's tolerance, is then the guess)."""
+        field_ = self.make_field(omega, e_a)
+        state = np.asarray(state, dtype=np.float64)
+        orbit = find_periodic_orbit(field_, state, n, settings=self.study.shooting)
+        if orbit.ok and np.max(np.abs(orbit.state - state)) <= SAME_ORBIT * (
+                1.0 + np.max(np.abs(state))):
+            u, monodromy = orbit.state, orbit.monodromy
+        else:
+            ev = stroboscopic_map(field_, state, n, options=self.study.settings.options)
+            if ev.status != 0:
+                return None, None
+            u, monodromy = state, ev.monodromy
         if kind == GRAZING_CURVE:
             level = flank_level(flank, self.b)
             t_g = self.grazing_time(omega, e_a, u, n, level)
@@ -164,7 +175,7 @@ class GearCurveStudy:
                 return None, None
             return GrazingCurve(self.family(n), 2, level), np.concatenate([u, [omega, e_a, t_g]])
         sign = 1.0 if kind == FOLD_CURVE else -1.0
-        return MultiplierCurve(self.family(n), 2, sign, orbit.monodromy), np.append(u, [omega, e_a])
+        return MultiplierCurve(self.family(n), 2, sign, monodromy), np.append(u, [omega, e_a])
 
     def _stop(self, n):
         def stop(point):
