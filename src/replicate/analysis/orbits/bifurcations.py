@@ -42,7 +42,7 @@ from replicate.analysis.orbits.floquet import (
     is_stable,
     multipliers,
 )
-from replicate.analysis.orbits.grazing import LocatedGrazing, OrbitExtrema
+from replicate.analysis.orbits.grazing import LocatedGrazing, OrbitExtrema, cyclic_offset
 from replicate.analysis.orbits.kinds import (  # noqa: F401 - re-exported: the kinds' old home
     BORDER_COLLISION,
     BRANCH_POINT,
@@ -96,7 +96,8 @@ class Locator:
         self.max_bisections = max_bisections
 
     def bisect(self, a: BranchPoint, b: BranchPoint, key: Callable[[BranchPoint], object]):
-        """``(lo, hi, located)``: corrected points on either side of the change of ``key``."""
+        """``(lo, hi, located)``: corrected points on either side of the change of ``key``
+        (a trial point whose corrector fails or whose ``key`` is None ends it, not located)."""
         t = a.tangent
         s_hi = float(t @ (b.x - a.x))
         lo, hi = a, b
@@ -107,9 +108,10 @@ class Locator:
                 return lo, hi, True
             s_mid = 0.5 * (s_lo + s_hi)
             mid, _ = self.continuation.correct(a.x + s_mid * t, t)
-            if mid is None:
+            key_mid = None if mid is None else key(mid)
+            if key_mid is None:
                 return lo, hi, False
-            if key(mid) == key_lo:
+            if key_mid == key_lo:
                 lo, s_lo = mid, s_mid
             else:
                 hi, s_hi = mid, s_mid
@@ -179,9 +181,9 @@ def _pair_key(p: BranchPoint):
 NON_SMOOTH_MULTIPLIER = 1e-2
 #: a fold or doubling solved on its defining system is taken within this of the bisection's
 REFINE_REACH = 1e-4
-#: at a bracket of a grazing (to ``omega_tol``) the extremum is this near its level, or the
-#: change of side was another extremum's, not a grazing
-GRAZING_GAP = 1e-4
+#: across a grazing's bracket (to ``omega_tol``) the extremum's time moves by less than this
+#: fraction of the orbit's span, or the change of side was another extremum's, not a grazing
+SAME_EXTREMUM = 1e-2
 
 
 class _Scan:
@@ -255,10 +257,19 @@ class _Scan:
             ea, eb = self.extrema(a), self.extrema(b)
         pairing = ea.matched(eb) if ea is not None and eb is not None else None
         if pairing is not None:
-            for flank, level in self.levels.items():
-                for j in np.nonzero((ea.values > level) != (eb.values[pairing] > level))[0]:
-                    out.append(self._extremum_grazing(a, b, index, flank, level, ea, int(j)))
-            return [x for x in out if x is not None]
+            for k, (flank, level) in enumerate(self.levels.items()):
+                changed = np.nonzero((ea.values > level) != (eb.values[pairing] > level))[0]
+                found = [self._extremum_grazing(a, b, index, flank, level, ea, int(j))
+                         for j in changed]
+                out += [x for x in found if x is not None]
+                if any(x is None for x in found):
+                    # an extremum the bisection could not follow: the count's bracket, so that
+                    # the grazing is listed (unlocated if it is), not lost
+                    for extra in self._count_grazings(a, b, index, flanks=(k,)):
+                        if not any(_same_point(extra[0], x[0], 10.0 * self.omega_tol)
+                                   for x in out):
+                            out.append(extra)
+            return out
         if ea is not None and eb is not None and depth < self.MAX_DEPTH:
             # a pair of extrema is born or dies between a and b (where D has an inflection
             # with a horizontal tangent): on either side of it the extrema pair up again
@@ -271,15 +282,15 @@ class _Scan:
 
     def _extremum_count(self, p):
         e = self.extrema(p)
-        return -1 if e is None else e.values.size
+        return None if e is None else e.values.size
 
-    def _count_grazings(self, a, b, index):
+    def _count_grazings(self, a, b, index, flanks=(0, 1)):
         out = []
         if self.crossings is None:
             return out
         ca, cb = self.crossings(a), self.crossings(b)
         for k, flank in enumerate(("+b", "-b")):
-            if ca[k] == cb[k]:
+            if k not in flanks or ca[k] == cb[k]:
                 continue
             lo, hi, ok = self.locator.bisect(a, b, lambda p, k=k: self.crossings(p)[k])
             out.append((self._grazing(lo, hi, ok, index, flank, None), lo, hi))
@@ -295,20 +306,21 @@ class _Scan:
             k = None if e is None else e.nearest(t_j, maximum)
             return None if k is None else bool(e.values[k] > level)
 
-        if side(b) == side(a):  # the nearest extremum in time is not the matched one
-            return None
+        if side(a) is None or side(b) == side(a):
+            return None  # the nearest extremum in time at b is not the one paired with j
         lo, hi, ok = self.locator.bisect(a, b, side)
-        gaps = []
+        times = []
         for p in (lo, hi):
             e = self.extrema(p)
             k = None if e is None else e.nearest(t_j, maximum)
-            gaps.append(math.inf if k is None else abs(float(e.values[k]) - level))
-        if ok and max(gaps) > GRAZING_GAP:
-            # the side changed because the nearest extremum in time became another one, not
-            # because one reached the level: no grazing
+            times.append(None if k is None else float(e.times[k]))
+        if None in times:
             return None
-        t_start = None if k is None else float(e.times[k])
-        return self._grazing(lo, hi, ok, index, flank, t_start), lo, hi
+        if ok and abs(cyclic_offset(times[1] - times[0], ea.span)) > SAME_EXTREMUM * ea.span:
+            # the side changed because the nearest extremum in time became another one, not
+            # because one reached the level (its time jumps; one extremum's moves continuously)
+            return None
+        return self._grazing(lo, hi, ok, index, flank, times[1]), lo, hi
 
     def _grazing(self, lo, hi, ok, index, flank, t_start):
         stable_lo = _stable(lo, self.extra_modulus)

@@ -32,8 +32,8 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from replicate.analysis.orbits.bifurcations import NON_SMOOTH_MULTIPLIER, detect
-from replicate.analysis.orbits.continuation import Branch, Continuation
+from replicate.analysis.orbits.bifurcations import NON_SMOOTH_MULTIPLIER
+from replicate.analysis.orbits.continuation import Branch
 from replicate.analysis.orbits.floquet import gear_multipliers, is_stable
 from replicate.analysis.orbits.grazing import (crossing_counts, flank_level, nearest_extremum,
                                               orbit_extrema)
@@ -377,9 +377,9 @@ class GearCurveStudy:
             row = self._row_studies[e_a] = self.study.with_e_a(e_a)
         n, omega, state = crossing["period"], float(crossing["omega"]), crossing["state"]
         lo, hi = row.omega_range
-        settings = row.settings.continuation_settings(max(lo, omega - LOCAL_WINDOW),
-                                                      min(hi, omega + LOCAL_WINDOW))
-        cont = Continuation(row.mesh_field, n, settings, omega_field=row.mesh_omega_field)
+        # the row's own stopping rules (state bound, fit domain) on a window of its range
+        cont = row.continuation(n, omega_range=(max(lo, omega - LOCAL_WINDOW),
+                                                min(hi, omega + LOCAL_WINDOW)))
         # the branch through the crossing itself, both ways from it: corrected there on the
         # hyperplane of fixed Omega, or, at a fold (where M - I is singular and no orbit lies on
         # one side), on the one normal to the fold's null vector (v, 0)
@@ -401,24 +401,43 @@ class GearCurveStudy:
         # one branch in arclength order: the second half reversed, its tangents turned with it
         back = [dataclasses.replace(p, tangent=-p.tangent) for p in reversed(halves[1][1:])]
         branch = Branch(n, back + halves[0])
-        return [_as_checked(bp) for bp in detect(
-            branch, cont, row.crossings(n), tangency=row.tangency(n, cont),
-            extrema=row.extrema(n), levels=row.flank_levels(),
-            refine=row.multiplier_point(n, cont)) if bp.kind in CURVE_OF_KIND]
+        return [_as_checked(bp) for bp in row.detect_on(branch, cont) if bp.kind in CURVE_OF_KIND]
 
     def row_crossings(self, e_a: float) -> list[dict]:
-        """Every curve's crossings of the row ``e_a``, each with the minimal period of its orbit
-        (a period-2 curve that ran onto the period-1 orbit, traversed twice, crosses as it)."""
+        """Every curve's crossings of the row ``e_a``, each with the minimal period ``m`` of its
+        orbit. A period-``n`` curve that ran onto an orbit of period ``m < n`` crosses as a
+        bifurcation of that orbit: a grazing as a grazing, a fold or doubling as what the
+        multipliers of ``P^m`` say (``det(M_m^(n/m) - I) = 0`` where a multiplier of ``M_m`` is
+        +1, a fold, or -1, a doubling; a pair of complex ``n/m``-th roots of unity is no
+        codimension-one point of the period-``m`` orbit, and the crossing is not checked)."""
         out = []
         for ci, (curve, _, _) in enumerate(self.curves):
             flank = "" if curve.kind != GRAZING_CURVE else ("+b" if curve.level > 0 else "-b")
             for p in self.crossings(ci, e_a):
-                period = curve.n if curve.n == 1 else minimal_period(
-                    self.make_field(p.omega, e_a), _Orbit(curve.n, p.state),
-                    options=self.study.settings.options)
-                out.append({"curve": ci, "kind": curve.kind, "period": period, "flank": flank,
+                kind, period = curve.kind, curve.n
+                if period > 1:
+                    field_ = self.make_field(p.omega, e_a)
+                    period = minimal_period(field_, _Orbit(curve.n, p.state),
+                                            options=self.study.settings.options)
+                    if period < curve.n and kind != GRAZING_CURVE:
+                        kind = self._kind_of_shorter(field_, p.state, period)
+                        if kind is None:
+                            continue
+                out.append({"curve": ci, "kind": kind, "period": period, "flank": flank,
                             "omega": p.omega, "state": p.state.copy()})
         return out
+
+    def _kind_of_shorter(self, field_, state, m: int) -> str | None:
+        """Fold, doubling or neither (None) of the period-``m`` orbit through ``state``, by the
+        multiplier of ``P^m`` nearest +1 or -1 (within :data:`NON_SMOOTH_MULTIPLIER`)."""
+        ev = stroboscopic_map(field_, state, m, options=self.study.settings.options)
+        if ev.status != 0:
+            return None
+        mu = np.linalg.eigvals(ev.monodromy)
+        for target, kind in ((1.0, FOLD_CURVE), (-1.0, DOUBLING_CURVE)):
+            if np.min(np.abs(mu - target)) <= NON_SMOOTH_MULTIPLIER:
+                return kind
+        return None
 
     def _tangencies(self, a, crossings, e_a, same) -> dict:
         """The distance to tangency of the orbit at a located grazing and at the nearest curve
@@ -491,7 +510,7 @@ class GearCurveStudy:
                 entry = {**c, "nearest_located": None if math.isinf(gap) else gap}
                 if branches is not None:
                     entry["on_traced_branch"] = self.on_traced_branch(branches, c, e_a)
-                if not entry.get("on_traced_branch"):
+                if branches is not None and not entry["on_traced_branch"]:
                     local = [abs(a["omega"] - c["omega"]) for a in self.located_locally(c, e_a)
                              if a["located"] and same(a, c)]
                     entry["located_locally"] = bool(local) and min(local) <= MATCH_TOLERANCE

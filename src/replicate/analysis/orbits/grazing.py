@@ -34,6 +34,11 @@ from replicate.ode import IntegratorOptions, VectorField, integrate_periods
 EXTREMUM_SAMPLES = 2048
 
 
+def cyclic_offset(dt, span: float):
+    """``dt`` wrapped into ``[-span / 2, span / 2)``: a time difference on a periodic orbit."""
+    return (dt + 0.5 * span) % span - 0.5 * span
+
+
 @dataclass(frozen=True)
 class OrbitExtrema:
     """Every local extremum of ``D`` on ``n`` periods of a periodic orbit, in time order:
@@ -69,8 +74,8 @@ class OrbitExtrema:
             index = (np.arange(m) + shift) % m
             if np.any(other.is_maximum[index] != self.is_maximum):
                 continue
-            dt = (other.times[index] - self.times + 0.5 * self.span) % self.span - 0.5 * self.span
-            cost = float(np.sum(np.abs(dt)))
+            cost = float(np.sum(np.abs(cyclic_offset(other.times[index] - self.times,
+                                                     self.span))))
             if cost < best_cost:
                 best, best_cost = index, cost
         return best
@@ -80,8 +85,7 @@ class OrbitExtrema:
         same = np.nonzero(self.is_maximum == maximum)[0]
         if not same.size:
             return None
-        dt = (self.times[same] - t + 0.5 * self.span) % self.span - 0.5 * self.span
-        return int(same[np.argmin(np.abs(dt))])
+        return int(same[np.argmin(np.abs(cyclic_offset(self.times[same] - t, self.span)))])
 
 
 def orbit_extrema(field_: VectorField, state, n: int, options: IntegratorOptions,
@@ -90,7 +94,7 @@ def orbit_extrema(field_: VectorField, state, n: int, options: IntegratorOptions
     local extremum of ``D`` located on the dense output (and its event log), those extrema
     (``None`` if the integration failed, the buffer was too short or they do not alternate)
     and the values of the maxima among them."""
-    limit = 64 * n + 64
+    limit = 128 * n + 128  # maxima and minima (the maxima alone: 64 n + 64, the default)
     traj = integrate_periods(field_, np.asarray(state, dtype=np.float64), n_record=n, t0=t0,
                              extremum_component=0, max_extrema=limit, log_minima=True,
                              max_events=limit, options=options)

@@ -220,12 +220,13 @@ class GearOrbitStudy:
         return dataclasses.replace(self.full0, params=model.with_omega(self.p0, omega),
                                    period=model.mesh_period(omega))
 
-    def continuation(self, n: int, birth: float | None = None, traced: list | None = None) -> Continuation:
+    def continuation(self, n: int, birth: float | None = None, traced: list | None = None,
+                     omega_range: tuple[float, float] | None = None) -> Continuation:
         """The continuation of period-``n`` orbits with this study's stopping rules.
         ``traced``: the point lists of the branch being traced (its halves so far; the last one
         grows with every accepted point), against which a new point is checked for an orbit
-        traced already (:meth:`_traced_already`)."""
-        cs = self.settings.continuation_settings(*self.omega_range)
+        traced already (:meth:`_traced_already`). ``omega_range``: a window of the study's."""
+        cs = self.settings.continuation_settings(*(omega_range or self.omega_range))
         seen = {"traced": traced if traced is not None else [[]]}
         return Continuation(self.mesh_field, n, cs,
                             stop=lambda point: self._stop(point, n, seen, birth),
@@ -535,6 +536,14 @@ class GearOrbitStudy:
                                   t_start=t_start)
         return locate
 
+    def detect_on(self, branch: Branch, cont: Continuation) -> list[BifurcationPoint]:
+        """The bifurcation points of a period-``branch.n`` branch of this study
+        (:func:`.bifurcations.detect` with the study's tests and locators)."""
+        n = branch.n
+        return detect(branch, cont, self.crossings(n), tangency=self.tangency(n, cont),
+                      extrema=self.extrema(n), levels=self.flank_levels(),
+                      refine=self.multiplier_point(n, cont))
+
     def multiplier_point(self, n: int, cont: Continuation):
         """The fold (``target = +1``) or doubling (``-1``) of the period-``n`` orbit solved on
         its defining system from a branch point next to it
@@ -644,9 +653,7 @@ class GearOrbitStudy:
         branch.status = bad[0].status if bad else "ok"
         branch.message = "; ".join(h.message for h in done if h.message)
         tb = TracedBranch(branch, origin)
-        tb.bifurcations = detect(branch, cont, self.crossings(n), tangency=self.tangency(n, cont),
-                                 extrema=self.extrema(n), levels=self.flank_levels(),
-                                 refine=self.multiplier_point(n, cont))
+        tb.bifurcations = self.detect_on(branch, cont)
         self.branches.append(tb)
         for bp in tb.bifurcations:
             bp.branch_index = len(self.branches) - 1
