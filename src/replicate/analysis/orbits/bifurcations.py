@@ -257,7 +257,7 @@ class _Scan:
             ea, eb = self.extrema(a), self.extrema(b)
         pairing = ea.matched(eb) if ea is not None and eb is not None else None
         if pairing is not None:
-            for k, (flank, level) in enumerate(self.levels.items()):
+            for flank, level in self.levels.items():
                 changed = np.nonzero((ea.values > level) != (eb.values[pairing] > level))[0]
                 found = [self._extremum_grazing(a, b, index, flank, level, ea, int(j))
                          for j in changed]
@@ -265,7 +265,7 @@ class _Scan:
                 if any(x is None for x in found):
                     # an extremum the bisection could not follow: the count's bracket, so that
                     # the grazing is listed (unlocated if it is), not lost
-                    for extra in self._count_grazings(a, b, index, flanks=(k,)):
+                    for extra in self._count_grazings(a, b, index, flanks=(flank,)):
                         if not any(_same_point(extra[0], x[0], 10.0 * self.omega_tol)
                                    for x in out):
                             out.append(extra)
@@ -284,13 +284,15 @@ class _Scan:
         e = self.extrema(p)
         return None if e is None else e.values.size
 
-    def _count_grazings(self, a, b, index, flanks=(0, 1)):
+    def _count_grazings(self, a, b, index, flanks=("+b", "-b")):
+        """Grazings bracketed by a change of the crossing count of ``flanks`` (the order of
+        ``crossings``: ``+b``, ``-b``)."""
         out = []
         if self.crossings is None:
             return out
         ca, cb = self.crossings(a), self.crossings(b)
         for k, flank in enumerate(("+b", "-b")):
-            if k not in flanks or ca[k] == cb[k]:
+            if flank not in flanks or ca[k] == cb[k]:
                 continue
             lo, hi, ok = self.locator.bisect(a, b, lambda p, k=k: self.crossings(p)[k])
             out.append((self._grazing(lo, hi, ok, index, flank, None), lo, hi))

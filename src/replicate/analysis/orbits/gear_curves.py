@@ -439,10 +439,10 @@ class GearCurveStudy:
                 return kind
         return None
 
-    def _tangencies(self, a, crossings, e_a, same) -> dict:
+    def _tangencies(self, a, crossings, e_a) -> dict:
         """The distance to tangency of the orbit at a located grazing and at the nearest curve
         crossing (:meth:`tangency_gap`)."""
-        c = min((c for c in crossings if same(a, c)), key=lambda c: abs(c["omega"] - a["omega"]))
+        c = min((c for c in crossings if _same(a, c)), key=lambda c: abs(c["omega"] - a["omega"]))
         level = flank_level(a["flank"], self.b)
         return {"tangency_gap_located": self.tangency_gap(a["omega"], e_a, a["state"],
                                                           a["period"], level),
@@ -486,7 +486,6 @@ class GearCurveStudy:
                                    bool(r.located), complex(getattr(r, "multiplier_re", math.nan),
                                                             getattr(r, "multiplier_im", 0.0)),
                                    np.array([r.d, r.d_rate])))
-        same = _same
 
         # a point the row detected but did not locate (its bisection stopped short of omega_tol,
         # often a turn of the tangent after a corrector jump, with the stability unchanged) is
@@ -495,16 +494,16 @@ class GearCurveStudy:
                        if not a["located"]]
         off_curve, unmatched, off = [], [], set()
         for a in (a for a in points if a["located"]):
-            gaps = [abs(a["omega"] - c["omega"]) for c in crossings if same(a, c)]
+            gaps = [abs(a["omega"] - c["omega"]) for c in crossings if _same(a, c)]
             gap = min(gaps) if gaps else math.inf
             if gap > MATCH_TOLERANCE:
                 off.add(id(a))
                 entry = {**a, "nearest_crossing": None if math.isinf(gap) else gap}
                 if a["kind"] == GRAZING_CURVE and not math.isinf(gap):
-                    entry.update(self._tangencies(a, crossings, e_a, same))
+                    entry.update(self._tangencies(a, crossings, e_a))
                 off_curve.append(entry)
         for c in crossings:
-            gaps = [abs(a["omega"] - c["omega"]) for a in points if same(a, c)]
+            gaps = [abs(a["omega"] - c["omega"]) for a in points if _same(a, c)]
             gap = min(gaps) if gaps else math.inf
             if gap > MATCH_TOLERANCE:
                 entry = {**c, "nearest_located": None if math.isinf(gap) else gap}
@@ -512,7 +511,7 @@ class GearCurveStudy:
                     entry["on_traced_branch"] = self.on_traced_branch(branches, c, e_a)
                 if branches is not None and not entry["on_traced_branch"]:
                     local = [abs(a["omega"] - c["omega"]) for a in self.located_locally(c, e_a)
-                             if a["located"] and same(a, c)]
+                             if a["located"] and _same(a, c)]
                     entry["located_locally"] = bool(local) and min(local) <= MATCH_TOLERANCE
                 unmatched.append(entry)
         located_points = len(points) - len(not_located)
