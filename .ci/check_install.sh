@@ -6,6 +6,13 @@
 # must give a chaotic point.
 #
 #   bash .ci/check_install.sh    # CI_PYTHON=python3.11 to choose the interpreter
+#
+# The point compiles its kernels into an empty numba cache of its own, unless CHECK_NUMBA_CACHE_DIR
+# names a cache to load them from: .ci/run passes the one its warm-up fills from the checkout, and
+# CHECK_WAIT_FOR (a file) makes the point wait until that warm-up has written it. The kernels are
+# cached under their path inside the package and their sources' contents
+# (replicate.ode.cache.PackageCacheLocator), so the installed copy finds what the checkout
+# compiled: about 55 CPU s less, in the part of CI that runs before the parallel stages.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -28,9 +35,12 @@ unset PYTHONDONTWRITEBYTECODE
 "$WORK/venv/bin/pip" install --quiet --no-compile -c "$ROOT/constraints.txt" "$WORK/copy"
 
 # From an empty directory: the package finds the paper case it ships (and says which file it read).
+if [[ -n "${CHECK_WAIT_FOR:-}" ]]; then
+    while [[ ! -e "$CHECK_WAIT_FOR" ]]; do sleep 1; done
+fi
 mkdir "$WORK/user"
 cd "$WORK/user"
-NUMBA_CACHE_DIR="$WORK/numba-cache" MPLBACKEND=Agg \
+NUMBA_CACHE_DIR="${CHECK_NUMBA_CACHE_DIR:-$WORK/numba-cache}" MPLBACKEND=Agg \
     "$WORK/venv/bin/replicate" point paper A 1.43 --json >"$WORK/point.json"
 cat "$WORK/point.json"
 "$WORK/venv/bin/python" - "$WORK/point.json" <<'PY'

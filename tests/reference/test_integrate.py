@@ -106,6 +106,33 @@ def test_kernels_load_from_cache_in_a_new_process():
                        "two_state_misses": 0}, runs
 
 
+def test_a_copy_of_the_package_elsewhere_loads_the_kernels_its_sources_compiled(tmp_path,
+                                                                               repo_root):
+    # With NUMBA_CACHE_DIR set, the kernels are cached under their path inside the package and
+    # their sources' contents (ode.cache.PackageCacheLocator): an installed copy of the same
+    # sources (.ci/check_install.sh) finds what the checkout compiled. The copy here is a
+    # checkout-shaped one (what the package needs to find its data), at another path.
+    import shutil
+
+    copy = tmp_path / "elsewhere"
+    for part in ("src", "data", "workflow", "pyproject.toml"):
+        source = repo_root / part
+        if source.is_dir():
+            shutil.copytree(source, copy / part,
+                            ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+        else:
+            shutil.copy2(source, copy / part)
+    cache = os.environ.get("NUMBA_CACHE_DIR") or str(tmp_path / "numba-cache")
+    runs = []
+    for src in (repo_root / "src", copy / "src"):
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(src))
+        out = subprocess.run([sys.executable, "-c", _CACHE_PROBE], capture_output=True,
+                             text=True, check=True, env=env, cwd=tmp_path)
+        runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
+    assert runs[1] == {"ok": True, "hits": 1, "misses": 0, "two_state_hits": 1,
+                       "two_state_misses": 0}, runs
+
+
 def test_kernel_cache_is_keyed_on_every_file_of_the_engine(tmp_path):
     # numba checks only the file defining a kernel; the kernels inline code from every module of
     # replicate.ode, so each of them (and the compile flags in _numba.py) must be in the key

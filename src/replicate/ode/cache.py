@@ -6,11 +6,16 @@ signature whose function arguments have the first-class function type of the con
 cache can store it (measured: a fresh process loads it in about 1 ms instead of 10-30 s of
 compilation; ``tests/reference/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``).
 
-numba itself checks only the timestamp of the file that defines a kernel, but a kernel's machine
-code includes every engine function it calls (the stepper, controller, events, ... in the other
-files of this package) and depends on the flags in ``replicate/_numba.py``. The cache here is
-therefore also keyed on a digest of the contents of all of those files (:data:`CORE_FILES`); a
-kernel defined elsewhere (:mod:`replicate.analysis.lyapunov`) adds its own file to them.
+numba itself checks only the file that defines a kernel, but a kernel's machine code includes
+every engine function it calls (the stepper, controller, events, ... in the other files of this
+package) and depends on the flags in ``replicate/_numba.py``. The cache here is therefore also
+keyed on a digest of the contents of all of those files (:data:`CORE_FILES`); a kernel defined
+elsewhere (:mod:`replicate.analysis.lyapunov`) adds its own file to them.
+
+In a ``NUMBA_CACHE_DIR``, an entry lies under its source file's path inside the package and
+that file's contents (:class:`PackageCacheLocator`), not under the absolute path numba's own
+locator digests: every copy of the same sources (a checkout, the package installed from it)
+shares it (``test_a_copy_of_the_package_elsewhere_loads_the_kernels_its_sources_compiled``).
 """
 
 from __future__ import annotations
@@ -19,7 +24,8 @@ import functools
 import hashlib
 from pathlib import Path
 
-from numba.core.caching import FunctionCache
+from numba.core import config as numba_config
+from numba.core.caching import CompileResultCacheImpl, FunctionCache, UserProvidedCacheLocator
 
 from replicate import _numba as _numba_module
 from replicate._numba import jit
@@ -29,11 +35,46 @@ CORE_FILES = (*sorted(str(p) for p in Path(__file__).resolve().parent.glob("*.py
               _numba_module.__file__)
 
 
+#: The directory holding the ``replicate`` package (a checkout's ``src/``, or site-packages).
+_PACKAGE_PARENT = Path(__file__).resolve().parents[2]
+
+
+class PackageCacheLocator(UserProvidedCacheLocator):
+    """Where a kernel of this package is cached in ``NUMBA_CACHE_DIR``: under the source file's
+    path inside the package and a digest of its contents, where numba's own locator takes a
+    digest of the file's absolute directory. A checkout and an installed copy of the same
+    sources then share one cache (``.ci/run`` warms it once for both); files of different
+    contents never share a directory, so two versions of the package do not evict each other's
+    entries. Files outside the package, or no ``NUMBA_CACHE_DIR``: numba's own locators."""
+
+    def __init__(self, py_func, py_file):
+        super().__init__(py_func, py_file)
+        inside = Path(py_file).resolve().relative_to(_PACKAGE_PARENT)
+        digest = hashlib.sha256(Path(py_file).read_bytes()).hexdigest()[:16]
+        self._cache_path = str(Path(numba_config.CACHE_DIR, *inside.parent.parts,
+                                    f"{inside.stem}_{digest}"))
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        try:
+            Path(py_file).resolve().relative_to(_PACKAGE_PARENT)
+        except ValueError:
+            return None
+        return super().from_function(py_func, py_file)
+
+
+class _PackageCacheImpl(CompileResultCacheImpl):
+    _locator_classes = [PackageCacheLocator, *CompileResultCacheImpl._locator_classes]
+
+
 class DependencyAwareCache(FunctionCache):
     """numba's on-disk cache, invalidated also when one of ``dependencies`` changes.
 
-    The index key carries a digest of the dependencies' contents (see the module docstring).
+    The index key carries a digest of the dependencies' contents (see the module docstring);
+    the entries are located by :class:`PackageCacheLocator`.
     """
+
+    _impl_class = _PackageCacheImpl
 
     def __init__(self, py_func, dependencies):
         super().__init__(py_func)

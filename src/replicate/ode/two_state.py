@@ -282,6 +282,18 @@ def _cell_sources(functions) -> tuple[list[str], list[str]]:
     return names, sorted(paths)
 
 
+def _inside_package(path: str) -> str:
+    """``path`` relative to the directory that holds the top-level package it lies in (the
+    same for a checkout and an installed copy); ``path`` itself outside every imported one."""
+    resolved = Path(path).resolve()
+    for parent in resolved.parents:
+        init = parent / "__init__.py"
+        if not init.is_file() or (parent.parent / "__init__.py").is_file():
+            continue
+        return resolved.relative_to(parent.parent).as_posix()
+    return path
+
+
 def _stable_cells(functions) -> tuple:
     """What identifies the bound functions across processes: module and name of each, and a
     digest of every source file of the package that defines it (for ``replicate.physics.model``,
@@ -293,7 +305,9 @@ def _stable_cells(functions) -> tuple:
     names, paths = _cell_sources(functions)
     digest = hashlib.sha256()
     for path in paths:
-        digest.update(path.encode())
+        # the path inside the package, not the absolute one: a checkout and an installed copy
+        # of the same sources share the cache (ode.cache.PackageCacheLocator)
+        digest.update(_inside_package(path).encode())
         digest.update(Path(path).read_bytes())
     return tuple(names), digest.hexdigest()
 
