@@ -288,3 +288,72 @@ def tiny_build_copy(tiny_build, tmp_path) -> Path:
     dest = tmp_path / "wf"
     shutil.copytree(tiny_build, dest, symlinks=True)
     return dest
+
+
+#: The tiny study (:func:`tiny_study`): the paper case's sweeps and orbits and three of its
+#: robustness variants at the same settings (so that the reference variant is the case itself,
+#: run through the per-step rules: test_robustness_workflow), and the decomposition case's
+#: Systems A and B, which take the paper case's outputs (test_reuse_snakemake). One build for
+#: both: each of the two modules built nearly all of it on its own before (about 50 CPU s each).
+TINY_STUDY_SWEEP = {**TINY_SWEEP_RESOLUTION, "points": 6, "chunks": 2,
+                    "modes": ["independent", "continuation"], "transient_min_time": 60.0,
+                    "continuation_transient_min_time": 60.0}
+TINY_STUDY_ORBITS = {"max_period": 2, "max_branches": 2, "seed_from_sweeps": False,
+                     "max_omega_step": 0.02, "basin_grid": 6, "basin_max_periods": 20}
+TINY_STUDY_VARIANTS = ("reference", "order=3", "phi=1.5708")
+TINY_STUDY_CASE_FILES = ("results/paper/claims_report.json",
+                         "results/paper/continuation/branches_A.parquet",
+                         "results/paper/continuation/branches_B.parquet")
+TINY_STUDY_VARIANT_REPORTS = tuple(f"results/paper/robustness/{v}/claims_report.json"
+                                   for v in TINY_STUDY_VARIANTS)
+#: what the decomposition case takes of the paper case (B's jobs also read the fit set-up under
+#: the decomposition case's own results/ directory)
+TINY_STUDY_TAKEN = tuple(f"results/decomposition/{p}" for s in "AB" for p in (
+    f"sweep/sweep_{s}.parquet", f"continuation/branches_{s}.parquet",
+    f"tables/bifurcation_points_{s}.csv", f"continuation/membership_{s}.csv",
+    f"continuation/validation_{s}.json", f"continuation/sweep_jumps_{s}.csv",
+    f"continuation/basins_{s}.parquet", f"tables/basins_{s}.csv"))
+
+
+def tiny_study_workflow_copy(dest: Path) -> Path:
+    """A copy of the workflow at ``dest`` set up for the tiny study: resolution ``ci`` with the
+    sweep :data:`TINY_STUDY_SWEEP` and the orbits :data:`TINY_STUDY_ORBITS` for the cases and
+    the robustness variants alike (every robustness setting spelled out, else the paper
+    resolution's would be inherited), and a listed basin frequency, so that the basin tables
+    have rows whatever the tiny continuation finds (the decomposition case extends the paper
+    case: the same for both). Nothing built."""
+    copy_workflow(dest)
+    path = dest / "workflow" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    config["resolution"] = "ci"
+    ci = config["resolutions"]["ci"]
+    ci["sweep"] = dict(TINY_STUDY_SWEEP)
+    ci["continuation"] = {**ci["continuation"], **TINY_STUDY_ORBITS}
+    ci["robustness"] = {"subset": "first", "sweep": dict(TINY_STUDY_SWEEP),
+                        "continuation": dict(TINY_STUDY_ORBITS)}
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    case_path = dest / "data" / "cases" / "paper.yaml"
+    case_path.write_text(yaml.safe_dump({**yaml.safe_load(case_path.read_text()),
+                                         "basins": [2.0]}, sort_keys=False))
+    return dest
+
+
+@pytest.fixture(scope="session")
+def tiny_study(tmp_path_factory) -> tuple[Path, str]:
+    """The tiny study built once per session with ``snakemake -c2`` (the case files, the variant
+    reports and the decomposition's taken outputs of :func:`tiny_study_workflow_copy`):
+    ``(workdir, Snakemake's output)``. Shared: a test that changes or reruns anything works on
+    a copy (:func:`tiny_study_copy`)."""
+    workdir = tiny_study_workflow_copy(tmp_path_factory.mktemp("tiny_study") / "wf")
+    result = run_snakemake(workdir, *TINY_STUDY_CASE_FILES, *TINY_STUDY_VARIANT_REPORTS,
+                           *TINY_STUDY_TAKEN, extra=("--cores", "2"))
+    assert result.returncode == 0, result.stdout
+    return workdir, result.stdout
+
+
+@pytest.fixture
+def tiny_study_copy(tiny_study, tmp_path) -> Path:
+    """A copy of :func:`tiny_study` (results, logs and Snakemake's records: nothing to do)."""
+    dest = tmp_path / "wf"
+    shutil.copytree(tiny_study[0], dest, symlinks=True)
+    return dest

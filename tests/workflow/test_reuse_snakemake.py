@@ -13,7 +13,7 @@ import shutil
 import pandas as pd
 import yaml
 
-from conftest import TINY_SWEEP_RESOLUTION, run_snakemake
+from conftest import TINY_STUDY_TAKEN, run_snakemake
 from replicate.io import read_csv, read_json, read_parquet
 
 
@@ -83,30 +83,9 @@ def test_a_parameter_that_differs_ends_the_reuse(workflow_copy, write_yaml):
         assert "results/paper/" not in inputs
 
 
-#: Both systems: B's jobs also read the fit set-up under the case's own results/ directory.
-TARGETS = [f"results/decomposition/{p}" for s in "AB" for p in (
-    f"sweep/sweep_{s}.parquet", f"continuation/branches_{s}.parquet",
-    f"tables/bifurcation_points_{s}.csv", f"continuation/membership_{s}.csv",
-    f"continuation/validation_{s}.json", f"continuation/sweep_jumps_{s}.csv",
-    f"continuation/basins_{s}.parquet", f"tables/basins_{s}.csv")]
-
-
-def test_the_taken_outputs_equal_the_decomposition_cases_own(workflow_copy, write_yaml):
-    path = workflow_copy / "workflow" / "config.yaml"
-    config = yaml.safe_load(path.read_text())
-    config["resolution"] = "ci"
-    ci = config["resolutions"]["ci"]
-    ci["sweep"] = {**TINY_SWEEP_RESOLUTION, "points": 6, "chunks": 2,
-                   "transient_min_time": 60.0, "continuation_transient_min_time": 60.0}
-    ci["continuation"] = {**ci["continuation"], "max_period": 2, "max_branches": 2,
-                          "seed_from_sweeps": False, "basin_grid": 6, "basin_max_periods": 20}
-    write_yaml(path, config)
-    # a listed basin frequency, so that the basin tables have rows whatever the tiny
-    # continuation finds (the decomposition case extends the paper's: the same for both)
-    case_path = workflow_copy / "data" / "cases" / "paper.yaml"
-    write_yaml(case_path, {**yaml.safe_load(case_path.read_text()), "basins": [2.0]})
-    taken = run_snakemake(workflow_copy, *TARGETS, extra=("--cores", "2"))
-    assert taken.returncode == 0, taken.stdout
+def test_the_taken_outputs_equal_the_decomposition_cases_own(tiny_study_copy):
+    # the tiny study took them (conftest.TINY_STUDY_TAKEN), built with the reuse on
+    workflow_copy = tiny_study_copy
     # computed by the paper case, not by the decomposition case
     assert (workflow_copy / "results/paper/sweep/A/continuation_up.parquet").is_file()
     assert not (workflow_copy / "results/decomposition/sweep/A").exists()
@@ -114,11 +93,11 @@ def test_the_taken_outputs_equal_the_decomposition_cases_own(workflow_copy, writ
     assert "taken from results/paper/sweep/sweep_A.parquet" in log
     shutil.move(workflow_copy / "results/decomposition", workflow_copy / "taken")
 
-    own = run_snakemake(workflow_copy, *TARGETS, config={"reuse_identical_systems": "False"},
-                        extra=("--cores", "2"))
+    own = run_snakemake(workflow_copy, *TINY_STUDY_TAKEN,
+                        config={"reuse_identical_systems": "False"}, extra=("--cores", "2"))
     assert own.returncode == 0, own.stdout
     assert (workflow_copy / "results/decomposition/sweep/A/continuation_up.parquet").is_file()
-    for target in TARGETS:
+    for target in TINY_STUDY_TAKEN:
         mine = workflow_copy / target
         other = workflow_copy / "taken" / target.removeprefix("results/decomposition/")
         if target.endswith(".parquet"):

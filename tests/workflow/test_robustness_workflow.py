@@ -7,10 +7,7 @@ case built by those rules, and a changed input reruns only the variants that rea
 
 from __future__ import annotations
 
-import os
 import re
-
-import pytest
 
 from conftest import run_snakemake
 
@@ -92,19 +89,9 @@ def test_robustness_can_be_switched_off_and_bad_overrides_are_rejected(workflow_
 # --------------------------------------------------------------------------------------------
 # one job per variant, through Snakemake at a tiny resolution
 
-#: the case's own sweeps and orbits and its variants' at the same settings, so that the
-#: reference variant (the case's own parameters) is the case run through the per-step rules
-TINY_SWEEP = {"points": 6, "chunks": 2, "modes": ["independent", "continuation"],
-              "transient_min_time": 60.0, "continuation_transient_min_time": 60.0}
-TINY_ORBITS = {"max_period": 2, "max_branches": 2, "seed_from_sweeps": False,
-               "max_omega_step": 0.02}
 REFERENCE = "results/paper/robustness/reference"
 ORDER = "results/paper/robustness/order=3"
 PHI = "results/paper/robustness/phi=1.5708"
-VARIANT_REPORTS = [f"{d}/claims_report.json" for d in (REFERENCE, ORDER, PHI)]
-CASE_FILES = ["results/paper/claims_report.json",
-              "results/paper/continuation/branches_A.parquet",
-              "results/paper/continuation/branches_B.parquet"]
 
 
 def sweep_outputs(base: str, system: str) -> list[str]:
@@ -134,30 +121,8 @@ def planned_jobs(stdout: str) -> list[tuple[str, str]]:
     return jobs
 
 
-@pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
-    """The case and three variants (the reference, an order and a parameter variant) built."""
-    import yaml
-
-    from conftest import TINY_SWEEP_RESOLUTION, copy_workflow, run_snakemake
-
-    workdir = copy_workflow(tmp_path_factory.mktemp("robustness") / "wf")
-    path = workdir / "workflow" / "config.yaml"
-    config = yaml.safe_load(path.read_text())
-    config["resolution"] = "ci"
-    sweep = {**TINY_SWEEP_RESOLUTION, **TINY_SWEEP}
-    ci = config["resolutions"]["ci"]
-    ci["sweep"], ci["continuation"] = sweep, TINY_ORBITS
-    # every robustness setting spelled out (else the paper resolution's would be inherited)
-    ci["robustness"] = {"subset": "first", "sweep": sweep, "continuation": TINY_ORBITS}
-    path.write_text(yaml.safe_dump(config, sort_keys=False))
-    result = run_snakemake(workdir, *CASE_FILES, *VARIANT_REPORTS, extra=("--cores", "2"))
-    assert result.returncode == 0, result.stdout
-    return workdir, result.stdout
-
-
-def test_a_variant_is_one_job_writing_what_the_per_step_rules_write(tiny_run):
-    workdir, _ = tiny_run
+def test_a_variant_is_one_job_writing_what_the_per_step_rules_write(tiny_study):
+    workdir, _ = tiny_study
     for base, systems in ((REFERENCE, "AB"), (PHI, "AB"), (ORDER, "B")):
         expected = [p for s in systems for p in sweep_outputs(base, s)] + [
             f"{base}/tables/comparison_summary.csv", f"{base}/claims_report.json"]
@@ -175,7 +140,7 @@ def test_a_variant_is_one_job_writing_what_the_per_step_rules_write(tiny_run):
     assert benchmarks == ["order=3", "phi=1.5708", "reference"]
 
 
-def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_run):
+def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_study):
     """At equal settings the reference variant is the case itself: its one job and the case's
     per-step jobs give the same tables (pandas equality, the rows' `case` column aside), the same
     summary and the same verdicts (bytes)."""
@@ -183,7 +148,7 @@ def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_r
 
     from replicate.io import read_json
 
-    workdir, _ = tiny_run
+    workdir, _ = tiny_study
     compared = 0
     for system in "AB":
         for case_file, variant_file in zip(sweep_outputs("results/paper", system),
@@ -204,7 +169,7 @@ def test_the_reference_variant_equals_the_case_through_the_per_step_rules(tiny_r
         assert (workdir / REFERENCE / name).read_bytes() == case_bytes
 
 
-def test_a_changed_input_reruns_only_the_variants_that_read_it(tiny_run):
+def test_a_changed_input_reruns_only_the_variants_that_read_it(tiny_study_copy):
     """The reference's System A is an input of the order variant only: rewritten (other bytes,
     the same table), it reruns that variant's job alone, which writes the same bytes again. A
     variant's missing intermediate, asked for, reruns that variant alone; its case file, touched,
@@ -215,10 +180,10 @@ def test_a_changed_input_reruns_only_the_variants_that_read_it(tiny_run):
 
     import pyarrow.parquet as pq
 
-    from conftest import run_snakemake
+    from conftest import TINY_STUDY_CASE_FILES, TINY_STUDY_VARIANT_REPORTS, run_snakemake
 
-    workdir, _ = tiny_run
-    targets = (*CASE_FILES, *VARIANT_REPORTS)
+    workdir = tiny_study_copy
+    targets = (*TINY_STUDY_CASE_FILES, *TINY_STUDY_VARIANT_REPORTS)
 
     def planned(*also):
         result = dry_run(workdir, *targets, *also)

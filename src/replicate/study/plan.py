@@ -302,7 +302,9 @@ class RunPlan:
             if is_fitted(function):
                 key = f"systems.{i}.backlash" if listed else "backlash.system_b"
                 fitted[system] = {"key": key, "backlash": dict(function)}
-        return {"case_file": str(case.path), "systems": fitted,
+        # the case file as the workflow names it (relative to its root): an absolute path in
+        # the params would rerun the check, and what reads it, once the tree is moved
+        return {"case_file": self.case_file(name), "systems": fitted,
                 "parameters": {k: case.parameters[k] for k in ("f_m", "k33", "b")}}
 
     def resolution_text(self, name: str) -> str:
