@@ -95,23 +95,19 @@ _CACHE_PROBE = textwrap.dedent(
 )
 
 
-def test_kernels_load_from_cache_in_a_new_process():
+def test_kernels_load_from_cache_in_a_new_process(tmp_path, repo_root):
     # Behaviour, not wall time: a second fresh process must find the compiled kernel on disk.
     runs = []
     for _ in range(2):
         out = subprocess.run([sys.executable, "-c", _CACHE_PROBE], capture_output=True,
                              text=True, check=True, env=dict(os.environ))
         runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
-    assert runs[1] == {"ok": True, "hits": 1, "misses": 0, "two_state_hits": 1,
-                       "two_state_misses": 0}, runs
-
-
-def test_a_copy_of_the_package_elsewhere_loads_the_kernels_its_sources_compiled(tmp_path,
-                                                                               repo_root):
+    loaded = {"ok": True, "hits": 1, "misses": 0, "two_state_hits": 1, "two_state_misses": 0}
+    assert runs[1] == loaded, runs
     # With NUMBA_CACHE_DIR set, the kernels are cached under their path inside the package and
-    # their sources' contents (ode.cache.PackageCacheLocator): an installed copy of the same
-    # sources (.ci/check_install.sh) finds what the checkout compiled. The copy here is a
-    # checkout-shaped one (what the package needs to find its data), at another path.
+    # their sources' contents (ode.cache.PackageCacheLocator): a copy of the same sources at
+    # another path (an installed package, .ci/check_install.sh) finds what this one compiled.
+    # The copy here is checkout-shaped (what the package needs to find its data).
     import shutil
 
     copy = tmp_path / "elsewhere"
@@ -122,15 +118,17 @@ def test_a_copy_of_the_package_elsewhere_loads_the_kernels_its_sources_compiled(
                             ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
         else:
             shutil.copy2(source, copy / part)
-    cache = os.environ.get("NUMBA_CACHE_DIR") or str(tmp_path / "numba-cache")
-    runs = []
-    for src in (repo_root / "src", copy / "src"):
+    cache = os.environ.get("NUMBA_CACHE_DIR")
+    sources = [copy / "src"]
+    if cache is None:  # the in-tree caches above: first fill a cache directory from here
+        cache = str(tmp_path / "numba-cache")
+        sources.insert(0, repo_root / "src")
+    for src in sources:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(src))
         out = subprocess.run([sys.executable, "-c", _CACHE_PROBE], capture_output=True,
                              text=True, check=True, env=env, cwd=tmp_path)
         runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
-    assert runs[1] == {"ok": True, "hits": 1, "misses": 0, "two_state_hits": 1,
-                       "two_state_misses": 0}, runs
+    assert runs[-1] == loaded, runs
 
 
 def test_kernel_cache_is_keyed_on_every_file_of_the_engine(tmp_path):

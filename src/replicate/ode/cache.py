@@ -15,7 +15,7 @@ elsewhere (:mod:`replicate.analysis.lyapunov`) adds its own file to them.
 In a ``NUMBA_CACHE_DIR``, an entry lies under its source file's path inside the package and
 that file's contents (:class:`PackageCacheLocator`), not under the absolute path numba's own
 locator digests: every copy of the same sources (a checkout, the package installed from it)
-shares it (``test_a_copy_of_the_package_elsewhere_loads_the_kernels_its_sources_compiled``).
+shares it (``tests/reference/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``).
 """
 
 from __future__ import annotations
