@@ -36,6 +36,8 @@ if not UNLOCK_ONLY:
     # One live run per directory, even after `snakemake --unlock` (replicate.runguard): a run
     # refuses to start, naming the other's process, while another run of this directory is alive.
     # Hooks run only in the main process of a real run (not on a dry run, not in cluster jobs).
+    # On a cold numba cache the kernels are compiled once here, before the jobs fan out (else
+    # the first parallel jobs each compile the same ones: replicate.study.kernels).
     onstart:
         from replicate.runguard import RunAlive, claim
 
@@ -43,6 +45,7 @@ if not UNLOCK_ONLY:
             claim()
         except RunAlive as exc:
             raise WorkflowError(f"{exc}\nNothing was run.") from None
+        warm_kernels_if_cold()
 
     onsuccess:
         from replicate.runguard import release

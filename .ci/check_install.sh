@@ -12,7 +12,9 @@
 # CHECK_WAIT_FOR (a file) makes the point wait until that warm-up has written it. The kernels are
 # cached under their path inside the package and their sources' contents
 # (replicate.ode.cache.PackageCacheLocator), so the installed copy finds what the checkout
-# compiled: about 55 CPU s less, in the part of CI that runs before the parallel stages.
+# compiled: about 55 CPU s less, in the part of CI that runs before the parallel stages. The
+# installed copy then runs kernels compiled from the checkout's identical sources; compiling
+# from site-packages itself is what the check does without CHECK_NUMBA_CACHE_DIR.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -36,7 +38,15 @@ unset PYTHONDONTWRITEBYTECODE
 
 # From an empty directory: the package finds the paper case it ships (and says which file it read).
 if [[ -n "${CHECK_WAIT_FOR:-}" ]]; then
-    while [[ ! -e "$CHECK_WAIT_FOR" ]]; do sleep 1; done
+    waited=0
+    while [[ ! -e "$CHECK_WAIT_FOR" ]]; do
+        if ((waited >= 1800)); then
+            echo "CHECK_WAIT_FOR: $CHECK_WAIT_FOR did not appear within 1800 s"
+            exit 1
+        fi
+        sleep 1
+        waited=$((waited + 1))
+    done
 fi
 mkdir "$WORK/user"
 cd "$WORK/user"

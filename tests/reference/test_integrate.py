@@ -11,6 +11,7 @@ import os
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -81,10 +82,11 @@ _CACHE_PROBE = textwrap.dedent(
     from replicate.ode import (field_functions, integrate_kernel, integrate_periods,
                                two_state_kernel)
     from replicate.physics.reference_systems import reference_system
+    import replicate
     ueda = reference_system("ueda")
     ok = all(integrate_periods(ueda, [2.5, 0.0], n_record=2, specialise=s).ok
              for s in (False, True))
-    out = {"ok": ok}
+    out = {"ok": ok, "package": replicate.__file__}
     # the general kernel, and the 2-state kernel of ueda's functions (ode.two_state)
     for name, kernel in (("", integrate_kernel()),
                          ("two_state_", two_state_kernel(*field_functions(ueda)))):
@@ -97,12 +99,16 @@ _CACHE_PROBE = textwrap.dedent(
 
 def test_kernels_load_from_cache_in_a_new_process(tmp_path, repo_root):
     # Behaviour, not wall time: a second fresh process must find the compiled kernel on disk.
-    runs = []
-    for _ in range(2):
+    def probe(src, **env):
         out = subprocess.run([sys.executable, "-c", _CACHE_PROBE], capture_output=True,
-                             text=True, check=True, env=dict(os.environ))
-        runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
+                             text=True, check=True, cwd=tmp_path,
+                             env=dict(os.environ, PYTHONPATH=str(src), **env))
+        run = json.loads(out.stdout.strip().splitlines()[-1])
+        assert Path(run.pop("package")).resolve().is_relative_to(src.resolve()), (src, run)
+        return run
+
     loaded = {"ok": True, "hits": 1, "misses": 0, "two_state_hits": 1, "two_state_misses": 0}
+    runs = [probe(repo_root / "src") for _ in range(2)]
     assert runs[1] == loaded, runs
     # With NUMBA_CACHE_DIR set, the kernels are cached under their path inside the package and
     # their sources' contents (ode.cache.PackageCacheLocator): a copy of the same sources at
@@ -119,16 +125,10 @@ def test_kernels_load_from_cache_in_a_new_process(tmp_path, repo_root):
         else:
             shutil.copy2(source, copy / part)
     cache = os.environ.get("NUMBA_CACHE_DIR")
-    sources = [copy / "src"]
-    if cache is None:  # the in-tree caches above: first fill a cache directory from here
+    if cache is None:  # the runs above used the in-tree caches: first fill a cache directory
         cache = str(tmp_path / "numba-cache")
-        sources.insert(0, repo_root / "src")
-    for src in sources:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(src))
-        out = subprocess.run([sys.executable, "-c", _CACHE_PROBE], capture_output=True,
-                             text=True, check=True, env=env, cwd=tmp_path)
-        runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
-    assert runs[-1] == loaded, runs
+        probe(repo_root / "src", NUMBA_CACHE_DIR=cache)
+    assert probe(copy / "src", NUMBA_CACHE_DIR=cache) == loaded
 
 
 def test_kernel_cache_is_keyed_on_every_file_of_the_engine(tmp_path):

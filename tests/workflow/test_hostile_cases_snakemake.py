@@ -165,6 +165,7 @@ def test_a_fitted_system_without_a_rest_state_stops_before_its_sweeps(workflow_c
     # the file as the workflow names it, relative to its root
     assert f"{path.relative_to(workflow_copy)}: key `systems.1.backlash` (system E, the fit of " \
         "order 7)" in log, log
+    assert f"{path}: key" not in log, log
     assert "linear_beyond" in log
     assert not list((workflow_copy / "results" / "hostile").glob("sweep/E/**/*.parquet"))
 

@@ -260,6 +260,39 @@ def get_all_targets():
     return PLAN.all_targets()
 
 
+def warm_kernels_if_cold():
+    """The numba kernels of the run's cases compiled once, before the jobs fan out, where the
+    cache holds none of this engine (replicate.study.kernels); a failure leaves it to the jobs.
+    """
+    import subprocess
+    import sys
+
+    from replicate.study.kernels import cold
+
+    if not cold():
+        return
+    logger.info(
+        "numba's cache holds no kernel of this engine: compiling them once before the "
+        "jobs start (replicate.study.kernels)"
+    )
+    cases = [PLAN.case_file(name) for name in PLAN.cases]
+    command = [
+        sys.executable,
+        "-m",
+        "replicate.study.kernels",
+        "--root",
+        str(WORKFLOW_ROOT),
+    ]
+    done = subprocess.run(
+        [*command, *cases], capture_output=True, text=True, check=False
+    )
+    if done.returncode != 0:
+        logger.warning(
+            f"the kernels' warm-up failed (exit {done.returncode}; the jobs compile what they "
+            f"need): {done.stdout[-2000:]}{done.stderr[-2000:]}"
+        )
+
+
 # What produced a job's tables (replicate.io.set_provenance; the job adds the package version
 # and the commit, so that a new commit reruns nothing).
 def get_provenance(wildcards):

@@ -25,7 +25,8 @@ import hashlib
 from pathlib import Path
 
 from numba.core import config as numba_config
-from numba.core.caching import CompileResultCacheImpl, FunctionCache, UserProvidedCacheLocator
+from numba.core.caching import (CompileResultCacheImpl, FunctionCache, IndexDataCacheFile,
+                                 UserProvidedCacheLocator)
 
 from replicate import _numba as _numba_module
 from replicate._numba import jit
@@ -44,8 +45,11 @@ class PackageCacheLocator(UserProvidedCacheLocator):
     path inside the package and a digest of its contents, where numba's own locator takes a
     digest of the file's absolute directory. A checkout and an installed copy of the same
     sources then share one cache (``.ci/run`` warms it once for both); files of different
-    contents never share a directory, so two versions of the package do not evict each other's
-    entries. Files outside the package, or no ``NUMBA_CACHE_DIR``: numba's own locators."""
+    contents never share a directory, and each key of a kernel has an index file of its own
+    (:class:`DependencyAwareCache`), so two versions of the package do not evict each other's
+    entries (a numba upgrade still does). Every version of a file leaves a directory behind.
+    Files outside the directory that holds the package, or no ``NUMBA_CACHE_DIR``: numba's own
+    locators."""
 
     def __init__(self, py_func, py_file):
         super().__init__(py_func, py_file)
@@ -70,18 +74,31 @@ class _PackageCacheImpl(CompileResultCacheImpl):
 class DependencyAwareCache(FunctionCache):
     """numba's on-disk cache, invalidated also when one of ``dependencies`` changes.
 
-    The index key carries a digest of the dependencies' contents (see the module docstring);
-    the entries are located by :class:`PackageCacheLocator`.
+    The index key carries a digest of the dependencies' contents (see the module docstring),
+    and so does the name of the index file: each key has an index of its own. numba's index
+    holds every key of a function, and two processes that save different keys at once can
+    both take the same data file number, so that one key's entry names the other's machine
+    code (``IndexDataCacheFile.save`` reads, numbers and rewrites the index without a lock);
+    writers of one key write the same bytes. ``key_parts``: what else tells apart the entries
+    of one function (the bound model functions of a 2-state kernel). The entries are located by
+    :class:`PackageCacheLocator`.
     """
 
     _impl_class = _PackageCacheImpl
 
-    def __init__(self, py_func, dependencies):
+    def __init__(self, py_func, dependencies, key_parts=()):
         super().__init__(py_func)
         digest = hashlib.sha256()
         for path in dependencies:
-            digest.update(Path(path).read_bytes())
+            content = Path(path).read_bytes()
+            digest.update(f"{Path(path).name}:{len(content)}:".encode())
+            digest.update(content)
         self._dependency_digest = digest.hexdigest()
+        file_digest = hashlib.sha256(repr((self._dependency_digest, *key_parts)).encode())
+        self._cache_file = IndexDataCacheFile(
+            cache_path=self._cache_path,
+            filename_base=f"{self._impl.filename_base}-{file_digest.hexdigest()[:16]}",
+            source_stamp=self._impl.locator.get_source_stamp())
 
     def _index_key(self, sig, codegen):
         return super()._index_key(sig, codegen) + (self._dependency_digest,)

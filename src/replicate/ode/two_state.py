@@ -272,6 +272,9 @@ def _cell_sources(functions) -> tuple[list[str], list[str]]:
     names, paths = [], set()
     for func in functions:
         py_func = func.py_func
+        if py_func.__closure__ is not None:  # its captured values would not be in the key
+            raise ValueError(f"a model function bound into a 2-state kernel must be defined at "
+                             f"module level, got the closure {py_func.__qualname__!r}")
         names.append(f"{py_func.__module__}.{py_func.__qualname__}")
         package = py_func.__module__.rpartition(".")[0]
         init = getattr(sys.modules.get(package), "__file__", None) if package else None
@@ -284,7 +287,8 @@ def _cell_sources(functions) -> tuple[list[str], list[str]]:
 
 def _inside_package(path: str) -> str:
     """``path`` relative to the directory that holds the top-level package it lies in (the
-    same for a checkout and an installed copy); ``path`` itself outside every imported one."""
+    outermost directory with an ``__init__.py`` above it: the same for a checkout and an
+    installed copy); ``path`` itself where no package holds it."""
     resolved = Path(path).resolve()
     for parent in resolved.parents:
         init = parent / "__init__.py"
@@ -307,8 +311,9 @@ def _stable_cells(functions) -> tuple:
     for path in paths:
         # the path inside the package, not the absolute one: a checkout and an installed copy
         # of the same sources share the cache (ode.cache.PackageCacheLocator)
-        digest.update(_inside_package(path).encode())
-        digest.update(Path(path).read_bytes())
+        content = Path(path).read_bytes()
+        digest.update(f"{_inside_package(path)}:{len(content)}:".encode())
+        digest.update(content)
     return tuple(names), digest.hexdigest()
 
 
@@ -317,8 +322,9 @@ class _BoundCache(DependencyAwareCache):
     :func:`_stable_cells` instead of their pickled form (see the module docstring)."""
 
     def __init__(self, py_func, dependencies, functions):
-        super().__init__(py_func, dependencies)
-        self._cells = _stable_cells(functions)
+        cells = _stable_cells(functions)
+        super().__init__(py_func, dependencies, key_parts=cells)
+        self._cells = cells
 
     def _index_key(self, sig, codegen):
         codebytes = self._py_func.__code__.co_code
