@@ -285,8 +285,13 @@ def tiny_build(tmp_path_factory) -> Path:
 @pytest.fixture
 def tiny_build_copy(tiny_build, tmp_path) -> Path:
     """A copy of :func:`tiny_build` (results, logs and Snakemake's records: nothing to do)."""
+    return _copy_built(tiny_build, tmp_path)
+
+
+def _copy_built(workdir: Path, tmp_path: Path) -> Path:
+    """A copy of a built workflow directory, Snakemake's records included, at ``tmp_path/wf``."""
     dest = tmp_path / "wf"
-    shutil.copytree(tiny_build, dest, symlinks=True)
+    shutil.copytree(workdir, dest, symlinks=True)
     return dest
 
 
@@ -354,6 +359,4 @@ def tiny_study(tmp_path_factory) -> tuple[Path, str]:
 @pytest.fixture
 def tiny_study_copy(tiny_study, tmp_path) -> Path:
     """A copy of :func:`tiny_study` (results, logs and Snakemake's records: nothing to do)."""
-    dest = tmp_path / "wf"
-    shutil.copytree(tiny_study[0], dest, symlinks=True)
-    return dest
+    return _copy_built(tiny_study[0], tmp_path)

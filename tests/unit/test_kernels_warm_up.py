@@ -17,7 +17,8 @@ PACKAGE = Path(replicate.__file__).resolve().parent
 
 
 def _index_dir(cache: Path) -> Path:
-    # where replicate.ode.cache.PackageCacheLocator puts the general kernel's entries
+    # where replicate.ode.cache.PackageCacheLocator puts the general kernel's entries (written
+    # out here, not taken from the function both use, so that a change of the layout shows)
     api = PACKAGE / "ode" / "api.py"
     return cache / "replicate" / "ode" / f"api_{hashlib.sha256(api.read_bytes()).hexdigest()[:16]}"
 

@@ -30,14 +30,11 @@ from numba.core.caching import (CompileResultCacheImpl, FunctionCache, IndexData
 
 from replicate import _numba as _numba_module
 from replicate._numba import jit
+from replicate.settings.paths import kernel_cache_dir
 
 #: Every file of the engine package, and the module that sets numba's flags.
 CORE_FILES = (*sorted(str(p) for p in Path(__file__).resolve().parent.glob("*.py")),
               _numba_module.__file__)
-
-
-#: The directory holding the ``replicate`` package (a checkout's ``src/``, or site-packages).
-_PACKAGE_PARENT = Path(__file__).resolve().parents[2]
 
 
 class PackageCacheLocator(UserProvidedCacheLocator):
@@ -53,16 +50,11 @@ class PackageCacheLocator(UserProvidedCacheLocator):
 
     def __init__(self, py_func, py_file):
         super().__init__(py_func, py_file)
-        inside = Path(py_file).resolve().relative_to(_PACKAGE_PARENT)
-        digest = hashlib.sha256(Path(py_file).read_bytes()).hexdigest()[:16]
-        self._cache_path = str(Path(numba_config.CACHE_DIR, *inside.parent.parts,
-                                    f"{inside.stem}_{digest}"))
+        self._cache_path = str(kernel_cache_dir(numba_config.CACHE_DIR, py_file))
 
     @classmethod
     def from_function(cls, py_func, py_file):
-        try:
-            Path(py_file).resolve().relative_to(_PACKAGE_PARENT)
-        except ValueError:
+        if not numba_config.CACHE_DIR or kernel_cache_dir(".", py_file) is None:
             return None
         return super().from_function(py_func, py_file)
 

@@ -64,3 +64,20 @@ def rebuild_hint(path: str | Path) -> str:
             "rerun"
         )
     return "it is an input of the workflow: restore it (e.g. `git checkout -- <file>`)"
+
+
+def kernel_cache_dir(cache_dir: str | Path, py_file: str | Path) -> Path | None:
+    """Where the package's compiled kernels of the source file ``py_file`` are cached inside the
+    kernel cache directory ``cache_dir`` (``NUMBA_CACHE_DIR``): under the file's path inside the
+    package and a digest of its contents (``replicate.ode.cache.PackageCacheLocator``, and the
+    workflow's check for a cold cache, ``replicate.study.kernels.cold``); None for a file
+    outside the directory that holds the package."""
+    import hashlib
+
+    source = Path(py_file).resolve()
+    try:
+        inside = source.relative_to(_PACKAGE.parent)
+    except ValueError:
+        return None
+    digest = hashlib.sha256(source.read_bytes()).hexdigest()[:16]
+    return Path(cache_dir, *inside.parent.parts, f"{inside.stem}_{digest}")

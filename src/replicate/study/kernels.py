@@ -46,13 +46,12 @@ def cold() -> bool:
     :class:`replicate.ode.cache.PackageCacheLocator` gives the kernel's file; else numba's
     ``__pycache__`` beside it. ``False`` where neither can be told (a read-only ``__pycache__``
     sends numba's cache elsewhere): the jobs then compile on their own, as without the check."""
-    import hashlib
+    from replicate.settings.paths import kernel_cache_dir
 
     api = _PACKAGE / "ode" / "api.py"
     cache_dir = os.environ.get("NUMBA_CACHE_DIR")
     if cache_dir:
-        digest = hashlib.sha256(api.read_bytes()).hexdigest()[:16]
-        where = Path(cache_dir, _PACKAGE.name, "ode", f"api_{digest}")
+        where = kernel_cache_dir(cache_dir, api)
     else:
         where = api.parent / "__pycache__"
         if where.exists() and not os.access(where, os.W_OK):
