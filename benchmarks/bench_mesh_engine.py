@@ -17,7 +17,11 @@ Runs, all in this process, each the smallest CPU time (``time.process_time``) of
   the specialised 2-state kernel (the default) or the general one (``specialise=False``);
   ``bare`` = the mesh field without events, extrema or time inside; ``instrumented`` = as the
   sweep's ``mesh_outcome`` calls it (events D = -/+ b, extrema of D on the dense output, the
-  time inside the gap). The fast and general runs are checked bitwise equal.
+  time inside the gap), its crossings landed on (``event_mode = "land"``); ``marked`` = the
+  same with the crossings marked on the dense output (``"mark"``), as the sweeps integrate the
+  smooth fields (B, C; A's events are kinks and are landed on). The fast and general runs are
+  checked bitwise equal, and the marked run's samples bitwise the bare run's (the same steps).
+  ``sweep_over_plain``: the instrumented run the sweeps make (landed for A, marked for B, C).
 * Python cost per call: ``integrate_periods`` as ``mesh_outcome`` calls it but for one
   recorded period (``call``), the kernel it calls, called directly with arguments prepared
   once (``kernel``), and their difference (``python``: the wrapper's validation, allocation,
@@ -184,21 +188,27 @@ def measure(case, system, omega, repeats, n_transient, plain_loops):
     mesh = mesh_model(case, system, omega)
     n_periods = n_transient + N_RECORD
 
-    def run(field_, instrumented, specialise):
+    def run(field_, instrumented, specialise, options=OPTIONS):
         extra = (dict(extremum_component=0, max_extrema=16 * N_RECORD,
                       inside_signs=CONTACT_LOSS_SIGNS) if instrumented else {})
         return integrate_periods(field_, Z0, n_transient=n_transient, n_record=N_RECORD,
-                                 options=OPTIONS, specialise=specialise, **extra)
+                                 options=options, specialise=specialise, **extra)
 
     row = {"system": system, "omega": omega, "periods": n_periods}
     runs = {}
-    for name, field_, instrumented in (("bare", bare(mesh), False),
-                                       ("instrumented", mesh, True)):
+    marking = replace(OPTIONS, event_mode="mark")
+    for name, field_, instrumented, options in (("bare", bare(mesh), False, OPTIONS),
+                                                ("instrumented", mesh, True, OPTIONS),
+                                                ("marked", mesh, True, marking)):
         for path, specialise in (("fast", True), ("general", False)):
-            runs[path, name] = run(field_, instrumented, specialise)
-            row[f"{path}_{name}_s"] = _cpu(lambda: run(field_, instrumented, specialise),
-                                           repeats)
+            runs[path, name] = run(field_, instrumented, specialise, options)
+            row[f"{path}_{name}_s"] = _cpu(
+                lambda: run(field_, instrumented, specialise, options), repeats)
         row[f"{name}_bitwise_fast_general"] = _same(runs["fast", name], runs["general", name])
+    row["marked_samples_bitwise_bare"] = bool(np.array_equal(runs["fast", "marked"].poincare,
+                                                             runs["fast", "bare"].poincare))
+    row["events_marked"] = runs["fast", "marked"].n_events
+    row["rhs_marked_over_bare"] = runs["fast", "marked"].n_rhs / runs["fast", "bare"].n_rhs
     row["steps_bare"] = runs["fast", "bare"].n_steps
     row["steps_instrumented"] = runs["fast", "instrumented"].n_steps
     row["events_instrumented"] = runs["fast", "instrumented"].n_events
@@ -219,7 +229,9 @@ def measure(case, system, omega, repeats, n_transient, plain_loops):
         row["plain_s"] = _cpu(lambda: loop(*args), repeats)
         for key in [k for k in row if k.endswith("_s") and k != "plain_s"]:
             row[key.replace("_s", "_over_plain")] = row[key] / row["plain_s"]
-    for name in ("bare", "instrumented"):
+        row["sweep_over_plain"] = row["fast_instrumented_over_plain" if system == "A"
+                                      else "fast_marked_over_plain"]
+    for name in ("bare", "instrumented", "marked"):
         row[f"general_over_fast_{name}"] = row[f"general_{name}_s"] / row[f"fast_{name}_s"]
     for key in [k for k in row if k.endswith("_s")]:
         row[key.replace("_s", "_us_per_period")] = row[key] / n_periods * 1e6
@@ -264,9 +276,11 @@ def _prepared(mesh, z0, specialise):
     arguments = (mesh.n_events, mesh.n_observables, mesh.params, z0.copy(), 0.0, mesh.period,
                  1, 0, 1, OPTIONS.as_array(), 0, 0, np.array(CONTACT_LOSS_SIGNS), samples,
                  out_float, out_int, 16, 0)
-    if specialise:
-        return api.two_state_kernel(*field_functions(mesh)), arguments
-    return api.integrate_kernel(), (function_values(mesh), *arguments)
+    kernel = (api.two_state_kernel(*field_functions(mesh)) if specialise
+              else api.integrate_kernel())
+    # both kernels take the field's functions as values first (the 2-state one for its rare
+    # paths, see replicate.ode.two_state)
+    return kernel, (function_values(mesh), *arguments)
 
 
 def main():

@@ -5,7 +5,8 @@ functions bound at compile time, the step loop fused with the sampling and the r
 ``specialise=False`` forces the general kernel. The two do the same arithmetic in the same
 order, so every field of their trajectories must be bitwise equal: samples, sample times, end
 state and time, located extrema, component range, observables, time inside the gap, the event
-log and every counter, on the mesh equations of System A (kinked: its events are kinks), B
+log and every counter, in both event modes (landed on and marked on the dense output), on the
+mesh equations of System A (kinked: its events are kinks), B
 (smooth polynomial) and C (smoothed dead zone) over a sweep of Omega, and on failures (a step
 that falls below the smallest step, too many steps, a state-bound divergence). The general
 kernel is itself held to closed forms and scipy in ``test_integrate.py``.
@@ -70,13 +71,17 @@ def sweep_call(field_, z0, options=SWEEP, **kw):
 
 
 @pytest.mark.parametrize("case_name, system", SYSTEMS)
+@pytest.mark.parametrize("event_mode", ["land", "mark"])
 def test_the_2_state_kernel_gives_the_general_kernels_trajectory_bitwise(cases, case_name,
-                                                                        system):
+                                                                        system, event_mode):
+    """In both event modes: the sweeps land on System A's kinks and mark the crossings of the
+    smooth fields (``sweep.integrator_options``); each mode on every field here."""
+    options = replace(SWEEP, event_mode=event_mode)
     events_seen = 0
     for omega in OMEGAS:
         mesh = mesh_model(cases[case_name], system, omega)
-        assert uses_two_state_path(mesh, SWEEP)
-        fast, general = sweep_call(mesh, [0.1, 0.0])
+        assert uses_two_state_path(mesh, options)
+        fast, general = sweep_call(mesh, [0.1, 0.0], options=options)
         assert fast.ok and general.ok, (omega, fast.message, general.message)
         assert differences(fast, general) == [], omega
         events_seen += fast.n_logged_events
@@ -117,9 +122,15 @@ def test_sampling_and_windows_agree_bitwise(cases, case_name, system):
 ])
 def test_failures_agree_bitwise(cases, case_name, system, failure, options):
     mesh = mesh_model(cases[case_name], system, 1.5)
-    fast, general = sweep_call(mesh, [0.1, 0.0], options=options)
-    assert fast.status == failure, fast.message
-    assert differences(fast, general) == []
+    for event_mode in ("land", "mark"):
+        options = replace(options, event_mode=event_mode)
+        if failure == STATUS_STEP_UNDERFLOW and event_mode == "mark":
+            # B's marked steps never need to shrink below 0.05 after the automatic first step
+            # (its landed ones do): a first step of 1 is rejected below it at once
+            options = replace(options, first_step=1.0)
+        fast, general = sweep_call(mesh, [0.1, 0.0], options=options)
+        assert fast.status == failure, (event_mode, fast.message)
+        assert differences(fast, general) == [], event_mode
     assert fast.n_samples < 20 and np.isnan(fast.samples[-1]).all()
 
 

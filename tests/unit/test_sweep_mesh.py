@@ -181,3 +181,35 @@ def test_equations_setting_is_validated_and_its_default_is_the_schemas(repo_root
     setting = schema["$defs"]["sweep_resolution"]["properties"]["equations"]
     assert setting["enum"] == list(sweep.EQUATIONS)
     assert setting["default"] == sweep.SweepResolution.from_mapping({}).equations == "mesh"
+
+
+def test_the_mesh_path_marks_crossings_only_where_the_field_is_smooth_across_them(case):
+    """System A's kinks and the smoothed dead zone's corner bands are landed on, the
+    polynomial's crossings only marked (``sweep.mesh_event_mode``)."""
+    from replicate.physics import backlash_family as bf
+
+    modes = {kind: cls.corner_at_contact for kind, cls in bf.KINDS.items()}
+    assert modes == {"piecewise_linear": True, "smoothed_dead_zone": True,
+                     "polynomial": False, "tabulated": False}
+    for system, mode in (("A", "land"), ("B", "mark")):
+        assert sweep.mesh_event_mode(sweep.sweep_field(case, system, 1.0)) == mode
+
+
+@pytest.mark.parametrize("omega", [0.5, 1.11, 1.5, 2.0])
+def test_marked_crossings_leave_system_bs_mesh_points_as_landed_ones(case, omega,
+                                                                     monkeypatch):
+    """B's mesh points with the crossings of D = -/+ b marked (the sweeps' way) against the
+    same points with the steps landed on them: the same class and period, and D's samples, its
+    extremes and the contact-loss fraction within the integration error (rtol 1e-6)."""
+    res = replace(RESOLUTION, equations="mesh")
+    marked = sweep.independent_point(case, "B", omega, res)
+    monkeypatch.setattr(sweep, "mesh_event_mode", lambda field: "land")
+    landed = sweep.independent_point(case, "B", omega, res)
+    assert marked["status"] == landed["status"] == 0
+    assert (marked["motion_class"], marked["period"]) == (landed["motion_class"],
+                                                          landed["period"])
+    assert marked["motion_class"] == "periodic"
+    np.testing.assert_allclose(marked["poincare_d"], landed["poincare_d"], rtol=0, atol=1e-5)
+    for name in ("max_abs_d", "min_d", "contact_loss_fraction", "largest_lyapunov"):
+        assert marked[name] == pytest.approx(landed[name], abs=1e-5), name
+    assert marked["poincare_d"] != landed["poincare_d"]  # the steps did change

@@ -86,6 +86,7 @@ from replicate.physics.model import (
     axial_transition,
     backlash_model,
     events_are_kinks,
+    lands_on_contact,
     full_state,
     mesh_field_from,
     mesh_state,
@@ -386,12 +387,30 @@ def simulate_point(
     return simulate_point_full(field, initial_state, n_transient, resolution, thresholds)
 
 
-def integrator_options(resolution: SweepResolution) -> IntegratorOptions:
-    """The adaptive integrator's options of a sweep point at ``resolution``."""
+def integrator_options(resolution: SweepResolution, event_mode: str = "land") -> IntegratorOptions:
+    """The adaptive integrator's options of a sweep point at ``resolution``; ``event_mode``:
+    what a crossing of the contact boundaries does to the steps (the mesh path's is
+    :func:`mesh_event_mode`)."""
     return IntegratorOptions(
         rtol=resolution.rtol, atol=resolution.atol, state_bound=resolution.state_bound,
-        method=resolution.method,
+        method=resolution.method, event_mode=event_mode,
     )
+
+
+def mesh_event_mode(field: VectorField) -> str:
+    """How the mesh path integrates the crossings of ``D = -/+ b`` of ``field``'s point.
+
+    The steps end on them (``land``) where the backlash function turns a corner there (System
+    A's kinks, the smoothed dead zone: ``model.lands_on_contact``), so that no step straddles
+    one. Elsewhere (B, E, a table) the field is smooth across them and they only measure
+    contact loss: they are marked on the dense output of the steps a run without events takes
+    (``mark``, :mod:`replicate.ode.events`), with no re-taken steps
+    (``benchmarks/bench_mesh_engine.py``). The mesh path reads D's extremes on the dense output
+    too, so its measurements do not depend on where the steps end. The 6-state integrations
+    (the full path, and X5's records on the mesh path) keep landing: the full path reads max
+    |D| at step ends, which the baselines of ``tests/reference/test_sweep_regression.py``
+    pin."""
+    return "land" if lands_on_contact(field.params) else "mark"
 
 
 def _record_failure(traj, events_are_kinks: bool, maxima: bool = True) -> tuple[int, str] | None:
@@ -604,7 +623,7 @@ def _settle(mesh, z, t, max_periods, field, resolution, thresholds, full_periods
         max_period=thresholds.max_period, stop_rtol=resolution.transient_stop_rtol,
         period_rtol=thresholds.period_rtol,
         full_periods=max_periods if full_periods is None else full_periods,
-        options=integrator_options(resolution), tiny=thresholds.tiny,
+        options=integrator_options(resolution, mesh_event_mode(field)), tiny=thresholds.tiny,
         # a window keeps no maxima (only D's extremes, for the amplitude)
         failed=lambda traj: _record_failure(traj, _piecewise(field), maxima=False))
 
@@ -654,7 +673,7 @@ def _mesh_record(mesh, z, t0, n_transient, periods_before, field, resolution, th
     """The mesh outcome of a record after ``n_transient`` periods (integrated here) from
     ``(t0, z)``, ``periods_before`` periods into the point's transient."""
     omega = float(field.params[I_OMEGA])
-    options = integrator_options(resolution)
+    options = integrator_options(resolution, mesh_event_mode(field))
     n_record = record_periods(omega, resolution)
     # D's extremes are located on the dense output (extremum_component 0), so they are exact;
     # the full path takes them at step ends and samples, which can miss them by |D''| h^2 / 8
@@ -694,6 +713,8 @@ def _mesh_point_fields(field: VectorField, y0: np.ndarray, n_transient: int,
     the axial exponents and the class."""
     p = field.params
     omega = float(p[I_OMEGA])
+    # the 6-state records of X5 are integrated as on the full path (a chaotic point's X5 is
+    # the full path's, bitwise); only the mesh integrations mark their crossings
     options = integrator_options(resolution)
     n_record = record_periods(omega, resolution)
     d_samples = np.asarray(outcome["d_samples"], dtype=np.float64)

@@ -13,6 +13,15 @@ the method is kept for fields that are only piecewise smooth. The side of each e
 explicitly (it flips at a located crossing, :func:`cross`), so a landing a rounding error
 short of the surface is not found again. Limitation: a surface crossed twice inside one step (a
 graze shorter than a step) is not seen, as in any sign-change event detector.
+
+Where the field is smooth across the surfaces (``event_mode = "mark"``, e.g. the contact
+boundaries ``D = -/+ b`` of a polynomial backlash, which only measure contact loss), landing
+buys nothing: the method's order is not at stake, and each landing costs about three re-taken
+steps. There the accepted step is kept and each crossing inside it is located on its dense
+output (:func:`mark_crossings`, the same root solver), in time order, with the time inside
+split at the crossings. The steps are then those of a run without events, and a crossing time
+is as accurate as the dense output (order 4 for DOPRI5, 7 for DOP853) instead of to
+``event_tol``.
 """
 
 from __future__ import annotations
@@ -22,7 +31,8 @@ from replicate.ode.augmented import event_count
 from replicate.ode.contract import EPS
 from replicate.ode.dense import prepare_dense
 from replicate.ode.roots import event_root, secant_beyond
-from replicate.ode.workspace import CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOGGED_EVENTS
+from replicate.ode.workspace import (CNT_EVENTS, CNT_EVENTS_UNCONVERGED, CNT_LOGGED_EVENTS,
+                                     TOT_TIME_INSIDE)
 
 #: Re-taken steps per crossing before the landing is accepted as it is (counted as unconverged).
 MAX_LANDING_ITERATIONS = 8
@@ -108,3 +118,49 @@ def cross(side, counters, event_times, event_codes, record, t, index):
             event_times[count] = t
             event_codes[count] = (index + 1) if side[index] > 0.0 else -(index + 1)
         counters[CNT_LOGGED_EVENTS] = count + 1
+
+
+@engine_jit(inline="always")
+def _inside(side, inside_signs):
+    """Whether the sides are those of ``inside_signs`` (0: either side); False without signs."""
+    inside = inside_signs.shape[0] > 0
+    for i in range(inside_signs.shape[0]):
+        inside = inside and (inside_signs[i] == 0.0 or side[i] == inside_signs[i])
+    return inside
+
+
+@engine_jit(inline="always")  # so that a kernel can hand it bound functions (two_state.py)
+def mark_crossings(rhs, events, p, method, mode, n, n_events, t, h, event_tol, y, y_new, k,
+                   dense, y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe, g_buf, side,
+                   record, inside_signs, totals, event_times, event_codes):
+    """The crossings inside the accepted step ``[t, t + h]`` (``event_mode = "mark"``), which
+    is kept: each event that changed side is located on the step's dense output and crossed
+    (:func:`cross`) in time order; in a recorded window the time inside is added piece by
+    piece between the crossings. Call once the step is accepted, before ``g_old`` takes the
+    new values; the other arguments as in :func:`first_crossing`."""
+    prepare_dense(rhs, p, method, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf, f_buf,
+                  counters)
+    tol_theta = max(event_tol, 4.0 * EPS * abs(t + h)) / h
+    theta_done = 0.0
+    while True:
+        first, theta_first = -1, 2.0
+        for i in range(event_count(mode, n_events)):  # an event crossed drops out: its side flips
+            gi = g_new[i]
+            if gi != 0.0 and sign(gi) != side[i]:
+                fa = g_old[i]
+                if fa * side[i] <= 0.0:
+                    theta = 0.0  # already on the surface at the start of the step
+                else:
+                    theta = event_root(events, p, mode, n, n_events, method, t, h, i, fa, gi,
+                                       tol_theta, dense, y_stage, g_probe, x_buf, g_buf)
+                if theta < theta_first:
+                    theta_first, first = theta, i
+        if first < 0:
+            break
+        theta_first = max(theta_first, theta_done)
+        if record and _inside(side, inside_signs):
+            totals[TOT_TIME_INSIDE] += (theta_first - theta_done) * h
+        cross(side, counters, event_times, event_codes, record, t + theta_first * h, first)
+        theta_done = theta_first
+    if record and _inside(side, inside_signs):
+        totals[TOT_TIME_INSIDE] += (1.0 - theta_done) * h

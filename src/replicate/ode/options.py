@@ -22,7 +22,14 @@ OPT_STATE_BOUND = 5
 OPT_MAX_STEPS = 6
 OPT_EVENT_TOL = 7
 OPT_METHOD = 8  # index into METHOD_NAMES
-N_OPTIONS = 9
+OPT_EVENT_MODE = 9  # index into EVENT_MODES
+N_OPTIONS = 10
+
+#: What a crossing of an event surface does to the steps (:mod:`replicate.ode.events`):
+#: ``land``: the step is re-taken to end on it (a kink of the field: no step straddles it);
+#: ``mark``: it is located on the dense output of the accepted step, which is kept (a surface
+#: the field is smooth across, where the crossing is only measured).
+EVENT_MODES = ("land", "mark")
 
 
 @dataclass(frozen=True)
@@ -35,7 +42,12 @@ class IntegratorOptions:
     state component beyond it ends the run (``STATUS_STATE_BOUND``); ``max_steps``: accepted
     steps per call; ``event_tol``: tolerance on a located crossing time (absolute; at least
     4 eps |t| is used); ``method``: the Runge-Kutta pair, ``"dopri5"`` (Dormand-Prince 5(4)) or
-    ``"dop853"`` (Dormand-Prince 8(5,3), fewer steps at tight tolerances).
+    ``"dop853"`` (Dormand-Prince 8(5,3), fewer steps at tight tolerances); ``event_mode``: what
+    a crossing of an event surface does (:data:`EVENT_MODES`): ``"land"`` re-takes the step to
+    end on it, for surfaces where the field has a kink; ``"mark"`` locates it on the dense output
+    of the accepted step and keeps the step, for surfaces the field is smooth across (the
+    crossing times, the event log and the time inside are then measured to the dense output's
+    accuracy, and the steps are those of a run without events).
     """
 
     rtol: float = 1e-9
@@ -47,6 +59,7 @@ class IntegratorOptions:
     max_steps: int = 50_000_000
     event_tol: float = 1e-13
     method: str = "dopri5"
+    event_mode: str = "land"
 
     def __post_init__(self):
         require(self.rtol, "rtol", lambda v: 100 * EPS <= v < 1.0, f"in [{100 * EPS:.3g}, 1)")
@@ -61,6 +74,9 @@ class IntegratorOptions:
         require(self.event_tol, "event_tol", lambda v: 0.0 < v < math.inf, "> 0 and finite")
         if not isinstance(self.method, str) or self.method not in METHOD_NAMES:
             raise ValueError(f"`method` must be one of {METHOD_NAMES}, got {self.method!r}")
+        if not isinstance(self.event_mode, str) or self.event_mode not in EVENT_MODES:
+            raise ValueError(f"`event_mode` must be one of {EVENT_MODES}, got "
+                             f"{self.event_mode!r}")
 
     def as_array(self) -> np.ndarray:
         """The options packed for the kernels (layout: the ``OPT_*`` indices)."""
@@ -74,6 +90,7 @@ class IntegratorOptions:
         out[OPT_MAX_STEPS] = float(self.max_steps)
         out[OPT_EVENT_TOL] = self.event_tol
         out[OPT_METHOD] = float(METHOD_NAMES.index(self.method))
+        out[OPT_EVENT_MODE] = float(EVENT_MODES.index(self.event_mode))
         return out
 
 
@@ -83,6 +100,12 @@ def step_settings(options):
     max_steps, event_tol, state_bound)``."""
     return (options[OPT_RTOL], options[OPT_ATOL], options[OPT_MIN_STEP], options[OPT_MAX_STEP],
             options[OPT_MAX_STEPS], options[OPT_EVENT_TOL], options[OPT_STATE_BOUND])
+
+
+@engine_jit(inline="always")
+def marks_events(options):
+    """Whether the packed ``options`` mark crossings instead of landing on them."""
+    return options[OPT_EVENT_MODE] != 0.0
 
 
 def check_options(options) -> IntegratorOptions:

@@ -54,8 +54,8 @@ from replicate.ode.controller import (
     rejected_step,
     step_towards,
 )
-from replicate.ode.events import cross, first_crossing, next_landing, sign
-from replicate.ode.options import OPT_FIRST_STEP, OPT_METHOD, step_settings
+from replicate.ode.events import cross, first_crossing, mark_crossings, next_landing, sign
+from replicate.ode.options import OPT_FIRST_STEP, OPT_METHOD, marks_events, step_settings
 from replicate.ode.recording import locate_extremum
 from replicate.ode.tableau import (STAGE_ROWS, local_error, stage_argument, stage_time,
                                    store_stage)
@@ -126,6 +126,7 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
     record, component = rec.settings[SET_RECORDING] != 0, rec.settings[SET_COMPONENT]
     log_minima = rec.settings[SET_LOG_MINIMA]
     rtol, atol, min_step, max_step, max_steps, event_tol, bound = step_settings(options)
+    mark = marks_events(options)
     size, parts, core = y.shape[0], trajectories(mode), core_size(mode, n)
     t, h = scalars[S_T], scalars[S_H]
     log_err_old, rejected_last = math.log(scalars[S_ERR_OLD]), scalars[S_REJECTED] > 0.0
@@ -172,7 +173,7 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
             crossing = False
             for i in range(g_new.shape[0]):
                 crossing = crossing or (g_new[i] != 0.0 and sign(g_new[i]) != side[i])
-            if first < 0 and math.isfinite(err) and crossing:
+            if first < 0 and math.isfinite(err) and crossing and not mark:
                 first, theta = first_crossing(rhs, events, p, method, mode, n, n_events, t,
                                               h_trial, event_tol, y, y_new, k, dense, y_stage,
                                               x_buf, f_buf, counters, g_old, g_new,
@@ -215,6 +216,7 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
         if not finite or big > bound:
             status = STATUS_STATE_BOUND if finite else STATUS_NONFINITE
             break
+        marked = mark and crossing  # crossings inside the kept step: mark_crossings below
         if record:  # what the recorder takes of the step (state mode)
             if component >= 0:
                 s0, s1 = k[0, component], k[fsal, component]
@@ -232,9 +234,14 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
             inside = inside_signs.shape[0] > 0
             for i in range(inside_signs.shape[0]):
                 inside = inside and (inside_signs[i] == 0.0 or side[i] == inside_signs[i])
-            totals[TOT_TIME_INSIDE] += h_cur if inside else 0.0
+            totals[TOT_TIME_INSIDE] += h_cur if inside and not marked else 0.0
             totals[TOT_TIME_RECORDED] += h_cur
-        for i in range(g_new.shape[0]):
+        if marked:
+            mark_crossings(rhs, events, p, method, mode, n, n_events, t, h_cur, event_tol, y,
+                           y_new, k, dense, y_stage, x_buf, f_buf, counters, g_old, g_new,
+                           ws.g_probe, g_buf, side, record, inside_signs, totals, event_times,
+                           event_codes)
+        for i in range(g_new.shape[0]):  # (none left to cross after mark_crossings)
             if g_new[i] != 0.0 and sign(g_new[i]) != side[i]:
                 cross(side, counters, event_times, event_codes, record, t + h_cur, i)
             g_old[i] = g_new[i]

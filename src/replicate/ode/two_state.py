@@ -54,8 +54,8 @@ from replicate.ode.cache import CORE_FILES, DependencyAwareCache
 from replicate.ode.contract import EPS, STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_STATE_BOUND
 from replicate.ode.contract import STATUS_SUCCESS
 from replicate.ode.controller import LOG_ERR_FLOOR, next_step, rejected_step, step_towards
-from replicate.ode.events import cross, first_crossing, next_landing, sign
-from replicate.ode.options import step_settings
+from replicate.ode.events import cross, first_crossing, mark_crossings, next_landing, sign
+from replicate.ode.options import marks_events, step_settings
 from replicate.ode.output import finish
 from replicate.ode.recording import locate_extremum, open_window
 from replicate.ode.stepper import start
@@ -98,6 +98,7 @@ def _make_kernel(rhs, jac, events, observables):
         start(rhs_value, jac_value, events_value, p, options, ws, t0,
               period / samples_per_period)
         rtol, atol, min_step, max_step, max_steps, event_tol, bound = step_settings(options)
+        mark = marks_events(options)
         n_ev = g_new.shape[0]
         n_inside = inside_signs.shape[0]
         t, h = scalars[S_T], scalars[S_H]
@@ -174,7 +175,7 @@ def _make_kernel(rhs, jac, events, observables):
                     crossing = False
                     for i in range(n_ev):
                         crossing = crossing or (g_new[i] != 0.0 and sign(g_new[i]) != side[i])
-                    if first < 0 and math.isfinite(err) and crossing:
+                    if first < 0 and math.isfinite(err) and crossing and not mark:
                         first, theta = first_crossing(
                             rhs, events, p, METHOD_DOPRI5, MODE_STATE, N_STATE,
                             n_events, t, h_trial, event_tol, y, y_new, k, dense, y_stage,
@@ -215,6 +216,7 @@ def _make_kernel(rhs, jac, events, observables):
                 if not finite or big > bound:
                     status = STATUS_STATE_BOUND if finite else STATUS_NONFINITE
                     break
+                marked = mark and crossing  # crossings inside the kept step
                 if record:
                     if component >= 0:
                         s0, s1 = k[0, component], k[_FSAL, component]
@@ -236,8 +238,13 @@ def _make_kernel(rhs, jac, events, observables):
                     for i in range(n_inside):
                         inside = inside and (inside_signs[i] == 0.0
                                              or side[i] == inside_signs[i])
-                    totals[TOT_TIME_INSIDE] += h_cur if inside else 0.0
+                    totals[TOT_TIME_INSIDE] += h_cur if inside and not marked else 0.0
                     totals[TOT_TIME_RECORDED] += h_cur
+                if marked:
+                    mark_crossings(rhs, events, p, METHOD_DOPRI5, MODE_STATE, N_STATE, n_events,
+                                   t, h_cur, event_tol, y, y_new, k, dense, y_stage, x_buf,
+                                   f_buf, counters, g_old, g_new, g_probe, g_buf, side, record,
+                                   inside_signs, totals, event_times, event_codes)
                 for i in range(n_ev):
                     if g_new[i] != 0.0 and sign(g_new[i]) != side[i]:
                         cross(side, counters, event_times, event_codes, record, t + h_cur, i)

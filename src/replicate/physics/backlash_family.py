@@ -450,6 +450,13 @@ class BacklashFunction:
 
     kind: ClassVar[str] = ""
     code: ClassVar[int] = 0
+    #: The slope turns at the contact boundaries ``x = -/+ b``: a kink, or a corner smoothed
+    #: over a band that a step can straddle. An integration then ends its steps on the
+    #: crossings of ``D = -/+ b`` (``event_mode = "land"``) instead of only marking them: marked,
+    #: the smoothed dead zone of ``epsilon = 1e-3`` moved a period-5 orbit's max |D| by 3e-4,
+    #: landed by less than its own distance from System A, 7e-5
+    #: (``tests/reference/test_backlash_family_model.py``).
+    corner_at_contact: ClassVar[bool] = False
 
     @property
     def kinks(self) -> tuple[float, ...]:
@@ -488,6 +495,7 @@ class PiecewiseLinear(BacklashFunction):
     k: float = 1.0
     kind: ClassVar[str] = "piecewise_linear"
     code: ClassVar[int] = KIND_PIECEWISE_LINEAR
+    corner_at_contact: ClassVar[bool] = True
 
     def __post_init__(self):
         object.__setattr__(self, "b", _positive("b", self.b, "half backlash"))
@@ -535,6 +543,7 @@ class SmoothedDeadZone(BacklashFunction):
     b: float = 1.0
     kind: ClassVar[str] = "smoothed_dead_zone"
     code: ClassVar[int] = KIND_SMOOTHED_DEAD_ZONE
+    corner_at_contact: ClassVar[bool] = True
 
     def __post_init__(self):
         b = _positive("b", self.b, "half backlash")

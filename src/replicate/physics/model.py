@@ -39,6 +39,7 @@ from replicate.ode import VectorField, no_events
 from replicate.physics.backlash import _root_of_case
 from replicate.physics.backlash_family import (
     BLOCK_KIND,
+    CODES as backlash_codes,
     KIND_PIECEWISE_LINEAR,
     KIND_POLYNOMIAL,
     KIND_SMOOTHED_DEAD_ZONE,
@@ -571,6 +572,15 @@ def events_are_kinks(p: np.ndarray) -> bool:
     event landing that gives up has stepped the field across a kink. For the smooth functions
     the events ``D = -/+ b`` only mark contact loss."""
     return int(p[I_BACKLASH + BLOCK_KIND]) == KIND_PIECEWISE_LINEAR
+
+
+def lands_on_contact(p: np.ndarray) -> bool:
+    """Whether an integration of the field of ``p`` ends its steps on the crossings of the
+    contact boundaries ``D = -/+ b`` (``IntegratorOptions(event_mode="land")``): where its
+    backlash function turns a corner there (``BacklashFunction.corner_at_contact``: System A's
+    kinks, the smoothed dead zone's corner bands). Elsewhere (the polynomial, a table) the
+    field is smooth across them, and the crossings are only marked on the dense output."""
+    return backlash_codes[int(p[I_BACKLASH + BLOCK_KIND])].corner_at_contact
 
 
 def _check_omega(omega) -> float:
