@@ -25,6 +25,7 @@ from replicate.analysis.lyapunov import lyapunov_spectrum
 from replicate.physics.case_loading import load_case
 from replicate.physics.model import (I_COT_BETA, I_E0, I_MU_G, I_MU_P, I_XI33, mesh_field_from,
                                      rest_mesh_state, rest_state)
+from replicate.settings.errors import ConfigError
 
 CASE_FILE = "data/cases/paper.yaml"
 #: the ci profile's lengths and tolerances, written out (tests/helpers.py)
@@ -183,28 +184,35 @@ def test_equations_setting_is_validated_and_its_default_is_the_schemas(repo_root
     assert setting["default"] == sweep.SweepResolution.from_mapping({}).equations == "mesh"
 
 
-def test_the_mesh_path_marks_crossings_only_where_the_field_is_smooth_across_them(case):
-    """System A's kinks and the smoothed dead zone's corner bands are landed on, the
-    polynomial's crossings only marked (``sweep.mesh_event_mode``)."""
+
+def test_marking_applies_only_where_the_field_is_smooth_across_the_boundaries(case):
+    """``contact_crossings: mark_where_smooth`` marks the polynomial's crossings and still lands
+    on System A's kinks and the smoothed dead zone's corner bands; ``land`` (the default) lands
+    everywhere (``sweep.mesh_event_mode``)."""
     from replicate.physics import backlash_family as bf
 
-    modes = {kind: cls.corner_at_contact for kind, cls in bf.KINDS.items()}
-    assert modes == {"piecewise_linear": True, "smoothed_dead_zone": True,
-                     "polynomial": False, "tabulated": False}
+    corners = {kind: cls.corner_at_contact for kind, cls in bf.KINDS.items()}
+    assert corners == {"piecewise_linear": True, "smoothed_dead_zone": True,
+                       "polynomial": False, "tabulated": False}
+    assert RESOLUTION.contact_crossings == "land"
+    marking = replace(RESOLUTION, contact_crossings="mark_where_smooth")
     for system, mode in (("A", "land"), ("B", "mark")):
-        assert sweep.mesh_event_mode(sweep.sweep_field(case, system, 1.0)) == mode
+        field = sweep.sweep_field(case, system, 1.0)
+        assert sweep.mesh_event_mode(field, RESOLUTION) == "land"
+        assert sweep.mesh_event_mode(field, marking) == mode
+    with pytest.raises(ConfigError, match="contact_crossings"):
+        sweep.SweepResolution.from_mapping({**CI_SWEEP_SETTINGS, "contact_crossings": "snap"})
 
 
 @pytest.mark.parametrize("omega", [0.5, 1.11, 1.5, 2.0])
-def test_marked_crossings_leave_system_bs_mesh_points_as_landed_ones(case, omega,
-                                                                     monkeypatch):
-    """B's mesh points with the crossings of D = -/+ b marked (the sweeps' way) against the
-    same points with the steps landed on them: the same class and period, and D's samples, its
-    extremes and the contact-loss fraction within the integration error (rtol 1e-6)."""
+def test_marked_crossings_leave_system_bs_mesh_points_as_landed_ones(case, omega):
+    """B's mesh points with the crossings of D = -/+ b marked against the same points with the
+    steps landed on them: the same class and period, and D's samples, its extremes and the
+    contact-loss fraction within the integration error (rtol 1e-6)."""
     res = replace(RESOLUTION, equations="mesh")
-    marked = sweep.independent_point(case, "B", omega, res)
-    monkeypatch.setattr(sweep, "mesh_event_mode", lambda field: "land")
     landed = sweep.independent_point(case, "B", omega, res)
+    marked = sweep.independent_point(case, "B", omega,
+                                     replace(res, contact_crossings="mark_where_smooth"))
     assert marked["status"] == landed["status"] == 0
     assert (marked["motion_class"], marked["period"]) == (landed["motion_class"],
                                                           landed["period"])

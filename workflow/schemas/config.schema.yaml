@@ -386,6 +386,21 @@ $defs:
           (benchmarks/README.md compares them)
         enum: [dopri5, dop853]
         default: dopri5
+      contact_crossings:
+        description: >-
+          what a crossing of the contact boundaries D = -/+ b does to the steps of the mesh
+          path's integrations: land (the default: every crossing ends a step, as on System A's
+          kinks) or mark_where_smooth (where the backlash function is smooth across them,
+          System B's polynomial and a table, they are only located on the dense output of the
+          steps a run without events takes: 0.6-0.8x the time of B's mesh integrations; A's kinks
+          and the smoothed dead zone's corners still land; replicate.analysis.sweep.mesh_event_mode).
+          Both are at the integrator's accuracy, but the steps differ, so where a sweep is
+          sensitive to any change (next to period doublings, coexisting attractors) points move:
+          at the paper resolution 25 of B's 6000 points, where a null change of rtol moves 13,
+          with the branches seeded from them and some map verdicts (benchmarks/README.md). The
+          default keeps the recorded results.
+        enum: [land, mark_where_smooth]
+        default: land
   maps:
     description: >-
       Two-parameter maps (docs/maps.md, src/replicate/results/maps/): per case, motion class,

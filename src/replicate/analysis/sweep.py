@@ -169,6 +169,7 @@ class SweepResolution:
     state_bound: float
     equations: str
     method: str
+    contact_crossings: str
 
     def __post_init__(self):
         # the range of each field is the schema's alone (from_mapping checks it); what it cannot
@@ -397,20 +398,24 @@ def integrator_options(resolution: SweepResolution, event_mode: str = "land") ->
     )
 
 
-def mesh_event_mode(field: VectorField) -> str:
-    """How the mesh path integrates the crossings of ``D = -/+ b`` of ``field``'s point.
+def mesh_event_mode(field: VectorField, resolution: SweepResolution) -> str:
+    """How the mesh path integrates the crossings of ``D = -/+ b`` of ``field``'s point
+    (``IntegratorOptions.event_mode``), by the setting ``contact_crossings``.
 
-    The steps end on them (``land``) where the backlash function turns a corner there (System
-    A's kinks, the smoothed dead zone: ``model.lands_on_contact``), so that no step straddles
-    one. Elsewhere (B, E, a table) the field is smooth across them and they only measure
-    contact loss: they are marked on the dense output of the steps a run without events takes
-    (``mark``, :mod:`replicate.ode.events`), with no re-taken steps
-    (``benchmarks/bench_mesh_engine.py``). The mesh path reads D's extremes on the dense output
-    too, so its measurements do not depend on where the steps end. The 6-state integrations
-    (the full path, and X5's records on the mesh path) keep landing: the full path reads max
-    |D| at step ends, which the baselines of ``tests/reference/test_sweep_regression.py``
-    pin."""
-    return "land" if lands_on_contact(field.params) else "mark"
+    ``land`` (the default): every crossing ends a step. ``mark_where_smooth``: the steps end on
+    them only where the backlash function turns a corner there (System A's kinks, the smoothed
+    dead zone: ``model.lands_on_contact``), so that no step straddles one; elsewhere (B, E, a
+    table) the field is smooth across them and they only measure contact loss, so they are
+    marked on the dense output of the steps a run without events takes (``mark``,
+    :mod:`replicate.ode.events`; ``benchmarks/bench_marked_events.py``). The mesh path reads
+    D's extremes on the dense output too, so its measurements do not depend on where the steps
+    end. The 6-state integrations (the full path, and X5's records on the mesh path) land
+    either way: the full path reads max |D| at step ends, which the baselines of
+    ``tests/reference/test_sweep_regression.py`` pin."""
+    if resolution.contact_crossings == "mark_where_smooth" and not lands_on_contact(
+            field.params):
+        return "mark"
+    return "land"
 
 
 def _record_failure(traj, events_are_kinks: bool, maxima: bool = True) -> tuple[int, str] | None:
@@ -623,7 +628,8 @@ def _settle(mesh, z, t, max_periods, field, resolution, thresholds, full_periods
         max_period=thresholds.max_period, stop_rtol=resolution.transient_stop_rtol,
         period_rtol=thresholds.period_rtol,
         full_periods=max_periods if full_periods is None else full_periods,
-        options=integrator_options(resolution, mesh_event_mode(field)), tiny=thresholds.tiny,
+        options=integrator_options(resolution, mesh_event_mode(field, resolution)),
+        tiny=thresholds.tiny,
         # a window keeps no maxima (only D's extremes, for the amplitude)
         failed=lambda traj: _record_failure(traj, _piecewise(field), maxima=False))
 
@@ -673,7 +679,7 @@ def _mesh_record(mesh, z, t0, n_transient, periods_before, field, resolution, th
     """The mesh outcome of a record after ``n_transient`` periods (integrated here) from
     ``(t0, z)``, ``periods_before`` periods into the point's transient."""
     omega = float(field.params[I_OMEGA])
-    options = integrator_options(resolution, mesh_event_mode(field))
+    options = integrator_options(resolution, mesh_event_mode(field, resolution))
     n_record = record_periods(omega, resolution)
     # D's extremes are located on the dense output (extremum_component 0), so they are exact;
     # the full path takes them at step ends and samples, which can miss them by |D''| h^2 / 8

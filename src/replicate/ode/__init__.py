@@ -23,6 +23,8 @@ Each part of the method is described in the module that implements it:
                          one bracket update) and the secant extrapolation that finishes a
                          landing
 ``events``               event location: a step that crosses a kink is re-taken to end on it
+                         (``event_mode = "land"``); a crossing of a surface the field is
+                         smooth across is located on the kept step's dense output (``"mark"``)
 ``recording``            what a recorded window collects (extrema, observables, time inside)
 ``stepper``              :func:`start`, :func:`advance` (the step loop of either pair),
                          :func:`refresh`
