@@ -18,10 +18,12 @@ Runs, all in this process, each the smallest CPU time (``time.process_time``) of
   ``bare`` = the mesh field without events, extrema or time inside; ``instrumented`` = as the
   sweep's ``mesh_outcome`` calls it (events D = -/+ b, extrema of D on the dense output, the
   time inside the gap), its crossings landed on (``event_mode = "land"``); ``marked`` = the
-  same with the crossings marked on the dense output (``"mark"``), as the sweeps integrate the
-  smooth fields (B, C; A's events are kinks and are landed on). The fast and general runs are
-  checked bitwise equal, and the marked run's samples bitwise the bare run's (the same steps).
-  ``sweep_over_plain``: the instrumented run the sweeps make (landed for A, marked for B, C).
+  same with the crossings marked on the dense output (``"mark"``), on every system. The fast
+  and general runs are checked bitwise equal, and the marked run's samples bitwise the bare
+  run's (the same steps).
+  ``mark_where_smooth_over_plain``: the instrumented run of a sweep with ``contact_crossings:
+  mark_where_smooth`` (marked for B, landed for A and C; the default, ``land``, is
+  ``fast_instrumented``).
 * Python cost per call: ``integrate_periods`` as ``mesh_outcome`` calls it but for one
   recorded period (``call``), the kernel it calls, called directly with arguments prepared
   once (``kernel``), and their difference (``python``: the wrapper's validation, allocation,
@@ -229,8 +231,10 @@ def measure(case, system, omega, repeats, n_transient, plain_loops):
         row["plain_s"] = _cpu(lambda: loop(*args), repeats)
         for key in [k for k in row if k.endswith("_s") and k != "plain_s"]:
             row[key.replace("_s", "_over_plain")] = row[key] / row["plain_s"]
-        row["sweep_over_plain"] = row["fast_instrumented_over_plain" if system == "A"
-                                      else "fast_marked_over_plain"]
+        # what a sweep with `contact_crossings: mark_where_smooth` runs: marked on B, landed on
+        # A's kinks and C's corner bands (the default, `land`, runs `instrumented` on all)
+        row["mark_where_smooth_over_plain"] = row["fast_marked_over_plain" if system == "B"
+                                                  else "fast_instrumented_over_plain"]
     for name in ("bare", "instrumented", "marked"):
         row[f"general_over_fast_{name}"] = row[f"general_{name}_s"] / row[f"fast_{name}_s"]
     for key in [k for k in row if k.endswith("_s")]:
