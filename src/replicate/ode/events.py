@@ -58,6 +58,16 @@ def first_crossing(rhs, events, p, method, mode, n, n_events, t, h, event_tol, y
     prepare_dense(rhs, p, method, mode, n, t, h, y, y_new, k, dense, y_stage, x_buf, f_buf,
                   counters)
     tol_theta = max(event_tol, 4.0 * EPS * abs(t + h)) / h
+    return _earliest_crossing(events, p, method, mode, n, n_events, t, h, tol_theta, dense,
+                              y_stage, x_buf, g_old, g_new, g_probe, g_buf, side)
+
+
+@engine_jit(inline="always")
+def _earliest_crossing(events, p, method, mode, n, n_events, t, h, tol_theta, dense, y_stage,
+                       x_buf, g_old, g_new, g_probe, g_buf, side):
+    """``(index, theta)`` of the earliest crossing on the prepared dense output of the step
+    ``[t, t + h]`` among the events whose value at its end is on the other side than ``side``
+    (``-1, 2.0`` if there is none); ``theta = 0``: already on that surface at ``t``."""
     theta_first = 2.0
     first = -1
     for i in range(event_count(mode, n_events)):
@@ -143,18 +153,10 @@ def mark_crossings(rhs, events, p, method, mode, n, n_events, t, h, event_tol, y
     tol_theta = max(event_tol, 4.0 * EPS * abs(t + h)) / h
     theta_done = 0.0
     while True:
-        first, theta_first = -1, 2.0
-        for i in range(event_count(mode, n_events)):  # an event crossed drops out: its side flips
-            gi = g_new[i]
-            if gi != 0.0 and sign(gi) != side[i]:
-                fa = g_old[i]
-                if fa * side[i] <= 0.0:
-                    theta = 0.0  # already on the surface at the start of the step
-                else:
-                    theta = event_root(events, p, mode, n, n_events, method, t, h, i, fa, gi,
-                                       tol_theta, dense, y_stage, g_probe, x_buf, g_buf)
-                if theta < theta_first:
-                    theta_first, first = theta, i
+        # an event crossed drops out of the search: cross() flips its side
+        first, theta_first = _earliest_crossing(events, p, method, mode, n, n_events, t, h,
+                                                tol_theta, dense, y_stage, x_buf, g_old, g_new,
+                                                g_probe, g_buf, side)
         if first < 0:
             break
         theta_first = max(theta_first, theta_done)
