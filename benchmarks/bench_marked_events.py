@@ -92,7 +92,7 @@ def main() -> int:
             print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in row.items()},
                   flush=True)
     write_json(RESULTS, {
-        "what": __doc__.splitlines()[0], "date": dt.datetime.now(dt.timezone.utc).isoformat(),
+        "what": " ".join(__doc__.split("\n\n")[0].split()), "date": dt.datetime.now(dt.timezone.utc).isoformat(),
         "machine": machine_info(), "load_average_start": load_start,
         "load_average_end": os.getloadavg(), "rounds": args.rounds, "rows": rows,
     })

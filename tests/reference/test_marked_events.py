@@ -90,11 +90,49 @@ def test_marking_keeps_the_steps_of_a_run_without_events(method):
 
 
 @METHODS
+def test_only_the_recorded_window_logs_its_marked_crossings(method):
+    # 3 periods of transient, then 5 recorded: the window [6 pi, 16 pi] holds 20 crossings
+    tr = run(0.5, method, 1e-10, n_transient=3, n_record=5)
+    assert tr.ok, tr.message
+    times, codes = closed_form_crossings(0.5, 8)
+    window = times > 3 * PERIOD
+    assert tr.n_logged_events == 20 and tr.n_events == 32
+    np.testing.assert_array_equal(tr.event_codes, codes[window])
+    assert np.abs(tr.event_times - times[window]).max() < 1e-8
+    assert abs(tr.inside_fraction - 1.0 / 3.0) < 1e-8  # 4 asin(1/2) / (2 pi)
+
+
+@METHODS
+def test_a_start_on_a_surface_is_marked_at_the_start(method):
+    # x = sin(t + 5 pi / 6): on x = b = 1/2 at t = 0, moving down into the band
+    start = integrate_periods(oscillator(0.5), [0.5, -math.sqrt(0.75)], n_record=2,
+                              max_events=20, inside_signs=[-1, 1],
+                              options=IntegratorOptions(rtol=1e-10, atol=1e-13, method=method,
+                                                        event_mode="mark"))
+    assert start.ok, start.message
+    assert start.event_times[0] == 0.0 and start.event_codes[0] == -1
+    shift = 5.0 * math.pi / 6.0  # the same orbit as from (0, 1), shifted in time
+    times, codes = closed_form_crossings(0.5, 3)
+    # the crossings strictly inside (0, 4 pi); the last one is at the end of the run
+    inner = (times > shift + 1e-6) & (times < shift + 2 * PERIOD - 1e-6)
+    later = times[inner] - shift
+    assert start.n_logged_events in (later.size + 1, later.size + 2)
+    np.testing.assert_allclose(start.event_times[1:1 + later.size], later, rtol=0, atol=1e-8)
+    np.testing.assert_array_equal(start.event_codes[1:1 + later.size], codes[inner])
+    assert abs(start.inside_fraction - 1.0 / 3.0) < 1e-8
+
+
+@METHODS
 def test_two_crossings_inside_one_step_are_marked_in_time_order(method):
     # |x| < 1e-4 is crossed in 2e-4 time units, far less than a step at rtol 1e-5 (~0.1-0.3)
     b = 1e-4
     tr = run(b, method, 1e-5)
+    blind = integrate_periods(oscillator(b, events=False), [0.0, 1.0], n_record=20,
+                              options=IntegratorOptions(rtol=1e-5, atol=1e-8, method=method))
     assert tr.ok, tr.message
+    # the steps of the run without events (0.1-0.3 long): a passage of 2e-4 lies inside one of
+    # them unless a step ends in it, a chance of about 1e-3 per passage
+    assert tr.n_steps == blind.n_steps
     times, codes = closed_form_crossings(b, 20)
     assert tr.n_events == times.size
     # x = sin t crosses 0 upwards (-b, then +b), then downwards (+b, then -b)

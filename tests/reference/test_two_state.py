@@ -74,8 +74,9 @@ def sweep_call(field_, z0, options=SWEEP, **kw):
 @pytest.mark.parametrize("event_mode", ["land", "mark"])
 def test_the_2_state_kernel_gives_the_general_kernels_trajectory_bitwise(cases, case_name,
                                                                         system, event_mode):
-    """In both event modes: the sweeps land on System A's kinks and mark the crossings of the
-    smooth fields (``sweep.integrator_options``); each mode on every field here."""
+    """In both event modes (``contact_crossings: mark_where_smooth`` marks B's crossings on the
+    mesh path, ``sweep.mesh_event_mode``; the default lands everywhere); each mode on every
+    field here."""
     options = replace(SWEEP, event_mode=event_mode)
     events_seen = 0
     for omega in OMEGAS:
@@ -126,7 +127,8 @@ def test_failures_agree_bitwise(cases, case_name, system, failure, options):
         options = replace(options, event_mode=event_mode)
         if failure == STATUS_STEP_UNDERFLOW and event_mode == "mark":
             # B's marked steps never need to shrink below 0.05 after the automatic first step
-            # (its landed ones do): a first step of 1 is rejected below it at once
+            # (its landed ones do; A's and C's do either way): a first step of 1 is rejected
+            # below it at once on every field
             options = replace(options, first_step=1.0)
         fast, general = sweep_call(mesh, [0.1, 0.0], options=options)
         assert fast.status == failure, (event_mode, fast.message)

@@ -390,8 +390,8 @@ $defs:
         description: >-
           what a crossing of the contact boundaries D = -/+ b does to the steps of the mesh
           path's integrations: land (the default: every crossing ends a step, as on System A's
-          kinks) or mark_where_smooth (where the backlash function is smooth across them,
-          System B's polynomial and a table, they are only located on the dense output of the
+          kinks) or mark_where_smooth (where the backlash function's slope is continuous across
+          them, System B's polynomial and a table (C1), they are only located on the dense output of the
           steps a run without events takes: 0.6-0.8x the time of B's mesh integrations; A's kinks
           and the smoothed dead zone's corners still land; replicate.analysis.sweep.mesh_event_mode).
           Both are at the integrator's accuracy, but the steps differ, so where a sweep is

@@ -405,7 +405,7 @@ def mesh_event_mode(field: VectorField, resolution: SweepResolution) -> str:
     ``land`` (the default): every crossing ends a step. ``mark_where_smooth``: the steps end on
     them only where the backlash function turns a corner there (System A's kinks, the smoothed
     dead zone: ``model.lands_on_contact``), so that no step straddles one; elsewhere (B, E, a
-    table) the field is smooth across them and they only measure contact loss, so they are
+    table) the slope is continuous across them and they only measure contact loss, so they are
     marked on the dense output of the steps a run without events takes (``mark``,
     :mod:`replicate.ode.events`; ``benchmarks/bench_marked_events.py``). The mesh path reads
     D's extremes on the dense output too, so its measurements do not depend on where the steps

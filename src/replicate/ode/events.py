@@ -139,7 +139,11 @@ def _inside(side, inside_signs):
     return inside
 
 
-@engine_jit(inline="always")  # so that a kernel can hand it bound functions (two_state.py)
+# Not inlined, unlike the landing's helpers: inlined into every kernel that steps (the general
+# step loop is in most of them), it made numba's compilation of the package's kernels 1.5x as
+# long (the warm-up of a fresh-clone .ci/run: 149 against 94-101 CPU s). The 2-state kernel
+# hands it the field's functions as values, as it does to start() (two_state.py).
+@engine_jit
 def mark_crossings(rhs, events, p, method, mode, n, n_events, t, h, event_tol, y, y_new, k,
                    dense, y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe, g_buf, side,
                    record, inside_signs, totals, event_times, event_codes):

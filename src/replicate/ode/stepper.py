@@ -4,8 +4,9 @@ One step of :func:`advance` is Hairer, Norsett & Wanner's DOPRI5 or DOP853 (1993
 II.10), the pair chosen by the workspace's method (``options[OPT_METHOD]`` at :func:`start`): the
 stages of :mod:`replicate.ode.tableau` (the last one FSAL, at the new point), the error norm,
 acceptance or rejection with the controller of :mod:`replicate.ode.controller`; in addition a
-step that crosses an event surface is re-taken to end on the crossing
-(:mod:`replicate.ode.events`), and every accepted step of a recorded window feeds the recorder
+step that crosses an event surface is re-taken to end on the crossing, or, with ``event_mode =
+"mark"``, kept and the crossing located on its dense output (:mod:`replicate.ode.events`), and
+every accepted step of a recorded window feeds the recorder
 (:mod:`replicate.ode.recording`). The integrated vector is that of the workspace's mode
 (:mod:`replicate.ode.augmented`).
 
@@ -216,7 +217,9 @@ def advance(rhs, jac, events, observables, p, options, t_target, ws, rec):
         if not finite or big > bound:
             status = STATUS_STATE_BOUND if finite else STATUS_NONFINITE
             break
-        marked = mark and crossing  # crossings inside the kept step: mark_crossings below
+        # crossings inside the kept step, located where a window records them (outside one the
+        # loop at the step's end only switches sides and counts them, as in landing mode)
+        marked = mark and crossing and record
         if record:  # what the recorder takes of the step (state mode)
             if component >= 0:
                 s0, s1 = k[0, component], k[fsal, component]

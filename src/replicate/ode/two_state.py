@@ -31,9 +31,11 @@ A kernel that hands a bound dispatcher as an argument to a compiled function tha
 inlined embeds the dispatcher's address (numba's first-class function support lowers it as a
 dynamic global), and numba then refuses to cache it. So the functions called once per
 integration (:func:`~replicate.ode.stepper.start`, :func:`~replicate.ode.recording.open_window`)
-get the field's functions as values (the kernel's first argument, as the general kernel's),
-and those called per event or extremum (event location, root solving, extremum location) are
-inlined (``inline="always"``) and get the bound ones. The disk cache is checked in
+and the marking of crossings (:func:`~replicate.ode.events.mark_crossings`, not inlined so that
+it is compiled once, not into every kernel) get the field's functions as values (the kernel's
+first argument, as the general kernel's), and those called per landing or extremum (event
+location, root solving, extremum location) are inlined (``inline="always"``) and get the bound
+ones. The disk cache is checked in
 ``tests/reference/test_integrate.py::test_kernels_load_from_cache_in_a_new_process``.
 
 Compilation: one kernel per set of model functions, 15-20 CPU s on a cold cache (measured on
@@ -216,7 +218,9 @@ def _make_kernel(rhs, jac, events, observables):
                 if not finite or big > bound:
                     status = STATUS_STATE_BOUND if finite else STATUS_NONFINITE
                     break
-                marked = mark and crossing  # crossings inside the kept step
+                # crossings inside the kept step, located where a window records them (outside
+                # one the loop at the step's end only switches sides and counts them)
+                marked = mark and crossing and record
                 if record:
                     if component >= 0:
                         s0, s1 = k[0, component], k[_FSAL, component]
@@ -241,10 +245,10 @@ def _make_kernel(rhs, jac, events, observables):
                     totals[TOT_TIME_INSIDE] += h_cur if inside and not marked else 0.0
                     totals[TOT_TIME_RECORDED] += h_cur
                 if marked:
-                    mark_crossings(rhs, events, p, METHOD_DOPRI5, MODE_STATE, N_STATE, n_events,
-                                   t, h_cur, event_tol, y, y_new, k, dense, y_stage, x_buf,
-                                   f_buf, counters, g_old, g_new, g_probe, g_buf, side, record,
-                                   inside_signs, totals, event_times, event_codes)
+                    mark_crossings(rhs_value, events_value, p, METHOD_DOPRI5, MODE_STATE,
+                                   N_STATE, n_events, t, h_cur, event_tol, y, y_new, k, dense,
+                                   y_stage, x_buf, f_buf, counters, g_old, g_new, g_probe, g_buf,
+                                   side, record, inside_signs, totals, event_times, event_codes)
                 for i in range(n_ev):
                     if g_new[i] != 0.0 and sign(g_new[i]) != side[i]:
                         cross(side, counters, event_times, event_codes, record, t + h_cur, i)

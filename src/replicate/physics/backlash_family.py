@@ -452,10 +452,11 @@ class BacklashFunction:
     code: ClassVar[int] = 0
     #: The slope turns at the contact boundaries ``x = -/+ b``: a kink, or a corner smoothed
     #: over a band that a step can straddle. An integration then ends its steps on the
-    #: crossings of ``D = -/+ b`` (``event_mode = "land"``) instead of only marking them: marked,
-    #: the smoothed dead zone of ``epsilon = 1e-3`` moved a period-5 orbit's max |D| by 3e-4,
-    #: landed by less than its own distance from System A, 7e-5
-    #: (``tests/reference/test_backlash_family_model.py``).
+    #: crossings of ``D = -/+ b`` (``event_mode = "land"``) instead of only marking them. Measured
+    #: with ``test_smoothed_dead_zone_converges_to_system_a`` (tests/reference/
+    #: test_backlash_family_model.py) run with the smoothed dead zone marked: ``epsilon = 1e-3``
+    #: moved a period-5 orbit's max |D| by 3.1e-4 from System A's, against the 7.9e-5 the test
+    #: allows (its own distance from System A plus 1e-5); landed, it passes.
     corner_at_contact: ClassVar[bool] = False
 
     @property

@@ -578,8 +578,9 @@ def lands_on_contact(p: np.ndarray) -> bool:
     """Whether an integration of the field of ``p`` ends its steps on the crossings of the
     contact boundaries ``D = -/+ b`` (``IntegratorOptions(event_mode="land")``): where its
     backlash function turns a corner there (``BacklashFunction.corner_at_contact``: System A's
-    kinks, the smoothed dead zone's corner bands). Elsewhere (the polynomial, a table) the
-    field is smooth across them, and the crossings are only marked on the dense output."""
+    kinks, the smoothed dead zone's corner bands). Elsewhere the slope is continuous across
+    them (the polynomial is smooth; a table's PCHIP interpolant is C1, its curvature jumping at
+    its knots, one of which may lie at -/+ b), and the crossings can be only marked."""
     return backlash_codes[int(p[I_BACKLASH + BLOCK_KIND])].corner_at_contact
 
 

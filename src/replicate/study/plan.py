@@ -261,7 +261,7 @@ class RunPlan:
         return asdict(SummarySettings.from_case(self.case(name)))
 
     #: The sweep settings that say how a point is integrated (the others say how long).
-    SWEEP_INTEGRATOR = ("method", "rtol", "atol", "state_bound", "equations")
+    SWEEP_INTEGRATOR = ("method", "rtol", "atol", "state_bound", "equations", "contact_crossings")
 
     def provenance(self, name: str, map_row: bool = False) -> dict:
         """What produced the tables of case ``name`` (its jobs' params; the job adds the
