@@ -391,14 +391,15 @@ $defs:
           what a crossing of the contact boundaries D = -/+ b does to the steps of the mesh
           path's integrations: land (the default: every crossing ends a step, as on System A's
           kinks) or mark_where_smooth (where the backlash function's slope is continuous across
-          them, System B's polynomial and a table (C1), they are only located on the dense output of the
-          steps a run without events takes: 0.6-0.8x the time of B's mesh integrations; A's kinks
-          and the smoothed dead zone's corners still land; replicate.analysis.sweep.mesh_event_mode).
-          Both are at the integrator's accuracy, but the steps differ, so where a sweep is
-          sensitive to any change (next to period doublings, coexisting attractors) points move:
-          at the paper resolution 25 of B's 6000 points, where a null change of rtol moves 13,
-          with the branches seeded from them and some map verdicts (benchmarks/README.md). The
-          default keeps the recorded results.
+          them, System B's polynomial and a table (C1), they are only located on the dense
+          output of the steps a run without events takes: 0.79-0.87x the CPU of B's and E's
+          sweep points, benchmarks/bench_marked_events.py; A's kinks and the smoothed dead
+          zone's corners still land; replicate.analysis.sweep.mesh_event_mode). Both are at the
+          integrator's accuracy, but the steps differ, so where a sweep is sensitive to any
+          change (next to period doublings, coexisting attractors) points move: at the paper
+          resolution 25 of B's 6000 points, where a null change of rtol moves 13, with the
+          branches seeded from them and some map verdicts (benchmarks/README.md). The default
+          keeps the recorded results.
         enum: [land, mark_where_smooth]
         default: land
   maps:
