@@ -64,6 +64,19 @@ if not UNLOCK_ONLY:
             *get_basin_figure_functions(),
             PLAN.all_curves_targets(),
 
+    if "paper" in CASES:
+
+        # `snakemake -c2 paper`: the paper case's own study (tables, figures, sweeps,
+        # continuation, basins, claims, diagnostics) without the robustness study, the maps,
+        # their curves and the decomposition.
+        rule paper:
+            input:
+                PLAN.study_targets("paper"),
+                *get_basin_figure_functions(["paper"]),
+
+        localrules:
+            paper,
+
     # Light rules (small tables, figures, generated case files) run on the submitting host; only
     # the simulations (sweep chunks, continuation sweeps, diagnostics trajectories) become cluster
     # jobs.

@@ -129,3 +129,21 @@ def test_snakemake_rejects_a_case_lacking_a_system_its_claims_name(workflow_copy
         "claim 'B_fewer_jumps' names system(s) B, which case 'renamed' lacks (its systems: A, P)",
         "set `studies.claims: false`",
     )
+
+
+def test_the_paper_target_plans_the_paper_case_alone(workflow_copy):
+    """``snakemake paper``: the paper case's tables, figures, sweeps, continuation, basins,
+    claims and diagnostics, and no job of the robustness study, the maps, their curves or the
+    decomposition case."""
+    from test_robustness_workflow import dry_run, planned_outputs
+
+    result = dry_run(workflow_copy, "paper", config=["resolution=ci"])
+    assert result.returncode == 0, result.stdout
+    out = planned_outputs(result.stdout)
+    for target in ("claims_report.json", "tables/table1_fit_coefficients.csv",
+                   "continuation/branches_A.parquet",
+                   "continuation/basins_B.parquet", "figures/bifurcation_A.png",
+                   "figures/comparison_AB.pdf"):
+        assert f"results/paper/{target}" in out, target
+    assert all(p.startswith("results/paper/") for p in out), sorted(out)[:5]
+    assert not any(part in p for p in out for part in ("/robustness/", "/maps/", "/curves/"))

@@ -208,8 +208,9 @@ def basin_figures_of(case, system):
     return get_basin_figures
 
 
-def get_basin_figure_functions():
-    return [basin_figures_of(c, s) for c in CASES for s in PLAN.systems(c)]
+def get_basin_figure_functions(cases=None):
+    """The basin figures' input functions of ``cases`` (default: every case of the run)."""
+    return [basin_figures_of(c, s) for c in (cases or CASES) for s in PLAN.systems(c)]
 
 
 # One job per robustness variant (rule robustness_variant) runs the steps the per-step rules run

@@ -748,8 +748,11 @@ class RunPlan:
     def all_map_targets(self) -> list[str]:
         return [t for name in self.map_cases for t in self.maps_targets(name)]
 
-    def case_targets(self, name: str) -> list[str]:
-        """Every tracked target of one case."""
+    def study_targets(self, name: str) -> list[str]:
+        """The tracked targets of one case's own study: its tables, figures, sweeps,
+        continuation, basin tables, claims and diagnostics, without the robustness study, the
+        maps and the decomposition (the Snakefile's ``paper`` target for the paper case; the
+        basin figures, known once the basin tables are, come from ``basin_figures``)."""
         case = self.cases[name]
         return [
             *(L.result(kind, name) for kind in (
@@ -761,6 +764,13 @@ class RunPlan:
             *self.continuation_targets(name),
             *(self.claims_targets(name) if case.settings["studies"]["claims"] else []),
             *self.diagnostics_targets(name),
+        ]
+
+    def case_targets(self, name: str) -> list[str]:
+        """Every tracked target of one case."""
+        case = self.cases[name]
+        return [
+            *self.study_targets(name),
             *self.robustness_targets(name),
             *(self.maps_targets(name) if self.maps.enabled and name in self.map_cases else []),
             *(self.decomposition_targets(name) if "decomposition" in case.settings else []),
