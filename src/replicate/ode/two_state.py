@@ -52,7 +52,7 @@ from pathlib import Path
 
 from replicate._numba import jit
 from replicate.ode.augmented import MODE_STATE
-from replicate.ode.cache import CORE_FILES, DependencyAwareCache
+from replicate.ode.cache import CORE_FILES, DependencyAwareCache, engine_jit
 from replicate.ode.contract import EPS, STATUS_MAX_STEPS, STATUS_NONFINITE, STATUS_STATE_BOUND
 from replicate.ode.contract import STATUS_SUCCESS
 from replicate.ode.controller import LOG_ERR_FLOOR, next_step, rejected_step, step_towards
@@ -73,6 +73,50 @@ N_STATE = 2
 #: The DOPRI5 stage times ``c_2 .. c_7``.
 _C2, _C3, _C4, _C5, _C6, _C7 = (float(c) for c in DOPRI_C[1:])
 _FSAL = 6  # DOPRI5's last stage: the derivative at the new point
+
+
+@engine_jit(inline="always")  # the kernel hands it its bound rhs (see the module docstring)
+def _dopri5_stages(rhs, p, t, h_cur, y, k, y_stage, f_out, y_new):
+    """Stages 2-7 of a DOPRI5 step ``[t, t + h_cur]`` of the 2-state field from ``y`` (stage 1 in
+    ``k[0]``) into ``k[1..6]``, the new point (the last stage's argument, FSAL) into ``y_new``:
+    :func:`~replicate.ode.tableau.stage_argument` with the tableau's coefficients written out."""
+    for i in range(N_STATE):
+        y_stage[i] = y[i] + h_cur * (_A21 * k[0, i])
+    rhs(t + _C2 * h_cur, y_stage, p, f_out)
+    for i in range(N_STATE):
+        k[1, i] = f_out[i]
+    for i in range(N_STATE):
+        y_stage[i] = y[i] + h_cur * (_A31 * k[0, i] + _A32 * k[1, i])
+    rhs(t + _C3 * h_cur, y_stage, p, f_out)
+    for i in range(N_STATE):
+        k[2, i] = f_out[i]
+    for i in range(N_STATE):
+        y_stage[i] = y[i] + h_cur * (_A41 * k[0, i] + _A42 * k[1, i]
+                                     + _A43 * k[2, i])
+    rhs(t + _C4 * h_cur, y_stage, p, f_out)
+    for i in range(N_STATE):
+        k[3, i] = f_out[i]
+    for i in range(N_STATE):
+        y_stage[i] = y[i] + h_cur * (_A51 * k[0, i] + _A52 * k[1, i]
+                                     + _A53 * k[2, i] + _A54 * k[3, i])
+    rhs(t + _C5 * h_cur, y_stage, p, f_out)
+    for i in range(N_STATE):
+        k[4, i] = f_out[i]
+    for i in range(N_STATE):
+        y_stage[i] = y[i] + h_cur * (_A61 * k[0, i] + _A62 * k[1, i]
+                                     + _A63 * k[2, i] + _A64 * k[3, i]
+                                     + _A65 * k[4, i])
+    rhs(t + _C6 * h_cur, y_stage, p, f_out)
+    for i in range(N_STATE):
+        k[5, i] = f_out[i]
+    for i in range(N_STATE):
+        y_stage[i] = y[i] + h_cur * (_A71 * k[0, i] + _A73 * k[2, i]
+                                     + _A74 * k[3, i] + _A75 * k[4, i]
+                                     + _A76 * k[5, i])
+    rhs(t + _C7 * h_cur, y_stage, p, f_out)
+    for i in range(N_STATE):
+        k[6, i] = f_out[i]
+        y_new[i] = y_stage[i]  # the last stage's argument is the new point
 
 
 def _make_kernel(rhs, jac, events, observables):
@@ -126,43 +170,7 @@ def _make_kernel(rhs, jac, events, observables):
                 time_tol = max(event_tol, 4.0 * EPS * abs(t))
                 h_cur, first, landings, accepted = h_trial, -1, 0, False
                 while True:  # the trial step, then the re-taken steps that end on a crossing
-                    for i in range(N_STATE):
-                        y_stage[i] = y[i] + h_cur * (_A21 * k[0, i])
-                    rhs(t + _C2 * h_cur, y_stage, p, f_out)
-                    for i in range(N_STATE):
-                        k[1, i] = f_out[i]
-                    for i in range(N_STATE):
-                        y_stage[i] = y[i] + h_cur * (_A31 * k[0, i] + _A32 * k[1, i])
-                    rhs(t + _C3 * h_cur, y_stage, p, f_out)
-                    for i in range(N_STATE):
-                        k[2, i] = f_out[i]
-                    for i in range(N_STATE):
-                        y_stage[i] = y[i] + h_cur * (_A41 * k[0, i] + _A42 * k[1, i]
-                                                     + _A43 * k[2, i])
-                    rhs(t + _C4 * h_cur, y_stage, p, f_out)
-                    for i in range(N_STATE):
-                        k[3, i] = f_out[i]
-                    for i in range(N_STATE):
-                        y_stage[i] = y[i] + h_cur * (_A51 * k[0, i] + _A52 * k[1, i]
-                                                     + _A53 * k[2, i] + _A54 * k[3, i])
-                    rhs(t + _C5 * h_cur, y_stage, p, f_out)
-                    for i in range(N_STATE):
-                        k[4, i] = f_out[i]
-                    for i in range(N_STATE):
-                        y_stage[i] = y[i] + h_cur * (_A61 * k[0, i] + _A62 * k[1, i]
-                                                     + _A63 * k[2, i] + _A64 * k[3, i]
-                                                     + _A65 * k[4, i])
-                    rhs(t + _C6 * h_cur, y_stage, p, f_out)
-                    for i in range(N_STATE):
-                        k[5, i] = f_out[i]
-                    for i in range(N_STATE):
-                        y_stage[i] = y[i] + h_cur * (_A71 * k[0, i] + _A73 * k[2, i]
-                                                     + _A74 * k[3, i] + _A75 * k[4, i]
-                                                     + _A76 * k[5, i])
-                    rhs(t + _C7 * h_cur, y_stage, p, f_out)
-                    for i in range(N_STATE):
-                        k[6, i] = f_out[i]
-                        y_new[i] = y_stage[i]  # the last stage's argument is the new point
+                    _dopri5_stages(rhs, p, t, h_cur, y, k, y_stage, f_out, y_new)
                     counters[CNT_RHS] += _FSAL
                     if n_ev > 0:
                         events(t + h_cur, y_new, p, g_new)
